@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(asmc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Adaptive sliding mode control of differential-drive platforms: simulate, tune, identify, benchmark")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ASMC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ASMC_BUILD_BENCHMARKS "Build the Google Benchmark binary" ON)
+option(ASMC_BUILD_TUNING "Build the NLopt tuning library" ON)
+option(ASMC_BUILD_IDENTIFICATION "Build the Ceres identification library" ON)
+option(ASMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+
+# Warnings for our own targets only; no -march=native so binaries run on any x86-64.
+add_library(asmc_warnings INTERFACE)
+target_compile_options(asmc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+
+if(ASMC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(cli)
+
+
+if(ASMC_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/CMakeLists.txt)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+# Installed package so another project can find_package(asmc) and link asmc::core.
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/asmcConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/asmcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/asmc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/asmcConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(EXPORT asmcTargets NAMESPACE asmc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/asmc)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/asmcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/asmcConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/asmc)

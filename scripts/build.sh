@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Configures and builds one flavour of asmc with CMake and Ninja.
+#   scripts/build.sh release   -> build/release (Release, no -march=native)
+#   scripts/build.sh asan      -> build/asan (AddressSanitizer + UBSan, core tests only)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+flavour=${1:-release}
+jobs=${ASMC_JOBS:-$(nproc)}
+case "$flavour" in
+  release)
+    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+    cmake --build build/release -j "$jobs"
+    ;;
+  asan)
+    cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DASMC_SANITIZE=ON \
+      -DASMC_BUILD_IDENTIFICATION=OFF -DASMC_BUILD_TUNING=OFF -DASMC_BUILD_BENCHMARKS=OFF >/dev/null
+    cmake --build build/asan -j "$jobs" --target core_tests
+    ;;
+  *)
+    echo "scripts/build.sh: unknown flavour '$flavour' (release or asan)" >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs everything asmc needs from Debian's archive: compiler, build tools
+# and libraries. Safe to run again; it does nothing when all are present.
+set -euo pipefail
+
+packages=(
+  g++ cmake ninja-build git ca-certificates
+  libeigen3-dev libnlopt-cxx-dev libceres-dev libboost-dev
+  libbenchmark-dev libgtest-dev nlohmann-json3-dev libyaml-cpp-dev
+  libcli11-dev libtbb-dev gnuplot-nox
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install_deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
