@@ -1,0 +1,138 @@
+#pragma once
+/// Reduced Euler-Lagrange dynamics of the platform (MODEL.md section 2,
+/// paper eqs. 5-17 corrected) and the output map of the look-ahead point Pc
+/// (MODEL.md section 3, paper eqs. 18-22).
+///
+/// The wheel dynamics are written once, templated on the scalar, so the
+/// simulator (double) and identification (Ceres Jets) share one definition.
+
+#include <cmath>
+
+#include "core/platform.h"
+
+namespace asmc {
+
+/// Indices of the 7-element plant state.
+enum StateIndex : int { kX = 0, kY, kPhi, kTheta1, kTheta2, kOmega1, kOmega2, kStateSize };
+
+/// Sign with sign(0) = 0; works for any scalar with ordered comparisons.
+template <typename T>
+inline T Sign(const T& v) {
+  if (v > T(0)) return T(1);
+  if (v < T(0)) return T(-1);
+  return T(0);
+}
+
+/// Everything the wheel dynamics need, in the base parameters.
+/// Coulomb friction is F_s sign(omega) when coulomb_width == 0, otherwise
+/// the smooth F_s tanh(omega / coulomb_width) used inside identification.
+template <typename T>
+struct WheelModel {
+  T h11, h12;      ///< reduced inertia entries [kg m^2]
+  T inv11, inv12;  ///< entries of H^-1 (same symmetric structure)
+  T mca;           ///< m_c a [kg m]
+  T r, c;          ///< wheel radius [m], r/(2b) [-]
+  T fv[2], fs[2], offset[2];
+  double coulomb_width = 0.0;  ///< [rad/s]; 0 selects the exact sign
+
+  static WheelModel Make(const T& h11_, const T& h12_, const T& mca_, const T& r_, const T& c_,
+                         const T fv_[2], const T fs_[2], const T offset_[2], double coulomb_width_ = 0.0) {
+    WheelModel m;
+    m.h11 = h11_;
+    m.h12 = h12_;
+    const T det = h11_ * h11_ - h12_ * h12_;
+    m.inv11 = h11_ / det;
+    m.inv12 = -h12_ / det;
+    m.mca = mca_;
+    m.r = r_;
+    m.c = c_;
+    for (int i = 0; i < 2; ++i) {
+      m.fv[i] = fv_[i];
+      m.fs[i] = fs_[i];
+      m.offset[i] = offset_[i];
+    }
+    m.coulomb_width = coulomb_width_;
+    return m;
+  }
+};
+
+/// Wheel model of a physical parameter set.
+WheelModel<double> MakeWheelModel(const PlatformParams& p, double coulomb_width = 0.0);
+
+/// Friction torque of one wheel, tau_f = F_v omega + F_s sign(omega) + offset
+/// (paper eq. 25, plus an optional constant offset) [N m].
+template <typename T>
+inline T FrictionTorque(const WheelModel<T>& m, int i, const T& omega) {
+  using std::tanh;
+  const T coulomb = m.coulomb_width > 0.0 ? T(tanh(omega / T(m.coulomb_width))) : Sign(omega);
+  return m.fv[i] * omega + m.fs[i] * coulomb + m.offset[i];
+}
+
+/// Velocity-dependent term C(omega) of MODEL.md section 2 [N m]; zero for a = 0
+/// and power-free (omega^T C = 0).
+template <typename T>
+inline void CoriolisTorque(const WheelModel<T>& m, const T omega[2], T out[2]) {
+  const T v = m.r * (omega[0] + omega[1]) * T(0.5);
+  const T yaw = m.c * (omega[0] - omega[1]);
+  const T k = m.mca * yaw;
+  out[0] = k * (m.c * v - m.r * T(0.5) * yaw);
+  out[1] = k * (-m.c * v - m.r * T(0.5) * yaw);
+}
+
+/// omega_dot = H^-1 (tau - C(omega) - tau_f(omega)) [rad/s^2].
+template <typename T>
+inline void WheelAcceleration(const WheelModel<T>& m, const T omega[2], const T tau[2], T omega_dot[2]) {
+  T cor[2];
+  CoriolisTorque(m, omega, cor);
+  const T f0 = tau[0] - cor[0] - FrictionTorque(m, 0, omega[0]);
+  const T f1 = tau[1] - cor[1] - FrictionTorque(m, 1, omega[1]);
+  omega_dot[0] = m.inv11 * f0 + m.inv12 * f1;
+  omega_dot[1] = m.inv12 * f0 + m.inv11 * f1;
+}
+
+/// Full 7-state right-hand side (kinematics of MODEL.md section 2 and the
+/// wheel dynamics) for torques held constant.
+template <typename T>
+inline void PlatformRhs(const WheelModel<T>& m, const T x[kStateSize], const T tau[2], T dx[kStateSize]) {
+  using std::cos;
+  using std::sin;
+  const T omega[2] = {x[kOmega1], x[kOmega2]};
+  const T v = m.r * (omega[0] + omega[1]) * T(0.5);
+  dx[kX] = v * cos(x[kPhi]);
+  dx[kY] = v * sin(x[kPhi]);
+  dx[kPhi] = m.c * (omega[0] - omega[1]);
+  dx[kTheta1] = omega[0];
+  dx[kTheta2] = omega[1];
+  WheelAcceleration(m, omega, tau, dx + kOmega1);
+}
+
+/// Kinetic energy omega^T H omega / 2 [J].
+template <typename T>
+inline T KineticEnergy(const WheelModel<T>& m, const T omega[2]) {
+  return T(0.5) * (m.h11 * (omega[0] * omega[0] + omega[1] * omega[1]) + T(2) * m.h12 * omega[0] * omega[1]);
+}
+
+/// Decoupling matrix J(phi) of y_dot = J omega (MODEL.md section 3), row major.
+struct OutputJacobian {
+  double j11, j12, j21, j22;
+  double Det() const { return j11 * j22 - j12 * j21; }
+};
+
+inline OutputJacobian MakeOutputJacobian(double r, double c, double d, double cos_phi, double sin_phi) {
+  const double hr = 0.5 * r;
+  const double cd = c * d;
+  return {hr * cos_phi - cd * sin_phi, hr * cos_phi + cd * sin_phi, hr * sin_phi + cd * cos_phi,
+          hr * sin_phi - cd * cos_phi};
+}
+
+/// J_dot omega (MODEL.md section 3) [m/s^2].
+inline void OutputJacobianRate(double r, double c, double d, double cos_phi, double sin_phi,
+                               const double omega[2], double out[2]) {
+  const double yaw = c * (omega[0] - omega[1]);
+  const double sum = omega[0] + omega[1];
+  const double hr = 0.5 * r;
+  out[0] = -hr * sin_phi * yaw * sum - d * cos_phi * yaw * yaw;
+  out[1] = hr * cos_phi * yaw * sum - d * sin_phi * yaw * yaw;
+}
+
+}  // namespace asmc

@@ -1,0 +1,50 @@
+#pragma once
+/// Uncertainty ensembles (MODEL.md section 5): plants drawn from a seed.
+/// Member k depends only on (seed, k), never on how many threads evaluate it.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/platform.h"
+
+namespace asmc {
+
+struct Range {
+  double lo = 0.0, hi = 0.0;
+};
+
+/// Uniform box over the uncertain parameters. Friction is drawn per wheel.
+struct UncertaintyBox {
+  Range m_c{94.0, 188.0};
+  Range I_zzc{6.609, 13.218};
+  Range I_yy{0.139, 0.278};
+  Range F_v{0.0, 1.0};
+  Range F_s{0.0, 2.0};
+  std::string Validate() const;
+};
+
+struct EnsembleSpec {
+  int size = 16;  ///< random members
+  std::uint64_t seed = 1;
+  bool corners = false;  ///< add the 32 box corners (friction equal on both wheels)
+  UncertaintyBox box;
+  std::string Validate() const;
+};
+
+struct EnsembleMember {
+  PlatformParams plant;
+  std::uint64_t noise_seed = 1;  ///< seed of this member's sensor noise
+  std::string label;             ///< "random 3", "corner 17"
+};
+
+/// Random members first (in index order), then the corners when asked.
+/// Parameters outside the box keep their values from `base`.
+std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const EnsembleSpec& spec);
+
+/// SplitMix64: a small, portable mixing function for derived seeds.
+std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t stream);
+/// Uniform double in [0, 1) from a 64-bit state, portable across platforms.
+double UniformUnit(std::uint64_t& state);
+
+}  // namespace asmc

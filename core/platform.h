@@ -1,0 +1,56 @@
+#pragma once
+/// Physical parameters of the two-wheel platform (MODEL.md section 1, paper
+/// Table 1) and the reduced inertia H = N^T M N (MODEL.md section 2).
+/// SI units throughout. Wheel 1 is the right wheel, wheel 2 the left.
+
+#include <array>
+#include <string>
+
+namespace asmc {
+
+struct PlatformParams {
+  double r = 0.1;                              ///< wheel radius [m]
+  double b = 0.15;                             ///< half the distance between the wheels [m]
+  double d = 0.5;                              ///< look-ahead distance P0 -> Pc [m]
+  double m_c = 94.0;                           ///< chassis mass [kg]
+  double m_w = 5.0;                            ///< mass of one wheel [kg]
+  double I_zzc = 6.609;                        ///< chassis yaw inertia about P0 [kg m^2]
+  double I_zzw = 0.010;                        ///< wheel inertia about a vertical axis [kg m^2]
+  double I_yy = 0.139;                         ///< wheel spin inertia [kg m^2]
+  double a = 0.0;                              ///< chassis centre of mass ahead of P0 [m]
+  std::array<double, 2> F_v{0.0, 0.0};         ///< viscous friction per wheel [N m s/rad]
+  std::array<double, 2> F_s{0.0, 0.0};         ///< Coulomb friction per wheel [N m]
+  std::array<double, 2> tau_offset{0.0, 0.0};  ///< constant torque offset per wheel [N m]
+
+  /// c = r / (2 b) (paper eq. 4).
+  double c() const { return r / (2.0 * b); }
+  /// Total mass m = m_c + 2 m_w [kg].
+  double TotalMass() const { return m_c + 2.0 * m_w; }
+  /// Yaw inertia I = I_zzc + m_c a^2 + 2 m_w b^2 + 2 I_zzw [kg m^2].
+  double YawInertia() const { return I_zzc + m_c * a * a + 2.0 * m_w * b * b + 2.0 * I_zzw; }
+
+  /// Empty when every parameter is physically admissible, else a message
+  /// naming the first bad parameter and what is allowed (key names as in
+  /// the scenario file).
+  std::string Validate() const;
+};
+
+/// Paper Table 1 nominal values, no friction.
+PlatformParams PaperNominalPlatform();
+/// Paper Table 2 upper values (m_c = 188, I_zzc = 13.218, I_yy = 0.278) with
+/// MODEL.md section 5 friction F_v = 0.5, F_s = 1.0 on each wheel.
+PlatformParams PaperUpperPlatform();
+
+/// The entries of the constant reduced inertia H (MODEL.md section 2):
+/// H = [h11 h12; h12 h11], plus the coefficient m_c a of the Coriolis term.
+/// These are the base parameters that wheel signals can identify.
+template <typename T>
+struct WheelInertia {
+  T h11;  ///< m r^2/4 + I c^2 + I_yy [kg m^2]
+  T h12;  ///< m r^2/4 - I c^2 [kg m^2]
+  T mca;  ///< m_c a [kg m]
+};
+
+WheelInertia<double> ReducedInertia(const PlatformParams& p);
+
+}  // namespace asmc

@@ -1,0 +1,89 @@
+#include "core/scenario.h"
+
+#include <stdexcept>
+
+#include "core/parallel.h"
+
+namespace asmc {
+
+const char* ToString(TrajectoryType t) {
+  switch (t) {
+    case TrajectoryType::kInfinity:
+      return "infinity";
+    case TrajectoryType::kCircle:
+      return "circle";
+    case TrajectoryType::kWaypoints:
+      return "waypoints";
+  }
+  return "?";
+}
+
+bool ParseTrajectoryType(const std::string& text, TrajectoryType* out) {
+  for (TrajectoryType t : {TrajectoryType::kInfinity, TrajectoryType::kCircle, TrajectoryType::kWaypoints}) {
+    if (text == ToString(t)) {
+      *out = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::unique_ptr<Trajectory> MakeTrajectory(const TrajectoryConfig& config) {
+  switch (config.type) {
+    case TrajectoryType::kInfinity:
+    case TrajectoryType::kCircle: {
+      if (std::string msg = config.shape.Validate(); !msg.empty())
+        throw std::invalid_argument("trajectory." + msg);
+      if (config.type == TrajectoryType::kInfinity) return std::make_unique<InfinityTrajectory>(config.shape);
+      return std::make_unique<CircleTrajectory>(config.shape);
+    }
+    case TrajectoryType::kWaypoints:
+      return std::make_unique<SplineTrajectory>(config.t, config.x, config.y);
+  }
+  throw std::invalid_argument("trajectory.type: unknown");
+}
+
+std::string Scenario::Validate() const {
+  if (std::string m = plant.Validate(); !m.empty()) return "plant." + m;
+  if (std::string m = nominal.Validate(); !m.empty()) return "nominal." + m;
+  if (std::string m = controller.Validate(); !m.empty()) return "controller." + m;
+  if (trajectory.type != TrajectoryType::kWaypoints) {
+    if (std::string m = trajectory.shape.Validate(); !m.empty()) return "trajectory." + m;
+  } else if (trajectory.t.size() < 2) {
+    return "trajectory.file: a waypoint file with at least 2 points is required";
+  }
+  if (std::string m = simulation.Validate(); !m.empty()) return "simulation." + m;
+  if (std::string m = initial.Validate(); !m.empty()) return "initial." + m;
+  if (std::string m = metrics.Validate(); !m.empty()) return "metrics." + m;
+  if (std::string m = ensemble.Validate(); !m.empty()) return "ensemble." + m;
+  return {};
+}
+
+RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant, std::uint64_t noise_seed,
+                      std::vector<LogRow>* log) {
+  const PlatformParams& p = plant ? *plant : scenario.plant;
+  if (std::string m = p.Validate(); !m.empty()) throw std::invalid_argument("plant." + m);
+  const auto controller = MakeController(scenario.controller, scenario.nominal);
+  const auto trajectory = MakeTrajectory(scenario.trajectory);
+  SimOptions sim = scenario.simulation;
+  if (noise_seed != 0) sim.noise.seed = noise_seed;
+  return Simulate(MakeWheelModel(p), *controller, *trajectory, sim, scenario.metrics, scenario.initial, log);
+}
+
+std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
+                                         int threads) {
+  const auto controller = MakeController(scenario.controller, scenario.nominal);
+  const auto trajectory = MakeTrajectory(scenario.trajectory);
+  std::vector<RunMetrics> results(members.size());
+  ParallelFor(static_cast<int>(members.size()), threads, [&](int i) {
+    const EnsembleMember& m = members[static_cast<std::size_t>(i)];
+    SimOptions sim = scenario.simulation;
+    sim.noise.seed = m.noise_seed;
+    results[static_cast<std::size_t>(i)] =
+        Simulate(MakeWheelModel(m.plant), *controller, *trajectory, sim, scenario.metrics, scenario.initial)
+            .metrics;
+  });
+  return results;
+}
+
+}  // namespace asmc

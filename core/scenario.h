@@ -1,0 +1,59 @@
+#pragma once
+/// A scenario: the true plant, the controller's nominal model, the
+/// controller, the reference, the simulation and metric options, and the
+/// uncertainty ensemble used for tuning and validation. It is plain data;
+/// reading it from files is the front end's job.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/controller.h"
+#include "core/ensemble.h"
+#include "core/platform.h"
+#include "core/simulator.h"
+#include "core/trajectory.h"
+
+namespace asmc {
+
+enum class TrajectoryType { kInfinity, kCircle, kWaypoints };
+const char* ToString(TrajectoryType t);
+bool ParseTrajectoryType(const std::string& text, TrajectoryType* out);
+
+struct TrajectoryConfig {
+  TrajectoryType type = TrajectoryType::kInfinity;
+  PeriodicShape shape;
+  std::string file;             ///< waypoint CSV path (kept for reports)
+  std::vector<double> t, x, y;  ///< waypoints, loaded by the front end
+};
+
+/// Throws std::invalid_argument when the config cannot make a trajectory.
+std::unique_ptr<Trajectory> MakeTrajectory(const TrajectoryConfig& config);
+
+struct Scenario {
+  std::string name = "custom";
+  std::string description;
+  PlatformParams plant = PaperUpperPlatform();
+  PlatformParams nominal = PaperNominalPlatform();
+  ControllerConfig controller;
+  TrajectoryConfig trajectory;
+  SimOptions simulation;
+  InitialState initial;
+  MetricsOptions metrics;
+  EnsembleSpec ensemble;
+
+  /// Empty when valid, else "section.key: what is allowed (got value)".
+  std::string Validate() const;
+};
+
+/// Runs the scenario's closed loop on `plant` (the scenario's own plant when
+/// null) with the given noise seed (the scenario's when 0).
+RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant = nullptr,
+                      std::uint64_t noise_seed = 0, std::vector<LogRow>* log = nullptr);
+
+/// Runs the scenario on every member, in parallel on `threads` threads
+/// (0 = all cores); result i belongs to member i whatever the thread count.
+std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
+                                         int threads);
+
+}  // namespace asmc
