@@ -1,0 +1,156 @@
+/// `asmc reproduce`: the paper's experiment (MODEL.md sections 5 and 7) on
+/// both built-in scenarios with the paper's gains, once with the paper's
+/// sign switching and once with sat switching, so the chattering of the
+/// sign law in discrete time is measured beside its smooth counterpart.
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/errors.h"
+#include "cli/file_io.h"
+#include "cli/plot.h"
+#include "cli/run_output.h"
+#include "core/parallel.h"
+
+namespace asmc::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Case {
+  std::string scenario;
+  Switching switching;
+  std::string folder;
+  Scenario sc;
+  std::vector<LogRow> log;
+  RunMetrics metrics;
+};
+
+std::string Fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+bool GainsInsideBounds(const Case& c) {
+  const auto& cfg = c.sc.controller;
+  for (int i = 0; i < 2; ++i)
+    if (c.metrics.k_lowest[i] < cfg.k_min[i] || c.metrics.k_highest[i] > cfg.k_max[i]) return false;
+  return true;
+}
+
+std::string SummaryMarkdown(const std::vector<Case>& cases, double sat_width) {
+  std::ostringstream md;
+  md << "| scenario | switching | \\|e\\| < 1 cm after [s] | reaching time of s [s] | tail RMS \\|e\\| [mm] "
+        "| tail max \\|e\\| [mm] | chattering [N m/s] | RMS torque [N m] | peak torque [N m] | k1 range | k2 "
+        "range "
+        "| k at K_max (k1/k2) |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Case& c : cases) {
+    const RunMetrics& m = c.metrics;
+    md << "| " << c.scenario << " | " << ToString(c.switching)
+       << (c.switching == Switching::kSign ? "" : " (w = " + Fmt("%g", sat_width) + " m/s)") << " | "
+       << (m.converged ? Fmt("%.2f", m.convergence_time) : std::string("not converged")) << " | "
+       << Fmt("%.3f", m.reaching_time) << " | " << Fmt("%.3f", 1e3 * m.tail_rms_error) << " | "
+       << Fmt("%.3f", 1e3 * m.tail_max_error) << " | " << Fmt("%.4g", m.chattering) << " | "
+       << Fmt("%.4g", m.torque_rms) << " | " << Fmt("%.4g", m.torque_peak) << " | "
+       << Fmt("%.2f", m.k_lowest[0]) << "-" << Fmt("%.2f", m.k_highest[0]) << " | "
+       << Fmt("%.2f", m.k_lowest[1]) << "-" << Fmt("%.2f", m.k_highest[1]) << " | "
+       << Fmt("%.0f", 100 * m.gain_at_max[0]) << " % / " << Fmt("%.0f", 100 * m.gain_at_max[1]) << " % |\n";
+  }
+  md << "\nAgainst what the paper reports (MODEL.md section 7):\n\n";
+  md << "| scenario | switching | paper: tracking within about 9 s | paper: s near zero within about 1 s "
+        "| paper: gains inside their bounds |\n|---|---|---|---|---|\n";
+  for (const Case& c : cases) {
+    const RunMetrics& m = c.metrics;
+    const bool track = m.converged && m.convergence_time <= 9.0;
+    const bool slide = m.reached && m.reaching_time <= 1.0;
+    md << "| " << c.scenario << " | " << ToString(c.switching) << " | " << (track ? "holds" : "does not hold")
+       << " (" << (m.converged ? Fmt("%.2f s", m.convergence_time) : std::string("not converged")) << ") | "
+       << (slide ? "holds" : "does not hold") << " (" << Fmt("%.3f s", m.reaching_time) << ") | "
+       << (GainsInsideBounds(c) ? "holds" : "does not hold") << " |\n";
+  }
+  return md.str();
+}
+
+}  // namespace
+
+int RunReproduce(const ReproduceArgs& args) {
+  if (!(args.sat_width > 0.0))
+    throw InputError("--sat-width: must be a number > 0 (got " + std::to_string(args.sat_width) + ")");
+  std::vector<Case> cases;
+  for (const char* name : {"paper-infinity", "paper-circle"}) {
+    for (Switching sw : {Switching::kSign, Switching::kSat}) {
+      Case c;
+      c.scenario = name;
+      c.switching = sw;
+      c.folder = std::string(name).substr(6) + "-" + ToString(sw);
+      ScenarioRequest req;
+      req.scenario = name;
+      req.sets = {std::string("controller.switching=") + ToString(sw)};
+      if (sw != Switching::kSign) req.sets.push_back("controller.width=" + Fmt("%.17g", args.sat_width));
+      c.sc = LoadScenario(req).scenario;
+      cases.push_back(std::move(c));
+    }
+  }
+  ParallelFor(static_cast<int>(cases.size()), args.threads, [&](int i) {
+    Case& c = cases[static_cast<std::size_t>(i)];
+    c.metrics = RunScenario(c.sc, nullptr, 0, &c.log).metrics;
+  });
+
+  EnsureDirectory(args.out_dir);
+  nlohmann::json all = nlohmann::json::array();
+  for (const Case& c : cases) {
+    const std::string dir = (fs::path(args.out_dir) / c.folder).string();
+    GainBounds bounds;
+    bounds.show = true;
+    for (int i = 0; i < 2; ++i) {
+      bounds.k_min[i] = c.sc.controller.k_min[i];
+      bounds.k_max[i] = c.sc.controller.k_max[i];
+    }
+    PlotRun(c.log, dir, c.scenario + ", " + ToString(c.switching) + " switching", bounds);
+    nlohmann::json j;
+    j["scenario"] = c.scenario;
+    j["switching"] = ToString(c.switching);
+    j["width"] = c.sc.controller.width;
+    j["controller"] = ToString(c.sc.controller.type);
+    j["metrics"] = MetricsToJson(c.metrics);
+    WriteJson((fs::path(dir) / "metrics.json").string(), j);
+    all.push_back(j);
+  }
+
+  // Chattering close-up: tau1 of sign against sat over 0.2 s mid-run.
+  for (std::size_t k = 0; k + 1 < cases.size(); k += 2) {
+    std::ostringstream data;
+    data.precision(9);
+    const auto& a = cases[k].log;
+    const auto& b = cases[k + 1].log;
+    for (std::size_t n = 0; n < a.size() && n < b.size(); ++n) {
+      if (a[n][0] < 15.0 || a[n][0] > 15.2) continue;
+      data << a[n][0] << ' ' << a[n][8] << ' ' << b[n][8] << ' ' << a[n][14] << ' ' << b[n][14] << '\n';
+    }
+    const TempDataFile file(args.out_dir, "chatter", data.str());
+    const std::string src = GnuplotQuote(file.path());
+    const std::string stem = cases[k].scenario.substr(6);
+    RenderFigures(
+        args.out_dir,
+        {{stem + "-chattering.png",
+          "set multiplot layout 2,1 title " +
+              GnuplotQuote(cases[k].scenario + ": sign against sat, t = 15.0-15.2 s") +
+              "\nset ylabel 'tau_1 [N m]'\nplot " + src + " u 1:2 w steps lw 1 t 'sign', " + src +
+              " u 1:3 w steps lw 2 t 'sat'\nset xlabel 't [s]'\nset ylabel 's_1 [m/s]'\nplot " + src +
+              " u 1:4 w l lw 1 t 'sign', " + src + " u 1:5 w l lw 2 t 'sat'\nunset multiplot"}});
+  }
+
+  WriteJson((fs::path(args.out_dir) / "metrics.json").string(), all);
+  WriteTextAtomically((fs::path(args.out_dir) / "summary.md").string(),
+                      SummaryMarkdown(cases, args.sat_width));
+  if (!args.quiet) std::cout << SummaryMarkdown(cases, args.sat_width) << "\n";
+  std::cout << "paper reproduction written to " << args.out_dir << "\n";
+  return kExitOk;
+}
+
+}  // namespace asmc::app

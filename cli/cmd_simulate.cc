@@ -1,0 +1,49 @@
+#include <cstdio>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "cli/plot.h"
+#include "cli/run_output.h"
+#include "core/scenario.h"
+
+namespace asmc::app {
+
+int RunSimulate(const SimulateArgs& args) {
+  const LoadedScenario loaded = LoadScenario(args.request);
+  const Scenario& sc = loaded.scenario;
+  const bool want_log = !args.out_csv.empty() || !args.plot_dir.empty();
+  std::vector<LogRow> log;
+  const RunResult result = RunScenario(sc, nullptr, 0, want_log ? &log : nullptr);
+
+  if (!args.out_csv.empty()) WriteLogCsv(args.out_csv, log);
+  if (!args.metrics_json.empty()) {
+    nlohmann::json j;
+    j["scenario"] = sc.name;
+    j["source"] = loaded.source;
+    j["controller"] = ToString(sc.controller.type);
+    j["switching"] = ToString(sc.controller.switching);
+    j["metrics"] = MetricsToJson(result.metrics);
+    WriteJson(args.metrics_json, j);
+  }
+  if (!args.plot_dir.empty()) {
+    GainBounds bounds;
+    bounds.show = sc.controller.type != ControllerType::kSmc;
+    for (int i = 0; i < 2; ++i) {
+      bounds.k_min[i] = sc.controller.k_min[i];
+      bounds.k_max[i] = sc.controller.k_max[i];
+    }
+    PlotRun(log, args.plot_dir, sc.name + " (" + ToString(sc.controller.switching) + ")", bounds);
+  }
+  if (!args.quiet) {
+    std::cout << "scenario " << sc.name << " (" << loaded.source << "), controller "
+              << ToString(sc.controller.type) << ", switching " << ToString(sc.controller.switching) << "\n"
+              << FormatMetrics(result.metrics);
+  }
+  if (result.metrics.diverged) {
+    std::cerr << "asmc: the run diverged: " << result.metrics.divergence_reason << "\n";
+    return kExitDiverged;
+  }
+  return kExitOk;
+}
+
+}  // namespace asmc::app

@@ -1,0 +1,93 @@
+#include "cli/config_schema.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace asmc::app {
+
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t sub = prev[j - 1] + (std::tolower(a[i - 1]) == std::tolower(b[j - 1]) ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string NearestKey(const std::string& key, const std::vector<std::string>& candidates) {
+  // Prefer candidates in the same section, then the smallest edit distance.
+  const std::string section = key.substr(0, key.rfind('.') == std::string::npos ? 0 : key.rfind('.'));
+  std::string best;
+  std::size_t best_score = static_cast<std::size_t>(-1);
+  for (const auto& c : candidates) {
+    std::size_t score = EditDistance(key, c) * 2;
+    const std::string csec = c.substr(0, c.rfind('.') == std::string::npos ? 0 : c.rfind('.'));
+    if (csec != section) score += 1;
+    if (score < best_score) {
+      best_score = score;
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::string Got(const YAML::Node& node) {
+  if (!node || node.IsNull()) return "(got nothing)";
+  if (node.IsScalar()) return "(got '" + node.Scalar() + "')";
+  if (node.IsSequence()) return "(got a list of " + std::to_string(node.size()) + ")";
+  return "(got a map)";
+}
+
+double ToFiniteNumber(const YAML::Node& node) {
+  if (!node.IsScalar()) throw ValueError("must be a number " + Got(node));
+  double v = 0.0;
+  try {
+    v = node.as<double>();
+  } catch (const YAML::Exception&) {
+    throw ValueError("must be a number " + Got(node));
+  }
+  if (!std::isfinite(v)) throw ValueError("must be a finite number " + Got(node));
+  return v;
+}
+
+std::array<double, 2> ToPair(const YAML::Node& node) {
+  if (node.IsScalar()) {
+    const double v = ToFiniteNumber(node);
+    return {v, v};
+  }
+  if (!node.IsSequence() || node.size() != 2)
+    throw ValueError("must be a number (both channels) or a list of 2 numbers " + Got(node));
+  try {
+    return {ToFiniteNumber(node[0]), ToFiniteNumber(node[1])};
+  } catch (const ValueError&) {
+    throw ValueError("must be a list of 2 finite numbers " + Got(node.IsScalar() ? node : node[0]));
+  }
+}
+
+long ToInteger(const YAML::Node& node) {
+  const double v = ToFiniteNumber(node);
+  if (std::floor(v) != v || std::abs(v) > 9.0e15) throw ValueError("must be a whole number " + Got(node));
+  return static_cast<long>(v);
+}
+
+bool ToBool(const YAML::Node& node) {
+  if (!node.IsScalar()) throw ValueError("must be true or false " + Got(node));
+  try {
+    return node.as<bool>();
+  } catch (const YAML::Exception&) {
+    throw ValueError("must be true or false " + Got(node));
+  }
+}
+
+std::string ToText(const YAML::Node& node) {
+  if (!node.IsScalar()) throw ValueError("must be a text value " + Got(node));
+  return node.Scalar();
+}
+
+}  // namespace asmc::app

@@ -1,0 +1,131 @@
+#pragma once
+/// A table of dotted keys ("plant.m_c") that a YAML document or a
+/// `--set key=value` override may set on a target struct. Unknown keys are
+/// errors that name the nearest valid key; every error names its source.
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <functional>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cli/errors.h"
+
+namespace asmc::app {
+
+/// Thrown by value converters: what the value must be ("must be a number").
+class ValueError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Where each key got its value: file path or "--set".
+using Provenance = std::map<std::string, std::string>;
+
+/// Levenshtein distance, for "did you mean".
+std::size_t EditDistance(const std::string& a, const std::string& b);
+/// The candidate closest to `key`.
+std::string NearestKey(const std::string& key, const std::vector<std::string>& candidates);
+
+// Converters shared by every schema. Each throws ValueError.
+double ToFiniteNumber(const YAML::Node& node);
+std::array<double, 2> ToPair(const YAML::Node& node);  ///< scalar (both) or [a, b]
+long ToInteger(const YAML::Node& node);
+bool ToBool(const YAML::Node& node);
+std::string ToText(const YAML::Node& node);
+/// "what (got 'x')" for the scalar in node, for error messages.
+std::string Got(const YAML::Node& node);
+
+template <typename Target>
+class ConfigSchema {
+ public:
+  using Setter = std::function<void(Target&, const YAML::Node&)>;
+
+  void Add(const std::string& key, Setter setter) {
+    fields_[key] = std::move(setter);
+    for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1))
+      sections_.insert(key.substr(0, dot));
+  }
+
+  std::vector<std::string> Keys() const {
+    std::vector<std::string> keys;
+    for (const auto& [k, v] : fields_) keys.push_back(k);
+    return keys;
+  }
+
+  bool Has(const std::string& key) const { return fields_.count(key) > 0; }
+
+  /// Applies every key of a YAML map. `source` names the file in errors.
+  void ApplyDocument(Target& target, const YAML::Node& root, const std::string& source,
+                     Provenance& provenance) const {
+    if (!root || root.IsNull()) return;
+    if (!root.IsMap()) throw ValueErrorAt(source, "", "the document must be a map of keys");
+    ApplyMap(target, root, "", source, provenance);
+  }
+
+  /// Applies "key=value"; the value is read as YAML ("2", "[1, 2]", "sat").
+  void ApplyOverride(Target& target, const std::string& assignment, const std::string& source,
+                     Provenance& provenance) const {
+    const std::size_t eq = assignment.find('=');
+    if (eq == std::string::npos || eq == 0) throw ValueErrorAt(source, assignment, "expected key=value");
+    const std::string key = assignment.substr(0, eq);
+    const std::string text = assignment.substr(eq + 1);
+    if (!Has(key)) throw UnknownKey(source, key);
+    YAML::Node value;
+    try {
+      value = YAML::Load(text);
+    } catch (const YAML::Exception&) {
+      value = YAML::Node(text);
+    }
+    ApplyLeaf(target, key, value, source, provenance);
+  }
+
+ private:
+  static InputError ValueErrorAt(const std::string& source, const std::string& key, const std::string& what) {
+    return MakeInputError(source, key.empty() ? what : key + ": " + what);
+  }
+  InputError UnknownKey(const std::string& source, const std::string& key) const {
+    std::vector<std::string> candidates = Keys();
+    candidates.insert(candidates.end(), sections_.begin(), sections_.end());
+    return MakeInputError(source,
+                          "unknown key '" + key + "'; did you mean '" + NearestKey(key, candidates) + "'?");
+  }
+
+  void ApplyMap(Target& target, const YAML::Node& map, const std::string& prefix, const std::string& source,
+                Provenance& provenance) const {
+    for (const auto& kv : map) {
+      const std::string name = kv.first.Scalar();
+      const std::string key = prefix.empty() ? name : prefix + "." + name;
+      if (Has(key)) {
+        ApplyLeaf(target, key, kv.second, source, provenance);
+      } else if (sections_.count(key)) {
+        if (!kv.second.IsMap() && !kv.second.IsNull())
+          throw ValueErrorAt(source, key, "is a section: expected a map of keys under it");
+        if (kv.second.IsMap()) ApplyMap(target, kv.second, key, source, provenance);
+      } else {
+        throw UnknownKey(source, key);
+      }
+    }
+  }
+
+  void ApplyLeaf(Target& target, const std::string& key, const YAML::Node& value, const std::string& source,
+                 Provenance& provenance) const {
+    try {
+      fields_.at(key)(target, value);
+    } catch (const ValueError& e) {
+      throw ValueErrorAt(source, key, e.what());
+    } catch (const YAML::Exception& e) {
+      throw ValueErrorAt(source, key, std::string("cannot read the value (") + e.msg + ")");
+    }
+    provenance[key] = source;
+  }
+
+  std::map<std::string, Setter> fields_;
+  std::set<std::string> sections_;
+};
+
+}  // namespace asmc::app

@@ -1,0 +1,10 @@
+# Writes OUTPUT, a C++ file defining BuiltinScenarios() from the YAML files in INPUTS.
+set(body "")
+string(REPLACE "|" ";" files "${INPUTS}")
+foreach(f ${files})
+  get_filename_component(name ${f} NAME_WE)
+  file(READ ${f} text)
+  string(APPEND body "    {\"${name}\", R\"asmc_yaml(${text})asmc_yaml\"},\n")
+endforeach()
+file(WRITE ${OUTPUT}.tmp "// Generated from scenarios/*.yaml; do not edit.\n#include \"cli/builtin_scenarios.h\"\n\nnamespace asmc::app {\n\nconst std::vector<BuiltinScenario>& BuiltinScenarios() {\n  static const std::vector<BuiltinScenario> all = {\n${body}  };\n  return all;\n}\n\n}  // namespace asmc::app\n")
+file(COPY_FILE ${OUTPUT}.tmp ${OUTPUT} ONLY_IF_DIFFERENT)

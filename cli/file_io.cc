@@ -1,0 +1,160 @@
+#include "cli/file_io.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "cli/errors.h"
+
+namespace asmc::app {
+
+namespace fs = std::filesystem;
+
+std::string ReadTextFile(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw MakeInputError(path, "cannot read " + what + ": it is a folder");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MakeInputError(path, "cannot read " + what + " (" + std::strerror(errno) + ")");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw MakeInputError(path, "error while reading " + what);
+  return ss.str();
+}
+
+void EnsureDirectory(const std::string& path) {
+  if (path.empty()) return;
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec || !fs::is_directory(path))
+    throw MakeInputError(path, "cannot create folder (" + ec.message() + ")");
+}
+
+void WriteFileAtomically(const std::string& path, const std::function<void(const std::string&)>& writer) {
+  const fs::path target(path);
+  const fs::path parent = target.parent_path();
+  if (!parent.empty()) EnsureDirectory(parent.string());
+  std::random_device rd;
+  std::string name = ".";
+  name += target.filename().string();
+  name += ".tmp";
+  name += std::to_string(::getpid());
+  name += '_';
+  name += std::to_string(rd() % 1000000);
+  const std::string tmp = (parent / name).string();
+  try {
+    writer(tmp);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw MakeInputError(path, "cannot write output (" + ec.message() + ")");
+  }
+}
+
+void WriteTextAtomically(const std::string& path, const std::string& text) {
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw MakeInputError(path, std::string("cannot write output (") + std::strerror(errno) + ")");
+    out << text;
+    out.flush();
+    if (!out) throw MakeInputError(path, "cannot write output (write failed)");
+  });
+}
+
+int CsvTable::Column(const std::string& name) const {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+std::string CsvTable::HeaderList() const {
+  std::string s;
+  for (std::size_t i = 0; i < header.size(); ++i) s += (i ? ", " : "") + header[i];
+  return s;
+}
+
+namespace {
+
+std::string Trim(std::string_view s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r' || s[b] == '"')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r' || s[e - 1] == '"')) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+std::vector<std::string> SplitFields(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    out.push_back(Trim(std::string_view(line).substr(
+        start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+CsvTable ParseCsv(const std::string& text, const std::string& path) {
+  CsvTable table;
+  std::istringstream in(text);
+  std::string line;
+  long lineno = 0;
+  bool have_header = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!have_header) {
+      if (Trim(line).empty()) continue;
+      if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+      table.header = SplitFields(line);
+      for (const auto& h : table.header)
+        if (h.empty())
+          throw MakeInputError(path, "line " + std::to_string(lineno) + ": empty column name in the header");
+      have_header = true;
+      continue;
+    }
+    if (Trim(line).empty()) throw MakeInputError(path, "line " + std::to_string(lineno) + ": empty row");
+    const std::vector<std::string> fields = SplitFields(line);
+    if (fields.size() != table.header.size())
+      throw MakeInputError(path, "line " + std::to_string(lineno) + ": " + std::to_string(fields.size()) +
+                                     " fields, the header has " + std::to_string(table.header.size()));
+    std::vector<double> row(fields.size());
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const std::string& f = fields[i];
+      double v = 0.0;
+      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
+      if (f.empty() || ec != std::errc() || ptr != f.data() + f.size())
+        throw MakeInputError(path, "line " + std::to_string(lineno) + ", column '" + table.header[i] +
+                                       "': not a number ('" + f + "')");
+      if (!std::isfinite(v))
+        throw MakeInputError(path, "line " + std::to_string(lineno) + ", column '" + table.header[i] +
+                                       "': NaN or infinite value");
+      row[i] = v;
+    }
+    table.rows.push_back(std::move(row));
+    table.line.push_back(lineno);
+  }
+  if (!have_header) throw MakeInputError(path, "empty file: expected a header row and data rows");
+  return table;
+}
+
+CsvTable ReadCsv(const std::string& path, const std::string& what) {
+  return ParseCsv(ReadTextFile(path, what), path);
+}
+
+}  // namespace asmc::app

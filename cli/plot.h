@@ -1,0 +1,50 @@
+#pragma once
+/// Figures drawn with gnuplot (pngcairo or svg terminal).
+
+#include <string>
+#include <vector>
+
+#include "core/simulator.h"
+
+namespace asmc::app {
+
+/// One figure: the output file name (".png" or ".svg") and the gnuplot
+/// commands that draw it (after the terminal and output are set).
+struct Figure {
+  std::string file;
+  std::string commands;
+};
+
+/// Renders figures into `dir` with one gnuplot process. Each file appears
+/// atomically. Throws InputError when gnuplot is missing or fails.
+void RenderFigures(const std::string& dir, const std::vector<Figure>& figures);
+
+/// Writes data rows (whitespace separated) to a temporary file in `dir`
+/// that lives as long as the returned guard.
+class TempDataFile {
+ public:
+  TempDataFile(const std::string& dir, const std::string& stem, const std::string& text);
+  ~TempDataFile();
+  TempDataFile(const TempDataFile&) = delete;
+  TempDataFile& operator=(const TempDataFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+/// Gain bounds to draw on the gain figure (none for fixed-gain SMC).
+struct GainBounds {
+  bool show = false;
+  double k_min[2] = {0, 0}, k_max[2] = {0, 0};
+};
+
+/// The run figures: trajectory.png (Pc and P0 against the reference),
+/// errors.png (e1, e2), gains.png (k1, k2), sliding.png (s1, s2), torques.png.
+void PlotRun(const std::vector<LogRow>& log, const std::string& dir, const std::string& title,
+             const GainBounds& bounds);
+
+/// gnuplot-safe quoting of a title or path.
+std::string GnuplotQuote(const std::string& text);
+
+}  // namespace asmc::app

@@ -1,0 +1,103 @@
+#include "cli/run_output.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "cli/file_io.h"
+
+namespace asmc::app {
+
+std::string LogToCsv(const std::vector<LogRow>& log) {
+  std::string out;
+  out.reserve(log.size() * 18 * 14 + 128);
+  out += kLogHeader;
+  out += '\n';
+  char buf[32];
+  for (const LogRow& row : log) {
+    for (std::size_t j = 0; j < row.size(); ++j) {
+      const int n = std::snprintf(buf, sizeof buf, j == 0 ? "%.6f" : "%.9g", row[j]);
+      out.append(buf, static_cast<std::size_t>(n));
+      out += j + 1 < row.size() ? ',' : '\n';
+    }
+  }
+  return out;
+}
+
+void WriteLogCsv(const std::string& path, const std::vector<LogRow>& log) {
+  WriteTextAtomically(path, LogToCsv(log));
+}
+
+nlohmann::json MetricsToJson(const RunMetrics& m) {
+  nlohmann::json j;
+  j["duration_s"] = m.duration;
+  j["steps"] = m.steps;
+  j["diverged"] = m.diverged;
+  if (m.diverged) j["divergence_reason"] = m.divergence_reason;
+  j["tail_rms_error_m"] = m.tail_rms_error;
+  j["tail_max_error_m"] = m.tail_max_error;
+  j["max_error_m"] = m.max_error;
+  j["ise_m2s"] = m.ise;
+  j["iae_ms"] = m.iae;
+  j["convergence_time_s"] = m.convergence_time;
+  j["converged"] = m.converged;
+  j["reaching_time_s"] = m.reaching_time;
+  j["reached"] = m.reached;
+  j["effort_N2m2s"] = m.effort;
+  j["torque_rms_Nm"] = m.torque_rms;
+  j["torque_peak_Nm"] = m.torque_peak;
+  j["chattering_Nm_per_s"] = m.chattering;
+  if (m.has_gain_bounds) {
+    j["gain_at_min_fraction"] = {m.gain_at_min[0], m.gain_at_min[1]};
+    j["gain_at_max_fraction"] = {m.gain_at_max[0], m.gain_at_max[1]};
+  } else {
+    j["gain_at_min_fraction"] = nullptr;
+    j["gain_at_max_fraction"] = nullptr;
+  }
+  j["k_lowest"] = {m.k_lowest[0], m.k_lowest[1]};
+  j["k_highest"] = {m.k_highest[0], m.k_highest[1]};
+  return j;
+}
+
+std::string FormatMetrics(const RunMetrics& m) {
+  std::ostringstream os;
+  char line[256];
+  std::snprintf(line, sizeof line, "  run:               %.3f s, %ld control steps%s\n", m.duration, m.steps,
+                m.diverged ? ", DIVERGED" : "");
+  os << line;
+  if (m.diverged) os << "  divergence:        " << m.divergence_reason << "\n";
+  std::snprintf(line, sizeof line, "  tail error:        RMS %.3g m, max %.3g m (last third)\n",
+                m.tail_rms_error, m.tail_max_error);
+  os << line;
+  std::snprintf(line, sizeof line, "  ISE / IAE:         %.4g m^2 s / %.4g m s\n", m.ise, m.iae);
+  os << line;
+  std::snprintf(line, sizeof line, "  convergence time:  %.3f s%s\n", m.convergence_time,
+                m.converged ? "" : " (not converged at the end)");
+  os << line;
+  std::snprintf(line, sizeof line, "  reaching time:     %.3f s%s\n", m.reaching_time,
+                m.reached ? "" : " (s never entered the layer)");
+  os << line;
+  std::snprintf(line, sizeof line,
+                "  torque:            RMS %.4g N m, peak %.4g N m, effort %.4g N^2 m^2 s\n", m.torque_rms,
+                m.torque_peak, m.effort);
+  os << line;
+  std::snprintf(line, sizeof line, "  chattering:        %.4g N m/s (total variation of tau per second)\n",
+                m.chattering);
+  os << line;
+  std::snprintf(line, sizeof line, "  gains k1, k2:      [%.4g, %.4g], [%.4g, %.4g]", m.k_lowest[0],
+                m.k_highest[0], m.k_lowest[1], m.k_highest[1]);
+  os << line;
+  if (m.has_gain_bounds) {
+    std::snprintf(line, sizeof line, "; at K_min %.0f%% / %.0f%%, at K_max %.0f%% / %.0f%% of steps",
+                  100 * m.gain_at_min[0], 100 * m.gain_at_min[1], 100 * m.gain_at_max[0],
+                  100 * m.gain_at_max[1]);
+    os << line;
+  }
+  os << "\n";
+  return os.str();
+}
+
+void WriteJson(const std::string& path, const nlohmann::json& j) {
+  WriteTextAtomically(path, j.dump(2) + "\n");
+}
+
+}  // namespace asmc::app

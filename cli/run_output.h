@@ -1,0 +1,24 @@
+#pragma once
+/// Writing what a run produced: the log CSV, metrics JSON, a text summary.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/metrics.h"
+#include "core/simulator.h"
+
+namespace asmc::app {
+
+/// The log as CSV with the kLogHeader columns.
+std::string LogToCsv(const std::vector<LogRow>& log);
+void WriteLogCsv(const std::string& path, const std::vector<LogRow>& log);
+
+nlohmann::json MetricsToJson(const RunMetrics& m);
+/// A few lines a control engineer reads first.
+std::string FormatMetrics(const RunMetrics& m);
+
+/// Writes JSON (pretty, 2 spaces) atomically.
+void WriteJson(const std::string& path, const nlohmann::json& j);
+
+}  // namespace asmc::app
