@@ -1,0 +1,27 @@
+include(GoogleTest)
+
+# Core tests: physics and contracts of the model, controllers, simulator,
+# metrics and ensembles. Labelled "core"; the sanitizer build runs them.
+function(asmc_test name)
+  cmake_parse_arguments(T "" "LABEL" "LIBS" ${ARGN})
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main asmc_warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+asmc_test(platform_test LABEL core LIBS asmc::core)
+asmc_test(dynamics_test LABEL core LIBS asmc::core)
+asmc_test(trajectory_test LABEL core LIBS asmc::core)
+asmc_test(controller_test LABEL core LIBS asmc::core)
+asmc_test(simulator_test LABEL core LIBS asmc::core)
+asmc_test(ensemble_test LABEL core LIBS asmc::core)
+asmc_test(paper_scenarios_test LABEL core LIBS asmc::app)
+
+asmc_test(scenario_io_test LABEL cli LIBS asmc::app)
+asmc_test(cli_test LABEL cli LIBS asmc::app)
+target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>")
+add_dependencies(cli_test asmc)
+
+# Everything labelled "core", for the sanitizer build of the test command.
+add_custom_target(core_tests DEPENDS
+  platform_test dynamics_test trajectory_test controller_test simulator_test ensemble_test paper_scenarios_test)

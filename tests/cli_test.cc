@@ -1,0 +1,195 @@
+// The asmc binary end to end: outputs of a good run, and for each bad input
+// one error line, a non-zero exit and no output file.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("asmc_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result Run(const std::string& args) {
+    const std::string out = (dir_ / "stdout.txt").string(), err = (dir_ / "stderr.txt").string();
+    const std::string cmd = std::string(ASMC_BINARY) + " " + args + " >" + out + " 2>" + err;
+    const int status = std::system(cmd.c_str());
+    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+
+  static std::string Slurp(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  /// Every file under dir_ except the inputs written by the test.
+  std::vector<std::string> Outputs(const std::vector<std::string>& inputs) {
+    std::vector<std::string> found;
+    for (const auto& e : fs::recursive_directory_iterator(dir_)) {
+      const std::string p = e.path().string();
+      if (std::find(inputs.begin(), inputs.end(), p) == inputs.end()) found.push_back(p);
+    }
+    return found;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(CliTest, SimulateWritesLogMetricsAndFigures) {
+  const std::string csv = (dir_ / "run.csv").string();
+  const std::string metrics = (dir_ / "m.json").string();
+  const std::string plots = (dir_ / "plots").string();
+  const Result r =
+      Run("simulate --scenario paper-circle --set simulation.duration=3 --set controller.switching=sat "
+          "--out " +
+          csv + " --metrics " + metrics + " --plot " + plots);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,x,y,phi,theta1,theta2,omega1,omega2,tau1,tau2,yd1,yd2,e1,e2,s1,s2,k1,k2");
+  long rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 3000);
+  const auto j = nlohmann::json::parse(Slurp(metrics));
+  EXPECT_EQ(j["scenario"], "paper-circle");
+  EXPECT_EQ(j["switching"], "sat");
+  EXPECT_FALSE(j["metrics"]["diverged"].get<bool>());
+  for (const char* fig : {"trajectory.png", "errors.png", "gains.png", "sliding.png", "torques.png"}) {
+    const fs::path p = fs::path(plots) / fig;
+    ASSERT_TRUE(fs::exists(p)) << p;
+    std::ifstream png(p, std::ios::binary);
+    char magic[4] = {};
+    png.read(magic, 4);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  }
+  // No temporary files are left behind.
+  for (const auto& e : fs::recursive_directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST_F(CliTest, GainsFileChangesTheController) {
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05, "note": "extra keys are fine"})");
+  const std::string m1 = (dir_ / "a.json").string(), m2 = (dir_ / "b.json").string();
+  ASSERT_EQ(Run("simulate --set simulation.duration=5 --metrics " + m1).code, 0);
+  ASSERT_EQ(Run("simulate --set simulation.duration=5 --gains " + gains + " --metrics " + m2).code, 0);
+  const auto a = nlohmann::json::parse(Slurp(m1)), b = nlohmann::json::parse(Slurp(m2));
+  EXPECT_EQ(b["switching"], "tanh");
+  EXPECT_LT(b["metrics"]["convergence_time_s"].get<double>(),
+            a["metrics"]["convergence_time_s"].get<double>());
+}
+
+struct BadInput {
+  const char* name;
+  const char* yaml;    // scenario file content, or nullptr to use `args` alone
+  const char* args;    // extra arguments
+  const char* expect;  // substring of the error line
+};
+
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.name; }
+
+class CliBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
+
+TEST_P(CliBadInputTest, OneLineNonZeroExitNothingWritten) {
+  const BadInput& c = GetParam();
+  std::vector<std::string> inputs;
+  std::string args = "simulate";
+  if (c.yaml) {
+    const std::string path = Write("bad.yaml", c.yaml);
+    inputs.push_back(path);
+    args += " --scenario " + path;
+  }
+  args += std::string(" ") + c.args;
+  args += " --out " + (dir_ / "run.csv").string() + " --metrics " + (dir_ / "m.json").string() + " --plot " +
+          (dir_ / "plots").string();
+  const Result r = Run(args);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("asmc: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+  EXPECT_TRUE(Outputs(inputs).empty()) << Outputs(inputs).front();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Inputs, CliBadInputTest,
+    ::testing::Values(
+        BadInput{"MissingScenario", nullptr, "--scenario /nonexistent/s.yaml",
+                 "/nonexistent/s.yaml: no such scenario file"},
+        BadInput{"YamlSyntax", "plant: {m_c: 3\n", "", "YAML syntax error"},
+        BadInput{"UnknownKey", "plant:\n  I_zz: 3\n", "",
+                 "unknown key 'plant.I_zz'; did you mean 'plant.I_zzc'?"},
+        BadInput{"NegativeMass", "plant: {m_c: -1}\n", "",
+                 "bad.yaml: plant.m_c: must be a finite number > 0 (got -1)"},
+        BadInput{"ZeroInertia", "nominal: {I_zzc: 0}\n", "", "nominal.I_zzc: must be a finite number > 0"},
+        BadInput{"ZeroRadius", "plant: {r: 0}\n", "", "plant.r: must be a finite number > 0"},
+        BadInput{"ZeroPeriod", nullptr, "--set simulation.control_period=0",
+                 "--set: simulation.control_period: must be a finite number > 0"},
+        BadInput{"ZeroDuration", nullptr, "--set simulation.duration=0",
+                 "--set: simulation.duration: must be a finite number > 0"},
+        BadInput{"ZeroTrajectoryPeriod", "trajectory: {period: -30}\n", "",
+                 "trajectory.period: must be a finite number > 0"},
+        BadInput{"ZeroLookAhead", "plant: {d: 0}\n", "",
+                 "plant.d: must be a finite non-zero number (at d = 0 the decoupling matrix J is singular)"},
+        BadInput{"NaN", nullptr, "--set plant.I_yy=.nan", "--set: plant.I_yy: must be a finite number"},
+        BadInput{"KminAboveKmax", nullptr, "--set controller.k_min=[30,20]",
+                 "--set: controller.k_min[0]: must not exceed k_max[0]"},
+        BadInput{"BadSwitching", nullptr, "--set controller.switching=signum",
+                 "controller.switching: must be one of sign, sat, tanh"},
+        BadInput{"MissingGains", nullptr, "--gains /nonexistent/g.json",
+                 "/nonexistent/g.json: cannot read gain file"}),
+    [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
+
+TEST_F(CliTest, ScenariosListAndShow) {
+  Result r = Run("scenarios");
+  ASSERT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, "paper-circle\npaper-infinity\n");
+  r = Run("scenarios --show paper-circle");
+  ASSERT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("type: circle"), std::string::npos);
+  r = Run("scenarios --show nope");
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST_F(CliTest, DivergedRunIsReportedNotCrashed) {
+  const std::string m = (dir_ / "m.json").string();
+  const Result r =
+      Run("simulate --set simulation.torque_limit=0.5 --set simulation.divergence_bound=0.8 "
+          "--set trajectory.type=circle --metrics " +
+          m);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("diverged"), std::string::npos);
+  const auto j = nlohmann::json::parse(Slurp(m));
+  EXPECT_TRUE(j["metrics"]["diverged"].get<bool>());
+}
+
+}  // namespace

@@ -1,0 +1,206 @@
+#include "core/controller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/simulator.h"
+
+namespace asmc {
+namespace {
+
+TEST(ControllerTest, SwitchingFunctions) {
+  EXPECT_EQ(SwitchingFunction(Switching::kSign, 0.1, 0.003), 1.0);
+  EXPECT_EQ(SwitchingFunction(Switching::kSign, 0.1, -2.0), -1.0);
+  EXPECT_EQ(SwitchingFunction(Switching::kSign, 0.1, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(SwitchingFunction(Switching::kSat, 0.1, 0.05), 0.5);
+  EXPECT_EQ(SwitchingFunction(Switching::kSat, 0.1, -0.5), -1.0);
+  EXPECT_DOUBLE_EQ(SwitchingFunction(Switching::kTanh, 0.1, 0.05), std::tanh(0.5));
+}
+
+TEST(ControllerTest, ParseNames) {
+  Switching s;
+  EXPECT_TRUE(ParseSwitching("tanh", &s));
+  EXPECT_EQ(s, Switching::kTanh);
+  EXPECT_FALSE(ParseSwitching("sgn", &s));
+  ControllerType t;
+  EXPECT_TRUE(ParseControllerType("asmc-projected", &t));
+  EXPECT_EQ(t, ControllerType::kAsmcProjected);
+  EXPECT_FALSE(ParseControllerType("pid", &t));
+}
+
+TEST(ControllerTest, ValidateRejectsBadConfigs) {
+  ControllerConfig c;
+  c.k_min = {30, 20};
+  EXPECT_EQ(c.Validate().rfind("k_min[0]: must not exceed k_max[0]", 0), 0u) << c.Validate();
+  c = ControllerConfig{};
+  c.lambda[1] = 0;
+  EXPECT_EQ(c.Validate().rfind("lambda[1]:", 0), 0u);
+  c = ControllerConfig{};
+  c.switching = Switching::kSat;
+  c.width = 0;
+  EXPECT_EQ(c.Validate().rfind("width:", 0), 0u);
+  c = ControllerConfig{};
+  c.epsilon[0] = std::nan("");
+  EXPECT_EQ(c.Validate().rfind("epsilon[0]:", 0), 0u);
+  EXPECT_TRUE(ControllerConfig{}.Validate().empty());
+  PlatformParams bad;
+  bad.d = 0;
+  EXPECT_THROW(MakeController(ControllerConfig{}, bad), std::invalid_argument);
+}
+
+/// With the exact plant as its model and no friction, the feedback
+/// linearisation is exact: the commanded torque produces y_ddot = u0 + us.
+TEST(ControllerTest, ExactModelLinearisesTheOutput) {
+  PlatformParams p = PaperUpperPlatform();
+  p.F_v = {0, 0};
+  p.F_s = {0, 0};
+  p.a = 0.06;  // exercise C0 too
+  ControllerConfig cfg;
+  cfg.switching = Switching::kTanh;
+  cfg.width = 0.1;
+  const auto ctrl = MakeController(cfg, p);
+  const WheelModel<double> m = MakeWheelModel(p);
+  ControllerState st;
+  ctrl->Reset(st);
+  const double x[kStateSize] = {0.1, 0.2, 0.8, 0, 0, 2.0, 1.0};
+  const ReferencePoint ref{{0.3, 0.4}, {0.2, 0.1}, {-0.05, 0.02}};
+  ControlOutput out;
+  ctrl->Step(x, ref, 1e-3, st, out);
+  // y_ddot = J_dot omega + J omega_dot must equal -Lambda e_dot + y_d_ddot - k tanh(s/w).
+  const double cp = std::cos(x[kPhi]), sp = std::sin(x[kPhi]);
+  const OutputJacobian J = MakeOutputJacobian(p.r, p.c(), p.d, cp, sp);
+  double jdw[2], wd[2];
+  OutputJacobianRate(p.r, p.c(), p.d, cp, sp, x + kOmega1, jdw);
+  WheelAcceleration(m, x + kOmega1, out.tau, wd);
+  const double yddot[2] = {jdw[0] + J.j11 * wd[0] + J.j12 * wd[1], jdw[1] + J.j21 * wd[0] + J.j22 * wd[1]};
+  for (int i = 0; i < 2; ++i) {
+    const double edot = out.s[i] - cfg.lambda[i] * out.e[i];
+    const double expect = -cfg.lambda[i] * edot + ref.a[i] - out.k[i] * std::tanh(out.s[i] / cfg.width);
+    EXPECT_NEAR(yddot[i], expect, 1e-10);
+  }
+}
+
+/// Exact nominal parameters, no friction, smooth switching: s reaches the
+/// boundary layer quickly, then e decays at the rate Lambda sets.
+TEST(ControllerTest, SlidingThenErrorDecaysAtLambdaRate) {
+  PlatformParams p = PaperUpperPlatform();
+  p.F_v = {0, 0};
+  p.F_s = {0, 0};
+  ControllerConfig cfg;
+  cfg.lambda = {0.8, 1.6};
+  cfg.switching = Switching::kTanh;
+  cfg.width = 0.05;
+  cfg.gamma = {0, 0};  // hold the gains: this test is about the surface
+  const auto ctrl = MakeController(cfg, p);
+  PeriodicShape shape;
+  shape.amplitude = 1.0;
+  shape.period = 1e9;  // a reference that does not move: y_d = (1, 0)
+  const CircleTrajectory traj(shape);
+  SimOptions opt;
+  opt.duration = 8.0;
+  InitialState init;  // Pc(0) = (0.5, 0): e(0) = (-0.5, 0)
+  init.y = 0.3;       // e2(0) = 0.3
+  std::vector<LogRow> log;
+  const RunResult res = Simulate(MakeWheelModel(p), *ctrl, traj, opt, MetricsOptions{}, init, &log);
+  ASSERT_FALSE(res.metrics.diverged);
+  // Reaching: |s| is inside the tanh layer within 0.1 s.
+  EXPECT_LT(res.metrics.reaching_time, 0.1);
+  for (const LogRow& r : log) {
+    if (r[0] < 0.5) continue;
+    EXPECT_LT(std::abs(r[14]), 1e-3) << "t=" << r[0];
+    EXPECT_LT(std::abs(r[15]), 1e-3) << "t=" << r[0];
+  }
+  // Decay rate of each channel between t = 1 s and t = 4 s.
+  const std::size_t i1 = 1000, i2 = 4000;
+  for (int ch = 0; ch < 2; ++ch) {
+    const double rate = -std::log(std::abs(log[i2][12 + ch] / log[i1][12 + ch])) / (log[i2][0] - log[i1][0]);
+    EXPECT_NEAR(rate, cfg.lambda[ch], 0.02 * cfg.lambda[ch]) << "channel " << ch;
+  }
+}
+
+TEST(ControllerTest, PlestanLawGrowsOutsideAndShrinksInsideEpsilon) {
+  const PlatformParams p = PaperNominalPlatform();
+  ControllerConfig cfg;  // gamma (3, 4), epsilon 0.02, k_init (15, 20)
+  const auto ctrl = MakeController(cfg, p);
+  ControllerState st;
+  ctrl->Reset(st);
+  EXPECT_EQ(st.mu[0], 15.0);
+  ControlOutput out;
+  // At rest at the origin, reference ahead: |s| > epsilon on channel 1.
+  const double x[kStateSize] = {0, 0, 0, 0, 0, 0, 0};
+  const ReferencePoint far{{0.5 + 0.1, 0.0}, {0, 0}, {0, 0}};  // e1 = -0.1, s1 = -0.1
+  ctrl->Step(x, far, 0.01, st, out);
+  EXPECT_NEAR(out.s[0], -0.1, 1e-12);
+  EXPECT_NEAR(st.mu[0], 15.0 + 0.01 * 3.0 * 0.1, 1e-12);
+  const ReferencePoint near{{0.5 + 0.001, 0.0}, {0, 0}, {0, 0}};  // |s1| = 0.001 < epsilon
+  const double before = st.mu[0];
+  ctrl->Step(x, near, 0.01, st, out);
+  EXPECT_NEAR(st.mu[0], before - 0.01 * 3.0 * 0.001, 1e-12);
+}
+
+TEST(ControllerTest, UnboundedMuVersusProjectedMu) {
+  const PlatformParams p = PaperNominalPlatform();
+  ControllerConfig cfg;
+  cfg.gamma = {1000, 1000};
+  const double x[kStateSize] = {0, 0, 0, 0, 0, 0, 0};
+  const ReferencePoint far{{1.5, 1.0}, {0, 0}, {0, 0}};
+  ControlOutput out;
+  for (ControllerType type : {ControllerType::kAsmc, ControllerType::kAsmcProjected}) {
+    cfg.type = type;
+    const auto ctrl = MakeController(cfg, p);
+    ControllerState st;
+    ctrl->Reset(st);
+    for (int n = 0; n < 200; ++n) ctrl->Step(x, far, 1e-3, st, out);
+    // The gain used is clamped either way; mu only in the projected law.
+    EXPECT_LE(out.k[0], cfg.k_max[0]);
+    EXPECT_EQ(out.k[1], cfg.k_max[1]);
+    if (type == ControllerType::kAsmc)
+      EXPECT_GT(st.mu[1], cfg.k_max[1] + 10.0);
+    else
+      EXPECT_EQ(st.mu[1], cfg.k_max[1]);
+  }
+}
+
+TEST(ControllerTest, FixedGainSmcKeepsItsGain) {
+  const PlatformParams p = PaperNominalPlatform();
+  ControllerConfig cfg;
+  cfg.type = ControllerType::kSmc;
+  cfg.k = {12, 18};
+  const auto ctrl = MakeController(cfg, p);
+  EXPECT_FALSE(ctrl->AdaptsGains());
+  ControllerState st;
+  ctrl->Reset(st);
+  ControlOutput out;
+  const double x[kStateSize] = {0, 0, 0, 0, 0, 0, 0};
+  const ReferencePoint far{{1.5, 1.0}, {0, 0}, {0, 0}};
+  for (int n = 0; n < 100; ++n) {
+    ctrl->Step(x, far, 1e-3, st, out);
+    EXPECT_EQ(out.k[0], 12.0);
+    EXPECT_EQ(out.k[1], 18.0);
+  }
+}
+
+TEST(ControllerTest, FrictionCompensationAddsNominalFriction) {
+  PlatformParams p = PaperNominalPlatform();
+  p.F_v = {0.5, 0.7};
+  p.F_s = {1.0, 1.2};
+  ControllerConfig cfg;
+  const double x[kStateSize] = {0, 0, 0.2, 0, 0, 2.0, -1.0};
+  const ReferencePoint ref{{0.6, 0.1}, {0.1, 0}, {0, 0}};
+  ControllerState st;
+  ControlOutput plain, comp;
+  const auto a = MakeController(cfg, p);
+  a->Reset(st);
+  a->Step(x, ref, 1e-3, st, plain);
+  cfg.friction_compensation = true;
+  const auto b = MakeController(cfg, p);
+  b->Reset(st);
+  b->Step(x, ref, 1e-3, st, comp);
+  EXPECT_NEAR(comp.tau[0] - plain.tau[0], 0.5 * 2.0 + 1.0, 1e-12);
+  EXPECT_NEAR(comp.tau[1] - plain.tau[1], 0.7 * -1.0 - 1.2, 1e-12);
+}
+
+}  // namespace
+}  // namespace asmc

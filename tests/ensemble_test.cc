@@ -1,0 +1,107 @@
+#include "core/ensemble.h"
+
+#include <gtest/gtest.h>
+
+#include "core/scenario.h"
+
+namespace asmc {
+namespace {
+
+TEST(EnsembleTest, MembersLieInTheBoxAndDependOnlyOnSeedAndIndex) {
+  EnsembleSpec spec;
+  spec.size = 50;
+  spec.seed = 42;
+  const auto a = DrawEnsemble(PaperUpperPlatform(), spec);
+  ASSERT_EQ(a.size(), 50u);
+  for (const auto& m : a) {
+    EXPECT_GE(m.plant.m_c, 94.0);
+    EXPECT_LE(m.plant.m_c, 188.0);
+    EXPECT_GE(m.plant.I_zzc, 6.609);
+    EXPECT_LE(m.plant.I_zzc, 13.218);
+    EXPECT_GE(m.plant.I_yy, 0.139);
+    EXPECT_LE(m.plant.I_yy, 0.278);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GE(m.plant.F_v[i], 0.0);
+      EXPECT_LE(m.plant.F_v[i], 1.0);
+      EXPECT_GE(m.plant.F_s[i], 0.0);
+      EXPECT_LE(m.plant.F_s[i], 2.0);
+    }
+    EXPECT_EQ(m.plant.r, 0.1);  // outside the box: from the base plant
+  }
+  // A larger ensemble starts with the same members.
+  spec.size = 60;
+  const auto b = DrawEnsemble(PaperUpperPlatform(), spec);
+  for (std::size_t k = 0; k < 50; ++k) {
+    EXPECT_EQ(a[k].plant.m_c, b[k].plant.m_c);
+    EXPECT_EQ(a[k].noise_seed, b[k].noise_seed);
+  }
+  spec.seed = 43;
+  const auto c = DrawEnsemble(PaperUpperPlatform(), spec);
+  EXPECT_NE(a[0].plant.m_c, c[0].plant.m_c);
+}
+
+TEST(EnsembleTest, DrawsCoverTheBox) {
+  EnsembleSpec spec;
+  spec.size = 2000;
+  const auto members = DrawEnsemble(PaperUpperPlatform(), spec);
+  double mean = 0;
+  for (const auto& m : members) mean += m.plant.m_c / 2000.0;
+  EXPECT_NEAR(mean, 141.0, 3.0);  // uniform on [94, 188]: mean 141, sd of mean ~0.6
+}
+
+TEST(EnsembleTest, CornersAreTheBoxVertices) {
+  EnsembleSpec spec;
+  spec.size = 3;
+  spec.corners = true;
+  const auto members = DrawEnsemble(PaperUpperPlatform(), spec);
+  ASSERT_EQ(members.size(), 35u);
+  int heavy = 0;
+  for (std::size_t k = 3; k < members.size(); ++k) {
+    const auto& p = members[k].plant;
+    EXPECT_TRUE(p.m_c == 94.0 || p.m_c == 188.0);
+    EXPECT_TRUE(p.F_s[0] == 0.0 || p.F_s[0] == 2.0);
+    EXPECT_EQ(p.F_s[0], p.F_s[1]);
+    heavy += p.m_c == 188.0;
+  }
+  EXPECT_EQ(heavy, 16);
+}
+
+TEST(EnsembleTest, ValidationRejectsBadSpecs) {
+  EnsembleSpec spec;
+  spec.box.m_c = {200, 100};
+  EXPECT_NE(spec.Validate().find("m_c: lower bound 200 is above upper bound 100"), std::string::npos);
+  spec = EnsembleSpec{};
+  spec.size = 0;
+  EXPECT_EQ(spec.Validate().rfind("size:", 0), 0u);
+  spec.corners = true;
+  EXPECT_TRUE(spec.Validate().empty());
+  spec = EnsembleSpec{};
+  spec.box.I_yy = {0, 1};
+  EXPECT_FALSE(spec.Validate().empty());
+}
+
+TEST(EnsembleTest, ResultsIndependentOfThreadCount) {
+  Scenario sc;
+  sc.simulation.duration = 4.0;
+  sc.controller.switching = Switching::kSign;
+  sc.simulation.noise.position = 1e-4;
+  EnsembleSpec spec;
+  spec.size = 6;
+  spec.corners = false;
+  const auto members = DrawEnsemble(sc.plant, spec);
+  const auto one = EvaluateEnsemble(sc, members, 1);
+  const auto two = EvaluateEnsemble(sc, members, 2);
+  const auto four = EvaluateEnsemble(sc, members, 4);
+  ASSERT_EQ(one.size(), members.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].ise, two[i].ise);
+    EXPECT_EQ(one[i].chattering, two[i].chattering);
+    EXPECT_EQ(one[i].tail_rms_error, four[i].tail_rms_error);
+    EXPECT_EQ(one[i].k_highest[1], four[i].k_highest[1]);
+  }
+  // Different members really are different plants.
+  EXPECT_NE(one[0].ise, one[1].ise);
+}
+
+}  // namespace
+}  // namespace asmc

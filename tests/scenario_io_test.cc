@@ -1,0 +1,234 @@
+// Reading scenarios, overrides and gain files: the keys, the defaults and
+// every bad input named in one line with its file, key and what is allowed.
+
+#include "cli/scenario_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "cli/errors.h"
+#include "cli/file_io.h"
+#include "cli/gains_io.h"
+
+namespace asmc::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ScenarioIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("asmc_scenario_io_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  /// Loads and returns the error line; fails the test if loading succeeds.
+  std::string ErrorOf(const ScenarioRequest& req) {
+    try {
+      LoadScenario(req);
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
+      return msg;
+    }
+    ADD_FAILURE() << "expected an InputError for " << req.scenario;
+    return {};
+  }
+
+  std::string ErrorOfYaml(const std::string& yaml) {
+    ScenarioRequest req;
+    req.scenario = Write("s.yaml", yaml);
+    return ErrorOf(req);
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ScenarioIoTest, BuiltinsLoadWithTheirValues) {
+  ScenarioRequest req;
+  const LoadedScenario inf = LoadScenario(req);
+  EXPECT_EQ(inf.source, "builtin:paper-infinity");
+  EXPECT_EQ(inf.scenario.trajectory.type, TrajectoryType::kInfinity);
+  EXPECT_EQ(inf.scenario.plant.I_zzc, 13.218);
+  EXPECT_EQ(inf.scenario.nominal.I_zzc, 6.609);
+  EXPECT_EQ(inf.scenario.controller.k_max[1], 25.0);
+  req.scenario = "paper-circle";
+  EXPECT_EQ(LoadScenario(req).scenario.trajectory.type, TrajectoryType::kCircle);
+  EXPECT_EQ(BuiltinScenarioNames().size(), 2u);
+}
+
+TEST_F(ScenarioIoTest, SetOverridesUseTheFileKeys) {
+  ScenarioRequest req;
+  req.sets = {"controller.switching=tanh",       "controller.width=0.1",
+              "controller.lambda=[2, 3]",        "simulation.duration=12",
+              "simulation.control_period=0.002", "simulation.substeps=3",
+              "trajectory.type=circle",          "plant.m_c=120",
+              "simulation.torque_limit=80"};
+  const Scenario sc = LoadScenario(req).scenario;
+  EXPECT_EQ(sc.controller.switching, Switching::kTanh);
+  EXPECT_EQ(sc.controller.width, 0.1);
+  EXPECT_EQ(sc.controller.lambda[0], 2.0);
+  EXPECT_EQ(sc.controller.lambda[1], 3.0);
+  EXPECT_EQ(sc.simulation.duration, 12.0);
+  EXPECT_EQ(sc.simulation.control_period, 0.002);
+  EXPECT_EQ(sc.simulation.substeps, 3);
+  EXPECT_EQ(sc.trajectory.type, TrajectoryType::kCircle);
+  EXPECT_EQ(sc.plant.m_c, 120.0);
+  EXPECT_EQ(sc.simulation.torque_limit, 80.0);
+  req.sets = {"controller.lambda=4"};  // a scalar sets both channels
+  EXPECT_EQ(LoadScenario(req).scenario.controller.lambda[1], 4.0);
+}
+
+TEST_F(ScenarioIoTest, NominalGeometryFollowsThePlantUnlessGiven) {
+  const std::string path = Write("g.yaml", "plant: {r: 0.12, d: 0.4}\nnominal: {d: 0.3}\n");
+  ScenarioRequest req;
+  req.scenario = path;
+  const Scenario sc = LoadScenario(req).scenario;
+  EXPECT_EQ(sc.nominal.r, 0.12);
+  EXPECT_EQ(sc.nominal.d, 0.3);
+  EXPECT_EQ(sc.plant.d, 0.4);
+}
+
+TEST_F(ScenarioIoTest, MissingFile) {
+  ScenarioRequest req;
+  req.scenario = (dir_ / "nope.yaml").string();
+  const std::string e = ErrorOf(req);
+  EXPECT_NE(e.find("nope.yaml"), std::string::npos);
+  EXPECT_NE(e.find("built-in: paper-circle, paper-infinity"), std::string::npos) << e;
+}
+
+TEST_F(ScenarioIoTest, UnreadableFile) {
+  ScenarioRequest req;
+  req.scenario = dir_.string();  // a folder
+  EXPECT_NE(ErrorOf(req).find("cannot read scenario file"), std::string::npos);
+}
+
+TEST_F(ScenarioIoTest, YamlSyntaxErrorNamesFileLineAndColumn) {
+  const std::string e = ErrorOfYaml("plant:\n  m_c: [1, 2\nsimulation: {duration: 3}\n");
+  EXPECT_NE(e.find("s.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+}
+
+TEST_F(ScenarioIoTest, UnknownKeySuggestsTheNearest) {
+  std::string e = ErrorOfYaml("plant:\n  mc: 100\n");
+  EXPECT_NE(e.find("unknown key 'plant.mc'; did you mean 'plant.m_c'?"), std::string::npos) << e;
+  e = ErrorOfYaml("controler:\n  lambda: 1\n");
+  EXPECT_NE(e.find("did you mean 'controller'"), std::string::npos) << e;
+  ScenarioRequest req;
+  req.sets = {"controller.swiching=sat"};
+  e = ErrorOf(req);
+  EXPECT_EQ(e.rfind("--set: unknown key 'controller.swiching'; did you mean 'controller.switching'?", 0), 0u)
+      << e;
+}
+
+TEST_F(ScenarioIoTest, NonPositivePhysicalValues) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"plant: {m_c: -5}", "plant.m_c: must be a finite number > 0"},
+      {"plant: {m_c: 0}", "plant.m_c: must be a finite number > 0"},
+      {"plant: {I_zzc: 0}", "plant.I_zzc: must be a finite number > 0"},
+      {"nominal: {I_yy: -1}", "nominal.I_yy: must be a finite number > 0"},
+      {"plant: {r: 0}", "plant.r: must be a finite number > 0"},
+      {"trajectory: {period: 0}", "trajectory.period: must be a finite number > 0"},
+      {"simulation: {control_period: -0.001}", "simulation.control_period: must be a finite number > 0"},
+      {"simulation: {duration: 0}", "simulation.duration: must be a finite number > 0"},
+      {"plant: {d: 0}",
+       "plant.d: must be a finite non-zero number (at d = 0 the decoupling matrix J is singular)"},
+      {"controller: {k_min: [30, 20]}", "controller.k_min[0]: must not exceed k_max[0]"},
+      {"plant: {m_c: .nan}", "plant.m_c: must be a finite number (got '.nan')"},
+      {"controller: {lambda: [1, .nan]}", "controller.lambda: must be a list of 2 finite numbers"},
+      {"controller: {switching: sgn}", "controller.switching: must be one of sign, sat, tanh (got 'sgn')"},
+      {"simulation: {substeps: 1.5}", "simulation.substeps: must be a whole number"},
+      {"plant: {m_c: heavy}", "plant.m_c: must be a number (got 'heavy')"},
+  };
+  for (const auto& [yaml, expect] : cases) {
+    const std::string e = ErrorOfYaml(yaml);
+    EXPECT_NE(e.find("s.yaml: "), std::string::npos) << e;
+    EXPECT_NE(e.find(expect), std::string::npos) << "for " << yaml << ": " << e;
+  }
+}
+
+TEST_F(ScenarioIoTest, OverrideErrorsNameTheFlag) {
+  ScenarioRequest req;
+  req.sets = {"plant.m_c=-3"};
+  EXPECT_EQ(ErrorOf(req).rfind("--set: plant.m_c: must be a finite number > 0", 0), 0u);
+  req.sets = {"plant.d=0"};
+  EXPECT_EQ(ErrorOf(req).rfind("--set: plant.d:", 0), 0u);
+  req.sets = {"controller.k_min=nan"};
+  EXPECT_EQ(ErrorOf(req).rfind("--set: controller.k_min: must be a", 0), 0u) << ErrorOf(req);
+  req.sets = {"simulation.duration"};
+  EXPECT_NE(ErrorOf(req).find("expected key=value"), std::string::npos);
+}
+
+TEST_F(ScenarioIoTest, GainFileRoundTripAndErrors) {
+  ControllerConfig cfg;
+  cfg.lambda = {1.5, 2.5};
+  cfg.switching = Switching::kTanh;
+  cfg.width = 0.07;
+  const std::string path = Write("gains.json", GainsToJson(GainsOf(cfg)).dump());
+  ScenarioRequest req;
+  req.gains_file = path;
+  const Scenario sc = LoadScenario(req).scenario;
+  EXPECT_EQ(sc.controller.lambda[1], 2.5);
+  EXPECT_EQ(sc.controller.switching, Switching::kTanh);
+  EXPECT_EQ(sc.controller.width, 0.07);
+
+  req.gains_file = Write("bad.json", R"({"lambda": [1, 1], "gamma": [3, 4]})");
+  EXPECT_NE(ErrorOf(req).find("bad.json: epsilon: missing"), std::string::npos);
+  req.gains_file = Write("bad2.json", R"({"lambda": [1], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sign", "width": 0.05})");
+  EXPECT_NE(ErrorOf(req).find("bad2.json: lambda: must be an array of 2 numbers"), std::string::npos);
+  req.gains_file = Write("bad3.json", R"({"lambda": [1, 1], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [30, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sign", "width": 0.05})");
+  EXPECT_NE(ErrorOf(req).find("bad3.json: k_min[0]: must not exceed k_max[0]"), std::string::npos);
+  req.gains_file = Write("bad4.json", "{not json");
+  EXPECT_NE(ErrorOf(req).find("bad4.json: JSON syntax error"), std::string::npos);
+}
+
+TEST_F(ScenarioIoTest, WaypointTrajectoryFromCsv) {
+  Write("path.csv", "t,x,y\n0,0.5,0\n5,1.5,1\n10,0.5,2\n");
+  const std::string path =
+      Write("w.yaml", "trajectory: {type: waypoints, file: path.csv}\nsimulation: {duration: 12}\n");
+  ScenarioRequest req;
+  req.scenario = path;
+  const Scenario sc = LoadScenario(req).scenario;
+  ASSERT_EQ(sc.trajectory.t.size(), 3u);
+  const RunResult r = RunScenario(sc);
+  EXPECT_FALSE(r.metrics.diverged);
+  EXPECT_LT(r.metrics.tail_max_error, 0.01);
+
+  Write("back.csv", "t,x,y\n0,0,0\n2,1,1\n1,2,2\n");
+  req.scenario = Write("w2.yaml", "trajectory: {type: waypoints, file: back.csv}\n");
+  EXPECT_NE(ErrorOf(req).find("back.csv: line 4: time must increase"), std::string::npos) << ErrorOf(req);
+  Write("cols.csv", "time,x,y\n0,0,0\n2,1,1\n");
+  req.scenario = Write("w3.yaml", "trajectory: {type: waypoints, file: cols.csv}\n");
+  EXPECT_NE(ErrorOf(req).find("needs columns t, x, y (found: time, x, y)"), std::string::npos);
+  Write("nan.csv", "t,x,y\n0,0,0\n2,nan,1\n");
+  req.scenario = Write("w4.yaml", "trajectory: {type: waypoints, file: nan.csv}\n");
+  EXPECT_NE(ErrorOf(req).find("nan.csv: line 3, column 'x'"), std::string::npos) << ErrorOf(req);
+  req.scenario = Write("w5.yaml", "trajectory: {type: waypoints}\n");
+  EXPECT_NE(ErrorOf(req).find("trajectory.file: required"), std::string::npos);
+}
+
+TEST_F(ScenarioIoTest, AtomicWriteLeavesNoTemporaryFiles) {
+  const std::string target = (dir_ / "out" / "x.txt").string();
+  WriteTextAtomically(target, "hello\n");
+  EXPECT_EQ(ReadTextFile(target, "x"), "hello\n");
+  EXPECT_THROW(WriteFileAtomically(target, [](const std::string&) { throw InputError("boom"); }), InputError);
+  EXPECT_EQ(ReadTextFile(target, "x"), "hello\n");  // the old file survives a failed write
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_ / "out")) ++files;
+  EXPECT_EQ(files, 1);
+}
+
+}  // namespace
+}  // namespace asmc::app
