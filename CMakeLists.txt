@@ -32,6 +32,10 @@ find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)
+if(ASMC_BUILD_TUNING)
+  find_package(NLopt CONFIG REQUIRED HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
+  add_subdirectory(tuning)
+endif()
 add_subdirectory(cli)
 
 

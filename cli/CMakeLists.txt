@@ -24,6 +24,11 @@ add_library(asmc_app STATIC
   cmd_simulate.cc
   cmd_reproduce.cc
   ${ASMC_BUILTIN_CC})
+if(ASMC_BUILD_TUNING)
+  target_sources(asmc_app PRIVATE tune_config.cc cmd_tune.cc cmd_validate.cc)
+  target_link_libraries(asmc_app PUBLIC asmc::tuning)
+  target_compile_definitions(asmc_app PUBLIC ASMC_WITH_TUNING=1)
+endif()
 add_library(asmc::app ALIAS asmc_app)
 target_include_directories(asmc_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(asmc_app

@@ -33,3 +33,43 @@ struct ReproduceArgs {
 int RunReproduce(const ReproduceArgs& args);
 
 }  // namespace asmc::app
+
+namespace asmc::app {
+
+struct TuneArgs {
+  ScenarioRequest request;
+  std::string out = "gains.json";
+  std::string config;
+  std::string algorithm;
+  int budget = -1;
+  int ensemble = -1;
+  long long seed = -1;
+  std::string objective;
+  int threads = -1;
+  double max_time = -1;
+  std::string checkpoint;
+  bool resume = false;
+  bool quiet = false;
+  std::string trace;  ///< default: next to --out
+};
+int RunTune(const TuneArgs& args);
+
+struct ValidateArgs {
+  ScenarioRequest request;
+  std::string gains;
+  std::string baseline;  ///< a gain file, or "scenario" for the scenario's own gains
+  int ensemble = 200;
+  long long seed = -1;
+  bool corners = false;
+  std::string out;
+  std::string markdown;  ///< optional markdown comparison table
+  std::string objective;
+  double tail_tolerance = 0.01;
+  double torque_limit = 0.0;  ///< 0 = none
+  double beta = 1e-3;
+  int threads = 0;
+  bool quiet = false;
+};
+int RunValidate(const ValidateArgs& args);
+
+}  // namespace asmc::app

@@ -1,4 +1,4 @@
-/// asmc: command-line front end. Subcommands: simulate, reproduce, scenarios.
+/// asmc: command-line front end. Subcommands: simulate, reproduce, tune, validate, scenarios.
 
 #include <CLI/CLI.hpp>
 #include <iostream>
@@ -11,13 +11,13 @@ namespace {
 
 using namespace asmc::app;
 
-void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req) {
+void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = true) {
   cmd->add_option("--scenario", req.scenario,
                   "built-in scenario name (paper-infinity, paper-circle) or YAML file")
       ->capture_default_str();
   cmd->add_option("--set", req.sets,
                   "override a scenario key, e.g. --set controller.switching=sat (repeatable)");
-  cmd->add_option("--gains", req.gains_file, "gain-set JSON (as written by asmc tune)");
+  if (with_gains) cmd->add_option("--gains", req.gains_file, "gain-set JSON (as written by asmc tune)");
 }
 
 }  // namespace
@@ -44,6 +44,42 @@ int main(int argc, char** argv) {
   reproduce->add_option("--threads", rep.threads, "threads (0 = all cores)")->capture_default_str();
   reproduce->add_flag("--quiet,-q", rep.quiet, "print only the output folder");
 
+#ifdef ASMC_WITH_TUNING
+  TuneArgs tune;
+  CLI::App* tune_cmd = app.add_subcommand("tune", "tune the ASMC gains across an ensemble of uncertain plants");
+  AddScenarioOptions(tune_cmd, tune.request);
+  tune_cmd->add_option("--out", tune.out, "gain set JSON to write")->capture_default_str();
+  tune_cmd->add_option("--config", tune.config, "tuning config YAML (bounds, objective, search; docs/tuning.md)");
+  tune_cmd->add_option("--algorithm", tune.algorithm, "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
+  tune_cmd->add_option("--budget", tune.budget, "evaluations in all (default 600)");
+  tune_cmd->add_option("--max-time", tune.max_time, "wall-time budget in seconds (0 = none)");
+  tune_cmd->add_option("--ensemble", tune.ensemble, "random ensemble members (default 16)");
+  tune_cmd->add_option("--seed", tune.seed, "seed of the ensemble and of NLopt (default 1)");
+  tune_cmd->add_option("--objective", tune.objective, "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst");
+  tune_cmd->add_option("--threads", tune.threads, "threads (0 = all cores)");
+  tune_cmd->add_option("--checkpoint", tune.checkpoint, "write a checkpoint here every few seconds");
+  tune_cmd->add_flag("--resume", tune.resume, "continue the job recorded in --checkpoint");
+  tune_cmd->add_option("--trace", tune.trace, "convergence trace CSV (default: next to --out)");
+  tune_cmd->add_flag("--quiet,-q", tune.quiet, "no progress and no summary");
+
+  ValidateArgs val;
+  CLI::App* validate = app.add_subcommand("validate", "score a gain set on fresh ensemble members");
+  AddScenarioOptions(validate, val.request, false);
+  validate->add_option("--gains", val.gains, "gain set to validate")->required();
+  validate->add_option("--baseline", val.baseline, "a second gain set scored on the same members ('scenario' = the scenario's own gains)");
+  validate->add_option("--ensemble", val.ensemble, "members")->capture_default_str();
+  validate->add_option("--seed", val.seed, "seed of the members (not the tuning seed)")->required();
+  validate->add_flag("--corners", val.corners, "add the 32 box corners");
+  validate->add_option("--out", val.out, "report JSON to write");
+  validate->add_option("--markdown", val.markdown, "also write a markdown comparison table here");
+  validate->add_option("--objective", val.objective, "objective spec (default: the one the gains were tuned with)");
+  validate->add_option("--tail-tolerance", val.tail_tolerance, "a member fails above this tail max error [m]")->capture_default_str();
+  validate->add_option("--torque-limit", val.torque_limit, "a member fails above this peak torque [N m] (0 = none)");
+  validate->add_option("--beta", val.beta, "confidence parameter of the failure bound")->capture_default_str();
+  validate->add_option("--threads", val.threads, "threads (0 = all cores)")->capture_default_str();
+  validate->add_flag("--quiet,-q", val.quiet, "print nothing");
+#endif
+
   std::string show;
   CLI::App* scenarios = app.add_subcommand("scenarios", "list the built-in scenarios, or print one");
   scenarios->add_option("--show", show, "print this built-in scenario's YAML");
@@ -57,6 +93,10 @@ int main(int argc, char** argv) {
   try {
     if (simulate->parsed()) return RunSimulate(sim);
     if (reproduce->parsed()) return RunReproduce(rep);
+#ifdef ASMC_WITH_TUNING
+    if (tune_cmd->parsed()) return RunTune(tune);
+    if (validate->parsed()) return RunValidate(val);
+#endif
     if (scenarios->parsed()) {
       if (!show.empty()) {
         const std::string text = BuiltinScenarioText(show);

@@ -19,7 +19,10 @@ std::string MetricsOptions::Validate() const {
 MetricsAccumulator::MetricsAccumulator(const MetricsOptions& options, double control_period,
                                        double requested_duration, bool has_gain_bounds, const double k_min[2],
                                        const double k_max[2])
-    : opt_(options), ts_(control_period), tail_start_(requested_duration * (2.0 / 3.0)) {
+    : opt_(options),
+      ts_(control_period),
+      tail_start_(requested_duration * (2.0 / 3.0)),
+      requested_steps_(std::lround(requested_duration / control_period)) {
   m_.has_gain_bounds = has_gain_bounds;
   for (int i = 0; i < 2; ++i) {
     k_min_[i] = k_min[i];
@@ -68,6 +71,7 @@ RunMetrics MetricsAccumulator::Finish(bool diverged, const std::string& reason,
                                       double divergence_error) const {
   RunMetrics m = m_;
   m.duration = static_cast<double>(m.steps) * ts_;
+  m.requested_steps = requested_steps_;
   m.tail_rms_error = tail_n_ > 0 ? std::sqrt(tail_sq_ / static_cast<double>(tail_n_)) : 0.0;
   if (m.steps > 0) {
     const double n = static_cast<double>(m.steps);

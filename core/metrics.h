@@ -35,6 +35,7 @@ struct RunMetrics {
   bool diverged = false;
   std::string divergence_reason;  ///< empty unless diverged
   long steps = 0;                 ///< control steps simulated
+  long requested_steps = 0;       ///< control steps the run was asked for
 };
 
 /// Streaming accumulator: Add() once per control step, Finish() at the end.
@@ -51,6 +52,7 @@ class MetricsAccumulator {
   MetricsOptions opt_;
   double ts_;
   double tail_start_;
+  long requested_steps_;
   double k_min_[2], k_max_[2];
   RunMetrics m_;
   double tail_sq_ = 0.0;
