@@ -17,6 +17,10 @@ asmc_test(simulator_test LABEL core LIBS asmc::core)
 asmc_test(ensemble_test LABEL core LIBS asmc::core)
 asmc_test(paper_scenarios_test LABEL core LIBS asmc::app)
 
+if(ASMC_BUILD_TUNING)
+  asmc_test(tuning_test LABEL tuning LIBS asmc::tuning)
+endif()
+
 asmc_test(scenario_io_test LABEL cli LIBS asmc::app)
 asmc_test(cli_test LABEL cli LIBS asmc::app)
 target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>")

@@ -192,4 +192,97 @@ TEST_F(CliTest, DivergedRunIsReportedNotCrashed) {
   EXPECT_TRUE(j["metrics"]["diverged"].get<bool>());
 }
 
+#ifdef ASMC_WITH_TUNING
+// Tuning and validation end to end, on a short scenario so it takes seconds.
+constexpr const char* kShort = "--set simulation.duration=3";
+
+TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
+  const std::string g = (dir_ / "g.json").string(), ck = (dir_ / "ck.json").string();
+  Result r = Run(std::string("tune ") + kShort + " --budget 8 --ensemble 2 --seed 4 --out " + g + " --checkpoint " + ck);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(g));
+  for (const char* key : {"lambda", "gamma", "epsilon", "k_min", "k_max", "k_init", "switching", "width", "objective",
+                          "ensemble", "seed", "algorithm", "evaluations", "wall_time_s", "version"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["evaluations"], 8);
+  EXPECT_EQ(j["seed"], 4);
+  EXPECT_TRUE(j["objective"].contains("breakdown_of_mean"));
+  const std::string trace = Slurp((dir_ / "g.trace.csv").string());
+  EXPECT_EQ(std::count(trace.begin(), trace.end(), '\n'), 9);
+  EXPECT_TRUE(fs::exists(dir_ / "g.trace.png"));
+  EXPECT_TRUE(fs::exists(ck));
+
+  const std::string rep = (dir_ / "rep.json").string();
+  r = Run(std::string("validate ") + kShort + " --gains " + g + " --seed 9 --ensemble 5 --baseline scenario --out " + rep);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v = nlohmann::json::parse(Slurp(rep));
+  EXPECT_EQ(v["gains"]["members"], 5);
+  EXPECT_TRUE(v["gains"].contains("failure_probability_bound"));
+  EXPECT_TRUE(v["baseline"]["metrics"]["chattering"].contains("p90"));
+  EXPECT_NE(r.out.find("baseline"), std::string::npos);
+
+  // Validating on the tuning seed is not held out.
+  r = Run(std::string("validate ") + kShort + " --gains " + g + " --seed 4 --ensemble 5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("is the seed"), std::string::npos) << r.err;
+
+  // A checkpoint made for another scenario is refused, and nothing is written.
+  const std::string other = (dir_ / "other.json").string();
+  r = Run(std::string("tune ") + kShort + " --budget 8 --ensemble 2 --seed 4 --scenario paper-circle --out " + other +
+          " --checkpoint " + ck + " --resume");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("made for scenario 'paper-infinity'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(other));
+}
+
+TEST_F(CliTest, SigtermWritesBestGainsAndCheckpointThenExitsNonZero) {
+  const std::string g = (dir_ / "g.json").string(), ck = (dir_ / "ck.json").string();
+  const std::string code = (dir_ / "code.txt").string();
+  const std::string cmd = "sh -c '" + std::string(ASMC_BINARY) + " tune --budget 100000 --ensemble 2 --quiet --out " + g +
+                          " --checkpoint " + ck + " >/dev/null 2>&1 & pid=$!; sleep 2; kill -TERM $pid; wait $pid; echo $? > " +
+                          code + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(Slurp(code), "143\n");
+  const auto j = nlohmann::json::parse(Slurp(g));
+  EXPECT_EQ(j["stop_reason"], "interrupted");
+  const auto c = nlohmann::json::parse(Slurp(ck));
+  EXPECT_EQ(c["evaluations"].size(), j["evaluations"].get<std::size_t>());
+}
+
+class CliTuneBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
+
+TEST_P(CliTuneBadInputTest, OneLineNonZeroExitNothingWritten) {
+  const BadInput& c = GetParam();
+  std::vector<std::string> inputs;
+  std::string args = std::string("tune ") + kShort + " --out " + (dir_ / "g.json").string() + " --checkpoint " +
+                     (dir_ / "ck.json").string();
+  if (c.yaml) {
+    const std::string path = Write("tune.yaml", c.yaml);
+    inputs.push_back(path);
+    args += " --config " + path;
+  }
+  args += std::string(" ") + c.args;
+  const Result r = Run(args);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+  EXPECT_TRUE(Outputs(inputs).empty()) << Outputs(inputs).front();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Inputs, CliTuneBadInputTest,
+    ::testing::Values(
+        BadInput{"LowerAboveUpper", "variables:\n  lambda: [3, 1]\n", "", "tune.yaml: variables.lambda1: lower bound 3 is above upper bound 1"},
+        BadInput{"UnknownAlgorithm", nullptr, "--algorithm GN_FOO", "--algorithm: search.algorithm: 'GN_FOO' is not an algorithm; valid: default, RANDOM, GN_DIRECT"},
+        BadInput{"GradientAlgorithm", nullptr, "--algorithm LD_LBFGS", "needs gradients"},
+        BadInput{"ZeroBudget", nullptr, "--budget 0", "--budget: must be at least 1 evaluation"},
+        BadInput{"ZeroEnsemble", nullptr, "--ensemble 0", "--ensemble: must be at least 1 member"},
+        BadInput{"BadObjective", nullptr, "--objective cvar:2", "--objective: 'cvar:2': the cvar level must be in [0, 1)"},
+        BadInput{"UnknownObjective", nullptr, "--objective median", "--objective: unknown aggregate 'median'"},
+        BadInput{"UnknownConfigKey", "search:\n  budjet: 5\n", "", "unknown key 'search.budjet'; did you mean 'search.budget'?"},
+        BadInput{"MissingCheckpoint", nullptr, "--resume", "ck.json: cannot read checkpoint"},
+        BadInput{"BadScenarioForTune", nullptr, "--set plant.m_c=0", "--set: plant.m_c: must be a finite number > 0"}),
+    [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
+#endif
+
 }  // namespace

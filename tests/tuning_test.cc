@@ -1,0 +1,378 @@
+// The tuner: the search finds known optima, the gain map keeps the
+// orderings, objectives aggregate as defined, tuning beats the paper's gains
+// and random search, results do not depend on the thread count, and a
+// resumed job reaches the same point as an uninterrupted one.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "core/scenario.h"
+#include "tuning/objective.h"
+#include "tuning/parameter_space.h"
+#include "tuning/search.h"
+#include "tuning/tuner.h"
+#include "tuning/validation.h"
+
+namespace asmc::tuning {
+namespace {
+
+Evaluation Unconstrained(double f) { return {f, f, {}}; }
+
+TEST(SearchTest, DefaultTwoStageFindsTheMinimumOfAShiftedQuadratic) {
+  const std::vector<double> c = {0.3, -1.2, 2.5, 0.05};
+  auto f = [&](const std::vector<double>& x) {
+    double s = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) s += (i + 1.0) * (x[i] - c[i]) * (x[i] - c[i]);
+    return Unconstrained(s);
+  };
+  SearchOptions opt;
+  opt.budget = 800;
+  opt.seed = 3;
+  Search search({-3, -3, -3, -3}, {3, 3, 3, 3}, {0, 0, 0, 0}, 0, opt);
+  const SearchResult r = search.Run(f);
+  ASSERT_EQ(r.stage_algorithms.size(), 2u);
+  EXPECT_EQ(r.stage_algorithms[0], "GN_CRS2_LM");
+  EXPECT_LE(r.evaluations, 800);
+  for (std::size_t i = 0; i < c.size(); ++i) EXPECT_NEAR(r.best_x[i], c[i], 1e-4);
+  EXPECT_LT(r.best.cost, 1e-7);
+}
+
+TEST(SearchTest, LocalAlgorithmsSolveRosenbrockAndRespectBounds) {
+  auto rosen = [](const std::vector<double>& x) {
+    return Unconstrained(100 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1 - x[0], 2));
+  };
+  for (const char* algo : {"LN_BOBYQA", "LN_SBPLX", "LN_NELDERMEAD"}) {
+    SearchOptions opt;
+    opt.algorithm = algo;
+    opt.budget = 3000;
+    Search search({-2, -1}, {2, 3}, {-1.2, 1}, 0, opt);
+    const SearchResult r = search.Run(rosen);
+    EXPECT_NEAR(r.best_x[0], 1.0, 1e-3) << algo;
+    EXPECT_NEAR(r.best_x[1], 1.0, 2e-3) << algo;
+    for (const auto& rec : r.records) {
+      EXPECT_GE(rec.x[0], -2.0);
+      EXPECT_LE(rec.x[1], 3.0);
+    }
+  }
+}
+
+TEST(SearchTest, ConstrainedAlgorithmHonoursTheConstraint) {
+  // min (x-2)^2 + (y-2)^2 subject to x + y <= 2: optimum (1, 1).
+  auto f = [](const std::vector<double>& x) {
+    const double cost = std::pow(x[0] - 2, 2) + std::pow(x[1] - 2, 2);
+    const double g = x[0] + x[1] - 2.0;
+    return Evaluation{cost, cost + 1e3 * std::max(0.0, g), {g}};
+  };
+  for (const char* algo : {"LN_COBYLA", "LN_SBPLX"}) {  // native constraint, then penalty
+    SearchOptions opt;
+    opt.algorithm = algo;
+    opt.budget = 2000;
+    EXPECT_EQ(TakesConstraints(algo), std::string(algo) == "LN_COBYLA");
+    Search search({-5, -5}, {5, 5}, {0, 0}, 1, opt);
+    const SearchResult r = search.Run(f);
+    EXPECT_NEAR(r.best_x[0], 1.0, 2e-3) << algo;
+    EXPECT_NEAR(r.best_x[1], 1.0, 2e-3) << algo;
+    EXPECT_LE(r.best.constraints[0], 1e-6) << algo;
+  }
+}
+
+TEST(SearchTest, SameSeedSameRunDifferentSeedDifferentRun) {
+  auto f = [](const std::vector<double>& x) { return Unconstrained(std::sin(3 * x[0]) * std::cos(2 * x[1]) + 0.1 * x[0] * x[0]); };
+  SearchOptions opt;
+  opt.budget = 150;
+  opt.algorithm = "GN_CRS2_LM";
+  auto run = [&](std::uint64_t seed) {
+    opt.seed = seed;
+    return Search({-3, -3}, {3, 3}, {0, 0}, 0, opt).Run(f);
+  };
+  const SearchResult a = run(9), b = run(9), c = run(10);
+  ASSERT_EQ(a.records.size(), b.records.size());
+  for (std::size_t k = 0; k < a.records.size(); ++k) EXPECT_EQ(a.records[k].x, b.records[k].x);
+  EXPECT_NE(a.records[5].x, c.records[5].x);
+}
+
+TEST(SearchTest, ReplayReproducesAndMismatchIsDetected) {
+  auto f = [](const std::vector<double>& x) { return Unconstrained(std::pow(x[0] - 0.7, 2) + std::abs(x[1] + 0.2)); };
+  SearchOptions opt;
+  opt.budget = 120;
+  const SearchResult full = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f);
+  // Stop after 40 evaluations, then resume from those records.
+  std::atomic<bool> stop{false};
+  Search first({-1, -1}, {1, 1}, {0, 0}, 0, opt);
+  first.stop_flag = &stop;
+  first.on_evaluation = [&](const EvalRecord&, const SearchResult& so_far) {
+    if (so_far.evaluations == 40) stop = true;
+  };
+  const SearchResult part = first.Run(f);
+  EXPECT_TRUE(part.interrupted);
+  EXPECT_EQ(part.evaluations, 40);
+  int fresh = 0;
+  const SearchResult resumed = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(
+      [&](const std::vector<double>& x) {
+        ++fresh;
+        return f(x);
+      },
+      part.records);
+  EXPECT_EQ(resumed.replayed, 40);
+  EXPECT_EQ(fresh, full.evaluations - 40);
+  EXPECT_EQ(resumed.best_x, full.best_x);
+  EXPECT_EQ(resumed.best.cost, full.best.cost);
+  // A replay from another problem is refused.
+  std::vector<EvalRecord> wrong = part.records;
+  wrong[3].x[0] += 1e-9;
+  EXPECT_THROW(Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f, wrong), std::runtime_error);
+}
+
+TEST(SearchTest, BadOptions) {
+  SearchOptions opt;
+  opt.algorithm = "GN_NOPE";
+  EXPECT_NE(opt.Validate().find("valid: default, RANDOM, GN_DIRECT"), std::string::npos) << opt.Validate();
+  opt.algorithm = "LD_LBFGS";
+  EXPECT_NE(opt.Validate().find("needs gradients"), std::string::npos);
+  opt = SearchOptions{};
+  opt.budget = 0;
+  EXPECT_EQ(opt.Validate().rfind("budget:", 0), 0u);
+  EXPECT_THROW(Search({}, {}, {}, 0, SearchOptions{}), std::invalid_argument);
+  EXPECT_THROW(Search({1}, {0}, {0}, 0, SearchOptions{}), std::invalid_argument);
+  for (const char* a : {"GN_ISRES", "GN_DIRECT_L", "LN_COBYLA", "LN_SBPLX", "GN_CRS2_LM", "LN_BOBYQA", "GN_ESCH", "AUGLAG"})
+    EXPECT_TRUE(CheckAlgorithm(a).empty()) << a;
+}
+
+TEST(ParameterMapTest, DecodedGainsAlwaysKeepTheirOrdering) {
+  TuningSpace space;
+  const ParameterMap map(space);
+  std::uint64_t state = 5;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<double> x(map.size());
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = map.lower()[i] + (map.upper()[i] - map.lower()[i]) * UniformUnit(state);
+    const ControllerConfig c = map.Decode(x, ControllerConfig{});
+    for (int ch = 0; ch < 2; ++ch) {
+      ASSERT_LE(c.k_min[ch] + space.gain_gap, c.k_max[ch] + 1e-12);
+      ASSERT_LE(c.k_min[ch], c.k_init[ch]);
+      ASSERT_LE(c.k_init[ch], c.k_max[ch]);
+      ASSERT_GE(c.lambda[ch], 0.2 - 1e-12);
+      ASSERT_LE(c.lambda[ch], 5.0 + 1e-12);
+      ASSERT_LE(c.k_max[ch], 60.0 + 1e-12);
+    }
+    ASSERT_TRUE(c.Validate().empty()) << c.Validate();
+  }
+}
+
+TEST(ParameterMapTest, EncodeDecodeRoundTripAndFixedVariables) {
+  TuningSpace space;
+  space.gamma[1] = Bound::Fixed(4.0);
+  space.k_init[0] = Bound::Fixed(40.0);
+  space.k_min[0] = Bound::Range(5, 30);
+  space.k_max[0] = Bound::Range(45, 60);
+  space.shared_epsilon = true;
+  const ParameterMap map(space);
+  EXPECT_EQ(std::count(map.names().begin(), map.names().end(), "gamma2"), 0);
+  EXPECT_EQ(std::count(map.names().begin(), map.names().end(), "epsilon"), 1);
+  ControllerConfig c;
+  c.switching = Switching::kSat;
+  c.lambda = {1.5, 2.5};
+  c.gamma = {7, 4};
+  c.epsilon = {0.03, 0.03};
+  c.k_min = {12, 18};
+  c.k_max = {50, 30};
+  c.k_init = {40, 22};
+  c.width = 0.04;
+  const ControllerConfig d = map.Decode(map.Encode(c), ControllerConfig{});
+  for (int ch = 0; ch < 2; ++ch) {
+    EXPECT_NEAR(d.lambda[ch], c.lambda[ch], 1e-12);
+    EXPECT_NEAR(d.gamma[ch], c.gamma[ch], 1e-12);
+    EXPECT_NEAR(d.epsilon[ch], c.epsilon[ch], 1e-12);
+    EXPECT_NEAR(d.k_min[ch], c.k_min[ch], 1e-12);
+    EXPECT_NEAR(d.k_max[ch], c.k_max[ch], 1e-12);
+    EXPECT_NEAR(d.k_init[ch], c.k_init[ch], 1e-12);
+  }
+  EXPECT_NEAR(d.width, 0.04, 1e-12);
+  EXPECT_EQ(d.k_init[0], 40.0);
+}
+
+TEST(ParameterMapTest, InconsistentSpacesAreRejected) {
+  TuningSpace s;
+  s.lambda[0] = Bound::Range(3, 1);
+  EXPECT_EQ(s.Validate(), "variables.lambda1: lower bound 3 is above upper bound 1");
+  s = TuningSpace{};
+  s.k_min[1] = Bound::Range(1, 70);
+  EXPECT_EQ(s.Validate().rfind("variables.k_max2:", 0), 0u);
+  s = TuningSpace{};
+  s.k_init[0] = Bound::Fixed(5.0);  // below the k_min upper bound 40
+  EXPECT_EQ(s.Validate().rfind("variables.k_init1:", 0), 0u);
+  s = TuningSpace{};
+  s.epsilon[0] = Bound::Range(0, 0.1);  // log scale needs > 0
+  EXPECT_EQ(s.Validate().rfind("variables.epsilon1:", 0), 0u);
+  TuningSpace all;
+  for (auto* b : {&all.lambda, &all.gamma, &all.epsilon, &all.k_min, &all.k_max, &all.k_init})
+    for (auto& v : *b) v = Bound::Fixed(1.0);
+  all.k_min = {Bound::Fixed(1.0), Bound::Fixed(1.0)};
+  all.k_max = {Bound::Fixed(2.0), Bound::Fixed(2.0)};
+  all.k_init = {Bound::Fixed(1.5), Bound::Fixed(1.5)};
+  all.switching = Switching::kSign;
+  const ParameterMap map(all);
+  EXPECT_EQ(map.size(), 0u);
+  EXPECT_THROW(Search(map.lower(), map.upper(), {}, 0, SearchOptions{}), std::invalid_argument);
+}
+
+TEST(ObjectiveTest, AggregatesAsDefined) {
+  ObjectiveSpec s;
+  const std::vector<double> c = {5, 1, 3, 2, 4, 10, 6, 7, 8, 9};
+  s.aggregate = Aggregate::kMean;
+  EXPECT_DOUBLE_EQ(AggregateCosts(s, c), 5.5);
+  s.aggregate = Aggregate::kWorst;
+  EXPECT_DOUBLE_EQ(AggregateCosts(s, c), 10);
+  s.aggregate = Aggregate::kCvar;
+  s.level = 0.8;  // mean of the worst 20 %: 9 and 10
+  EXPECT_DOUBLE_EQ(AggregateCosts(s, c), 9.5);
+  s.level = 0.0;
+  EXPECT_DOUBLE_EQ(AggregateCosts(s, c), 5.5);
+  s.aggregate = Aggregate::kQuantile;
+  s.level = 0.5;
+  EXPECT_DOUBLE_EQ(AggregateCosts(s, c), 5.5);
+  s.level = 1.0;
+  EXPECT_DOUBLE_EQ(AggregateCosts(s, c), 10);
+}
+
+TEST(ObjectiveTest, SpecParsingAndErrors) {
+  const ObjectiveSpec s = ParseObjectiveSpec("cvar:0.9,chattering=0.01,tail_rms=500");
+  EXPECT_EQ(s.aggregate, Aggregate::kCvar);
+  EXPECT_DOUBLE_EQ(s.level, 0.9);
+  EXPECT_DOUBLE_EQ(s.weights[static_cast<int>(Metric::kChattering)], 0.01);
+  EXPECT_DOUBLE_EQ(s.weights[static_cast<int>(Metric::kIse)], 10.0);  // untouched default
+  EXPECT_EQ(ParseObjectiveSpec(s.Text()).Text(), s.Text());
+  for (const char* bad : {"", "median", "cvar:", "cvar:1.5", "quantile:x", "mean,foo=1", "mean,ise", "mean,ise=-1", "worst,ise=abc"})
+    EXPECT_THROW(ParseObjectiveSpec(bad), std::invalid_argument) << bad;
+}
+
+TEST(ObjectiveTest, DivergedMembersCostALargeFiniteAmount) {
+  ObjectiveSpec s;
+  RunMetrics ok;
+  ok.tail_rms_error = 0.001;
+  ok.ise = 0.1;
+  ok.chattering = 100;
+  ok.convergence_time = 4;
+  ok.effort = 1e4;
+  ok.converged = true;
+  EXPECT_NEAR(MemberCost(s, ok), 1000 * 0.001 + 10 * 0.1 + 1e-3 * 100 + 0.1 * 4 + 1e-5 * 1e4, 1e-12);
+  RunMetrics early = ok, late = ok;
+  early.diverged = late.diverged = true;
+  early.requested_steps = late.requested_steps = 1000;
+  early.steps = 100;
+  late.steps = 900;
+  EXPECT_TRUE(std::isfinite(MemberCost(s, early)));
+  EXPECT_GT(MemberCost(s, early), MemberCost(s, late));
+  EXPECT_GE(MemberCost(s, late), s.divergence_penalty);
+  s.torque_peak_max = 100;
+  ok.torque_peak = 150;
+  const Score sc = ScoreEnsemble(s, {ok, ok});
+  ASSERT_EQ(sc.constraints.size(), 1u);
+  EXPECT_NEAR(sc.constraints[0], 0.5, 1e-12);
+  EXPECT_NEAR(sc.penalised - sc.cost, s.constraint_penalty * 0.5, 1e-9);
+}
+
+TEST(ValidationTest, FailureBoundMatchesTheBinomialTail) {
+  // k = 0: (1 - eps)^N = beta.
+  const double e0 = FailureProbabilityBound(200, 0, 1e-3);
+  EXPECT_NEAR(std::pow(1 - e0, 200), 1e-3, 1e-12);
+  EXPECT_LE(e0, std::log(1e3) / 200);
+  // k = 3: P[Bin(500, eps) <= 3] = beta at the bound.
+  const double e3 = FailureProbabilityBound(500, 3, 1e-3);
+  double cdf = 0;
+  for (int i = 0; i <= 3; ++i) cdf += std::exp(std::lgamma(501) - std::lgamma(i + 1) - std::lgamma(501 - i) + i * std::log(e3) + (500 - i) * std::log1p(-e3));
+  EXPECT_NEAR(cdf, 1e-3, 1e-8);
+  EXPECT_GT(e3, e0 * 200 / 500);
+  EXPECT_EQ(FailureProbabilityBound(10, 10, 1e-3), 1.0);
+}
+
+TEST(ValidationTest, Summaries) {
+  const Stats s = Summarise({4, 1, 3, 2, 10});
+  EXPECT_DOUBLE_EQ(s.mean, 4.0);
+  EXPECT_DOUBLE_EQ(s.median, 3.0);
+  EXPECT_DOUBLE_EQ(s.worst, 10.0);
+  EXPECT_DOUBLE_EQ(s.p90, 4 + 0.6 * 6);
+}
+
+/// A short paper-infinity job that runs in about a second.
+Scenario ShortPaper() {
+  Scenario sc;  // paper plant and gains, infinity, Lambda = I
+  sc.simulation.duration = 8.0;
+  return sc;
+}
+
+TuneOptions SmallJob(int budget, const std::string& algorithm = "default") {
+  TuneOptions o;
+  o.ensemble.size = 3;
+  o.ensemble.seed = 11;
+  o.search.seed = 11;
+  o.search.budget = budget;
+  o.search.algorithm = algorithm;
+  o.threads = 1;
+  return o;
+}
+
+TEST(TunerTest, BeatsThePaperGainsAndRandomSearchOnTheSameBudget) {
+  const Scenario sc = ShortPaper();
+  Tuner tuned(sc, SmallJob(150));
+  const TuneSummary best = tuned.Run();
+  Tuner random(sc, SmallJob(150, "RANDOM"));
+  const TuneSummary rnd = random.Run();
+  // The paper's gains (with the switching of the tuned space) are the start.
+  EXPECT_LT(best.best_score.penalised, best.start_score.penalised);
+  EXPECT_LT(best.best_score.penalised, rnd.best_score.penalised);
+  // And against the paper's own sign law, scored on the same members.
+  Scenario paper = sc;
+  const Score paper_score = ScoreEnsemble(ObjectiveSpec{}, EvaluateEnsemble(paper, tuned.members(), 1));
+  EXPECT_LT(best.best_score.penalised, 0.1 * paper_score.penalised);
+  EXPECT_EQ(best.search.evaluations, 150);
+  EXPECT_GT(best.StepsPerSecond(), 0.0);
+}
+
+TEST(TunerTest, SameSeedSameResultWithOneAndTwoThreads) {
+  const Scenario sc = ShortPaper();
+  TuneOptions o = SmallJob(40);
+  o.threads = 1;
+  const TuneSummary a = Tuner(sc, o).Run();
+  o.threads = 2;
+  const TuneSummary b = Tuner(sc, o).Run();
+  EXPECT_EQ(a.search.best_x, b.search.best_x);
+  EXPECT_EQ(a.best_score.penalised, b.best_score.penalised);
+  ASSERT_EQ(a.search.records.size(), b.search.records.size());
+  for (std::size_t k = 0; k < a.search.records.size(); ++k)
+    EXPECT_EQ(a.search.records[k].value.cost, b.search.records[k].value.cost);
+}
+
+TEST(TunerTest, ResumeAfterAForcedStopReachesTheSamePoint) {
+  const Scenario sc = ShortPaper();
+  const TuneOptions o = SmallJob(60);
+  const TuneSummary full = Tuner(sc, o).Run();
+  std::atomic<bool> stop{false};
+  Tuner first(sc, o);
+  first.stop_flag = &stop;
+  first.on_evaluation = [&](const EvalRecord&, const SearchResult& r) {
+    if (r.evaluations == 25) stop = true;
+  };
+  const TuneSummary part = first.Run();
+  ASSERT_TRUE(part.search.interrupted);
+  const TuneSummary resumed = Tuner(sc, o).Run(part.search.records);
+  EXPECT_EQ(resumed.search.replayed, 25);
+  EXPECT_EQ(resumed.search.best_x, full.search.best_x);
+  EXPECT_EQ(resumed.best_score.penalised, full.best_score.penalised);
+}
+
+TEST(TunerTest, ADivergingMemberDoesNotStopTheJob) {
+  Scenario sc = ShortPaper();
+  sc.simulation.torque_limit = 2.0;  // too weak to follow: members diverge past the bound
+  sc.simulation.divergence_bound = 0.6;
+  Tuner tuner(sc, SmallJob(10));
+  const TuneSummary s = tuner.Run();
+  EXPECT_EQ(s.search.evaluations, 10);
+  EXPECT_GT(s.best_score.diverged, 0);
+  EXPECT_TRUE(std::isfinite(s.best_score.penalised));
+  EXPECT_GE(s.best_score.penalised, ObjectiveSpec{}.divergence_penalty * s.best_score.diverged / s.members);
+}
+
+}  // namespace
+}  // namespace asmc::tuning
