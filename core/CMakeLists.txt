@@ -6,7 +6,8 @@ add_library(asmc_core
   metrics.cc
   simulator.cc
   ensemble.cc
-  scenario.cc)
+  scenario.cc
+  log_recorder.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

@@ -56,8 +56,8 @@ struct WheelModel {
   }
 };
 
-/// Wheel model of a physical parameter set.
-WheelModel<double> MakeWheelModel(const PlatformParams& p, double coulomb_width = 0.0);
+/// Wheel model of a parameter set; a coulomb_width < 0 takes the set's own.
+WheelModel<double> MakeWheelModel(const PlatformParams& p, double coulomb_width = -1.0);
 
 /// Friction torque of one wheel, tau_f = F_v omega + F_s sign(omega) + offset
 /// (paper eq. 25, plus an optional constant offset) [N m].

@@ -1,6 +1,9 @@
 #include "core/ensemble.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 namespace asmc {
@@ -39,6 +42,25 @@ std::string UncertaintyBox::Validate() const {
   return {};
 }
 
+std::string GaussianUncertainty::Validate() const {
+  const std::size_t n = names.size();
+  if (mean.size() != n || covariance.size() != n * n) return "gaussian: mean and covariance sizes do not match the names";
+  PlatformParams probe;
+  for (const auto& name : names)
+    if (!SetNamedParameter(probe, name, 0.0)) return "gaussian: unknown parameter '" + name + "'";
+  for (double v : mean)
+    if (!std::isfinite(v)) return "gaussian: the mean must be finite";
+  Eigen::MatrixXd C(n, n);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b) C(a, b) = covariance[a * n + b];
+  if (!C.allFinite() || (C - C.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + C.cwiseAbs().maxCoeff()))
+    return "gaussian: the covariance must be finite and symmetric";
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
+  if (n > 0 && eig.eigenvalues().minCoeff() < -1e-12 * std::max(1.0, eig.eigenvalues().maxCoeff()))
+    return "gaussian: the covariance must be positive semi-definite";
+  return {};
+}
+
 std::string EnsembleSpec::Validate() const {
   std::ostringstream os;
   if (size < 0 || size > 1000000) {
@@ -50,6 +72,8 @@ std::string EnsembleSpec::Validate() const {
     return os.str();
   }
   if (std::string msg = box.Validate(); !msg.empty()) return msg;
+  if (gaussian.Enabled())
+    if (std::string msg = gaussian.Validate(); !msg.empty()) return msg;
   return {};
 }
 
@@ -57,9 +81,53 @@ namespace {
 
 double Draw(const Range& r, std::uint64_t& state) { return r.lo + (r.hi - r.lo) * UniformUnit(state); }
 
+/// Standard normal by Box-Muller from the portable uniform stream.
+double Gaussian(std::uint64_t& state) {
+  const double u1 = std::max(UniformUnit(state), 1e-300);
+  const double u2 = UniformUnit(state);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+std::vector<EnsembleMember> DrawGaussian(const PlatformParams& base, const EnsembleSpec& spec) {
+  const GaussianUncertainty& g = spec.gaussian;
+  const auto n = static_cast<Eigen::Index>(g.names.size());
+  Eigen::MatrixXd C(n, n);
+  for (Eigen::Index a = 0; a < n; ++a)
+    for (Eigen::Index b = 0; b < n; ++b) C(a, b) = g.covariance[static_cast<std::size_t>(a * n + b)];
+  // Square root by eigen-decomposition: works for semi-definite covariances too.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
+  const Eigen::MatrixXd L = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  std::vector<EnsembleMember> members;
+  members.reserve(static_cast<std::size_t>(spec.size));
+  for (int k = 0; k < spec.size; ++k) {
+    std::uint64_t state = MixSeed(spec.seed, static_cast<std::uint64_t>(k));
+    EnsembleMember m;
+    bool ok = false;
+    for (int attempt = 0; attempt < 50 && !ok; ++attempt) {
+      Eigen::VectorXd z(n);
+      for (Eigen::Index i = 0; i < n; ++i) z[i] = Gaussian(state);
+      const Eigen::VectorXd x = L * z;
+      m.plant = base;
+      for (Eigen::Index i = 0; i < n; ++i)
+        SetNamedParameter(m.plant, g.names[static_cast<std::size_t>(i)], g.mean[static_cast<std::size_t>(i)] + x[i]);
+      ok = m.plant.Validate().empty();
+    }
+    if (!ok) {
+      m.plant = base;
+      for (Eigen::Index i = 0; i < n; ++i)
+        SetNamedParameter(m.plant, g.names[static_cast<std::size_t>(i)], g.mean[static_cast<std::size_t>(i)]);
+    }
+    m.noise_seed = MixSeed(state, 1);
+    m.label = "gaussian " + std::to_string(k);
+    members.push_back(std::move(m));
+  }
+  return members;
+}
+
 }  // namespace
 
 std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const EnsembleSpec& spec) {
+  if (spec.gaussian.Enabled()) return DrawGaussian(base, spec);
   std::vector<EnsembleMember> members;
   members.reserve(static_cast<std::size_t>(spec.size) + (spec.corners ? 32 : 0));
   for (int k = 0; k < spec.size; ++k) {

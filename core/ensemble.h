@@ -24,11 +24,24 @@ struct UncertaintyBox {
   std::string Validate() const;
 };
 
+/// A multivariate normal over named parameters (SetNamedParameter names),
+/// such as an identified estimate and its covariance. Draws that give a
+/// non-physical plant are redrawn (up to 50 times, then the mean is used).
+struct GaussianUncertainty {
+  std::vector<std::string> names;
+  std::vector<double> mean;
+  std::vector<double> covariance;  ///< row-major, names.size() squared
+  std::string source;              ///< where it came from, for reports
+  bool Enabled() const { return !names.empty(); }
+  std::string Validate() const;
+};
+
 struct EnsembleSpec {
   int size = 16;  ///< random members
   std::uint64_t seed = 1;
   bool corners = false;  ///< add the 32 box corners (friction equal on both wheels)
   UncertaintyBox box;
+  GaussianUncertainty gaussian;  ///< when enabled, members are drawn from it instead of the box
   std::string Validate() const;
 };
 
@@ -38,7 +51,8 @@ struct EnsembleMember {
   std::string label;             ///< "random 3", "corner 17"
 };
 
-/// Random members first (in index order), then the corners when asked.
+/// Random members first (in index order), then the corners when asked (box
+/// only; a Gaussian ensemble has no corners).
 /// Parameters outside the box keep their values from `base`.
 std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const EnsembleSpec& spec);
 

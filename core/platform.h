@@ -21,6 +21,13 @@ struct PlatformParams {
   std::array<double, 2> F_v{0.0, 0.0};         ///< viscous friction per wheel [N m s/rad]
   std::array<double, 2> F_s{0.0, 0.0};         ///< Coulomb friction per wheel [N m]
   std::array<double, 2> tau_offset{0.0, 0.0};  ///< constant torque offset per wheel [N m]
+  /// Coulomb friction law: 0 uses sign(omega) (MODEL.md eq. 25); a width
+  /// > 0 uses the smooth tanh(omega / width) [rad/s].
+  double coulomb_width = 0.0;
+  /// Identified base inertia (entries of H and m_c a, as asmc identify
+  /// writes them). When set, H comes from here instead of the masses.
+  bool has_base_inertia = false;
+  double base_h11 = 0.0, base_h12 = 0.0, base_mca = 0.0;
 
   /// c = r / (2 b) (paper eq. 4).
   double c() const { return r / (2.0 * b); }
@@ -52,5 +59,11 @@ struct WheelInertia {
 };
 
 WheelInertia<double> ReducedInertia(const PlatformParams& p);
+
+/// Sets a parameter by the name identification uses: h11, h12, mca, H_sum
+/// (h11 + h12), H_diff (h11 - h12) (these switch the set to its base
+/// inertia), m_c, I_zzc, I_yy, m_w, I_zzw, a,
+/// F_v1, F_v2, F_s1, F_s2, tau_offset1, tau_offset2. False for an unknown name.
+bool SetNamedParameter(PlatformParams& p, const std::string& name, double value);
 
 }  // namespace asmc

@@ -56,6 +56,7 @@ std::string Scenario::Validate() const {
   if (std::string m = initial.Validate(); !m.empty()) return "initial." + m;
   if (std::string m = metrics.Validate(); !m.empty()) return "metrics." + m;
   if (std::string m = ensemble.Validate(); !m.empty()) return "ensemble." + m;
+  if (std::string m = record.Validate(); !m.empty()) return "record." + m;
   return {};
 }
 
@@ -68,6 +69,17 @@ RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant, std
   SimOptions sim = scenario.simulation;
   if (noise_seed != 0) sim.noise.seed = noise_seed;
   return Simulate(MakeWheelModel(p), *controller, *trajectory, sim, scenario.metrics, scenario.initial, log);
+}
+
+std::vector<LogSample> RecordScenarioLog(const Scenario& scenario) {
+  if (std::string m = scenario.Validate(); !m.empty()) throw std::invalid_argument(m);
+  const WheelModel<double> plant = MakeWheelModel(scenario.plant);
+  if (scenario.record.excitation != ExcitationType::kClosedLoop)
+    return RecordOpenLoop(plant, scenario.record, scenario.initial);
+  const auto controller = MakeController(scenario.controller, scenario.nominal);
+  const auto trajectory = MakeTrajectory(scenario.trajectory);
+  return RecordClosedLoop(plant, *controller, *trajectory, scenario.simulation, scenario.metrics, scenario.record,
+                          scenario.initial);
 }
 
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,

@@ -10,6 +10,7 @@
 
 #include "core/controller.h"
 #include "core/ensemble.h"
+#include "core/log_recorder.h"
 #include "core/platform.h"
 #include "core/simulator.h"
 #include "core/trajectory.h"
@@ -41,6 +42,7 @@ struct Scenario {
   InitialState initial;
   MetricsOptions metrics;
   EnsembleSpec ensemble;
+  RecordOptions record;  ///< how `asmc simulate --record-log` records a wheel log
 
   /// Empty when valid, else "section.key: what is allowed (got value)".
   std::string Validate() const;
@@ -50,6 +52,11 @@ struct Scenario {
 /// null) with the given noise seed (the scenario's when 0).
 RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant = nullptr,
                       std::uint64_t noise_seed = 0, std::vector<LogRow>* log = nullptr);
+
+/// Records a wheel log of the scenario's plant with its record options:
+/// open-loop multisine or chirp torques, or the closed loop tracking the
+/// reference. Throws std::invalid_argument on invalid options.
+std::vector<LogSample> RecordScenarioLog(const Scenario& scenario);
 
 /// Runs the scenario on every member, in parallel on `threads` threads
 /// (0 = all cores); result i belongs to member i whatever the thread count.
