@@ -36,6 +36,10 @@ if(ASMC_BUILD_TUNING)
   find_package(NLopt CONFIG REQUIRED HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
   add_subdirectory(tuning)
 endif()
+if(ASMC_BUILD_IDENTIFICATION)
+  find_package(Ceres CONFIG REQUIRED)
+  add_subdirectory(identification)
+endif()
 add_subdirectory(cli)
 
 

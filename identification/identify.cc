@@ -1,0 +1,525 @@
+#include "identification/identify.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include <glog/logging.h>
+
+#include "identification/residuals.h"
+
+namespace asmc::ident {
+
+const char* ToString(Method m) {
+  switch (m) {
+    case Method::kEquationError:
+      return "equation-error";
+    case Method::kOutputError:
+      return "output-error";
+    case Method::kBoth:
+      return "equation-error+output-error";
+  }
+  return "?";
+}
+
+const char* ToString(Loss l) {
+  switch (l) {
+    case Loss::kNone:
+      return "none";
+    case Loss::kHuber:
+      return "huber";
+    case Loss::kCauchy:
+      return "cauchy";
+  }
+  return "?";
+}
+
+WheelLog WheelLog::Slice(std::size_t begin, std::size_t end) const {
+  WheelLog s;
+  s.name = name;
+  s.dt = dt;
+  end = std::min(end, size());
+  s.t.assign(t.begin() + static_cast<long>(begin), t.begin() + static_cast<long>(end));
+  for (int i = 0; i < 2; ++i) {
+    s.omega[i].assign(omega[i].begin() + static_cast<long>(begin), omega[i].begin() + static_cast<long>(end));
+    s.tau[i].assign(tau[i].begin() + static_cast<long>(begin), tau[i].begin() + static_cast<long>(end));
+  }
+  return s;
+}
+
+std::string IdentOptions::Validate() const {
+  std::ostringstream os;
+  if (!(r > 0.0 && std::isfinite(r))) os << "r: must be a finite number > 0 (got " << r << ")";
+  else if (!(b > 0.0 && std::isfinite(b))) os << "b: must be a finite number > 0 (got " << b << ")";
+  else if (!(coulomb_width > 0.0 && std::isfinite(coulomb_width)))
+    os << "coulomb_width: must be a finite number > 0 (got " << coulomb_width << ")";
+  else if (!(segment_length > 0.0 && std::isfinite(segment_length)))
+    os << "segment_length: must be a finite number > 0 (got " << segment_length << ")";
+  else if (substeps < 0 || substeps > 1000)
+    os << "substeps: must be a whole number in [1, 1000], or 0 for automatic (got " << substeps << ")";
+  else if (!(continuity_weight >= 0.0 && std::isfinite(continuity_weight)))
+    os << "continuity_weight: must be a finite number >= 0 (got " << continuity_weight << ")";
+  else if (loss != Loss::kNone && !(loss_scale > 0.0 && std::isfinite(loss_scale)))
+    os << "loss_scale: must be a finite number > 0 (got " << loss_scale << ")";
+  else if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
+    os << "rank_tolerance: must be in (0, 1) (got " << rank_tolerance << ")";
+  else if (max_iterations < 1) os << "max_iterations: must be at least 1 (got " << max_iterations << ")";
+  else if (std::string m = differentiator.Validate(); !m.empty()) os << "differentiator." << m;
+  if (!os.str().empty()) return os.str();
+  for (int p = 0; p < kParamCount; ++p) {
+    const ParamSpec& s = params[p];
+    if (!std::isfinite(s.value)) os << kParamNames[p] << ": the value must be finite";
+    else if (s.lo > s.hi) os << kParamNames[p] << ": lower bound " << s.lo << " is above upper bound " << s.hi;
+    else if (!s.fixed && (s.value < s.lo || s.value > s.hi))
+      os << kParamNames[p] << ": start value " << s.value << " is outside its bounds [" << s.lo << ", " << s.hi << "]";
+    else if (s.has_prior && !(s.prior_sd > 0.0 && std::isfinite(s.prior_sd) && std::isfinite(s.prior_mean)))
+      os << kParamNames[p] << ": a prior needs a finite mean and a standard deviation > 0";
+    if (!os.str().empty()) return os.str();
+  }
+  return {};
+}
+
+std::array<ParamSpec, kParamCount> DefaultParams(const PlatformParams& start, Parametrisation mode) {
+  std::array<ParamSpec, kParamCount> p;
+  const auto theta = ThetaOf(start);
+  for (int i = 0; i < kParamCount; ++i) {
+    p[i].value = theta[i];
+    p[i].fixed = true;
+  }
+  auto free = [&](int i, double lo) {
+    p[i].fixed = false;
+    p[i].lo = lo;
+  };
+  if (mode == Parametrisation::kBase) {
+    free(kHsum, 1e-9);  // H positive definite
+    free(kHdiff, 1e-9);
+  } else {
+    free(kMc, 1e-9);
+    free(kIzzc, 1e-9);
+  }
+  for (int i : {kFv1, kFv2, kFs1, kFs2}) free(i, 0.0);
+  for (int i : {kMc, kIzzc, kIyy, kMw, kIzzw}) p[i].lo = 1e-9;
+  return p;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// One assembled least-squares problem and what is needed to analyse it.
+struct Fit {
+  ceres::Problem problem;
+  std::array<double, kParamCount> theta{};
+  std::deque<std::array<double, 2>> states;
+  detail::ResidualSet set;
+  std::vector<int> free;
+  double scale = 1.0;
+  bool has_priors = false;
+  ceres::Solver::Summary summary;
+};
+
+/// Prior (theta_i - mean) / sd, in units of its standard deviation.
+class PriorCost final : public ceres::SizedCostFunction<1, kThetaSize> {
+ public:
+  PriorCost(int index, double mean, double sd) : index_(index), mean_(mean), sd_(sd) {}
+  bool Evaluate(double const* const* params, double* residual, double** jacobians) const override {
+    residual[0] = (params[0][index_] - mean_) / sd_;
+    if (jacobians && jacobians[0]) {
+      std::fill(jacobians[0], jacobians[0] + kThetaSize, 0.0);
+      jacobians[0][index_] = 1.0 / sd_;
+    }
+    return true;
+  }
+
+ private:
+  int index_;
+  double mean_, sd_;
+};
+
+std::vector<int> FreeParams(const IdentOptions& o) {
+  std::vector<int> free;
+  for (int p = 0; p < kParamCount; ++p)
+    if (UsedBy(o.mode, p) && !o.params[p].fixed) free.push_back(p);
+  return free;
+}
+
+std::unique_ptr<Fit> Assemble(Method method, const std::vector<WheelLog>& logs,
+                              const std::vector<std::array<std::vector<double>, 2>>& omega_dot, const IdentOptions& o,
+                              const std::array<double, kParamCount>& start, double scale, bool with_priors) {
+  auto fit = std::make_unique<Fit>();
+  fit->theta = start;
+  fit->scale = scale;
+  fit->free = FreeParams(o);
+  if (method == Method::kEquationError)
+    detail::AddEquationError(fit->problem, fit->theta.data(), logs, omega_dot, o, scale, fit->set);
+  else
+    detail::AddOutputError(fit->problem, fit->theta.data(), logs, o, scale, fit->states, fit->set);
+  if (with_priors) {
+    for (int p : fit->free) {
+      if (!o.params[p].has_prior) continue;
+      fit->set.other.push_back(fit->problem.AddResidualBlock(
+          new PriorCost(p, o.params[p].prior_mean, o.params[p].prior_sd), nullptr, fit->theta.data()));
+      fit->has_priors = true;
+    }
+  }
+  std::vector<int> fixed;
+  for (int p = 0; p < kParamCount; ++p)
+    if (std::find(fit->free.begin(), fit->free.end(), p) == fit->free.end()) fixed.push_back(p);
+  if (!fixed.empty()) fit->problem.SetManifold(fit->theta.data(), new ceres::SubsetManifold(kThetaSize, fixed));
+  for (int p : fit->free) {
+    if (std::isfinite(o.params[p].lo)) fit->problem.SetParameterLowerBound(fit->theta.data(), p, o.params[p].lo);
+    if (std::isfinite(o.params[p].hi)) fit->problem.SetParameterUpperBound(fit->theta.data(), p, o.params[p].hi);
+  }
+  return fit;
+}
+
+void Solve(Fit& fit, Method method, const IdentOptions& o) {
+  static const bool quiet = [] {
+    FLAGS_minloglevel = 3;  // the tool reports solver trouble itself, in one line
+    FLAGS_stderrthreshold = 3;
+    return true;
+  }();
+  (void)quiet;
+  ceres::Solver::Options so;
+  so.max_num_iterations = o.max_iterations;
+  so.linear_solver_type = method == Method::kEquationError ? ceres::DENSE_NORMAL_CHOLESKY : ceres::SPARSE_NORMAL_CHOLESKY;
+  so.function_tolerance = 1e-14;
+  so.gradient_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-13;
+  so.num_threads = std::max(1, o.threads);
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solve(so, &fit.problem, &fit.summary);
+  if (fit.summary.termination_type == ceres::FAILURE || !std::isfinite(fit.summary.final_cost)) {
+    throw FitError(std::string(method == Method::kEquationError ? "equation error" : "output error") +
+                   " failed: " + fit.summary.message +
+                   (method == Method::kOutputError
+                        ? " (the simulated speeds diverge from the start values: bound H_sum and H_diff away from 0, "
+                          "raise --substeps, or widen --coulomb-width)"
+                        : ""));
+  }
+}
+
+/// Sum of squares of the data residuals, in the data's own units.
+double DataSquares(Fit& fit) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.residual_blocks = fit.set.data;
+  double cost = 0.0;
+  if (!fit.problem.Evaluate(eo, &cost, nullptr, nullptr, nullptr) || !std::isfinite(cost))
+    throw FitError("the residuals are not finite at the solution");
+  return 2.0 * cost * fit.scale * fit.scale;
+}
+
+int Nuisance(const Fit& fit) { return static_cast<int>(2 * fit.states.size()); }
+
+/// Reduced information matrix of the free parameters (nuisance segment
+/// states eliminated by a Schur complement), from J^T J of the whole problem.
+Eigen::MatrixXd ReducedInformation(Fit& fit) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks.push_back(fit.theta.data());
+  for (auto& s : fit.states) eo.parameter_blocks.push_back(s.data());
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  if (!fit.problem.Evaluate(eo, &cost, nullptr, nullptr, &crs))
+    throw FitError("the Jacobian could not be evaluated at the solution");
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(crs.values.size());
+  for (int row = 0; row < crs.num_rows; ++row)
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) trip.emplace_back(row, crs.cols[k], crs.values[k]);
+  Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
+  J.setFromTriplets(trip.begin(), trip.end());
+  const Eigen::SparseMatrix<double> M = (J.transpose() * J).pruned();
+  const int nf = static_cast<int>(fit.free.size());
+  const int ns = crs.num_cols - nf;
+  Eigen::MatrixXd A = Eigen::MatrixXd(M.topLeftCorner(nf, nf));
+  if (ns > 0) {
+    const Eigen::SparseMatrix<double> C = M.bottomRightCorner(ns, ns);
+    const Eigen::MatrixXd B = Eigen::MatrixXd(M.topRightCorner(nf, ns));
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(C);
+    if (ldlt.info() == Eigen::Success) {
+      const Eigen::MatrixXd X = ldlt.solve(Eigen::MatrixXd(B.transpose()));
+      A -= B * X;
+    }
+  }
+  return A;
+}
+
+struct Identifiability {
+  std::vector<double> singular_values;
+  double condition = 0.0;
+  bool deficient = false;
+  std::vector<std::string> problems;  ///< one phrase per unidentifiable direction
+};
+
+Identifiability Analyse(const Eigen::MatrixXd& info, const std::vector<int>& free, double tol) {
+  Identifiability id;
+  const int n = static_cast<int>(free.size());
+  Eigen::VectorXd d(n);
+  std::vector<int> live;
+  for (int j = 0; j < n; ++j) {
+    d[j] = std::sqrt(std::max(0.0, info(j, j)));
+    if (d[j] > 0.0) live.push_back(j);
+  }
+  double top = 0.0;
+  for (int j = 0; j < n; ++j) top = std::max(top, d[j]);
+  for (int j = 0; j < n; ++j) {
+    if (d[j] <= tol * top || d[j] == 0.0) {
+      id.deficient = true;
+      id.problems.push_back(std::string(kParamNames[free[j]]) + " has no effect on the data");
+    }
+  }
+  // Normalise columns so singular values compare directions, not units.
+  Eigen::MatrixXd Sn(live.size(), live.size());
+  for (std::size_t a = 0; a < live.size(); ++a)
+    for (std::size_t b = 0; b < live.size(); ++b) Sn(a, b) = info(live[a], live[b]) / (d[live[a]] * d[live[b]]);
+  if (!live.empty()) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Sn);
+    const Eigen::VectorXd lam = eig.eigenvalues();  // ascending
+    const double lmax = std::max(lam.maxCoeff(), 1e-300);
+    for (int k = static_cast<int>(lam.size()) - 1; k >= 0; --k) id.singular_values.push_back(std::sqrt(std::max(0.0, lam[k])));
+    for (int k = 0; k < lam.size(); ++k) {
+      if (std::sqrt(std::max(0.0, lam[k]) / lmax) >= tol) break;
+      id.deficient = true;
+      const Eigen::VectorXd v = eig.eigenvectors().col(k);
+      const double vmax = v.cwiseAbs().maxCoeff();
+      std::string names;
+      int count = 0;
+      for (std::size_t a = 0; a < live.size(); ++a) {
+        if (std::abs(v[static_cast<long>(a)]) < 0.1 * vmax) continue;
+        names += (names.empty() ? "" : ", ") + std::string(kParamNames[free[live[a]]]);
+        ++count;
+      }
+      id.problems.push_back(count == 1 ? names + " has no effect on the data"
+                                       : names + " cannot be told apart (the data fix only a combination of them)");
+    }
+    const double smin = id.singular_values.back();
+    id.condition = smin > 0.0 ? id.singular_values.front() / smin : std::numeric_limits<double>::infinity();
+  }
+  return id;
+}
+
+std::string Join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+/// Solves one method: unscaled pass, then (with priors) a pass with the data
+/// scaled by its estimated noise so priors weigh in the right units.
+std::unique_ptr<Fit> FitMethod(Method method, const std::vector<WheelLog>& logs,
+                               const std::vector<std::array<std::vector<double>, 2>>& omega_dot, const IdentOptions& o,
+                               const std::array<double, kParamCount>& start, double* sigma) {
+  auto fit = Assemble(method, logs, omega_dot, o, start, 1.0, false);
+  Solve(*fit, method, o);
+  const long dof = std::max(1L, fit->set.data_residuals - static_cast<long>(fit->free.size()) - Nuisance(*fit));
+  *sigma = std::sqrt(DataSquares(*fit) / static_cast<double>(dof));
+  bool any_prior = false;
+  for (int p : fit->free) any_prior = any_prior || o.params[p].has_prior;
+  if (!any_prior) return fit;
+  const double scale = *sigma > 0.0 ? *sigma : 1.0;
+  auto scaled = Assemble(method, logs, omega_dot, o, fit->theta, scale, true);
+  // Keep the segment starts of the first pass.
+  for (std::size_t k = 0; k < scaled->states.size() && k < fit->states.size(); ++k) scaled->states[k] = fit->states[k];
+  Solve(*scaled, method, o);
+  *sigma = std::sqrt(DataSquares(*scaled) / static_cast<double>(dof));
+  return scaled;
+}
+
+}  // namespace
+
+IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
+  if (std::string m = o.Validate(); !m.empty()) throw std::invalid_argument(m);
+  if (logs.empty()) throw std::invalid_argument("no log to identify from");
+  const std::vector<int> free = FreeParams(o);
+  if (free.empty()) throw std::invalid_argument("every parameter is fixed: nothing to identify");
+  long samples = 0;
+  for (const WheelLog& log : logs) {
+    if (!(log.dt > 0.0)) throw std::invalid_argument(log.name + ": sample period must be > 0");
+    if (static_cast<int>(log.size()) < o.differentiator.window)
+      throw std::invalid_argument(log.name + ": " + std::to_string(log.size()) +
+                                  " samples, fewer than the differentiator window " +
+                                  std::to_string(o.differentiator.window));
+    samples += static_cast<long>(log.size());
+  }
+  if (2 * samples <= static_cast<long>(free.size()))
+    throw std::invalid_argument("fewer samples (" + std::to_string(samples) + ") than parameters (" +
+                                std::to_string(free.size()) + ")");
+
+  IdentResult result;
+  result.method = o.method;
+  result.mode = o.mode;
+  result.free = free;
+  std::array<double, kParamCount> start{};
+  for (int p = 0; p < kParamCount; ++p) start[p] = o.params[p].value;
+
+  std::vector<std::array<std::vector<double>, 2>> omega_dot(logs.size());
+  for (std::size_t f = 0; f < logs.size(); ++f)
+    for (int i = 0; i < 2; ++i) omega_dot[f][i] = SmoothDerivative(logs[f].omega[i], logs[f].dt, o.differentiator);
+
+  // Excitation: can the data determine the base parameters at all? In the
+  // base parametrisation this fit is also the equation-error estimate.
+  std::unique_ptr<Fit> base_ee;
+  double base_sigma = 0.0;
+  {
+    IdentOptions base = o;
+    base.mode = Parametrisation::kBase;
+    base.loss = Loss::kNone;
+    auto any_free = [&](std::initializer_list<int> ps) {
+      for (int p : ps)
+        if (!o.params[p].fixed) return true;
+      return false;
+    };
+    std::array<double, kParamCount> base_start = start;
+    if (o.mode == Parametrisation::kPhysical) {
+      const WheelModel<double> m = ModelFromTheta(start.data(), Parametrisation::kPhysical, o.r, o.b, o.coulomb_width);
+      base_start[kHsum] = m.h11 + m.h12;
+      base_start[kHdiff] = m.h11 - m.h12;
+      base_start[kMca] = m.mca;
+      const bool inertia = any_free({kMc, kIzzc, kIyy, kMw, kIzzw});
+      base.params[kHsum].fixed = !inertia;
+      base.params[kHdiff].fixed = !inertia;
+      base.params[kMca].fixed = !any_free({kA});
+      base.params[kHsum].lo = base.params[kHdiff].lo = 1e-9;
+      base.params[kMca].lo = -std::numeric_limits<double>::infinity();
+      base.params[kHsum].hi = base.params[kHdiff].hi = base.params[kMca].hi = std::numeric_limits<double>::infinity();
+    }
+    for (int p : {kHsum, kHdiff, kMca}) base.params[p].value = base_start[p];
+    const auto t0 = Clock::now();
+    auto ee = FitMethod(Method::kEquationError, logs, omega_dot, base, base_start, &base_sigma);
+    const Identifiability id = Analyse(ReducedInformation(*ee), ee->free, o.rank_tolerance);
+    if (id.deficient)
+      throw NotExcitedError("the input does not excite every parameter: " + Join(id.problems, "; ") +
+                            " (a constant torque, or too little speed variation?)");
+    if (o.mode == Parametrisation::kBase) {
+      result.ee_theta = ee->theta;
+      result.ee_time_s = Seconds(t0);
+      result.ee_sigma = base_sigma;
+      base_ee = std::move(ee);
+    }
+  }
+
+  // The requested method in the requested parametrisation.
+  const auto t0 = Clock::now();
+  std::unique_ptr<Fit> fit;
+  double sigma = 0.0;
+  if (!base_ee) {
+    const auto t1 = Clock::now();
+    base_ee = FitMethod(Method::kEquationError, logs, omega_dot, o, start, &base_sigma);
+    result.ee_theta = base_ee->theta;
+    result.ee_time_s = Seconds(t1);
+    result.ee_sigma = base_sigma;
+  }
+  if (o.method == Method::kEquationError) {
+    fit = std::move(base_ee);
+    sigma = base_sigma;
+  }
+  if (o.method != Method::kEquationError) {
+    std::array<double, kParamCount> oe_start = o.method == Method::kBoth ? result.ee_theta : start;
+    // An equation-error value stuck at a bound (attenuation by a noisy
+    // derivative drives inertias to 0) is a poor start: use the given one.
+    for (int p : free) {
+      const ParamSpec& s = o.params[p];
+      const bool at_bound = oe_start[p] <= s.lo + 1e-12 * std::max(1.0, std::abs(s.lo)) ||
+                            oe_start[p] >= s.hi - 1e-12 * std::max(1.0, std::abs(s.hi));
+      if (o.method == Method::kBoth && at_bound && s.value > s.lo && s.value < s.hi) oe_start[p] = s.value;
+    }
+    IdentOptions oe = o;
+    oe.substeps = std::max(1, o.substeps);  // the minimum; stiffer models get more (StableSubsteps)
+    fit = FitMethod(Method::kOutputError, logs, omega_dot, oe, oe_start, &sigma);
+    double dt = 0.0;
+    for (const auto& log : logs) dt = std::max(dt, log.dt);
+    result.substeps = std::max(oe.substeps, StableSubsteps(fit->theta, o.mode, o.r, o.b, o.coulomb_width, dt));
+  }
+  result.solve_time_s = o.method == Method::kEquationError ? result.ee_time_s : Seconds(t0);
+  result.theta = fit->theta;
+  result.sigma = sigma;
+  result.data_residuals = fit->set.data_residuals;
+  result.residual_rms = std::sqrt(DataSquares(*fit) / static_cast<double>(std::max(1L, fit->set.data_residuals)));
+  result.iterations = static_cast<int>(fit->summary.iterations.size());
+  result.solver_report = fit->summary.BriefReport();
+
+  // Identifiability of the requested parametrisation, then the covariance.
+  const Identifiability id = Analyse(ReducedInformation(*fit), fit->free, o.rank_tolerance);
+  result.singular_values = id.singular_values;
+  result.condition_number = id.condition;
+  result.rank_deficient = id.deficient;
+  for (const auto& p : id.problems) result.notes.push_back(p + ".");
+  if (id.deficient) {
+    result.notes.push_back(
+        "The problem is rank deficient: the values above are one of many that fit equally well, and no covariance "
+        "is given. Fix some of these parameters or give them priors (wheel signals determine only the entries of H "
+        "among the inertias).");
+    return result;
+  }
+  ceres::Covariance::Options co;
+  // Dense SVD is the most robust but cubic in the number of parameters,
+  // segment states included; long output-error problems use sparse QR.
+  const int tangent = static_cast<int>(fit->free.size()) + Nuisance(*fit);
+  co.algorithm_type = tangent <= 400 ? ceres::DENSE_SVD : ceres::SPARSE_QR;
+  co.null_space_rank = -1;
+  co.min_reciprocal_condition_number = 1e-14;
+  co.num_threads = std::max(1, o.threads);
+  ceres::Covariance cov(co);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{fit->theta.data(), fit->theta.data()}};
+  const int nf = static_cast<int>(fit->free.size());
+  if (cov.Compute(blocks, &fit->problem)) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(nf, nf);
+    if (cov.GetCovarianceBlockInTangentSpace(fit->theta.data(), fit->theta.data(), c.data())) {
+      result.covariance = c;
+      // Without priors the residuals were unscaled: Ceres assumes unit variance.
+      if (!fit->has_priors) result.covariance *= sigma * sigma;
+      result.has_covariance = true;
+    }
+  }
+  if (!result.has_covariance) {
+    result.notes.push_back("Ceres could not compute the covariance (numerically singular); no standard errors.");
+    return result;
+  }
+  result.std_error.resize(static_cast<std::size_t>(nf));
+  result.correlation = Eigen::MatrixXd::Identity(nf, nf);
+  for (int a = 0; a < nf; ++a) result.std_error[static_cast<std::size_t>(a)] = std::sqrt(std::max(0.0, result.covariance(a, a)));
+  for (int a = 0; a < nf; ++a)
+    for (int b = 0; b < nf; ++b) {
+      const double den = result.std_error[static_cast<std::size_t>(a)] * result.std_error[static_cast<std::size_t>(b)];
+      result.correlation(a, b) = den > 0.0 ? result.covariance(a, b) / den : (a == b ? 1.0 : 0.0);
+    }
+  for (int a = 0; a < nf; ++a) {
+    const int p = fit->free[static_cast<std::size_t>(a)];
+    const ParamSpec& spec = o.params[p];
+    const double v = result.theta[p];
+    const double se = result.std_error[static_cast<std::size_t>(a)];
+    if ((std::isfinite(spec.lo) && v <= spec.lo + 1e-9 * std::max(1.0, std::abs(spec.lo))) ||
+        (std::isfinite(spec.hi) && v >= spec.hi - 1e-9 * std::max(1.0, std::abs(spec.hi)))) {
+      std::ostringstream os;
+      os << kParamNames[p] << " sits at its bound " << v
+         << ": the data pull it further, and its standard error and interval ignore the bound.";
+      result.notes.push_back(os.str());
+    }
+    if (std::abs(v) > 0.0 && se > 0.5 * std::abs(v)) {
+      std::ostringstream os;
+      os.precision(3);
+      os << kParamNames[fit->free[static_cast<std::size_t>(a)]] << " is poorly determined (standard error "
+         << 100.0 * se / std::abs(v) << " % of its value).";
+      result.notes.push_back(os.str());
+    }
+    for (int b = a + 1; b < nf; ++b) {
+      if (std::abs(result.correlation(a, b)) > 0.95) {
+        std::ostringstream os;
+        os.precision(3);
+        os << kParamNames[fit->free[static_cast<std::size_t>(a)]] << " and " << kParamNames[fit->free[static_cast<std::size_t>(b)]]
+           << " are strongly correlated (" << result.correlation(a, b) << "): the data mostly fix a combination.";
+        result.notes.push_back(os.str());
+      }
+    }
+  }
+  return result;
+}
+
+}  // namespace asmc::ident

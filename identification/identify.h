@@ -1,0 +1,128 @@
+#pragma once
+/// Identification of friction and inertia from wheel logs with Ceres:
+/// equation error (fast, linear but for the smoothed Coulomb term), output
+/// error by multiple shooting (started from the equation-error estimate),
+/// identifiability from the singular values of the normalised Jacobian, and
+/// the covariance of the estimate when the problem has full rank.
+
+#include <Eigen/Dense>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "identification/differentiator.h"
+#include "identification/parameters.h"
+
+namespace asmc::ident {
+
+/// One uniformly sampled log, SI units (rad/s, N m).
+struct WheelLog {
+  std::string name;
+  double dt = 0.0;
+  std::vector<double> t;
+  std::vector<double> omega[2];
+  std::vector<double> tau[2];
+  std::size_t size() const { return t.size(); }
+  /// The samples [begin, end) as a log of their own.
+  WheelLog Slice(std::size_t begin, std::size_t end) const;
+};
+
+enum class Method { kEquationError, kOutputError, kBoth };
+enum class Loss { kNone, kHuber, kCauchy };
+const char* ToString(Method m);
+const char* ToString(Loss l);
+
+struct IdentOptions {
+  Parametrisation mode = Parametrisation::kBase;
+  std::array<ParamSpec, kParamCount> params;  ///< see DefaultParams
+  double r = 0.1, b = 0.15;                   ///< known geometry [m]
+  double coulomb_width = 0.01;                ///< tanh smoothing of Coulomb friction in the fit [rad/s]
+  Method method = Method::kBoth;
+  DifferentiatorOptions differentiator;       ///< equation error's omega_dot
+  double segment_length = 2.0;                ///< output error: shooting segment [s] (at least 10 samples)
+  int substeps = 0;                           ///< output error: least RK4 steps per sample (0 = 1); more as stability needs
+  double continuity_weight = 1.0;             ///< output error: weight of segment-end continuity
+  Loss loss = Loss::kNone;
+  double loss_scale = 1.0;                    ///< in residual units (N m for equation error, rad/s for output error)
+  double rank_tolerance = 1e-7;               ///< relative singular value below which a direction is unidentifiable
+  int max_iterations = 200;
+  int threads = 1;
+  std::string Validate() const;
+};
+
+/// Start values, fixed flags and bounds for a platform: in the base
+/// parametrisation h11, h12 and the friction are free, m_c a and the offsets
+/// fixed (at the platform's values); in the physical one m_c, I_zzc and
+/// the friction are free, the rest fixed. Friction >= 0, masses > 0.
+std::array<ParamSpec, kParamCount> DefaultParams(const PlatformParams& start, Parametrisation mode);
+
+/// The problem is not excited: these parameters cannot be determined.
+class NotExcitedError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The solver could not fit the model (for example, its simulation diverges
+/// from the start point); the message says what to change.
+class FitError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// RK4 steps per sample that keep the explicit integration of the wheel
+/// model stable: dt * lambda_max / 2, with lambda_max the largest rate of
+/// H^-1 dtau_f/domega (Coulomb slope F_s / coulomb_width at rest), at least
+/// 1 and at most 500.
+int StableSubsteps(const std::array<double, kParamCount>& theta, Parametrisation mode, double r, double b,
+                   double coulomb_width, double dt);
+
+struct IdentResult {
+  Method method = Method::kBoth;
+  Parametrisation mode = Parametrisation::kBase;
+  std::array<double, kParamCount> theta{};
+  std::vector<int> free;  ///< indices of the free parameters
+  std::vector<double> singular_values;  ///< normalised reduced Jacobian, descending
+  double condition_number = 0.0;
+  bool rank_deficient = false;
+  std::vector<std::string> notes;  ///< identifiability notes, one sentence each
+  bool has_covariance = false;
+  Eigen::MatrixXd covariance;   ///< free x free
+  std::vector<double> std_error;  ///< per free parameter
+  Eigen::MatrixXd correlation;
+  double sigma = 0.0;             ///< residual standard deviation (N m or rad/s)
+  double residual_rms = 0.0;
+  long data_residuals = 0;
+  int iterations = 0;
+  int substeps = 1;  ///< RK4 steps per sample the output error used
+  double solve_time_s = 0.0;
+  std::string solver_report;
+  /// The equation-error estimate (the start of output error with kBoth).
+  std::array<double, kParamCount> ee_theta{};
+  double ee_time_s = 0.0;
+  double ee_sigma = 0.0;
+};
+
+/// Fits the logs. Throws std::invalid_argument on bad options or too few
+/// samples, NotExcitedError when the data cannot determine some base
+/// parameter. A rank deficiency of the physical parametrisation (more free
+/// inertias than the data can tell apart) is reported, not thrown.
+IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& options);
+
+/// Simulation of the wheel speeds from the logged torques and its agreement
+/// with the measurement: a free run from the first measured speed, or, with
+/// a horizon > 0, restarted from the measured speed every `horizon` seconds
+/// (the prediction a multiple-shooting fit is judged on).
+struct FitReport {
+  std::vector<double> simulated[2];
+  double nrmse[2] = {0, 0};        ///< ||y - y_sim|| / ||y - mean(y)||
+  double fit_percent[2] = {0, 0};  ///< 100 (1 - nrmse)
+  double rms_error[2] = {0, 0};    ///< [rad/s]
+  bool diverged = false;           ///< the free run blew up (metrics infinite)
+  /// With a horizon: the fit of holding the measured speed at each restart
+  /// (the persistence baseline a model must beat to add anything).
+  double persistence_fit_percent[2] = {0, 0};
+};
+FitReport SimulateFit(const WheelLog& log, const std::array<double, kParamCount>& theta, Parametrisation mode,
+                      double r, double b, double coulomb_width, int substeps, double horizon = 0.0);
+
+}  // namespace asmc::ident

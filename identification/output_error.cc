@@ -1,0 +1,234 @@
+// Output-error residuals by multiple shooting (Ceres autodiff; one
+// translation unit), and the plain free-run simulation used to validate.
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "identification/residuals.h"
+
+namespace asmc::ident {
+namespace {
+
+/// One RK4 step of the wheel speeds with the torque held.
+template <typename T>
+void WheelRk4(const WheelModel<T>& m, T w[2], const T tau[2], const T& h) {
+  T k1[2], k2[2], k3[2], k4[2], tmp[2];
+  WheelAcceleration(m, w, tau, k1);
+  for (int i = 0; i < 2; ++i) tmp[i] = w[i] + T(0.5) * h * k1[i];
+  WheelAcceleration(m, tmp, tau, k2);
+  for (int i = 0; i < 2; ++i) tmp[i] = w[i] + T(0.5) * h * k2[i];
+  WheelAcceleration(m, tmp, tau, k3);
+  for (int i = 0; i < 2; ++i) tmp[i] = w[i] + h * k3[i];
+  WheelAcceleration(m, tmp, tau, k4);
+  for (int i = 0; i < 2; ++i) w[i] = w[i] + h / T(6.0) * (k1[i] + T(2.0) * (k2[i] + k3[i]) + k4[i]);
+}
+
+}  // namespace
+
+namespace detail {
+namespace {
+
+inline double Scalar(double v) { return v; }
+template <typename J>
+double Scalar(const J& j) {
+  return j.a;
+}
+
+/// Simulates one segment from its free initial speeds and compares every
+/// sample; with `kContinuity` also the speed at the next segment's start.
+template <bool kContinuity>
+struct SegmentResidual {
+  const WheelLog* log;
+  std::size_t begin, count;
+  Parametrisation mode;
+  double r, b, width;
+  int substeps;
+  double inv_scale, continuity_weight;
+  Loss loss;
+  double delta;  ///< loss scale in scaled residual units
+
+  /// r * sqrt(rho(r^2) / r^2): sum of squares of these equals sum of rho.
+  template <typename T>
+  T Robust(const T& res) const {
+    if (loss == Loss::kNone) return res;
+    const T s = res * res;
+    const double d2 = delta * delta;
+    if (loss == Loss::kHuber) {
+      if (s <= T(d2)) return res;
+      using std::sqrt;
+      return res * sqrt((T(2.0 * delta) * sqrt(s) - T(d2)) / s);
+    }
+    if (s < T(1e-12 * d2)) return res;
+    using std::log;
+    using std::sqrt;
+    return res * sqrt(T(d2) * log(T(1.0) + s / T(d2)) / s);
+  }
+
+  /// Integrates with at least `substeps` RK4 steps per sample, more when
+  /// the current parameters make the wheel model stiffer (so the explicit
+  /// integration stays stable wherever the solver goes).
+  template <typename T>
+  bool Simulate(const T* theta, const T* w0, T* residual, T w[2]) const {
+    const WheelModel<T> m = ModelFromTheta(theta, mode, r, b, width);
+    std::array<double, kParamCount> value;
+    for (int i = 0; i < kParamCount; ++i) value[static_cast<std::size_t>(i)] = Scalar(theta[i]);
+    const int steps_per_sample = std::max(substeps, StableSubsteps(value, mode, r, b, width, log->dt));
+    w[0] = w0[0];
+    w[1] = w0[1];
+    const T h = T(log->dt / steps_per_sample);
+    const std::size_t steps = kContinuity ? count : count - 1;
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::size_t k = begin + j;
+      for (int i = 0; i < 2; ++i) residual[2 * j + i] = Robust((w[i] - log->omega[i][k]) * inv_scale);
+      if (j < steps) {
+        const T tau[2] = {T(log->tau[0][k]), T(log->tau[1][k])};
+        for (int s = 0; s < steps_per_sample; ++s) WheelRk4(m, w, tau, h);
+      }
+    }
+    return true;
+  }
+
+  /// False (a step Ceres rejects) when the simulation blows up.
+  template <typename T>
+  static bool Finite(const T* residual, std::size_t n) {
+    using std::isfinite;
+    for (std::size_t k = 0; k < n; ++k)
+      if (!isfinite(residual[k])) return false;
+    return true;
+  }
+
+  template <typename T>
+  bool operator()(const T* theta, const T* w0, T* residual) const {
+    T w[2];
+    Simulate(theta, w0, residual, w);
+    return Finite(residual, 2 * count);
+  }
+
+  template <typename T>
+  bool operator()(const T* theta, const T* w0, const T* w_next, T* residual) const {
+    T w[2];
+    Simulate(theta, w0, residual, w);
+    for (int i = 0; i < 2; ++i) residual[2 * count + i] = T(continuity_weight * inv_scale) * (w[i] - w_next[i]);
+    return Finite(residual, 2 * count + 2);
+  }
+};
+
+}  // namespace
+
+}  // namespace detail
+
+int StableSubsteps(const std::array<double, kParamCount>& theta, Parametrisation mode, double r, double b,
+                   double coulomb_width, double dt) {
+  const WheelModel<double> m = ModelFromTheta(theta.data(), mode, r, b, coulomb_width);
+  const double h_min = std::min(m.h11 + m.h12, m.h11 - m.h12);  // eigenvalues of H
+  double slope = 0.0;
+  for (int i = 0; i < 2; ++i) slope = std::max(slope, std::abs(m.fv[i]) + std::abs(m.fs[i]) / coulomb_width);
+  if (!(h_min > 0.0)) return 500;
+  const double lambda = slope / h_min;
+  return static_cast<int>(std::clamp(std::ceil(dt * lambda / 2.0), 1.0, 500.0));
+}
+
+namespace detail {
+
+int SegmentSamples(const WheelLog& log, const IdentOptions& o) {
+  return std::max(10, static_cast<int>(std::lround(o.segment_length / log.dt)));
+}
+
+void AddOutputError(ceres::Problem& problem, double* theta, const std::vector<WheelLog>& logs,
+                    const IdentOptions& o, double scale, std::deque<std::array<double, 2>>& states,
+                    ResidualSet& set) {
+  for (const WheelLog& log : logs) {
+    const std::size_t n = log.size();
+    const auto seg = static_cast<std::size_t>(SegmentSamples(log, o));
+    std::vector<std::size_t> starts;
+    for (std::size_t s = 0; s < n; s += seg) starts.push_back(s);
+    // A short tail joins the segment before it.
+    if (starts.size() > 1 && n - starts.back() < seg / 2) starts.pop_back();
+    const std::size_t first_state = states.size();
+    for (std::size_t s : starts) states.push_back({log.omega[0][s], log.omega[1][s]});
+    for (std::size_t j = 0; j < starts.size(); ++j) {
+      const std::size_t begin = starts[j];
+      const std::size_t end = j + 1 < starts.size() ? starts[j + 1] : n;
+      const bool link = j + 1 < starts.size() && o.continuity_weight > 0.0;
+      double* w0 = states[first_state + j].data();
+      const int residuals = static_cast<int>(2 * (end - begin) + (link ? 2 : 0));
+      if (link) {
+        SegmentResidual<true> f{&log, begin, end - begin, o.mode, o.r, o.b, o.coulomb_width, o.substeps,
+                                1.0 / scale, o.continuity_weight, o.loss, o.loss_scale / scale};
+        auto* cost = new ceres::AutoDiffCostFunction<SegmentResidual<true>, ceres::DYNAMIC, kThetaSize, 2, 2>(
+            new SegmentResidual<true>(f), residuals);
+        set.data.push_back(problem.AddResidualBlock(cost, nullptr, theta, w0, states[first_state + j + 1].data()));
+      } else {
+        SegmentResidual<false> f{&log, begin, end - begin, o.mode, o.r, o.b, o.coulomb_width, o.substeps,
+                                 1.0 / scale, o.continuity_weight, o.loss, o.loss_scale / scale};
+        auto* cost = new ceres::AutoDiffCostFunction<SegmentResidual<false>, ceres::DYNAMIC, kThetaSize, 2>(
+            new SegmentResidual<false>(f), residuals);
+        set.data.push_back(problem.AddResidualBlock(cost, nullptr, theta, w0));
+      }
+      set.data_residuals += static_cast<long>(2 * (end - begin));
+    }
+  }
+}
+
+}  // namespace detail
+
+FitReport SimulateFit(const WheelLog& log, const std::array<double, kParamCount>& theta, Parametrisation mode,
+                      double r, double b, double coulomb_width, int substeps, double horizon) {
+  FitReport fit;
+  const WheelModel<double> m = ModelFromTheta(theta.data(), mode, r, b, coulomb_width);
+  const std::size_t n = log.size();
+  double w[2] = {log.omega[0].empty() ? 0.0 : log.omega[0][0], log.omega[1].empty() ? 0.0 : log.omega[1][0]};
+  const double h = log.dt / substeps;
+  for (int i = 0; i < 2; ++i) fit.simulated[i].resize(n);
+  double scale = 1.0;
+  for (int i = 0; i < 2; ++i)
+    for (double v : log.omega[i]) scale = std::max(scale, std::abs(v));
+  const std::size_t restart =
+      horizon > 0.0 ? std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(horizon / log.dt))) : n + 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k > 0 && k % restart == 0 && !fit.diverged)
+      for (int i = 0; i < 2; ++i) w[i] = log.omega[i][k];
+    for (int i = 0; i < 2; ++i) fit.simulated[i][k] = w[i];
+    const double tau[2] = {log.tau[0][k], log.tau[1][k]};
+    if (!fit.diverged) {
+      for (int s = 0; s < substeps; ++s) WheelRk4(m, w, tau, h);
+      // A model whose free run leaves every measured speed far behind has diverged.
+      if (!std::isfinite(w[0]) || !std::isfinite(w[1]) || std::max(std::abs(w[0]), std::abs(w[1])) > 1e3 * scale) {
+        fit.diverged = true;
+        w[0] = w[1] = 0.0;
+      }
+    }
+  }
+  for (int i = 0; i < 2; ++i) {
+    double mean = 0.0;
+    for (double v : log.omega[i]) mean += v / static_cast<double>(n);
+    if (horizon > 0.0) {
+      double perr = 0.0, pvar = 0.0, held = log.omega[i].empty() ? 0.0 : log.omega[i][0];
+      for (std::size_t k = 0; k < n; ++k) {
+        if (k % restart == 0) held = log.omega[i][k];
+        perr += std::pow(log.omega[i][k] - held, 2);
+        pvar += std::pow(log.omega[i][k] - mean, 2);
+      }
+      fit.persistence_fit_percent[i] = pvar > 0.0 ? 100.0 * (1.0 - std::sqrt(perr / pvar)) : 0.0;
+    }
+    double err = 0.0, var = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      err += std::pow(log.omega[i][k] - fit.simulated[i][k], 2);
+      var += std::pow(log.omega[i][k] - mean, 2);
+    }
+    fit.rms_error[i] = n ? std::sqrt(err / static_cast<double>(n)) : 0.0;
+    fit.nrmse[i] = var > 0.0 ? std::sqrt(err / var) : (err > 0.0 ? 1.0 : 0.0);
+    fit.fit_percent[i] = 100.0 * (1.0 - fit.nrmse[i]);
+    if (fit.diverged) {
+      fit.nrmse[i] = std::numeric_limits<double>::infinity();
+      fit.fit_percent[i] = -std::numeric_limits<double>::infinity();
+      fit.rms_error[i] = std::numeric_limits<double>::infinity();
+    }
+  }
+  return fit;
+}
+
+}  // namespace asmc::ident
