@@ -20,6 +20,7 @@ add_library(asmc_app STATIC
   gains_io.cc
   scenario_io.cc
   run_output.cc
+  params_io.cc
   plot.cc
   cmd_simulate.cc
   cmd_reproduce.cc
@@ -28,6 +29,11 @@ if(ASMC_BUILD_TUNING)
   target_sources(asmc_app PRIVATE tune_config.cc cmd_tune.cc cmd_validate.cc)
   target_link_libraries(asmc_app PUBLIC asmc::tuning)
   target_compile_definitions(asmc_app PUBLIC ASMC_WITH_TUNING=1)
+endif()
+if(ASMC_BUILD_IDENTIFICATION)
+  target_sources(asmc_app PRIVATE log_io.cc cmd_identify.cc)
+  target_link_libraries(asmc_app PUBLIC asmc::identification)
+  target_compile_definitions(asmc_app PUBLIC ASMC_WITH_IDENTIFICATION=1)
 endif()
 add_library(asmc::app ALIAS asmc_app)
 target_include_directories(asmc_app PUBLIC ${PROJECT_SOURCE_DIR})

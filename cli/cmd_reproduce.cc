@@ -139,7 +139,7 @@ int RunReproduce(const ReproduceArgs& args) {
         args.out_dir,
         {{stem + "-chattering.png",
           "set multiplot layout 2,1 title " +
-              GnuplotQuote(cases[k].scenario + ": sign against sat, t = 15.0-15.2 s") +
+              GnuplotLiteral(cases[k].scenario + ": sign against sat, t = 15.0-15.2 s") +
               "\nset ylabel 'tau_1 [N m]'\nplot " + src + " u 1:2 w steps lw 1 t 'sign', " + src +
               " u 1:3 w steps lw 2 t 'sat'\nset xlabel 't [s]'\nset ylabel 's_1 [m/s]'\nplot " + src +
               " u 1:4 w l lw 1 t 'sign', " + src + " u 1:5 w l lw 2 t 'sat'\nunset multiplot"}});

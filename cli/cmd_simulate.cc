@@ -11,6 +11,15 @@ namespace asmc::app {
 int RunSimulate(const SimulateArgs& args) {
   const LoadedScenario loaded = LoadScenario(args.request);
   const Scenario& sc = loaded.scenario;
+  if (!args.record_log.empty()) {
+    const std::vector<LogSample> log = RecordScenarioLog(sc);
+    WriteRecordedLog(args.record_log, log);
+    if (!args.quiet)
+      std::cout << "recorded " << log.size() << " samples (" << ToString(sc.record.excitation) << ", "
+                << sc.record.sample_rate << " Hz, " << sc.record.duration << " s) of " << sc.name << "'s plant to "
+                << args.record_log << "\n";
+    if (args.out_csv.empty() && args.metrics_json.empty() && args.plot_dir.empty()) return kExitOk;
+  }
   const bool want_log = !args.out_csv.empty() || !args.plot_dir.empty();
   std::vector<LogRow> log;
   const RunResult result = RunScenario(sc, nullptr, 0, want_log ? &log : nullptr);

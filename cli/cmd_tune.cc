@@ -209,6 +209,7 @@ int RunTune(const TuneArgs& args) {
   }
   o.ensemble.seed = o.search.seed;
   o.ensemble.box = sc.ensemble.box;
+  o.ensemble.gaussian = sc.ensemble.gaussian;  // an identified estimate, when --plant gives one
   ResolveFixedFromScenario(cfg, sc.controller);
   if (std::string m = o.Validate(); !m.empty()) {
     std::string key = m.substr(0, m.find(':'));

@@ -20,6 +20,7 @@ struct SimulateArgs {
   std::string out_csv;
   std::string metrics_json;
   std::string plot_dir;
+  std::string record_log;  ///< record a wheel log with the scenario's record.* options
   bool quiet = false;
 };
 int RunSimulate(const SimulateArgs& args);
@@ -71,5 +72,23 @@ struct ValidateArgs {
   bool quiet = false;
 };
 int RunValidate(const ValidateArgs& args);
+
+}  // namespace asmc::app
+
+namespace asmc::app {
+
+struct IdentifyArgs {
+  std::vector<std::string> logs;
+  std::string out = "params.json";
+  std::string config;
+  ScenarioRequest request;  ///< start values and geometry come from its plant
+  std::string columns, speed_unit, current, method, parametrisation, loss;
+  bool unsigned_current = false, offsets = false, quiet = false;
+  double wheel_radius = -1, half_track = -1, resample = -1, coulomb_width = -1, segment = -1, holdout = -1;
+  int window = -1, order = -1, substeps = -1, threads = -1;
+  std::vector<std::string> fix, free, bound, prior, validate_on;
+  std::string plot_dir;
+};
+int RunIdentify(const IdentifyArgs& args);
 
 }  // namespace asmc::app

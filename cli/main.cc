@@ -18,6 +18,9 @@ void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = t
   cmd->add_option("--set", req.sets,
                   "override a scenario key, e.g. --set controller.switching=sat (repeatable)");
   if (with_gains) cmd->add_option("--gains", req.gains_file, "gain-set JSON (as written by asmc tune)");
+  cmd->add_option("--plant", req.plant_file,
+                  "identified params.json as the true plant (and its covariance as the ensemble)");
+  cmd->add_option("--nominal", req.nominal_file, "identified params.json as the controller's model");
 }
 
 }  // namespace
@@ -33,6 +36,8 @@ int main(int argc, char** argv) {
   simulate->add_option("--out", sim.out_csv, "write the run log CSV here");
   simulate->add_option("--metrics", sim.metrics_json, "write the run metrics JSON here");
   simulate->add_option("--plot", sim.plot_dir, "write figures (PNG) into this folder");
+  simulate->add_option("--record-log", sim.record_log,
+                       "record a wheel log of the plant (record.* keys: excitation, rate, noise; docs/identification.md)");
   simulate->add_flag("--quiet,-q", sim.quiet, "print nothing on success");
 
   ReproduceArgs rep;
@@ -80,6 +85,41 @@ int main(int argc, char** argv) {
   validate->add_flag("--quiet,-q", val.quiet, "print nothing");
 #endif
 
+#ifdef ASMC_WITH_IDENTIFICATION
+  IdentifyArgs id;
+  CLI::App* identify = app.add_subcommand("identify", "identify friction and inertia from wheel logs (Ceres)");
+  identify->add_option("logs", id.logs, "log files (CSV)")->required();
+  identify->add_option("--out", id.out, "params.json to write")->capture_default_str();
+  identify->add_option("--config", id.config, "identification config YAML (docs/identification.md)");
+  identify->add_option("--scenario", id.request.scenario, "scenario whose plant gives start values and geometry")->capture_default_str();
+  identify->add_option("--set", id.request.sets, "override a key of that scenario");
+  identify->add_option("--columns", id.columns, "column map, e.g. t=time,tau1=curR,tau2=curL,omega1=velR,omega2=velL");
+  identify->add_option("--speed-unit", id.speed_unit, "unit of the speed columns: rad/s or m/s (surface speed)");
+  identify->add_option("--wheel-radius", id.wheel_radius, "wheel radius [m] (geometry and m/s conversion)");
+  identify->add_option("--half-track", id.half_track, "half the distance between the wheels [m]");
+  identify->add_option("--current-to-torque", id.current, "torque columns hold motor current: KT:GEAR:ETA:BIAS");
+  identify->add_flag("--unsigned-current", id.unsigned_current, "sign the torque by the direction of motion");
+  identify->add_option("--resample", id.resample, "resample to this period [s] (default: only when stamps are uneven)");
+  identify->add_option("--method", id.method, "ee, oe or both (default both: equation error, then output error)");
+  identify->add_option("--parametrisation", id.parametrisation, "base (entries of H) or physical (masses, inertias)");
+  identify->add_option("--fix", id.fix, "NAME=VALUE[,...]: hold parameters at values");
+  identify->add_option("--free", id.free, "NAME[,...]: let parameters be fitted");
+  identify->add_option("--bound", id.bound, "NAME=LO:HI[,...]");
+  identify->add_option("--prior", id.prior, "NAME=MEAN:SD[,...]: Gaussian priors");
+  identify->add_flag("--offsets", id.offsets, "fit a constant torque offset per wheel");
+  identify->add_option("--coulomb-width", id.coulomb_width, "tanh smoothing of Coulomb friction in the fit [rad/s]");
+  identify->add_option("--window", id.window, "differentiator window [samples, odd]");
+  identify->add_option("--order", id.order, "differentiator polynomial order");
+  identify->add_option("--segment", id.segment, "output-error shooting segment [s]");
+  identify->add_option("--substeps", id.substeps, "RK4 steps per sample in output error");
+  identify->add_option("--loss", id.loss, "robust loss: none, huber:SCALE or cauchy:SCALE");
+  identify->add_option("--holdout", id.holdout, "fraction at the end of each log held out for validation (default 0.25)");
+  identify->add_option("--validate-on", id.validate_on, "whole log files held out for validation (instead of --holdout)");
+  identify->add_option("--plot", id.plot_dir, "write fit figures into this folder");
+  identify->add_option("--threads", id.threads, "threads for Ceres");
+  identify->add_flag("--quiet,-q", id.quiet, "print nothing");
+#endif
+
   std::string show;
   CLI::App* scenarios = app.add_subcommand("scenarios", "list the built-in scenarios, or print one");
   scenarios->add_option("--show", show, "print this built-in scenario's YAML");
@@ -87,12 +127,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "asmc: error: " << e.what() << " (see asmc --help)\n";
+    return kExitBadInput;
   }
 
   try {
     if (simulate->parsed()) return RunSimulate(sim);
     if (reproduce->parsed()) return RunReproduce(rep);
+#ifdef ASMC_WITH_IDENTIFICATION
+    if (identify->parsed()) return RunIdentify(id);
+#endif
 #ifdef ASMC_WITH_TUNING
     if (tune_cmd->parsed()) return RunTune(tune);
     if (validate->parsed()) return RunValidate(val);

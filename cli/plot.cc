@@ -25,6 +25,15 @@ std::string GnuplotQuote(const std::string& text) {
   return out + "'";
 }
 
+std::string GnuplotLiteral(const std::string& text) {
+  std::string escaped;
+  for (char c : text) {
+    if (c == '_' || c == '^' || c == '{' || c == '}' || c == '@' || c == '&') escaped += '\\';
+    escaped += c;
+  }
+  return GnuplotQuote(escaped);
+}
+
 TempDataFile::TempDataFile(const std::string& dir, const std::string& stem, const std::string& text) {
   EnsureDirectory(dir);
   path_ = (fs::path(dir) / ("." + stem + ".plotdata")).string();
@@ -87,7 +96,7 @@ void PlotRun(const std::vector<LogRow>& log, const std::string& dir, const std::
   }
   const TempDataFile file(dir, "run", data.str());
   const std::string src = GnuplotQuote(file.path());
-  const std::string t = GnuplotQuote(title);
+  const std::string t = GnuplotLiteral(title);
   // Columns: 1 t, 2 x, 3 y, 4 phi, 5-6 theta, 7-8 omega, 9-10 tau, 11-12 yd, 13-14 e, 15-16 s, 17-18 k.
   std::vector<Figure> figs;
   figs.push_back(

@@ -44,7 +44,11 @@ struct GainBounds {
 void PlotRun(const std::vector<LogRow>& log, const std::string& dir, const std::string& title,
              const GainBounds& bounds);
 
-/// gnuplot-safe quoting of a title or path.
+/// gnuplot-safe quoting of a path, or of a label in gnuplot's enhanced
+/// text syntax (x_1 is a subscript).
 std::string GnuplotQuote(const std::string& text);
+/// Quoted literal text: enhanced-text markup characters (_ ^ { } @ &) shown
+/// as themselves, for titles made from file and scenario names.
+std::string GnuplotLiteral(const std::string& text);
 
 }  // namespace asmc::app

@@ -7,6 +7,7 @@
 #include "cli/errors.h"
 #include "cli/file_io.h"
 #include "cli/gains_io.h"
+#include "cli/params_io.h"
 
 namespace asmc::app {
 namespace {
@@ -49,6 +50,15 @@ void AddPlatform(Schema& s, const std::string& section, PlatformParams Scenario:
   AddPair(s, section + ".F_s", [which](Scenario& sc) -> std::array<double, 2>& { return (sc.*which).F_s; });
   AddPair(s, section + ".tau_offset",
           [which](Scenario& sc) -> std::array<double, 2>& { return (sc.*which).tau_offset; });
+  AddNumber(s, section + ".coulomb_width", [which](Scenario& sc) -> double& { return (sc.*which).coulomb_width; });
+  // Base inertia, as asmc identify writes it: setting any of these makes H
+  // come from them instead of from the masses.
+  for (const char* name : {"h11", "h12", "mca"}) {
+    const std::string key = name;
+    s.Add(section + "." + key, [which, key](Scenario& sc, const YAML::Node& n) {
+      SetNamedParameter(sc.*which, key, ToFiniteNumber(n));
+    });
+  }
 }
 
 Schema BuildSchema() {
@@ -181,6 +191,40 @@ Schema BuildSchema() {
       s, "ensemble.F_v", [](Scenario & sc) -> auto& { return sc.ensemble.box.F_v; });
   AddRange(
       s, "ensemble.F_s", [](Scenario & sc) -> auto& { return sc.ensemble.box.F_s; });
+
+  s.Add("record.excitation", [](Scenario& sc, const YAML::Node& n) {
+    if (!ParseExcitationType(ToText(n), &sc.record.excitation))
+      throw ValueError("must be one of multisine, chirp, closed-loop " + Got(n));
+  });
+  AddNumber(s, "record.amplitude", [](Scenario& sc) -> double& { return sc.record.amplitude; });
+  AddNumber(s, "record.f_min", [](Scenario& sc) -> double& { return sc.record.f_min; });
+  AddNumber(s, "record.f_max", [](Scenario& sc) -> double& { return sc.record.f_max; });
+  s.Add("record.components", [](Scenario& sc, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 1 || v > 1000) throw ValueError("must be a whole number in [1, 1000] " + Got(n));
+    sc.record.components = static_cast<int>(v);
+  });
+  s.Add("record.offset", [](Scenario& sc, const YAML::Node& n) {
+    const auto p = ToPair(n);
+    sc.record.offset[0] = p[0];
+    sc.record.offset[1] = p[1];
+  });
+  AddNumber(s, "record.sample_rate", [](Scenario& sc) -> double& { return sc.record.sample_rate; });
+  AddNumber(s, "record.duration", [](Scenario& sc) -> double& { return sc.record.duration; });
+  s.Add("record.substeps", [](Scenario& sc, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 1 || v > 10000) throw ValueError("must be a whole number in [1, 10000] " + Got(n));
+    sc.record.substeps = static_cast<int>(v);
+  });
+  AddNumber(s, "record.encoder_counts", [](Scenario& sc) -> double& { return sc.record.encoder_counts; });
+  AddNumber(s, "record.speed_noise", [](Scenario& sc) -> double& { return sc.record.speed_noise; });
+  AddNumber(s, "record.speed_quantum", [](Scenario& sc) -> double& { return sc.record.speed_quantum; });
+  AddNumber(s, "record.torque_noise", [](Scenario& sc) -> double& { return sc.record.torque_noise; });
+  s.Add("record.seed", [](Scenario& sc, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
+    sc.record.seed = static_cast<std::uint64_t>(v);
+  });
   return s;
 }
 
@@ -270,6 +314,14 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
       loaded.provenance[std::string("controller.") + key] = request.gains_file;
   }
   for (const auto& set : request.sets) schema.ApplyOverride(sc, set, "--set", loaded.provenance);
+  if (!request.plant_file.empty()) {
+    ApplyParamsFile(request.plant_file, sc.plant, &sc.ensemble.gaussian);
+    for (const char* key : {"r", "b"}) loaded.provenance[std::string("plant.") + key] = request.plant_file;
+  }
+  if (!request.nominal_file.empty()) {
+    ApplyParamsFile(request.nominal_file, sc.nominal, nullptr);
+    for (const char* key : {"r", "b"}) loaded.provenance[std::string("nominal.") + key] = request.nominal_file;
+  }
 
   // The controller's geometry defaults to the plant's: a nominal model that
   // does not say otherwise describes the same wheels and tracked point.

@@ -21,6 +21,10 @@ struct ScenarioRequest {
   std::string scenario = "paper-infinity";  ///< built-in name or YAML path
   std::vector<std::string> sets;            ///< "key=value", applied last
   std::string gains_file;                   ///< optional gain-set JSON
+  /// Optional identified params.json as the true plant; its estimate and
+  /// covariance also become the ensemble that tuning and validation draw.
+  std::string plant_file;
+  std::string nominal_file;  ///< optional identified params.json as the controller's model
 };
 
 /// Loads, overrides, validates. Throws InputError with one line naming the

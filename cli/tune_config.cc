@@ -180,6 +180,14 @@ void ResolveFixedFromScenario(TuneConfig& config, const ControllerConfig& sc) {
 
 nlohmann::json EnsembleToJson(const EnsembleSpec& e) {
   auto range = [](const Range& r) { return nlohmann::json::array({r.lo, r.hi}); };
+  if (e.gaussian.Enabled())
+    return {{"size", e.size},
+            {"seed", e.seed},
+            {"distribution", "gaussian: identified estimate and covariance (non-physical draws redrawn)"},
+            {"source", e.gaussian.source},
+            {"names", e.gaussian.names},
+            {"mean", e.gaussian.mean},
+            {"covariance", e.gaussian.covariance}};
   return {{"size", e.size},
           {"seed", e.seed},
           {"corners", e.corners},
@@ -196,7 +204,8 @@ namespace {
 nlohmann::json PlatformToJson(const PlatformParams& p) {
   return {{"r", p.r},         {"b", p.b},         {"d", p.d},         {"m_c", p.m_c},   {"m_w", p.m_w},
           {"I_zzc", p.I_zzc}, {"I_zzw", p.I_zzw}, {"I_yy", p.I_yy},   {"a", p.a},       {"F_v", p.F_v},
-          {"F_s", p.F_s},     {"tau_offset", p.tau_offset}};
+          {"F_s", p.F_s},     {"tau_offset", p.tau_offset}, {"coulomb_width", p.coulomb_width},
+          {"base_inertia", p.has_base_inertia ? nlohmann::json{p.base_h11, p.base_h12, p.base_mca} : nlohmann::json(nullptr)}};
 }
 
 }  // namespace

@@ -21,6 +21,11 @@ if(ASMC_BUILD_TUNING)
   asmc_test(tuning_test LABEL tuning LIBS asmc::tuning)
 endif()
 
+if(ASMC_BUILD_IDENTIFICATION)
+  asmc_test(identification_test LABEL identification LIBS asmc::identification)
+  asmc_test(log_io_test LABEL cli LIBS asmc::app)
+endif()
+
 asmc_test(scenario_io_test LABEL cli LIBS asmc::app)
 asmc_test(cli_test LABEL cli LIBS asmc::app)
 target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>")

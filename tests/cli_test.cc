@@ -285,4 +285,73 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 
+#ifdef ASMC_WITH_IDENTIFICATION
+// From a recorded log to an identified plant, and that plant back into
+// simulation and validation.
+TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
+  const std::string log = (dir_ / "log.csv").string(), params = (dir_ / "params.json").string();
+  Result r = Run("simulate --record-log " + log + " --set record.duration=20 --set record.sample_rate=200 "
+                 "--set record.speed_noise=0.01 --set record.encoder_counts=2048 --set plant.F_v=[0.4,0.6] --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(log);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,theta1,theta2,omega1,omega2,tau1,tau2,x,y,phi");
+  r = Run("identify " + log + " --out " + params + " --plot " + (dir_ / "figs").string() + " --holdout 0.25");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(params));
+  EXPECT_EQ(j["format"], "asmc-params/1");
+  EXPECT_FALSE(j["identifiability"]["rank_deficient"].get<bool>());
+  EXPECT_TRUE(j["covariance"].is_object());
+  EXPECT_NEAR(j["parameters"]["F_v2"]["value"].get<double>(), 0.6, 0.05);
+  EXPECT_TRUE(j["parameters"]["F_v2"].contains("ci95"));
+  EXPECT_GT(j["validation"]["logs"][0]["free_run"]["fit_percent"][0].get<double>(), 90.0);
+  EXPECT_TRUE(fs::exists(dir_ / "figs" / "fit-validation-1.png"));
+
+  const std::string m = (dir_ / "m.json").string();
+  r = Run("simulate --plant " + params + " --set simulation.duration=5 --metrics " + m);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string rep = (dir_ / "rep.json").string();
+  r = Run("validate --plant " + params + " --set simulation.duration=3 --gains " + Write("g.json", R"({"lambda": [1, 1],
+      "gamma": [3, 4], "epsilon": [0.02, 0.02], "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20],
+      "switching": "sat", "width": 0.05})") + " --seed 5 --ensemble 4 --out " + rep);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v = nlohmann::json::parse(Slurp(rep));
+  EXPECT_NE(v["ensemble"]["distribution"].get<std::string>().find("gaussian"), std::string::npos);
+}
+
+class CliIdentifyBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
+
+TEST_P(CliIdentifyBadInputTest, OneLineNonZeroExitNothingWritten) {
+  const BadInput& c = GetParam();
+  const std::string log = Write("log.csv", c.yaml);
+  const Result r = Run("identify " + log + " --out " + (dir_ / "p.json").string() + " --plot " + (dir_ / "figs").string() +
+                       " " + c.args);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+  EXPECT_TRUE(Outputs({log}).empty()) << Outputs({log}).front();
+}
+
+std::string ConstantLog() {
+  std::string s = "t,omega1,omega2,tau1,tau2\n";
+  for (int k = 0; k < 200; ++k) s += std::to_string(0.01 * k) + ",3,2,2.5,2.4\n";
+  return s;
+}
+
+const std::string kConstant = ConstantLog();
+
+INSTANTIATE_TEST_SUITE_P(
+    Inputs, CliIdentifyBadInputTest,
+    ::testing::Values(
+        BadInput{"MissingColumns", "time,curL,curR,velL,velR\n0,1,1,0.1,0.1\n", "", "missing columns t, omega1 (or theta1), tau1, omega2 (or theta2), tau2 (found: time, curL, curR, velL, velR"},
+        BadInput{"MapToAbsentColumn", "time,curL,curR,velL,velR\n0,1,1,0.1,0.1\n", "--columns t=time,tau1=curX", "the column map tau1=curX names no column of the file (found: time, curL, curR, velL, velR)"},
+        BadInput{"TimeNotIncreasing", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,1,1,1,1\n0.1,1,1,1,1\n", "", "line 4: time does not increase"},
+        BadInput{"NaNRow", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,nan,1,1,1\n", "", "line 3, column 'omega1': NaN"},
+        BadInput{"EmptyRow", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n,,,,\n", "", "line 3, column 't': not a number"},
+        BadInput{"FewerSamplesThanParameters", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,1,2,1,2\n0.2,2,2,2,2\n", "--window 3 --order 1 --holdout 0", "samples to fit, not more than the 6 free parameters"},
+        BadInput{"ConstantTorque", kConstant.c_str(), "--holdout 0", "the input does not excite every parameter: H_sum has no effect"}),
+    [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
+#endif
+
 }  // namespace

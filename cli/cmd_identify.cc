@@ -1,0 +1,530 @@
+/// `asmc identify`: friction and inertia from wheel logs with Ceres, with
+/// identifiability, honest uncertainty, and a simulated fit on held-out data.
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/config_schema.h"
+#include "cli/errors.h"
+#include "cli/file_io.h"
+#include "cli/log_io.h"
+#include "cli/params_io.h"
+#include "cli/plot.h"
+#include "cli/run_output.h"
+#include "identification/identify.h"
+
+namespace asmc::app {
+namespace {
+
+namespace fs = std::filesystem;
+using ident::kParamCount;
+using ident::kParamNames;
+
+/// What the user says about one parameter, on top of the defaults.
+struct ParamOverride {
+  bool has_value = false, has_fixed = false, has_lo = false, has_hi = false, has_prior = false;
+  double value = 0, lo = 0, hi = 0, mean = 0, sd = 0;
+  bool fixed = false;
+};
+
+struct IdentifyConfig {
+  LogReadOptions read;
+  ident::IdentOptions ident;
+  double holdout = 0.25;
+  std::vector<std::string> validate_on;
+  bool offsets = false;
+  bool has_radius = false, has_half_track = false;
+  std::array<ParamOverride, kParamCount> overrides;
+};
+
+ident::Method ParseMethod(const std::string& s) {
+  if (s == "ee" || s == "equation-error") return ident::Method::kEquationError;
+  if (s == "oe" || s == "output-error") return ident::Method::kOutputError;
+  if (s == "both") return ident::Method::kBoth;
+  throw ValueError("must be ee, oe or both (got '" + s + "')");
+}
+
+ident::Parametrisation ParseMode(const std::string& s) {
+  if (s == "base") return ident::Parametrisation::kBase;
+  if (s == "physical") return ident::Parametrisation::kPhysical;
+  throw ValueError("must be base or physical (got '" + s + "')");
+}
+
+ident::Loss ParseLoss(const std::string& s) {
+  if (s == "none") return ident::Loss::kNone;
+  if (s == "huber") return ident::Loss::kHuber;
+  if (s == "cauchy") return ident::Loss::kCauchy;
+  throw ValueError("must be none, huber or cauchy (got '" + s + "')");
+}
+
+ConfigSchema<IdentifyConfig> BuildSchema() {
+  ConfigSchema<IdentifyConfig> s;
+  for (const char* c : kLogColumns) {
+    const std::string key = c;
+    s.Add("columns." + key, [key](IdentifyConfig& cfg, const YAML::Node& n) { cfg.read.columns[key] = ToText(n); });
+  }
+  s.Add("speed_unit", [](IdentifyConfig& c, const YAML::Node& n) {
+    const std::string u = ToText(n);
+    if (u != "rad/s" && u != "m/s") throw ValueError("must be rad/s or m/s " + Got(n));
+    c.read.speed_unit = u;
+  });
+  s.Add("wheel_radius", [](IdentifyConfig& c, const YAML::Node& n) {
+    c.ident.r = ToFiniteNumber(n);
+    c.has_radius = true;
+  });
+  s.Add("half_track", [](IdentifyConfig& c, const YAML::Node& n) {
+    c.ident.b = ToFiniteNumber(n);
+    c.has_half_track = true;
+  });
+  s.Add("current_to_torque", [](IdentifyConfig& c, const YAML::Node& n) {
+    try {
+      c.read.current = ParseCurrentToTorque(ToText(n), "current_to_torque");
+    } catch (const InputError& e) {
+      throw ValueError(std::string(e.what()).substr(std::string("current_to_torque: ").size()));
+    }
+  });
+  s.Add("unsigned_current", [](IdentifyConfig& c, const YAML::Node& n) { c.read.unsigned_current = ToBool(n); });
+  s.Add("resample", [](IdentifyConfig& c, const YAML::Node& n) { c.read.resample = ToFiniteNumber(n); });
+  s.Add("method", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.method = ParseMethod(ToText(n)); });
+  s.Add("parametrisation", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.mode = ParseMode(ToText(n)); });
+  s.Add("offsets", [](IdentifyConfig& c, const YAML::Node& n) { c.offsets = ToBool(n); });
+  s.Add("coulomb_width", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.coulomb_width = ToFiniteNumber(n); });
+  s.Add("differentiator.window", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.differentiator.window = static_cast<int>(ToInteger(n)); });
+  s.Add("differentiator.order", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.differentiator.order = static_cast<int>(ToInteger(n)); });
+  s.Add("segment_length", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.segment_length = ToFiniteNumber(n); });
+  s.Add("substeps", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.substeps = static_cast<int>(ToInteger(n)); });
+  s.Add("continuity_weight", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.continuity_weight = ToFiniteNumber(n); });
+  s.Add("loss", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss = ParseLoss(ToText(n)); });
+  s.Add("loss_scale", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss_scale = ToFiniteNumber(n); });
+  s.Add("rank_tolerance", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.rank_tolerance = ToFiniteNumber(n); });
+  s.Add("holdout", [](IdentifyConfig& c, const YAML::Node& n) { c.holdout = ToFiniteNumber(n); });
+  s.Add("validate_on", [](IdentifyConfig& c, const YAML::Node& n) {
+    if (!n.IsSequence()) throw ValueError("must be a list of log files " + Got(n));
+    c.validate_on.clear();
+    for (const auto& f : n) c.validate_on.push_back(ToText(f));
+  });
+  s.Add("threads", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.threads = static_cast<int>(ToInteger(n)); });
+  for (int p = 0; p < kParamCount; ++p) {
+    const std::string base = std::string("parameters.") + kParamNames[p];
+    s.Add(base + ".value", [p](IdentifyConfig& c, const YAML::Node& n) {
+      c.overrides[p].has_value = true;
+      c.overrides[p].value = ToFiniteNumber(n);
+    });
+    s.Add(base + ".fixed", [p](IdentifyConfig& c, const YAML::Node& n) {
+      c.overrides[p].has_fixed = true;
+      c.overrides[p].fixed = ToBool(n);
+    });
+    s.Add(base + ".min", [p](IdentifyConfig& c, const YAML::Node& n) {
+      c.overrides[p].has_lo = true;
+      c.overrides[p].lo = ToFiniteNumber(n);
+    });
+    s.Add(base + ".max", [p](IdentifyConfig& c, const YAML::Node& n) {
+      c.overrides[p].has_hi = true;
+      c.overrides[p].hi = ToFiniteNumber(n);
+    });
+    s.Add(base + ".prior", [p](IdentifyConfig& c, const YAML::Node& n) {
+      const auto pair = ToPair(n);
+      if (!(pair[1] > 0.0)) throw ValueError("must be [mean, standard deviation > 0] " + Got(n));
+      c.overrides[p].has_prior = true;
+      c.overrides[p].mean = pair[0];
+      c.overrides[p].sd = pair[1];
+    });
+  }
+  return s;
+}
+
+const ConfigSchema<IdentifyConfig>& Schema() {
+  static const ConfigSchema<IdentifyConfig> s = BuildSchema();
+  return s;
+}
+
+int ParamOf(const std::string& name, const std::string& flag) {
+  const int p = ident::ParamIndex(name);
+  if (p < 0) {
+    std::vector<std::string> names(std::begin(kParamNames), std::end(kParamNames));
+    throw InputError(flag + ": '" + name + "' is not a parameter; did you mean '" + NearestKey(name, names) + "'?");
+  }
+  return p;
+}
+
+double Number(const std::string& text, const std::string& flag) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v)) throw InputError(flag + ": '" + text + "' is not a finite number");
+  return v;
+}
+
+std::vector<std::string> SplitList(const std::vector<std::string>& items) {
+  std::vector<std::string> out;
+  for (const auto& item : items) {
+    std::stringstream ss(item);
+    for (std::string part; std::getline(ss, part, ',');)
+      if (!part.empty()) out.push_back(part);
+  }
+  return out;
+}
+
+/// name=VALUE, name=LO:HI or name=MEAN:SD, split at '=' and ':'.
+std::pair<int, std::vector<double>> ParseAssignment(const std::string& item, const std::string& flag, std::size_t parts) {
+  const std::size_t eq = item.find('=');
+  if (eq == std::string::npos) throw InputError(flag + ": '" + item + "' is not NAME=" + (parts == 1 ? "VALUE" : "A:B"));
+  const int p = ParamOf(item.substr(0, eq), flag);
+  std::vector<double> v;
+  std::stringstream ss(item.substr(eq + 1));
+  for (std::string part; std::getline(ss, part, ':');) v.push_back(Number(part, flag));
+  if (v.size() != parts) throw InputError(flag + ": '" + item + "' needs " + (parts == 1 ? "one value" : "two values A:B"));
+  return {p, v};
+}
+
+nlohmann::json FitMetrics(const ident::FitReport& f) {
+  if (f.diverged) return {{"diverged", true}, {"nrmse", nullptr}, {"fit_percent", nullptr}};
+  return {{"diverged", false},
+          {"nrmse", {f.nrmse[0], f.nrmse[1]}},
+          {"fit_percent", {f.fit_percent[0], f.fit_percent[1]}},
+          {"rms_error_rad_s", {f.rms_error[0], f.rms_error[1]}}};
+}
+
+nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitReport& horizon, double horizon_s,
+                         const std::string& name, std::size_t samples) {
+  return {{"log", name},
+          {"samples", samples},
+          {"free_run", FitMetrics(free_run)},
+          {"horizon_s", horizon_s},
+          {"restarted_every_horizon", FitMetrics(horizon)},
+          {"persistence_baseline_fit_percent", {horizon.persistence_fit_percent[0], horizon.persistence_fit_percent[1]}}};
+}
+
+void PlotFit(const std::string& dir, const std::string& file, const std::string& title, const ident::WheelLog& log,
+             const ident::FitReport& fit, const ident::FitReport& restarted, double horizon) {
+  std::ostringstream data;
+  data.precision(9);
+  for (std::size_t k = 0; k < log.size(); ++k)
+    data << log.t[k] << ' ' << log.omega[0][k] << ' ' << fit.simulated[0][k] << ' ' << log.omega[1][k] << ' '
+         << fit.simulated[1][k] << ' ' << restarted.simulated[0][k] << ' ' << restarted.simulated[1][k] << '\n';
+  const TempDataFile tmp(dir, fs::path(file).stem().string(), data.str());
+  const std::string src = GnuplotQuote(tmp.path());
+  char sub[2][160];
+  for (int i = 0; i < 2; ++i)
+    std::snprintf(sub[i], sizeof sub[i], "wheel %d: free-run fit %.1f %%, restarted every %.3g s %.1f %%", i + 1,
+                  fit.fit_percent[i], horizon, restarted.fit_percent[i]);
+  char label[64];
+  std::snprintf(label, sizeof label, "restarted every %.3g s", horizon);
+  const std::string lab = GnuplotQuote(label);
+  RenderFigures(dir, {{file, "set multiplot layout 2,1 title " + GnuplotLiteral(title) + "\nset ylabel 'omega_1 [rad/s]'\n"
+                             "set title " + GnuplotQuote(sub[0]) + "\nplot " + src + " u 1:2 w l lc rgb '#777777' t 'measured', " +
+                                 src + " u 1:3 w l lw 2 lc rgb '#d62728' t 'free run', " + src +
+                                 " u 1:6 w l lw 1 lc rgb '#1f77b4' t " + lab + "\nset xlabel 't [s]'\n"
+                                 "set ylabel 'omega_2 [rad/s]'\nset title " + GnuplotQuote(sub[1]) + "\nplot " + src +
+                                 " u 1:4 w l lc rgb '#777777' t 'measured', " + src +
+                                 " u 1:5 w l lw 2 lc rgb '#d62728' t 'free run', " + src + " u 1:7 w l lw 1 lc rgb '#1f77b4' t " +
+                                 lab + "\nunset multiplot"}});
+}
+
+}  // namespace
+
+int RunIdentify(const IdentifyArgs& args) {
+  if (args.logs.empty()) throw InputError("identify: give at least one log file");
+  if (args.out.empty()) throw InputError("--out: a path for params.json is required");
+
+  // Defaults from the scenario's plant, then the config file, then flags.
+  const LoadedScenario loaded = LoadScenario(args.request);
+  const PlatformParams& start_plant = loaded.scenario.plant;
+  IdentifyConfig cfg;
+  cfg.ident.r = start_plant.r;
+  cfg.ident.b = start_plant.b;
+  Provenance prov;
+  if (!args.config.empty()) {
+    const std::string text = ReadTextFile(args.config, "identification config");
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::ParserException& e) {
+      throw InputError(args.config + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    }
+    Schema().ApplyDocument(cfg, root, args.config, prov);
+  }
+  try {
+    if (!args.columns.empty())
+      for (const auto& [k, v] : ParseColumnMap(args.columns, "--columns")) cfg.read.columns[k] = v;
+    if (!args.speed_unit.empty()) {
+      if (args.speed_unit != "rad/s" && args.speed_unit != "m/s") throw InputError("--speed-unit: must be rad/s or m/s");
+      cfg.read.speed_unit = args.speed_unit;
+    }
+    if (!args.current.empty()) cfg.read.current = ParseCurrentToTorque(args.current, "--current-to-torque");
+    if (args.unsigned_current) cfg.read.unsigned_current = true;
+    if (args.resample >= 0) cfg.read.resample = args.resample;
+    if (args.wheel_radius > 0) cfg.ident.r = args.wheel_radius, cfg.has_radius = true;
+    else if (args.wheel_radius != -1) throw InputError("--wheel-radius: must be > 0");
+    if (args.half_track > 0) cfg.ident.b = args.half_track, cfg.has_half_track = true;
+    else if (args.half_track != -1) throw InputError("--half-track: must be > 0");
+    if (!args.method.empty()) cfg.ident.method = ParseMethod(args.method);
+    if (!args.parametrisation.empty()) cfg.ident.mode = ParseMode(args.parametrisation);
+    if (!args.loss.empty()) {
+      const std::size_t colon = args.loss.find(':');
+      cfg.ident.loss = ParseLoss(args.loss.substr(0, colon));
+      if (colon != std::string::npos) cfg.ident.loss_scale = Number(args.loss.substr(colon + 1), "--loss");
+    }
+    if (args.offsets) cfg.offsets = true;
+    if (args.coulomb_width >= 0) cfg.ident.coulomb_width = args.coulomb_width;
+    if (args.segment >= 0) cfg.ident.segment_length = args.segment;
+    if (args.holdout >= 0) cfg.holdout = args.holdout;
+    if (args.window >= 0) cfg.ident.differentiator.window = args.window;
+    if (args.order >= 0) cfg.ident.differentiator.order = args.order;
+    if (args.substeps >= 0) cfg.ident.substeps = args.substeps;
+    if (args.threads >= 0) cfg.ident.threads = args.threads;
+    if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
+  } catch (const ValueError& e) {
+    throw InputError(std::string("identify: ") + e.what());
+  }
+  if (!(cfg.holdout >= 0.0 && cfg.holdout < 1.0)) throw InputError("--holdout: must be a fraction in [0, 1)");
+  cfg.read.wheel_radius = cfg.ident.r;
+  cfg.read.differentiator = cfg.ident.differentiator;
+
+  // Parameters: defaults for the parametrisation, then config, then flags.
+  PlatformParams start = start_plant;
+  start.r = cfg.ident.r;
+  start.b = cfg.ident.b;
+  cfg.ident.params = ident::DefaultParams(start, cfg.ident.mode);
+  if (cfg.offsets)
+    for (int p : {ident::kOff1, ident::kOff2}) cfg.ident.params[p].fixed = false;
+  for (int p = 0; p < kParamCount; ++p) {
+    const ParamOverride& o = cfg.overrides[p];
+    ident::ParamSpec& s = cfg.ident.params[p];
+    if (o.has_value) s.value = o.value;
+    if (o.has_fixed) s.fixed = o.fixed;
+    if (o.has_lo) s.lo = o.lo;
+    if (o.has_hi) s.hi = o.hi;
+    if (o.has_prior) s.has_prior = true, s.prior_mean = o.mean, s.prior_sd = o.sd;
+  }
+  for (const auto& item : SplitList(args.fix)) {
+    const auto [p, v] = ParseAssignment(item, "--fix", 1);
+    cfg.ident.params[p].fixed = true;
+    cfg.ident.params[p].value = v[0];
+  }
+  for (const auto& name : SplitList(args.free)) cfg.ident.params[ParamOf(name, "--free")].fixed = false;
+  for (const auto& item : SplitList(args.bound)) {
+    const auto [p, v] = ParseAssignment(item, "--bound", 2);
+    cfg.ident.params[p].lo = v[0];
+    cfg.ident.params[p].hi = v[1];
+  }
+  for (const auto& item : SplitList(args.prior)) {
+    const auto [p, v] = ParseAssignment(item, "--prior", 2);
+    if (!(v[1] > 0.0)) throw InputError("--prior: the standard deviation of " + std::string(kParamNames[p]) + " must be > 0");
+    cfg.ident.params[p].has_prior = true;
+    cfg.ident.params[p].prior_mean = v[0];
+    cfg.ident.params[p].prior_sd = v[1];
+  }
+  // A start value outside its bounds moves inside them.
+  for (auto& s : cfg.ident.params)
+    if (!s.fixed && s.lo <= s.hi) s.value = std::clamp(s.value, s.lo, s.hi);
+  if (std::string m = cfg.ident.Validate(); !m.empty()) {
+    const std::string key = m.substr(0, m.find(':'));
+    throw MakeInputError(args.config.empty() ? "identify" : args.config, "parameters." + m);
+  }
+
+  // Data.
+  std::vector<std::string> notes;
+  std::vector<ident::WheelLog> fit_logs, val_logs;
+  for (const auto& path : args.logs) fit_logs.push_back(ReadWheelLog(path, cfg.read, &notes));
+  for (const auto& path : cfg.validate_on) val_logs.push_back(ReadWheelLog(path, cfg.read, &notes));
+  std::string holdout_text = "none";
+  if (val_logs.empty() && cfg.holdout > 0.0) {
+    std::vector<ident::WheelLog> train;
+    for (const auto& log : fit_logs) {
+      const auto cut = static_cast<std::size_t>(std::floor((1.0 - cfg.holdout) * static_cast<double>(log.size())));
+      train.push_back(log.Slice(0, cut));
+      val_logs.push_back(log.Slice(cut, log.size()));
+    }
+    fit_logs = std::move(train);
+    char h[96];
+    std::snprintf(h, sizeof h, "the last %.0f %% of each log", 100.0 * cfg.holdout);
+    holdout_text = h;
+  } else if (!val_logs.empty()) {
+    holdout_text = "whole files";
+  }
+  long samples = 0;
+  for (const auto& log : fit_logs) samples += static_cast<long>(log.size());
+  int n_free = 0;
+  for (int p = 0; p < kParamCount; ++p) n_free += ident::UsedBy(cfg.ident.mode, p) && !cfg.ident.params[p].fixed;
+  if (samples <= n_free)
+    throw InputError(args.logs.front() + ": " + std::to_string(samples) + " samples to fit, not more than the " +
+                     std::to_string(n_free) + " free parameters");
+
+  ident::IdentResult r;
+  std::string files;
+  for (const auto& p : args.logs) files += (files.empty() ? "" : ", ") + p;
+  try {
+    r = ident::Identify(fit_logs, cfg.ident);
+  } catch (const ident::NotExcitedError& e) {
+    throw InputError(files + ": " + e.what());
+  } catch (const ident::FitError& e) {
+    throw InputError(files + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw InputError(files + ": " + e.what());
+  }
+
+  // Validation on held-out data, integrated as the fit was (or stably).
+  int sim_substeps = cfg.ident.substeps > 0 ? cfg.ident.substeps : r.substeps;
+  if (r.method == ident::Method::kEquationError && cfg.ident.substeps == 0) {
+    double dt = 0.0;
+    for (const auto& log : fit_logs) dt = std::max(dt, log.dt);
+    for (const auto& log : val_logs) dt = std::max(dt, log.dt);
+    sim_substeps = ident::StableSubsteps(r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, dt);
+  }
+  nlohmann::json validation = nlohmann::json::array();
+  std::vector<ident::FitReport> val_fits, val_horizon;
+  const double horizon = cfg.ident.segment_length;
+  auto simulate = [&](const ident::WheelLog& log, double h) {
+    return ident::SimulateFit(log, r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, sim_substeps, h);
+  };
+  for (auto it = val_logs.begin(); it != val_logs.end();) {
+    if (it->size() < 2) {
+      it = val_logs.erase(it);
+      continue;
+    }
+    val_fits.push_back(simulate(*it, 0.0));
+    val_horizon.push_back(simulate(*it, horizon));
+    validation.push_back(FitToJson(val_fits.back(), val_horizon.back(), horizon, it->name, it->size()));
+    ++it;
+  }
+  const ident::FitReport train_fit = simulate(fit_logs.front(), 0.0);
+  const ident::FitReport train_horizon = simulate(fit_logs.front(), horizon);
+
+  // params.json
+  nlohmann::json j;
+  j["format"] = kParamsFormat;
+  j["version"] = std::string("asmc ") + ASMC_VERSION;
+  j["method"] = ToString(r.method);
+  j["parametrisation"] = cfg.ident.mode == ident::Parametrisation::kBase ? "base" : "physical";
+  j["geometry"] = {{"r", cfg.ident.r}, {"b", cfg.ident.b}};
+  j["coulomb_width"] = cfg.ident.coulomb_width;
+  nlohmann::json params;
+  for (int p = 0; p < kParamCount; ++p) {
+    nlohmann::json e = {{"value", r.theta[p]}, {"unit", ident::kParamUnits[p]}};
+    const auto it = std::find(r.free.begin(), r.free.end(), p);
+    e["free"] = it != r.free.end();
+    e["used"] = ident::UsedBy(cfg.ident.mode, p);
+    if (cfg.ident.params[p].has_prior) e["prior"] = {cfg.ident.params[p].prior_mean, cfg.ident.params[p].prior_sd};
+    if (it != r.free.end() && r.has_covariance) {
+      const double se = r.std_error[static_cast<std::size_t>(it - r.free.begin())];
+      e["std_error"] = se;
+      e["ci95"] = {r.theta[p] - 1.96 * se, r.theta[p] + 1.96 * se};
+    }
+    params[kParamNames[p]] = e;
+  }
+  j["parameters"] = params;
+  // The entries of H, from H_sum and H_diff (with their standard errors when both are free).
+  if (cfg.ident.mode == ident::Parametrisation::kBase) {
+    const double S = r.theta[ident::kHsum], D = r.theta[ident::kHdiff];
+    nlohmann::json derived = {{"h11", {{"value", 0.5 * (S + D)}}}, {"h12", {{"value", 0.5 * (S - D)}}}};
+    const auto is = std::find(r.free.begin(), r.free.end(), ident::kHsum);
+    const auto id = std::find(r.free.begin(), r.free.end(), ident::kHdiff);
+    if (r.has_covariance && is != r.free.end() && id != r.free.end()) {
+      const long a = is - r.free.begin(), b = id - r.free.begin();
+      const double vs = r.covariance(a, a), vd = r.covariance(b, b), c = r.covariance(a, b);
+      derived["h11"]["std_error"] = 0.5 * std::sqrt(std::max(0.0, vs + vd + 2 * c));
+      derived["h12"]["std_error"] = 0.5 * std::sqrt(std::max(0.0, vs + vd - 2 * c));
+    }
+    j["derived"] = derived;
+  }
+  std::vector<std::string> free_names;
+  for (int p : r.free) free_names.push_back(kParamNames[p]);
+  if (r.has_covariance) {
+    std::vector<std::vector<double>> cov(r.free.size()), cor(r.free.size());
+    for (std::size_t a = 0; a < r.free.size(); ++a)
+      for (std::size_t b = 0; b < r.free.size(); ++b) {
+        cov[a].push_back(r.covariance(static_cast<long>(a), static_cast<long>(b)));
+        cor[a].push_back(r.correlation(static_cast<long>(a), static_cast<long>(b)));
+      }
+    j["covariance"] = {{"names", free_names}, {"matrix", cov}};
+    j["correlation"] = {{"names", free_names}, {"matrix", cor}};
+  } else {
+    j["covariance"] = nullptr;
+    j["correlation"] = nullptr;
+  }
+  j["identifiability"] = {{"singular_values", r.singular_values},
+                          {"condition_number", std::isfinite(r.condition_number) ? nlohmann::json(r.condition_number) : nlohmann::json("inf")},
+                          {"rank_deficient", r.rank_deficient},
+                          {"notes", r.notes}};
+  nlohmann::json ee;
+  for (int p : r.free) ee[kParamNames[p]] = r.ee_theta[p];
+  j["fit"] = {{"sigma", r.sigma},
+              {"sigma_unit", r.method == ident::Method::kEquationError ? "N m" : "rad/s"},
+              {"residual_rms", r.residual_rms},
+              {"residuals", r.data_residuals},
+              {"iterations", r.iterations},
+              {"solve_time_s", r.solve_time_s},
+              {"equation_error_time_s", r.ee_time_s},
+              {"equation_error_estimate", ee},
+              {"solver", r.solver_report},
+              {"loss", ToString(cfg.ident.loss)},
+              {"differentiator", {{"window", cfg.ident.differentiator.window}, {"order", cfg.ident.differentiator.order}}},
+              {"segment_length_s", cfg.ident.segment_length},
+              {"substeps", sim_substeps},
+              {"training", FitToJson(train_fit, train_horizon, horizon, fit_logs.front().name, fit_logs.front().size())}};
+  j["validation"] = {{"held_out", holdout_text}, {"logs", validation}};
+  nlohmann::json data_files = nlohmann::json::array();
+  for (const auto& log : fit_logs) data_files.push_back({{"log", log.name}, {"samples", log.size()}, {"dt", log.dt}});
+  j["data"] = {{"fit", data_files}, {"notes", notes}};
+
+  std::vector<std::string> figures;
+  if (!args.plot_dir.empty()) {
+    EnsureDirectory(args.plot_dir);
+    PlotFit(args.plot_dir, "fit-training.png", "training data: " + fs::path(fit_logs.front().name).filename().string(),
+            fit_logs.front(), train_fit, train_horizon, horizon);
+    figures.push_back((fs::path(args.plot_dir) / "fit-training.png").string());
+    for (std::size_t k = 0; k < val_fits.size(); ++k) {
+      const std::string file = "fit-validation-" + std::to_string(k + 1) + ".png";
+      PlotFit(args.plot_dir, file, "held-out: " + fs::path(val_logs[k].name).filename().string(), val_logs[k], val_fits[k],
+              val_horizon[k], horizon);
+      figures.push_back((fs::path(args.plot_dir) / file).string());
+    }
+  }
+  j["figures"] = figures;
+  WriteJson(args.out, j);
+
+  if (!args.quiet) {
+    std::cout << "identified from " << fit_logs.size() << " log(s), " << samples << " samples, " << ToString(r.method)
+              << ", " << j["parametrisation"].get<std::string>() << " parameters\n";
+    char line[256];
+    for (std::size_t a = 0; a < r.free.size(); ++a) {
+      const int p = r.free[a];
+      if (r.has_covariance)
+        std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]\n", kParamNames[p], r.theta[p],
+                      r.std_error[a], ident::kParamUnits[p], r.theta[p] - 1.96 * r.std_error[a], r.theta[p] + 1.96 * r.std_error[a]);
+      else
+        std::snprintf(line, sizeof line, "  %-12s %12.6g  (not determined)  [%s]\n", kParamNames[p], r.theta[p], ident::kParamUnits[p]);
+      std::cout << line;
+    }
+    std::snprintf(line, sizeof line, "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s (equation error %.2f s)\n",
+                  r.sigma, j["fit"]["sigma_unit"].get<std::string>().c_str(), r.condition_number, r.iterations, r.solve_time_s,
+                  r.ee_time_s);
+    std::cout << line;
+    for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
+    for (std::size_t k = 0; k < val_fits.size(); ++k) {
+      if (val_fits[k].diverged)
+        std::snprintf(line, sizeof line, "  held-out %s: the simulated speeds diverge\n", val_logs[k].name.c_str());
+      else
+        std::snprintf(line, sizeof line,
+                      "  held-out %s: free-run fit %.1f %% / %.1f %%, restarted every %.3g s %.1f %% / %.1f %% "
+                      "(holding the speed: %.1f %% / %.1f %%)\n",
+                      val_logs[k].name.c_str(), val_fits[k].fit_percent[0], val_fits[k].fit_percent[1], horizon,
+                      val_horizon[k].fit_percent[0], val_horizon[k].fit_percent[1],
+                      val_horizon[k].persistence_fit_percent[0], val_horizon[k].persistence_fit_percent[1]);
+      std::cout << line;
+    }
+    std::cout << "  wrote " << args.out << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace asmc::app

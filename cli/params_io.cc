@@ -1,0 +1,53 @@
+#include "cli/params_io.h"
+
+#include <cmath>
+
+#include "cli/errors.h"
+#include "cli/file_io.h"
+
+namespace asmc::app {
+
+void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUncertainty* gaussian) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadTextFile(path, "parameter file"));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw MakeInputError(path, std::string("JSON syntax error: ") + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != kParamsFormat)
+    throw MakeInputError(path, std::string("not an identified-parameter file (format '") + kParamsFormat +
+                                   "' expected, as asmc identify --out writes)");
+  try {
+    const auto& geo = j.at("geometry");
+    plant.r = geo.at("r").get<double>();
+    plant.b = geo.at("b").get<double>();
+    plant.coulomb_width = j.at("coulomb_width").get<double>();
+    const std::string mode = j.at("parametrisation").get<std::string>();
+    for (const auto& [name, entry] : j.at("parameters").items()) {
+      const bool base_name = name == "H_sum" || name == "H_diff" || name == "mca";
+      const bool physical_name = name == "m_c" || name == "I_zzc" || name == "I_yy" || name == "m_w" ||
+                                 name == "I_zzw" || name == "a";
+      if ((mode == "base" && physical_name) || (mode == "physical" && base_name)) continue;
+      const double v = entry.at("value").get<double>();
+      if (!std::isfinite(v)) throw MakeInputError(path, "parameters." + name + ".value: must be finite");
+      if (!SetNamedParameter(plant, name, v)) throw MakeInputError(path, "parameters." + name + ": unknown parameter");
+    }
+    if (std::string m = plant.Validate(); !m.empty()) throw MakeInputError(path, "the identified plant is not physical: " + m);
+    if (gaussian) {
+      *gaussian = GaussianUncertainty{};
+      const auto& cov = j.at("covariance");
+      if (!cov.is_null()) {
+        gaussian->names = cov.at("names").get<std::vector<std::string>>();
+        const auto rows = cov.at("matrix").get<std::vector<std::vector<double>>>();
+        for (const auto& name : gaussian->names) gaussian->mean.push_back(j.at("parameters").at(name).at("value").get<double>());
+        for (const auto& row : rows) gaussian->covariance.insert(gaussian->covariance.end(), row.begin(), row.end());
+        gaussian->source = path;
+        if (std::string m = gaussian->Validate(); !m.empty()) throw MakeInputError(path, "covariance: " + m);
+      }
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw MakeInputError(path, std::string("missing or malformed entry: ") + e.what());
+  }
+}
+
+}  // namespace asmc::app

@@ -1,0 +1,212 @@
+// Identification: the differentiator, recovery of a known plant from logs
+// made with it (noise-free to 1e-6, noisy within three standard errors and
+// 5 %), rank deficiency reported without a crash, and unexcited input refused.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/log_recorder.h"
+#include "identification/differentiator.h"
+#include "identification/identify.h"
+
+namespace asmc::ident {
+namespace {
+
+TEST(DifferentiatorTest, ExactForPolynomialsUpToTheOrderIncludingTheEnds) {
+  const double dt = 0.01;
+  std::vector<double> y(200), dy(200);
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * dt;
+    y[k] = 1.0 - 2.0 * t + 0.5 * t * t - 0.3 * t * t * t;
+    dy[k] = -2.0 + t - 0.9 * t * t;
+  }
+  const std::vector<double> d = SmoothDerivative(y, dt, {21, 3});
+  for (int k = 0; k < 200; ++k) EXPECT_NEAR(d[k], dy[k], 1e-9) << k;
+  const std::vector<double> v = SmoothValue(y, {21, 3});
+  for (int k = 0; k < 200; ++k) EXPECT_NEAR(v[k], y[k], 1e-10);
+}
+
+TEST(DifferentiatorTest, ZeroPhaseOnASine) {
+  const double dt = 1e-3, f = 2.0;
+  std::vector<double> y(3000);
+  for (int k = 0; k < 3000; ++k) y[k] = std::sin(2 * std::numbers::pi * f * k * dt);
+  const std::vector<double> d = SmoothDerivative(y, dt, {31, 3});
+  for (int k = 100; k < 2900; k += 37)
+    EXPECT_NEAR(d[k], 2 * std::numbers::pi * f * std::cos(2 * std::numbers::pi * f * k * dt), 1e-4);
+  EXPECT_THROW(SmoothDerivative(y, dt, {20, 3}), std::invalid_argument);
+  EXPECT_THROW(SmoothDerivative(std::vector<double>(5, 0.0), dt, {21, 3}), std::invalid_argument);
+}
+
+PlatformParams TruePlant() {
+  PlatformParams p = PaperUpperPlatform();
+  p.F_v = {0.5, 0.7};
+  p.F_s = {1.0, 1.3};
+  p.coulomb_width = 0.01;  // the law the fit uses, so a noise-free log is matched exactly
+  return p;
+}
+
+WheelLog ToWheelLog(const std::vector<LogSample>& rec, double dt) {
+  WheelLog log;
+  log.name = "synthetic";
+  log.dt = dt;
+  for (const LogSample& s : rec) {
+    log.t.push_back(s.t);
+    for (int i = 0; i < 2; ++i) {
+      log.omega[i].push_back(s.omega[i]);
+      log.tau[i].push_back(s.tau[i]);
+    }
+  }
+  return log;
+}
+
+WheelLog Record(const RecordOptions& o, const PlatformParams& p = TruePlant()) {
+  return ToWheelLog(RecordOpenLoop(MakeWheelModel(p), o, InitialState{}), 1.0 / o.sample_rate);
+}
+
+IdentOptions BaseOptions() {
+  IdentOptions o;
+  PlatformParams start = PaperNominalPlatform();  // Table 1, no friction: far from the truth
+  o.params = DefaultParams(start, Parametrisation::kBase);
+  return o;
+}
+
+TEST(IdentifyTest, NoiseFreeLogRecoversTheBaseParametersTo1e6) {
+  RecordOptions rec;
+  rec.duration = 20.0;
+  rec.sample_rate = 500.0;
+  const WheelLog log = Record(rec);
+  IdentOptions o = BaseOptions();
+  o.substeps = rec.substeps;  // integrate as the log was made, so the model matches exactly
+  const IdentResult r = Identify({log}, o);
+  const auto truth = ThetaOf(TruePlant());
+  ASSERT_FALSE(r.rank_deficient);
+  for (int p : r.free) EXPECT_NEAR(r.theta[p] / truth[p], 1.0, 1e-6) << kParamNames[p];
+  EXPECT_EQ(r.free.size(), 6u);
+  // Equation error alone is close but limited by the differentiator.
+  for (int p : r.free) EXPECT_NEAR(r.ee_theta[p] / truth[p], 1.0, 0.05) << kParamNames[p];
+  EXPECT_LT(r.sigma, 1e-6);
+}
+
+TEST(IdentifyTest, NoisyQuantisedLogWithinThreeStandardErrorsAndFivePercent) {
+  RecordOptions rec;
+  rec.duration = 30.0;
+  rec.sample_rate = 500.0;
+  rec.encoder_counts = 4096;
+  rec.speed_noise = 0.02;
+  rec.speed_quantum = 0.005;
+  rec.torque_noise = 0.05;
+  rec.seed = 3;
+  const WheelLog log = Record(rec);
+  const IdentResult r = Identify({log}, BaseOptions());
+  ASSERT_TRUE(r.has_covariance);
+  const auto truth = ThetaOf(TruePlant());
+  for (std::size_t a = 0; a < r.free.size(); ++a) {
+    const int p = r.free[a];
+    EXPECT_LT(std::abs(r.theta[p] - truth[p]), 3.0 * r.std_error[a]) << kParamNames[p] << " se " << r.std_error[a];
+    EXPECT_LT(std::abs(r.theta[p] - truth[p]), 0.05 * std::abs(truth[p])) << kParamNames[p];
+    EXPECT_GT(r.std_error[a], 0.0);
+  }
+  EXPECT_NEAR(r.sigma, 0.02, 0.004);  // the speed noise, seen through the fit
+  EXPECT_NEAR(r.correlation(0, 0), 1.0, 1e-12);
+}
+
+TEST(IdentifyTest, PhysicalWithEveryInertiaFreeIsReportedRankDeficient) {
+  RecordOptions rec;
+  rec.duration = 10.0;
+  rec.sample_rate = 500.0;
+  const WheelLog log = Record(rec);
+  IdentOptions o;
+  o.mode = Parametrisation::kPhysical;
+  o.params = DefaultParams(PaperNominalPlatform(), Parametrisation::kPhysical);
+  o.params[kIyy].fixed = false;  // m_c, I_zzc, I_yy all free: 3 unknowns, 2 combinations
+  o.method = Method::kEquationError;
+  IdentResult r;
+  ASSERT_NO_THROW(r = Identify({log}, o));
+  EXPECT_TRUE(r.rank_deficient);
+  EXPECT_FALSE(r.has_covariance);
+  bool named = false;
+  for (const auto& n : r.notes) named = named || (n.find("m_c") != std::string::npos && n.find("I_yy") != std::string::npos);
+  EXPECT_TRUE(named);
+
+  // With I_yy fixed at its true value, m_c and I_zzc are determined.
+  o.params[kIyy] = ParamSpec{TruePlant().I_yy, true};
+  o.method = Method::kBoth;
+  const IdentResult fixed = Identify({log}, o);
+  EXPECT_FALSE(fixed.rank_deficient);
+  EXPECT_NEAR(fixed.theta[kMc] / 188.0, 1.0, 1e-5);
+  EXPECT_NEAR(fixed.theta[kIzzc] / 13.218, 1.0, 1e-5);
+
+  // A Gaussian prior on I_yy also resolves it, and the estimate follows the prior.
+  o.params[kIyy] = ParamSpec{0.2, false, 1e-9, 10.0, true, 0.278, 0.001};
+  const IdentResult prior = Identify({log}, o);
+  EXPECT_FALSE(prior.rank_deficient);
+  EXPECT_TRUE(prior.has_covariance);
+  EXPECT_NEAR(prior.theta[kIyy], 0.278, 0.003);
+}
+
+TEST(IdentifyTest, ConstantTorqueIsRefusedNamingTheParameters) {
+  // Steady state: constant torque and constant speed on both wheels.
+  WheelLog log;
+  log.name = "constant";
+  log.dt = 0.01;
+  for (int k = 0; k < 500; ++k) {
+    log.t.push_back(k * 0.01);
+    log.omega[0].push_back(3.0);
+    log.omega[1].push_back(2.0);
+    log.tau[0].push_back(2.5);
+    log.tau[1].push_back(2.4);
+  }
+  try {
+    Identify({log}, BaseOptions());
+    FAIL() << "expected NotExcitedError";
+  } catch (const NotExcitedError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("H_sum"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("F_v1"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("F_s1"), std::string::npos) << msg;
+  }
+}
+
+TEST(IdentifyTest, BadOptionsAndTooFewSamples) {
+  WheelLog tiny;
+  tiny.dt = 0.01;
+  tiny.name = "tiny";
+  for (int k = 0; k < 3; ++k) {
+    tiny.t.push_back(k * 0.01);
+    for (int i = 0; i < 2; ++i) {
+      tiny.omega[i].push_back(k);
+      tiny.tau[i].push_back(1.0);
+    }
+  }
+  IdentOptions o = BaseOptions();
+  o.differentiator.window = 3;
+  o.differentiator.order = 1;
+  EXPECT_THROW(Identify({tiny}, o), std::invalid_argument);  // 3 samples, 6 parameters
+  o = BaseOptions();
+  o.params[kFv1].lo = 2.0;
+  o.params[kFv1].hi = 1.0;
+  EXPECT_NE(o.Validate().find("F_v1: lower bound 2 is above upper bound 1"), std::string::npos);
+  o = BaseOptions();
+  for (auto& p : o.params) p.fixed = true;
+  EXPECT_THROW(Identify({tiny}, o), std::invalid_argument);
+}
+
+TEST(IdentifyTest, SimulatedFitOfTheTruthIsPerfect) {
+  RecordOptions rec;
+  rec.duration = 5.0;
+  rec.sample_rate = 1000.0;
+  rec.substeps = 1;
+  const WheelLog log = Record(rec);
+  const FitReport f = SimulateFit(log, ThetaOf(TruePlant()), Parametrisation::kBase, 0.1, 0.15, 0.01, 1);
+  EXPECT_GT(f.fit_percent[0], 99.9999);
+  EXPECT_LT(f.nrmse[1], 1e-6);
+  PlatformParams wrong = TruePlant();
+  wrong.F_v = {2.0, 2.0};
+  const FitReport g = SimulateFit(log, ThetaOf(wrong), Parametrisation::kBase, 0.1, 0.15, 0.01, 1);
+  EXPECT_LT(g.fit_percent[0], 90.0);
+}
+
+}  // namespace
+}  // namespace asmc::ident
