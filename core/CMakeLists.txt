@@ -7,13 +7,17 @@ add_library(asmc_core
   simulator.cc
   ensemble.cc
   scenario.cc
-  log_recorder.cc)
+  log_recorder.cc
+  batch_simulator.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/asmc>)
 target_compile_features(asmc_core PUBLIC cxx_std_20)
 target_link_libraries(asmc_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE asmc_warnings)
+# No fused multiply-add contraction: the lock-step batch (with its AVX2
+# clone) and the scalar loop must round every operation the same way.
+target_compile_options(asmc_core PRIVATE -ffp-contract=off)
 set_target_properties(asmc_core PROPERTIES EXPORT_NAME core)
 
 install(TARGETS asmc_core asmc_warnings EXPORT asmcTargets

@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/step_math.h"
+
 namespace asmc {
 
 const char* ToString(Switching s) {
@@ -88,125 +90,79 @@ std::string ControllerConfig::Validate() const {
 
 namespace {
 
-/// The part every sliding mode controller here shares: errors, s, and the
-/// map from the outer-loop acceleration u0 + us to torques (eqs. 26-31).
-class FeedbackLinearization {
- public:
-  FeedbackLinearization(const ControllerConfig& cfg, const PlatformParams& nominal)
-      : cfg_(cfg),
-        model_(MakeWheelModel(nominal)),
-        r_(nominal.r),
-        c_(nominal.c()),
-        d_(nominal.d),
-        compensate_(cfg.friction_compensation) {}
-
-  /// Computes e, s (into out) and returns in out.tau the torque for us = -k sw(s).
-  void Compute(const double x[kStateSize], const ReferencePoint& ref, const double k[2],
-               ControlOutput& out) const {
-    const double cp = std::cos(x[kPhi]);
-    const double sp = std::sin(x[kPhi]);
-    const double omega[2] = {x[kOmega1], x[kOmega2]};
-    const OutputJacobian J = MakeOutputJacobian(r_, c_, d_, cp, sp);
-    double jdw[2];
-    OutputJacobianRate(r_, c_, d_, cp, sp, omega, jdw);
-
-    const double y[2] = {x[kX] + d_ * cp, x[kY] + d_ * sp};
-    double u[2];
-    for (int i = 0; i < 2; ++i) {
-      const double jw = i == 0 ? J.j11 * omega[0] + J.j12 * omega[1] : J.j21 * omega[0] + J.j22 * omega[1];
-      const double e = y[i] - ref.p[i];
-      const double e_dot = jw - ref.v[i];
-      const double s = e_dot + cfg_.lambda[i] * e;
-      out.e[i] = e;
-      out.s[i] = s;
-      out.k[i] = k[i];
-      // u0 = -J_dot omega + y_d_ddot - Lambda e_dot (eq. 31), us = -k sw(s) (eq. 35).
-      u[i] = -jdw[i] + ref.a[i] - cfg_.lambda[i] * e_dot -
-             k[i] * SwitchingFunction(cfg_.switching, cfg_.width, s);
-    }
-    // tau = H0 J^-1 u + C0(omega) + tau_f_hat(omega) (eq. 29).
-    const double inv_det = 1.0 / J.Det();
-    const double a0 = (J.j22 * u[0] - J.j12 * u[1]) * inv_det;
-    const double a1 = (-J.j21 * u[0] + J.j11 * u[1]) * inv_det;
-    double cor[2];
-    CoriolisTorque(model_, omega, cor);
-    out.tau[0] = model_.h11 * a0 + model_.h12 * a1 + cor[0];
-    out.tau[1] = model_.h12 * a0 + model_.h11 * a1 + cor[1];
-    if (compensate_) {
-      out.tau[0] += FrictionTorque(model_, 0, omega[0]);
-      out.tau[1] += FrictionTorque(model_, 1, omega[1]);
-    }
-  }
-
-  const ControllerConfig& config() const { return cfg_; }
-  double look_ahead() const { return d_; }
-
- private:
-  ControllerConfig cfg_;
-  WheelModel<double> model_;
-  double r_, c_, d_;
-  bool compensate_;
-};
-
-/// Paper's ASMC (Plestan et al. 2010 gain law, eqs. 35-37).
+/// Paper's ASMC (Plestan et al. 2010 gain law, eqs. 35-37); the arithmetic
+/// is that of core/step_math.h.
 class AsmcController final : public Controller {
  public:
   AsmcController(const ControllerConfig& cfg, const PlatformParams& nominal)
-      : fl_(cfg, nominal), projected_(cfg.type == ControllerType::kAsmcProjected) {}
+      : cfg_(cfg),
+        model_(SlidingModeModel::Make(cfg, nominal)),
+        projected_(cfg.type == ControllerType::kAsmcProjected) {}
 
   void Reset(ControllerState& state) const override {
-    const ControllerConfig& c = fl_.config();
-    for (int i = 0; i < 2; ++i)
-      state.mu[i] = projected_ ? Clamp(c.k_init[i], c.k_min[i], c.k_max[i]) : c.k_init[i];
+    for (int i = 0; i < 2; ++i) {
+      const double v = cfg_.k_init[i];
+      state.mu[i] = projected_ ? Clamp(v, cfg_.k_min[i], cfg_.k_max[i]) : v;
+    }
   }
 
   void Step(const double x[kStateSize], const ReferencePoint& ref, double Ts, ControllerState& state,
             ControlOutput& out) const override {
-    const ControllerConfig& c = fl_.config();
-    const double k[2] = {Clamp(state.mu[0], c.k_min[0], c.k_max[0]),
-                         Clamp(state.mu[1], c.k_min[1], c.k_max[1])};
-    fl_.Compute(x, ref, k, out);
-    for (int i = 0; i < 2; ++i) {
-      // mu_dot = gamma |s| sign(|s| - epsilon) (eq. 36), one Euler step.
-      const double as = std::abs(out.s[i]);
-      const double dir = as > c.epsilon[i] ? 1.0 : (as < c.epsilon[i] ? -1.0 : 0.0);
-      double mu = state.mu[i] + Ts * c.gamma[i] * as * dir;
-      if (projected_) mu = Clamp(mu, c.k_min[i], c.k_max[i]);
-      state.mu[i] = mu;
-    }
+    ClampedGains(cfg_, state.mu, out.k);
+    SlidingModeTorque(model_, x, ref, out.k, out.tau, out.e, out.s);
+    AdaptGains(cfg_, projected_, out.s, Ts, state.mu);
   }
 
   bool AdaptsGains() const override { return true; }
-  const ControllerConfig& config() const override { return fl_.config(); }
-  double look_ahead() const override { return fl_.look_ahead(); }
+  const ControllerConfig& config() const override { return cfg_; }
+  double look_ahead() const override { return model_.d; }
 
  private:
-  static double Clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
-  FeedbackLinearization fl_;
+  ControllerConfig cfg_;
+  SlidingModeModel model_;
   bool projected_;
 };
 
 /// Classic sliding mode control with constant gains.
 class SmcController final : public Controller {
  public:
-  SmcController(const ControllerConfig& cfg, const PlatformParams& nominal) : fl_(cfg, nominal) {}
+  SmcController(const ControllerConfig& cfg, const PlatformParams& nominal)
+      : cfg_(cfg), model_(SlidingModeModel::Make(cfg, nominal)) {}
   void Reset(ControllerState& state) const override {
-    state.mu[0] = fl_.config().k[0];
-    state.mu[1] = fl_.config().k[1];
+    state.mu[0] = cfg_.k[0];
+    state.mu[1] = cfg_.k[1];
   }
   void Step(const double x[kStateSize], const ReferencePoint& ref, double /*Ts*/, ControllerState& /*state*/,
             ControlOutput& out) const override {
-    fl_.Compute(x, ref, fl_.config().k.data(), out);
+    out.k[0] = cfg_.k[0];
+    out.k[1] = cfg_.k[1];
+    SlidingModeTorque(model_, x, ref, out.k, out.tau, out.e, out.s);
   }
   bool AdaptsGains() const override { return false; }
-  const ControllerConfig& config() const override { return fl_.config(); }
-  double look_ahead() const override { return fl_.look_ahead(); }
+  const ControllerConfig& config() const override { return cfg_; }
+  double look_ahead() const override { return model_.d; }
 
  private:
-  FeedbackLinearization fl_;
+  ControllerConfig cfg_;
+  SlidingModeModel model_;
 };
 
 }  // namespace
+
+SlidingModeModel SlidingModeModel::Make(const ControllerConfig& cfg, const PlatformParams& nominal) {
+  SlidingModeModel m;
+  m.nominal = MakeWheelModel(nominal);
+  m.r = nominal.r;
+  m.c = nominal.c();
+  m.d = nominal.d;
+  m.lambda[0] = cfg.lambda[0];
+  m.lambda[1] = cfg.lambda[1];
+  m.switching = cfg.switching;
+  m.width = cfg.width;
+  m.inv_width = 1.0 / cfg.width;
+  m.compensate = cfg.friction_compensation;
+  return m;
+}
 
 std::unique_ptr<Controller> MakeController(const ControllerConfig& config, const PlatformParams& nominal) {
   if (std::string msg = config.Validate(); !msg.empty()) throw std::invalid_argument("controller." + msg);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/dynamics.h"
+#include "core/lanes.h"
 #include "core/platform.h"
 #include "core/trajectory.h"
 
@@ -39,7 +40,7 @@ inline double SwitchingFunction(Switching kind, double width, double s) {
       return u > 1.0 ? 1.0 : (u < -1.0 ? -1.0 : u);
     }
     case Switching::kTanh:
-      return std::tanh(s / width);
+      return Tanh(s / width);
   }
   return 0.0;
 }

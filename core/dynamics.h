@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "core/lanes.h"
 #include "core/platform.h"
 
 namespace asmc {
@@ -15,12 +16,16 @@ namespace asmc {
 /// Indices of the 7-element plant state.
 enum StateIndex : int { kX = 0, kY, kPhi, kTheta1, kTheta2, kOmega1, kOmega2, kStateSize };
 
-/// Sign with sign(0) = 0; works for any scalar with ordered comparisons.
+/// Sign with sign(0) = 0, for scalars, Ceres Jets and lanes alike.
 template <typename T>
 inline T Sign(const T& v) {
-  if (v > T(0)) return T(1);
-  if (v < T(0)) return T(-1);
-  return T(0);
+  return Select(v > T(0), T(1), Select(v < T(0), T(-1), T(0)));
+}
+
+/// tanh of lanes (the smooth Coulomb law); scalars and Jets use their own.
+template <int N>
+inline Lanes<N> tanh(const Lanes<N>& a) {
+  return Tanh(a);
 }
 
 /// Everything the wheel dynamics need, in the base parameters.
@@ -34,6 +39,8 @@ struct WheelModel {
   T r, c;          ///< wheel radius [m], r/(2b) [-]
   T fv[2], fs[2], offset[2];
   double coulomb_width = 0.0;  ///< [rad/s]; 0 selects the exact sign
+  /// m_c a is exactly 0 and not being differentiated: C(omega) is skipped.
+  bool no_coriolis = false;
 
   static WheelModel Make(const T& h11_, const T& h12_, const T& mca_, const T& r_, const T& c_,
                          const T fv_[2], const T fs_[2], const T offset_[2], double coulomb_width_ = 0.0) {
@@ -82,10 +89,15 @@ inline void CoriolisTorque(const WheelModel<T>& m, const T omega[2], T out[2]) {
 /// omega_dot = H^-1 (tau - C(omega) - tau_f(omega)) [rad/s^2].
 template <typename T>
 inline void WheelAcceleration(const WheelModel<T>& m, const T omega[2], const T tau[2], T omega_dot[2]) {
-  T cor[2];
-  CoriolisTorque(m, omega, cor);
-  const T f0 = tau[0] - cor[0] - FrictionTorque(m, 0, omega[0]);
-  const T f1 = tau[1] - cor[1] - FrictionTorque(m, 1, omega[1]);
+  T f0 = tau[0], f1 = tau[1];
+  if (!m.no_coriolis) {  // (tau - 0) - tau_f is tau - tau_f: skipping C changes no bit
+    T cor[2];
+    CoriolisTorque(m, omega, cor);
+    f0 = f0 - cor[0];
+    f1 = f1 - cor[1];
+  }
+  f0 = f0 - FrictionTorque(m, 0, omega[0]);
+  f1 = f1 - FrictionTorque(m, 1, omega[1]);
   omega_dot[0] = m.inv11 * f0 + m.inv12 * f1;
   omega_dot[1] = m.inv12 * f0 + m.inv11 * f1;
 }
@@ -104,6 +116,50 @@ inline void PlatformRhs(const WheelModel<T>& m, const T x[kStateSize], const T t
   dx[kTheta1] = omega[0];
   dx[kTheta2] = omega[1];
   WheelAcceleration(m, omega, tau, dx + kOmega1);
+}
+
+/// PlatformRhs with cos(phi) and sin(phi) given, so an integrator can
+/// reuse them across stages (doubles and lanes).
+template <typename V>
+inline void PlatformRhsWithHeading(const WheelModel<V>& m, const V x[kStateSize], const V& cos_phi,
+                                   const V& sin_phi, const V tau[2], V dx[kStateSize]) {
+  const V omega[2] = {x[kOmega1], x[kOmega2]};
+  const V v = m.r * (omega[0] + omega[1]) * 0.5;
+  dx[kX] = v * cos_phi;
+  dx[kY] = v * sin_phi;
+  dx[kPhi] = m.c * (omega[0] - omega[1]);
+  dx[kTheta1] = omega[0];
+  dx[kTheta2] = omega[1];
+  WheelAcceleration(m, omega, tau, dx + kOmega1);
+}
+
+/// cos and sin of phi + d from those of phi: angle addition with a Taylor
+/// series of d (exact to round-off for |d| < 0.05 rad), else SinCos.
+template <typename V>
+inline void RotateHeadingSeries(const V& cos_phi, const V& sin_phi, const V& d, V* c, V* s) {
+  const V d2 = d * d;
+  const V cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0))));
+  const V sd =
+      d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))));
+  *c = cos_phi * cd - sin_phi * sd;
+  *s = sin_phi * cd + cos_phi * sd;
+}
+inline void RotateHeading(double cos_phi, double sin_phi, double phi, double d, double* c, double* s) {
+  if (std::abs(d) < 0.05) {
+    RotateHeadingSeries(cos_phi, sin_phi, d, c, s);
+    return;
+  }
+  SinCos(phi + d, s, c);
+}
+template <int N>
+inline void RotateHeading(const Lanes<N>& cos_phi, const Lanes<N>& sin_phi, const Lanes<N>& phi,
+                          const Lanes<N>& d, Lanes<N>* c, Lanes<N>* s) {
+  Lanes<N> cs, ss, cl, sl;
+  RotateHeadingSeries(cos_phi, sin_phi, d, &cs, &ss);
+  SinCos(phi + d, &sl, &cl);
+  const LaneMask<N> small = Abs(d) < 0.05;
+  *c = Select(small, cs, cl);
+  *s = Select(small, ss, sl);
 }
 
 /// Kinetic energy omega^T H omega / 2 [J].

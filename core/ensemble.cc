@@ -44,7 +44,8 @@ std::string UncertaintyBox::Validate() const {
 
 std::string GaussianUncertainty::Validate() const {
   const std::size_t n = names.size();
-  if (mean.size() != n || covariance.size() != n * n) return "gaussian: mean and covariance sizes do not match the names";
+  if (mean.size() != n || covariance.size() != n * n)
+    return "gaussian: mean and covariance sizes do not match the names";
   PlatformParams probe;
   for (const auto& name : names)
     if (!SetNamedParameter(probe, name, 0.0)) return "gaussian: unknown parameter '" + name + "'";
@@ -109,7 +110,8 @@ std::vector<EnsembleMember> DrawGaussian(const PlatformParams& base, const Ensem
       const Eigen::VectorXd x = L * z;
       m.plant = base;
       for (Eigen::Index i = 0; i < n; ++i)
-        SetNamedParameter(m.plant, g.names[static_cast<std::size_t>(i)], g.mean[static_cast<std::size_t>(i)] + x[i]);
+        SetNamedParameter(m.plant, g.names[static_cast<std::size_t>(i)],
+                          g.mean[static_cast<std::size_t>(i)] + x[i]);
       ok = m.plant.Validate().empty();
     }
     if (!ok) {

@@ -75,7 +75,9 @@ double ExcitationTorque(const RecordOptions& o, int wheel, double t) {
     const int k_count = o.components;
     double sum = 0.0;
     for (int k = 0; k < k_count; ++k) {
-      const double f = k_count == 1 ? o.f_min : o.f_min * std::pow(o.f_max / o.f_min, static_cast<double>(k) / (k_count - 1));
+      const double f = k_count == 1
+                           ? o.f_min
+                           : o.f_min * std::pow(o.f_max / o.f_min, static_cast<double>(k) / (k_count - 1));
       const double phase = two_pi * UniformUnit(state);
       sum += std::sin(two_pi * f * t + phase);
     }
@@ -118,10 +120,12 @@ std::vector<LogSample> RecordOpenLoop(const WheelModel<double>& plant, const Rec
   for (long k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * dt;
     const double tau[2] = {ExcitationTorque(o, 0, t), ExcitationTorque(o, 1, t)};
-    log.push_back({t, {x[kTheta1], x[kTheta2]}, {x[kOmega1], x[kOmega2]}, {tau[0], tau[1]}, x[kX], x[kY], x[kPhi]});
+    log.push_back(
+        {t, {x[kTheta1], x[kTheta2]}, {x[kOmega1], x[kOmega2]}, {tau[0], tau[1]}, x[kX], x[kY], x[kPhi]});
     for (int s = 0; s < o.substeps; ++s) Rk4Step(plant, x, tau, h);
     for (double v : x)
-      if (!std::isfinite(v)) throw std::invalid_argument("record: the open-loop plant diverged (lower the amplitude)");
+      if (!std::isfinite(v))
+        throw std::invalid_argument("record: the open-loop plant diverged (lower the amplitude)");
   }
   ApplySensorModel(o, log);
   return log;
@@ -137,7 +141,8 @@ std::vector<LogSample> RecordClosedLoop(const WheelModel<double>& plant, const C
   simulation.substeps = o.substeps;
   std::vector<LogRow> rows;
   const RunResult r = Simulate(plant, controller, trajectory, simulation, metrics, initial, &rows);
-  if (r.metrics.diverged) throw std::invalid_argument("record: the closed loop diverged: " + r.metrics.divergence_reason);
+  if (r.metrics.diverged)
+    throw std::invalid_argument("record: the closed loop diverged: " + r.metrics.divergence_reason);
   std::vector<LogSample> log;
   log.reserve(rows.size());
   for (const LogRow& row : rows)

@@ -25,16 +25,16 @@ struct RecordOptions {
   /// unit sines (RMS A / sqrt(2)); chirp: A sin(...).
   double amplitude = 20.0;
   double f_min = 0.1, f_max = 5.0;  ///< excitation band [Hz]
-  int components = 12;               ///< multisine sines, log-spaced in the band
-  double offset[2] = {0.0, 0.0};     ///< constant torque added on each wheel [N m]
-  double sample_rate = 1000.0;       ///< log rate [Hz]; the torque is held between samples
-  double duration = 60.0;            ///< [s]
-  int substeps = 4;                  ///< RK4 steps per log sample (open loop)
-  double encoder_counts = 0.0;       ///< counts per wheel revolution; 0 = exact angles
-  double speed_noise = 0.0;          ///< Gaussian noise on omega [rad/s]
-  double speed_quantum = 0.0;        ///< quantisation step of the logged omega [rad/s]; 0 = none
-  double torque_noise = 0.0;         ///< Gaussian noise on the logged torque [N m]
-  std::uint64_t seed = 1;            ///< phases and noise
+  int components = 12;              ///< multisine sines, log-spaced in the band
+  double offset[2] = {0.0, 0.0};    ///< constant torque added on each wheel [N m]
+  double sample_rate = 1000.0;      ///< log rate [Hz]; the torque is held between samples
+  double duration = 60.0;           ///< [s]
+  int substeps = 4;                 ///< RK4 steps per log sample (open loop)
+  double encoder_counts = 0.0;      ///< counts per wheel revolution; 0 = exact angles
+  double speed_noise = 0.0;         ///< Gaussian noise on omega [rad/s]
+  double speed_quantum = 0.0;       ///< quantisation step of the logged omega [rad/s]; 0 = none
+  double torque_noise = 0.0;        ///< Gaussian noise on the logged torque [N m]
+  std::uint64_t seed = 1;           ///< phases and noise
   std::string Validate() const;
 };
 

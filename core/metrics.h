@@ -38,7 +38,27 @@ struct RunMetrics {
   long requested_steps = 0;       ///< control steps the run was asked for
 };
 
+/// Streaming metric sums of one run (V = double) or of N lanes.
+template <typename V>
+struct MetricsState {
+  V ise{0.0}, iae{0.0}, max_error{0.0}, tail_sq{0.0}, tail_n{0.0}, tail_max{0.0};
+  V convergence_time{0.0}, converged{0.0}, reached{0.0}, reaching_time{0.0};
+  V sum_tau_sq{0.0}, effort{0.0}, torque_peak{0.0}, chattering{0.0};
+  V last_tau[2] = {V(0.0), V(0.0)};
+  V at_min[2] = {V(0.0), V(0.0)}, at_max[2] = {V(0.0), V(0.0)};
+  V k_lowest[2] = {V(0.0), V(0.0)}, k_highest[2] = {V(0.0), V(0.0)};
+  V steps{0.0};
+};
+
+/// The fixed parameters of the accumulation.
+struct MetricsSetup {
+  double ts = 1e-3, tail_start = 0.0, convergence_tolerance = 0.01, reaching_tolerance = 0.05;
+  double k_min[2] = {0, 0}, k_max[2] = {0, 0};
+};
+
 /// Streaming accumulator: Add() once per control step, Finish() at the end.
+/// The arithmetic is AddMetrics/FinishMetrics of core/step_math.h, shared
+/// with the lock-step batch.
 class MetricsAccumulator {
  public:
   MetricsAccumulator(const MetricsOptions& options, double control_period, double requested_duration,
@@ -49,18 +69,10 @@ class MetricsAccumulator {
   RunMetrics Finish(bool diverged, const std::string& reason, double divergence_error = 0.0) const;
 
  private:
-  MetricsOptions opt_;
-  double ts_;
-  double tail_start_;
-  long requested_steps_;
-  double k_min_[2], k_max_[2];
-  RunMetrics m_;
-  double tail_sq_ = 0.0;
-  long tail_n_ = 0;
-  double last_tau_[2] = {0.0, 0.0};
-  long at_min_[2] = {0, 0}, at_max_[2] = {0, 0};
-  double sum_tau_sq_ = 0.0;
-  double last_t_ = 0.0;
+  MetricsSetup setup_;
+  MetricsState<double> state_;
+  long requested_steps_ = 0;
+  bool has_gain_bounds_ = false;
 };
 
 }  // namespace asmc

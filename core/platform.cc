@@ -44,14 +44,16 @@ std::string PlatformParams::Validate() const {
       !msg.empty())
     return msg;
   if (has_base_inertia) {
-    if (auto msg = Check(std::isfinite(base_h11) && base_h11 > 0.0, "h11", "must be a finite number > 0", base_h11);
+    if (auto msg =
+            Check(std::isfinite(base_h11) && base_h11 > 0.0, "h11", "must be a finite number > 0", base_h11);
         !msg.empty())
       return msg;
     if (auto msg = Check(std::isfinite(base_h12) && std::abs(base_h12) < base_h11, "h12",
                          "must satisfy |h12| < h11 (H positive definite)", base_h12);
         !msg.empty())
       return msg;
-    if (auto msg = Check(std::isfinite(base_mca), "mca", "must be a finite number", base_mca); !msg.empty()) return msg;
+    if (auto msg = Check(std::isfinite(base_mca), "mca", "must be a finite number", base_mca); !msg.empty())
+      return msg;
   }
   for (int i = 0; i < 2; ++i) {
     if (auto msg = Check(std::isfinite(F_v[i]) && F_v[i] >= 0.0, i == 0 ? "F_v[0]" : "F_v[1]",
@@ -113,10 +115,18 @@ bool SetNamedParameter(PlatformParams& p, const std::string& name, double value)
     const char* name;
     double* target;
   };
-  const Named named[] = {{"m_c", &p.m_c},          {"I_zzc", &p.I_zzc},         {"I_yy", &p.I_yy},
-                         {"m_w", &p.m_w},          {"I_zzw", &p.I_zzw},         {"a", &p.a},
-                         {"F_v1", &p.F_v[0]},      {"F_v2", &p.F_v[1]},         {"F_s1", &p.F_s[0]},
-                         {"F_s2", &p.F_s[1]},      {"tau_offset1", &p.tau_offset[0]}, {"tau_offset2", &p.tau_offset[1]}};
+  const Named named[] = {{"m_c", &p.m_c},
+                         {"I_zzc", &p.I_zzc},
+                         {"I_yy", &p.I_yy},
+                         {"m_w", &p.m_w},
+                         {"I_zzw", &p.I_zzw},
+                         {"a", &p.a},
+                         {"F_v1", &p.F_v[0]},
+                         {"F_v2", &p.F_v[1]},
+                         {"F_s1", &p.F_s[0]},
+                         {"F_s2", &p.F_s[1]},
+                         {"tau_offset1", &p.tau_offset[0]},
+                         {"tau_offset2", &p.tau_offset[1]}};
   for (const Named& n : named) {
     if (name == n.name) {
       *n.target = value;

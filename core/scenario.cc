@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "core/batch_simulator.h"
 #include "core/parallel.h"
 
 namespace asmc {
@@ -78,12 +79,41 @@ std::vector<LogSample> RecordScenarioLog(const Scenario& scenario) {
     return RecordOpenLoop(plant, scenario.record, scenario.initial);
   const auto controller = MakeController(scenario.controller, scenario.nominal);
   const auto trajectory = MakeTrajectory(scenario.trajectory);
-  return RecordClosedLoop(plant, *controller, *trajectory, scenario.simulation, scenario.metrics, scenario.record,
-                          scenario.initial);
+  return RecordClosedLoop(plant, *controller, *trajectory, scenario.simulation, scenario.metrics,
+                          scenario.record, scenario.initial);
 }
 
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                          int threads) {
+  // Batches of kBatchLanes consecutive members in lock-step; a batch is the
+  // unit of parallel work, so the grouping does not depend on the threads.
+  const int n = static_cast<int>(members.size());
+  const int batches = (n + kBatchLanes - 1) / kBatchLanes;
+  std::vector<PlatformParams> plants(members.size());
+  std::vector<std::uint64_t> seeds(members.size());
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    plants[i] = members[i].plant;
+    seeds[i] = members[i].noise_seed;
+  }
+  for (int b = 0; b < batches; ++b) {
+    const int first = b * kBatchLanes;
+    if (!BatchCompatible(&plants[static_cast<std::size_t>(first)], std::min(kBatchLanes, n - first)))
+      return EvaluateEnsembleScalar(scenario, members, threads);
+  }
+  const auto trajectory = MakeTrajectory(scenario.trajectory);
+  std::vector<RunMetrics> results(members.size());
+  ParallelFor(batches, threads, [&](int b) {
+    const int first = b * kBatchLanes;
+    const auto f = static_cast<std::size_t>(first);
+    SimulateBatch(&plants[f], &seeds[f], std::min(kBatchLanes, n - first), scenario.controller,
+                  scenario.nominal, *trajectory, scenario.simulation, scenario.metrics, scenario.initial,
+                  &results[f]);
+  });
+  return results;
+}
+
+std::vector<RunMetrics> EvaluateEnsembleScalar(const Scenario& scenario,
+                                               const std::vector<EnsembleMember>& members, int threads) {
   const auto controller = MakeController(scenario.controller, scenario.nominal);
   const auto trajectory = MakeTrajectory(scenario.trajectory);
   std::vector<RunMetrics> results(members.size());

@@ -63,4 +63,9 @@ std::vector<LogSample> RecordScenarioLog(const Scenario& scenario);
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                          int threads);
 
+/// The same, one member at a time through Simulate(): the reference the
+/// lock-step batch of EvaluateEnsemble is checked and measured against.
+std::vector<RunMetrics> EvaluateEnsembleScalar(const Scenario& scenario,
+                                               const std::vector<EnsembleMember>& members, int threads);
+
 }  // namespace asmc

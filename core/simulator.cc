@@ -5,62 +5,53 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/step_math.h"
+
 namespace asmc {
 
 long SimOptions::Steps() const { return std::lround(duration / control_period); }
 
 std::string SimOptions::Validate() const {
-  std::ostringstream os;
+  // Builds a message only on failure: a valid run allocates nothing.
+  auto fail = [](const char* key, const char* allowed, double got) {
+    std::ostringstream os;
+    os << key << ": " << allowed << " (got " << got << ")";
+    return os.str();
+  };
   if (!(std::isfinite(duration) && duration > 0.0))
-    os << "duration: must be a finite number > 0 (got " << duration << ")";
-  else if (!(std::isfinite(control_period) && control_period > 0.0))
-    os << "control_period: must be a finite number > 0 (got " << control_period << ")";
-  else if (control_period > duration)
-    os << "control_period: must not exceed the duration " << duration << " s (got " << control_period << ")";
-  else if (duration / control_period > 1e9)
-    os << "control_period: more than 1e9 control steps in the run (got " << control_period << ")";
-  else if (substeps < 1 || substeps > 10000)
-    os << "substeps: must be a whole number in [1, 10000] (got " << substeps << ")";
-  else if (!(torque_limit > 0.0))
-    os << "torque_limit: must be a number > 0, or omitted for no limit (got " << torque_limit << ")";
-  else if (!(std::isfinite(divergence_bound) && divergence_bound > 0.0))
-    os << "divergence_bound: must be a finite number > 0 (got " << divergence_bound << ")";
-  else if (!(std::isfinite(speed_bound) && speed_bound > 0.0))
-    os << "speed_bound: must be a finite number > 0 (got " << speed_bound << ")";
-  else {
-    const std::pair<const char*, double> noise_terms[] = {{"noise.position", noise.position},
-                                                          {"noise.heading", noise.heading},
-                                                          {"noise.wheel_angle", noise.wheel_angle},
-                                                          {"noise.wheel_speed", noise.wheel_speed}};
-    for (const auto& [key, v] : noise_terms) {
-      if (!(std::isfinite(v) && v >= 0.0)) {
-        os << key << ": must be a finite standard deviation >= 0 (got " << v << ")";
-        break;
-      }
-    }
-  }
-  return os.str();
+    return fail("duration", "must be a finite number > 0", duration);
+  if (!(std::isfinite(control_period) && control_period > 0.0))
+    return fail("control_period", "must be a finite number > 0", control_period);
+  if (control_period > duration)
+    return fail("control_period", "must not exceed the duration", control_period);
+  if (duration / control_period > 1e9)
+    return fail("control_period", "gives more than 1e9 control steps", control_period);
+  if (substeps < 1 || substeps > 10000)
+    return fail("substeps", "must be a whole number in [1, 10000]", substeps);
+  if (!(torque_limit > 0.0))
+    return fail("torque_limit", "must be a number > 0, or none for no limit", torque_limit);
+  if (!(std::isfinite(divergence_bound) && divergence_bound > 0.0))
+    return fail("divergence_bound", "must be a finite number > 0", divergence_bound);
+  if (!(std::isfinite(speed_bound) && speed_bound > 0.0))
+    return fail("speed_bound", "must be a finite number > 0", speed_bound);
+  const std::pair<const char*, double> noise_terms[] = {{"noise.position", noise.position},
+                                                        {"noise.heading", noise.heading},
+                                                        {"noise.wheel_angle", noise.wheel_angle},
+                                                        {"noise.wheel_speed", noise.wheel_speed}};
+  for (const auto& [key, v] : noise_terms)
+    if (!(std::isfinite(v) && v >= 0.0)) return fail(key, "must be a finite standard deviation >= 0", v);
+  return {};
 }
 
 std::string InitialState::Validate() const {
-  std::ostringstream os;
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(phi))
-    os << "x, y, phi: must be finite numbers";
-  else if (!std::isfinite(omega[0]) || !std::isfinite(omega[1]))
-    os << "omega: must be two finite numbers";
-  return os.str();
+    return "x, y, phi: must be finite numbers";
+  if (!std::isfinite(omega[0]) || !std::isfinite(omega[1])) return "omega: must be two finite numbers";
+  return {};
 }
 
 void Rk4Step(const WheelModel<double>& plant, double x[kStateSize], const double tau[2], double h) {
-  double k1[kStateSize], k2[kStateSize], k3[kStateSize], k4[kStateSize], tmp[kStateSize];
-  PlatformRhs(plant, x, tau, k1);
-  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k1[j];
-  PlatformRhs(plant, tmp, tau, k2);
-  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k2[j];
-  PlatformRhs(plant, tmp, tau, k3);
-  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + h * k3[j];
-  PlatformRhs(plant, tmp, tau, k4);
-  for (int j = 0; j < kStateSize; ++j) x[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+  Rk4StepT(plant, x, tau, h);
 }
 
 namespace {
@@ -132,8 +123,10 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
     // Metrics score the true state at the tracked point, not the noisy reading.
     double e_true[2] = {out.e[0], out.e[1]};
     if (noisy) {
-      e_true[0] = x[kX] + d * std::cos(x[kPhi]) - ref.p[0];
-      e_true[1] = x[kY] + d * std::sin(x[kPhi]) - ref.p[1];
+      double sp, cp;
+      SinCos(x[kPhi], &sp, &cp);
+      e_true[0] = x[kX] + d * cp - ref.p[0];
+      e_true[1] = x[kY] + d * sp - ref.p[1];
     }
 
     if (!AllFinite(tau, 2) || !AllFinite(out.s, 2) || !AllFinite(e_true, 2)) {
@@ -141,7 +134,8 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
       reason = "non-finite torque or error at t = " + std::to_string(t) + " s";
       break;
     }
-    if (const double en = std::hypot(e_true[0], e_true[1]); en > options.divergence_bound) {
+    if (const double en = std::sqrt(e_true[0] * e_true[0] + e_true[1] * e_true[1]);
+        en > options.divergence_bound) {
       diverged = true;
       divergence_error = en;
       reason = "tracking error above the divergence bound at t = " + std::to_string(t) + " s";

@@ -49,7 +49,7 @@ ReferencePoint InfinityTrajectory::Eval(double t) const {
   const double w = ph.rate;
   const double A = s_.amplitude;
   const double s1 = std::sin(ph.angle), c1 = std::cos(ph.angle);
-  const double s2 = std::sin(2.0 * ph.angle), c2 = std::cos(2.0 * ph.angle);
+  const double s2 = 2.0 * s1 * c1, c2 = c1 * c1 - s1 * s1;  // double angle: one sine and cosine
   ReferencePoint r;
   r.p[0] = s_.center[0] + A * s1;
   r.p[1] = s_.center[1] + 0.5 * A * s2;

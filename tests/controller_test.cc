@@ -204,3 +204,45 @@ TEST(ControllerTest, FrictionCompensationAddsNominalFriction) {
 
 }  // namespace
 }  // namespace asmc
+
+namespace asmc {
+namespace {
+
+TEST(LanesTest, SinCosTanhAndExpAgreeWithTheLibrary) {
+  double worst_sin = 0, worst_cos = 0, worst_tanh = 0;
+  for (double x = -40.0; x <= 40.0; x += 0.0137) {
+    double s, c;
+    SinCos(x, &s, &c);
+    worst_sin = std::max(worst_sin, std::abs(s - std::sin(x)));
+    worst_cos = std::max(worst_cos, std::abs(c - std::cos(x)));
+    worst_tanh =
+        std::max(worst_tanh, std::abs(Tanh(x) - std::tanh(x)) / std::max(1e-300, std::abs(std::tanh(x))));
+  }
+  EXPECT_LT(worst_sin, 4e-16);
+  EXPECT_LT(worst_cos, 4e-16);
+  EXPECT_LT(worst_tanh, 4e-16);
+  for (double x : {1e-12, -3e-9, 1e-5, 0.3, -0.49, 0.51})
+    EXPECT_NEAR(Tanh(x) / std::tanh(x), 1.0, 4e-16) << x;
+  EXPECT_EQ(Tanh(1e3), 1.0);
+  EXPECT_EQ(Tanh(-1e3), -1.0);
+  EXPECT_EQ(Tanh(0.0), 0.0);
+  for (double y : {0.0, 0.5, 1.0, 7.3, 39.0}) EXPECT_NEAR(ExpPositive(y) / std::exp(y), 1.0, 4e-16) << y;
+  EXPECT_EQ(Pow2(-3.0), 0.125);
+  // Lanes compute exactly what scalars compute, lane by lane.
+  Lanes<8> x;
+  for (int l = 0; l < 8; ++l) x.Set(l, -7.0 + 1.9 * l);
+  Lanes<8> s, c;
+  SinCos(x, &s, &c);
+  const Lanes<8> t = Tanh(x * 0.3), p2 = Pow2(RoundNearest(x));
+  for (int l = 0; l < 8; ++l) {
+    double sl, cl;
+    SinCos(x[l], &sl, &cl);
+    EXPECT_EQ(s[l], sl);
+    EXPECT_EQ(c[l], cl);
+    EXPECT_EQ(t[l], Tanh(x[l] * 0.3));
+    EXPECT_EQ(p2[l], Pow2(RoundNearest(x[l])));
+  }
+}
+
+}  // namespace
+}  // namespace asmc

@@ -103,5 +103,101 @@ TEST(EnsembleTest, ResultsIndependentOfThreadCount) {
   EXPECT_NE(one[0].ise, one[1].ise);
 }
 
+/// Every metric of two runs, compared exactly.
+void ExpectSameMetrics(const RunMetrics& a, const RunMetrics& b, const std::string& what) {
+  EXPECT_EQ(a.steps, b.steps) << what;
+  EXPECT_EQ(a.diverged, b.diverged) << what;
+  EXPECT_EQ(a.divergence_reason, b.divergence_reason) << what;
+  EXPECT_EQ(a.ise, b.ise) << what;
+  EXPECT_EQ(a.iae, b.iae) << what;
+  EXPECT_EQ(a.max_error, b.max_error) << what;
+  EXPECT_EQ(a.tail_rms_error, b.tail_rms_error) << what;
+  EXPECT_EQ(a.tail_max_error, b.tail_max_error) << what;
+  EXPECT_EQ(a.convergence_time, b.convergence_time) << what;
+  EXPECT_EQ(a.converged, b.converged) << what;
+  EXPECT_EQ(a.reaching_time, b.reaching_time) << what;
+  EXPECT_EQ(a.effort, b.effort) << what;
+  EXPECT_EQ(a.torque_rms, b.torque_rms) << what;
+  EXPECT_EQ(a.torque_peak, b.torque_peak) << what;
+  EXPECT_EQ(a.chattering, b.chattering) << what;
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(a.gain_at_min[i], b.gain_at_min[i]) << what;
+    EXPECT_EQ(a.gain_at_max[i], b.gain_at_max[i]) << what;
+    EXPECT_EQ(a.k_lowest[i], b.k_lowest[i]) << what;
+    EXPECT_EQ(a.k_highest[i], b.k_highest[i]) << what;
+  }
+}
+
+struct BatchCase {
+  const char* name;
+  void (*configure)(Scenario&);
+};
+
+class LockStepBatchTest : public ::testing::TestWithParam<BatchCase> {};
+
+// The lock-step batch (EvaluateEnsemble) and the one-member loop
+// (EvaluateEnsembleScalar) give every member the same metrics, bit for bit,
+// also for the chattering sign law, noise, delay, limits and divergence.
+TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
+  Scenario sc;
+  sc.simulation.duration = 6.0;
+  GetParam().configure(sc);
+  EnsembleSpec spec;
+  spec.size = 11;  // one full batch and a partial one
+  spec.corners = false;
+  const auto members = DrawEnsemble(sc.plant, spec);
+  const auto batch = EvaluateEnsemble(sc, members, 2);
+  const auto scalar = EvaluateEnsembleScalar(sc, members, 1);
+  ASSERT_EQ(batch.size(), scalar.size());
+  int diverged = 0;
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    ExpectSameMetrics(batch[i], scalar[i], std::string(GetParam().name) + " member " + std::to_string(i));
+    diverged += batch[i].diverged;
+  }
+  if (std::string(GetParam().name) == "SomeMembersDiverge") {
+    EXPECT_GT(diverged, 0);
+    EXPECT_LT(diverged, 11);
+  } else {
+    EXPECT_EQ(diverged, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Configurations, LockStepBatchTest,
+    ::testing::Values(BatchCase{"PaperSign", [](Scenario&) {}},
+                      BatchCase{"Sat", [](Scenario& s) { s.controller.switching = Switching::kSat; }},
+                      BatchCase{"Tanh", [](Scenario& s) { s.controller.switching = Switching::kTanh; }},
+                      BatchCase{"Projected",
+                                [](Scenario& s) {
+                                  s.controller.type = ControllerType::kAsmcProjected;
+                                  s.controller.gamma = {400, 400};
+                                }},
+                      BatchCase{"FixedGainSmc",
+                                [](Scenario& s) { s.controller.type = ControllerType::kSmc; }},
+                      BatchCase{"NoiseDelayLimit",
+                                [](Scenario& s) {
+                                  s.simulation.noise.position = 2e-3;
+                                  s.simulation.noise.wheel_speed = 0.01;
+                                  s.simulation.delay = true;
+                                  s.simulation.torque_limit = 120.0;
+                                  s.controller.switching = Switching::kSat;
+                                }},
+                      BatchCase{"FrictionCompensationAndOffset",
+                                [](Scenario& s) {
+                                  s.controller.friction_compensation = true;
+                                  s.nominal.F_v = {0.4, 0.4};
+                                  s.nominal.F_s = {0.8, 0.8};
+                                  s.nominal.a = 0.05;
+                                  s.plant.a = 0.05;
+                                  s.simulation.substeps = 2;
+                                }},
+                      BatchCase{"SomeMembersDiverge",
+                                [](Scenario& s) {
+                                  s.trajectory.type = TrajectoryType::kCircle;
+                                  s.simulation.torque_limit = 2.0;  // only the lighter members keep up
+                                  s.simulation.divergence_bound = 1.3;
+                                }}),
+    [](const ::testing::TestParamInfo<BatchCase>& p) { return std::string(p.param.name); });
+
 }  // namespace
 }  // namespace asmc

@@ -1,0 +1,319 @@
+#pragma once
+/// Lock-step lanes: N values that go through the same arithmetic, one per
+/// ensemble member, stored side by side (structure of arrays) so that each
+/// operator is a fixed-size loop the compiler turns into vector
+/// instructions. The step math of the simulator is written once, as
+/// templates on the value type V, and instantiated with V = double (one
+/// run) and V = Lanes<N> (N members in lock-step). Every operation on a
+/// lane is the same IEEE operation as on a double, so a member's result
+/// does not depend on which path ran it.
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+
+namespace asmc {
+
+/// Four doubles in one vector register (GCC vector extension): AVX2 holds
+/// one, the x86-64 baseline splits it into two SSE2 registers.
+typedef double LaneVec __attribute__((vector_size(32)));
+typedef long long LaneVecMask __attribute__((vector_size(32)));
+inline constexpr int kVecWidth = 4;
+
+template <int N>
+struct LaneMask {
+  static_assert(N % kVecWidth == 0, "lanes come in groups of four");
+  LaneVecMask m[N / kVecWidth];
+  long long operator[](int l) const { return m[l / kVecWidth][l % kVecWidth]; }
+  void Set(int l, bool on) { m[l / kVecWidth][l % kVecWidth] = on ? -1 : 0; }
+};
+
+template <int N>
+struct Lanes {
+  static_assert(N % kVecWidth == 0, "lanes come in groups of four");
+  LaneVec v[N / kVecWidth];
+  Lanes() = default;
+  Lanes(double x) {  // NOLINT: broadcast a constant to every lane
+    for (int g = 0; g < N / kVecWidth; ++g) v[g] = LaneVec{x, x, x, x};
+  }
+  double operator[](int l) const { return v[l / kVecWidth][l % kVecWidth]; }
+  void Set(int l, double x) { v[l / kVecWidth][l % kVecWidth] = x; }
+};
+
+#define ASMC_LANE_BINARY(op)                                           \
+  template <int N>                                                     \
+  inline Lanes<N> operator op(const Lanes<N>& a, const Lanes<N>& b) {  \
+    Lanes<N> r;                                                        \
+    for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = a.v[g] op b.v[g]; \
+    return r;                                                          \
+  }                                                                    \
+  template <int N>                                                     \
+  inline Lanes<N> operator op(const Lanes<N>& a, double b) {           \
+    return a op Lanes<N>(b);                                           \
+  }                                                                    \
+  template <int N>                                                     \
+  inline Lanes<N> operator op(double a, const Lanes<N>& b) {           \
+    return Lanes<N>(a) op b;                                           \
+  }                                                                    \
+  template <int N>                                                     \
+  inline Lanes<N>& operator op##=(Lanes<N>& a, const Lanes<N>& b) {    \
+    a = a op b;                                                        \
+    return a;                                                          \
+  }
+ASMC_LANE_BINARY(+)
+ASMC_LANE_BINARY(-)
+ASMC_LANE_BINARY(*)
+ASMC_LANE_BINARY(/)
+#undef ASMC_LANE_BINARY
+
+template <int N>
+inline Lanes<N> operator-(const Lanes<N>& a) {
+  Lanes<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = -a.v[g];
+  return r;
+}
+
+#define ASMC_LANE_COMPARE(op)                                            \
+  template <int N>                                                       \
+  inline LaneMask<N> operator op(const Lanes<N>& a, const Lanes<N>& b) { \
+    LaneMask<N> r;                                                       \
+    for (int g = 0; g < N / kVecWidth; ++g) r.m[g] = a.v[g] op b.v[g];   \
+    return r;                                                            \
+  }                                                                      \
+  template <int N>                                                       \
+  inline LaneMask<N> operator op(const Lanes<N>& a, double b) {          \
+    return a op Lanes<N>(b);                                             \
+  }
+ASMC_LANE_COMPARE(<)
+ASMC_LANE_COMPARE(<=)
+ASMC_LANE_COMPARE(>)
+ASMC_LANE_COMPARE(>=)
+ASMC_LANE_COMPARE(==)
+#undef ASMC_LANE_COMPARE
+
+template <int N>
+inline LaneMask<N> operator&&(const LaneMask<N>& a, const LaneMask<N>& b) {
+  LaneMask<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) r.m[g] = a.m[g] & b.m[g];
+  return r;
+}
+template <int N>
+inline LaneMask<N> operator||(const LaneMask<N>& a, const LaneMask<N>& b) {
+  LaneMask<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) r.m[g] = a.m[g] | b.m[g];
+  return r;
+}
+template <int N>
+inline LaneMask<N> operator!(const LaneMask<N>& a) {
+  LaneMask<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) r.m[g] = ~a.m[g];
+  return r;
+}
+
+/// cond ? a : b, lane by lane (a plain conditional for scalars).
+template <typename T>
+inline T Select(bool cond, const T& a, const T& b) {
+  return cond ? a : b;
+}
+template <int N>
+inline Lanes<N> Select(const LaneMask<N>& c, const Lanes<N>& a, const Lanes<N>& b) {
+  Lanes<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = c.m[g] ? a.v[g] : b.v[g];
+  return r;
+}
+
+inline double Abs(double x) { return std::abs(x); }
+template <int N>
+inline Lanes<N> Abs(const Lanes<N>& a) {
+  Lanes<N> r;
+  const LaneVecMask no_sign = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
+                               0x7fffffffffffffffLL};
+  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = (LaneVec)((LaneVecMask)a.v[g] & no_sign);
+  return r;
+}
+inline double Sqrt(double x) { return std::sqrt(x); }
+template <int N>
+inline Lanes<N> Sqrt(const Lanes<N>& a) {
+  Lanes<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g)
+    for (int k = 0; k < kVecWidth; ++k) r.v[g][k] = std::sqrt(a.v[g][k]);
+  return r;
+}
+/// max / min as (a < b ? b : a), the same for scalars and lanes.
+template <typename V>
+inline V Max(const V& a, const V& b) {
+  return Select(a < b, b, a);
+}
+template <typename V>
+inline V Min(const V& a, const V& b) {
+  return Select(b < a, b, a);
+}
+template <typename V>
+inline V Clamp(const V& v, const V& lo, const V& hi) {
+  return Select(v < lo, lo, Select(hi < v, hi, v));
+}
+/// True for finite values: x - x is 0 only for finite x (NaN and inf give NaN).
+inline bool IsFinite(double x) { return x - x == 0.0; }
+template <int N>
+inline LaneMask<N> IsFinite(const Lanes<N>& a) {
+  return (a - a) == 0.0;
+}
+
+/// Round to the nearest integer (ties to even) for |x| < 2^51, by the
+/// magic-number trick, which vectorises where a library call does not.
+template <typename V>
+inline V RoundNearest(const V& x) {
+  const double magic = 6755399441055744.0;  // 1.5 * 2^52
+  return (x + magic) - magic;
+}
+
+/// sin and cos together, accurate to about an ulp for |x| < 1e6: Cody-Waite
+/// reduction by pi/2 and the fdlibm kernel polynomials on [-pi/4, pi/4],
+/// branch-free so that it vectorises. Used by the simulator's step math for
+/// scalars and lanes alike.
+template <typename V>
+inline void SinCos(const V& x, V* s, V* c) {
+  const double two_over_pi = 6.36619772367581382433e-01;
+  const double pio2_1 = 1.57079632673412561417e+00;  // first 33 bits of pi/2
+  const double pio2_2 = 6.07710050630396597660e-11;
+  const double pio2_3 = 2.02226624871116645580e-21;
+  const V k = RoundNearest(x * two_over_pi);
+  const V r = ((x - k * pio2_1) - k * pio2_2) - k * pio2_3;
+  const V z = r * r;
+  const V sp = r + r * z *
+                       (-1.66666666666666324348e-01 +
+                        z * (8.33333333332248946124e-03 +
+                             z * (-1.98412698298579493134e-04 +
+                                  z * (2.75573137070700676789e-06 +
+                                       z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  const V cp = 1.0 - 0.5 * z +
+               z * z *
+                   (4.16666666666666019037e-02 +
+                    z * (-1.38888888888741095749e-03 +
+                         z * (2.48015872894767294178e-05 +
+                              z * (-2.75573143513906633035e-07 +
+                                   z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  // Quadrant q = k mod 4 in {0, 1, 2, 3}, in floating point.
+  const V quarter = k * 0.25;
+  V fl = RoundNearest(quarter);
+  fl = Select(quarter < fl, fl - 1.0, fl);
+  const V q = k - 4.0 * fl;
+  const V swap_s = Select(q == 1.0 || q == 3.0, cp, sp);
+  const V swap_c = Select(q == 1.0 || q == 3.0, sp, cp);
+  *s = Select(q >= 2.0, -swap_s, swap_s);
+  *c = Select(q == 1.0 || q == 2.0, -swap_c, swap_c);
+}
+
+/// 2^n for an integral n in [-1000, 1000], exactly (the exponent bits set directly).
+inline double Pow2(double n) {
+  const auto bits = static_cast<std::uint64_t>(static_cast<std::int64_t>(n) + 1023) << 52;
+  return std::bit_cast<double>(bits);
+}
+template <int N>
+inline Lanes<N> Pow2(const Lanes<N>& n) {
+  // (n + 1023) lands in the low mantissa bits of (n + 1023 + 2^52); shifted
+  // to the exponent field it is the bit pattern of 2^n.
+  Lanes<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) {
+    const LaneVec biased = n.v[g] + (1023.0 + 4503599627370496.0);
+    LaneVecMask bits = (LaneVecMask)biased;
+    bits = bits << 52;
+    r.v[g] = (LaneVec)bits;
+  }
+  return r;
+}
+
+/// exp(y) - 1 for |y| <= 1 by its Taylor series to y^17 (error below 1e-16
+/// relative), accurate also for tiny y; Estrin's scheme keeps the chain of
+/// dependent multiplications short.
+template <typename V>
+inline V Expm1Small(const V& y) {
+  // q(y) = sum_{j=0}^{16} y^j / (j + 1)!, exp(y) - 1 = y q(y).
+  constexpr double c[17] = {1.0,
+                            1.0 / 2.0,
+                            1.0 / 6.0,
+                            1.0 / 24.0,
+                            1.0 / 120.0,
+                            1.0 / 720.0,
+                            1.0 / 5040.0,
+                            1.0 / 40320.0,
+                            1.0 / 362880.0,
+                            1.0 / 3628800.0,
+                            1.0 / 39916800.0,
+                            1.0 / 479001600.0,
+                            1.0 / 6227020800.0,
+                            1.0 / 87178291200.0,
+                            1.0 / 1307674368000.0,
+                            1.0 / 20922789888000.0,
+                            1.0 / 355687428096000.0};
+  const V y2 = y * y;
+  const V y4 = y2 * y2;
+  const V y8 = y4 * y4;
+  const V a0 = c[0] + c[1] * y, a1 = c[2] + c[3] * y, a2 = c[4] + c[5] * y, a3 = c[6] + c[7] * y;
+  const V a4 = c[8] + c[9] * y, a5 = c[10] + c[11] * y, a6 = c[12] + c[13] * y, a7 = c[14] + c[15] * y;
+  const V b0 = a0 + a1 * y2, b1 = a2 + a3 * y2, b2 = a4 + a5 * y2, b3 = a6 + a7 * y2;
+  const V d0 = b0 + b1 * y4, d1 = b2 + b3 * y4;
+  const V q = (d0 + d1 * y8) + c[16] * (y8 * y8);
+  return y * q;
+}
+
+/// exp(y) for 0 <= y <= 40: y = n ln2 + r, |r| <= ln2 / 2, exp(r) by its
+/// Taylor series to r^13 (error below 1e-17), Estrin's scheme.
+template <typename V>
+inline V ExpPositive(const V& y) {
+  const double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10;
+  const V n = RoundNearest(y * 1.44269504088896338700e+00);
+  const V r = (y - n * ln2_hi) - n * ln2_lo;
+  constexpr double c[14] = {1.0,
+                            1.0,
+                            1.0 / 2.0,
+                            1.0 / 6.0,
+                            1.0 / 24.0,
+                            1.0 / 120.0,
+                            1.0 / 720.0,
+                            1.0 / 5040.0,
+                            1.0 / 40320.0,
+                            1.0 / 362880.0,
+                            1.0 / 3628800.0,
+                            1.0 / 39916800.0,
+                            1.0 / 479001600.0,
+                            1.0 / 6227020800.0};
+  const V r2 = r * r;
+  const V r4 = r2 * r2;
+  const V r8 = r4 * r4;
+  const V a0 = c[0] + c[1] * r, a1 = c[2] + c[3] * r, a2 = c[4] + c[5] * r, a3 = c[6] + c[7] * r;
+  const V a4 = c[8] + c[9] * r, a5 = c[10] + c[11] * r, a6 = c[12] + c[13] * r;
+  const V b0 = a0 + a1 * r2, b1 = a2 + a3 * r2, b2 = a4 + a5 * r2;
+  const V e = (b0 + b1 * r4) + (b2 + a6 * r4) * r8;
+  return e * Pow2(n);
+}
+
+/// tanh for |x| < 0.625: x + x^3 P(x^2) / Q(x^2) (Cephes' rational
+/// approximation, relative error about 1e-16).
+template <typename V>
+inline V TanhSmall(const V& x) {
+  const V z = x * x;
+  const V p = (-9.64399179425052238628e-1 * z + -9.92877231001918586564e1) * z + -1.61468768441708447952e3;
+  const V q = ((z + 1.12811678491632931402e2) * z + 2.23548839060100448583e3) * z + 4.84406305325125486048e3;
+  return x + x * z * (p / q);
+}
+
+/// tanh, accurate to a few ulp and branch-free so that it vectorises:
+/// TanhSmall for |x| < 0.625, else sign(x) (1 - 2 / (exp(2|x|) + 1)).
+/// The scalar overload takes the same path with a branch (same result).
+inline double Tanh(double x) {
+  const double ax = std::abs(x);
+  if (ax < 0.625) return TanhSmall(x);
+  const double t = 1.0 - 2.0 / (ExpPositive(2.0 * (20.0 < ax ? 20.0 : ax)) + 1.0);  // tanh(20) is 1 in double
+  return x < 0.0 ? -t : t;
+}
+template <typename V>
+inline V Tanh(const V& x) {
+  const V ax = Abs(x);
+  const V small = TanhSmall(Min(ax, V(0.625)));
+  const V big = 1.0 - 2.0 / (ExpPositive(2.0 * Clamp(ax, V(0.625), V(20.0))) + 1.0);
+  const V t = Select(ax < 0.625, small, big);
+  return Select(x < 0.0, -t, t);
+}
+
+}  // namespace asmc

@@ -1,0 +1,185 @@
+#pragma once
+/// The arithmetic of one sampled-data step, written once as templates on
+/// the value type V (double for one run, Lanes<N> for N members in
+/// lock-step, core/lanes.h): the sliding-mode torque (MODEL.md section 4,
+/// paper eqs. 26-37), the Plestan gain law, RK4 on the plant, and the
+/// streaming metrics. Simulate() and SimulateBatch() both run these, so a
+/// member's numbers are the same whichever path evaluated it.
+
+#include <limits>
+#include <string>
+
+#include "core/controller.h"
+#include "core/dynamics.h"
+#include "core/lanes.h"
+#include "core/metrics.h"
+#include "core/trajectory.h"
+
+namespace asmc {
+
+/// What the sliding-mode torque needs, shared by every lane: the nominal
+/// model, the tracked point and the surface.
+struct SlidingModeModel {
+  WheelModel<double> nominal;
+  double r = 0.0, c = 0.0, d = 0.0;
+  double lambda[2] = {1.0, 1.0};
+  Switching switching = Switching::kSign;
+  double width = 0.05;
+  double inv_width = 20.0;  ///< 1 / width: the switching function multiplies
+  bool compensate = false;
+  static SlidingModeModel Make(const ControllerConfig& cfg, const PlatformParams& nominal);
+};
+
+/// sw(s): sign(s), sat(s / w), tanh(s / w), with 1 / w given.
+template <typename V>
+inline V SwitchingOf(Switching kind, double inv_width, const V& s) {
+  switch (kind) {
+    case Switching::kSign:
+      return Sign(s);
+    case Switching::kSat: {
+      const V u = s * inv_width;
+      return Select(u > 1.0, V(1.0), Select(u < -1.0, V(-1.0), u));
+    }
+    case Switching::kTanh:
+      return Tanh(s * inv_width);
+  }
+  return V(0.0);
+}
+
+/// e, s and tau = H0 J^-1 (u0 - k sw(s)) + C0 + tau_f_hat (eqs. 26-31, 35).
+template <typename V>
+inline void SlidingModeTorque(const SlidingModeModel& p, const V x[kStateSize], const ReferencePoint& ref,
+                              const V k[2], V tau[2], V e[2], V s[2]) {
+  V sp, cp;
+  SinCos(x[kPhi], &sp, &cp);
+  const V w0 = x[kOmega1], w1 = x[kOmega2];
+  const double hr = 0.5 * p.r;
+  const double cd = p.c * p.d;
+  const V j11 = hr * cp - cd * sp, j12 = hr * cp + cd * sp;
+  const V j21 = hr * sp + cd * cp, j22 = hr * sp - cd * cp;
+  const V yaw = p.c * (w0 - w1);
+  const V sum = w0 + w1;
+  const V jdw[2] = {-hr * sp * yaw * sum - p.d * cp * yaw * yaw, hr * cp * yaw * sum - p.d * sp * yaw * yaw};
+  const V y[2] = {x[kX] + p.d * cp, x[kY] + p.d * sp};
+  const V jw[2] = {j11 * w0 + j12 * w1, j21 * w0 + j22 * w1};
+  V u[2];
+  for (int i = 0; i < 2; ++i) {
+    const V ei = y[i] - ref.p[i];
+    const V e_dot = jw[i] - ref.v[i];
+    const V si = e_dot + p.lambda[i] * ei;
+    e[i] = ei;
+    s[i] = si;
+    u[i] = -jdw[i] + ref.a[i] - p.lambda[i] * e_dot - k[i] * SwitchingOf(p.switching, p.inv_width, si);
+  }
+  const V inv_det = 1.0 / (j11 * j22 - j12 * j21);
+  const V a0 = (j22 * u[0] - j12 * u[1]) * inv_det;
+  const V a1 = (-j21 * u[0] + j11 * u[1]) * inv_det;
+  tau[0] = p.nominal.h11 * a0 + p.nominal.h12 * a1;
+  tau[1] = p.nominal.h12 * a0 + p.nominal.h11 * a1;
+  if (p.nominal.mca != 0.0) {
+    const V v = p.r * (w0 + w1) * 0.5;
+    const V kk = p.nominal.mca * yaw;
+    tau[0] = tau[0] + kk * (p.c * v - p.r * 0.5 * yaw);
+    tau[1] = tau[1] + kk * (-p.c * v - p.r * 0.5 * yaw);
+  }
+  if (p.compensate) {
+    const V w[2] = {w0, w1};
+    for (int i = 0; i < 2; ++i) {
+      const V coulomb = p.nominal.coulomb_width > 0.0 ? V(Tanh(w[i] / p.nominal.coulomb_width)) : Sign(w[i]);
+      tau[i] = tau[i] + (p.nominal.fv[i] * w[i] + p.nominal.fs[i] * coulomb + p.nominal.offset[i]);
+    }
+  }
+}
+
+/// k = clamp(mu, K_min, K_max) (eq. 37).
+template <typename V>
+inline void ClampedGains(const ControllerConfig& c, const V mu[2], V k[2]) {
+  for (int i = 0; i < 2; ++i) k[i] = Clamp(mu[i], V(c.k_min[i]), V(c.k_max[i]));
+}
+
+/// mu += Ts gamma |s| sign(|s| - epsilon) (eq. 36, explicit Euler), clamped
+/// to [K_min, K_max] for the projected law.
+template <typename V>
+inline void AdaptGains(const ControllerConfig& c, bool projected, const V s[2], double ts, V mu[2]) {
+  for (int i = 0; i < 2; ++i) {
+    const V as = Abs(s[i]);
+    const V dir = Select(as > c.epsilon[i], V(1.0), Select(as < c.epsilon[i], V(-1.0), V(0.0)));
+    V next = mu[i] + ts * c.gamma[i] * as * dir;
+    if (projected) next = Clamp(next, V(c.k_min[i]), V(c.k_max[i]));
+    mu[i] = next;
+  }
+}
+
+/// One RK4 step of length h with the torque held; one sine and cosine per
+/// step, the stages' headings rotated from it (RotateHeading).
+template <typename V>
+inline void Rk4StepT(const WheelModel<V>& plant, V x[kStateSize], const V tau[2], double h) {
+  V k1[kStateSize], k2[kStateSize], k3[kStateSize], k4[kStateSize], tmp[kStateSize];
+  const V phi = x[kPhi];
+  V s0, c0, c, s;
+  SinCos(phi, &s0, &c0);
+  PlatformRhsWithHeading(plant, x, c0, s0, tau, k1);
+  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k1[j];
+  RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
+  PlatformRhsWithHeading(plant, tmp, c, s, tau, k2);
+  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k2[j];
+  RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
+  PlatformRhsWithHeading(plant, tmp, c, s, tau, k3);
+  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + h * k3[j];
+  RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
+  PlatformRhsWithHeading(plant, tmp, c, s, tau, k4);
+  for (int j = 0; j < kStateSize; ++j) x[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+}
+
+template <typename V>
+inline void InitMetrics(MetricsState<V>& m) {
+  m = MetricsState<V>{};
+  for (int i = 0; i < 2; ++i) {
+    m.k_lowest[i] = V(std::numeric_limits<double>::infinity());
+    m.k_highest[i] = V(-std::numeric_limits<double>::infinity());
+  }
+}
+
+/// Adds one control step where `active` holds (docs/metrics.md).
+template <typename V, typename M>
+inline void AddMetrics(const MetricsSetup& p, MetricsState<V>& m, double t, const V e[2], const V s[2],
+                       const V tau[2], const V k[2], const M& active) {
+  auto upd = [&](V& field, const V& value) { field = Select(active, value, field); };
+  const V e2 = e[0] * e[0] + e[1] * e[1];
+  const V en = Sqrt(e2);
+  upd(m.ise, m.ise + e2 * p.ts);
+  upd(m.iae, m.iae + en * p.ts);
+  upd(m.max_error, Max(m.max_error, en));
+  if (t >= p.tail_start) {
+    upd(m.tail_sq, m.tail_sq + e2);
+    upd(m.tail_n, m.tail_n + 1.0);
+    upd(m.tail_max, Max(m.tail_max, en));
+  }
+  upd(m.convergence_time, Select(en > p.convergence_tolerance, V(t + p.ts), m.convergence_time));
+  const auto enters = m.reached < 0.5 && Max(Abs(s[0]), Abs(s[1])) <= p.reaching_tolerance;
+  upd(m.reaching_time, Select(enters, V(t), m.reaching_time));
+  upd(m.reached, Select(enters, V(1.0), m.reached));
+  const V tau2 = tau[0] * tau[0] + tau[1] * tau[1];
+  upd(m.sum_tau_sq, m.sum_tau_sq + tau2);
+  upd(m.effort, m.effort + tau2 * p.ts);
+  upd(m.torque_peak, Max(Max(m.torque_peak, Abs(tau[0])), Abs(tau[1])));
+  upd(m.chattering,
+      Select(m.steps > 0.5, m.chattering + (Abs(tau[0] - m.last_tau[0]) + Abs(tau[1] - m.last_tau[1])),
+             m.chattering));
+  for (int i = 0; i < 2; ++i) {
+    upd(m.last_tau[i], tau[i]);
+    upd(m.at_min[i], Select(k[i] <= p.k_min[i], m.at_min[i] + 1.0, m.at_min[i]));
+    upd(m.at_max[i], Select(k[i] >= p.k_max[i], m.at_max[i] + 1.0, m.at_max[i]));
+    upd(m.k_lowest[i], Min(m.k_lowest[i], k[i]));
+    upd(m.k_highest[i], Max(m.k_highest[i], k[i]));
+  }
+  upd(m.steps, m.steps + 1.0);
+  upd(m.converged, Select(en <= p.convergence_tolerance, V(1.0), V(0.0)));
+}
+
+/// RunMetrics of one run's sums (docs/metrics.md).
+RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsState<double>& m, long requested_steps,
+                         bool has_gain_bounds, bool diverged, const std::string& reason,
+                         double divergence_error);
+
+}  // namespace asmc
