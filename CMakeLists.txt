@@ -43,11 +43,18 @@ endif()
 add_subdirectory(cli)
 
 
+
 if(ASMC_BUILD_TESTS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/CMakeLists.txt)
   enable_testing()
   find_package(GTest CONFIG REQUIRED)
   add_subdirectory(tests)
 endif()
+
+if(ASMC_BUILD_BENCHMARKS)
+  find_package(benchmark CONFIG REQUIRED)
+  add_subdirectory(benchmarks)
+endif()
+
 
 # Installed package so another project can find_package(asmc) and link asmc::core.
 include(CMakePackageConfigHelpers)

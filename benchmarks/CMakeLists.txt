@@ -1,0 +1,19 @@
+# asmc_bench: Google Benchmark binary of the control loop (docs in the README).
+add_executable(asmc_bench bench_main.cc)
+target_link_libraries(asmc_bench PRIVATE asmc::app benchmark::benchmark asmc_warnings)
+# The counting operator new/delete pair malloc/free; GCC cannot see that.
+target_compile_options(asmc_bench PRIVATE -Wno-mismatched-new-delete)
+if(ASMC_BUILD_IDENTIFICATION)
+  target_sources(asmc_bench PRIVATE bench_identification.cc)
+  target_link_libraries(asmc_bench PRIVATE asmc::identification)
+endif()
+
+if(ASMC_BUILD_TESTS)
+  # Smoke run: every benchmark once, briefly; a heap allocation in a timed
+  # loop fails it. The self-test proves that check can fail.
+  add_test(NAME BenchmarkSmoke COMMAND asmc_bench --benchmark_min_time=0.001)
+  set_tests_properties(BenchmarkSmoke PROPERTIES LABELS bench TIMEOUT 300)
+  add_test(NAME BenchmarkAllocationCheckCatchesAnAllocation
+           COMMAND asmc_bench --self-test-allocation-check --benchmark_filter=AllocationCheckSelfTest --benchmark_min_time=0.001)
+  set_tests_properties(BenchmarkAllocationCheckCatchesAnAllocation PROPERTIES LABELS bench WILL_FAIL TRUE)
+endif()

@@ -1,0 +1,78 @@
+// Identification cost and Jacobian evaluation on a 60 s log at 1 kHz
+// (equation error and output error), the inner loop of every Ceres
+// iteration.
+
+#include <benchmark/benchmark.h>
+
+#include <deque>
+#include <memory>
+
+#include "core/log_recorder.h"
+#include "identification/differentiator.h"
+#include "identification/residuals.h"
+
+namespace asmc::ident {
+namespace {
+
+struct IdentProblem {
+  std::vector<WheelLog> logs;
+  std::vector<std::array<std::vector<double>, 2>> omega_dot;
+  IdentOptions options;
+  std::array<double, kParamCount> theta{};
+  std::deque<std::array<double, 2>> states;
+  detail::ResidualSet set;
+  ceres::Problem problem;
+};
+
+std::unique_ptr<IdentProblem> Make(bool output_error) {
+  auto p = std::make_unique<IdentProblem>();
+  PlatformParams plant = PaperUpperPlatform();
+  plant.F_v = {0.5, 0.7};
+  plant.F_s = {1.0, 1.3};
+  RecordOptions rec;
+  rec.duration = 60.0;
+  rec.sample_rate = 1000.0;
+  rec.speed_noise = 0.02;
+  const std::vector<LogSample> samples = RecordOpenLoop(MakeWheelModel(plant), rec, InitialState{});
+  WheelLog log;
+  log.name = "bench";
+  log.dt = 1e-3;
+  for (const LogSample& s : samples) {
+    log.t.push_back(s.t);
+    for (int i = 0; i < 2; ++i) {
+      log.omega[i].push_back(s.omega[i]);
+      log.tau[i].push_back(s.tau[i]);
+    }
+  }
+  p->logs.push_back(std::move(log));
+  p->options.params = DefaultParams(plant, Parametrisation::kBase);
+  p->options.substeps = 1;
+  p->theta = ThetaOf(plant);
+  p->omega_dot.resize(1);
+  for (int i = 0; i < 2; ++i)
+    p->omega_dot[0][i] = SmoothDerivative(p->logs[0].omega[i], 1e-3, p->options.differentiator);
+  if (output_error)
+    detail::AddOutputError(p->problem, p->theta.data(), p->logs, p->options, 1.0, p->states, p->set);
+  else
+    detail::AddEquationError(p->problem, p->theta.data(), p->logs, p->omega_dot, p->options, 1.0, p->set);
+  return p;
+}
+
+void BM_IdentCost(benchmark::State& state, bool output_error, bool jacobian) {
+  const auto p = Make(output_error);
+  double cost = 0.0;
+  ceres::CRSMatrix crs;
+  for (auto _ : state) {
+    p->problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr,
+                        jacobian ? &crs : nullptr);
+    benchmark::DoNotOptimize(cost);
+  }
+  state.counters["residuals"] = static_cast<double>(p->set.data_residuals);
+}
+BENCHMARK_CAPTURE(BM_IdentCost, EquationErrorCost60s, false, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_IdentCost, EquationErrorJacobian60s, false, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_IdentCost, OutputErrorCost60s, true, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_IdentCost, OutputErrorJacobian60s, true, true)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace asmc::ident

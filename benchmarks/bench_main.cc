@@ -1,0 +1,330 @@
+// asmc_bench: microbenchmarks of the control loop (Google Benchmark).
+//
+// Every benchmark that claims an allocation-free loop counts heap
+// allocations with a replaced global operator new and reports them as the
+// counter `allocs_per_iter`; a nonzero count fails the benchmark, so the
+// smoke run under ctest catches an allocation introduced into the step.
+
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <new>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/scenario_io.h"
+#include "core/controller.h"
+#include "core/dynamics.h"
+#include "core/ensemble.h"
+#include "core/scenario.h"
+#include "core/simulator.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }  // NOLINT: pairs with the malloc above
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace asmc {
+namespace {
+
+const Scenario& PaperInfinity() {
+  static const Scenario sc = [] {
+    app::ScenarioRequest req;
+    req.scenario = "paper-infinity";
+    return app::LoadScenario(req).scenario;
+  }();
+  return sc;
+}
+
+/// Fails the benchmark if the timed loop allocated.
+void CheckNoAllocation(benchmark::State& state, long before) {
+  const long allocs = g_allocations.load() - before;
+  state.counters["allocs_per_iter"] =
+      benchmark::Counter(static_cast<double>(allocs), benchmark::Counter::kAvgIterations);
+  if (allocs != 0) state.SkipWithError("heap allocation inside the timed loop");
+}
+
+/// States and references met along a closed-loop run of paper-infinity with
+/// the given switching (4096 of them, evenly spread over the 30 s), so the
+/// step is timed over the states it really sees, transient and sliding.
+struct RecordedStates {
+  std::vector<std::array<double, kStateSize>> x;
+  std::vector<ReferencePoint> ref;
+};
+
+RecordedStates Record(const ControllerConfig& cfg) {
+  Scenario sc = PaperInfinity();
+  sc.controller = cfg;
+  std::vector<LogRow> log;
+  RunScenario(sc, nullptr, 0, &log);
+  const auto traj = MakeTrajectory(sc.trajectory);
+  RecordedStates r;
+  for (std::size_t k = 0; k < 4096; ++k) {
+    const LogRow& row = log[k * log.size() / 4096];
+    r.x.push_back({row[1], row[2], row[3], row[4], row[5], row[6], row[7]});
+    r.ref.push_back(traj->Eval(row[0]));
+  }
+  return r;
+}
+
+void TimeControlStep(benchmark::State& state, const ControllerConfig& cfg) {
+  const auto ctrl = MakeController(cfg, PaperInfinity().nominal);
+  const RecordedStates rec = Record(cfg);
+  ControllerState st;
+  ctrl->Reset(st);
+  ControlOutput out{};
+  std::size_t i = 0;
+  const long before = g_allocations.load();
+  for (auto _ : state) {
+    ctrl->Step(rec.x[i].data(), rec.ref[i], 1e-3, st, out);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) & 4095;
+  }
+  CheckNoAllocation(state, before);
+}
+
+// One ASMC control step: state in, torques out, gain adaptation included.
+void BM_AsmcControlStep(benchmark::State& state, Switching sw) {
+  ControllerConfig cfg = PaperInfinity().controller;
+  cfg.switching = sw;
+  TimeControlStep(state, cfg);
+}
+BENCHMARK_CAPTURE(BM_AsmcControlStep, sign, Switching::kSign);
+BENCHMARK_CAPTURE(BM_AsmcControlStep, sat, Switching::kSat);
+BENCHMARK_CAPTURE(BM_AsmcControlStep, tanh, Switching::kTanh);
+
+void BM_SmcControlStep(benchmark::State& state) {
+  ControllerConfig cfg = PaperInfinity().controller;
+  cfg.type = ControllerType::kSmc;
+  TimeControlStep(state, cfg);
+}
+BENCHMARK(BM_SmcControlStep);
+
+// One plant right-hand side and one RK4 step (1 ms, torque held).
+void BM_PlantRhs(benchmark::State& state) {
+  const WheelModel<double> m = MakeWheelModel(PaperInfinity().plant);
+  double x[kStateSize] = {0.1, -0.05, 0.3, 1.0, 0.8, 2.0, 1.5}, dx[kStateSize];
+  const double tau[2] = {12.0, -8.0};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(x);
+    PlatformRhs(m, x, tau, dx);
+    benchmark::DoNotOptimize(dx);
+  }
+}
+BENCHMARK(BM_PlantRhs);
+
+void BM_Rk4Step(benchmark::State& state) {
+  const WheelModel<double> m = MakeWheelModel(PaperInfinity().plant);
+  double x[kStateSize] = {0.1, -0.05, 0.3, 1.0, 0.8, 2.0, 1.5};
+  const double tau[2] = {12.0, -8.0};
+  for (auto _ : state) {
+    Rk4Step(m, x, tau, 1e-3);
+    benchmark::DoNotOptimize(x);
+  }
+}
+BENCHMARK(BM_Rk4Step);
+
+// A whole closed-loop run of paper-infinity: 30 s at 1 kHz, one thread.
+void BM_ClosedLoopPaperInfinity(benchmark::State& state) {
+  const Scenario& sc = PaperInfinity();
+  const auto ctrl = MakeController(sc.controller, sc.nominal);
+  const auto traj = MakeTrajectory(sc.trajectory);
+  const WheelModel<double> plant = MakeWheelModel(sc.plant);
+  long steps = 0;
+  Simulate(plant, *ctrl, *traj, sc.simulation, sc.metrics, sc.initial);  // warm up
+  const long before = g_allocations.load();
+  for (auto _ : state) {
+    const RunResult r = Simulate(plant, *ctrl, *traj, sc.simulation, sc.metrics, sc.initial);
+    steps += r.metrics.steps;
+    benchmark::DoNotOptimize(r);
+  }
+  // A run allocates nothing in its loop, and without a log nothing outside it either.
+  CheckNoAllocation(state, before);
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ClosedLoopPaperInfinity)->Unit(benchmark::kMillisecond);
+
+// Ensemble evaluation of N members of paper-infinity on 1 and 2 threads.
+void BM_Ensemble(benchmark::State& state) {
+  const int members = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  Scenario sc = PaperInfinity();
+  EnsembleSpec spec = sc.ensemble;
+  spec.size = members;
+  const auto ms = DrawEnsemble(sc.plant, spec);
+  long steps = 0;
+  for (auto _ : state) {
+    const auto runs = EvaluateEnsemble(sc, ms, threads);
+    for (const auto& r : runs) steps += r.steps;
+    benchmark::DoNotOptimize(runs);
+  }
+  state.counters["members_per_s"] = benchmark::Counter(
+      static_cast<double>(members) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Ensemble)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same ensemble through the scalar loop, one member at a time (the
+// reference the lock-step batch is measured against).
+void BM_EnsembleScalar(benchmark::State& state) {
+  const int members = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  Scenario sc = PaperInfinity();
+  EnsembleSpec spec = sc.ensemble;
+  spec.size = members;
+  const auto ms = DrawEnsemble(sc.plant, spec);
+  long steps = 0;
+  for (auto _ : state) {
+    const auto runs = EvaluateEnsembleScalar(sc, ms, threads);
+    for (const auto& r : runs) steps += r.steps;
+    benchmark::DoNotOptimize(runs);
+  }
+  state.counters["members_per_s"] = benchmark::Counter(
+      static_cast<double>(members) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EnsembleScalar)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Deliberately allocates in the timed loop: registered only with
+// --self-test-allocation-check, to prove the check fails (a ctest expects it).
+void BM_AllocationCheckSelfTest(benchmark::State& state) {
+  const long before = g_allocations.load();
+  for (auto _ : state) {
+    std::vector<double>* v = new std::vector<double>(4, 1.0);
+    benchmark::DoNotOptimize(v);
+    delete v;
+  }
+  CheckNoAllocation(state, before);
+}
+
+}  // namespace
+}  // namespace asmc
+
+namespace {
+
+/// Console output, plus the medians (or single runs) and whether any
+/// benchmark failed, for --summary and the exit status.
+class SummaryReporter : public benchmark::ConsoleReporter {
+ public:
+  SummaryReporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_ColorTabular : OO_Tabular) {}
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.error_occurred) failed_ = true;
+      const bool aggregate = r.run_type == Run::RT_Aggregate;
+      if (aggregate && r.aggregate_name != "median") continue;
+      if (!aggregate && r.repetitions > 1) continue;
+      Row row;
+      row.time = r.GetAdjustedRealTime();
+      row.unit = benchmark::GetTimeUnitString(r.time_unit);
+      row.error = r.error_occurred ? r.error_message : std::string();
+      for (const auto& [k, c] : r.counters) row.counters[k] = c.value;
+      std::string name = r.benchmark_name();
+      if (aggregate) name = name.substr(0, name.size() - std::string("_median").size());
+      rows_.emplace_back(name, row);
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  bool failed() const { return failed_; }
+
+  /// Markdown table: median, target, headroom against a 1 ms control period.
+  std::string Markdown() const {
+    std::ostringstream md;
+    md << "| benchmark | median | counters | target | headroom vs 1 ms control period "
+          "|\n|---|---|---|---|---|\n";
+    const double one_thread = Rate("BM_Ensemble/16/1/real_time");
+    for (const auto& [name, row] : rows_) {
+      md << "| `" << name << "` | " << Num(row.time) << " " << row.unit << " | ";
+      for (const auto& [k, v] : row.counters) md << k << " " << Num(v) << "; ";
+      md << " | " << Target(name, row, one_thread) << " | " << Headroom(name, row) << " |\n";
+    }
+    return md.str();
+  }
+
+ private:
+  struct Row {
+    double time = 0;
+    std::string unit, error;
+    std::map<std::string, double> counters;
+  };
+  static std::string Num(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return b;
+  }
+  static double Seconds(double t, const std::string& unit) {
+    return unit == "ns" ? t * 1e-9 : unit == "us" ? t * 1e-6 : unit == "ms" ? t * 1e-3 : t;
+  }
+  double Rate(const std::string& name) const {
+    for (const auto& [n, r] : rows_)
+      if (n == name && r.counters.count("steps_per_s")) return r.counters.at("steps_per_s");
+    return 0.0;
+  }
+  static std::string Target(const std::string& name, const Row& row, double one_thread) {
+    const double s = Seconds(row.time, row.unit);
+    if (name.rfind("BM_AsmcControlStep", 0) == 0)
+      return std::string("<= 50 ns: ") + (s <= 50e-9 ? "met" : "NOT met");
+    if (name.rfind("BM_ClosedLoopPaperInfinity", 0) == 0)
+      return std::string(">= 5e6 steps/s (<= 6 ms): ") + (s <= 6e-3 ? "met" : "NOT met");
+    if (name == "BM_Ensemble/16/2/real_time" && one_thread > 0 && row.counters.count("steps_per_s")) {
+      const double speedup = row.counters.at("steps_per_s") / one_thread;
+      return ">= 1.8x one thread: " + Num(speedup) + "x, " + (speedup >= 1.8 ? "met" : "NOT met");
+    }
+    return "-";
+  }
+  static std::string Headroom(const std::string& name, const Row& row) {
+    double per_step = Seconds(row.time, row.unit);  // one control step, unless a run or an ensemble
+    if (row.counters.count("steps_per_s") && row.counters.at("steps_per_s") > 0) {
+      per_step = 1.0 / row.counters.at("steps_per_s");
+      if (name.rfind("BM_Ensemble", 0) == 0) return Num(1e-3 / per_step) + "x (per member-step, all threads)";
+    }
+    if (name.rfind("BM_Ident", 0) == 0) return "-";
+    return Num(1e-3 / per_step) + "x";
+  }
+  bool failed_ = false;
+  std::vector<std::pair<std::string, Row>> rows_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string summary;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--self-test-allocation-check") == 0) {
+      benchmark::RegisterBenchmark("BM_AllocationCheckSelfTest", asmc::BM_AllocationCheckSelfTest);
+      continue;
+    }
+    if (std::strncmp(argv[i], "--summary=", 10) == 0) {
+      summary = argv[i] + 10;
+      continue;
+    }
+    args.push_back(argv[i]);
+  }
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
+  SummaryReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  if (!summary.empty()) {
+    std::ofstream out(summary);
+    out << reporter.Markdown();
+  }
+  // A failed benchmark (an allocation in a timed loop) fails the binary.
+  return reporter.failed() ? 1 : 0;
+}
