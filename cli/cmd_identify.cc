@@ -65,7 +65,8 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   ConfigSchema<IdentifyConfig> s;
   for (const char* c : kLogColumns) {
     const std::string key = c;
-    s.Add("columns." + key, [key](IdentifyConfig& cfg, const YAML::Node& n) { cfg.read.columns[key] = ToText(n); });
+    s.Add("columns." + key,
+          [key](IdentifyConfig& cfg, const YAML::Node& n) { cfg.read.columns[key] = ToText(n); });
   }
   s.Add("speed_unit", [](IdentifyConfig& c, const YAML::Node& n) {
     const std::string u = ToText(n);
@@ -87,27 +88,39 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
       throw ValueError(std::string(e.what()).substr(std::string("current_to_torque: ").size()));
     }
   });
-  s.Add("unsigned_current", [](IdentifyConfig& c, const YAML::Node& n) { c.read.unsigned_current = ToBool(n); });
+  s.Add("unsigned_current",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.read.unsigned_current = ToBool(n); });
   s.Add("resample", [](IdentifyConfig& c, const YAML::Node& n) { c.read.resample = ToFiniteNumber(n); });
   s.Add("method", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.method = ParseMethod(ToText(n)); });
-  s.Add("parametrisation", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.mode = ParseMode(ToText(n)); });
+  s.Add("parametrisation",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.mode = ParseMode(ToText(n)); });
   s.Add("offsets", [](IdentifyConfig& c, const YAML::Node& n) { c.offsets = ToBool(n); });
-  s.Add("coulomb_width", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.coulomb_width = ToFiniteNumber(n); });
-  s.Add("differentiator.window", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.differentiator.window = static_cast<int>(ToInteger(n)); });
-  s.Add("differentiator.order", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.differentiator.order = static_cast<int>(ToInteger(n)); });
-  s.Add("segment_length", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.segment_length = ToFiniteNumber(n); });
-  s.Add("substeps", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.substeps = static_cast<int>(ToInteger(n)); });
-  s.Add("continuity_weight", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.continuity_weight = ToFiniteNumber(n); });
+  s.Add("coulomb_width",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.coulomb_width = ToFiniteNumber(n); });
+  s.Add("differentiator.window", [](IdentifyConfig& c, const YAML::Node& n) {
+    c.ident.differentiator.window = static_cast<int>(ToInteger(n));
+  });
+  s.Add("differentiator.order", [](IdentifyConfig& c, const YAML::Node& n) {
+    c.ident.differentiator.order = static_cast<int>(ToInteger(n));
+  });
+  s.Add("segment_length",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.segment_length = ToFiniteNumber(n); });
+  s.Add("substeps",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.substeps = static_cast<int>(ToInteger(n)); });
+  s.Add("continuity_weight",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.continuity_weight = ToFiniteNumber(n); });
   s.Add("loss", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss = ParseLoss(ToText(n)); });
   s.Add("loss_scale", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss_scale = ToFiniteNumber(n); });
-  s.Add("rank_tolerance", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.rank_tolerance = ToFiniteNumber(n); });
+  s.Add("rank_tolerance",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.rank_tolerance = ToFiniteNumber(n); });
   s.Add("holdout", [](IdentifyConfig& c, const YAML::Node& n) { c.holdout = ToFiniteNumber(n); });
   s.Add("validate_on", [](IdentifyConfig& c, const YAML::Node& n) {
     if (!n.IsSequence()) throw ValueError("must be a list of log files " + Got(n));
     c.validate_on.clear();
     for (const auto& f : n) c.validate_on.push_back(ToText(f));
   });
-  s.Add("threads", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.threads = static_cast<int>(ToInteger(n)); });
+  s.Add("threads",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.threads = static_cast<int>(ToInteger(n)); });
   for (int p = 0; p < kParamCount; ++p) {
     const std::string base = std::string("parameters.") + kParamNames[p];
     s.Add(base + ".value", [p](IdentifyConfig& c, const YAML::Node& n) {
@@ -146,7 +159,8 @@ int ParamOf(const std::string& name, const std::string& flag) {
   const int p = ident::ParamIndex(name);
   if (p < 0) {
     std::vector<std::string> names(std::begin(kParamNames), std::end(kParamNames));
-    throw InputError(flag + ": '" + name + "' is not a parameter; did you mean '" + NearestKey(name, names) + "'?");
+    throw InputError(flag + ": '" + name + "' is not a parameter; did you mean '" + NearestKey(name, names) +
+                     "'?");
   }
   return p;
 }
@@ -159,7 +173,8 @@ double Number(const std::string& text, const std::string& flag) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) throw InputError(flag + ": '" + text + "' is not a finite number");
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw InputError(flag + ": '" + text + "' is not a finite number");
   return v;
 }
 
@@ -174,14 +189,17 @@ std::vector<std::string> SplitList(const std::vector<std::string>& items) {
 }
 
 /// name=VALUE, name=LO:HI or name=MEAN:SD, split at '=' and ':'.
-std::pair<int, std::vector<double>> ParseAssignment(const std::string& item, const std::string& flag, std::size_t parts) {
+std::pair<int, std::vector<double>> ParseAssignment(const std::string& item, const std::string& flag,
+                                                    std::size_t parts) {
   const std::size_t eq = item.find('=');
-  if (eq == std::string::npos) throw InputError(flag + ": '" + item + "' is not NAME=" + (parts == 1 ? "VALUE" : "A:B"));
+  if (eq == std::string::npos)
+    throw InputError(flag + ": '" + item + "' is not NAME=" + (parts == 1 ? "VALUE" : "A:B"));
   const int p = ParamOf(item.substr(0, eq), flag);
   std::vector<double> v;
   std::stringstream ss(item.substr(eq + 1));
   for (std::string part; std::getline(ss, part, ':');) v.push_back(Number(part, flag));
-  if (v.size() != parts) throw InputError(flag + ": '" + item + "' needs " + (parts == 1 ? "one value" : "two values A:B"));
+  if (v.size() != parts)
+    throw InputError(flag + ": '" + item + "' needs " + (parts == 1 ? "one value" : "two values A:B"));
   return {p, v};
 }
 
@@ -200,33 +218,40 @@ nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitRepor
           {"free_run", FitMetrics(free_run)},
           {"horizon_s", horizon_s},
           {"restarted_every_horizon", FitMetrics(horizon)},
-          {"persistence_baseline_fit_percent", {horizon.persistence_fit_percent[0], horizon.persistence_fit_percent[1]}}};
+          {"persistence_baseline_fit_percent",
+           {horizon.persistence_fit_percent[0], horizon.persistence_fit_percent[1]}}};
 }
 
-void PlotFit(const std::string& dir, const std::string& file, const std::string& title, const ident::WheelLog& log,
-             const ident::FitReport& fit, const ident::FitReport& restarted, double horizon) {
+void PlotFit(const std::string& dir, const std::string& file, const std::string& title,
+             const ident::WheelLog& log, const ident::FitReport& fit, const ident::FitReport& restarted,
+             double horizon) {
   std::ostringstream data;
   data.precision(9);
   for (std::size_t k = 0; k < log.size(); ++k)
     data << log.t[k] << ' ' << log.omega[0][k] << ' ' << fit.simulated[0][k] << ' ' << log.omega[1][k] << ' '
-         << fit.simulated[1][k] << ' ' << restarted.simulated[0][k] << ' ' << restarted.simulated[1][k] << '\n';
+         << fit.simulated[1][k] << ' ' << restarted.simulated[0][k] << ' ' << restarted.simulated[1][k]
+         << '\n';
   const TempDataFile tmp(dir, fs::path(file).stem().string(), data.str());
   const std::string src = GnuplotQuote(tmp.path());
   char sub[2][160];
   for (int i = 0; i < 2; ++i)
-    std::snprintf(sub[i], sizeof sub[i], "wheel %d: free-run fit %.1f %%, restarted every %.3g s %.1f %%", i + 1,
-                  fit.fit_percent[i], horizon, restarted.fit_percent[i]);
+    std::snprintf(sub[i], sizeof sub[i], "wheel %d: free-run fit %.1f %%, restarted every %.3g s %.1f %%",
+                  i + 1, fit.fit_percent[i], horizon, restarted.fit_percent[i]);
   char label[64];
   std::snprintf(label, sizeof label, "restarted every %.3g s", horizon);
   const std::string lab = GnuplotQuote(label);
-  RenderFigures(dir, {{file, "set multiplot layout 2,1 title " + GnuplotLiteral(title) + "\nset ylabel 'omega_1 [rad/s]'\n"
-                             "set title " + GnuplotQuote(sub[0]) + "\nplot " + src + " u 1:2 w l lc rgb '#777777' t 'measured', " +
-                                 src + " u 1:3 w l lw 2 lc rgb '#d62728' t 'free run', " + src +
-                                 " u 1:6 w l lw 1 lc rgb '#1f77b4' t " + lab + "\nset xlabel 't [s]'\n"
-                                 "set ylabel 'omega_2 [rad/s]'\nset title " + GnuplotQuote(sub[1]) + "\nplot " + src +
-                                 " u 1:4 w l lc rgb '#777777' t 'measured', " + src +
-                                 " u 1:5 w l lw 2 lc rgb '#d62728' t 'free run', " + src + " u 1:7 w l lw 1 lc rgb '#1f77b4' t " +
-                                 lab + "\nunset multiplot"}});
+  RenderFigures(
+      dir, {{file, "set multiplot layout 2,1 title " + GnuplotLiteral(title) +
+                       "\nset ylabel 'omega_1 [rad/s]'\n"
+                       "set title " +
+                       GnuplotQuote(sub[0]) + "\nplot " + src + " u 1:2 w l lc rgb '#777777' t 'measured', " +
+                       src + " u 1:3 w l lw 2 lc rgb '#d62728' t 'free run', " + src +
+                       " u 1:6 w l lw 1 lc rgb '#1f77b4' t " + lab +
+                       "\nset xlabel 't [s]'\n"
+                       "set ylabel 'omega_2 [rad/s]'\nset title " +
+                       GnuplotQuote(sub[1]) + "\nplot " + src + " u 1:4 w l lc rgb '#777777' t 'measured', " +
+                       src + " u 1:5 w l lw 2 lc rgb '#d62728' t 'free run', " + src +
+                       " u 1:7 w l lw 1 lc rgb '#1f77b4' t " + lab + "\nunset multiplot"}});
 }
 
 }  // namespace
@@ -256,16 +281,21 @@ int RunIdentify(const IdentifyArgs& args) {
     if (!args.columns.empty())
       for (const auto& [k, v] : ParseColumnMap(args.columns, "--columns")) cfg.read.columns[k] = v;
     if (!args.speed_unit.empty()) {
-      if (args.speed_unit != "rad/s" && args.speed_unit != "m/s") throw InputError("--speed-unit: must be rad/s or m/s");
+      if (args.speed_unit != "rad/s" && args.speed_unit != "m/s")
+        throw InputError("--speed-unit: must be rad/s or m/s");
       cfg.read.speed_unit = args.speed_unit;
     }
     if (!args.current.empty()) cfg.read.current = ParseCurrentToTorque(args.current, "--current-to-torque");
     if (args.unsigned_current) cfg.read.unsigned_current = true;
     if (args.resample >= 0) cfg.read.resample = args.resample;
-    if (args.wheel_radius > 0) cfg.ident.r = args.wheel_radius, cfg.has_radius = true;
-    else if (args.wheel_radius != -1) throw InputError("--wheel-radius: must be > 0");
-    if (args.half_track > 0) cfg.ident.b = args.half_track, cfg.has_half_track = true;
-    else if (args.half_track != -1) throw InputError("--half-track: must be > 0");
+    if (args.wheel_radius > 0)
+      cfg.ident.r = args.wheel_radius, cfg.has_radius = true;
+    else if (args.wheel_radius != -1)
+      throw InputError("--wheel-radius: must be > 0");
+    if (args.half_track > 0)
+      cfg.ident.b = args.half_track, cfg.has_half_track = true;
+    else if (args.half_track != -1)
+      throw InputError("--half-track: must be > 0");
     if (!args.method.empty()) cfg.ident.method = ParseMethod(args.method);
     if (!args.parametrisation.empty()) cfg.ident.mode = ParseMode(args.parametrisation);
     if (!args.loss.empty()) {
@@ -318,7 +348,8 @@ int RunIdentify(const IdentifyArgs& args) {
   }
   for (const auto& item : SplitList(args.prior)) {
     const auto [p, v] = ParseAssignment(item, "--prior", 2);
-    if (!(v[1] > 0.0)) throw InputError("--prior: the standard deviation of " + std::string(kParamNames[p]) + " must be > 0");
+    if (!(v[1] > 0.0))
+      throw InputError("--prior: the standard deviation of " + std::string(kParamNames[p]) + " must be > 0");
     cfg.ident.params[p].has_prior = true;
     cfg.ident.params[p].prior_mean = v[0];
     cfg.ident.params[p].prior_sd = v[1];
@@ -340,7 +371,8 @@ int RunIdentify(const IdentifyArgs& args) {
   if (val_logs.empty() && cfg.holdout > 0.0) {
     std::vector<ident::WheelLog> train;
     for (const auto& log : fit_logs) {
-      const auto cut = static_cast<std::size_t>(std::floor((1.0 - cfg.holdout) * static_cast<double>(log.size())));
+      const auto cut =
+          static_cast<std::size_t>(std::floor((1.0 - cfg.holdout) * static_cast<double>(log.size())));
       train.push_back(log.Slice(0, cut));
       val_logs.push_back(log.Slice(cut, log.size()));
     }
@@ -354,10 +386,11 @@ int RunIdentify(const IdentifyArgs& args) {
   long samples = 0;
   for (const auto& log : fit_logs) samples += static_cast<long>(log.size());
   int n_free = 0;
-  for (int p = 0; p < kParamCount; ++p) n_free += ident::UsedBy(cfg.ident.mode, p) && !cfg.ident.params[p].fixed;
+  for (int p = 0; p < kParamCount; ++p)
+    n_free += ident::UsedBy(cfg.ident.mode, p) && !cfg.ident.params[p].fixed;
   if (samples <= n_free)
-    throw InputError(args.logs.front() + ": " + std::to_string(samples) + " samples to fit, not more than the " +
-                     std::to_string(n_free) + " free parameters");
+    throw InputError(args.logs.front() + ": " + std::to_string(samples) +
+                     " samples to fit, not more than the " + std::to_string(n_free) + " free parameters");
 
   ident::IdentResult r;
   std::string files;
@@ -378,13 +411,15 @@ int RunIdentify(const IdentifyArgs& args) {
     double dt = 0.0;
     for (const auto& log : fit_logs) dt = std::max(dt, log.dt);
     for (const auto& log : val_logs) dt = std::max(dt, log.dt);
-    sim_substeps = ident::StableSubsteps(r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, dt);
+    sim_substeps =
+        ident::StableSubsteps(r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, dt);
   }
   nlohmann::json validation = nlohmann::json::array();
   std::vector<ident::FitReport> val_fits, val_horizon;
   const double horizon = cfg.ident.segment_length;
   auto simulate = [&](const ident::WheelLog& log, double h) {
-    return ident::SimulateFit(log, r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, sim_substeps, h);
+    return ident::SimulateFit(log, r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width,
+                              sim_substeps, h);
   };
   for (auto it = val_logs.begin(); it != val_logs.end();) {
     if (it->size() < 2) {
@@ -413,7 +448,8 @@ int RunIdentify(const IdentifyArgs& args) {
     const auto it = std::find(r.free.begin(), r.free.end(), p);
     e["free"] = it != r.free.end();
     e["used"] = ident::UsedBy(cfg.ident.mode, p);
-    if (cfg.ident.params[p].has_prior) e["prior"] = {cfg.ident.params[p].prior_mean, cfg.ident.params[p].prior_sd};
+    if (cfg.ident.params[p].has_prior)
+      e["prior"] = {cfg.ident.params[p].prior_mean, cfg.ident.params[p].prior_sd};
     if (it != r.free.end() && r.has_covariance) {
       const double se = r.std_error[static_cast<std::size_t>(it - r.free.begin())];
       e["std_error"] = se;
@@ -451,10 +487,12 @@ int RunIdentify(const IdentifyArgs& args) {
     j["covariance"] = nullptr;
     j["correlation"] = nullptr;
   }
-  j["identifiability"] = {{"singular_values", r.singular_values},
-                          {"condition_number", std::isfinite(r.condition_number) ? nlohmann::json(r.condition_number) : nlohmann::json("inf")},
-                          {"rank_deficient", r.rank_deficient},
-                          {"notes", r.notes}};
+  j["identifiability"] = {
+      {"singular_values", r.singular_values},
+      {"condition_number",
+       std::isfinite(r.condition_number) ? nlohmann::json(r.condition_number) : nlohmann::json("inf")},
+      {"rank_deficient", r.rank_deficient},
+      {"notes", r.notes}};
   nlohmann::json ee;
   for (int p : r.free) ee[kParamNames[p]] = r.ee_theta[p];
   j["fit"] = {{"sigma", r.sigma},
@@ -467,25 +505,29 @@ int RunIdentify(const IdentifyArgs& args) {
               {"equation_error_estimate", ee},
               {"solver", r.solver_report},
               {"loss", ToString(cfg.ident.loss)},
-              {"differentiator", {{"window", cfg.ident.differentiator.window}, {"order", cfg.ident.differentiator.order}}},
+              {"differentiator",
+               {{"window", cfg.ident.differentiator.window}, {"order", cfg.ident.differentiator.order}}},
               {"segment_length_s", cfg.ident.segment_length},
               {"substeps", sim_substeps},
-              {"training", FitToJson(train_fit, train_horizon, horizon, fit_logs.front().name, fit_logs.front().size())}};
+              {"training",
+               FitToJson(train_fit, train_horizon, horizon, fit_logs.front().name, fit_logs.front().size())}};
   j["validation"] = {{"held_out", holdout_text}, {"logs", validation}};
   nlohmann::json data_files = nlohmann::json::array();
-  for (const auto& log : fit_logs) data_files.push_back({{"log", log.name}, {"samples", log.size()}, {"dt", log.dt}});
+  for (const auto& log : fit_logs)
+    data_files.push_back({{"log", log.name}, {"samples", log.size()}, {"dt", log.dt}});
   j["data"] = {{"fit", data_files}, {"notes", notes}};
 
   std::vector<std::string> figures;
   if (!args.plot_dir.empty()) {
     EnsureDirectory(args.plot_dir);
-    PlotFit(args.plot_dir, "fit-training.png", "training data: " + fs::path(fit_logs.front().name).filename().string(),
-            fit_logs.front(), train_fit, train_horizon, horizon);
+    PlotFit(args.plot_dir, "fit-training.png",
+            "training data: " + fs::path(fit_logs.front().name).filename().string(), fit_logs.front(),
+            train_fit, train_horizon, horizon);
     figures.push_back((fs::path(args.plot_dir) / "fit-training.png").string());
     for (std::size_t k = 0; k < val_fits.size(); ++k) {
       const std::string file = "fit-validation-" + std::to_string(k + 1) + ".png";
-      PlotFit(args.plot_dir, file, "held-out: " + fs::path(val_logs[k].name).filename().string(), val_logs[k], val_fits[k],
-              val_horizon[k], horizon);
+      PlotFit(args.plot_dir, file, "held-out: " + fs::path(val_logs[k].name).filename().string(), val_logs[k],
+              val_fits[k], val_horizon[k], horizon);
       figures.push_back((fs::path(args.plot_dir) / file).string());
     }
   }
@@ -493,33 +535,39 @@ int RunIdentify(const IdentifyArgs& args) {
   WriteJson(args.out, j);
 
   if (!args.quiet) {
-    std::cout << "identified from " << fit_logs.size() << " log(s), " << samples << " samples, " << ToString(r.method)
-              << ", " << j["parametrisation"].get<std::string>() << " parameters\n";
+    std::cout << "identified from " << fit_logs.size() << " log(s), " << samples << " samples, "
+              << ToString(r.method) << ", " << j["parametrisation"].get<std::string>() << " parameters\n";
     char line[256];
     for (std::size_t a = 0; a < r.free.size(); ++a) {
       const int p = r.free[a];
       if (r.has_covariance)
-        std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]\n", kParamNames[p], r.theta[p],
-                      r.std_error[a], ident::kParamUnits[p], r.theta[p] - 1.96 * r.std_error[a], r.theta[p] + 1.96 * r.std_error[a]);
+        std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]\n",
+                      kParamNames[p], r.theta[p], r.std_error[a], ident::kParamUnits[p],
+                      r.theta[p] - 1.96 * r.std_error[a], r.theta[p] + 1.96 * r.std_error[a]);
       else
-        std::snprintf(line, sizeof line, "  %-12s %12.6g  (not determined)  [%s]\n", kParamNames[p], r.theta[p], ident::kParamUnits[p]);
+        std::snprintf(line, sizeof line, "  %-12s %12.6g  (not determined)  [%s]\n", kParamNames[p],
+                      r.theta[p], ident::kParamUnits[p]);
       std::cout << line;
     }
-    std::snprintf(line, sizeof line, "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s (equation error %.2f s)\n",
-                  r.sigma, j["fit"]["sigma_unit"].get<std::string>().c_str(), r.condition_number, r.iterations, r.solve_time_s,
-                  r.ee_time_s);
+    std::snprintf(
+        line, sizeof line,
+        "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s (equation error %.2f s)\n",
+        r.sigma, j["fit"]["sigma_unit"].get<std::string>().c_str(), r.condition_number, r.iterations,
+        r.solve_time_s, r.ee_time_s);
     std::cout << line;
     for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
     for (std::size_t k = 0; k < val_fits.size(); ++k) {
       if (val_fits[k].diverged)
-        std::snprintf(line, sizeof line, "  held-out %s: the simulated speeds diverge\n", val_logs[k].name.c_str());
+        std::snprintf(line, sizeof line, "  held-out %s: the simulated speeds diverge\n",
+                      val_logs[k].name.c_str());
       else
-        std::snprintf(line, sizeof line,
-                      "  held-out %s: free-run fit %.1f %% / %.1f %%, restarted every %.3g s %.1f %% / %.1f %% "
-                      "(holding the speed: %.1f %% / %.1f %%)\n",
-                      val_logs[k].name.c_str(), val_fits[k].fit_percent[0], val_fits[k].fit_percent[1], horizon,
-                      val_horizon[k].fit_percent[0], val_horizon[k].fit_percent[1],
-                      val_horizon[k].persistence_fit_percent[0], val_horizon[k].persistence_fit_percent[1]);
+        std::snprintf(
+            line, sizeof line,
+            "  held-out %s: free-run fit %.1f %% / %.1f %%, restarted every %.3g s %.1f %% / %.1f %% "
+            "(holding the speed: %.1f %% / %.1f %%)\n",
+            val_logs[k].name.c_str(), val_fits[k].fit_percent[0], val_fits[k].fit_percent[1], horizon,
+            val_horizon[k].fit_percent[0], val_horizon[k].fit_percent[1],
+            val_horizon[k].persistence_fit_percent[0], val_horizon[k].persistence_fit_percent[1]);
       std::cout << line;
     }
     std::cout << "  wrote " << args.out << "\n";

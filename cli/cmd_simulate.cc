@@ -16,8 +16,8 @@ int RunSimulate(const SimulateArgs& args) {
     WriteRecordedLog(args.record_log, log);
     if (!args.quiet)
       std::cout << "recorded " << log.size() << " samples (" << ToString(sc.record.excitation) << ", "
-                << sc.record.sample_rate << " Hz, " << sc.record.duration << " s) of " << sc.name << "'s plant to "
-                << args.record_log << "\n";
+                << sc.record.sample_rate << " Hz, " << sc.record.duration << " s) of " << sc.name
+                << "'s plant to " << args.record_log << "\n";
     if (args.out_csv.empty() && args.metrics_json.empty() && args.plot_dir.empty()) return kExitOk;
   }
   const bool want_log = !args.out_csv.empty() || !args.plot_dir.empty();

@@ -37,8 +37,12 @@ std::string Stem(const std::string& out) {
 }
 
 nlohmann::json RecordToJson(const tuning::EvalRecord& r) {
-  return {{"x", r.x}, {"cost", r.value.cost}, {"penalised", r.value.penalised}, {"g", r.value.constraints},
-          {"stage", r.stage}, {"t", r.time_s}};
+  return {{"x", r.x},
+          {"cost", r.value.cost},
+          {"penalised", r.value.penalised},
+          {"g", r.value.constraints},
+          {"stage", r.stage},
+          {"t", r.time_s}};
 }
 
 tuning::EvalRecord RecordFromJson(const nlohmann::json& j) {
@@ -110,8 +114,8 @@ class Progress {
                    so_far.best.penalised, fresh_rate, left);
       std::fflush(stderr);
     } else if (improved) {
-      std::fprintf(stderr, "tune: evaluation %d/%d (stage %d, t = %.1f s): best %.6g\n", done, budget_, r.stage,
-                   r.time_s, so_far.best.penalised);
+      std::fprintf(stderr, "tune: evaluation %d/%d (stage %d, t = %.1f s): best %.6g\n", done, budget_,
+                   r.stage, r.time_s, so_far.best.penalised);
     }
   }
 
@@ -134,11 +138,15 @@ nlohmann::json ScoreToJson(const tuning::Score& s, const tuning::ObjectiveSpec& 
                                           {"contribution", s.contribution[j]},
                                           {"unit", tuning::kMetricUnits[j]}};
   }
-  return {{"value", s.penalised}, {"cost", s.cost}, {"constraints", s.constraints}, {"diverged_members", s.diverged},
+  return {{"value", s.penalised},
+          {"cost", s.cost},
+          {"constraints", s.constraints},
+          {"diverged_members", s.diverged},
           {"breakdown_of_mean", breakdown}};
 }
 
-void WriteTrace(const std::string& csv_path, const std::string& png_path, const tuning::TuneSummary& summary) {
+void WriteTrace(const std::string& csv_path, const std::string& png_path,
+                const tuning::TuneSummary& summary) {
   std::ostringstream os;
   os.precision(17);
   os << "evaluation,stage,time_s,cost,penalised,best";
@@ -150,7 +158,8 @@ void WriteTrace(const std::string& csv_path, const std::string& png_path, const 
   for (std::size_t k = 0; k < summary.search.records.size(); ++k) {
     const auto& r = summary.search.records[k];
     best = k == 0 ? r.value.penalised : std::min(best, r.value.penalised);
-    os << k + 1 << "," << r.stage << "," << r.time_s << "," << r.value.cost << "," << r.value.penalised << "," << best;
+    os << k + 1 << "," << r.stage << "," << r.time_s << "," << r.value.cost << "," << r.value.penalised << ","
+       << best;
     for (double x : r.x) os << "," << x;
     os << "\n";
     data << k + 1 << " " << r.value.penalised << " " << best << " " << r.stage << "\n";
@@ -160,10 +169,13 @@ void WriteTrace(const std::string& csv_path, const std::string& png_path, const 
   const std::string dir = png.parent_path().empty() ? "." : png.parent_path().string();
   const TempDataFile file(dir, "trace", data.str());
   const std::string src = GnuplotQuote(file.path());
-  RenderFigures(dir, {{png.filename().string(),
-                       "set title 'tuning convergence'\nset xlabel 'evaluation'\nset ylabel 'objective'\nset logscale y\n"
-                       "plot " + src + " u 1:2:(($4)+1) w p pt 7 ps 0.4 lc variable t 'candidate (colour: stage)', " + src +
-                           " u 1:3 w steps lw 2 lc rgb '#000000' t 'best so far'"}});
+  RenderFigures(
+      dir,
+      {{png.filename().string(),
+        "set title 'tuning convergence'\nset xlabel 'evaluation'\nset ylabel 'objective'\nset logscale y\n"
+        "plot " +
+            src + " u 1:2:(($4)+1) w p pt 7 ps 0.4 lc variable t 'candidate (colour: stage)', " + src +
+            " u 1:3 w steps lw 2 lc rgb '#000000' t 'best so far'"}});
 }
 
 }  // namespace
@@ -171,7 +183,8 @@ void WriteTrace(const std::string& csv_path, const std::string& png_path, const 
 int RunTune(const TuneArgs& args) {
   // Everything about the input is checked before anything is written.
   if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
-  if (args.resume && args.checkpoint.empty()) throw InputError("--resume: needs --checkpoint FILE to resume from");
+  if (args.resume && args.checkpoint.empty())
+    throw InputError("--resume: needs --checkpoint FILE to resume from");
   const LoadedScenario loaded = LoadScenario(args.request);
   const Scenario& sc = loaded.scenario;
 
@@ -181,11 +194,13 @@ int RunTune(const TuneArgs& args) {
   auto& o = cfg.options;
   if (!args.algorithm.empty()) o.search.algorithm = args.algorithm, prov["search.algorithm"] = "--algorithm";
   if (args.budget != -1) {
-    if (args.budget < 1) throw InputError("--budget: must be at least 1 evaluation (got " + std::to_string(args.budget) + ")");
+    if (args.budget < 1)
+      throw InputError("--budget: must be at least 1 evaluation (got " + std::to_string(args.budget) + ")");
     o.search.budget = args.budget;
   }
   if (args.ensemble != -1) {
-    if (args.ensemble < 1) throw InputError("--ensemble: must be at least 1 member (got " + std::to_string(args.ensemble) + ")");
+    if (args.ensemble < 1)
+      throw InputError("--ensemble: must be at least 1 member (got " + std::to_string(args.ensemble) + ")");
     o.ensemble.size = args.ensemble;
   }
   if (args.seed != -1) {
@@ -215,9 +230,9 @@ int RunTune(const TuneArgs& args) {
     std::string key = m.substr(0, m.find(':'));
     const auto where = prov.find(key);
     const std::string source = key == "search.algorithm" && !args.algorithm.empty() ? "--algorithm"
-                               : where != prov.end()                              ? where->second
-                               : args.config.empty()                              ? "tuning defaults"
-                                                                                  : args.config;
+                               : where != prov.end()                                ? where->second
+                               : args.config.empty()                                ? "tuning defaults"
+                                                                                    : args.config;
     throw MakeInputError(source, m);
   }
 
@@ -236,9 +251,10 @@ int RunTune(const TuneArgs& args) {
                                                 "' with other settings, not for this scenario ('" + sc.name +
                                                 "'); resume needs the same scenario");
     if (old.job_fp != ck.job_fp)
-      throw MakeInputError(args.checkpoint,
-                           "made with other tuning options (seed, budget, algorithm, objective, bounds or ensemble); "
-                           "resume needs the same ones");
+      throw MakeInputError(
+          args.checkpoint,
+          "made with other tuning options (seed, budget, algorithm, objective, bounds or ensemble); "
+          "resume needs the same ones");
     replay = old.records;
     time_offset = old.elapsed;
   }
@@ -249,7 +265,8 @@ int RunTune(const TuneArgs& args) {
   struct sigaction sa {};
   sa.sa_handler = OnSignal;
   sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {}, old_term {};
+  struct sigaction old_int {
+  }, old_term{};
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
   tuner.stop_flag = &g_stop;
@@ -262,7 +279,8 @@ int RunTune(const TuneArgs& args) {
     if (so_far.evaluations > so_far.replayed) ++fresh;
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     progress.Update(r, so_far, dt > 0 ? fresh / dt : 0.0);
-    if (!args.checkpoint.empty() && std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(5)) {
+    if (!args.checkpoint.empty() &&
+        std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(5)) {
       ck.records = so_far.records;
       ck.elapsed = r.time_s;
       WriteCheckpoint(args.checkpoint, ck);
@@ -315,7 +333,8 @@ int RunTune(const TuneArgs& args) {
   j["decision_variables"] = vars;
   WriteJson(args.out, j);
   const std::string trace = args.trace.empty() ? Stem(args.out) + ".trace.csv" : args.trace;
-  const std::string png = (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
+  const std::string png =
+      (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
   WriteTrace(trace, png, summary);
   if (!args.checkpoint.empty()) {
     ck.records = summary.search.records;
@@ -324,16 +343,17 @@ int RunTune(const TuneArgs& args) {
   }
 
   if (!args.quiet || summary.search.interrupted) {
-    std::cout << "tuned " << sc.name << " (" << o.ensemble.size << " members" << (o.ensemble.corners ? " + 32 corners" : "")
-              << ", seed " << o.search.seed << ", " << o.objective.Text() << ")\n"
+    std::cout << "tuned " << sc.name << " (" << o.ensemble.size << " members"
+              << (o.ensemble.corners ? " + 32 corners" : "") << ", seed " << o.search.seed << ", "
+              << o.objective.Text() << ")\n"
               << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png
               << (args.checkpoint.empty() ? "" : ", " + args.checkpoint) << "\n";
   }
   if (summary.search.interrupted) {
     const int sig = g_signal.load();
     std::cerr << "asmc: tuning stopped by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
-              << "; the best gains so far and the checkpoint are written" << (args.checkpoint.empty() ? " (no --checkpoint given, so only the gains)" : "")
-              << "\n";
+              << "; the best gains so far and the checkpoint are written"
+              << (args.checkpoint.empty() ? " (no --checkpoint given, so only the gains)" : "") << "\n";
     return 128 + (sig ? sig : SIGINT);
   }
   return kExitOk;

@@ -50,18 +50,19 @@ nlohmann::json ReportToJson(const Candidate& c, const tuning::ObjectiveSpec& spe
                 "with %d independent members and %d failures, the failure probability is at most %.4g with "
                 "confidence %.4g",
                 r.members, r.failures, r.failure_bound, 1.0 - r.beta);
-  return {{"label", c.label},
-          {"gains", c.source},
-          {"controller", GainsToJson(GainsOf(c.controller))},
-          {"members", r.members},
-          {"failures", r.failures},
-          {"diverged", r.diverged},
-          {"failure_share", r.failure_share},
-          {"beta", r.beta},
-          {"failure_probability_bound", r.failure_bound},
-          {"statement", statement},
-          {"objective", {{"spec", spec.Text()}, {"value", r.objective}, {"member_cost", StatsToJson(r.cost)}}},
-          {"metrics", metrics}};
+  return {
+      {"label", c.label},
+      {"gains", c.source},
+      {"controller", GainsToJson(GainsOf(c.controller))},
+      {"members", r.members},
+      {"failures", r.failures},
+      {"diverged", r.diverged},
+      {"failure_share", r.failure_share},
+      {"beta", r.beta},
+      {"failure_probability_bound", r.failure_bound},
+      {"statement", statement},
+      {"objective", {{"spec", spec.Text()}, {"value", r.objective}, {"member_cost", StatsToJson(r.cost)}}},
+      {"metrics", metrics}};
 }
 
 std::string Fmt(double v) {
@@ -96,11 +97,12 @@ std::string Table(const std::vector<Candidate>& cs) {
     row(std::string(tuning::kMetricNames[j]) + " [" + tuning::kMetricUnits[j] + "]",
         [j](const tuning::ValidationReport& r) { return r.stats[j]; });
   for (const auto& c : cs) {
-    std::snprintf(line, sizeof line,
-                  "%s: objective %.5g; %d of %d members fail (%.1f %%, %d diverged); failure probability <= %.4g "
-                  "with confidence %.4g\n",
-                  c.label.c_str(), c.report.objective, c.report.failures, c.report.members,
-                  100.0 * c.report.failure_share, c.report.diverged, c.report.failure_bound, 1.0 - c.report.beta);
+    std::snprintf(
+        line, sizeof line,
+        "%s: objective %.5g; %d of %d members fail (%.1f %%, %d diverged); failure probability <= %.4g "
+        "with confidence %.4g\n",
+        c.label.c_str(), c.report.objective, c.report.failures, c.report.members,
+        100.0 * c.report.failure_share, c.report.diverged, c.report.failure_bound, 1.0 - c.report.beta);
     os << line;
   }
   return os.str();
@@ -134,17 +136,18 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& scenar
   const bool two = cs.size() > 1;
   row("objective (aggregated)", "-", cs[0].report.objective, two ? cs[1].report.objective : 0, two);
   for (int j = 0; j < tuning::kMetricCount; ++j)
-    row(tuning::kMetricNames[j], tuning::kMetricUnits[j], cs[0].report.stats[j].mean, two ? cs[1].report.stats[j].mean : 0,
-        two);
+    row(tuning::kMetricNames[j], tuning::kMetricUnits[j], cs[0].report.stats[j].mean,
+        two ? cs[1].report.stats[j].mean : 0, two);
   row("worst tail max error", "m", cs[0].report.stats[static_cast<int>(tuning::Metric::kTailMax)].worst,
       two ? cs[1].report.stats[static_cast<int>(tuning::Metric::kTailMax)].worst : 0, two);
   md << "\n";
   for (const auto& c : cs) {
     char line[300];
-    std::snprintf(line, sizeof line,
-                  "- %s (%s): %d of %d members fail (%d diverged); failure probability <= %.4g with confidence %.4g.\n",
-                  c.label.c_str(), c.source.c_str(), c.report.failures, c.report.members, c.report.diverged,
-                  c.report.failure_bound, 1.0 - c.report.beta);
+    std::snprintf(
+        line, sizeof line,
+        "- %s (%s): %d of %d members fail (%d diverged); failure probability <= %.4g with confidence %.4g.\n",
+        c.label.c_str(), c.source.c_str(), c.report.failures, c.report.members, c.report.diverged,
+        c.report.failure_bound, 1.0 - c.report.beta);
     md << line;
   }
   return md.str();
@@ -154,8 +157,10 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& scenar
 
 int RunValidate(const ValidateArgs& args) {
   if (args.gains.empty()) throw InputError("--gains: a gain file is required");
-  if (args.ensemble < 1) throw InputError("--ensemble: must be at least 1 member (got " + std::to_string(args.ensemble) + ")");
-  if (args.seed < 0) throw InputError("--seed: a held-out seed (a whole number >= 0, not the tuning seed) is required");
+  if (args.ensemble < 1)
+    throw InputError("--ensemble: must be at least 1 member (got " + std::to_string(args.ensemble) + ")");
+  if (args.seed < 0)
+    throw InputError("--seed: a held-out seed (a whole number >= 0, not the tuning seed) is required");
   if (!(args.beta > 0.0 && args.beta < 1.0)) throw InputError("--beta: must be in (0, 1)");
   tuning::FailureCriteria criteria;
   criteria.tail_tolerance = args.tail_tolerance;
@@ -168,8 +173,8 @@ int RunValidate(const ValidateArgs& args) {
 
   const GainSet gains = ReadGains(args.gains);
   const nlohmann::json meta = ReadJsonOrNull(args.gains);
-  if (meta.is_object() && meta.contains("seed") && meta.contains("scenario") &&
-      meta["scenario"] == sc.name && meta["seed"].is_number_unsigned() &&
+  if (meta.is_object() && meta.contains("seed") && meta.contains("scenario") && meta["scenario"] == sc.name &&
+      meta["seed"].is_number_unsigned() &&
       meta["seed"].get<unsigned long long>() == static_cast<unsigned long long>(args.seed))
     throw InputError("--seed: " + std::to_string(args.seed) + " is the seed " + args.gains +
                      " was tuned on; held-out validation needs another seed");
@@ -224,17 +229,19 @@ int RunValidate(const ValidateArgs& args) {
   j["scenario_source"] = loaded.source;
   j["ensemble"] = EnsembleToJson(spec);
   j["ensemble"]["members"] = members.size();
-  j["criteria"] = {{"tail_max_error_tolerance_m", criteria.tail_tolerance},
-                   {"torque_limit_Nm", std::isfinite(criteria.torque_limit) ? nlohmann::json(criteria.torque_limit)
-                                                                            : nlohmann::json("none")},
-                   {"failure", "diverged, or tail max error above the tolerance, or peak torque above the limit"}};
+  j["criteria"] = {
+      {"tail_max_error_tolerance_m", criteria.tail_tolerance},
+      {"torque_limit_Nm",
+       std::isfinite(criteria.torque_limit) ? nlohmann::json(criteria.torque_limit) : nlohmann::json("none")},
+      {"failure", "diverged, or tail max error above the tolerance, or peak torque above the limit"}};
   j["gains"] = ReportToJson(candidates[0], objective);
   if (candidates.size() > 1) {
     j["baseline"] = ReportToJson(candidates[1], objective);
     nlohmann::json change;
     for (int k = 0; k < tuning::kMetricCount; ++k) {
       const double a = candidates[0].report.stats[k].mean, b = candidates[1].report.stats[k].mean;
-      change[tuning::kMetricNames[k]] = b != 0.0 ? nlohmann::json((a - b) / std::abs(b)) : nlohmann::json(nullptr);
+      change[tuning::kMetricNames[k]] =
+          b != 0.0 ? nlohmann::json((a - b) / std::abs(b)) : nlohmann::json(nullptr);
     }
     j["relative_change_of_mean"] = change;
     j["objective_change"] = (candidates[0].report.objective - candidates[1].report.objective) /

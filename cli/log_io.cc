@@ -38,7 +38,8 @@ std::map<std::string, std::string> ParseColumnMap(const std::string& text, const
       throw MakeInputError(source, "'" + item + "' is not LOGCOLUMN=FILECOLUMN (e.g. tau1=curR)");
     const std::string key = item.substr(0, eq);
     if (!IsLogColumn(key))
-      throw MakeInputError(source, "'" + key + "' is not a log column (t, theta1, theta2, omega1, omega2, tau1, tau2)");
+      throw MakeInputError(
+          source, "'" + key + "' is not a log column (t, theta1, theta2, omega1, omega2, tau1, tau2)");
     map[key] = item.substr(eq + 1);
   }
   return map;
@@ -48,7 +49,10 @@ CurrentToTorque ParseCurrentToTorque(const std::string& text, const std::string&
   const std::vector<std::string> parts = Split(text, ':');
   CurrentToTorque c;
   if (parts.size() != 4)
-    throw MakeInputError(source, "expected KT:GEAR:ETA:BIAS (torque constant [N m/A], gear ratio, efficiency, bias current [A]), got '" + text + "'");
+    throw MakeInputError(source,
+                         "expected KT:GEAR:ETA:BIAS (torque constant [N m/A], gear ratio, efficiency, bias "
+                         "current [A]), got '" +
+                             text + "'");
   double v[4];
   for (int i = 0; i < 4; ++i) {
     std::size_t used = 0;
@@ -58,7 +62,8 @@ CurrentToTorque ParseCurrentToTorque(const std::string& text, const std::string&
       used = 0;
     }
     if (used == 0 || used != parts[static_cast<std::size_t>(i)].size() || !std::isfinite(v[i]))
-      throw MakeInputError(source, "'" + parts[static_cast<std::size_t>(i)] + "' is not a number in KT:GEAR:ETA:BIAS");
+      throw MakeInputError(
+          source, "'" + parts[static_cast<std::size_t>(i)] + "' is not a number in KT:GEAR:ETA:BIAS");
   }
   if (!(v[0] > 0 && v[1] > 0 && v[2] > 0 && v[2] <= 1.0 && v[3] >= 0))
     throw MakeInputError(source, "needs KT > 0, GEAR > 0, 0 < ETA <= 1, BIAS >= 0");
@@ -70,15 +75,16 @@ CurrentToTorque ParseCurrentToTorque(const std::string& text, const std::string&
   return c;
 }
 
-ident::WheelLog ReadWheelLog(const std::string& path, const LogReadOptions& o, std::vector<std::string>* notes) {
+ident::WheelLog ReadWheelLog(const std::string& path, const LogReadOptions& o,
+                             std::vector<std::string>* notes) {
   const CsvTable table = ReadCsv(path, "log");
   auto column = [&](const std::string& name) -> int {
     const auto it = o.columns.find(name);
     if (it != o.columns.end()) {
       const int c = table.Column(it->second);
       if (c < 0)
-        throw MakeInputError(path, "the column map " + name + "=" + it->second + " names no column of the file (found: " +
-                                       table.HeaderList() + ")");
+        throw MakeInputError(path, "the column map " + name + "=" + it->second +
+                                       " names no column of the file (found: " + table.HeaderList() + ")");
       return c;
     }
     return table.Column(name);
@@ -90,7 +96,8 @@ ident::WheelLog ReadWheelLog(const std::string& path, const LogReadOptions& o, s
   std::vector<std::string> missing;
   if (ct < 0) missing.push_back("t");
   for (int i = 0; i < 2; ++i) {
-    if (cw[i] < 0 && ca[i] < 0) missing.push_back("omega" + std::to_string(i + 1) + " (or theta" + std::to_string(i + 1) + ")");
+    if (cw[i] < 0 && ca[i] < 0)
+      missing.push_back("omega" + std::to_string(i + 1) + " (or theta" + std::to_string(i + 1) + ")");
     if (cu[i] < 0) missing.push_back("tau" + std::to_string(i + 1));
   }
   if (!missing.empty()) {
@@ -107,7 +114,8 @@ ident::WheelLog ReadWheelLog(const std::string& path, const LogReadOptions& o, s
     t[k] = table.rows[k][static_cast<std::size_t>(ct)];
     if (k > 0 && !(t[k] > t[k - 1])) {
       char msg[160];
-      std::snprintf(msg, sizeof msg, "line %ld: time does not increase (t = %.9g after %.9g)", table.line[k], t[k], t[k - 1]);
+      std::snprintf(msg, sizeof msg, "line %ld: time does not increase (t = %.9g after %.9g)", table.line[k],
+                    t[k], t[k - 1]);
       throw MakeInputError(path, msg);
     }
   }
@@ -147,8 +155,10 @@ ident::WheelLog ReadWheelLog(const std::string& path, const LogReadOptions& o, s
     }
     if (notes) {
       char msg[200];
-      std::snprintf(msg, sizeof msg, "%s: resampled by linear interpolation to a uniform %.6g s (stamps varied by up to %.3g s)",
-                    path.c_str(), dt, worst);
+      std::snprintf(
+          msg, sizeof msg,
+          "%s: resampled by linear interpolation to a uniform %.6g s (stamps varied by up to %.3g s)",
+          path.c_str(), dt, worst);
       notes->push_back(msg);
     }
     t = std::move(tt);

@@ -21,12 +21,12 @@ struct CurrentToTorque {
 };
 
 struct LogReadOptions {
-  std::map<std::string, std::string> columns;  ///< log column -> file column (tau1=curR)
-  std::string speed_unit = "rad/s";            ///< of the speed columns: rad/s or m/s (surface speed)
-  double wheel_radius = 0.1;                   ///< for m/s -> rad/s [m]
-  CurrentToTorque current;                     ///< when the torque columns hold motor currents
-  bool unsigned_current = false;               ///< sign the torque by the direction of motion
-  double resample = 0.0;                       ///< sample period to resample to [s]; 0 = only if uneven
+  std::map<std::string, std::string> columns;   ///< log column -> file column (tau1=curR)
+  std::string speed_unit = "rad/s";             ///< of the speed columns: rad/s or m/s (surface speed)
+  double wheel_radius = 0.1;                    ///< for m/s -> rad/s [m]
+  CurrentToTorque current;                      ///< when the torque columns hold motor currents
+  bool unsigned_current = false;                ///< sign the torque by the direction of motion
+  double resample = 0.0;                        ///< sample period to resample to [s]; 0 = only if uneven
   ident::DifferentiatorOptions differentiator;  ///< speeds from angles
 };
 
@@ -40,6 +40,7 @@ CurrentToTorque ParseCurrentToTorque(const std::string& text, const std::string&
 
 /// Reads and adapts one file; `notes` receives what was done to it. Throws
 /// InputError naming the file (and line) for every problem.
-ident::WheelLog ReadWheelLog(const std::string& path, const LogReadOptions& options, std::vector<std::string>* notes);
+ident::WheelLog ReadWheelLog(const std::string& path, const LogReadOptions& options,
+                             std::vector<std::string>* notes);
 
 }  // namespace asmc::app

@@ -30,17 +30,21 @@ void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUnc
       if ((mode == "base" && physical_name) || (mode == "physical" && base_name)) continue;
       const double v = entry.at("value").get<double>();
       if (!std::isfinite(v)) throw MakeInputError(path, "parameters." + name + ".value: must be finite");
-      if (!SetNamedParameter(plant, name, v)) throw MakeInputError(path, "parameters." + name + ": unknown parameter");
+      if (!SetNamedParameter(plant, name, v))
+        throw MakeInputError(path, "parameters." + name + ": unknown parameter");
     }
-    if (std::string m = plant.Validate(); !m.empty()) throw MakeInputError(path, "the identified plant is not physical: " + m);
+    if (std::string m = plant.Validate(); !m.empty())
+      throw MakeInputError(path, "the identified plant is not physical: " + m);
     if (gaussian) {
       *gaussian = GaussianUncertainty{};
       const auto& cov = j.at("covariance");
       if (!cov.is_null()) {
         gaussian->names = cov.at("names").get<std::vector<std::string>>();
         const auto rows = cov.at("matrix").get<std::vector<std::vector<double>>>();
-        for (const auto& name : gaussian->names) gaussian->mean.push_back(j.at("parameters").at(name).at("value").get<double>());
-        for (const auto& row : rows) gaussian->covariance.insert(gaussian->covariance.end(), row.begin(), row.end());
+        for (const auto& name : gaussian->names)
+          gaussian->mean.push_back(j.at("parameters").at(name).at("value").get<double>());
+        for (const auto& row : rows)
+          gaussian->covariance.insert(gaussian->covariance.end(), row.begin(), row.end());
         gaussian->source = path;
         if (std::string m = gaussian->Validate(); !m.empty()) throw MakeInputError(path, "covariance: " + m);
       }

@@ -105,8 +105,9 @@ void WriteRecordedLog(const std::string& path, const std::vector<LogSample>& log
   out.reserve(log.size() * 120);
   char buf[512];
   for (const LogSample& s : log) {
-    const int n = std::snprintf(buf, sizeof buf, "%.10g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", s.t,
-                                s.theta[0], s.theta[1], s.omega[0], s.omega[1], s.tau[0], s.tau[1], s.x, s.y, s.phi);
+    const int n =
+        std::snprintf(buf, sizeof buf, "%.10g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", s.t,
+                      s.theta[0], s.theta[1], s.omega[0], s.omega[1], s.tau[0], s.tau[1], s.x, s.y, s.phi);
     out.append(buf, static_cast<std::size_t>(n));
   }
   WriteTextAtomically(path, out);

@@ -50,7 +50,8 @@ void AddPlatform(Schema& s, const std::string& section, PlatformParams Scenario:
   AddPair(s, section + ".F_s", [which](Scenario& sc) -> std::array<double, 2>& { return (sc.*which).F_s; });
   AddPair(s, section + ".tau_offset",
           [which](Scenario& sc) -> std::array<double, 2>& { return (sc.*which).tau_offset; });
-  AddNumber(s, section + ".coulomb_width", [which](Scenario& sc) -> double& { return (sc.*which).coulomb_width; });
+  AddNumber(s, section + ".coulomb_width",
+            [which](Scenario& sc) -> double& { return (sc.*which).coulomb_width; });
   // Base inertia, as asmc identify writes it: setting any of these makes H
   // come from them instead of from the masses.
   for (const char* name : {"h11", "h12", "mca"}) {
@@ -320,7 +321,8 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
   }
   if (!request.nominal_file.empty()) {
     ApplyParamsFile(request.nominal_file, sc.nominal, nullptr);
-    for (const char* key : {"r", "b"}) loaded.provenance[std::string("nominal.") + key] = request.nominal_file;
+    for (const char* key : {"r", "b"})
+      loaded.provenance[std::string("nominal.") + key] = request.nominal_file;
   }
 
   // The controller's geometry defaults to the plant's: a nominal model that

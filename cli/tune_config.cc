@@ -20,8 +20,9 @@ Bound ToBound(const YAML::Node& n, bool* from_scenario) {
   }
   if (n.IsScalar()) return Bound::Fixed(ToFiniteNumber(n));
   if (n.IsSequence() && n.size() == 2) return Bound::Range(ToFiniteNumber(n[0]), ToFiniteNumber(n[1]));
-  throw ValueError("must be [low, high] (a range), a number (fixed) or 'scenario' (fixed at the scenario's value) " +
-                   Got(n));
+  throw ValueError(
+      "must be [low, high] (a range), a number (fixed) or 'scenario' (fixed at the scenario's value) " +
+      Got(n));
 }
 
 void AddVariable(Schema& s, const std::string& name, std::array<Bound, 2> tuning::TuningSpace::*member) {
@@ -66,8 +67,10 @@ Schema BuildSchema() {
     else
       c.fixed_from_scenario.erase("width");
   });
-  s.Add("variables.shared_epsilon", [](TuneConfig& c, const YAML::Node& n) { c.options.space.shared_epsilon = ToBool(n); });
-  s.Add("variables.gain_gap", [](TuneConfig& c, const YAML::Node& n) { c.options.space.gain_gap = ToFiniteNumber(n); });
+  s.Add("variables.shared_epsilon",
+        [](TuneConfig& c, const YAML::Node& n) { c.options.space.shared_epsilon = ToBool(n); });
+  s.Add("variables.gain_gap",
+        [](TuneConfig& c, const YAML::Node& n) { c.options.space.gain_gap = ToFiniteNumber(n); });
   s.Add("switching", [](TuneConfig& c, const YAML::Node& n) {
     if (!ParseSwitching(ToText(n), &c.options.space.switching))
       throw ValueError("must be one of sign, sat, tanh " + Got(n));
@@ -86,21 +89,29 @@ Schema BuildSchema() {
     }
   });
   for (int j = 0; j < tuning::kMetricCount; ++j) {
-    s.Add(std::string("objective.weights.") + tuning::kMetricNames[j], [j](TuneConfig& c, const YAML::Node& n) {
-      const double w = ToFiniteNumber(n);
-      if (w < 0.0) throw ValueError("must be a number >= 0 " + Got(n));
-      c.options.objective.weights[j] = w;
-    });
+    s.Add(std::string("objective.weights.") + tuning::kMetricNames[j],
+          [j](TuneConfig& c, const YAML::Node& n) {
+            const double w = ToFiniteNumber(n);
+            if (w < 0.0) throw ValueError("must be a number >= 0 " + Got(n));
+            c.options.objective.weights[j] = w;
+          });
   }
-  s.Add("objective.divergence_penalty",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.objective.divergence_penalty = ToFiniteNumber(n); });
-  s.Add("constraints.torque_peak_max", [](TuneConfig& c, const YAML::Node& n) { c.options.objective.torque_peak_max = ToLimit(n); });
+  s.Add("objective.divergence_penalty", [](TuneConfig& c, const YAML::Node& n) {
+    c.options.objective.divergence_penalty = ToFiniteNumber(n);
+  });
+  s.Add("constraints.torque_peak_max",
+        [](TuneConfig& c, const YAML::Node& n) { c.options.objective.torque_peak_max = ToLimit(n); });
   s.Add("constraints.convergence_time_max",
         [](TuneConfig& c, const YAML::Node& n) { c.options.objective.convergence_time_max = ToLimit(n); });
-  s.Add("constraints.penalty", [](TuneConfig& c, const YAML::Node& n) { c.options.objective.constraint_penalty = ToFiniteNumber(n); });
-  s.Add("search.algorithm", [](TuneConfig& c, const YAML::Node& n) { c.options.search.algorithm = ToText(n); });
-  s.Add("search.local_algorithm", [](TuneConfig& c, const YAML::Node& n) { c.options.search.local_algorithm = ToText(n); });
-  s.Add("search.global_share", [](TuneConfig& c, const YAML::Node& n) { c.options.search.global_share = ToFiniteNumber(n); });
+  s.Add("constraints.penalty", [](TuneConfig& c, const YAML::Node& n) {
+    c.options.objective.constraint_penalty = ToFiniteNumber(n);
+  });
+  s.Add("search.algorithm",
+        [](TuneConfig& c, const YAML::Node& n) { c.options.search.algorithm = ToText(n); });
+  s.Add("search.local_algorithm",
+        [](TuneConfig& c, const YAML::Node& n) { c.options.search.local_algorithm = ToText(n); });
+  s.Add("search.global_share",
+        [](TuneConfig& c, const YAML::Node& n) { c.options.search.global_share = ToFiniteNumber(n); });
   s.Add("search.budget", [](TuneConfig& c, const YAML::Node& n) {
     const long v = ToInteger(n);
     if (v < 1 || v > 100000000) throw ValueError("must be a whole number of evaluations >= 1 " + Got(n));
@@ -121,7 +132,8 @@ Schema BuildSchema() {
     if (v < 0 || v > 1000000) throw ValueError("must be a whole number in [0, 1000000] " + Got(n));
     c.options.ensemble.size = static_cast<int>(v);
   });
-  s.Add("ensemble.corners", [](TuneConfig& c, const YAML::Node& n) { c.options.ensemble.corners = ToBool(n); });
+  s.Add("ensemble.corners",
+        [](TuneConfig& c, const YAML::Node& n) { c.options.ensemble.corners = ToBool(n); });
   s.Add("threads", [](TuneConfig& c, const YAML::Node& n) {
     const long v = ToInteger(n);
     if (v < 0 || v > 1024) throw ValueError("must be a whole number in [0, 1024] (0 = all cores) " + Got(n));
@@ -202,10 +214,21 @@ nlohmann::json EnsembleToJson(const EnsembleSpec& e) {
 namespace {
 
 nlohmann::json PlatformToJson(const PlatformParams& p) {
-  return {{"r", p.r},         {"b", p.b},         {"d", p.d},         {"m_c", p.m_c},   {"m_w", p.m_w},
-          {"I_zzc", p.I_zzc}, {"I_zzw", p.I_zzw}, {"I_yy", p.I_yy},   {"a", p.a},       {"F_v", p.F_v},
-          {"F_s", p.F_s},     {"tau_offset", p.tau_offset}, {"coulomb_width", p.coulomb_width},
-          {"base_inertia", p.has_base_inertia ? nlohmann::json{p.base_h11, p.base_h12, p.base_mca} : nlohmann::json(nullptr)}};
+  return {{"r", p.r},
+          {"b", p.b},
+          {"d", p.d},
+          {"m_c", p.m_c},
+          {"m_w", p.m_w},
+          {"I_zzc", p.I_zzc},
+          {"I_zzw", p.I_zzw},
+          {"I_yy", p.I_yy},
+          {"a", p.a},
+          {"F_v", p.F_v},
+          {"F_s", p.F_s},
+          {"tau_offset", p.tau_offset},
+          {"coulomb_width", p.coulomb_width},
+          {"base_inertia", p.has_base_inertia ? nlohmann::json{p.base_h11, p.base_h12, p.base_mca}
+                                              : nlohmann::json(nullptr)}};
 }
 
 }  // namespace
@@ -216,21 +239,39 @@ nlohmann::json ScenarioToJson(const Scenario& s) {
   j["plant"] = PlatformToJson(s.plant);
   j["nominal"] = PlatformToJson(s.nominal);
   const auto& c = s.controller;
-  j["controller"] = {{"type", ToString(c.type)}, {"lambda", c.lambda}, {"gamma", c.gamma}, {"epsilon", c.epsilon},
-                     {"k_init", c.k_init}, {"k_min", c.k_min}, {"k_max", c.k_max}, {"k", c.k},
-                     {"switching", ToString(c.switching)}, {"width", c.width},
+  j["controller"] = {{"type", ToString(c.type)},
+                     {"lambda", c.lambda},
+                     {"gamma", c.gamma},
+                     {"epsilon", c.epsilon},
+                     {"k_init", c.k_init},
+                     {"k_min", c.k_min},
+                     {"k_max", c.k_max},
+                     {"k", c.k},
+                     {"switching", ToString(c.switching)},
+                     {"width", c.width},
                      {"friction_compensation", c.friction_compensation}};
   const auto& t = s.trajectory;
-  j["trajectory"] = {{"type", ToString(t.type)}, {"amplitude", t.shape.amplitude}, {"period", t.shape.period},
-                     {"center", {t.shape.center[0], t.shape.center[1]}}, {"start_time", t.shape.start_time},
-                     {"waypoints", {t.t, t.x, t.y}}};
+  j["trajectory"] = {{"type", ToString(t.type)},         {"amplitude", t.shape.amplitude},
+                     {"period", t.shape.period},         {"center", {t.shape.center[0], t.shape.center[1]}},
+                     {"start_time", t.shape.start_time}, {"waypoints", {t.t, t.x, t.y}}};
   const auto& sim = s.simulation;
-  j["simulation"] = {{"duration", sim.duration}, {"control_period", sim.control_period}, {"substeps", sim.substeps},
-                     {"torque_limit", std::isfinite(sim.torque_limit) ? nlohmann::json(sim.torque_limit) : nlohmann::json("none")},
-                     {"delay", sim.delay}, {"divergence_bound", sim.divergence_bound}, {"speed_bound", sim.speed_bound},
-                     {"noise", {{"seed", sim.noise.seed}, {"position", sim.noise.position}, {"heading", sim.noise.heading},
-                                {"wheel_angle", sim.noise.wheel_angle}, {"wheel_speed", sim.noise.wheel_speed}}}};
-  j["initial"] = {{"x", s.initial.x}, {"y", s.initial.y}, {"phi", s.initial.phi},
+  j["simulation"] = {{"duration", sim.duration},
+                     {"control_period", sim.control_period},
+                     {"substeps", sim.substeps},
+                     {"torque_limit", std::isfinite(sim.torque_limit) ? nlohmann::json(sim.torque_limit)
+                                                                      : nlohmann::json("none")},
+                     {"delay", sim.delay},
+                     {"divergence_bound", sim.divergence_bound},
+                     {"speed_bound", sim.speed_bound},
+                     {"noise",
+                      {{"seed", sim.noise.seed},
+                       {"position", sim.noise.position},
+                       {"heading", sim.noise.heading},
+                       {"wheel_angle", sim.noise.wheel_angle},
+                       {"wheel_speed", sim.noise.wheel_speed}}}};
+  j["initial"] = {{"x", s.initial.x},
+                  {"y", s.initial.y},
+                  {"phi", s.initial.phi},
                   {"omega", {s.initial.omega[0], s.initial.omega[1]}}};
   j["metrics"] = {{"convergence_tolerance", s.metrics.convergence_tolerance},
                   {"reaching_tolerance", s.metrics.reaching_tolerance}};
@@ -242,21 +283,28 @@ nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& o) {
   auto bound = [](const Bound& b) {
     return b.fixed ? nlohmann::json{{"fixed", b.value}} : nlohmann::json{{"range", {b.lo, b.hi}}};
   };
-  auto pair = [&](const std::array<Bound, 2>& b) { return nlohmann::json::array({bound(b[0]), bound(b[1])}); };
+  auto pair = [&](const std::array<Bound, 2>& b) {
+    return nlohmann::json::array({bound(b[0]), bound(b[1])});
+  };
   const auto& sp = o.space;
   nlohmann::json j;
-  j["variables"] = {{"lambda", pair(sp.lambda)}, {"gamma", pair(sp.gamma)}, {"epsilon", pair(sp.epsilon)},
-                    {"k_min", pair(sp.k_min)},   {"k_max", pair(sp.k_max)}, {"k_init", pair(sp.k_init)},
-                    {"width", bound(sp.width)},  {"shared_epsilon", sp.shared_epsilon}, {"gain_gap", sp.gain_gap}};
+  j["variables"] = {{"lambda", pair(sp.lambda)},   {"gamma", pair(sp.gamma)},
+                    {"epsilon", pair(sp.epsilon)}, {"k_min", pair(sp.k_min)},
+                    {"k_max", pair(sp.k_max)},     {"k_init", pair(sp.k_init)},
+                    {"width", bound(sp.width)},    {"shared_epsilon", sp.shared_epsilon},
+                    {"gain_gap", sp.gain_gap}};
   j["switching"] = ToString(sp.switching);
   j["controller_type"] = ToString(sp.type);
   auto limit = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("none"); };
-  j["objective"] = {{"spec", o.objective.Text()}, {"divergence_penalty", o.objective.divergence_penalty},
+  j["objective"] = {{"spec", o.objective.Text()},
+                    {"divergence_penalty", o.objective.divergence_penalty},
                     {"torque_peak_max", limit(o.objective.torque_peak_max)},
                     {"convergence_time_max", limit(o.objective.convergence_time_max)},
                     {"constraint_penalty", o.objective.constraint_penalty}};
-  j["search"] = {{"algorithm", o.search.algorithm}, {"local_algorithm", o.search.local_algorithm},
-                 {"global_share", o.search.global_share}, {"budget", o.search.budget},
+  j["search"] = {{"algorithm", o.search.algorithm},
+                 {"local_algorithm", o.search.local_algorithm},
+                 {"global_share", o.search.global_share},
+                 {"budget", o.search.budget},
                  {"seed", o.search.seed}};  // max_time changes no evaluation, so it is not part of the job
   j["ensemble"] = EnsembleToJson(o.ensemble);
   return j;

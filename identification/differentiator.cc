@@ -33,12 +33,13 @@ Eigen::VectorXd Weights(int window, int order, double at, int deriv) {
   return P.row(deriv).transpose();
 }
 
-std::vector<double> Apply(const std::vector<double>& y, const DifferentiatorOptions& o, int deriv, double scale) {
+std::vector<double> Apply(const std::vector<double>& y, const DifferentiatorOptions& o, int deriv,
+                          double scale) {
   if (std::string m = o.Validate(); !m.empty()) throw std::invalid_argument("differentiator." + m);
   const int n = static_cast<int>(y.size());
   if (n < o.window)
-    throw std::invalid_argument("differentiator.window: " + std::to_string(o.window) + " samples is more than the " +
-                                std::to_string(n) + " in the log");
+    throw std::invalid_argument("differentiator.window: " + std::to_string(o.window) +
+                                " samples is more than the " + std::to_string(n) + " in the log");
   const int half = o.window / 2;
   std::vector<double> out(static_cast<std::size_t>(n));
   const Eigen::VectorXd centre = Weights(o.window, o.order, half, deriv);
@@ -61,10 +62,13 @@ std::vector<double> Apply(const std::vector<double>& y, const DifferentiatorOpti
 
 }  // namespace
 
-std::vector<double> SmoothDerivative(const std::vector<double>& y, double dt, const DifferentiatorOptions& o) {
+std::vector<double> SmoothDerivative(const std::vector<double>& y, double dt,
+                                     const DifferentiatorOptions& o) {
   return Apply(y, o, 1, 1.0 / dt);
 }
 
-std::vector<double> SmoothValue(const std::vector<double>& y, const DifferentiatorOptions& o) { return Apply(y, o, 0, 1.0); }
+std::vector<double> SmoothValue(const std::vector<double>& y, const DifferentiatorOptions& o) {
+  return Apply(y, o, 0, 1.0);
+}
 
 }  // namespace asmc::ident

@@ -16,7 +16,8 @@ struct DifferentiatorOptions {
 };
 
 /// dy/dt of uniformly sampled y with period dt. Needs y.size() >= window.
-std::vector<double> SmoothDerivative(const std::vector<double>& y, double dt, const DifferentiatorOptions& options);
+std::vector<double> SmoothDerivative(const std::vector<double>& y, double dt,
+                                     const DifferentiatorOptions& options);
 /// The smoothed y itself (same fit, value instead of slope).
 std::vector<double> SmoothValue(const std::vector<double>& y, const DifferentiatorOptions& options);
 

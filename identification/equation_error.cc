@@ -19,7 +19,8 @@ struct EquationErrorResidual {
     T cor[2];
     CoriolisTorque(m, w, cor);
     for (int i = 0; i < 2; ++i) {
-      const T inertial = i == 0 ? m.h11 * omega_dot[0] + m.h12 * omega_dot[1] : m.h12 * omega_dot[0] + m.h11 * omega_dot[1];
+      const T inertial =
+          i == 0 ? m.h11 * omega_dot[0] + m.h12 * omega_dot[1] : m.h12 * omega_dot[0] + m.h11 * omega_dot[1];
       residual[i] = (inertial + cor[i] + FrictionTorque(m, i, w[i]) - tau[i]) * inv_scale;
     }
     return true;
@@ -38,15 +39,15 @@ void AddEquationError(ceres::Problem& problem, double* theta, const std::vector<
   for (std::size_t f = 0; f < logs.size(); ++f) {
     const WheelLog& log = logs[f];
     for (std::size_t k = 0; k < log.size(); ++k) {
-      auto* cost = new ceres::AutoDiffCostFunction<EquationErrorResidual, 2, kThetaSize>(new EquationErrorResidual{
-          {log.omega[0][k], log.omega[1][k]},
-          {omega_dot[f][0][k], omega_dot[f][1][k]},
-          {log.tau[0][k], log.tau[1][k]},
-          o.mode,
-          o.r,
-          o.b,
-          o.coulomb_width,
-          1.0 / scale});
+      auto* cost = new ceres::AutoDiffCostFunction<EquationErrorResidual, 2, kThetaSize>(
+          new EquationErrorResidual{{log.omega[0][k], log.omega[1][k]},
+                                    {omega_dot[f][0][k], omega_dot[f][1][k]},
+                                    {log.tau[0][k], log.tau[1][k]},
+                                    o.mode,
+                                    o.r,
+                                    o.b,
+                                    o.coulomb_width,
+                                    1.0 / scale});
       set.data.push_back(problem.AddResidualBlock(cost, loss, theta));
       set.data_residuals += 2;
     }

@@ -1,5 +1,7 @@
 #include "identification/identify.h"
 
+#include <glog/logging.h>
+
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
@@ -8,8 +10,6 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
-
-#include <glog/logging.h>
 
 #include "identification/residuals.h"
 
@@ -54,8 +54,10 @@ WheelLog WheelLog::Slice(std::size_t begin, std::size_t end) const {
 
 std::string IdentOptions::Validate() const {
   std::ostringstream os;
-  if (!(r > 0.0 && std::isfinite(r))) os << "r: must be a finite number > 0 (got " << r << ")";
-  else if (!(b > 0.0 && std::isfinite(b))) os << "b: must be a finite number > 0 (got " << b << ")";
+  if (!(r > 0.0 && std::isfinite(r)))
+    os << "r: must be a finite number > 0 (got " << r << ")";
+  else if (!(b > 0.0 && std::isfinite(b)))
+    os << "b: must be a finite number > 0 (got " << b << ")";
   else if (!(coulomb_width > 0.0 && std::isfinite(coulomb_width)))
     os << "coulomb_width: must be a finite number > 0 (got " << coulomb_width << ")";
   else if (!(segment_length > 0.0 && std::isfinite(segment_length)))
@@ -68,15 +70,20 @@ std::string IdentOptions::Validate() const {
     os << "loss_scale: must be a finite number > 0 (got " << loss_scale << ")";
   else if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
     os << "rank_tolerance: must be in (0, 1) (got " << rank_tolerance << ")";
-  else if (max_iterations < 1) os << "max_iterations: must be at least 1 (got " << max_iterations << ")";
-  else if (std::string m = differentiator.Validate(); !m.empty()) os << "differentiator." << m;
+  else if (max_iterations < 1)
+    os << "max_iterations: must be at least 1 (got " << max_iterations << ")";
+  else if (std::string m = differentiator.Validate(); !m.empty())
+    os << "differentiator." << m;
   if (!os.str().empty()) return os.str();
   for (int p = 0; p < kParamCount; ++p) {
     const ParamSpec& s = params[p];
-    if (!std::isfinite(s.value)) os << kParamNames[p] << ": the value must be finite";
-    else if (s.lo > s.hi) os << kParamNames[p] << ": lower bound " << s.lo << " is above upper bound " << s.hi;
+    if (!std::isfinite(s.value))
+      os << kParamNames[p] << ": the value must be finite";
+    else if (s.lo > s.hi)
+      os << kParamNames[p] << ": lower bound " << s.lo << " is above upper bound " << s.hi;
     else if (!s.fixed && (s.value < s.lo || s.value > s.hi))
-      os << kParamNames[p] << ": start value " << s.value << " is outside its bounds [" << s.lo << ", " << s.hi << "]";
+      os << kParamNames[p] << ": start value " << s.value << " is outside its bounds [" << s.lo << ", "
+         << s.hi << "]";
     else if (s.has_prior && !(s.prior_sd > 0.0 && std::isfinite(s.prior_sd) && std::isfinite(s.prior_mean)))
       os << kParamNames[p] << ": a prior needs a finite mean and a standard deviation > 0";
     if (!os.str().empty()) return os.str();
@@ -151,8 +158,9 @@ std::vector<int> FreeParams(const IdentOptions& o) {
 }
 
 std::unique_ptr<Fit> Assemble(Method method, const std::vector<WheelLog>& logs,
-                              const std::vector<std::array<std::vector<double>, 2>>& omega_dot, const IdentOptions& o,
-                              const std::array<double, kParamCount>& start, double scale, bool with_priors) {
+                              const std::vector<std::array<std::vector<double>, 2>>& omega_dot,
+                              const IdentOptions& o, const std::array<double, kParamCount>& start,
+                              double scale, bool with_priors) {
   auto fit = std::make_unique<Fit>();
   fit->theta = start;
   fit->scale = scale;
@@ -172,10 +180,13 @@ std::unique_ptr<Fit> Assemble(Method method, const std::vector<WheelLog>& logs,
   std::vector<int> fixed;
   for (int p = 0; p < kParamCount; ++p)
     if (std::find(fit->free.begin(), fit->free.end(), p) == fit->free.end()) fixed.push_back(p);
-  if (!fixed.empty()) fit->problem.SetManifold(fit->theta.data(), new ceres::SubsetManifold(kThetaSize, fixed));
+  if (!fixed.empty())
+    fit->problem.SetManifold(fit->theta.data(), new ceres::SubsetManifold(kThetaSize, fixed));
   for (int p : fit->free) {
-    if (std::isfinite(o.params[p].lo)) fit->problem.SetParameterLowerBound(fit->theta.data(), p, o.params[p].lo);
-    if (std::isfinite(o.params[p].hi)) fit->problem.SetParameterUpperBound(fit->theta.data(), p, o.params[p].hi);
+    if (std::isfinite(o.params[p].lo))
+      fit->problem.SetParameterLowerBound(fit->theta.data(), p, o.params[p].lo);
+    if (std::isfinite(o.params[p].hi))
+      fit->problem.SetParameterUpperBound(fit->theta.data(), p, o.params[p].hi);
   }
   return fit;
 }
@@ -189,7 +200,8 @@ void Solve(Fit& fit, Method method, const IdentOptions& o) {
   (void)quiet;
   ceres::Solver::Options so;
   so.max_num_iterations = o.max_iterations;
-  so.linear_solver_type = method == Method::kEquationError ? ceres::DENSE_NORMAL_CHOLESKY : ceres::SPARSE_NORMAL_CHOLESKY;
+  so.linear_solver_type =
+      method == Method::kEquationError ? ceres::DENSE_NORMAL_CHOLESKY : ceres::SPARSE_NORMAL_CHOLESKY;
   so.function_tolerance = 1e-14;
   so.gradient_tolerance = 1e-14;
   so.parameter_tolerance = 1e-13;
@@ -198,12 +210,13 @@ void Solve(Fit& fit, Method method, const IdentOptions& o) {
   so.minimizer_progress_to_stdout = false;
   ceres::Solve(so, &fit.problem, &fit.summary);
   if (fit.summary.termination_type == ceres::FAILURE || !std::isfinite(fit.summary.final_cost)) {
-    throw FitError(std::string(method == Method::kEquationError ? "equation error" : "output error") +
-                   " failed: " + fit.summary.message +
-                   (method == Method::kOutputError
-                        ? " (the simulated speeds diverge from the start values: bound H_sum and H_diff away from 0, "
-                          "raise --substeps, or widen --coulomb-width)"
-                        : ""));
+    throw FitError(
+        std::string(method == Method::kEquationError ? "equation error" : "output error") +
+        " failed: " + fit.summary.message +
+        (method == Method::kOutputError
+             ? " (the simulated speeds diverge from the start values: bound H_sum and H_diff away from 0, "
+               "raise --substeps, or widen --coulomb-width)"
+             : ""));
   }
 }
 
@@ -232,7 +245,8 @@ Eigen::MatrixXd ReducedInformation(Fit& fit) {
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(crs.values.size());
   for (int row = 0; row < crs.num_rows; ++row)
-    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) trip.emplace_back(row, crs.cols[k], crs.values[k]);
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k)
+      trip.emplace_back(row, crs.cols[k], crs.values[k]);
   Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
   J.setFromTriplets(trip.begin(), trip.end());
   const Eigen::SparseMatrix<double> M = (J.transpose() * J).pruned();
@@ -278,12 +292,14 @@ Identifiability Analyse(const Eigen::MatrixXd& info, const std::vector<int>& fre
   // Normalise columns so singular values compare directions, not units.
   Eigen::MatrixXd Sn(live.size(), live.size());
   for (std::size_t a = 0; a < live.size(); ++a)
-    for (std::size_t b = 0; b < live.size(); ++b) Sn(a, b) = info(live[a], live[b]) / (d[live[a]] * d[live[b]]);
+    for (std::size_t b = 0; b < live.size(); ++b)
+      Sn(a, b) = info(live[a], live[b]) / (d[live[a]] * d[live[b]]);
   if (!live.empty()) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Sn);
     const Eigen::VectorXd lam = eig.eigenvalues();  // ascending
     const double lmax = std::max(lam.maxCoeff(), 1e-300);
-    for (int k = static_cast<int>(lam.size()) - 1; k >= 0; --k) id.singular_values.push_back(std::sqrt(std::max(0.0, lam[k])));
+    for (int k = static_cast<int>(lam.size()) - 1; k >= 0; --k)
+      id.singular_values.push_back(std::sqrt(std::max(0.0, lam[k])));
     for (int k = 0; k < lam.size(); ++k) {
       if (std::sqrt(std::max(0.0, lam[k]) / lmax) >= tol) break;
       id.deficient = true;
@@ -296,8 +312,9 @@ Identifiability Analyse(const Eigen::MatrixXd& info, const std::vector<int>& fre
         names += (names.empty() ? "" : ", ") + std::string(kParamNames[free[live[a]]]);
         ++count;
       }
-      id.problems.push_back(count == 1 ? names + " has no effect on the data"
-                                       : names + " cannot be told apart (the data fix only a combination of them)");
+      id.problems.push_back(count == 1
+                                ? names + " has no effect on the data"
+                                : names + " cannot be told apart (the data fix only a combination of them)");
     }
     const double smin = id.singular_values.back();
     id.condition = smin > 0.0 ? id.singular_values.front() / smin : std::numeric_limits<double>::infinity();
@@ -314,11 +331,13 @@ std::string Join(const std::vector<std::string>& v, const std::string& sep) {
 /// Solves one method: unscaled pass, then (with priors) a pass with the data
 /// scaled by its estimated noise so priors weigh in the right units.
 std::unique_ptr<Fit> FitMethod(Method method, const std::vector<WheelLog>& logs,
-                               const std::vector<std::array<std::vector<double>, 2>>& omega_dot, const IdentOptions& o,
-                               const std::array<double, kParamCount>& start, double* sigma) {
+                               const std::vector<std::array<std::vector<double>, 2>>& omega_dot,
+                               const IdentOptions& o, const std::array<double, kParamCount>& start,
+                               double* sigma) {
   auto fit = Assemble(method, logs, omega_dot, o, start, 1.0, false);
   Solve(*fit, method, o);
-  const long dof = std::max(1L, fit->set.data_residuals - static_cast<long>(fit->free.size()) - Nuisance(*fit));
+  const long dof =
+      std::max(1L, fit->set.data_residuals - static_cast<long>(fit->free.size()) - Nuisance(*fit));
   *sigma = std::sqrt(DataSquares(*fit) / static_cast<double>(dof));
   bool any_prior = false;
   for (int p : fit->free) any_prior = any_prior || o.params[p].has_prior;
@@ -326,7 +345,8 @@ std::unique_ptr<Fit> FitMethod(Method method, const std::vector<WheelLog>& logs,
   const double scale = *sigma > 0.0 ? *sigma : 1.0;
   auto scaled = Assemble(method, logs, omega_dot, o, fit->theta, scale, true);
   // Keep the segment starts of the first pass.
-  for (std::size_t k = 0; k < scaled->states.size() && k < fit->states.size(); ++k) scaled->states[k] = fit->states[k];
+  for (std::size_t k = 0; k < scaled->states.size() && k < fit->states.size(); ++k)
+    scaled->states[k] = fit->states[k];
   Solve(*scaled, method, o);
   *sigma = std::sqrt(DataSquares(*scaled) / static_cast<double>(dof));
   return scaled;
@@ -361,7 +381,8 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
 
   std::vector<std::array<std::vector<double>, 2>> omega_dot(logs.size());
   for (std::size_t f = 0; f < logs.size(); ++f)
-    for (int i = 0; i < 2; ++i) omega_dot[f][i] = SmoothDerivative(logs[f].omega[i], logs[f].dt, o.differentiator);
+    for (int i = 0; i < 2; ++i)
+      omega_dot[f][i] = SmoothDerivative(logs[f].omega[i], logs[f].dt, o.differentiator);
 
   // Excitation: can the data determine the base parameters at all? In the
   // base parametrisation this fit is also the equation-error estimate.
@@ -378,7 +399,8 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
     };
     std::array<double, kParamCount> base_start = start;
     if (o.mode == Parametrisation::kPhysical) {
-      const WheelModel<double> m = ModelFromTheta(start.data(), Parametrisation::kPhysical, o.r, o.b, o.coulomb_width);
+      const WheelModel<double> m =
+          ModelFromTheta(start.data(), Parametrisation::kPhysical, o.r, o.b, o.coulomb_width);
       base_start[kHsum] = m.h11 + m.h12;
       base_start[kHdiff] = m.h11 - m.h12;
       base_start[kMca] = m.mca;
@@ -388,7 +410,8 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
       base.params[kMca].fixed = !any_free({kA});
       base.params[kHsum].lo = base.params[kHdiff].lo = 1e-9;
       base.params[kMca].lo = -std::numeric_limits<double>::infinity();
-      base.params[kHsum].hi = base.params[kHdiff].hi = base.params[kMca].hi = std::numeric_limits<double>::infinity();
+      base.params[kHsum].hi = base.params[kHdiff].hi = base.params[kMca].hi =
+          std::numeric_limits<double>::infinity();
     }
     for (int p : {kHsum, kHdiff, kMca}) base.params[p].value = base_start[p];
     const auto t0 = Clock::now();
@@ -435,13 +458,15 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
     fit = FitMethod(Method::kOutputError, logs, omega_dot, oe, oe_start, &sigma);
     double dt = 0.0;
     for (const auto& log : logs) dt = std::max(dt, log.dt);
-    result.substeps = std::max(oe.substeps, StableSubsteps(fit->theta, o.mode, o.r, o.b, o.coulomb_width, dt));
+    result.substeps =
+        std::max(oe.substeps, StableSubsteps(fit->theta, o.mode, o.r, o.b, o.coulomb_width, dt));
   }
   result.solve_time_s = o.method == Method::kEquationError ? result.ee_time_s : Seconds(t0);
   result.theta = fit->theta;
   result.sigma = sigma;
   result.data_residuals = fit->set.data_residuals;
-  result.residual_rms = std::sqrt(DataSquares(*fit) / static_cast<double>(std::max(1L, fit->set.data_residuals)));
+  result.residual_rms =
+      std::sqrt(DataSquares(*fit) / static_cast<double>(std::max(1L, fit->set.data_residuals)));
   result.iterations = static_cast<int>(fit->summary.iterations.size());
   result.solver_report = fit->summary.BriefReport();
 
@@ -453,8 +478,10 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
   for (const auto& p : id.problems) result.notes.push_back(p + ".");
   if (id.deficient) {
     result.notes.push_back(
-        "The problem is rank deficient: the values above are one of many that fit equally well, and no covariance "
-        "is given. Fix some of these parameters or give them priors (wheel signals determine only the entries of H "
+        "The problem is rank deficient: the values above are one of many that fit equally well, and no "
+        "covariance "
+        "is given. Fix some of these parameters or give them priors (wheel signals determine only the "
+        "entries of H "
         "among the inertias).");
     return result;
   }
@@ -467,7 +494,8 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
   co.min_reciprocal_condition_number = 1e-14;
   co.num_threads = std::max(1, o.threads);
   ceres::Covariance cov(co);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{fit->theta.data(), fit->theta.data()}};
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {fit->theta.data(), fit->theta.data()}};
   const int nf = static_cast<int>(fit->free.size());
   if (cov.Compute(blocks, &fit->problem)) {
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(nf, nf);
@@ -479,15 +507,18 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
     }
   }
   if (!result.has_covariance) {
-    result.notes.push_back("Ceres could not compute the covariance (numerically singular); no standard errors.");
+    result.notes.push_back(
+        "Ceres could not compute the covariance (numerically singular); no standard errors.");
     return result;
   }
   result.std_error.resize(static_cast<std::size_t>(nf));
   result.correlation = Eigen::MatrixXd::Identity(nf, nf);
-  for (int a = 0; a < nf; ++a) result.std_error[static_cast<std::size_t>(a)] = std::sqrt(std::max(0.0, result.covariance(a, a)));
+  for (int a = 0; a < nf; ++a)
+    result.std_error[static_cast<std::size_t>(a)] = std::sqrt(std::max(0.0, result.covariance(a, a)));
   for (int a = 0; a < nf; ++a)
     for (int b = 0; b < nf; ++b) {
-      const double den = result.std_error[static_cast<std::size_t>(a)] * result.std_error[static_cast<std::size_t>(b)];
+      const double den =
+          result.std_error[static_cast<std::size_t>(a)] * result.std_error[static_cast<std::size_t>(b)];
       result.correlation(a, b) = den > 0.0 ? result.covariance(a, b) / den : (a == b ? 1.0 : 0.0);
     }
   for (int a = 0; a < nf; ++a) {
@@ -513,8 +544,9 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
       if (std::abs(result.correlation(a, b)) > 0.95) {
         std::ostringstream os;
         os.precision(3);
-        os << kParamNames[fit->free[static_cast<std::size_t>(a)]] << " and " << kParamNames[fit->free[static_cast<std::size_t>(b)]]
-           << " are strongly correlated (" << result.correlation(a, b) << "): the data mostly fix a combination.";
+        os << kParamNames[fit->free[static_cast<std::size_t>(a)]] << " and "
+           << kParamNames[fit->free[static_cast<std::size_t>(b)]] << " are strongly correlated ("
+           << result.correlation(a, b) << "): the data mostly fix a combination.";
         result.notes.push_back(os.str());
       }
     }

@@ -38,13 +38,13 @@ struct IdentOptions {
   double r = 0.1, b = 0.15;                   ///< known geometry [m]
   double coulomb_width = 0.01;                ///< tanh smoothing of Coulomb friction in the fit [rad/s]
   Method method = Method::kBoth;
-  DifferentiatorOptions differentiator;       ///< equation error's omega_dot
-  double segment_length = 2.0;                ///< output error: shooting segment [s] (at least 10 samples)
-  int substeps = 0;                           ///< output error: least RK4 steps per sample (0 = 1); more as stability needs
-  double continuity_weight = 1.0;             ///< output error: weight of segment-end continuity
+  DifferentiatorOptions differentiator;  ///< equation error's omega_dot
+  double segment_length = 2.0;           ///< output error: shooting segment [s] (at least 10 samples)
+  int substeps = 0;  ///< output error: least RK4 steps per sample (0 = 1); more as stability needs
+  double continuity_weight = 1.0;  ///< output error: weight of segment-end continuity
   Loss loss = Loss::kNone;
-  double loss_scale = 1.0;                    ///< in residual units (N m for equation error, rad/s for output error)
-  double rank_tolerance = 1e-7;               ///< relative singular value below which a direction is unidentifiable
+  double loss_scale = 1.0;       ///< in residual units (N m for equation error, rad/s for output error)
+  double rank_tolerance = 1e-7;  ///< relative singular value below which a direction is unidentifiable
   int max_iterations = 200;
   int threads = 1;
   std::string Validate() const;
@@ -80,16 +80,16 @@ struct IdentResult {
   Method method = Method::kBoth;
   Parametrisation mode = Parametrisation::kBase;
   std::array<double, kParamCount> theta{};
-  std::vector<int> free;  ///< indices of the free parameters
+  std::vector<int> free;                ///< indices of the free parameters
   std::vector<double> singular_values;  ///< normalised reduced Jacobian, descending
   double condition_number = 0.0;
   bool rank_deficient = false;
   std::vector<std::string> notes;  ///< identifiability notes, one sentence each
   bool has_covariance = false;
-  Eigen::MatrixXd covariance;   ///< free x free
+  Eigen::MatrixXd covariance;     ///< free x free
   std::vector<double> std_error;  ///< per free parameter
   Eigen::MatrixXd correlation;
-  double sigma = 0.0;             ///< residual standard deviation (N m or rad/s)
+  double sigma = 0.0;  ///< residual standard deviation (N m or rad/s)
   double residual_rms = 0.0;
   long data_residuals = 0;
   int iterations = 0;

@@ -111,7 +111,8 @@ struct SegmentResidual {
   bool operator()(const T* theta, const T* w0, const T* w_next, T* residual) const {
     T w[2];
     Simulate(theta, w0, residual, w);
-    for (int i = 0; i < 2; ++i) residual[2 * count + i] = T(continuity_weight * inv_scale) * (w[i] - w_next[i]);
+    for (int i = 0; i < 2; ++i)
+      residual[2 * count + i] = T(continuity_weight * inv_scale) * (w[i] - w_next[i]);
     return Finite(residual, 2 * count + 2);
   }
 };
@@ -156,14 +157,35 @@ void AddOutputError(ceres::Problem& problem, double* theta, const std::vector<Wh
       double* w0 = states[first_state + j].data();
       const int residuals = static_cast<int>(2 * (end - begin) + (link ? 2 : 0));
       if (link) {
-        SegmentResidual<true> f{&log, begin, end - begin, o.mode, o.r, o.b, o.coulomb_width, o.substeps,
-                                1.0 / scale, o.continuity_weight, o.loss, o.loss_scale / scale};
+        SegmentResidual<true> f{&log,
+                                begin,
+                                end - begin,
+                                o.mode,
+                                o.r,
+                                o.b,
+                                o.coulomb_width,
+                                o.substeps,
+                                1.0 / scale,
+                                o.continuity_weight,
+                                o.loss,
+                                o.loss_scale / scale};
         auto* cost = new ceres::AutoDiffCostFunction<SegmentResidual<true>, ceres::DYNAMIC, kThetaSize, 2, 2>(
             new SegmentResidual<true>(f), residuals);
-        set.data.push_back(problem.AddResidualBlock(cost, nullptr, theta, w0, states[first_state + j + 1].data()));
+        set.data.push_back(
+            problem.AddResidualBlock(cost, nullptr, theta, w0, states[first_state + j + 1].data()));
       } else {
-        SegmentResidual<false> f{&log, begin, end - begin, o.mode, o.r, o.b, o.coulomb_width, o.substeps,
-                                 1.0 / scale, o.continuity_weight, o.loss, o.loss_scale / scale};
+        SegmentResidual<false> f{&log,
+                                 begin,
+                                 end - begin,
+                                 o.mode,
+                                 o.r,
+                                 o.b,
+                                 o.coulomb_width,
+                                 o.substeps,
+                                 1.0 / scale,
+                                 o.continuity_weight,
+                                 o.loss,
+                                 o.loss_scale / scale};
         auto* cost = new ceres::AutoDiffCostFunction<SegmentResidual<false>, ceres::DYNAMIC, kThetaSize, 2>(
             new SegmentResidual<false>(f), residuals);
         set.data.push_back(problem.AddResidualBlock(cost, nullptr, theta, w0));
@@ -187,7 +209,8 @@ FitReport SimulateFit(const WheelLog& log, const std::array<double, kParamCount>
   for (int i = 0; i < 2; ++i)
     for (double v : log.omega[i]) scale = std::max(scale, std::abs(v));
   const std::size_t restart =
-      horizon > 0.0 ? std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(horizon / log.dt))) : n + 1;
+      horizon > 0.0 ? std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(horizon / log.dt)))
+                    : n + 1;
   for (std::size_t k = 0; k < n; ++k) {
     if (k > 0 && k % restart == 0 && !fit.diverged)
       for (int i = 0; i < 2; ++i) w[i] = log.omega[i][k];
@@ -196,7 +219,8 @@ FitReport SimulateFit(const WheelLog& log, const std::array<double, kParamCount>
     if (!fit.diverged) {
       for (int s = 0; s < substeps; ++s) WheelRk4(m, w, tau, h);
       // A model whose free run leaves every measured speed far behind has diverged.
-      if (!std::isfinite(w[0]) || !std::isfinite(w[1]) || std::max(std::abs(w[0]), std::abs(w[1])) > 1e3 * scale) {
+      if (!std::isfinite(w[0]) || !std::isfinite(w[1]) ||
+          std::max(std::abs(w[0]), std::abs(w[1])) > 1e3 * scale) {
         fit.diverged = true;
         w[0] = w[1] = 0.0;
       }

@@ -16,8 +16,9 @@ bool UsedBy(Parametrisation mode, int p) {
 
 std::array<double, kParamCount> ThetaOf(const PlatformParams& p) {
   const WheelInertia<double> h = ReducedInertia(p);
-  return {h.h11 + h.h12, h.h11 - h.h12, h.mca, p.m_c, p.I_zzc, p.I_yy, p.m_w, p.I_zzw, p.a,
-          p.F_v[0], p.F_v[1], p.F_s[0], p.F_s[1], p.tau_offset[0], p.tau_offset[1]};
+  return {h.h11 + h.h12,  h.h11 - h.h12, h.mca,    p.m_c,    p.I_zzc,  p.I_yy,   p.m_w,
+          p.I_zzw,        p.a,           p.F_v[0], p.F_v[1], p.F_s[0], p.F_s[1], p.tau_offset[0],
+          p.tau_offset[1]};
 }
 
 }  // namespace asmc::ident

@@ -21,20 +21,32 @@
 namespace asmc::ident {
 
 enum Param : int {
-  kHsum = 0, kHdiff, kMca,                 // base
-  kMc, kIzzc, kIyy, kMw, kIzzw, kA,        // physical
-  kFv1, kFv2, kFs1, kFs2, kOff1, kOff2,    // friction and offsets
+  kHsum = 0,
+  kHdiff,
+  kMca,  // base
+  kMc,
+  kIzzc,
+  kIyy,
+  kMw,
+  kIzzw,
+  kA,  // physical
+  kFv1,
+  kFv2,
+  kFs1,
+  kFs2,
+  kOff1,
+  kOff2,  // friction and offsets
   kParamCount
 };
 inline constexpr int kThetaSize = kParamCount;
 
 /// Names as they appear in params.json, --fix/--prior/--bound and messages.
 inline constexpr const char* kParamNames[kParamCount] = {
-    "H_sum", "H_diff", "mca", "m_c", "I_zzc", "I_yy", "m_w", "I_zzw", "a",
-    "F_v1", "F_v2", "F_s1", "F_s2", "tau_offset1", "tau_offset2"};
-inline constexpr const char* kParamUnits[kParamCount] = {
-    "kg m^2", "kg m^2", "kg m", "kg", "kg m^2", "kg m^2", "kg", "kg m^2", "m",
-    "N m s/rad", "N m s/rad", "N m", "N m", "N m", "N m"};
+    "H_sum", "H_diff", "mca",  "m_c",  "I_zzc", "I_yy",        "m_w",        "I_zzw",
+    "a",     "F_v1",   "F_v2", "F_s1", "F_s2",  "tau_offset1", "tau_offset2"};
+inline constexpr const char* kParamUnits[kParamCount] = {"kg m^2",    "kg m^2", "kg m",   "kg",  "kg m^2",
+                                                         "kg m^2",    "kg",     "kg m^2", "m",   "N m s/rad",
+                                                         "N m s/rad", "N m",    "N m",    "N m", "N m"};
 /// -1 when the name is not a parameter.
 int ParamIndex(const std::string& name);
 
@@ -63,7 +75,8 @@ WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, dou
     mca = theta[kMca];
   } else {
     const T m = theta[kMc] + T(2.0) * theta[kMw];
-    const T I = theta[kIzzc] + theta[kMc] * theta[kA] * theta[kA] + T(2.0 * b * b) * theta[kMw] + T(2.0) * theta[kIzzw];
+    const T I = theta[kIzzc] + theta[kMc] * theta[kA] * theta[kA] + T(2.0 * b * b) * theta[kMw] +
+                T(2.0) * theta[kIzzw];
     const T trans = m * T(r * r / 4.0);
     const T rot = I * T(c * c);
     h11 = trans + rot + theta[kIyy];

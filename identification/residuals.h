@@ -22,8 +22,8 @@ struct ResidualSet {
 /// Equation error: per sample and wheel, (H omega_dot + C + tau_f - tau) / scale.
 /// omega_dot[f][i] is the smoothed derivative of file f, wheel i.
 void AddEquationError(ceres::Problem& problem, double* theta, const std::vector<WheelLog>& logs,
-                      const std::vector<std::array<std::vector<double>, 2>>& omega_dot, const IdentOptions& options,
-                      double scale, ResidualSet& set);
+                      const std::vector<std::array<std::vector<double>, 2>>& omega_dot,
+                      const IdentOptions& options, double scale, ResidualSet& set);
 
 /// Output error by multiple shooting: per segment, the simulated minus the
 /// measured speeds (robustified per sample when a loss is set), and the

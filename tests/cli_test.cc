@@ -198,11 +198,13 @@ constexpr const char* kShort = "--set simulation.duration=3";
 
 TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
   const std::string g = (dir_ / "g.json").string(), ck = (dir_ / "ck.json").string();
-  Result r = Run(std::string("tune ") + kShort + " --budget 8 --ensemble 2 --seed 4 --out " + g + " --checkpoint " + ck);
+  Result r = Run(std::string("tune ") + kShort + " --budget 8 --ensemble 2 --seed 4 --out " + g +
+                 " --checkpoint " + ck);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(Slurp(g));
-  for (const char* key : {"lambda", "gamma", "epsilon", "k_min", "k_max", "k_init", "switching", "width", "objective",
-                          "ensemble", "seed", "algorithm", "evaluations", "wall_time_s", "version"})
+  for (const char* key :
+       {"lambda", "gamma", "epsilon", "k_min", "k_max", "k_init", "switching", "width", "objective",
+        "ensemble", "seed", "algorithm", "evaluations", "wall_time_s", "version"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["evaluations"], 8);
   EXPECT_EQ(j["seed"], 4);
@@ -213,7 +215,8 @@ TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
   EXPECT_TRUE(fs::exists(ck));
 
   const std::string rep = (dir_ / "rep.json").string();
-  r = Run(std::string("validate ") + kShort + " --gains " + g + " --seed 9 --ensemble 5 --baseline scenario --out " + rep);
+  r = Run(std::string("validate ") + kShort + " --gains " + g +
+          " --seed 9 --ensemble 5 --baseline scenario --out " + rep);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto v = nlohmann::json::parse(Slurp(rep));
   EXPECT_EQ(v["gains"]["members"], 5);
@@ -228,8 +231,8 @@ TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
 
   // A checkpoint made for another scenario is refused, and nothing is written.
   const std::string other = (dir_ / "other.json").string();
-  r = Run(std::string("tune ") + kShort + " --budget 8 --ensemble 2 --seed 4 --scenario paper-circle --out " + other +
-          " --checkpoint " + ck + " --resume");
+  r = Run(std::string("tune ") + kShort + " --budget 8 --ensemble 2 --seed 4 --scenario paper-circle --out " +
+          other + " --checkpoint " + ck + " --resume");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("made for scenario 'paper-infinity'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(other));
@@ -238,8 +241,9 @@ TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
 TEST_F(CliTest, SigtermWritesBestGainsAndCheckpointThenExitsNonZero) {
   const std::string g = (dir_ / "g.json").string(), ck = (dir_ / "ck.json").string();
   const std::string code = (dir_ / "code.txt").string();
-  const std::string cmd = "sh -c '" + std::string(ASMC_BINARY) + " tune --budget 100000 --ensemble 2 --quiet --out " + g +
-                          " --checkpoint " + ck + " >/dev/null 2>&1 & pid=$!; sleep 2; kill -TERM $pid; wait $pid; echo $? > " +
+  const std::string cmd = "sh -c '" + std::string(ASMC_BINARY) +
+                          " tune --budget 100000 --ensemble 2 --quiet --out " + g + " --checkpoint " + ck +
+                          " >/dev/null 2>&1 & pid=$!; sleep 2; kill -TERM $pid; wait $pid; echo $? > " +
                           code + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(Slurp(code), "143\n");
@@ -254,8 +258,8 @@ class CliTuneBadInputTest : public CliTest, public ::testing::WithParamInterface
 TEST_P(CliTuneBadInputTest, OneLineNonZeroExitNothingWritten) {
   const BadInput& c = GetParam();
   std::vector<std::string> inputs;
-  std::string args = std::string("tune ") + kShort + " --out " + (dir_ / "g.json").string() + " --checkpoint " +
-                     (dir_ / "ck.json").string();
+  std::string args = std::string("tune ") + kShort + " --out " + (dir_ / "g.json").string() +
+                     " --checkpoint " + (dir_ / "ck.json").string();
   if (c.yaml) {
     const std::string path = Write("tune.yaml", c.yaml);
     inputs.push_back(path);
@@ -272,16 +276,23 @@ TEST_P(CliTuneBadInputTest, OneLineNonZeroExitNothingWritten) {
 INSTANTIATE_TEST_SUITE_P(
     Inputs, CliTuneBadInputTest,
     ::testing::Values(
-        BadInput{"LowerAboveUpper", "variables:\n  lambda: [3, 1]\n", "", "tune.yaml: variables.lambda1: lower bound 3 is above upper bound 1"},
-        BadInput{"UnknownAlgorithm", nullptr, "--algorithm GN_FOO", "--algorithm: search.algorithm: 'GN_FOO' is not an algorithm; valid: default, RANDOM, GN_DIRECT"},
+        BadInput{"LowerAboveUpper", "variables:\n  lambda: [3, 1]\n", "",
+                 "tune.yaml: variables.lambda1: lower bound 3 is above upper bound 1"},
+        BadInput{
+            "UnknownAlgorithm", nullptr, "--algorithm GN_FOO",
+            "--algorithm: search.algorithm: 'GN_FOO' is not an algorithm; valid: default, RANDOM, GN_DIRECT"},
         BadInput{"GradientAlgorithm", nullptr, "--algorithm LD_LBFGS", "needs gradients"},
         BadInput{"ZeroBudget", nullptr, "--budget 0", "--budget: must be at least 1 evaluation"},
         BadInput{"ZeroEnsemble", nullptr, "--ensemble 0", "--ensemble: must be at least 1 member"},
-        BadInput{"BadObjective", nullptr, "--objective cvar:2", "--objective: 'cvar:2': the cvar level must be in [0, 1)"},
-        BadInput{"UnknownObjective", nullptr, "--objective median", "--objective: unknown aggregate 'median'"},
-        BadInput{"UnknownConfigKey", "search:\n  budjet: 5\n", "", "unknown key 'search.budjet'; did you mean 'search.budget'?"},
+        BadInput{"BadObjective", nullptr, "--objective cvar:2",
+                 "--objective: 'cvar:2': the cvar level must be in [0, 1)"},
+        BadInput{"UnknownObjective", nullptr, "--objective median",
+                 "--objective: unknown aggregate 'median'"},
+        BadInput{"UnknownConfigKey", "search:\n  budjet: 5\n", "",
+                 "unknown key 'search.budjet'; did you mean 'search.budget'?"},
         BadInput{"MissingCheckpoint", nullptr, "--resume", "ck.json: cannot read checkpoint"},
-        BadInput{"BadScenarioForTune", nullptr, "--set plant.m_c=0", "--set: plant.m_c: must be a finite number > 0"}),
+        BadInput{"BadScenarioForTune", nullptr, "--set plant.m_c=0",
+                 "--set: plant.m_c: must be a finite number > 0"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 
@@ -290,8 +301,10 @@ INSTANTIATE_TEST_SUITE_P(
 // simulation and validation.
 TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   const std::string log = (dir_ / "log.csv").string(), params = (dir_ / "params.json").string();
-  Result r = Run("simulate --record-log " + log + " --set record.duration=20 --set record.sample_rate=200 "
-                 "--set record.speed_noise=0.01 --set record.encoder_counts=2048 --set plant.F_v=[0.4,0.6] --quiet");
+  Result r =
+      Run("simulate --record-log " + log +
+          " --set record.duration=20 --set record.sample_rate=200 "
+          "--set record.speed_noise=0.01 --set record.encoder_counts=2048 --set plant.F_v=[0.4,0.6] --quiet");
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream in(log);
   std::string header;
@@ -312,9 +325,11 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   r = Run("simulate --plant " + params + " --set simulation.duration=5 --metrics " + m);
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string rep = (dir_ / "rep.json").string();
-  r = Run("validate --plant " + params + " --set simulation.duration=3 --gains " + Write("g.json", R"({"lambda": [1, 1],
+  r = Run("validate --plant " + params + " --set simulation.duration=3 --gains " +
+          Write("g.json", R"({"lambda": [1, 1],
       "gamma": [3, 4], "epsilon": [0.02, 0.02], "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20],
-      "switching": "sat", "width": 0.05})") + " --seed 5 --ensemble 4 --out " + rep);
+      "switching": "sat", "width": 0.05})") +
+          " --seed 5 --ensemble 4 --out " + rep);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto v = nlohmann::json::parse(Slurp(rep));
   EXPECT_NE(v["ensemble"]["distribution"].get<std::string>().find("gaussian"), std::string::npos);
@@ -325,8 +340,8 @@ class CliIdentifyBadInputTest : public CliTest, public ::testing::WithParamInter
 TEST_P(CliIdentifyBadInputTest, OneLineNonZeroExitNothingWritten) {
   const BadInput& c = GetParam();
   const std::string log = Write("log.csv", c.yaml);
-  const Result r = Run("identify " + log + " --out " + (dir_ / "p.json").string() + " --plot " + (dir_ / "figs").string() +
-                       " " + c.args);
+  const Result r = Run("identify " + log + " --out " + (dir_ / "p.json").string() + " --plot " +
+                       (dir_ / "figs").string() + " " + c.args);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
@@ -344,13 +359,23 @@ const std::string kConstant = ConstantLog();
 INSTANTIATE_TEST_SUITE_P(
     Inputs, CliIdentifyBadInputTest,
     ::testing::Values(
-        BadInput{"MissingColumns", "time,curL,curR,velL,velR\n0,1,1,0.1,0.1\n", "", "missing columns t, omega1 (or theta1), tau1, omega2 (or theta2), tau2 (found: time, curL, curR, velL, velR"},
-        BadInput{"MapToAbsentColumn", "time,curL,curR,velL,velR\n0,1,1,0.1,0.1\n", "--columns t=time,tau1=curX", "the column map tau1=curX names no column of the file (found: time, curL, curR, velL, velR)"},
-        BadInput{"TimeNotIncreasing", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,1,1,1,1\n0.1,1,1,1,1\n", "", "line 4: time does not increase"},
-        BadInput{"NaNRow", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,nan,1,1,1\n", "", "line 3, column 'omega1': NaN"},
-        BadInput{"EmptyRow", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n,,,,\n", "", "line 3, column 't': not a number"},
-        BadInput{"FewerSamplesThanParameters", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,1,2,1,2\n0.2,2,2,2,2\n", "--window 3 --order 1 --holdout 0", "samples to fit, not more than the 6 free parameters"},
-        BadInput{"ConstantTorque", kConstant.c_str(), "--holdout 0", "the input does not excite every parameter: H_sum has no effect"}),
+        BadInput{"MissingColumns", "time,curL,curR,velL,velR\n0,1,1,0.1,0.1\n", "",
+                 "missing columns t, omega1 (or theta1), tau1, omega2 (or theta2), tau2 (found: time, curL, "
+                 "curR, velL, velR"},
+        BadInput{
+            "MapToAbsentColumn", "time,curL,curR,velL,velR\n0,1,1,0.1,0.1\n", "--columns t=time,tau1=curX",
+            "the column map tau1=curX names no column of the file (found: time, curL, curR, velL, velR)"},
+        BadInput{"TimeNotIncreasing", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,1,1,1,1\n0.1,1,1,1,1\n", "",
+                 "line 4: time does not increase"},
+        BadInput{"NaNRow", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,nan,1,1,1\n", "",
+                 "line 3, column 'omega1': NaN"},
+        BadInput{"EmptyRow", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n,,,,\n", "",
+                 "line 3, column 't': not a number"},
+        BadInput{"FewerSamplesThanParameters",
+                 "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,1,2,1,2\n0.2,2,2,2,2\n",
+                 "--window 3 --order 1 --holdout 0", "samples to fit, not more than the 6 free parameters"},
+        BadInput{"ConstantTorque", kConstant.c_str(), "--holdout 0",
+                 "the input does not excite every parameter: H_sum has no effect"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 

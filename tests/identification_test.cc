@@ -104,7 +104,8 @@ TEST(IdentifyTest, NoisyQuantisedLogWithinThreeStandardErrorsAndFivePercent) {
   const auto truth = ThetaOf(TruePlant());
   for (std::size_t a = 0; a < r.free.size(); ++a) {
     const int p = r.free[a];
-    EXPECT_LT(std::abs(r.theta[p] - truth[p]), 3.0 * r.std_error[a]) << kParamNames[p] << " se " << r.std_error[a];
+    EXPECT_LT(std::abs(r.theta[p] - truth[p]), 3.0 * r.std_error[a])
+        << kParamNames[p] << " se " << r.std_error[a];
     EXPECT_LT(std::abs(r.theta[p] - truth[p]), 0.05 * std::abs(truth[p])) << kParamNames[p];
     EXPECT_GT(r.std_error[a], 0.0);
   }
@@ -127,7 +128,8 @@ TEST(IdentifyTest, PhysicalWithEveryInertiaFreeIsReportedRankDeficient) {
   EXPECT_TRUE(r.rank_deficient);
   EXPECT_FALSE(r.has_covariance);
   bool named = false;
-  for (const auto& n : r.notes) named = named || (n.find("m_c") != std::string::npos && n.find("I_yy") != std::string::npos);
+  for (const auto& n : r.notes)
+    named = named || (n.find("m_c") != std::string::npos && n.find("I_yy") != std::string::npos);
   EXPECT_TRUE(named);
 
   // With I_yy fixed at its true value, m_c and I_zzc are determined.

@@ -23,8 +23,8 @@ namespace fs = std::filesystem;
 class LogIoTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("asmc_logio_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("asmc_logio_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -93,7 +93,8 @@ TEST_F(LogIoTest, SpeedsFromEncoderAnglesWhenNoSpeedColumns) {
   std::string text = "t,theta1,theta2,tau1,tau2\n";
   for (int k = 0; k < 100; ++k) {
     const double t = 0.01 * k;
-    text += std::to_string(t) + "," + std::to_string(3.0 * t + 0.5 * t * t) + "," + std::to_string(-2.0 * t) + ",1,1\n";
+    text += std::to_string(t) + "," + std::to_string(3.0 * t + 0.5 * t * t) + "," + std::to_string(-2.0 * t) +
+            ",1,1\n";
   }
   std::vector<std::string> notes;
   const ident::WheelLog log = ReadWheelLog(Write("angles.csv", text), LogReadOptions{}, &notes);
@@ -107,21 +108,27 @@ TEST_F(LogIoTest, SpeedsFromEncoderAnglesWhenNoSpeedColumns) {
 TEST_F(LogIoTest, BadLogsAreNamedWithTheirLineOrColumns) {
   LogReadOptions o;
   EXPECT_NE(ErrorOf(Write("cols.csv", "time,curL,curR\n0,1,1\n1,1,1\n"), o)
-                .find("missing columns t, omega1 (or theta1), tau1, omega2 (or theta2), tau2 (found: time, curL, curR"),
+                .find("missing columns t, omega1 (or theta1), tau1, omega2 (or theta2), tau2 (found: time, "
+                      "curL, curR"),
             std::string::npos);
   EXPECT_NE(ErrorOf(Write("back.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n1,0,0,0,0\n0.5,0,0,0,0\n"), o)
                 .find("back.csv: line 4: time does not increase"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Write("nan.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n1,nan,0,0,0\n"), o).find("nan.csv: line 3, column 'omega1'"),
+  EXPECT_NE(ErrorOf(Write("nan.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n1,nan,0,0,0\n"), o)
+                .find("nan.csv: line 3, column 'omega1'"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Write("empty.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n\n1,0,0,0,0\n"), o).find("empty.csv: line 3: empty row"),
+  EXPECT_NE(ErrorOf(Write("empty.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n\n1,0,0,0,0\n"), o)
+                .find("empty.csv: line 3: empty row"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Write("short.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n1,0,0\n"), o).find("line 3: 3 fields, the header has 5"),
+  EXPECT_NE(ErrorOf(Write("short.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n1,0,0\n"), o)
+                .find("line 3: 3 fields, the header has 5"),
             std::string::npos);
   o.columns = ParseColumnMap("tau1=curX", "--columns");
-  EXPECT_NE(ErrorOf(Write("map.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n1,0,0,0,0\n"), o)
-                .find("the column map tau1=curX names no column of the file (found: t, omega1, omega2, tau1, tau2)"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(Write("map.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,0,0\n1,0,0,0,0\n"), o)
+          .find(
+              "the column map tau1=curX names no column of the file (found: t, omega1, omega2, tau1, tau2)"),
+      std::string::npos);
   EXPECT_THROW(ParseColumnMap("torque=curR", "--columns"), InputError);
   EXPECT_THROW(ParseColumnMap("tau1", "--columns"), InputError);
   EXPECT_THROW(ParseCurrentToTorque("0.044:78.71:1.5:0.59", "--current-to-torque"), InputError);
@@ -152,7 +159,8 @@ TEST_F(LogIoTest, ParamsFileBecomesAPlantAndAGaussianEnsemble) {
   const auto members = DrawEnsemble(plant, spec);
   double mean = 0, var = 0;
   for (const auto& m : members) mean += (m.plant.base_h11 + m.plant.base_h12) / members.size();
-  for (const auto& m : members) var += std::pow(m.plant.base_h11 + m.plant.base_h12 - mean, 2) / members.size();
+  for (const auto& m : members)
+    var += std::pow(m.plant.base_h11 + m.plant.base_h12 - mean, 2) / members.size();
   EXPECT_NEAR(mean, 1.5, 0.01);
   EXPECT_NEAR(std::sqrt(var), 0.1, 0.01);
   for (const auto& m : members) {

@@ -79,7 +79,9 @@ TEST(SearchTest, ConstrainedAlgorithmHonoursTheConstraint) {
 }
 
 TEST(SearchTest, SameSeedSameRunDifferentSeedDifferentRun) {
-  auto f = [](const std::vector<double>& x) { return Unconstrained(std::sin(3 * x[0]) * std::cos(2 * x[1]) + 0.1 * x[0] * x[0]); };
+  auto f = [](const std::vector<double>& x) {
+    return Unconstrained(std::sin(3 * x[0]) * std::cos(2 * x[1]) + 0.1 * x[0] * x[0]);
+  };
   SearchOptions opt;
   opt.budget = 150;
   opt.algorithm = "GN_CRS2_LM";
@@ -94,7 +96,9 @@ TEST(SearchTest, SameSeedSameRunDifferentSeedDifferentRun) {
 }
 
 TEST(SearchTest, ReplayReproducesAndMismatchIsDetected) {
-  auto f = [](const std::vector<double>& x) { return Unconstrained(std::pow(x[0] - 0.7, 2) + std::abs(x[1] + 0.2)); };
+  auto f = [](const std::vector<double>& x) {
+    return Unconstrained(std::pow(x[0] - 0.7, 2) + std::abs(x[1] + 0.2));
+  };
   SearchOptions opt;
   opt.budget = 120;
   const SearchResult full = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f);
@@ -109,12 +113,13 @@ TEST(SearchTest, ReplayReproducesAndMismatchIsDetected) {
   EXPECT_TRUE(part.interrupted);
   EXPECT_EQ(part.evaluations, 40);
   int fresh = 0;
-  const SearchResult resumed = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(
-      [&](const std::vector<double>& x) {
-        ++fresh;
-        return f(x);
-      },
-      part.records);
+  const SearchResult resumed = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt)
+                                   .Run(
+                                       [&](const std::vector<double>& x) {
+                                         ++fresh;
+                                         return f(x);
+                                       },
+                                       part.records);
   EXPECT_EQ(resumed.replayed, 40);
   EXPECT_EQ(fresh, full.evaluations - 40);
   EXPECT_EQ(resumed.best_x, full.best_x);
@@ -136,7 +141,8 @@ TEST(SearchTest, BadOptions) {
   EXPECT_EQ(opt.Validate().rfind("budget:", 0), 0u);
   EXPECT_THROW(Search({}, {}, {}, 0, SearchOptions{}), std::invalid_argument);
   EXPECT_THROW(Search({1}, {0}, {0}, 0, SearchOptions{}), std::invalid_argument);
-  for (const char* a : {"GN_ISRES", "GN_DIRECT_L", "LN_COBYLA", "LN_SBPLX", "GN_CRS2_LM", "LN_BOBYQA", "GN_ESCH", "AUGLAG"})
+  for (const char* a :
+       {"GN_ISRES", "GN_DIRECT_L", "LN_COBYLA", "LN_SBPLX", "GN_CRS2_LM", "LN_BOBYQA", "GN_ESCH", "AUGLAG"})
     EXPECT_TRUE(CheckAlgorithm(a).empty()) << a;
 }
 
@@ -146,7 +152,8 @@ TEST(ParameterMapTest, DecodedGainsAlwaysKeepTheirOrdering) {
   std::uint64_t state = 5;
   for (int trial = 0; trial < 2000; ++trial) {
     std::vector<double> x(map.size());
-    for (std::size_t i = 0; i < x.size(); ++i) x[i] = map.lower()[i] + (map.upper()[i] - map.lower()[i]) * UniformUnit(state);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      x[i] = map.lower()[i] + (map.upper()[i] - map.lower()[i]) * UniformUnit(state);
     const ControllerConfig c = map.Decode(x, ControllerConfig{});
     for (int ch = 0; ch < 2; ++ch) {
       ASSERT_LE(c.k_min[ch] + space.gain_gap, c.k_max[ch] + 1e-12);
@@ -243,7 +250,8 @@ TEST(ObjectiveTest, SpecParsingAndErrors) {
   EXPECT_DOUBLE_EQ(s.weights[static_cast<int>(Metric::kChattering)], 0.01);
   EXPECT_DOUBLE_EQ(s.weights[static_cast<int>(Metric::kIse)], 10.0);  // untouched default
   EXPECT_EQ(ParseObjectiveSpec(s.Text()).Text(), s.Text());
-  for (const char* bad : {"", "median", "cvar:", "cvar:1.5", "quantile:x", "mean,foo=1", "mean,ise", "mean,ise=-1", "worst,ise=abc"})
+  for (const char* bad : {"", "median", "cvar:", "cvar:1.5", "quantile:x", "mean,foo=1", "mean,ise",
+                          "mean,ise=-1", "worst,ise=abc"})
     EXPECT_THROW(ParseObjectiveSpec(bad), std::invalid_argument) << bad;
 }
 
@@ -281,7 +289,9 @@ TEST(ValidationTest, FailureBoundMatchesTheBinomialTail) {
   // k = 3: P[Bin(500, eps) <= 3] = beta at the bound.
   const double e3 = FailureProbabilityBound(500, 3, 1e-3);
   double cdf = 0;
-  for (int i = 0; i <= 3; ++i) cdf += std::exp(std::lgamma(501) - std::lgamma(i + 1) - std::lgamma(501 - i) + i * std::log(e3) + (500 - i) * std::log1p(-e3));
+  for (int i = 0; i <= 3; ++i)
+    cdf += std::exp(std::lgamma(501) - std::lgamma(i + 1) - std::lgamma(501 - i) + i * std::log(e3) +
+                    (500 - i) * std::log1p(-e3));
   EXPECT_NEAR(cdf, 1e-3, 1e-8);
   EXPECT_GT(e3, e0 * 200 / 500);
   EXPECT_EQ(FailureProbabilityBound(10, 10, 1e-3), 1.0);

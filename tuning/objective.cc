@@ -39,14 +39,15 @@ std::string ObjectiveSpec::Validate() const {
   std::ostringstream os;
   for (int j = 0; j < kMetricCount; ++j) {
     if (!(std::isfinite(weights[j]) && weights[j] >= 0.0)) {
-      os << "objective.weights." << kMetricNames[j] << ": must be a finite number >= 0 (got " << weights[j] << ")";
+      os << "objective.weights." << kMetricNames[j] << ": must be a finite number >= 0 (got " << weights[j]
+         << ")";
       return os.str();
     }
   }
   if ((aggregate == Aggregate::kCvar && !(level >= 0.0 && level < 1.0)) ||
       (aggregate == Aggregate::kQuantile && !(level >= 0.0 && level <= 1.0))) {
-    os << "objective.aggregate: level must be in " << (aggregate == Aggregate::kCvar ? "[0, 1)" : "[0, 1]") << " (got "
-       << level << ")";
+    os << "objective.aggregate: level must be in " << (aggregate == Aggregate::kCvar ? "[0, 1)" : "[0, 1]")
+       << " (got " << level << ")";
     return os.str();
   }
   if (!(std::isfinite(divergence_penalty) && divergence_penalty > 0.0))
@@ -108,7 +109,8 @@ double ParseNumber(const std::string& text, const std::string& what) {
 
 ObjectiveSpec ParseObjectiveSpec(const std::string& text, const ObjectiveSpec& base) {
   const std::string allowed =
-      "expected AGG[,metric=weight]... with AGG one of mean, cvar:ALPHA (0 <= ALPHA < 1), quantile:Q (0 <= Q <= 1), "
+      "expected AGG[,metric=weight]... with AGG one of mean, cvar:ALPHA (0 <= ALPHA < 1), quantile:Q (0 <= Q "
+      "<= 1), "
       "worst, and metric one of tail_rms, tail_max, ise, iae, effort, torque_rms, torque_peak, chattering, "
       "convergence, reaching";
   ObjectiveSpec spec = base;
@@ -136,10 +138,12 @@ ObjectiveSpec ParseObjectiveSpec(const std::string& text, const ObjectiveSpec& b
   }
   for (std::size_t k = 1; k < parts.size(); ++k) {
     const std::size_t eq = parts[k].find('=');
-    if (eq == std::string::npos) throw std::invalid_argument("'" + parts[k] + "' is not metric=weight; " + allowed);
+    if (eq == std::string::npos)
+      throw std::invalid_argument("'" + parts[k] + "' is not metric=weight; " + allowed);
     const std::string name = parts[k].substr(0, eq);
     const auto it = std::find(std::begin(kMetricNames), std::end(kMetricNames), name);
-    if (it == std::end(kMetricNames)) throw std::invalid_argument("unknown metric '" + name + "'; " + allowed);
+    if (it == std::end(kMetricNames))
+      throw std::invalid_argument("unknown metric '" + name + "'; " + allowed);
     const double w = ParseNumber(parts[k].substr(eq + 1), "weight of " + name);
     if (w < 0.0) throw std::invalid_argument("weight of " + name + " must be >= 0");
     spec.weights[static_cast<std::size_t>(it - std::begin(kMetricNames))] = w;
@@ -173,7 +177,8 @@ double AggregateCosts(const ObjectiveSpec& spec, std::vector<double> costs) {
     case Aggregate::kCvar: {
       // Mean of the worst (1 - alpha) share, at least one member.
       std::sort(costs.begin(), costs.end(), std::greater<>());
-      const auto k = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil((1.0 - spec.level) * n - 1e-9)));
+      const auto k =
+          std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil((1.0 - spec.level) * n - 1e-9)));
       double s = 0.0;
       for (std::size_t i = 0; i < k; ++i) s += costs[i];
       return s / static_cast<double>(k);
@@ -198,14 +203,17 @@ Score ScoreEnsemble(const ObjectiveSpec& spec, const std::vector<RunMetrics>& me
   for (const RunMetrics& m : members) {
     costs.push_back(MemberCost(spec, m));
     s.diverged += m.diverged ? 1 : 0;
-    for (int j = 0; j < kMetricCount; ++j) s.mean[j] += MetricValue(m, static_cast<Metric>(j)) / members.size();
+    for (int j = 0; j < kMetricCount; ++j)
+      s.mean[j] += MetricValue(m, static_cast<Metric>(j)) / members.size();
     worst_peak = std::max(worst_peak, m.diverged ? 2.0 * spec.torque_peak_max : m.torque_peak);
-    worst_conv = std::max(worst_conv, m.diverged || !m.converged ? 2.0 * spec.convergence_time_max : m.convergence_time);
+    worst_conv = std::max(worst_conv,
+                          m.diverged || !m.converged ? 2.0 * spec.convergence_time_max : m.convergence_time);
   }
   for (int j = 0; j < kMetricCount; ++j) s.contribution[j] = spec.weights[j] * s.mean[j];
   s.cost = AggregateCosts(spec, costs);
   if (std::isfinite(spec.torque_peak_max)) s.constraints.push_back(worst_peak / spec.torque_peak_max - 1.0);
-  if (std::isfinite(spec.convergence_time_max)) s.constraints.push_back(worst_conv / spec.convergence_time_max - 1.0);
+  if (std::isfinite(spec.convergence_time_max))
+    s.constraints.push_back(worst_conv / spec.convergence_time_max - 1.0);
   s.penalised = s.cost;
   for (double g : s.constraints) s.penalised += spec.constraint_penalty * std::max(0.0, g);
   return s;

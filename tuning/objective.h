@@ -13,12 +13,26 @@
 namespace asmc::tuning {
 
 /// Metrics a weight can be put on, in the order of kMetricNames.
-enum class Metric { kTailRms, kTailMax, kIse, kIae, kEffort, kTorqueRms, kTorquePeak, kChattering, kConvergence, kReaching, kCount };
+enum class Metric {
+  kTailRms,
+  kTailMax,
+  kIse,
+  kIae,
+  kEffort,
+  kTorqueRms,
+  kTorquePeak,
+  kChattering,
+  kConvergence,
+  kReaching,
+  kCount
+};
 inline constexpr int kMetricCount = static_cast<int>(Metric::kCount);
 /// Spec names and units of the metrics.
 inline constexpr const char* kMetricNames[kMetricCount] = {
-    "tail_rms", "tail_max", "ise", "iae", "effort", "torque_rms", "torque_peak", "chattering", "convergence", "reaching"};
-inline constexpr const char* kMetricUnits[kMetricCount] = {"m", "m", "m^2 s", "m s", "N^2 m^2 s", "N m", "N m", "N m/s", "s", "s"};
+    "tail_rms",   "tail_max",    "ise",        "iae",         "effort",
+    "torque_rms", "torque_peak", "chattering", "convergence", "reaching"};
+inline constexpr const char* kMetricUnits[kMetricCount] = {"m",   "m",   "m^2 s", "m s", "N^2 m^2 s",
+                                                           "N m", "N m", "N m/s", "s",   "s"};
 double MetricValue(const RunMetrics& m, Metric which);
 
 enum class Aggregate { kMean, kCvar, kQuantile, kWorst };
@@ -32,9 +46,10 @@ struct ObjectiveSpec {
   double level = 0.0;                 ///< ALPHA of cvar, Q of quantile
   double divergence_penalty = 1.0e4;  ///< cost of a diverged member (scaled up the earlier it diverged)
   /// Hard limits (infinity = none): worst member's value must not exceed them.
-  double torque_peak_max = std::numeric_limits<double>::infinity();        ///< [N m]
-  double convergence_time_max = std::numeric_limits<double>::infinity();   ///< [s]
-  double constraint_penalty = 1.0e3;  ///< cost per unit relative violation when the algorithm takes no constraints
+  double torque_peak_max = std::numeric_limits<double>::infinity();       ///< [N m]
+  double convergence_time_max = std::numeric_limits<double>::infinity();  ///< [s]
+  double constraint_penalty =
+      1.0e3;  ///< cost per unit relative violation when the algorithm takes no constraints
 
   std::string Validate() const;
   /// "mean", "cvar:0.9", ... (the aggregate part of a spec).
@@ -56,10 +71,10 @@ double AggregateCosts(const ObjectiveSpec& spec, std::vector<double> costs);
 
 /// The score of one candidate on the ensemble.
 struct Score {
-  double cost = 0.0;                      ///< aggregated member costs (before constraint penalties)
-  double penalised = 0.0;                 ///< cost plus penalties for violated limits
-  std::vector<double> constraints;        ///< relative violations g <= 0 means satisfied
-  std::array<double, kMetricCount> mean{};  ///< ensemble mean of each metric
+  double cost = 0.0;                                ///< aggregated member costs (before constraint penalties)
+  double penalised = 0.0;                           ///< cost plus penalties for violated limits
+  std::vector<double> constraints;                  ///< relative violations g <= 0 means satisfied
+  std::array<double, kMetricCount> mean{};          ///< ensemble mean of each metric
   std::array<double, kMetricCount> contribution{};  ///< weight x mean, per metric
   int diverged = 0;
 };

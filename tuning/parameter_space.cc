@@ -8,7 +8,9 @@
 namespace asmc::tuning {
 namespace {
 
-std::string Name(const char* base, int ch) { return ch < 0 ? base : std::string(base) + std::to_string(ch + 1); }
+std::string Name(const char* base, int ch) {
+  return ch < 0 ? base : std::string(base) + std::to_string(ch + 1);
+}
 
 std::string CheckBound(const Bound& b, const std::string& name, bool positive) {
   std::ostringstream os;
@@ -23,7 +25,8 @@ std::string CheckBound(const Bound& b, const std::string& name, bool positive) {
   } else if (b.lo > b.hi) {
     os << "variables." << name << ": lower bound " << b.lo << " is above upper bound " << b.hi;
   } else if (positive ? b.lo <= 0.0 : b.lo < 0.0) {
-    os << "variables." << name << ": lower bound must be " << (positive ? "> 0" : ">= 0") << " (got " << b.lo << ")";
+    os << "variables." << name << ": lower bound must be " << (positive ? "> 0" : ">= 0") << " (got " << b.lo
+       << ")";
   }
   return os.str();
 }
@@ -43,15 +46,17 @@ std::string TuningSpace::Validate() const {
     std::ostringstream os;
     if (Hi(k_min[i]) + gain_gap > Hi(k_max[i])) {
       os << "variables." << Name("k_max", i) << ": upper bound " << Hi(k_max[i])
-         << " must be at least the k_min upper bound plus the gap (" << Hi(k_min[i]) << " + " << gain_gap << ")";
+         << " must be at least the k_min upper bound plus the gap (" << Hi(k_min[i]) << " + " << gain_gap
+         << ")";
       return os.str();
     }
     if (k_init[i].fixed) {
       const double v = k_init[i].value;
       if (!std::isfinite(v) || v < Hi(k_min[i]) || v > std::max(Lo(k_max[i]), Lo(k_min[i]) + gain_gap)) {
-        os << "variables." << Name("k_init", i) << ": a fixed k_init must lie in [k_min upper bound, k_max lower bound] = ["
-           << Hi(k_min[i]) << ", " << std::max(Lo(k_max[i]), Lo(k_min[i]) + gain_gap) << "] so the ordering holds (got "
-           << v << ")";
+        os << "variables." << Name("k_init", i)
+           << ": a fixed k_init must lie in [k_min upper bound, k_max lower bound] = [" << Hi(k_min[i])
+           << ", " << std::max(Lo(k_max[i]), Lo(k_min[i]) + gain_gap) << "] so the ordering holds (got " << v
+           << ")";
         return os.str();
       }
     }
@@ -66,7 +71,8 @@ std::string TuningSpace::Validate() const {
   if (shared_epsilon && (epsilon[0].fixed != epsilon[1].fixed || epsilon[0].lo != epsilon[1].lo ||
                          epsilon[0].hi != epsilon[1].hi || epsilon[0].value != epsilon[1].value))
     return "variables.epsilon: a shared epsilon needs the same bounds on both channels";
-  if (type == ControllerType::kSmc) return "controller_type: tuning needs an adaptive controller (asmc or asmc-projected)";
+  if (type == ControllerType::kSmc)
+    return "controller_type: tuning needs an adaptive controller (asmc or asmc-projected)";
   return {};
 }
 
@@ -87,9 +93,11 @@ ParameterMap::ParameterMap(const TuningSpace& space) : space_(space) {
     for (int i = 0; i < 2; ++i) add(Kind::kEpsilon, i, space.epsilon[i], true, Name("epsilon", i));
   for (int i = 0; i < 2; ++i) add(Kind::kKmin, i, space.k_min[i], false, Name("k_min", i));
   for (int i = 0; i < 2; ++i)
-    if (!space.k_max[i].fixed) add(Kind::kKmaxFraction, i, Bound::Range(0.0, 1.0), false, Name("k_max", i) + "_fraction");
+    if (!space.k_max[i].fixed)
+      add(Kind::kKmaxFraction, i, Bound::Range(0.0, 1.0), false, Name("k_max", i) + "_fraction");
   for (int i = 0; i < 2; ++i)
-    if (!space.k_init[i].fixed) add(Kind::kKinitFraction, i, Bound::Range(0.0, 1.0), false, Name("k_init", i) + "_fraction");
+    if (!space.k_init[i].fixed)
+      add(Kind::kKinitFraction, i, Bound::Range(0.0, 1.0), false, Name("k_init", i) + "_fraction");
   if (space.switching != Switching::kSign) add(Kind::kWidth, -1, space.width, true, "width");
 }
 

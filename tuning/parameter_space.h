@@ -28,11 +28,11 @@ struct Bound {
 /// The tunable variables, per channel (index 0, 1), with defaults that suit
 /// the MODEL.md platform (units as in ControllerConfig).
 struct TuningSpace {
-  std::array<Bound, 2> lambda{Bound::Range(0.2, 5.0), Bound::Range(0.2, 5.0)};      ///< [1/s]
-  std::array<Bound, 2> gamma{Bound::Range(0.0, 50.0), Bound::Range(0.0, 50.0)};     ///< [1/m]
+  std::array<Bound, 2> lambda{Bound::Range(0.2, 5.0), Bound::Range(0.2, 5.0)};       ///< [1/s]
+  std::array<Bound, 2> gamma{Bound::Range(0.0, 50.0), Bound::Range(0.0, 50.0)};      ///< [1/m]
   std::array<Bound, 2> epsilon{Bound::Range(0.002, 0.1), Bound::Range(0.002, 0.1)};  ///< [m/s]
-  std::array<Bound, 2> k_min{Bound::Range(1.0, 40.0), Bound::Range(1.0, 40.0)};     ///< [m/s^2]
-  std::array<Bound, 2> k_max{Bound::Range(2.0, 60.0), Bound::Range(2.0, 60.0)};     ///< [m/s^2]
+  std::array<Bound, 2> k_min{Bound::Range(1.0, 40.0), Bound::Range(1.0, 40.0)};      ///< [m/s^2]
+  std::array<Bound, 2> k_max{Bound::Range(2.0, 60.0), Bound::Range(2.0, 60.0)};      ///< [m/s^2]
   /// k_init ranges over [K_min, K_max] of each candidate unless fixed;
   /// its lo/hi are not used.
   std::array<Bound, 2> k_init{Bound::Range(0.0, 0.0), Bound::Range(0.0, 0.0)};

@@ -48,21 +48,23 @@ std::string CheckAlgorithm(const std::string& name) {
   std::string list;
   for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
   const bool gradient = name.rfind("LD_", 0) == 0 || name.rfind("GD_", 0) == 0;
-  return "'" + name + "' is not " + (gradient ? "usable (it needs gradients, which a simulation does not give)" : "an algorithm") +
+  return "'" + name + "' is not " +
+         (gradient ? "usable (it needs gradients, which a simulation does not give)" : "an algorithm") +
          "; valid: " + list;
 }
 
 bool TakesConstraints(const std::string& n) {
-  return n == "GN_ISRES" || n == "LN_COBYLA" || n == "GN_ORIG_DIRECT" || n == "GN_ORIG_DIRECT_L" || n == "GN_AGS" ||
-         n == "AUGLAG" || n == "LN_AUGLAG" || n == "AUGLAG_EQ" || n == "LN_AUGLAG_EQ";
+  return n == "GN_ISRES" || n == "LN_COBYLA" || n == "GN_ORIG_DIRECT" || n == "GN_ORIG_DIRECT_L" ||
+         n == "GN_AGS" || n == "AUGLAG" || n == "LN_AUGLAG" || n == "AUGLAG_EQ" || n == "LN_AUGLAG_EQ";
 }
 
 std::string SearchOptions::Validate() const {
   std::ostringstream os;
   if (std::string m = CheckAlgorithm(algorithm); !m.empty()) return "algorithm: " + m;
-  if (std::string m = CheckAlgorithm(local_algorithm); !m.empty() || IsGlobal(local_algorithm) ||
-                                                       local_algorithm == "default" || local_algorithm == "RANDOM")
-    return "local_algorithm: must be a local derivative-free NLopt algorithm (LN_*), got '" + local_algorithm + "'";
+  if (std::string m = CheckAlgorithm(local_algorithm);
+      !m.empty() || IsGlobal(local_algorithm) || local_algorithm == "default" || local_algorithm == "RANDOM")
+    return "local_algorithm: must be a local derivative-free NLopt algorithm (LN_*), got '" +
+           local_algorithm + "'";
   if (budget < 1) {
     os << "budget: must be at least 1 evaluation (got " << budget << ")";
     return os.str();
@@ -78,8 +80,8 @@ std::string SearchOptions::Validate() const {
   return {};
 }
 
-Search::Search(std::vector<double> lower, std::vector<double> upper, std::vector<double> x0, int constraint_count,
-               SearchOptions options)
+Search::Search(std::vector<double> lower, std::vector<double> upper, std::vector<double> x0,
+               int constraint_count, SearchOptions options)
     : lower_(std::move(lower)),
       upper_(std::move(upper)),
       x0_(std::move(x0)),
@@ -95,7 +97,8 @@ Search::Search(std::vector<double> lower, std::vector<double> upper, std::vector
   }
 }
 
-SearchResult Search::Run(const EvaluateFn& evaluate, const std::vector<EvalRecord>& replay, double time_offset) {
+SearchResult Search::Run(const EvaluateFn& evaluate, const std::vector<EvalRecord>& replay,
+                         double time_offset) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   auto elapsed = [&]() { return time_offset + std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -208,7 +211,8 @@ SearchResult Search::Run(const EvaluateFn& evaluate, const std::vector<EvalRecor
       if (name == "RANDOM") {
         std::vector<double> x(n);
         while (result.evaluations < cap) {
-          for (std::size_t i = 0; i < n; ++i) x[i] = lower_[i] + (upper_[i] - lower_[i]) * UniformUnit(random_state);
+          for (std::size_t i = 0; i < n; ++i)
+            x[i] = lower_[i] + (upper_[i] - lower_[i]) * UniformUnit(random_state);
           run_one(x);
         }
         continue;
@@ -220,7 +224,8 @@ SearchResult Search::Run(const EvaluateFn& evaluate, const std::vector<EvalRecor
       if (name == "GN_CRS2_LM" || name == "GN_ISRES" || name == "GN_ESCH") {
         // The default population (10 (n + 1) for CRS2, 20 (n + 1) for ISRES)
         // would spend a small budget on the initial sample alone.
-        const int pop = std::clamp((cap - result.evaluations) / 3, static_cast<int>(n) + 2, 10 * (static_cast<int>(n) + 1));
+        const int pop = std::clamp((cap - result.evaluations) / 3, static_cast<int>(n) + 2,
+                                   10 * (static_cast<int>(n) + 1));
         opt.set_population(static_cast<unsigned>(pop));
       }
       stage_constrained = TakesConstraints(name) && constraint_count_ > 0;
@@ -263,7 +268,8 @@ SearchResult Search::Run(const EvaluateFn& evaluate, const std::vector<EvalRecor
   switch (stop) {
     case Stop::kNone:
     case Stop::kBudget:
-      result.stop_reason = result.evaluations >= options_.budget ? "evaluation budget spent" : "algorithms converged";
+      result.stop_reason =
+          result.evaluations >= options_.budget ? "evaluation budget spent" : "algorithms converged";
       break;
     case Stop::kTime:
       result.stop_reason = "wall-time budget spent";

@@ -13,8 +13,8 @@ namespace asmc::tuning {
 
 /// What one evaluation of a decision vector returns.
 struct Evaluation {
-  double cost = 0.0;       ///< objective without constraint penalties
-  double penalised = 0.0;  ///< cost plus penalties for violated constraints
+  double cost = 0.0;                ///< objective without constraint penalties
+  double penalised = 0.0;           ///< cost plus penalties for violated constraints
   std::vector<double> constraints;  ///< g_i(x) <= 0 when satisfied
 };
 using EvaluateFn = std::function<Evaluation(const std::vector<double>& x)>;
@@ -74,7 +74,8 @@ class Search {
   /// the same problem and options: they are returned instead of evaluated,
   /// which reproduces that run exactly, then the search goes on. Throws
   /// std::runtime_error if the replay does not match this run.
-  SearchResult Run(const EvaluateFn& evaluate, const std::vector<EvalRecord>& replay = {}, double time_offset = 0.0);
+  SearchResult Run(const EvaluateFn& evaluate, const std::vector<EvalRecord>& replay = {},
+                   double time_offset = 0.0);
 
  private:
   std::vector<double> lower_, upper_, x0_;

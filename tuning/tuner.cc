@@ -32,15 +32,16 @@ std::string TuneSummary::Report() const {
                 best_score.penalised, start_score.penalised, search.evaluations, search.replayed,
                 search.stop_reason.c_str());
   os << line;
-  std::snprintf(line, sizeof line, "  speed:        %.1f evaluations/s, %.3g simulated steps/s (%d members each)\n",
+  std::snprintf(line, sizeof line,
+                "  speed:        %.1f evaluations/s, %.3g simulated steps/s (%d members each)\n",
                 EvaluationsPerSecond(), StepsPerSecond(), members);
   os << line;
   std::snprintf(line, sizeof line,
                 "  gains:        lambda [%.4g, %.4g], gamma [%.4g, %.4g], epsilon [%.4g, %.4g]\n"
                 "                k_min [%.4g, %.4g], k_max [%.4g, %.4g], k_init [%.4g, %.4g], %s",
-                best.lambda[0], best.lambda[1], best.gamma[0], best.gamma[1], best.epsilon[0], best.epsilon[1],
-                best.k_min[0], best.k_min[1], best.k_max[0], best.k_max[1], best.k_init[0], best.k_init[1],
-                ToString(best.switching));
+                best.lambda[0], best.lambda[1], best.gamma[0], best.gamma[1], best.epsilon[0],
+                best.epsilon[1], best.k_min[0], best.k_min[1], best.k_max[0], best.k_max[1], best.k_init[0],
+                best.k_init[1], ToString(best.switching));
   os << line;
   if (best.switching != Switching::kSign) {
     std::snprintf(line, sizeof line, " width %.4g", best.width);
@@ -75,7 +76,8 @@ TuneSummary Tuner::Run(const std::vector<EvalRecord>& replay, double time_offset
   summary.members = static_cast<int>(members_.size());
   steps_ = 0;
   double fresh_time = 0.0;
-  Search search(map_.lower(), map_.upper(), StartPoint(), options_.objective.ConstraintCount(), options_.search);
+  Search search(map_.lower(), map_.upper(), StartPoint(), options_.objective.ConstraintCount(),
+                options_.search);
   search.on_evaluation = on_evaluation;
   search.stop_flag = stop_flag;
   summary.search = search.Run(

@@ -26,9 +26,9 @@ struct TuneOptions {
 };
 
 struct TuneSummary {
-  ControllerConfig best;     ///< the tuned controller
-  Score best_score;          ///< its score on the tuning ensemble
-  Score start_score;         ///< the score of the starting point (the scenario's gains)
+  ControllerConfig best;  ///< the tuned controller
+  Score best_score;       ///< its score on the tuning ensemble
+  Score start_score;      ///< the score of the starting point (the scenario's gains)
   SearchResult search;
   std::vector<std::string> variable_names;
   long long simulated_steps = 0;  ///< control steps simulated by fresh evaluations

@@ -58,7 +58,7 @@ double FailureProbabilityBound(int n, int k, double beta) {
   if (n <= 0) return 1.0;
   if (k >= n) return 1.0;
   if (k == 0) return -std::expm1(std::log(beta) / n);  // 1 - beta^(1/n)
-  double lo = 0.0, hi = 1.0;  // the CDF falls as p grows
+  double lo = 0.0, hi = 1.0;                           // the CDF falls as p grows
   for (int it = 0; it < 200; ++it) {
     const double mid = 0.5 * (lo + hi);
     if (BinomialCdf(n, k, mid) > beta)
@@ -70,8 +70,8 @@ double FailureProbabilityBound(int n, int k, double beta) {
 }
 
 ValidationReport ValidateController(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                    const ObjectiveSpec& objective, const FailureCriteria& criteria, int threads,
-                                    double beta) {
+                                    const ObjectiveSpec& objective, const FailureCriteria& criteria,
+                                    int threads, double beta) {
   ValidationReport r;
   r.beta = beta;
   r.runs = EvaluateEnsemble(scenario, members, threads);

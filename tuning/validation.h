@@ -17,8 +17,8 @@ namespace asmc::tuning {
 /// A member fails when it diverges, its tail max error exceeds the
 /// tolerance, or its peak torque exceeds the limit.
 struct FailureCriteria {
-  double tail_tolerance = 0.01;                                     ///< [m]
-  double torque_limit = std::numeric_limits<double>::infinity();    ///< [N m]
+  double tail_tolerance = 0.01;                                   ///< [m]
+  double torque_limit = std::numeric_limits<double>::infinity();  ///< [N m]
   bool Fails(const RunMetrics& m) const;
   std::string Validate() const;
 };
@@ -49,7 +49,7 @@ struct ValidationReport {
 };
 
 ValidationReport ValidateController(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                    const ObjectiveSpec& objective, const FailureCriteria& criteria, int threads,
-                                    double beta = 1e-3);
+                                    const ObjectiveSpec& objective, const FailureCriteria& criteria,
+                                    int threads, double beta = 1e-3);
 
 }  // namespace asmc::tuning
