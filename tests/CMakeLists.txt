@@ -14,6 +14,8 @@ asmc_test(dynamics_test LABEL core LIBS asmc::core)
 asmc_test(trajectory_test LABEL core LIBS asmc::core)
 asmc_test(controller_test LABEL core LIBS asmc::core)
 asmc_test(simulator_test LABEL core LIBS asmc::core)
+# Its counting operator new/delete pair malloc/free; GCC cannot see that.
+target_compile_options(simulator_test PRIVATE -Wno-mismatched-new-delete)
 asmc_test(ensemble_test LABEL core LIBS asmc::core)
 asmc_test(paper_scenarios_test LABEL core LIBS asmc::app)
 

@@ -335,6 +335,34 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   EXPECT_NE(v["ensemble"]["distribution"].get<std::string>().find("gaussian"), std::string::npos);
 }
 
+TEST_F(CliTest, IdentifyConfigFixesBoundsAndPriors) {
+  const std::string log = (dir_ / "log.csv").string(), params = (dir_ / "params.json").string();
+  ASSERT_EQ(Run("simulate --record-log " + log + " --set record.duration=10 --set record.sample_rate=200 --quiet").code, 0);
+  const std::string config = Write("id.yaml", R"(method: ee
+parameters:
+  F_v1: {value: 0.5, fixed: true}
+  F_s2: {min: 0.2, max: 3.0}
+  H_sum: {prior: [1.27, 0.01]}
+)");
+  Result r = Run("identify " + log + " --config " + config + " --holdout 0 --out " + params);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(params));
+  EXPECT_FALSE(j["parameters"]["F_v1"]["free"].get<bool>());
+  EXPECT_EQ(j["parameters"]["F_v1"]["value"].get<double>(), 0.5);
+  EXPECT_TRUE(j["parameters"]["F_s2"]["free"].get<bool>());
+  EXPECT_EQ(j["parameters"]["H_sum"]["prior"][1].get<double>(), 0.01);
+  EXPECT_EQ(j["method"], "equation-error");
+  // The command line says the same thing with flags, and wins over the config.
+  r = Run("identify " + log + " --config " + config + " --free F_v1 --fix F_s1=1.0 --holdout 0 --out " + params);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto k = nlohmann::json::parse(Slurp(params));
+  EXPECT_TRUE(k["parameters"]["F_v1"]["free"].get<bool>());
+  EXPECT_FALSE(k["parameters"]["F_s1"]["free"].get<bool>());
+  r = Run("identify " + log + " --prior F_vv=1:2 --out " + params);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'F_vv' is not a parameter; did you mean 'F_v1'?"), std::string::npos) << r.err;
+}
+
 class CliIdentifyBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
 
 TEST_P(CliIdentifyBadInputTest, OneLineNonZeroExitNothingWritten) {
