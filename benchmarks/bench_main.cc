@@ -159,8 +159,10 @@ void BM_ClosedLoopPaperInfinity(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosedLoopPaperInfinity)->Unit(benchmark::kMillisecond);
 
-// Ensemble evaluation of N members of paper-infinity on 1 and 2 threads.
-void BM_Ensemble(benchmark::State& state) {
+// Ensemble evaluation of N members of paper-infinity on 1 and 2 threads:
+// the lock-step batch (EvaluateEnsemble), and the one-member loop it is
+// measured against (EvaluateEnsembleScalar).
+void TimeEnsemble(benchmark::State& state, bool lock_step) {
   const int members = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   Scenario sc = PaperInfinity();
@@ -169,7 +171,7 @@ void BM_Ensemble(benchmark::State& state) {
   const auto ms = DrawEnsemble(sc.plant, spec);
   long steps = 0;
   for (auto _ : state) {
-    const auto runs = EvaluateEnsemble(sc, ms, threads);
+    const auto runs = lock_step ? EvaluateEnsemble(sc, ms, threads) : EvaluateEnsembleScalar(sc, ms, threads);
     for (const auto& r : runs) steps += r.steps;
     benchmark::DoNotOptimize(runs);
   }
@@ -177,27 +179,11 @@ void BM_Ensemble(benchmark::State& state) {
       static_cast<double>(members) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
+
+void BM_Ensemble(benchmark::State& state) { TimeEnsemble(state, true); }
 BENCHMARK(BM_Ensemble)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The same ensemble through the scalar loop, one member at a time (the
-// reference the lock-step batch is measured against).
-void BM_EnsembleScalar(benchmark::State& state) {
-  const int members = static_cast<int>(state.range(0));
-  const int threads = static_cast<int>(state.range(1));
-  Scenario sc = PaperInfinity();
-  EnsembleSpec spec = sc.ensemble;
-  spec.size = members;
-  const auto ms = DrawEnsemble(sc.plant, spec);
-  long steps = 0;
-  for (auto _ : state) {
-    const auto runs = EvaluateEnsembleScalar(sc, ms, threads);
-    for (const auto& r : runs) steps += r.steps;
-    benchmark::DoNotOptimize(runs);
-  }
-  state.counters["members_per_s"] = benchmark::Counter(
-      static_cast<double>(members) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
-}
+void BM_EnsembleScalar(benchmark::State& state) { TimeEnsemble(state, false); }
 BENCHMARK(BM_EnsembleScalar)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Deliberately allocates in the timed loop: registered only with
