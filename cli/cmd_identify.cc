@@ -358,7 +358,6 @@ int RunIdentify(const IdentifyArgs& args) {
   for (auto& s : cfg.ident.params)
     if (!s.fixed && s.lo <= s.hi) s.value = std::clamp(s.value, s.lo, s.hi);
   if (std::string m = cfg.ident.Validate(); !m.empty()) {
-    const std::string key = m.substr(0, m.find(':'));
     throw MakeInputError(args.config.empty() ? "identify" : args.config, "parameters." + m);
   }
 

@@ -117,6 +117,23 @@ struct SegmentResidual {
   }
 };
 
+template <bool kContinuity>
+SegmentResidual<kContinuity> MakeSegment(const WheelLog& log, std::size_t begin, std::size_t count,
+                                         const IdentOptions& o, double scale) {
+  return {&log,
+          begin,
+          count,
+          o.mode,
+          o.r,
+          o.b,
+          o.coulomb_width,
+          o.substeps,
+          1.0 / scale,
+          o.continuity_weight,
+          o.loss,
+          o.loss_scale / scale};
+}
+
 }  // namespace
 
 }  // namespace detail
@@ -157,37 +174,13 @@ void AddOutputError(ceres::Problem& problem, double* theta, const std::vector<Wh
       double* w0 = states[first_state + j].data();
       const int residuals = static_cast<int>(2 * (end - begin) + (link ? 2 : 0));
       if (link) {
-        SegmentResidual<true> f{&log,
-                                begin,
-                                end - begin,
-                                o.mode,
-                                o.r,
-                                o.b,
-                                o.coulomb_width,
-                                o.substeps,
-                                1.0 / scale,
-                                o.continuity_weight,
-                                o.loss,
-                                o.loss_scale / scale};
         auto* cost = new ceres::AutoDiffCostFunction<SegmentResidual<true>, ceres::DYNAMIC, kThetaSize, 2, 2>(
-            new SegmentResidual<true>(f), residuals);
+            new SegmentResidual<true>(MakeSegment<true>(log, begin, end - begin, o, scale)), residuals);
         set.data.push_back(
             problem.AddResidualBlock(cost, nullptr, theta, w0, states[first_state + j + 1].data()));
       } else {
-        SegmentResidual<false> f{&log,
-                                 begin,
-                                 end - begin,
-                                 o.mode,
-                                 o.r,
-                                 o.b,
-                                 o.coulomb_width,
-                                 o.substeps,
-                                 1.0 / scale,
-                                 o.continuity_weight,
-                                 o.loss,
-                                 o.loss_scale / scale};
         auto* cost = new ceres::AutoDiffCostFunction<SegmentResidual<false>, ceres::DYNAMIC, kThetaSize, 2>(
-            new SegmentResidual<false>(f), residuals);
+            new SegmentResidual<false>(MakeSegment<false>(log, begin, end - begin, o, scale)), residuals);
         set.data.push_back(problem.AddResidualBlock(cost, nullptr, theta, w0));
       }
       set.data_residuals += static_cast<long>(2 * (end - begin));
