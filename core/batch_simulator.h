@@ -1,12 +1,13 @@
 #pragma once
-/// Lock-step simulation of several ensemble members at once: the same
-/// controller and reference, one plant per lane, the state of all lanes in
-/// a structure of arrays so that every step vectorises across members. The
-/// arithmetic is that of Simulate() (core/step_math.h), so each member's
-/// metrics equal those of Simulate() on that member, bit for bit.
+/// Lock-step simulation of ensemble members: kBatchLanes members side by
+/// side in a structure of arrays, so that every step vectorises across
+/// members. Each lane runs one member and takes the next one when it
+/// finishes, so members of different control periods (and so of different
+/// step counts) share the lanes without idling. The arithmetic is the one
+/// closed-loop step of core/closed_loop.h that Simulate() runs, so each
+/// member's metrics equal those of Simulate() on that member, bit for bit.
 
 #include <cstdint>
-#include <vector>
 
 #include "core/controller.h"
 #include "core/metrics.h"
@@ -19,16 +20,22 @@ namespace asmc {
 /// Members per lock-step batch.
 inline constexpr int kBatchLanes = 8;
 
-/// Simulates `count` (1..kBatchLanes) members; results[l] belongs to
-/// plants[l], with sensor-noise seed noise_seeds[l]. Throws
-/// std::invalid_argument on invalid options or plants, or when the plants
-/// do not share one Coulomb law (BatchCompatible).
-void SimulateBatch(const PlatformParams* plants, const std::uint64_t* noise_seeds, int count,
-                   const ControllerConfig& controller, const PlatformParams& nominal,
-                   const Trajectory& trajectory, const SimOptions& options, const MetricsOptions& metrics,
-                   const InitialState& initial, RunMetrics* results);
+/// One member of a lock-step run.
+struct BatchMember {
+  const PlatformParams* plant = nullptr;
+  std::uint64_t noise_seed = 1;
+  double control_period = 0.0;  ///< Ts [s]; 0 = options.control_period
+};
 
-/// True when the plants can share a batch (exact-sign Coulomb friction).
-bool BatchCompatible(const PlatformParams* plants, int count);
+/// Simulates `count` members (any number) through kBatchLanes lanes;
+/// results[i] belongs to members[i]. Throws std::invalid_argument on
+/// invalid options or plants, or when the plants do not share one Coulomb
+/// law (BatchCompatible).
+void SimulateMembers(const BatchMember* members, int count, const ControllerConfig& controller,
+                     const PlatformParams& nominal, const Trajectory& trajectory, const SimOptions& options,
+                     const MetricsOptions& metrics, const InitialState& initial, RunMetrics* results);
+
+/// True when the plants can share lanes (one Coulomb law: exact sign).
+bool BatchCompatible(const PlatformParams* const* plants, int count);
 
 }  // namespace asmc

@@ -116,6 +116,7 @@ class AsmcController final : public Controller {
   bool AdaptsGains() const override { return true; }
   const ControllerConfig& config() const override { return cfg_; }
   double look_ahead() const override { return model_.d; }
+  const SlidingModeModel& model() const override { return model_; }
 
  private:
   ControllerConfig cfg_;
@@ -141,6 +142,7 @@ class SmcController final : public Controller {
   bool AdaptsGains() const override { return false; }
   const ControllerConfig& config() const override { return cfg_; }
   double look_ahead() const override { return model_.d; }
+  const SlidingModeModel& model() const override { return model_; }
 
  private:
   ControllerConfig cfg_;

@@ -62,6 +62,19 @@ struct ControllerConfig {
   std::string Validate() const;
 };
 
+/// What the sliding-mode torque needs, shared by every lane: the nominal
+/// model, the tracked point and the surface.
+struct SlidingModeModel {
+  WheelModel<double> nominal;
+  double r = 0.0, c = 0.0, d = 0.0;
+  double lambda[2] = {1.0, 1.0};
+  Switching switching = Switching::kSign;
+  double width = 0.05;
+  double inv_width = 20.0;  ///< 1 / width: the switching function multiplies
+  bool compensate = false;
+  static SlidingModeModel Make(const ControllerConfig& cfg, const PlatformParams& nominal);
+};
+
 /// What the controller keeps between steps.
 struct ControllerState {
   double mu[2] = {0.0, 0.0};  ///< adaptation variable of eq. 36 [m/s^2]
@@ -88,6 +101,8 @@ class Controller {
   virtual const ControllerConfig& config() const = 0;
   /// Look-ahead distance d of the tracked point Pc [m].
   virtual double look_ahead() const = 0;
+  /// The nominal model and surface the torque is computed with.
+  virtual const SlidingModeModel& model() const = 0;
 };
 
 /// Builds the controller a config describes, using the nominal model

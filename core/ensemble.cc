@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -73,6 +74,14 @@ std::string EnsembleSpec::Validate() const {
     return os.str();
   }
   if (std::string msg = box.Validate(); !msg.empty()) return msg;
+  if (control_period.lo != 0.0 || control_period.hi != 0.0) {
+    const Range& r = control_period;
+    if (!(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo > 0.0 && r.lo <= r.hi && r.hi <= 1.0)) {
+      os << "control_period: must be [low, high] with 0 < low <= high <= 1 s (got [" << r.lo << ", " << r.hi
+         << "])";
+      return os.str();
+    }
+  }
   if (gaussian.Enabled())
     if (std::string msg = gaussian.Validate(); !msg.empty()) return msg;
   return {};
@@ -87,6 +96,13 @@ double Gaussian(std::uint64_t& state) {
   const double u1 = std::max(UniformUnit(state), 1e-300);
   const double u2 = UniformUnit(state);
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+/// The member's control period from a stream of its own (0 when not drawn).
+double DrawControlPeriod(const EnsembleSpec& spec, std::uint64_t state) {
+  if (!spec.DrawsControlPeriod()) return 0.0;
+  std::uint64_t stream = MixSeed(state, 2);
+  return Draw(spec.control_period, stream);
 }
 
 std::vector<EnsembleMember> DrawGaussian(const PlatformParams& base, const EnsembleSpec& spec) {
@@ -120,6 +136,7 @@ std::vector<EnsembleMember> DrawGaussian(const PlatformParams& base, const Ensem
         SetNamedParameter(m.plant, g.names[static_cast<std::size_t>(i)], g.mean[static_cast<std::size_t>(i)]);
     }
     m.noise_seed = MixSeed(state, 1);
+    m.control_period = DrawControlPeriod(spec, state);
     m.label = "gaussian " + std::to_string(k);
     members.push_back(std::move(m));
   }
@@ -142,6 +159,7 @@ std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const Ensem
     for (int i = 0; i < 2; ++i) m.plant.F_v[i] = Draw(spec.box.F_v, state);
     for (int i = 0; i < 2; ++i) m.plant.F_s[i] = Draw(spec.box.F_s, state);
     m.noise_seed = MixSeed(state, 1);
+    m.control_period = DrawControlPeriod(spec, state);
     m.label = "random " + std::to_string(k);
     members.push_back(std::move(m));
   }
@@ -156,6 +174,10 @@ std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const Ensem
       m.plant.F_v = {pick(3, spec.box.F_v), pick(3, spec.box.F_v)};
       m.plant.F_s = {pick(4, spec.box.F_s), pick(4, spec.box.F_s)};
       m.noise_seed = MixSeed(spec.seed, 1000000 + static_cast<std::uint64_t>(c));
+      // Ts at either end by the corner's parity: each end meets every
+      // parameter at both of its ends.
+      if (spec.DrawsControlPeriod())
+        m.control_period = std::popcount(static_cast<unsigned>(c)) % 2 ? spec.control_period.hi : spec.control_period.lo;
       m.label = "corner " + std::to_string(c);
       members.push_back(std::move(m));
     }

@@ -41,6 +41,10 @@ struct EnsembleSpec {
   std::uint64_t seed = 1;
   bool corners = false;  ///< add the 32 box corners (friction equal on both wheels)
   UncertaintyBox box;
+  /// Control period drawn per member, uniform on [lo, hi] [s]; {0, 0} keeps
+  /// the scenario's simulation.control_period for every member.
+  Range control_period{0.0, 0.0};
+  bool DrawsControlPeriod() const { return control_period.hi > 0.0; }
   GaussianUncertainty gaussian;  ///< when enabled, members are drawn from it instead of the box
   std::string Validate() const;
 };
@@ -48,11 +52,14 @@ struct EnsembleSpec {
 struct EnsembleMember {
   PlatformParams plant;
   std::uint64_t noise_seed = 1;  ///< seed of this member's sensor noise
+  double control_period = 0.0;   ///< this member's Ts [s]; 0 = the scenario's
   std::string label;             ///< "random 3", "corner 17"
 };
 
 /// Random members first (in index order), then the corners when asked (box
-/// only; a Gaussian ensemble has no corners).
+/// only; a Gaussian ensemble has no corners). A drawn control period comes
+/// from a stream of its own, so the plants and noise seeds of a seed are the
+/// same with or without it; corners take the range's ends in turn.
 /// Parameters outside the box keep their values from `base`.
 std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const EnsembleSpec& spec);
 

@@ -40,6 +40,46 @@ struct Lanes {
   void Set(int l, double x) { v[l / kVecWidth][l % kVecWidth] = x; }
 };
 
+/// Four unsigned 64-bit integers (hashes of the noise stream, bit patterns).
+typedef unsigned long long LaneVecU __attribute__((vector_size(32)));
+
+/// N unsigned 64-bit integers side by side, for counter-based noise.
+template <int N>
+struct ULanes {
+  static_assert(N % kVecWidth == 0, "lanes come in groups of four");
+  LaneVecU v[N / kVecWidth];
+  ULanes() = default;
+  ULanes(unsigned long long x) {  // NOLINT: broadcast a constant to every lane
+    for (int g = 0; g < N / kVecWidth; ++g) v[g] = LaneVecU{x, x, x, x};
+  }
+  unsigned long long operator[](int l) const { return v[l / kVecWidth][l % kVecWidth]; }
+  void Set(int l, unsigned long long x) { v[l / kVecWidth][l % kVecWidth] = x; }
+};
+
+#define ASMC_ULANE_BINARY(op)                                                      \
+  template <int N>                                                                 \
+  inline ULanes<N> operator op(const ULanes<N>& a, const ULanes<N>& b) {           \
+    ULanes<N> r;                                                                   \
+    for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = a.v[g] op b.v[g];             \
+    return r;                                                                      \
+  }                                                                                \
+  template <int N>                                                                 \
+  inline ULanes<N> operator op(const ULanes<N>& a, unsigned long long b) {         \
+    return a op ULanes<N>(b);                                                      \
+  }
+ASMC_ULANE_BINARY(+)
+ASMC_ULANE_BINARY(*)
+ASMC_ULANE_BINARY(^)
+ASMC_ULANE_BINARY(|)
+ASMC_ULANE_BINARY(&)
+#undef ASMC_ULANE_BINARY
+template <int N>
+inline ULanes<N> operator>>(const ULanes<N>& a, int k) {
+  ULanes<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = a.v[g] >> k;
+  return r;
+}
+
 #define ASMC_LANE_BINARY(op)                                           \
   template <int N>                                                     \
   inline Lanes<N> operator op(const Lanes<N>& a, const Lanes<N>& b) {  \
@@ -202,6 +242,71 @@ inline void SinCos(const V& x, V* s, V* c) {
   const V swap_c = Select(q == 1.0 || q == 3.0, sp, cp);
   *s = Select(q >= 2.0, -swap_s, swap_s);
   *c = Select(q == 1.0 || q == 2.0, -swap_c, swap_c);
+}
+
+/// The unsigned integer type with the bit pattern of V (uint64 per lane).
+template <typename V>
+struct BitsType;
+template <>
+struct BitsType<double> {
+  using type = std::uint64_t;
+};
+template <int N>
+struct BitsType<Lanes<N>> {
+  using type = ULanes<N>;
+};
+template <typename V>
+using BitsOf = typename BitsType<V>::type;
+
+inline std::uint64_t ToBits(double x) { return std::bit_cast<std::uint64_t>(x); }
+inline double FromBits(std::uint64_t b) { return std::bit_cast<double>(b); }
+template <int N>
+inline ULanes<N> ToBits(const Lanes<N>& a) {
+  ULanes<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = (LaneVecU)a.v[g];
+  return r;
+}
+template <int N>
+inline Lanes<N> FromBits(const ULanes<N>& a) {
+  Lanes<N> r;
+  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = (LaneVec)a.v[g];
+  return r;
+}
+
+/// The whole number n (0 <= n < 2^52, held in a double) as an integer, by
+/// its bit pattern: vectorises where a conversion instruction may not exist.
+template <typename V>
+inline BitsOf<V> WholeToBits(const V& n) {
+  return ToBits(n + 4503599627370496.0) ^ 0x4330000000000000ULL;
+}
+/// An integer below 2^52 as a double, exactly (the inverse of WholeToBits).
+template <typename U>
+inline auto BitsToWhole(const U& u) {
+  return FromBits(u | 0x4330000000000000ULL) - 4503599627370496.0;
+}
+
+/// Natural logarithm of a positive, finite, normal x: fdlibm's reduction
+/// x = 2^k (1 + f) with 1 + f in [sqrt(2)/2, sqrt(2)) and its polynomial in
+/// s = f / (2 + f) (error below an ulp), branch-free so that it vectorises.
+template <typename V>
+inline V Log(const V& x) {
+  const auto bits = ToBits(x);
+  V k = BitsToWhole(bits >> 52) - 1023.0;
+  V m = FromBits((bits & 0x000fffffffffffffULL) | 0x3ff0000000000000ULL);  // [1, 2)
+  const auto big = m > 1.41421356237309504880;
+  m = Select(big, m * 0.5, m);
+  k = Select(big, k + 1.0, k);
+  const V f = m - 1.0;
+  const V s = f / (2.0 + f);
+  const V z = s * s;
+  const V w = z * z;
+  const V t1 = w * (3.999999999940941908e-01 + w * (2.222219843214978396e-01 + w * 1.531383769920937332e-01));
+  const V t2 = z * (6.666666666666735130e-01 +
+                    w * (2.857142874366239149e-01 + w * (1.818357216161805012e-01 + w * 1.479819860511658591e-01)));
+  const V R = t2 + t1;
+  const V hfsq = 0.5 * f * f;
+  const double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10;
+  return k * ln2_hi - ((hfsq - (s * (hfsq + R) + k * ln2_lo)) - f);
 }
 
 /// 2^n for an integral n in [-1000, 1000], exactly (the exponent bits set directly).

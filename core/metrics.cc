@@ -24,13 +24,27 @@ std::string MetricsOptions::Validate() const {
   return {};
 }
 
-RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsState<double>& s, long requested_steps,
-                         bool has_gain_bounds, bool diverged, const std::string& reason,
-                         double divergence_error) {
+MetricsSetup MetricsSetup::Make(const MetricsOptions& options, bool has_gain_bounds, const double k_min[2],
+                                const double k_max[2]) {
+  MetricsSetup p;
+  p.convergence_tolerance = options.convergence_tolerance;
+  p.reaching_tolerance = options.reaching_tolerance;
+  p.has_gain_bounds = has_gain_bounds;
+  for (int i = 0; i < 2; ++i) {
+    p.k_min[i] = k_min[i];
+    p.k_max[i] = k_max[i];
+  }
+  return p;
+}
+
+RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& clock,
+                         const MetricsState<double>& s, long requested_steps, bool diverged,
+                         const std::string& reason, double divergence_error) {
   RunMetrics m;
   m.steps = static_cast<long>(s.steps);
   m.requested_steps = requested_steps;
-  m.duration = static_cast<double>(m.steps) * p.ts;
+  m.control_period = clock.ts;
+  m.duration = static_cast<double>(m.steps) * clock.ts;
   m.ise = s.ise;
   m.iae = s.iae;
   m.max_error = s.max_error;
@@ -42,17 +56,22 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsState<double>& s, l
   m.reaching_time = m.reached ? s.reaching_time : m.duration;
   m.effort = s.effort;
   m.torque_peak = s.torque_peak;
-  m.has_gain_bounds = has_gain_bounds;
+  m.torque_peak_time = s.torque_peak_time;
+  m.has_gain_bounds = p.has_gain_bounds;
   if (m.steps > 0) {
     const double n = static_cast<double>(m.steps);
     m.torque_rms = std::sqrt(s.sum_tau_sq / (2.0 * n));
     m.chattering = s.chattering / m.duration;
     for (int i = 0; i < 2; ++i) {
-      m.gain_at_min[i] = has_gain_bounds ? s.at_min[i] / n : 0.0;
-      m.gain_at_max[i] = has_gain_bounds ? s.at_max[i] / n : 0.0;
+      m.gain_at_min[i] = p.has_gain_bounds ? s.at_min[i] / n : 0.0;
+      m.gain_at_max[i] = p.has_gain_bounds ? s.at_max[i] / n : 0.0;
       m.k_lowest[i] = s.k_lowest[i];
       m.k_highest[i] = s.k_highest[i];
     }
+  }
+  if (p.has_gain_bounds && s.tail_n > 1.5) {
+    const double tail_length = (s.tail_n - 1.0) * clock.ts;
+    m.gain_growth = std::max((s.k_last[0] - s.k_tail[0]) / tail_length, (s.k_last[1] - s.k_tail[1]) / tail_length);
   }
   if (diverged) {
     // A run cut short never reports a small tail error: it scores at least
@@ -69,29 +88,22 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsState<double>& s, l
 
 MetricsAccumulator::MetricsAccumulator(const MetricsOptions& options, double control_period,
                                        double requested_duration, bool has_gain_bounds, const double k_min[2],
-                                       const double k_max[2]) {
-  setup_.ts = control_period;
-  setup_.tail_start = requested_duration * (2.0 / 3.0);
-  setup_.convergence_tolerance = options.convergence_tolerance;
-  setup_.reaching_tolerance = options.reaching_tolerance;
-  for (int i = 0; i < 2; ++i) {
-    setup_.k_min[i] = k_min[i];
-    setup_.k_max[i] = k_max[i];
-  }
+                                       const double k_max[2])
+    : setup_(MetricsSetup::Make(options, has_gain_bounds, k_min, k_max)) {
+  clock_.ts = control_period;
+  clock_.tail_start = requested_duration * (2.0 / 3.0);
   requested_steps_ = std::lround(requested_duration / control_period);
-  has_gain_bounds_ = has_gain_bounds;
   InitMetrics(state_);
 }
 
 void MetricsAccumulator::Add(double t, const double e[2], const double s[2], const double tau[2],
                              const double k[2]) {
-  AddMetrics(setup_, state_, t, e, s, tau, k, true);
+  AddMetrics(setup_, clock_, state_, t, e, s, tau, k, true);
 }
 
 RunMetrics MetricsAccumulator::Finish(bool diverged, const std::string& reason,
                                       double divergence_error) const {
-  return FinishMetrics(setup_, state_, requested_steps_, has_gain_bounds_, diverged, reason,
-                       divergence_error);
+  return FinishMetrics(setup_, clock_, state_, requested_steps_, diverged, reason, divergence_error);
 }
 
 }  // namespace asmc

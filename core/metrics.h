@@ -14,6 +14,7 @@ struct MetricsOptions {
 
 struct RunMetrics {
   double duration = 0.0;               ///< simulated time actually run [s]
+  double control_period = 0.0;         ///< Ts of the run [s]
   double tail_rms_error = 0.0;         ///< RMS of |e| over the last third of the requested run [m]
   double tail_max_error = 0.0;         ///< max of |e| over the last third [m]
   double max_error = 0.0;              ///< max of |e| over the whole run [m]
@@ -26,34 +27,69 @@ struct RunMetrics {
   double effort = 0.0;                 ///< integral of |tau|^2 [N^2 m^2 s]
   double torque_rms = 0.0;             ///< RMS over time and both wheels of tau_i [N m]
   double torque_peak = 0.0;            ///< max over time and wheels of |tau_i| [N m]
+  double torque_peak_time = 0.0;       ///< first time the peak torque was applied [s]
   double chattering = 0.0;             ///< total variation of tau (both wheels) per second [N m/s]
   bool has_gain_bounds = false;        ///< the controller adapts gains between bounds
   double gain_at_min[2] = {0.0, 0.0};  ///< fraction of control steps with k_i = K_min,i
   double gain_at_max[2] = {0.0, 0.0};  ///< fraction of control steps with k_i = K_max,i
   double k_lowest[2] = {0.0, 0.0};     ///< smallest k_i used [m/s^2]
   double k_highest[2] = {0.0, 0.0};    ///< largest k_i used [m/s^2]
+  /// Rise of the gain over the tail window, per second, the larger channel:
+  /// (k_i at the end - k_i at the tail start) / tail length [m/s^2 per s].
+  /// Positive means the gain is still climbing (windup, docs/metrics.md).
+  double gain_growth = 0.0;
   bool diverged = false;
   std::string divergence_reason;  ///< empty unless diverged
   long steps = 0;                 ///< control steps simulated
   long requested_steps = 0;       ///< control steps the run was asked for
 };
 
+/// The streaming sums of one run, as one list of fields (X(name)): the
+/// scalar fields, then the per-channel pairs. The struct, the lane reset and
+/// the lane unpack are all generated from these two lists.
+#define ASMC_METRIC_SUMS(X)                                                                                  \
+  X(ise) X(iae) X(max_error) X(tail_sq) X(tail_n) X(tail_max) X(convergence_time) X(converged) X(reached) \
+      X(reaching_time) X(sum_tau_sq) X(effort) X(torque_peak) X(torque_peak_time) X(chattering) X(steps)
+#define ASMC_METRIC_PAIRS(X) X(last_tau) X(at_min) X(at_max) X(k_lowest) X(k_highest) X(k_tail) X(k_last)
+
 /// Streaming metric sums of one run (V = double) or of N lanes.
 template <typename V>
 struct MetricsState {
-  V ise{0.0}, iae{0.0}, max_error{0.0}, tail_sq{0.0}, tail_n{0.0}, tail_max{0.0};
-  V convergence_time{0.0}, converged{0.0}, reached{0.0}, reaching_time{0.0};
-  V sum_tau_sq{0.0}, effort{0.0}, torque_peak{0.0}, chattering{0.0};
-  V last_tau[2] = {V(0.0), V(0.0)};
-  V at_min[2] = {V(0.0), V(0.0)}, at_max[2] = {V(0.0), V(0.0)};
-  V k_lowest[2] = {V(0.0), V(0.0)}, k_highest[2] = {V(0.0), V(0.0)};
-  V steps{0.0};
+#define ASMC_DECLARE_SUM(f) V f{0.0};
+#define ASMC_DECLARE_PAIR(f) V f[2] = {V(0.0), V(0.0)};
+  ASMC_METRIC_SUMS(ASMC_DECLARE_SUM)
+  ASMC_METRIC_PAIRS(ASMC_DECLARE_PAIR)
+#undef ASMC_DECLARE_SUM
+#undef ASMC_DECLARE_PAIR
 };
 
-/// The fixed parameters of the accumulation.
+/// Calls f(a.field, b.field) for every field of two metric states, in the
+/// order of the field lists (for lane packing and unpacking).
+template <typename A, typename B, typename F>
+inline void ForEachMetricField(A& a, B& b, F&& f) {
+#define ASMC_VISIT_SUM(x) f(a.x, b.x);
+#define ASMC_VISIT_PAIR(x) f(a.x[0], b.x[0]), f(a.x[1], b.x[1]);
+  ASMC_METRIC_SUMS(ASMC_VISIT_SUM)
+  ASMC_METRIC_PAIRS(ASMC_VISIT_PAIR)
+#undef ASMC_VISIT_SUM
+#undef ASMC_VISIT_PAIR
+}
+
+/// The fixed parameters of the accumulation shared by every lane.
 struct MetricsSetup {
-  double ts = 1e-3, tail_start = 0.0, convergence_tolerance = 0.01, reaching_tolerance = 0.05;
+  double convergence_tolerance = 0.01, reaching_tolerance = 0.05;
   double k_min[2] = {0, 0}, k_max[2] = {0, 0};
+  bool has_gain_bounds = false;
+  static MetricsSetup Make(const MetricsOptions& options, bool has_gain_bounds, const double k_min[2],
+                           const double k_max[2]);
+};
+
+/// The time base of one run (one value per lane for lanes): control period
+/// and the start of the tail window (the last third of the requested run).
+template <typename V>
+struct MetricsClock {
+  V ts{1e-3};
+  V tail_start{0.0};
 };
 
 /// Streaming accumulator: Add() once per control step, Finish() at the end.
@@ -70,9 +106,9 @@ class MetricsAccumulator {
 
  private:
   MetricsSetup setup_;
+  MetricsClock<double> clock_;
   MetricsState<double> state_;
   long requested_steps_ = 0;
-  bool has_gain_bounds_ = false;
 };
 
 }  // namespace asmc

@@ -1,5 +1,7 @@
 #include "core/scenario.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "core/batch_simulator.h"
@@ -57,6 +59,8 @@ std::string Scenario::Validate() const {
   if (std::string m = initial.Validate(); !m.empty()) return "initial." + m;
   if (std::string m = metrics.Validate(); !m.empty()) return "metrics." + m;
   if (std::string m = ensemble.Validate(); !m.empty()) return "ensemble." + m;
+  if (ensemble.DrawsControlPeriod() && ensemble.control_period.hi > simulation.duration)
+    return "ensemble.control_period: the upper end must not exceed simulation.duration";
   if (std::string m = record.Validate(); !m.empty()) return "record." + m;
   return {};
 }
@@ -85,29 +89,42 @@ std::vector<LogSample> RecordScenarioLog(const Scenario& scenario) {
 
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                          int threads) {
-  // Batches of kBatchLanes consecutive members in lock-step; a batch is the
-  // unit of parallel work, so the grouping does not depend on the threads.
   const int n = static_cast<int>(members.size());
-  const int batches = (n + kBatchLanes - 1) / kBatchLanes;
-  std::vector<PlatformParams> plants(members.size());
-  std::vector<std::uint64_t> seeds(members.size());
-  for (std::size_t i = 0; i < members.size(); ++i) {
-    plants[i] = members[i].plant;
-    seeds[i] = members[i].noise_seed;
-  }
-  for (int b = 0; b < batches; ++b) {
-    const int first = b * kBatchLanes;
-    if (!BatchCompatible(&plants[static_cast<std::size_t>(first)], std::min(kBatchLanes, n - first)))
-      return EvaluateEnsembleScalar(scenario, members, threads);
-  }
+  if (n == 0) return {};
+  std::vector<const PlatformParams*> plants(members.size());
+  for (std::size_t i = 0; i < members.size(); ++i) plants[i] = &members[i].plant;
+  if (!BatchCompatible(plants.data(), n)) return EvaluateEnsembleScalar(scenario, members, threads);
+  // Chunks of members, each streamed through the lanes of one thread. A
+  // member's result does not depend on its chunk or lane, so the split may
+  // follow the thread count; longest runs are dealt first, round-robin.
+  if (threads <= 0) threads = HardwareThreads();
+  const int by_threads = std::min(threads, (n + kBatchLanes - 1) / kBatchLanes);
+  const int chunks = std::max(1, std::max(by_threads, n / (4 * kBatchLanes)));
+  auto steps_of = [&](const EnsembleMember& m) {
+    const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
+    return std::lround(scenario.simulation.duration / ts);
+  };
+  std::vector<int> order(members.size());
+  for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return steps_of(members[static_cast<std::size_t>(a)]) > steps_of(members[static_cast<std::size_t>(b)]);
+  });
+  std::vector<std::vector<int>> chunk_members(static_cast<std::size_t>(chunks));
+  for (int k = 0; k < n; ++k) chunk_members[static_cast<std::size_t>(k % chunks)].push_back(order[k]);
+
   const auto trajectory = MakeTrajectory(scenario.trajectory);
   std::vector<RunMetrics> results(members.size());
-  ParallelFor(batches, threads, [&](int b) {
-    const int first = b * kBatchLanes;
-    const auto f = static_cast<std::size_t>(first);
-    SimulateBatch(&plants[f], &seeds[f], std::min(kBatchLanes, n - first), scenario.controller,
-                  scenario.nominal, *trajectory, scenario.simulation, scenario.metrics, scenario.initial,
-                  &results[f]);
+  ParallelFor(chunks, threads, [&](int c) {
+    const auto& idx = chunk_members[static_cast<std::size_t>(c)];
+    std::vector<BatchMember> batch(idx.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      const EnsembleMember& m = members[static_cast<std::size_t>(idx[k])];
+      batch[k] = {&m.plant, m.noise_seed, m.control_period};
+    }
+    std::vector<RunMetrics> out(idx.size());
+    SimulateMembers(batch.data(), static_cast<int>(batch.size()), scenario.controller, scenario.nominal,
+                    *trajectory, scenario.simulation, scenario.metrics, scenario.initial, out.data());
+    for (std::size_t k = 0; k < idx.size(); ++k) results[static_cast<std::size_t>(idx[k])] = std::move(out[k]);
   });
   return results;
 }
@@ -121,6 +138,7 @@ std::vector<RunMetrics> EvaluateEnsembleScalar(const Scenario& scenario,
     const EnsembleMember& m = members[static_cast<std::size_t>(i)];
     SimOptions sim = scenario.simulation;
     sim.noise.seed = m.noise_seed;
+    if (m.control_period > 0.0) sim.control_period = m.control_period;
     results[static_cast<std::size_t>(i)] =
         Simulate(MakeWheelModel(m.plant), *controller, *trajectory, sim, scenario.metrics, scenario.initial)
             .metrics;

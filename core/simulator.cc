@@ -1,11 +1,10 @@
 #include "core/simulator.h"
 
 #include <cmath>
-#include <random>
 #include <sstream>
 #include <stdexcept>
 
-#include "core/step_math.h"
+#include "core/closed_loop.h"
 
 namespace asmc {
 
@@ -54,17 +53,30 @@ void Rk4Step(const WheelModel<double>& plant, double x[kStateSize], const double
   Rk4StepT(plant, x, tau, h);
 }
 
-namespace {
-
-double Saturate(double v, double limit) { return v > limit ? limit : (v < -limit ? -limit : v); }
-
-bool AllFinite(const double* v, int n) {
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(v[i])) return false;
-  return true;
+LoopConfig LoopConfig::Make(const SlidingModeModel& model, const ControllerConfig& law, const SimOptions& options,
+                            const MetricsOptions& metrics, const InitialState& initial) {
+  LoopConfig c;
+  c.model = model;
+  c.law = law;
+  c.adaptive = law.type != ControllerType::kSmc;
+  c.projected = law.type == ControllerType::kAsmcProjected;
+  c.noise = NoiseTable::Make(options.noise.position, options.noise.heading, options.noise.wheel_angle,
+                             options.noise.wheel_speed);
+  c.delay = options.delay;
+  c.torque_limit = options.torque_limit;
+  c.substeps = options.substeps;
+  c.divergence_bound = options.divergence_bound;
+  c.speed_bound = options.speed_bound;
+  c.metrics = MetricsSetup::Make(metrics, c.adaptive, law.k_min.data(), law.k_max.data());
+  c.initial = initial;
+  return c;
 }
 
-}  // namespace
+std::string DivergenceReason(bool bad_output, bool beyond, double t) {
+  if (bad_output) return "non-finite torque or error at t = " + std::to_string(t) + " s";
+  if (beyond) return "tracking error above the divergence bound at t = " + std::to_string(t) + " s";
+  return "plant state non-finite or wheel speed above the bound after t = " + std::to_string(t) + " s";
+}
 
 RunResult Simulate(const WheelModel<double>& plant, const Controller& controller,
                    const Trajectory& trajectory, const SimOptions& options,
@@ -75,29 +87,12 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
     throw std::invalid_argument("metrics." + msg);
   if (std::string msg = initial.Validate(); !msg.empty()) throw std::invalid_argument("initial." + msg);
 
-  const ControllerConfig& cfg = controller.config();
-  const double ts = options.control_period;
-  const long n_steps = options.Steps();
-  const double h = ts / options.substeps;
-  const double d = controller.look_ahead();
-  MetricsAccumulator acc(metrics_options, ts, static_cast<double>(n_steps) * ts, controller.AdaptsGains(),
-                         cfg.k_min.data(), cfg.k_max.data());
-
-  double x[kStateSize] = {initial.x, initial.y, initial.phi, 0.0, 0.0, initial.omega[0], initial.omega[1]};
-  double measured[kStateSize];
-  ControllerState cstate;
-  controller.Reset(cstate);
-  ControlOutput out{};
-  double pending[2] = {0.0, 0.0};  // torque computed one sample earlier (delay)
-
-  std::mt19937_64 rng(options.noise.seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  const bool noisy = options.noise.Enabled();
-  const double sigma[kStateSize] = {options.noise.position,    options.noise.position,
-                                    options.noise.heading,     options.noise.wheel_angle,
-                                    options.noise.wheel_angle, options.noise.wheel_speed,
-                                    options.noise.wheel_speed};
-
+  const LoopConfig config =
+      LoopConfig::Make(controller.model(), controller.config(), options, metrics_options, initial);
+  const LoopTiming<double> timing = MakeTiming(options.control_period, options.duration, options.substeps);
+  const long n_steps = static_cast<long>(timing.steps);
+  LoopState<double> st;
+  ResetLoop(config, st);
   if (log) {
     log->clear();
     log->reserve(static_cast<std::size_t>(n_steps));
@@ -106,59 +101,34 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
   bool diverged = false;
   std::string reason;
   double divergence_error = options.divergence_bound;
+  StepTrace<double> trace;
   for (long n = 0; n < n_steps; ++n) {
-    const double t = static_cast<double>(n) * ts;
+    const double t = static_cast<double>(n) * timing.ts;
     const ReferencePoint ref = trajectory.Eval(t);
-    for (int j = 0; j < kStateSize; ++j)
-      measured[j] = noisy && sigma[j] > 0.0 ? x[j] + sigma[j] * gauss(rng) : x[j];
-    controller.Step(measured, ref, ts, cstate, out);
-
-    double tau[2];
-    for (int i = 0; i < 2; ++i) {
-      const double cmd = options.delay ? pending[i] : out.tau[i];
-      pending[i] = out.tau[i];
-      tau[i] = Saturate(cmd, options.torque_limit);
-    }
-
-    // Metrics score the true state at the tracked point, not the noisy reading.
-    double e_true[2] = {out.e[0], out.e[1]};
-    if (noisy) {
-      double sp, cp;
-      SinCos(x[kPhi], &sp, &cp);
-      e_true[0] = x[kX] + d * cp - ref.p[0];
-      e_true[1] = x[kY] + d * sp - ref.p[1];
-    }
-
-    if (!AllFinite(tau, 2) || !AllFinite(out.s, 2) || !AllFinite(e_true, 2)) {
+    const StepOutcome<double> out =
+        ClosedLoopStep(config, plant, timing, options.noise.seed, ref, t, true, st, log ? &trace : nullptr);
+    if (out.bad_output || out.beyond) {
       diverged = true;
-      reason = "non-finite torque or error at t = " + std::to_string(t) + " s";
+      if (!out.bad_output) divergence_error = out.error;
+      reason = DivergenceReason(out.bad_output, out.beyond, t);
       break;
     }
-    if (const double en = std::sqrt(e_true[0] * e_true[0] + e_true[1] * e_true[1]);
-        en > options.divergence_bound) {
-      diverged = true;
-      divergence_error = en;
-      reason = "tracking error above the divergence bound at t = " + std::to_string(t) + " s";
-      break;
-    }
-    acc.Add(t, e_true, out.s, tau, out.k);
     if (log) {
-      log->push_back({t, measured[0], measured[1], measured[2], measured[3], measured[4], measured[5],
-                      measured[6], tau[0], tau[1], ref.p[0], ref.p[1], out.e[0], out.e[1], out.s[0], out.s[1],
-                      out.k[0], out.k[1]});
+      const auto& m = trace.measured;
+      log->push_back({t, m[0], m[1], m[2], m[3], m[4], m[5], m[6], trace.tau[0], trace.tau[1], ref.p[0], ref.p[1],
+                      trace.e[0], trace.e[1], trace.s[0], trace.s[1], trace.k[0], trace.k[1]});
     }
-    for (int sub = 0; sub < options.substeps; ++sub) Rk4Step(plant, x, tau, h);
-    if (!AllFinite(x, kStateSize) || std::abs(x[kOmega1]) > options.speed_bound ||
-        std::abs(x[kOmega2]) > options.speed_bound) {
+    if (out.bad_state) {
       diverged = true;
-      reason = "plant state non-finite or wheel speed above the bound after t = " + std::to_string(t) + " s";
+      reason = DivergenceReason(false, false, t);
       break;
     }
   }
 
   RunResult result;
-  result.metrics = acc.Finish(diverged, reason, divergence_error);
-  for (int j = 0; j < kStateSize; ++j) result.final_state[j] = x[j];
+  result.metrics = FinishMetrics(config.metrics, timing.clock, st.metrics, n_steps, diverged, reason,
+                                 divergence_error);
+  for (int j = 0; j < kStateSize; ++j) result.final_state[j] = st.x[j];
   return result;
 }
 

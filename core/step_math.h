@@ -17,19 +17,6 @@
 
 namespace asmc {
 
-/// What the sliding-mode torque needs, shared by every lane: the nominal
-/// model, the tracked point and the surface.
-struct SlidingModeModel {
-  WheelModel<double> nominal;
-  double r = 0.0, c = 0.0, d = 0.0;
-  double lambda[2] = {1.0, 1.0};
-  Switching switching = Switching::kSign;
-  double width = 0.05;
-  double inv_width = 20.0;  ///< 1 / width: the switching function multiplies
-  bool compensate = false;
-  static SlidingModeModel Make(const ControllerConfig& cfg, const PlatformParams& nominal);
-};
-
 /// sw(s): sign(s), sat(s / w), tanh(s / w), with 1 / w given.
 template <typename V>
 inline V SwitchingOf(Switching kind, double inv_width, const V& s) {
@@ -48,7 +35,7 @@ inline V SwitchingOf(Switching kind, double inv_width, const V& s) {
 
 /// e, s and tau = H0 J^-1 (u0 - k sw(s)) + C0 + tau_f_hat (eqs. 26-31, 35).
 template <typename V>
-inline void SlidingModeTorque(const SlidingModeModel& p, const V x[kStateSize], const ReferencePoint& ref,
+inline void SlidingModeTorque(const SlidingModeModel& p, const V x[kStateSize], const ReferenceT<V>& ref,
                               const V k[2], V tau[2], V e[2], V s[2]) {
   V sp, cp;
   SinCos(x[kPhi], &sp, &cp);
@@ -99,8 +86,8 @@ inline void ClampedGains(const ControllerConfig& c, const V mu[2], V k[2]) {
 
 /// mu += Ts gamma |s| sign(|s| - epsilon) (eq. 36, explicit Euler), clamped
 /// to [K_min, K_max] for the projected law.
-template <typename V>
-inline void AdaptGains(const ControllerConfig& c, bool projected, const V s[2], double ts, V mu[2]) {
+template <typename V, typename T>
+inline void AdaptGains(const ControllerConfig& c, bool projected, const V s[2], const T& ts, V mu[2]) {
   for (int i = 0; i < 2; ++i) {
     const V as = Abs(s[i]);
     const V dir = Select(as > c.epsilon[i], V(1.0), Select(as < c.epsilon[i], V(-1.0), V(0.0)));
@@ -112,8 +99,8 @@ inline void AdaptGains(const ControllerConfig& c, bool projected, const V s[2], 
 
 /// One RK4 step of length h with the torque held; one sine and cosine per
 /// step, the stages' headings rotated from it (RotateHeading).
-template <typename V>
-inline void Rk4StepT(const WheelModel<V>& plant, V x[kStateSize], const V tau[2], double h) {
+template <typename V, typename H>
+inline void Rk4StepT(const WheelModel<V>& plant, V x[kStateSize], const V tau[2], const H& h) {
   V k1[kStateSize], k2[kStateSize], k3[kStateSize], k4[kStateSize], tmp[kStateSize];
   const V phi = x[kPhi];
   V s0, c0, c, s;
@@ -140,29 +127,31 @@ inline void InitMetrics(MetricsState<V>& m) {
   }
 }
 
-/// Adds one control step where `active` holds (docs/metrics.md).
+/// Adds one control step at time t where `active` holds (docs/metrics.md).
 template <typename V, typename M>
-inline void AddMetrics(const MetricsSetup& p, MetricsState<V>& m, double t, const V e[2], const V s[2],
-                       const V tau[2], const V k[2], const M& active) {
+inline void AddMetrics(const MetricsSetup& p, const MetricsClock<V>& clock, MetricsState<V>& m, const V& t,
+                       const V e[2], const V s[2], const V tau[2], const V k[2], const M& active) {
   auto upd = [&](V& field, const V& value) { field = Select(active, value, field); };
   const V e2 = e[0] * e[0] + e[1] * e[1];
   const V en = Sqrt(e2);
-  upd(m.ise, m.ise + e2 * p.ts);
-  upd(m.iae, m.iae + en * p.ts);
+  upd(m.ise, m.ise + e2 * clock.ts);
+  upd(m.iae, m.iae + en * clock.ts);
   upd(m.max_error, Max(m.max_error, en));
-  if (t >= p.tail_start) {
-    upd(m.tail_sq, m.tail_sq + e2);
-    upd(m.tail_n, m.tail_n + 1.0);
-    upd(m.tail_max, Max(m.tail_max, en));
-  }
-  upd(m.convergence_time, Select(en > p.convergence_tolerance, V(t + p.ts), m.convergence_time));
+  const auto tail = active && t >= clock.tail_start;
+  const auto tail_first = tail && m.tail_n < 0.5;
+  m.tail_sq = Select(tail, m.tail_sq + e2, m.tail_sq);
+  m.tail_n = Select(tail, m.tail_n + 1.0, m.tail_n);
+  m.tail_max = Select(tail, Max(m.tail_max, en), m.tail_max);
+  upd(m.convergence_time, Select(en > p.convergence_tolerance, t + clock.ts, m.convergence_time));
   const auto enters = m.reached < 0.5 && Max(Abs(s[0]), Abs(s[1])) <= p.reaching_tolerance;
-  upd(m.reaching_time, Select(enters, V(t), m.reaching_time));
+  upd(m.reaching_time, Select(enters, t, m.reaching_time));
   upd(m.reached, Select(enters, V(1.0), m.reached));
   const V tau2 = tau[0] * tau[0] + tau[1] * tau[1];
   upd(m.sum_tau_sq, m.sum_tau_sq + tau2);
-  upd(m.effort, m.effort + tau2 * p.ts);
-  upd(m.torque_peak, Max(Max(m.torque_peak, Abs(tau[0])), Abs(tau[1])));
+  upd(m.effort, m.effort + tau2 * clock.ts);
+  const V peak = Max(Abs(tau[0]), Abs(tau[1]));
+  upd(m.torque_peak_time, Select(m.torque_peak < peak, t, m.torque_peak_time));
+  upd(m.torque_peak, Max(m.torque_peak, peak));
   upd(m.chattering,
       Select(m.steps > 0.5, m.chattering + (Abs(tau[0] - m.last_tau[0]) + Abs(tau[1] - m.last_tau[1])),
              m.chattering));
@@ -172,14 +161,16 @@ inline void AddMetrics(const MetricsSetup& p, MetricsState<V>& m, double t, cons
     upd(m.at_max[i], Select(k[i] >= p.k_max[i], m.at_max[i] + 1.0, m.at_max[i]));
     upd(m.k_lowest[i], Min(m.k_lowest[i], k[i]));
     upd(m.k_highest[i], Max(m.k_highest[i], k[i]));
+    m.k_tail[i] = Select(tail_first, k[i], m.k_tail[i]);
+    upd(m.k_last[i], k[i]);
   }
   upd(m.steps, m.steps + 1.0);
   upd(m.converged, Select(en <= p.convergence_tolerance, V(1.0), V(0.0)));
 }
 
 /// RunMetrics of one run's sums (docs/metrics.md).
-RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsState<double>& m, long requested_steps,
-                         bool has_gain_bounds, bool diverged, const std::string& reason,
-                         double divergence_error);
+RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& clock,
+                         const MetricsState<double>& m, long requested_steps, bool diverged,
+                         const std::string& reason, double divergence_error);
 
 }  // namespace asmc

@@ -8,12 +8,14 @@
 
 namespace asmc {
 
-/// y_d, y_d_dot, y_d_ddot at one instant.
-struct ReferencePoint {
-  double p[2];  ///< [m]
-  double v[2];  ///< [m/s]
-  double a[2];  ///< [m/s^2]
+/// y_d, y_d_dot, y_d_ddot at one instant (one per lane for lanes).
+template <typename V>
+struct ReferenceT {
+  V p[2];  ///< [m]
+  V v[2];  ///< [m/s]
+  V a[2];  ///< [m/s^2]
 };
+using ReferencePoint = ReferenceT<double>;
 
 class Trajectory {
  public:

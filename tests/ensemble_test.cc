@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
+
 #include "core/scenario.h"
 
 namespace asmc {
@@ -120,11 +123,56 @@ void ExpectSameMetrics(const RunMetrics& a, const RunMetrics& b, const std::stri
   EXPECT_EQ(a.torque_rms, b.torque_rms) << what;
   EXPECT_EQ(a.torque_peak, b.torque_peak) << what;
   EXPECT_EQ(a.chattering, b.chattering) << what;
+  EXPECT_EQ(a.torque_peak_time, b.torque_peak_time) << what;
+  EXPECT_EQ(a.gain_growth, b.gain_growth) << what;
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(a.gain_at_min[i], b.gain_at_min[i]) << what;
     EXPECT_EQ(a.gain_at_max[i], b.gain_at_max[i]) << what;
     EXPECT_EQ(a.k_lowest[i], b.k_lowest[i]) << what;
     EXPECT_EQ(a.k_highest[i], b.k_highest[i]) << what;
+  }
+}
+
+// Members with their own control period share the lanes (a lane takes the
+// next member when its run ends); each still matches its one-member run.
+TEST(EnsembleTest, MembersOfDifferentControlPeriodsMatchTheScalarLoop) {
+  Scenario sc;
+  sc.simulation.duration = 3.0;
+  sc.controller.switching = Switching::kSat;
+  sc.simulation.noise.position = 1e-3;
+  sc.simulation.delay = true;
+  EnsembleSpec spec;
+  spec.size = 21;  // more members than lanes, in uneven runs
+  spec.control_period = {1e-3, 5e-3};
+  const auto members = DrawEnsemble(sc.plant, spec);
+  std::set<long> steps;
+  for (const auto& m : members) {
+    EXPECT_GE(m.control_period, 1e-3);
+    EXPECT_LE(m.control_period, 5e-3);
+  }
+  for (int threads : {1, 2, 3}) {
+    const auto batch = EvaluateEnsemble(sc, members, threads);
+    const auto scalar = EvaluateEnsembleScalar(sc, members, 1);
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      EXPECT_EQ(batch[i].steps, std::lround(3.0 / members[i].control_period));
+      EXPECT_EQ(batch[i].control_period, members[i].control_period);
+      EXPECT_EQ(batch[i].ise, scalar[i].ise) << i;
+      EXPECT_EQ(batch[i].chattering, scalar[i].chattering) << i;
+      EXPECT_EQ(batch[i].k_highest[0], scalar[i].k_highest[0]) << i;
+      EXPECT_EQ(batch[i].gain_growth, scalar[i].gain_growth) << i;
+      steps.insert(batch[i].steps);
+    }
+  }
+  EXPECT_GT(steps.size(), 10u);
+  // The drawn period comes from a stream of its own: plants and noise seeds
+  // are those of the same seed without it.
+  EnsembleSpec plain = spec;
+  plain.control_period = {0, 0};
+  const auto same = DrawEnsemble(sc.plant, plain);
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    EXPECT_EQ(same[i].plant.m_c, members[i].plant.m_c);
+    EXPECT_EQ(same[i].noise_seed, members[i].noise_seed);
+    EXPECT_EQ(same[i].control_period, 0.0);
   }
 }
 
