@@ -26,7 +26,7 @@ add_library(asmc_app STATIC
   cmd_reproduce.cc
   ${ASMC_BUILTIN_CC})
 if(ASMC_BUILD_TUNING)
-  target_sources(asmc_app PRIVATE tune_config.cc cmd_tune.cc cmd_validate.cc)
+  target_sources(asmc_app PRIVATE tune_config.cc job_io.cc cmd_tune.cc cmd_validate.cc cmd_stress.cc)
   target_link_libraries(asmc_app PUBLIC asmc::tuning)
   target_compile_definitions(asmc_app PUBLIC ASMC_WITH_TUNING=1)
 endif()

@@ -1,10 +1,9 @@
 /// `asmc tune`: robust tuning of the ASMC gains across an ensemble of
-/// uncertain plants, with progress, checkpoints, resume and clean stops.
+/// uncertain plants, optionally enlarged by an adversary or swept into a
+/// trade-off front, with progress, checkpoints, resume and clean stops. The
+/// gain file records the whole problem it was tuned on (its conditions).
 
-#include <unistd.h>
-
-#include <chrono>
-#include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -14,168 +13,146 @@
 #include "cli/errors.h"
 #include "cli/file_io.h"
 #include "cli/gains_io.h"
+#include "cli/job_io.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
+#include "tuning/robust.h"
 
 namespace asmc::app {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::atomic<bool> g_stop{false};
-std::atomic<int> g_signal{0};
-
-extern "C" void OnSignal(int sig) {
-  g_signal.store(sig);
-  g_stop.store(true);
-}
-
-std::string Stem(const std::string& out) {
-  const fs::path p(out);
-  return (p.parent_path() / p.stem()).string();
-}
-
-nlohmann::json RecordToJson(const tuning::EvalRecord& r) {
-  return {{"x", r.x},
-          {"cost", r.value.cost},
-          {"penalised", r.value.penalised},
-          {"g", r.value.constraints},
-          {"stage", r.stage},
-          {"t", r.time_s}};
-}
-
-tuning::EvalRecord RecordFromJson(const nlohmann::json& j) {
-  tuning::EvalRecord r;
-  r.x = j.at("x").get<std::vector<double>>();
-  r.value.cost = j.at("cost").get<double>();
-  r.value.penalised = j.at("penalised").get<double>();
-  r.value.constraints = j.at("g").get<std::vector<double>>();
-  r.stage = j.at("stage").get<int>();
-  r.time_s = j.at("t").get<double>();
-  return r;
-}
-
-struct Checkpoint {
-  std::string scenario_name, scenario_fp, job_fp;
-  std::vector<tuning::EvalRecord> records;
-  double elapsed = 0.0;
-};
-
-void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
-  nlohmann::json j;
-  j["format"] = "asmc-tune-checkpoint/1";
-  j["scenario"] = c.scenario_name;
-  j["scenario_fingerprint"] = c.scenario_fp;
-  j["job_fingerprint"] = c.job_fp;
-  j["elapsed_s"] = c.elapsed;
-  j["evaluations"] = nlohmann::json::array();
-  for (const auto& r : c.records) j["evaluations"].push_back(RecordToJson(r));
-  WriteTextAtomically(path, j.dump() + "\n");
-}
-
-Checkpoint ReadCheckpoint(const std::string& path) {
-  const std::string text = ReadTextFile(path, "checkpoint");
-  Checkpoint c;
-  try {
-    const auto j = nlohmann::json::parse(text);
-    if (j.value("format", "") != "asmc-tune-checkpoint/1")
-      throw MakeInputError(path, "not an asmc tuning checkpoint (format 'asmc-tune-checkpoint/1' expected)");
-    c.scenario_name = j.at("scenario").get<std::string>();
-    c.scenario_fp = j.at("scenario_fingerprint").get<std::string>();
-    c.job_fp = j.at("job_fingerprint").get<std::string>();
-    c.elapsed = j.at("elapsed_s").get<double>();
-    for (const auto& r : j.at("evaluations")) c.records.push_back(RecordFromJson(r));
-  } catch (const nlohmann::json::exception& e) {
-    throw MakeInputError(path, std::string("damaged checkpoint: ") + e.what());
-  }
-  return c;
-}
-
-/// Progress on stderr: a bar when it is a terminal, else one line per improvement.
-class Progress {
- public:
-  Progress(int budget, bool quiet) : budget_(budget), quiet_(quiet), tty_(::isatty(2) != 0) {}
-
-  void Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far, double fresh_rate) {
-    if (quiet_) return;
-    const bool improved = so_far.best_index == so_far.evaluations - 1;
-    const int done = so_far.evaluations;
-    const double left = fresh_rate > 0.0 ? (budget_ - done) / fresh_rate : 0.0;
-    if (tty_) {
-      const auto now = std::chrono::steady_clock::now();
-      if (!improved && done < budget_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
-      last_draw_ = now;
-      const int width = 30;
-      const int filled = budget_ > 0 ? width * done / budget_ : width;
-      std::fprintf(stderr, "\r[%s%s] %d/%d  best %.5g  %.1f eval/s  %.0f s left   ",
-                   std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, budget_,
-                   so_far.best.penalised, fresh_rate, left);
-      std::fflush(stderr);
-    } else if (improved) {
-      std::fprintf(stderr, "tune: evaluation %d/%d (stage %d, t = %.1f s): best %.6g\n", done, budget_,
-                   r.stage, r.time_s, so_far.best.penalised);
-    }
-  }
-
-  void Finish() {
-    if (!quiet_ && tty_) std::fprintf(stderr, "\n");
-  }
-
- private:
-  int budget_;
-  bool quiet_;
-  bool tty_;
-  std::chrono::steady_clock::time_point last_draw_{};
-};
-
 nlohmann::json ScoreToJson(const tuning::Score& s, const tuning::ObjectiveSpec& spec) {
   nlohmann::json breakdown;
   for (int j = 0; j < tuning::kMetricCount; ++j) {
-    breakdown[tuning::kMetricNames[j]] = {{"weight", spec.weights[j]},
-                                          {"mean", s.mean[j]},
-                                          {"contribution", s.contribution[j]},
-                                          {"unit", tuning::kMetricUnits[j]}};
+    breakdown[tuning::kMetrics[j].name] = {{"weight", spec.weights[j]},
+                                           {"mean", std::isfinite(s.mean[j]) ? nlohmann::json(s.mean[j])
+                                                                             : nlohmann::json("inf")},
+                                           {"contribution", s.contribution[j]},
+                                           {"unit", tuning::kMetrics[j].unit}};
   }
   return {{"value", s.penalised},
           {"cost", s.cost},
           {"constraints", s.constraints},
+          {"limits", spec.LimitTexts()},
           {"diverged_members", s.diverged},
+          {"failing_members", s.failures},
+          {"worst_member_cost", s.worst_cost},
           {"breakdown_of_mean", breakdown}};
 }
 
-void WriteTrace(const std::string& csv_path, const std::string& png_path,
-                const tuning::TuneSummary& summary) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "evaluation,stage,time_s,cost,penalised,best";
-  for (const auto& n : summary.variable_names) os << "," << n;
-  os << "\n";
-  double best = 0.0;
+nlohmann::json VariablesToJson(const std::vector<tuning::VariableReport>& vars) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& v : vars)
+    out.push_back({{"name", v.name},
+                   {"unit", v.unit},
+                   {"value", v.value},
+                   {"range", {v.lo, v.hi}},
+                   {"fixed", v.fixed},
+                   {"at_bound", v.at_bound < 0 ? "lower" : (v.at_bound > 0 ? "upper" : "none")}});
+  return out;
+}
+
+nlohmann::json MemberToJson(const EnsembleMember& m) {
+  return {{"label", m.label},
+          {"m_c", m.plant.m_c},
+          {"I_zzc", m.plant.I_zzc},
+          {"I_yy", m.plant.I_yy},
+          {"F_v", m.plant.F_v},
+          {"F_s", m.plant.F_s},
+          {"control_period", m.control_period},
+          {"noise_seed", m.noise_seed}};
+}
+
+/// What --pareto names: "A,B", two metrics.
+tuning::ParetoOptions ParsePareto(const std::string& text, int points) {
+  const std::size_t comma = text.find(',');
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
+    throw InputError("--pareto: expected two metrics A,B, e.g. tail_rms,chattering (metrics: " +
+                     tuning::MetricNameList() + "; got '" + text + "')");
+  tuning::ParetoOptions p;
+  p.points = points;
+  const std::string a = text.substr(0, comma), b = text.substr(comma + 1);
+  p.a = tuning::MetricIndex(a);
+  p.b = tuning::MetricIndex(b);
+  for (const auto& [name, idx] : {std::pair{a, p.a}, std::pair{b, p.b}})
+    if (idx < 0)
+      throw InputError("--pareto: unknown metric '" + name + "' (one of " + tuning::MetricNameList() + ")");
+  if (std::string m = p.Validate(); !m.empty()) throw InputError(m);
+  return p;
+}
+
+/// The tuning problem a gain file records: the scenario as tuned (noise,
+/// delay, limits, control periods, box, horizon, trajectory), the failure
+/// criteria, the long-horizon check and the objective.
+nlohmann::json ConditionsToJson(const LoadedScenario& loaded, const std::string& config,
+                                const tuning::TuneOptions& o) {
+  std::string how = loaded.source;
+  if (!config.empty()) how += " + " + config;
+  return {{"format", kConditionsFormat},
+          {"scenario_source", loaded.source},
+          {"tuned_with", how},
+          {"scenario", ScenarioDocument(loaded.scenario)},
+          {"criteria", CriteriaToJson(o.objective.criteria)},
+          {"long_horizon", {{"duration", o.long_horizon.duration}, {"members", o.long_horizon.members}}},
+          {"objective", o.objective.Text()},
+          {"limits", o.objective.LimitTexts()}};
+}
+
+void WriteFront(const std::string& out, const tuning::ParetoResult& front, const tuning::ParetoOptions& p) {
+  const auto& a = tuning::kMetrics[p.a];
+  const auto& b = tuning::kMetrics[p.b];
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "point," << a.name << "," << b.name << ",bound_" << b.name
+      << ",dominated,knee,lambda1,lambda2,gamma1,gamma2,epsilon1,epsilon2,k_min1,k_min2,k_max1,k_max2,k_init1,"
+         "k_init2,width\n";
   std::ostringstream data;
   data.precision(10);
-  for (std::size_t k = 0; k < summary.search.records.size(); ++k) {
-    const auto& r = summary.search.records[k];
-    best = k == 0 ? r.value.penalised : std::min(best, r.value.penalised);
-    os << k + 1 << "," << r.stage << "," << r.time_s << "," << r.value.cost << "," << r.value.penalised << ","
-       << best;
-    for (double x : r.x) os << "," << x;
-    os << "\n";
-    data << k + 1 << " " << r.value.penalised << " " << best << " " << r.stage << "\n";
+  nlohmann::json points = nlohmann::json::array();
+  for (std::size_t i = 0; i < front.points.size(); ++i) {
+    const auto& pt = front.points[i];
+    const ControllerConfig& c = pt.tune.best;
+    csv << i << "," << pt.a << "," << pt.b << "," << (std::isfinite(pt.level) ? std::to_string(pt.level) : "none")
+        << "," << pt.dominated << "," << (static_cast<int>(i) == front.knee) << "," << c.lambda[0] << ","
+        << c.lambda[1] << "," << c.gamma[0] << "," << c.gamma[1] << "," << c.epsilon[0] << "," << c.epsilon[1] << ","
+        << c.k_min[0] << "," << c.k_min[1] << "," << c.k_max[0] << "," << c.k_max[1] << "," << c.k_init[0] << ","
+        << c.k_init[1] << "," << c.width << "\n";
+    if (!pt.dominated) data << pt.b << " " << pt.a << " " << i << "\n";
+    nlohmann::json g = GainsToJson(GainsOf(c));
+    g["controller_type"] = ToString(c.type);
+    points.push_back({{"point", i},
+                      {a.name, pt.a},
+                      {b.name, pt.b},
+                      {"bound", std::isfinite(pt.level) ? nlohmann::json(pt.level) : nlohmann::json("none")},
+                      {"dominated", pt.dominated},
+                      {"knee", static_cast<int>(i) == front.knee},
+                      {"gains", g}});
   }
-  WriteTextAtomically(csv_path, os.str());
-  const fs::path png(png_path);
+  const std::string csv_path = Beside(out, ".front.csv");
+  WriteTextAtomically(csv_path, csv.str());
+  WriteJson(Beside(out, ".front.json"), {{"a", a.name},
+                                         {"b", b.name},
+                                         {"knee", front.knee},
+                                         {"method", "epsilon-constraint: minimise a with the aggregate of b bounded"},
+                                         {"points", points}});
+  const fs::path png(Beside(out, ".front.png"));
   const std::string dir = png.parent_path().empty() ? "." : png.parent_path().string();
-  const TempDataFile file(dir, "trace", data.str());
+  const TempDataFile file(dir, png.stem().string(), data.str());
   const std::string src = GnuplotQuote(file.path());
-  RenderFigures(
-      dir,
-      {{png.filename().string(),
-        "set title 'tuning convergence'\nset xlabel 'evaluation'\nset ylabel 'objective'\nset logscale y\n"
-        "plot " +
-            src + " u 1:2:(($4)+1) w p pt 7 ps 0.4 lc variable t 'candidate (colour: stage)', " + src +
-            " u 1:3 w steps lw 2 lc rgb '#000000' t 'best so far'"}});
+  std::ostringstream knee;
+  if (front.knee >= 0) {
+    const auto& k = front.points[static_cast<std::size_t>(front.knee)];
+    knee << "set label 1 'knee' at " << k.b << "," << k.a << " point pt 7 ps 2 lc rgb '#d62728' offset 1,1\n";
+  }
+  RenderFigures(dir, {{png.filename().string(),
+                       "set title 'trade-off front (epsilon-constraint)'\nset xlabel " +
+                           GnuplotLiteral(std::string(b.name) + " [" + b.unit + "]") + "\nset ylabel " +
+                           GnuplotLiteral(std::string(a.name) + " [" + a.unit + "]") + "\n" + knee.str() + "plot " +
+                           src + " u 1:2 w lp pt 7 lw 2 t 'non-dominated tuned sets', " + src +
+                           " u 1:2:(sprintf('%d', $3)) w labels offset 0,1 notitle"}});
 }
 
 }  // namespace
@@ -185,12 +162,22 @@ int RunTune(const TuneArgs& args) {
   if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
   if (args.resume && args.checkpoint.empty())
     throw InputError("--resume: needs --checkpoint FILE to resume from");
-  const LoadedScenario loaded = LoadScenario(args.request);
-  const Scenario& sc = loaded.scenario;
+  if (!args.pareto.empty() && args.adversarial > 0)
+    throw InputError("--pareto: cannot be combined with --adversarial (a front of adversarial rounds is not built)");
+  if (args.adversarial == 0 || args.adversarial < -1)
+    throw InputError("--adversarial: rounds must be a whole number in [1, 100] (got " +
+                     std::to_string(args.adversarial) + ")");
 
   TuneConfig cfg = DefaultTuneConfig();
   Provenance prov;
   if (!args.config.empty()) ApplyTuneConfigFile(args.config, cfg, prov);
+  ScenarioRequest request = args.request;
+  if (cfg.scenario) request.layers.push_back({cfg.scenario, args.config, "scenario."});
+  const LoadedScenario loaded = LoadScenario(request);
+  if (!args.quiet)
+    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
+  const Scenario& sc = loaded.scenario;
+
   auto& o = cfg.options;
   if (!args.algorithm.empty()) o.search.algorithm = args.algorithm, prov["search.algorithm"] = "--algorithm";
   if (args.budget != -1) {
@@ -225,6 +212,7 @@ int RunTune(const TuneArgs& args) {
   o.ensemble.seed = o.search.seed;
   o.ensemble.box = sc.ensemble.box;
   o.ensemble.gaussian = sc.ensemble.gaussian;  // an identified estimate, when --plant gives one
+  o.ensemble.control_period = sc.ensemble.control_period;
   ResolveFixedFromScenario(cfg, sc.controller);
   if (std::string m = o.Validate(); !m.empty()) {
     std::string key = m.substr(0, m.find(':'));
@@ -235,90 +223,132 @@ int RunTune(const TuneArgs& args) {
                                                                                     : args.config;
     throw MakeInputError(source, m);
   }
+  const bool pareto = !args.pareto.empty();
+  const bool adversarial = args.adversarial > 0;
+  tuning::ParetoOptions front_options;
+  if (pareto) front_options = ParsePareto(args.pareto, args.pareto_points);
+  tuning::AdversarialOptions adv;
+  if (adversarial) {
+    adv.rounds = args.adversarial;
+    adv.stress.search.seed = o.search.seed;
+    if (std::string m = adv.Validate(); !m.empty()) throw InputError(m);
+    // The adversary needs a box: fail now, not after the first round.
+    Scenario probe = sc;
+    try {
+      tuning::Adversary check(probe, o.objective, adv.stress);
+    } catch (const std::invalid_argument& e) {
+      throw MakeInputError("--adversarial", e.what());
+    }
+  }
+  EnsureDirectory(fs::path(args.out).parent_path().empty() ? "." : fs::path(args.out).parent_path().string());
 
-  const nlohmann::json scenario_json = ScenarioToJson(sc);
-  const nlohmann::json job_json = TuneOptionsToJson(o);
+  nlohmann::json job_json = TuneOptionsToJson(o);
+  if (adversarial) job_json["adversarial"] = {{"rounds", adv.rounds}, {"margin", adv.margin}};
+  if (pareto) job_json["pareto"] = {{"metrics", args.pareto}, {"points", front_options.points}};
   Checkpoint ck;
+  ck.kind = "tune";
   ck.scenario_name = sc.name;
-  ck.scenario_fp = Fingerprint(scenario_json);
+  ck.scenario_fp = Fingerprint(ScenarioDocument(sc));
   ck.job_fp = Fingerprint(job_json);
-  std::vector<tuning::EvalRecord> replay;
+  tuning::JobHooks hooks;
   double time_offset = 0.0;
   if (args.resume) {
-    const Checkpoint old = ReadCheckpoint(args.checkpoint);
-    if (old.scenario_fp != ck.scenario_fp)
-      throw MakeInputError(args.checkpoint, "made for scenario '" + old.scenario_name +
-                                                "' with other settings, not for this scenario ('" + sc.name +
-                                                "'); resume needs the same scenario");
-    if (old.job_fp != ck.job_fp)
-      throw MakeInputError(
-          args.checkpoint,
-          "made with other tuning options (seed, budget, algorithm, objective, bounds or ensemble); "
-          "resume needs the same ones");
-    replay = old.records;
+    const Checkpoint old = ReadCheckpoint(args.checkpoint, ck);
+    hooks.replay = old.jobs;
     time_offset = old.elapsed;
   }
 
-  tuning::Tuner tuner(sc, o);
-  g_stop = false;
-  g_signal = 0;
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {
-  }, old_term{};
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-  tuner.stop_flag = &g_stop;
-
-  Progress progress(o.search.budget, args.quiet);
-  const auto t0 = std::chrono::steady_clock::now();
-  auto last_checkpoint = t0;
-  int fresh = 0;
-  tuner.on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
-    if (so_far.evaluations > so_far.replayed) ++fresh;
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    progress.Update(r, so_far, dt > 0 ? fresh / dt : 0.0);
-    if (!args.checkpoint.empty() &&
-        std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(5)) {
-      ck.records = so_far.records;
-      ck.elapsed = r.time_s;
+  const StopOnSignal signals;
+  hooks.stop_flag = signals.flag();
+  Progress progress("tune", o.search.budget, args.quiet);
+  auto last_checkpoint = std::chrono::steady_clock::now();
+  std::vector<std::vector<tuning::EvalRecord>> done_jobs;
+  std::vector<tuning::EvalRecord> current;
+  int current_job = -1;
+  hooks.on_evaluation = [&](int job, const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
+    if (job != current_job) {
+      if (current_job >= 0) done_jobs.push_back(std::move(current));
+      current.clear();
+      current_job = job;
+    }
+    current.push_back(r);
+    progress.Update(r, so_far);
+    if (!args.checkpoint.empty() && std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(5)) {
+      ck.jobs = done_jobs;
+      ck.jobs.push_back(current);
+      ck.elapsed = time_offset + r.time_s;
       WriteCheckpoint(args.checkpoint, ck);
       last_checkpoint = std::chrono::steady_clock::now();
     }
   };
+  hooks.on_progress = [&](const std::string& line) { progress.Line(line); };
 
   tuning::TuneSummary summary;
+  std::vector<std::vector<tuning::EvalRecord>> jobs;
+  tuning::AdversarialResult rounds;
+  tuning::ParetoResult front;
+  std::vector<std::string> names;
+  std::vector<double> lower, upper;
   try {
-    summary = tuner.Run(replay, time_offset);
+    if (adversarial) {
+      rounds = tuning::TuneAdversarially(sc, o, adv, hooks);
+      summary = rounds.rounds[static_cast<std::size_t>(rounds.chosen)].tune;
+      for (const auto& r : rounds.rounds) jobs.push_back(r.tune.search.records);
+    } else if (pareto) {
+      front = tuning::TradeOffFront(sc, o, front_options, hooks);
+      summary = front.points[static_cast<std::size_t>(std::max(0, front.knee))].tune;
+      for (const auto& p : front.points) jobs.push_back(p.tune.search.records);
+    } else {
+      tuning::Tuner tuner(sc, o);
+      tuner.stop_flag = hooks.stop_flag;
+      tuner.on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& s) {
+        hooks.on_evaluation(0, r, s);
+      };
+      summary = tuner.Run(hooks.replay.empty() ? std::vector<tuning::EvalRecord>{} : hooks.replay[0], time_offset);
+      jobs.push_back(summary.search.records);
+    }
   } catch (const std::runtime_error& e) {
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
     progress.Finish();
     if (args.resume) throw MakeInputError(args.checkpoint, e.what());
     throw;
   }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
   progress.Finish();
+  {
+    const tuning::ParameterMap map(o.space);
+    names = map.names();
+    lower = map.lower();
+    upper = map.upper();
+  }
 
-  // Outputs: gain set with its evidence, trace and its plot, checkpoint.
+  // Outputs: gain set with its evidence and its conditions, trace and its
+  // plot, the front, the checkpoint.
   nlohmann::json j = GainsToJson(GainsOf(summary.best));
   j["controller_type"] = ToString(summary.best.type);
   j["scenario"] = sc.name;
   j["scenario_source"] = loaded.source;
   j["scenario_fingerprint"] = ck.scenario_fp;
+  j["conditions"] = ConditionsToJson(loaded, args.config, o);
   j["objective"] = ScoreToJson(summary.best_score, o.objective);
   j["objective"]["spec"] = o.objective.Text();
   j["objective"]["aggregate"] = o.objective.AggregateText();
   j["objective"]["start_value"] = summary.start_score.penalised;
+  j["variables"] = VariablesToJson(summary.variables);
+  j["findings"] = summary.findings;
+  j["tuning_members_failing"] = summary.best_score.failures;
+  if (!summary.long_runs.empty())
+    j["long_horizon_check"] = {{"duration", summary.long_duration},
+                               {"members", summary.long_runs.size()},
+                               {"failing", summary.long_failures}};
   j["ensemble"] = EnsembleToJson(o.ensemble);
   j["ensemble"]["members"] = summary.members;
   j["seed"] = o.search.seed;
   j["algorithm"] = {{"requested", o.search.algorithm}, {"stages", summary.search.stage_algorithms}};
-  j["evaluations"] = summary.search.evaluations;
-  j["replayed_evaluations"] = summary.search.replayed;
-  j["stop_reason"] = summary.search.stop_reason;
+  int evaluations = 0, replayed = 0;
+  for (const auto& job : jobs) evaluations += static_cast<int>(job.size());
+  for (const auto& job : hooks.replay) replayed += static_cast<int>(job.size());
+  j["evaluations"] = evaluations;
+  j["replayed_evaluations"] = std::min(replayed, evaluations);
+  j["stop_reason"] = adversarial ? rounds.stop_reason : summary.search.stop_reason;
   j["wall_time_s"] = time_offset + summary.search.wall_time_s;
   j["evaluations_per_second"] = summary.EvaluationsPerSecond();
   j["simulated_steps_per_second"] = summary.StepsPerSecond();
@@ -326,35 +356,60 @@ int RunTune(const TuneArgs& args) {
   j["version"] = std::string("asmc ") + ASMC_VERSION;
   j["tuning"] = job_json;
   nlohmann::json vars;
-  for (std::size_t k = 0; k < summary.variable_names.size(); ++k)
-    vars[summary.variable_names[k]] = {{"value", summary.search.best_x[k]},
-                                       {"lower", tuner.map().lower()[k]},
-                                       {"upper", tuner.map().upper()[k]}};
+  for (std::size_t k = 0; k < names.size(); ++k)
+    vars[names[k]] = {{"value", summary.search.best_x[k]}, {"lower", lower[k]}, {"upper", upper[k]}};
   j["decision_variables"] = vars;
+  if (adversarial) {
+    nlohmann::json list = nlohmann::json::array();
+    for (std::size_t r = 0; r < rounds.rounds.size(); ++r) {
+      const auto& rd = rounds.rounds[r];
+      list.push_back({{"round", r},
+                      {"members", rd.tune.members},
+                      {"objective", rd.tune.best_score.penalised},
+                      {"members_worst_cost", rd.members_worst},
+                      {"adversary_worst_cost", rd.stress.worst.cost},
+                      {"sampled_worst_cost", rd.stress.sampled_worst.cost},
+                      {"worst_case", rd.worst},
+                      {"accepted", rd.accepted},
+                      {"adversary_member", MemberToJson(rd.stress.worst.member)}});
+    }
+    j["adversarial"] = {{"rounds", list}, {"chosen_round", rounds.chosen}, {"stop_reason", rounds.stop_reason}};
+  }
+  if (pareto) {
+    j["pareto"] = {{"metrics", args.pareto},
+                   {"knee", front.knee},
+                   {"front", Beside(args.out, ".front.csv")},
+                   {"note", "this gain set is the knee of the front"}};
+  }
   WriteJson(args.out, j);
-  const std::string trace = args.trace.empty() ? Stem(args.out) + ".trace.csv" : args.trace;
-  const std::string png =
-      (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
-  WriteTrace(trace, png, summary);
+  const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
+  const std::string png = (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
+  WriteTrace(trace, png, names, lower, upper, jobs, adversarial ? "round" : (pareto ? "point" : "job"));
+  if (pareto) WriteFront(args.out, front, front_options);
   if (!args.checkpoint.empty()) {
-    ck.records = summary.search.records;
+    ck.jobs = jobs;
     ck.elapsed = time_offset + summary.search.wall_time_s;
     WriteCheckpoint(args.checkpoint, ck);
   }
 
-  if (!args.quiet || summary.search.interrupted) {
-    std::cout << "tuned " << sc.name << " (" << o.ensemble.size << " members"
-              << (o.ensemble.corners ? " + 32 corners" : "") << ", seed " << o.search.seed << ", "
-              << o.objective.Text() << ")\n"
-              << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png
+  const bool interrupted = signals.signal() != 0;
+  if (!args.quiet || interrupted) {
+    std::cout << "tuned " << sc.name << " (" << summary.members << " members, seed " << o.search.seed << ", "
+              << o.objective.Text() << ")\n";
+    if (adversarial)
+      std::cout << "  adversarial:  " << rounds.rounds.size() << " rounds, gains of round " << rounds.chosen << "; "
+                << rounds.stop_reason << "\n";
+    if (pareto)
+      std::cout << "  front:        " << front.points.size() << " points, knee = point " << front.knee << " ("
+                << Beside(args.out, ".front.csv") << ")\n";
+    std::cout << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png
               << (args.checkpoint.empty() ? "" : ", " + args.checkpoint) << "\n";
   }
-  if (summary.search.interrupted) {
-    const int sig = g_signal.load();
-    std::cerr << "asmc: tuning stopped by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+  if (interrupted) {
+    std::cerr << "asmc: tuning stopped by " << signals.SignalName()
               << "; the best gains so far and the checkpoint are written"
               << (args.checkpoint.empty() ? " (no --checkpoint given, so only the gains)" : "") << "\n";
-    return 128 + (sig ? sig : SIGINT);
+    return signals.ExitStatus();
   }
   return kExitOk;
 }

@@ -1,9 +1,10 @@
-/// `asmc validate`: scores a gain set on fresh ensemble members and states
-/// the failure probability bound; optionally a baseline on the same members.
+/// `asmc validate`: scores a gain set on fresh ensemble members under the
+/// conditions it was tuned for (recorded in the gain file), states the
+/// failure probability bound for the failure criteria, and scores baselines
+/// on the same members.
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -25,44 +26,46 @@ struct Candidate {
   tuning::ValidationReport report;
 };
 
-/// The gain file as JSON, when it is one (for the tuning seed and objective).
-nlohmann::json ReadJsonOrNull(const std::string& path) {
-  try {
-    return nlohmann::json::parse(ReadTextFile(path, "gain file"));
-  } catch (const nlohmann::json::exception&) {
-    return nullptr;
-  }
-}
-
 nlohmann::json StatsToJson(const tuning::Stats& s) {
-  return {{"mean", s.mean}, {"median", s.median}, {"p90", s.p90}, {"worst", s.worst}};
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("inf"); };
+  return {{"mean", num(s.mean)}, {"median", num(s.median)}, {"p90", num(s.p90)}, {"worst", num(s.worst)}};
 }
 
 nlohmann::json ReportToJson(const Candidate& c, const tuning::ObjectiveSpec& spec) {
   const auto& r = c.report;
-  nlohmann::json metrics;
+  nlohmann::json metrics, long_metrics;
   for (int j = 0; j < tuning::kMetricCount; ++j) {
-    metrics[tuning::kMetricNames[j]] = StatsToJson(r.stats[j]);
-    metrics[tuning::kMetricNames[j]]["unit"] = tuning::kMetricUnits[j];
+    metrics[tuning::kMetrics[j].name] = StatsToJson(r.stats[j]);
+    metrics[tuning::kMetrics[j].name]["unit"] = tuning::kMetrics[j].unit;
+    if (r.long_members > 0) long_metrics[tuning::kMetrics[j].name] = StatsToJson(r.long_stats[j]);
   }
-  char statement[256];
+  char statement[320];
   std::snprintf(statement, sizeof statement,
                 "with %d independent members and %d failures, the failure probability is at most %.4g with "
                 "confidence %.4g",
                 r.members, r.failures, r.failure_bound, 1.0 - r.beta);
-  return {
+  nlohmann::json j = {
       {"label", c.label},
       {"gains", c.source},
       {"controller", GainsToJson(GainsOf(c.controller))},
+      {"controller_type", ToString(c.controller.type)},
       {"members", r.members},
       {"failures", r.failures},
+      {"failure_reasons", r.failure_reasons},
       {"diverged", r.diverged},
       {"failure_share", r.failure_share},
+      {"worst_margin", r.worst_margin},
       {"beta", r.beta},
       {"failure_probability_bound", r.failure_bound},
       {"statement", statement},
       {"objective", {{"spec", spec.Text()}, {"value", r.objective}, {"member_cost", StatsToJson(r.cost)}}},
       {"metrics", metrics}};
+  if (r.long_members > 0)
+    j["long_horizon"] = {{"duration", r.long_duration},
+                         {"members", r.long_members},
+                         {"failures", r.long_failures},
+                         {"metrics", long_metrics}};
+  return j;
 }
 
 std::string Fmt(double v) {
@@ -94,63 +97,113 @@ std::string Table(const std::vector<Candidate>& cs) {
   };
   row("objective per member", [](const tuning::ValidationReport& r) { return r.cost; });
   for (int j = 0; j < tuning::kMetricCount; ++j)
-    row(std::string(tuning::kMetricNames[j]) + " [" + tuning::kMetricUnits[j] + "]",
+    row(std::string(tuning::kMetrics[j].name) + " [" + tuning::kMetrics[j].unit + "]",
         [j](const tuning::ValidationReport& r) { return r.stats[j]; });
+  if (!cs.empty() && cs[0].report.long_members > 0) {
+    for (const char* name : {"gain_growth", "gain_at_max", "tail_max"}) {
+      const int j = tuning::MetricIndex(name);
+      row(std::string(name) + " @" + Fmt(cs[0].report.long_duration) + " s",
+          [j](const tuning::ValidationReport& r) { return r.long_stats[j]; });
+    }
+  }
   for (const auto& c : cs) {
-    std::snprintf(
-        line, sizeof line,
-        "%s: objective %.5g; %d of %d members fail (%.1f %%, %d diverged); failure probability <= %.4g "
-        "with confidence %.4g\n",
-        c.label.c_str(), c.report.objective, c.report.failures, c.report.members,
-        100.0 * c.report.failure_share, c.report.diverged, c.report.failure_bound, 1.0 - c.report.beta);
+    std::string reasons;
+    for (const auto& [why, n] : c.report.failure_reasons)
+      reasons += (reasons.empty() ? "" : ", ") + std::to_string(n) + " " + why;
+    std::snprintf(line, sizeof line,
+                  "%s: objective %.5g; %d of %d members fail (%.1f %%%s%s); failure probability <= %.4g with "
+                  "confidence %.4g\n",
+                  c.label.c_str(), c.report.objective, c.report.failures, c.report.members,
+                  100.0 * c.report.failure_share, reasons.empty() ? "" : ": ", reasons.c_str(),
+                  c.report.failure_bound, 1.0 - c.report.beta);
     os << line;
   }
   return os.str();
 }
 
-/// Markdown comparison of the gain set (and baseline) for results tables.
-std::string Markdown(const std::vector<Candidate>& cs, const std::string& scenario, std::size_t members,
-                     long long seed) {
+/// Markdown comparison of the gain set and its baselines for results tables.
+std::string Markdown(const std::vector<Candidate>& cs, const std::string& conditions, std::size_t members,
+                     long long seed, const tuning::FailureCriteria& criteria) {
   std::ostringstream md;
-  md << "Held-out validation on " << members << " members of `" << scenario << "` (seed " << seed << "):\n\n";
+  md << "Held-out validation on " << members << " members (seed " << seed << "), " << conditions << ".\n\n";
+  md << "Failure: " << criteria.Text() << ".\n\n";
   md << "| metric (ensemble mean) | unit";
   for (const auto& c : cs) md << " | " << c.label;
-  if (cs.size() > 1) md << " | change";
+  if (cs.size() > 1) md << " | change vs " << cs[1].label;
   md << " |\n|---|---";
   for (std::size_t k = 0; k < cs.size() + (cs.size() > 1 ? 1 : 0); ++k) md << "|---";
   md << "|\n";
-  auto row = [&](const std::string& name, const std::string& unit, double a, double b, bool has_b) {
-    md << "| " << name << " | " << unit << " | " << Fmt(a);
-    if (has_b) {
-      md << " | " << Fmt(b) << " | ";
-      if (b != 0.0) {
-        char pct[32];
-        std::snprintf(pct, sizeof pct, "%+.4g %%", 100.0 * (a - b) / std::abs(b));
-        md << pct;
-      } else {
-        md << "-";
-      }
+  auto row = [&](const std::string& name, const std::string& unit, auto get) {
+    md << "| " << name << " | " << unit;
+    for (const auto& c : cs) md << " | " << Fmt(get(c.report));
+    if (cs.size() > 1) {
+      const double a = get(cs[0].report), b = get(cs[1].report);
+      char pct[32];
+      std::snprintf(pct, sizeof pct, "%+.4g %%", 100.0 * (a - b) / std::abs(b));
+      md << " | " << (b != 0.0 && std::isfinite(a) && std::isfinite(b) ? pct : "-");
     }
     md << " |\n";
   };
-  const bool two = cs.size() > 1;
-  row("objective (aggregated)", "-", cs[0].report.objective, two ? cs[1].report.objective : 0, two);
+  row("objective (aggregated)", "-", [](const tuning::ValidationReport& r) { return r.objective; });
   for (int j = 0; j < tuning::kMetricCount; ++j)
-    row(tuning::kMetricNames[j], tuning::kMetricUnits[j], cs[0].report.stats[j].mean,
-        two ? cs[1].report.stats[j].mean : 0, two);
-  row("worst tail max error", "m", cs[0].report.stats[static_cast<int>(tuning::Metric::kTailMax)].worst,
-      two ? cs[1].report.stats[static_cast<int>(tuning::Metric::kTailMax)].worst : 0, two);
+    row(tuning::kMetrics[j].name, tuning::kMetrics[j].unit,
+        [j](const tuning::ValidationReport& r) { return r.stats[j].mean; });
+  row("worst tail max error", "m",
+      [](const tuning::ValidationReport& r) { return r.stats[tuning::kTailMax].worst; });
+  row("failing members", "-", [](const tuning::ValidationReport& r) { return static_cast<double>(r.failures); });
+  row("diverged members", "-", [](const tuning::ValidationReport& r) { return static_cast<double>(r.diverged); });
+  if (!cs.empty() && cs[0].report.long_members > 0) {
+    const std::string at = " at " + Fmt(cs[0].report.long_duration) + " s";
+    const int growth = tuning::MetricIndex("gain_growth"), at_max = tuning::MetricIndex("gain_at_max");
+    row("worst gain growth" + at, tuning::kMetrics[growth].unit,
+        [growth](const tuning::ValidationReport& r) { return r.long_stats[growth].worst; });
+    row("worst share at K_max" + at, "-",
+        [at_max](const tuning::ValidationReport& r) { return r.long_stats[at_max].worst; });
+  }
   md << "\n";
   for (const auto& c : cs) {
-    char line[300];
-    std::snprintf(
-        line, sizeof line,
-        "- %s (%s): %d of %d members fail (%d diverged); failure probability <= %.4g with confidence %.4g.\n",
-        c.label.c_str(), c.source.c_str(), c.report.failures, c.report.members, c.report.diverged,
-        c.report.failure_bound, 1.0 - c.report.beta);
+    std::string reasons;
+    for (const auto& [why, n] : c.report.failure_reasons)
+      reasons += (reasons.empty() ? "" : ", ") + std::to_string(n) + " " + why;
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "- %s (%s): %d of %d members fail (%d diverged%s%s); failure probability <= %.4g with "
+                  "confidence %.4g.\n",
+                  c.label.c_str(), c.source.c_str(), c.report.failures, c.report.members, c.report.diverged,
+                  reasons.empty() ? "" : "; ", reasons.c_str(), c.report.failure_bound, 1.0 - c.report.beta);
     md << line;
   }
   return md.str();
+}
+
+/// "scenario[,key=value...]" or "FILE[,key=value...]": a baseline's gains
+/// and controller keys changed on top of them.
+Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) {
+  std::vector<std::string> parts;
+  std::stringstream ss(spec);
+  for (std::string p; std::getline(ss, p, ',');) parts.push_back(p);
+  if (parts.empty() || parts[0].empty())
+    throw InputError("--baseline: expected scenario or a gain file, then optional ,key=value (got '" + spec + "')");
+  Candidate c;
+  c.label = "baseline " + std::to_string(index);
+  Scenario s = sc;
+  if (parts[0] == "scenario") {
+    c.source = "the scenario's own gains";
+  } else {
+    c.source = parts[0];
+    ApplyGains(ReadGains(parts[0]), s.controller);
+  }
+  Provenance prov;
+  for (std::size_t k = 1; k < parts.size(); ++k) {
+    const std::string kv = parts[k].rfind("controller.", 0) == 0 ? parts[k] : "controller." + parts[k];
+    ScenarioSchema().ApplyOverride(s, kv, "--baseline", prov);
+    c.source += ", " + parts[k];
+  }
+  if (std::string m = s.controller.Validate(); !m.empty()) throw MakeInputError("--baseline " + spec, m);
+  c.controller = s.controller;
+  c.label += " (" + std::string(parts[0] == "scenario" ? "scenario gains" : parts[0]) + ", " +
+             ToString(s.controller.switching) + ")";
+  return c;
 }
 
 }  // namespace
@@ -162,55 +215,58 @@ int RunValidate(const ValidateArgs& args) {
   if (args.seed < 0)
     throw InputError("--seed: a held-out seed (a whole number >= 0, not the tuning seed) is required");
   if (!(args.beta > 0.0 && args.beta < 1.0)) throw InputError("--beta: must be in (0, 1)");
-  tuning::FailureCriteria criteria;
-  criteria.tail_tolerance = args.tail_tolerance;
-  if (args.torque_limit > 0.0) criteria.torque_limit = args.torque_limit;
-  if (args.torque_limit < 0.0) throw InputError("--torque-limit: must be > 0 (or 0 for none)");
-  if (std::string m = criteria.Validate(); !m.empty()) throw InputError("--" + m);
 
-  const LoadedScenario loaded = LoadScenario(args.request);
+  ScenarioRequest request = args.request;
+  request.gains_file = args.gains;
+  const LoadedScenario loaded = LoadScenario(request);
+  if (!args.quiet)
+    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const Scenario& sc = loaded.scenario;
-
-  const GainSet gains = ReadGains(args.gains);
-  const nlohmann::json meta = ReadJsonOrNull(args.gains);
+  const GainsFile file = ReadGainsFile(args.gains);
+  const nlohmann::json& meta = file.document;
   if (meta.is_object() && meta.contains("seed") && meta.contains("scenario") && meta["scenario"] == sc.name &&
       meta["seed"].is_number_unsigned() &&
       meta["seed"].get<unsigned long long>() == static_cast<unsigned long long>(args.seed))
     throw InputError("--seed: " + std::to_string(args.seed) + " is the seed " + args.gains +
                      " was tuned on; held-out validation needs another seed");
 
-  tuning::ObjectiveSpec objective;
-  if (!args.objective.empty()) {
-    try {
-      objective = tuning::ParseObjectiveSpec(args.objective);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(std::string("--objective: ") + e.what());
-    }
-  } else if (meta.is_object() && meta.contains("objective") && meta["objective"].contains("spec")) {
-    objective = tuning::ParseObjectiveSpec(meta["objective"]["spec"].get<std::string>());
+  const tuning::ObjectiveSpec objective = ResolveObjective(file, args.objective);
+  const tuning::FailureCriteria criteria =
+      ResolveCriteria(loaded.recorded, args.gains, args.tail_tolerance, args.torque_limit, args.limits);
+  tuning::LongHorizon long_horizon;
+  if (!loaded.recorded.is_null() && loaded.recorded.contains("long_horizon")) {
+    long_horizon.duration = loaded.recorded["long_horizon"].value("duration", 0.0);
+    long_horizon.members = loaded.recorded["long_horizon"].value("members", 0);
   }
+  if (args.long_horizon >= 0.0) long_horizon.duration = args.long_horizon;
+  if (args.long_members >= 0) long_horizon.members = args.long_members;
+  if (std::string m = long_horizon.Validate(); !m.empty()) throw InputError("--" + m);
 
   std::vector<Candidate> candidates;
   Candidate tuned;
   tuned.label = "gains";
   tuned.source = args.gains;
   tuned.controller = sc.controller;
-  ApplyGains(gains, tuned.controller);
-  if (meta.is_object() && meta.contains("controller_type"))
-    ParseControllerType(meta["controller_type"].get<std::string>(), &tuned.controller.type);
   candidates.push_back(tuned);
-  if (!args.baseline.empty()) {
-    Candidate base;
-    base.label = "baseline";
-    base.controller = sc.controller;
-    if (args.baseline == "scenario") {
-      base.source = "scenario " + sc.name + " (its own gains)";
-    } else {
-      base.source = args.baseline;
-      ApplyGains(ReadGains(args.baseline), base.controller);
-    }
-    candidates.push_back(base);
+  // The baselines' own gains over the scenario's: with recorded conditions,
+  // the scenario is the one the gains were tuned on.
+  Scenario base_scenario = sc;
+  if (!loaded.recorded.is_null()) {
+    Provenance prov;
+    Scenario recorded;
+    ScenarioSchema().ApplyDocument(recorded, YAML::Load(loaded.recorded["scenario"].dump()), args.gains, prov);
+    base_scenario.controller = recorded.controller;
+  } else {
+    Scenario plain = LoadScenario([&] {
+                       ScenarioRequest r = args.request;
+                       r.gains_file.clear();
+                       return r;
+                     }())
+                         .scenario;
+    base_scenario.controller = plain.controller;
   }
+  for (std::size_t k = 0; k < args.baselines.size(); ++k)
+    candidates.push_back(ParseBaseline(args.baselines[k], base_scenario, static_cast<int>(k) + 1));
 
   EnsembleSpec spec = sc.ensemble;
   spec.size = args.ensemble;
@@ -221,27 +277,30 @@ int RunValidate(const ValidateArgs& args) {
     Scenario s = sc;
     s.controller = c.controller;
     if (std::string m = s.controller.Validate(); !m.empty()) throw MakeInputError(c.source, m);
-    c.report = tuning::ValidateController(s, members, objective, criteria, args.threads, args.beta);
+    c.report = tuning::ValidateController(s, members, objective, criteria, args.threads, args.beta, long_horizon);
   }
 
+  const std::string conditions = DescribeConditions(sc);
   nlohmann::json j;
   j["scenario"] = sc.name;
   j["scenario_source"] = loaded.source;
+  j["conditions"] = conditions;
+  j["notes"] = loaded.notes;
   j["ensemble"] = EnsembleToJson(spec);
   j["ensemble"]["members"] = members.size();
-  j["criteria"] = {
-      {"tail_max_error_tolerance_m", criteria.tail_tolerance},
-      {"torque_limit_Nm",
-       std::isfinite(criteria.torque_limit) ? nlohmann::json(criteria.torque_limit) : nlohmann::json("none")},
-      {"failure", "diverged, or tail max error above the tolerance, or peak torque above the limit"}};
+  j["criteria"] = {{"limits", CriteriaToJson(criteria)},
+                   {"failure", criteria.Text()},
+                   {"long_horizon", {{"duration", long_horizon.duration}, {"members", long_horizon.members}}}};
   j["gains"] = ReportToJson(candidates[0], objective);
+  j["baselines"] = nlohmann::json::array();
+  for (std::size_t k = 1; k < candidates.size(); ++k) j["baselines"].push_back(ReportToJson(candidates[k], objective));
   if (candidates.size() > 1) {
-    j["baseline"] = ReportToJson(candidates[1], objective);
+    j["baseline"] = j["baselines"][0];
     nlohmann::json change;
     for (int k = 0; k < tuning::kMetricCount; ++k) {
       const double a = candidates[0].report.stats[k].mean, b = candidates[1].report.stats[k].mean;
-      change[tuning::kMetricNames[k]] =
-          b != 0.0 ? nlohmann::json((a - b) / std::abs(b)) : nlohmann::json(nullptr);
+      change[tuning::kMetrics[k].name] =
+          b != 0.0 && std::isfinite(a) && std::isfinite(b) ? nlohmann::json((a - b) / std::abs(b)) : nlohmann::json();
     }
     j["relative_change_of_mean"] = change;
     j["objective_change"] = (candidates[0].report.objective - candidates[1].report.objective) /
@@ -249,10 +308,11 @@ int RunValidate(const ValidateArgs& args) {
   }
   if (!args.out.empty()) WriteJson(args.out, j);
   if (!args.markdown.empty())
-    WriteTextAtomically(args.markdown, Markdown(candidates, sc.name, members.size(), args.seed));
+    WriteTextAtomically(args.markdown, Markdown(candidates, conditions, members.size(), args.seed, criteria));
   if (!args.quiet) {
     std::cout << "validated " << args.gains << " on " << members.size() << " fresh members of " << sc.name
-              << " (seed " << args.seed << ")\n"
+              << " (seed " << args.seed << ")\n  conditions: " << conditions << "\n  failure: " << criteria.Text()
+              << "\n"
               << Table(candidates);
     if (!args.out.empty()) std::cout << "report written to " << args.out << "\n";
   }

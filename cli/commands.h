@@ -52,26 +52,53 @@ struct TuneArgs {
   bool resume = false;
   bool quiet = false;
   std::string trace;  ///< default: next to --out
+  int adversarial = -1;  ///< rounds of adversarial enlargement (-1 = none)
+  std::string pareto;    ///< "A,B": a trade-off front instead of one tuning job
+  int pareto_points = 7;
 };
 int RunTune(const TuneArgs& args);
 
 struct ValidateArgs {
   ScenarioRequest request;
   std::string gains;
-  std::string baseline;  ///< a gain file, or "scenario" for the scenario's own gains
+  std::vector<std::string> baselines;  ///< "scenario[,key=value...]" or "FILE[,key=value...]"
   int ensemble = 200;
   long long seed = -1;
   bool corners = false;
   std::string out;
   std::string markdown;  ///< optional markdown comparison table
   std::string objective;
-  double tail_tolerance = 0.01;
-  double torque_limit = 0.0;  ///< 0 = none
+  double tail_tolerance = -1;  ///< < 0: as recorded (default 0.01 m)
+  double torque_limit = -1;    ///< < 0: as recorded; 0 = none
+  std::vector<std::string> limits;  ///< METRIC=MAX|none
+  double long_horizon = -1;  ///< < 0: as recorded; 0 = no long-horizon check
+  int long_members = -1;
   double beta = 1e-3;
   int threads = 0;
   bool quiet = false;
 };
 int RunValidate(const ValidateArgs& args);
+
+struct StressArgs {
+  ScenarioRequest request;
+  std::string gains;
+  std::string config;
+  std::string target;  ///< objective or margin
+  std::string algorithm;
+  int budget = -1;
+  double max_time = -1;
+  long long seed = -1;
+  int sampled = -1;
+  long long sampled_seed = -1;
+  std::string objective;
+  double tail_tolerance = -1, torque_limit = -1;
+  std::vector<std::string> limits;
+  std::string out, markdown, plot_dir, checkpoint, trace;
+  bool resume = false;
+  int threads = 0;
+  bool quiet = false;
+};
+int RunStress(const StressArgs& args);
 
 }  // namespace asmc::app
 

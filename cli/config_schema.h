@@ -3,6 +3,7 @@
 /// `--set key=value` override may set on a target struct. Unknown keys are
 /// errors that name the nearest valid key; every error names its source.
 
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <array>
@@ -44,11 +45,33 @@ template <typename Target>
 class ConfigSchema {
  public:
   using Setter = std::function<void(Target&, const YAML::Node&)>;
+  /// The key's value as JSON for a document; null leaves the key out.
+  using Getter = std::function<nlohmann::json(const Target&)>;
 
-  void Add(const std::string& key, Setter setter) {
+  void Add(const std::string& key, Setter setter, Getter getter = {}) {
     fields_[key] = std::move(setter);
+    if (getter) getters_[key] = std::move(getter);
     for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1))
       sections_.insert(key.substr(0, dot));
+  }
+
+  /// Every key that has a getter, as a nested document (sections as maps)
+  /// that ApplyDocument reads back to the same values. JSON is YAML, so the
+  /// document can be stored in a JSON file and read with the YAML reader.
+  nlohmann::json ToDocument(const Target& target) const {
+    nlohmann::json doc = nlohmann::json::object();
+    for (const auto& [key, get] : getters_) {
+      nlohmann::json value = get(target);
+      if (value.is_null()) continue;
+      nlohmann::json* node = &doc;
+      std::size_t start = 0;
+      for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', start)) {
+        node = &(*node)[key.substr(start, dot - start)];
+        start = dot + 1;
+      }
+      (*node)[key.substr(start)] = std::move(value);
+    }
+    return doc;
   }
 
   std::vector<std::string> Keys() const {
@@ -60,11 +83,13 @@ class ConfigSchema {
   bool Has(const std::string& key) const { return fields_.count(key) > 0; }
 
   /// Applies every key of a YAML map. `source` names the file in errors.
-  void ApplyDocument(Target& target, const YAML::Node& root, const std::string& source,
-                     Provenance& provenance) const {
+  /// `shown` prefixes the keys in error messages (a document nested in
+  /// another file, such as the scenario section of a tuning config).
+  void ApplyDocument(Target& target, const YAML::Node& root, const std::string& source, Provenance& provenance,
+                     const std::string& shown = "") const {
     if (!root || root.IsNull()) return;
-    if (!root.IsMap()) throw ValueErrorAt(source, "", "the document must be a map of keys");
-    ApplyMap(target, root, "", source, provenance);
+    if (!root.IsMap()) throw ValueErrorAt(source, shown, "the document must be a map of keys");
+    ApplyMap(target, root, "", source, provenance, shown);
   }
 
   /// Applies "key=value"; the value is read as YAML ("2", "[1, 2]", "sat").
@@ -88,43 +113,44 @@ class ConfigSchema {
   static InputError ValueErrorAt(const std::string& source, const std::string& key, const std::string& what) {
     return MakeInputError(source, key.empty() ? what : key + ": " + what);
   }
-  InputError UnknownKey(const std::string& source, const std::string& key) const {
+  InputError UnknownKey(const std::string& source, const std::string& key, const std::string& shown = "") const {
     std::vector<std::string> candidates = Keys();
     candidates.insert(candidates.end(), sections_.begin(), sections_.end());
-    return MakeInputError(source,
-                          "unknown key '" + key + "'; did you mean '" + NearestKey(key, candidates) + "'?");
+    return MakeInputError(source, "unknown key '" + shown + key + "'; did you mean '" + shown +
+                                      NearestKey(key, candidates) + "'?");
   }
 
   void ApplyMap(Target& target, const YAML::Node& map, const std::string& prefix, const std::string& source,
-                Provenance& provenance) const {
+                Provenance& provenance, const std::string& shown) const {
     for (const auto& kv : map) {
       const std::string name = kv.first.Scalar();
       const std::string key = prefix.empty() ? name : prefix + "." + name;
       if (Has(key)) {
-        ApplyLeaf(target, key, kv.second, source, provenance);
+        ApplyLeaf(target, key, kv.second, source, provenance, shown);
       } else if (sections_.count(key)) {
         if (!kv.second.IsMap() && !kv.second.IsNull())
-          throw ValueErrorAt(source, key, "is a section: expected a map of keys under it");
-        if (kv.second.IsMap()) ApplyMap(target, kv.second, key, source, provenance);
+          throw ValueErrorAt(source, shown + key, "is a section: expected a map of keys under it");
+        if (kv.second.IsMap()) ApplyMap(target, kv.second, key, source, provenance, shown);
       } else {
-        throw UnknownKey(source, key);
+        throw UnknownKey(source, key, shown);
       }
     }
   }
 
   void ApplyLeaf(Target& target, const std::string& key, const YAML::Node& value, const std::string& source,
-                 Provenance& provenance) const {
+                 Provenance& provenance, const std::string& shown = "") const {
     try {
       fields_.at(key)(target, value);
     } catch (const ValueError& e) {
-      throw ValueErrorAt(source, key, e.what());
+      throw ValueErrorAt(source, shown + key, e.what());
     } catch (const YAML::Exception& e) {
-      throw ValueErrorAt(source, key, std::string("cannot read the value (") + e.msg + ")");
+      throw ValueErrorAt(source, shown + key, std::string("cannot read the value (") + e.msg + ")");
     }
     provenance[key] = source;
   }
 
   std::map<std::string, Setter> fields_;
+  std::map<std::string, Getter> getters_;
   std::set<std::string> sections_;
 };
 

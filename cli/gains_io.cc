@@ -81,15 +81,31 @@ GainSet GainsFromJson(const nlohmann::json& j, const std::string& source) {
   return g;
 }
 
-GainSet ReadGains(const std::string& path) {
+GainsFile ReadGainsFile(const std::string& path) {
   const std::string text = ReadTextFile(path, "gain file");
-  nlohmann::json j;
+  GainsFile f;
   try {
-    j = nlohmann::json::parse(text);
+    f.document = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw MakeInputError(path, std::string("JSON syntax error: ") + e.what());
   }
-  return GainsFromJson(j, path);
+  f.gains = GainsFromJson(f.document, path);
+  if (f.HasConditions()) {
+    const auto& c = f.conditions();
+    if (!c.is_object() || c.value("format", "") != kConditionsFormat || !c.contains("scenario") ||
+        !c["scenario"].is_object())
+      throw MakeInputError(path, std::string("conditions: not recorded conditions (format '") + kConditionsFormat +
+                                     "' with a scenario map expected)");
+  }
+  return f;
 }
+
+const nlohmann::json& GainsFile::conditions() const {
+  static const nlohmann::json none;
+  const auto it = document.find("conditions");
+  return it == document.end() ? none : *it;
+}
+
+GainSet ReadGains(const std::string& path) { return ReadGainsFile(path).gains; }
 
 }  // namespace asmc::app

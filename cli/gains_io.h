@@ -29,4 +29,18 @@ GainSet GainsFromJson(const nlohmann::json& j, const std::string& source);
 /// Reads and checks a gain file; throws InputError naming the file and key.
 GainSet ReadGains(const std::string& path);
 
+/// A gain file with everything asmc tune wrote beside the gains.
+struct GainsFile {
+  GainSet gains;
+  nlohmann::json document;  ///< the whole file
+  /// The recorded tuning problem ("conditions"), null for files written
+  /// before conditions were recorded.
+  const nlohmann::json& conditions() const;
+  bool HasConditions() const { return !conditions().is_null(); }
+};
+GainsFile ReadGainsFile(const std::string& path);
+
+/// The format tag of recorded conditions.
+inline constexpr const char* kConditionsFormat = "asmc-conditions/1";
+
 }  // namespace asmc::app

@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <utility>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/errors.h"
@@ -11,9 +13,19 @@ namespace {
 
 using namespace asmc::app;
 
+/// The --scenario options of each subcommand, to learn after parsing
+/// whether --scenario was given.
+std::vector<std::pair<CLI::Option*, ScenarioRequest*>> g_scenario_options;
+
 void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = true) {
-  cmd->add_option("--scenario", req.scenario,
-                  "built-in scenario name (paper-infinity, paper-circle) or YAML file")
+  g_scenario_options.emplace_back(
+      cmd->add_option("--scenario", req.scenario,
+                      "built-in scenario name (paper-infinity, paper-circle) or YAML file; with a gain file that "
+                      "records its conditions, those are the scenario")
+          ->capture_default_str(),
+      &req);
+  cmd->add_option("--conditions", req.conditions,
+                  "with a gain file: recorded (its tuning conditions, the default) or scenario (--scenario as is)")
       ->capture_default_str();
   cmd->add_option("--set", req.sets,
                   "override a scenario key, e.g. --set controller.switching=sat (repeatable)");
@@ -70,15 +82,21 @@ int main(int argc, char** argv) {
   tune_cmd->add_option("--checkpoint", tune.checkpoint, "write a checkpoint here every few seconds");
   tune_cmd->add_flag("--resume", tune.resume, "continue the job recorded in --checkpoint");
   tune_cmd->add_option("--trace", tune.trace, "convergence trace CSV (default: next to --out)");
+  tune_cmd->add_option("--adversarial", tune.adversarial,
+                       "rounds of adversarial enlargement: tune, stress, add the worst member, tune again");
+  tune_cmd->add_option("--pareto", tune.pareto,
+                       "A,B: a trade-off front (minimise A with B bounded), e.g. tail_rms,chattering");
+  tune_cmd->add_option("--pareto-points", tune.pareto_points, "points of the front, both ends included")
+      ->capture_default_str();
   tune_cmd->add_flag("--quiet,-q", tune.quiet, "no progress and no summary");
 
   ValidateArgs val;
   CLI::App* validate = app.add_subcommand("validate", "score a gain set on fresh ensemble members");
   AddScenarioOptions(validate, val.request, false);
   validate->add_option("--gains", val.gains, "gain set to validate")->required();
-  validate->add_option(
-      "--baseline", val.baseline,
-      "a second gain set scored on the same members ('scenario' = the scenario's own gains)");
+  validate->add_option("--baseline", val.baselines,
+                       "a gain set scored on the same members: 'scenario' (the scenario's own gains) or a gain file, "
+                       "then optional ,key=value controller changes, e.g. scenario,switching=sat (repeatable)");
   validate->add_option("--ensemble", val.ensemble, "members")->capture_default_str();
   validate->add_option("--seed", val.seed, "seed of the members (not the tuning seed)")->required();
   validate->add_flag("--corners", val.corners, "add the 32 box corners");
@@ -86,14 +104,46 @@ int main(int argc, char** argv) {
   validate->add_option("--markdown", val.markdown, "also write a markdown comparison table here");
   validate->add_option("--objective", val.objective,
                        "objective spec (default: the one the gains were tuned with)");
-  validate->add_option("--tail-tolerance", val.tail_tolerance, "a member fails above this tail max error [m]")
-      ->capture_default_str();
+  validate->add_option("--tail-tolerance", val.tail_tolerance,
+                       "a member fails above this tail max error [m] (default: as recorded, else 0.01)");
   validate->add_option("--torque-limit", val.torque_limit,
-                       "a member fails above this peak torque [N m] (0 = none)");
+                       "a member fails above this peak torque [N m] (0 = none; default: as recorded)");
+  validate->add_option("--limit", val.limits,
+                       "METRIC=MAX (or METRIC=none): a member fails above it, e.g. chattering=2000 (repeatable)");
+  validate->add_option("--long-horizon", val.long_horizon,
+                       "also run the members this long [s] and fail them on windup there (0 = off; default: as "
+                       "recorded)");
+  validate->add_option("--long-members", val.long_members, "members of the long-horizon check (0 = all)");
   validate->add_option("--beta", val.beta, "confidence parameter of the failure bound")
       ->capture_default_str();
   validate->add_option("--threads", val.threads, "threads (0 = all cores)")->capture_default_str();
   validate->add_flag("--quiet,-q", val.quiet, "print nothing");
+
+  StressArgs st;
+  CLI::App* stress = app.add_subcommand(
+      "stress", "search the uncertainty box, control period and noise seed for a gain set's worst case");
+  AddScenarioOptions(stress, st.request, false);
+  stress->add_option("--gains", st.gains, "gain set to stress")->required();
+  stress->add_option("--config", st.config, "stress config YAML (target, search, sampled; docs/tuning.md)");
+  stress->add_option("--target", st.target, "what to maximise: objective (member cost) or margin (failure margin)");
+  stress->add_option("--algorithm", st.algorithm, "NLopt algorithm name, RANDOM, or default");
+  stress->add_option("--budget", st.budget, "evaluations (default 200)");
+  stress->add_option("--max-time", st.max_time, "wall-time budget in seconds (0 = none)");
+  stress->add_option("--seed", st.seed, "seed of the search (default 1)");
+  stress->add_option("--sampled", st.sampled, "members sampled from the box for the comparison (default 200)");
+  stress->add_option("--sampled-seed", st.sampled_seed, "their seed (default 2001)");
+  stress->add_option("--objective", st.objective, "objective spec (default: the one the gains were tuned with)");
+  stress->add_option("--tail-tolerance", st.tail_tolerance, "failure: tail max error above this [m]");
+  stress->add_option("--torque-limit", st.torque_limit, "failure: peak torque above this [N m] (0 = none)");
+  stress->add_option("--limit", st.limits, "failure: METRIC=MAX or METRIC=none (repeatable)");
+  stress->add_option("--out", st.out, "report JSON to write (the search trace goes beside it)");
+  stress->add_option("--markdown", st.markdown, "also write a markdown summary here");
+  stress->add_option("--plot", st.plot_dir, "figures of the worst member's run into this folder");
+  stress->add_option("--checkpoint", st.checkpoint, "write a checkpoint here every few seconds");
+  stress->add_flag("--resume", st.resume, "continue the search recorded in --checkpoint");
+  stress->add_option("--trace", st.trace, "search trace CSV (default: beside --out)");
+  stress->add_option("--threads", st.threads, "threads (0 = all cores)")->capture_default_str();
+  stress->add_flag("--quiet,-q", st.quiet, "print nothing on success");
 #endif
 
 #ifdef ASMC_WITH_IDENTIFICATION
@@ -155,6 +205,8 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
 
+  for (auto& [option, request] : g_scenario_options) request->scenario_given = option->count() > 0;
+
   try {
     if (simulate->parsed()) return RunSimulate(sim);
     if (reproduce->parsed()) return RunReproduce(rep);
@@ -164,6 +216,7 @@ int main(int argc, char** argv) {
 #ifdef ASMC_WITH_TUNING
     if (tune_cmd->parsed()) return RunTune(tune);
     if (validate->parsed()) return RunValidate(val);
+    if (stress->parsed()) return RunStress(st);
 #endif
     if (scenarios->parsed()) {
       if (!show.empty()) {

@@ -57,9 +57,9 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
     const std::string ext = target.extension().string();
     const std::string tmp = (fs::path(dir) / ("." + f.file + ".tmp" + ext)).string();
     if (ext == ".svg")
-      script << "set terminal svg size 900,600 dynamic font 'Sans,12'\n";
+      script << "set terminal svg size " << f.size << " dynamic font 'Sans,12'\n";
     else
-      script << "set terminal pngcairo size 1000,650 font 'Sans,11'\n";
+      script << "set terminal pngcairo size " << f.size << " font 'Sans,11'\n";
     script << "set output " << GnuplotQuote(tmp) << "\n"
            << "reset session\nset grid\nset key outside right top\n"
            << f.commands << "\nunset output\n";

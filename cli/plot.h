@@ -13,6 +13,7 @@ namespace asmc::app {
 struct Figure {
   std::string file;
   std::string commands;
+  std::string size = "1000,650";  ///< pixels (png) or points (svg), "W,H"
 };
 
 /// Renders figures into `dir` with one gnuplot process. Each file appears

@@ -1,7 +1,10 @@
 #include "cli/scenario_io.h"
 
 #include <filesystem>
+#include <cmath>
 #include <limits>
+#include <sstream>
+#include <type_traits>
 
 #include "cli/builtin_scenarios.h"
 #include "cli/errors.h"
@@ -16,20 +19,71 @@ namespace fs = std::filesystem;
 
 using Schema = ConfigSchema<Scenario>;
 
+// Each `get` is a generic lambda returning a reference into the scenario,
+// so one accessor serves the setter and the document getter.
 template <typename Get>
 void AddNumber(Schema& s, const std::string& key, Get get) {
-  s.Add(key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToFiniteNumber(n); });
+  s.Add(
+      key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToFiniteNumber(n); },
+      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
 }
 template <typename Get>
 void AddPair(Schema& s, const std::string& key, Get get) {
-  s.Add(key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToPair(n); });
+  s.Add(
+      key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToPair(n); },
+      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
 }
 template <typename Get>
 void AddRange(Schema& s, const std::string& key, Get get) {
-  s.Add(key, [get](Scenario& sc, const YAML::Node& n) {
-    if (!n.IsSequence() || n.size() != 2) throw ValueError("must be a list [low, high] " + Got(n));
-    get(sc) = Range{ToFiniteNumber(n[0]), ToFiniteNumber(n[1])};
-  });
+  s.Add(
+      key,
+      [get](Scenario& sc, const YAML::Node& n) {
+        if (!n.IsSequence() || n.size() != 2) throw ValueError("must be a list [low, high] " + Got(n));
+        get(sc) = Range{ToFiniteNumber(n[0]), ToFiniteNumber(n[1])};
+      },
+      [get](const Scenario& sc) { return nlohmann::json::array({get(sc).lo, get(sc).hi}); });
+}
+template <typename Get>
+void AddBool(Schema& s, const std::string& key, Get get) {
+  s.Add(
+      key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToBool(n); },
+      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
+}
+/// A whole number in [lo, hi].
+template <typename Get>
+void AddCount(Schema& s, const std::string& key, long lo, long hi, Get get) {
+  s.Add(
+      key,
+      [get, lo, hi](Scenario& sc, const YAML::Node& n) {
+        const long v = ToInteger(n);
+        if (v < lo || v > hi)
+          throw ValueError("must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] " +
+                           Got(n));
+        get(sc) = static_cast<std::remove_reference_t<decltype(get(sc))>>(v);
+      },
+      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
+}
+/// A seed: a whole number >= 0.
+template <typename Get>
+void AddSeed(Schema& s, const std::string& key, Get get) {
+  s.Add(
+      key,
+      [get](Scenario& sc, const YAML::Node& n) {
+        const long v = ToInteger(n);
+        if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
+        get(sc) = static_cast<std::uint64_t>(v);
+      },
+      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
+}
+/// A choice among named values: parse gives false on anything else.
+template <typename Get, typename Parse, typename Show>
+void AddChoice(Schema& s, const std::string& key, const std::string& allowed, Get get, Parse parse, Show show) {
+  s.Add(
+      key,
+      [get, parse, allowed](Scenario& sc, const YAML::Node& n) {
+        if (!parse(ToText(n), &get(sc))) throw ValueError("must be one of " + allowed + " " + Got(n));
+      },
+      [get, show](const Scenario& sc) { return nlohmann::json(show(get(sc))); });
 }
 
 void AddPlatform(Schema& s, const std::string& section, PlatformParams Scenario::*which) {
@@ -43,189 +97,217 @@ void AddPlatform(Schema& s, const std::string& section, PlatformParams Scenario:
       {"I_zzw", &PlatformParams::I_zzw}, {"I_yy", &PlatformParams::I_yy}, {"a", &PlatformParams::a}};
   for (const Num& n : nums) {
     auto member = n.member;
-    AddNumber(s, section + "." + n.key,
-              [which, member](Scenario& sc) -> double& { return (sc.*which).*member; });
+    AddNumber(s, section + "." + n.key, [which, member](auto& sc) -> auto& { return (sc.*which).*member; });
   }
-  AddPair(s, section + ".F_v", [which](Scenario& sc) -> std::array<double, 2>& { return (sc.*which).F_v; });
-  AddPair(s, section + ".F_s", [which](Scenario& sc) -> std::array<double, 2>& { return (sc.*which).F_s; });
-  AddPair(s, section + ".tau_offset",
-          [which](Scenario& sc) -> std::array<double, 2>& { return (sc.*which).tau_offset; });
-  AddNumber(s, section + ".coulomb_width",
-            [which](Scenario& sc) -> double& { return (sc.*which).coulomb_width; });
+  AddPair(s, section + ".F_v", [which](auto& sc) -> auto& { return (sc.*which).F_v; });
+  AddPair(s, section + ".F_s", [which](auto& sc) -> auto& { return (sc.*which).F_s; });
+  AddPair(s, section + ".tau_offset", [which](auto& sc) -> auto& { return (sc.*which).tau_offset; });
+  AddNumber(s, section + ".coulomb_width", [which](auto& sc) -> auto& { return (sc.*which).coulomb_width; });
   // Base inertia, as asmc identify writes it: setting any of these makes H
   // come from them instead of from the masses.
   for (const char* name : {"h11", "h12", "mca"}) {
     const std::string key = name;
-    s.Add(section + "." + key, [which, key](Scenario& sc, const YAML::Node& n) {
-      SetNamedParameter(sc.*which, key, ToFiniteNumber(n));
-    });
+    s.Add(
+        section + "." + key,
+        [which, key](Scenario& sc, const YAML::Node& n) { SetNamedParameter(sc.*which, key, ToFiniteNumber(n)); },
+        [which, key](const Scenario& sc) {
+          const PlatformParams& p = sc.*which;
+          if (!p.has_base_inertia) return nlohmann::json(nullptr);
+          return nlohmann::json(key == "h11" ? p.base_h11 : key == "h12" ? p.base_h12 : p.base_mca);
+        });
   }
+}
+
+nlohmann::json LimitToJson(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("none");
 }
 
 Schema BuildSchema() {
   Schema s;
-  s.Add("name", [](Scenario& sc, const YAML::Node& n) { sc.name = ToText(n); });
-  s.Add("description", [](Scenario& sc, const YAML::Node& n) { sc.description = ToText(n); });
+  s.Add(
+      "name", [](Scenario& sc, const YAML::Node& n) { sc.name = ToText(n); },
+      [](const Scenario& sc) { return nlohmann::json(sc.name); });
+  s.Add(
+      "description", [](Scenario& sc, const YAML::Node& n) { sc.description = ToText(n); },
+      [](const Scenario& sc) { return sc.description.empty() ? nlohmann::json() : nlohmann::json(sc.description); });
   AddPlatform(s, "plant", &Scenario::plant);
   AddPlatform(s, "nominal", &Scenario::nominal);
 
-  s.Add("controller.type", [](Scenario& sc, const YAML::Node& n) {
-    if (!ParseControllerType(ToText(n), &sc.controller.type))
-      throw ValueError("must be one of asmc, asmc-projected, smc " + Got(n));
-  });
-  AddPair(
-      s, "controller.lambda", [](Scenario & sc) -> auto& { return sc.controller.lambda; });
-  AddPair(
-      s, "controller.gamma", [](Scenario & sc) -> auto& { return sc.controller.gamma; });
-  AddPair(
-      s, "controller.epsilon", [](Scenario & sc) -> auto& { return sc.controller.epsilon; });
-  AddPair(
-      s, "controller.k_init", [](Scenario & sc) -> auto& { return sc.controller.k_init; });
-  AddPair(
-      s, "controller.k_min", [](Scenario & sc) -> auto& { return sc.controller.k_min; });
-  AddPair(
-      s, "controller.k_max", [](Scenario & sc) -> auto& { return sc.controller.k_max; });
-  AddPair(
-      s, "controller.k", [](Scenario & sc) -> auto& { return sc.controller.k; });
-  s.Add("controller.switching", [](Scenario& sc, const YAML::Node& n) {
-    if (!ParseSwitching(ToText(n), &sc.controller.switching))
-      throw ValueError("must be one of sign, sat, tanh " + Got(n));
-  });
-  AddNumber(
-      s, "controller.width", [](Scenario & sc) -> auto& { return sc.controller.width; });
-  s.Add("controller.friction_compensation",
-        [](Scenario& sc, const YAML::Node& n) { sc.controller.friction_compensation = ToBool(n); });
+  AddChoice(
+      s, "controller.type", "asmc, asmc-projected, smc", [](auto& sc) -> auto& { return sc.controller.type; },
+      [](const std::string& t, ControllerType* out) { return ParseControllerType(t, out); },
+      [](ControllerType t) { return ToString(t); });
+  AddPair(s, "controller.lambda", [](auto& sc) -> auto& { return sc.controller.lambda; });
+  AddPair(s, "controller.gamma", [](auto& sc) -> auto& { return sc.controller.gamma; });
+  AddPair(s, "controller.epsilon", [](auto& sc) -> auto& { return sc.controller.epsilon; });
+  AddPair(s, "controller.k_init", [](auto& sc) -> auto& { return sc.controller.k_init; });
+  AddPair(s, "controller.k_min", [](auto& sc) -> auto& { return sc.controller.k_min; });
+  AddPair(s, "controller.k_max", [](auto& sc) -> auto& { return sc.controller.k_max; });
+  AddPair(s, "controller.k", [](auto& sc) -> auto& { return sc.controller.k; });
+  AddChoice(
+      s, "controller.switching", "sign, sat, tanh", [](auto& sc) -> auto& { return sc.controller.switching; },
+      [](const std::string& t, Switching* out) { return ParseSwitching(t, out); },
+      [](Switching w) { return ToString(w); });
+  AddNumber(s, "controller.width", [](auto& sc) -> auto& { return sc.controller.width; });
+  AddBool(s, "controller.friction_compensation",
+          [](auto& sc) -> auto& { return sc.controller.friction_compensation; });
 
-  s.Add("trajectory.type", [](Scenario& sc, const YAML::Node& n) {
-    if (!ParseTrajectoryType(ToText(n), &sc.trajectory.type))
-      throw ValueError("must be one of infinity, circle, waypoints " + Got(n));
-  });
-  AddNumber(
-      s, "trajectory.amplitude", [](Scenario & sc) -> auto& { return sc.trajectory.shape.amplitude; });
-  AddNumber(
-      s, "trajectory.period", [](Scenario & sc) -> auto& { return sc.trajectory.shape.period; });
-  AddNumber(
-      s, "trajectory.start_time", [](Scenario & sc) -> auto& { return sc.trajectory.shape.start_time; });
-  s.Add("trajectory.center", [](Scenario& sc, const YAML::Node& n) {
-    const auto p = ToPair(n);
-    sc.trajectory.shape.center[0] = p[0];
-    sc.trajectory.shape.center[1] = p[1];
-  });
+  AddChoice(
+      s, "trajectory.type", "infinity, circle, waypoints", [](auto& sc) -> auto& { return sc.trajectory.type; },
+      [](const std::string& t, TrajectoryType* out) { return ParseTrajectoryType(t, out); },
+      [](TrajectoryType t) { return ToString(t); });
+  AddNumber(s, "trajectory.amplitude", [](auto& sc) -> auto& { return sc.trajectory.shape.amplitude; });
+  AddNumber(s, "trajectory.period", [](auto& sc) -> auto& { return sc.trajectory.shape.period; });
+  AddNumber(s, "trajectory.start_time", [](auto& sc) -> auto& { return sc.trajectory.shape.start_time; });
+  s.Add(
+      "trajectory.center",
+      [](Scenario& sc, const YAML::Node& n) {
+        const auto p = ToPair(n);
+        sc.trajectory.shape.center[0] = p[0];
+        sc.trajectory.shape.center[1] = p[1];
+      },
+      [](const Scenario& sc) {
+        return nlohmann::json::array({sc.trajectory.shape.center[0], sc.trajectory.shape.center[1]});
+      });
   s.Add("trajectory.file", [](Scenario& sc, const YAML::Node& n) { sc.trajectory.file = ToText(n); });
+  // The waypoints themselves, so that a document needs no waypoint file.
+  s.Add(
+      "trajectory.waypoints",
+      [](Scenario& sc, const YAML::Node& n) {
+        if (!n.IsSequence() || n.size() < 2) throw ValueError("must be a list of at least 2 [t, x, y] " + Got(n));
+        auto& tr = sc.trajectory;
+        tr.t.clear(), tr.x.clear(), tr.y.clear();
+        for (const auto& row : n) {
+          if (!row.IsSequence() || row.size() != 3) throw ValueError("each waypoint must be [t, x, y] " + Got(row));
+          tr.t.push_back(ToFiniteNumber(row[0]));
+          tr.x.push_back(ToFiniteNumber(row[1]));
+          tr.y.push_back(ToFiniteNumber(row[2]));
+          if (tr.t.size() > 1 && !(tr.t.back() > tr.t[tr.t.size() - 2]))
+            throw ValueError("waypoint times must increase " + Got(row[0]));
+        }
+      },
+      [](const Scenario& sc) {
+        if (sc.trajectory.type != TrajectoryType::kWaypoints) return nlohmann::json(nullptr);
+        nlohmann::json rows = nlohmann::json::array();
+        for (std::size_t k = 0; k < sc.trajectory.t.size(); ++k)
+          rows.push_back({sc.trajectory.t[k], sc.trajectory.x[k], sc.trajectory.y[k]});
+        return rows;
+      });
 
-  AddNumber(
-      s, "simulation.duration", [](Scenario & sc) -> auto& { return sc.simulation.duration; });
-  AddNumber(
-      s, "simulation.control_period", [](Scenario & sc) -> auto& { return sc.simulation.control_period; });
-  s.Add("simulation.substeps", [](Scenario& sc, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 1 || v > 10000) throw ValueError("must be a whole number in [1, 10000] " + Got(n));
-    sc.simulation.substeps = static_cast<int>(v);
-  });
-  s.Add("simulation.torque_limit", [](Scenario& sc, const YAML::Node& n) {
-    if (n.IsNull() || (n.IsScalar() && (n.Scalar() == "none" || n.Scalar() == "~"))) {
-      sc.simulation.torque_limit = std::numeric_limits<double>::infinity();
-      return;
-    }
-    const double v = ToFiniteNumber(n);
-    if (!(v > 0.0)) throw ValueError("must be a number > 0, or none for no limit " + Got(n));
-    sc.simulation.torque_limit = v;
-  });
-  s.Add("simulation.delay", [](Scenario& sc, const YAML::Node& n) { sc.simulation.delay = ToBool(n); });
-  AddNumber(
-      s, "simulation.divergence_bound",
-      [](Scenario & sc) -> auto& { return sc.simulation.divergence_bound; });
-  AddNumber(
-      s, "simulation.speed_bound", [](Scenario & sc) -> auto& { return sc.simulation.speed_bound; });
-  s.Add("simulation.noise.seed", [](Scenario& sc, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
-    sc.simulation.noise.seed = static_cast<std::uint64_t>(v);
-  });
-  AddNumber(
-      s, "simulation.noise.position", [](Scenario & sc) -> auto& { return sc.simulation.noise.position; });
-  AddNumber(
-      s, "simulation.noise.heading", [](Scenario & sc) -> auto& { return sc.simulation.noise.heading; });
-  AddNumber(
-      s, "simulation.noise.wheel_angle",
-      [](Scenario & sc) -> auto& { return sc.simulation.noise.wheel_angle; });
-  AddNumber(
-      s, "simulation.noise.wheel_speed",
-      [](Scenario & sc) -> auto& { return sc.simulation.noise.wheel_speed; });
+  AddNumber(s, "simulation.duration", [](auto& sc) -> auto& { return sc.simulation.duration; });
+  AddNumber(s, "simulation.control_period", [](auto& sc) -> auto& { return sc.simulation.control_period; });
+  AddCount(s, "simulation.substeps", 1, 10000, [](auto& sc) -> auto& { return sc.simulation.substeps; });
+  s.Add(
+      "simulation.torque_limit",
+      [](Scenario& sc, const YAML::Node& n) {
+        if (n.IsNull() || (n.IsScalar() && (n.Scalar() == "none" || n.Scalar() == "~"))) {
+          sc.simulation.torque_limit = std::numeric_limits<double>::infinity();
+          return;
+        }
+        const double v = ToFiniteNumber(n);
+        if (!(v > 0.0)) throw ValueError("must be a number > 0, or none for no limit " + Got(n));
+        sc.simulation.torque_limit = v;
+      },
+      [](const Scenario& sc) { return LimitToJson(sc.simulation.torque_limit); });
+  AddBool(s, "simulation.delay", [](auto& sc) -> auto& { return sc.simulation.delay; });
+  AddNumber(s, "simulation.divergence_bound", [](auto& sc) -> auto& { return sc.simulation.divergence_bound; });
+  AddNumber(s, "simulation.speed_bound", [](auto& sc) -> auto& { return sc.simulation.speed_bound; });
+  AddSeed(s, "simulation.noise.seed", [](auto& sc) -> auto& { return sc.simulation.noise.seed; });
+  AddNumber(s, "simulation.noise.position", [](auto& sc) -> auto& { return sc.simulation.noise.position; });
+  AddNumber(s, "simulation.noise.heading", [](auto& sc) -> auto& { return sc.simulation.noise.heading; });
+  AddNumber(s, "simulation.noise.wheel_angle", [](auto& sc) -> auto& { return sc.simulation.noise.wheel_angle; });
+  AddNumber(s, "simulation.noise.wheel_speed", [](auto& sc) -> auto& { return sc.simulation.noise.wheel_speed; });
 
-  AddNumber(
-      s, "initial.x", [](Scenario & sc) -> auto& { return sc.initial.x; });
-  AddNumber(
-      s, "initial.y", [](Scenario & sc) -> auto& { return sc.initial.y; });
-  AddNumber(
-      s, "initial.phi", [](Scenario & sc) -> auto& { return sc.initial.phi; });
-  s.Add("initial.omega", [](Scenario& sc, const YAML::Node& n) {
-    const auto p = ToPair(n);
-    sc.initial.omega[0] = p[0];
-    sc.initial.omega[1] = p[1];
-  });
+  AddNumber(s, "initial.x", [](auto& sc) -> auto& { return sc.initial.x; });
+  AddNumber(s, "initial.y", [](auto& sc) -> auto& { return sc.initial.y; });
+  AddNumber(s, "initial.phi", [](auto& sc) -> auto& { return sc.initial.phi; });
+  s.Add(
+      "initial.omega",
+      [](Scenario& sc, const YAML::Node& n) {
+        const auto p = ToPair(n);
+        sc.initial.omega[0] = p[0];
+        sc.initial.omega[1] = p[1];
+      },
+      [](const Scenario& sc) { return nlohmann::json::array({sc.initial.omega[0], sc.initial.omega[1]}); });
 
-  AddNumber(
-      s, "metrics.convergence_tolerance",
-      [](Scenario & sc) -> auto& { return sc.metrics.convergence_tolerance; });
-  AddNumber(
-      s, "metrics.reaching_tolerance", [](Scenario & sc) -> auto& { return sc.metrics.reaching_tolerance; });
+  AddNumber(s, "metrics.convergence_tolerance", [](auto& sc) -> auto& { return sc.metrics.convergence_tolerance; });
+  AddNumber(s, "metrics.reaching_tolerance", [](auto& sc) -> auto& { return sc.metrics.reaching_tolerance; });
 
-  s.Add("ensemble.size", [](Scenario& sc, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0 || v > 1000000) throw ValueError("must be a whole number in [0, 1000000] " + Got(n));
-    sc.ensemble.size = static_cast<int>(v);
-  });
-  s.Add("ensemble.seed", [](Scenario& sc, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
-    sc.ensemble.seed = static_cast<std::uint64_t>(v);
-  });
-  s.Add("ensemble.corners", [](Scenario& sc, const YAML::Node& n) { sc.ensemble.corners = ToBool(n); });
-  AddRange(
-      s, "ensemble.m_c", [](Scenario & sc) -> auto& { return sc.ensemble.box.m_c; });
-  AddRange(
-      s, "ensemble.I_zzc", [](Scenario & sc) -> auto& { return sc.ensemble.box.I_zzc; });
-  AddRange(
-      s, "ensemble.I_yy", [](Scenario & sc) -> auto& { return sc.ensemble.box.I_yy; });
-  AddRange(
-      s, "ensemble.F_v", [](Scenario & sc) -> auto& { return sc.ensemble.box.F_v; });
-  AddRange(
-      s, "ensemble.F_s", [](Scenario & sc) -> auto& { return sc.ensemble.box.F_s; });
+  AddCount(s, "ensemble.size", 0, 1000000, [](auto& sc) -> auto& { return sc.ensemble.size; });
+  AddSeed(s, "ensemble.seed", [](auto& sc) -> auto& { return sc.ensemble.seed; });
+  AddBool(s, "ensemble.corners", [](auto& sc) -> auto& { return sc.ensemble.corners; });
+  AddRange(s, "ensemble.m_c", [](auto& sc) -> auto& { return sc.ensemble.box.m_c; });
+  AddRange(s, "ensemble.I_zzc", [](auto& sc) -> auto& { return sc.ensemble.box.I_zzc; });
+  AddRange(s, "ensemble.I_yy", [](auto& sc) -> auto& { return sc.ensemble.box.I_yy; });
+  AddRange(s, "ensemble.F_v", [](auto& sc) -> auto& { return sc.ensemble.box.F_v; });
+  AddRange(s, "ensemble.F_s", [](auto& sc) -> auto& { return sc.ensemble.box.F_s; });
+  // Per-member control period: [low, high] drawn uniformly, a number for one
+  // period, or none for the simulation's.
+  s.Add(
+      "ensemble.control_period",
+      [](Scenario& sc, const YAML::Node& n) {
+        if (n.IsNull() || (n.IsScalar() && n.Scalar() == "none")) {
+          sc.ensemble.control_period = {0.0, 0.0};
+        } else if (n.IsScalar()) {
+          const double v = ToFiniteNumber(n);
+          sc.ensemble.control_period = {v, v};
+        } else if (n.IsSequence() && n.size() == 2) {
+          sc.ensemble.control_period = {ToFiniteNumber(n[0]), ToFiniteNumber(n[1])};
+        } else {
+          throw ValueError("must be [low, high] in s, a number, or none " + Got(n));
+        }
+      },
+      [](const Scenario& sc) {
+        const Range& r = sc.ensemble.control_period;
+        return sc.ensemble.DrawsControlPeriod() ? nlohmann::json::array({r.lo, r.hi}) : nlohmann::json(nullptr);
+      });
+  // An identified estimate and its covariance (asmc identify), inline.
+  s.Add(
+      "ensemble.gaussian",
+      [](Scenario& sc, const YAML::Node& n) {
+        if (!n.IsMap()) throw ValueError("must be a map with names, mean, covariance " + Got(n));
+        GaussianUncertainty g;
+        try {
+          g.names = n["names"].as<std::vector<std::string>>();
+          g.mean = n["mean"].as<std::vector<double>>();
+          g.covariance = n["covariance"].as<std::vector<double>>();
+          if (n["source"]) g.source = n["source"].as<std::string>();
+        } catch (const YAML::Exception&) {
+          throw ValueError("must be a map with names (text list), mean and covariance (number lists)");
+        }
+        if (std::string m = g.Validate(); !m.empty()) throw ValueError(m);
+        sc.ensemble.gaussian = g;
+      },
+      [](const Scenario& sc) {
+        const GaussianUncertainty& g = sc.ensemble.gaussian;
+        if (!g.Enabled()) return nlohmann::json(nullptr);
+        return nlohmann::json{{"names", g.names}, {"mean", g.mean}, {"covariance", g.covariance}, {"source", g.source}};
+      });
 
-  s.Add("record.excitation", [](Scenario& sc, const YAML::Node& n) {
-    if (!ParseExcitationType(ToText(n), &sc.record.excitation))
-      throw ValueError("must be one of multisine, chirp, closed-loop " + Got(n));
-  });
-  AddNumber(s, "record.amplitude", [](Scenario& sc) -> double& { return sc.record.amplitude; });
-  AddNumber(s, "record.f_min", [](Scenario& sc) -> double& { return sc.record.f_min; });
-  AddNumber(s, "record.f_max", [](Scenario& sc) -> double& { return sc.record.f_max; });
-  s.Add("record.components", [](Scenario& sc, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 1 || v > 1000) throw ValueError("must be a whole number in [1, 1000] " + Got(n));
-    sc.record.components = static_cast<int>(v);
-  });
-  s.Add("record.offset", [](Scenario& sc, const YAML::Node& n) {
-    const auto p = ToPair(n);
-    sc.record.offset[0] = p[0];
-    sc.record.offset[1] = p[1];
-  });
-  AddNumber(s, "record.sample_rate", [](Scenario& sc) -> double& { return sc.record.sample_rate; });
-  AddNumber(s, "record.duration", [](Scenario& sc) -> double& { return sc.record.duration; });
-  s.Add("record.substeps", [](Scenario& sc, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 1 || v > 10000) throw ValueError("must be a whole number in [1, 10000] " + Got(n));
-    sc.record.substeps = static_cast<int>(v);
-  });
-  AddNumber(s, "record.encoder_counts", [](Scenario& sc) -> double& { return sc.record.encoder_counts; });
-  AddNumber(s, "record.speed_noise", [](Scenario& sc) -> double& { return sc.record.speed_noise; });
-  AddNumber(s, "record.speed_quantum", [](Scenario& sc) -> double& { return sc.record.speed_quantum; });
-  AddNumber(s, "record.torque_noise", [](Scenario& sc) -> double& { return sc.record.torque_noise; });
-  s.Add("record.seed", [](Scenario& sc, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
-    sc.record.seed = static_cast<std::uint64_t>(v);
-  });
+  AddChoice(
+      s, "record.excitation", "multisine, chirp, closed-loop", [](auto& sc) -> auto& { return sc.record.excitation; },
+      [](const std::string& t, ExcitationType* out) { return ParseExcitationType(t, out); },
+      [](ExcitationType t) { return ToString(t); });
+  AddNumber(s, "record.amplitude", [](auto& sc) -> auto& { return sc.record.amplitude; });
+  AddNumber(s, "record.f_min", [](auto& sc) -> auto& { return sc.record.f_min; });
+  AddNumber(s, "record.f_max", [](auto& sc) -> auto& { return sc.record.f_max; });
+  AddCount(s, "record.components", 1, 1000, [](auto& sc) -> auto& { return sc.record.components; });
+  s.Add(
+      "record.offset",
+      [](Scenario& sc, const YAML::Node& n) {
+        const auto p = ToPair(n);
+        sc.record.offset[0] = p[0];
+        sc.record.offset[1] = p[1];
+      },
+      [](const Scenario& sc) { return nlohmann::json::array({sc.record.offset[0], sc.record.offset[1]}); });
+  AddNumber(s, "record.sample_rate", [](auto& sc) -> auto& { return sc.record.sample_rate; });
+  AddNumber(s, "record.duration", [](auto& sc) -> auto& { return sc.record.duration; });
+  AddCount(s, "record.substeps", 1, 10000, [](auto& sc) -> auto& { return sc.record.substeps; });
+  AddNumber(s, "record.encoder_counts", [](auto& sc) -> auto& { return sc.record.encoder_counts; });
+  AddNumber(s, "record.speed_noise", [](auto& sc) -> auto& { return sc.record.speed_noise; });
+  AddNumber(s, "record.speed_quantum", [](auto& sc) -> auto& { return sc.record.speed_quantum; });
+  AddNumber(s, "record.torque_noise", [](auto& sc) -> auto& { return sc.record.torque_noise; });
+  AddSeed(s, "record.seed", [](auto& sc) -> auto& { return sc.record.seed; });
   return s;
 }
 
@@ -287,34 +369,143 @@ void LoadWaypoints(const std::string& path, TrajectoryConfig& config) {
   }
 }
 
-LoadedScenario LoadScenario(const ScenarioRequest& request) {
-  LoadedScenario loaded;
-  std::string text = BuiltinScenarioText(request.scenario);
-  std::string base_dir = fs::current_path().string();
-  if (!text.empty()) {
-    loaded.source = "builtin:" + request.scenario;
-  } else {
-    std::error_code ec;
-    if (!fs::exists(request.scenario, ec)) {
-      std::string names;
-      for (const auto& n : BuiltinScenarioNames()) names += (names.empty() ? "" : ", ") + n;
-      throw MakeInputError(request.scenario,
-                           "no such scenario file, and not a built-in scenario (built-in: " + names + ")");
-    }
-    text = ReadTextFile(request.scenario, "scenario file");
-    loaded.source = request.scenario;
-    base_dir = fs::absolute(request.scenario).parent_path().string();
-  }
+nlohmann::json ScenarioDocument(const Scenario& scenario) { return ScenarioSchema().ToDocument(scenario); }
 
-  Scenario& sc = loaded.scenario;
+std::string DescribeConditions(const Scenario& sc) {
+  std::ostringstream os;
+  os.precision(4);
+  const auto& n = sc.simulation.noise;
+  os << "scenario " << sc.name << ": ";
+  if (n.Enabled())
+    os << "noise " << n.position * 1e3 << " mm / " << n.heading << " rad / " << n.wheel_angle << " rad / "
+       << n.wheel_speed << " rad/s";
+  else
+    os << "no noise";
+  os << ", " << (sc.simulation.delay ? "one-sample delay" : "no delay") << ", torque limit ";
+  if (std::isfinite(sc.simulation.torque_limit))
+    os << sc.simulation.torque_limit << " N m";
+  else
+    os << "none";
+  if (sc.ensemble.DrawsControlPeriod())
+    os << ", Ts drawn from [" << sc.ensemble.control_period.lo * 1e3 << ", " << sc.ensemble.control_period.hi * 1e3
+       << "] ms";
+  else
+    os << ", Ts " << sc.simulation.control_period * 1e3 << " ms";
+  const auto& b = sc.ensemble.box;
+  if (sc.ensemble.gaussian.Enabled())
+    os << ", plants from the identified estimate " << sc.ensemble.gaussian.source;
+  else
+    os << ", m_c [" << b.m_c.lo << ", " << b.m_c.hi << "] kg, I_zzc [" << b.I_zzc.lo << ", " << b.I_zzc.hi
+       << "], I_yy [" << b.I_yy.lo << ", " << b.I_yy.hi << "], F_v [" << b.F_v.lo << ", " << b.F_v.hi << "], F_s ["
+       << b.F_s.lo << ", " << b.F_s.hi << "]";
+  os << ", horizon " << sc.simulation.duration << " s";
+  return os.str();
+}
+
+namespace {
+
+/// The value at a dotted key of a document, null when absent.
+nlohmann::json AtKey(const nlohmann::json& doc, const std::string& key) {
+  const nlohmann::json* node = &doc;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!node->is_object() || !node->contains(part)) return nullptr;
+    node = &(*node)[part];
+    if (dot == std::string::npos) return *node;
+    start = dot + 1;
+  }
+}
+
+std::string Show(const nlohmann::json& v) { return v.is_null() ? "unset" : v.dump(); }
+
+/// The recorded conditions of a gain file, or null; checks a --scenario
+/// named beside them against the scenario they were recorded for.
+nlohmann::json RecordedConditions(const ScenarioRequest& request, const GainsFile& gains) {
+  if (!gains.HasConditions() || request.conditions == "scenario") return nullptr;
+  const nlohmann::json& c = gains.conditions();
+  if (request.scenario_given) {
+    const std::string name = c["scenario"].value("name", "");
+    const std::string source = c.value("scenario_source", "");
+    if (request.scenario != name && request.scenario != source && "builtin:" + request.scenario != source)
+      throw MakeInputError("--scenario", "'" + request.scenario + "' conflicts with the conditions " +
+                                             request.gains_file + " was tuned under (scenario '" + name +
+                                             "'); drop --scenario to use them, or add --conditions scenario "
+                                             "to use '" + request.scenario + "' as it is");
+  }
+  return c;
+}
+
+}  // namespace
+
+LoadedScenario LoadScenario(const ScenarioRequest& request) {
+  if (request.conditions != "recorded" && request.conditions != "scenario")
+    throw InputError("--conditions: must be recorded or scenario (got '" + request.conditions + "')");
+  LoadedScenario loaded;
+  GainsFile gains;
+  if (!request.gains_file.empty()) gains = ReadGainsFile(request.gains_file);
+  loaded.recorded = RecordedConditions(request, gains);
   const Schema& schema = ScenarioSchema();
-  schema.ApplyDocument(sc, ParseYaml(text, loaded.source), loaded.source, loaded.provenance);
+  std::string base_dir = fs::current_path().string();
+  Scenario& sc = loaded.scenario;
+  if (!loaded.recorded.is_null()) {
+    loaded.source = request.gains_file + " (recorded conditions)";
+    schema.ApplyDocument(sc, ParseYaml(loaded.recorded["scenario"].dump(), loaded.source), loaded.source,
+                         loaded.provenance, "conditions.scenario.");
+    loaded.notes.push_back("using the conditions " + request.gains_file + " records (scenario '" + sc.name +
+                           "' as tuned: noise, delay, torque limit, control periods, box); --conditions scenario "
+                           "sets them aside");
+  } else {
+    std::string text = BuiltinScenarioText(request.scenario);
+    if (!text.empty()) {
+      loaded.source = "builtin:" + request.scenario;
+    } else {
+      std::error_code ec;
+      if (!fs::exists(request.scenario, ec)) {
+        std::string names;
+        for (const auto& n : BuiltinScenarioNames()) names += (names.empty() ? "" : ", ") + n;
+        throw MakeInputError(request.scenario,
+                             "no such scenario file, and not a built-in scenario (built-in: " + names + ")");
+      }
+      text = ReadTextFile(request.scenario, "scenario file");
+      loaded.source = request.scenario;
+      base_dir = fs::absolute(request.scenario).parent_path().string();
+    }
+    schema.ApplyDocument(sc, ParseYaml(text, loaded.source), loaded.source, loaded.provenance);
+    if (gains.HasConditions())
+      loaded.notes.push_back("--conditions scenario: the conditions " + request.gains_file +
+                             " records are set aside; this is scenario '" + sc.name + "' as it is");
+    else if (!request.gains_file.empty())
+      loaded.notes.push_back(request.gains_file + " records no tuning conditions (an older gain file): using '" +
+                             sc.name + "' as it is");
+  }
+  for (const ScenarioLayer& layer : request.layers)
+    schema.ApplyDocument(sc, layer.document, layer.source, loaded.provenance, layer.shown);
   if (!request.gains_file.empty()) {
-    ApplyGains(ReadGains(request.gains_file), sc.controller);
+    ApplyGains(gains.gains, sc.controller);
+    if (gains.document.contains("controller_type") && gains.document["controller_type"].is_string() &&
+        !ParseControllerType(gains.document["controller_type"].get<std::string>(), &sc.controller.type))
+      throw MakeInputError(request.gains_file, "controller_type: must be one of asmc, asmc-projected, smc");
     for (const char* key : kGainKeys)
       loaded.provenance[std::string("controller.") + key] = request.gains_file;
   }
+  const nlohmann::json before = loaded.recorded.is_null() ? nlohmann::json() : ScenarioDocument(sc);
   for (const auto& set : request.sets) schema.ApplyOverride(sc, set, "--set", loaded.provenance);
+  if (!loaded.recorded.is_null()) {
+    const nlohmann::json after = ScenarioDocument(sc);
+    for (const auto& set : request.sets) {
+      const std::string key = set.substr(0, set.find('='));
+      loaded.notes.push_back("override of the recorded conditions: " + key + " = " + Show(AtKey(after, key)) +
+                             " (recorded " + Show(AtKey(before, key)) + ")");
+    }
+    if (!request.plant_file.empty())
+      loaded.notes.push_back("override of the recorded conditions: the plant and its ensemble come from " +
+                             request.plant_file);
+    if (!request.nominal_file.empty())
+      loaded.notes.push_back("override of the recorded conditions: the controller's model comes from " +
+                             request.nominal_file);
+  }
   if (!request.plant_file.empty()) {
     ApplyParamsFile(request.plant_file, sc.plant, &sc.ensemble.gaussian);
     for (const char* key : {"r", "b"}) loaded.provenance[std::string("plant.") + key] = request.plant_file;
@@ -334,9 +525,10 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
   for (const auto& [key, member] : geometry)
     if (!loaded.provenance.count(std::string("nominal.") + key)) sc.nominal.*member = sc.plant.*member;
 
-  if (sc.trajectory.type == TrajectoryType::kWaypoints) {
+  if (sc.trajectory.type == TrajectoryType::kWaypoints && !loaded.provenance.count("trajectory.waypoints")) {
     if (sc.trajectory.file.empty())
-      throw MakeInputError(loaded.source, "trajectory.file: required when trajectory.type is waypoints");
+      throw MakeInputError(loaded.source,
+                           "trajectory.file: required when trajectory.type is waypoints (or trajectory.waypoints)");
     const auto where = loaded.provenance.find("trajectory.file");
     fs::path file(sc.trajectory.file);
     if (file.is_relative() && where != loaded.provenance.end() && where->second != "--set")

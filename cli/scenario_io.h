@@ -13,8 +13,22 @@ namespace asmc::app {
 
 struct LoadedScenario {
   Scenario scenario;
-  std::string source;  ///< file path, or "builtin:NAME"
+  std::string source;  ///< file path, or "builtin:NAME", or "GAINS (recorded conditions)"
   Provenance provenance;
+  /// What the caller should tell the user: the conditions used, and every
+  /// override applied to recorded conditions.
+  std::vector<std::string> notes;
+  /// The gain file's recorded conditions (null when it has none, or when
+  /// --conditions scenario set them aside).
+  nlohmann::json recorded;
+};
+
+/// A document of scenario keys applied after the scenario file and before
+/// --set (the scenario section of a tuning config).
+struct ScenarioLayer {
+  YAML::Node document;
+  std::string source;  ///< the file, for messages
+  std::string shown;   ///< key prefix in messages ("scenario.")
 };
 
 struct ScenarioRequest {
@@ -25,11 +39,26 @@ struct ScenarioRequest {
   /// covariance also become the ensemble that tuning and validation draw.
   std::string plant_file;
   std::string nominal_file;  ///< optional identified params.json as the controller's model
+  bool scenario_given = false;  ///< --scenario was on the command line
+  /// "recorded": a gain file's recorded conditions are the scenario;
+  /// "scenario": the scenario as named, the recorded conditions set aside.
+  std::string conditions = "recorded";
+  std::vector<ScenarioLayer> layers;
 };
 
-/// Loads, overrides, validates. Throws InputError with one line naming the
-/// file (or --set), the key and what is allowed.
+/// Loads, overrides, validates. A gain file with recorded conditions
+/// (asmc tune writes them) supplies the whole scenario unless --conditions
+/// scenario; naming another --scenario then is a conflict. Throws InputError
+/// with one line naming the file (or flag), the key and what is allowed.
 LoadedScenario LoadScenario(const ScenarioRequest& request);
+
+/// The scenario as a document of its keys (the schema's getters): what a
+/// gain file records and LoadScenario reads back to the same scenario.
+nlohmann::json ScenarioDocument(const Scenario& scenario);
+
+/// One line on the conditions of a scenario's ensemble: noise, delay,
+/// torque limit, control periods, box, horizon.
+std::string DescribeConditions(const Scenario& scenario);
 
 const ConfigSchema<Scenario>& ScenarioSchema();
 std::vector<std::string> BuiltinScenarioNames();

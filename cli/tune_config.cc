@@ -1,6 +1,8 @@
 #include "cli/tune_config.h"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -89,7 +91,7 @@ Schema BuildSchema() {
     }
   });
   for (int j = 0; j < tuning::kMetricCount; ++j) {
-    s.Add(std::string("objective.weights.") + tuning::kMetricNames[j],
+    s.Add(std::string("objective.weights.") + tuning::kMetrics[j].name,
           [j](TuneConfig& c, const YAML::Node& n) {
             const double w = ToFiniteNumber(n);
             if (w < 0.0) throw ValueError("must be a number >= 0 " + Got(n));
@@ -99,10 +101,41 @@ Schema BuildSchema() {
   s.Add("objective.divergence_penalty", [](TuneConfig& c, const YAML::Node& n) {
     c.options.objective.divergence_penalty = ToFiniteNumber(n);
   });
-  s.Add("constraints.torque_peak_max",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.objective.torque_peak_max = ToLimit(n); });
-  s.Add("constraints.convergence_time_max",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.objective.convergence_time_max = ToLimit(n); });
+  // A limit on the worst member of every metric (constraints.METRIC_max),
+  // the convergence time also under its older name.
+  for (int j = 0; j < tuning::kMetricCount; ++j) {
+    const std::string name = tuning::kMetrics[j].name;
+    for (const std::string& key : {name + "_max", name == "convergence" ? std::string("convergence_time_max") : ""}) {
+      if (key.empty()) continue;
+      s.Add("constraints." + key,
+            [j](TuneConfig& c, const YAML::Node& n) { c.options.objective.SetWorstLimit(j, ToLimit(n)); });
+    }
+    s.Add("criteria." + name,
+          [j](TuneConfig& c, const YAML::Node& n) { c.options.objective.criteria.max[j] = ToLimit(n); });
+  }
+  s.Add("constraints.no_failures",
+        [](TuneConfig& c, const YAML::Node& n) { c.options.objective.no_failures = ToBool(n); });
+  s.Add("constraints.failure_margin", [](TuneConfig& c, const YAML::Node& n) {
+    const double v = ToFiniteNumber(n);
+    if (!(v > 0.0 && v <= 1.0)) throw ValueError("must be a number in (0, 1] " + Got(n));
+    c.options.objective.failure_margin = v;
+  });
+  s.Add("long_horizon.duration", [](TuneConfig& c, const YAML::Node& n) {
+    const double v = ToFiniteNumber(n);
+    if (!(v >= 0.0 && v <= 1e5)) throw ValueError("must be a number of seconds in [0, 1e5] (0 = no check) " + Got(n));
+    c.options.long_horizon.duration = v;
+  });
+  s.Add("long_horizon.members", [](TuneConfig& c, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 0 || v > 1000000) throw ValueError("must be a whole number in [0, 1000000] (0 = all) " + Got(n));
+    c.options.long_horizon.members = static_cast<int>(v);
+  });
+  // Scenario keys the tuning problem sets (noise, delay, limits, the box):
+  // applied on top of the scenario, under the flags' --set.
+  s.Add("scenario", [](TuneConfig& c, const YAML::Node& n) {
+    if (!n.IsMap()) throw ValueError("must be a map of scenario keys (docs/scenario.md) " + Got(n));
+    c.scenario = YAML::Clone(n);
+  });
   s.Add("constraints.penalty", [](TuneConfig& c, const YAML::Node& n) {
     c.options.objective.constraint_penalty = ToFiniteNumber(n);
   });
@@ -279,6 +312,86 @@ nlohmann::json ScenarioToJson(const Scenario& s) {
   return j;
 }
 
+nlohmann::json CriteriaToJson(const tuning::FailureCriteria& c) {
+  nlohmann::json j = nlohmann::json::object();
+  for (int k = 0; k < tuning::kMetricCount; ++k)
+    if (c.Limited(k)) j[tuning::kMetrics[k].name] = c.max[k];
+  return j;
+}
+
+tuning::FailureCriteria CriteriaFromJson(const nlohmann::json& j, const std::string& source) {
+  tuning::FailureCriteria c;
+  c.max.fill(std::numeric_limits<double>::infinity());
+  if (!j.is_object()) throw MakeInputError(source, "criteria: must be a map of metric: limit");
+  for (const auto& [name, v] : j.items()) {
+    const int k = tuning::MetricIndex(name);
+    if (k < 0)
+      throw MakeInputError(source, "criteria." + name + ": unknown metric (one of " + tuning::MetricNameList() + ")");
+    if (!v.is_number() || !(v.get<double>() > 0.0))
+      throw MakeInputError(source, "criteria." + name + ": must be a number > 0");
+    c.max[k] = v.get<double>();
+  }
+  return c;
+}
+
+tuning::ObjectiveSpec ResolveObjective(const GainsFile& gains, const std::string& flag) {
+  if (!flag.empty()) {
+    try {
+      return tuning::ParseObjectiveSpec(flag);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--objective: ") + e.what());
+    }
+  }
+  const nlohmann::json& meta = gains.document;
+  if (meta.contains("objective") && meta["objective"].is_object() && meta["objective"].contains("spec") &&
+      meta["objective"]["spec"].is_string()) {
+    try {
+      return tuning::ParseObjectiveSpec(meta["objective"]["spec"].get<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("gain file: objective.spec: ") + e.what());
+    }
+  }
+  return tuning::ObjectiveSpec{};
+}
+
+tuning::FailureCriteria ResolveCriteria(const nlohmann::json& recorded, const std::string& gains_path,
+                                        double tail_tolerance, double torque_limit,
+                                        const std::vector<std::string>& limits) {
+  tuning::FailureCriteria criteria;
+  if (!recorded.is_null() && recorded.contains("criteria"))
+    criteria = CriteriaFromJson(recorded["criteria"], gains_path + ": conditions");
+  const double none = std::numeric_limits<double>::infinity();
+  if (tail_tolerance >= 0.0) {
+    if (!(std::isfinite(tail_tolerance) && tail_tolerance > 0.0))
+      throw InputError("--tail-tolerance: must be a finite number > 0");
+    criteria.max[tuning::kTailMax] = tail_tolerance;
+  }
+  const int peak = tuning::MetricIndex("torque_peak");
+  if (torque_limit > 0.0) criteria.max[peak] = torque_limit;
+  if (torque_limit == 0.0) criteria.max[peak] = none;
+  if (torque_limit < 0.0 && torque_limit != -1.0) throw InputError("--torque-limit: must be > 0 (or 0 for none)");
+  for (const std::string& limit : limits) {
+    const std::size_t eq = limit.find('=');
+    if (eq == std::string::npos) throw InputError("--limit: expected METRIC=MAX or METRIC=none (got '" + limit + "')");
+    const int k = tuning::MetricIndex(limit.substr(0, eq));
+    if (k < 0)
+      throw InputError("--limit: unknown metric '" + limit.substr(0, eq) + "' (one of " + tuning::MetricNameList() +
+                       ")");
+    const std::string v = limit.substr(eq + 1);
+    if (v == "none") {
+      criteria.max[k] = none;
+      continue;
+    }
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end != '\0' || !std::isfinite(x) || !(x > 0.0))
+      throw InputError("--limit " + limit + ": the limit must be a number > 0, or none");
+    criteria.max[k] = x;
+  }
+  if (std::string m = criteria.Validate(); !m.empty()) throw InputError("--limit: " + m);
+  return criteria;
+}
+
 nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& o) {
   auto bound = [](const Bound& b) {
     return b.fixed ? nlohmann::json{{"fixed", b.value}} : nlohmann::json{{"range", {b.lo, b.hi}}};
@@ -295,12 +408,12 @@ nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& o) {
                     {"gain_gap", sp.gain_gap}};
   j["switching"] = ToString(sp.switching);
   j["controller_type"] = ToString(sp.type);
-  auto limit = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("none"); };
   j["objective"] = {{"spec", o.objective.Text()},
                     {"divergence_penalty", o.objective.divergence_penalty},
-                    {"torque_peak_max", limit(o.objective.torque_peak_max)},
-                    {"convergence_time_max", limit(o.objective.convergence_time_max)},
+                    {"limits", o.objective.LimitTexts()},
                     {"constraint_penalty", o.objective.constraint_penalty}};
+  j["criteria"] = CriteriaToJson(o.objective.criteria);
+  j["long_horizon"] = {{"duration", o.long_horizon.duration}, {"members", o.long_horizon.members}};
   j["search"] = {{"algorithm", o.search.algorithm},
                  {"local_algorithm", o.search.local_algorithm},
                  {"global_share", o.search.global_share},

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/config_schema.h"
+#include "cli/gains_io.h"
 #include "core/scenario.h"
 #include "tuning/tuner.h"
 
@@ -15,6 +16,9 @@ namespace asmc::app {
 
 struct TuneConfig {
   tuning::TuneOptions options;
+  /// The config's scenario section: scenario keys applied on top of the
+  /// scenario (null when the config has none).
+  YAML::Node scenario;
   /// Variables fixed at the scenario's value ("variables.gamma1: scenario").
   std::set<std::string> fixed_from_scenario;
 };
@@ -31,6 +35,18 @@ void ResolveFixedFromScenario(TuneConfig& config, const ControllerConfig& scenar
 nlohmann::json ScenarioToJson(const Scenario& scenario);
 nlohmann::json EnsembleToJson(const EnsembleSpec& spec);
 nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& options);
+/// The objective a gain file was tuned with, unless `flag` (--objective) gives one.
+tuning::ObjectiveSpec ResolveObjective(const GainsFile& gains, const std::string& flag);
+/// The failure criteria of recorded conditions (the defaults without them),
+/// then the flags: --tail-tolerance (< 0: not given), --torque-limit (< 0:
+/// not given, 0: none) and --limit METRIC=MAX|none.
+tuning::FailureCriteria ResolveCriteria(const nlohmann::json& recorded, const std::string& gains_path,
+                                        double tail_tolerance, double torque_limit,
+                                        const std::vector<std::string>& limits);
+
+/// Failure criteria as {metric: limit}, and back (unlisted metrics: no limit).
+nlohmann::json CriteriaToJson(const tuning::FailureCriteria& criteria);
+tuning::FailureCriteria CriteriaFromJson(const nlohmann::json& j, const std::string& source);
 /// FNV-1a 64-bit hash of a JSON dump, as 16 hex digits.
 std::string Fingerprint(const nlohmann::json& j);
 

@@ -137,6 +137,7 @@ __attribute__((target_clones("avx2", "default"), flatten)) void RunLanes(const L
         ForEachMetricField(one, st.metrics, [l](double& v, const V& lanes) { v = lanes[l]; });
         results[job.index] = FinishMetrics(config.metrics, job.timing.clock, one,
                                            static_cast<long>(job.timing.steps), diverged, reason, error);
+        results[job.index].layer_slope = LayerSlope(config.model, config.law, job.plant, job.timing.ts);
         load(l);
       }
     }

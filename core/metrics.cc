@@ -71,7 +71,9 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& cloc
   }
   if (p.has_gain_bounds && s.tail_n > 1.5) {
     const double tail_length = (s.tail_n - 1.0) * clock.ts;
-    m.gain_growth = std::max((s.k_last[0] - s.k_tail[0]) / tail_length, (s.k_last[1] - s.k_tail[1]) / tail_length);
+    const double rise[2] = {(s.k_last[0] - s.k_tail[0]) / tail_length, (s.k_last[1] - s.k_tail[1]) / tail_length};
+    m.gain_growth = std::max(rise[0], rise[1]);
+    m.gain_drift = std::max(std::abs(rise[0]), std::abs(rise[1]));
   }
   if (diverged) {
     // A run cut short never reports a small tail error: it scores at least
@@ -84,6 +86,19 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& cloc
   m.diverged = diverged;
   m.divergence_reason = diverged ? reason : std::string();
   return m;
+}
+
+double LayerSlope(const SlidingModeModel& model, const ControllerConfig& law, const WheelModel<double>& plant,
+                  double control_period) {
+  if (model.switching == Switching::kSign) return std::numeric_limits<double>::infinity();
+  // H and H0 share their eigenvectors (1, 1) and (1, -1): the eigenvalues of
+  // H^-1 H0 are the ratios of h11 + h12 and of h11 - h12.
+  const WheelModel<double>& h0 = model.nominal;
+  const double rho = std::max((h0.h11 + h0.h12) / (plant.h11 + plant.h12), (h0.h11 - h0.h12) / (plant.h11 - plant.h12));
+  double k_top = 0.0;
+  for (int i = 0; i < 2; ++i)
+    k_top = std::max(k_top, law.type == ControllerType::kSmc ? law.k[i] : law.k_max[i]);
+  return k_top * control_period * rho * model.inv_width;
 }
 
 MetricsAccumulator::MetricsAccumulator(const MetricsOptions& options, double control_period,

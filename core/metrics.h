@@ -38,6 +38,16 @@ struct RunMetrics {
   /// (k_i at the end - k_i at the tail start) / tail length [m/s^2 per s].
   /// Positive means the gain is still climbing (windup, docs/metrics.md).
   double gain_growth = 0.0;
+  /// |k_i at the end - k_i at the tail start| / tail length, the larger
+  /// channel: a gain still moving either way at the end, so that the run
+  /// does not show where it settles [m/s^2 per s].
+  double gain_drift = 0.0;
+  /// Discrete-time slope of the boundary layer, k_top Ts rho / w, the larger
+  /// channel (k_top: K_max, or k of the fixed-gain law; rho: the largest
+  /// eigenvalue of H^-1 H0, the nominal over the true inertia). Inside the
+  /// layer s_{n+1} = (1 - slope) s_n: stable below 2, below 1 with a
+  /// one-sample delay (docs/tuning.md). Infinite for sign switching [-].
+  double layer_slope = 0.0;
   bool diverged = false;
   std::string divergence_reason;  ///< empty unless diverged
   long steps = 0;                 ///< control steps simulated

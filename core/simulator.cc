@@ -128,6 +128,7 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
   RunResult result;
   result.metrics = FinishMetrics(config.metrics, timing.clock, st.metrics, n_steps, diverged, reason,
                                  divergence_error);
+  result.metrics.layer_slope = LayerSlope(config.model, config.law, plant, timing.ts);
   for (int j = 0; j < kStateSize; ++j) result.final_state[j] = st.x[j];
   return result;
 }

@@ -168,6 +168,11 @@ inline void AddMetrics(const MetricsSetup& p, const MetricsClock<V>& clock, Metr
   upd(m.converged, Select(en <= p.convergence_tolerance, V(1.0), V(0.0)));
 }
 
+/// The discrete-time boundary-layer slope of RunMetrics::layer_slope for
+/// a law, its nominal model, a plant and a control period.
+double LayerSlope(const SlidingModeModel& model, const ControllerConfig& law, const WheelModel<double>& plant,
+                  double control_period);
+
 /// RunMetrics of one run's sums (docs/metrics.md).
 RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& clock,
                          const MetricsState<double>& m, long requested_steps, bool diverged,

@@ -250,7 +250,7 @@ TEST_F(CliTest, SigtermWritesBestGainsAndCheckpointThenExitsNonZero) {
   const auto j = nlohmann::json::parse(Slurp(g));
   EXPECT_EQ(j["stop_reason"], "interrupted");
   const auto c = nlohmann::json::parse(Slurp(ck));
-  EXPECT_EQ(c["evaluations"].size(), j["evaluations"].get<std::size_t>());
+  EXPECT_EQ(c["jobs"][0].size(), j["evaluations"].get<std::size_t>());
 }
 
 class CliTuneBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};

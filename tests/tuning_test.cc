@@ -247,8 +247,8 @@ TEST(ObjectiveTest, SpecParsingAndErrors) {
   const ObjectiveSpec s = ParseObjectiveSpec("cvar:0.9,chattering=0.01,tail_rms=500");
   EXPECT_EQ(s.aggregate, Aggregate::kCvar);
   EXPECT_DOUBLE_EQ(s.level, 0.9);
-  EXPECT_DOUBLE_EQ(s.weights[static_cast<int>(Metric::kChattering)], 0.01);
-  EXPECT_DOUBLE_EQ(s.weights[static_cast<int>(Metric::kIse)], 10.0);  // untouched default
+  EXPECT_DOUBLE_EQ(s.weights[MetricIndex("chattering")], 0.01);
+  EXPECT_DOUBLE_EQ(s.weights[MetricIndex("ise")], 10.0);  // untouched default
   EXPECT_EQ(ParseObjectiveSpec(s.Text()).Text(), s.Text());
   for (const char* bad : {"", "median", "cvar:", "cvar:1.5", "quantile:x", "mean,foo=1", "mean,ise",
                           "mean,ise=-1", "worst,ise=abc"})
@@ -273,7 +273,7 @@ TEST(ObjectiveTest, DivergedMembersCostALargeFiniteAmount) {
   EXPECT_TRUE(std::isfinite(MemberCost(s, early)));
   EXPECT_GT(MemberCost(s, early), MemberCost(s, late));
   EXPECT_GE(MemberCost(s, late), s.divergence_penalty);
-  s.torque_peak_max = 100;
+  s.SetWorstLimit(MetricIndex("torque_peak"), 100);
   ok.torque_peak = 150;
   const Score sc = ScoreEnsemble(s, {ok, ok});
   ASSERT_EQ(sc.constraints.size(), 1u);

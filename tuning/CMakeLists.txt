@@ -4,7 +4,9 @@ add_library(asmc_tuning
   objective.cc
   search.cc
   tuner.cc
-  validation.cc)
+  validation.cc
+  stress.cc
+  robust.cc)
 add_library(asmc::tuning ALIAS asmc_tuning)
 target_link_libraries(asmc_tuning PUBLIC asmc::core PRIVATE NLopt::nlopt_cxx asmc_warnings)
 target_compile_features(asmc_tuning PUBLIC cxx_std_20)

@@ -7,39 +7,79 @@
 
 namespace asmc::tuning {
 
-double MetricValue(const RunMetrics& m, Metric which) {
-  switch (which) {
-    case Metric::kTailRms:
-      return m.tail_rms_error;
-    case Metric::kTailMax:
-      return m.tail_max_error;
-    case Metric::kIse:
-      return m.ise;
-    case Metric::kIae:
-      return m.iae;
-    case Metric::kEffort:
-      return m.effort;
-    case Metric::kTorqueRms:
-      return m.torque_rms;
-    case Metric::kTorquePeak:
-      return m.torque_peak;
-    case Metric::kChattering:
-      return m.chattering;
-    case Metric::kConvergence:
-      return m.convergence_time;
-    case Metric::kReaching:
-      return m.reaching_time;
-    case Metric::kCount:
-      break;
+std::string MetricNameList() {
+  std::string out;
+  for (const MetricInfo& m : kMetrics) out += (out.empty() ? "" : ", ") + std::string(m.name);
+  return out;
+}
+
+int ParseMetric(const std::string& name) {
+  const int j = MetricIndex(name);
+  if (j < 0) throw std::invalid_argument("unknown metric '" + name + "' (one of " + MetricNameList() + ")");
+  return j;
+}
+
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+FailureCriteria::FailureCriteria() {
+  max.fill(std::numeric_limits<double>::infinity());
+  max[kTailMax] = 0.01;
+}
+
+double FailureCriteria::Margin(const RunMetrics& m) const {
+  if (m.diverged) {
+    const double done = m.requested_steps > 0 ? static_cast<double>(m.steps) / m.requested_steps : 0.0;
+    return 2.0 + (1.0 - std::clamp(done, 0.0, 1.0));
   }
-  return 0.0;
+  double margin = 0.0;
+  for (int j = 0; j < kMetricCount; ++j)
+    if (Limited(j)) margin = std::max(margin, MetricValue(m, j) / max[j]);
+  return margin;
+}
+
+std::string FailureCriteria::Why(const RunMetrics& m) const {
+  if (m.diverged) return "diverged (" + m.divergence_reason + ")";
+  for (int j = 0; j < kMetricCount; ++j)
+    if (Limited(j) && MetricValue(m, j) > max[j])
+      return std::string(kMetrics[j].name) + " " + Num(MetricValue(m, j)) + " " + kMetrics[j].unit + " > " +
+             Num(max[j]);
+  return {};
+}
+
+std::string FailureCriteria::Text() const {
+  std::string out = "diverged";
+  for (int j = 0; j < kMetricCount; ++j)
+    if (Limited(j))
+      out += std::string(", or ") + kMetrics[j].name + " > " + Num(max[j]) +
+             (std::string(kMetrics[j].unit) == "-" ? "" : std::string(" ") + kMetrics[j].unit);
+  return out;
+}
+
+std::string FailureCriteria::Validate() const {
+  for (int j = 0; j < kMetricCount; ++j)
+    if (!(max[j] > 0.0))
+      return std::string("criteria.") + kMetrics[j].name + ": the limit must be a number > 0, or none (got " +
+             Num(max[j]) + ")";
+  return {};
+}
+
+ObjectiveSpec::ObjectiveSpec() {
+  for (int j = 0; j < kMetricCount; ++j) weights[j] = kMetrics[j].default_weight;
 }
 
 std::string ObjectiveSpec::Validate() const {
   std::ostringstream os;
   for (int j = 0; j < kMetricCount; ++j) {
     if (!(std::isfinite(weights[j]) && weights[j] >= 0.0)) {
-      os << "objective.weights." << kMetricNames[j] << ": must be a finite number >= 0 (got " << weights[j]
+      os << "objective.weights." << kMetrics[j].name << ": must be a finite number >= 0 (got " << weights[j]
          << ")";
       return os.str();
     }
@@ -52,11 +92,48 @@ std::string ObjectiveSpec::Validate() const {
   }
   if (!(std::isfinite(divergence_penalty) && divergence_penalty > 0.0))
     return "objective.divergence_penalty: must be a finite number > 0";
-  if (!(torque_peak_max > 0.0)) return "constraints.torque_peak_max: must be a number > 0";
-  if (!(convergence_time_max > 0.0)) return "constraints.convergence_time_max: must be a number > 0";
+  for (const MetricLimit& l : limits) {
+    if (l.metric < 0 || l.metric >= kMetricCount) return "constraints: unknown metric";
+    if (!(std::isfinite(l.max) && l.max > 0.0))
+      return std::string("constraints.") + kMetrics[l.metric].name + "_max: must be a finite number > 0 (got " +
+             Num(l.max) + ")";
+  }
+  if (std::string m = criteria.Validate(); !m.empty()) return m;
+  if (!(failure_margin > 0.0 && failure_margin <= 1.0))
+    return "constraints.failure_margin: must be in (0, 1] (got " + Num(failure_margin) + ")";
   if (!(std::isfinite(constraint_penalty) && constraint_penalty >= 0.0))
     return "constraints.penalty: must be a finite number >= 0";
   return {};
+}
+
+double ObjectiveSpec::WorstLimit(int metric) const {
+  for (const MetricLimit& l : limits)
+    if (l.metric == metric && l.of == LimitOf::kWorst) return l.max;
+  return std::numeric_limits<double>::infinity();
+}
+
+void ObjectiveSpec::SetWorstLimit(int metric, double max) {
+  for (auto it = limits.begin(); it != limits.end(); ++it) {
+    if (it->metric == metric && it->of == LimitOf::kWorst) {
+      if (std::isfinite(max))
+        it->max = max;
+      else
+        limits.erase(it);
+      return;
+    }
+  }
+  if (std::isfinite(max)) limits.push_back({metric, LimitOf::kWorst, max});
+}
+
+std::vector<std::string> ObjectiveSpec::LimitTexts() const {
+  std::vector<std::string> out;
+  for (const MetricLimit& l : limits)
+    out.push_back(std::string(kMetrics[l.metric].name) + " <= " + Num(l.max) + " " + kMetrics[l.metric].unit +
+                  (l.of == LimitOf::kWorst ? " (worst member)" : " (" + AggregateText() + " over members)"));
+  if (no_failures)
+    out.push_back("no member fails (" + criteria.Text() + ")" +
+                  (failure_margin < 1.0 ? ", with every value below " + Num(failure_margin) + " of its limit" : ""));
+  return out;
 }
 
 std::string ObjectiveSpec::AggregateText() const {
@@ -82,13 +159,11 @@ std::string ObjectiveSpec::Text() const {
   std::ostringstream os;
   os << AggregateText();
   for (int j = 0; j < kMetricCount; ++j)
-    if (weights[j] != 0.0) os << "," << kMetricNames[j] << "=" << weights[j];
+    if (weights[j] != 0.0) os << "," << kMetrics[j].name << "=" << weights[j];
   return os.str();
 }
 
-int ObjectiveSpec::ConstraintCount() const {
-  return (std::isfinite(torque_peak_max) ? 1 : 0) + (std::isfinite(convergence_time_max) ? 1 : 0);
-}
+int ObjectiveSpec::ConstraintCount() const { return static_cast<int>(limits.size()) + (no_failures ? 1 : 0); }
 
 namespace {
 
@@ -110,9 +185,8 @@ double ParseNumber(const std::string& text, const std::string& what) {
 ObjectiveSpec ParseObjectiveSpec(const std::string& text, const ObjectiveSpec& base) {
   const std::string allowed =
       "expected AGG[,metric=weight]... with AGG one of mean, cvar:ALPHA (0 <= ALPHA < 1), quantile:Q (0 <= Q "
-      "<= 1), "
-      "worst, and metric one of tail_rms, tail_max, ise, iae, effort, torque_rms, torque_peak, chattering, "
-      "convergence, reaching";
+      "<= 1), worst, and metric one of " +
+      MetricNameList();
   ObjectiveSpec spec = base;
   std::vector<std::string> parts;
   std::stringstream ss(text);
@@ -141,12 +215,11 @@ ObjectiveSpec ParseObjectiveSpec(const std::string& text, const ObjectiveSpec& b
     if (eq == std::string::npos)
       throw std::invalid_argument("'" + parts[k] + "' is not metric=weight; " + allowed);
     const std::string name = parts[k].substr(0, eq);
-    const auto it = std::find(std::begin(kMetricNames), std::end(kMetricNames), name);
-    if (it == std::end(kMetricNames))
-      throw std::invalid_argument("unknown metric '" + name + "'; " + allowed);
+    const int j = MetricIndex(name);
+    if (j < 0) throw std::invalid_argument("unknown metric '" + name + "'; " + allowed);
     const double w = ParseNumber(parts[k].substr(eq + 1), "weight of " + name);
     if (w < 0.0) throw std::invalid_argument("weight of " + name + " must be >= 0");
-    spec.weights[static_cast<std::size_t>(it - std::begin(kMetricNames))] = w;
+    spec.weights[j] = w;
   }
   return spec;
 }
@@ -159,7 +232,7 @@ double MemberCost(const ObjectiveSpec& spec, const RunMetrics& m) {
   }
   double c = 0.0;
   for (int j = 0; j < kMetricCount; ++j)
-    if (spec.weights[j] != 0.0) c += spec.weights[j] * MetricValue(m, static_cast<Metric>(j));
+    if (spec.weights[j] != 0.0) c += spec.weights[j] * MetricValue(m, j);
   return c;
 }
 
@@ -195,25 +268,46 @@ double AggregateCosts(const ObjectiveSpec& spec, std::vector<double> costs) {
   return 0.0;
 }
 
+namespace {
+
+/// A member's value for a limit: a diverged member counts as twice the
+/// limit, and so does a member that has not converged for the convergence
+/// time (its last time above the tolerance is not a convergence time).
+double LimitedValue(const MetricLimit& l, const RunMetrics& m) {
+  if (m.diverged || (l.metric == kConvergence && !m.converged)) return 2.0 * l.max;
+  return MetricValue(m, l.metric);
+}
+
+}  // namespace
+
 Score ScoreEnsemble(const ObjectiveSpec& spec, const std::vector<RunMetrics>& members) {
   Score s;
-  std::vector<double> costs;
-  costs.reserve(members.size());
-  double worst_peak = 0.0, worst_conv = 0.0;
-  for (const RunMetrics& m : members) {
-    costs.push_back(MemberCost(spec, m));
+  s.member_costs.reserve(members.size());
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const RunMetrics& m = members[i];
+    const double c = MemberCost(spec, m);
+    s.member_costs.push_back(c);
+    if (s.worst_member < 0 || c > s.worst_cost) {
+      s.worst_cost = c;
+      s.worst_member = static_cast<int>(i);
+    }
     s.diverged += m.diverged ? 1 : 0;
-    for (int j = 0; j < kMetricCount; ++j)
-      s.mean[j] += MetricValue(m, static_cast<Metric>(j)) / members.size();
-    worst_peak = std::max(worst_peak, m.diverged ? 2.0 * spec.torque_peak_max : m.torque_peak);
-    worst_conv = std::max(worst_conv,
-                          m.diverged || !m.converged ? 2.0 * spec.convergence_time_max : m.convergence_time);
+    const double margin = spec.criteria.Margin(m);
+    s.worst_margin = std::max(s.worst_margin, margin);
+    s.failures += margin > 1.0 ? 1 : 0;
+    for (int j = 0; j < kMetricCount; ++j) s.mean[j] += MetricValue(m, j) / static_cast<double>(members.size());
   }
-  for (int j = 0; j < kMetricCount; ++j) s.contribution[j] = spec.weights[j] * s.mean[j];
-  s.cost = AggregateCosts(spec, costs);
-  if (std::isfinite(spec.torque_peak_max)) s.constraints.push_back(worst_peak / spec.torque_peak_max - 1.0);
-  if (std::isfinite(spec.convergence_time_max))
-    s.constraints.push_back(worst_conv / spec.convergence_time_max - 1.0);
+  for (int j = 0; j < kMetricCount; ++j) s.contribution[j] = spec.weights[j] != 0.0 ? spec.weights[j] * s.mean[j] : 0.0;
+  s.cost = AggregateCosts(spec, s.member_costs);
+  for (const MetricLimit& l : spec.limits) {
+    std::vector<double> v;
+    v.reserve(members.size());
+    for (const RunMetrics& m : members) v.push_back(LimitedValue(l, m));
+    const double stat =
+        l.of == LimitOf::kWorst ? (v.empty() ? 0.0 : *std::max_element(v.begin(), v.end())) : AggregateCosts(spec, v);
+    s.constraints.push_back(stat / l.max - 1.0);
+  }
+  if (spec.no_failures) s.constraints.push_back(s.worst_margin / spec.failure_margin - 1.0);
   s.penalised = s.cost;
   for (double g : s.constraints) s.penalised += spec.constraint_penalty * std::max(0.0, g);
   return s;

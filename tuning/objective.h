@@ -1,55 +1,119 @@
 #pragma once
 /// The tuning objective: a weighted sum of per-run metrics for each
-/// ensemble member, aggregated over the ensemble, with optional hard limits.
-/// Weights multiply metrics in SI units (docs/tuning.md gives each unit).
+/// ensemble member, aggregated over the ensemble, with hard limits; and the
+/// failure criteria that say when a member fails. Weights multiply metrics
+/// in SI units (docs/tuning.md gives each unit).
 
 #include <array>
+#include <cstddef>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/metrics.h"
 
 namespace asmc::tuning {
 
-/// Metrics a weight can be put on, in the order of kMetricNames.
-enum class Metric {
-  kTailRms,
-  kTailMax,
-  kIse,
-  kIae,
-  kEffort,
-  kTorqueRms,
-  kTorquePeak,
-  kChattering,
-  kConvergence,
-  kReaching,
-  kCount
+/// One metric an objective, a limit or a failure criterion can name.
+struct MetricInfo {
+  const char* name;
+  const char* unit;
+  double default_weight;  ///< in the default objective
+  double (*value)(const RunMetrics&);
+  const char* meaning;
 };
-inline constexpr int kMetricCount = static_cast<int>(Metric::kCount);
-/// Spec names and units of the metrics.
-inline constexpr const char* kMetricNames[kMetricCount] = {
-    "tail_rms",   "tail_max",    "ise",        "iae",         "effort",
-    "torque_rms", "torque_peak", "chattering", "convergence", "reaching"};
-inline constexpr const char* kMetricUnits[kMetricCount] = {"m",   "m",   "m^2 s", "m s", "N^2 m^2 s",
-                                                           "N m", "N m", "N m/s", "s",   "s"};
-double MetricValue(const RunMetrics& m, Metric which);
+
+/// Every metric, in one table: adding a metric is adding a row.
+inline constexpr MetricInfo kMetrics[] = {
+    {"tail_rms", "m", 1000.0, [](const RunMetrics& m) { return m.tail_rms_error; },
+     "RMS tracking error over the last third"},
+    {"tail_max", "m", 0.0, [](const RunMetrics& m) { return m.tail_max_error; },
+     "largest tracking error over the last third"},
+    {"ise", "m^2 s", 10.0, [](const RunMetrics& m) { return m.ise; }, "integral of the squared error"},
+    {"iae", "m s", 0.0, [](const RunMetrics& m) { return m.iae; }, "integral of the error"},
+    {"effort", "N^2 m^2 s", 1e-5, [](const RunMetrics& m) { return m.effort; }, "integral of |tau|^2"},
+    {"torque_rms", "N m", 0.0, [](const RunMetrics& m) { return m.torque_rms; }, "RMS wheel torque"},
+    {"torque_peak", "N m", 0.0, [](const RunMetrics& m) { return m.torque_peak; }, "largest wheel torque"},
+    {"chattering", "N m/s", 1e-3, [](const RunMetrics& m) { return m.chattering; },
+     "total variation of the torque per second"},
+    {"convergence", "s", 0.1, [](const RunMetrics& m) { return m.convergence_time; },
+     "last time the error was above the tolerance"},
+    {"reaching", "s", 0.0, [](const RunMetrics& m) { return m.reaching_time; },
+     "first time s entered the reaching layer"},
+    {"gain_growth", "m/s^2 per s", 0.0, [](const RunMetrics& m) { return m.gain_growth; },
+     "rise of the gain per second over the last third (windup)"},
+    {"gain_drift", "m/s^2 per s", 0.0, [](const RunMetrics& m) { return m.gain_drift; },
+     "change of the gain per second over the last third, either way (not yet settled)"},
+    {"gain_at_max", "-", 0.0,
+     [](const RunMetrics& m) { return m.gain_at_max[0] > m.gain_at_max[1] ? m.gain_at_max[0] : m.gain_at_max[1]; },
+     "share of control steps with k at K_max, the larger channel"},
+    {"layer_slope", "-", 0.0, [](const RunMetrics& m) { return m.layer_slope; },
+     "discrete-time boundary-layer slope k Ts rho / w"},
+};
+inline constexpr int kMetricCount = static_cast<int>(std::size(kMetrics));
+
+/// Index of a metric by name, -1 when unknown.
+constexpr int MetricIndex(std::string_view name) {
+  for (int j = 0; j < kMetricCount; ++j)
+    if (name == kMetrics[j].name) return j;
+  return -1;
+}
+inline constexpr int kTailMax = MetricIndex("tail_max");
+inline constexpr int kConvergence = MetricIndex("convergence");
+static_assert(kTailMax >= 0 && kConvergence >= 0);
+
+inline double MetricValue(const RunMetrics& m, int metric) { return kMetrics[metric].value(m); }
+/// "tail_rms, tail_max, ..." for messages.
+std::string MetricNameList();
+/// The metric a name gives; throws std::invalid_argument naming the valid ones.
+int ParseMetric(const std::string& name);
 
 enum class Aggregate { kMean, kCvar, kQuantile, kWorst };
 
+/// When a member fails: it diverges, or a metric exceeds its limit. The
+/// margin of a member is the largest value / limit over the limited
+/// metrics, so a member fails exactly when its margin exceeds 1.
+struct FailureCriteria {
+  std::array<double, kMetricCount> max;  ///< +infinity: no limit
+  FailureCriteria();
+  bool Limited(int metric) const { return max[metric] < std::numeric_limits<double>::infinity(); }
+  /// value / limit, the largest; a diverged member scores 2 + the share of
+  /// the run it did not complete.
+  double Margin(const RunMetrics& m) const;
+  bool Fails(const RunMetrics& m) const { return Margin(m) > 1.0; }
+  /// Why a member fails ("chattering 3.1e4 N m/s > 2000"), empty if it does not.
+  std::string Why(const RunMetrics& m) const;
+  /// "diverged, or tail_max > 0.01 m, or chattering > 2000 N m/s".
+  std::string Text() const;
+  std::string Validate() const;
+};
+
+/// Which ensemble statistic a limit bounds.
+enum class LimitOf { kWorst, kAggregate };
+
+/// A hard limit on a metric: its worst member, or its aggregate over the
+/// ensemble (the objective's aggregate), must not exceed `max`.
+struct MetricLimit {
+  int metric = 0;
+  LimitOf of = LimitOf::kWorst;
+  double max = 0.0;
+};
+
 struct ObjectiveSpec {
-  /// Defaults: 1 per mm of tail RMS error, 10 per m^2 s of ISE, 1 per
-  /// 1000 N m/s of chattering, 1 per 1e5 N^2 m^2 s of effort, 0.1 per second
-  /// of convergence time.
-  std::array<double, kMetricCount> weights{1000.0, 0.0, 10.0, 0.0, 1e-5, 0.0, 0.0, 1e-3, 0.1, 0.0};
+  ObjectiveSpec();
+  std::array<double, kMetricCount> weights;  ///< defaults: MetricInfo::default_weight
   Aggregate aggregate = Aggregate::kMean;
   double level = 0.0;                 ///< ALPHA of cvar, Q of quantile
   double divergence_penalty = 1.0e4;  ///< cost of a diverged member (scaled up the earlier it diverged)
-  /// Hard limits (infinity = none): worst member's value must not exceed them.
-  double torque_peak_max = std::numeric_limits<double>::infinity();       ///< [N m]
-  double convergence_time_max = std::numeric_limits<double>::infinity();  ///< [s]
-  double constraint_penalty =
-      1.0e3;  ///< cost per unit relative violation when the algorithm takes no constraints
+  /// Hard limits (relative violations g = value / max - 1 <= 0).
+  std::vector<MetricLimit> limits;
+  /// Also a limit: every member within `criteria`, with room to spare: the
+  /// worst member's margin must not exceed `failure_margin` (<= 1).
+  bool no_failures = false;
+  double failure_margin = 1.0;
+  FailureCriteria criteria;
+  double constraint_penalty = 1.0e3;  ///< cost per unit relative violation when the algorithm takes no constraints
 
   std::string Validate() const;
   /// "mean", "cvar:0.9", ... (the aggregate part of a spec).
@@ -57,6 +121,12 @@ struct ObjectiveSpec {
   /// The full spec, e.g. "cvar:0.9,tail_rms=1000,ise=10".
   std::string Text() const;
   int ConstraintCount() const;
+  /// The limit on a metric's worst member, +infinity when there is none.
+  double WorstLimit(int metric) const;
+  /// Sets (or with +infinity removes) the limit on a metric's worst member.
+  void SetWorstLimit(int metric, double max);
+  /// "torque_peak <= 200 N m (worst member)", one entry per limit.
+  std::vector<std::string> LimitTexts() const;
 };
 
 /// Parses "AGG[,metric=weight]..." with AGG one of mean, cvar:ALPHA,
@@ -66,7 +136,7 @@ ObjectiveSpec ParseObjectiveSpec(const std::string& text, const ObjectiveSpec& b
 
 /// Cost of one member: weighted metrics, or the divergence penalty.
 double MemberCost(const ObjectiveSpec& spec, const RunMetrics& m);
-/// Aggregates member costs (mean, CVaR, quantile or worst).
+/// Aggregates member values (mean, CVaR, quantile or worst).
 double AggregateCosts(const ObjectiveSpec& spec, std::vector<double> costs);
 
 /// The score of one candidate on the ensemble.
@@ -76,7 +146,12 @@ struct Score {
   std::vector<double> constraints;                  ///< relative violations g <= 0 means satisfied
   std::array<double, kMetricCount> mean{};          ///< ensemble mean of each metric
   std::array<double, kMetricCount> contribution{};  ///< weight x mean, per metric
+  std::vector<double> member_costs;                 ///< per member, in member order
   int diverged = 0;
+  int failures = 0;            ///< members that fail spec.criteria
+  double worst_margin = 0.0;   ///< the largest member margin
+  double worst_cost = 0.0;     ///< the largest member cost
+  int worst_member = -1;       ///< index of that member
 };
 
 Score ScoreEnsemble(const ObjectiveSpec& spec, const std::vector<RunMetrics>& members);

@@ -196,4 +196,31 @@ std::vector<double> ParameterMap::Encode(const ControllerConfig& c) const {
   return x;
 }
 
+std::vector<VariableReport> ParameterMap::Report(const ControllerConfig& c) const {
+  std::vector<VariableReport> out;
+  auto add = [&out](const std::string& name, const char* unit, double v, const Bound& b, bool log) {
+    VariableReport r{name, unit, v, Lo(b), Hi(b), b.fixed, 0};
+    if (!b.fixed && r.hi > r.lo) {
+      const bool use_log = log && r.lo > 0.0 && v > 0.0;
+      const double u = use_log ? (std::log(v) - std::log(r.lo)) / (std::log(r.hi) - std::log(r.lo))
+                               : (v - r.lo) / (r.hi - r.lo);
+      r.at_bound = u <= 0.01 ? -1 : (u >= 0.99 ? 1 : 0);
+    }
+    out.push_back(r);
+  };
+  for (int i = 0; i < 2; ++i) {
+    add(Name("lambda", i), "1/s", c.lambda[i], space_.lambda[i], true);
+    add(Name("gamma", i), "1/m", c.gamma[i], space_.gamma[i], false);
+    add(Name("epsilon", i), "m/s", c.epsilon[i], space_.epsilon[i], true);
+    add(Name("k_min", i), "m/s^2", c.k_min[i], space_.k_min[i], false);
+    Bound kmax = space_.k_max[i];
+    if (!kmax.fixed) kmax.lo = std::max(kmax.lo, c.k_min[i] + space_.gain_gap);
+    add(Name("k_max", i), "m/s^2", c.k_max[i], kmax, false);
+    add(Name("k_init", i), "m/s^2", c.k_init[i],
+        space_.k_init[i].fixed ? space_.k_init[i] : Bound::Range(c.k_min[i], c.k_max[i]), false);
+  }
+  if (space_.switching != Switching::kSign) add("width", "m/s", c.width, space_.width, true);
+  return out;
+}
+
 }  // namespace asmc::tuning

@@ -46,6 +46,14 @@ struct TuningSpace {
   std::string Validate() const;
 };
 
+/// A tuned variable in physical units, for reports.
+struct VariableReport {
+  std::string name, unit;
+  double value = 0.0, lo = 0.0, hi = 0.0;  ///< value and its search range
+  bool fixed = false;
+  int at_bound = 0;  ///< -1 at the lower bound, +1 at the upper, 0 inside (within 1 % of the range)
+};
+
 /// The map between decision vectors and controller configs for one space.
 class ParameterMap {
  public:
@@ -62,6 +70,10 @@ class ParameterMap {
   ControllerConfig Decode(const std::vector<double>& x, const ControllerConfig& base) const;
   /// A decision vector for a config, each entry clamped into its bounds.
   std::vector<double> Encode(const ControllerConfig& config) const;
+  /// Every variable of the space for a config, in physical units, with the
+  /// range it was searched in (K_max from K_min + gap, k_init in [K_min, K_max]).
+  std::vector<VariableReport> Report(const ControllerConfig& config) const;
+  const TuningSpace& space() const { return space_; }
 
  private:
   enum class Kind { kLambda, kGamma, kEpsilon, kKmin, kKmaxFraction, kKinitFraction, kWidth };

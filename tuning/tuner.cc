@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 #include <sstream>
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace asmc::tuning {
@@ -12,6 +14,7 @@ std::string TuneOptions::Validate() const {
   if (std::string m = objective.Validate(); !m.empty()) return m;
   if (std::string m = search.Validate(); !m.empty()) return "search." + m;
   if (std::string m = ensemble.Validate(); !m.empty()) return "ensemble." + m;
+  if (std::string m = long_horizon.Validate(); !m.empty()) return m;
   if (threads < 0) return "threads: must be >= 0 (0 = all cores)";
   return {};
 }
@@ -25,6 +28,16 @@ double TuneSummary::StepsPerSecond() const {
   return fresh_time_s > 0.0 ? static_cast<double>(simulated_steps) / fresh_time_s : 0.0;
 }
 
+namespace {
+
+std::string Fmt(const char* format, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, format, v);
+  return b;
+}
+
+}  // namespace
+
 std::string TuneSummary::Report() const {
   std::ostringstream os;
   char line[256];
@@ -36,38 +49,125 @@ std::string TuneSummary::Report() const {
                 "  speed:        %.1f evaluations/s, %.3g simulated steps/s (%d members each)\n",
                 EvaluationsPerSecond(), StepsPerSecond(), members);
   os << line;
-  std::snprintf(line, sizeof line,
-                "  gains:        lambda [%.4g, %.4g], gamma [%.4g, %.4g], epsilon [%.4g, %.4g]\n"
-                "                k_min [%.4g, %.4g], k_max [%.4g, %.4g], k_init [%.4g, %.4g], %s",
-                best.lambda[0], best.lambda[1], best.gamma[0], best.gamma[1], best.epsilon[0],
-                best.epsilon[1], best.k_min[0], best.k_min[1], best.k_max[0], best.k_max[1], best.k_init[0],
-                best.k_init[1], ToString(best.switching));
-  os << line;
-  if (best.switching != Switching::kSign) {
-    std::snprintf(line, sizeof line, " width %.4g", best.width);
+  os << "  tuned set (" << ToString(best.type) << ", " << ToString(best.switching) << " switching):\n";
+  for (const VariableReport& v : variables) {
+    std::snprintf(line, sizeof line, "    %-8s %10.4g %-6s", v.name.c_str(), v.value, v.unit.c_str());
+    os << line;
+    if (v.fixed) {
+      os << "  fixed\n";
+      continue;
+    }
+    std::snprintf(line, sizeof line, "  in [%.4g, %.4g]%s\n", v.lo, v.hi,
+                  v.at_bound < 0 ? "  AT LOWER BOUND" : (v.at_bound > 0 ? "  AT UPPER BOUND" : ""));
     os << line;
   }
-  os << "\n";
+  for (const std::string& f : findings) os << "  note: " << f << "\n";
   return os.str();
 }
 
-Tuner::Tuner(const Scenario& scenario, const TuneOptions& options)
+std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& scenario,
+                                        const ObjectiveSpec& objective) {
+  std::vector<std::string> out;
+  for (const VariableReport& v : s.variables) {
+    if (v.fixed || v.at_bound == 0 || v.name.rfind("k_init", 0) == 0) continue;
+    out.push_back(v.name + " = " + Fmt("%.4g", v.value) + " " + v.unit + " sits at its " +
+                  (v.at_bound < 0 ? "lower" : "upper") + " bound (" + Fmt("%.4g", v.at_bound < 0 ? v.lo : v.hi) +
+                  "): the optimum may lie beyond it; widen the range or state why not");
+  }
+  const ControllerConfig& c = s.best;
+  for (int i = 0; i < 2; ++i) {
+    const std::string ch = "channel " + std::to_string(i + 1);
+    if (c.type == ControllerType::kSmc) break;
+    const double range = std::max(1e-12, c.k_max[i] - c.k_min[i]);
+    // Measured: how far the gain moved over the run on any member.
+    double moved = 0.0;
+    for (const RunMetrics& m : s.best_runs) moved = std::max(moved, m.k_highest[i] - m.k_lowest[i]);
+    if (!s.best_runs.empty() && moved < 0.01 * range)
+      out.push_back(ch + ": adaptation is effectively off (gamma = " + Fmt("%.3g", c.gamma[i]) +
+                    " 1/m): k moved by at most " + Fmt("%.3g", moved) + " m/s^2 on any member, under 1 % of " +
+                    "[K_min, K_max]; the gain stays near k_init = " + Fmt("%.4g", c.k_init[i]));
+    if (c.k_max[i] - c.k_init[i] <= 0.01 * range)
+      out.push_back(ch + ": k_init sits at K_max = " + Fmt("%.4g", c.k_max[i]) +
+                    ": the gain can only fall, so adaptation works one way");
+  }
+  // The peak torque and when it happens.
+  double peak = 0.0, peak_t = 0.0;
+  for (const RunMetrics& m : s.best_runs)
+    if (m.torque_peak > peak) peak = m.torque_peak, peak_t = m.torque_peak_time;
+  if (!s.best_runs.empty() && peak_t <= 0.05) {
+    const ReferencePoint r0 = MakeTrajectory(scenario.trajectory)->Eval(0.0);
+    const double e0 = std::hypot(scenario.initial.x + scenario.nominal.d * std::cos(scenario.initial.phi) - r0.p[0],
+                                 scenario.initial.y + scenario.nominal.d * std::sin(scenario.initial.phi) - r0.p[1]);
+    out.push_back("the peak torque (" + Fmt("%.4g", peak) + " N m, worst member) comes at t = " +
+                  Fmt("%.3g", peak_t) + " s: it is set by the initial error (|e(0)| = " + Fmt("%.3g", e0) +
+                  " m, scaled by lambda and the gains), not by tracking; a torque limit, a smaller lambda or a "
+                  "start on the path lowers it");
+  }
+  // Boundary-layer slope.
+  if (c.switching != Switching::kSign && !s.best_runs.empty()) {
+    double slope = 0.0;
+    for (const RunMetrics& m : s.best_runs) slope = std::max(slope, m.layer_slope);
+    const double limit = scenario.simulation.delay ? 1.0 : 2.0;
+    out.push_back("discrete-time boundary-layer slope k Ts rho / w: up to " + Fmt("%.3g", slope) +
+                  " over the members (stable below " + Fmt("%.0f", limit) +
+                  (scenario.simulation.delay ? " with the one-sample delay" : "") + ", oscillation-free below " +
+                  (scenario.simulation.delay ? "0.25" : "1") + ")");
+  }
+  // Windup at the long horizon, or over the tail of the tuning horizon.
+  const std::vector<RunMetrics>& runs = s.long_runs.empty() ? s.best_runs : s.long_runs;
+  if (!runs.empty() && c.type != ControllerType::kSmc) {
+    double growth = -1e300, at_max = 0.0;
+    for (const RunMetrics& m : runs) {
+      growth = std::max(growth, m.gain_growth);
+      at_max = std::max({at_max, m.gain_at_max[0], m.gain_at_max[1]});
+    }
+    const std::string where = s.long_runs.empty() ? "over the tuning horizon"
+                                                  : "at the long horizon (" + Fmt("%.0f", s.long_duration) + " s)";
+    if (growth > 1e-3 || at_max > 0.05)
+      out.push_back("gain windup " + where + ": k sits at K_max up to " + Fmt("%.1f", 100.0 * at_max) +
+                    " % of the time and rises by up to " + Fmt("%.3g", std::max(growth, 0.0)) +
+                    " m/s^2 per s over the last third (an epsilon below the noise floor of |s| lets the gain only "
+                    "grow)");
+    else
+      out.push_back("no gain windup " + where + ": k rises by at most " + Fmt("%.3g", std::max(growth, 0.0)) +
+                    " m/s^2 per s, at K_max at most " + Fmt("%.1f", 100.0 * at_max) + " % of the time");
+  }
+  if (objective.criteria.Text() != "diverged" || s.best_score.failures > 0) {
+    out.push_back(std::to_string(s.best_score.failures) + " of " + std::to_string(s.members) +
+                  " tuning members fail (" + objective.criteria.Text() + ")" +
+                  (s.long_runs.empty() ? ""
+                                       : "; at the long horizon " + std::to_string(s.long_failures) + " of " +
+                                             std::to_string(s.long_runs.size())));
+  }
+  return out;
+}
+
+Tuner::Tuner(const Scenario& scenario, const TuneOptions& options, std::vector<EnsembleMember> extra)
     : scenario_(scenario), options_(options), map_(options.space) {
   if (std::string m = scenario.Validate(); !m.empty()) throw std::invalid_argument(m);
   if (std::string m = options.Validate(); !m.empty()) throw std::invalid_argument(m);
   members_ = DrawEnsemble(scenario.plant, options.ensemble);
+  for (EnsembleMember& m : extra) {
+    if (std::string msg = m.plant.Validate(); !msg.empty()) throw std::invalid_argument("extra member: " + msg);
+    members_.push_back(std::move(m));
+  }
 }
 
-std::vector<double> Tuner::StartPoint() const { return map_.Encode(scenario_.controller); }
+std::vector<double> Tuner::StartPoint() const { return start_.empty() ? map_.Encode(scenario_.controller) : start_; }
 
-Score Tuner::ScoreOf(const std::vector<double>& x) const {
+std::vector<RunMetrics> Tuner::RunsOf(const ControllerConfig& controller, double duration) const {
   Scenario sc = scenario_;
-  sc.controller = map_.Decode(x, scenario_.controller);
-  const std::vector<RunMetrics> runs = EvaluateEnsemble(sc, members_, options_.threads);
+  sc.controller = controller;
+  if (duration > 0.0) sc.simulation.duration = duration;
+  std::vector<RunMetrics> runs = EvaluateEnsemble(sc, members_, options_.threads);
   long long steps = 0;
   for (const RunMetrics& r : runs) steps += r.steps;
   steps_ += steps;
-  return ScoreEnsemble(options_.objective, runs);
+  return runs;
+}
+
+Score Tuner::ScoreOf(const std::vector<double>& x) const {
+  return ScoreEnsemble(options_.objective, RunsOf(map_.Decode(x, scenario_.controller)));
 }
 
 TuneSummary Tuner::Run(const std::vector<EvalRecord>& replay, double time_offset) {
@@ -91,8 +191,28 @@ TuneSummary Tuner::Run(const std::vector<EvalRecord>& replay, double time_offset
   summary.simulated_steps = steps_;
   summary.fresh_time_s = fresh_time;
   summary.best = map_.Decode(summary.search.best_x, scenario_.controller);
-  summary.best_score = ScoreOf(summary.search.best_x);
+  summary.best_runs = RunsOf(summary.best);
+  summary.best_score = ScoreEnsemble(options_.objective, summary.best_runs);
   summary.start_score = ScoreOf(StartPoint());
+  summary.variables = map_.Report(summary.best);
+  if (options_.long_horizon.Enabled()) {
+    const Scenario longer = [&] {
+      Scenario sc = scenario_;
+      sc.simulation.duration = options_.long_horizon.duration;
+      return sc;
+    }();
+    const std::size_t n = options_.long_horizon.members > 0
+                              ? std::min(members_.size(), static_cast<std::size_t>(options_.long_horizon.members))
+                              : members_.size();
+    Scenario sc = longer;
+    sc.controller = summary.best;
+    summary.long_runs = EvaluateEnsemble(
+        sc, std::vector<EnsembleMember>(members_.begin(), members_.begin() + static_cast<std::ptrdiff_t>(n)),
+        options_.threads);
+    summary.long_duration = options_.long_horizon.duration;
+    for (const RunMetrics& m : summary.long_runs) summary.long_failures += options_.objective.criteria.Fails(m);
+  }
+  summary.findings = TuningFindings(summary, scenario_, options_.objective);
   return summary;
 }
 

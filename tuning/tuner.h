@@ -1,7 +1,8 @@
 #pragma once
 /// Robust tuning: searches the gain space for the controller that minimises
 /// the aggregated objective over a fixed ensemble of uncertain plants
-/// (common random numbers: every candidate is scored on the same members).
+/// (common random numbers: every candidate is scored on the same members,
+/// with the same noise seeds and control periods).
 
 #include <atomic>
 #include <functional>
@@ -13,6 +14,7 @@
 #include "tuning/objective.h"
 #include "tuning/parameter_space.h"
 #include "tuning/search.h"
+#include "tuning/validation.h"
 
 namespace asmc::tuning {
 
@@ -20,38 +22,56 @@ struct TuneOptions {
   TuningSpace space;
   ObjectiveSpec objective;
   SearchOptions search;
-  EnsembleSpec ensemble;  ///< the tuning members (seed: the job's seed)
-  int threads = 0;        ///< 0 = all cores
+  EnsembleSpec ensemble;     ///< the tuning members (seed: the job's seed)
+  LongHorizon long_horizon;  ///< checked on the tuned set after the search
+  int threads = 0;           ///< 0 = all cores
   std::string Validate() const;
 };
 
 struct TuneSummary {
   ControllerConfig best;  ///< the tuned controller
   Score best_score;       ///< its score on the tuning ensemble
-  Score start_score;      ///< the score of the starting point (the scenario's gains)
+  Score start_score;      ///< the score of the starting point
   SearchResult search;
   std::vector<std::string> variable_names;
+  std::vector<VariableReport> variables;  ///< the tuned set in physical units
+  std::vector<RunMetrics> best_runs;      ///< the tuned set on each tuning member
+  std::vector<RunMetrics> long_runs;      ///< ... at the long horizon (empty when not checked)
+  double long_duration = 0.0;
+  int long_failures = 0;
+  /// What a control engineer should know about the tuned set: variables at
+  /// a bound, adaptation that is off, a peak torque set by the initial
+  /// error, windup, the boundary-layer slope, failing members.
+  std::vector<std::string> findings;
   long long simulated_steps = 0;  ///< control steps simulated by fresh evaluations
   double fresh_time_s = 0.0;      ///< wall time of fresh evaluations
   int members = 0;
 
   double EvaluationsPerSecond() const;
   double StepsPerSecond() const;
-  /// A few lines: best cost, evaluations, rate, the gains.
+  /// The summary lines: best cost, evaluations, rate, the variables in
+  /// physical units with their ranges, then the findings.
   std::string Report() const;
 };
 
 class Tuner {
  public:
   /// Throws std::invalid_argument when the scenario or options are invalid.
-  Tuner(const Scenario& scenario, const TuneOptions& options);
+  /// `extra` members (found by an adversary) are scored beside the drawn ones.
+  Tuner(const Scenario& scenario, const TuneOptions& options, std::vector<EnsembleMember> extra = {});
 
   const ParameterMap& map() const { return map_; }
   const std::vector<EnsembleMember>& members() const { return members_; }
-  /// The scenario's own gains as a decision vector (clamped to the bounds).
+  /// The search's start: the scenario's own gains (clamped to the bounds),
+  /// unless SetStartPoint gave another.
   std::vector<double> StartPoint() const;
+  void SetStartPoint(const std::vector<double>& x) { start_ = x; }
   /// Scores a decision vector on the tuning ensemble.
   Score ScoreOf(const std::vector<double>& x) const;
+  /// The runs of a controller on the tuning members (at `duration` when > 0).
+  std::vector<RunMetrics> RunsOf(const ControllerConfig& controller, double duration = 0.0) const;
+  const Scenario& scenario() const { return scenario_; }
+  const TuneOptions& options() const { return options_; }
 
   std::function<void(const EvalRecord&, const SearchResult&)> on_evaluation;
   const std::atomic<bool>* stop_flag = nullptr;
@@ -63,7 +83,12 @@ class Tuner {
   TuneOptions options_;
   ParameterMap map_;
   std::vector<EnsembleMember> members_;
+  std::vector<double> start_;
   mutable std::atomic<long long> steps_{0};
 };
+
+/// The findings of TuneSummary for a tuned set (exposed for tests).
+std::vector<std::string> TuningFindings(const TuneSummary& summary, const Scenario& scenario,
+                                        const ObjectiveSpec& objective);
 
 }  // namespace asmc::tuning

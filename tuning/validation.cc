@@ -6,16 +6,12 @@
 
 namespace asmc::tuning {
 
-bool FailureCriteria::Fails(const RunMetrics& m) const {
-  return m.diverged || m.tail_max_error > tail_tolerance || m.torque_peak > torque_limit;
-}
-
-std::string FailureCriteria::Validate() const {
+std::string LongHorizon::Validate() const {
   std::ostringstream os;
-  if (!(std::isfinite(tail_tolerance) && tail_tolerance > 0.0))
-    os << "tail tolerance: must be a finite number > 0 (got " << tail_tolerance << ")";
-  else if (!(torque_limit > 0.0))
-    os << "torque limit: must be a number > 0 (got " << torque_limit << ")";
+  if (!(std::isfinite(duration) && duration >= 0.0 && duration <= 1e5))
+    os << "long_horizon.duration: must be a number of seconds in [0, 1e5] (0 = no check; got " << duration << ")";
+  else if (members < 0)
+    os << "long_horizon.members: must be a whole number >= 0 (0 = all; got " << members << ")";
   return os.str();
 }
 
@@ -28,7 +24,8 @@ Stats Summarise(std::vector<double> v) {
     const double pos = p * static_cast<double>(n - 1);
     const auto lo = static_cast<std::size_t>(std::floor(pos));
     const std::size_t hi = std::min(n - 1, lo + 1);
-    return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+    // Equal neighbours (infinite ones too) need no interpolation.
+    return v[lo] == v[hi] ? v[lo] : v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
   };
   for (double x : v) s.mean += x / static_cast<double>(n);
   s.median = q(0.5);
@@ -69,24 +66,66 @@ double FailureProbabilityBound(int n, int k, double beta) {
   return hi;
 }
 
+namespace {
+
+std::array<Stats, kMetricCount> MetricStats(const std::vector<RunMetrics>& runs) {
+  std::array<Stats, kMetricCount> out{};
+  for (int j = 0; j < kMetricCount; ++j) {
+    std::vector<double> v;
+    v.reserve(runs.size());
+    for (const RunMetrics& m : runs) v.push_back(MetricValue(m, j));
+    out[j] = Summarise(v);
+  }
+  return out;
+}
+
+/// The name of the first criterion a failing member breaks.
+std::string ReasonKey(const FailureCriteria& criteria, const RunMetrics& m) {
+  const std::string why = criteria.Why(m);
+  return why.substr(0, why.find(' '));
+}
+
+}  // namespace
+
 ValidationReport ValidateController(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                     const ObjectiveSpec& objective, const FailureCriteria& criteria,
-                                    int threads, double beta) {
+                                    int threads, double beta, const LongHorizon& long_horizon) {
   ValidationReport r;
   r.beta = beta;
   r.runs = EvaluateEnsemble(scenario, members, threads);
   r.members = static_cast<int>(r.runs.size());
+  if (long_horizon.Enabled()) {
+    Scenario longer = scenario;
+    longer.simulation.duration = long_horizon.duration;
+    const std::size_t n = long_horizon.members > 0
+                              ? std::min(members.size(), static_cast<std::size_t>(long_horizon.members))
+                              : members.size();
+    const std::vector<EnsembleMember> first(members.begin(), members.begin() + static_cast<std::ptrdiff_t>(n));
+    r.long_runs = EvaluateEnsemble(longer, first, threads);
+    r.long_members = static_cast<int>(n);
+    r.long_duration = long_horizon.duration;
+    r.long_stats = MetricStats(r.long_runs);
+  }
   std::vector<double> costs;
-  for (const RunMetrics& m : r.runs) {
-    r.failures += criteria.Fails(m) ? 1 : 0;
+  for (std::size_t i = 0; i < r.runs.size(); ++i) {
+    const RunMetrics& m = r.runs[i];
+    const bool fails_short = criteria.Fails(m);
+    const bool fails_long = i < r.long_runs.size() && criteria.Fails(r.long_runs[i]);
+    double margin = criteria.Margin(m);
+    if (i < r.long_runs.size()) margin = std::max(margin, criteria.Margin(r.long_runs[i]));
+    if (r.worst_member < 0 || margin > r.worst_margin) {
+      r.worst_margin = margin;
+      r.worst_member = static_cast<int>(i);
+    }
+    if (fails_short || fails_long) {
+      ++r.failures;
+      ++r.failure_reasons[ReasonKey(criteria, fails_short ? m : r.long_runs[i])];
+    }
+    r.long_failures += fails_long ? 1 : 0;
     r.diverged += m.diverged ? 1 : 0;
     costs.push_back(MemberCost(objective, m));
   }
-  for (int j = 0; j < kMetricCount; ++j) {
-    std::vector<double> v;
-    for (const RunMetrics& m : r.runs) v.push_back(MetricValue(m, static_cast<Metric>(j)));
-    r.stats[j] = Summarise(v);
-  }
+  r.stats = MetricStats(r.runs);
   r.cost = Summarise(costs);
   r.objective = AggregateCosts(objective, costs);
   r.failure_share = r.members ? static_cast<double>(r.failures) / r.members : 0.0;

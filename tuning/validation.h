@@ -5,6 +5,7 @@
 
 #include <array>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,12 +15,11 @@
 
 namespace asmc::tuning {
 
-/// A member fails when it diverges, its tail max error exceeds the
-/// tolerance, or its peak torque exceeds the limit.
-struct FailureCriteria {
-  double tail_tolerance = 0.01;                                   ///< [m]
-  double torque_limit = std::numeric_limits<double>::infinity();  ///< [N m]
-  bool Fails(const RunMetrics& m) const;
+/// An extra check at a long horizon, where gain windup shows (0 = none).
+struct LongHorizon {
+  double duration = 0.0;  ///< [s]
+  int members = 0;        ///< how many of the members (the first ones); 0 = all
+  bool Enabled() const { return duration > 0.0; }
   std::string Validate() const;
 };
 
@@ -37,8 +37,15 @@ double FailureProbabilityBound(int n, int k, double beta);
 
 struct ValidationReport {
   int members = 0;
-  int failures = 0;
+  int failures = 0;  ///< at the horizon or, when checked, at the long horizon
   int diverged = 0;
+  int long_members = 0;   ///< members run at the long horizon
+  int long_failures = 0;  ///< of those, failures at the long horizon
+  double long_duration = 0.0;
+  /// Failures by first reason ("diverged", "chattering", ...), at either horizon.
+  std::map<std::string, int> failure_reasons;
+  double worst_margin = 0.0;  ///< largest member margin (a member fails above 1)
+  int worst_member = -1;
   double failure_share = 0;
   double beta = 1e-3;
   double failure_bound = 1;  ///< with confidence 1 - beta
@@ -46,10 +53,14 @@ struct ValidationReport {
   Stats cost;            ///< per-member objective cost
   double objective = 0;  ///< aggregated objective (the tuning spec)
   std::vector<RunMetrics> runs;
+  std::vector<RunMetrics> long_runs;
+  std::array<Stats, kMetricCount> long_stats{};
 };
 
+/// Scores a controller on members; with a long horizon, the first members
+/// run again that long, and a member fails when it fails at either horizon.
 ValidationReport ValidateController(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                     const ObjectiveSpec& objective, const FailureCriteria& criteria,
-                                    int threads, double beta = 1e-3);
+                                    int threads, double beta = 1e-3, const LongHorizon& long_horizon = {});
 
 }  // namespace asmc::tuning

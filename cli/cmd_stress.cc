@@ -1,0 +1,315 @@
+/// `asmc stress`: the adversarial worst case of a gain set. NLopt searches
+/// the uncertainty box, the control period and the noise seed for the member
+/// that maximises the member cost (or the failure margin), and the result is
+/// set beside the worst of members sampled from the same box.
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/errors.h"
+#include "cli/file_io.h"
+#include "cli/gains_io.h"
+#include "cli/job_io.h"
+#include "cli/plot.h"
+#include "cli/run_output.h"
+#include "cli/tune_config.h"
+#include "tuning/stress.h"
+
+namespace asmc::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Schema = ConfigSchema<tuning::StressOptions>;
+
+Schema BuildStressSchema() {
+  Schema s;
+  s.Add("target", [](tuning::StressOptions& o, const YAML::Node& n) {
+    if (!tuning::ParseStressTarget(ToText(n), &o.target)) throw ValueError("must be objective or margin " + Got(n));
+  });
+  s.Add("search.algorithm", [](tuning::StressOptions& o, const YAML::Node& n) { o.search.algorithm = ToText(n); });
+  s.Add("search.local_algorithm",
+        [](tuning::StressOptions& o, const YAML::Node& n) { o.search.local_algorithm = ToText(n); });
+  s.Add("search.global_share",
+        [](tuning::StressOptions& o, const YAML::Node& n) { o.search.global_share = ToFiniteNumber(n); });
+  s.Add("search.budget", [](tuning::StressOptions& o, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 1 || v > 100000000) throw ValueError("must be a whole number of evaluations >= 1 " + Got(n));
+    o.search.budget = static_cast<int>(v);
+  });
+  s.Add("search.max_time", [](tuning::StressOptions& o, const YAML::Node& n) {
+    const double v = ToFiniteNumber(n);
+    if (v < 0.0) throw ValueError("must be a number of seconds >= 0 (0 = no limit) " + Got(n));
+    o.search.max_time = v;
+  });
+  s.Add("search.seed", [](tuning::StressOptions& o, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
+    o.search.seed = static_cast<std::uint64_t>(v);
+  });
+  s.Add("noise_seeds", [](tuning::StressOptions& o, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 1 || v > 1000000000) throw ValueError("must be a whole number in [1, 1e9] " + Got(n));
+    o.noise_seeds = static_cast<int>(v);
+  });
+  s.Add("sampled.size", [](tuning::StressOptions& o, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 1 || v > 1000000) throw ValueError("must be a whole number in [1, 1000000] " + Got(n));
+    o.sampled = static_cast<int>(v);
+  });
+  s.Add("sampled.seed", [](tuning::StressOptions& o, const YAML::Node& n) {
+    const long v = ToInteger(n);
+    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
+    o.sampled_seed = static_cast<std::uint64_t>(v);
+  });
+  return s;
+}
+
+nlohmann::json PointToJson(const tuning::StressPoint& p, const tuning::FailureCriteria& criteria) {
+  const auto& m = p.member;
+  return {{"plant",
+           {{"m_c", m.plant.m_c},
+            {"I_zzc", m.plant.I_zzc},
+            {"I_yy", m.plant.I_yy},
+            {"F_v", m.plant.F_v},
+            {"F_s", m.plant.F_s}}},
+          {"control_period", p.metrics.control_period},
+          {"noise_seed", m.noise_seed},
+          {"label", m.label},
+          {"cost", p.cost},
+          {"margin", p.margin},
+          {"fails", p.margin > 1.0},
+          {"why", criteria.Why(p.metrics)},
+          {"metrics", MetricsToJson(p.metrics)}};
+}
+
+std::string PointLine(const char* what, const tuning::StressPoint& p) {
+  char line[400];
+  const auto& q = p.member.plant;
+  std::snprintf(line, sizeof line,
+                "  %-14s cost %.5g, margin %.4g: m_c %.4g kg, I_zzc %.4g, I_yy %.4g, F_v [%.3g, %.3g], F_s [%.3g, "
+                "%.3g], Ts %.3g ms\n",
+                what, p.cost, p.margin, q.m_c, q.I_zzc, q.I_yy, q.F_v[0], q.F_v[1], q.F_s[0], q.F_s[1],
+                p.metrics.control_period * 1e3);
+  return line;
+}
+
+std::string Markdown(const tuning::StressResult& r, const std::string& gains, const std::string& conditions,
+                     const tuning::StressOptions& o, const tuning::FailureCriteria& criteria) {
+  std::ostringstream md;
+  md << "Stress of `" << gains << "`, " << conditions << ".\n\n";
+  md << "Target: " << ToString(o.target) << "; search " << r.search.evaluations << " evaluations ("
+     << (r.search.stage_algorithms.empty() ? o.search.algorithm : r.search.stage_algorithms.front())
+     << (r.search.stage_algorithms.size() > 1 ? " then " + r.search.stage_algorithms.back() : "") << ", "
+     << r.search.wall_time_s << " s); sampled comparison " << r.sampled << " members (seed " << o.sampled_seed
+     << "). Failure: " << criteria.Text() << ".\n\n";
+  md << "| | member cost | margin | m_c [kg] | I_zzc | I_yy | F_v | F_s | Ts [ms] | tail_rms [m] | tail_max [m] | "
+        "torque_rms [N m] | chattering [N m/s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto row = [&](const char* what, const tuning::StressPoint& p) {
+    const auto& q = p.member.plant;
+    char line[600];
+    std::snprintf(line, sizeof line,
+                  "| %s | %.4g | %.3g | %.4g | %.4g | %.4g | %.3g, %.3g | %.3g, %.3g | %.3g | %.3g | %.3g | %.4g | "
+                  "%.4g |\n",
+                  what, p.cost, p.margin, q.m_c, q.I_zzc, q.I_yy, q.F_v[0], q.F_v[1], q.F_s[0], q.F_s[1],
+                  p.metrics.control_period * 1e3, p.metrics.tail_rms_error, p.metrics.tail_max_error,
+                  p.metrics.torque_rms, p.metrics.chattering);
+    md << line;
+  };
+  row("adversary's worst", r.worst);
+  row("worst sampled member", r.sampled_worst);
+  char line[300];
+  std::snprintf(line, sizeof line,
+                "\nThe adversary's worst is %.3g times the worst of %d sampled members (%s); %d sampled members "
+                "fail.%s\n",
+                r.Ratio(), r.sampled, ToString(o.target), r.sampled_failures,
+                r.worst.margin > 1.0 ? (" The adversary's member fails: " + criteria.Why(r.worst.metrics) + ".").c_str()
+                                     : " The adversary's member does not fail.");
+  md << line;
+  return md.str();
+}
+
+}  // namespace
+
+int RunStress(const StressArgs& args) {
+  if (args.gains.empty()) throw InputError("--gains: a gain file is required");
+  if (args.resume && args.checkpoint.empty()) throw InputError("--resume: needs --checkpoint FILE to resume from");
+  tuning::StressOptions o;
+  Provenance prov;
+  if (!args.config.empty()) {
+    const std::string text = ReadTextFile(args.config, "stress config");
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::ParserException& e) {
+      throw InputError(args.config + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    }
+    static const Schema schema = BuildStressSchema();
+    schema.ApplyDocument(o, root, args.config, prov);
+  }
+  if (!args.target.empty() && !tuning::ParseStressTarget(args.target, &o.target))
+    throw InputError("--target: must be objective or margin (got '" + args.target + "')");
+  if (!args.algorithm.empty()) o.search.algorithm = args.algorithm;
+  if (args.budget != -1) {
+    if (args.budget < 1) throw InputError("--budget: must be at least 1 evaluation");
+    o.search.budget = args.budget;
+  }
+  if (args.max_time != -1) {
+    if (!(args.max_time >= 0.0)) throw InputError("--max-time: must be a number of seconds >= 0");
+    o.search.max_time = args.max_time;
+  }
+  if (args.seed != -1) {
+    if (args.seed < 0) throw InputError("--seed: must be a whole number >= 0");
+    o.search.seed = static_cast<std::uint64_t>(args.seed);
+  }
+  if (args.sampled != -1) {
+    if (args.sampled < 1) throw InputError("--sampled: must be at least 1 member");
+    o.sampled = args.sampled;
+  }
+  if (args.sampled_seed != -1) {
+    if (args.sampled_seed < 0) throw InputError("--sampled-seed: must be a whole number >= 0");
+    o.sampled_seed = static_cast<std::uint64_t>(args.sampled_seed);
+  }
+  if (args.threads < 0) throw InputError("--threads: must be >= 0 (0 = all cores)");
+  o.threads = args.threads;
+  if (std::string m = o.Validate(); !m.empty()) throw MakeInputError(args.config.empty() ? "stress options" : args.config, m);
+
+  ScenarioRequest request = args.request;
+  request.gains_file = args.gains;
+  const LoadedScenario loaded = LoadScenario(request);
+  if (!args.quiet)
+    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
+  const Scenario& sc = loaded.scenario;
+  const GainsFile file = ReadGainsFile(args.gains);
+  tuning::ObjectiveSpec objective = ResolveObjective(file, args.objective);
+  objective.criteria = ResolveCriteria(loaded.recorded, args.gains, args.tail_tolerance, args.torque_limit, args.limits);
+  std::unique_ptr<tuning::Adversary> adversary;
+  try {
+    adversary = std::make_unique<tuning::Adversary>(sc, objective, o);
+  } catch (const std::invalid_argument& e) {
+    throw MakeInputError(loaded.source, e.what());
+  }
+  if (!args.out.empty())
+    EnsureDirectory(fs::path(args.out).parent_path().empty() ? "." : fs::path(args.out).parent_path().string());
+
+  Checkpoint ck;
+  ck.kind = "stress";
+  ck.scenario_name = sc.name;
+  ck.scenario_fp = Fingerprint(ScenarioDocument(sc));
+  ck.job_fp = Fingerprint({{"target", ToString(o.target)},
+                           {"algorithm", o.search.algorithm},
+                           {"local", o.search.local_algorithm},
+                           {"share", o.search.global_share},
+                           {"budget", o.search.budget},
+                           {"seed", o.search.seed},
+                           {"noise_seeds", o.noise_seeds},
+                           {"sampled", o.sampled},
+                           {"sampled_seed", o.sampled_seed},
+                           {"objective", objective.Text()},
+                           {"criteria", CriteriaToJson(objective.criteria)}});
+  std::vector<tuning::EvalRecord> replay;
+  double time_offset = 0.0;
+  if (args.resume) {
+    const Checkpoint old = ReadCheckpoint(args.checkpoint, ck);
+    if (!old.jobs.empty()) replay = old.jobs.front();
+    time_offset = old.elapsed;
+  }
+
+  const StopOnSignal signals;
+  adversary->stop_flag = signals.flag();
+  Progress progress("stress", o.search.budget, args.quiet);
+  auto last_checkpoint = std::chrono::steady_clock::now();
+  adversary->on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
+    progress.Update(r, so_far);
+    if (!args.checkpoint.empty() && std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(5)) {
+      ck.jobs = {so_far.records};
+      ck.elapsed = time_offset + r.time_s;
+      WriteCheckpoint(args.checkpoint, ck);
+      last_checkpoint = std::chrono::steady_clock::now();
+    }
+  };
+  tuning::StressResult result;
+  try {
+    result = adversary->Run(replay, time_offset);
+  } catch (const std::runtime_error& e) {
+    progress.Finish();
+    if (args.resume) throw MakeInputError(args.checkpoint, e.what());
+    throw;
+  }
+  progress.Finish();
+
+  const std::string conditions = DescribeConditions(sc);
+  nlohmann::json j;
+  j["gains"] = args.gains;
+  j["scenario"] = sc.name;
+  j["conditions"] = conditions;
+  j["notes"] = loaded.notes;
+  j["target"] = ToString(o.target);
+  j["objective"] = objective.Text();
+  j["failure"] = objective.criteria.Text();
+  j["search"] = {{"evaluations", result.search.evaluations},
+                 {"replayed", result.search.replayed},
+                 {"stages", result.search.stage_algorithms},
+                 {"stop_reason", result.search.stop_reason},
+                 {"wall_time_s", time_offset + result.search.wall_time_s},
+                 {"seed", o.search.seed},
+                 {"variables", result.variable_names},
+                 {"lower", result.lower},
+                 {"upper", result.upper}};
+  j["worst"] = PointToJson(result.worst, objective.criteria);
+  j["sampled"] = {{"members", result.sampled},
+                  {"seed", o.sampled_seed},
+                  {"failures", result.sampled_failures},
+                  {"worst", PointToJson(result.sampled_worst, objective.criteria)}};
+  j["ratio_to_sampled_worst"] = result.Ratio();
+  if (!args.out.empty()) WriteJson(args.out, j);
+  if (!args.markdown.empty())
+    WriteTextAtomically(args.markdown, Markdown(result, args.gains, conditions, o, objective.criteria));
+  if (!args.trace.empty() || !args.out.empty()) {
+    const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
+    const std::string png = (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
+    WriteTrace(trace, png, result.variable_names, result.lower, result.upper, {result.search.records}, "job", true);
+  }
+  if (!args.plot_dir.empty()) {
+    Scenario worst = sc;
+    worst.simulation.noise.seed = result.worst.member.noise_seed;
+    if (result.worst.member.control_period > 0.0) worst.simulation.control_period = result.worst.member.control_period;
+    std::vector<LogRow> log;
+    RunScenario(worst, &result.worst.member.plant, result.worst.member.noise_seed, &log);
+    GainBounds bounds;
+    bounds.show = sc.controller.type != ControllerType::kSmc;
+    for (int i = 0; i < 2; ++i) {
+      bounds.k_min[i] = sc.controller.k_min[i];
+      bounds.k_max[i] = sc.controller.k_max[i];
+    }
+    PlotRun(log, args.plot_dir, sc.name + " worst case (" + ToString(sc.controller.switching) + ")", bounds);
+  }
+  if (!args.checkpoint.empty()) {
+    ck.jobs = {result.search.records};
+    ck.elapsed = time_offset + result.search.wall_time_s;
+    WriteCheckpoint(args.checkpoint, ck);
+  }
+  const bool interrupted = signals.signal() != 0;
+  if (!args.quiet || interrupted) {
+    std::cout << "stressed " << args.gains << " (" << ToString(o.target) << ", " << result.search.evaluations
+              << " evaluations, " << result.search.stop_reason << ")\n  conditions: " << conditions << "\n"
+              << PointLine("adversary:", result.worst) << PointLine("sampled worst:", result.sampled_worst);
+    std::printf("  ratio:         %.3g (adversary / worst of %d sampled members; %d of them fail)\n", result.Ratio(),
+                result.sampled, result.sampled_failures);
+    if (result.worst.margin > 1.0)
+      std::cout << "  the adversary's member fails: " << objective.criteria.Why(result.worst.metrics) << "\n";
+    std::fflush(stdout);
+  }
+  if (interrupted) {
+    std::cerr << "asmc: stress stopped by " << signals.SignalName() << "; the worst case so far"
+              << (args.checkpoint.empty() ? "" : " and the checkpoint") << " are written\n";
+    return signals.ExitStatus();
+  }
+  return kExitOk;
+}
+
+}  // namespace asmc::app

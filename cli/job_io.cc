@@ -1,0 +1,217 @@
+#include "cli/job_io.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "cli/errors.h"
+#include "cli/file_io.h"
+#include "cli/plot.h"
+
+namespace asmc::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kCheckpointFormat = "asmc-checkpoint/2";
+
+nlohmann::json RecordToJson(const tuning::EvalRecord& r) {
+  return {{"x", r.x},
+          {"cost", r.value.cost},
+          {"penalised", r.value.penalised},
+          {"g", r.value.constraints},
+          {"stage", r.stage},
+          {"t", r.time_s}};
+}
+
+tuning::EvalRecord RecordFromJson(const nlohmann::json& j) {
+  tuning::EvalRecord r;
+  r.x = j.at("x").get<std::vector<double>>();
+  r.value.cost = j.at("cost").get<double>();
+  r.value.penalised = j.at("penalised").get<double>();
+  r.value.constraints = j.at("g").get<std::vector<double>>();
+  r.stage = j.at("stage").get<int>();
+  r.time_s = j.at("t").get<double>();
+  return r;
+}
+
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};
+struct sigaction g_old_int {}, g_old_term{};
+
+extern "C" void OnStopSignal(int sig) {
+  g_signal.store(sig);
+  g_stop.store(true);
+}
+
+}  // namespace
+
+void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
+  nlohmann::json j;
+  j["format"] = kCheckpointFormat;
+  j["kind"] = c.kind;
+  j["scenario"] = c.scenario_name;
+  j["scenario_fingerprint"] = c.scenario_fp;
+  j["job_fingerprint"] = c.job_fp;
+  j["elapsed_s"] = c.elapsed;
+  j["jobs"] = nlohmann::json::array();
+  for (const auto& job : c.jobs) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& r : job) list.push_back(RecordToJson(r));
+    j["jobs"].push_back(list);
+  }
+  WriteTextAtomically(path, j.dump() + "\n");
+}
+
+Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
+  const std::string text = ReadTextFile(path, "checkpoint");
+  Checkpoint c;
+  try {
+    const auto j = nlohmann::json::parse(text);
+    if (!j.is_object() || j.value("format", "") != kCheckpointFormat)
+      throw MakeInputError(path, std::string("not an asmc checkpoint of this version (format '") + kCheckpointFormat +
+                                     "' expected)");
+    c.kind = j.at("kind").get<std::string>();
+    c.scenario_name = j.at("scenario").get<std::string>();
+    c.scenario_fp = j.at("scenario_fingerprint").get<std::string>();
+    c.job_fp = j.at("job_fingerprint").get<std::string>();
+    c.elapsed = j.at("elapsed_s").get<double>();
+    for (const auto& job : j.at("jobs")) {
+      c.jobs.emplace_back();
+      for (const auto& r : job) c.jobs.back().push_back(RecordFromJson(r));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw MakeInputError(path, std::string("damaged checkpoint: ") + e.what());
+  }
+  if (c.kind != expected.kind)
+    throw MakeInputError(path, "a checkpoint of asmc " + c.kind + ", not of asmc " + expected.kind);
+  if (c.scenario_fp != expected.scenario_fp)
+    throw MakeInputError(path, "made for scenario '" + c.scenario_name +
+                                   "' with other settings, not for this scenario ('" + expected.scenario_name +
+                                   "'); resume needs the same scenario");
+  if (c.job_fp != expected.job_fp)
+    throw MakeInputError(path,
+                         "made with other options (seed, budget, algorithm, objective, bounds, ensemble, rounds or "
+                         "front); resume needs the same ones");
+  return c;
+}
+
+StopOnSignal::StopOnSignal() {
+  g_stop = false;
+  g_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &g_old_int);
+  sigaction(SIGTERM, &sa, &g_old_term);
+}
+
+StopOnSignal::~StopOnSignal() {
+  sigaction(SIGINT, &g_old_int, nullptr);
+  sigaction(SIGTERM, &g_old_term, nullptr);
+}
+
+const std::atomic<bool>* StopOnSignal::flag() const { return &g_stop; }
+int StopOnSignal::signal() const { return g_signal.load(); }
+int StopOnSignal::ExitStatus() const { return 128 + (signal() ? signal() : SIGINT); }
+const char* StopOnSignal::SignalName() const { return signal() == SIGTERM ? "SIGTERM" : "SIGINT"; }
+
+Progress::Progress(std::string label, int budget, bool quiet)
+    : label_(std::move(label)), budget_(budget), quiet_(quiet), tty_(::isatty(2) != 0),
+      start_(std::chrono::steady_clock::now()) {}
+
+void Progress::Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
+  if (so_far.evaluations > so_far.replayed) ++fresh_;
+  if (quiet_) return;
+  const auto now = std::chrono::steady_clock::now();
+  const double dt = std::chrono::duration<double>(now - start_).count();
+  const double rate = dt > 0 ? fresh_ / dt : 0.0;
+  const bool improved = so_far.best_index == so_far.evaluations - 1;
+  const int done = so_far.evaluations;
+  const double left = rate > 0.0 ? std::max(0, budget_ - done) / rate : 0.0;
+  if (tty_) {
+    if (!improved && done < budget_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+    last_draw_ = now;
+    const int width = 30;
+    const int filled = budget_ > 0 ? std::min(width, width * done / budget_) : width;
+    std::fprintf(stderr, "\r[%s%s] %d/%d  best %.5g  %.1f eval/s  %.0f s left   ",
+                 std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, budget_,
+                 so_far.best.penalised, rate, left);
+    std::fflush(stderr);
+  } else if (improved) {
+    std::fprintf(stderr, "%s: evaluation %d/%d (stage %d, t = %.1f s): best %.6g\n", label_.c_str(), done, budget_,
+                 r.stage, r.time_s, so_far.best.penalised);
+  }
+}
+
+void Progress::Line(const std::string& text) {
+  if (quiet_) return;
+  std::fprintf(stderr, "%s%s: %s\n", tty_ ? "\r" : "", label_.c_str(), text.c_str());
+}
+
+void Progress::Finish() {
+  if (!quiet_ && tty_) std::fprintf(stderr, "\n");
+}
+
+std::string Beside(const std::string& out, const std::string& suffix) {
+  const fs::path p(out);
+  return ((p.parent_path() / p.stem()).string()) + suffix;
+}
+
+void WriteTrace(const std::string& csv_path, const std::string& png_path, const std::vector<std::string>& names,
+                const std::vector<double>& lower, const std::vector<double>& upper,
+                const std::vector<std::vector<tuning::EvalRecord>>& jobs, const std::string& job_label,
+                bool maximise) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "evaluation," << job_label << ",stage,time_s,cost,penalised,best";
+  for (const auto& n : names) os << "," << n;
+  os << "\n";
+  std::ostringstream data;
+  data.precision(10);
+  int k = 0;
+  for (std::size_t job = 0; job < jobs.size(); ++job) {
+    double best = 0.0;
+    for (std::size_t i = 0; i < jobs[job].size(); ++i) {
+      const auto& r = jobs[job][i];
+      const double v = maximise ? -r.value.penalised : r.value.penalised;
+      best = i == 0 ? v : (maximise ? std::max(best, v) : std::min(best, v));
+      ++k;
+      os << k << "," << job << "," << r.stage << "," << r.time_s << "," << (maximise ? -r.value.cost : r.value.cost)
+         << "," << v << "," << best;
+      for (double x : r.x) os << "," << x;
+      os << "\n";
+      data << k << " " << v << " " << best << " " << (job * 2 + r.stage) % 8 + 1;
+      for (std::size_t j = 0; j < r.x.size(); ++j)
+        data << " " << (upper[j] > lower[j] ? (r.x[j] - lower[j]) / (upper[j] - lower[j]) : 0.5);
+      data << "\n";
+    }
+  }
+  WriteTextAtomically(csv_path, os.str());
+  const fs::path png(png_path);
+  const std::string dir = png.parent_path().empty() ? "." : png.parent_path().string();
+  const TempDataFile file(dir, png.stem().string(), data.str());
+  const std::string src = GnuplotQuote(file.path());
+  std::ostringstream vars;
+  for (std::size_t j = 0; j < names.size(); ++j)
+    vars << (j ? ", " : "") << src << " u 1:" << 5 + j << " w l lw 1.5 t " << GnuplotLiteral(names[j]);
+  std::string plot = "set multiplot layout 2,1\nset title " +
+                     GnuplotLiteral(std::string(maximise ? "stress search" : "tuning convergence") +
+                                    " (colour: " + job_label + " and stage)") +
+                     "\nset xlabel 'evaluation'\nset ylabel '" + (maximise ? "value" : "objective") +
+                     "'\nset logscale y\nplot " + src +
+                     " u 1:($2 > 0 ? $2 : 1/0):4 w p pt 7 ps 0.4 lc variable t 'candidate', " + src +
+                     " u 1:($3 > 0 ? $3 : 1/0) w steps lw 2 lc rgb '#000000' t 'best so far'\n"
+                     "unset logscale y\nset title 'decision variables, each scaled to its search range'\n"
+                     "set ylabel 'position in range'\nset yrange [-0.05:1.05]\nset key outside right\n";
+  if (!names.empty()) plot += "plot " + vars.str() + "\n";
+  plot += "unset multiplot\n";
+  RenderFigures(dir, {{png.filename().string(), plot, "1000,950"}});
+}
+
+}  // namespace asmc::app

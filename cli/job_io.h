@@ -1,0 +1,74 @@
+#pragma once
+/// What the long jobs (tune, stress) share in the front end: the
+/// checkpoint file, progress on stderr, signal handling, and the trace of
+/// evaluations with its plot.
+
+#include <atomic>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tuning/search.h"
+
+namespace asmc::app {
+
+/// A long job's recorded evaluations, one list per search it runs (a
+/// tuning job, each adversarial round, each front point).
+struct Checkpoint {
+  std::string kind;  ///< "tune" or "stress"
+  std::string scenario_name, scenario_fp, job_fp;
+  std::vector<std::vector<tuning::EvalRecord>> jobs;
+  double elapsed = 0.0;
+};
+
+void WriteCheckpoint(const std::string& path, const Checkpoint& checkpoint);
+/// Reads a checkpoint and checks it belongs to this job (kind and
+/// fingerprints); throws InputError naming the file and what differs.
+Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected);
+
+/// SIGINT and SIGTERM set a stop flag while alive; the previous handlers
+/// come back on destruction.
+class StopOnSignal {
+ public:
+  StopOnSignal();
+  ~StopOnSignal();
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+  const std::atomic<bool>* flag() const;
+  int signal() const;  ///< the signal that stopped the job, 0 if none
+  /// The exit status of a job stopped by the signal (128 + signal).
+  int ExitStatus() const;
+  const char* SignalName() const;
+};
+
+/// Progress on stderr: a bar when it is a terminal, else one line per
+/// improvement; nothing when quiet.
+class Progress {
+ public:
+  Progress(std::string label, int budget, bool quiet);
+  void Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far);
+  void Line(const std::string& text);
+  void Finish();
+
+ private:
+  std::string label_;
+  int budget_;
+  bool quiet_;
+  bool tty_;
+  int fresh_ = 0;
+  std::chrono::steady_clock::time_point start_, last_draw_{};
+};
+
+/// One row per evaluation (job, stage, time, cost, penalised cost, best so
+/// far, decision vector) and a plot of the cost and of every decision
+/// variable, normalised to its range, over the evaluations.
+void WriteTrace(const std::string& csv_path, const std::string& png_path, const std::vector<std::string>& names,
+                const std::vector<double>& lower, const std::vector<double>& upper,
+                const std::vector<std::vector<tuning::EvalRecord>>& jobs, const std::string& job_label,
+                bool maximise = false);
+
+/// The path beside `out` with a new suffix: "g.json" + ".trace.csv" -> "g.trace.csv".
+std::string Beside(const std::string& out, const std::string& suffix);
+
+}  // namespace asmc::app

@@ -1,0 +1,189 @@
+#include "tuning/robust.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace asmc::tuning {
+namespace {
+
+std::string Fmt(double v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << v;
+  return os.str();
+}
+
+/// Runs one tuning job of a sequence with the hooks.
+TuneSummary RunJob(Tuner& tuner, int job, const JobHooks& hooks) {
+  tuner.stop_flag = hooks.stop_flag;
+  if (hooks.on_evaluation)
+    tuner.on_evaluation = [&hooks, job](const EvalRecord& r, const SearchResult& s) { hooks.on_evaluation(job, r, s); };
+  const std::vector<EvalRecord> none;
+  const auto& replay = job < static_cast<int>(hooks.replay.size()) ? hooks.replay[job] : none;
+  return tuner.Run(replay);
+}
+
+bool Stopped(const JobHooks& hooks) { return hooks.stop_flag && hooks.stop_flag->load(); }
+
+}  // namespace
+
+std::string AdversarialOptions::Validate() const {
+  if (rounds < 1 || rounds > 100) return "--adversarial: rounds must be a whole number in [1, 100]";
+  if (!(std::isfinite(margin) && margin >= 0.0)) return "adversarial.margin: must be a number >= 0";
+  if (std::string m = stress.Validate(); !m.empty()) return "stress." + m;
+  return {};
+}
+
+AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions& options,
+                                    const AdversarialOptions& adv, const JobHooks& hooks) {
+  if (std::string m = adv.Validate(); !m.empty()) throw std::invalid_argument(m);
+  StressOptions stress = adv.stress;
+  stress.target = StressTarget::kObjective;  // comparable with the members' costs
+  stress.threads = options.threads;
+  AdversarialResult result;
+  std::vector<double> start;
+  double accepted_worst = std::numeric_limits<double>::infinity();
+  for (int round = 0; round <= adv.rounds; ++round) {
+    Tuner tuner(scenario, options, result.added);
+    if (!start.empty()) tuner.SetStartPoint(start);
+    AdversarialRound r;
+    r.tune = RunJob(tuner, round, hooks);
+    r.members_worst = r.tune.best_score.worst_cost;
+    Scenario sc = scenario;
+    sc.controller = r.tune.best;
+    Adversary adversary(sc, options.objective, stress);
+    if (!result.added.empty()) adversary.SetStart(result.added.back());
+    r.stress = adversary.Run();
+    r.worst = std::max(r.stress.worst.cost, r.members_worst);
+    r.accepted = r.worst <= accepted_worst && !r.tune.search.interrupted;
+    if (hooks.on_progress)
+      hooks.on_progress("round " + std::to_string(round) + ": " + std::to_string(tuner.members().size()) +
+                        " members, objective " + Fmt(r.tune.best_score.penalised) + ", worst member " +
+                        Fmt(r.members_worst) + ", adversary's worst " + Fmt(r.stress.worst.cost) +
+                        (r.accepted ? "" : " (not accepted: worse than round " + std::to_string(result.chosen) + ")"));
+    result.rounds.push_back(r);
+    if (!r.accepted) {
+      result.stop_reason = r.tune.search.interrupted ? "interrupted"
+                                                     : "round " + std::to_string(round) +
+                                                           " made the worst case worse; the gains of round " +
+                                                           std::to_string(result.chosen) + " are kept";
+      break;
+    }
+    result.chosen = round;
+    accepted_worst = r.worst;
+    if (r.stress.worst.cost <= r.members_worst * (1.0 + adv.margin)) {
+      result.stop_reason = "the adversary found nothing worse than the tuning members' worst by more than " +
+                           Fmt(100.0 * adv.margin) + " %";
+      break;
+    }
+    if (round == adv.rounds) {
+      result.stop_reason = "after " + std::to_string(adv.rounds) + " rounds";
+      break;
+    }
+    if (Stopped(hooks)) {
+      result.stop_reason = "interrupted";
+      break;
+    }
+    EnsembleMember worst = r.stress.worst.member;
+    worst.label = "adversary round " + std::to_string(round);
+    result.added.push_back(worst);
+    start = r.tune.search.best_x;
+  }
+  return result;
+}
+
+std::string ParetoOptions::Validate() const {
+  if (a < 0 || a >= kMetricCount || b < 0 || b >= kMetricCount) return "--pareto: unknown metric";
+  if (a == b) return "--pareto: needs two different metrics";
+  if (points < 2 || points > 50) return "--pareto-points: must be a whole number in [2, 50]";
+  return {};
+}
+
+ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options, const ParetoOptions& pareto,
+                           const JobHooks& hooks) {
+  if (std::string m = pareto.Validate(); !m.empty()) throw std::invalid_argument(m);
+  ParetoResult result;
+  // One job: minimise `weight_on` alone (scaled by `scale`), optionally with
+  // the aggregate of b bounded.
+  std::vector<double> start;
+  int job = 0;
+  auto solve = [&](int weight_on, double scale, double level) {
+    TuneOptions o = options;
+    o.objective.weights.fill(0.0);
+    o.objective.weights[weight_on] = 1.0 / scale;
+    if (std::isfinite(level)) o.objective.limits.push_back({pareto.b, LimitOf::kAggregate, level});
+    Tuner tuner(scenario, o);
+    if (!start.empty()) tuner.SetStartPoint(start);
+    ParetoPoint p;
+    p.level = level;
+    p.tune = RunJob(tuner, job++, hooks);
+    const auto& runs = p.tune.best_runs;
+    std::vector<double> av, bv;
+    for (const RunMetrics& m : runs) {
+      av.push_back(m.diverged ? std::numeric_limits<double>::infinity() : MetricValue(m, pareto.a));
+      bv.push_back(m.diverged ? std::numeric_limits<double>::infinity() : MetricValue(m, pareto.b));
+    }
+    p.a = AggregateCosts(o.objective, av);
+    p.b = AggregateCosts(o.objective, bv);
+    start = p.tune.search.best_x;
+    if (hooks.on_progress)
+      hooks.on_progress("front point " + std::to_string(job) + ": " + kMetrics[pareto.a].name + " " + Fmt(p.a) + " " +
+                        kMetrics[pareto.a].unit + ", " + kMetrics[pareto.b].name + " " + Fmt(p.b) + " " +
+                        kMetrics[pareto.b].unit +
+                        (std::isfinite(level) ? " (bound " + Fmt(level) + ")" : std::string(" (free)")));
+    return p;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  // Scales from the start point, so each job's cost is of order one.
+  Tuner probe(scenario, options);
+  const Score s0 = probe.ScoreOf(probe.StartPoint());
+  auto scale_of = [&](int metric) { return std::max(std::abs(s0.mean[metric]), 1e-12); };
+  ParetoPoint end_a = solve(pareto.a, scale_of(pareto.a), inf);
+  start.clear();
+  std::vector<ParetoPoint> points = {end_a};
+  if (Stopped(hooks)) {
+    result.points = std::move(points);
+    result.knee = 0;
+    return result;
+  }
+  ParetoPoint end_b = solve(pareto.b, scale_of(pareto.b), inf);
+  if (end_a.b > end_b.b) {
+    start = end_a.tune.search.best_x;
+    for (int k = 1; k + 1 < pareto.points && !Stopped(hooks); ++k) {
+      const double level = end_a.b + (end_b.b - end_a.b) * k / (pareto.points - 1);
+      points.push_back(solve(pareto.a, scale_of(pareto.a), level));
+    }
+  }
+  points.push_back(end_b);
+  std::sort(points.begin(), points.end(), [](const ParetoPoint& x, const ParetoPoint& y) { return x.b < y.b; });
+  for (auto& p : points)
+    for (const auto& q : points)
+      if (&p != &q && q.a <= p.a && q.b <= p.b && (q.a < p.a || q.b < p.b)) p.dominated = true;
+  // Knee: in coordinates normalised to the front's extent, the point
+  // farthest from the line through its two ends.
+  std::vector<int> front;
+  for (int i = 0; i < static_cast<int>(points.size()); ++i)
+    if (!points[static_cast<std::size_t>(i)].dominated) front.push_back(i);
+  if (front.size() >= 3) {
+    const ParetoPoint& lo = points[static_cast<std::size_t>(front.front())];
+    const ParetoPoint& hi = points[static_cast<std::size_t>(front.back())];
+    const double da = std::max(std::abs(hi.a - lo.a), 1e-300), db = std::max(std::abs(hi.b - lo.b), 1e-300);
+    double best = -1.0;
+    for (int i : front) {
+      const ParetoPoint& p = points[static_cast<std::size_t>(i)];
+      const double x = (p.b - lo.b) / db, y = (p.a - lo.a) / da;
+      const double ex = (hi.b - lo.b) / db, ey = (hi.a - lo.a) / da;
+      const double dist = std::abs(ex * y - ey * x) / std::hypot(ex, ey);
+      if (dist > best) best = dist, result.knee = i;
+    }
+  } else if (!front.empty()) {
+    result.knee = front.front();
+  }
+  result.points = std::move(points);
+  return result;
+}
+
+}  // namespace asmc::tuning

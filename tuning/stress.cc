@@ -1,0 +1,212 @@
+#include "tuning/stress.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace asmc::tuning {
+
+const char* ToString(StressTarget t) { return t == StressTarget::kObjective ? "objective" : "margin"; }
+
+bool ParseStressTarget(const std::string& text, StressTarget* out) {
+  for (StressTarget t : {StressTarget::kObjective, StressTarget::kMargin}) {
+    if (text == ToString(t)) {
+      *out = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string StressOptions::Validate() const {
+  if (std::string m = search.Validate(); !m.empty()) return "search." + m;
+  if (noise_seeds < 1 || noise_seeds > 1000000000) return "noise_seeds: must be a whole number in [1, 1e9]";
+  if (sampled < 1 || sampled > 1000000) return "sampled: must be a whole number of members in [1, 1000000]";
+  if (threads < 0) return "threads: must be >= 0 (0 = all cores)";
+  return {};
+}
+
+double StressResult::Ratio() const {
+  return sampled_worst.value != 0.0 ? worst.value / sampled_worst.value : 0.0;
+}
+
+Adversary::Adversary(const Scenario& scenario, const ObjectiveSpec& objective, const StressOptions& options)
+    : scenario_(scenario), objective_(objective), options_(options) {
+  if (std::string m = scenario.Validate(); !m.empty()) throw std::invalid_argument(m);
+  if (std::string m = objective.Validate(); !m.empty()) throw std::invalid_argument(m);
+  if (std::string m = options.Validate(); !m.empty()) throw std::invalid_argument(m);
+  if (scenario.ensemble.gaussian.Enabled())
+    throw std::invalid_argument(
+        "ensemble: a stress search needs an uncertainty box, and this scenario's ensemble is a Gaussian "
+        "(from an identified plant); give the box with ensemble.m_c ... ensemble.F_s");
+  const UncertaintyBox& b = scenario.ensemble.box;
+  auto add = [this](Kind kind, const std::string& name, const Range& r) {
+    if (!(r.hi > r.lo)) return;
+    kinds_.push_back(kind);
+    names_.push_back(name);
+    lower_.push_back(r.lo);
+    upper_.push_back(r.hi);
+  };
+  add(Kind::kMc, "m_c", b.m_c);
+  add(Kind::kIzzc, "I_zzc", b.I_zzc);
+  add(Kind::kIyy, "I_yy", b.I_yy);
+  add(Kind::kFv1, "F_v1", b.F_v);
+  add(Kind::kFv2, "F_v2", b.F_v);
+  add(Kind::kFs1, "F_s1", b.F_s);
+  add(Kind::kFs2, "F_s2", b.F_s);
+  if (scenario.ensemble.DrawsControlPeriod()) add(Kind::kTs, "control_period", scenario.ensemble.control_period);
+  if (kinds_.empty())
+    throw std::invalid_argument(
+        "ensemble: no box to search: every range of ensemble.m_c, I_zzc, I_yy, F_v, F_s and control_period is a "
+        "single value");
+  if (scenario.simulation.noise.Enabled()) add(Kind::kSeed, "noise_seed", Range{0.0, 1.0});
+}
+
+EnsembleMember Adversary::Decode(const std::vector<double>& x) const {
+  if (x.size() != kinds_.size()) throw std::invalid_argument("stress: decision vector has the wrong size");
+  EnsembleMember m;
+  m.plant = scenario_.plant;
+  m.noise_seed = MixSeed(options_.sampled_seed, 5000000);
+  m.label = "adversary";
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    const double v = std::clamp(x[j], lower_[j], upper_[j]);
+    switch (kinds_[j]) {
+      case Kind::kMc:
+        m.plant.m_c = v;
+        break;
+      case Kind::kIzzc:
+        m.plant.I_zzc = v;
+        break;
+      case Kind::kIyy:
+        m.plant.I_yy = v;
+        break;
+      case Kind::kFv1:
+        m.plant.F_v[0] = v;
+        break;
+      case Kind::kFv2:
+        m.plant.F_v[1] = v;
+        break;
+      case Kind::kFs1:
+        m.plant.F_s[0] = v;
+        break;
+      case Kind::kFs2:
+        m.plant.F_s[1] = v;
+        break;
+      case Kind::kTs:
+        m.control_period = v;
+        break;
+      case Kind::kSeed: {
+        const auto k = std::min<std::uint64_t>(static_cast<std::uint64_t>(v * options_.noise_seeds),
+                                               static_cast<std::uint64_t>(options_.noise_seeds - 1));
+        m.noise_seed = MixSeed(options_.sampled_seed, 5000000 + k);
+        break;
+      }
+    }
+  }
+  // Parameters the box does not vary keep their single value.
+  const UncertaintyBox& b = scenario_.ensemble.box;
+  auto fixed = [](const Range& r, double* target) {
+    if (!(r.hi > r.lo)) *target = r.lo;
+  };
+  fixed(b.m_c, &m.plant.m_c);
+  fixed(b.I_zzc, &m.plant.I_zzc);
+  fixed(b.I_yy, &m.plant.I_yy);
+  fixed(b.F_v, &m.plant.F_v[0]);
+  fixed(b.F_v, &m.plant.F_v[1]);
+  fixed(b.F_s, &m.plant.F_s[0]);
+  fixed(b.F_s, &m.plant.F_s[1]);
+  if (scenario_.ensemble.DrawsControlPeriod() && !(scenario_.ensemble.control_period.hi > scenario_.ensemble.control_period.lo))
+    m.control_period = scenario_.ensemble.control_period.lo;
+  return m;
+}
+
+std::vector<double> Adversary::Encode(const EnsembleMember& m) const {
+  std::vector<double> x(kinds_.size());
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    double v = 0.5;
+    switch (kinds_[j]) {
+      case Kind::kMc:
+        v = m.plant.m_c;
+        break;
+      case Kind::kIzzc:
+        v = m.plant.I_zzc;
+        break;
+      case Kind::kIyy:
+        v = m.plant.I_yy;
+        break;
+      case Kind::kFv1:
+        v = m.plant.F_v[0];
+        break;
+      case Kind::kFv2:
+        v = m.plant.F_v[1];
+        break;
+      case Kind::kFs1:
+        v = m.plant.F_s[0];
+        break;
+      case Kind::kFs2:
+        v = m.plant.F_s[1];
+        break;
+      case Kind::kTs:
+        v = m.control_period > 0.0 ? m.control_period : scenario_.simulation.control_period;
+        break;
+      case Kind::kSeed:
+        v = 0.5;  // a sampled member's own noise seed has no index in the searched set
+        break;
+    }
+    x[j] = std::clamp(v, lower_[j], upper_[j]);
+  }
+  return x;
+}
+
+StressPoint Adversary::Score(const EnsembleMember& member) const {
+  StressPoint p;
+  p.member = member;
+  p.metrics = EvaluateEnsembleScalar(scenario_, {member}, 1).front();
+  p.cost = MemberCost(objective_, p.metrics);
+  p.margin = objective_.criteria.Margin(p.metrics);
+  p.value = options_.target == StressTarget::kObjective ? p.cost : p.margin;
+  return p;
+}
+
+StressResult Adversary::Run(const std::vector<EvalRecord>& replay, double time_offset) {
+  StressResult r;
+  r.variable_names = names_;
+  r.lower = lower_;
+  r.upper = upper_;
+  // The sample: members drawn from the box, as a validation would.
+  EnsembleSpec spec = scenario_.ensemble;
+  spec.size = options_.sampled;
+  spec.seed = options_.sampled_seed;
+  spec.corners = false;
+  const std::vector<EnsembleMember> sample = DrawEnsemble(scenario_.plant, spec);
+  const std::vector<RunMetrics> runs = EvaluateEnsemble(scenario_, sample, options_.threads);
+  r.sampled = static_cast<int>(sample.size());
+  for (std::size_t i = 0; i < sample.size(); ++i) {
+    StressPoint p;
+    p.member = sample[i];
+    p.metrics = runs[i];
+    p.cost = MemberCost(objective_, runs[i]);
+    p.margin = objective_.criteria.Margin(runs[i]);
+    p.value = options_.target == StressTarget::kObjective ? p.cost : p.margin;
+    r.sampled_failures += p.margin > 1.0 ? 1 : 0;
+    if (i == 0 || p.value > r.sampled_worst.value) r.sampled_worst = p;
+  }
+  const std::vector<double> x0 = start_.empty() ? Encode(r.sampled_worst.member) : start_;
+  Search search(lower_, upper_, x0, 0, options_.search);
+  search.on_evaluation = on_evaluation;
+  search.stop_flag = stop_flag;
+  r.search = search.Run(
+      [this](const std::vector<double>& x) {
+        const StressPoint p = Score(Decode(x));
+        // Maximise: the search minimises the negated value; a non-finite
+        // value (an infinite layer slope) is capped so NLopt stays finite.
+        const double v = std::isfinite(p.value) ? p.value : 1e300;
+        return Evaluation{-v, -v, {}};
+      },
+      replay, time_offset);
+  r.worst = Score(Decode(r.search.best_x));
+  return r;
+}
+
+}  // namespace asmc::tuning
