@@ -181,8 +181,6 @@ int RunStress(const StressArgs& args) {
   ScenarioRequest request = args.request;
   request.gains_file = args.gains;
   const LoadedScenario loaded = LoadScenario(request);
-  if (!args.quiet)
-    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const Scenario& sc = loaded.scenario;
   const GainsFile file = ReadGainsFile(args.gains);
   tuning::ObjectiveSpec objective = ResolveObjective(file, args.objective);
@@ -219,6 +217,9 @@ int RunStress(const StressArgs& args) {
     time_offset = old.elapsed;
   }
 
+  // Every input is checked: now tell what the run will use.
+  if (!args.quiet)
+    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const StopOnSignal signals;
   adversary->stop_flag = signals.flag();
   Progress progress("stress", o.search.budget, args.quiet);

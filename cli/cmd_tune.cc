@@ -174,8 +174,6 @@ int RunTune(const TuneArgs& args) {
   ScenarioRequest request = args.request;
   if (cfg.scenario) request.layers.push_back({cfg.scenario, args.config, "scenario."});
   const LoadedScenario loaded = LoadScenario(request);
-  if (!args.quiet)
-    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const Scenario& sc = loaded.scenario;
 
   auto& o = cfg.options;
@@ -258,6 +256,9 @@ int RunTune(const TuneArgs& args) {
     time_offset = old.elapsed;
   }
 
+  // Every input is checked: now tell what the run will use.
+  if (!args.quiet)
+    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const StopOnSignal signals;
   hooks.stop_flag = signals.flag();
   Progress progress("tune", o.search.budget, args.quiet);

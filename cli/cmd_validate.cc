@@ -219,8 +219,6 @@ int RunValidate(const ValidateArgs& args) {
   ScenarioRequest request = args.request;
   request.gains_file = args.gains;
   const LoadedScenario loaded = LoadScenario(request);
-  if (!args.quiet)
-    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const Scenario& sc = loaded.scenario;
   const GainsFile file = ReadGainsFile(args.gains);
   const nlohmann::json& meta = file.document;
@@ -234,10 +232,10 @@ int RunValidate(const ValidateArgs& args) {
   const tuning::FailureCriteria criteria =
       ResolveCriteria(loaded.recorded, args.gains, args.tail_tolerance, args.torque_limit, args.limits);
   tuning::LongHorizon long_horizon;
-  if (!loaded.recorded.is_null() && loaded.recorded.contains("long_horizon")) {
+  // The recorded horizon, on every held-out member (the recorded member
+  // count is the tuning's own check) unless --long-members.
+  if (!loaded.recorded.is_null() && loaded.recorded.contains("long_horizon"))
     long_horizon.duration = loaded.recorded["long_horizon"].value("duration", 0.0);
-    long_horizon.members = loaded.recorded["long_horizon"].value("members", 0);
-  }
   if (args.long_horizon >= 0.0) long_horizon.duration = args.long_horizon;
   if (args.long_members >= 0) long_horizon.members = args.long_members;
   if (std::string m = long_horizon.Validate(); !m.empty()) throw InputError("--" + m);
@@ -268,6 +266,9 @@ int RunValidate(const ValidateArgs& args) {
   for (std::size_t k = 0; k < args.baselines.size(); ++k)
     candidates.push_back(ParseBaseline(args.baselines[k], base_scenario, static_cast<int>(k) + 1));
 
+  // Every input is checked: now tell what the run will use.
+  if (!args.quiet)
+    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   EnsembleSpec spec = sc.ensemble;
   spec.size = args.ensemble;
   spec.seed = static_cast<std::uint64_t>(args.seed);

@@ -177,18 +177,24 @@ void WriteTrace(const std::string& csv_path, const std::string& png_path, const 
   int k = 0;
   for (std::size_t job = 0; job < jobs.size(); ++job) {
     double best = 0.0;
+    std::vector<double> best_x;
     for (std::size_t i = 0; i < jobs[job].size(); ++i) {
       const auto& r = jobs[job][i];
       const double v = maximise ? -r.value.penalised : r.value.penalised;
-      best = i == 0 ? v : (maximise ? std::max(best, v) : std::min(best, v));
+      if (i == 0 || (maximise ? v > best : v < best)) {
+        best = v;
+        best_x = r.x;
+      }
       ++k;
       os << k << "," << job << "," << r.stage << "," << r.time_s << "," << (maximise ? -r.value.cost : r.value.cost)
          << "," << v << "," << best;
       for (double x : r.x) os << "," << x;
       os << "\n";
+      // Columns: evaluation, value, best, colour, then the best point's
+      // variables scaled to their ranges.
       data << k << " " << v << " " << best << " " << (job * 2 + r.stage) % 8 + 1;
-      for (std::size_t j = 0; j < r.x.size(); ++j)
-        data << " " << (upper[j] > lower[j] ? (r.x[j] - lower[j]) / (upper[j] - lower[j]) : 0.5);
+      for (std::size_t j = 0; j < best_x.size(); ++j)
+        data << " " << (upper[j] > lower[j] ? (best_x[j] - lower[j]) / (upper[j] - lower[j]) : 0.5);
       data << "\n";
     }
   }
@@ -199,7 +205,7 @@ void WriteTrace(const std::string& csv_path, const std::string& png_path, const 
   const std::string src = GnuplotQuote(file.path());
   std::ostringstream vars;
   for (std::size_t j = 0; j < names.size(); ++j)
-    vars << (j ? ", " : "") << src << " u 1:" << 5 + j << " w l lw 1.5 t " << GnuplotLiteral(names[j]);
+    vars << (j ? ", " : "") << src << " u 1:" << 5 + j << " w steps lw 2 t " << GnuplotLiteral(names[j]);
   std::string plot = "set multiplot layout 2,1\nset title " +
                      GnuplotLiteral(std::string(maximise ? "stress search" : "tuning convergence") +
                                     " (colour: " + job_label + " and stage)") +
@@ -207,7 +213,7 @@ void WriteTrace(const std::string& csv_path, const std::string& png_path, const 
                      "'\nset logscale y\nplot " + src +
                      " u 1:($2 > 0 ? $2 : 1/0):4 w p pt 7 ps 0.4 lc variable t 'candidate', " + src +
                      " u 1:($3 > 0 ? $3 : 1/0) w steps lw 2 lc rgb '#000000' t 'best so far'\n"
-                     "unset logscale y\nset title 'decision variables, each scaled to its search range'\n"
+                     "unset logscale y\nset title 'decision variables of the best point so far, each scaled to its search range'\n"
                      "set ylabel 'position in range'\nset yrange [-0.05:1.05]\nset key outside right\n";
   if (!names.empty()) plot += "plot " + vars.str() + "\n";
   plot += "unset multiplot\n";

@@ -1,5 +1,7 @@
 #include "cli/run_output.h"
 
+#include <cmath>
+
 #include <cstdio>
 #include <sstream>
 
@@ -45,7 +47,13 @@ nlohmann::json MetricsToJson(const RunMetrics& m) {
   j["effort_N2m2s"] = m.effort;
   j["torque_rms_Nm"] = m.torque_rms;
   j["torque_peak_Nm"] = m.torque_peak;
+  j["torque_peak_time_s"] = m.torque_peak_time;
   j["chattering_Nm_per_s"] = m.chattering;
+  j["control_period_s"] = m.control_period;
+  j["gain_growth_m_s2_per_s"] = m.gain_growth;
+  j["gain_drift_m_s2_per_s"] = m.gain_drift;
+  j["windup_rate_per_s"] = m.windup_rate;
+  j["layer_slope"] = std::isfinite(m.layer_slope) ? nlohmann::json(m.layer_slope) : nlohmann::json("inf");
   if (m.has_gain_bounds) {
     j["gain_at_min_fraction"] = {m.gain_at_min[0], m.gain_at_min[1]};
     j["gain_at_max_fraction"] = {m.gain_at_max[0], m.gain_at_max[1]};

@@ -74,6 +74,12 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& cloc
     const double rise[2] = {(s.k_last[0] - s.k_tail[0]) / tail_length, (s.k_last[1] - s.k_tail[1]) / tail_length};
     m.gain_growth = std::max(rise[0], rise[1]);
     m.gain_drift = std::max(std::abs(rise[0]), std::abs(rise[1]));
+    for (int i = 0; i < 2; ++i) {
+      if (!(rise[i] > 0.0)) continue;
+      // A gain that ends at K_max has no headroom left: count 1 % of its range.
+      const double headroom = std::max(p.k_max[i] - s.k_last[i], 0.01 * std::max(1e-9, p.k_max[i] - p.k_min[i]));
+      m.windup_rate = std::max(m.windup_rate, rise[i] / headroom);
+    }
   }
   if (diverged) {
     // A run cut short never reports a small tail error: it scores at least

@@ -42,6 +42,12 @@ struct RunMetrics {
   /// channel: a gain still moving either way at the end, so that the run
   /// does not show where it settles [m/s^2 per s].
   double gain_drift = 0.0;
+  /// The rate at which a rising gain closes its headroom: max_i of
+  /// max(0, rise_i) / (K_max,i - k_i at the end, at least 1 % of
+  /// K_max,i - K_min,i), the inverse of the time it
+  /// would take to reach K_max if the tail's trend went on [1/s]. Below
+  /// 1 / T_long, no channel reaches K_max within T_long.
+  double windup_rate = 0.0;
   /// Discrete-time slope of the boundary layer, k_top Ts rho / w, the larger
   /// channel (k_top: K_max, or k of the fixed-gain law; rho: the largest
   /// eigenvalue of H^-1 H0, the nominal over the true inertia). Inside the

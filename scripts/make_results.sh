@@ -18,7 +18,32 @@ fi
 
 if [ "$what" = all ] || [ "$what" = tuning ]; then
   rm -rf results/tuning
-  mkdir -p results/tuning
+  mkdir -p results/tuning/ideal
+  # Field-robust sets: tuned under the field profile, validated on 500
+  # held-out members under the same conditions against the paper's gains
+  # with sign and with sat(0.05), again at Ts = 10 ms, stressed, and a
+  # trade-off front between tail error and chattering.
+  for name in infinity circle; do
+    g=results/tuning/field-$name.gains.json
+    "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --seed 1 --out "$g" --quiet
+    "$asmc" validate --gains "$g" --ensemble 500 --seed 1001 \
+      --baseline scenario --baseline scenario,switching=sat,width=0.05 \
+      --out "results/tuning/field-$name.validation.json" --markdown "results/tuning/field-$name.validation.md" --quiet
+    "$asmc" validate --gains "$g" --ensemble 500 --seed 1001 \
+      --set simulation.control_period=0.01 --set ensemble.control_period=none \
+      --baseline scenario --baseline scenario,switching=sat,width=0.05 \
+      --out "results/tuning/field-$name.ts10ms.json" --markdown "results/tuning/field-$name.ts10ms.md" --quiet
+    "$asmc" stress --gains "$g" --out "results/tuning/field-$name.stress.json" \
+      --markdown "results/tuning/field-$name.stress.md" --plot "results/tuning/field-$name-worst" --quiet
+    "$asmc" simulate --gains "$g" --metrics "results/tuning/field-$name.run.json" \
+      --plot "results/tuning/field-$name" --quiet
+    "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --seed 1 --budget 800 \
+      --pareto tail_rms,chattering --pareto-points 5 --out "results/tuning/field-$name-front.gains.json" --quiet
+  done
+
+  # Ideal-simulation sets: no sensor noise, no delay, no torque limit, a
+  # fixed 1 ms period, plants no lighter than the model. Kept to show what
+  # the ideal loop rewards; not for a robot.
   # name, scenario, tuning config (empty = defaults)
   jobs=(
     "paper-infinity paper-infinity -"
@@ -30,12 +55,12 @@ if [ "$what" = all ] || [ "$what" = tuning ]; then
     read -r name scenario config <<<"$job"
     cfg=()
     [ "$config" != "-" ] && cfg=(--config "$config")
-    "$asmc" tune --scenario "$scenario" "${cfg[@]}" --seed 1 --out "results/tuning/$name.gains.json" --quiet
-    "$asmc" validate --scenario "$scenario" --gains "results/tuning/$name.gains.json" --baseline scenario \
-      --ensemble 500 --seed 1001 --out "results/tuning/$name.validation.json" \
-      --markdown "results/tuning/$name.validation.md" --quiet
-    "$asmc" simulate --scenario "$scenario" --gains "results/tuning/$name.gains.json" \
-      --metrics "results/tuning/$name.run.json" --plot "results/tuning/$name" --quiet
+    g=results/tuning/ideal/$name.gains.json
+    "$asmc" tune --scenario "$scenario" "${cfg[@]}" --seed 1 --out "$g" --quiet
+    "$asmc" validate --gains "$g" --baseline scenario --ensemble 500 --seed 1001 \
+      --out "results/tuning/ideal/$name.validation.json" --markdown "results/tuning/ideal/$name.validation.md" --quiet
+    "$asmc" simulate --gains "$g" --metrics "results/tuning/ideal/$name.run.json" --plot "results/tuning/ideal/$name" \
+      --quiet
   done
 fi
 

@@ -2,9 +2,13 @@
 # The main job, on the embedded default scenario: installs the dependencies,
 # builds, then runs the whole chain into one output folder (default output/):
 #   1. the paper reproduction (both scenarios, sign and sat switching),
-#   2. a tuning job on paper-infinity (16 members, 600 evaluations, seed 1),
-#   3. its validation against the paper's gains on 500 fresh members (seed 1001),
-#   4. the tuned gains on the paper plant, with figures.
+#   2. a tuning job on paper-infinity under the field profile
+#      (scenarios/tune/field.yaml: sensor noise, a one-sample delay, a torque
+#      limit, control periods of 1-5 ms, lighter plants; seed 1),
+#   3. its validation on 500 fresh members under the same conditions, against
+#      the paper's gains with sign and with sat switching (seed 1001),
+#   4. a stress search for its worst case, with figures of that member,
+#   5. the tuned gains on the paper plant under those conditions, with figures.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-output}
@@ -15,15 +19,22 @@ start=$(date +%s)
 
 "$asmc" reproduce --out "$out/paper" --quiet
 mkdir -p "$out/tuning"
-"$asmc" tune --scenario paper-infinity --out "$out/tuning/gains.json" \
+tune_start=$(date +%s)
+"$asmc" tune --scenario paper-infinity --config scenarios/tune/field.yaml --out "$out/tuning/gains.json" \
   --checkpoint "$out/tuning/checkpoint.json" --seed 1
-"$asmc" validate --scenario paper-infinity --gains "$out/tuning/gains.json" --baseline scenario \
-  --ensemble 500 --seed 1001 --out "$out/tuning/validation.json" --markdown "$out/tuning/validation.md"
-"$asmc" simulate --scenario paper-infinity --gains "$out/tuning/gains.json" \
+"$asmc" validate --gains "$out/tuning/gains.json" --ensemble 500 --seed 1001 \
+  --baseline scenario --baseline scenario,switching=sat,width=0.05 \
+  --out "$out/tuning/validation.json" --markdown "$out/tuning/validation.md"
+"$asmc" stress --gains "$out/tuning/gains.json" --out "$out/tuning/stress.json" \
+  --markdown "$out/tuning/stress.md" --plot "$out/tuning/worst-case" --quiet
+"$asmc" simulate --gains "$out/tuning/gains.json" \
   --metrics "$out/tuning/tuned-run.json" --plot "$out/tuning/tuned-run" --quiet
+tune_end=$(date +%s)
 
-echo "main job finished in $(( $(date +%s) - start )) s (install and build aside): everything is in $out/"
+echo "main job finished in $(( tune_end - start )) s, the tuning part in $(( tune_end - tune_start )) s" \
+  "(install and build aside): everything is in $out/"
 echo "  $out/paper/summary.md            paper reproduction, figures in $out/paper/*/"
-echo "  $out/tuning/gains.json           tuned gain set with its evidence"
-echo "  $out/tuning/validation.md        tuned against the paper's gains on 500 held-out plants"
-echo "  $out/tuning/tuned-run/           figures of the tuned gains on the paper plant"
+echo "  $out/tuning/gains.json           gain set tuned under the field profile, with its conditions and findings"
+echo "  $out/tuning/validation.md        held out: against the paper's gains (sign and sat) on 500 plants"
+echo "  $out/tuning/stress.md            the worst case an adversary finds, figures in $out/tuning/worst-case/"
+echo "  $out/tuning/tuned-run/           figures of the tuned gains on the paper plant under field conditions"

@@ -22,6 +22,7 @@ asmc_test(paper_scenarios_test LABEL core LIBS asmc::app)
 
 if(ASMC_BUILD_TUNING)
   asmc_test(tuning_test LABEL tuning LIBS asmc::tuning)
+  asmc_test(robust_tuning_test LABEL tuning LIBS asmc::tuning)
 endif()
 
 if(ASMC_BUILD_IDENTIFICATION)

@@ -253,6 +253,166 @@ TEST_F(CliTest, SigtermWritesBestGainsAndCheckpointThenExitsNonZero) {
   EXPECT_EQ(c["jobs"][0].size(), j["evaluations"].get<std::size_t>());
 }
 
+/// A short field-like tuning config: noise, delay, a limit, drawn periods.
+constexpr const char* kFieldConfig = R"(scenario:
+  simulation: {duration: 2, noise: {position: 0.001, wheel_speed: 0.01}, delay: true, torque_limit: 150}
+  ensemble: {control_period: [0.001, 0.004], m_c: [75.2, 188]}
+criteria: {chattering: 1e5, torque_rms: 60}
+long_horizon: {duration: 4, members: 2}
+search: {budget: 12}
+ensemble: {size: 3}
+)";
+
+// The conditions a set was tuned under travel with it: validate uses them
+// (and says so), prints every override, and sets them aside only when asked.
+TEST_F(CliTest, TuningConditionsTravelWithTheGainSet) {
+  const std::string cfg = Write("field.yaml", kFieldConfig), g = (dir_ / "g.json").string();
+  Result r = Run("tune --config " + cfg + " --seed 3 --quiet --out " + g);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(g));
+  const auto& c = j["conditions"];
+  EXPECT_EQ(c["format"], "asmc-conditions/1");
+  EXPECT_EQ(c["scenario"]["simulation"]["noise"]["position"], 0.001);
+  EXPECT_TRUE(c["scenario"]["simulation"]["delay"].get<bool>());
+  EXPECT_EQ(c["scenario"]["simulation"]["torque_limit"], 150);
+  EXPECT_EQ(c["scenario"]["ensemble"]["control_period"], nlohmann::json::array({0.001, 0.004}));
+  EXPECT_EQ(c["criteria"]["chattering"], 1e5);
+  EXPECT_EQ(c["long_horizon"]["duration"], 4);
+  EXPECT_TRUE(j["findings"].is_array());
+  EXPECT_TRUE(j["variables"].is_array());
+
+  const std::string rep = (dir_ / "rep.json").string();
+  r = Run("validate --gains " + g + " --seed 9 --ensemble 4 --baseline scenario --baseline scenario,switching=sat --out " +
+          rep);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("using the conditions " + g + " records"), std::string::npos) << r.err;
+  auto v = nlohmann::json::parse(Slurp(rep));
+  const std::string cond = v["conditions"];
+  EXPECT_NE(cond.find("noise 1 mm"), std::string::npos) << cond;
+  EXPECT_NE(cond.find("one-sample delay"), std::string::npos) << cond;
+  EXPECT_NE(cond.find("Ts drawn from [1, 4] ms"), std::string::npos) << cond;
+  EXPECT_NE(cond.find("horizon 2 s"), std::string::npos) << cond;
+  EXPECT_EQ(v["criteria"]["limits"]["chattering"], 1e5);
+  EXPECT_EQ(v["baselines"].size(), 2u);
+  EXPECT_EQ(v["baselines"][1]["controller"]["switching"], "sat");
+  EXPECT_EQ(v["gains"]["long_horizon"]["members"], 4);  // every held-out member
+  // The members ran with their own control periods.
+  EXPECT_EQ(v["ensemble"]["members"], 4);
+
+  // An override is applied and printed with the recorded value.
+  r = Run("validate --gains " + g + " --seed 9 --ensemble 2 --set simulation.control_period=0.01 "
+          "--set ensemble.control_period=none --out " + rep);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("override of the recorded conditions: simulation.control_period = 0.01 (recorded 0.001)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("Ts 10 ms"), std::string::npos);
+  // The same scenario named explicitly still gets the recorded conditions;
+  // --conditions scenario sets them aside, and says so.
+  r = Run("validate --gains " + g + " --scenario paper-infinity --seed 9 --ensemble 2 --out " + rep);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("noise 1 mm"), std::string::npos);
+  r = Run("validate --gains " + g + " --conditions scenario --seed 9 --ensemble 2 --out " + rep);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("set aside"), std::string::npos) << r.err;
+  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("no noise"), std::string::npos);
+
+  // simulate --gains runs under them too.
+  const std::string m = (dir_ / "m.json").string();
+  r = Run("simulate --gains " + g + " --metrics " + m);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(m))["metrics"]["duration_s"], 2.0);
+
+  // A gain file written before conditions were recorded still loads.
+  const std::string old = Write("old.json", R"({"lambda": [1, 1], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.05,
+    "scenario": "paper-infinity", "seed": 1})");
+  r = Run(std::string("validate ") + kShort + " --gains " + old + " --seed 9 --ensemble 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("records no tuning conditions"), std::string::npos) << r.err;
+}
+
+// stress: a budget in evaluations or time, a checkpoint, a clean stop on
+// SIGINT, and a resume that reaches the same worst case.
+TEST_F(CliTest, StressHonoursBudgetsCheckpointsAndSignals) {
+  const std::string cfg = Write("field.yaml", kFieldConfig), g = (dir_ / "g.json").string();
+  ASSERT_EQ(Run("tune --config " + cfg + " --seed 3 --quiet --out " + g).code, 0);
+  const std::string out = (dir_ / "s.json").string(), ck = (dir_ / "sck.json").string();
+  Result r = Run("stress --gains " + g + " --budget 30 --sampled 6 --quiet --out " + out + " --checkpoint " + ck +
+                 " --plot " + (dir_ / "worst").string() + " --markdown " + (dir_ / "s.md").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto a = nlohmann::json::parse(Slurp(out));
+  EXPECT_EQ(a["search"]["evaluations"], 30);
+  EXPECT_EQ(a["sampled"]["members"], 6);
+  EXPECT_GE(a["worst"]["cost"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(dir_ / "worst" / "torques.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "s.trace.png"));
+  const double m_c = a["worst"]["plant"]["m_c"];
+  EXPECT_GE(m_c, 75.2);
+  EXPECT_LE(m_c, 188.0);
+  // Resumed from its own checkpoint, the same search gives the same worst.
+  r = Run("stress --gains " + g + " --budget 30 --sampled 6 --quiet --out " + out + " --checkpoint " + ck +
+          " --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto b = nlohmann::json::parse(Slurp(out));
+  EXPECT_EQ(b["worst"]["cost"], a["worst"]["cost"]);
+  EXPECT_EQ(b["search"]["replayed"], 30);
+  // A wall-time budget stops it early.
+  r = Run("stress --gains " + g + " --budget 1000000 --max-time 0.5 --sampled 2 --quiet --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_LT(nlohmann::json::parse(Slurp(out))["search"]["evaluations"].get<int>(), 1000000);
+  // SIGINT: the worst case so far and the checkpoint are written, exit 130.
+  const std::string code = (dir_ / "code.txt").string();
+  const std::string cmd = "sh -c '" + std::string(ASMC_BINARY) + " stress --gains " + g +
+                          " --budget 1000000 --sampled 2 --quiet --out " + out + " --checkpoint " + ck +
+                          " >/dev/null 2>&1 & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $? > " + code + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(Slurp(code), "130\n");
+  EXPECT_EQ(nlohmann::json::parse(Slurp(out))["search"]["stop_reason"], "interrupted");
+  EXPECT_FALSE(nlohmann::json::parse(Slurp(ck))["jobs"][0].empty());
+}
+
+// Bad inputs of the field-robust jobs: one line, exit 2, nothing written.
+TEST_F(CliTest, FieldJobsRefuseBadInputInOneLine) {
+  const std::string cfg = Write("field.yaml", kFieldConfig), g = (dir_ / "g.json").string();
+  ASSERT_EQ(Run("tune --config " + cfg + " --seed 3 --quiet --out " + g).code, 0);
+  const std::string box = Write("nobox.yaml", R"(ensemble: {m_c: [150, 150], I_zzc: [10, 10], I_yy: [0.2, 0.2],
+  F_v: [0.5, 0.5], F_s: [1, 1]}
+)");
+  const std::vector<std::string> inputs = {cfg, g, box};
+  const std::string out = (dir_ / "x.json").string();
+  struct Case {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases = {
+      {"tune --config " + cfg + " --pareto tail_rms,wobble --out " + out, "--pareto: unknown metric 'wobble'"},
+      {"tune --config " + cfg + " --pareto tail_rms --out " + out, "--pareto: expected two metrics A,B"},
+      {"tune --config " + cfg + " --adversarial 0 --out " + out, "--adversarial: rounds must be"},
+      {"stress --gains " + g + " --conditions scenario --scenario " + box + " --out " + out,
+       "no box to search"},
+      {"validate --gains " + g + " --scenario paper-circle --seed 9 --out " + out,
+       "--scenario: 'paper-circle' conflicts with the conditions"},
+      {"stress --gains " + g + " --scenario paper-circle --out " + out,
+       "--scenario: 'paper-circle' conflicts with the conditions"},
+      {"validate --gains " + g + " --seed 9 --limit wobble=3 --out " + out, "--limit: unknown metric 'wobble'"},
+      {"validate --gains " + g + " --seed 9 --limit chattering=-1 --out " + out, "the limit must be a number > 0"},
+      {"validate --gains " + g + " --seed 9 --conditions maybe --out " + out, "--conditions: must be recorded or scenario"},
+      {"stress --gains " + g + " --target worst --out " + out, "--target: must be objective or margin"},
+      {"validate --gains " + g + " --seed 9 --baseline scenario,switching=wiggle --out " + out,
+       "must be one of sign, sat, tanh"},
+  };
+  for (const Case& c : cases) {
+    const Result r = Run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  // The gain file and trace of the good run are the only outputs.
+  for (const std::string& f : Outputs(inputs))
+    EXPECT_TRUE(f.find("g.trace") != std::string::npos) << f;
+}
+
 class CliTuneBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
 
 TEST_P(CliTuneBadInputTest, OneLineNonZeroExitNothingWritten) {

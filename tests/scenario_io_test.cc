@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -217,6 +218,48 @@ TEST_F(ScenarioIoTest, WaypointTrajectoryFromCsv) {
   EXPECT_NE(ErrorOf(req).find("nan.csv: line 3, column 'x'"), std::string::npos) << ErrorOf(req);
   req.scenario = Write("w5.yaml", "trajectory: {type: waypoints}\n");
   EXPECT_NE(ErrorOf(req).find("trajectory.file: required"), std::string::npos);
+}
+
+// What a gain file records: the scenario as a document of its keys, which
+// reads back to the same scenario (noise, delay, limits, drawn control
+// periods, the box, inline waypoints, an identified Gaussian, base inertia).
+TEST_F(ScenarioIoTest, ScenarioDocumentsRoundTrip) {
+  Write("path.csv", "t,x,y\n0,0.5,0\n5,1.5,1\n10,0.5,2\n");
+  const std::vector<std::string> sources = {
+      "paper-infinity", "paper-circle",
+      Write("field.yaml", R"(name: field
+simulation: {noise: {position: 0.002, heading: 0.003, wheel_speed: 0.02, seed: 12}, delay: true,
+             torque_limit: 100, control_period: 0.002}
+ensemble: {control_period: [0.001, 0.005], m_c: [75.2, 188], size: 7, corners: true}
+controller: {type: asmc-projected, switching: tanh, width: 0.07, friction_compensation: true}
+nominal: {F_v: [0.1, 0.2]}
+)"),
+      Write("way.yaml", "trajectory: {type: waypoints, file: path.csv}\nplant: {h11: 1.3, h12: 0.2, mca: 0.1}\n"),
+      Write("gauss.yaml", R"(ensemble:
+  gaussian: {names: [m_c, F_v1], mean: [120, 0.4], covariance: [4, 0.01, 0.01, 0.0025], source: fit.json}
+)")};
+  for (const std::string& source : sources) {
+    ScenarioRequest req;
+    req.scenario = source;
+    const Scenario first = LoadScenario(req).scenario;
+    const nlohmann::json doc = ScenarioDocument(first);
+    req.scenario = Write("back.yaml", doc.dump(1));  // JSON is YAML
+    const Scenario back = LoadScenario(req).scenario;
+    EXPECT_EQ(ScenarioDocument(back), doc) << source;
+    EXPECT_EQ(back.simulation.noise.position, first.simulation.noise.position);
+    EXPECT_EQ(back.ensemble.control_period.hi, first.ensemble.control_period.hi);
+    EXPECT_EQ(back.trajectory.t, first.trajectory.t);
+    EXPECT_EQ(back.plant.has_base_inertia, first.plant.has_base_inertia);
+    EXPECT_EQ(back.ensemble.gaussian.covariance, first.ensemble.gaussian.covariance);
+    EXPECT_EQ(back.controller.type, first.controller.type);
+  }
+  // The document holds no key the scenario file could not hold.
+  ScenarioRequest req;
+  req.scenario = sources[2];
+  const nlohmann::json doc = ScenarioDocument(LoadScenario(req).scenario);
+  EXPECT_EQ(doc["simulation"]["torque_limit"], 100);
+  EXPECT_EQ(doc["ensemble"]["control_period"], nlohmann::json::array({0.001, 0.005}));
+  EXPECT_TRUE(doc["simulation"]["delay"].get<bool>());
 }
 
 TEST_F(ScenarioIoTest, AtomicWriteLeavesNoTemporaryFiles) {

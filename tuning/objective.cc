@@ -47,11 +47,14 @@ double FailureCriteria::Margin(const RunMetrics& m) const {
 
 std::string FailureCriteria::Why(const RunMetrics& m) const {
   if (m.diverged) return "diverged (" + m.divergence_reason + ")";
+  int worst = -1;  // the most exceeded limit
   for (int j = 0; j < kMetricCount; ++j)
-    if (Limited(j) && MetricValue(m, j) > max[j])
-      return std::string(kMetrics[j].name) + " " + Num(MetricValue(m, j)) + " " + kMetrics[j].unit + " > " +
-             Num(max[j]);
-  return {};
+    if (Limited(j) && MetricValue(m, j) > max[j] &&
+        (worst < 0 || MetricValue(m, j) / max[j] > MetricValue(m, worst) / max[worst]))
+      worst = j;
+  if (worst < 0) return {};
+  return std::string(kMetrics[worst].name) + " " + Num(MetricValue(m, worst)) + " " + kMetrics[worst].unit + " > " +
+         Num(max[worst]);
 }
 
 std::string FailureCriteria::Text() const {

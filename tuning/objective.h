@@ -45,6 +45,8 @@ inline constexpr MetricInfo kMetrics[] = {
      "rise of the gain per second over the last third (windup)"},
     {"gain_drift", "m/s^2 per s", 0.0, [](const RunMetrics& m) { return m.gain_drift; },
      "change of the gain per second over the last third, either way (not yet settled)"},
+    {"windup_rate", "1/s", 0.0, [](const RunMetrics& m) { return m.windup_rate; },
+     "rise of the gain over its headroom to K_max: 1 / the time to reach K_max"},
     {"gain_at_max", "-", 0.0,
      [](const RunMetrics& m) { return m.gain_at_max[0] > m.gain_at_max[1] ? m.gain_at_max[0] : m.gain_at_max[1]; },
      "share of control steps with k at K_max, the larger channel"},
@@ -82,7 +84,8 @@ struct FailureCriteria {
   /// the run it did not complete.
   double Margin(const RunMetrics& m) const;
   bool Fails(const RunMetrics& m) const { return Margin(m) > 1.0; }
-  /// Why a member fails ("chattering 3.1e4 N m/s > 2000"), empty if it does not.
+  /// Why a member fails, by its most exceeded limit ("chattering 3.1e4 N m/s
+  /// > 2000"), empty if it does not.
   std::string Why(const RunMetrics& m) const;
   /// "diverged, or tail_max > 0.01 m, or chattering > 2000 N m/s".
   std::string Text() const;
