@@ -131,8 +131,11 @@ TEST(CriteriaTest, AChatteringSetFailsAndASmoothOneDoesNot) {
     EXPECT_EQ(c.Why(sign[i]).rfind("chattering", 0), 0u) << c.Why(sign[i]);  // the most exceeded limit
     EXPECT_GT(c.Margin(sign[i]), 10.0);  // 5e5 N m/s against 1e4
   }
-  // Without the new limits the paper's law passes: the old certificate.
-  const FailureCriteria old;
+  // With the tail criterion alone the paper's law passes: the certificate
+  // that did not count chattering.
+  FailureCriteria old;
+  old.max.fill(INFINITY);
+  old.max[kTailMax] = 0.01;
   for (const auto& m : sign) EXPECT_FALSE(old.Fails(m));
   // A diverged member always fails, and more so the earlier it stopped.
   RunMetrics d;

@@ -32,6 +32,8 @@ std::string Num(double v) {
 FailureCriteria::FailureCriteria() {
   max.fill(std::numeric_limits<double>::infinity());
   max[kTailMax] = 0.01;
+  max[MetricIndex("chattering")] = 1e4;
+  max[MetricIndex("gain_at_max")] = 0.05;
 }
 
 double FailureCriteria::Margin(const RunMetrics& m) const {

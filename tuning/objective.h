@@ -78,6 +78,7 @@ enum class Aggregate { kMean, kCvar, kQuantile, kWorst };
 /// metrics, so a member fails exactly when its margin exceeds 1.
 struct FailureCriteria {
   std::array<double, kMetricCount> max;  ///< +infinity: no limit
+  /// The defaults: tail_max 0.01 m, chattering 1e4 N m/s, gain_at_max 0.05.
   FailureCriteria();
   bool Limited(int metric) const { return max[metric] < std::numeric_limits<double>::infinity(); }
   /// value / limit, the largest; a diverged member scores 2 + the share of
