@@ -129,15 +129,15 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& condit
   md << "Failure: " << criteria.Text() << ".\n\n";
   md << "| metric (ensemble mean) | unit";
   for (const auto& c : cs) md << " | " << c.label;
-  if (cs.size() > 1) md << " | change vs " << cs[1].label;
+  for (std::size_t k = 1; k < cs.size(); ++k) md << " | change vs baseline " << k;
   md << " |\n|---|---";
-  for (std::size_t k = 0; k < cs.size() + (cs.size() > 1 ? 1 : 0); ++k) md << "|---";
+  for (std::size_t k = 0; k < 2 * cs.size() - 1; ++k) md << "|---";
   md << "|\n";
   auto row = [&](const std::string& name, const std::string& unit, auto get) {
     md << "| " << name << " | " << unit;
     for (const auto& c : cs) md << " | " << Fmt(get(c.report));
-    if (cs.size() > 1) {
-      const double a = get(cs[0].report), b = get(cs[1].report);
+    for (std::size_t k = 1; k < cs.size(); ++k) {
+      const double a = get(cs[0].report), b = get(cs[k].report);
       char pct[32];
       std::snprintf(pct, sizeof pct, "%+.4g %%", 100.0 * (a - b) / std::abs(b));
       md << " | " << (b != 0.0 && std::isfinite(a) && std::isfinite(b) ? pct : "-");

@@ -113,24 +113,29 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
                   (scenario.simulation.delay ? " with the one-sample delay" : "") + ", oscillation-free below " +
                   (scenario.simulation.delay ? "0.25" : "1") + ")");
   }
-  // Windup at the long horizon, or over the tail of the tuning horizon.
+  // Windup at the long horizon, or over the tail of the tuning horizon: a
+  // gain at K_max for more than 5 % of the run, or one that would reach it
+  // within that horizon again at the tail's pace.
   const std::vector<RunMetrics>& runs = s.long_runs.empty() ? s.best_runs : s.long_runs;
   if (!runs.empty() && c.type != ControllerType::kSmc) {
-    double growth = -1e300, at_max = 0.0;
+    double rate = 0.0, at_max = 0.0, growth = 0.0;
     for (const RunMetrics& m : runs) {
+      rate = std::max(rate, m.windup_rate);
       growth = std::max(growth, m.gain_growth);
       at_max = std::max({at_max, m.gain_at_max[0], m.gain_at_max[1]});
     }
+    const double horizon = s.long_runs.empty() ? scenario.simulation.duration : s.long_duration;
     const std::string where = s.long_runs.empty() ? "over the tuning horizon"
                                                   : "at the long horizon (" + Fmt("%.0f", s.long_duration) + " s)";
-    if (growth > 1e-3 || at_max > 0.05)
+    if (at_max > 0.05 || rate * horizon > 1.0)
       out.push_back("gain windup " + where + ": k sits at K_max up to " + Fmt("%.1f", 100.0 * at_max) +
-                    " % of the time and rises by up to " + Fmt("%.3g", std::max(growth, 0.0)) +
-                    " m/s^2 per s over the last third (an epsilon below the noise floor of |s| lets the gain only "
-                    "grow)");
+                    " % of the time" +
+                    (rate > 0.0 ? ", and a rising gain would reach it in " + Fmt("%.3g", 1.0 / rate) + " s" : "") +
+                    " (an epsilon below the noise floor of |s| lets the gain only grow)");
     else
-      out.push_back("no gain windup " + where + ": k rises by at most " + Fmt("%.3g", std::max(growth, 0.0)) +
-                    " m/s^2 per s, at K_max at most " + Fmt("%.1f", 100.0 * at_max) + " % of the time");
+      out.push_back("no gain windup " + where + ": k at K_max at most " + Fmt("%.1f", 100.0 * at_max) +
+                    " % of the time; the fastest rise (" + Fmt("%.3g", growth) + " m/s^2 per s) would take " +
+                    (rate > 0.0 ? Fmt("%.3g", 1.0 / rate) + " s" : std::string("forever")) + " to reach K_max");
   }
   if (objective.criteria.Text() != "diverged" || s.best_score.failures > 0) {
     out.push_back(std::to_string(s.best_score.failures) + " of " + std::to_string(s.members) +
