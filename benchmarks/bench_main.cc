@@ -110,7 +110,7 @@ BENCHMARK_CAPTURE(BM_AsmcControlStep, tanh, Switching::kTanh);
 
 void BM_SmcControlStep(benchmark::State& state) {
   ControllerConfig cfg = PaperInfinity().controller;
-  cfg.type = ControllerType::kSmc;
+  cfg.type = "smc";
   TimeControlStep(state, cfg);
 }
 BENCHMARK(BM_SmcControlStep);

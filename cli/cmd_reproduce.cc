@@ -36,9 +36,9 @@ std::string Fmt(const char* f, double v) {
 }
 
 bool GainsInsideBounds(const Case& c) {
-  const auto& cfg = c.sc.controller;
+  const GainBounds b = GainBounds::Of(c.sc.controller);
   for (int i = 0; i < 2; ++i)
-    if (c.metrics.k_lowest[i] < cfg.k_min[i] || c.metrics.k_highest[i] > cfg.k_max[i]) return false;
+    if (c.metrics.k_lowest[i] < b.k_min[i] || c.metrics.k_highest[i] > b.k_max[i]) return false;
   return true;
 }
 
@@ -105,18 +105,12 @@ int RunReproduce(const ReproduceArgs& args) {
   nlohmann::json all = nlohmann::json::array();
   for (const Case& c : cases) {
     const std::string dir = (fs::path(args.out_dir) / c.folder).string();
-    GainBounds bounds;
-    bounds.show = true;
-    for (int i = 0; i < 2; ++i) {
-      bounds.k_min[i] = c.sc.controller.k_min[i];
-      bounds.k_max[i] = c.sc.controller.k_max[i];
-    }
-    PlotRun(c.log, dir, c.scenario + ", " + ToString(c.switching) + " switching", bounds);
+    PlotRun(c.log, dir, c.scenario + ", " + ToString(c.switching) + " switching", GainBounds::Of(c.sc.controller));
     nlohmann::json j;
     j["scenario"] = c.scenario;
     j["switching"] = ToString(c.switching);
     j["width"] = c.sc.controller.width;
-    j["controller"] = ToString(c.sc.controller.type);
+    j["controller"] = c.sc.controller.type;
     j["metrics"] = MetricsToJson(c.metrics);
     WriteJson((fs::path(dir) / "metrics.json").string(), j);
     all.push_back(j);

@@ -29,23 +29,18 @@ int RunSimulate(const SimulateArgs& args) {
     nlohmann::json j;
     j["scenario"] = sc.name;
     j["source"] = loaded.source;
-    j["controller"] = ToString(sc.controller.type);
+    j["controller"] = sc.controller.type;
     j["switching"] = ToString(sc.controller.switching);
     j["metrics"] = MetricsToJson(result.metrics);
     WriteJson(args.metrics_json, j);
   }
   if (!args.plot_dir.empty()) {
-    GainBounds bounds;
-    bounds.show = sc.controller.type != ControllerType::kSmc;
-    for (int i = 0; i < 2; ++i) {
-      bounds.k_min[i] = sc.controller.k_min[i];
-      bounds.k_max[i] = sc.controller.k_max[i];
-    }
+    const GainBounds bounds = GainBounds::Of(sc.controller);
     PlotRun(log, args.plot_dir, sc.name + " (" + ToString(sc.controller.switching) + ")", bounds);
   }
   if (!args.quiet) {
     std::cout << "scenario " << sc.name << " (" << loaded.source << "), controller "
-              << ToString(sc.controller.type) << ", switching " << ToString(sc.controller.switching) << "\n"
+              << sc.controller.type << ", switching " << ToString(sc.controller.switching) << "\n"
               << FormatMetrics(result.metrics);
   }
   if (result.metrics.diverged) {

@@ -281,12 +281,7 @@ int RunStress(const StressArgs& args) {
     if (result.worst.member.control_period > 0.0) worst.simulation.control_period = result.worst.member.control_period;
     std::vector<LogRow> log;
     RunScenario(worst, &result.worst.member.plant, result.worst.member.noise_seed, &log);
-    GainBounds bounds;
-    bounds.show = sc.controller.type != ControllerType::kSmc;
-    for (int i = 0; i < 2; ++i) {
-      bounds.k_min[i] = sc.controller.k_min[i];
-      bounds.k_max[i] = sc.controller.k_max[i];
-    }
+    const GainBounds bounds = GainBounds::Of(sc.controller);
     PlotRun(log, args.plot_dir, sc.name + " worst case (" + ToString(sc.controller.switching) + ")", bounds);
   }
   if (!args.checkpoint.empty()) {

@@ -106,9 +106,12 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
   const auto& b = tuning::kMetrics[p.b];
   std::ostringstream csv;
   csv.precision(10);
-  csv << "point," << a.name << "," << b.name << ",bound_" << b.name
-      << ",dominated,knee,lambda1,lambda2,gamma1,gamma2,epsilon1,epsilon2,k_min1,k_min2,k_max1,k_max2,k_init1,"
-         "k_init2,width\n";
+  // The gain columns are the tuned law's own.
+  const std::vector<tuning::VariableReport> columns =
+      front.points.empty() ? std::vector<tuning::VariableReport>{} : front.points.front().tune.variables;
+  csv << "point," << a.name << "," << b.name << ",bound_" << b.name << ",dominated,knee";
+  for (const auto& v : columns) csv << "," << v.name;
+  csv << "\n";
   std::ostringstream data;
   data.precision(10);
   nlohmann::json points = nlohmann::json::array();
@@ -116,13 +119,11 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
     const auto& pt = front.points[i];
     const ControllerConfig& c = pt.tune.best;
     csv << i << "," << pt.a << "," << pt.b << "," << (std::isfinite(pt.level) ? std::to_string(pt.level) : "none")
-        << "," << pt.dominated << "," << (static_cast<int>(i) == front.knee) << "," << c.lambda[0] << ","
-        << c.lambda[1] << "," << c.gamma[0] << "," << c.gamma[1] << "," << c.epsilon[0] << "," << c.epsilon[1] << ","
-        << c.k_min[0] << "," << c.k_min[1] << "," << c.k_max[0] << "," << c.k_max[1] << "," << c.k_init[0] << ","
-        << c.k_init[1] << "," << c.width << "\n";
+        << "," << pt.dominated << "," << (static_cast<int>(i) == front.knee);
+    for (const auto& v : pt.tune.variables) csv << "," << v.value;
+    csv << "\n";
     if (!pt.dominated) data << pt.b << " " << pt.a << " " << i << "\n";
-    nlohmann::json g = GainsToJson(GainsOf(c));
-    g["controller_type"] = ToString(c.type);
+    const nlohmann::json g = GainsToJson(c);
     points.push_back({{"point", i},
                       {a.name, pt.a},
                       {b.name, pt.b},
@@ -323,8 +324,7 @@ int RunTune(const TuneArgs& args) {
 
   // Outputs: gain set with its evidence and its conditions, trace and its
   // plot, the front, the checkpoint.
-  nlohmann::json j = GainsToJson(GainsOf(summary.best));
-  j["controller_type"] = ToString(summary.best.type);
+  nlohmann::json j = GainsToJson(summary.best);
   j["scenario"] = sc.name;
   j["scenario_source"] = loaded.source;
   j["scenario_fingerprint"] = ck.scenario_fp;

@@ -47,8 +47,8 @@ nlohmann::json ReportToJson(const Candidate& c, const tuning::ObjectiveSpec& spe
   nlohmann::json j = {
       {"label", c.label},
       {"gains", c.source},
-      {"controller", GainsToJson(GainsOf(c.controller))},
-      {"controller_type", ToString(c.controller.type)},
+      {"controller", GainsToJson(c.controller)},
+      {"controller_type", c.controller.type},
       {"members", r.members},
       {"failures", r.failures},
       {"failure_reasons", r.failure_reasons},
@@ -191,7 +191,7 @@ Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) 
     c.source = "the scenario's own gains";
   } else {
     c.source = parts[0];
-    ApplyGains(ReadGains(parts[0]), s.controller);
+    ReadGainsFile(parts[0]).ApplyTo(s.controller);
   }
   Provenance prov;
   for (std::size_t k = 1; k < parts.size(); ++k) {

@@ -6,90 +6,92 @@
 #include "cli/file_io.h"
 
 namespace asmc::app {
+namespace {
 
-GainSet GainsOf(const ControllerConfig& c) {
-  GainSet g;
-  g.lambda = c.lambda;
-  g.gamma = c.gamma;
-  g.epsilon = c.epsilon;
-  g.k_min = c.k_min;
-  g.k_max = c.k_max;
-  g.k_init = c.k_init;
-  g.switching = c.switching;
-  g.width = c.width;
-  return g;
+/// The parameters of the law `type` names, as (name, values) pairs.
+template <typename F>
+void ForLawParameters(const std::string& type, F&& f) {
+  Laws::ForEach([&](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    bool named = false;
+    for (const char* n : L::kNames) named = named || type == n;
+    if (named)
+      for (const auto& p : L::kParameters) f(p.name);
+  });
 }
 
-void ApplyGains(const GainSet& g, ControllerConfig& c) {
-  c.lambda = g.lambda;
-  c.gamma = g.gamma;
-  c.epsilon = g.epsilon;
-  c.k_min = g.k_min;
-  c.k_max = g.k_max;
-  c.k_init = g.k_init;
-  c.switching = g.switching;
-  c.width = g.width;
+}  // namespace
+
+std::vector<std::string> GainKeys(const std::string& type) {
+  std::vector<std::string> keys = {"lambda"};
+  ForLawParameters(type, [&](const char* name) { keys.push_back(name); });
+  keys.push_back("switching");
+  keys.push_back("width");
+  return keys;
 }
 
-nlohmann::json GainsToJson(const GainSet& g) {
+nlohmann::json GainsToJson(const ControllerConfig& c) {
   nlohmann::json j;
-  j["lambda"] = g.lambda;
-  j["gamma"] = g.gamma;
-  j["epsilon"] = g.epsilon;
-  j["k_min"] = g.k_min;
-  j["k_max"] = g.k_max;
-  j["k_init"] = g.k_init;
-  j["switching"] = ToString(g.switching);
-  j["width"] = g.width;
+  j["controller_type"] = c.type;
+  j["lambda"] = c.lambda;
+  ForLawParameters(c.type, [&](const char* name) {
+    std::array<double, 2> v{};
+    for (int i = 0; i < 2; ++i) ControllerParameter(c, name, i, &v[static_cast<std::size_t>(i)]);
+    j[name] = v;
+  });
+  j["switching"] = ToString(c.switching);
+  j["width"] = c.width;
   return j;
 }
 
-GainSet GainsFromJson(const nlohmann::json& j, const std::string& source) {
+void ApplyGainsJson(const nlohmann::json& j, const std::string& source, ControllerConfig& c) {
   if (!j.is_object()) throw MakeInputError(source, "a gain set must be a JSON object");
-  for (const char* key : kGainKeys)
+  ControllerConfig g = c;
+  if (j.contains("controller_type")) {
+    if (!j["controller_type"].is_string() || !IsLawName(j["controller_type"].get<std::string>()))
+      throw MakeInputError(source, "controller_type: must be one of " + LawNameList());
+    g.type = j["controller_type"].get<std::string>();
+  } else {
+    g.type = "asmc";  // gain files written before other laws existed
+  }
+  const std::vector<std::string> keys = GainKeys(g.type);
+  std::string listed;
+  for (const auto& k : keys) listed += (listed.empty() ? "" : ", ") + k;
+  for (const std::string& key : keys)
     if (!j.contains(key))
-      throw MakeInputError(
-          source,
-          std::string(key) +
-              ": missing (a gain set needs lambda, gamma, epsilon, k_min, k_max, k_init, switching, width)");
-  auto pair = [&](const char* key) {
+      throw MakeInputError(source, key + ": missing (a " + g.type + " gain set needs " + listed + ")");
+  for (const std::string& key : keys) {
+    if (key == "switching" || key == "width") continue;
     const auto& v = j.at(key);
     if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
-      throw MakeInputError(source, std::string(key) + ": must be an array of 2 numbers");
-    std::array<double, 2> out{v[0].get<double>(), v[1].get<double>()};
-    if (!std::isfinite(out[0]) || !std::isfinite(out[1]))
-      throw MakeInputError(source, std::string(key) + ": must be finite numbers");
-    return out;
-  };
-  GainSet g;
-  g.lambda = pair("lambda");
-  g.gamma = pair("gamma");
-  g.epsilon = pair("epsilon");
-  g.k_min = pair("k_min");
-  g.k_max = pair("k_max");
-  g.k_init = pair("k_init");
+      throw MakeInputError(source, key + ": must be an array of 2 numbers");
+    for (int i = 0; i < 2; ++i) {
+      const double x = v[static_cast<std::size_t>(i)].get<double>();
+      if (!std::isfinite(x)) throw MakeInputError(source, key + ": must be finite numbers");
+      SetControllerParameter(g, key, i, x);
+    }
+  }
   const auto& sw = j.at("switching");
   if (!sw.is_string() || !ParseSwitching(sw.get<std::string>(), &g.switching))
     throw MakeInputError(source, "switching: must be one of \"sign\", \"sat\", \"tanh\"");
   const auto& w = j.at("width");
-  if (!w.is_number() || !std::isfinite(w.get<double>()))
-    throw MakeInputError(source, "width: must be a finite number");
+  if (!w.is_number() || !std::isfinite(w.get<double>())) throw MakeInputError(source, "width: must be a finite number");
   g.width = w.get<double>();
-  ControllerConfig probe;
-  ApplyGains(g, probe);
-  if (std::string msg = probe.Validate(); !msg.empty()) throw MakeInputError(source, msg);
-  return g;
+  if (std::string msg = g.Validate(); !msg.empty()) throw MakeInputError(source, msg);
+  c = g;
 }
 
 GainsFile ReadGainsFile(const std::string& path) {
   const std::string text = ReadTextFile(path, "gain file");
   GainsFile f;
+  f.path = path;
   try {
     f.document = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw MakeInputError(path, std::string("JSON syntax error: ") + e.what());
   }
-  f.gains = GainsFromJson(f.document, path);
+  ControllerConfig probe;
+  f.ApplyTo(probe);
   if (f.HasConditions()) {
     const auto& c = f.conditions();
     if (!c.is_object() || c.value("format", "") != kConditionsFormat || !c.contains("scenario") ||
@@ -105,7 +107,5 @@ const nlohmann::json& GainsFile::conditions() const {
   const auto it = document.find("conditions");
   return it == document.end() ? none : *it;
 }
-
-GainSet ReadGains(const std::string& path) { return ReadGainsFile(path).gains; }
 
 }  // namespace asmc::app

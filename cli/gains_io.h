@@ -1,43 +1,41 @@
 #pragma once
-/// The gain-set JSON that `asmc tune` writes and `asmc simulate --gains`
-/// reads: keys lambda, gamma, epsilon, k_min, k_max, k_init (each a
-/// 2-element array), switching (string) and width (number). Other keys are
-/// allowed and ignored when reading.
+/// The gain-set JSON that `asmc tune` writes and `asmc simulate --gains`,
+/// `validate` and `stress` read: `controller_type` (the law; "asmc" when
+/// absent), `lambda` (2 numbers), `switching`, `width`, and every
+/// parameter the law declares (for the ASMC gamma, epsilon, k_min, k_max,
+/// k_init, each 2 numbers). Beside them asmc tune records its evidence and,
+/// under "conditions", the problem it was tuned on.
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "core/controller.h"
 
 namespace asmc::app {
 
-/// The keys a gain file must have (also the controller keys it sets).
-inline constexpr const char* kGainKeys[] = {"lambda", "gamma",  "epsilon",   "k_min",
-                                            "k_max",  "k_init", "switching", "width"};
+/// The keys a gain set of this law holds (also the controller keys it sets).
+std::vector<std::string> GainKeys(const std::string& type);
 
-struct GainSet {
-  std::array<double, 2> lambda{}, gamma{}, epsilon{}, k_min{}, k_max{}, k_init{};
-  Switching switching = Switching::kSign;
-  double width = 0.05;
-};
-
-GainSet GainsOf(const ControllerConfig& config);
-void ApplyGains(const GainSet& gains, ControllerConfig& config);
-nlohmann::json GainsToJson(const GainSet& gains);
-/// Parses the JSON object; `source` names the file in errors.
-GainSet GainsFromJson(const nlohmann::json& j, const std::string& source);
-/// Reads and checks a gain file; throws InputError naming the file and key.
-GainSet ReadGains(const std::string& path);
+/// The gain set of a controller.
+nlohmann::json GainsToJson(const ControllerConfig& config);
+/// Sets the law, its parameters, lambda, switching and width of a gain-set
+/// object on `config` (the rest, such as friction compensation, stays);
+/// `source` names the file in errors. Throws InputError naming the key.
+void ApplyGainsJson(const nlohmann::json& j, const std::string& source, ControllerConfig& config);
 
 /// A gain file with everything asmc tune wrote beside the gains.
 struct GainsFile {
-  GainSet gains;
+  std::string path;
   nlohmann::json document;  ///< the whole file
+  /// Sets its gains on a controller.
+  void ApplyTo(ControllerConfig& config) const { ApplyGainsJson(document, path, config); }
   /// The recorded tuning problem ("conditions"), null for files written
   /// before conditions were recorded.
   const nlohmann::json& conditions() const;
   bool HasConditions() const { return !conditions().is_null(); }
 };
+/// Reads and checks a gain file; throws InputError naming the file and key.
 GainsFile ReadGainsFile(const std::string& path);
 
 /// The format tag of recorded conditions.

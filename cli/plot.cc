@@ -87,6 +87,18 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
   }
 }
 
+GainBounds GainBounds::Of(const ControllerConfig& controller) {
+  GainBounds b;
+  VisitLaw(controller.Active(), [&b](const auto& law) {
+    b.show = law.Adapts();
+    for (int i = 0; i < 2; ++i) {
+      b.k_min[i] = law.GainFloor(i);
+      b.k_max[i] = law.GainCeiling(i);
+    }
+  });
+  return b;
+}
+
 void PlotRun(const std::vector<LogRow>& log, const std::string& dir, const std::string& title,
              const GainBounds& bounds) {
   std::ostringstream data;

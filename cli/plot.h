@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/controller.h"
 #include "core/simulator.h"
 
 namespace asmc::app {
@@ -34,10 +35,12 @@ class TempDataFile {
   std::string path_;
 };
 
-/// Gain bounds to draw on the gain figure (none for fixed-gain SMC).
+/// Gain bounds to draw on the gain figure (none for a law whose gain does
+/// not adapt).
 struct GainBounds {
   bool show = false;
   double k_min[2] = {0, 0}, k_max[2] = {0, 0};
+  static GainBounds Of(const ControllerConfig& controller);
 };
 
 /// The run figures: trajectory.png (Pc and P0 against the reference),

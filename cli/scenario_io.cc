@@ -133,17 +133,24 @@ Schema BuildSchema() {
   AddPlatform(s, "plant", &Scenario::plant);
   AddPlatform(s, "nominal", &Scenario::nominal);
 
-  AddChoice(
-      s, "controller.type", "asmc, asmc-projected, smc", [](auto& sc) -> auto& { return sc.controller.type; },
-      [](const std::string& t, ControllerType* out) { return ParseControllerType(t, out); },
-      [](ControllerType t) { return ToString(t); });
+  s.Add(
+      "controller.type",
+      [](Scenario& sc, const YAML::Node& n) {
+        const std::string t = ToText(n);
+        if (!IsLawName(t)) throw ValueError("must be one of " + LawNameList() + " " + Got(n));
+        sc.controller.type = t;
+      },
+      [](const Scenario& sc) { return nlohmann::json(sc.controller.type); });
   AddPair(s, "controller.lambda", [](auto& sc) -> auto& { return sc.controller.lambda; });
-  AddPair(s, "controller.gamma", [](auto& sc) -> auto& { return sc.controller.gamma; });
-  AddPair(s, "controller.epsilon", [](auto& sc) -> auto& { return sc.controller.epsilon; });
-  AddPair(s, "controller.k_init", [](auto& sc) -> auto& { return sc.controller.k_init; });
-  AddPair(s, "controller.k_min", [](auto& sc) -> auto& { return sc.controller.k_min; });
-  AddPair(s, "controller.k_max", [](auto& sc) -> auto& { return sc.controller.k_max; });
-  AddPair(s, "controller.k", [](auto& sc) -> auto& { return sc.controller.k; });
+  // Every law's parameters, from its declarations (core/law.h).
+  Laws::ForEach([&s](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    for (const auto& p : L::kParameters) {
+      const auto member = p.value;
+      AddPair(s, std::string("controller.") + p.name,
+              [member](auto& sc) -> auto& { return sc.controller.template law<L>().*member; });
+    }
+  });
   AddChoice(
       s, "controller.switching", "sign, sat, tanh", [](auto& sc) -> auto& { return sc.controller.switching; },
       [](const std::string& t, Switching* out) { return ParseSwitching(t, out); },
@@ -483,12 +490,10 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
   for (const ScenarioLayer& layer : request.layers)
     schema.ApplyDocument(sc, layer.document, layer.source, loaded.provenance, layer.shown);
   if (!request.gains_file.empty()) {
-    ApplyGains(gains.gains, sc.controller);
-    if (gains.document.contains("controller_type") && gains.document["controller_type"].is_string() &&
-        !ParseControllerType(gains.document["controller_type"].get<std::string>(), &sc.controller.type))
-      throw MakeInputError(request.gains_file, "controller_type: must be one of asmc, asmc-projected, smc");
-    for (const char* key : kGainKeys)
-      loaded.provenance[std::string("controller.") + key] = request.gains_file;
+    gains.ApplyTo(sc.controller);
+    loaded.provenance["controller.type"] = request.gains_file;
+    for (const std::string& key : GainKeys(sc.controller.type))
+      loaded.provenance["controller." + key] = request.gains_file;
   }
   const nlohmann::json before = loaded.recorded.is_null() ? nlohmann::json() : ScenarioDocument(sc);
   for (const auto& set : request.sets) schema.ApplyOverride(sc, set, "--set", loaded.provenance);

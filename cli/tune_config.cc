@@ -27,14 +27,15 @@ Bound ToBound(const YAML::Node& n, bool* from_scenario) {
       Got(n));
 }
 
-void AddVariable(Schema& s, const std::string& name, std::array<Bound, 2> tuning::TuningSpace::*member) {
-  auto set = [member, name](TuneConfig& c, const YAML::Node& n, int ch) {
+/// The variable of a parameter by name: NAME (both channels), NAME1, NAME2.
+void AddVariable(Schema& s, const std::string& name, bool per_channel) {
+  auto set = [name, per_channel](TuneConfig& c, const YAML::Node& n, int ch) {
     bool from_scenario = false;
     const Bound b = ToBound(n, &from_scenario);
+    c.options.space.Set(name, ch, b);  // the other channel keeps its own
     for (int i = 0; i < 2; ++i) {
       if (ch >= 0 && i != ch) continue;
-      (c.options.space.*member)[i] = b;
-      const std::string key = name + std::to_string(i + 1);
+      const std::string key = per_channel ? name + std::to_string(i + 1) : name;
       if (from_scenario)
         c.fixed_from_scenario.insert(key);
       else
@@ -42,8 +43,15 @@ void AddVariable(Schema& s, const std::string& name, std::array<Bound, 2> tuning
     }
   };
   s.Add("variables." + name, [set](TuneConfig& c, const YAML::Node& n) { set(c, n, -1); });
+  if (!per_channel) return;
   s.Add("variables." + name + "1", [set](TuneConfig& c, const YAML::Node& n) { set(c, n, 0); });
   s.Add("variables." + name + "2", [set](TuneConfig& c, const YAML::Node& n) { set(c, n, 1); });
+  s.Add("variables.shared_" + name, [name](TuneConfig& c, const YAML::Node& n) {
+    if (ToBool(n))
+      c.options.space.shared.insert(name);
+    else
+      c.options.space.shared.erase(name);
+  });
 }
 
 double ToLimit(const YAML::Node& n) {
@@ -55,22 +63,13 @@ double ToLimit(const YAML::Node& n) {
 
 Schema BuildSchema() {
   Schema s;
-  AddVariable(s, "lambda", &tuning::TuningSpace::lambda);
-  AddVariable(s, "gamma", &tuning::TuningSpace::gamma);
-  AddVariable(s, "epsilon", &tuning::TuningSpace::epsilon);
-  AddVariable(s, "k_min", &tuning::TuningSpace::k_min);
-  AddVariable(s, "k_max", &tuning::TuningSpace::k_max);
-  AddVariable(s, "k_init", &tuning::TuningSpace::k_init);
-  s.Add("variables.width", [](TuneConfig& c, const YAML::Node& n) {
-    bool from_scenario = false;
-    c.options.space.width = ToBound(n, &from_scenario);
-    if (from_scenario)
-      c.fixed_from_scenario.insert("width");
-    else
-      c.fixed_from_scenario.erase("width");
+  // Every parameter of the surface and of every law, from the declarations.
+  AddVariable(s, "lambda", true);
+  AddVariable(s, "width", false);
+  Laws::ForEach([&s](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    for (const auto& p : L::kParameters) AddVariable(s, p.name, true);
   });
-  s.Add("variables.shared_epsilon",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.space.shared_epsilon = ToBool(n); });
   s.Add("variables.gain_gap",
         [](TuneConfig& c, const YAML::Node& n) { c.options.space.gain_gap = ToFiniteNumber(n); });
   s.Add("switching", [](TuneConfig& c, const YAML::Node& n) {
@@ -78,9 +77,8 @@ Schema BuildSchema() {
       throw ValueError("must be one of sign, sat, tanh " + Got(n));
   });
   s.Add("controller_type", [](TuneConfig& c, const YAML::Node& n) {
-    ControllerType t;
-    if (!ParseControllerType(ToText(n), &t) || t == ControllerType::kSmc)
-      throw ValueError("must be asmc or asmc-projected " + Got(n));
+    const std::string t = ToText(n);
+    if (!IsLawName(t)) throw ValueError("must be one of " + LawNameList() + " " + Got(n));
     c.options.space.type = t;
   });
   s.Add("objective.aggregate", [](TuneConfig& c, const YAML::Node& n) {
@@ -202,24 +200,20 @@ void ApplyTuneConfigFile(const std::string& path, TuneConfig& config, Provenance
   TuneConfigSchema().ApplyDocument(config, root, path, provenance);
 }
 
-void ResolveFixedFromScenario(TuneConfig& config, const ControllerConfig& sc) {
+void ResolveFixedFromScenario(TuneConfig& config, const ControllerConfig& scenario_controller) {
   auto& sp = config.options.space;
+  // The scenario's values of the law being tuned.
+  ControllerConfig sc = scenario_controller;
+  sc.type = sp.type;
   for (const std::string& key : config.fixed_from_scenario) {
-    if (key == "width") {
-      sp.width = Bound::Fixed(sc.width);
-      continue;
+    const bool channel = !key.empty() && (key.back() == '1' || key.back() == '2') && key != "width";
+    const std::string name = channel ? key.substr(0, key.size() - 1) : key;
+    const int ch = channel ? key.back() - '1' : -1;
+    for (int i = 0; i < 2; ++i) {
+      if (ch >= 0 && i != ch) continue;
+      double v = 0.0;
+      if (ControllerParameter(sc, name, i, &v)) sp.Set(name, i, Bound::Fixed(v));
     }
-    const int ch = key.back() - '1';
-    const std::string base = key.substr(0, key.size() - 1);
-    double v = 0.0;
-    std::array<Bound, 2>* target = nullptr;
-    if (base == "lambda") v = sc.lambda[ch], target = &sp.lambda;
-    if (base == "gamma") v = sc.gamma[ch], target = &sp.gamma;
-    if (base == "epsilon") v = sc.epsilon[ch], target = &sp.epsilon;
-    if (base == "k_min") v = sc.k_min[ch], target = &sp.k_min;
-    if (base == "k_max") v = sc.k_max[ch], target = &sp.k_max;
-    if (base == "k_init") v = sc.k_init[ch], target = &sp.k_init;
-    if (target) (*target)[ch] = Bound::Fixed(v);
   }
 }
 
@@ -242,74 +236,6 @@ nlohmann::json EnsembleToJson(const EnsembleSpec& e) {
           {"I_yy", range(e.box.I_yy)},
           {"F_v", range(e.box.F_v)},
           {"F_s", range(e.box.F_s)}};
-}
-
-namespace {
-
-nlohmann::json PlatformToJson(const PlatformParams& p) {
-  return {{"r", p.r},
-          {"b", p.b},
-          {"d", p.d},
-          {"m_c", p.m_c},
-          {"m_w", p.m_w},
-          {"I_zzc", p.I_zzc},
-          {"I_zzw", p.I_zzw},
-          {"I_yy", p.I_yy},
-          {"a", p.a},
-          {"F_v", p.F_v},
-          {"F_s", p.F_s},
-          {"tau_offset", p.tau_offset},
-          {"coulomb_width", p.coulomb_width},
-          {"base_inertia", p.has_base_inertia ? nlohmann::json{p.base_h11, p.base_h12, p.base_mca}
-                                              : nlohmann::json(nullptr)}};
-}
-
-}  // namespace
-
-nlohmann::json ScenarioToJson(const Scenario& s) {
-  nlohmann::json j;
-  j["name"] = s.name;
-  j["plant"] = PlatformToJson(s.plant);
-  j["nominal"] = PlatformToJson(s.nominal);
-  const auto& c = s.controller;
-  j["controller"] = {{"type", ToString(c.type)},
-                     {"lambda", c.lambda},
-                     {"gamma", c.gamma},
-                     {"epsilon", c.epsilon},
-                     {"k_init", c.k_init},
-                     {"k_min", c.k_min},
-                     {"k_max", c.k_max},
-                     {"k", c.k},
-                     {"switching", ToString(c.switching)},
-                     {"width", c.width},
-                     {"friction_compensation", c.friction_compensation}};
-  const auto& t = s.trajectory;
-  j["trajectory"] = {{"type", ToString(t.type)},         {"amplitude", t.shape.amplitude},
-                     {"period", t.shape.period},         {"center", {t.shape.center[0], t.shape.center[1]}},
-                     {"start_time", t.shape.start_time}, {"waypoints", {t.t, t.x, t.y}}};
-  const auto& sim = s.simulation;
-  j["simulation"] = {{"duration", sim.duration},
-                     {"control_period", sim.control_period},
-                     {"substeps", sim.substeps},
-                     {"torque_limit", std::isfinite(sim.torque_limit) ? nlohmann::json(sim.torque_limit)
-                                                                      : nlohmann::json("none")},
-                     {"delay", sim.delay},
-                     {"divergence_bound", sim.divergence_bound},
-                     {"speed_bound", sim.speed_bound},
-                     {"noise",
-                      {{"seed", sim.noise.seed},
-                       {"position", sim.noise.position},
-                       {"heading", sim.noise.heading},
-                       {"wheel_angle", sim.noise.wheel_angle},
-                       {"wheel_speed", sim.noise.wheel_speed}}}};
-  j["initial"] = {{"x", s.initial.x},
-                  {"y", s.initial.y},
-                  {"phi", s.initial.phi},
-                  {"omega", {s.initial.omega[0], s.initial.omega[1]}}};
-  j["metrics"] = {{"convergence_tolerance", s.metrics.convergence_tolerance},
-                  {"reaching_tolerance", s.metrics.reaching_tolerance}};
-  j["ensemble"] = EnsembleToJson(s.ensemble);
-  return j;
 }
 
 nlohmann::json CriteriaToJson(const tuning::FailureCriteria& c) {
@@ -396,18 +322,20 @@ nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& o) {
   auto bound = [](const Bound& b) {
     return b.fixed ? nlohmann::json{{"fixed", b.value}} : nlohmann::json{{"range", {b.lo, b.hi}}};
   };
-  auto pair = [&](const std::array<Bound, 2>& b) {
-    return nlohmann::json::array({bound(b[0]), bound(b[1])});
-  };
   const auto& sp = o.space;
+  nlohmann::json vars = nlohmann::json::object();
+  for (const auto& p : tuning::SpaceParameters(sp.type, sp.switching)) {
+    if (p.per_channel)
+      vars[p.name] = nlohmann::json::array({bound(sp.At(p.name, 0)), bound(sp.At(p.name, 1))});
+    else
+      vars[p.name] = bound(sp.At(p.name, 0));
+  }
   nlohmann::json j;
-  j["variables"] = {{"lambda", pair(sp.lambda)},   {"gamma", pair(sp.gamma)},
-                    {"epsilon", pair(sp.epsilon)}, {"k_min", pair(sp.k_min)},
-                    {"k_max", pair(sp.k_max)},     {"k_init", pair(sp.k_init)},
-                    {"width", bound(sp.width)},    {"shared_epsilon", sp.shared_epsilon},
-                    {"gain_gap", sp.gain_gap}};
+  j["variables"] = vars;
+  j["variables_shared"] = sp.shared;
+  j["gain_gap"] = sp.gain_gap;
   j["switching"] = ToString(sp.switching);
-  j["controller_type"] = ToString(sp.type);
+  j["controller_type"] = sp.type;
   j["objective"] = {{"spec", o.objective.Text()},
                     {"divergence_penalty", o.objective.divergence_penalty},
                     {"limits", o.objective.LimitTexts()},

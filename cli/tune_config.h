@@ -31,8 +31,7 @@ void ApplyTuneConfigFile(const std::string& path, TuneConfig& config, Provenance
 /// Resolves "scenario" fixed values from the scenario's controller.
 void ResolveFixedFromScenario(TuneConfig& config, const ControllerConfig& scenario_controller);
 
-/// Canonical JSON of a scenario / a tuning job, for reports and fingerprints.
-nlohmann::json ScenarioToJson(const Scenario& scenario);
+/// Canonical JSON of an ensemble / a tuning job, for reports and fingerprints.
 nlohmann::json EnsembleToJson(const EnsembleSpec& spec);
 nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& options);
 /// The objective a gain file was tuned with, unless `flag` (--objective) gives one.

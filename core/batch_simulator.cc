@@ -1,6 +1,8 @@
 #include "core/batch_simulator.h"
 
 #include <algorithm>
+#include <cstring>
+#include <type_traits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -39,24 +41,36 @@ struct LaneJob {
   LoopTiming<double> timing;
 };
 
-/// The lanes' loop. Compiled for AVX2 and for the x86-64 baseline; the
-/// loader picks the one the CPU runs (the results are the same: no FMA).
-/// `flatten` inlines the step into each clone, so it is vectorised for that
-/// clone's instruction set.
-__attribute__((target_clones("avx2", "default"), flatten)) void RunLanes(const LoopConfig& config,
-                                                                         const Trajectory& trajectory,
-                                                                         const LaneJob* jobs, int count,
-                                                                         bool no_coriolis, double coulomb_width,
-                                                                         RunMetrics* results) {
+/// Copies a law state of one run into lane l of a lane state. Law states
+/// hold only values (core/law.h), so the lane state is an array of lanes.
+template <typename LaneState, typename OneState>
+void SetLaneState(LaneState& lanes, int l, const OneState& one) {
+  if constexpr (!std::is_empty_v<OneState>) {
+    constexpr std::size_t n = sizeof(OneState) / sizeof(double);
+    static_assert(sizeof(LaneState) == n * sizeof(V) && sizeof(OneState) == n * sizeof(double),
+                  "a law state must hold only values");
+    V lane_values[n];
+    double values[n];
+    std::memcpy(lane_values, &lanes, sizeof lanes);
+    std::memcpy(values, &one, sizeof one);
+    for (std::size_t k = 0; k < n; ++k) lane_values[k].Set(l, values[k]);
+    std::memcpy(&lanes, lane_values, sizeof lanes);
+  }
+}
+
+/// The lanes' loop for one law.
+template <typename Law>
+inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory& trajectory, const LaneJob* jobs,
+                     int count, bool no_coriolis, double coulomb_width, RunMetrics* results) {
   WheelModel<V> plant{};
   plant.no_coriolis = no_coriolis;
   plant.coulomb_width = coulomb_width;
   LoopTiming<V> timing;
   U seeds(0ULL);
-  LoopState<V> st;
-  ResetLoop(config, st);
-  LoopState<double> fresh;
-  ResetLoop(config, fresh);
+  LoopState<V, Law> st;
+  ResetLoop(config, law, st);
+  LoopState<double, Law> fresh;
+  ResetLoop(config, law, fresh);
   int member[kBatchLanes];
   int next = 0;
   M busy;
@@ -79,10 +93,8 @@ __attribute__((target_clones("avx2", "default"), flatten)) void RunLanes(const L
     timing.clock.ts.Set(l, job.timing.clock.ts);
     timing.clock.tail_start.Set(l, job.timing.clock.tail_start);
     for (int j = 0; j < kStateSize; ++j) st.x[j].Set(l, fresh.x[j]);
-    for (int i = 0; i < 2; ++i) {
-      st.mu[i].Set(l, fresh.mu[i]);
-      st.pending[i].Set(l, fresh.pending[i]);
-    }
+    SetLaneState(st.law, l, fresh.law);
+    for (int i = 0; i < 2; ++i) st.pending[i].Set(l, fresh.pending[i]);
     st.n.Set(l, 0.0);
     ForEachMetricField(st.metrics, fresh.metrics, [l](V& lanes, const double& v) { lanes.Set(l, v); });
   };
@@ -119,7 +131,7 @@ __attribute__((target_clones("avx2", "default"), flatten)) void RunLanes(const L
         }
       }
     }
-    const StepOutcome<V> out = ClosedLoopStep(config, plant, timing, seeds, ref, t, busy, st);
+    const StepOutcome<V> out = ClosedLoopStep(config, law, plant, timing, seeds, ref, t, busy, st);
     const M stopped = out.bad_output || out.beyond || out.bad_state;
     const M done = busy && (stopped || st.n >= timing.steps);
     if (AnyLane(done)) {
@@ -137,13 +149,26 @@ __attribute__((target_clones("avx2", "default"), flatten)) void RunLanes(const L
         ForEachMetricField(one, st.metrics, [l](double& v, const V& lanes) { v = lanes[l]; });
         results[job.index] = FinishMetrics(config.metrics, job.timing.clock, one,
                                            static_cast<long>(job.timing.steps), diverged, reason, error);
-        results[job.index].layer_slope = LayerSlope(config.model, config.law, job.plant, job.timing.ts);
+        results[job.index].layer_slope = LayerSlope(config.model, law, job.plant, job.timing.ts);
         load(l);
       }
     }
     // Idle lanes stay at the start so they carry no NaN along.
     for (int j = 0; j < kStateSize; ++j) st.x[j] = Select(busy, st.x[j], V(fresh.x[j]));
   }
+}
+
+/// The lanes' loop of the law a run uses, chosen once, outside the loop.
+/// Compiled for AVX2 and for the x86-64 baseline; the loader picks the one
+/// the CPU runs (the results are the same: no FMA). `flatten` inlines the
+/// step into each clone, so it is vectorised for that clone's instruction
+/// set.
+__attribute__((target_clones("avx2", "default"), flatten)) void RunLanes(
+    const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs, int count,
+    bool no_coriolis, double coulomb_width, RunMetrics* results) {
+  VisitLaw(law, [&](const auto& l) {
+    LaneLoop(config, l, trajectory, jobs, count, no_coriolis, coulomb_width, results);
+  });
 }
 
 }  // namespace
@@ -187,9 +212,10 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
   // Longest runs first, so the lanes finish together.
   std::stable_sort(jobs.begin(), jobs.end(),
                    [](const LaneJob& a, const LaneJob& b) { return a.timing.steps > b.timing.steps; });
-  const LoopConfig config = LoopConfig::Make(SlidingModeModel::Make(controller, nominal), controller, options,
-                                             metrics, initial);
-  RunLanes(config, trajectory, jobs.data(), count, no_coriolis, plants[0]->coulomb_width, results);
+  const LawVariant law = controller.Active();
+  const LoopConfig config =
+      LoopConfig::Make(SlidingModeModel::Make(controller, nominal), law, options, metrics, initial);
+  RunLanes(config, law, trajectory, jobs.data(), count, no_coriolis, plants[0]->coulomb_width, results);
 }
 
 }  // namespace asmc

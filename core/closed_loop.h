@@ -23,13 +23,10 @@ namespace asmc {
 template <typename V>
 using MaskOf = decltype(V() < V());
 
-/// What every lane of a run shares: the law, the loop's options and the
-/// metric setup.
+/// What every lane of a run shares: the surface, the loop's options and
+/// the metric setup (the law itself is a type of the loop).
 struct LoopConfig {
   SlidingModeModel model;
-  ControllerConfig law;
-  bool adaptive = true;   ///< the gains adapt (ASMC, projected or not)
-  bool projected = false;
   NoiseTable noise;
   bool delay = false;
   double torque_limit = 0.0;
@@ -38,7 +35,7 @@ struct LoopConfig {
   MetricsSetup metrics;
   InitialState initial;
 
-  static LoopConfig Make(const SlidingModeModel& model, const ControllerConfig& law, const SimOptions& options,
+  static LoopConfig Make(const SlidingModeModel& model, const LawVariant& law, const SimOptions& options,
                          const MetricsOptions& metrics, const InitialState& initial);
 };
 
@@ -65,28 +62,23 @@ inline LoopTiming<double> MakeTiming(double control_period, double duration, int
 }
 
 /// What a run carries from one control period to the next.
-template <typename V>
+template <typename V, typename Law>
 struct LoopState {
   V x[kStateSize];
-  V mu[2];       ///< adaptation variable (eq. 36) [m/s^2]
+  typename Law::template State<V> law;
   V pending[2];  ///< torque computed one sample earlier (delay) [N m]
   V n{0.0};      ///< control steps taken
   MetricsState<V> metrics;
 };
 
 /// The state a run starts from.
-template <typename V>
-inline void ResetLoop(const LoopConfig& c, LoopState<V>& st) {
+template <typename V, typename Law>
+inline void ResetLoop(const LoopConfig& c, const Law& law, LoopState<V, Law>& st) {
   const double start[kStateSize] = {c.initial.x, c.initial.y,        c.initial.phi,     0.0,
                                     0.0,         c.initial.omega[0], c.initial.omega[1]};
   for (int j = 0; j < kStateSize; ++j) st.x[j] = V(start[j]);
-  for (int i = 0; i < 2; ++i) {
-    const double mu0 = c.adaptive ? (c.projected ? Clamp(c.law.k_init[i], c.law.k_min[i], c.law.k_max[i])
-                                                 : c.law.k_init[i])
-                                  : c.law.k[i];
-    st.mu[i] = V(mu0);
-    st.pending[i] = V(0.0);
-  }
+  law.Reset(st.law);
+  for (int i = 0; i < 2; ++i) st.pending[i] = V(0.0);
   st.n = V(0.0);
   InitMetrics(st.metrics);
 }
@@ -127,21 +119,15 @@ inline bool AnyLane(const M& m) {
 /// limited) while the plant is integrated; metrics score the true state.
 /// Lanes that diverge before the metrics keep their state (the caller stops
 /// them); `trace`, when given, receives what the run log shows.
-template <typename V, typename M>
-inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const WheelModel<V>& plant, const LoopTiming<V>& timing,
-                                     const BitsOf<V>& noise_seed, const ReferenceT<V>& ref, const V& t,
-                                     const M& active, LoopState<V>& st, StepTrace<V>* trace = nullptr) {
+template <typename V, typename M, typename Law>
+inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const WheelModel<V>& plant,
+                                     const LoopTiming<V>& timing, const BitsOf<V>& noise_seed,
+                                     const ReferenceT<V>& ref, const V& t, const M& active, LoopState<V, Law>& st,
+                                     StepTrace<V>* trace = nullptr) {
   V measured[kStateSize];
   MeasureWithNoise(c.noise, noise_seed, st.n, st.x, measured);
   V k[2], tau_cmd[2], e[2], s[2];
-  if (c.adaptive) {
-    ClampedGains(c.law, st.mu, k);
-  } else {
-    k[0] = st.mu[0];
-    k[1] = st.mu[1];
-  }
-  SlidingModeTorque(c.model, measured, ref, k, tau_cmd, e, s);
-  if (c.adaptive) AdaptGains(c.law, c.projected, s, timing.ts, st.mu);
+  LawStep(c.model, law, st.law, measured, ref, timing.ts, tau_cmd, e, s, k);
   V tau[2];
   const V limit(c.torque_limit);
   for (int i = 0; i < 2; ++i) {

@@ -20,18 +20,6 @@ const char* ToString(Switching s) {
   return "?";
 }
 
-const char* ToString(ControllerType t) {
-  switch (t) {
-    case ControllerType::kAsmc:
-      return "asmc";
-    case ControllerType::kAsmcProjected:
-      return "asmc-projected";
-    case ControllerType::kSmc:
-      return "smc";
-  }
-  return "?";
-}
-
 bool ParseSwitching(const std::string& text, Switching* out) {
   for (Switching s : {Switching::kSign, Switching::kSat, Switching::kTanh}) {
     if (text == ToString(s)) {
@@ -42,44 +30,36 @@ bool ParseSwitching(const std::string& text, Switching* out) {
   return false;
 }
 
-bool ParseControllerType(const std::string& text, ControllerType* out) {
-  for (ControllerType t : {ControllerType::kAsmc, ControllerType::kAsmcProjected, ControllerType::kSmc}) {
-    if (text == ToString(t)) {
-      *out = t;
-      return true;
+LawVariant ControllerConfig::Active() const {
+  LawVariant out;
+  bool found = false;
+  Laws::ForEach([&](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    for (std::size_t i = 0; i < L::kNames.size() && !found; ++i) {
+      if (type != L::kNames[i]) continue;
+      L law = std::get<L>(laws);
+      law.SetVariant(static_cast<int>(i));
+      out = law;
+      found = true;
     }
-  }
-  return false;
+  });
+  if (!found) throw std::invalid_argument("type: must be one of " + LawNameList() + " (got '" + type + "')");
+  return out;
 }
 
 std::string ControllerConfig::Validate() const {
   std::ostringstream os;
-  auto bad = [&os](const char* key, int i, const char* allowed, double v) {
-    os << key << "[" << i << "]: " << allowed << " (got " << v << ")";
+  if (!IsLawName(type)) {
+    os << "type: must be one of " << LawNameList() << " (got '" << type << "')";
     return os.str();
-  };
+  }
   for (int i = 0; i < 2; ++i) {
-    if (!(std::isfinite(lambda[i]) && lambda[i] > 0.0))
-      return bad("lambda", i, "must be a finite number > 0", lambda[i]);
-    if (type == ControllerType::kSmc) {
-      if (!(std::isfinite(k[i]) && k[i] >= 0.0)) return bad("k", i, "must be a finite number >= 0", k[i]);
-      continue;
-    }
-    if (!(std::isfinite(gamma[i]) && gamma[i] >= 0.0))
-      return bad("gamma", i, "must be a finite number >= 0", gamma[i]);
-    if (!(std::isfinite(epsilon[i]) && epsilon[i] > 0.0))
-      return bad("epsilon", i, "must be a finite number > 0", epsilon[i]);
-    if (!(std::isfinite(k_min[i]) && k_min[i] >= 0.0))
-      return bad("k_min", i, "must be a finite number >= 0", k_min[i]);
-    if (!(std::isfinite(k_max[i]) && k_max[i] >= 0.0))
-      return bad("k_max", i, "must be a finite number >= 0", k_max[i]);
-    if (k_min[i] > k_max[i]) {
-      os << "k_min[" << i << "]: must not exceed k_max[" << i << "] (got k_min " << k_min[i] << " > k_max "
-         << k_max[i] << ")";
+    if (!(std::isfinite(lambda[i]) && lambda[i] > 0.0)) {
+      os << "lambda[" << i << "]: must be a finite number > 0 (got " << lambda[i] << ")";
       return os.str();
     }
-    if (!std::isfinite(k_init[i])) return bad("k_init", i, "must be a finite number", k_init[i]);
   }
+  if (std::string m = VisitLaw(Active(), [](const auto& law) { return ValidateLaw(law); }); !m.empty()) return m;
   if (switching != Switching::kSign && !(std::isfinite(width) && width > 0.0)) {
     os << "width: must be a finite number > 0 for switching '" << ToString(switching) << "' (got " << width
        << ")";
@@ -87,69 +67,6 @@ std::string ControllerConfig::Validate() const {
   }
   return {};
 }
-
-namespace {
-
-/// Paper's ASMC (Plestan et al. 2010 gain law, eqs. 35-37); the arithmetic
-/// is that of core/step_math.h.
-class AsmcController final : public Controller {
- public:
-  AsmcController(const ControllerConfig& cfg, const PlatformParams& nominal)
-      : cfg_(cfg),
-        model_(SlidingModeModel::Make(cfg, nominal)),
-        projected_(cfg.type == ControllerType::kAsmcProjected) {}
-
-  void Reset(ControllerState& state) const override {
-    for (int i = 0; i < 2; ++i) {
-      const double v = cfg_.k_init[i];
-      state.mu[i] = projected_ ? Clamp(v, cfg_.k_min[i], cfg_.k_max[i]) : v;
-    }
-  }
-
-  void Step(const double x[kStateSize], const ReferencePoint& ref, double Ts, ControllerState& state,
-            ControlOutput& out) const override {
-    ClampedGains(cfg_, state.mu, out.k);
-    SlidingModeTorque(model_, x, ref, out.k, out.tau, out.e, out.s);
-    AdaptGains(cfg_, projected_, out.s, Ts, state.mu);
-  }
-
-  bool AdaptsGains() const override { return true; }
-  const ControllerConfig& config() const override { return cfg_; }
-  double look_ahead() const override { return model_.d; }
-  const SlidingModeModel& model() const override { return model_; }
-
- private:
-  ControllerConfig cfg_;
-  SlidingModeModel model_;
-  bool projected_;
-};
-
-/// Classic sliding mode control with constant gains.
-class SmcController final : public Controller {
- public:
-  SmcController(const ControllerConfig& cfg, const PlatformParams& nominal)
-      : cfg_(cfg), model_(SlidingModeModel::Make(cfg, nominal)) {}
-  void Reset(ControllerState& state) const override {
-    state.mu[0] = cfg_.k[0];
-    state.mu[1] = cfg_.k[1];
-  }
-  void Step(const double x[kStateSize], const ReferencePoint& ref, double /*Ts*/, ControllerState& /*state*/,
-            ControlOutput& out) const override {
-    out.k[0] = cfg_.k[0];
-    out.k[1] = cfg_.k[1];
-    SlidingModeTorque(model_, x, ref, out.k, out.tau, out.e, out.s);
-  }
-  bool AdaptsGains() const override { return false; }
-  const ControllerConfig& config() const override { return cfg_; }
-  double look_ahead() const override { return model_.d; }
-  const SlidingModeModel& model() const override { return model_; }
-
- private:
-  ControllerConfig cfg_;
-  SlidingModeModel model_;
-};
-
-}  // namespace
 
 SlidingModeModel SlidingModeModel::Make(const ControllerConfig& cfg, const PlatformParams& nominal) {
   SlidingModeModel m;
@@ -166,11 +83,71 @@ SlidingModeModel SlidingModeModel::Make(const ControllerConfig& cfg, const Platf
   return m;
 }
 
-std::unique_ptr<Controller> MakeController(const ControllerConfig& config, const PlatformParams& nominal) {
+Controller::Controller(const ControllerConfig& config, const PlatformParams& nominal) : config_(config) {
   if (std::string msg = config.Validate(); !msg.empty()) throw std::invalid_argument("controller." + msg);
   if (std::string msg = nominal.Validate(); !msg.empty()) throw std::invalid_argument("nominal." + msg);
-  if (config.type == ControllerType::kSmc) return std::make_unique<SmcController>(config, nominal);
-  return std::make_unique<AsmcController>(config, nominal);
+  law_ = config.Active();
+  model_ = SlidingModeModel::Make(config, nominal);
+}
+
+void Controller::Reset(ControllerState& state) const {
+  VisitLaw(law_, [&](const auto& law) {
+    using L = std::remove_cvref_t<decltype(law)>;
+    typename L::template State<double> st;
+    law.Reset(st);
+    state.law = st;
+  });
+}
+
+void Controller::Step(const double x[kStateSize], const ReferencePoint& ref, double Ts, ControllerState& state,
+                      ControlOutput& out) const {
+  VisitLaw(law_, [&](const auto& law) {
+    using L = std::remove_cvref_t<decltype(law)>;
+    auto* st = std::get_if<typename L::template State<double>>(&state.law);
+    if (!st) throw std::logic_error("Controller::Step: the state belongs to another law (call Reset first)");
+    LawStep(model_, law, *st, x, ref, Ts, out.tau, out.e, out.s, out.k);
+  });
+}
+
+bool Controller::AdaptsGains() const {
+  return VisitLaw(law_, [](const auto& law) { return law.Adapts(); });
+}
+
+namespace {
+
+/// Calls f(law, parameter) for the parameter `name` of the config's law.
+template <typename Config, typename F>
+bool WithLawParameter(Config& c, const std::string& name, F&& f) {
+  bool found = false;
+  Laws::ForEach([&](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    bool named = false;
+    for (const char* n : L::kNames) named = named || c.type == n;
+    if (!named || found) return;
+    if (const LawParameter<L>* p = FindParameter<L>(name)) {
+      f(std::get<L>(c.laws), *p);
+      found = true;
+    }
+  });
+  return found;
+}
+
+}  // namespace
+
+bool ControllerParameter(const ControllerConfig& c, const std::string& name, int channel, double* out) {
+  if (name == "lambda") return *out = c.lambda[channel], true;
+  if (name == "width") return *out = c.width, true;
+  return WithLawParameter(c, name, [&](const auto& law, const auto& p) { *out = (law.*p.value)[channel]; });
+}
+
+bool SetControllerParameter(ControllerConfig& c, const std::string& name, int channel, double value) {
+  if (name == "lambda") return c.lambda[channel] = value, true;
+  if (name == "width") return c.width = value, true;
+  return WithLawParameter(c, name, [&](auto& law, const auto& p) { (law.*p.value)[channel] = value; });
+}
+
+std::unique_ptr<Controller> MakeController(const ControllerConfig& config, const PlatformParams& nominal) {
+  return std::make_unique<Controller>(config, nominal);
 }
 
 }  // namespace asmc

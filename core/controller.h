@@ -11,24 +11,17 @@
 
 #include "core/dynamics.h"
 #include "core/lanes.h"
+#include "core/laws.h"
 #include "core/platform.h"
 #include "core/trajectory.h"
 
 namespace asmc {
 
 enum class Switching { kSign, kSat, kTanh };
-enum class ControllerType {
-  kAsmc,           ///< paper's law: mu unbounded, k = clamp(mu) (eqs. 36-37)
-  kAsmcProjected,  ///< mu itself clamped to [K_min, K_max] after each update
-  kSmc,            ///< classic sliding mode control with fixed gains k
-};
 
 const char* ToString(Switching s);
-const char* ToString(ControllerType t);
 /// Parse "sign" | "sat" | "tanh"; returns false on anything else.
 bool ParseSwitching(const std::string& text, Switching* out);
-/// Parse "asmc" | "asmc-projected" | "smc".
-bool ParseControllerType(const std::string& text, ControllerType* out);
 
 /// Switching function sw(s): sign(s), sat(s / width) or tanh(s / width).
 inline double SwitchingFunction(Switching kind, double width, double s) {
@@ -45,18 +38,28 @@ inline double SwitchingFunction(Switching kind, double width, double s) {
   return 0.0;
 }
 
+/// A controller: the sliding surface and feedback linearisation every law
+/// shares, and the parameters of every law (core/laws.h), of which `type`
+/// picks the one that runs.
 struct ControllerConfig {
-  ControllerType type = ControllerType::kAsmc;
-  std::array<double, 2> lambda{1.0, 1.0};     ///< Lambda = diag(lambda) [1/s] (eq. 27)
-  std::array<double, 2> gamma{3.0, 4.0};      ///< adaptation rate [1/m] (eq. 36)
-  std::array<double, 2> epsilon{0.02, 0.02};  ///< adaptation threshold on |s| [m/s] (eq. 36)
-  std::array<double, 2> k_init{15.0, 20.0};   ///< mu(0) [m/s^2]
-  std::array<double, 2> k_min{10.0, 20.0};    ///< K_min [m/s^2] (eq. 37)
-  std::array<double, 2> k_max{20.0, 25.0};    ///< K_max [m/s^2] (eq. 37)
-  std::array<double, 2> k{20.0, 25.0};        ///< fixed gains of the classic SMC [m/s^2]
+  std::string type = "asmc";               ///< a law's name: asmc, asmc-projected, smc, ...
+  std::array<double, 2> lambda{1.0, 1.0};  ///< Lambda = diag(lambda) [1/s] (eq. 27)
   Switching switching = Switching::kSign;
   double width = 0.05;                 ///< boundary-layer width for sat/tanh [m/s]
   bool friction_compensation = false;  ///< add the nominal friction tau_f_hat(omega)
+  LawSet laws;                         ///< every law's parameters
+
+  template <typename L>
+  L& law() {
+    return std::get<L>(laws);
+  }
+  template <typename L>
+  const L& law() const {
+    return std::get<L>(laws);
+  }
+  /// The law `type` names, with its parameters. Throws std::invalid_argument
+  /// for an unknown name.
+  LawVariant Active() const;
 
   /// Empty when valid, else "key: what is allowed (got value)".
   std::string Validate() const;
@@ -75,9 +78,9 @@ struct SlidingModeModel {
   static SlidingModeModel Make(const ControllerConfig& cfg, const PlatformParams& nominal);
 };
 
-/// What the controller keeps between steps.
+/// What a controller keeps between steps: its law's state.
 struct ControllerState {
-  double mu[2] = {0.0, 0.0};  ///< adaptation variable of eq. 36 [m/s^2]
+  Laws::StateVariant<double> law;
 };
 
 /// One step's output. tau is what the controller commands for [t, t+Ts).
@@ -88,22 +91,38 @@ struct ControlOutput {
   double k[2];    ///< switching gain used in this step [m/s^2]
 };
 
+/// A controller built for one nominal model. Immutable; the state lives in
+/// a ControllerState owned by the caller. Step() allocates nothing.
 class Controller {
  public:
-  virtual ~Controller() = default;
-  virtual void Reset(ControllerState& state) const = 0;
+  /// Throws std::invalid_argument on an invalid config or model.
+  Controller(const ControllerConfig& config, const PlatformParams& nominal);
+  void Reset(ControllerState& state) const;
   /// Reads the measured state at t and the reference, writes the torques for
-  /// [t, t+Ts), then advances the gain adaptation by one Euler step of Ts.
-  virtual void Step(const double x[kStateSize], const ReferencePoint& ref, double Ts, ControllerState& state,
-                    ControlOutput& out) const = 0;
+  /// [t, t+Ts), then advances the law's state by one step of Ts.
+  void Step(const double x[kStateSize], const ReferencePoint& ref, double Ts, ControllerState& state,
+            ControlOutput& out) const;
   /// True when the gains adapt between bounds (so time at bounds is meaningful).
-  virtual bool AdaptsGains() const = 0;
-  virtual const ControllerConfig& config() const = 0;
-  /// Look-ahead distance d of the tracked point Pc [m].
-  virtual double look_ahead() const = 0;
+  bool AdaptsGains() const;
+  const ControllerConfig& config() const { return config_; }
+  const LawVariant& law() const { return law_; }
   /// The nominal model and surface the torque is computed with.
-  virtual const SlidingModeModel& model() const = 0;
+  const SlidingModeModel& model() const { return model_; }
+  /// Look-ahead distance d of the tracked point Pc [m].
+  double look_ahead() const { return model_.d; }
+
+ private:
+  ControllerConfig config_;
+  LawVariant law_;
+  SlidingModeModel model_;
 };
+
+/// The value of a parameter of a config's channel by name: the surface's
+/// `lambda` and `width`, or one its law (`type`) declares; false when there
+/// is none.
+bool ControllerParameter(const ControllerConfig& c, const std::string& name, int channel, double* out);
+/// Sets it; false when there is no such parameter.
+bool SetControllerParameter(ControllerConfig& c, const std::string& name, int channel, double value);
 
 /// Builds the controller a config describes, using the nominal model
 /// (geometry, H0, C0 and, with friction_compensation, its F_v and F_s).

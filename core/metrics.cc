@@ -94,17 +94,8 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& cloc
   return m;
 }
 
-double LayerSlope(const SlidingModeModel& model, const ControllerConfig& law, const WheelModel<double>& plant,
-                  double control_period) {
-  if (model.switching == Switching::kSign) return std::numeric_limits<double>::infinity();
-  // H and H0 share their eigenvectors (1, 1) and (1, -1): the eigenvalues of
-  // H^-1 H0 are the ratios of h11 + h12 and of h11 - h12.
-  const WheelModel<double>& h0 = model.nominal;
-  const double rho = std::max((h0.h11 + h0.h12) / (plant.h11 + plant.h12), (h0.h11 - h0.h12) / (plant.h11 - plant.h12));
-  double k_top = 0.0;
-  for (int i = 0; i < 2; ++i)
-    k_top = std::max(k_top, law.type == ControllerType::kSmc ? law.k[i] : law.k_max[i]);
-  return k_top * control_period * rho * model.inv_width;
+double InertiaRatio(const WheelModel<double>& h0, const WheelModel<double>& plant) {
+  return std::max((h0.h11 + h0.h12) / (plant.h11 + plant.h12), (h0.h11 - h0.h12) / (plant.h11 - plant.h12));
 }
 
 MetricsAccumulator::MetricsAccumulator(const MetricsOptions& options, double control_period,

@@ -53,13 +53,10 @@ void Rk4Step(const WheelModel<double>& plant, double x[kStateSize], const double
   Rk4StepT(plant, x, tau, h);
 }
 
-LoopConfig LoopConfig::Make(const SlidingModeModel& model, const ControllerConfig& law, const SimOptions& options,
+LoopConfig LoopConfig::Make(const SlidingModeModel& model, const LawVariant& law, const SimOptions& options,
                             const MetricsOptions& metrics, const InitialState& initial) {
   LoopConfig c;
   c.model = model;
-  c.law = law;
-  c.adaptive = law.type != ControllerType::kSmc;
-  c.projected = law.type == ControllerType::kAsmcProjected;
   c.noise = NoiseTable::Make(options.noise.position, options.noise.heading, options.noise.wheel_angle,
                              options.noise.wheel_speed);
   c.delay = options.delay;
@@ -67,7 +64,10 @@ LoopConfig LoopConfig::Make(const SlidingModeModel& model, const ControllerConfi
   c.substeps = options.substeps;
   c.divergence_bound = options.divergence_bound;
   c.speed_bound = options.speed_bound;
-  c.metrics = MetricsSetup::Make(metrics, c.adaptive, law.k_min.data(), law.k_max.data());
+  VisitLaw(law, [&](const auto& l) {
+    const double floor[2] = {l.GainFloor(0), l.GainFloor(1)}, ceiling[2] = {l.GainCeiling(0), l.GainCeiling(1)};
+    c.metrics = MetricsSetup::Make(metrics, l.Adapts(), floor, ceiling);
+  });
   c.initial = initial;
   return c;
 }
@@ -88,48 +88,49 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
   if (std::string msg = initial.Validate(); !msg.empty()) throw std::invalid_argument("initial." + msg);
 
   const LoopConfig config =
-      LoopConfig::Make(controller.model(), controller.config(), options, metrics_options, initial);
+      LoopConfig::Make(controller.model(), controller.law(), options, metrics_options, initial);
   const LoopTiming<double> timing = MakeTiming(options.control_period, options.duration, options.substeps);
   const long n_steps = static_cast<long>(timing.steps);
-  LoopState<double> st;
-  ResetLoop(config, st);
   if (log) {
     log->clear();
     log->reserve(static_cast<std::size_t>(n_steps));
   }
-
-  bool diverged = false;
-  std::string reason;
-  double divergence_error = options.divergence_bound;
-  StepTrace<double> trace;
-  for (long n = 0; n < n_steps; ++n) {
-    const double t = static_cast<double>(n) * timing.ts;
-    const ReferencePoint ref = trajectory.Eval(t);
-    const StepOutcome<double> out =
-        ClosedLoopStep(config, plant, timing, options.noise.seed, ref, t, true, st, log ? &trace : nullptr);
-    if (out.bad_output || out.beyond) {
-      diverged = true;
-      if (!out.bad_output) divergence_error = out.error;
-      reason = DivergenceReason(out.bad_output, out.beyond, t);
-      break;
-    }
-    if (log) {
-      const auto& m = trace.measured;
-      log->push_back({t, m[0], m[1], m[2], m[3], m[4], m[5], m[6], trace.tau[0], trace.tau[1], ref.p[0], ref.p[1],
-                      trace.e[0], trace.e[1], trace.s[0], trace.s[1], trace.k[0], trace.k[1]});
-    }
-    if (out.bad_state) {
-      diverged = true;
-      reason = DivergenceReason(false, false, t);
-      break;
-    }
-  }
-
   RunResult result;
-  result.metrics = FinishMetrics(config.metrics, timing.clock, st.metrics, n_steps, diverged, reason,
-                                 divergence_error);
-  result.metrics.layer_slope = LayerSlope(config.model, config.law, plant, timing.ts);
-  for (int j = 0; j < kStateSize; ++j) result.final_state[j] = st.x[j];
+  VisitLaw(controller.law(), [&](const auto& law) {
+    using L = std::remove_cvref_t<decltype(law)>;
+    LoopState<double, L> st;
+    ResetLoop(config, law, st);
+    bool diverged = false;
+    std::string reason;
+    double divergence_error = options.divergence_bound;
+    StepTrace<double> trace;
+    for (long n = 0; n < n_steps; ++n) {
+      const double t = static_cast<double>(n) * timing.ts;
+      const ReferencePoint ref = trajectory.Eval(t);
+      const StepOutcome<double> out = ClosedLoopStep(config, law, plant, timing, options.noise.seed, ref, t, true,
+                                                     st, log ? &trace : nullptr);
+      if (out.bad_output || out.beyond) {
+        diverged = true;
+        if (!out.bad_output) divergence_error = out.error;
+        reason = DivergenceReason(out.bad_output, out.beyond, t);
+        break;
+      }
+      if (log) {
+        const auto& m = trace.measured;
+        log->push_back({t, m[0], m[1], m[2], m[3], m[4], m[5], m[6], trace.tau[0], trace.tau[1], ref.p[0],
+                        ref.p[1], trace.e[0], trace.e[1], trace.s[0], trace.s[1], trace.k[0], trace.k[1]});
+      }
+      if (out.bad_state) {
+        diverged = true;
+        reason = DivergenceReason(false, false, t);
+        break;
+      }
+    }
+    result.metrics =
+        FinishMetrics(config.metrics, timing.clock, st.metrics, n_steps, diverged, reason, divergence_error);
+    result.metrics.layer_slope = LayerSlope(config.model, law, plant, timing.ts);
+    for (int j = 0; j < kStateSize; ++j) result.final_state[j] = st.x[j];
+  });
   return result;
 }
 

@@ -6,6 +6,7 @@
 /// streaming metrics. Simulate() and SimulateBatch() both run these, so a
 /// member's numbers are the same whichever path evaluated it.
 
+#include <algorithm>
 #include <limits>
 #include <string>
 
@@ -33,44 +34,58 @@ inline V SwitchingOf(Switching kind, double inv_width, const V& s) {
   return V(0.0);
 }
 
-/// e, s and tau = H0 J^-1 (u0 - k sw(s)) + C0 + tau_f_hat (eqs. 26-31, 35).
+/// The sliding surface at one instant: e, s and u0 = -J_dot omega + y_d_ddot
+/// - Lambda e_dot (eqs. 26-31), with what the torque needs of J.
 template <typename V>
-inline void SlidingModeTorque(const SlidingModeModel& p, const V x[kStateSize], const ReferenceT<V>& ref,
-                              const V k[2], V tau[2], V e[2], V s[2]) {
+struct SurfacePoint {
+  V e[2], s[2], u0[2];
+  V j11, j12, j21, j22;
+  V w0, w1, yaw;
+};
+
+template <typename V>
+inline void SlidingSurface(const SlidingModeModel& p, const V x[kStateSize], const ReferenceT<V>& ref,
+                           SurfacePoint<V>& o) {
   V sp, cp;
   SinCos(x[kPhi], &sp, &cp);
-  const V w0 = x[kOmega1], w1 = x[kOmega2];
+  o.w0 = x[kOmega1];
+  o.w1 = x[kOmega2];
   const double hr = 0.5 * p.r;
   const double cd = p.c * p.d;
-  const V j11 = hr * cp - cd * sp, j12 = hr * cp + cd * sp;
-  const V j21 = hr * sp + cd * cp, j22 = hr * sp - cd * cp;
-  const V yaw = p.c * (w0 - w1);
-  const V sum = w0 + w1;
-  const V jdw[2] = {-hr * sp * yaw * sum - p.d * cp * yaw * yaw, hr * cp * yaw * sum - p.d * sp * yaw * yaw};
+  o.j11 = hr * cp - cd * sp, o.j12 = hr * cp + cd * sp;
+  o.j21 = hr * sp + cd * cp, o.j22 = hr * sp - cd * cp;
+  o.yaw = p.c * (o.w0 - o.w1);
+  const V sum = o.w0 + o.w1;
+  const V jdw[2] = {-hr * sp * o.yaw * sum - p.d * cp * o.yaw * o.yaw,
+                    hr * cp * o.yaw * sum - p.d * sp * o.yaw * o.yaw};
   const V y[2] = {x[kX] + p.d * cp, x[kY] + p.d * sp};
-  const V jw[2] = {j11 * w0 + j12 * w1, j21 * w0 + j22 * w1};
-  V u[2];
+  const V jw[2] = {o.j11 * o.w0 + o.j12 * o.w1, o.j21 * o.w0 + o.j22 * o.w1};
   for (int i = 0; i < 2; ++i) {
     const V ei = y[i] - ref.p[i];
     const V e_dot = jw[i] - ref.v[i];
-    const V si = e_dot + p.lambda[i] * ei;
-    e[i] = ei;
-    s[i] = si;
-    u[i] = -jdw[i] + ref.a[i] - p.lambda[i] * e_dot - k[i] * SwitchingOf(p.switching, p.inv_width, si);
+    o.e[i] = ei;
+    o.s[i] = e_dot + p.lambda[i] * ei;
+    o.u0[i] = -jdw[i] + ref.a[i] - p.lambda[i] * e_dot;
   }
-  const V inv_det = 1.0 / (j11 * j22 - j12 * j21);
-  const V a0 = (j22 * u[0] - j12 * u[1]) * inv_det;
-  const V a1 = (-j21 * u[0] + j11 * u[1]) * inv_det;
+}
+
+/// tau = H0 J^-1 (u0 + us) + C0 + tau_f_hat (eq. 35).
+template <typename V>
+inline void FeedbackTorque(const SlidingModeModel& p, const SurfacePoint<V>& o, const V us[2], V tau[2]) {
+  const V u[2] = {o.u0[0] + us[0], o.u0[1] + us[1]};
+  const V inv_det = 1.0 / (o.j11 * o.j22 - o.j12 * o.j21);
+  const V a0 = (o.j22 * u[0] - o.j12 * u[1]) * inv_det;
+  const V a1 = (-o.j21 * u[0] + o.j11 * u[1]) * inv_det;
   tau[0] = p.nominal.h11 * a0 + p.nominal.h12 * a1;
   tau[1] = p.nominal.h12 * a0 + p.nominal.h11 * a1;
   if (p.nominal.mca != 0.0) {
-    const V v = p.r * (w0 + w1) * 0.5;
-    const V kk = p.nominal.mca * yaw;
-    tau[0] = tau[0] + kk * (p.c * v - p.r * 0.5 * yaw);
-    tau[1] = tau[1] + kk * (-p.c * v - p.r * 0.5 * yaw);
+    const V v = p.r * (o.w0 + o.w1) * 0.5;
+    const V kk = p.nominal.mca * o.yaw;
+    tau[0] = tau[0] + kk * (p.c * v - p.r * 0.5 * o.yaw);
+    tau[1] = tau[1] + kk * (-p.c * v - p.r * 0.5 * o.yaw);
   }
   if (p.compensate) {
-    const V w[2] = {w0, w1};
+    const V w[2] = {o.w0, o.w1};
     for (int i = 0; i < 2; ++i) {
       const V coulomb = p.nominal.coulomb_width > 0.0 ? V(Tanh(w[i] / p.nominal.coulomb_width)) : Sign(w[i]);
       tau[i] = tau[i] + (p.nominal.fv[i] * w[i] + p.nominal.fs[i] * coulomb + p.nominal.offset[i]);
@@ -78,22 +93,22 @@ inline void SlidingModeTorque(const SlidingModeModel& p, const V x[kStateSize], 
   }
 }
 
-/// k = clamp(mu, K_min, K_max) (eq. 37).
-template <typename V>
-inline void ClampedGains(const ControllerConfig& c, const V mu[2], V k[2]) {
-  for (int i = 0; i < 2; ++i) k[i] = Clamp(mu[i], V(c.k_min[i]), V(c.k_max[i]));
-}
-
-/// mu += Ts gamma |s| sign(|s| - epsilon) (eq. 36, explicit Euler), clamped
-/// to [K_min, K_max] for the projected law.
-template <typename V, typename T>
-inline void AdaptGains(const ControllerConfig& c, bool projected, const V s[2], const T& ts, V mu[2]) {
+/// One controller step of any law: its gain, the surface, its switching
+/// term, the torque, then its state advanced by Ts.
+template <typename V, typename Law, typename T>
+inline void LawStep(const SlidingModeModel& p, const Law& law, typename Law::template State<V>& st,
+                    const V x[kStateSize], const ReferenceT<V>& ref, const T& ts, V tau[2], V e[2], V s[2], V k[2]) {
+  law.Gain(st, k);
+  SurfacePoint<V> o;
+  SlidingSurface(p, x, ref, o);
+  const V sw[2] = {SwitchingOf(p.switching, p.inv_width, o.s[0]), SwitchingOf(p.switching, p.inv_width, o.s[1])};
+  V us[2];
+  law.Term(st, k, o.s, sw, us);
+  FeedbackTorque(p, o, us, tau);
+  law.Advance(st, o.s, sw, ts);
   for (int i = 0; i < 2; ++i) {
-    const V as = Abs(s[i]);
-    const V dir = Select(as > c.epsilon[i], V(1.0), Select(as < c.epsilon[i], V(-1.0), V(0.0)));
-    V next = mu[i] + ts * c.gamma[i] * as * dir;
-    if (projected) next = Clamp(next, V(c.k_min[i]), V(c.k_max[i]));
-    mu[i] = next;
+    e[i] = o.e[i];
+    s[i] = o.s[i];
   }
 }
 
@@ -168,10 +183,20 @@ inline void AddMetrics(const MetricsSetup& p, const MetricsClock<V>& clock, Metr
   upd(m.converged, Select(en <= p.convergence_tolerance, V(1.0), V(0.0)));
 }
 
+/// The largest eigenvalue of H^-1 H0, nominal over true inertia: H and H0
+/// share their eigenvectors (1, 1) and (1, -1), so it is the larger ratio of
+/// h11 + h12 and of h11 - h12.
+double InertiaRatio(const WheelModel<double>& nominal, const WheelModel<double>& plant);
+
 /// The discrete-time boundary-layer slope of RunMetrics::layer_slope for
 /// a law, its nominal model, a plant and a control period.
-double LayerSlope(const SlidingModeModel& model, const ControllerConfig& law, const WheelModel<double>& plant,
-                  double control_period);
+template <typename Law>
+double LayerSlope(const SlidingModeModel& model, const Law& law, const WheelModel<double>& plant,
+                  double control_period) {
+  if (model.switching == Switching::kSign) return std::numeric_limits<double>::infinity();
+  return std::max(law.LayerGain(0, model.width), law.LayerGain(1, model.width)) * control_period *
+         InertiaRatio(model.nominal, plant) * model.inv_width;
+}
 
 /// RunMetrics of one run's sums (docs/metrics.md).
 RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& clock,

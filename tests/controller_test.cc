@@ -10,6 +10,9 @@
 namespace asmc {
 namespace {
 
+/// The adaptation variable of an ASMC controller's state.
+double* Mu(ControllerState& st) { return std::get<AsmcLaw::State<double>>(st.law).mu; }
+
 TEST(ControllerTest, SwitchingFunctions) {
   EXPECT_EQ(SwitchingFunction(Switching::kSign, 0.1, 0.003), 1.0);
   EXPECT_EQ(SwitchingFunction(Switching::kSign, 0.1, -2.0), -1.0);
@@ -24,15 +27,19 @@ TEST(ControllerTest, ParseNames) {
   EXPECT_TRUE(ParseSwitching("tanh", &s));
   EXPECT_EQ(s, Switching::kTanh);
   EXPECT_FALSE(ParseSwitching("sgn", &s));
-  ControllerType t;
-  EXPECT_TRUE(ParseControllerType("asmc-projected", &t));
-  EXPECT_EQ(t, ControllerType::kAsmcProjected);
-  EXPECT_FALSE(ParseControllerType("pid", &t));
+  EXPECT_TRUE(IsLawName("asmc-projected"));
+  EXPECT_FALSE(IsLawName("pid"));
+  ControllerConfig c;
+  c.type = "asmc-projected";
+  EXPECT_TRUE(std::get<AsmcLaw>(c.Active()).projected);
+  c.type = "pid";
+  EXPECT_THROW(c.Active(), std::invalid_argument);
+  EXPECT_EQ(c.Validate().rfind("type: must be one of asmc, asmc-projected, smc", 0), 0u) << c.Validate();
 }
 
 TEST(ControllerTest, ValidateRejectsBadConfigs) {
   ControllerConfig c;
-  c.k_min = {30, 20};
+  c.law<AsmcLaw>().k_min = {30, 20};
   EXPECT_EQ(c.Validate().rfind("k_min[0]: must not exceed k_max[0]", 0), 0u) << c.Validate();
   c = ControllerConfig{};
   c.lambda[1] = 0;
@@ -42,7 +49,7 @@ TEST(ControllerTest, ValidateRejectsBadConfigs) {
   c.width = 0;
   EXPECT_EQ(c.Validate().rfind("width:", 0), 0u);
   c = ControllerConfig{};
-  c.epsilon[0] = std::nan("");
+  c.law<AsmcLaw>().epsilon[0] = std::nan("");
   EXPECT_EQ(c.Validate().rfind("epsilon[0]:", 0), 0u);
   EXPECT_TRUE(ControllerConfig{}.Validate().empty());
   PlatformParams bad;
@@ -92,7 +99,7 @@ TEST(ControllerTest, SlidingThenErrorDecaysAtLambdaRate) {
   cfg.lambda = {0.8, 1.6};
   cfg.switching = Switching::kTanh;
   cfg.width = 0.05;
-  cfg.gamma = {0, 0};  // hold the gains: this test is about the surface
+  cfg.law<AsmcLaw>().gamma = {0, 0};  // hold the gains: this test is about the surface
   const auto ctrl = MakeController(cfg, p);
   PeriodicShape shape;
   shape.amplitude = 1.0;
@@ -126,48 +133,48 @@ TEST(ControllerTest, PlestanLawGrowsOutsideAndShrinksInsideEpsilon) {
   const auto ctrl = MakeController(cfg, p);
   ControllerState st;
   ctrl->Reset(st);
-  EXPECT_EQ(st.mu[0], 15.0);
+  EXPECT_EQ(Mu(st)[0], 15.0);
   ControlOutput out;
   // At rest at the origin, reference ahead: |s| > epsilon on channel 1.
   const double x[kStateSize] = {0, 0, 0, 0, 0, 0, 0};
   const ReferencePoint far{{0.5 + 0.1, 0.0}, {0, 0}, {0, 0}};  // e1 = -0.1, s1 = -0.1
   ctrl->Step(x, far, 0.01, st, out);
   EXPECT_NEAR(out.s[0], -0.1, 1e-12);
-  EXPECT_NEAR(st.mu[0], 15.0 + 0.01 * 3.0 * 0.1, 1e-12);
+  EXPECT_NEAR(Mu(st)[0], 15.0 + 0.01 * 3.0 * 0.1, 1e-12);
   const ReferencePoint near{{0.5 + 0.001, 0.0}, {0, 0}, {0, 0}};  // |s1| = 0.001 < epsilon
-  const double before = st.mu[0];
+  const double before = Mu(st)[0];
   ctrl->Step(x, near, 0.01, st, out);
-  EXPECT_NEAR(st.mu[0], before - 0.01 * 3.0 * 0.001, 1e-12);
+  EXPECT_NEAR(Mu(st)[0], before - 0.01 * 3.0 * 0.001, 1e-12);
 }
 
 TEST(ControllerTest, UnboundedMuVersusProjectedMu) {
   const PlatformParams p = PaperNominalPlatform();
   ControllerConfig cfg;
-  cfg.gamma = {1000, 1000};
+  cfg.law<AsmcLaw>().gamma = {1000, 1000};
   const double x[kStateSize] = {0, 0, 0, 0, 0, 0, 0};
   const ReferencePoint far{{1.5, 1.0}, {0, 0}, {0, 0}};
   ControlOutput out;
-  for (ControllerType type : {ControllerType::kAsmc, ControllerType::kAsmcProjected}) {
+  for (const std::string type : {"asmc", "asmc-projected"}) {
     cfg.type = type;
     const auto ctrl = MakeController(cfg, p);
     ControllerState st;
     ctrl->Reset(st);
     for (int n = 0; n < 200; ++n) ctrl->Step(x, far, 1e-3, st, out);
     // The gain used is clamped either way; mu only in the projected law.
-    EXPECT_LE(out.k[0], cfg.k_max[0]);
-    EXPECT_EQ(out.k[1], cfg.k_max[1]);
-    if (type == ControllerType::kAsmc)
-      EXPECT_GT(st.mu[1], cfg.k_max[1] + 10.0);
+    EXPECT_LE(out.k[0], cfg.law<AsmcLaw>().k_max[0]);
+    EXPECT_EQ(out.k[1], cfg.law<AsmcLaw>().k_max[1]);
+    if (type == "asmc")
+      EXPECT_GT(Mu(st)[1], cfg.law<AsmcLaw>().k_max[1] + 10.0);
     else
-      EXPECT_EQ(st.mu[1], cfg.k_max[1]);
+      EXPECT_EQ(Mu(st)[1], cfg.law<AsmcLaw>().k_max[1]);
   }
 }
 
 TEST(ControllerTest, FixedGainSmcKeepsItsGain) {
   const PlatformParams p = PaperNominalPlatform();
   ControllerConfig cfg;
-  cfg.type = ControllerType::kSmc;
-  cfg.k = {12, 18};
+  cfg.type = "smc";
+  cfg.law<SmcLaw>().k = {12, 18};
   const auto ctrl = MakeController(cfg, p);
   EXPECT_FALSE(ctrl->AdaptsGains());
   ControllerState st;

@@ -217,11 +217,11 @@ INSTANTIATE_TEST_SUITE_P(
                       BatchCase{"Tanh", [](Scenario& s) { s.controller.switching = Switching::kTanh; }},
                       BatchCase{"Projected",
                                 [](Scenario& s) {
-                                  s.controller.type = ControllerType::kAsmcProjected;
-                                  s.controller.gamma = {400, 400};
+                                  s.controller.type = "asmc-projected";
+                                  s.controller.law<AsmcLaw>().gamma = {400, 400};
                                 }},
                       BatchCase{"FixedGainSmc",
-                                [](Scenario& s) { s.controller.type = ControllerType::kSmc; }},
+                                [](Scenario& s) { s.controller.type = "smc"; }},
                       BatchCase{"NoiseDelayLimit",
                                 [](Scenario& s) {
                                   s.simulation.noise.position = 2e-3;

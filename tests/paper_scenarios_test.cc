@@ -34,8 +34,8 @@ TEST_P(PaperScenarioTest, TracksWithin9SecondsWithGainsInBounds) {
       ASSERT_LT(std::hypot(row[12], row[13]), 0.01) << "t = " << row[0];
     }
     for (int i = 0; i < 2; ++i) {
-      ASSERT_GE(row[16 + i], sc.controller.k_min[i]);
-      ASSERT_LE(row[16 + i], sc.controller.k_max[i]);
+      ASSERT_GE(row[16 + i], sc.controller.law<AsmcLaw>().k_min[i]);
+      ASSERT_LE(row[16 + i], sc.controller.law<AsmcLaw>().k_max[i]);
     }
   }
   // The sliding variables are near zero within about a second (paper, Fig. 7).

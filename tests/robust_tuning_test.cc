@@ -159,8 +159,8 @@ TEST(LayerSlopeTest, TheSlopePredictsTheSampledDataLimit) {
       sc.plant = sc.nominal;  // rho = 1
       sc.plant.F_s = {0.5, 0.5};
       sc.simulation.delay = delay;
-      sc.controller.type = ControllerType::kSmc;
-      sc.controller.k = {20, 20};
+      sc.controller.type = "smc";
+      sc.controller.law<SmcLaw>().k = {20, 20};
       sc.controller.width = 20 * 1e-3 / a;
       const RunResult r = RunScenario(sc);
       EXPECT_NEAR(r.metrics.layer_slope, a, 1e-9);
@@ -213,8 +213,7 @@ TEST(TunerTest, FindingsNameBoundsAdaptationAndThePeakFromTheInitialError) {
   TuneOptions o;
   o.ensemble.size = 3;
   o.search.budget = 30;
-  o.space.gamma = {Bound::Fixed(0.0), Bound::Range(0.0, 50.0)};
-  o.space.lambda = {Bound::Range(0.2, 5.0), Bound::Range(0.2, 5.0)};
+  o.space.Set("gamma", 0, Bound::Fixed(0.0));
   Tuner tuner(sc, o);
   TuneSummary s = tuner.Run();
   bool off = false, peak = false;

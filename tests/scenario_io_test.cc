@@ -62,7 +62,7 @@ TEST_F(ScenarioIoTest, BuiltinsLoadWithTheirValues) {
   EXPECT_EQ(inf.scenario.trajectory.type, TrajectoryType::kInfinity);
   EXPECT_EQ(inf.scenario.plant.I_zzc, 13.218);
   EXPECT_EQ(inf.scenario.nominal.I_zzc, 6.609);
-  EXPECT_EQ(inf.scenario.controller.k_max[1], 25.0);
+  EXPECT_EQ(inf.scenario.controller.law<AsmcLaw>().k_max[1], 25.0);
   req.scenario = "paper-circle";
   EXPECT_EQ(LoadScenario(req).scenario.trajectory.type, TrajectoryType::kCircle);
   EXPECT_EQ(BuiltinScenarioNames().size(), 2u);
@@ -175,7 +175,7 @@ TEST_F(ScenarioIoTest, GainFileRoundTripAndErrors) {
   cfg.lambda = {1.5, 2.5};
   cfg.switching = Switching::kTanh;
   cfg.width = 0.07;
-  const std::string path = Write("gains.json", GainsToJson(GainsOf(cfg)).dump());
+  const std::string path = Write("gains.json", GainsToJson(cfg).dump());
   ScenarioRequest req;
   req.gains_file = path;
   const Scenario sc = LoadScenario(req).scenario;

@@ -177,9 +177,9 @@ TEST(SimulatorTest, NoiseIsSeededAndScoredOnTheTrueState) {
 TEST(SimulatorTest, DivergenceEndsTheRunWithoutThrowing) {
   // Gains so large the torque overflows: reported as diverged, no NaN in metrics.
   Scenario sc = PaperLike(TrajectoryType::kInfinity);
-  sc.controller.k_init = {1e308, 1e308};
-  sc.controller.k_min = {1e308, 1e308};
-  sc.controller.k_max = {1.7e308, 1.7e308};
+  sc.controller.law<AsmcLaw>().k_init = {1e308, 1e308};
+  sc.controller.law<AsmcLaw>().k_min = {1e308, 1e308};
+  sc.controller.law<AsmcLaw>().k_max = {1.7e308, 1.7e308};
   RunResult r;
   ASSERT_NO_THROW(r = RunScenario(sc));
   EXPECT_TRUE(r.metrics.diverged);

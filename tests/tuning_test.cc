@@ -155,69 +155,87 @@ TEST(ParameterMapTest, DecodedGainsAlwaysKeepTheirOrdering) {
     for (std::size_t i = 0; i < x.size(); ++i)
       x[i] = map.lower()[i] + (map.upper()[i] - map.lower()[i]) * UniformUnit(state);
     const ControllerConfig c = map.Decode(x, ControllerConfig{});
+    const AsmcLaw& a = c.law<AsmcLaw>();
     for (int ch = 0; ch < 2; ++ch) {
-      ASSERT_LE(c.k_min[ch] + space.gain_gap, c.k_max[ch] + 1e-12);
-      ASSERT_LE(c.k_min[ch], c.k_init[ch]);
-      ASSERT_LE(c.k_init[ch], c.k_max[ch]);
+      ASSERT_LE(a.k_min[ch] + space.gain_gap, a.k_max[ch] + 1e-12);
+      ASSERT_LE(a.k_min[ch], a.k_init[ch]);
+      ASSERT_LE(a.k_init[ch], a.k_max[ch]);
       ASSERT_GE(c.lambda[ch], 0.2 - 1e-12);
       ASSERT_LE(c.lambda[ch], 5.0 + 1e-12);
-      ASSERT_LE(c.k_max[ch], 60.0 + 1e-12);
+      ASSERT_LE(a.k_max[ch], 60.0 + 1e-12);
     }
     ASSERT_TRUE(c.Validate().empty()) << c.Validate();
   }
 }
 
+TEST(ParameterMapTest, TheDecisionVectorFollowsTheDeclarations) {
+  // Lambda first, the law's parameters in their declared order, the width last.
+  const ParameterMap asmc(TuningSpace{});
+  const std::vector<std::string> expected = {
+      "lambda1", "lambda2",         "gamma1",          "gamma2",           "epsilon1",         "epsilon2", "k_min1",
+      "k_min2",  "k_max1_fraction", "k_max2_fraction", "k_init1_fraction", "k_init2_fraction", "width"};
+  EXPECT_EQ(asmc.names(), expected);
+  TuningSpace smc;
+  smc.type = "smc";
+  EXPECT_EQ(ParameterMap(smc).names(), (std::vector<std::string>{"lambda1", "lambda2", "k1", "k2", "width"}));
+  smc.switching = Switching::kSign;
+  EXPECT_EQ(ParameterMap(smc).size(), 4u);  // no width for the sign law
+}
+
 TEST(ParameterMapTest, EncodeDecodeRoundTripAndFixedVariables) {
   TuningSpace space;
-  space.gamma[1] = Bound::Fixed(4.0);
-  space.k_init[0] = Bound::Fixed(40.0);
-  space.k_min[0] = Bound::Range(5, 30);
-  space.k_max[0] = Bound::Range(45, 60);
-  space.shared_epsilon = true;
+  space.Set("gamma", 1, Bound::Fixed(4.0));
+  space.Set("k_init", 0, Bound::Fixed(40.0));
+  space.Set("k_min", 0, Bound::Range(5, 30));
+  space.Set("k_max", 0, Bound::Range(45, 60));
+  space.shared.insert("epsilon");
   const ParameterMap map(space);
   EXPECT_EQ(std::count(map.names().begin(), map.names().end(), "gamma2"), 0);
   EXPECT_EQ(std::count(map.names().begin(), map.names().end(), "epsilon"), 1);
   ControllerConfig c;
   c.switching = Switching::kSat;
   c.lambda = {1.5, 2.5};
-  c.gamma = {7, 4};
-  c.epsilon = {0.03, 0.03};
-  c.k_min = {12, 18};
-  c.k_max = {50, 30};
-  c.k_init = {40, 22};
+  AsmcLaw& a = c.law<AsmcLaw>();
+  a.gamma = {7, 4};
+  a.epsilon = {0.03, 0.03};
+  a.k_min = {12, 18};
+  a.k_max = {50, 30};
+  a.k_init = {40, 22};
   c.width = 0.04;
   const ControllerConfig d = map.Decode(map.Encode(c), ControllerConfig{});
+  const AsmcLaw& b = d.law<AsmcLaw>();
   for (int ch = 0; ch < 2; ++ch) {
     EXPECT_NEAR(d.lambda[ch], c.lambda[ch], 1e-12);
-    EXPECT_NEAR(d.gamma[ch], c.gamma[ch], 1e-12);
-    EXPECT_NEAR(d.epsilon[ch], c.epsilon[ch], 1e-12);
-    EXPECT_NEAR(d.k_min[ch], c.k_min[ch], 1e-12);
-    EXPECT_NEAR(d.k_max[ch], c.k_max[ch], 1e-12);
-    EXPECT_NEAR(d.k_init[ch], c.k_init[ch], 1e-12);
+    EXPECT_NEAR(b.gamma[ch], a.gamma[ch], 1e-12);
+    EXPECT_NEAR(b.epsilon[ch], a.epsilon[ch], 1e-12);
+    EXPECT_NEAR(b.k_min[ch], a.k_min[ch], 1e-12);
+    EXPECT_NEAR(b.k_max[ch], a.k_max[ch], 1e-12);
+    EXPECT_NEAR(b.k_init[ch], a.k_init[ch], 1e-12);
   }
   EXPECT_NEAR(d.width, 0.04, 1e-12);
-  EXPECT_EQ(d.k_init[0], 40.0);
+  EXPECT_EQ(b.k_init[0], 40.0);
 }
 
 TEST(ParameterMapTest, InconsistentSpacesAreRejected) {
   TuningSpace s;
-  s.lambda[0] = Bound::Range(3, 1);
+  s.Set("lambda", 0, Bound::Range(3, 1));
   EXPECT_EQ(s.Validate(), "variables.lambda1: lower bound 3 is above upper bound 1");
   s = TuningSpace{};
-  s.k_min[1] = Bound::Range(1, 70);
-  EXPECT_EQ(s.Validate().rfind("variables.k_max2:", 0), 0u);
+  s.Set("k_min", 1, Bound::Range(1, 70));
+  EXPECT_EQ(s.Validate().rfind("variables.k_max2:", 0), 0u) << s.Validate();
   s = TuningSpace{};
-  s.k_init[0] = Bound::Fixed(5.0);  // below the k_min upper bound 40
-  EXPECT_EQ(s.Validate().rfind("variables.k_init1:", 0), 0u);
+  s.Set("k_init", 0, Bound::Fixed(5.0));  // below the k_min upper bound 40
+  EXPECT_EQ(s.Validate().rfind("variables.k_init1:", 0), 0u) << s.Validate();
   s = TuningSpace{};
-  s.epsilon[0] = Bound::Range(0, 0.1);  // log scale needs > 0
+  s.Set("epsilon", 0, Bound::Range(0, 0.1));  // epsilon must be > 0
   EXPECT_EQ(s.Validate().rfind("variables.epsilon1:", 0), 0u);
+  s = TuningSpace{};
+  s.Set("alpha", -1, Bound::Range(1, 2));
+  EXPECT_EQ(s.Validate(), "variables.alpha: law 'asmc' has no such parameter");
   TuningSpace all;
-  for (auto* b : {&all.lambda, &all.gamma, &all.epsilon, &all.k_min, &all.k_max, &all.k_init})
-    for (auto& v : *b) v = Bound::Fixed(1.0);
-  all.k_min = {Bound::Fixed(1.0), Bound::Fixed(1.0)};
-  all.k_max = {Bound::Fixed(2.0), Bound::Fixed(2.0)};
-  all.k_init = {Bound::Fixed(1.5), Bound::Fixed(1.5)};
+  for (const char* name : {"lambda", "gamma", "epsilon", "k_min"}) all.Set(name, -1, Bound::Fixed(1.0));
+  all.Set("k_max", -1, Bound::Fixed(2.0));
+  all.Set("k_init", -1, Bound::Fixed(1.5));
   all.switching = Switching::kSign;
   const ParameterMap map(all);
   EXPECT_EQ(map.size(), 0u);

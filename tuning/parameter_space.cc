@@ -8,15 +8,17 @@
 namespace asmc::tuning {
 namespace {
 
-std::string Name(const char* base, int ch) {
-  return ch < 0 ? base : std::string(base) + std::to_string(ch + 1);
-}
+std::string Name(const std::string& base, int ch) { return ch < 0 ? base : base + std::to_string(ch + 1); }
 
-std::string CheckBound(const Bound& b, const std::string& name, bool positive) {
+std::string CheckBound(const Bound& b, const std::string& name, ParamSign sign) {
   std::ostringstream os;
+  const bool positive = sign == ParamSign::kPositive;
+  const bool any = sign == ParamSign::kAny;
+  auto admissible = [&](double v) { return any || (positive ? v > 0.0 : v >= 0.0); };
+  const char* need = positive ? "> 0" : ">= 0";
   if (b.fixed) {
-    if (!std::isfinite(b.value) || (positive ? b.value <= 0.0 : b.value < 0.0))
-      os << "variables." << name << ": fixed value must be a finite number " << (positive ? "> 0" : ">= 0")
+    if (!std::isfinite(b.value) || !admissible(b.value))
+      os << "variables." << name << ": fixed value must be a finite number" << (any ? "" : std::string(" ") + need)
          << " (got " << b.value << ")";
     return os.str();
   }
@@ -24,9 +26,8 @@ std::string CheckBound(const Bound& b, const std::string& name, bool positive) {
     os << "variables." << name << ": bounds must be finite numbers";
   } else if (b.lo > b.hi) {
     os << "variables." << name << ": lower bound " << b.lo << " is above upper bound " << b.hi;
-  } else if (positive ? b.lo <= 0.0 : b.lo < 0.0) {
-    os << "variables." << name << ": lower bound must be " << (positive ? "> 0" : ">= 0") << " (got " << b.lo
-       << ")";
+  } else if (!admissible(b.lo)) {
+    os << "variables." << name << ": lower bound must be " << need << " (got " << b.lo << ")";
   }
   return os.str();
 }
@@ -36,29 +37,86 @@ double Hi(const Bound& b) { return b.fixed ? b.value : b.hi; }
 
 }  // namespace
 
+std::vector<SpaceParameter> SpaceParameters(const std::string& law, Switching switching) {
+  std::vector<SpaceParameter> out;
+  SpaceParameter lambda;
+  lambda.name = "lambda", lambda.unit = "1/s", lambda.sign = ParamSign::kPositive;
+  lambda.lo = 0.2, lambda.hi = 5.0, lambda.scale = ParamScale::kLog;
+  out.push_back(lambda);
+  bool found = false;
+  Laws::ForEach([&](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    bool named = false;
+    for (const char* n : L::kNames) named = named || law == n;
+    if (!named) return;
+    found = true;
+    for (const auto& p : L::kParameters)
+      out.push_back({p.name, p.unit, p.sign, p.lo, p.hi, p.scale, p.order, p.other ? p.other : "",
+                     p.other2 ? p.other2 : ""});
+  });
+  if (!found) throw std::invalid_argument("controller_type: must be one of " + LawNameList() + " (got '" + law + "')");
+  if (switching != Switching::kSign) {
+    SpaceParameter width = lambda;
+    width.name = "width", width.unit = "m/s", width.lo = 0.005, width.hi = 0.5, width.per_channel = false;
+    out.push_back(width);
+  }
+  return out;
+}
+
+Bound TuningSpace::At(const std::string& name, int channel) const {
+  if (const auto it = bounds.find(name); it != bounds.end()) return it->second[channel < 0 ? 0 : channel];
+  for (const SpaceParameter& p : SpaceParameters(type, switching))
+    if (p.name == name) return Bound::Range(p.lo, p.hi);
+  return Bound::Range(0.0, 0.0);
+}
+
+void TuningSpace::Set(const std::string& name, int channel, const Bound& bound) {
+  std::array<Bound, 2> b = {At(name, 0), At(name, 1)};
+  for (int i = 0; i < 2; ++i)
+    if (channel < 0 || channel == i) b[static_cast<std::size_t>(i)] = bound;
+  bounds[name] = b;
+}
+
 std::string TuningSpace::Validate() const {
-  for (int i = 0; i < 2; ++i) {
-    if (auto m = CheckBound(lambda[i], Name("lambda", i), true); !m.empty()) return m;
-    if (auto m = CheckBound(gamma[i], Name("gamma", i), false); !m.empty()) return m;
-    if (auto m = CheckBound(epsilon[i], Name("epsilon", i), true); !m.empty()) return m;
-    if (auto m = CheckBound(k_min[i], Name("k_min", i), false); !m.empty()) return m;
-    if (auto m = CheckBound(k_max[i], Name("k_max", i), false); !m.empty()) return m;
-    std::ostringstream os;
-    if (Hi(k_min[i]) + gain_gap > Hi(k_max[i])) {
-      os << "variables." << Name("k_max", i) << ": upper bound " << Hi(k_max[i])
-         << " must be at least the k_min upper bound plus the gap (" << Hi(k_min[i]) << " + " << gain_gap
-         << ")";
-      return os.str();
-    }
-    if (k_init[i].fixed) {
-      const double v = k_init[i].value;
-      if (!std::isfinite(v) || v < Hi(k_min[i]) || v > std::max(Lo(k_max[i]), Lo(k_min[i]) + gain_gap)) {
-        os << "variables." << Name("k_init", i)
-           << ": a fixed k_init must lie in [k_min upper bound, k_max lower bound] = [" << Hi(k_min[i])
-           << ", " << std::max(Lo(k_max[i]), Lo(k_min[i]) + gain_gap) << "] so the ordering holds (got " << v
-           << ")";
-        return os.str();
+  if (!IsLawName(type)) return "controller_type: must be one of " + LawNameList() + " (got '" + type + "')";
+  const std::vector<SpaceParameter> params = SpaceParameters(type, switching);
+  for (const auto& [name, b] : bounds) {
+    const bool known = std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == name; });
+    // The width of sign switching is never searched: its bounds may stay.
+    if (!known && name != "width")
+      return "variables." + name + ": law '" + type + "' has no such parameter";
+  }
+  for (const SpaceParameter& p : params) {
+    const int channels = p.per_channel ? 2 : 1;
+    for (int i = 0; i < channels; ++i) {
+      const std::string name = p.per_channel ? Name(p.name, i) : p.name;
+      const Bound b = At(p.name, i);
+      if (p.order != ParamOrder::kBetween)
+        if (auto m = CheckBound(b, name, p.sign); !m.empty()) return m;
+      std::ostringstream os;
+      if (p.order == ParamOrder::kAbove) {
+        const Bound other = At(p.other, i);
+        if (Hi(other) + gain_gap > Hi(b)) {
+          os << "variables." << name << ": upper bound " << Hi(b) << " must be at least the " << p.other
+             << " upper bound plus the gap (" << Hi(other) << " + " << gain_gap << ")";
+          return os.str();
+        }
       }
+      if (p.order == ParamOrder::kBetween && b.fixed) {
+        const Bound lo = At(p.other, i), hi = At(p.other2, i);
+        const double top = std::max(Lo(hi), Lo(lo) + gain_gap);
+        if (!std::isfinite(b.value) || b.value < Hi(lo) || b.value > top) {
+          os << "variables." << name << ": a fixed " << p.name << " must lie in [" << p.other << " upper bound, "
+             << p.other2 << " lower bound] = [" << Hi(lo) << ", " << top << "] so the ordering holds (got "
+             << b.value << ")";
+          return os.str();
+        }
+      }
+    }
+    if (shared.count(p.name)) {
+      const Bound a = At(p.name, 0), c = At(p.name, 1);
+      if (a.fixed != c.fixed || a.lo != c.lo || a.hi != c.hi || a.value != c.value)
+        return "variables." + p.name + ": a shared " + p.name + " needs the same bounds on both channels";
     }
   }
   if (!(std::isfinite(gain_gap) && gain_gap > 0.0)) {
@@ -66,39 +124,46 @@ std::string TuningSpace::Validate() const {
     os << "variables.gain_gap: must be a finite number > 0 (got " << gain_gap << ")";
     return os.str();
   }
-  if (switching != Switching::kSign)
-    if (auto m = CheckBound(width, "width", true); !m.empty()) return m;
-  if (shared_epsilon && (epsilon[0].fixed != epsilon[1].fixed || epsilon[0].lo != epsilon[1].lo ||
-                         epsilon[0].hi != epsilon[1].hi || epsilon[0].value != epsilon[1].value))
-    return "variables.epsilon: a shared epsilon needs the same bounds on both channels";
-  if (type == ControllerType::kSmc)
-    return "controller_type: tuning needs an adaptive controller (asmc or asmc-projected)";
   return {};
 }
 
 ParameterMap::ParameterMap(const TuningSpace& space) : space_(space) {
   if (std::string msg = space.Validate(); !msg.empty()) throw std::invalid_argument(msg);
-  auto add = [this](Kind kind, int ch, const Bound& b, bool log, const std::string& name) {
-    if (b.fixed) return;
-    slots_.push_back({kind, ch, log && b.lo > 0.0});
-    names_.push_back(name);
-    lower_.push_back(slots_.back().log ? std::log(b.lo) : b.lo);
-    upper_.push_back(slots_.back().log ? std::log(b.hi) : b.hi);
-  };
-  for (int i = 0; i < 2; ++i) add(Kind::kLambda, i, space.lambda[i], true, Name("lambda", i));
-  for (int i = 0; i < 2; ++i) add(Kind::kGamma, i, space.gamma[i], false, Name("gamma", i));
-  if (space.shared_epsilon)
-    add(Kind::kEpsilon, -1, space.epsilon[0], true, "epsilon");
-  else
-    for (int i = 0; i < 2; ++i) add(Kind::kEpsilon, i, space.epsilon[i], true, Name("epsilon", i));
-  for (int i = 0; i < 2; ++i) add(Kind::kKmin, i, space.k_min[i], false, Name("k_min", i));
+  params_ = SpaceParameters(space.type, space.switching);
+  for (std::size_t k = 0; k < params_.size(); ++k) {
+    const SpaceParameter& p = params_[k];
+    const bool fraction = p.order != ParamOrder::kNone;
+    const bool one = !p.per_channel || space.shared.count(p.name) > 0;
+    for (int i = 0; i < (one ? 1 : 2); ++i) {
+      const Bound b = space.At(p.name, i);
+      if (b.fixed) continue;
+      const int channel = one ? -1 : i;
+      const bool log = !fraction && p.scale == ParamScale::kLog && b.lo > 0.0;
+      slots_.push_back({k, channel, log, fraction});
+      const std::string name = p.per_channel && !one ? Name(p.name, i) : p.name;
+      names_.push_back(fraction ? name + "_fraction" : name);
+      lower_.push_back(fraction ? 0.0 : (log ? std::log(b.lo) : b.lo));
+      upper_.push_back(fraction ? 1.0 : (log ? std::log(b.hi) : b.hi));
+    }
+  }
+}
+
+std::size_t ParameterMap::Index(const std::string& name) const {
+  for (std::size_t k = 0; k < params_.size(); ++k)
+    if (params_[k].name == name) return k;
+  throw std::logic_error("ParameterMap: no parameter " + name);
+}
+
+double ParameterMap::Get(const ControllerConfig& c, std::size_t param, int channel) const {
+  double v = 0.0;
+  if (!ControllerParameter(c, params_[param].name, channel < 0 ? 0 : channel, &v))
+    throw std::logic_error("ParameterMap: the config has no parameter " + params_[param].name);
+  return v;
+}
+
+void ParameterMap::Set(ControllerConfig& c, std::size_t param, int channel, double v) const {
   for (int i = 0; i < 2; ++i)
-    if (!space.k_max[i].fixed)
-      add(Kind::kKmaxFraction, i, Bound::Range(0.0, 1.0), false, Name("k_max", i) + "_fraction");
-  for (int i = 0; i < 2; ++i)
-    if (!space.k_init[i].fixed)
-      add(Kind::kKinitFraction, i, Bound::Range(0.0, 1.0), false, Name("k_init", i) + "_fraction");
-  if (space.switching != Switching::kSign) add(Kind::kWidth, -1, space.width, true, "width");
+    if (channel < 0 || channel == i) SetControllerParameter(c, params_[param].name, i, v);
 }
 
 ControllerConfig ParameterMap::Decode(const std::vector<double>& x, const ControllerConfig& base) const {
@@ -106,54 +171,38 @@ ControllerConfig ParameterMap::Decode(const std::vector<double>& x, const Contro
   ControllerConfig c = base;
   c.type = space_.type;
   c.switching = space_.switching;
-  double kmax_fraction[2] = {0.0, 0.0}, kinit_fraction[2] = {0.0, 0.0};
-  for (int i = 0; i < 2; ++i) {
-    // Fixed values first; free ones are overwritten below.
-    c.lambda[i] = Lo(space_.lambda[i]);
-    c.gamma[i] = Lo(space_.gamma[i]);
-    c.epsilon[i] = Lo(space_.epsilon[i]);
-    c.k_min[i] = Lo(space_.k_min[i]);
-  }
-  if (space_.switching != Switching::kSign) c.width = Lo(space_.width);
+  // Fixed values first; free ones are written below.
+  for (std::size_t k = 0; k < params_.size(); ++k)
+    for (int i = 0; i < 2; ++i)
+      if (space_.At(params_[k].name, i).fixed) Set(c, k, i, space_.At(params_[k].name, i).value);
+  std::vector<std::array<double, 2>> fraction(params_.size(), {0.0, 0.0});
   for (std::size_t j = 0; j < slots_.size(); ++j) {
     const Slot& s = slots_[j];
     const double v = s.log ? std::exp(x[j]) : x[j];
-    switch (s.kind) {
-      case Kind::kLambda:
-        c.lambda[s.channel] = v;
-        break;
-      case Kind::kGamma:
-        c.gamma[s.channel] = v;
-        break;
-      case Kind::kEpsilon:
-        if (s.channel < 0)
-          c.epsilon = {v, v};
-        else
-          c.epsilon[s.channel] = v;
-        break;
-      case Kind::kKmin:
-        c.k_min[s.channel] = v;
-        break;
-      case Kind::kKmaxFraction:
-        kmax_fraction[s.channel] = std::clamp(v, 0.0, 1.0);
-        break;
-      case Kind::kKinitFraction:
-        kinit_fraction[s.channel] = std::clamp(v, 0.0, 1.0);
-        break;
-      case Kind::kWidth:
-        c.width = v;
-        break;
+    if (s.fraction) {
+      for (int i = 0; i < 2; ++i)
+        if (s.channel < 0 || s.channel == i) fraction[s.param][i] = std::clamp(v, 0.0, 1.0);
+    } else {
+      Set(c, s.param, s.channel, v);
     }
   }
-  for (int i = 0; i < 2; ++i) {
-    if (space_.k_max[i].fixed) {
-      c.k_max[i] = space_.k_max[i].value;
-    } else {
-      const double lo = std::max(space_.k_max[i].lo, c.k_min[i] + space_.gain_gap);
-      c.k_max[i] = lo + kmax_fraction[i] * (space_.k_max[i].hi - lo);
+  // The orderings, in declaration order, from the values they depend on.
+  for (std::size_t k = 0; k < params_.size(); ++k) {
+    const SpaceParameter& p = params_[k];
+    if (p.order == ParamOrder::kNone) continue;
+    for (int i = 0; i < 2; ++i) {
+      const Bound b = space_.At(p.name, i);
+      if (b.fixed) continue;
+      double v = 0.0;
+      if (p.order == ParamOrder::kAbove) {
+        const double lo = std::max(b.lo, Get(c, Index(p.other), i) + space_.gain_gap);
+        v = lo + fraction[k][i] * (b.hi - lo);
+      } else {
+        const double lo = Get(c, Index(p.other), i), hi = Get(c, Index(p.other2), i);
+        v = lo + fraction[k][i] * (hi - lo);
+      }
+      Set(c, k, i, v);
     }
-    c.k_init[i] = space_.k_init[i].fixed ? space_.k_init[i].value
-                                         : c.k_min[i] + kinit_fraction[i] * (c.k_max[i] - c.k_min[i]);
   }
   return c;
 }
@@ -162,33 +211,17 @@ std::vector<double> ParameterMap::Encode(const ControllerConfig& c) const {
   std::vector<double> x(slots_.size());
   for (std::size_t j = 0; j < slots_.size(); ++j) {
     const Slot& s = slots_[j];
+    const SpaceParameter& p = params_[s.param];
     const int ch = s.channel < 0 ? 0 : s.channel;
-    double v = 0.0;
-    switch (s.kind) {
-      case Kind::kLambda:
-        v = c.lambda[ch];
-        break;
-      case Kind::kGamma:
-        v = c.gamma[ch];
-        break;
-      case Kind::kEpsilon:
-        v = c.epsilon[ch];
-        break;
-      case Kind::kKmin:
-        v = c.k_min[ch];
-        break;
-      case Kind::kKmaxFraction: {
-        const double kmin = std::clamp(c.k_min[ch], Lo(space_.k_min[ch]), Hi(space_.k_min[ch]));
-        const double lo = std::max(space_.k_max[ch].lo, kmin + space_.gain_gap);
-        v = space_.k_max[ch].hi > lo ? (c.k_max[ch] - lo) / (space_.k_max[ch].hi - lo) : 0.0;
-        break;
-      }
-      case Kind::kKinitFraction:
-        v = c.k_max[ch] > c.k_min[ch] ? (c.k_init[ch] - c.k_min[ch]) / (c.k_max[ch] - c.k_min[ch]) : 0.0;
-        break;
-      case Kind::kWidth:
-        v = c.width;
-        break;
+    double v = Get(c, s.param, ch);
+    if (p.order == ParamOrder::kAbove) {
+      const Bound b = space_.At(p.name, ch), other = space_.At(p.other, ch);
+      const double below = std::clamp(Get(c, Index(p.other), ch), Lo(other), Hi(other));
+      const double lo = std::max(b.lo, below + space_.gain_gap);
+      v = b.hi > lo ? (v - lo) / (b.hi - lo) : 0.0;
+    } else if (p.order == ParamOrder::kBetween) {
+      const double lo = Get(c, Index(p.other), ch), hi = Get(c, Index(p.other2), ch);
+      v = hi > lo ? (v - lo) / (hi - lo) : 0.0;
     }
     if (s.log) v = std::log(std::max(v, 1e-300));
     x[j] = std::clamp(v, lower_[j], upper_[j]);
@@ -198,28 +231,25 @@ std::vector<double> ParameterMap::Encode(const ControllerConfig& c) const {
 
 std::vector<VariableReport> ParameterMap::Report(const ControllerConfig& c) const {
   std::vector<VariableReport> out;
-  auto add = [&out](const std::string& name, const char* unit, double v, const Bound& b, bool log) {
-    VariableReport r{name, unit, v, Lo(b), Hi(b), b.fixed, 0};
-    if (!b.fixed && r.hi > r.lo) {
-      const bool use_log = log && r.lo > 0.0 && v > 0.0;
-      const double u = use_log ? (std::log(v) - std::log(r.lo)) / (std::log(r.hi) - std::log(r.lo))
-                               : (v - r.lo) / (r.hi - r.lo);
-      r.at_bound = u <= 0.01 ? -1 : (u >= 0.99 ? 1 : 0);
+  for (std::size_t k = 0; k < params_.size(); ++k) {
+    const SpaceParameter& p = params_[k];
+    for (int i = 0; i < (p.per_channel ? 2 : 1); ++i) {
+      Bound b = space_.At(p.name, i);
+      const double v = Get(c, k, i);
+      if (!b.fixed && p.order == ParamOrder::kAbove) b.lo = std::max(b.lo, Get(c, Index(p.other), i) + space_.gain_gap);
+      if (!b.fixed && p.order == ParamOrder::kBetween)
+        b = Bound::Range(Get(c, Index(p.other), i), Get(c, Index(p.other2), i));
+      VariableReport r{p.per_channel ? Name(p.name, i) : p.name, p.unit, v, Lo(b), Hi(b), b.fixed, 0, {}, {}};
+      if (p.order == ParamOrder::kBetween) r.order_low = p.other, r.order_high = p.other2;
+      if (!b.fixed && r.hi > r.lo) {
+        const bool use_log = p.scale == ParamScale::kLog && p.order == ParamOrder::kNone && r.lo > 0.0 && v > 0.0;
+        const double u = use_log ? (std::log(v) - std::log(r.lo)) / (std::log(r.hi) - std::log(r.lo))
+                                 : (v - r.lo) / (r.hi - r.lo);
+        r.at_bound = u <= 0.01 ? -1 : (u >= 0.99 ? 1 : 0);
+      }
+      out.push_back(r);
     }
-    out.push_back(r);
-  };
-  for (int i = 0; i < 2; ++i) {
-    add(Name("lambda", i), "1/s", c.lambda[i], space_.lambda[i], true);
-    add(Name("gamma", i), "1/m", c.gamma[i], space_.gamma[i], false);
-    add(Name("epsilon", i), "m/s", c.epsilon[i], space_.epsilon[i], true);
-    add(Name("k_min", i), "m/s^2", c.k_min[i], space_.k_min[i], false);
-    Bound kmax = space_.k_max[i];
-    if (!kmax.fixed) kmax.lo = std::max(kmax.lo, c.k_min[i] + space_.gain_gap);
-    add(Name("k_max", i), "m/s^2", c.k_max[i], kmax, false);
-    add(Name("k_init", i), "m/s^2", c.k_init[i],
-        space_.k_init[i].fixed ? space_.k_init[i] : Bound::Range(c.k_min[i], c.k_max[i]), false);
   }
-  if (space_.switching != Switching::kSign) add("width", "m/s", c.width, space_.width, true);
   return out;
 }
 

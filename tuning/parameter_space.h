@@ -1,14 +1,17 @@
 #pragma once
-/// What `asmc tune` searches: Lambda, gamma, epsilon, K_min, K_max, k_init
-/// per channel and the switching width, each with bounds or fixed, mapped
-/// to and from the NLopt decision vector. Orderings K_min < K_max and
-/// K_min <= k_init <= K_max hold for every decision vector by
-/// reparametrisation (docs/tuning.md):
+/// What `asmc tune` searches: the surface's Lambda (per channel) and
+/// boundary-layer width, and every parameter the tuned law declares
+/// (core/law.h), each with bounds or fixed, mapped to and from the NLopt
+/// decision vector. A law's declared orderings hold for every decision
+/// vector by reparametrisation (docs/tuning.md), e.g. for the ASMC:
 ///   K_max  = lo + u (K_max_hi - lo),  lo = max(K_max_lo, K_min + gap), u in [0, 1]
 ///   k_init = K_min + v (K_max - K_min),                               v in [0, 1]
-/// Lambda, epsilon and the width are searched on a log scale.
+/// Parameters declared on a log scale (Lambda, epsilon, the width) are
+/// searched on it.
 
 #include <array>
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -25,23 +28,36 @@ struct Bound {
   static Bound Fixed(double v) { return {v, v, true, v}; }
 };
 
-/// The tunable variables, per channel (index 0, 1), with defaults that suit
-/// the MODEL.md platform (units as in ControllerConfig).
-struct TuningSpace {
-  std::array<Bound, 2> lambda{Bound::Range(0.2, 5.0), Bound::Range(0.2, 5.0)};       ///< [1/s]
-  std::array<Bound, 2> gamma{Bound::Range(0.0, 50.0), Bound::Range(0.0, 50.0)};      ///< [1/m]
-  std::array<Bound, 2> epsilon{Bound::Range(0.002, 0.1), Bound::Range(0.002, 0.1)};  ///< [m/s]
-  std::array<Bound, 2> k_min{Bound::Range(1.0, 40.0), Bound::Range(1.0, 40.0)};      ///< [m/s^2]
-  std::array<Bound, 2> k_max{Bound::Range(2.0, 60.0), Bound::Range(2.0, 60.0)};      ///< [m/s^2]
-  /// k_init ranges over [K_min, K_max] of each candidate unless fixed;
-  /// its lo/hi are not used.
-  std::array<Bound, 2> k_init{Bound::Range(0.0, 0.0), Bound::Range(0.0, 0.0)};
-  Bound width = Bound::Range(0.005, 0.5);  ///< [m/s]; ignored for sign switching
-  bool shared_epsilon = false;             ///< one epsilon for both channels
-  double gain_gap = 0.5;                   ///< K_max >= K_min + gain_gap [m/s^2]
-  Switching switching = Switching::kSat;   ///< the switching function being tuned
-  ControllerType type = ControllerType::kAsmc;
+/// A parameter the space can search, as the surface or a law declares it.
+struct SpaceParameter {
+  std::string name, unit;
+  ParamSign sign = ParamSign::kAny;
+  double lo = 0.0, hi = 0.0;  ///< default search range
+  ParamScale scale = ParamScale::kLinear;
+  ParamOrder order = ParamOrder::kNone;
+  std::string other, other2;
+  bool per_channel = true;  ///< false for the width: one value
+};
 
+/// The parameters of the surface (lambda first, width last) around those
+/// of a law, in the order of the decision vector. Throws for an unknown law.
+std::vector<SpaceParameter> SpaceParameters(const std::string& law, Switching switching);
+
+/// The tunable variables of one law, per channel (index 0, 1), with the
+/// defaults its declarations give (units as declared).
+struct TuningSpace {
+  std::string type = "asmc";              ///< the law being tuned
+  Switching switching = Switching::kSat;  ///< the switching function being tuned
+  /// Bounds by parameter name; a parameter not listed has its declared range.
+  std::map<std::string, std::array<Bound, 2>> bounds;
+  /// Parameters searched as one value for both channels.
+  std::set<std::string> shared;
+  double gain_gap = 0.5;  ///< a kAbove parameter is at least the other + this
+
+  /// The bounds of a parameter's channel (the declared default when not set).
+  Bound At(const std::string& name, int channel) const;
+  /// Sets them for one channel (0, 1) or both (-1); the other keeps its own.
+  void Set(const std::string& name, int channel, const Bound& bound);
   /// Empty when consistent, else "variables.NAME: what is wrong".
   std::string Validate() const;
 };
@@ -52,6 +68,7 @@ struct VariableReport {
   double value = 0.0, lo = 0.0, hi = 0.0;  ///< value and its search range
   bool fixed = false;
   int at_bound = 0;  ///< -1 at the lower bound, +1 at the upper, 0 inside (within 1 % of the range)
+  std::string order_low, order_high;  ///< for a kBetween parameter: the parameters it lies between
 };
 
 /// The map between decision vectors and controller configs for one space.
@@ -71,18 +88,23 @@ class ParameterMap {
   /// A decision vector for a config, each entry clamped into its bounds.
   std::vector<double> Encode(const ControllerConfig& config) const;
   /// Every variable of the space for a config, in physical units, with the
-  /// range it was searched in (K_max from K_min + gap, k_init in [K_min, K_max]).
+  /// range it was searched in (a kAbove one from the other + gap, a
+  /// kBetween one between its two others).
   std::vector<VariableReport> Report(const ControllerConfig& config) const;
   const TuningSpace& space() const { return space_; }
 
  private:
-  enum class Kind { kLambda, kGamma, kEpsilon, kKmin, kKmaxFraction, kKinitFraction, kWidth };
   struct Slot {
-    Kind kind;
-    int channel;  ///< 0 or 1; -1 for both (shared epsilon, width)
+    std::size_t param;  ///< index into params_
+    int channel;        ///< 0 or 1; -1 for both (shared, or the width)
     bool log;
+    bool fraction;  ///< kAbove / kBetween: a fraction of the allowed interval
   };
+  double Get(const ControllerConfig& c, std::size_t param, int channel) const;
+  void Set(ControllerConfig& c, std::size_t param, int channel, double v) const;
+  std::size_t Index(const std::string& name) const;
   TuningSpace space_;
+  std::vector<SpaceParameter> params_;
   std::vector<Slot> slots_;
   std::vector<std::string> names_;
   std::vector<double> lower_, upper_;

@@ -49,7 +49,7 @@ std::string TuneSummary::Report() const {
                 "  speed:        %.1f evaluations/s, %.3g simulated steps/s (%d members each)\n",
                 EvaluationsPerSecond(), StepsPerSecond(), members);
   os << line;
-  os << "  tuned set (" << ToString(best.type) << ", " << ToString(best.switching) << " switching):\n";
+  os << "  tuned set (" << best.type << ", " << ToString(best.switching) << " switching):\n";
   for (const VariableReport& v : variables) {
     std::snprintf(line, sizeof line, "    %-8s %10.4g %-6s", v.name.c_str(), v.value, v.unit.c_str());
     os << line;
@@ -69,26 +69,34 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
                                         const ObjectiveSpec& objective) {
   std::vector<std::string> out;
   for (const VariableReport& v : s.variables) {
-    if (v.fixed || v.at_bound == 0 || v.name.rfind("k_init", 0) == 0) continue;
+    if (v.fixed || v.at_bound == 0 || !v.order_high.empty()) continue;
     out.push_back(v.name + " = " + Fmt("%.4g", v.value) + " " + v.unit + " sits at its " +
                   (v.at_bound < 0 ? "lower" : "upper") + " bound (" + Fmt("%.4g", v.at_bound < 0 ? v.lo : v.hi) +
                   "): the optimum may lie beyond it; widen the range or state why not");
   }
   const ControllerConfig& c = s.best;
-  for (int i = 0; i < 2; ++i) {
-    const std::string ch = "channel " + std::to_string(i + 1);
-    if (c.type == ControllerType::kSmc) break;
-    const double range = std::max(1e-12, c.k_max[i] - c.k_min[i]);
-    // Measured: how far the gain moved over the run on any member.
-    double moved = 0.0;
-    for (const RunMetrics& m : s.best_runs) moved = std::max(moved, m.k_highest[i] - m.k_lowest[i]);
-    if (!s.best_runs.empty() && moved < 0.01 * range)
-      out.push_back(ch + ": adaptation is effectively off (gamma = " + Fmt("%.3g", c.gamma[i]) +
-                    " 1/m): k moved by at most " + Fmt("%.3g", moved) + " m/s^2 on any member, under 1 % of " +
-                    "[K_min, K_max]; the gain stays near k_init = " + Fmt("%.4g", c.k_init[i]));
-    if (c.k_max[i] - c.k_init[i] <= 0.01 * range)
-      out.push_back(ch + ": k_init sits at K_max = " + Fmt("%.4g", c.k_max[i]) +
-                    ": the gain can only fall, so adaptation works one way");
+  const bool adapts = VisitLaw(c.Active(), [](const auto& law) { return law.Adapts(); });
+  if (adapts) {
+    const LawVariant law = c.Active();
+    for (int i = 0; i < 2; ++i) {
+      const double floor = VisitLaw(law, [i](const auto& l) { return l.GainFloor(i); });
+      const double ceiling = VisitLaw(law, [i](const auto& l) { return l.GainCeiling(i); });
+      const double range = std::max(1e-12, ceiling - floor);
+      // Measured: how far the gain moved over the run on any member.
+      double moved = 0.0;
+      for (const RunMetrics& m : s.best_runs) moved = std::max(moved, m.k_highest[i] - m.k_lowest[i]);
+      if (!s.best_runs.empty() && moved < 0.01 * range)
+        out.push_back("channel " + std::to_string(i + 1) + ": adaptation is effectively off: k moved by at most " +
+                      Fmt("%.3g", moved) + " m/s^2 on any member, under 1 % of its range [" + Fmt("%.4g", floor) +
+                      ", " + Fmt("%.4g", ceiling) + "]");
+    }
+  }
+  // A parameter placed between two others that sits at one of them.
+  for (const VariableReport& v : s.variables) {
+    if (v.fixed || v.order_high.empty() || v.at_bound == 0) continue;
+    out.push_back(v.name + " = " + Fmt("%.4g", v.value) + " " + v.unit + " sits at " +
+                  (v.at_bound > 0 ? v.order_high : v.order_low) + (v.at_bound > 0 ? " (its upper end)" : " (its lower end)") +
+                  (v.at_bound > 0 && adapts ? ": the gain can only fall from there" : ""));
   }
   // The peak torque and when it happens.
   double peak = 0.0, peak_t = 0.0;
@@ -117,7 +125,7 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
   // gain at K_max for more than 5 % of the run, or one that would reach it
   // within that horizon again at the tail's pace.
   const std::vector<RunMetrics>& runs = s.long_runs.empty() ? s.best_runs : s.long_runs;
-  if (!runs.empty() && c.type != ControllerType::kSmc) {
+  if (!runs.empty() && adapts) {
     double rate = 0.0, at_max = 0.0, growth = 0.0;
     for (const RunMetrics& m : runs) {
       rate = std::max(rate, m.windup_rate);
