@@ -21,7 +21,7 @@ void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUnc
     const auto& geo = j.at("geometry");
     plant.r = geo.at("r").get<double>();
     plant.b = geo.at("b").get<double>();
-    plant.coulomb_width = j.at("coulomb_width").get<double>();
+    plant.SetCoulombWidth(j.at("coulomb_width").get<double>());
     const std::string mode = j.at("parametrisation").get<std::string>();
     for (const auto& [name, entry] : j.at("parameters").items()) {
       const bool base_name = name == "H_sum" || name == "H_diff" || name == "mca";

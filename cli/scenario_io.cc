@@ -11,6 +11,7 @@
 #include "cli/file_io.h"
 #include "cli/gains_io.h"
 #include "cli/params_io.h"
+#include "core/plant_registry.h"
 
 namespace asmc::app {
 namespace {
@@ -86,36 +87,42 @@ void AddChoice(Schema& s, const std::string& key, const std::string& allowed, Ge
       [get, show](const Scenario& sc) { return nlohmann::json(show(get(sc))); });
 }
 
+/// Every plant parameter of the registry (core/plant_registry.h) under a
+/// section: numbers, pairs (per wheel), the base inertia (written only when
+/// the plant has one), and the friction model's name.
 void AddPlatform(Schema& s, const std::string& section, PlatformParams Scenario::*which) {
-  struct Num {
-    const char* key;
-    double PlatformParams::*member;
-  };
-  const Num nums[] = {
-      {"r", &PlatformParams::r},         {"b", &PlatformParams::b},       {"d", &PlatformParams::d},
-      {"m_c", &PlatformParams::m_c},     {"m_w", &PlatformParams::m_w},   {"I_zzc", &PlatformParams::I_zzc},
-      {"I_zzw", &PlatformParams::I_zzw}, {"I_yy", &PlatformParams::I_yy}, {"a", &PlatformParams::a}};
-  for (const Num& n : nums) {
-    auto member = n.member;
-    AddNumber(s, section + "." + n.key, [which, member](auto& sc) -> auto& { return (sc.*which).*member; });
-  }
-  AddPair(s, section + ".F_v", [which](auto& sc) -> auto& { return (sc.*which).F_v; });
-  AddPair(s, section + ".F_s", [which](auto& sc) -> auto& { return (sc.*which).F_s; });
-  AddPair(s, section + ".tau_offset", [which](auto& sc) -> auto& { return (sc.*which).tau_offset; });
-  AddNumber(s, section + ".coulomb_width", [which](auto& sc) -> auto& { return (sc.*which).coulomb_width; });
-  // Base inertia, as asmc identify writes it: setting any of these makes H
-  // come from them instead of from the masses.
-  for (const char* name : {"h11", "h12", "mca"}) {
-    const std::string key = name;
+  for (const PlantParameter& p : PlantParameters()) {
+    const PlantParameter* entry = &p;
+    const std::string key = section + "." + p.key;
+    if (p.per_wheel) {
+      s.Add(
+          key,
+          [which, entry](Scenario& sc, const YAML::Node& n) {
+            const auto v = ToPair(n);
+            for (int w = 0; w < 2; ++w) entry->set(sc.*which, w, v[static_cast<std::size_t>(w)]);
+          },
+          [which, entry](const Scenario& sc) {
+            return nlohmann::json::array({entry->get(sc.*which, 0), entry->get(sc.*which, 1)});
+          });
+      continue;
+    }
     s.Add(
-        section + "." + key,
-        [which, key](Scenario& sc, const YAML::Node& n) { SetNamedParameter(sc.*which, key, ToFiniteNumber(n)); },
-        [which, key](const Scenario& sc) {
-          const PlatformParams& p = sc.*which;
-          if (!p.has_base_inertia) return nlohmann::json(nullptr);
-          return nlohmann::json(key == "h11" ? p.base_h11 : key == "h12" ? p.base_h12 : p.base_mca);
+        key, [which, entry](Scenario& sc, const YAML::Node& n) { entry->set(sc.*which, 0, ToFiniteNumber(n)); },
+        [which, entry](const Scenario& sc) {
+          if (entry->base_inertia && !(sc.*which).has_base_inertia) return nlohmann::json(nullptr);
+          return nlohmann::json(entry->get(sc.*which, 0));
         });
   }
+  s.Add(
+      section + ".friction",
+      [which](Scenario& sc, const YAML::Node& n) {
+        const std::string name = ToText(n);
+        bool known = false;
+        ForEachFrictionModel([&](const auto* tag) { known = known || name == std::remove_pointer_t<decltype(tag)>::kName; });
+        if (!known) throw ValueError("must be one of " + FrictionNameList() + " " + Got(n));
+        (sc.*which).friction = name;
+      },
+      [which](const Scenario& sc) { return nlohmann::json((sc.*which).friction); });
 }
 
 nlohmann::json LimitToJson(double v) {
@@ -243,11 +250,25 @@ Schema BuildSchema() {
   AddCount(s, "ensemble.size", 0, 1000000, [](auto& sc) -> auto& { return sc.ensemble.size; });
   AddSeed(s, "ensemble.seed", [](auto& sc) -> auto& { return sc.ensemble.seed; });
   AddBool(s, "ensemble.corners", [](auto& sc) -> auto& { return sc.ensemble.corners; });
-  AddRange(s, "ensemble.m_c", [](auto& sc) -> auto& { return sc.ensemble.box.m_c; });
-  AddRange(s, "ensemble.I_zzc", [](auto& sc) -> auto& { return sc.ensemble.box.I_zzc; });
-  AddRange(s, "ensemble.I_yy", [](auto& sc) -> auto& { return sc.ensemble.box.I_yy; });
-  AddRange(s, "ensemble.F_v", [](auto& sc) -> auto& { return sc.ensemble.box.F_v; });
-  AddRange(s, "ensemble.F_s", [](auto& sc) -> auto& { return sc.ensemble.box.F_s; });
+  // A box range for any parameter of the registry a box can draw, or none.
+  for (const PlantParameter& p : PlantParameters()) {
+    if (!p.in_box) continue;
+    const std::string key = p.key;
+    s.Add(
+        "ensemble." + key,
+        [key](Scenario& sc, const YAML::Node& n) {
+          if (n.IsNull() || (n.IsScalar() && n.Scalar() == "none")) {
+            sc.ensemble.box.ranges.erase(key);
+            return;
+          }
+          if (!n.IsSequence() || n.size() != 2) throw ValueError("must be a list [low, high], or none " + Got(n));
+          sc.ensemble.box.ranges[key] = Range{ToFiniteNumber(n[0]), ToFiniteNumber(n[1])};
+        },
+        [key](const Scenario& sc) {
+          const Range* r = sc.ensemble.box.Find(key);
+          return r ? nlohmann::json::array({r->lo, r->hi}) : nlohmann::json("none");
+        });
+  }
   // Per-member control period: [low, high] drawn uniformly, a number for one
   // period, or none for the simulation's.
   s.Add(
@@ -398,13 +419,12 @@ std::string DescribeConditions(const Scenario& sc) {
        << "] ms";
   else
     os << ", Ts " << sc.simulation.control_period * 1e3 << " ms";
-  const auto& b = sc.ensemble.box;
-  if (sc.ensemble.gaussian.Enabled())
+  if (sc.ensemble.gaussian.Enabled()) {
     os << ", plants from the identified estimate " << sc.ensemble.gaussian.source;
-  else
-    os << ", m_c [" << b.m_c.lo << ", " << b.m_c.hi << "] kg, I_zzc [" << b.I_zzc.lo << ", " << b.I_zzc.hi
-       << "], I_yy [" << b.I_yy.lo << ", " << b.I_yy.hi << "], F_v [" << b.F_v.lo << ", " << b.F_v.hi << "], F_s ["
-       << b.F_s.lo << ", " << b.F_s.hi << "]";
+  } else {
+    for (const auto& [p, r] : sc.ensemble.box.Ordered())
+      os << ", " << p->key << " [" << r.lo << ", " << r.hi << "]" << (p->key == "m_c" ? " kg" : "");
+  }
   os << ", horizon " << sc.simulation.duration << " s";
   return os.str();
 }

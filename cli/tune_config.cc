@@ -6,6 +6,7 @@
 
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "core/plant_registry.h"
 
 namespace asmc::app {
 namespace {
@@ -227,15 +228,13 @@ nlohmann::json EnsembleToJson(const EnsembleSpec& e) {
             {"names", e.gaussian.names},
             {"mean", e.gaussian.mean},
             {"covariance", e.gaussian.covariance}};
-  return {{"size", e.size},
-          {"seed", e.seed},
-          {"corners", e.corners},
-          {"distribution", "uniform box; friction drawn per wheel"},
-          {"m_c", range(e.box.m_c)},
-          {"I_zzc", range(e.box.I_zzc)},
-          {"I_yy", range(e.box.I_yy)},
-          {"F_v", range(e.box.F_v)},
-          {"F_s", range(e.box.F_s)}};
+  nlohmann::json j = {{"size", e.size},
+                      {"seed", e.seed},
+                      {"corners", e.corners},
+                      {"distribution", "uniform box; per-wheel parameters drawn per wheel"}};
+  for (const auto& [p, r] : e.box.Ordered()) j[p->key] = range(r);
+  if (e.DrawsControlPeriod()) j["control_period"] = range(e.control_period);
+  return j;
 }
 
 nlohmann::json CriteriaToJson(const tuning::FailureCriteria& c) {

@@ -1,5 +1,6 @@
 add_library(asmc_core
   platform.cc
+  plant_registry.cc
   dynamics.cc
   trajectory.cc
   controller.cc

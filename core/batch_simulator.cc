@@ -31,6 +31,7 @@ void SetLane(WheelModel<V>& m, int l, const WheelModel<double>& w) {
     m.fs[i].Set(l, w.fs[i]);
     m.offset[i].Set(l, w.offset[i]);
   }
+  SetFrictionLane(m.friction, l, w.friction);
 }
 
 /// One member as the lanes see it.
@@ -61,10 +62,10 @@ void SetLaneState(LaneState& lanes, int l, const OneState& one) {
 /// The lanes' loop for one law.
 template <typename Law>
 inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory& trajectory, const LaneJob* jobs,
-                     int count, bool no_coriolis, double coulomb_width, RunMetrics* results) {
+                     int count, bool no_coriolis, RunMetrics* results) {
   WheelModel<V> plant{};
   plant.no_coriolis = no_coriolis;
-  plant.coulomb_width = coulomb_width;
+  plant.friction = FrictionAs<V>(jobs[0].plant.friction);  // the shape every lane shares
   LoopTiming<V> timing;
   U seeds(0ULL);
   LoopState<V, Law> st;
@@ -165,20 +166,18 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
 /// set.
 __attribute__((target_clones("avx2", "default"), flatten)) void RunLanes(
     const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs, int count,
-    bool no_coriolis, double coulomb_width, RunMetrics* results) {
-  VisitLaw(law, [&](const auto& l) {
-    LaneLoop(config, l, trajectory, jobs, count, no_coriolis, coulomb_width, results);
-  });
+    bool no_coriolis, RunMetrics* results) {
+  VisitLaw(law, [&](const auto& l) { LaneLoop(config, l, trajectory, jobs, count, no_coriolis, results); });
 }
 
 }  // namespace
 
 bool BatchCompatible(const PlatformParams* const* plants, int count) {
-  // The exact-sign Coulomb law only: the smooth one goes through std::tanh
-  // in the scalar plant (shared with identification) and Tanh in lanes.
-  for (int l = 0; l < count; ++l)
-    if (plants[l]->coulomb_width != 0.0) return false;
-  return count >= 1;
+  if (count < 1) return false;
+  const Friction<double> first = plants[0]->FrictionModel();
+  for (int l = 1; l < count; ++l)
+    if (!SameFrictionShape(first, plants[l]->FrictionModel())) return false;
+  return true;
 }
 
 void SimulateMembers(const BatchMember* members, int count, const ControllerConfig& controller,
@@ -215,7 +214,7 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
   const LawVariant law = controller.Active();
   const LoopConfig config =
       LoopConfig::Make(SlidingModeModel::Make(controller, nominal), law, options, metrics, initial);
-  RunLanes(config, law, trajectory, jobs.data(), count, no_coriolis, plants[0]->coulomb_width, results);
+  RunLanes(config, law, trajectory, jobs.data(), count, no_coriolis, results);
 }
 
 }  // namespace asmc

@@ -29,13 +29,14 @@ struct BatchMember {
 
 /// Simulates `count` members (any number) through kBatchLanes lanes;
 /// results[i] belongs to members[i]. Throws std::invalid_argument on
-/// invalid options or plants, or when the plants do not share one Coulomb
-/// law (BatchCompatible).
+/// invalid options or plants, or when the plants do not share one friction
+/// model (BatchCompatible).
 void SimulateMembers(const BatchMember* members, int count, const ControllerConfig& controller,
                      const PlatformParams& nominal, const Trajectory& trajectory, const SimOptions& options,
                      const MetricsOptions& metrics, const InitialState& initial, RunMetrics* results);
 
-/// True when the plants can share lanes (one Coulomb law: exact sign).
+/// True when the plants can share lanes: one friction model with the same
+/// constants (core/friction.h, SameFrictionShape).
 bool BatchCompatible(const PlatformParams* const* plants, int count);
 
 }  // namespace asmc

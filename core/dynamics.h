@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "core/friction.h"
 #include "core/lanes.h"
 #include "core/platform.h"
 
@@ -16,21 +17,8 @@ namespace asmc {
 /// Indices of the 7-element plant state.
 enum StateIndex : int { kX = 0, kY, kPhi, kTheta1, kTheta2, kOmega1, kOmega2, kStateSize };
 
-/// Sign with sign(0) = 0, for scalars, Ceres Jets and lanes alike.
-template <typename T>
-inline T Sign(const T& v) {
-  return Select(v > T(0), T(1), Select(v < T(0), T(-1), T(0)));
-}
-
-/// tanh of lanes (the smooth Coulomb law); scalars and Jets use their own.
-template <int N>
-inline Lanes<N> tanh(const Lanes<N>& a) {
-  return Tanh(a);
-}
-
-/// Everything the wheel dynamics need, in the base parameters.
-/// Coulomb friction is F_s sign(omega) when coulomb_width == 0, otherwise
-/// the smooth F_s tanh(omega / coulomb_width) used inside identification.
+/// Everything the wheel dynamics need, in the base parameters, with the
+/// friction model (core/friction.h).
 template <typename T>
 struct WheelModel {
   T h11, h12;      ///< reduced inertia entries [kg m^2]
@@ -38,12 +26,13 @@ struct WheelModel {
   T mca;           ///< m_c a [kg m]
   T r, c;          ///< wheel radius [m], r/(2b) [-]
   T fv[2], fs[2], offset[2];
-  double coulomb_width = 0.0;  ///< [rad/s]; 0 selects the exact sign
+  Friction<T> friction;  ///< the Coulomb-type law and its own parameters
   /// m_c a is exactly 0 and not being differentiated: C(omega) is skipped.
   bool no_coriolis = false;
 
   static WheelModel Make(const T& h11_, const T& h12_, const T& mca_, const T& r_, const T& c_,
-                         const T fv_[2], const T fs_[2], const T offset_[2], double coulomb_width_ = 0.0) {
+                         const T fv_[2], const T fs_[2], const T offset_[2],
+                         const Friction<T>& friction_ = ExactCoulomb<T>{}) {
     WheelModel m;
     m.h11 = h11_;
     m.h12 = h12_;
@@ -58,21 +47,21 @@ struct WheelModel {
       m.fs[i] = fs_[i];
       m.offset[i] = offset_[i];
     }
-    m.coulomb_width = coulomb_width_;
+    m.friction = friction_;
     return m;
   }
 };
 
-/// Wheel model of a parameter set; a coulomb_width < 0 takes the set's own.
-WheelModel<double> MakeWheelModel(const PlatformParams& p, double coulomb_width = -1.0);
+/// Wheel model of a parameter set, with its friction model.
+WheelModel<double> MakeWheelModel(const PlatformParams& p);
 
-/// Friction torque of one wheel, tau_f = F_v omega + F_s sign(omega) + offset
-/// (paper eq. 25, plus an optional constant offset) [N m].
+/// Friction torque of one wheel, tau_f = F_v omega + level(omega) + offset
+/// (paper eq. 25 with the model's Coulomb-type level, plus an optional
+/// constant offset) [N m].
 template <typename T>
 inline T FrictionTorque(const WheelModel<T>& m, int i, const T& omega) {
-  using std::tanh;
-  const T coulomb = m.coulomb_width > 0.0 ? T(tanh(omega / T(m.coulomb_width))) : Sign(omega);
-  return m.fv[i] * omega + m.fs[i] * coulomb + m.offset[i];
+  const T level = VisitFriction(m.friction, [&](const auto& f) { return f.Level(i, m.fs[i], omega); });
+  return m.fv[i] * omega + level + m.offset[i];
 }
 
 /// Velocity-dependent term C(omega) of MODEL.md section 2 [N m]; zero for a = 0

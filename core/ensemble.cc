@@ -7,6 +7,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/plant_registry.h"
+
 namespace asmc {
 
 std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t stream) {
@@ -21,11 +23,29 @@ double UniformUnit(std::uint64_t& state) {
   return static_cast<double>(state >> 11) * 0x1.0p-53;
 }
 
+const Range* UncertaintyBox::Find(const std::string& key) const {
+  const auto it = ranges.find(key);
+  return it == ranges.end() ? nullptr : &it->second;
+}
+
+std::vector<std::pair<const PlantParameter*, Range>> UncertaintyBox::Ordered() const {
+  std::vector<std::pair<const PlantParameter*, Range>> out;
+  for (const PlantParameter& p : PlantParameters())
+    if (const Range* r = Find(p.key)) out.emplace_back(&p, *r);
+  return out;
+}
+
 std::string UncertaintyBox::Validate() const {
-  const std::pair<const char*, Range> ranges[] = {
-      {"m_c", m_c}, {"I_zzc", I_zzc}, {"I_yy", I_yy}, {"F_v", F_v}, {"F_s", F_s}};
   for (const auto& [key, r] : ranges) {
+    const PlantParameter* p = FindPlantParameter(key);
     std::ostringstream os;
+    if (!p || p->key != key || !p->in_box) {
+      std::string allowed;
+      for (const PlantParameter& q : PlantParameters())
+        if (q.in_box) allowed += (allowed.empty() ? "" : ", ") + q.key;
+      os << key << ": not a parameter a box can draw (one of " << allowed << ")";
+      return os.str();
+    }
     if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) {
       os << key << ": bounds must be finite numbers";
       return os.str();
@@ -34,10 +54,11 @@ std::string UncertaintyBox::Validate() const {
       os << key << ": lower bound " << r.lo << " is above upper bound " << r.hi;
       return os.str();
     }
-    const bool positive = key[0] != 'F';
-    if (positive ? !(r.lo > 0.0) : !(r.lo >= 0.0)) {
-      os << key << ": lower bound must be " << (positive ? "> 0" : ">= 0") << " (got " << r.lo << ")";
-      return os.str();
+    for (double end : {r.lo, r.hi}) {
+      if (std::string m = p->Check(end); !m.empty()) {
+        os << key << ": the range [" << r.lo << ", " << r.hi << "] leaves the parameter's own: " << m;
+        return os.str();
+      }
     }
   }
   return {};
@@ -74,6 +95,10 @@ std::string EnsembleSpec::Validate() const {
     return os.str();
   }
   if (std::string msg = box.Validate(); !msg.empty()) return msg;
+  if (corners && box.ranges.size() > 12) {
+    os << "corners: a box of " << box.ranges.size() << " ranges has too many corners (at most 12 ranges)";
+    return os.str();
+  }
   if (control_period.lo != 0.0 || control_period.hi != 0.0) {
     const Range& r = control_period;
     if (!(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo > 0.0 && r.lo <= r.hi && r.hi <= 1.0)) {
@@ -147,32 +172,31 @@ std::vector<EnsembleMember> DrawGaussian(const PlatformParams& base, const Ensem
 
 std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const EnsembleSpec& spec) {
   if (spec.gaussian.Enabled()) return DrawGaussian(base, spec);
+  const auto box = spec.box.Ordered();
   std::vector<EnsembleMember> members;
-  members.reserve(static_cast<std::size_t>(spec.size) + (spec.corners ? 32 : 0));
+  members.reserve(static_cast<std::size_t>(spec.size) + (spec.corners ? (std::size_t{1} << box.size()) : 0));
   for (int k = 0; k < spec.size; ++k) {
     std::uint64_t state = MixSeed(spec.seed, static_cast<std::uint64_t>(k));
     EnsembleMember m;
     m.plant = base;
-    m.plant.m_c = Draw(spec.box.m_c, state);
-    m.plant.I_zzc = Draw(spec.box.I_zzc, state);
-    m.plant.I_yy = Draw(spec.box.I_yy, state);
-    for (int i = 0; i < 2; ++i) m.plant.F_v[i] = Draw(spec.box.F_v, state);
-    for (int i = 0; i < 2; ++i) m.plant.F_s[i] = Draw(spec.box.F_s, state);
+    for (const auto& [p, r] : box)
+      for (int w = 0; w < (p->per_wheel ? 2 : 1); ++w) p->set(m.plant, w, Draw(r, state));
     m.noise_seed = MixSeed(state, 1);
     m.control_period = DrawControlPeriod(spec, state);
     m.label = "random " + std::to_string(k);
     members.push_back(std::move(m));
   }
   if (spec.corners) {
-    for (int c = 0; c < 32; ++c) {
+    // One bit per range, in the draw order; a per-wheel range is the same
+    // on both wheels.
+    const int corners = 1 << static_cast<int>(box.size());
+    for (int c = 0; c < corners; ++c) {
       EnsembleMember m;
       m.plant = base;
-      auto pick = [c](int bit, const Range& r) { return (c >> bit) & 1 ? r.hi : r.lo; };
-      m.plant.m_c = pick(0, spec.box.m_c);
-      m.plant.I_zzc = pick(1, spec.box.I_zzc);
-      m.plant.I_yy = pick(2, spec.box.I_yy);
-      m.plant.F_v = {pick(3, spec.box.F_v), pick(3, spec.box.F_v)};
-      m.plant.F_s = {pick(4, spec.box.F_s), pick(4, spec.box.F_s)};
+      for (std::size_t bit = 0; bit < box.size(); ++bit) {
+        const auto& [p, r] = box[bit];
+        for (int w = 0; w < (p->per_wheel ? 2 : 1); ++w) p->set(m.plant, w, (c >> bit) & 1 ? r.hi : r.lo);
+      }
       m.noise_seed = MixSeed(spec.seed, 1000000 + static_cast<std::uint64_t>(c));
       // Ts at either end by the corner's parity: each end meets every
       // parameter at both of its ends.

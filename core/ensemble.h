@@ -3,6 +3,8 @@
 /// Member k depends only on (seed, k), never on how many threads evaluate it.
 
 #include <cstdint>
+#include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -14,13 +16,18 @@ struct Range {
   double lo = 0.0, hi = 0.0;
 };
 
-/// Uniform box over the uncertain parameters. Friction is drawn per wheel.
+struct PlantParameter;
+
+/// Uniform box over uncertain plant parameters (any parameter of the
+/// registry, core/plant_registry.h, by key; a per-wheel one drawn per
+/// wheel). The default is the paper's box (MODEL.md section 5).
 struct UncertaintyBox {
-  Range m_c{94.0, 188.0};
-  Range I_zzc{6.609, 13.218};
-  Range I_yy{0.139, 0.278};
-  Range F_v{0.0, 1.0};
-  Range F_s{0.0, 2.0};
+  std::map<std::string, Range> ranges = {
+      {"m_c", {94.0, 188.0}}, {"I_zzc", {6.609, 13.218}}, {"I_yy", {0.139, 0.278}}, {"F_v", {0.0, 1.0}}, {"F_s", {0.0, 2.0}}};
+  /// The range of a key, or nullptr.
+  const Range* Find(const std::string& key) const;
+  /// The ranges in the registry's order: the order members draw them in.
+  std::vector<std::pair<const PlantParameter*, Range>> Ordered() const;
   std::string Validate() const;
 };
 
@@ -39,7 +46,7 @@ struct GaussianUncertainty {
 struct EnsembleSpec {
   int size = 16;  ///< random members
   std::uint64_t seed = 1;
-  bool corners = false;  ///< add the 32 box corners (friction equal on both wheels)
+  bool corners = false;  ///< add the 2^n corners of the box's n ranges (32 for the paper's box)
   UncertaintyBox box;
   /// Control period drawn per member, uniform on [lo, hi] [s]; {0, 0} keeps
   /// the scenario's simulation.control_period for every member.

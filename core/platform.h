@@ -6,6 +6,8 @@
 #include <array>
 #include <string>
 
+#include "core/friction.h"
+
 namespace asmc {
 
 struct PlatformParams {
@@ -21,9 +23,10 @@ struct PlatformParams {
   std::array<double, 2> F_v{0.0, 0.0};         ///< viscous friction per wheel [N m s/rad]
   std::array<double, 2> F_s{0.0, 0.0};         ///< Coulomb friction per wheel [N m]
   std::array<double, 2> tau_offset{0.0, 0.0};  ///< constant torque offset per wheel [N m]
-  /// Coulomb friction law: 0 uses sign(omega) (MODEL.md eq. 25); a width
-  /// > 0 uses the smooth tanh(omega / width) [rad/s].
-  double coulomb_width = 0.0;
+  /// The friction model (core/friction.h) by name, and every model's own
+  /// parameters (the tanh width, ...), of which `friction` picks one.
+  std::string friction = "coulomb";
+  FrictionSet friction_models;
   /// Identified base inertia (entries of H and m_c a, as asmc identify
   /// writes them). When set, H comes from here instead of the masses.
   bool has_base_inertia = false;
@@ -35,6 +38,13 @@ struct PlatformParams {
   double TotalMass() const { return m_c + 2.0 * m_w; }
   /// Yaw inertia I = I_zzc + m_c a^2 + 2 m_w b^2 + 2 I_zzw [kg m^2].
   double YawInertia() const { return I_zzc + m_c * a * a + 2.0 * m_w * b * b + 2.0 * I_zzw; }
+
+  /// The friction model `friction` names, with its parameters; the exact
+  /// Coulomb law for an unknown name (Validate reports it).
+  Friction<double> FrictionModel() const;
+  /// The tanh width of the smooth Coulomb law: > 0 selects that law, 0 the
+  /// exact sign (as identification's parameter files give it) [rad/s].
+  void SetCoulombWidth(double width);
 
   /// Empty when every parameter is physically admissible, else a message
   /// naming the first bad parameter and what is allowed (key names as in

@@ -91,9 +91,31 @@ std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::ve
                                          int threads) {
   const int n = static_cast<int>(members.size());
   if (n == 0) return {};
-  std::vector<const PlatformParams*> plants(members.size());
-  for (std::size_t i = 0; i < members.size(); ++i) plants[i] = &members[i].plant;
-  if (!BatchCompatible(plants.data(), n)) return EvaluateEnsembleScalar(scenario, members, threads);
+  // Members of different friction shapes cannot share lanes: evaluate each
+  // group on its own, in the lanes, and put the results back in order.
+  std::vector<int> group(members.size(), -1);
+  std::vector<Friction<double>> shapes;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const Friction<double> f = members[i].plant.FrictionModel();
+    for (std::size_t g = 0; g < shapes.size() && group[i] < 0; ++g)
+      if (SameFrictionShape(shapes[g], f)) group[i] = static_cast<int>(g);
+    if (group[i] < 0) {
+      group[i] = static_cast<int>(shapes.size());
+      shapes.push_back(f);
+    }
+  }
+  if (shapes.size() > 1) {
+    std::vector<RunMetrics> results(members.size());
+    for (std::size_t g = 0; g < shapes.size(); ++g) {
+      std::vector<EnsembleMember> subset;
+      std::vector<std::size_t> where;
+      for (std::size_t i = 0; i < members.size(); ++i)
+        if (group[i] == static_cast<int>(g)) subset.push_back(members[i]), where.push_back(i);
+      std::vector<RunMetrics> part = EvaluateEnsemble(scenario, subset, threads);
+      for (std::size_t k = 0; k < where.size(); ++k) results[where[k]] = std::move(part[k]);
+    }
+    return results;
+  }
   // Chunks of members, each streamed through the lanes of one thread. A
   // member's result does not depend on its chunk or lane, so the split may
   // follow the thread count; longest runs are dealt first, round-robin.

@@ -87,8 +87,11 @@ inline void FeedbackTorque(const SlidingModeModel& p, const SurfacePoint<V>& o, 
   if (p.compensate) {
     const V w[2] = {o.w0, o.w1};
     for (int i = 0; i < 2; ++i) {
-      const V coulomb = p.nominal.coulomb_width > 0.0 ? V(Tanh(w[i] / p.nominal.coulomb_width)) : Sign(w[i]);
-      tau[i] = tau[i] + (p.nominal.fv[i] * w[i] + p.nominal.fs[i] * coulomb + p.nominal.offset[i]);
+      // The nominal model's own friction law (core/friction.h), on V.
+      const V level = VisitFriction(p.nominal.friction, [&](const auto& f) {
+        return f.template As<V>().Level(i, V(p.nominal.fs[i]), w[i]);
+      });
+      tau[i] = tau[i] + (p.nominal.fv[i] * w[i] + level + p.nominal.offset[i]);
     }
   }
 }

@@ -86,7 +86,7 @@ WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, dou
   const T fv[2] = {theta[kFv1], theta[kFv2]};
   const T fs[2] = {theta[kFs1], theta[kFs2]};
   const T off[2] = {theta[kOff1], theta[kOff2]};
-  return WheelModel<T>::Make(h11, h12, mca, T(r), T(c), fv, fs, off, coulomb_width);
+  return WheelModel<T>::Make(h11, h12, mca, T(r), T(c), fv, fs, off, SmoothCoulomb<T>{coulomb_width});
 }
 
 /// The full vector of a platform: base entries from its H, physical ones as given.

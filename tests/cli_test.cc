@@ -149,7 +149,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownKey", "plant:\n  I_zz: 3\n", "",
                  "unknown key 'plant.I_zz'; did you mean 'plant.I_zzc'?"},
         BadInput{"NegativeMass", "plant: {m_c: -1}\n", "",
-                 "bad.yaml: plant.m_c: must be a finite number > 0 (got -1)"},
+                 "bad.yaml: plant.m_c: must be a finite number > 0, at most 1e+06 (got -1)"},
         BadInput{"ZeroInertia", "nominal: {I_zzc: 0}\n", "", "nominal.I_zzc: must be a finite number > 0"},
         BadInput{"ZeroRadius", "plant: {r: 0}\n", "", "plant.r: must be a finite number > 0"},
         BadInput{"ZeroPeriod", nullptr, "--set simulation.control_period=0",

@@ -173,9 +173,11 @@ TEST(DynamicsTest, WheelAccelerationSolvesTheWheelEquation) {
 }
 
 TEST(DynamicsTest, SmoothCoulombApproachesSign) {
-  const PlatformParams p = PaperUpperPlatform();
-  const WheelModel<double> exact = MakeWheelModel(p, 0.0);
-  const WheelModel<double> smooth = MakeWheelModel(p, 1e-3);
+  PlatformParams p = PaperUpperPlatform();
+  const WheelModel<double> exact = MakeWheelModel(p);
+  p.SetCoulombWidth(1e-3);
+  EXPECT_EQ(p.friction, "tanh");
+  const WheelModel<double> smooth = MakeWheelModel(p);
   EXPECT_NEAR(FrictionTorque(smooth, 0, 0.5), FrictionTorque(exact, 0, 0.5), 1e-12);
   EXPECT_NEAR(FrictionTorque(smooth, 0, 0.0), 0.0, 1e-15);
   EXPECT_EQ(FrictionTorque(exact, 0, 0.0), 0.0);

@@ -71,7 +71,7 @@ TEST(EnsembleTest, CornersAreTheBoxVertices) {
 
 TEST(EnsembleTest, ValidationRejectsBadSpecs) {
   EnsembleSpec spec;
-  spec.box.m_c = {200, 100};
+  spec.box.ranges["m_c"] = {200, 100};
   EXPECT_NE(spec.Validate().find("m_c: lower bound 200 is above upper bound 100"), std::string::npos);
   spec = EnsembleSpec{};
   spec.size = 0;
@@ -79,7 +79,7 @@ TEST(EnsembleTest, ValidationRejectsBadSpecs) {
   spec.corners = true;
   EXPECT_TRUE(spec.Validate().empty());
   spec = EnsembleSpec{};
-  spec.box.I_yy = {0, 1};
+  spec.box.ranges["I_yy"] = {0, 1};
   EXPECT_FALSE(spec.Validate().empty());
 }
 

@@ -43,7 +43,7 @@ PlatformParams TruePlant() {
   PlatformParams p = PaperUpperPlatform();
   p.F_v = {0.5, 0.7};
   p.F_s = {1.0, 1.3};
-  p.coulomb_width = 0.01;  // the law the fit uses, so a noise-free log is matched exactly
+  p.SetCoulombWidth(0.01);  // the law the fit uses, so a noise-free log is matched exactly
   return p;
 }
 

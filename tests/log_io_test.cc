@@ -151,7 +151,8 @@ TEST_F(LogIoTest, ParamsFileBecomesAPlantAndAGaussianEnsemble) {
   EXPECT_EQ(plant.m_c, PlatformParams{}.m_c);  // physical entries are not used by a base fit
   EXPECT_EQ(plant.r, 0.12);
   EXPECT_EQ(plant.F_v[1], 0.6);
-  EXPECT_EQ(plant.coulomb_width, 0.02);
+  EXPECT_EQ(plant.friction, "tanh");
+  EXPECT_EQ(std::get<SmoothCoulomb<double>>(plant.friction_models).width, 0.02);
   ASSERT_TRUE(g.Enabled());
   EnsembleSpec spec;
   spec.size = 4000;

@@ -66,7 +66,7 @@ TEST(StressTest, TheAdversaryFindsTheKnownWorstCornerOfAMonotoneCost) {
 
 TEST(StressTest, AScenarioWithoutABoxIsRefused) {
   Scenario sc = Short(1.0);
-  sc.ensemble.box = {{150, 150}, {10, 10}, {0.2, 0.2}, {0.5, 0.5}, {1, 1}};
+  sc.ensemble.box.ranges = {{"m_c", {150, 150}}, {"I_zzc", {10, 10}}, {"I_yy", {0.2, 0.2}}, {"F_v", {0.5, 0.5}}, {"F_s", {1, 1}}};
   EXPECT_THROW(Adversary(sc, ObjectiveSpec{}, StressOptions{}), std::invalid_argument);
   sc.ensemble = EnsembleSpec{};
   sc.ensemble.gaussian.names = {"m_c"};

@@ -40,120 +40,69 @@ Adversary::Adversary(const Scenario& scenario, const ObjectiveSpec& objective, c
     throw std::invalid_argument(
         "ensemble: a stress search needs an uncertainty box, and this scenario's ensemble is a Gaussian "
         "(from an identified plant); give the box with ensemble.m_c ... ensemble.F_s");
-  const UncertaintyBox& b = scenario.ensemble.box;
-  auto add = [this](Kind kind, const std::string& name, const Range& r) {
-    if (!(r.hi > r.lo)) return;
-    kinds_.push_back(kind);
-    names_.push_back(name);
-    lower_.push_back(r.lo);
-    upper_.push_back(r.hi);
-  };
-  add(Kind::kMc, "m_c", b.m_c);
-  add(Kind::kIzzc, "I_zzc", b.I_zzc);
-  add(Kind::kIyy, "I_yy", b.I_yy);
-  add(Kind::kFv1, "F_v1", b.F_v);
-  add(Kind::kFv2, "F_v2", b.F_v);
-  add(Kind::kFs1, "F_s1", b.F_s);
-  add(Kind::kFs2, "F_s2", b.F_s);
-  if (scenario.ensemble.DrawsControlPeriod()) add(Kind::kTs, "control_period", scenario.ensemble.control_period);
-  if (kinds_.empty())
+  for (const auto& [p, r] : scenario.ensemble.box.Ordered()) {
+    if (!(r.hi > r.lo)) continue;
+    for (int w = 0; w < (p->per_wheel ? 2 : 1); ++w) {
+      vars_.push_back({p, w});
+      names_.push_back(p->Name(w));
+      lower_.push_back(r.lo);
+      upper_.push_back(r.hi);
+    }
+  }
+  const Range& ts = scenario.ensemble.control_period;
+  if (scenario.ensemble.DrawsControlPeriod() && ts.hi > ts.lo) {
+    vars_.push_back({nullptr, 0});
+    names_.push_back("control_period");
+    lower_.push_back(ts.lo);
+    upper_.push_back(ts.hi);
+  }
+  if (vars_.empty())
     throw std::invalid_argument(
-        "ensemble: no box to search: every range of ensemble.m_c, I_zzc, I_yy, F_v, F_s and control_period is a "
-        "single value");
-  if (scenario.simulation.noise.Enabled()) add(Kind::kSeed, "noise_seed", Range{0.0, 1.0});
+        "ensemble: no box to search: every range of the box and of ensemble.control_period is a single value");
+  if (scenario.simulation.noise.Enabled()) {
+    vars_.push_back({nullptr, 1});
+    names_.push_back("noise_seed");
+    lower_.push_back(0.0);
+    upper_.push_back(1.0);
+  }
 }
 
 EnsembleMember Adversary::Decode(const std::vector<double>& x) const {
-  if (x.size() != kinds_.size()) throw std::invalid_argument("stress: decision vector has the wrong size");
+  if (x.size() != vars_.size()) throw std::invalid_argument("stress: decision vector has the wrong size");
   EnsembleMember m;
   m.plant = scenario_.plant;
   m.noise_seed = MixSeed(options_.sampled_seed, 5000000);
   m.label = "adversary";
+  // Parameters the box holds at a single value take it.
+  for (const auto& [p, r] : scenario_.ensemble.box.Ordered())
+    if (!(r.hi > r.lo))
+      for (int w = 0; w < (p->per_wheel ? 2 : 1); ++w) p->set(m.plant, w, r.lo);
+  if (scenario_.ensemble.DrawsControlPeriod()) m.control_period = scenario_.ensemble.control_period.lo;
   for (std::size_t j = 0; j < x.size(); ++j) {
     const double v = std::clamp(x[j], lower_[j], upper_[j]);
-    switch (kinds_[j]) {
-      case Kind::kMc:
-        m.plant.m_c = v;
-        break;
-      case Kind::kIzzc:
-        m.plant.I_zzc = v;
-        break;
-      case Kind::kIyy:
-        m.plant.I_yy = v;
-        break;
-      case Kind::kFv1:
-        m.plant.F_v[0] = v;
-        break;
-      case Kind::kFv2:
-        m.plant.F_v[1] = v;
-        break;
-      case Kind::kFs1:
-        m.plant.F_s[0] = v;
-        break;
-      case Kind::kFs2:
-        m.plant.F_s[1] = v;
-        break;
-      case Kind::kTs:
-        m.control_period = v;
-        break;
-      case Kind::kSeed: {
-        const auto k = std::min<std::uint64_t>(static_cast<std::uint64_t>(v * options_.noise_seeds),
-                                               static_cast<std::uint64_t>(options_.noise_seeds - 1));
-        m.noise_seed = MixSeed(options_.sampled_seed, 5000000 + k);
-        break;
-      }
+    const Variable& var = vars_[j];
+    if (var.param) {
+      var.param->set(m.plant, var.wheel, v);
+    } else if (var.wheel == 0) {
+      m.control_period = v;
+    } else {
+      const auto k = std::min<std::uint64_t>(static_cast<std::uint64_t>(v * options_.noise_seeds),
+                                             static_cast<std::uint64_t>(options_.noise_seeds - 1));
+      m.noise_seed = MixSeed(options_.sampled_seed, 5000000 + k);
     }
   }
-  // Parameters the box does not vary keep their single value.
-  const UncertaintyBox& b = scenario_.ensemble.box;
-  auto fixed = [](const Range& r, double* target) {
-    if (!(r.hi > r.lo)) *target = r.lo;
-  };
-  fixed(b.m_c, &m.plant.m_c);
-  fixed(b.I_zzc, &m.plant.I_zzc);
-  fixed(b.I_yy, &m.plant.I_yy);
-  fixed(b.F_v, &m.plant.F_v[0]);
-  fixed(b.F_v, &m.plant.F_v[1]);
-  fixed(b.F_s, &m.plant.F_s[0]);
-  fixed(b.F_s, &m.plant.F_s[1]);
-  if (scenario_.ensemble.DrawsControlPeriod() && !(scenario_.ensemble.control_period.hi > scenario_.ensemble.control_period.lo))
-    m.control_period = scenario_.ensemble.control_period.lo;
   return m;
 }
 
 std::vector<double> Adversary::Encode(const EnsembleMember& m) const {
-  std::vector<double> x(kinds_.size());
+  std::vector<double> x(vars_.size());
   for (std::size_t j = 0; j < x.size(); ++j) {
-    double v = 0.5;
-    switch (kinds_[j]) {
-      case Kind::kMc:
-        v = m.plant.m_c;
-        break;
-      case Kind::kIzzc:
-        v = m.plant.I_zzc;
-        break;
-      case Kind::kIyy:
-        v = m.plant.I_yy;
-        break;
-      case Kind::kFv1:
-        v = m.plant.F_v[0];
-        break;
-      case Kind::kFv2:
-        v = m.plant.F_v[1];
-        break;
-      case Kind::kFs1:
-        v = m.plant.F_s[0];
-        break;
-      case Kind::kFs2:
-        v = m.plant.F_s[1];
-        break;
-      case Kind::kTs:
-        v = m.control_period > 0.0 ? m.control_period : scenario_.simulation.control_period;
-        break;
-      case Kind::kSeed:
-        v = 0.5;  // a sampled member's own noise seed has no index in the searched set
-        break;
-    }
+    const Variable& var = vars_[j];
+    double v = 0.5;  // a sampled member's own noise seed has no index in the searched set
+    if (var.param)
+      v = var.param->get(m.plant, var.wheel);
+    else if (var.wheel == 0)
+      v = m.control_period > 0.0 ? m.control_period : scenario_.simulation.control_period;
     x[j] = std::clamp(v, lower_[j], upper_[j]);
   }
   return x;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/ensemble.h"
+#include "core/plant_registry.h"
 #include "core/scenario.h"
 #include "tuning/objective.h"
 #include "tuning/search.h"
@@ -82,11 +83,16 @@ class Adversary {
   StressResult Run(const std::vector<EvalRecord>& replay = {}, double time_offset = 0.0);
 
  private:
-  enum class Kind { kMc, kIzzc, kIyy, kFv1, kFv2, kFs1, kFs2, kTs, kSeed };
+  /// One searched variable: a box parameter's wheel, the control period
+  /// (param null, wheel 0) or the noise seed (param null, wheel 1).
+  struct Variable {
+    const PlantParameter* param;
+    int wheel;
+  };
   Scenario scenario_;
   ObjectiveSpec objective_;
   StressOptions options_;
-  std::vector<Kind> kinds_;
+  std::vector<Variable> vars_;
   std::vector<std::string> names_;
   std::vector<double> lower_, upper_;
   std::vector<double> start_;

@@ -1,0 +1,163 @@
+#pragma once
+/// Wheel friction models. The friction torque of wheel i is
+///
+///     tau_f,i(omega) = F_v,i omega + level_i(omega) + tau_offset,i
+///
+/// (MODEL.md eq. 25 with an offset), where the viscous F_v, the Coulomb
+/// level F_s and the offset are every model's, and `level` is the model's
+/// own Coulomb-type law. A model is a struct templated on the value type T
+/// (double, lanes, Ceres Jets) with
+///   static constexpr const char* kName
+///   static constexpr std::array<FrictionParameter<M<double>>, N> Parameters()
+///   T Level(int wheel, const T& fs, const T& omega) const
+///   template <A, B, F> static void Zip(A&, B&, F)   -- its per-wheel values, pairwise
+/// and `Friction<T>` below holds one of them. The plant, the controller's
+/// compensation, the lock-step lanes and identification's residuals all
+/// call FrictionTorque (core/dynamics.h), so they agree by construction.
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <tuple>
+#include <type_traits>
+#include <variant>
+
+#include "core/lanes.h"
+
+namespace asmc {
+
+/// Sign with sign(0) = 0, for scalars, Ceres Jets and lanes alike.
+template <typename T>
+inline T Sign(const T& v) {
+  return Select(v > T(0), T(1), Select(v < T(0), T(-1), T(0)));
+}
+
+/// tanh for the smooth Coulomb law: the branch-free kernel for doubles and
+/// lanes (so the one-member loop and the lanes agree bit for bit), the
+/// scalar type's own tanh for automatic differentiation.
+inline double SmoothSign(double x) { return Tanh(x); }
+template <int N>
+inline Lanes<N> SmoothSign(const Lanes<N>& x) {
+  return Tanh(x);
+}
+template <typename T>
+inline T SmoothSign(const T& x) {
+  using std::tanh;
+  return tanh(x);
+}
+
+/// One parameter of a friction model: a number, or a value per wheel.
+template <typename Model>
+struct FrictionParameter {
+  const char* name;  ///< scenario key plant.NAME; per wheel NAME1, NAME2 elsewhere
+  const char* unit;
+  double Model::*scalar = nullptr;                 ///< a number ...
+  std::array<double, 2> Model::*per_wheel = nullptr;  ///< ... or a value per wheel
+  double lo = 0.0, hi = 0.0;                       ///< allowed range
+  bool lo_open = false;                            ///< lo itself excluded
+  /// Setting it to a value > 0 selects this model, 0 the exact Coulomb law
+  /// (the tanh width of files written before models were named).
+  bool selects = false;
+};
+
+/// The exact Coulomb law: F_s sign(omega) (MODEL.md eq. 25).
+template <typename T>
+struct ExactCoulomb {
+  static constexpr const char* kName = "coulomb";
+  static constexpr std::array<FrictionParameter<ExactCoulomb<double>>, 0> Parameters() { return {}; }
+  T Level(int, const T& fs, const T& omega) const { return fs * Sign(omega); }
+  template <typename U>
+  ExactCoulomb<U> As() const {
+    return {};
+  }
+  template <typename A, typename B, typename F>
+  static void Zip(A&, B&, F&&) {}
+};
+
+/// A smoothed Coulomb law, F_s tanh(omega / width): what identification fits.
+template <typename T>
+struct SmoothCoulomb {
+  static constexpr const char* kName = "tanh";
+  double width = 0.01;  ///< [rad/s]
+  static constexpr std::array<FrictionParameter<SmoothCoulomb<double>>, 1> Parameters() {
+    return {{{"coulomb_width", "rad/s", &SmoothCoulomb<double>::width, nullptr, 0.0, 1e3, true, true}}};
+  }
+  T Level(int, const T& fs, const T& omega) const { return fs * SmoothSign(omega / T(width)); }
+  template <typename U>
+  SmoothCoulomb<U> As() const {
+    return {width};
+  }
+  template <typename A, typename B, typename F>
+  static void Zip(A&, B&, F&&) {}
+};
+
+/// Every friction model, in one list: adding a model is adding its struct
+/// above and its name here.
+template <typename T>
+using Friction = std::variant<ExactCoulomb<T>, SmoothCoulomb<T>>;
+/// Every model's parameters, as a plant description keeps them.
+using FrictionSet = std::tuple<ExactCoulomb<double>, SmoothCoulomb<double>>;
+
+/// Calls f(model) with the model a variant holds, by plain branches.
+template <typename Variant, typename F>
+decltype(auto) VisitFriction(const Variant& v, F&& f) {
+  return [&]<std::size_t... I>(std::index_sequence<I...>) -> decltype(auto) {
+    using R = decltype(f(std::get<0>(v)));
+    if constexpr (std::is_void_v<R>) {
+      ((v.index() == I ? (f(std::get<I>(v)), true) : false) || ...);
+    } else {
+      R out{};
+      ((v.index() == I ? (out = f(std::get<I>(v)), true) : false) || ...);
+      return out;
+    }
+  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+}
+
+/// Calls f(static_cast<const Model<double>*>(nullptr)) for every model.
+template <typename F>
+void ForEachFrictionModel(F&& f) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (f(static_cast<const std::tuple_element_t<I, FrictionSet>*>(nullptr)), ...);
+  }(std::make_index_sequence<std::tuple_size_v<FrictionSet>>{});
+}
+
+/// "coulomb, tanh, ...": the model names, for messages.
+inline std::string FrictionNameList() {
+  std::string out;
+  ForEachFrictionModel([&out](const auto* tag) {
+    out += (out.empty() ? "" : ", ") + std::string(std::remove_pointer_t<decltype(tag)>::kName);
+  });
+  return out;
+}
+
+/// The same model on another value type (lanes: every lane the same).
+template <typename U>
+Friction<U> FrictionAs(const Friction<double>& f) {
+  return VisitFriction(f, [](const auto& m) -> Friction<U> { return m.template As<U>(); });
+}
+
+/// Whether two models can share lock-step lanes: the same model with the
+/// same constants (widths, speeds); their per-wheel values may differ.
+inline bool SameFrictionShape(const Friction<double>& a, const Friction<double>& b) {
+  if (a.index() != b.index()) return false;
+  return VisitFriction(a, [&](const auto& m) {
+    using M = std::remove_cvref_t<decltype(m)>;
+    M copy = std::get<M>(b);
+    M::Zip(copy, m, [](double& x, const double& y) { x = y; });
+    static_assert(std::is_trivially_copyable_v<M>);
+    return std::memcmp(&copy, &m, sizeof(M)) == 0;
+  });
+}
+
+/// Writes one member's model into lane l of a lane model of the same kind.
+template <typename Lanes>
+void SetFrictionLane(Friction<Lanes>& lanes, int l, const Friction<double>& one) {
+  VisitFriction(one, [&](const auto& m) {
+    using M = std::remove_cvref_t<decltype(m)>;
+    auto& target = std::get<decltype(m.template As<Lanes>())>(lanes);
+    M::Zip(target, m, [l](auto& lane_value, const double& value) { lane_value.Set(l, value); });
+  });
+}
+
+}  // namespace asmc

@@ -1,0 +1,129 @@
+#include "core/plant_registry.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace asmc {
+namespace {
+
+PlantParameter Number(const char* key, const char* unit, double lo, double hi, bool lo_open,
+                      double PlatformParams::*member, bool in_box = false) {
+  PlantParameter p;
+  p.key = key, p.unit = unit, p.lo = lo, p.hi = hi, p.lo_open = lo_open, p.in_box = in_box;
+  p.get = [member](const PlatformParams& q, int) { return q.*member; };
+  p.set = [member](PlatformParams& q, int, double v) { q.*member = v; };
+  return p;
+}
+
+PlantParameter Pair(const char* key, const char* unit, double lo, double hi, std::array<double, 2> PlatformParams::*member,
+                    bool in_box = false) {
+  PlantParameter p;
+  p.key = key, p.unit = unit, p.per_wheel = true, p.lo = lo, p.hi = hi, p.in_box = in_box;
+  p.get = [member](const PlatformParams& q, int w) { return (q.*member)[static_cast<std::size_t>(w)]; };
+  p.set = [member](PlatformParams& q, int w, double v) { (q.*member)[static_cast<std::size_t>(w)] = v; };
+  return p;
+}
+
+/// h11, h12, mca: setting one makes H come from them (filled from the masses first).
+PlantParameter Base(const char* key, const char* unit, double lo, double hi, bool lo_open,
+                    double PlatformParams::*member) {
+  PlantParameter p = Number(key, unit, lo, hi, lo_open, member);
+  p.base_inertia = true;
+  p.get = [member](const PlatformParams& q, int) {
+    return q.has_base_inertia ? q.*member : 0.0;
+  };
+  p.set = [member](PlatformParams& q, int, double v) {
+    if (!q.has_base_inertia) {
+      const WheelInertia<double> h = ReducedInertia(q);
+      q.base_h11 = h.h11, q.base_h12 = h.h12, q.base_mca = h.mca;
+      q.has_base_inertia = true;
+    }
+    q.*member = v;
+  };
+  return p;
+}
+
+std::vector<PlantParameter> Build() {
+  std::vector<PlantParameter> t = {
+      Number("m_c", "kg", 0.0, 1e6, true, &PlatformParams::m_c, true),
+      Number("I_zzc", "kg m^2", 0.0, 1e6, true, &PlatformParams::I_zzc, true),
+      Number("I_yy", "kg m^2", 0.0, 1e4, true, &PlatformParams::I_yy, true),
+      Pair("F_v", "N m s/rad", 0.0, 1e4, &PlatformParams::F_v, true),
+      Pair("F_s", "N m", 0.0, 1e5, &PlatformParams::F_s, true),
+      Pair("tau_offset", "N m", -1e5, 1e5, &PlatformParams::tau_offset, true),
+      Number("m_w", "kg", 0.0, 1e5, false, &PlatformParams::m_w, true),
+      Number("I_zzw", "kg m^2", 0.0, 1e4, false, &PlatformParams::I_zzw, true),
+      Number("a", "m", -10.0, 10.0, false, &PlatformParams::a, true),
+      Number("r", "m", 0.0, 10.0, true, &PlatformParams::r),
+      Number("b", "m", 0.0, 10.0, true, &PlatformParams::b),
+      Number("d", "m", -10.0, 10.0, false, &PlatformParams::d),
+      Base("h11", "kg m^2", 0.0, 1e6, true, &PlatformParams::base_h11),
+      Base("h12", "kg m^2", -1e6, 1e6, false, &PlatformParams::base_h12),
+      Base("mca", "kg m", -1e6, 1e6, false, &PlatformParams::base_mca),
+  };
+  // The friction models' own parameters, from their declarations.
+  ForEachFrictionModel([&t](const auto* tag) {
+    using M = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    for (const auto& d : M::Parameters()) {
+      PlantParameter p;
+      p.key = d.name, p.unit = d.unit, p.lo = d.lo, p.hi = d.hi, p.lo_open = d.lo_open, p.model = M::kName;
+      p.in_box = true;
+      p.per_wheel = d.per_wheel != nullptr;
+      const auto scalar = d.scalar;
+      const auto per_wheel = d.per_wheel;
+      const bool selects = d.selects;
+      p.get = [scalar, per_wheel](const PlatformParams& q, int w) {
+        const M& m = std::get<M>(q.friction_models);
+        return scalar ? m.*scalar : (m.*per_wheel)[static_cast<std::size_t>(w)];
+      };
+      p.set = [scalar, per_wheel, selects](PlatformParams& q, int w, double v) {
+        M& m = std::get<M>(q.friction_models);
+        if (scalar)
+          m.*scalar = v;
+        else
+          (m.*per_wheel)[static_cast<std::size_t>(w)] = v;
+        if (selects) q.friction = v > 0.0 ? M::kName : ExactCoulomb<double>::kName;
+      };
+      t.push_back(p);
+    }
+  });
+  return t;
+}
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::string PlantParameter::Check(double v) const {
+  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
+  if (ok) return {};
+  return "must be a finite number " + std::string(lo_open ? "> " : ">= ") + Num(lo) + ", at most " + Num(hi) +
+         " (got " + Num(v) + ")";
+}
+
+const std::vector<PlantParameter>& PlantParameters() {
+  static const std::vector<PlantParameter> table = Build();
+  return table;
+}
+
+const PlantParameter* FindPlantParameter(const std::string& name, int* wheel) {
+  for (const PlantParameter& p : PlantParameters()) {
+    if (p.key == name && !p.per_wheel) {
+      if (wheel) *wheel = 0;
+      return &p;
+    }
+    if (p.per_wheel)
+      for (int w = 0; w < 2; ++w)
+        if (p.Name(w) == name || (p.key == name && w == 0)) {
+          if (wheel) *wheel = w;
+          return &p;
+        }
+  }
+  return nullptr;
+}
+
+}  // namespace asmc
