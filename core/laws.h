@@ -11,6 +11,7 @@
 
 #include "core/law_asmc.h"
 #include "core/law_smc.h"
+#include "core/law_super_twisting.h"
 
 namespace asmc {
 
@@ -27,7 +28,7 @@ struct LawRegistry {
   }
 };
 
-using Laws = LawRegistry<AsmcLaw, SmcLaw>;
+using Laws = LawRegistry<AsmcLaw, SmcLaw, SuperTwistingLaw>;
 using LawVariant = Laws::Variant;
 using LawSet = Laws::Tuple;
 
