@@ -99,6 +99,20 @@ using Friction = std::variant<ExactCoulomb<T>, SmoothCoulomb<T>>;
 /// Every model's parameters, as a plant description keeps them.
 using FrictionSet = std::tuple<ExactCoulomb<double>, SmoothCoulomb<double>>;
 
+/// exp(-x) for x >= 0: the branch-free kernel for doubles and lanes (beyond
+/// x = 40 it is below 5e-18 and taken as exp(-40)), the scalar type's own
+/// exp for automatic differentiation.
+inline double ExpNegative(double x) { return 1.0 / ExpPositive(Min(x, 40.0)); }
+template <int N>
+inline Lanes<N> ExpNegative(const Lanes<N>& x) {
+  return 1.0 / ExpPositive(Min(x, Lanes<N>(40.0)));
+}
+template <typename T>
+inline T ExpNegative(const T& x) {
+  using std::exp;
+  return exp(-x);
+}
+
 /// Calls f(model) with the model a variant holds, by plain branches.
 template <typename Variant, typename F>
 decltype(auto) VisitFriction(const Variant& v, F&& f) {

@@ -67,8 +67,10 @@ std::vector<PlantParameter> Build() {
     for (const auto& d : M::Parameters()) {
       PlantParameter p;
       p.key = d.name, p.unit = d.unit, p.lo = d.lo, p.hi = d.hi, p.lo_open = d.lo_open, p.model = M::kName;
-      p.in_box = true;
       p.per_wheel = d.per_wheel != nullptr;
+      // Per-wheel values are lane values; a model's constants (widths,
+      // speeds) are shared by the lanes, so a box does not draw them.
+      p.in_box = p.per_wheel;
       const auto scalar = d.scalar;
       const auto per_wheel = d.per_wheel;
       const bool selects = d.selects;
