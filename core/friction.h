@@ -47,6 +47,20 @@ inline T SmoothSign(const T& x) {
   return tanh(x);
 }
 
+/// exp(-x) for x >= 0: the branch-free kernel for doubles and lanes (beyond
+/// x = 40 it is below 5e-18 and taken as exp(-40)), the scalar type's own
+/// exp for automatic differentiation.
+inline double ExpNegative(double x) { return 1.0 / ExpPositive(Min(x, 40.0)); }
+template <int N>
+inline Lanes<N> ExpNegative(const Lanes<N>& x) {
+  return 1.0 / ExpPositive(Min(x, Lanes<N>(40.0)));
+}
+template <typename T>
+inline T ExpNegative(const T& x) {
+  using std::exp;
+  return exp(-x);
+}
+
 /// One parameter of a friction model: a number, or a value per wheel.
 template <typename Model>
 struct FrictionParameter {
@@ -92,26 +106,42 @@ struct SmoothCoulomb {
   static void Zip(A&, B&, F&&) {}
 };
 
+/// Stribeck friction: the level falls from a static value at rest to the
+/// Coulomb level F_s as the speed grows,
+///     level_i = (F_s,i + (F_static,i - F_s,i) exp(-(omega / omega_s)^2)) sign(omega)
+/// (the Gaussian Stribeck curve of Armstrong-Helouvry, Dupont and Canudas de
+/// Wit, Automatica 30 (1994)). F_static is per wheel, the Stribeck speed
+/// omega_s shared.
+template <typename T>
+struct StribeckFriction {
+  static constexpr const char* kName = "stribeck";
+  std::array<T, 2> static_level{T(1.5), T(1.5)};  ///< F_static [N m]
+  double speed = 0.1;                              ///< omega_s [rad/s]
+  static constexpr std::array<FrictionParameter<StribeckFriction<double>>, 2> Parameters() {
+    return {{{"F_static", "N m", nullptr, &StribeckFriction<double>::static_level, 0.0, 1e5, false, false},
+             {"stribeck_speed", "rad/s", &StribeckFriction<double>::speed, nullptr, 0.0, 1e3, true, false}}};
+  }
+  T Level(int i, const T& fs, const T& omega) const {
+    const T u = omega / T(speed);
+    return (fs + (static_level[static_cast<std::size_t>(i)] - fs) * ExpNegative(u * u)) * Sign(omega);
+  }
+  template <typename U>
+  StribeckFriction<U> As() const {
+    return {{U(static_level[0]), U(static_level[1])}, speed};
+  }
+  template <typename A, typename B, typename F>
+  static void Zip(A& a, B& b, F&& f) {
+    f(a.static_level[0], b.static_level[0]);
+    f(a.static_level[1], b.static_level[1]);
+  }
+};
+
 /// Every friction model, in one list: adding a model is adding its struct
 /// above and its name here.
 template <typename T>
-using Friction = std::variant<ExactCoulomb<T>, SmoothCoulomb<T>>;
+using Friction = std::variant<ExactCoulomb<T>, SmoothCoulomb<T>, StribeckFriction<T>>;
 /// Every model's parameters, as a plant description keeps them.
-using FrictionSet = std::tuple<ExactCoulomb<double>, SmoothCoulomb<double>>;
-
-/// exp(-x) for x >= 0: the branch-free kernel for doubles and lanes (beyond
-/// x = 40 it is below 5e-18 and taken as exp(-40)), the scalar type's own
-/// exp for automatic differentiation.
-inline double ExpNegative(double x) { return 1.0 / ExpPositive(Min(x, 40.0)); }
-template <int N>
-inline Lanes<N> ExpNegative(const Lanes<N>& x) {
-  return 1.0 / ExpPositive(Min(x, Lanes<N>(40.0)));
-}
-template <typename T>
-inline T ExpNegative(const T& x) {
-  using std::exp;
-  return exp(-x);
-}
+using FrictionSet = std::tuple<ExactCoulomb<double>, SmoothCoulomb<double>, StribeckFriction<double>>;
 
 /// Calls f(model) with the model a variant holds, by plain branches.
 template <typename Variant, typename F>
