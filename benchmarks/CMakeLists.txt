@@ -1,6 +1,10 @@
 # asmc_bench: Google Benchmark binary of the control loop (docs in the README).
 add_executable(asmc_bench bench_main.cc)
-target_link_libraries(asmc_bench PRIVATE asmc::app benchmark::benchmark asmc_warnings)
+# The benchmarks link the libraries only, never the front end.
+target_link_libraries(asmc_bench PRIVATE asmc::core benchmark::benchmark asmc_warnings)
+if(ASMC_BUILD_TUNING)
+  target_link_libraries(asmc_bench PRIVATE asmc::tuning)
+endif()
 # The counting operator new/delete pair malloc/free; GCC cannot see that.
 target_compile_options(asmc_bench PRIVATE -Wno-mismatched-new-delete)
 if(ASMC_BUILD_IDENTIFICATION)

@@ -20,7 +20,6 @@
 #include <string>
 #include <vector>
 
-#include "cli/scenario_io.h"
 #include "core/controller.h"
 #include "core/dynamics.h"
 #include "core/ensemble.h"
@@ -43,11 +42,7 @@ namespace asmc {
 namespace {
 
 const Scenario& PaperInfinity() {
-  static const Scenario sc = [] {
-    app::ScenarioRequest req;
-    req.scenario = "paper-infinity";
-    return app::LoadScenario(req).scenario;
-  }();
+  static const Scenario sc = PaperScenario(TrajectoryType::kInfinity);
   return sc;
 }
 
@@ -181,6 +176,35 @@ void TimeEnsemble(benchmark::State& state, bool lock_step) {
 }
 
 void BM_Ensemble(benchmark::State& state) { TimeEnsemble(state, true); }
+
+// The same ensemble size drawn from an identified estimate (a smooth Coulomb
+// law, a Gaussian over inertia and friction), as tune --plant evaluates it:
+// it runs in the lanes like the box ensemble above.
+void BM_EnsembleIdentifiedPlant(benchmark::State& state) {
+  const int members = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  Scenario sc = PaperInfinity();
+  sc.plant.SetCoulombWidth(0.01);
+  EnsembleSpec spec = sc.ensemble;
+  spec.size = members;
+  spec.gaussian.names = {"H_sum", "H_diff", "F_v1", "F_v2", "F_s1", "F_s2"};
+  spec.gaussian.mean = {1.60, 3.20, 0.5, 0.5, 1.0, 1.0};
+  spec.gaussian.covariance.assign(36, 0.0);
+  for (int i = 0; i < 6; ++i) spec.gaussian.covariance[static_cast<std::size_t>(7 * i)] = 1e-4;
+  const auto ms = DrawEnsemble(sc.plant, spec);
+  long steps = 0;
+  EnsemblePath path;
+  for (auto _ : state) {
+    const auto runs = EvaluateEnsemble(sc, ms, threads, &path);
+    for (const auto& r : runs) steps += r.steps;
+    benchmark::DoNotOptimize(runs);
+  }
+  if (path.lane_members != members) state.SkipWithError("the identified members did not run in the lanes");
+  state.counters["members_per_s"] = benchmark::Counter(
+      static_cast<double>(members) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EnsembleIdentifiedPlant)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Ensemble)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EnsembleScalar(benchmark::State& state) { TimeEnsemble(state, false); }

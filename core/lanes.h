@@ -403,21 +403,43 @@ inline V TanhSmall(const V& x) {
   return x + x * z * (p / q);
 }
 
+/// Whether a condition holds in every lane (a plain bool for scalars).
+inline bool AllLanes(bool m) { return m; }
+template <int N>
+inline bool AllLanes(const LaneMask<N>& m) {
+  long long all = -1;
+  for (int g = 0; g < N / kVecWidth; ++g)
+    for (int k = 0; k < kVecWidth; ++k) all &= m.m[g][k];
+  return all != 0;
+}
+
 /// tanh, accurate to a few ulp and branch-free so that it vectorises:
-/// TanhSmall for |x| < 0.625, else sign(x) (1 - 2 / (exp(2|x|) + 1)).
-/// The scalar overload takes the same path with a branch (same result).
+/// TanhSmall for |x| < 0.625, else sign(x) (1 - 2 / (exp(2|x|) + 1)), which
+/// is exactly +-1 in double from |x| = 20 on. Where every lane is beyond 20,
+/// or every lane is below 0.625, the other branch is skipped: the result is
+/// the same, bit for bit (a smooth Coulomb law at speed sits beyond 20 most
+/// of the time). The scalar overload takes the same path with a branch.
 inline double Tanh(double x) {
   const double ax = std::abs(x);
   if (ax < 0.625) return TanhSmall(x);
-  const double t = 1.0 - 2.0 / (ExpPositive(2.0 * (20.0 < ax ? 20.0 : ax)) + 1.0);  // tanh(20) is 1 in double
+  if (ax >= 20.0) return x < 0.0 ? -1.0 : 1.0;  // 1 - 2 / (exp(40) + 1) rounds to 1
+  const double t = 1.0 - 2.0 / (ExpPositive(2.0 * ax) + 1.0);
   return x < 0.0 ? -t : t;
 }
 template <typename V>
 inline V Tanh(const V& x) {
   const V ax = Abs(x);
-  const V small = TanhSmall(Min(ax, V(0.625)));
-  const V big = 1.0 - 2.0 / (ExpPositive(2.0 * Clamp(ax, V(0.625), V(20.0))) + 1.0);
-  const V t = Select(ax < 0.625, small, big);
+  const auto small = ax < 0.625;
+  V t;
+  if (AllLanes(ax >= 20.0)) {
+    t = V(1.0);
+  } else if (AllLanes(small)) {
+    t = TanhSmall(ax);
+  } else {
+    const V low = TanhSmall(Min(ax, V(0.625)));
+    const V high = 1.0 - 2.0 / (ExpPositive(2.0 * Clamp(ax, V(0.625), V(20.0))) + 1.0);
+    t = Select(small, low, high);
+  }
   return Select(x < 0.0, -t, t);
 }
 

@@ -87,9 +87,23 @@ std::vector<LogSample> RecordScenarioLog(const Scenario& scenario) {
                           scenario.record, scenario.initial);
 }
 
+Scenario PaperScenario(TrajectoryType type) {
+  Scenario sc;
+  sc.trajectory.type = type;
+  sc.name = type == TrajectoryType::kCircle ? "paper-circle" : "paper-infinity";
+  sc.description = type == TrajectoryType::kCircle
+                       ? "Circle, A = 1.5 m, P = 30 s; Table 2 upper plant with friction; Table 3 gains, Lambda = I"
+                       : "Lemniscate of Gerono, A = 1.5 m, P = 30 s; Table 2 upper plant with friction; Table 3 "
+                         "gains, Lambda = I";
+  sc.plant = PaperUpperPlatform();
+  sc.nominal = PaperNominalPlatform();
+  return sc;  // the controller, trajectory, simulation and box defaults are the paper's
+}
+
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                         int threads) {
+                                         int threads, EnsemblePath* path) {
   const int n = static_cast<int>(members.size());
+  if (path) *path = EnsemblePath{};
   if (n == 0) return {};
   // Members of different friction shapes cannot share lanes: evaluate each
   // group on its own, in the lanes, and put the results back in order.
@@ -111,11 +125,15 @@ std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::ve
       std::vector<std::size_t> where;
       for (std::size_t i = 0; i < members.size(); ++i)
         if (group[i] == static_cast<int>(g)) subset.push_back(members[i]), where.push_back(i);
-      std::vector<RunMetrics> part = EvaluateEnsemble(scenario, subset, threads);
+      EnsemblePath sub;
+      std::vector<RunMetrics> part = EvaluateEnsemble(scenario, subset, threads, &sub);
       for (std::size_t k = 0; k < where.size(); ++k) results[where[k]] = std::move(part[k]);
+      if (path) path->lane_members += sub.lane_members, path->scalar_members += sub.scalar_members;
     }
+    if (path) path->groups = static_cast<int>(shapes.size());
     return results;
   }
+  if (path) path->lane_members = n, path->groups = 1;
   // Chunks of members, each streamed through the lanes of one thread. A
   // member's result does not depend on its chunk or lane, so the split may
   // follow the thread count; longest runs are dealt first, round-robin.

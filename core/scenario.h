@@ -48,6 +48,12 @@ struct Scenario {
   std::string Validate() const;
 };
 
+/// The paper scenarios of MODEL.md section 5 (also scenarios/*.yaml, which
+/// a test keeps equal to these): the lemniscate and the circle, A = 1.5 m,
+/// P = 30 s, the Table 2 upper plant with friction, the Table 1 nominal
+/// model, Table 3 gains with Lambda = I, sign switching.
+Scenario PaperScenario(TrajectoryType type);
+
 /// Runs the scenario's closed loop on `plant` (the scenario's own plant when
 /// null) with the given noise seed (the scenario's when 0).
 RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant = nullptr,
@@ -58,10 +64,18 @@ RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant = nu
 /// reference. Throws std::invalid_argument on invalid options.
 std::vector<LogSample> RecordScenarioLog(const Scenario& scenario);
 
+/// Which path evaluated an ensemble's members.
+struct EnsemblePath {
+  int lane_members = 0;    ///< members run in the lock-step lanes
+  int scalar_members = 0;  ///< members run one at a time
+  int groups = 0;          ///< friction shapes, each a lane run of its own
+};
+
 /// Runs the scenario on every member, in parallel on `threads` threads
 /// (0 = all cores); result i belongs to member i whatever the thread count.
+/// Every member runs in the lock-step lanes; `path`, when given, says so.
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                         int threads);
+                                         int threads, EnsemblePath* path = nullptr);
 
 /// The same, one member at a time through Simulate(): the reference the
 /// lock-step batch of EvaluateEnsemble is checked and measured against.

@@ -18,6 +18,8 @@ asmc_test(simulator_test LABEL core LIBS asmc::core)
 target_compile_options(simulator_test PRIVATE -Wno-mismatched-new-delete)
 asmc_test(ensemble_test LABEL core LIBS asmc::core)
 asmc_test(noise_test LABEL core LIBS asmc::core)
+asmc_test(law_battery_test LABEL core LIBS asmc::core)
+target_compile_options(law_battery_test PRIVATE -Wno-mismatched-new-delete)
 asmc_test(paper_scenarios_test LABEL core LIBS asmc::app)
 
 if(ASMC_BUILD_TUNING)
@@ -38,4 +40,4 @@ add_dependencies(cli_test asmc)
 # Everything labelled "core", for the sanitizer build of the test command.
 add_custom_target(core_tests DEPENDS
   platform_test dynamics_test trajectory_test controller_test simulator_test ensemble_test noise_test
-  paper_scenarios_test)
+  law_battery_test paper_scenarios_test)

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "cli/scenario_io.h"
 #include "core/scenario.h"
@@ -45,6 +46,17 @@ TEST_P(PaperScenarioTest, TracksWithin9SecondsWithGainsInBounds) {
 INSTANTIATE_TEST_SUITE_P(Paper, PaperScenarioTest,
                          ::testing::Combine(::testing::Values("paper-infinity", "paper-circle"),
                                             ::testing::Values("sign", "sat")));
+
+// The built-in scenario files and the core's presets are the same scenario.
+TEST(PaperScenarioTest, BuiltinFilesEqualTheCorePresets) {
+  for (const auto& [name, type] : {std::pair{"paper-infinity", TrajectoryType::kInfinity},
+                                   std::pair{"paper-circle", TrajectoryType::kCircle}}) {
+    app::ScenarioRequest req;
+    req.scenario = name;
+    EXPECT_EQ(app::ScenarioDocument(app::LoadScenario(req).scenario), app::ScenarioDocument(PaperScenario(type)))
+        << name;
+  }
+}
 
 TEST(PaperScenarioChatteringTest, SignChattersFarMoreThanSat) {
   app::ScenarioRequest req;
