@@ -187,7 +187,7 @@ int RunTune(const TuneArgs& args) {
   if (args.ensemble != -1) {
     if (args.ensemble < 1)
       throw InputError("--ensemble: must be at least 1 member (got " + std::to_string(args.ensemble) + ")");
-    o.ensemble.size = args.ensemble;
+    o.members = args.ensemble;
   }
   if (args.seed != -1) {
     if (args.seed < 0) throw InputError("--seed: must be a whole number >= 0");
@@ -208,10 +208,6 @@ int RunTune(const TuneArgs& args) {
     if (!(args.max_time >= 0.0)) throw InputError("--max-time: must be a number of seconds >= 0");
     o.search.max_time = args.max_time;
   }
-  o.ensemble.seed = o.search.seed;
-  o.ensemble.box = sc.ensemble.box;
-  o.ensemble.gaussian = sc.ensemble.gaussian;  // an identified estimate, when --plant gives one
-  o.ensemble.control_period = sc.ensemble.control_period;
   ResolveFixedFromScenario(cfg, sc.controller);
   if (std::string m = o.Validate(); !m.empty()) {
     std::string key = m.substr(0, m.find(':'));
@@ -340,7 +336,7 @@ int RunTune(const TuneArgs& args) {
     j["long_horizon_check"] = {{"duration", summary.long_duration},
                                {"members", summary.long_runs.size()},
                                {"failing", summary.long_failures}};
-  j["ensemble"] = EnsembleToJson(o.ensemble);
+  j["ensemble"] = EnsembleToJson(tuning::Tuner::TuningEnsemble(sc, o));
   j["ensemble"]["members"] = summary.members;
   j["seed"] = o.search.seed;
   j["algorithm"] = {{"requested", o.search.algorithm}, {"stages", summary.search.stage_algorithms}};

@@ -162,10 +162,10 @@ Schema BuildSchema() {
   s.Add("ensemble.size", [](TuneConfig& c, const YAML::Node& n) {
     const long v = ToInteger(n);
     if (v < 0 || v > 1000000) throw ValueError("must be a whole number in [0, 1000000] " + Got(n));
-    c.options.ensemble.size = static_cast<int>(v);
+    c.options.members = static_cast<int>(v);
   });
   s.Add("ensemble.corners",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.ensemble.corners = ToBool(n); });
+        [](TuneConfig& c, const YAML::Node& n) { c.options.corners = ToBool(n); });
   s.Add("threads", [](TuneConfig& c, const YAML::Node& n) {
     const long v = ToInteger(n);
     if (v < 0 || v > 1024) throw ValueError("must be a whole number in [0, 1024] (0 = all cores) " + Got(n));
@@ -178,8 +178,8 @@ Schema BuildSchema() {
 
 TuneConfig DefaultTuneConfig() {
   TuneConfig c;
-  c.options.ensemble.size = 16;
-  c.options.ensemble.corners = false;
+  c.options.members = 16;
+  c.options.corners = false;
   c.options.search.budget = 600;
   return c;
 }
@@ -346,7 +346,7 @@ nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& o) {
                  {"global_share", o.search.global_share},
                  {"budget", o.search.budget},
                  {"seed", o.search.seed}};  // max_time changes no evaluation, so it is not part of the job
-  j["ensemble"] = EnsembleToJson(o.ensemble);
+  j["ensemble"] = {{"size", o.members}, {"corners", o.corners}};
   return j;
 }
 

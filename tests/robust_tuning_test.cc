@@ -84,7 +84,7 @@ TEST(AdversarialTest, EnlargementNeverMakesTheWorstCaseWorse) {
   sc.simulation.delay = true;
   sc.ensemble.control_period = {1e-3, 4e-3};
   TuneOptions o;
-  o.ensemble.size = 6;
+  o.members = 6;
   o.search.budget = 60;
   o.threads = 2;
   AdversarialOptions adv;
@@ -187,7 +187,7 @@ TEST(ParetoTest, TheFrontRunsBetweenItsEndsWithoutDominatedPoints) {
   Scenario sc = Short(3.0);
   sc.simulation.noise.position = 2e-3;
   TuneOptions o;
-  o.ensemble.size = 4;
+  o.members = 4;
   o.search.budget = 80;
   o.threads = 2;
   ParetoOptions p;
@@ -211,7 +211,7 @@ TEST(ParetoTest, TheFrontRunsBetweenItsEndsWithoutDominatedPoints) {
 TEST(TunerTest, FindingsNameBoundsAdaptationAndThePeakFromTheInitialError) {
   Scenario sc = Short(3.0);
   TuneOptions o;
-  o.ensemble.size = 3;
+  o.members = 3;
   o.search.budget = 30;
   o.space.Set("gamma", 0, Bound::Fixed(0.0));
   Tuner tuner(sc, o);

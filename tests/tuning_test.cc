@@ -332,8 +332,7 @@ Scenario ShortPaper() {
 
 TuneOptions SmallJob(int budget, const std::string& algorithm = "default") {
   TuneOptions o;
-  o.ensemble.size = 3;
-  o.ensemble.seed = 11;
+  o.members = 3;
   o.search.seed = 11;
   o.search.budget = budget;
   o.search.algorithm = algorithm;

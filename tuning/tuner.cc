@@ -13,7 +13,9 @@ std::string TuneOptions::Validate() const {
   if (std::string m = space.Validate(); !m.empty()) return m;
   if (std::string m = objective.Validate(); !m.empty()) return m;
   if (std::string m = search.Validate(); !m.empty()) return "search." + m;
-  if (std::string m = ensemble.Validate(); !m.empty()) return "ensemble." + m;
+  if (members < 0 || members > 1000000 || (members == 0 && !corners))
+    return "ensemble.size: must be a whole number in [1, 1000000] (0 with corners) (got " + std::to_string(members) +
+           ")";
   if (std::string m = long_horizon.Validate(); !m.empty()) return m;
   if (threads < 0) return "threads: must be >= 0 (0 = all cores)";
   return {};
@@ -159,11 +161,19 @@ Tuner::Tuner(const Scenario& scenario, const TuneOptions& options, std::vector<E
     : scenario_(scenario), options_(options), map_(options.space) {
   if (std::string m = scenario.Validate(); !m.empty()) throw std::invalid_argument(m);
   if (std::string m = options.Validate(); !m.empty()) throw std::invalid_argument(m);
-  members_ = DrawEnsemble(scenario.plant, options.ensemble);
+  members_ = DrawEnsemble(scenario.plant, TuningEnsemble(scenario, options));
   for (EnsembleMember& m : extra) {
     if (std::string msg = m.plant.Validate(); !msg.empty()) throw std::invalid_argument("extra member: " + msg);
     members_.push_back(std::move(m));
   }
+}
+
+EnsembleSpec Tuner::TuningEnsemble(const Scenario& scenario, const TuneOptions& options) {
+  EnsembleSpec spec = scenario.ensemble;
+  spec.size = options.members;
+  spec.seed = options.search.seed;
+  spec.corners = options.corners;
+  return spec;
 }
 
 std::vector<double> Tuner::StartPoint() const { return start_.empty() ? map_.Encode(scenario_.controller) : start_; }

@@ -22,7 +22,11 @@ struct TuneOptions {
   TuningSpace space;
   ObjectiveSpec objective;
   SearchOptions search;
-  EnsembleSpec ensemble;     ///< the tuning members (seed: the job's seed)
+  /// The tuning members: this many drawn from the scenario's ensemble (its
+  /// box or Gaussian and its control periods) with the search's seed, and
+  /// the box corners when asked. The scenario holds the one ensemble spec.
+  int members = 16;
+  bool corners = false;
   LongHorizon long_horizon;  ///< checked on the tuned set after the search
   int threads = 0;           ///< 0 = all cores
   std::string Validate() const;
@@ -72,6 +76,8 @@ class Tuner {
   std::vector<RunMetrics> RunsOf(const ControllerConfig& controller, double duration = 0.0) const;
   const Scenario& scenario() const { return scenario_; }
   const TuneOptions& options() const { return options_; }
+  /// The ensemble the tuning members are drawn from.
+  static EnsembleSpec TuningEnsemble(const Scenario& scenario, const TuneOptions& options);
 
   std::function<void(const EvalRecord&, const SearchResult&)> on_evaluation;
   const std::atomic<bool>* stop_flag = nullptr;
