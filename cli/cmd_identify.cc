@@ -1,6 +1,8 @@
 /// `asmc identify`: friction and inertia from wheel logs with Ceres, with
 /// identifiability, honest uncertainty, and a simulated fit on held-out data.
 
+#include <glog/logging.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -257,6 +259,10 @@ void PlotFit(const std::string& dir, const std::string& file, const std::string&
 }  // namespace
 
 int RunIdentify(const IdentifyArgs& args) {
+  // The process's logging is the front end's to set: the solver's own
+  // messages stay quiet, and this command reports trouble in one line.
+  FLAGS_minloglevel = 3;
+  FLAGS_stderrthreshold = 3;
   if (args.logs.empty()) throw InputError("identify: give at least one log file");
   if (args.out.empty()) throw InputError("--out: a path for params.json is required");
 

@@ -3,6 +3,7 @@
 /// trade-off front, with progress, checkpoints, resume and clean stops. The
 /// gain file records the whole problem it was tuned on (its conditions).
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -209,14 +210,18 @@ int RunTune(const TuneArgs& args) {
     o.search.max_time = args.max_time;
   }
   ResolveFixedFromScenario(cfg, sc.controller);
-  if (std::string m = o.Validate(); !m.empty()) {
-    std::string key = m.substr(0, m.find(':'));
-    const auto where = prov.find(key);
+  if (const Problem problem = o.Validate()) {
+    // The key names where the value came from: a flag, the config, or the
+    // defaults (a per-channel variable may have been set for both channels).
+    std::string key = problem.BaseKey();
+    auto where = prov.find(key);
+    if (where == prov.end() && !key.empty() && std::isdigit(static_cast<unsigned char>(key.back())))
+      where = prov.find(key.substr(0, key.size() - 1));
     const std::string source = key == "search.algorithm" && !args.algorithm.empty() ? "--algorithm"
                                : where != prov.end()                                ? where->second
                                : args.config.empty()                                ? "tuning defaults"
                                                                                     : args.config;
-    throw MakeInputError(source, m);
+    throw MakeInputError(source, problem.Text());
   }
   const bool pareto = !args.pareto.empty();
   const bool adversarial = args.adversarial > 0;

@@ -11,7 +11,7 @@ namespace asmc::app {
 
 /// Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitInternal = 1;
+inline constexpr int kExitInternal = 70;  ///< a defect of asmc (EX_SOFTWARE), never bad input
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitDiverged = 3;  ///< the run finished but diverged
 

@@ -35,6 +35,16 @@ void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = t
   cmd->add_option("--nominal", req.nominal_file, "identified params.json as the controller's model");
 }
 
+/// A defect, not the input: a short report to file, and its own status.
+int ReportInternalError(const char* what, int argc, char** argv) {
+  std::cerr << "asmc: internal error: " << what << "\n"
+            << "  This is a defect of asmc " << ASMC_VERSION << ", not of the input. To report it, give this "
+            << "message and the command line:\n ";
+  for (int i = 0; i < argc; ++i) std::cerr << " " << argv[i];
+  std::cerr << "\n";
+  return kExitInternal;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -231,12 +241,14 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "asmc: error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const asmc::InternalError& e) {
+    return ReportInternalError(e.what(), argc, argv);
   } catch (const std::invalid_argument& e) {
+    // The libraries' checks of what the user gave (scenario, options, logs).
     std::cerr << "asmc: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "asmc: internal error: " << e.what() << "\n";
-    return kExitInternal;
+    return ReportInternalError(e.what(), argc, argv);
   }
   return kExitOk;
 }

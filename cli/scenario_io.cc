@@ -339,13 +339,6 @@ Schema BuildSchema() {
   return s;
 }
 
-/// The key of a Validate() message "section.key[1]: ...", without the index.
-std::string KeyOfMessage(const std::string& message) {
-  std::string key = message.substr(0, message.find(':'));
-  if (const std::size_t br = key.find('['); br != std::string::npos) key.erase(br);
-  return key;
-}
-
 YAML::Node ParseYaml(const std::string& text, const std::string& source) {
   try {
     return YAML::Load(text);
@@ -561,10 +554,10 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
     LoadWaypoints(file.string(), sc.trajectory);
   }
 
-  if (std::string msg = sc.Validate(); !msg.empty()) {
-    const auto where = loaded.provenance.find(KeyOfMessage(msg));
+  if (const Problem problem = sc.Validate()) {
+    const auto where = loaded.provenance.find(problem.BaseKey());
     const std::string source = where != loaded.provenance.end() ? where->second : loaded.source;
-    throw MakeInputError(source, msg);
+    throw MakeInputError(source, problem.Text());
   }
   return loaded;
 }

@@ -183,11 +183,11 @@ bool BatchCompatible(const PlatformParams* const* plants, int count) {
 void SimulateMembers(const BatchMember* members, int count, const ControllerConfig& controller,
                      const PlatformParams& nominal, const Trajectory& trajectory, const SimOptions& options,
                      const MetricsOptions& metrics, const InitialState& initial, RunMetrics* results) {
-  if (count < 1) throw std::invalid_argument("batch: at least one member");
+  if (count < 1) throw InternalError("SimulateMembers: no member to simulate");
   std::vector<const PlatformParams*> plants(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) plants[static_cast<std::size_t>(i)] = members[i].plant;
   if (!BatchCompatible(plants.data(), count))
-    throw std::invalid_argument("batch: the plants differ in their Coulomb law");
+    throw InternalError("SimulateMembers: the members differ in their friction shape (EvaluateEnsemble groups them)");
   if (std::string m = options.Validate(); !m.empty()) throw std::invalid_argument("simulation." + m);
   if (std::string m = metrics.Validate(); !m.empty()) throw std::invalid_argument("metrics." + m);
   if (std::string m = initial.Validate(); !m.empty()) throw std::invalid_argument("initial." + m);

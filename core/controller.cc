@@ -47,23 +47,19 @@ LawVariant ControllerConfig::Active() const {
   return out;
 }
 
-std::string ControllerConfig::Validate() const {
+Problem ControllerConfig::Validate() const {
   std::ostringstream os;
-  if (!IsLawName(type)) {
-    os << "type: must be one of " << LawNameList() << " (got '" << type << "')";
-    return os.str();
-  }
+  if (!IsLawName(type)) return {"type", "must be one of " + LawNameList() + " (got '" + type + "')"};
   for (int i = 0; i < 2; ++i) {
     if (!(std::isfinite(lambda[i]) && lambda[i] > 0.0)) {
-      os << "lambda[" << i << "]: must be a finite number > 0 (got " << lambda[i] << ")";
-      return os.str();
+      os << "must be a finite number > 0 (got " << lambda[i] << ")";
+      return {"lambda[" + std::to_string(i) + "]", os.str()};
     }
   }
-  if (std::string m = VisitLaw(Active(), [](const auto& law) { return ValidateLaw(law); }); !m.empty()) return m;
+  if (Problem p = VisitLaw(Active(), [](const auto& law) { return ValidateLaw(law); })) return p;
   if (switching != Switching::kSign && !(std::isfinite(width) && width > 0.0)) {
-    os << "width: must be a finite number > 0 for switching '" << ToString(switching) << "' (got " << width
-       << ")";
-    return os.str();
+    os << "must be a finite number > 0 for switching '" << ToString(switching) << "' (got " << width << ")";
+    return {"width", os.str()};
   }
   return {};
 }
@@ -104,7 +100,7 @@ void Controller::Step(const double x[kStateSize], const ReferencePoint& ref, dou
   VisitLaw(law_, [&](const auto& law) {
     using L = std::remove_cvref_t<decltype(law)>;
     auto* st = std::get_if<typename L::template State<double>>(&state.law);
-    if (!st) throw std::logic_error("Controller::Step: the state belongs to another law (call Reset first)");
+    if (!st) throw InternalError("Controller::Step: the state belongs to another law (call Reset first)");
     LawStep(model_, law, *st, x, ref, Ts, out.tau, out.e, out.s, out.k);
   });
 }

@@ -61,8 +61,8 @@ struct ControllerConfig {
   /// for an unknown name.
   LawVariant Active() const;
 
-  /// Empty when valid, else "key: what is allowed (got value)".
-  std::string Validate() const;
+  /// Empty when valid, else the problem and its key.
+  Problem Validate() const;
 };
 
 /// What the sliding-mode torque needs, shared by every lane: the nominal

@@ -35,7 +35,7 @@ std::vector<std::pair<const PlantParameter*, Range>> UncertaintyBox::Ordered() c
   return out;
 }
 
-std::string UncertaintyBox::Validate() const {
+Problem UncertaintyBox::Validate() const {
   for (const auto& [key, r] : ranges) {
     const PlantParameter* p = FindPlantParameter(key);
     std::ostringstream os;
@@ -43,72 +43,64 @@ std::string UncertaintyBox::Validate() const {
       std::string allowed;
       for (const PlantParameter& q : PlantParameters())
         if (q.in_box) allowed += (allowed.empty() ? "" : ", ") + q.key;
-      os << key << ": not a parameter a box can draw (one of " << allowed << ")";
-      return os.str();
+      return {key, "not a parameter a box can draw (one of " + allowed + ")"};
     }
-    if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) {
-      os << key << ": bounds must be finite numbers";
-      return os.str();
-    }
+    if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) return {key, "bounds must be finite numbers"};
     if (r.lo > r.hi) {
-      os << key << ": lower bound " << r.lo << " is above upper bound " << r.hi;
-      return os.str();
+      os << "lower bound " << r.lo << " is above upper bound " << r.hi;
+      return {key, os.str()};
     }
     for (double end : {r.lo, r.hi}) {
       if (std::string m = p->Check(end); !m.empty()) {
-        os << key << ": the range [" << r.lo << ", " << r.hi << "] leaves the parameter's own: " << m;
-        return os.str();
+        os << "the range [" << r.lo << ", " << r.hi << "] leaves the parameter's own: " << m;
+        return {key, os.str()};
       }
     }
   }
   return {};
 }
 
-std::string GaussianUncertainty::Validate() const {
+Problem GaussianUncertainty::Validate() const {
   const std::size_t n = names.size();
   if (mean.size() != n || covariance.size() != n * n)
-    return "gaussian: mean and covariance sizes do not match the names";
+    return {"gaussian", "mean and covariance sizes do not match the names"};
   PlatformParams probe;
   for (const auto& name : names)
-    if (!SetNamedParameter(probe, name, 0.0)) return "gaussian: unknown parameter '" + name + "'";
+    if (!SetNamedParameter(probe, name, 0.0)) return {"gaussian", "unknown parameter '" + name + "'"};
   for (double v : mean)
-    if (!std::isfinite(v)) return "gaussian: the mean must be finite";
+    if (!std::isfinite(v)) return {"gaussian", "the mean must be finite"};
   Eigen::MatrixXd C(n, n);
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = 0; b < n; ++b) C(a, b) = covariance[a * n + b];
   if (!C.allFinite() || (C - C.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + C.cwiseAbs().maxCoeff()))
-    return "gaussian: the covariance must be finite and symmetric";
+    return {"gaussian", "the covariance must be finite and symmetric"};
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
   if (n > 0 && eig.eigenvalues().minCoeff() < -1e-12 * std::max(1.0, eig.eigenvalues().maxCoeff()))
-    return "gaussian: the covariance must be positive semi-definite";
+    return {"gaussian", "the covariance must be positive semi-definite"};
   return {};
 }
 
-std::string EnsembleSpec::Validate() const {
+Problem EnsembleSpec::Validate() const {
   std::ostringstream os;
   if (size < 0 || size > 1000000) {
-    os << "size: must be a whole number in [0, 1000000] (got " << size << ")";
-    return os.str();
+    os << "must be a whole number in [0, 1000000] (got " << size << ")";
+    return {"size", os.str()};
   }
-  if (size == 0 && !corners) {
-    os << "size: must be at least 1 unless corners are added (got 0)";
-    return os.str();
-  }
-  if (std::string msg = box.Validate(); !msg.empty()) return msg;
+  if (size == 0 && !corners) return {"size", "must be at least 1 unless corners are added (got 0)"};
+  if (Problem p = box.Validate()) return p;
   if (corners && box.ranges.size() > 12) {
-    os << "corners: a box of " << box.ranges.size() << " ranges has too many corners (at most 12 ranges)";
-    return os.str();
+    os << "a box of " << box.ranges.size() << " ranges has too many corners (at most 12 ranges)";
+    return {"corners", os.str()};
   }
   if (control_period.lo != 0.0 || control_period.hi != 0.0) {
     const Range& r = control_period;
     if (!(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo > 0.0 && r.lo <= r.hi && r.hi <= 1.0)) {
-      os << "control_period: must be [low, high] with 0 < low <= high <= 1 s (got [" << r.lo << ", " << r.hi
-         << "])";
-      return os.str();
+      os << "must be [low, high] with 0 < low <= high <= 1 s (got [" << r.lo << ", " << r.hi << "])";
+      return {"control_period", os.str()};
     }
   }
   if (gaussian.Enabled())
-    if (std::string msg = gaussian.Validate(); !msg.empty()) return msg;
+    if (Problem p = gaussian.Validate()) return p;
   return {};
 }
 

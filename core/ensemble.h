@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/platform.h"
+#include "core/problem.h"
 
 namespace asmc {
 
@@ -28,7 +29,7 @@ struct UncertaintyBox {
   const Range* Find(const std::string& key) const;
   /// The ranges in the registry's order: the order members draw them in.
   std::vector<std::pair<const PlantParameter*, Range>> Ordered() const;
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// A multivariate normal over named parameters (SetNamedParameter names),
@@ -40,7 +41,7 @@ struct GaussianUncertainty {
   std::vector<double> covariance;  ///< row-major, names.size() squared
   std::string source;              ///< where it came from, for reports
   bool Enabled() const { return !names.empty(); }
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 struct EnsembleSpec {
@@ -53,7 +54,7 @@ struct EnsembleSpec {
   Range control_period{0.0, 0.0};
   bool DrawsControlPeriod() const { return control_period.hi > 0.0; }
   GaussianUncertainty gaussian;  ///< when enabled, members are drawn from it instead of the box
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 struct EnsembleMember {

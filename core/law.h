@@ -30,6 +30,8 @@
 #include <sstream>
 #include <string>
 
+#include "core/problem.h"
+
 namespace asmc {
 
 /// Values a parameter may take.
@@ -64,15 +66,14 @@ const LawParameter<Law>* FindParameter(const std::string& name) {
 }
 
 /// Empty when every declared parameter of the law holds a finite value of
-/// its sign and the declared orderings hold, else "NAME[i]: what is allowed
-/// (got value)".
+/// its sign and the declared orderings hold, else the problem, keyed NAME[i].
 template <typename Law>
-std::string ValidateLaw(const Law& law) {
+Problem ValidateLaw(const Law& law) {
   for (const auto& p : Law::kParameters) {
     for (int i = 0; i < 2; ++i) {
       const double v = (law.*p.value)[i];
+      const std::string key = std::string(p.name) + "[" + std::to_string(i) + "]";
       std::ostringstream os;
-      os << p.name << "[" << i << "]: ";
       const char* need = p.sign == ParamSign::kPositive      ? "must be a finite number > 0"
                          : p.sign == ParamSign::kNonNegative ? "must be a finite number >= 0"
                                                              : "must be a finite number";
@@ -80,16 +81,15 @@ std::string ValidateLaw(const Law& law) {
                                            (p.sign == ParamSign::kNonNegative && v == 0.0));
       if (!ok) {
         os << need << " (got " << v << ")";
-        return os.str();
+        return {key, os.str()};
       }
       if (p.order == ParamOrder::kAbove) {
         // Named by the lower one, as a user who raised it would look for it.
         const double below = (law.*FindParameter<Law>(p.other)->value)[i];
         if (v < below) {
-          std::ostringstream low;
-          low << p.other << "[" << i << "]: must not exceed " << p.name << "[" << i << "] (got " << p.other << " "
-              << below << " > " << p.name << " " << v << ")";
-          return low.str();
+          os << "must not exceed " << p.name << "[" << i << "] (got " << p.other << " " << below << " > " << p.name
+             << " " << v << ")";
+          return {std::string(p.other) + "[" + std::to_string(i) + "]", os.str()};
         }
       }
       if (p.order == ParamOrder::kBetween) {
@@ -98,7 +98,7 @@ std::string ValidateLaw(const Law& law) {
         if (v < lo || v > hi) {
           os << "must lie in [" << p.other << ", " << p.other2 << "] = [" << lo << ", " << hi << "] (got " << v
              << ")";
-          return os.str();
+          return {key, os.str()};
         }
       }
     }

@@ -32,37 +32,38 @@ bool ParseExcitationType(const std::string& text, ExcitationType* out) {
   return false;
 }
 
-std::string RecordOptions::Validate() const {
+Problem RecordOptions::Validate() const {
   std::ostringstream os;
+  std::string key;
   if (!(std::isfinite(amplitude) && amplitude >= 0.0))
-    os << "amplitude: must be a finite number >= 0 (got " << amplitude << ")";
+    key = "amplitude", os << "must be a finite number >= 0 (got " << amplitude << ")";
   else if (!(std::isfinite(f_min) && f_min > 0.0))
-    os << "f_min: must be a finite number > 0 (got " << f_min << ")";
+    key = "f_min", os << "must be a finite number > 0 (got " << f_min << ")";
   else if (!(std::isfinite(f_max) && f_max >= f_min))
-    os << "f_max: must be a finite number >= f_min (got " << f_max << ")";
+    key = "f_max", os << "must be a finite number >= f_min (got " << f_max << ")";
   else if (components < 1 || components > 1000)
-    os << "components: must be a whole number in [1, 1000] (got " << components << ")";
+    key = "components", os << "must be a whole number in [1, 1000] (got " << components << ")";
   else if (!(std::isfinite(sample_rate) && sample_rate > 0.0))
-    os << "sample_rate: must be a finite number > 0 (got " << sample_rate << ")";
+    key = "sample_rate", os << "must be a finite number > 0 (got " << sample_rate << ")";
   else if (f_max >= 0.5 * sample_rate)
-    os << "f_max: must be below half the sample rate " << 0.5 * sample_rate << " Hz (got " << f_max << ")";
+    key = "f_max", os << "must be below half the sample rate " << 0.5 * sample_rate << " Hz (got " << f_max << ")";
   else if (!(std::isfinite(duration) && duration > 0.0))
-    os << "duration: must be a finite number > 0 (got " << duration << ")";
+    key = "duration", os << "must be a finite number > 0 (got " << duration << ")";
   else if (duration * sample_rate > 5e7)
-    os << "duration: more than 5e7 samples (got " << duration << " s)";
+    key = "duration", os << "more than 5e7 samples (got " << duration << " s)";
   else if (substeps < 1 || substeps > 10000)
-    os << "substeps: must be a whole number in [1, 10000] (got " << substeps << ")";
+    key = "substeps", os << "must be a whole number in [1, 10000] (got " << substeps << ")";
   else if (!(std::isfinite(encoder_counts) && encoder_counts >= 0.0))
-    os << "encoder_counts: must be a finite number >= 0 (got " << encoder_counts << ")";
+    key = "encoder_counts", os << "must be a finite number >= 0 (got " << encoder_counts << ")";
   else if (!(std::isfinite(speed_noise) && speed_noise >= 0.0))
-    os << "speed_noise: must be a finite number >= 0 (got " << speed_noise << ")";
+    key = "speed_noise", os << "must be a finite number >= 0 (got " << speed_noise << ")";
   else if (!(std::isfinite(speed_quantum) && speed_quantum >= 0.0))
-    os << "speed_quantum: must be a finite number >= 0 (got " << speed_quantum << ")";
+    key = "speed_quantum", os << "must be a finite number >= 0 (got " << speed_quantum << ")";
   else if (!(std::isfinite(torque_noise) && torque_noise >= 0.0))
-    os << "torque_noise: must be a finite number >= 0 (got " << torque_noise << ")";
+    key = "torque_noise", os << "must be a finite number >= 0 (got " << torque_noise << ")";
   else if (!std::isfinite(offset[0]) || !std::isfinite(offset[1]))
-    os << "offset: must be two finite numbers";
-  return os.str();
+    key = "offset", os << "must be two finite numbers";
+  return {key, os.str()};
 }
 
 double ExcitationTorque(const RecordOptions& o, int wheel, double t) {

@@ -4,6 +4,7 @@
 /// loop, or closed-loop tracking), sampled at a log rate with encoder
 /// quantisation and sensor noise. The log format is MODEL.md section 6.
 
+#include "core/problem.h"
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -35,7 +36,7 @@ struct RecordOptions {
   double speed_quantum = 0.0;       ///< quantisation step of the logged omega [rad/s]; 0 = none
   double torque_noise = 0.0;        ///< Gaussian noise on the logged torque [N m]
   std::uint64_t seed = 1;           ///< phases and noise
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// One logged sample, SI units.

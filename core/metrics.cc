@@ -9,17 +9,17 @@
 
 namespace asmc {
 
-std::string MetricsOptions::Validate() const {
+Problem MetricsOptions::Validate() const {
   // A message is built only on failure: a valid run allocates nothing.
   if (!(std::isfinite(convergence_tolerance) && convergence_tolerance > 0.0)) {
     std::ostringstream os;
-    os << "convergence_tolerance: must be a finite number > 0 (got " << convergence_tolerance << ")";
-    return os.str();
+    os << "must be a finite number > 0 (got " << convergence_tolerance << ")";
+    return {"convergence_tolerance", os.str()};
   }
   if (!(std::isfinite(reaching_tolerance) && reaching_tolerance > 0.0)) {
     std::ostringstream os;
-    os << "reaching_tolerance: must be a finite number > 0 (got " << reaching_tolerance << ")";
-    return os.str();
+    os << "must be a finite number > 0 (got " << reaching_tolerance << ")";
+    return {"reaching_tolerance", os.str()};
   }
   return {};
 }

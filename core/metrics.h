@@ -2,6 +2,7 @@
 /// Per-run performance metrics, accumulated online so that a run needs no
 /// log. Definitions and units: docs/metrics.md.
 
+#include "core/problem.h"
 #include <string>
 
 namespace asmc {
@@ -9,7 +10,7 @@ namespace asmc {
 struct MetricsOptions {
   double convergence_tolerance = 0.01;  ///< |e| tolerance for the convergence time [m]
   double reaching_tolerance = 0.05;     ///< max_i |s_i| tolerance for the reaching time [m/s]
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 struct RunMetrics {

@@ -21,12 +21,12 @@ void PlatformParams::SetCoulombWidth(double width) {
   friction = width > 0.0 ? SmoothCoulomb<double>::kName : ExactCoulomb<double>::kName;
 }
 
-std::string PlatformParams::Validate() const {
+Problem PlatformParams::Validate() const {
   bool known = false;
   ForEachFrictionModel([&](const auto* tag) {
     known = known || friction == std::remove_pointer_t<decltype(tag)>::kName;
   });
-  if (!known) return "friction: must be one of " + FrictionNameList() + " (got '" + friction + "')";
+  if (!known) return {"friction", "must be one of " + FrictionNameList() + " (got '" + friction + "')"};
   for (const PlantParameter& p : PlantParameters()) {
     if (!p.model.empty() && p.model != friction) continue;  // another model's parameter
     if (p.base_inertia && !has_base_inertia) continue;
@@ -40,13 +40,13 @@ std::string PlatformParams::Validate() const {
         msg = "must be a finite non-zero number in [-10, 10] (at d = 0 the decoupling matrix J is singular; got " +
               std::to_string(v) + ")";
       if (msg.empty()) continue;
-      return (p.per_wheel ? p.key + "[" + std::to_string(w) + "]" : p.key) + ": " + msg;
+      return {p.per_wheel ? p.key + "[" + std::to_string(w) + "]" : p.key, msg};
     }
   }
   if (has_base_inertia && !(std::abs(base_h12) < base_h11)) {
     std::ostringstream os;
-    os << "h12: must satisfy |h12| < h11 (H positive definite) (got " << base_h12 << ")";
-    return os.str();
+    os << "must satisfy |h12| < h11 (H positive definite) (got " << base_h12 << ")";
+    return {"h12", os.str()};
   }
   return {};
 }

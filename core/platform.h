@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/friction.h"
+#include "core/problem.h"
 
 namespace asmc {
 
@@ -49,7 +50,7 @@ struct PlatformParams {
   /// Empty when every parameter is physically admissible, else a message
   /// naming the first bad parameter and what is allowed (key names as in
   /// the scenario file).
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// Paper Table 1 nominal values, no friction.

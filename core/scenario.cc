@@ -46,22 +46,22 @@ std::unique_ptr<Trajectory> MakeTrajectory(const TrajectoryConfig& config) {
   throw std::invalid_argument("trajectory.type: unknown");
 }
 
-std::string Scenario::Validate() const {
-  if (std::string m = plant.Validate(); !m.empty()) return "plant." + m;
-  if (std::string m = nominal.Validate(); !m.empty()) return "nominal." + m;
-  if (std::string m = controller.Validate(); !m.empty()) return "controller." + m;
+Problem Scenario::Validate() const {
+  if (Problem p = plant.Validate()) return p.In("plant");
+  if (Problem p = nominal.Validate()) return p.In("nominal");
+  if (Problem p = controller.Validate()) return p.In("controller");
   if (trajectory.type != TrajectoryType::kWaypoints) {
-    if (std::string m = trajectory.shape.Validate(); !m.empty()) return "trajectory." + m;
+    if (Problem p = trajectory.shape.Validate()) return p.In("trajectory");
   } else if (trajectory.t.size() < 2) {
-    return "trajectory.file: a waypoint file with at least 2 points is required";
+    return {"trajectory.file", "a waypoint file with at least 2 points is required"};
   }
-  if (std::string m = simulation.Validate(); !m.empty()) return "simulation." + m;
-  if (std::string m = initial.Validate(); !m.empty()) return "initial." + m;
-  if (std::string m = metrics.Validate(); !m.empty()) return "metrics." + m;
-  if (std::string m = ensemble.Validate(); !m.empty()) return "ensemble." + m;
+  if (Problem p = simulation.Validate()) return p.In("simulation");
+  if (Problem p = initial.Validate()) return p.In("initial");
+  if (Problem p = metrics.Validate()) return p.In("metrics");
+  if (Problem p = ensemble.Validate()) return p.In("ensemble");
   if (ensemble.DrawsControlPeriod() && ensemble.control_period.hi > simulation.duration)
-    return "ensemble.control_period: the upper end must not exceed simulation.duration";
-  if (std::string m = record.Validate(); !m.empty()) return "record." + m;
+    return {"ensemble.control_period", "the upper end must not exceed simulation.duration"};
+  if (Problem p = record.Validate()) return p.In("record");
   return {};
 }
 

@@ -44,8 +44,8 @@ struct Scenario {
   EnsembleSpec ensemble;
   RecordOptions record;  ///< how `asmc simulate --record-log` records a wheel log
 
-  /// Empty when valid, else "section.key: what is allowed (got value)".
-  std::string Validate() const;
+  /// Empty when valid, else the problem keyed "section.key".
+  Problem Validate() const;
 };
 
 /// The paper scenarios of MODEL.md section 5 (also scenarios/*.yaml, which

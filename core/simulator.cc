@@ -10,12 +10,12 @@ namespace asmc {
 
 long SimOptions::Steps() const { return std::lround(duration / control_period); }
 
-std::string SimOptions::Validate() const {
+Problem SimOptions::Validate() const {
   // Builds a message only on failure: a valid run allocates nothing.
   auto fail = [](const char* key, const char* allowed, double got) {
     std::ostringstream os;
-    os << key << ": " << allowed << " (got " << got << ")";
-    return os.str();
+    os << allowed << " (got " << got << ")";
+    return Problem(key, os.str());
   };
   if (!(std::isfinite(duration) && duration > 0.0))
     return fail("duration", "must be a finite number > 0", duration);
@@ -42,10 +42,10 @@ std::string SimOptions::Validate() const {
   return {};
 }
 
-std::string InitialState::Validate() const {
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(phi))
-    return "x, y, phi: must be finite numbers";
-  if (!std::isfinite(omega[0]) || !std::isfinite(omega[1])) return "omega: must be two finite numbers";
+Problem InitialState::Validate() const {
+  for (const auto& [key, v] : {std::pair{"x", x}, std::pair{"y", y}, std::pair{"phi", phi}})
+    if (!std::isfinite(v)) return {key, "must be a finite number"};
+  if (!std::isfinite(omega[0]) || !std::isfinite(omega[1])) return {"omega", "must be two finite numbers"};
   return {};
 }
 

@@ -4,6 +4,7 @@
 /// (zero-order hold, optionally one sample late, optionally saturated) while
 /// the plant is integrated by RK4 with a whole number of substeps.
 
+#include "core/problem.h"
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -40,14 +41,14 @@ struct SimOptions {
   /// Number of control steps, round(duration / Ts).
   long Steps() const;
   /// Empty when valid, else "key: what is allowed (got value)".
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// Initial plant state. The wheel angles start at 0.
 struct InitialState {
   double x = 0.0, y = 0.0, phi = 0.0;
   double omega[2] = {0.0, 0.0};
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// One row of the run log, in the column order of kLogHeader.

@@ -8,17 +8,18 @@
 
 namespace asmc {
 
-std::string PeriodicShape::Validate() const {
+Problem PeriodicShape::Validate() const {
   std::ostringstream os;
+  std::string key;
   if (!(std::isfinite(amplitude) && amplitude > 0.0))
-    os << "amplitude: must be a finite number > 0 (got " << amplitude << ")";
+    key = "amplitude", os << "must be a finite number > 0 (got " << amplitude << ")";
   else if (!(std::isfinite(period) && period > 0.0))
-    os << "period: must be a finite number > 0 (got " << period << ")";
+    key = "period", os << "must be a finite number > 0 (got " << period << ")";
   else if (!(std::isfinite(center[0]) && std::isfinite(center[1])))
-    os << "center: must be two finite numbers";
+    key = "center", os << "must be two finite numbers";
   else if (!(std::isfinite(start_time) && start_time >= 0.0))
-    os << "start_time: must be a finite number >= 0 (got " << start_time << ")";
-  return os.str();
+    key = "start_time", os << "must be a finite number >= 0 (got " << start_time << ")";
+  return {key, os.str()};
 }
 
 namespace {

@@ -2,6 +2,7 @@
 /// Reference trajectories y_d(t) for the look-ahead point Pc with analytic
 /// first and second derivatives (MODEL.md section 5). Positions in m, time in s.
 
+#include "core/problem.h"
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,7 +35,7 @@ struct PeriodicShape {
   double start_time = 0.0;  ///< [s]
 
   /// Empty when valid, else "key: what is allowed (got value)".
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// Lemniscate of Gerono: y_d = c + (A sin(w t), (A/2) sin(2 w t)).

@@ -1,6 +1,5 @@
 #include "identification/identify.h"
 
-#include <glog/logging.h>
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -192,12 +191,6 @@ std::unique_ptr<Fit> Assemble(Method method, const std::vector<WheelLog>& logs,
 }
 
 void Solve(Fit& fit, Method method, const IdentOptions& o) {
-  static const bool quiet = [] {
-    FLAGS_minloglevel = 3;  // the tool reports solver trouble itself, in one line
-    FLAGS_stderrthreshold = 3;
-    return true;
-  }();
-  (void)quiet;
   ceres::Solver::Options so;
   so.max_num_iterations = o.max_iterations;
   so.linear_solver_type =

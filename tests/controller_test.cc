@@ -34,23 +34,23 @@ TEST(ControllerTest, ParseNames) {
   EXPECT_TRUE(std::get<AsmcLaw>(c.Active()).projected);
   c.type = "pid";
   EXPECT_THROW(c.Active(), std::invalid_argument);
-  EXPECT_EQ(c.Validate().rfind("type: must be one of asmc, asmc-projected, smc", 0), 0u) << c.Validate();
+  EXPECT_EQ(c.Validate().Text().rfind("type: must be one of asmc, asmc-projected, smc", 0), 0u) << c.Validate();
 }
 
 TEST(ControllerTest, ValidateRejectsBadConfigs) {
   ControllerConfig c;
   c.law<AsmcLaw>().k_min = {30, 20};
-  EXPECT_EQ(c.Validate().rfind("k_min[0]: must not exceed k_max[0]", 0), 0u) << c.Validate();
+  EXPECT_EQ(c.Validate().Text().rfind("k_min[0]: must not exceed k_max[0]", 0), 0u) << c.Validate();
   c = ControllerConfig{};
   c.lambda[1] = 0;
-  EXPECT_EQ(c.Validate().rfind("lambda[1]:", 0), 0u);
+  EXPECT_EQ(c.Validate().Text().rfind("lambda[1]:", 0), 0u);
   c = ControllerConfig{};
   c.switching = Switching::kSat;
   c.width = 0;
-  EXPECT_EQ(c.Validate().rfind("width:", 0), 0u);
+  EXPECT_EQ(c.Validate().Text().rfind("width:", 0), 0u);
   c = ControllerConfig{};
   c.law<AsmcLaw>().epsilon[0] = std::nan("");
-  EXPECT_EQ(c.Validate().rfind("epsilon[0]:", 0), 0u);
+  EXPECT_EQ(c.Validate().Text().rfind("epsilon[0]:", 0), 0u);
   EXPECT_TRUE(ControllerConfig{}.Validate().empty());
   PlatformParams bad;
   bad.d = 0;

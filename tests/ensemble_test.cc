@@ -72,10 +72,10 @@ TEST(EnsembleTest, CornersAreTheBoxVertices) {
 TEST(EnsembleTest, ValidationRejectsBadSpecs) {
   EnsembleSpec spec;
   spec.box.ranges["m_c"] = {200, 100};
-  EXPECT_NE(spec.Validate().find("m_c: lower bound 200 is above upper bound 100"), std::string::npos);
+  EXPECT_NE(spec.Validate().Text().find("m_c: lower bound 200 is above upper bound 100"), std::string::npos);
   spec = EnsembleSpec{};
   spec.size = 0;
-  EXPECT_EQ(spec.Validate().rfind("size:", 0), 0u);
+  EXPECT_EQ(spec.Validate().Text().rfind("size:", 0), 0u);
   spec.corners = true;
   EXPECT_TRUE(spec.Validate().empty());
   spec = EnsembleSpec{};

@@ -60,7 +60,7 @@ TEST(PlatformTest, ValidateNamesTheBadParameter) {
   }
   PlatformParams p;
   p.d = 0;
-  EXPECT_NE(p.Validate().find("singular"), std::string::npos);
+  EXPECT_NE(p.Validate().Text().find("singular"), std::string::npos);
   p.d = -0.3;  // a point behind the axle is still a valid output
   EXPECT_TRUE(p.Validate().empty());
 }

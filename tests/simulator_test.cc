@@ -35,19 +35,19 @@ TEST(SimulatorTest, OptionsValidation) {
   SimOptions o;
   EXPECT_TRUE(o.Validate().empty());
   o.control_period = 0;
-  EXPECT_EQ(o.Validate().rfind("control_period:", 0), 0u);
+  EXPECT_EQ(o.Validate().Text().rfind("control_period:", 0), 0u);
   o = SimOptions{};
   o.duration = -1;
-  EXPECT_EQ(o.Validate().rfind("duration:", 0), 0u);
+  EXPECT_EQ(o.Validate().Text().rfind("duration:", 0), 0u);
   o = SimOptions{};
   o.substeps = 0;
-  EXPECT_EQ(o.Validate().rfind("substeps:", 0), 0u);
+  EXPECT_EQ(o.Validate().Text().rfind("substeps:", 0), 0u);
   o = SimOptions{};
   o.noise.heading = -0.1;
-  EXPECT_EQ(o.Validate().rfind("noise.heading:", 0), 0u);
+  EXPECT_EQ(o.Validate().Text().rfind("noise.heading:", 0), 0u);
   o = SimOptions{};
   o.duration = std::nan("");
-  EXPECT_EQ(o.Validate().rfind("duration:", 0), 0u);
+  EXPECT_EQ(o.Validate().Text().rfind("duration:", 0), 0u);
 }
 
 TEST(SimulatorTest, LogHasOneRowPerStepWithTheDocumentedColumns) {

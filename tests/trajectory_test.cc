@@ -67,10 +67,10 @@ TEST(TrajectoryTest, StartTimeHoldsTheStartPoint) {
 TEST(TrajectoryTest, ShapeValidation) {
   PeriodicShape s;
   s.period = 0;
-  EXPECT_EQ(s.Validate().rfind("period:", 0), 0u);
+  EXPECT_EQ(s.Validate().Text().rfind("period:", 0), 0u);
   s = PeriodicShape{};
   s.amplitude = -1;
-  EXPECT_EQ(s.Validate().rfind("amplitude:", 0), 0u);
+  EXPECT_EQ(s.Validate().Text().rfind("amplitude:", 0), 0u);
   EXPECT_TRUE(PeriodicShape{}.Validate().empty());
 }
 

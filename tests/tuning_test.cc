@@ -133,12 +133,12 @@ TEST(SearchTest, ReplayReproducesAndMismatchIsDetected) {
 TEST(SearchTest, BadOptions) {
   SearchOptions opt;
   opt.algorithm = "GN_NOPE";
-  EXPECT_NE(opt.Validate().find("valid: default, RANDOM, GN_DIRECT"), std::string::npos) << opt.Validate();
+  EXPECT_NE(opt.Validate().Text().find("valid: default, RANDOM, GN_DIRECT"), std::string::npos) << opt.Validate();
   opt.algorithm = "LD_LBFGS";
-  EXPECT_NE(opt.Validate().find("needs gradients"), std::string::npos);
+  EXPECT_NE(opt.Validate().Text().find("needs gradients"), std::string::npos);
   opt = SearchOptions{};
   opt.budget = 0;
-  EXPECT_EQ(opt.Validate().rfind("budget:", 0), 0u);
+  EXPECT_EQ(opt.Validate().Text().rfind("budget:", 0), 0u);
   EXPECT_THROW(Search({}, {}, {}, 0, SearchOptions{}), std::invalid_argument);
   EXPECT_THROW(Search({1}, {0}, {0}, 0, SearchOptions{}), std::invalid_argument);
   for (const char* a :
@@ -222,13 +222,13 @@ TEST(ParameterMapTest, InconsistentSpacesAreRejected) {
   EXPECT_EQ(s.Validate(), "variables.lambda1: lower bound 3 is above upper bound 1");
   s = TuningSpace{};
   s.Set("k_min", 1, Bound::Range(1, 70));
-  EXPECT_EQ(s.Validate().rfind("variables.k_max2:", 0), 0u) << s.Validate();
+  EXPECT_EQ(s.Validate().Text().rfind("variables.k_max2:", 0), 0u) << s.Validate();
   s = TuningSpace{};
   s.Set("k_init", 0, Bound::Fixed(5.0));  // below the k_min upper bound 40
-  EXPECT_EQ(s.Validate().rfind("variables.k_init1:", 0), 0u) << s.Validate();
+  EXPECT_EQ(s.Validate().Text().rfind("variables.k_init1:", 0), 0u) << s.Validate();
   s = TuningSpace{};
   s.Set("epsilon", 0, Bound::Range(0, 0.1));  // epsilon must be > 0
-  EXPECT_EQ(s.Validate().rfind("variables.epsilon1:", 0), 0u);
+  EXPECT_EQ(s.Validate().Text().rfind("variables.epsilon1:", 0), 0u);
   s = TuningSpace{};
   s.Set("alpha", -1, Bound::Range(1, 2));
   EXPECT_EQ(s.Validate(), "variables.alpha: law 'asmc' has no such parameter");

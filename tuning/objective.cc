@@ -68,11 +68,11 @@ std::string FailureCriteria::Text() const {
   return out;
 }
 
-std::string FailureCriteria::Validate() const {
+Problem FailureCriteria::Validate() const {
   for (int j = 0; j < kMetricCount; ++j)
     if (!(max[j] > 0.0))
-      return std::string("criteria.") + kMetrics[j].name + ": the limit must be a number > 0, or none (got " +
-             Num(max[j]) + ")";
+      return {std::string("criteria.") + kMetrics[j].name,
+              "the limit must be a number > 0, or none (got " + Num(max[j]) + ")"};
   return {};
 }
 
@@ -80,34 +80,29 @@ ObjectiveSpec::ObjectiveSpec() {
   for (int j = 0; j < kMetricCount; ++j) weights[j] = kMetrics[j].default_weight;
 }
 
-std::string ObjectiveSpec::Validate() const {
-  std::ostringstream os;
-  for (int j = 0; j < kMetricCount; ++j) {
-    if (!(std::isfinite(weights[j]) && weights[j] >= 0.0)) {
-      os << "objective.weights." << kMetrics[j].name << ": must be a finite number >= 0 (got " << weights[j]
-         << ")";
-      return os.str();
-    }
-  }
+Problem ObjectiveSpec::Validate() const {
+  for (int j = 0; j < kMetricCount; ++j)
+    if (!(std::isfinite(weights[j]) && weights[j] >= 0.0))
+      return {std::string("objective.weights.") + kMetrics[j].name,
+              "must be a finite number >= 0 (got " + Num(weights[j]) + ")"};
   if ((aggregate == Aggregate::kCvar && !(level >= 0.0 && level < 1.0)) ||
-      (aggregate == Aggregate::kQuantile && !(level >= 0.0 && level <= 1.0))) {
-    os << "objective.aggregate: level must be in " << (aggregate == Aggregate::kCvar ? "[0, 1)" : "[0, 1]")
-       << " (got " << level << ")";
-    return os.str();
-  }
+      (aggregate == Aggregate::kQuantile && !(level >= 0.0 && level <= 1.0)))
+    return {"objective.aggregate", std::string("level must be in ") +
+                                       (aggregate == Aggregate::kCvar ? "[0, 1)" : "[0, 1]") + " (got " + Num(level) +
+                                       ")"};
   if (!(std::isfinite(divergence_penalty) && divergence_penalty > 0.0))
-    return "objective.divergence_penalty: must be a finite number > 0";
+    return {"objective.divergence_penalty", "must be a finite number > 0"};
   for (const MetricLimit& l : limits) {
-    if (l.metric < 0 || l.metric >= kMetricCount) return "constraints: unknown metric";
+    if (l.metric < 0 || l.metric >= kMetricCount) return {"constraints", "unknown metric"};
     if (!(std::isfinite(l.max) && l.max > 0.0))
-      return std::string("constraints.") + kMetrics[l.metric].name + "_max: must be a finite number > 0 (got " +
-             Num(l.max) + ")";
+      return {std::string("constraints.") + kMetrics[l.metric].name + "_max",
+              "must be a finite number > 0 (got " + Num(l.max) + ")"};
   }
-  if (std::string m = criteria.Validate(); !m.empty()) return m;
+  if (Problem m = criteria.Validate()) return m;
   if (!(failure_margin > 0.0 && failure_margin <= 1.0))
-    return "constraints.failure_margin: must be in (0, 1] (got " + Num(failure_margin) + ")";
+    return {"constraints.failure_margin", "must be in (0, 1] (got " + Num(failure_margin) + ")"};
   if (!(std::isfinite(constraint_penalty) && constraint_penalty >= 0.0))
-    return "constraints.penalty: must be a finite number >= 0";
+    return {"constraints.penalty", "must be a finite number >= 0"};
   return {};
 }
 

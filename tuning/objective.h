@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/metrics.h"
+#include "core/problem.h"
 
 namespace asmc::tuning {
 
@@ -90,7 +91,7 @@ struct FailureCriteria {
   std::string Why(const RunMetrics& m) const;
   /// "diverged, or tail_max > 0.01 m, or chattering > 2000 N m/s".
   std::string Text() const;
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// Which ensemble statistic a limit bounds.
@@ -119,7 +120,7 @@ struct ObjectiveSpec {
   FailureCriteria criteria;
   double constraint_penalty = 1.0e3;  ///< cost per unit relative violation when the algorithm takes no constraints
 
-  std::string Validate() const;
+  Problem Validate() const;
   /// "mean", "cvar:0.9", ... (the aggregate part of a spec).
   std::string AggregateText() const;
   /// The full spec, e.g. "cvar:0.9,tail_rms=1000,ise=10".

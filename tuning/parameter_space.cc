@@ -10,7 +10,7 @@ namespace {
 
 std::string Name(const std::string& base, int ch) { return ch < 0 ? base : base + std::to_string(ch + 1); }
 
-std::string CheckBound(const Bound& b, const std::string& name, ParamSign sign) {
+Problem CheckBound(const Bound& b, const std::string& name, ParamSign sign) {
   std::ostringstream os;
   const bool positive = sign == ParamSign::kPositive;
   const bool any = sign == ParamSign::kAny;
@@ -18,18 +18,18 @@ std::string CheckBound(const Bound& b, const std::string& name, ParamSign sign) 
   const char* need = positive ? "> 0" : ">= 0";
   if (b.fixed) {
     if (!std::isfinite(b.value) || !admissible(b.value))
-      os << "variables." << name << ": fixed value must be a finite number" << (any ? "" : std::string(" ") + need)
+      os << "fixed value must be a finite number" << (any ? "" : std::string(" ") + need)
          << " (got " << b.value << ")";
-    return os.str();
+    return {os.str().empty() ? "" : "variables." + name, os.str()};
   }
   if (!std::isfinite(b.lo) || !std::isfinite(b.hi)) {
-    os << "variables." << name << ": bounds must be finite numbers";
+    os << "bounds must be finite numbers";
   } else if (b.lo > b.hi) {
-    os << "variables." << name << ": lower bound " << b.lo << " is above upper bound " << b.hi;
+    os << "lower bound " << b.lo << " is above upper bound " << b.hi;
   } else if (!admissible(b.lo)) {
-    os << "variables." << name << ": lower bound must be " << need << " (got " << b.lo << ")";
+    os << "lower bound must be " << need << " (got " << b.lo << ")";
   }
-  return os.str();
+  return {os.str().empty() ? "" : "variables." + name, os.str()};
 }
 
 double Lo(const Bound& b) { return b.fixed ? b.value : b.lo; }
@@ -77,14 +77,14 @@ void TuningSpace::Set(const std::string& name, int channel, const Bound& bound) 
   bounds[name] = b;
 }
 
-std::string TuningSpace::Validate() const {
-  if (!IsLawName(type)) return "controller_type: must be one of " + LawNameList() + " (got '" + type + "')";
+Problem TuningSpace::Validate() const {
+  if (!IsLawName(type)) return {"controller_type", "must be one of " + LawNameList() + " (got '" + type + "')"};
   const std::vector<SpaceParameter> params = SpaceParameters(type, switching);
   for (const auto& [name, b] : bounds) {
     const bool known = std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == name; });
     // The width of sign switching is never searched: its bounds may stay.
     if (!known && name != "width")
-      return "variables." + name + ": law '" + type + "' has no such parameter";
+      return {"variables." + name, "law '" + type + "' has no such parameter"};
   }
   for (const SpaceParameter& p : params) {
     const int channels = p.per_channel ? 2 : 1;
@@ -92,43 +92,43 @@ std::string TuningSpace::Validate() const {
       const std::string name = p.per_channel ? Name(p.name, i) : p.name;
       const Bound b = At(p.name, i);
       if (p.order != ParamOrder::kBetween)
-        if (auto m = CheckBound(b, name, p.sign); !m.empty()) return m;
+        if (Problem m = CheckBound(b, name, p.sign)) return m;
       std::ostringstream os;
       if (p.order == ParamOrder::kAbove) {
         const Bound other = At(p.other, i);
         if (Hi(other) + gain_gap > Hi(b)) {
-          os << "variables." << name << ": upper bound " << Hi(b) << " must be at least the " << p.other
+          os << "upper bound " << Hi(b) << " must be at least the " << p.other
              << " upper bound plus the gap (" << Hi(other) << " + " << gain_gap << ")";
-          return os.str();
+          return {"variables." + name, os.str()};
         }
       }
       if (p.order == ParamOrder::kBetween && b.fixed) {
         const Bound lo = At(p.other, i), hi = At(p.other2, i);
         const double top = std::max(Lo(hi), Lo(lo) + gain_gap);
         if (!std::isfinite(b.value) || b.value < Hi(lo) || b.value > top) {
-          os << "variables." << name << ": a fixed " << p.name << " must lie in [" << p.other << " upper bound, "
+          os << "a fixed " << p.name << " must lie in [" << p.other << " upper bound, "
              << p.other2 << " lower bound] = [" << Hi(lo) << ", " << top << "] so the ordering holds (got "
              << b.value << ")";
-          return os.str();
+          return {"variables." + name, os.str()};
         }
       }
     }
     if (shared.count(p.name)) {
       const Bound a = At(p.name, 0), c = At(p.name, 1);
       if (a.fixed != c.fixed || a.lo != c.lo || a.hi != c.hi || a.value != c.value)
-        return "variables." + p.name + ": a shared " + p.name + " needs the same bounds on both channels";
+        return {"variables." + p.name, "a shared " + p.name + " needs the same bounds on both channels"};
     }
   }
   if (!(std::isfinite(gain_gap) && gain_gap > 0.0)) {
     std::ostringstream os;
-    os << "variables.gain_gap: must be a finite number > 0 (got " << gain_gap << ")";
-    return os.str();
+    os << "must be a finite number > 0 (got " << gain_gap << ")";
+    return {"variables.gain_gap", os.str()};
   }
   return {};
 }
 
 ParameterMap::ParameterMap(const TuningSpace& space) : space_(space) {
-  if (std::string msg = space.Validate(); !msg.empty()) throw std::invalid_argument(msg);
+  if (Problem msg = space.Validate()) throw std::invalid_argument(msg.Text());
   params_ = SpaceParameters(space.type, space.switching);
   for (std::size_t k = 0; k < params_.size(); ++k) {
     const SpaceParameter& p = params_[k];
@@ -151,13 +151,13 @@ ParameterMap::ParameterMap(const TuningSpace& space) : space_(space) {
 std::size_t ParameterMap::Index(const std::string& name) const {
   for (std::size_t k = 0; k < params_.size(); ++k)
     if (params_[k].name == name) return k;
-  throw std::logic_error("ParameterMap: no parameter " + name);
+  throw InternalError("ParameterMap: no parameter " + name);
 }
 
 double ParameterMap::Get(const ControllerConfig& c, std::size_t param, int channel) const {
   double v = 0.0;
   if (!ControllerParameter(c, params_[param].name, channel < 0 ? 0 : channel, &v))
-    throw std::logic_error("ParameterMap: the config has no parameter " + params_[param].name);
+    throw InternalError("ParameterMap: the config has no parameter " + params_[param].name);
   return v;
 }
 
@@ -167,7 +167,7 @@ void ParameterMap::Set(ControllerConfig& c, std::size_t param, int channel, doub
 }
 
 ControllerConfig ParameterMap::Decode(const std::vector<double>& x, const ControllerConfig& base) const {
-  if (x.size() != slots_.size()) throw std::invalid_argument("decision vector has the wrong size");
+  if (x.size() != slots_.size()) throw InternalError("ParameterMap::Decode: decision vector of the wrong size");
   ControllerConfig c = base;
   c.type = space_.type;
   c.switching = space_.switching;

@@ -58,8 +58,8 @@ struct TuningSpace {
   Bound At(const std::string& name, int channel) const;
   /// Sets them for one channel (0, 1) or both (-1); the other keeps its own.
   void Set(const std::string& name, int channel, const Bound& bound);
-  /// Empty when consistent, else "variables.NAME: what is wrong".
-  std::string Validate() const;
+  /// Empty when consistent, else the problem keyed variables.NAME.
+  Problem Validate() const;
 };
 
 /// A tuned variable in physical units, for reports.

@@ -30,16 +30,16 @@ bool Stopped(const JobHooks& hooks) { return hooks.stop_flag && hooks.stop_flag-
 
 }  // namespace
 
-std::string AdversarialOptions::Validate() const {
-  if (rounds < 1 || rounds > 100) return "--adversarial: rounds must be a whole number in [1, 100]";
-  if (!(std::isfinite(margin) && margin >= 0.0)) return "adversarial.margin: must be a number >= 0";
-  if (std::string m = stress.Validate(); !m.empty()) return "stress." + m;
+Problem AdversarialOptions::Validate() const {
+  if (rounds < 1 || rounds > 100) return {"--adversarial", "rounds must be a whole number in [1, 100]"};
+  if (!(std::isfinite(margin) && margin >= 0.0)) return {"adversarial.margin", "must be a number >= 0"};
+  if (Problem m = stress.Validate()) return m.In("stress");
   return {};
 }
 
 AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions& options,
                                     const AdversarialOptions& adv, const JobHooks& hooks) {
-  if (std::string m = adv.Validate(); !m.empty()) throw std::invalid_argument(m);
+  if (Problem m = adv.Validate()) throw std::invalid_argument(m.Text());
   StressOptions stress = adv.stress;
   stress.target = StressTarget::kObjective;  // comparable with the members' costs
   stress.threads = options.threads;
@@ -95,16 +95,16 @@ AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions&
   return result;
 }
 
-std::string ParetoOptions::Validate() const {
-  if (a < 0 || a >= kMetricCount || b < 0 || b >= kMetricCount) return "--pareto: unknown metric";
-  if (a == b) return "--pareto: needs two different metrics";
-  if (points < 2 || points > 50) return "--pareto-points: must be a whole number in [2, 50]";
+Problem ParetoOptions::Validate() const {
+  if (a < 0 || a >= kMetricCount || b < 0 || b >= kMetricCount) return {"--pareto", "unknown metric"};
+  if (a == b) return {"--pareto", "needs two different metrics"};
+  if (points < 2 || points > 50) return {"--pareto-points", "must be a whole number in [2, 50]"};
   return {};
 }
 
 ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options, const ParetoOptions& pareto,
                            const JobHooks& hooks) {
-  if (std::string m = pareto.Validate(); !m.empty()) throw std::invalid_argument(m);
+  if (Problem m = pareto.Validate()) throw std::invalid_argument(m.Text());
   ParetoResult result;
   // One job: minimise `weight_on` alone (scaled by `scale`), optionally with
   // the aggregate of b bounded.

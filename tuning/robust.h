@@ -18,7 +18,7 @@ struct AdversarialOptions {
   int rounds = 3;        ///< at most this many enlargements
   double margin = 0.10;  ///< stop when the adversary beats the tuning members' worst by no more than this share
   StressOptions stress;
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// One round: the tuning job, then the adversary on its gains.
@@ -58,7 +58,7 @@ AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions&
 struct ParetoOptions {
   int a = 0, b = 0;  ///< metric indices: minimise a, with b bounded
   int points = 7;    ///< including both ends
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 struct ParetoPoint {

@@ -58,24 +58,24 @@ bool TakesConstraints(const std::string& n) {
          n == "GN_AGS" || n == "AUGLAG" || n == "LN_AUGLAG" || n == "AUGLAG_EQ" || n == "LN_AUGLAG_EQ";
 }
 
-std::string SearchOptions::Validate() const {
+Problem SearchOptions::Validate() const {
   std::ostringstream os;
-  if (std::string m = CheckAlgorithm(algorithm); !m.empty()) return "algorithm: " + m;
+  if (std::string m = CheckAlgorithm(algorithm); !m.empty()) return {"algorithm", m};
   if (std::string m = CheckAlgorithm(local_algorithm);
       !m.empty() || IsGlobal(local_algorithm) || local_algorithm == "default" || local_algorithm == "RANDOM")
-    return "local_algorithm: must be a local derivative-free NLopt algorithm (LN_*), got '" +
-           local_algorithm + "'";
+    return {"local_algorithm",
+            "must be a local derivative-free NLopt algorithm (LN_*), got '" + local_algorithm + "'"};
   if (budget < 1) {
-    os << "budget: must be at least 1 evaluation (got " << budget << ")";
-    return os.str();
+    os << "must be at least 1 evaluation (got " << budget << ")";
+    return {"budget", os.str()};
   }
   if (!(global_share > 0.0 && global_share <= 1.0)) {
-    os << "global_share: must be in (0, 1] (got " << global_share << ")";
-    return os.str();
+    os << "must be in (0, 1] (got " << global_share << ")";
+    return {"global_share", os.str()};
   }
   if (!(std::isfinite(max_time) && max_time >= 0.0)) {
-    os << "max_time: must be a number of seconds >= 0 (got " << max_time << ")";
-    return os.str();
+    os << "must be a number of seconds >= 0 (got " << max_time << ")";
+    return {"max_time", os.str()};
   }
   return {};
 }
@@ -90,7 +90,7 @@ Search::Search(std::vector<double> lower, std::vector<double> upper, std::vector
   if (std::string m = options_.Validate(); !m.empty()) throw std::invalid_argument(m);
   if (lower_.empty()) throw std::invalid_argument("nothing to tune: every variable is fixed");
   if (lower_.size() != upper_.size() || x0_.size() != lower_.size())
-    throw std::invalid_argument("bounds and start point differ in size");
+    throw InternalError("Search: bounds and start point differ in size");
   for (std::size_t i = 0; i < lower_.size(); ++i) {
     if (!(lower_[i] <= upper_[i])) throw std::invalid_argument("lower bound above upper bound");
     x0_[i] = std::clamp(x0_[i], lower_[i], upper_[i]);
@@ -257,14 +257,14 @@ SearchResult Search::Run(const EvaluateFn& evaluate, const std::vector<EvalRecor
       opt.optimize(x, f);
     } catch (const nlopt::forced_stop&) {
       if (failure) std::rethrow_exception(failure);
-      if (stop == Stop::kNone) throw std::runtime_error("NLopt stopped the run");
+      if (stop == Stop::kNone) throw InternalError("Search: NLopt stopped the run without a reason");
     } catch (const nlopt::roundoff_limited&) {
       // The best point so far stands.
     }
     if (failure) std::rethrow_exception(failure);
     if (stop == Stop::kBudget) stop = Stop::kNone;  // a stage's share is spent; the next one goes on
   }
-  if (result.best_index < 0) throw std::runtime_error("no evaluation was made");
+  if (result.best_index < 0) throw InternalError("Search: no evaluation was made");
   switch (stop) {
     case Stop::kNone:
     case Stop::kBudget:

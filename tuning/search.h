@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/problem.h"
+
 namespace asmc::tuning {
 
 /// What one evaluation of a decision vector returns.
@@ -28,7 +30,7 @@ struct SearchOptions {
   int budget = 600;                           ///< evaluations in all
   double max_time = 0.0;                      ///< wall-time budget [s]; 0 = none
   std::uint64_t seed = 1;
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// One evaluation as recorded (and replayed on resume).

@@ -19,11 +19,11 @@ bool ParseStressTarget(const std::string& text, StressTarget* out) {
   return false;
 }
 
-std::string StressOptions::Validate() const {
-  if (std::string m = search.Validate(); !m.empty()) return "search." + m;
-  if (noise_seeds < 1 || noise_seeds > 1000000000) return "noise_seeds: must be a whole number in [1, 1e9]";
-  if (sampled < 1 || sampled > 1000000) return "sampled: must be a whole number of members in [1, 1000000]";
-  if (threads < 0) return "threads: must be >= 0 (0 = all cores)";
+Problem StressOptions::Validate() const {
+  if (Problem m = search.Validate()) return m.In("search");
+  if (noise_seeds < 1 || noise_seeds > 1000000000) return {"noise_seeds", "must be a whole number in [1, 1e9]"};
+  if (sampled < 1 || sampled > 1000000) return {"sampled", "must be a whole number of members in [1, 1000000]"};
+  if (threads < 0) return {"threads", "must be >= 0 (0 = all cores)"};
   return {};
 }
 
@@ -68,7 +68,7 @@ Adversary::Adversary(const Scenario& scenario, const ObjectiveSpec& objective, c
 }
 
 EnsembleMember Adversary::Decode(const std::vector<double>& x) const {
-  if (x.size() != vars_.size()) throw std::invalid_argument("stress: decision vector has the wrong size");
+  if (x.size() != vars_.size()) throw InternalError("Adversary::Decode: decision vector of the wrong size");
   EnsembleMember m;
   m.plant = scenario_.plant;
   m.noise_seed = MixSeed(options_.sampled_seed, 5000000);

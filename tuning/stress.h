@@ -36,7 +36,7 @@ struct StressOptions {
   std::uint64_t sampled_seed = 2001;  ///< their seed (the noise seeds of the search come from it too)
   int threads = 0;
   StressOptions() { search.budget = 200; }
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 /// One member and what it scored.

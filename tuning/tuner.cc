@@ -9,15 +9,15 @@
 
 namespace asmc::tuning {
 
-std::string TuneOptions::Validate() const {
-  if (std::string m = space.Validate(); !m.empty()) return m;
-  if (std::string m = objective.Validate(); !m.empty()) return m;
-  if (std::string m = search.Validate(); !m.empty()) return "search." + m;
+Problem TuneOptions::Validate() const {
+  if (Problem m = space.Validate()) return m;
+  if (Problem m = objective.Validate()) return m;
+  if (Problem m = search.Validate()) return m.In("search");
   if (members < 0 || members > 1000000 || (members == 0 && !corners))
-    return "ensemble.size: must be a whole number in [1, 1000000] (0 with corners) (got " + std::to_string(members) +
-           ")";
-  if (std::string m = long_horizon.Validate(); !m.empty()) return m;
-  if (threads < 0) return "threads: must be >= 0 (0 = all cores)";
+    return {"ensemble.size",
+            "must be a whole number in [1, 1000000] (0 with corners) (got " + std::to_string(members) + ")"};
+  if (Problem m = long_horizon.Validate()) return m;
+  if (threads < 0) return {"threads", "must be >= 0 (0 = all cores)"};
   return {};
 }
 

@@ -29,7 +29,7 @@ struct TuneOptions {
   bool corners = false;
   LongHorizon long_horizon;  ///< checked on the tuned set after the search
   int threads = 0;           ///< 0 = all cores
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 struct TuneSummary {

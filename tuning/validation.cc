@@ -6,13 +6,17 @@
 
 namespace asmc::tuning {
 
-std::string LongHorizon::Validate() const {
+Problem LongHorizon::Validate() const {
   std::ostringstream os;
-  if (!(std::isfinite(duration) && duration >= 0.0 && duration <= 1e5))
-    os << "long_horizon.duration: must be a number of seconds in [0, 1e5] (0 = no check; got " << duration << ")";
-  else if (members < 0)
-    os << "long_horizon.members: must be a whole number >= 0 (0 = all; got " << members << ")";
-  return os.str();
+  if (!(std::isfinite(duration) && duration >= 0.0 && duration <= 1e5)) {
+    os << "must be a number of seconds in [0, 1e5] (0 = no check; got " << duration << ")";
+    return {"long_horizon.duration", os.str()};
+  }
+  if (members < 0) {
+    os << "must be a whole number >= 0 (0 = all; got " << members << ")";
+    return {"long_horizon.members", os.str()};
+  }
+  return {};
 }
 
 Stats Summarise(std::vector<double> v) {

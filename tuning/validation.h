@@ -20,7 +20,7 @@ struct LongHorizon {
   double duration = 0.0;  ///< [s]
   int members = 0;        ///< how many of the members (the first ones); 0 = all
   bool Enabled() const { return duration > 0.0; }
-  std::string Validate() const;
+  Problem Validate() const;
 };
 
 struct Stats {
