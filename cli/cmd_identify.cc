@@ -13,6 +13,7 @@
 #include "cli/config_schema.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/flags.h"
 #include "cli/log_io.h"
 #include "cli/params_io.h"
 #include "cli/plot.h"
@@ -293,15 +294,11 @@ int RunIdentify(const IdentifyArgs& args) {
     }
     if (!args.current.empty()) cfg.read.current = ParseCurrentToTorque(args.current, "--current-to-torque");
     if (args.unsigned_current) cfg.read.unsigned_current = true;
-    if (args.resample >= 0) cfg.read.resample = args.resample;
-    if (args.wheel_radius > 0)
-      cfg.ident.r = args.wheel_radius, cfg.has_radius = true;
-    else if (args.wheel_radius != -1)
-      throw InputError("--wheel-radius: must be > 0");
-    if (args.half_track > 0)
-      cfg.ident.b = args.half_track, cfg.has_half_track = true;
-    else if (args.half_track != -1)
-      throw InputError("--half-track: must be > 0");
+    if (args.resample) cfg.read.resample = CheckNumber("--resample", *args.resample, 0.0, 10.0, true);
+    if (args.wheel_radius)
+      cfg.ident.r = CheckNumber("--wheel-radius", *args.wheel_radius, 0.0, 10.0, true), cfg.has_radius = true;
+    if (args.half_track)
+      cfg.ident.b = CheckNumber("--half-track", *args.half_track, 0.0, 10.0, true), cfg.has_half_track = true;
     if (!args.method.empty()) cfg.ident.method = ParseMethod(args.method);
     if (!args.parametrisation.empty()) cfg.ident.mode = ParseMode(args.parametrisation);
     if (!args.loss.empty()) {
@@ -310,13 +307,18 @@ int RunIdentify(const IdentifyArgs& args) {
       if (colon != std::string::npos) cfg.ident.loss_scale = Number(args.loss.substr(colon + 1), "--loss");
     }
     if (args.offsets) cfg.offsets = true;
-    if (args.coulomb_width >= 0) cfg.ident.coulomb_width = args.coulomb_width;
-    if (args.segment >= 0) cfg.ident.segment_length = args.segment;
-    if (args.holdout >= 0) cfg.holdout = args.holdout;
-    if (args.window >= 0) cfg.ident.differentiator.window = args.window;
-    if (args.order >= 0) cfg.ident.differentiator.order = args.order;
-    if (args.substeps >= 0) cfg.ident.substeps = args.substeps;
-    if (args.threads >= 0) cfg.ident.threads = args.threads;
+    if (args.coulomb_width)
+      cfg.ident.coulomb_width = CheckNumber("--coulomb-width", *args.coulomb_width, 0.0, 1e3, true);
+    if (args.segment) cfg.ident.segment_length = CheckNumber("--segment", *args.segment, 0.0, 1e5, true);
+    if (args.holdout) {
+      CheckNumber("--holdout", *args.holdout, 0.0, 1.0);
+      if (*args.holdout >= 1.0) throw InputError("--holdout: must be below 1 (the share held out; got 1)");
+      cfg.holdout = *args.holdout;
+    }
+    if (args.window) cfg.ident.differentiator.window = static_cast<int>(CheckCount("--window", *args.window, 3, 100001));
+    if (args.order) cfg.ident.differentiator.order = static_cast<int>(CheckCount("--order", *args.order, 1, 10));
+    if (args.substeps) cfg.ident.substeps = static_cast<int>(CheckCount("--substeps", *args.substeps, 0, 500));
+    if (args.threads) cfg.ident.threads = static_cast<int>(CheckCount("--threads", *args.threads, 1, 1024));
     if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
   } catch (const ValueError& e) {
     throw InputError(std::string("identify: ") + e.what());

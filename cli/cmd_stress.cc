@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/job_io.h"
 #include "cli/plot.h"
@@ -154,28 +155,12 @@ int RunStress(const StressArgs& args) {
   if (!args.target.empty() && !tuning::ParseStressTarget(args.target, &o.target))
     throw InputError("--target: must be objective or margin (got '" + args.target + "')");
   if (!args.algorithm.empty()) o.search.algorithm = args.algorithm;
-  if (args.budget != -1) {
-    if (args.budget < 1) throw InputError("--budget: must be at least 1 evaluation");
-    o.search.budget = args.budget;
-  }
-  if (args.max_time != -1) {
-    if (!(args.max_time >= 0.0)) throw InputError("--max-time: must be a number of seconds >= 0");
-    o.search.max_time = args.max_time;
-  }
-  if (args.seed != -1) {
-    if (args.seed < 0) throw InputError("--seed: must be a whole number >= 0");
-    o.search.seed = static_cast<std::uint64_t>(args.seed);
-  }
-  if (args.sampled != -1) {
-    if (args.sampled < 1) throw InputError("--sampled: must be at least 1 member");
-    o.sampled = args.sampled;
-  }
-  if (args.sampled_seed != -1) {
-    if (args.sampled_seed < 0) throw InputError("--sampled-seed: must be a whole number >= 0");
-    o.sampled_seed = static_cast<std::uint64_t>(args.sampled_seed);
-  }
-  if (args.threads < 0) throw InputError("--threads: must be >= 0 (0 = all cores)");
-  o.threads = args.threads;
+  if (args.budget) o.search.budget = static_cast<int>(CheckCount("--budget", *args.budget, 1, 100000000));
+  if (args.max_time) o.search.max_time = CheckNumber("--max-time", *args.max_time, 0.0, 1e9);
+  if (args.seed) o.search.seed = ParseSeed("--seed", *args.seed);
+  if (args.sampled) o.sampled = static_cast<int>(CheckCount("--sampled", *args.sampled, 1, 1000000));
+  if (args.sampled_seed) o.sampled_seed = ParseSeed("--sampled-seed", *args.sampled_seed);
+  o.threads = static_cast<int>(CheckCount("--threads", args.threads, 0, 1024));
   if (std::string m = o.Validate(); !m.empty()) throw MakeInputError(args.config.empty() ? "stress options" : args.config, m);
 
   ScenarioRequest request = args.request;

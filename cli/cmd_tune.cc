@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/job_io.h"
 #include "cli/plot.h"
@@ -164,11 +165,9 @@ int RunTune(const TuneArgs& args) {
   if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
   if (args.resume && args.checkpoint.empty())
     throw InputError("--resume: needs --checkpoint FILE to resume from");
-  if (!args.pareto.empty() && args.adversarial > 0)
+  if (!args.pareto.empty() && args.adversarial)
     throw InputError("--pareto: cannot be combined with --adversarial (a front of adversarial rounds is not built)");
-  if (args.adversarial == 0 || args.adversarial < -1)
-    throw InputError("--adversarial: rounds must be a whole number in [1, 100] (got " +
-                     std::to_string(args.adversarial) + ")");
+  if (args.adversarial) CheckCount("--adversarial", *args.adversarial, 1, 100);
 
   TuneConfig cfg = DefaultTuneConfig();
   Provenance prov;
@@ -180,20 +179,9 @@ int RunTune(const TuneArgs& args) {
 
   auto& o = cfg.options;
   if (!args.algorithm.empty()) o.search.algorithm = args.algorithm, prov["search.algorithm"] = "--algorithm";
-  if (args.budget != -1) {
-    if (args.budget < 1)
-      throw InputError("--budget: must be at least 1 evaluation (got " + std::to_string(args.budget) + ")");
-    o.search.budget = args.budget;
-  }
-  if (args.ensemble != -1) {
-    if (args.ensemble < 1)
-      throw InputError("--ensemble: must be at least 1 member (got " + std::to_string(args.ensemble) + ")");
-    o.members = args.ensemble;
-  }
-  if (args.seed != -1) {
-    if (args.seed < 0) throw InputError("--seed: must be a whole number >= 0");
-    o.search.seed = static_cast<std::uint64_t>(args.seed);
-  }
+  if (args.budget) o.search.budget = static_cast<int>(CheckCount("--budget", *args.budget, 1, 100000000));
+  if (args.ensemble) o.members = static_cast<int>(CheckCount("--ensemble", *args.ensemble, 1, 1000000));
+  if (args.seed) o.search.seed = ParseSeed("--seed", *args.seed);
   if (!args.objective.empty()) {
     try {
       o.objective = tuning::ParseObjectiveSpec(args.objective, o.objective);
@@ -201,14 +189,8 @@ int RunTune(const TuneArgs& args) {
       throw InputError(std::string("--objective: ") + e.what());
     }
   }
-  if (args.threads != -1) {
-    if (args.threads < 0) throw InputError("--threads: must be >= 0 (0 = all cores)");
-    o.threads = args.threads;
-  }
-  if (args.max_time != -1) {
-    if (!(args.max_time >= 0.0)) throw InputError("--max-time: must be a number of seconds >= 0");
-    o.search.max_time = args.max_time;
-  }
+  if (args.threads) o.threads = static_cast<int>(CheckCount("--threads", *args.threads, 0, 1024));
+  if (args.max_time) o.search.max_time = CheckNumber("--max-time", *args.max_time, 0.0, 1e9);
   ResolveFixedFromScenario(cfg, sc.controller);
   if (const Problem problem = o.Validate()) {
     // The key names where the value came from: a flag, the config, or the
@@ -224,12 +206,12 @@ int RunTune(const TuneArgs& args) {
     throw MakeInputError(source, problem.Text());
   }
   const bool pareto = !args.pareto.empty();
-  const bool adversarial = args.adversarial > 0;
+  const bool adversarial = args.adversarial.has_value();
   tuning::ParetoOptions front_options;
   if (pareto) front_options = ParsePareto(args.pareto, args.pareto_points);
   tuning::AdversarialOptions adv;
   if (adversarial) {
-    adv.rounds = args.adversarial;
+    adv.rounds = static_cast<int>(*args.adversarial);
     adv.stress.search.seed = o.search.seed;
     if (std::string m = adv.Validate(); !m.empty()) throw InputError(m);
     // The adversary needs a box: fail now, not after the first round.

@@ -11,6 +11,7 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
@@ -123,7 +124,7 @@ std::string Table(const std::vector<Candidate>& cs) {
 
 /// Markdown comparison of the gain set and its baselines for results tables.
 std::string Markdown(const std::vector<Candidate>& cs, const std::string& conditions, std::size_t members,
-                     long long seed, const tuning::FailureCriteria& criteria) {
+                     const std::string& seed, const tuning::FailureCriteria& criteria) {
   std::ostringstream md;
   md << "Held-out validation on " << members << " members (seed " << seed << "), " << conditions << ".\n\n";
   md << "Failure: " << criteria.Text() << ".\n\n";
@@ -210,10 +211,9 @@ Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) 
 
 int RunValidate(const ValidateArgs& args) {
   if (args.gains.empty()) throw InputError("--gains: a gain file is required");
-  if (args.ensemble < 1)
-    throw InputError("--ensemble: must be at least 1 member (got " + std::to_string(args.ensemble) + ")");
-  if (args.seed < 0)
-    throw InputError("--seed: a held-out seed (a whole number >= 0, not the tuning seed) is required");
+  CheckCount("--ensemble", args.ensemble, 1, 10000000);
+  CheckCount("--threads", args.threads, 0, 1024);
+  const std::uint64_t seed = ParseSeed("--seed", args.seed);
   if (!(args.beta > 0.0 && args.beta < 1.0)) throw InputError("--beta: must be in (0, 1)");
 
   ScenarioRequest request = args.request;
@@ -224,8 +224,8 @@ int RunValidate(const ValidateArgs& args) {
   const nlohmann::json& meta = file.document;
   if (meta.is_object() && meta.contains("seed") && meta.contains("scenario") && meta["scenario"] == sc.name &&
       meta["seed"].is_number_unsigned() &&
-      meta["seed"].get<unsigned long long>() == static_cast<unsigned long long>(args.seed))
-    throw InputError("--seed: " + std::to_string(args.seed) + " is the seed " + args.gains +
+      meta["seed"].get<std::uint64_t>() == seed)
+    throw InputError("--seed: " + args.seed + " is the seed " + args.gains +
                      " was tuned on; held-out validation needs another seed");
 
   const tuning::ObjectiveSpec objective = ResolveObjective(file, args.objective);
@@ -236,8 +236,8 @@ int RunValidate(const ValidateArgs& args) {
   // count is the tuning's own check) unless --long-members.
   if (!loaded.recorded.is_null() && loaded.recorded.contains("long_horizon"))
     long_horizon.duration = loaded.recorded["long_horizon"].value("duration", 0.0);
-  if (args.long_horizon >= 0.0) long_horizon.duration = args.long_horizon;
-  if (args.long_members >= 0) long_horizon.members = args.long_members;
+  if (args.long_horizon) long_horizon.duration = CheckNumber("--long-horizon", *args.long_horizon, 0.0, 1e5);
+  if (args.long_members) long_horizon.members = static_cast<int>(CheckCount("--long-members", *args.long_members, 0, 10000000));
   if (std::string m = long_horizon.Validate(); !m.empty()) throw InputError("--" + m);
 
   std::vector<Candidate> candidates;
@@ -270,15 +270,16 @@ int RunValidate(const ValidateArgs& args) {
   if (!args.quiet)
     for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   EnsembleSpec spec = sc.ensemble;
-  spec.size = args.ensemble;
-  spec.seed = static_cast<std::uint64_t>(args.seed);
+  spec.size = static_cast<int>(args.ensemble);
+  spec.seed = seed;
   spec.corners = args.corners;
   const std::vector<EnsembleMember> members = DrawEnsemble(sc.plant, spec);
   for (auto& c : candidates) {
     Scenario s = sc;
     s.controller = c.controller;
     if (std::string m = s.controller.Validate(); !m.empty()) throw MakeInputError(c.source, m);
-    c.report = tuning::ValidateController(s, members, objective, criteria, args.threads, args.beta, long_horizon);
+    c.report = tuning::ValidateController(s, members, objective, criteria, static_cast<int>(args.threads), args.beta,
+                                          long_horizon);
   }
 
   const std::string conditions = DescribeConditions(sc);

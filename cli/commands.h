@@ -2,6 +2,7 @@
 /// The subcommands of `asmc`. Each returns the process exit code and throws
 /// InputError for bad input (reported by main as one line, exit 2).
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,17 +43,15 @@ struct TuneArgs {
   std::string out = "gains.json";
   std::string config;
   std::string algorithm;
-  int budget = -1;
-  int ensemble = -1;
-  long long seed = -1;
+  std::optional<long long> budget, ensemble, threads;
+  std::optional<std::string> seed;
   std::string objective;
-  int threads = -1;
-  double max_time = -1;
+  std::optional<double> max_time;
   std::string checkpoint;
   bool resume = false;
   bool quiet = false;
   std::string trace;  ///< default: next to --out
-  int adversarial = -1;  ///< rounds of adversarial enlargement (-1 = none)
+  std::optional<long long> adversarial;  ///< rounds of adversarial enlargement
   std::string pareto;    ///< "A,B": a trade-off front instead of one tuning job
   int pareto_points = 7;
 };
@@ -62,19 +61,19 @@ struct ValidateArgs {
   ScenarioRequest request;
   std::string gains;
   std::vector<std::string> baselines;  ///< "scenario[,key=value...]" or "FILE[,key=value...]"
-  int ensemble = 200;
-  long long seed = -1;
+  long long ensemble = 200;
+  std::string seed;  ///< required
   bool corners = false;
   std::string out;
   std::string markdown;  ///< optional markdown comparison table
   std::string objective;
-  double tail_tolerance = -1;  ///< < 0: as recorded (default 0.01 m)
-  double torque_limit = -1;    ///< < 0: as recorded; 0 = none
-  std::vector<std::string> limits;  ///< METRIC=MAX|none
-  double long_horizon = -1;  ///< < 0: as recorded; 0 = no long-horizon check
-  int long_members = -1;
+  std::optional<double> tail_tolerance;  ///< default: as recorded (else 0.01 m)
+  std::optional<double> torque_limit;    ///< default: as recorded; 0 = none
+  std::vector<std::string> limits;       ///< METRIC=MAX|none
+  std::optional<double> long_horizon;    ///< default: as recorded; 0 = no long-horizon check
+  std::optional<long long> long_members;
   double beta = 1e-3;
-  int threads = 0;
+  long long threads = 0;
   bool quiet = false;
 };
 int RunValidate(const ValidateArgs& args);
@@ -85,17 +84,15 @@ struct StressArgs {
   std::string config;
   std::string target;  ///< objective or margin
   std::string algorithm;
-  int budget = -1;
-  double max_time = -1;
-  long long seed = -1;
-  int sampled = -1;
-  long long sampled_seed = -1;
+  std::optional<long long> budget, sampled;
+  std::optional<double> max_time;
+  std::optional<std::string> seed, sampled_seed;
   std::string objective;
-  double tail_tolerance = -1, torque_limit = -1;
+  std::optional<double> tail_tolerance, torque_limit;
   std::vector<std::string> limits;
   std::string out, markdown, plot_dir, checkpoint, trace;
   bool resume = false;
-  int threads = 0;
+  long long threads = 0;
   bool quiet = false;
 };
 int RunStress(const StressArgs& args);
@@ -111,8 +108,8 @@ struct IdentifyArgs {
   ScenarioRequest request;  ///< start values and geometry come from its plant
   std::string columns, speed_unit, current, method, parametrisation, loss;
   bool unsigned_current = false, offsets = false, quiet = false;
-  double wheel_radius = -1, half_track = -1, resample = -1, coulomb_width = -1, segment = -1, holdout = -1;
-  int window = -1, order = -1, substeps = -1, threads = -1;
+  std::optional<double> wheel_radius, half_track, resample, coulomb_width, segment, holdout;
+  std::optional<long long> window, order, substeps, threads;
   std::vector<std::string> fix, free, bound, prior, validate_on;
   std::string plot_dir;
 };

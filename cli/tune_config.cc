@@ -6,6 +6,7 @@
 
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/flags.h"
 #include "core/plant_registry.h"
 
 namespace asmc::app {
@@ -280,21 +281,18 @@ tuning::ObjectiveSpec ResolveObjective(const GainsFile& gains, const std::string
 }
 
 tuning::FailureCriteria ResolveCriteria(const nlohmann::json& recorded, const std::string& gains_path,
-                                        double tail_tolerance, double torque_limit,
+                                        std::optional<double> tail_tolerance, std::optional<double> torque_limit,
                                         const std::vector<std::string>& limits) {
   tuning::FailureCriteria criteria;
   if (!recorded.is_null() && recorded.contains("criteria"))
     criteria = CriteriaFromJson(recorded["criteria"], gains_path + ": conditions");
   const double none = std::numeric_limits<double>::infinity();
-  if (tail_tolerance >= 0.0) {
-    if (!(std::isfinite(tail_tolerance) && tail_tolerance > 0.0))
-      throw InputError("--tail-tolerance: must be a finite number > 0");
-    criteria.max[tuning::kTailMax] = tail_tolerance;
-  }
+  if (tail_tolerance) criteria.max[tuning::kTailMax] = CheckNumber("--tail-tolerance", *tail_tolerance, 0.0, 1e3, true);
   const int peak = tuning::MetricIndex("torque_peak");
-  if (torque_limit > 0.0) criteria.max[peak] = torque_limit;
-  if (torque_limit == 0.0) criteria.max[peak] = none;
-  if (torque_limit < 0.0 && torque_limit != -1.0) throw InputError("--torque-limit: must be > 0 (or 0 for none)");
+  if (torque_limit) {
+    CheckNumber("--torque-limit", *torque_limit, 0.0, 1e9);
+    criteria.max[peak] = *torque_limit > 0.0 ? *torque_limit : none;  // 0 = none
+  }
   for (const std::string& limit : limits) {
     const std::size_t eq = limit.find('=');
     if (eq == std::string::npos) throw InputError("--limit: expected METRIC=MAX or METRIC=none (got '" + limit + "')");

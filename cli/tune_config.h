@@ -4,6 +4,7 @@
 /// docs/tuning.md.
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -40,7 +41,7 @@ tuning::ObjectiveSpec ResolveObjective(const GainsFile& gains, const std::string
 /// then the flags: --tail-tolerance (< 0: not given), --torque-limit (< 0:
 /// not given, 0: none) and --limit METRIC=MAX|none.
 tuning::FailureCriteria ResolveCriteria(const nlohmann::json& recorded, const std::string& gains_path,
-                                        double tail_tolerance, double torque_limit,
+                                        std::optional<double> tail_tolerance, std::optional<double> torque_limit,
                                         const std::vector<std::string>& limits);
 
 /// Failure criteria as {metric: limit}, and back (unlisted metrics: no limit).

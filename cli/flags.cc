@@ -1,0 +1,48 @@
+#include "cli/flags.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "cli/errors.h"
+
+namespace asmc::app {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::uint64_t ParseSeed(const std::string& flag, const std::string& text) {
+  const std::string allowed = "must be a whole number in [0, 18446744073709551615]";
+  if (text.empty() || text.size() > 20 || text.find_first_not_of("0123456789") != std::string::npos)
+    throw MakeInputError(flag, allowed + " (got '" + text + "')");
+  std::uint64_t v = 0;
+  for (char c : text) {
+    const std::uint64_t digit = static_cast<std::uint64_t>(c - '0');
+    if (v > (std::numeric_limits<std::uint64_t>::max() - digit) / 10)
+      throw MakeInputError(flag, allowed + " (got '" + text + "', which is larger)");
+    v = v * 10 + digit;
+  }
+  return v;
+}
+
+long long CheckCount(const std::string& flag, long long value, long long lo, long long hi) {
+  if (value < lo || value > hi)
+    throw MakeInputError(flag, "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                   "] (got " + std::to_string(value) + ")");
+  return value;
+}
+
+double CheckNumber(const std::string& flag, double value, double lo, double hi, bool lo_open) {
+  if (!std::isfinite(value) || (lo_open ? value <= lo : value < lo) || value > hi)
+    throw MakeInputError(flag, "must be a finite number " + std::string(lo_open ? "> " : ">= ") + Num(lo) +
+                                   ", at most " + Num(hi) + " (got " + Num(value) + ")");
+  return value;
+}
+
+}  // namespace asmc::app
