@@ -6,7 +6,8 @@ add_library(asmc_identification
   differentiator.cc
   equation_error.cc
   output_error.cc
-  identify.cc)
+  identify.cc
+  log_adapt.cc)
 add_library(asmc::identification ALIAS asmc_identification)
 target_link_libraries(asmc_identification PUBLIC asmc::core Ceres::ceres PRIVATE asmc_warnings)
 target_compile_features(asmc_identification PUBLIC cxx_std_20)
