@@ -206,25 +206,6 @@ std::pair<int, std::vector<double>> ParseAssignment(const std::string& item, con
   return {p, v};
 }
 
-nlohmann::json FitMetrics(const ident::FitReport& f) {
-  if (f.diverged) return {{"diverged", true}, {"nrmse", nullptr}, {"fit_percent", nullptr}};
-  return {{"diverged", false},
-          {"nrmse", {f.nrmse[0], f.nrmse[1]}},
-          {"fit_percent", {f.fit_percent[0], f.fit_percent[1]}},
-          {"rms_error_rad_s", {f.rms_error[0], f.rms_error[1]}}};
-}
-
-nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitReport& horizon, double horizon_s,
-                         const std::string& name, std::size_t samples) {
-  return {{"log", name},
-          {"samples", samples},
-          {"free_run", FitMetrics(free_run)},
-          {"horizon_s", horizon_s},
-          {"restarted_every_horizon", FitMetrics(horizon)},
-          {"persistence_baseline_fit_percent",
-           {horizon.persistence_fit_percent[0], horizon.persistence_fit_percent[1]}}};
-}
-
 void PlotFit(const std::string& dir, const std::string& file, const std::string& title,
              const ident::WheelLog& log, const ident::FitReport& fit, const ident::FitReport& restarted,
              double horizon) {
@@ -257,22 +238,12 @@ void PlotFit(const std::string& dir, const std::string& file, const std::string&
                        " u 1:7 w l lw 1 lc rgb '#1f77b4' t " + lab + "\nunset multiplot"}});
 }
 
-}  // namespace
-
-int RunIdentify(const IdentifyArgs& args) {
-  // The process's logging is the front end's to set: the solver's own
-  // messages stay quiet, and this command reports trouble in one line.
-  FLAGS_minloglevel = 3;
-  FLAGS_stderrthreshold = 3;
-  if (args.logs.empty()) throw InputError("identify: give at least one log file");
-  if (args.out.empty()) throw InputError("--out: a path for params.json is required");
-
-  // Defaults from the scenario's plant, then the config file, then flags.
-  const LoadedScenario loaded = LoadScenario(args.request);
-  const PlatformParams& start_plant = loaded.scenario.plant;
+/// The configuration: the scenario's geometry, then the config file, then
+/// the flags.
+IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& plant) {
   IdentifyConfig cfg;
-  cfg.ident.r = start_plant.r;
-  cfg.ident.b = start_plant.b;
+  cfg.ident.r = plant.r;
+  cfg.ident.b = plant.b;
   Provenance prov;
   if (!args.config.empty()) {
     const std::string text = ReadTextFile(args.config, "identification config");
@@ -289,7 +260,7 @@ int RunIdentify(const IdentifyArgs& args) {
       for (const auto& [k, v] : ParseColumnMap(args.columns, "--columns")) cfg.read.columns[k] = v;
     if (!args.speed_unit.empty()) {
       if (args.speed_unit != "rad/s" && args.speed_unit != "m/s")
-        throw InputError("--speed-unit: must be rad/s or m/s");
+        throw InputError("--speed-unit: must be one of rad/s, m/s (got '" + args.speed_unit + "')");
       cfg.read.speed_unit = args.speed_unit;
     }
     if (!args.current.empty()) cfg.read.current = ParseCurrentToTorque(args.current, "--current-to-torque");
@@ -326,9 +297,13 @@ int RunIdentify(const IdentifyArgs& args) {
   if (!(cfg.holdout >= 0.0 && cfg.holdout < 1.0)) throw InputError("--holdout: must be a fraction in [0, 1)");
   cfg.read.wheel_radius = cfg.ident.r;
   cfg.read.differentiator = cfg.ident.differentiator;
+  return cfg;
+}
 
-  // Parameters: defaults for the parametrisation, then config, then flags.
-  PlatformParams start = start_plant;
+/// The parameter specs: defaults for the parametrisation, then the config
+/// file's overrides, then --fix, --free, --bound and --prior.
+void ResolveParameters(IdentifyConfig& cfg, const IdentifyArgs& args, const PlatformParams& plant) {
+  PlatformParams start = plant;
   start.r = cfg.ident.r;
   start.b = cfg.ident.b;
   cfg.ident.params = ident::DefaultParams(start, cfg.ident.mode);
@@ -365,45 +340,56 @@ int RunIdentify(const IdentifyArgs& args) {
   // A start value outside its bounds moves inside them.
   for (auto& s : cfg.ident.params)
     if (!s.fixed && s.lo <= s.hi) s.value = std::clamp(s.value, s.lo, s.hi);
-  if (std::string m = cfg.ident.Validate(); !m.empty()) {
+  if (std::string m = cfg.ident.Validate(); !m.empty())
     throw MakeInputError(args.config.empty() ? "identify" : args.config, "parameters." + m);
-  }
+}
 
-  // Data.
+/// The logs to fit and the logs held out: whole files with --validate-on,
+/// else the last `holdout` share of each log.
+struct LogSplit {
+  std::vector<ident::WheelLog> fit, held_out;
   std::vector<std::string> notes;
-  std::vector<ident::WheelLog> fit_logs, val_logs;
-  for (const auto& path : args.logs) fit_logs.push_back(ReadWheelLog(path, cfg.read, &notes));
-  for (const auto& path : cfg.validate_on) val_logs.push_back(ReadWheelLog(path, cfg.read, &notes));
-  std::string holdout_text = "none";
-  if (val_logs.empty() && cfg.holdout > 0.0) {
+  std::string held_out_text = "none";
+  long samples = 0;
+};
+
+LogSplit ReadLogs(const IdentifyArgs& args, const IdentifyConfig& cfg) {
+  LogSplit d;
+  for (const auto& path : args.logs) d.fit.push_back(ReadWheelLog(path, cfg.read, &d.notes));
+  for (const auto& path : cfg.validate_on) d.held_out.push_back(ReadWheelLog(path, cfg.read, &d.notes));
+  if (d.held_out.empty() && cfg.holdout > 0.0) {
     std::vector<ident::WheelLog> train;
-    for (const auto& log : fit_logs) {
+    for (const auto& log : d.fit) {
       const auto cut =
           static_cast<std::size_t>(std::floor((1.0 - cfg.holdout) * static_cast<double>(log.size())));
       train.push_back(log.Slice(0, cut));
-      val_logs.push_back(log.Slice(cut, log.size()));
+      d.held_out.push_back(log.Slice(cut, log.size()));
     }
-    fit_logs = std::move(train);
+    d.fit = std::move(train);
     char h[96];
     std::snprintf(h, sizeof h, "the last %.0f %% of each log", 100.0 * cfg.holdout);
-    holdout_text = h;
-  } else if (!val_logs.empty()) {
-    holdout_text = "whole files";
+    d.held_out_text = h;
+  } else if (!d.held_out.empty()) {
+    d.held_out_text = "whole files";
   }
-  long samples = 0;
-  for (const auto& log : fit_logs) samples += static_cast<long>(log.size());
+  // A held-out slice too short to simulate says nothing.
+  d.held_out.erase(std::remove_if(d.held_out.begin(), d.held_out.end(), [](const auto& l) { return l.size() < 2; }),
+                   d.held_out.end());
+  for (const auto& log : d.fit) d.samples += static_cast<long>(log.size());
   int n_free = 0;
-  for (int p = 0; p < kParamCount; ++p)
-    n_free += ident::UsedBy(cfg.ident.mode, p) && !cfg.ident.params[p].fixed;
-  if (samples <= n_free)
-    throw InputError(args.logs.front() + ": " + std::to_string(samples) +
-                     " samples to fit, not more than the " + std::to_string(n_free) + " free parameters");
+  for (int p = 0; p < kParamCount; ++p) n_free += ident::UsedBy(cfg.ident.mode, p) && !cfg.ident.params[p].fixed;
+  if (d.samples <= n_free)
+    throw InputError(args.logs.front() + ": " + std::to_string(d.samples) + " samples to fit, not more than the " +
+                     std::to_string(n_free) + " free parameters");
+  return d;
+}
 
-  ident::IdentResult r;
+/// The fit; what the data cannot support is the user's input, named by file.
+ident::IdentResult Fit(const IdentifyArgs& args, const IdentifyConfig& cfg, const LogSplit& data) {
   std::string files;
   for (const auto& p : args.logs) files += (files.empty() ? "" : ", ") + p;
   try {
-    r = ident::Identify(fit_logs, cfg.ident);
+    return ident::Identify(data.fit, cfg.ident);
   } catch (const ident::NotExcitedError& e) {
     throw InputError(files + ": " + e.what());
   } catch (const ident::FitError& e) {
@@ -411,174 +397,125 @@ int RunIdentify(const IdentifyArgs& args) {
   } catch (const std::invalid_argument& e) {
     throw InputError(files + ": " + e.what());
   }
+}
 
-  // Validation on held-out data, integrated as the fit was (or stably).
-  int sim_substeps = cfg.ident.substeps > 0 ? cfg.ident.substeps : r.substeps;
+/// The identified model simulated on the training log and on each held-out
+/// log, free-running and restarted every segment length.
+struct Simulations {
+  int substeps = 1;
+  ident::FitReport train, train_restarted;
+  std::vector<ident::FitReport> held_out, held_out_restarted;
+};
+
+Simulations Simulate(const IdentifyConfig& cfg, const ident::IdentResult& r, const LogSplit& data) {
+  Simulations s;
+  // Integrated as the fit was, or stably when equation error chose no step.
+  s.substeps = cfg.ident.substeps > 0 ? cfg.ident.substeps : r.substeps;
   if (r.method == ident::Method::kEquationError && cfg.ident.substeps == 0) {
     double dt = 0.0;
-    for (const auto& log : fit_logs) dt = std::max(dt, log.dt);
-    for (const auto& log : val_logs) dt = std::max(dt, log.dt);
-    sim_substeps =
-        ident::StableSubsteps(r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, dt);
+    for (const auto* logs : {&data.fit, &data.held_out})
+      for (const auto& log : *logs) dt = std::max(dt, log.dt);
+    s.substeps = ident::StableSubsteps(r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, dt);
   }
-  nlohmann::json validation = nlohmann::json::array();
-  std::vector<ident::FitReport> val_fits, val_horizon;
-  const double horizon = cfg.ident.segment_length;
-  auto simulate = [&](const ident::WheelLog& log, double h) {
+  auto run = [&](const ident::WheelLog& log, double h) {
     return ident::SimulateFit(log, r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width,
-                              sim_substeps, h);
+                              s.substeps, h);
   };
-  for (auto it = val_logs.begin(); it != val_logs.end();) {
-    if (it->size() < 2) {
-      it = val_logs.erase(it);
-      continue;
-    }
-    val_fits.push_back(simulate(*it, 0.0));
-    val_horizon.push_back(simulate(*it, horizon));
-    validation.push_back(FitToJson(val_fits.back(), val_horizon.back(), horizon, it->name, it->size()));
-    ++it;
+  const double horizon = cfg.ident.segment_length;
+  for (const auto& log : data.held_out) {
+    s.held_out.push_back(run(log, 0.0));
+    s.held_out_restarted.push_back(run(log, horizon));
   }
-  const ident::FitReport train_fit = simulate(fit_logs.front(), 0.0);
-  const ident::FitReport train_horizon = simulate(fit_logs.front(), horizon);
+  s.train = run(data.fit.front(), 0.0);
+  s.train_restarted = run(data.fit.front(), horizon);
+  return s;
+}
 
-  // params.json
-  nlohmann::json j;
-  j["format"] = kParamsFormat;
-  j["version"] = std::string("asmc ") + ASMC_VERSION;
-  j["method"] = ToString(r.method);
-  j["parametrisation"] = cfg.ident.mode == ident::Parametrisation::kBase ? "base" : "physical";
-  j["geometry"] = {{"r", cfg.ident.r}, {"b", cfg.ident.b}};
-  j["coulomb_width"] = cfg.ident.coulomb_width;
-  nlohmann::json params;
-  for (int p = 0; p < kParamCount; ++p) {
-    nlohmann::json e = {{"value", r.theta[p]}, {"unit", ident::kParamUnits[p]}};
-    const auto it = std::find(r.free.begin(), r.free.end(), p);
-    e["free"] = it != r.free.end();
-    e["used"] = ident::UsedBy(cfg.ident.mode, p);
-    if (cfg.ident.params[p].has_prior)
-      e["prior"] = {cfg.ident.params[p].prior_mean, cfg.ident.params[p].prior_sd};
-    if (it != r.free.end() && r.has_covariance) {
-      const double se = r.std_error[static_cast<std::size_t>(it - r.free.begin())];
-      e["std_error"] = se;
-      e["ci95"] = {r.theta[p] - 1.96 * se, r.theta[p] + 1.96 * se};
-    }
-    params[kParamNames[p]] = e;
-  }
-  j["parameters"] = params;
-  // The entries of H, from H_sum and H_diff (with their standard errors when both are free).
-  if (cfg.ident.mode == ident::Parametrisation::kBase) {
-    const double S = r.theta[ident::kHsum], D = r.theta[ident::kHdiff];
-    nlohmann::json derived = {{"h11", {{"value", 0.5 * (S + D)}}}, {"h12", {{"value", 0.5 * (S - D)}}}};
-    const auto is = std::find(r.free.begin(), r.free.end(), ident::kHsum);
-    const auto id = std::find(r.free.begin(), r.free.end(), ident::kHdiff);
-    if (r.has_covariance && is != r.free.end() && id != r.free.end()) {
-      const long a = is - r.free.begin(), b = id - r.free.begin();
-      const double vs = r.covariance(a, a), vd = r.covariance(b, b), c = r.covariance(a, b);
-      derived["h11"]["std_error"] = 0.5 * std::sqrt(std::max(0.0, vs + vd + 2 * c));
-      derived["h12"]["std_error"] = 0.5 * std::sqrt(std::max(0.0, vs + vd - 2 * c));
-    }
-    j["derived"] = derived;
-  }
-  std::vector<std::string> free_names;
-  for (int p : r.free) free_names.push_back(kParamNames[p]);
-  if (r.has_covariance) {
-    std::vector<std::vector<double>> cov(r.free.size()), cor(r.free.size());
-    for (std::size_t a = 0; a < r.free.size(); ++a)
-      for (std::size_t b = 0; b < r.free.size(); ++b) {
-        cov[a].push_back(r.covariance(static_cast<long>(a), static_cast<long>(b)));
-        cor[a].push_back(r.correlation(static_cast<long>(a), static_cast<long>(b)));
-      }
-    j["covariance"] = {{"names", free_names}, {"matrix", cov}};
-    j["correlation"] = {{"names", free_names}, {"matrix", cor}};
-  } else {
-    j["covariance"] = nullptr;
-    j["correlation"] = nullptr;
-  }
-  j["identifiability"] = {
-      {"singular_values", r.singular_values},
-      {"condition_number",
-       std::isfinite(r.condition_number) ? nlohmann::json(r.condition_number) : nlohmann::json("inf")},
-      {"rank_deficient", r.rank_deficient},
-      {"notes", r.notes}};
-  nlohmann::json ee;
-  for (int p : r.free) ee[kParamNames[p]] = r.ee_theta[p];
-  j["fit"] = {{"sigma", r.sigma},
-              {"sigma_unit", r.method == ident::Method::kEquationError ? "N m" : "rad/s"},
-              {"residual_rms", r.residual_rms},
-              {"residuals", r.data_residuals},
-              {"iterations", r.iterations},
-              {"solve_time_s", r.solve_time_s},
-              {"equation_error_time_s", r.ee_time_s},
-              {"equation_error_estimate", ee},
-              {"solver", r.solver_report},
-              {"loss", ToString(cfg.ident.loss)},
-              {"differentiator",
-               {{"window", cfg.ident.differentiator.window}, {"order", cfg.ident.differentiator.order}}},
-              {"segment_length_s", cfg.ident.segment_length},
-              {"substeps", sim_substeps},
-              {"training",
-               FitToJson(train_fit, train_horizon, horizon, fit_logs.front().name, fit_logs.front().size())}};
-  j["validation"] = {{"held_out", holdout_text}, {"logs", validation}};
-  nlohmann::json data_files = nlohmann::json::array();
-  for (const auto& log : fit_logs)
-    data_files.push_back({{"log", log.name}, {"samples", log.size()}, {"dt", log.dt}});
-  j["data"] = {{"fit", data_files}, {"notes", notes}};
-
+std::vector<std::string> PlotFits(const std::string& dir, const LogSplit& data, const Simulations& sim,
+                                  double horizon) {
   std::vector<std::string> figures;
-  if (!args.plot_dir.empty()) {
-    EnsureDirectory(args.plot_dir);
-    PlotFit(args.plot_dir, "fit-training.png",
-            "training data: " + fs::path(fit_logs.front().name).filename().string(), fit_logs.front(),
-            train_fit, train_horizon, horizon);
-    figures.push_back((fs::path(args.plot_dir) / "fit-training.png").string());
-    for (std::size_t k = 0; k < val_fits.size(); ++k) {
-      const std::string file = "fit-validation-" + std::to_string(k + 1) + ".png";
-      PlotFit(args.plot_dir, file, "held-out: " + fs::path(val_logs[k].name).filename().string(), val_logs[k],
-              val_fits[k], val_horizon[k], horizon);
-      figures.push_back((fs::path(args.plot_dir) / file).string());
-    }
+  if (dir.empty()) return figures;
+  EnsureDirectory(dir);
+  PlotFit(dir, "fit-training.png", "training data: " + fs::path(data.fit.front().name).filename().string(),
+          data.fit.front(), sim.train, sim.train_restarted, horizon);
+  figures.push_back((fs::path(dir) / "fit-training.png").string());
+  for (std::size_t k = 0; k < sim.held_out.size(); ++k) {
+    const std::string file = "fit-validation-" + std::to_string(k + 1) + ".png";
+    PlotFit(dir, file, "held-out: " + fs::path(data.held_out[k].name).filename().string(), data.held_out[k],
+            sim.held_out[k], sim.held_out_restarted[k], horizon);
+    figures.push_back((fs::path(dir) / file).string());
   }
-  j["figures"] = figures;
-  WriteJson(args.out, j);
+  return figures;
+}
 
-  if (!args.quiet) {
-    std::cout << "identified from " << fit_logs.size() << " log(s), " << samples << " samples, "
-              << ToString(r.method) << ", " << j["parametrisation"].get<std::string>() << " parameters\n";
-    char line[256];
-    for (std::size_t a = 0; a < r.free.size(); ++a) {
-      const int p = r.free[a];
-      if (r.has_covariance)
-        std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]\n",
-                      kParamNames[p], r.theta[p], r.std_error[a], ident::kParamUnits[p],
-                      r.theta[p] - 1.96 * r.std_error[a], r.theta[p] + 1.96 * r.std_error[a]);
-      else
-        std::snprintf(line, sizeof line, "  %-12s %12.6g  (not determined)  [%s]\n", kParamNames[p],
-                      r.theta[p], ident::kParamUnits[p]);
-      std::cout << line;
-    }
-    std::snprintf(
-        line, sizeof line,
-        "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s (equation error %.2f s)\n",
-        r.sigma, j["fit"]["sigma_unit"].get<std::string>().c_str(), r.condition_number, r.iterations,
-        r.solve_time_s, r.ee_time_s);
+void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident::IdentResult& r,
+                  const LogSplit& data, const Simulations& sim) {
+  std::cout << "identified from " << data.fit.size() << " log(s), " << data.samples << " samples, "
+            << ToString(r.method) << ", " << (cfg.ident.mode == ident::Parametrisation::kBase ? "base" : "physical")
+            << " parameters\n";
+  char line[256];
+  for (std::size_t a = 0; a < r.free.size(); ++a) {
+    const int p = r.free[a];
+    const char* unit = ident::ParamUnit(p).c_str();
+    if (r.has_covariance)
+      std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]\n", kParamNames[p],
+                    r.theta[p], r.std_error[a], unit, r.theta[p] - 1.96 * r.std_error[a],
+                    r.theta[p] + 1.96 * r.std_error[a]);
+    else
+      std::snprintf(line, sizeof line, "  %-12s %12.6g  (not determined)  [%s]\n", kParamNames[p], r.theta[p], unit);
     std::cout << line;
-    for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
-    for (std::size_t k = 0; k < val_fits.size(); ++k) {
-      if (val_fits[k].diverged)
-        std::snprintf(line, sizeof line, "  held-out %s: the simulated speeds diverge\n",
-                      val_logs[k].name.c_str());
-      else
-        std::snprintf(
-            line, sizeof line,
-            "  held-out %s: free-run fit %.1f %% / %.1f %%, restarted every %.3g s %.1f %% / %.1f %% "
-            "(holding the speed: %.1f %% / %.1f %%)\n",
-            val_logs[k].name.c_str(), val_fits[k].fit_percent[0], val_fits[k].fit_percent[1], horizon,
-            val_horizon[k].fit_percent[0], val_horizon[k].fit_percent[1],
-            val_horizon[k].persistence_fit_percent[0], val_horizon[k].persistence_fit_percent[1]);
-      std::cout << line;
-    }
-    std::cout << "  wrote " << args.out << "\n";
   }
+  std::snprintf(line, sizeof line,
+                "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s (equation error %.2f s)\n",
+                r.sigma, r.method == ident::Method::kEquationError ? "N m" : "rad/s", r.condition_number,
+                r.iterations, r.solve_time_s, r.ee_time_s);
+  std::cout << line;
+  for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
+  for (std::size_t k = 0; k < sim.held_out.size(); ++k) {
+    const ident::FitReport &f = sim.held_out[k], &h = sim.held_out_restarted[k];
+    if (f.diverged)
+      std::snprintf(line, sizeof line, "  held-out %s: the simulated speeds diverge\n", data.held_out[k].name.c_str());
+    else
+      std::snprintf(line, sizeof line,
+                    "  held-out %s: free-run fit %.1f %% / %.1f %%, restarted every %.3g s %.1f %% / %.1f %% "
+                    "(holding the speed: %.1f %% / %.1f %%)\n",
+                    data.held_out[k].name.c_str(), f.fit_percent[0], f.fit_percent[1], cfg.ident.segment_length,
+                    h.fit_percent[0], h.fit_percent[1], h.persistence_fit_percent[0], h.persistence_fit_percent[1]);
+    std::cout << line;
+  }
+  std::cout << "  wrote " << out << "\n";
+}
+
+}  // namespace
+
+int RunIdentify(const IdentifyArgs& args) {
+  // The process's logging is the front end's to set: the solver's own
+  // messages stay quiet, and this command reports trouble in one line.
+  FLAGS_minloglevel = 3;
+  FLAGS_stderrthreshold = 3;
+  if (args.logs.empty()) throw InputError("identify: give at least one log file");
+  if (args.out.empty()) throw InputError("--out: a path for params.json is required");
+
+  const PlatformParams plant = LoadScenario(args.request).scenario.plant;
+  IdentifyConfig cfg = ResolveConfig(args, plant);
+  ResolveParameters(cfg, args, plant);
+  const LogSplit data = ReadLogs(args, cfg);
+  const ident::IdentResult r = Fit(args, cfg, data);
+  const Simulations sim = Simulate(cfg, r, data);
+
+  const double horizon = cfg.ident.segment_length;
+  ParamsEvidence ev;
+  ev.substeps = sim.substeps;
+  ev.training = FitToJson(sim.train, sim.train_restarted, horizon, data.fit.front().name, data.fit.front().size());
+  for (std::size_t k = 0; k < sim.held_out.size(); ++k)
+    ev.validation.push_back(FitToJson(sim.held_out[k], sim.held_out_restarted[k], horizon, data.held_out[k].name,
+                                      data.held_out[k].size()));
+  ev.held_out = data.held_out_text;
+  for (const auto& log : data.fit) ev.fit_logs.push_back(&log);
+  ev.notes = data.notes;
+  ev.figures = PlotFits(args.plot_dir, data, sim, horizon);
+  WriteJson(args.out, ParamsDocument(r, cfg.ident, ev));
+  if (!args.quiet) PrintSummary(args.out, cfg, r, data, sim);
   return kExitOk;
 }
 

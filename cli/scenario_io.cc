@@ -92,6 +92,7 @@ void AddChoice(Schema& s, const std::string& key, const std::string& allowed, Ge
 /// the plant has one), and the friction model's name.
 void AddPlatform(Schema& s, const std::string& section, PlatformParams Scenario::*which) {
   for (const PlantParameter& p : PlantParameters()) {
+    if (p.derived) continue;  // H_sum, H_diff: h11 and h12 say it
     const PlantParameter* entry = &p;
     const std::string key = section + "." + p.key;
     if (p.per_wheel) {

@@ -24,14 +24,13 @@ PlantParameter Pair(const char* key, const char* unit, double lo, double hi, std
   return p;
 }
 
-/// h11, h12, mca: setting one makes H come from them (filled from the masses first).
+/// h11, h12, mca: setting one makes H come from them (filled from the
+/// masses first); read, they are H's entries whichever way it is given.
 PlantParameter Base(const char* key, const char* unit, double lo, double hi, bool lo_open,
-                    double PlatformParams::*member) {
+                    double PlatformParams::*member, double (*of)(const WheelInertia<double>&)) {
   PlantParameter p = Number(key, unit, lo, hi, lo_open, member);
   p.base_inertia = true;
-  p.get = [member](const PlatformParams& q, int) {
-    return q.has_base_inertia ? q.*member : 0.0;
-  };
+  p.get = [of](const PlatformParams& q, int) { return of(ReducedInertia(q)); };
   p.set = [member](PlatformParams& q, int, double v) {
     if (!q.has_base_inertia) {
       const WheelInertia<double> h = ReducedInertia(q);
@@ -39,6 +38,27 @@ PlantParameter Base(const char* key, const char* unit, double lo, double hi, boo
       q.has_base_inertia = true;
     }
     q.*member = v;
+  };
+  return p;
+}
+
+/// H_sum = h11 + h12 and H_diff = h11 - h12, the eigenvalues of H (forward
+/// and turning inertia at the wheels), as identification estimates them:
+/// setting one keeps the other.
+PlantParameter Eigen(const char* key, double sign) {
+  PlantParameter p;
+  p.key = key, p.unit = "kg m^2", p.lo = 0.0, p.hi = 2e6, p.lo_open = true;
+  p.base_inertia = true, p.derived = true;
+  p.get = [sign](const PlatformParams& q, int) {
+    const WheelInertia<double> h = ReducedInertia(q);
+    return h.h11 + sign * h.h12;
+  };
+  p.set = [sign](PlatformParams& q, int, double v) {
+    const WheelInertia<double> h = ReducedInertia(q);
+    const double other = h.h11 - sign * h.h12;  // the eigenvalue that stays
+    const double sum = sign > 0 ? v : other, diff = sign > 0 ? other : v;
+    q.base_h11 = 0.5 * (sum + diff), q.base_h12 = 0.5 * (sum - diff), q.base_mca = h.mca;
+    q.has_base_inertia = true;
   };
   return p;
 }
@@ -57,9 +77,11 @@ std::vector<PlantParameter> Build() {
       Number("r", "m", 0.0, 10.0, true, &PlatformParams::r),
       Number("b", "m", 0.0, 10.0, true, &PlatformParams::b),
       Number("d", "m", -10.0, 10.0, false, &PlatformParams::d),
-      Base("h11", "kg m^2", 0.0, 1e6, true, &PlatformParams::base_h11),
-      Base("h12", "kg m^2", -1e6, 1e6, false, &PlatformParams::base_h12),
-      Base("mca", "kg m", -1e6, 1e6, false, &PlatformParams::base_mca),
+      Base("h11", "kg m^2", 0.0, 1e6, true, &PlatformParams::base_h11, [](const WheelInertia<double>& h) { return h.h11; }),
+      Base("h12", "kg m^2", -1e6, 1e6, false, &PlatformParams::base_h12, [](const WheelInertia<double>& h) { return h.h12; }),
+      Base("mca", "kg m", -1e6, 1e6, false, &PlatformParams::base_mca, [](const WheelInertia<double>& h) { return h.mca; }),
+      Eigen("H_sum", 1.0),
+      Eigen("H_diff", -1.0),
   };
   // The friction models' own parameters, from their declarations.
   ForEachFrictionModel([&t](const auto* tag) {

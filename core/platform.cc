@@ -29,7 +29,7 @@ Problem PlatformParams::Validate() const {
   if (!known) return {"friction", "must be one of " + FrictionNameList() + " (got '" + friction + "')"};
   for (const PlantParameter& p : PlantParameters()) {
     if (!p.model.empty() && p.model != friction) continue;  // another model's parameter
-    if (p.base_inertia && !has_base_inertia) continue;
+    if (p.derived || (p.base_inertia && !has_base_inertia)) continue;
     // Masses and inertias do not enter H once it is given as base inertia.
     for (int w = 0; w < (p.per_wheel ? 2 : 1); ++w) {
       const double v = p.get(*this, w);
@@ -72,15 +72,6 @@ WheelInertia<double> ReducedInertia(const PlatformParams& p) {
 }
 
 bool SetNamedParameter(PlatformParams& p, const std::string& name, double value) {
-  if (name == "H_sum" || name == "H_diff") {
-    // The eigenvalues of H: set h11 and h12 so that the other one stays.
-    FindPlantParameter("h11")->set(p, 0, p.has_base_inertia ? p.base_h11 : ReducedInertia(p).h11);
-    const double sum = name == "H_sum" ? value : p.base_h11 + p.base_h12;
-    const double diff = name == "H_diff" ? value : p.base_h11 - p.base_h12;
-    p.base_h11 = 0.5 * (sum + diff);
-    p.base_h12 = 0.5 * (sum - diff);
-    return true;
-  }
   int wheel = 0;
   const PlantParameter* entry = FindPlantParameter(name, &wheel);
   if (!entry || (entry->per_wheel && name == entry->key)) return false;  // a pair needs its wheel

@@ -71,10 +71,10 @@ struct WheelInertia {
 
 WheelInertia<double> ReducedInertia(const PlatformParams& p);
 
-/// Sets a parameter by the name identification uses: h11, h12, mca, H_sum
-/// (h11 + h12), H_diff (h11 - h12) (these switch the set to its base
-/// inertia), m_c, I_zzc, I_yy, m_w, I_zzw, a,
-/// F_v1, F_v2, F_s1, F_s2, tau_offset1, tau_offset2. False for an unknown name.
+/// Sets a parameter of the registry (core/plant_registry.h) by its name:
+/// a key (m_c, h11, H_sum; the base entries switch the set to its base
+/// inertia) or one wheel's name (F_v1, tau_offset2). False for an unknown
+/// name or a per-wheel key without its wheel.
 bool SetNamedParameter(PlatformParams& p, const std::string& name, double value);
 
 }  // namespace asmc

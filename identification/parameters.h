@@ -40,15 +40,16 @@ enum Param : int {
 };
 inline constexpr int kThetaSize = kParamCount;
 
-/// Names as they appear in params.json, --fix/--prior/--bound and messages.
+/// Names as they appear in params.json, --fix/--prior/--bound and messages:
+/// each is a name of the plant-parameter registry (core/plant_registry.h),
+/// which gives its unit, range and accessor.
 inline constexpr const char* kParamNames[kParamCount] = {
     "H_sum", "H_diff", "mca",  "m_c",  "I_zzc", "I_yy",        "m_w",        "I_zzw",
     "a",     "F_v1",   "F_v2", "F_s1", "F_s2",  "tau_offset1", "tau_offset2"};
-inline constexpr const char* kParamUnits[kParamCount] = {"kg m^2",    "kg m^2", "kg m",   "kg",  "kg m^2",
-                                                         "kg m^2",    "kg",     "kg m^2", "m",   "N m s/rad",
-                                                         "N m s/rad", "N m",    "N m",    "N m", "N m"};
 /// -1 when the name is not a parameter.
 int ParamIndex(const std::string& name);
+/// The registry's unit of parameter p.
+const std::string& ParamUnit(int p);
 
 enum class Parametrisation { kBase, kPhysical };
 
@@ -89,7 +90,8 @@ WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, dou
   return WheelModel<T>::Make(h11, h12, mca, T(r), T(c), fv, fs, off, SmoothCoulomb<T>{coulomb_width});
 }
 
-/// The full vector of a platform: base entries from its H, physical ones as given.
+/// The full vector of a platform, read through the registry: base entries
+/// from its H (however it is given), physical ones as given.
 std::array<double, kParamCount> ThetaOf(const PlatformParams& p);
 
 }  // namespace asmc::ident

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "core/log_recorder.h"
+#include "core/plant_registry.h"
 #include "identification/differentiator.h"
 #include "identification/identify.h"
 
@@ -70,6 +71,49 @@ IdentOptions BaseOptions() {
   PlatformParams start = PaperNominalPlatform();  // Table 1, no friction: far from the truth
   o.params = DefaultParams(start, Parametrisation::kBase);
   return o;
+}
+
+// Identification's parameter list is the registry's: each name resolves,
+// its unit is the registry's, and the vector read from a plant, written
+// back name by name, gives the same wheel model.
+TEST(ParameterListTest, EveryNameIsARegistryParameterAndTheVectorRoundTrips) {
+  const PlatformParams truth = TruePlant();
+  const auto theta = ThetaOf(truth);
+  for (int p = 0; p < kParamCount; ++p) {
+    int wheel = -1;
+    const PlantParameter* entry = FindPlantParameter(kParamNames[p], &wheel);
+    ASSERT_NE(entry, nullptr) << kParamNames[p];
+    EXPECT_EQ(ParamUnit(p), entry->unit) << kParamNames[p];
+    EXPECT_EQ(entry->Name(wheel), kParamNames[p]);
+    EXPECT_EQ(ParamIndex(kParamNames[p]), p);
+  }
+  EXPECT_EQ(ParamIndex("h11"), -1);
+  const WheelInertia<double> h = ReducedInertia(truth);
+  EXPECT_DOUBLE_EQ(theta[kHsum], h.h11 + h.h12);
+  EXPECT_DOUBLE_EQ(theta[kHdiff], h.h11 - h.h12);
+  EXPECT_DOUBLE_EQ(theta[kMca], truth.m_c * truth.a);
+  EXPECT_DOUBLE_EQ(theta[kFs2], 1.3);
+
+  // Base parametrisation written into a plant with other values.
+  PlatformParams other = PaperNominalPlatform();
+  other.SetCoulombWidth(0.01);
+  for (int p = 0; p < kParamCount; ++p)
+    if (UsedBy(Parametrisation::kBase, p) && p > kMca) ASSERT_TRUE(SetNamedParameter(other, kParamNames[p], theta[p]));
+  ASSERT_TRUE(SetNamedParameter(other, "H_sum", theta[kHsum]));
+  ASSERT_TRUE(SetNamedParameter(other, "H_diff", theta[kHdiff]));
+  ASSERT_TRUE(SetNamedParameter(other, "mca", theta[kMca]));
+  const WheelInertia<double> g = ReducedInertia(other);
+  EXPECT_NEAR(g.h11, h.h11, 1e-12);
+  EXPECT_NEAR(g.h12, h.h12, 1e-12);
+  const auto again = ThetaOf(other);
+  for (int p = 0; p < kParamCount; ++p)
+    if (UsedBy(Parametrisation::kBase, p)) EXPECT_NEAR(again[p], theta[p], 1e-12) << kParamNames[p];
+  // Setting one eigenvalue of H keeps the other.
+  ASSERT_TRUE(SetNamedParameter(other, "H_sum", 2.0 * theta[kHsum]));
+  EXPECT_NEAR(ThetaOf(other)[kHdiff], theta[kHdiff], 1e-12);
+  EXPECT_NEAR(ThetaOf(other)[kHsum], 2.0 * theta[kHsum], 1e-12);
+  EXPECT_FALSE(SetNamedParameter(other, "F_v", 1.0));  // a pair needs its wheel
+  EXPECT_FALSE(SetNamedParameter(other, "H_mean", 1.0));
 }
 
 TEST(IdentifyTest, NoiseFreeLogRecoversTheBaseParametersTo1e6) {

@@ -163,9 +163,10 @@ TEST(LawBatteryTest, TheLanesRunTheLawTheConfigNames) {
     ise.push_back(EvaluateEnsemble(sc, members, 1)[3].ise);
   }
   for (std::size_t a = 0; a < ise.size(); ++a)
-    for (std::size_t b = a + 1; b < ise.size(); ++b)
-      if (!(AllLaws()[a] == "asmc" && AllLaws()[b] == "asmc-projected"))  // the same until mu leaves its bounds
-        EXPECT_NE(ise[a], ise[b]) << AllLaws()[a] << " and " << AllLaws()[b];
+    for (std::size_t b = a + 1; b < ise.size(); ++b) {
+      if (AllLaws()[a] == "asmc" && AllLaws()[b] == "asmc-projected") continue;  // the same until mu leaves its bounds
+      EXPECT_NE(ise[a], ise[b]) << AllLaws()[a] << " and " << AllLaws()[b];
+    }
 
   sc.controller.type = "asmc";
   sc.plant.SetCoulombWidth(0.02);

@@ -171,5 +171,58 @@ TEST_F(LogIoTest, ParamsFileBecomesAPlantAndAGaussianEnsemble) {
   EXPECT_THROW(ApplyParamsFile(Write("bad.json", R"({"format": "other"})"), plant, nullptr), InputError);
 }
 
+// The writer and the reader sit side by side: what identify writes, with a
+// covariance over two free parameters, reads back as the same plant and
+// the same Gaussian.
+TEST_F(LogIoTest, ParamsDocumentReadsBackAsThePlantItDescribes) {
+  PlatformParams truth = PaperUpperPlatform();
+  truth.F_v = {0.45, 0.55};
+  truth.F_s = {1.2, 0.8};
+  truth.tau_offset = {0.05, -0.02};
+  ident::IdentOptions o;
+  o.r = truth.r, o.b = truth.b, o.coulomb_width = 0.03;
+  o.params = ident::DefaultParams(truth, ident::Parametrisation::kBase);
+  ident::IdentResult r;
+  r.method = ident::Method::kOutputError;
+  r.theta = ident::ThetaOf(truth);
+  r.free = {ident::kHsum, ident::kFv1};
+  r.has_covariance = true;
+  r.covariance.resize(2, 2);
+  r.covariance << 0.04, 0.001, 0.001, 0.0009;
+  r.correlation = r.covariance;
+  r.std_error = {0.2, 0.03};
+  r.condition_number = 12.0;
+  ParamsEvidence ev;
+  const nlohmann::json doc = ParamsDocument(r, o, ev);
+  EXPECT_EQ(doc["parameters"]["F_v1"]["unit"], "N m s/rad");
+  EXPECT_EQ(doc["parameters"]["H_sum"]["ci95"][1].get<double>(), r.theta[ident::kHsum] + 1.96 * 0.2);
+  EXPECT_FALSE(doc["parameters"]["m_c"]["used"].get<bool>());
+  const std::string path = Write("written.json", doc.dump());
+  PlatformParams plant = PaperNominalPlatform();
+  GaussianUncertainty g;
+  ApplyParamsFile(path, plant, &g);
+  const WheelInertia<double> want = ReducedInertia(truth), got = ReducedInertia(plant);
+  EXPECT_NEAR(got.h11, want.h11, 1e-12);
+  EXPECT_NEAR(got.h12, want.h12, 1e-12);
+  EXPECT_NEAR(got.mca, want.mca, 1e-12);
+  EXPECT_EQ(plant.F_s, truth.F_s);
+  EXPECT_EQ(plant.tau_offset, truth.tau_offset);
+  EXPECT_EQ(plant.friction, "tanh");
+  ASSERT_EQ(g.names, (std::vector<std::string>{"H_sum", "F_v1"}));
+  EXPECT_EQ(g.covariance[1], 0.001);
+  EXPECT_EQ(g.mean[1], 0.45);
+
+  nlohmann::json bad = doc;
+  bad["parametrisation"] = "eigen";
+  try {
+    ApplyParamsFile(Write("bad-mode.json", bad.dump()), plant, nullptr);
+    ADD_FAILURE() << "an unknown parametrisation was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("parametrisation: must be one of base, physical (got 'eigen')"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace asmc::app
