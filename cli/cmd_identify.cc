@@ -286,9 +286,12 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
       if (*args.holdout >= 1.0) throw InputError("--holdout: must be below 1 (the share held out; got 1)");
       cfg.holdout = *args.holdout;
     }
-    if (args.window) cfg.ident.differentiator.window = static_cast<int>(CheckCount("--window", *args.window, 3, 100001));
-    if (args.order) cfg.ident.differentiator.order = static_cast<int>(CheckCount("--order", *args.order, 1, 10));
-    if (args.substeps) cfg.ident.substeps = static_cast<int>(CheckCount("--substeps", *args.substeps, 0, 500));
+    if (args.window)
+      cfg.ident.differentiator.window = static_cast<int>(CheckCount("--window", *args.window, 3, 100001));
+    if (args.order)
+      cfg.ident.differentiator.order = static_cast<int>(CheckCount("--order", *args.order, 1, 10));
+    if (args.substeps)
+      cfg.ident.substeps = static_cast<int>(CheckCount("--substeps", *args.substeps, 0, 500));
     if (args.threads) cfg.ident.threads = static_cast<int>(CheckCount("--threads", *args.threads, 1, 1024));
     if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
   } catch (const ValueError& e) {
@@ -373,14 +376,16 @@ LogSplit ReadLogs(const IdentifyArgs& args, const IdentifyConfig& cfg) {
     d.held_out_text = "whole files";
   }
   // A held-out slice too short to simulate says nothing.
-  d.held_out.erase(std::remove_if(d.held_out.begin(), d.held_out.end(), [](const auto& l) { return l.size() < 2; }),
-                   d.held_out.end());
+  d.held_out.erase(
+      std::remove_if(d.held_out.begin(), d.held_out.end(), [](const auto& l) { return l.size() < 2; }),
+      d.held_out.end());
   for (const auto& log : d.fit) d.samples += static_cast<long>(log.size());
   int n_free = 0;
-  for (int p = 0; p < kParamCount; ++p) n_free += ident::UsedBy(cfg.ident.mode, p) && !cfg.ident.params[p].fixed;
+  for (int p = 0; p < kParamCount; ++p)
+    n_free += ident::UsedBy(cfg.ident.mode, p) && !cfg.ident.params[p].fixed;
   if (d.samples <= n_free)
-    throw InputError(args.logs.front() + ": " + std::to_string(d.samples) + " samples to fit, not more than the " +
-                     std::to_string(n_free) + " free parameters");
+    throw InputError(args.logs.front() + ": " + std::to_string(d.samples) +
+                     " samples to fit, not more than the " + std::to_string(n_free) + " free parameters");
   return d;
 }
 
@@ -415,7 +420,8 @@ Simulations Simulate(const IdentifyConfig& cfg, const ident::IdentResult& r, con
     double dt = 0.0;
     for (const auto* logs : {&data.fit, &data.held_out})
       for (const auto& log : *logs) dt = std::max(dt, log.dt);
-    s.substeps = ident::StableSubsteps(r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, dt);
+    s.substeps =
+        ident::StableSubsteps(r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width, dt);
   }
   auto run = [&](const ident::WheelLog& log, double h) {
     return ident::SimulateFit(log, r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width,
@@ -451,36 +457,40 @@ std::vector<std::string> PlotFits(const std::string& dir, const LogSplit& data, 
 void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident::IdentResult& r,
                   const LogSplit& data, const Simulations& sim) {
   std::cout << "identified from " << data.fit.size() << " log(s), " << data.samples << " samples, "
-            << ToString(r.method) << ", " << (cfg.ident.mode == ident::Parametrisation::kBase ? "base" : "physical")
-            << " parameters\n";
+            << ToString(r.method) << ", "
+            << (cfg.ident.mode == ident::Parametrisation::kBase ? "base" : "physical") << " parameters\n";
   char line[256];
   for (std::size_t a = 0; a < r.free.size(); ++a) {
     const int p = r.free[a];
     const char* unit = ident::ParamUnit(p).c_str();
     if (r.has_covariance)
-      std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]\n", kParamNames[p],
-                    r.theta[p], r.std_error[a], unit, r.theta[p] - 1.96 * r.std_error[a],
+      std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]\n",
+                    kParamNames[p], r.theta[p], r.std_error[a], unit, r.theta[p] - 1.96 * r.std_error[a],
                     r.theta[p] + 1.96 * r.std_error[a]);
     else
-      std::snprintf(line, sizeof line, "  %-12s %12.6g  (not determined)  [%s]\n", kParamNames[p], r.theta[p], unit);
+      std::snprintf(line, sizeof line, "  %-12s %12.6g  (not determined)  [%s]\n", kParamNames[p], r.theta[p],
+                    unit);
     std::cout << line;
   }
-  std::snprintf(line, sizeof line,
-                "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s (equation error %.2f s)\n",
-                r.sigma, r.method == ident::Method::kEquationError ? "N m" : "rad/s", r.condition_number,
-                r.iterations, r.solve_time_s, r.ee_time_s);
+  std::snprintf(
+      line, sizeof line,
+      "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s (equation error %.2f s)\n",
+      r.sigma, r.method == ident::Method::kEquationError ? "N m" : "rad/s", r.condition_number, r.iterations,
+      r.solve_time_s, r.ee_time_s);
   std::cout << line;
   for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
   for (std::size_t k = 0; k < sim.held_out.size(); ++k) {
     const ident::FitReport &f = sim.held_out[k], &h = sim.held_out_restarted[k];
     if (f.diverged)
-      std::snprintf(line, sizeof line, "  held-out %s: the simulated speeds diverge\n", data.held_out[k].name.c_str());
+      std::snprintf(line, sizeof line, "  held-out %s: the simulated speeds diverge\n",
+                    data.held_out[k].name.c_str());
     else
       std::snprintf(line, sizeof line,
                     "  held-out %s: free-run fit %.1f %% / %.1f %%, restarted every %.3g s %.1f %% / %.1f %% "
                     "(holding the speed: %.1f %% / %.1f %%)\n",
-                    data.held_out[k].name.c_str(), f.fit_percent[0], f.fit_percent[1], cfg.ident.segment_length,
-                    h.fit_percent[0], h.fit_percent[1], h.persistence_fit_percent[0], h.persistence_fit_percent[1]);
+                    data.held_out[k].name.c_str(), f.fit_percent[0], f.fit_percent[1],
+                    cfg.ident.segment_length, h.fit_percent[0], h.fit_percent[1],
+                    h.persistence_fit_percent[0], h.persistence_fit_percent[1]);
     std::cout << line;
   }
   std::cout << "  wrote " << out << "\n";
@@ -506,10 +516,11 @@ int RunIdentify(const IdentifyArgs& args) {
   const double horizon = cfg.ident.segment_length;
   ParamsEvidence ev;
   ev.substeps = sim.substeps;
-  ev.training = FitToJson(sim.train, sim.train_restarted, horizon, data.fit.front().name, data.fit.front().size());
+  ev.training =
+      FitToJson(sim.train, sim.train_restarted, horizon, data.fit.front().name, data.fit.front().size());
   for (std::size_t k = 0; k < sim.held_out.size(); ++k)
-    ev.validation.push_back(FitToJson(sim.held_out[k], sim.held_out_restarted[k], horizon, data.held_out[k].name,
-                                      data.held_out[k].size()));
+    ev.validation.push_back(FitToJson(sim.held_out[k], sim.held_out_restarted[k], horizon,
+                                      data.held_out[k].name, data.held_out[k].size()));
   ev.held_out = data.held_out_text;
   for (const auto& log : data.fit) ev.fit_logs.push_back(&log);
   ev.notes = data.notes;

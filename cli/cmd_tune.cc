@@ -29,11 +29,11 @@ namespace fs = std::filesystem;
 nlohmann::json ScoreToJson(const tuning::Score& s, const tuning::ObjectiveSpec& spec) {
   nlohmann::json breakdown;
   for (int j = 0; j < tuning::kMetricCount; ++j) {
-    breakdown[tuning::kMetrics[j].name] = {{"weight", spec.weights[j]},
-                                           {"mean", std::isfinite(s.mean[j]) ? nlohmann::json(s.mean[j])
-                                                                             : nlohmann::json("inf")},
-                                           {"contribution", s.contribution[j]},
-                                           {"unit", tuning::kMetrics[j].unit}};
+    breakdown[tuning::kMetrics[j].name] = {
+        {"weight", spec.weights[j]},
+        {"mean", std::isfinite(s.mean[j]) ? nlohmann::json(s.mean[j]) : nlohmann::json("inf")},
+        {"contribution", s.contribution[j]},
+        {"unit", tuning::kMetrics[j].unit}};
   }
   return {{"value", s.penalised},
           {"cost", s.cost},
@@ -120,8 +120,9 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
   for (std::size_t i = 0; i < front.points.size(); ++i) {
     const auto& pt = front.points[i];
     const ControllerConfig& c = pt.tune.best;
-    csv << i << "," << pt.a << "," << pt.b << "," << (std::isfinite(pt.level) ? std::to_string(pt.level) : "none")
-        << "," << pt.dominated << "," << (static_cast<int>(i) == front.knee);
+    csv << i << "," << pt.a << "," << pt.b << ","
+        << (std::isfinite(pt.level) ? std::to_string(pt.level) : "none") << "," << pt.dominated << ","
+        << (static_cast<int>(i) == front.knee);
     for (const auto& v : pt.tune.variables) csv << "," << v.value;
     csv << "\n";
     if (!pt.dominated) data << pt.b << " " << pt.a << " " << i << "\n";
@@ -136,11 +137,12 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
   }
   const std::string csv_path = Beside(out, ".front.csv");
   WriteTextAtomically(csv_path, csv.str());
-  WriteJson(Beside(out, ".front.json"), {{"a", a.name},
-                                         {"b", b.name},
-                                         {"knee", front.knee},
-                                         {"method", "epsilon-constraint: minimise a with the aggregate of b bounded"},
-                                         {"points", points}});
+  WriteJson(Beside(out, ".front.json"),
+            {{"a", a.name},
+             {"b", b.name},
+             {"knee", front.knee},
+             {"method", "epsilon-constraint: minimise a with the aggregate of b bounded"},
+             {"points", points}});
   const fs::path png(Beside(out, ".front.png"));
   const std::string dir = png.parent_path().empty() ? "." : png.parent_path().string();
   const TempDataFile file(dir, png.stem().string(), data.str());
@@ -153,31 +155,53 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
   RenderFigures(dir, {{png.filename().string(),
                        "set title 'trade-off front (epsilon-constraint)'\nset xlabel " +
                            GnuplotLiteral(std::string(b.name) + " [" + b.unit + "]") + "\nset ylabel " +
-                           GnuplotLiteral(std::string(a.name) + " [" + a.unit + "]") + "\n" + knee.str() + "plot " +
-                           src + " u 1:2 w lp pt 7 lw 2 t 'non-dominated tuned sets', " + src +
+                           GnuplotLiteral(std::string(a.name) + " [" + a.unit + "]") + "\n" + knee.str() +
+                           "plot " + src + " u 1:2 w lp pt 7 lw 2 t 'non-dominated tuned sets', " + src +
                            " u 1:2:(sprintf('%d', $3)) w labels offset 0,1 notitle"}});
 }
 
-}  // namespace
+/// Everything a tuning run needs, checked before anything is written.
+struct TuneJob {
+  TuneConfig cfg;
+  LoadedScenario loaded;
+  bool pareto = false, adversarial = false;
+  tuning::ParetoOptions front_options;
+  tuning::AdversarialOptions adv;
+  nlohmann::json job_json;  ///< the options as the checkpoint fingerprints them
+};
 
-int RunTune(const TuneArgs& args) {
-  // Everything about the input is checked before anything is written.
+/// The key a validation problem names, traced to where its value came from:
+/// a flag, the config, or the defaults (a per-channel variable may have been
+/// set for both channels).
+std::string SourceOf(const Problem& problem, const Provenance& prov, const TuneArgs& args) {
+  const std::string key = problem.BaseKey();
+  auto where = prov.find(key);
+  if (where == prov.end() && !key.empty() && std::isdigit(static_cast<unsigned char>(key.back())))
+    where = prov.find(key.substr(0, key.size() - 1));
+  if (key == "search.algorithm" && !args.algorithm.empty()) return "--algorithm";
+  if (where != prov.end()) return where->second;
+  return args.config.empty() ? "tuning defaults" : args.config;
+}
+
+TuneJob PrepareTune(const TuneArgs& args) {
   if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
   if (args.resume && args.checkpoint.empty())
     throw InputError("--resume: needs --checkpoint FILE to resume from");
   if (!args.pareto.empty() && args.adversarial)
-    throw InputError("--pareto: cannot be combined with --adversarial (a front of adversarial rounds is not built)");
+    throw InputError(
+        "--pareto: cannot be combined with --adversarial (a front of adversarial rounds is not built)");
   if (args.adversarial) CheckCount("--adversarial", *args.adversarial, 1, 100);
 
-  TuneConfig cfg = DefaultTuneConfig();
+  TuneJob job;
+  job.cfg = DefaultTuneConfig();
   Provenance prov;
-  if (!args.config.empty()) ApplyTuneConfigFile(args.config, cfg, prov);
+  if (!args.config.empty()) ApplyTuneConfigFile(args.config, job.cfg, prov);
   ScenarioRequest request = args.request;
-  if (cfg.scenario) request.layers.push_back({cfg.scenario, args.config, "scenario."});
-  const LoadedScenario loaded = LoadScenario(request);
-  const Scenario& sc = loaded.scenario;
+  if (job.cfg.scenario) request.layers.push_back({job.cfg.scenario, args.config, "scenario."});
+  job.loaded = LoadScenario(request);
+  const Scenario& sc = job.loaded.scenario;
 
-  auto& o = cfg.options;
+  auto& o = job.cfg.options;
   if (!args.algorithm.empty()) o.search.algorithm = args.algorithm, prov["search.algorithm"] = "--algorithm";
   if (args.budget) o.search.budget = static_cast<int>(CheckCount("--budget", *args.budget, 1, 100000000));
   if (args.ensemble) o.members = static_cast<int>(CheckCount("--ensemble", *args.ensemble, 1, 1000000));
@@ -191,127 +215,128 @@ int RunTune(const TuneArgs& args) {
   }
   if (args.threads) o.threads = static_cast<int>(CheckCount("--threads", *args.threads, 0, 1024));
   if (args.max_time) o.search.max_time = CheckNumber("--max-time", *args.max_time, 0.0, 1e9);
-  ResolveFixedFromScenario(cfg, sc.controller);
-  if (const Problem problem = o.Validate()) {
-    // The key names where the value came from: a flag, the config, or the
-    // defaults (a per-channel variable may have been set for both channels).
-    std::string key = problem.BaseKey();
-    auto where = prov.find(key);
-    if (where == prov.end() && !key.empty() && std::isdigit(static_cast<unsigned char>(key.back())))
-      where = prov.find(key.substr(0, key.size() - 1));
-    const std::string source = key == "search.algorithm" && !args.algorithm.empty() ? "--algorithm"
-                               : where != prov.end()                                ? where->second
-                               : args.config.empty()                                ? "tuning defaults"
-                                                                                    : args.config;
-    throw MakeInputError(source, problem.Text());
-  }
-  const bool pareto = !args.pareto.empty();
-  const bool adversarial = args.adversarial.has_value();
-  tuning::ParetoOptions front_options;
-  if (pareto) front_options = ParsePareto(args.pareto, args.pareto_points);
-  tuning::AdversarialOptions adv;
-  if (adversarial) {
-    adv.rounds = static_cast<int>(*args.adversarial);
-    adv.stress.search.seed = o.search.seed;
-    if (std::string m = adv.Validate(); !m.empty()) throw InputError(m);
+  ResolveFixedFromScenario(job.cfg, sc.controller);
+  if (const Problem problem = o.Validate())
+    throw MakeInputError(SourceOf(problem, prov, args), problem.Text());
+
+  job.pareto = !args.pareto.empty();
+  job.adversarial = args.adversarial.has_value();
+  if (job.pareto) job.front_options = ParsePareto(args.pareto, args.pareto_points);
+  if (job.adversarial) {
+    job.adv.rounds = static_cast<int>(*args.adversarial);
+    job.adv.stress.search.seed = o.search.seed;
+    if (std::string m = job.adv.Validate(); !m.empty()) throw InputError(m);
     // The adversary needs a box: fail now, not after the first round.
     Scenario probe = sc;
     try {
-      tuning::Adversary check(probe, o.objective, adv.stress);
+      tuning::Adversary check(probe, o.objective, job.adv.stress);
     } catch (const std::invalid_argument& e) {
       throw MakeInputError("--adversarial", e.what());
     }
   }
-  EnsureDirectory(fs::path(args.out).parent_path().empty() ? "." : fs::path(args.out).parent_path().string());
+  job.job_json = TuneOptionsToJson(o);
+  if (job.adversarial) job.job_json["adversarial"] = {{"rounds", job.adv.rounds}, {"margin", job.adv.margin}};
+  if (job.pareto) job.job_json["pareto"] = {{"metrics", args.pareto}, {"points", job.front_options.points}};
+  return job;
+}
 
-  nlohmann::json job_json = TuneOptionsToJson(o);
-  if (adversarial) job_json["adversarial"] = {{"rounds", adv.rounds}, {"margin", adv.margin}};
-  if (pareto) job_json["pareto"] = {{"metrics", args.pareto}, {"points", front_options.points}};
-  Checkpoint ck;
-  ck.kind = "tune";
-  ck.scenario_name = sc.name;
-  ck.scenario_fp = Fingerprint(ScenarioDocument(sc));
-  ck.job_fp = Fingerprint(job_json);
-  tuning::JobHooks hooks;
-  double time_offset = 0.0;
-  if (args.resume) {
-    const Checkpoint old = ReadCheckpoint(args.checkpoint, ck);
-    hooks.replay = old.jobs;
-    time_offset = old.elapsed;
+/// Progress lines and a checkpoint every 5 s, per search job.
+class Recorder {
+ public:
+  Recorder(const TuneArgs& args, Checkpoint& ck, Progress& progress, double time_offset)
+      : args_(args), ck_(ck), progress_(progress), time_offset_(time_offset) {}
+
+  void Evaluated(int job, const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
+    if (job != current_job_) {
+      if (current_job_ >= 0) done_.push_back(std::move(current_));
+      current_.clear();
+      current_job_ = job;
+    }
+    current_.push_back(r);
+    progress_.Update(r, so_far);
+    if (args_.checkpoint.empty() || std::chrono::steady_clock::now() - last_ < std::chrono::seconds(5))
+      return;
+    ck_.jobs = done_;
+    ck_.jobs.push_back(current_);
+    ck_.elapsed = time_offset_ + r.time_s;
+    WriteCheckpoint(args_.checkpoint, ck_);
+    last_ = std::chrono::steady_clock::now();
   }
 
-  // Every input is checked: now tell what the run will use.
-  if (!args.quiet)
-    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
-  const StopOnSignal signals;
-  hooks.stop_flag = signals.flag();
-  Progress progress("tune", o.search.budget, args.quiet);
-  auto last_checkpoint = std::chrono::steady_clock::now();
-  std::vector<std::vector<tuning::EvalRecord>> done_jobs;
-  std::vector<tuning::EvalRecord> current;
-  int current_job = -1;
-  hooks.on_evaluation = [&](int job, const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
-    if (job != current_job) {
-      if (current_job >= 0) done_jobs.push_back(std::move(current));
-      current.clear();
-      current_job = job;
-    }
-    current.push_back(r);
-    progress.Update(r, so_far);
-    if (!args.checkpoint.empty() && std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(5)) {
-      ck.jobs = done_jobs;
-      ck.jobs.push_back(current);
-      ck.elapsed = time_offset + r.time_s;
-      WriteCheckpoint(args.checkpoint, ck);
-      last_checkpoint = std::chrono::steady_clock::now();
-    }
-  };
-  hooks.on_progress = [&](const std::string& line) { progress.Line(line); };
+ private:
+  const TuneArgs& args_;
+  Checkpoint& ck_;
+  Progress& progress_;
+  double time_offset_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  std::vector<std::vector<tuning::EvalRecord>> done_;
+  std::vector<tuning::EvalRecord> current_;
+  int current_job_ = -1;
+};
 
+/// What the run made: the chosen tuning, every search job's records, and the
+/// rounds or the front when asked for.
+struct TuneOutcome {
   tuning::TuneSummary summary;
   std::vector<std::vector<tuning::EvalRecord>> jobs;
   tuning::AdversarialResult rounds;
   tuning::ParetoResult front;
-  std::vector<std::string> names;
-  std::vector<double> lower, upper;
-  try {
-    if (adversarial) {
-      rounds = tuning::TuneAdversarially(sc, o, adv, hooks);
-      summary = rounds.rounds[static_cast<std::size_t>(rounds.chosen)].tune;
-      for (const auto& r : rounds.rounds) jobs.push_back(r.tune.search.records);
-    } else if (pareto) {
-      front = tuning::TradeOffFront(sc, o, front_options, hooks);
-      summary = front.points[static_cast<std::size_t>(std::max(0, front.knee))].tune;
-      for (const auto& p : front.points) jobs.push_back(p.tune.search.records);
-    } else {
-      tuning::Tuner tuner(sc, o);
-      tuner.stop_flag = hooks.stop_flag;
-      tuner.on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& s) {
-        hooks.on_evaluation(0, r, s);
-      };
-      summary = tuner.Run(hooks.replay.empty() ? std::vector<tuning::EvalRecord>{} : hooks.replay[0], time_offset);
-      jobs.push_back(summary.search.records);
-    }
-  } catch (const std::runtime_error& e) {
-    progress.Finish();
-    if (args.resume) throw MakeInputError(args.checkpoint, e.what());
-    throw;
-  }
-  progress.Finish();
-  {
-    const tuning::ParameterMap map(o.space);
-    names = map.names();
-    lower = map.lower();
-    upper = map.upper();
-  }
+};
 
-  // Outputs: gain set with its evidence and its conditions, trace and its
-  // plot, the front, the checkpoint.
+TuneOutcome RunJobs(const TuneJob& job, const tuning::JobHooks& hooks, double time_offset) {
+  const Scenario& sc = job.loaded.scenario;
+  const auto& o = job.cfg.options;
+  TuneOutcome out;
+  if (job.adversarial) {
+    out.rounds = tuning::TuneAdversarially(sc, o, job.adv, hooks);
+    out.summary = out.rounds.rounds[static_cast<std::size_t>(out.rounds.chosen)].tune;
+    for (const auto& r : out.rounds.rounds) out.jobs.push_back(r.tune.search.records);
+  } else if (job.pareto) {
+    out.front = tuning::TradeOffFront(sc, o, job.front_options, hooks);
+    out.summary = out.front.points[static_cast<std::size_t>(std::max(0, out.front.knee))].tune;
+    for (const auto& p : out.front.points) out.jobs.push_back(p.tune.search.records);
+  } else {
+    tuning::Tuner tuner(sc, o);
+    tuner.stop_flag = hooks.stop_flag;
+    tuner.on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& s) {
+      hooks.on_evaluation(0, r, s);
+    };
+    out.summary =
+        tuner.Run(hooks.replay.empty() ? std::vector<tuning::EvalRecord>{} : hooks.replay[0], time_offset);
+    out.jobs.push_back(out.summary.search.records);
+  }
+  return out;
+}
+
+nlohmann::json RoundsToJson(const tuning::AdversarialResult& rounds) {
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t r = 0; r < rounds.rounds.size(); ++r) {
+    const auto& rd = rounds.rounds[r];
+    list.push_back({{"round", r},
+                    {"members", rd.tune.members},
+                    {"objective", rd.tune.best_score.penalised},
+                    {"members_worst_cost", rd.members_worst},
+                    {"adversary_worst_cost", rd.stress.worst.cost},
+                    {"sampled_worst_cost", rd.stress.sampled_worst.cost},
+                    {"worst_case", rd.worst},
+                    {"accepted", rd.accepted},
+                    {"adversary_member", MemberToJson(rd.stress.worst.member)}});
+  }
+  return {{"rounds", list}, {"chosen_round", rounds.chosen}, {"stop_reason", rounds.stop_reason}};
+}
+
+/// The gain file: the gains with their evidence and their conditions.
+nlohmann::json GainSetDocument(const TuneArgs& args, const TuneJob& job, const TuneOutcome& run,
+                               const tuning::ParameterMap& map, const std::string& scenario_fp,
+                               double time_offset, int replayed) {
+  const Scenario& sc = job.loaded.scenario;
+  const auto& o = job.cfg.options;
+  const tuning::TuneSummary& summary = run.summary;
   nlohmann::json j = GainsToJson(summary.best);
   j["scenario"] = sc.name;
-  j["scenario_source"] = loaded.source;
-  j["scenario_fingerprint"] = ck.scenario_fp;
-  j["conditions"] = ConditionsToJson(loaded, args.config, o);
+  j["scenario_source"] = job.loaded.source;
+  j["scenario_fingerprint"] = scenario_fp;
+  j["conditions"] = ConditionsToJson(job.loaded, args.config, o);
   j["objective"] = ScoreToJson(summary.best_score, o.objective);
   j["objective"]["spec"] = o.objective.Text();
   j["objective"]["aggregate"] = o.objective.AggregateText();
@@ -327,68 +352,109 @@ int RunTune(const TuneArgs& args) {
   j["ensemble"]["members"] = summary.members;
   j["seed"] = o.search.seed;
   j["algorithm"] = {{"requested", o.search.algorithm}, {"stages", summary.search.stage_algorithms}};
-  int evaluations = 0, replayed = 0;
-  for (const auto& job : jobs) evaluations += static_cast<int>(job.size());
-  for (const auto& job : hooks.replay) replayed += static_cast<int>(job.size());
+  int evaluations = 0;
+  for (const auto& records : run.jobs) evaluations += static_cast<int>(records.size());
   j["evaluations"] = evaluations;
   j["replayed_evaluations"] = std::min(replayed, evaluations);
-  j["stop_reason"] = adversarial ? rounds.stop_reason : summary.search.stop_reason;
+  j["stop_reason"] = job.adversarial ? run.rounds.stop_reason : summary.search.stop_reason;
   j["wall_time_s"] = time_offset + summary.search.wall_time_s;
   j["evaluations_per_second"] = summary.EvaluationsPerSecond();
   j["simulated_steps_per_second"] = summary.StepsPerSecond();
   j["threads"] = o.threads;
   j["version"] = std::string("asmc ") + ASMC_VERSION;
-  j["tuning"] = job_json;
+  j["tuning"] = job.job_json;
   nlohmann::json vars;
-  for (std::size_t k = 0; k < names.size(); ++k)
-    vars[names[k]] = {{"value", summary.search.best_x[k]}, {"lower", lower[k]}, {"upper", upper[k]}};
+  for (std::size_t k = 0; k < map.names().size(); ++k)
+    vars[map.names()[k]] = {
+        {"value", summary.search.best_x[k]}, {"lower", map.lower()[k]}, {"upper", map.upper()[k]}};
   j["decision_variables"] = vars;
-  if (adversarial) {
-    nlohmann::json list = nlohmann::json::array();
-    for (std::size_t r = 0; r < rounds.rounds.size(); ++r) {
-      const auto& rd = rounds.rounds[r];
-      list.push_back({{"round", r},
-                      {"members", rd.tune.members},
-                      {"objective", rd.tune.best_score.penalised},
-                      {"members_worst_cost", rd.members_worst},
-                      {"adversary_worst_cost", rd.stress.worst.cost},
-                      {"sampled_worst_cost", rd.stress.sampled_worst.cost},
-                      {"worst_case", rd.worst},
-                      {"accepted", rd.accepted},
-                      {"adversary_member", MemberToJson(rd.stress.worst.member)}});
-    }
-    j["adversarial"] = {{"rounds", list}, {"chosen_round", rounds.chosen}, {"stop_reason", rounds.stop_reason}};
-  }
-  if (pareto) {
+  if (job.adversarial) j["adversarial"] = RoundsToJson(run.rounds);
+  if (job.pareto)
     j["pareto"] = {{"metrics", args.pareto},
-                   {"knee", front.knee},
+                   {"knee", run.front.knee},
                    {"front", Beside(args.out, ".front.csv")},
                    {"note", "this gain set is the knee of the front"}};
+  return j;
+}
+
+void PrintTuneSummary(const TuneArgs& args, const TuneJob& job, const TuneOutcome& run,
+                      const std::string& trace, const std::string& png) {
+  const tuning::TuneSummary& summary = run.summary;
+  const auto& o = job.cfg.options;
+  std::cout << "tuned " << job.loaded.scenario.name << " (" << summary.members << " members, seed "
+            << o.search.seed << ", " << o.objective.Text() << ")\n";
+  if (job.adversarial)
+    std::cout << "  adversarial:  " << run.rounds.rounds.size() << " rounds, gains of round "
+              << run.rounds.chosen << "; " << run.rounds.stop_reason << "\n";
+  if (job.pareto)
+    std::cout << "  front:        " << run.front.points.size() << " points, knee = point " << run.front.knee
+              << " (" << Beside(args.out, ".front.csv") << ")\n";
+  std::cout << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png
+            << (args.checkpoint.empty() ? "" : ", " + args.checkpoint) << "\n";
+}
+
+}  // namespace
+
+int RunTune(const TuneArgs& args) {
+  // Everything about the input is checked before anything is written.
+  const TuneJob job = PrepareTune(args);
+  const Scenario& sc = job.loaded.scenario;
+  const auto& o = job.cfg.options;
+  EnsureDirectory(fs::path(args.out).parent_path().empty() ? "." : fs::path(args.out).parent_path().string());
+  Checkpoint ck;
+  ck.kind = "tune";
+  ck.scenario_name = sc.name;
+  ck.scenario_fp = Fingerprint(ScenarioDocument(sc));
+  ck.job_fp = Fingerprint(job.job_json);
+  tuning::JobHooks hooks;
+  double time_offset = 0.0;
+  if (args.resume) {
+    const Checkpoint old = ReadCheckpoint(args.checkpoint, ck);
+    hooks.replay = old.jobs;
+    time_offset = old.elapsed;
   }
-  WriteJson(args.out, j);
+
+  // Every input is checked: now tell what the run will use.
+  if (!args.quiet)
+    for (const std::string& n : job.loaded.notes) std::cerr << "asmc: note: " << n << "\n";
+  const StopOnSignal signals;
+  hooks.stop_flag = signals.flag();
+  Progress progress("tune", o.search.budget, args.quiet);
+  Recorder recorder(args, ck, progress, time_offset);
+  hooks.on_evaluation = [&](int j, const tuning::EvalRecord& r, const tuning::SearchResult& s) {
+    recorder.Evaluated(j, r, s);
+  };
+  hooks.on_progress = [&](const std::string& line) { progress.Line(line); };
+  TuneOutcome run;
+  try {
+    run = RunJobs(job, hooks, time_offset);
+  } catch (const std::runtime_error& e) {
+    progress.Finish();
+    if (args.resume) throw MakeInputError(args.checkpoint, e.what());
+    throw;
+  }
+  progress.Finish();
+
+  // Outputs: gain set with its evidence and its conditions, trace and its
+  // plot, the front, the checkpoint.
+  const tuning::ParameterMap map(o.space);
+  int replayed = 0;
+  for (const auto& records : hooks.replay) replayed += static_cast<int>(records.size());
+  WriteJson(args.out, GainSetDocument(args, job, run, map, ck.scenario_fp, time_offset, replayed));
   const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
-  const std::string png = (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
-  WriteTrace(trace, png, names, lower, upper, jobs, adversarial ? "round" : (pareto ? "point" : "job"));
-  if (pareto) WriteFront(args.out, front, front_options);
+  const std::string png =
+      (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
+  WriteTrace(trace, png, map.names(), map.lower(), map.upper(), run.jobs,
+             job.adversarial ? "round" : (job.pareto ? "point" : "job"));
+  if (job.pareto) WriteFront(args.out, run.front, job.front_options);
   if (!args.checkpoint.empty()) {
-    ck.jobs = jobs;
-    ck.elapsed = time_offset + summary.search.wall_time_s;
+    ck.jobs = run.jobs;
+    ck.elapsed = time_offset + run.summary.search.wall_time_s;
     WriteCheckpoint(args.checkpoint, ck);
   }
 
   const bool interrupted = signals.signal() != 0;
-  if (!args.quiet || interrupted) {
-    std::cout << "tuned " << sc.name << " (" << summary.members << " members, seed " << o.search.seed << ", "
-              << o.objective.Text() << ")\n";
-    if (adversarial)
-      std::cout << "  adversarial:  " << rounds.rounds.size() << " rounds, gains of round " << rounds.chosen << "; "
-                << rounds.stop_reason << "\n";
-    if (pareto)
-      std::cout << "  front:        " << front.points.size() << " points, knee = point " << front.knee << " ("
-                << Beside(args.out, ".front.csv") << ")\n";
-    std::cout << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png
-              << (args.checkpoint.empty() ? "" : ", " + args.checkpoint) << "\n";
-  }
+  if (!args.quiet || interrupted) PrintTuneSummary(args, job, run, trace, png);
   if (interrupted) {
     std::cerr << "asmc: tuning stopped by " << signals.SignalName()
               << "; the best gains so far and the checkpoint are written"

@@ -1,7 +1,11 @@
-/// asmc: command-line front end. Subcommands: simulate, reproduce, tune, validate, scenarios.
+/// asmc: command-line front end. Subcommands: simulate, reproduce, tune,
+/// validate, stress, identify, scenarios; each declares its flags in one
+/// function and runs through one dispatch.
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -19,13 +23,15 @@ std::vector<std::pair<CLI::Option*, ScenarioRequest*>> g_scenario_options;
 
 void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = true) {
   g_scenario_options.emplace_back(
-      cmd->add_option("--scenario", req.scenario,
-                      "built-in scenario name (paper-infinity, paper-circle) or YAML file; with a gain file that "
-                      "records its conditions, those are the scenario")
+      cmd->add_option(
+             "--scenario", req.scenario,
+             "built-in scenario name (paper-infinity, paper-circle) or YAML file; with a gain file that "
+             "records its conditions, those are the scenario")
           ->capture_default_str(),
       &req);
-  cmd->add_option("--conditions", req.conditions,
-                  "with a gain file: recorded (its tuning conditions, the default) or scenario (--scenario as is)")
+  cmd->add_option(
+         "--conditions", req.conditions,
+         "with a gain file: recorded (its tuning conditions, the default) or scenario (--scenario as is)")
       ->capture_default_str();
   cmd->add_option("--set", req.sets,
                   "override a scenario key, e.g. --set controller.switching=sat (repeatable)");
@@ -34,6 +40,12 @@ void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = t
                   "identified params.json as the true plant (and its covariance as the ensemble)");
   cmd->add_option("--nominal", req.nominal_file, "identified params.json as the controller's model");
 }
+
+/// A subcommand and what runs it once it is parsed.
+struct Subcommand {
+  CLI::App* cmd;
+  std::function<int()> run;
+};
 
 /// A defect, not the input: a short report to file, and its own status.
 int ReportInternalError(const char* what, int argc, char** argv) {
@@ -45,199 +57,195 @@ int ReportInternalError(const char* what, int argc, char** argv) {
   return kExitInternal;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"asmc: adaptive sliding mode control of differential-drive platforms"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("asmc ") + ASMC_VERSION);
-
-  SimulateArgs sim;
-  CLI::App* simulate = app.add_subcommand("simulate", "run one closed-loop simulation");
-  AddScenarioOptions(simulate, sim.request);
-  simulate->add_option("--out", sim.out_csv, "write the run log CSV here");
-  simulate->add_option("--metrics", sim.metrics_json, "write the run metrics JSON here");
-  simulate->add_option("--plot", sim.plot_dir, "write figures (PNG) into this folder");
-  simulate->add_option(
-      "--record-log", sim.record_log,
+Subcommand AddSimulate(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  SimulateArgs& a = *args;
+  CLI::App* cmd = app.add_subcommand("simulate", "run one closed-loop simulation");
+  AddScenarioOptions(cmd, a.request);
+  cmd->add_option("--out", a.out_csv, "write the run log CSV here");
+  cmd->add_option("--metrics", a.metrics_json, "write the run metrics JSON here");
+  cmd->add_option("--plot", a.plot_dir, "write figures (PNG) into this folder");
+  cmd->add_option(
+      "--record-log", a.record_log,
       "record a wheel log of the plant (record.* keys: excitation, rate, noise; docs/identification.md)");
-  simulate->add_flag("--quiet,-q", sim.quiet, "print nothing on success");
+  cmd->add_flag("--quiet,-q", a.quiet, "print nothing on success");
+  return {cmd, [args] { return RunSimulate(*args); }};
+}
 
-  ReproduceArgs rep;
-  CLI::App* reproduce =
+Subcommand AddReproduce(CLI::App& app) {
+  auto args = std::make_shared<ReproduceArgs>();
+  ReproduceArgs& a = *args;
+  CLI::App* cmd =
       app.add_subcommand("reproduce", "the paper's experiment on both scenarios, sign and sat switching");
-  reproduce->add_option("--out", rep.out_dir, "output folder")->capture_default_str();
-  reproduce->add_option("--sat-width", rep.sat_width, "boundary-layer width of the sat runs [m/s]")
+  cmd->add_option("--out", a.out_dir, "output folder")->capture_default_str();
+  cmd->add_option("--sat-width", a.sat_width, "boundary-layer width of the sat runs [m/s]")
       ->capture_default_str();
-  reproduce->add_option("--threads", rep.threads, "threads (0 = all cores)")->capture_default_str();
-  reproduce->add_flag("--quiet,-q", rep.quiet, "print only the output folder");
+  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
+  cmd->add_flag("--quiet,-q", a.quiet, "print only the output folder");
+  return {cmd, [args] { return RunReproduce(*args); }};
+}
 
 #ifdef ASMC_WITH_TUNING
-  TuneArgs tune;
-  CLI::App* tune_cmd =
-      app.add_subcommand("tune", "tune the ASMC gains across an ensemble of uncertain plants");
-  AddScenarioOptions(tune_cmd, tune.request);
-  tune_cmd->add_option("--out", tune.out, "gain set JSON to write")->capture_default_str();
-  tune_cmd->add_option("--config", tune.config,
-                       "tuning config YAML (bounds, objective, search; docs/tuning.md)");
-  tune_cmd->add_option("--algorithm", tune.algorithm,
-                       "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
-  tune_cmd->add_option("--budget", tune.budget, "evaluations in all (default 600)");
-  tune_cmd->add_option("--max-time", tune.max_time, "wall-time budget in seconds (0 = none)");
-  tune_cmd->add_option("--ensemble", tune.ensemble, "random ensemble members (default 16)");
-  tune_cmd->add_option("--seed", tune.seed, "seed of the ensemble and of NLopt (default 1)");
-  tune_cmd->add_option("--objective", tune.objective,
-                       "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst");
-  tune_cmd->add_option("--threads", tune.threads, "threads (0 = all cores)");
-  tune_cmd->add_option("--checkpoint", tune.checkpoint, "write a checkpoint here every few seconds");
-  tune_cmd->add_flag("--resume", tune.resume, "continue the job recorded in --checkpoint");
-  tune_cmd->add_option("--trace", tune.trace, "convergence trace CSV (default: next to --out)");
-  tune_cmd->add_option("--adversarial", tune.adversarial,
-                       "rounds of adversarial enlargement: tune, stress, add the worst member, tune again");
-  tune_cmd->add_option("--pareto", tune.pareto,
-                       "A,B: a trade-off front (minimise A with B bounded), e.g. tail_rms,chattering");
-  tune_cmd->add_option("--pareto-points", tune.pareto_points, "points of the front, both ends included")
+Subcommand AddTune(CLI::App& app) {
+  auto args = std::make_shared<TuneArgs>();
+  TuneArgs& a = *args;
+  CLI::App* cmd = app.add_subcommand("tune", "tune the ASMC gains across an ensemble of uncertain plants");
+  AddScenarioOptions(cmd, a.request);
+  cmd->add_option("--out", a.out, "gain set JSON to write")->capture_default_str();
+  cmd->add_option("--config", a.config, "tuning config YAML (bounds, objective, search; docs/tuning.md)");
+  cmd->add_option("--algorithm", a.algorithm,
+                  "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
+  cmd->add_option("--budget", a.budget, "evaluations in all (default 600)");
+  cmd->add_option("--max-time", a.max_time, "wall-time budget in seconds (0 = none)");
+  cmd->add_option("--ensemble", a.ensemble, "random ensemble members (default 16)");
+  cmd->add_option("--seed", a.seed, "seed of the ensemble and of NLopt (default 1)");
+  cmd->add_option("--objective", a.objective,
+                  "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst");
+  cmd->add_option("--threads", a.threads, "threads (0 = all cores)");
+  cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
+  cmd->add_flag("--resume", a.resume, "continue the job recorded in --checkpoint");
+  cmd->add_option("--trace", a.trace, "convergence trace CSV (default: next to --out)");
+  cmd->add_option("--adversarial", a.adversarial,
+                  "rounds of adversarial enlargement: tune, stress, add the worst member, tune again");
+  cmd->add_option("--pareto", a.pareto,
+                  "A,B: a trade-off front (minimise A with B bounded), e.g. tail_rms,chattering");
+  cmd->add_option("--pareto-points", a.pareto_points, "points of the front, both ends included")
       ->capture_default_str();
-  tune_cmd->add_flag("--quiet,-q", tune.quiet, "no progress and no summary");
+  cmd->add_flag("--quiet,-q", a.quiet, "no progress and no summary");
+  return {cmd, [args] { return RunTune(*args); }};
+}
 
-  ValidateArgs val;
-  CLI::App* validate = app.add_subcommand("validate", "score a gain set on fresh ensemble members");
-  AddScenarioOptions(validate, val.request, false);
-  validate->add_option("--gains", val.gains, "gain set to validate")->required();
-  validate->add_option("--baseline", val.baselines,
-                       "a gain set scored on the same members: 'scenario' (the scenario's own gains) or a gain file, "
-                       "then optional ,key=value controller changes, e.g. scenario,switching=sat (repeatable)");
-  validate->add_option("--ensemble", val.ensemble, "members")->capture_default_str();
-  validate->add_option("--seed", val.seed, "seed of the members (not the tuning seed)")->required();
-  validate->add_flag("--corners", val.corners, "add the 32 box corners");
-  validate->add_option("--out", val.out, "report JSON to write");
-  validate->add_option("--markdown", val.markdown, "also write a markdown comparison table here");
-  validate->add_option("--objective", val.objective,
-                       "objective spec (default: the one the gains were tuned with)");
-  validate->add_option("--tail-tolerance", val.tail_tolerance,
-                       "a member fails above this tail max error [m] (default: as recorded, else 0.01)");
-  validate->add_option("--torque-limit", val.torque_limit,
-                       "a member fails above this peak torque [N m] (0 = none; default: as recorded)");
-  validate->add_option("--limit", val.limits,
-                       "METRIC=MAX (or METRIC=none): a member fails above it, e.g. chattering=2000 (repeatable)");
-  validate->add_option("--long-horizon", val.long_horizon,
-                       "also run the members this long [s] and fail them on windup there (0 = off; default: as "
-                       "recorded)");
-  validate->add_option("--long-members", val.long_members, "members of the long-horizon check (0 = all)");
-  validate->add_option("--beta", val.beta, "confidence parameter of the failure bound")
-      ->capture_default_str();
-  validate->add_option("--threads", val.threads, "threads (0 = all cores)")->capture_default_str();
-  validate->add_flag("--quiet,-q", val.quiet, "print nothing");
+Subcommand AddValidate(CLI::App& app) {
+  auto args = std::make_shared<ValidateArgs>();
+  ValidateArgs& a = *args;
+  CLI::App* cmd = app.add_subcommand("validate", "score a gain set on fresh ensemble members");
+  AddScenarioOptions(cmd, a.request, false);
+  cmd->add_option("--gains", a.gains, "gain set to validate")->required();
+  cmd->add_option(
+      "--baseline", a.baselines,
+      "a gain set scored on the same members: 'scenario' (the scenario's own gains) or a gain file, "
+      "then optional ,key=value controller changes, e.g. scenario,switching=sat (repeatable)");
+  cmd->add_option("--ensemble", a.ensemble, "members")->capture_default_str();
+  cmd->add_option("--seed", a.seed, "seed of the members (not the tuning seed)")->required();
+  cmd->add_flag("--corners", a.corners, "add the 32 box corners");
+  cmd->add_option("--out", a.out, "report JSON to write");
+  cmd->add_option("--markdown", a.markdown, "also write a markdown comparison table here");
+  cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
+  cmd->add_option("--tail-tolerance", a.tail_tolerance,
+                  "a member fails above this tail max error [m] (default: as recorded, else 0.01)");
+  cmd->add_option("--torque-limit", a.torque_limit,
+                  "a member fails above this peak torque [N m] (0 = none; default: as recorded)");
+  cmd->add_option("--limit", a.limits,
+                  "METRIC=MAX (or METRIC=none): a member fails above it, e.g. chattering=2000 (repeatable)");
+  cmd->add_option("--long-horizon", a.long_horizon,
+                  "also run the members this long [s] and fail them on windup there (0 = off; default: as "
+                  "recorded)");
+  cmd->add_option("--long-members", a.long_members, "members of the long-horizon check (0 = all)");
+  cmd->add_option("--beta", a.beta, "confidence parameter of the failure bound")->capture_default_str();
+  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
+  cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
+  return {cmd, [args] { return RunValidate(*args); }};
+}
 
-  StressArgs st;
-  CLI::App* stress = app.add_subcommand(
+Subcommand AddStress(CLI::App& app) {
+  auto args = std::make_shared<StressArgs>();
+  StressArgs& a = *args;
+  CLI::App* cmd = app.add_subcommand(
       "stress", "search the uncertainty box, control period and noise seed for a gain set's worst case");
-  AddScenarioOptions(stress, st.request, false);
-  stress->add_option("--gains", st.gains, "gain set to stress")->required();
-  stress->add_option("--config", st.config, "stress config YAML (target, search, sampled; docs/tuning.md)");
-  stress->add_option("--target", st.target, "what to maximise: objective (member cost) or margin (failure margin)");
-  stress->add_option("--algorithm", st.algorithm, "NLopt algorithm name, RANDOM, or default");
-  stress->add_option("--budget", st.budget, "evaluations (default 200)");
-  stress->add_option("--max-time", st.max_time, "wall-time budget in seconds (0 = none)");
-  stress->add_option("--seed", st.seed, "seed of the search (default 1)");
-  stress->add_option("--sampled", st.sampled, "members sampled from the box for the comparison (default 200)");
-  stress->add_option("--sampled-seed", st.sampled_seed, "their seed (default 2001)");
-  stress->add_option("--objective", st.objective, "objective spec (default: the one the gains were tuned with)");
-  stress->add_option("--tail-tolerance", st.tail_tolerance, "failure: tail max error above this [m]");
-  stress->add_option("--torque-limit", st.torque_limit, "failure: peak torque above this [N m] (0 = none)");
-  stress->add_option("--limit", st.limits, "failure: METRIC=MAX or METRIC=none (repeatable)");
-  stress->add_option("--out", st.out, "report JSON to write (the search trace goes beside it)");
-  stress->add_option("--markdown", st.markdown, "also write a markdown summary here");
-  stress->add_option("--plot", st.plot_dir, "figures of the worst member's run into this folder");
-  stress->add_option("--checkpoint", st.checkpoint, "write a checkpoint here every few seconds");
-  stress->add_flag("--resume", st.resume, "continue the search recorded in --checkpoint");
-  stress->add_option("--trace", st.trace, "search trace CSV (default: beside --out)");
-  stress->add_option("--threads", st.threads, "threads (0 = all cores)")->capture_default_str();
-  stress->add_flag("--quiet,-q", st.quiet, "print nothing on success");
+  AddScenarioOptions(cmd, a.request, false);
+  cmd->add_option("--gains", a.gains, "gain set to stress")->required();
+  cmd->add_option("--config", a.config, "stress config YAML (target, search, sampled; docs/tuning.md)");
+  cmd->add_option("--target", a.target,
+                  "what to maximise: objective (member cost) or margin (failure margin)");
+  cmd->add_option("--algorithm", a.algorithm, "NLopt algorithm name, RANDOM, or default");
+  cmd->add_option("--budget", a.budget, "evaluations (default 200)");
+  cmd->add_option("--max-time", a.max_time, "wall-time budget in seconds (0 = none)");
+  cmd->add_option("--seed", a.seed, "seed of the search (default 1)");
+  cmd->add_option("--sampled", a.sampled, "members sampled from the box for the comparison (default 200)");
+  cmd->add_option("--sampled-seed", a.sampled_seed, "their seed (default 2001)");
+  cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
+  cmd->add_option("--tail-tolerance", a.tail_tolerance, "failure: tail max error above this [m]");
+  cmd->add_option("--torque-limit", a.torque_limit, "failure: peak torque above this [N m] (0 = none)");
+  cmd->add_option("--limit", a.limits, "failure: METRIC=MAX or METRIC=none (repeatable)");
+  cmd->add_option("--out", a.out, "report JSON to write (the search trace goes beside it)");
+  cmd->add_option("--markdown", a.markdown, "also write a markdown summary here");
+  cmd->add_option("--plot", a.plot_dir, "figures of the worst member's run into this folder");
+  cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
+  cmd->add_flag("--resume", a.resume, "continue the search recorded in --checkpoint");
+  cmd->add_option("--trace", a.trace, "search trace CSV (default: beside --out)");
+  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
+  cmd->add_flag("--quiet,-q", a.quiet, "print nothing on success");
+  return {cmd, [args] { return RunStress(*args); }};
+}
 #endif
 
 #ifdef ASMC_WITH_IDENTIFICATION
-  IdentifyArgs id;
-  CLI::App* identify =
-      app.add_subcommand("identify", "identify friction and inertia from wheel logs (Ceres)");
-  identify->add_option("logs", id.logs, "log files (CSV)")->required();
-  identify->add_option("--out", id.out, "params.json to write")->capture_default_str();
-  identify->add_option("--config", id.config, "identification config YAML (docs/identification.md)");
-  identify
-      ->add_option("--scenario", id.request.scenario, "scenario whose plant gives start values and geometry")
+Subcommand AddIdentify(CLI::App& app) {
+  auto args = std::make_shared<IdentifyArgs>();
+  IdentifyArgs& a = *args;
+  CLI::App* cmd = app.add_subcommand("identify", "identify friction and inertia from wheel logs (Ceres)");
+  cmd->add_option("logs", a.logs, "log files (CSV)")->required();
+  cmd->add_option("--out", a.out, "params.json to write")->capture_default_str();
+  cmd->add_option("--config", a.config, "identification config YAML (docs/identification.md)");
+  cmd->add_option("--scenario", a.request.scenario, "scenario whose plant gives start values and geometry")
       ->capture_default_str();
-  identify->add_option("--set", id.request.sets, "override a key of that scenario");
-  identify->add_option("--columns", id.columns,
-                       "column map, e.g. t=time,tau1=curR,tau2=curL,omega1=velR,omega2=velL");
-  identify->add_option("--speed-unit", id.speed_unit,
-                       "unit of the speed columns: rad/s or m/s (surface speed)");
-  identify->add_option("--wheel-radius", id.wheel_radius, "wheel radius [m] (geometry and m/s conversion)");
-  identify->add_option("--half-track", id.half_track, "half the distance between the wheels [m]");
-  identify->add_option("--current-to-torque", id.current,
-                       "torque columns hold motor current: KT:GEAR:ETA:BIAS");
-  identify->add_flag("--unsigned-current", id.unsigned_current, "sign the torque by the direction of motion");
-  identify->add_option("--resample", id.resample,
-                       "resample to this period [s] (default: only when stamps are uneven)");
-  identify->add_option("--method", id.method,
-                       "ee, oe or both (default both: equation error, then output error)");
-  identify->add_option("--parametrisation", id.parametrisation,
-                       "base (entries of H) or physical (masses, inertias)");
-  identify->add_option("--fix", id.fix, "NAME=VALUE[,...]: hold parameters at values");
-  identify->add_option("--free", id.free, "NAME[,...]: let parameters be fitted");
-  identify->add_option("--bound", id.bound, "NAME=LO:HI[,...]");
-  identify->add_option("--prior", id.prior, "NAME=MEAN:SD[,...]: Gaussian priors");
-  identify->add_flag("--offsets", id.offsets, "fit a constant torque offset per wheel");
-  identify->add_option("--coulomb-width", id.coulomb_width,
-                       "tanh smoothing of Coulomb friction in the fit [rad/s]");
-  identify->add_option("--window", id.window, "differentiator window [samples, odd]");
-  identify->add_option("--order", id.order, "differentiator polynomial order");
-  identify->add_option("--segment", id.segment, "output-error shooting segment [s]");
-  identify->add_option("--substeps", id.substeps, "RK4 steps per sample in output error");
-  identify->add_option("--loss", id.loss, "robust loss: none, huber:SCALE or cauchy:SCALE");
-  identify->add_option("--holdout", id.holdout,
-                       "fraction at the end of each log held out for validation (default 0.25)");
-  identify->add_option("--validate-on", id.validate_on,
-                       "whole log files held out for validation (instead of --holdout)");
-  identify->add_option("--plot", id.plot_dir, "write fit figures into this folder");
-  identify->add_option("--threads", id.threads, "threads for Ceres");
-  identify->add_flag("--quiet,-q", id.quiet, "print nothing");
+  cmd->add_option("--set", a.request.sets, "override a key of that scenario");
+  cmd->add_option("--columns", a.columns,
+                  "column map, e.g. t=time,tau1=curR,tau2=curL,omega1=velR,omega2=velL");
+  cmd->add_option("--speed-unit", a.speed_unit, "unit of the speed columns: rad/s or m/s (surface speed)");
+  cmd->add_option("--wheel-radius", a.wheel_radius, "wheel radius [m] (geometry and m/s conversion)");
+  cmd->add_option("--half-track", a.half_track, "half the distance between the wheels [m]");
+  cmd->add_option("--current-to-torque", a.current, "torque columns hold motor current: KT:GEAR:ETA:BIAS");
+  cmd->add_flag("--unsigned-current", a.unsigned_current, "sign the torque by the direction of motion");
+  cmd->add_option("--resample", a.resample,
+                  "resample to this period [s] (default: only when stamps are uneven)");
+  cmd->add_option("--method", a.method, "ee, oe or both (default both: equation error, then output error)");
+  cmd->add_option("--parametrisation", a.parametrisation,
+                  "base (entries of H) or physical (masses, inertias)");
+  cmd->add_option("--fix", a.fix, "NAME=VALUE[,...]: hold parameters at values");
+  cmd->add_option("--free", a.free, "NAME[,...]: let parameters be fitted");
+  cmd->add_option("--bound", a.bound, "NAME=LO:HI[,...]");
+  cmd->add_option("--prior", a.prior, "NAME=MEAN:SD[,...]: Gaussian priors");
+  cmd->add_flag("--offsets", a.offsets, "fit a constant torque offset per wheel");
+  cmd->add_option("--coulomb-width", a.coulomb_width,
+                  "tanh smoothing of Coulomb friction in the fit [rad/s]");
+  cmd->add_option("--window", a.window, "differentiator window [samples, odd]");
+  cmd->add_option("--order", a.order, "differentiator polynomial order");
+  cmd->add_option("--segment", a.segment, "output-error shooting segment [s]");
+  cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error");
+  cmd->add_option("--loss", a.loss, "robust loss: none, huber:SCALE or cauchy:SCALE");
+  cmd->add_option("--holdout", a.holdout,
+                  "fraction at the end of each log held out for validation (default 0.25)");
+  cmd->add_option("--validate-on", a.validate_on,
+                  "whole log files held out for validation (instead of --holdout)");
+  cmd->add_option("--plot", a.plot_dir, "write fit figures into this folder");
+  cmd->add_option("--threads", a.threads, "threads for Ceres");
+  cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
+  return {cmd, [args] { return RunIdentify(*args); }};
+}
 #endif
 
-  std::string show;
-  CLI::App* scenarios = app.add_subcommand("scenarios", "list the built-in scenarios, or print one");
-  scenarios->add_option("--show", show, "print this built-in scenario's YAML");
+Subcommand AddScenarios(CLI::App& app) {
+  auto show = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("scenarios", "list the built-in scenarios, or print one");
+  cmd->add_option("--show", *show, "print this built-in scenario's YAML");
+  return {cmd, [show] {
+            if (show->empty()) {
+              for (const auto& n : BuiltinScenarioNames()) std::cout << n << "\n";
+              return kExitOk;
+            }
+            const std::string text = BuiltinScenarioText(*show);
+            if (text.empty()) throw InputError("--show: no built-in scenario '" + *show + "'");
+            std::cout << text;
+            return kExitOk;
+          }};
+}
 
+/// Runs the parsed subcommand; each failure kind gets its own status.
+int Dispatch(const std::vector<Subcommand>& commands, int argc, char** argv) {
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    std::cerr << "asmc: error: " << e.what() << " (see asmc --help)\n";
-    return kExitBadInput;
-  }
-
-  for (auto& [option, request] : g_scenario_options) request->scenario_given = option->count() > 0;
-
-  try {
-    if (simulate->parsed()) return RunSimulate(sim);
-    if (reproduce->parsed()) return RunReproduce(rep);
-#ifdef ASMC_WITH_IDENTIFICATION
-    if (identify->parsed()) return RunIdentify(id);
-#endif
-#ifdef ASMC_WITH_TUNING
-    if (tune_cmd->parsed()) return RunTune(tune);
-    if (validate->parsed()) return RunValidate(val);
-    if (stress->parsed()) return RunStress(st);
-#endif
-    if (scenarios->parsed()) {
-      if (!show.empty()) {
-        const std::string text = BuiltinScenarioText(show);
-        if (text.empty()) throw InputError("--show: no built-in scenario '" + show + "'");
-        std::cout << text;
-      } else {
-        for (const auto& n : BuiltinScenarioNames()) std::cout << n << "\n";
-      }
-      return kExitOk;
-    }
+    for (const Subcommand& c : commands)
+      if (c.cmd->parsed()) return c.run();
   } catch (const InputError& e) {
     std::cerr << "asmc: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -251,4 +259,32 @@ int main(int argc, char** argv) {
     return ReportInternalError(e.what(), argc, argv);
   }
   return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"asmc: adaptive sliding mode control of differential-drive platforms"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("asmc ") + ASMC_VERSION);
+  std::vector<Subcommand> commands = {AddSimulate(app), AddReproduce(app)};
+#ifdef ASMC_WITH_TUNING
+  commands.push_back(AddTune(app));
+  commands.push_back(AddValidate(app));
+  commands.push_back(AddStress(app));
+#endif
+#ifdef ASMC_WITH_IDENTIFICATION
+  commands.push_back(AddIdentify(app));
+#endif
+  commands.push_back(AddScenarios(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "asmc: error: " << e.what() << " (see asmc --help)\n";
+    return kExitBadInput;
+  }
+  for (auto& [option, request] : g_scenario_options) request->scenario_given = option->count() > 0;
+  return Dispatch(commands, argc, argv);
 }

@@ -71,8 +71,8 @@ void Covariance(const ident::IdentResult& r, nlohmann::json& j) {
 
 }  // namespace
 
-nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitReport& restarted, double horizon_s,
-                         const std::string& name, std::size_t samples) {
+nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitReport& restarted,
+                         double horizon_s, const std::string& name, std::size_t samples) {
   return {{"log", name},
           {"samples", samples},
           {"free_run", FitMetrics(free_run)},
@@ -82,7 +82,8 @@ nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitRepor
            {restarted.persistence_fit_percent[0], restarted.persistence_fit_percent[1]}}};
 }
 
-nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOptions& o, const ParamsEvidence& ev) {
+nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOptions& o,
+                              const ParamsEvidence& ev) {
   nlohmann::json j;
   j["format"] = kParamsFormat;
   j["version"] = std::string("asmc ") + ASMC_VERSION;
@@ -142,7 +143,8 @@ void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUnc
     const std::string mode = j.at("parametrisation").get<std::string>();
     if (mode != "base" && mode != "physical")
       throw MakeInputError(path, "parametrisation: must be one of base, physical (got '" + mode + "')");
-    const auto parametrisation = mode == "base" ? ident::Parametrisation::kBase : ident::Parametrisation::kPhysical;
+    const auto parametrisation =
+        mode == "base" ? ident::Parametrisation::kBase : ident::Parametrisation::kPhysical;
     for (const auto& [name, entry] : j.at("parameters").items()) {
       // The other parametrisation's entries are start values, not estimates.
       const int index = ident::ParamIndex(name);

@@ -17,17 +17,17 @@ inline constexpr const char* kParamsFormat = "asmc-params/1";
 
 /// One log's agreement with the identified model: a free run and a run
 /// restarted from the measured speed every `horizon_s`.
-nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitReport& restarted, double horizon_s,
-                         const std::string& name, std::size_t samples);
+nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitReport& restarted,
+                         double horizon_s, const std::string& name, std::size_t samples);
 
 /// What the file records beyond the estimate itself.
 struct ParamsEvidence {
-  int substeps = 1;  ///< RK4 steps per sample of the fit simulations
-  nlohmann::json training;                        ///< FitToJson of the first training log
+  int substeps = 1;                                     ///< RK4 steps per sample of the fit simulations
+  nlohmann::json training;                              ///< FitToJson of the first training log
   nlohmann::json validation = nlohmann::json::array();  ///< FitToJson per held-out log
-  std::string held_out = "none";                  ///< how the held-out data was chosen
+  std::string held_out = "none";                        ///< how the held-out data was chosen
   std::vector<const ident::WheelLog*> fit_logs;
-  std::vector<std::string> notes;                 ///< what reading the logs changed
+  std::vector<std::string> notes;  ///< what reading the logs changed
   std::vector<std::string> figures;
 };
 

@@ -15,8 +15,8 @@ PlantParameter Number(const char* key, const char* unit, double lo, double hi, b
   return p;
 }
 
-PlantParameter Pair(const char* key, const char* unit, double lo, double hi, std::array<double, 2> PlatformParams::*member,
-                    bool in_box = false) {
+PlantParameter Pair(const char* key, const char* unit, double lo, double hi,
+                    std::array<double, 2> PlatformParams::*member, bool in_box = false) {
   PlantParameter p;
   p.key = key, p.unit = unit, p.per_wheel = true, p.lo = lo, p.hi = hi, p.in_box = in_box;
   p.get = [member](const PlatformParams& q, int w) { return (q.*member)[static_cast<std::size_t>(w)]; };
@@ -77,9 +77,12 @@ std::vector<PlantParameter> Build() {
       Number("r", "m", 0.0, 10.0, true, &PlatformParams::r),
       Number("b", "m", 0.0, 10.0, true, &PlatformParams::b),
       Number("d", "m", -10.0, 10.0, false, &PlatformParams::d),
-      Base("h11", "kg m^2", 0.0, 1e6, true, &PlatformParams::base_h11, [](const WheelInertia<double>& h) { return h.h11; }),
-      Base("h12", "kg m^2", -1e6, 1e6, false, &PlatformParams::base_h12, [](const WheelInertia<double>& h) { return h.h12; }),
-      Base("mca", "kg m", -1e6, 1e6, false, &PlatformParams::base_mca, [](const WheelInertia<double>& h) { return h.mca; }),
+      Base("h11", "kg m^2", 0.0, 1e6, true, &PlatformParams::base_h11,
+           [](const WheelInertia<double>& h) { return h.h11; }),
+      Base("h12", "kg m^2", -1e6, 1e6, false, &PlatformParams::base_h12,
+           [](const WheelInertia<double>& h) { return h.h12; }),
+      Base("mca", "kg m", -1e6, 1e6, false, &PlatformParams::base_mca,
+           [](const WheelInertia<double>& h) { return h.mca; }),
       Eigen("H_sum", 1.0),
       Eigen("H_diff", -1.0),
   };

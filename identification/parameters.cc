@@ -32,8 +32,9 @@ const std::array<Entry, kParamCount>& Entries() {
     for (int i = 0; i < kParamCount; ++i) {
       int wheel = 0;
       const PlantParameter* p = FindPlantParameter(kParamNames[i], &wheel);
-      if (!p) throw std::logic_error(std::string("identification parameter '") + kParamNames[i] +
-                                     "' is not in the plant registry");
+      if (!p)
+        throw std::logic_error(std::string("identification parameter '") + kParamNames[i] +
+                               "' is not in the plant registry");
       t[static_cast<std::size_t>(i)] = {p, wheel};
     }
     return t;

@@ -97,190 +97,227 @@ Search::Search(std::vector<double> lower, std::vector<double> upper, std::vector
   }
 }
 
-SearchResult Search::Run(const EvaluateFn& evaluate, const std::vector<EvalRecord>& replay,
-                         double time_offset) {
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  auto elapsed = [&]() { return time_offset + std::chrono::duration<double>(Clock::now() - start).count(); };
-  const std::size_t n = lower_.size();
-  SearchResult result;
-  Stop stop = Stop::kNone;
-  int stage = 0;
-  int stage_cap = 0;
-  bool stage_constrained = false;
-  std::exception_ptr failure;  // an error inside a callback, rethrown after NLopt returns
+namespace {
 
-  // The one place evaluations happen: replay, budget, time, interrupt, best.
-  auto run_one = [&](const std::vector<double>& x) -> const Evaluation& {
-    if (stop_flag && stop_flag->load()) {
-      stop = Stop::kInterrupt;
-      throw nlopt::forced_stop();
+/// The stages of a run: "default" is a global CRS2 share then the local polish.
+std::vector<std::pair<std::string, int>> Stages(const SearchOptions& o) {
+  std::vector<std::pair<std::string, int>> stages;
+  if (o.algorithm == "default") {
+    const int global = std::max(1, static_cast<int>(std::floor(o.global_share * o.budget)));
+    stages.emplace_back("GN_CRS2_LM", global);
+    if (o.budget - global > 0) stages.emplace_back(o.local_algorithm, o.budget - global);
+  } else {
+    stages.emplace_back(o.algorithm, o.budget);
+  }
+  return stages;
+}
+
+std::string StopReason(Stop stop, const SearchResult& r, int budget) {
+  switch (stop) {
+    case Stop::kTime:
+      return "wall-time budget spent";
+    case Stop::kInterrupt:
+      return "interrupted";
+    case Stop::kNone:
+    case Stop::kBudget:
+      break;
+  }
+  return r.evaluations >= budget ? "evaluation budget spent" : "algorithms converged";
+}
+
+}  // namespace
+
+/// One run of a Search: the evaluation gate (replay, budget, time,
+/// interrupt, best), the cache NLopt's repeated calls at one x hit, and the
+/// stages.
+class Search::RunState {
+ public:
+  RunState(const Search& search, const EvaluateFn& evaluate, const std::vector<EvalRecord>& replay,
+           double time_offset)
+      : search_(search), evaluate_(evaluate), replay_(replay), time_offset_(time_offset) {}
+
+  SearchResult Run() {
+    const SearchOptions& o = search_.options_;
+    const auto stages = Stages(o);
+    nlopt::srand(o.seed);
+    random_state_ = MixSeed(o.seed, 77);
+    for (std::size_t si = 0; si < stages.size() && stop_ == Stop::kNone; ++si) {
+      stage_ = static_cast<int>(si);
+      result_.stage_algorithms.push_back(stages[si].first);
+      stage_cap_ = std::min(o.budget, result_.evaluations + stages[si].second);
+      cached_ = false;
+      RunStage(stages[si].first, stages[si].second, si == 0);
+      if (failure_) std::rethrow_exception(failure_);
+      if (stop_ == Stop::kBudget) stop_ = Stop::kNone;  // a stage's share is spent; the next one goes on
     }
-    if (result.evaluations >= stage_cap) {
-      stop = Stop::kBudget;
-      throw nlopt::forced_stop();
-    }
+    if (result_.best_index < 0) throw InternalError("Search: no evaluation was made");
+    result_.stop_reason = StopReason(stop_, result_, o.budget);
+    result_.interrupted = stop_ == Stop::kInterrupt;
+    result_.wall_time_s = Elapsed() - time_offset_;
+    return std::move(result_);
+  }
+
+ private:
+  double Elapsed() const {
+    return time_offset_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  [[noreturn]] void StopWith(Stop why) {
+    stop_ = why;
+    throw nlopt::forced_stop();
+  }
+
+  /// The one place evaluations happen.
+  const Evaluation& Evaluate(const std::vector<double>& x) {
+    if (search_.stop_flag && search_.stop_flag->load()) StopWith(Stop::kInterrupt);
+    if (result_.evaluations >= stage_cap_) StopWith(Stop::kBudget);
     EvalRecord rec;
     rec.x = x;
-    rec.stage = stage;
-    if (static_cast<std::size_t>(result.evaluations) < replay.size()) {
-      const EvalRecord& old = replay[static_cast<std::size_t>(result.evaluations)];
+    rec.stage = stage_;
+    if (static_cast<std::size_t>(result_.evaluations) < replay_.size()) {
+      const EvalRecord& old = replay_[static_cast<std::size_t>(result_.evaluations)];
       if (old.x.size() != x.size() || std::memcmp(old.x.data(), x.data(), x.size() * sizeof(double)) != 0 ||
-          old.stage != stage)
+          old.stage != stage_)
         throw std::runtime_error("the checkpoint does not match this run at evaluation " +
-                                 std::to_string(result.evaluations + 1) +
+                                 std::to_string(result_.evaluations + 1) +
                                  " (different problem, options, seed or build)");
       rec.value = old.value;
       rec.time_s = old.time_s;
-      ++result.replayed;
+      ++result_.replayed;
     } else {
-      if (options_.max_time > 0.0 && elapsed() >= options_.max_time) {
-        stop = Stop::kTime;
-        throw nlopt::forced_stop();
-      }
-      rec.value = evaluate(x);
-      rec.time_s = elapsed();
+      const double max_time = search_.options_.max_time;
+      if (max_time > 0.0 && Elapsed() >= max_time) StopWith(Stop::kTime);
+      rec.value = evaluate_(x);
+      rec.time_s = Elapsed();
     }
-    ++result.evaluations;
-    result.records.push_back(std::move(rec));
-    const EvalRecord& r = result.records.back();
-    if (result.best_index < 0 || r.value.penalised < result.best.penalised) {
-      result.best_index = result.evaluations - 1;
-      result.best = r.value;
-      result.best_x = r.x;
+    ++result_.evaluations;
+    result_.records.push_back(std::move(rec));
+    const EvalRecord& r = result_.records.back();
+    if (result_.best_index < 0 || r.value.penalised < result_.best.penalised) {
+      result_.best_index = result_.evaluations - 1;
+      result_.best = r.value;
+      result_.best_x = r.x;
     }
-    if (on_evaluation) on_evaluation(r, result);
+    if (search_.on_evaluation) search_.on_evaluation(r, result_);
     return r.value;
-  };
+  }
 
-  // NLopt may ask for f and each constraint at the same x: evaluate once.
-  std::vector<double> cached_x;
-  Evaluation cached_value;
-  bool cached = false;
-  auto lookup = [&](const double* x) -> const Evaluation& {
-    if (cached && std::memcmp(cached_x.data(), x, n * sizeof(double)) == 0) return cached_value;
-    cached_x.assign(x, x + n);
-    cached = false;
-    cached_value = run_one(cached_x);
-    cached = true;
-    return cached_value;
-  };
+  /// NLopt may ask for f and each constraint at the same x: evaluate once.
+  const Evaluation& Lookup(const double* x) {
+    const std::size_t n = search_.lower_.size();
+    if (cached_ && std::memcmp(cached_x_.data(), x, n * sizeof(double)) == 0) return cached_value_;
+    cached_x_.assign(x, x + n);
+    cached_ = false;
+    cached_value_ = Evaluate(cached_x_);
+    cached_ = true;
+    return cached_value_;
+  }
 
-  struct Ctx {
-    decltype(lookup)* look;
-    bool* constrained;
-    std::exception_ptr* failure;
+  struct Callback {
+    RunState* run;
     int index;  ///< constraint index, -1 for the objective
   };
-  // NLopt's C++ wrapper turns foreign exceptions into a bare "nlopt
-  // failure"; keep ours and stop the run with forced_stop instead.
-  auto callback = [](unsigned, const double* x, double*, void* data) -> double {
-    auto* c = static_cast<Ctx*>(data);
+  /// NLopt's C++ wrapper turns foreign exceptions into a bare "nlopt
+  /// failure"; keep ours and stop the run with forced_stop instead.
+  static double Call(unsigned, const double* x, double*, void* data) {
+    auto* c = static_cast<Callback*>(data);
     try {
-      const Evaluation& e = (*c->look)(x);
-      if (c->index < 0) return *c->constrained ? e.cost : e.penalised;
+      const Evaluation& e = c->run->Lookup(x);
+      if (c->index < 0) return c->run->constrained_ ? e.cost : e.penalised;
       return e.constraints.at(static_cast<std::size_t>(c->index));
     } catch (const nlopt::forced_stop&) {
       throw;
     } catch (...) {
-      *c->failure = std::current_exception();
+      c->run->failure_ = std::current_exception();
       throw nlopt::forced_stop();
     }
-  };
-
-  // Stages.
-  std::vector<std::pair<std::string, int>> stages;
-  if (options_.algorithm == "default") {
-    const int global = std::max(1, static_cast<int>(std::floor(options_.global_share * options_.budget)));
-    stages.emplace_back("GN_CRS2_LM", global);
-    if (options_.budget - global > 0) stages.emplace_back(options_.local_algorithm, options_.budget - global);
-  } else {
-    stages.emplace_back(options_.algorithm, options_.budget);
   }
 
-  nlopt::srand(options_.seed);
-  std::uint64_t random_state = MixSeed(options_.seed, 77);
-  for (std::size_t si = 0; si < stages.size() && stop == Stop::kNone; ++si) {
-    stage = static_cast<int>(si);
-    const auto& [name, evals] = stages[si];
-    result.stage_algorithms.push_back(name);
-    stage_cap = std::min(options_.budget, result.evaluations + evals);
-    const int cap = stage_cap;
-    cached = false;
+  void RunStage(const std::string& name, int evals, bool first) {
     try {
-      if (name == "RANDOM") {
-        std::vector<double> x(n);
-        while (result.evaluations < cap) {
-          for (std::size_t i = 0; i < n; ++i)
-            x[i] = lower_[i] + (upper_[i] - lower_[i]) * UniformUnit(random_state);
-          run_one(x);
-        }
-        continue;
-      }
-      nlopt::opt opt(ToNlopt(name), static_cast<unsigned>(n));
-      opt.set_lower_bounds(lower_);
-      opt.set_upper_bounds(upper_);
-      opt.set_maxeval(cap - result.evaluations);
-      if (name == "GN_CRS2_LM" || name == "GN_ISRES" || name == "GN_ESCH") {
-        // The default population (10 (n + 1) for CRS2, 20 (n + 1) for ISRES)
-        // would spend a small budget on the initial sample alone.
-        const int pop = std::clamp((cap - result.evaluations) / 3, static_cast<int>(n) + 2,
-                                   10 * (static_cast<int>(n) + 1));
-        opt.set_population(static_cast<unsigned>(pop));
-      }
-      stage_constrained = TakesConstraints(name) && constraint_count_ > 0;
-      Ctx obj_ctx{&lookup, &stage_constrained, &failure, -1};
-      std::vector<Ctx> con_ctx;
-      con_ctx.reserve(static_cast<std::size_t>(constraint_count_));
-      opt.set_min_objective(callback, &obj_ctx);
-      if (stage_constrained) {
-        for (int c = 0; c < constraint_count_; ++c) {
-          con_ctx.push_back({&lookup, &stage_constrained, &failure, c});
-          opt.add_inequality_constraint(callback, &con_ctx.back(), 1e-9);
-        }
-      }
-      if (NeedsLocal(name)) {
-        nlopt::opt local(ToNlopt(options_.local_algorithm), static_cast<unsigned>(n));
-        local.set_xtol_rel(1e-4);
-        local.set_maxeval(std::max(10, evals / 10));
-        opt.set_local_optimizer(local);
-      }
-      std::vector<double> x = si == 0 || result.best_x.empty() ? x0_ : result.best_x;
-      if (!IsGlobal(name)) {
-        // A local stage after a global one explores around the best point.
-        std::vector<double> step(n);
-        for (std::size_t i = 0; i < n; ++i) step[i] = 0.1 * (upper_[i] - lower_[i]);
-        opt.set_initial_step(step);
-        opt.set_xtol_rel(1e-6);
-      }
-      double f = 0.0;
-      opt.optimize(x, f);
+      if (name == "RANDOM")
+        RandomStage();
+      else
+        NloptStage(name, evals, first);
     } catch (const nlopt::forced_stop&) {
-      if (failure) std::rethrow_exception(failure);
-      if (stop == Stop::kNone) throw InternalError("Search: NLopt stopped the run without a reason");
+      if (failure_) std::rethrow_exception(failure_);
+      if (stop_ == Stop::kNone) throw InternalError("Search: NLopt stopped the run without a reason");
     } catch (const nlopt::roundoff_limited&) {
       // The best point so far stands.
     }
-    if (failure) std::rethrow_exception(failure);
-    if (stop == Stop::kBudget) stop = Stop::kNone;  // a stage's share is spent; the next one goes on
   }
-  if (result.best_index < 0) throw InternalError("Search: no evaluation was made");
-  switch (stop) {
-    case Stop::kNone:
-    case Stop::kBudget:
-      result.stop_reason =
-          result.evaluations >= options_.budget ? "evaluation budget spent" : "algorithms converged";
-      break;
-    case Stop::kTime:
-      result.stop_reason = "wall-time budget spent";
-      break;
-    case Stop::kInterrupt:
-      result.stop_reason = "interrupted";
-      result.interrupted = true;
-      break;
+
+  void RandomStage() {
+    const auto &lo = search_.lower_, &hi = search_.upper_;
+    std::vector<double> x(lo.size());
+    while (result_.evaluations < stage_cap_) {
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] = lo[i] + (hi[i] - lo[i]) * UniformUnit(random_state_);
+      Evaluate(x);
+    }
   }
-  result.wall_time_s = elapsed() - time_offset;
-  return result;
+
+  void NloptStage(const std::string& name, int evals, bool first) {
+    const std::size_t n = search_.lower_.size();
+    const int left = stage_cap_ - result_.evaluations;
+    nlopt::opt opt(ToNlopt(name), static_cast<unsigned>(n));
+    opt.set_lower_bounds(search_.lower_);
+    opt.set_upper_bounds(search_.upper_);
+    opt.set_maxeval(left);
+    if (name == "GN_CRS2_LM" || name == "GN_ISRES" || name == "GN_ESCH") {
+      // The default population (10 (n + 1) for CRS2, 20 (n + 1) for ISRES)
+      // would spend a small budget on the initial sample alone.
+      const int pop = std::clamp(left / 3, static_cast<int>(n) + 2, 10 * (static_cast<int>(n) + 1));
+      opt.set_population(static_cast<unsigned>(pop));
+    }
+    const int constraints = search_.constraint_count_;
+    constrained_ = TakesConstraints(name) && constraints > 0;
+    Callback objective{this, -1};
+    std::vector<Callback> limits;
+    limits.reserve(static_cast<std::size_t>(constraints));
+    opt.set_min_objective(Call, &objective);
+    if (constrained_) {
+      for (int c = 0; c < constraints; ++c) {
+        limits.push_back({this, c});
+        opt.add_inequality_constraint(Call, &limits.back(), 1e-9);
+      }
+    }
+    if (NeedsLocal(name)) {
+      nlopt::opt local(ToNlopt(search_.options_.local_algorithm), static_cast<unsigned>(n));
+      local.set_xtol_rel(1e-4);
+      local.set_maxeval(std::max(10, evals / 10));
+      opt.set_local_optimizer(local);
+    }
+    std::vector<double> x = first || result_.best_x.empty() ? search_.x0_ : result_.best_x;
+    if (!IsGlobal(name)) {
+      // A local stage after a global one explores around the best point.
+      std::vector<double> step(n);
+      for (std::size_t i = 0; i < n; ++i) step[i] = 0.1 * (search_.upper_[i] - search_.lower_[i]);
+      opt.set_initial_step(step);
+      opt.set_xtol_rel(1e-6);
+    }
+    double f = 0.0;
+    opt.optimize(x, f);
+  }
+
+  const Search& search_;
+  const EvaluateFn& evaluate_;
+  const std::vector<EvalRecord>& replay_;
+  const double time_offset_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  SearchResult result_;
+  Stop stop_ = Stop::kNone;
+  int stage_ = 0, stage_cap_ = 0;
+  bool constrained_ = false;
+  std::exception_ptr failure_;  ///< an error inside a callback, rethrown after NLopt returns
+  std::uint64_t random_state_ = 0;
+  std::vector<double> cached_x_;
+  Evaluation cached_value_;
+  bool cached_ = false;
+};
+
+SearchResult Search::Run(const EvaluateFn& evaluate, const std::vector<EvalRecord>& replay,
+                         double time_offset) {
+  return RunState(*this, evaluate, replay, time_offset).Run();
 }
 
 }  // namespace asmc::tuning

@@ -80,6 +80,7 @@ class Search {
                    double time_offset = 0.0);
 
  private:
+  class RunState;
   std::vector<double> lower_, upper_, x0_;
   int constraint_count_;
   SearchOptions options_;
