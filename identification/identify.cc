@@ -1,6 +1,5 @@
 #include "identification/identify.h"
 
-
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
@@ -345,13 +344,9 @@ std::unique_ptr<Fit> FitMethod(Method method, const std::vector<WheelLog>& logs,
   return scaled;
 }
 
-}  // namespace
-
-IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
-  if (std::string m = o.Validate(); !m.empty()) throw std::invalid_argument(m);
+void CheckInputs(const std::vector<WheelLog>& logs, const IdentOptions& o, std::size_t free) {
   if (logs.empty()) throw std::invalid_argument("no log to identify from");
-  const std::vector<int> free = FreeParams(o);
-  if (free.empty()) throw std::invalid_argument("every parameter is fixed: nothing to identify");
+  if (free == 0) throw std::invalid_argument("every parameter is fixed: nothing to identify");
   long samples = 0;
   for (const WheelLog& log : logs) {
     if (!(log.dt > 0.0)) throw std::invalid_argument(log.name + ": sample period must be > 0");
@@ -361,149 +356,152 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
                                   std::to_string(o.differentiator.window));
     samples += static_cast<long>(log.size());
   }
-  if (2 * samples <= static_cast<long>(free.size()))
+  if (2 * samples <= static_cast<long>(free))
     throw std::invalid_argument("fewer samples (" + std::to_string(samples) + ") than parameters (" +
-                                std::to_string(free.size()) + ")");
+                                std::to_string(free) + ")");
+}
 
-  IdentResult result;
-  result.method = o.method;
-  result.mode = o.mode;
-  result.free = free;
-  std::array<double, kParamCount> start{};
-  for (int p = 0; p < kParamCount; ++p) start[p] = o.params[p].value;
+using Derivatives = std::vector<std::array<std::vector<double>, 2>>;
 
-  std::vector<std::array<std::vector<double>, 2>> omega_dot(logs.size());
+Derivatives WheelAccelerations(const std::vector<WheelLog>& logs, const IdentOptions& o) {
+  Derivatives omega_dot(logs.size());
   for (std::size_t f = 0; f < logs.size(); ++f)
     for (int i = 0; i < 2; ++i)
       omega_dot[f][i] = SmoothDerivative(logs[f].omega[i], logs[f].dt, o.differentiator);
+  return omega_dot;
+}
 
-  // Excitation: can the data determine the base parameters at all? In the
-  // base parametrisation this fit is also the equation-error estimate.
-  std::unique_ptr<Fit> base_ee;
-  double base_sigma = 0.0;
-  {
-    IdentOptions base = o;
-    base.mode = Parametrisation::kBase;
-    base.loss = Loss::kNone;
-    auto any_free = [&](std::initializer_list<int> ps) {
-      for (int p : ps)
-        if (!o.params[p].fixed) return true;
-      return false;
-    };
-    std::array<double, kParamCount> base_start = start;
-    if (o.mode == Parametrisation::kPhysical) {
-      const WheelModel<double> m =
-          ModelFromTheta(start.data(), Parametrisation::kPhysical, o.r, o.b, o.coulomb_width);
-      base_start[kHsum] = m.h11 + m.h12;
-      base_start[kHdiff] = m.h11 - m.h12;
-      base_start[kMca] = m.mca;
-      const bool inertia = any_free({kMc, kIzzc, kIyy, kMw, kIzzw});
-      base.params[kHsum].fixed = !inertia;
-      base.params[kHdiff].fixed = !inertia;
-      base.params[kMca].fixed = !any_free({kA});
-      base.params[kHsum].lo = base.params[kHdiff].lo = 1e-9;
-      base.params[kMca].lo = -std::numeric_limits<double>::infinity();
-      base.params[kHsum].hi = base.params[kHdiff].hi = base.params[kMca].hi =
-          std::numeric_limits<double>::infinity();
-    }
-    for (int p : {kHsum, kHdiff, kMca}) base.params[p].value = base_start[p];
-    const auto t0 = Clock::now();
-    auto ee = FitMethod(Method::kEquationError, logs, omega_dot, base, base_start, &base_sigma);
-    const Identifiability id = Analyse(ReducedInformation(*ee), ee->free, o.rank_tolerance);
-    if (id.deficient)
-      throw NotExcitedError("the input does not excite every parameter: " + Join(id.problems, "; ") +
-                            " (a constant torque, or too little speed variation?)");
-    if (o.mode == Parametrisation::kBase) {
-      result.ee_theta = ee->theta;
-      result.ee_time_s = Seconds(t0);
-      result.ee_sigma = base_sigma;
-      base_ee = std::move(ee);
-    }
+/// The base-parametrisation problem that says whether the data excite the
+/// inertias at all: in the physical parametrisation, H's entries are free
+/// exactly when some physical inertia is.
+IdentOptions BaseProblem(const IdentOptions& o, const std::array<double, kParamCount>& start,
+                         std::array<double, kParamCount>& base_start) {
+  IdentOptions base = o;
+  base.mode = Parametrisation::kBase;
+  base.loss = Loss::kNone;
+  auto any_free = [&](std::initializer_list<int> ps) {
+    for (int p : ps)
+      if (!o.params[p].fixed) return true;
+    return false;
+  };
+  base_start = start;
+  if (o.mode == Parametrisation::kPhysical) {
+    const WheelModel<double> m =
+        ModelFromTheta(start.data(), Parametrisation::kPhysical, o.r, o.b, o.coulomb_width);
+    base_start[kHsum] = m.h11 + m.h12;
+    base_start[kHdiff] = m.h11 - m.h12;
+    base_start[kMca] = m.mca;
+    const bool inertia = any_free({kMc, kIzzc, kIyy, kMw, kIzzw});
+    base.params[kHsum].fixed = !inertia;
+    base.params[kHdiff].fixed = !inertia;
+    base.params[kMca].fixed = !any_free({kA});
+    base.params[kHsum].lo = base.params[kHdiff].lo = 1e-9;
+    base.params[kMca].lo = -std::numeric_limits<double>::infinity();
+    base.params[kHsum].hi = base.params[kHdiff].hi = base.params[kMca].hi =
+        std::numeric_limits<double>::infinity();
   }
+  for (int p : {kHsum, kHdiff, kMca}) base.params[p].value = base_start[p];
+  return base;
+}
 
-  // The requested method in the requested parametrisation.
+/// Excitation: can the data determine the base parameters at all? Throws
+/// NotExcitedError naming the directions it cannot. In the base
+/// parametrisation this fit is also the equation-error estimate (returned,
+/// with its time in `result`); otherwise nothing is returned.
+std::unique_ptr<Fit> CheckExcitation(const std::vector<WheelLog>& logs, const Derivatives& omega_dot,
+                                     const IdentOptions& o, const std::array<double, kParamCount>& start,
+                                     IdentResult& result) {
+  std::array<double, kParamCount> base_start{};
+  const IdentOptions base = BaseProblem(o, start, base_start);
   const auto t0 = Clock::now();
-  std::unique_ptr<Fit> fit;
   double sigma = 0.0;
-  if (!base_ee) {
-    const auto t1 = Clock::now();
-    base_ee = FitMethod(Method::kEquationError, logs, omega_dot, o, start, &base_sigma);
-    result.ee_theta = base_ee->theta;
-    result.ee_time_s = Seconds(t1);
-    result.ee_sigma = base_sigma;
+  auto ee = FitMethod(Method::kEquationError, logs, omega_dot, base, base_start, &sigma);
+  const Identifiability id = Analyse(ReducedInformation(*ee), ee->free, o.rank_tolerance);
+  if (id.deficient)
+    throw NotExcitedError("the input does not excite every parameter: " + Join(id.problems, "; ") +
+                          " (a constant torque, or too little speed variation?)");
+  if (o.mode != Parametrisation::kBase) return nullptr;
+  result.ee_theta = ee->theta;
+  result.ee_time_s = Seconds(t0);
+  result.ee_sigma = sigma;
+  return ee;
+}
+
+/// Output error starts from the equation-error estimate (kBoth), except
+/// where that sits at a bound (attenuation by a noisy derivative drives
+/// inertias to 0): there the given start is better.
+std::array<double, kParamCount> OutputErrorStart(const IdentOptions& o, const IdentResult& result,
+                                                 const std::array<double, kParamCount>& start) {
+  std::array<double, kParamCount> oe_start = o.method == Method::kBoth ? result.ee_theta : start;
+  for (int p : result.free) {
+    const ParamSpec& s = o.params[p];
+    const bool at_bound = oe_start[p] <= s.lo + 1e-12 * std::max(1.0, std::abs(s.lo)) ||
+                          oe_start[p] >= s.hi - 1e-12 * std::max(1.0, std::abs(s.hi));
+    if (o.method == Method::kBoth && at_bound && s.value > s.lo && s.value < s.hi) oe_start[p] = s.value;
   }
+  return oe_start;
+}
+
+/// The requested method in the requested parametrisation; fills the
+/// estimate, its fit statistics and timings into `result`.
+std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Derivatives& omega_dot,
+                                  const IdentOptions& o, const std::array<double, kParamCount>& start,
+                                  std::unique_ptr<Fit> ee, IdentResult& result) {
+  const auto t0 = Clock::now();
+  if (!ee) {
+    double ee_sigma = 0.0;
+    ee = FitMethod(Method::kEquationError, logs, omega_dot, o, start, &ee_sigma);
+    result.ee_theta = ee->theta;
+    result.ee_time_s = Seconds(t0);
+    result.ee_sigma = ee_sigma;
+  }
+  std::unique_ptr<Fit> fit;
   if (o.method == Method::kEquationError) {
-    fit = std::move(base_ee);
-    sigma = base_sigma;
-  }
-  if (o.method != Method::kEquationError) {
-    std::array<double, kParamCount> oe_start = o.method == Method::kBoth ? result.ee_theta : start;
-    // An equation-error value stuck at a bound (attenuation by a noisy
-    // derivative drives inertias to 0) is a poor start: use the given one.
-    for (int p : free) {
-      const ParamSpec& s = o.params[p];
-      const bool at_bound = oe_start[p] <= s.lo + 1e-12 * std::max(1.0, std::abs(s.lo)) ||
-                            oe_start[p] >= s.hi - 1e-12 * std::max(1.0, std::abs(s.hi));
-      if (o.method == Method::kBoth && at_bound && s.value > s.lo && s.value < s.hi) oe_start[p] = s.value;
-    }
+    fit = std::move(ee);
+    result.sigma = result.ee_sigma;
+    result.solve_time_s = result.ee_time_s;
+  } else {
+    const auto t1 = Clock::now();
     IdentOptions oe = o;
     oe.substeps = std::max(1, o.substeps);  // the minimum; stiffer models get more (StableSubsteps)
-    fit = FitMethod(Method::kOutputError, logs, omega_dot, oe, oe_start, &sigma);
+    fit = FitMethod(Method::kOutputError, logs, omega_dot, oe, OutputErrorStart(o, result, start),
+                    &result.sigma);
     double dt = 0.0;
     for (const auto& log : logs) dt = std::max(dt, log.dt);
     result.substeps =
         std::max(oe.substeps, StableSubsteps(fit->theta, o.mode, o.r, o.b, o.coulomb_width, dt));
+    result.solve_time_s = Seconds(t1);
   }
-  result.solve_time_s = o.method == Method::kEquationError ? result.ee_time_s : Seconds(t0);
   result.theta = fit->theta;
-  result.sigma = sigma;
   result.data_residuals = fit->set.data_residuals;
   result.residual_rms =
       std::sqrt(DataSquares(*fit) / static_cast<double>(std::max(1L, fit->set.data_residuals)));
   result.iterations = static_cast<int>(fit->summary.iterations.size());
   result.solver_report = fit->summary.BriefReport();
+  return fit;
+}
 
-  // Identifiability of the requested parametrisation, then the covariance.
-  const Identifiability id = Analyse(ReducedInformation(*fit), fit->free, o.rank_tolerance);
-  result.singular_values = id.singular_values;
-  result.condition_number = id.condition;
-  result.rank_deficient = id.deficient;
-  for (const auto& p : id.problems) result.notes.push_back(p + ".");
-  if (id.deficient) {
-    result.notes.push_back(
-        "The problem is rank deficient: the values above are one of many that fit equally well, and no "
-        "covariance "
-        "is given. Fix some of these parameters or give them priors (wheel signals determine only the "
-        "entries of H "
-        "among the inertias).");
-    return result;
-  }
+/// The covariance of the free parameters by Ceres, scaled by the residual
+/// variance when the data were unscaled; false when it is singular.
+bool ComputeCovariance(Fit& fit, const IdentOptions& o, IdentResult& result) {
   ceres::Covariance::Options co;
   // Dense SVD is the most robust but cubic in the number of parameters,
   // segment states included; long output-error problems use sparse QR.
-  const int tangent = static_cast<int>(fit->free.size()) + Nuisance(*fit);
+  const int tangent = static_cast<int>(fit.free.size()) + Nuisance(fit);
   co.algorithm_type = tangent <= 400 ? ceres::DENSE_SVD : ceres::SPARSE_QR;
   co.null_space_rank = -1;
   co.min_reciprocal_condition_number = 1e-14;
   co.num_threads = std::max(1, o.threads);
   ceres::Covariance cov(co);
-  const std::vector<std::pair<const double*, const double*>> blocks = {
-      {fit->theta.data(), fit->theta.data()}};
-  const int nf = static_cast<int>(fit->free.size());
-  if (cov.Compute(blocks, &fit->problem)) {
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(nf, nf);
-    if (cov.GetCovarianceBlockInTangentSpace(fit->theta.data(), fit->theta.data(), c.data())) {
-      result.covariance = c;
-      // Without priors the residuals were unscaled: Ceres assumes unit variance.
-      if (!fit->has_priors) result.covariance *= sigma * sigma;
-      result.has_covariance = true;
-    }
-  }
-  if (!result.has_covariance) {
-    result.notes.push_back(
-        "Ceres could not compute the covariance (numerically singular); no standard errors.");
-    return result;
-  }
+  const std::vector<std::pair<const double*, const double*>> blocks = {{fit.theta.data(), fit.theta.data()}};
+  const int nf = static_cast<int>(fit.free.size());
+  if (!cov.Compute(blocks, &fit.problem)) return false;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(nf, nf);
+  if (!cov.GetCovarianceBlockInTangentSpace(fit.theta.data(), fit.theta.data(), c.data())) return false;
+  result.covariance = c;
+  // Without priors the residuals were unscaled: Ceres assumes unit variance.
+  if (!fit.has_priors) result.covariance *= result.sigma * result.sigma;
+  result.has_covariance = true;
   result.std_error.resize(static_cast<std::size_t>(nf));
   result.correlation = Eigen::MatrixXd::Identity(nf, nf);
   for (int a = 0; a < nf; ++a)
@@ -514,8 +512,15 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
           result.std_error[static_cast<std::size_t>(a)] * result.std_error[static_cast<std::size_t>(b)];
       result.correlation(a, b) = den > 0.0 ? result.covariance(a, b) / den : (a == b ? 1.0 : 0.0);
     }
+  return true;
+}
+
+/// What the intervals do not say: estimates at a bound, poorly determined
+/// ones, strongly correlated pairs.
+void CovarianceNotes(const IdentOptions& o, IdentResult& result) {
+  const int nf = static_cast<int>(result.free.size());
   for (int a = 0; a < nf; ++a) {
-    const int p = fit->free[static_cast<std::size_t>(a)];
+    const int p = result.free[static_cast<std::size_t>(a)];
     const ParamSpec& spec = o.params[p];
     const double v = result.theta[p];
     const double se = result.std_error[static_cast<std::size_t>(a)];
@@ -529,21 +534,58 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
     if (std::abs(v) > 0.0 && se > 0.5 * std::abs(v)) {
       std::ostringstream os;
       os.precision(3);
-      os << kParamNames[fit->free[static_cast<std::size_t>(a)]] << " is poorly determined (standard error "
-         << 100.0 * se / std::abs(v) << " % of its value).";
+      os << kParamNames[p] << " is poorly determined (standard error " << 100.0 * se / std::abs(v)
+         << " % of its value).";
       result.notes.push_back(os.str());
     }
     for (int b = a + 1; b < nf; ++b) {
       if (std::abs(result.correlation(a, b)) > 0.95) {
         std::ostringstream os;
         os.precision(3);
-        os << kParamNames[fit->free[static_cast<std::size_t>(a)]] << " and "
-           << kParamNames[fit->free[static_cast<std::size_t>(b)]] << " are strongly correlated ("
-           << result.correlation(a, b) << "): the data mostly fix a combination.";
+        os << kParamNames[p] << " and " << kParamNames[result.free[static_cast<std::size_t>(b)]]
+           << " are strongly correlated (" << result.correlation(a, b)
+           << "): the data mostly fix a combination.";
         result.notes.push_back(os.str());
       }
     }
   }
+}
+
+}  // namespace
+
+IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
+  if (std::string m = o.Validate(); !m.empty()) throw std::invalid_argument(m);
+  IdentResult result;
+  result.method = o.method;
+  result.mode = o.mode;
+  result.free = FreeParams(o);
+  CheckInputs(logs, o, result.free.size());
+  std::array<double, kParamCount> start{};
+  for (int p = 0; p < kParamCount; ++p) start[p] = o.params[p].value;
+  const Derivatives omega_dot = WheelAccelerations(logs, o);
+
+  std::unique_ptr<Fit> ee = CheckExcitation(logs, omega_dot, o, start, result);
+  std::unique_ptr<Fit> fit = FitRequested(logs, omega_dot, o, start, std::move(ee), result);
+
+  // Identifiability of the requested parametrisation, then the covariance.
+  const Identifiability id = Analyse(ReducedInformation(*fit), fit->free, o.rank_tolerance);
+  result.singular_values = id.singular_values;
+  result.condition_number = id.condition;
+  result.rank_deficient = id.deficient;
+  for (const auto& p : id.problems) result.notes.push_back(p + ".");
+  if (id.deficient) {
+    result.notes.push_back(
+        "The problem is rank deficient: the values above are one of many that fit equally well, and no "
+        "covariance is given. Fix some of these parameters or give them priors (wheel signals determine only "
+        "the entries of H among the inertias).");
+    return result;
+  }
+  if (!ComputeCovariance(*fit, o, result)) {
+    result.notes.push_back(
+        "Ceres could not compute the covariance (numerically singular); no standard errors.");
+    return result;
+  }
+  CovarianceNotes(o, result);
   return result;
 }
 
