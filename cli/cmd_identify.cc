@@ -44,24 +44,25 @@ struct IdentifyConfig {
   std::array<ParamOverride, kParamCount> overrides;
 };
 
-ident::Method ParseMethod(const std::string& s) {
-  if (s == "ee" || s == "equation-error") return ident::Method::kEquationError;
-  if (s == "oe" || s == "output-error") return ident::Method::kOutputError;
-  if (s == "both") return ident::Method::kBoth;
-  throw ValueError("must be ee, oe or both (got '" + s + "')");
-}
+constexpr std::array<Named<ident::Method>, 5> kMethods = {{{"ee", ident::Method::kEquationError},
+                                                           {"oe", ident::Method::kOutputError},
+                                                           {"both", ident::Method::kBoth},
+                                                           {"equation-error", ident::Method::kEquationError},
+                                                           {"output-error", ident::Method::kOutputError}}};
+constexpr std::array<Named<ident::Parametrisation>, 2> kModes = {
+    {{"base", ident::Parametrisation::kBase}, {"physical", ident::Parametrisation::kPhysical}}};
+constexpr std::array<Named<ident::Loss>, 3> kLosses = {
+    {{"none", ident::Loss::kNone}, {"huber", ident::Loss::kHuber}, {"cauchy", ident::Loss::kCauchy}}};
+constexpr std::array<Named<const char*>, 2> kSpeedUnits = {{{"rad/s", "rad/s"}, {"m/s", "m/s"}}};
 
-ident::Parametrisation ParseMode(const std::string& s) {
-  if (s == "base") return ident::Parametrisation::kBase;
-  if (s == "physical") return ident::Parametrisation::kPhysical;
-  throw ValueError("must be base or physical (got '" + s + "')");
-}
-
-ident::Loss ParseLoss(const std::string& s) {
-  if (s == "none") return ident::Loss::kNone;
-  if (s == "huber") return ident::Loss::kHuber;
-  if (s == "cauchy") return ident::Loss::kCauchy;
-  throw ValueError("must be none, huber or cauchy (got '" + s + "')");
+/// A flag's choice, its error naming the flag.
+template <typename E, std::size_t N>
+E FlagChoice(const std::string& flag, const std::array<Named<E>, N>& table, const std::string& text) {
+  try {
+    return PickNamed(table, text);
+  } catch (const ValueError& e) {
+    throw InputError(flag + ": " + e.what());
+  }
 }
 
 ConfigSchema<IdentifyConfig> BuildSchema() {
@@ -72,9 +73,7 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
           [key](IdentifyConfig& cfg, const YAML::Node& n) { cfg.read.columns[key] = ToText(n); });
   }
   s.Add("speed_unit", [](IdentifyConfig& c, const YAML::Node& n) {
-    const std::string u = ToText(n);
-    if (u != "rad/s" && u != "m/s") throw ValueError("must be rad/s or m/s " + Got(n));
-    c.read.speed_unit = u;
+    c.read.speed_unit = PickNamed(kSpeedUnits, ToText(n));
   });
   s.Add("wheel_radius", [](IdentifyConfig& c, const YAML::Node& n) {
     c.ident.r = ToFiniteNumber(n);
@@ -94,9 +93,10 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   s.Add("unsigned_current",
         [](IdentifyConfig& c, const YAML::Node& n) { c.read.unsigned_current = ToBool(n); });
   s.Add("resample", [](IdentifyConfig& c, const YAML::Node& n) { c.read.resample = ToFiniteNumber(n); });
-  s.Add("method", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.method = ParseMethod(ToText(n)); });
+  s.Add("method",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.method = PickNamed(kMethods, ToText(n)); });
   s.Add("parametrisation",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.mode = ParseMode(ToText(n)); });
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.mode = PickNamed(kModes, ToText(n)); });
   s.Add("offsets", [](IdentifyConfig& c, const YAML::Node& n) { c.offsets = ToBool(n); });
   s.Add("coulomb_width",
         [](IdentifyConfig& c, const YAML::Node& n) { c.ident.coulomb_width = ToFiniteNumber(n); });
@@ -112,7 +112,7 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
         [](IdentifyConfig& c, const YAML::Node& n) { c.ident.substeps = static_cast<int>(ToInteger(n)); });
   s.Add("continuity_weight",
         [](IdentifyConfig& c, const YAML::Node& n) { c.ident.continuity_weight = ToFiniteNumber(n); });
-  s.Add("loss", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss = ParseLoss(ToText(n)); });
+  s.Add("loss", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss = PickNamed(kLosses, ToText(n)); });
   s.Add("loss_scale", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss_scale = ToFiniteNumber(n); });
   s.Add("rank_tolerance",
         [](IdentifyConfig& c, const YAML::Node& n) { c.ident.rank_tolerance = ToFiniteNumber(n); });
@@ -255,14 +255,11 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
     }
     Schema().ApplyDocument(cfg, root, args.config, prov);
   }
-  try {
+  {
     if (!args.columns.empty())
       for (const auto& [k, v] : ParseColumnMap(args.columns, "--columns")) cfg.read.columns[k] = v;
-    if (!args.speed_unit.empty()) {
-      if (args.speed_unit != "rad/s" && args.speed_unit != "m/s")
-        throw InputError("--speed-unit: must be one of rad/s, m/s (got '" + args.speed_unit + "')");
-      cfg.read.speed_unit = args.speed_unit;
-    }
+    if (!args.speed_unit.empty())
+      cfg.read.speed_unit = FlagChoice("--speed-unit", kSpeedUnits, args.speed_unit);
     if (!args.current.empty()) cfg.read.current = ParseCurrentToTorque(args.current, "--current-to-torque");
     if (args.unsigned_current) cfg.read.unsigned_current = true;
     if (args.resample) cfg.read.resample = CheckNumber("--resample", *args.resample, 0.0, 10.0, true);
@@ -270,11 +267,12 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
       cfg.ident.r = CheckNumber("--wheel-radius", *args.wheel_radius, 0.0, 10.0, true), cfg.has_radius = true;
     if (args.half_track)
       cfg.ident.b = CheckNumber("--half-track", *args.half_track, 0.0, 10.0, true), cfg.has_half_track = true;
-    if (!args.method.empty()) cfg.ident.method = ParseMethod(args.method);
-    if (!args.parametrisation.empty()) cfg.ident.mode = ParseMode(args.parametrisation);
+    if (!args.method.empty()) cfg.ident.method = FlagChoice("--method", kMethods, args.method);
+    if (!args.parametrisation.empty())
+      cfg.ident.mode = FlagChoice("--parametrisation", kModes, args.parametrisation);
     if (!args.loss.empty()) {
       const std::size_t colon = args.loss.find(':');
-      cfg.ident.loss = ParseLoss(args.loss.substr(0, colon));
+      cfg.ident.loss = FlagChoice("--loss", kLosses, args.loss.substr(0, colon));
       if (colon != std::string::npos) cfg.ident.loss_scale = Number(args.loss.substr(colon + 1), "--loss");
     }
     if (args.offsets) cfg.offsets = true;
@@ -294,8 +292,6 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
       cfg.ident.substeps = static_cast<int>(CheckCount("--substeps", *args.substeps, 0, 500));
     if (args.threads) cfg.ident.threads = static_cast<int>(CheckCount("--threads", *args.threads, 1, 1024));
     if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
-  } catch (const ValueError& e) {
-    throw InputError(std::string("identify: ") + e.what());
   }
   if (!(cfg.holdout >= 0.0 && cfg.holdout < 1.0)) throw InputError("--holdout: must be a fraction in [0, 1)");
   cfg.read.wheel_radius = cfg.ident.r;

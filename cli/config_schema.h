@@ -3,12 +3,12 @@
 /// `--set key=value` override may set on a target struct. Unknown keys are
 /// errors that name the nearest valid key; every error names its source.
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -40,6 +40,29 @@ bool ToBool(const YAML::Node& node);
 std::string ToText(const YAML::Node& node);
 /// "what (got 'x')" for the scalar in node, for error messages.
 std::string Got(const YAML::Node& node);
+
+/// A value chosen by name: each choice's table gives both the parse and the
+/// "must be one of ..." message, so the two cannot disagree.
+template <typename E>
+struct Named {
+  const char* name;
+  E value;
+};
+
+template <typename E, std::size_t N>
+std::string NameList(const std::array<Named<E>, N>& table) {
+  std::string list;
+  for (const auto& c : table) list += (list.empty() ? "" : ", ") + std::string(c.name);
+  return list;
+}
+
+/// The value named `text`; ValueError "must be one of a, b (got 'x')" else.
+template <typename E, std::size_t N>
+E PickNamed(const std::array<Named<E>, N>& table, const std::string& text) {
+  for (const auto& c : table)
+    if (text == c.name) return c.value;
+  throw ValueError("must be one of " + NameList(table) + " (got '" + text + "')");
+}
 
 template <typename Target>
 class ConfigSchema {
@@ -85,8 +108,8 @@ class ConfigSchema {
   /// Applies every key of a YAML map. `source` names the file in errors.
   /// `shown` prefixes the keys in error messages (a document nested in
   /// another file, such as the scenario section of a tuning config).
-  void ApplyDocument(Target& target, const YAML::Node& root, const std::string& source, Provenance& provenance,
-                     const std::string& shown = "") const {
+  void ApplyDocument(Target& target, const YAML::Node& root, const std::string& source,
+                     Provenance& provenance, const std::string& shown = "") const {
     if (!root || root.IsNull()) return;
     if (!root.IsMap()) throw ValueErrorAt(source, shown, "the document must be a map of keys");
     ApplyMap(target, root, "", source, provenance, shown);
@@ -113,7 +136,8 @@ class ConfigSchema {
   static InputError ValueErrorAt(const std::string& source, const std::string& key, const std::string& what) {
     return MakeInputError(source, key.empty() ? what : key + ": " + what);
   }
-  InputError UnknownKey(const std::string& source, const std::string& key, const std::string& shown = "") const {
+  InputError UnknownKey(const std::string& source, const std::string& key,
+                        const std::string& shown = "") const {
     std::vector<std::string> candidates = Keys();
     candidates.insert(candidates.end(), sections_.begin(), sections_.end());
     return MakeInputError(source, "unknown key '" + shown + key + "'; did you mean '" + shown +

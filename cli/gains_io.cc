@@ -73,9 +73,11 @@ void ApplyGainsJson(const nlohmann::json& j, const std::string& source, Controll
   }
   const auto& sw = j.at("switching");
   if (!sw.is_string() || !ParseSwitching(sw.get<std::string>(), &g.switching))
-    throw MakeInputError(source, "switching: must be one of \"sign\", \"sat\", \"tanh\"");
+    throw MakeInputError(source,
+                         "switching: must be one of " + SwitchingNameList() + " (got " + sw.dump() + ")");
   const auto& w = j.at("width");
-  if (!w.is_number() || !std::isfinite(w.get<double>())) throw MakeInputError(source, "width: must be a finite number");
+  if (!w.is_number() || !std::isfinite(w.get<double>()))
+    throw MakeInputError(source, "width: must be a finite number");
   g.width = w.get<double>();
   if (std::string msg = g.Validate(); !msg.empty()) throw MakeInputError(source, msg);
   c = g;
@@ -96,8 +98,8 @@ GainsFile ReadGainsFile(const std::string& path) {
     const auto& c = f.conditions();
     if (!c.is_object() || c.value("format", "") != kConditionsFormat || !c.contains("scenario") ||
         !c["scenario"].is_object())
-      throw MakeInputError(path, std::string("conditions: not recorded conditions (format '") + kConditionsFormat +
-                                     "' with a scenario map expected)");
+      throw MakeInputError(path, std::string("conditions: not recorded conditions (format '") +
+                                     kConditionsFormat + "' with a scenario map expected)");
   }
   return f;
 }

@@ -160,7 +160,7 @@ Schema BuildSchema() {
     }
   });
   AddChoice(
-      s, "controller.switching", "sign, sat, tanh", [](auto& sc) -> auto& { return sc.controller.switching; },
+      s, "controller.switching", SwitchingNameList(), [](auto& sc) -> auto& { return sc.controller.switching; },
       [](const std::string& t, Switching* out) { return ParseSwitching(t, out); },
       [](Switching w) { return ToString(w); });
   AddNumber(s, "controller.width", [](auto& sc) -> auto& { return sc.controller.width; });

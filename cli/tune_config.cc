@@ -76,7 +76,7 @@ Schema BuildSchema() {
         [](TuneConfig& c, const YAML::Node& n) { c.options.space.gain_gap = ToFiniteNumber(n); });
   s.Add("switching", [](TuneConfig& c, const YAML::Node& n) {
     if (!ParseSwitching(ToText(n), &c.options.space.switching))
-      throw ValueError("must be one of sign, sat, tanh " + Got(n));
+      throw ValueError("must be one of " + SwitchingNameList() + " " + Got(n));
   });
   s.Add("controller_type", [](TuneConfig& c, const YAML::Node& n) {
     const std::string t = ToText(n);

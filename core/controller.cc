@@ -21,13 +21,19 @@ const char* ToString(Switching s) {
 }
 
 bool ParseSwitching(const std::string& text, Switching* out) {
-  for (Switching s : {Switching::kSign, Switching::kSat, Switching::kTanh}) {
+  for (Switching s : kSwitchings) {
     if (text == ToString(s)) {
       *out = s;
       return true;
     }
   }
   return false;
+}
+
+std::string SwitchingNameList() {
+  std::string list;
+  for (Switching s : kSwitchings) list += (list.empty() ? "" : ", ") + std::string(ToString(s));
+  return list;
 }
 
 LawVariant ControllerConfig::Active() const {
@@ -95,8 +101,8 @@ void Controller::Reset(ControllerState& state) const {
   });
 }
 
-void Controller::Step(const double x[kStateSize], const ReferencePoint& ref, double Ts, ControllerState& state,
-                      ControlOutput& out) const {
+void Controller::Step(const double x[kStateSize], const ReferencePoint& ref, double Ts,
+                      ControllerState& state, ControlOutput& out) const {
   VisitLaw(law_, [&](const auto& law) {
     using L = std::remove_cvref_t<decltype(law)>;
     auto* st = std::get_if<typename L::template State<double>>(&state.law);

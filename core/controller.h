@@ -18,10 +18,14 @@
 namespace asmc {
 
 enum class Switching { kSign, kSat, kTanh };
+/// Every switching function, in the order messages list them.
+inline constexpr std::array<Switching, 3> kSwitchings = {Switching::kSign, Switching::kSat, Switching::kTanh};
 
 const char* ToString(Switching s);
-/// Parse "sign" | "sat" | "tanh"; returns false on anything else.
+/// Parses one of the names ToString gives; false on anything else.
 bool ParseSwitching(const std::string& text, Switching* out);
+/// "sign, sat, tanh": the names, for "must be one of ..." messages.
+std::string SwitchingNameList();
 
 /// Switching function sw(s): sign(s), sat(s / width) or tanh(s / width).
 inline double SwitchingFunction(Switching kind, double width, double s) {

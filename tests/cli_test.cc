@@ -452,7 +452,11 @@ INSTANTIATE_TEST_SUITE_P(
                  "unknown key 'search.budjet'; did you mean 'search.budget'?"},
         BadInput{"MissingCheckpoint", nullptr, "--resume", "ck.json: cannot read checkpoint"},
         BadInput{"BadScenarioForTune", nullptr, "--set plant.m_c=0",
-                 "--set: plant.m_c: must be a finite number > 0"}),
+                 "--set: plant.m_c: must be a finite number > 0"},
+        BadInput{"BadSwitchingInConfig", "switching: signum\n", "",
+                 "tune.yaml: switching: must be one of sign, sat, tanh (got 'signum')"},
+        BadInput{"UnknownLaw", "controller_type: pid\n", "",
+                 "tune.yaml: controller_type: must be one of asmc, asmc-projected, smc, super-twisting (got 'pid')"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 
@@ -563,7 +567,13 @@ INSTANTIATE_TEST_SUITE_P(
                  "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,1,2,1,2\n0.2,2,2,2,2\n",
                  "--window 3 --order 1 --holdout 0", "samples to fit, not more than the 6 free parameters"},
         BadInput{"ConstantTorque", kConstant.c_str(), "--holdout 0",
-                 "the input does not excite every parameter: H_sum has no effect"}),
+                 "the input does not excite every parameter: H_sum has no effect"},
+        BadInput{"UnknownMethod", kConstant.c_str(), "--method lsq",
+                 "--method: must be one of ee, oe, both, equation-error, output-error (got 'lsq')"},
+        BadInput{"UnknownSpeedUnit", kConstant.c_str(), "--speed-unit km/h",
+                 "--speed-unit: must be one of rad/s, m/s (got 'km/h')"},
+        BadInput{"UnknownLoss", kConstant.c_str(), "--loss tukey:1",
+                 "--loss: must be one of none, huber, cauchy (got 'tukey')"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 

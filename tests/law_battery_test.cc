@@ -141,7 +141,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::ValuesIn(AllLaws()),
                        ::testing::Values(TrajectoryType::kInfinity, TrajectoryType::kCircle,
                                          TrajectoryType::kWaypoints),
-                       ::testing::Values(Switching::kSign, Switching::kSat, Switching::kTanh)),
+                       ::testing::ValuesIn(kSwitchings)),
     [](const ::testing::TestParamInfo<Case>& p) {
       std::string law = std::get<0>(p.param);
       for (char& c : law)
