@@ -19,6 +19,7 @@
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
+#include "core/laws.h"
 #include "tuning/robust.h"
 
 namespace asmc::app {
@@ -202,6 +203,12 @@ TuneJob PrepareTune(const TuneArgs& args) {
   const Scenario& sc = job.loaded.scenario;
 
   auto& o = job.cfg.options;
+  if (!args.controller.empty()) {
+    if (!IsLawName(args.controller))
+      throw InputError("--controller: must be one of " + LawNameList() + " (got '" + args.controller + "')");
+    o.space.type = args.controller;
+    prov["controller_type"] = "--controller";
+  }
   if (!args.algorithm.empty()) o.search.algorithm = args.algorithm, prov["search.algorithm"] = "--algorithm";
   if (args.budget) o.search.budget = static_cast<int>(CheckCount("--budget", *args.budget, 1, 100000000));
   if (args.ensemble) o.members = static_cast<int>(CheckCount("--ensemble", *args.ensemble, 1, 1000000));

@@ -3,8 +3,10 @@
 /// failure probability bound for the failure criteria, and scores baselines
 /// on the same members.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -13,12 +15,15 @@
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
+#include "cli/plot.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
 #include "tuning/validation.h"
 
 namespace asmc::app {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct Candidate {
   std::string label;
@@ -151,8 +156,10 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& condit
         [j](const tuning::ValidationReport& r) { return r.stats[j].mean; });
   row("worst tail max error", "m",
       [](const tuning::ValidationReport& r) { return r.stats[tuning::kTailMax].worst; });
-  row("failing members", "-", [](const tuning::ValidationReport& r) { return static_cast<double>(r.failures); });
-  row("diverged members", "-", [](const tuning::ValidationReport& r) { return static_cast<double>(r.diverged); });
+  row("failing members", "-",
+      [](const tuning::ValidationReport& r) { return static_cast<double>(r.failures); });
+  row("diverged members", "-",
+      [](const tuning::ValidationReport& r) { return static_cast<double>(r.diverged); });
   if (!cs.empty() && cs[0].report.long_members > 0) {
     const std::string at = " at " + Fmt(cs[0].report.long_duration) + " s";
     const int growth = tuning::MetricIndex("gain_growth"), at_max = tuning::MetricIndex("gain_at_max");
@@ -177,6 +184,56 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& condit
   return md.str();
 }
 
+/// distributions.png: the empirical distribution over the members of the
+/// metrics a robot cares most about, one curve per gain set, with the
+/// failure limits drawn where they apply.
+void PlotDistributions(const std::string& dir, const std::vector<Candidate>& cs,
+                       const tuning::FailureCriteria& criteria) {
+  EnsureDirectory(dir);
+  const std::array<int, 4> metrics = {tuning::MetricIndex("tail_max"), tuning::MetricIndex("torque_rms"),
+                                      tuning::MetricIndex("chattering"), tuning::MetricIndex("tail_rms")};
+  // One block per candidate: the sorted values of each metric and the share of members at or below.
+  std::ostringstream data;
+  data.precision(10);
+  for (const Candidate& c : cs) {
+    const std::size_t n = c.report.runs.size();
+    std::array<std::vector<double>, 4> sorted;
+    for (std::size_t m = 0; m < metrics.size(); ++m) {
+      for (const RunMetrics& r : c.report.runs) sorted[m].push_back(tuning::MetricValue(r, metrics[m]));
+      std::sort(sorted[m].begin(), sorted[m].end());
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      data << static_cast<double>(k + 1) / static_cast<double>(n);
+      for (const auto& v : sorted) data << ' ' << (std::isfinite(v[k]) ? v[k] : 1e300);
+      data << '\n';
+    }
+    data << "\n\n";
+  }
+  const TempDataFile file(dir, "distributions", data.str());
+  const std::string src = GnuplotQuote(file.path());
+  std::string script =
+      "set multiplot layout 2,2 title 'per-member distribution over the held-out members'\n"
+      "set ylabel 'share of members at or below'\nset yrange [0:1]\nset key below font ',9' maxrows 3\n";
+  for (std::size_t m = 0; m < metrics.size(); ++m) {
+    const auto& info = tuning::kMetrics[metrics[m]];
+    std::ostringstream title;
+    title.precision(4);
+    title << info.name;
+    if (criteria.Limited(metrics[m]))
+      title << " (a member fails above " << criteria.max[metrics[m]] << " " << info.unit << ")";
+    script += "set title " + GnuplotLiteral(title.str()) + "\nset xlabel " +
+              GnuplotLiteral(std::string(info.name) + " [" + info.unit + "]") + "\n";
+    script += std::string(m == 2 ? "set logscale x\n" : "unset logscale x\n");
+    script += "plot ";
+    for (std::size_t k = 0; k < cs.size(); ++k)
+      script += (k ? ", " : "") + src + " index " + std::to_string(k) + " u " + std::to_string(m + 2) +
+                ":1 w steps lw 2 t " + GnuplotLiteral(cs[k].label);
+    script += "\n";
+  }
+  script += "unset multiplot";
+  RenderFigures(dir, {{"distributions.png", script, "1300,900"}});
+}
+
 /// "scenario[,key=value...]" or "FILE[,key=value...]": a baseline's gains
 /// and controller keys changed on top of them.
 Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) {
@@ -184,7 +241,8 @@ Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) 
   std::stringstream ss(spec);
   for (std::string p; std::getline(ss, p, ',');) parts.push_back(p);
   if (parts.empty() || parts[0].empty())
-    throw InputError("--baseline: expected scenario or a gain file, then optional ,key=value (got '" + spec + "')");
+    throw InputError("--baseline: expected scenario or a gain file, then optional ,key=value (got '" + spec +
+                     "')");
   Candidate c;
   c.label = "baseline " + std::to_string(index);
   Scenario s = sc;
@@ -202,8 +260,10 @@ Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) 
   }
   if (std::string m = s.controller.Validate(); !m.empty()) throw MakeInputError("--baseline " + spec, m);
   c.controller = s.controller;
-  c.label += " (" + std::string(parts[0] == "scenario" ? "scenario gains" : parts[0]) + ", " +
-             ToString(s.controller.switching) + ")";
+  c.label +=
+      " (" +
+      (parts[0] == "scenario" ? std::string("scenario gains") : fs::path(parts[0]).filename().string()) +
+      ", " + s.controller.type + ", " + ToString(s.controller.switching) + ")";
   return c;
 }
 
@@ -223,8 +283,7 @@ int RunValidate(const ValidateArgs& args) {
   const GainsFile file = ReadGainsFile(args.gains);
   const nlohmann::json& meta = file.document;
   if (meta.is_object() && meta.contains("seed") && meta.contains("scenario") && meta["scenario"] == sc.name &&
-      meta["seed"].is_number_unsigned() &&
-      meta["seed"].get<std::uint64_t>() == seed)
+      meta["seed"].is_number_unsigned() && meta["seed"].get<std::uint64_t>() == seed)
     throw InputError("--seed: " + args.seed + " is the seed " + args.gains +
                      " was tuned on; held-out validation needs another seed");
 
@@ -237,12 +296,13 @@ int RunValidate(const ValidateArgs& args) {
   if (!loaded.recorded.is_null() && loaded.recorded.contains("long_horizon"))
     long_horizon.duration = loaded.recorded["long_horizon"].value("duration", 0.0);
   if (args.long_horizon) long_horizon.duration = CheckNumber("--long-horizon", *args.long_horizon, 0.0, 1e5);
-  if (args.long_members) long_horizon.members = static_cast<int>(CheckCount("--long-members", *args.long_members, 0, 10000000));
+  if (args.long_members)
+    long_horizon.members = static_cast<int>(CheckCount("--long-members", *args.long_members, 0, 10000000));
   if (std::string m = long_horizon.Validate(); !m.empty()) throw InputError("--" + m);
 
   std::vector<Candidate> candidates;
   Candidate tuned;
-  tuned.label = "gains";
+  tuned.label = "gains (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")";
   tuned.source = args.gains;
   tuned.controller = sc.controller;
   candidates.push_back(tuned);
@@ -252,7 +312,8 @@ int RunValidate(const ValidateArgs& args) {
   if (!loaded.recorded.is_null()) {
     Provenance prov;
     Scenario recorded;
-    ScenarioSchema().ApplyDocument(recorded, YAML::Load(loaded.recorded["scenario"].dump()), args.gains, prov);
+    ScenarioSchema().ApplyDocument(recorded, YAML::Load(loaded.recorded["scenario"].dump()), args.gains,
+                                   prov);
     base_scenario.controller = recorded.controller;
   } else {
     Scenario plain = LoadScenario([&] {
@@ -278,8 +339,8 @@ int RunValidate(const ValidateArgs& args) {
     Scenario s = sc;
     s.controller = c.controller;
     if (std::string m = s.controller.Validate(); !m.empty()) throw MakeInputError(c.source, m);
-    c.report = tuning::ValidateController(s, members, objective, criteria, static_cast<int>(args.threads), args.beta,
-                                          long_horizon);
+    c.report = tuning::ValidateController(s, members, objective, criteria, static_cast<int>(args.threads),
+                                          args.beta, long_horizon);
   }
 
   const std::string conditions = DescribeConditions(sc);
@@ -290,19 +351,22 @@ int RunValidate(const ValidateArgs& args) {
   j["notes"] = loaded.notes;
   j["ensemble"] = EnsembleToJson(spec);
   j["ensemble"]["members"] = members.size();
-  j["criteria"] = {{"limits", CriteriaToJson(criteria)},
-                   {"failure", criteria.Text()},
-                   {"long_horizon", {{"duration", long_horizon.duration}, {"members", long_horizon.members}}}};
+  j["criteria"] = {
+      {"limits", CriteriaToJson(criteria)},
+      {"failure", criteria.Text()},
+      {"long_horizon", {{"duration", long_horizon.duration}, {"members", long_horizon.members}}}};
   j["gains"] = ReportToJson(candidates[0], objective);
   j["baselines"] = nlohmann::json::array();
-  for (std::size_t k = 1; k < candidates.size(); ++k) j["baselines"].push_back(ReportToJson(candidates[k], objective));
+  for (std::size_t k = 1; k < candidates.size(); ++k)
+    j["baselines"].push_back(ReportToJson(candidates[k], objective));
   if (candidates.size() > 1) {
     j["baseline"] = j["baselines"][0];
     nlohmann::json change;
     for (int k = 0; k < tuning::kMetricCount; ++k) {
       const double a = candidates[0].report.stats[k].mean, b = candidates[1].report.stats[k].mean;
-      change[tuning::kMetrics[k].name] =
-          b != 0.0 && std::isfinite(a) && std::isfinite(b) ? nlohmann::json((a - b) / std::abs(b)) : nlohmann::json();
+      change[tuning::kMetrics[k].name] = b != 0.0 && std::isfinite(a) && std::isfinite(b)
+                                             ? nlohmann::json((a - b) / std::abs(b))
+                                             : nlohmann::json();
     }
     j["relative_change_of_mean"] = change;
     j["objective_change"] = (candidates[0].report.objective - candidates[1].report.objective) /
@@ -311,10 +375,11 @@ int RunValidate(const ValidateArgs& args) {
   if (!args.out.empty()) WriteJson(args.out, j);
   if (!args.markdown.empty())
     WriteTextAtomically(args.markdown, Markdown(candidates, conditions, members.size(), args.seed, criteria));
+  if (!args.plot_dir.empty()) PlotDistributions(args.plot_dir, candidates, criteria);
   if (!args.quiet) {
     std::cout << "validated " << args.gains << " on " << members.size() << " fresh members of " << sc.name
-              << " (seed " << args.seed << ")\n  conditions: " << conditions << "\n  failure: " << criteria.Text()
-              << "\n"
+              << " (seed " << args.seed << ")\n  conditions: " << conditions
+              << "\n  failure: " << criteria.Text() << "\n"
               << Table(candidates);
     if (!args.out.empty()) std::cout << "report written to " << args.out << "\n";
   }

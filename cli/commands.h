@@ -42,6 +42,7 @@ struct TuneArgs {
   ScenarioRequest request;
   std::string out = "gains.json";
   std::string config;
+  std::string controller;  ///< the law to tune (default: the config's controller_type)
   std::string algorithm;
   std::optional<long long> budget, ensemble, threads;
   std::optional<std::string> seed;
@@ -74,6 +75,7 @@ struct ValidateArgs {
   std::optional<long long> long_members;
   double beta = 1e-3;
   long long threads = 0;
+  std::string plot_dir;  ///< figures of the per-member distributions
   bool quiet = false;
 };
 int RunValidate(const ValidateArgs& args);

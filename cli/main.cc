@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/scenario_io.h"
+#include "core/laws.h"
 
 namespace {
 
@@ -93,6 +94,8 @@ Subcommand AddTune(CLI::App& app) {
   AddScenarioOptions(cmd, a.request);
   cmd->add_option("--out", a.out, "gain set JSON to write")->capture_default_str();
   cmd->add_option("--config", a.config, "tuning config YAML (bounds, objective, search; docs/tuning.md)");
+  cmd->add_option("--controller", a.controller,
+                  "the law to tune: " + asmc::LawNameList() + " (default: the config's controller_type, else asmc)");
   cmd->add_option("--algorithm", a.algorithm,
                   "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
   cmd->add_option("--budget", a.budget, "evaluations in all (default 600)");
@@ -130,6 +133,8 @@ Subcommand AddValidate(CLI::App& app) {
   cmd->add_flag("--corners", a.corners, "add the 32 box corners");
   cmd->add_option("--out", a.out, "report JSON to write");
   cmd->add_option("--markdown", a.markdown, "also write a markdown comparison table here");
+  cmd->add_option("--plot", a.plot_dir,
+                  "figures of the per-member distributions (tail error, torque, chattering) into this folder");
   cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
   cmd->add_option("--tail-tolerance", a.tail_tolerance,
                   "a member fails above this tail max error [m] (default: as recorded, else 0.01)");

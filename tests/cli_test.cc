@@ -216,13 +216,27 @@ TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
 
   const std::string rep = (dir_ / "rep.json").string();
   r = Run(std::string("validate ") + kShort + " --gains " + g +
-          " --seed 9 --ensemble 5 --baseline scenario --out " + rep);
+          " --seed 9 --ensemble 5 --baseline scenario --out " + rep + " --plot " + (dir_ / "dist").string());
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(fs::file_size(dir_ / "dist" / "distributions.png"), 10000u);
   const auto v = nlohmann::json::parse(Slurp(rep));
   EXPECT_EQ(v["gains"]["members"], 5);
+  EXPECT_EQ(v["gains"]["label"], "gains (asmc, sat)");
+  EXPECT_EQ(v["baseline"]["label"], "baseline 1 (scenario gains, asmc, sign)");
   EXPECT_TRUE(v["gains"].contains("failure_probability_bound"));
   EXPECT_TRUE(v["baseline"]["metrics"]["chattering"].contains("p90"));
   EXPECT_NE(r.out.find("baseline"), std::string::npos);
+
+  // Another law, tuned from the same scenario, names itself in its gain file
+  // and in the baseline labels.
+  const std::string smc = (dir_ / "smc.json").string();
+  r = Run(std::string("tune ") + kShort + " --controller smc --budget 8 --ensemble 2 --seed 4 --quiet --out " + smc);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(smc))["controller_type"], "smc");
+  r = Run(std::string("validate ") + kShort + " --gains " + g + " --seed 9 --ensemble 3 --baseline " + smc +
+          " --out " + rep);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(rep))["baseline"]["label"], "baseline 1 (smc.json, smc, sat)");
 
   // Validating on the tuning seed is not held out.
   r = Run(std::string("validate ") + kShort + " --gains " + g + " --seed 4 --ensemble 5");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/laws.h"
 #include "core/scenario.h"
 #include "tuning/objective.h"
 #include "tuning/parameter_space.h"
@@ -355,6 +356,27 @@ TEST(TunerTest, BeatsThePaperGainsAndRandomSearchOnTheSameBudget) {
   EXPECT_LT(best.best_score.penalised, 0.1 * paper_score.penalised);
   EXPECT_EQ(best.search.evaluations, 150);
   EXPECT_GT(best.StepsPerSecond(), 0.0);
+}
+
+// Every law tunes from a scenario that runs the paper's ASMC: the start
+// point is the law's own values in the scenario, and tuning improves on it.
+TEST(TunerTest, EveryLawTunesFromAScenarioThatRunsAnother) {
+  const Scenario sc = ShortPaper();
+  ASSERT_EQ(sc.controller.type, "asmc");
+  Laws::ForEach([&](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    TuneOptions o = SmallJob(30);
+    o.space.type = L::kNames[0];
+    Tuner tuner(sc, o);
+    const ParameterMap map(o.space);
+    ControllerConfig own = sc.controller;
+    own.type = o.space.type;
+    EXPECT_EQ(tuner.StartPoint(), map.Encode(own)) << o.space.type;
+    const TuneSummary r = tuner.Run();
+    EXPECT_EQ(r.best.type, o.space.type);
+    EXPECT_LE(r.best_score.penalised, r.start_score.penalised) << o.space.type;
+    EXPECT_TRUE(std::isfinite(r.best_score.penalised)) << o.space.type;
+  });
 }
 
 TEST(TunerTest, SameSeedSameResultWithOneAndTwoThreads) {

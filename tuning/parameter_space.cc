@@ -207,7 +207,10 @@ ControllerConfig ParameterMap::Decode(const std::vector<double>& x, const Contro
   return c;
 }
 
-std::vector<double> ParameterMap::Encode(const ControllerConfig& c) const {
+std::vector<double> ParameterMap::Encode(const ControllerConfig& config) const {
+  // The values of the law being tuned, whichever law the config runs.
+  ControllerConfig c = config;
+  c.type = space_.type;
   std::vector<double> x(slots_.size());
   for (std::size_t j = 0; j < slots_.size(); ++j) {
     const Slot& s = slots_[j];
