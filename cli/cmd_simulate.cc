@@ -36,7 +36,8 @@ int RunSimulate(const SimulateArgs& args) {
   }
   if (!args.plot_dir.empty()) {
     const GainBounds bounds = GainBounds::Of(sc.controller);
-    PlotRun(log, args.plot_dir, sc.name + " (" + ToString(sc.controller.switching) + ")", bounds);
+    PlotRun(log, args.plot_dir, sc.name + " (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")",
+            bounds);
   }
   if (!args.quiet) {
     std::cout << "scenario " << sc.name << " (" << loaded.source << "), controller "

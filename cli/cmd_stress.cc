@@ -267,7 +267,8 @@ int RunStress(const StressArgs& args) {
     std::vector<LogRow> log;
     RunScenario(worst, &result.worst.member.plant, result.worst.member.noise_seed, &log);
     const GainBounds bounds = GainBounds::Of(sc.controller);
-    PlotRun(log, args.plot_dir, sc.name + " worst case (" + ToString(sc.controller.switching) + ")", bounds);
+    PlotRun(log, args.plot_dir,
+            sc.name + " worst case (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")", bounds);
   }
   if (!args.checkpoint.empty()) {
     ck.jobs = {result.search.records};

@@ -4,6 +4,7 @@
 #   scripts/make_results.sh paper      -> the paper reproduction
 #   scripts/make_results.sh tuning     -> tuned gain sets and their validation
 #   scripts/make_results.sh identification -> Husky logs and a synthetic log with a known truth
+#   scripts/make_results.sh controllers -> ASMC, fixed-gain SMC and super-twisting tuned and compared
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-all}
@@ -90,4 +91,25 @@ if [ "$what" = all ] || [ "$what" = identification ]; then
     --out "$syn.gains.json" --quiet
   "$asmc" validate --scenario paper-infinity --plant "$syn.params.json" --gains "$syn.gains.json" \
     --baseline scenario --ensemble 300 --seed 1001 --out "$syn.validation.json" --markdown "$syn.validation.md" --quiet
+fi
+
+if [ "$what" = all ] || [ "$what" = controllers ]; then
+  rm -rf results/controllers
+  mkdir -p results/controllers
+  # Each law tuned by the same job (field profile, seed 1), then all three
+  # scored on the same 500 held-out members (seed 1001) under the recorded
+  # field conditions, with per-member distributions and a run of each.
+  for name in infinity circle; do
+    for law in asmc smc super-twisting; do
+      "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --controller "$law" --seed 1 \
+        --out "results/controllers/$name-$law.gains.json" --quiet
+      "$asmc" simulate --gains "results/controllers/$name-$law.gains.json" \
+        --metrics "results/controllers/$name-$law.run.json" --plot "results/controllers/$name-$law" --quiet
+    done
+    "$asmc" validate --gains "results/controllers/$name-asmc.gains.json" --ensemble 500 --seed 1001 \
+      --baseline "results/controllers/$name-smc.gains.json" \
+      --baseline "results/controllers/$name-super-twisting.gains.json" \
+      --out "results/controllers/$name.validation.json" --markdown "results/controllers/$name.validation.md" \
+      --plot "results/controllers/$name-distributions" --quiet
+  done
 fi
