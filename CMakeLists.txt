@@ -26,6 +26,9 @@ target_compile_options(asmc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
 if(ASMC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # The lanes' loop is flattened into one function per instruction set for
+  # speed; instrumented, that function takes GCC tens of minutes to compile.
+  add_compile_definitions(ASMC_NO_FLATTEN)
 endif()
 
 find_package(Eigen3 3.3 CONFIG REQUIRED)

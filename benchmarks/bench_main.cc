@@ -9,13 +9,11 @@
 #include <unistd.h>
 
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <new>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -25,18 +23,8 @@
 #include "core/ensemble.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
+#include "tests/allocation_counter.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }  // NOLINT: pairs with the malloc above
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace asmc {
 namespace {
@@ -48,7 +36,7 @@ const Scenario& PaperInfinity() {
 
 /// Fails the benchmark if the timed loop allocated.
 void CheckNoAllocation(benchmark::State& state, long before) {
-  const long allocs = g_allocations.load() - before;
+  const long allocs = asmc_testing::Allocations() - before;
   state.counters["allocs_per_iter"] =
       benchmark::Counter(static_cast<double>(allocs), benchmark::Counter::kAvgIterations);
   if (allocs != 0) state.SkipWithError("heap allocation inside the timed loop");
@@ -84,7 +72,7 @@ void TimeControlStep(benchmark::State& state, const ControllerConfig& cfg) {
   ctrl->Reset(st);
   ControlOutput out{};
   std::size_t i = 0;
-  const long before = g_allocations.load();
+  const long before = asmc_testing::Allocations();
   for (auto _ : state) {
     ctrl->Step(rec.x[i].data(), rec.ref[i], 1e-3, st, out);
     benchmark::DoNotOptimize(out);
@@ -109,6 +97,15 @@ void BM_SmcControlStep(benchmark::State& state) {
   TimeControlStep(state, cfg);
 }
 BENCHMARK(BM_SmcControlStep);
+
+void BM_SuperTwistingControlStep(benchmark::State& state) {
+  ControllerConfig cfg = PaperInfinity().controller;
+  cfg.type = "super-twisting";
+  cfg.switching = Switching::kSat;
+  cfg.width = 0.3;
+  TimeControlStep(state, cfg);
+}
+BENCHMARK(BM_SuperTwistingControlStep);
 
 // One plant right-hand side and one RK4 step (1 ms, torque held).
 void BM_PlantRhs(benchmark::State& state) {
@@ -142,7 +139,7 @@ void BM_ClosedLoopPaperInfinity(benchmark::State& state) {
   const WheelModel<double> plant = MakeWheelModel(sc.plant);
   long steps = 0;
   Simulate(plant, *ctrl, *traj, sc.simulation, sc.metrics, sc.initial);  // warm up
-  const long before = g_allocations.load();
+  const long before = asmc_testing::Allocations();
   for (auto _ : state) {
     const RunResult r = Simulate(plant, *ctrl, *traj, sc.simulation, sc.metrics, sc.initial);
     steps += r.metrics.steps;
@@ -213,7 +210,7 @@ BENCHMARK(BM_EnsembleScalar)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMil
 // Deliberately allocates in the timed loop: registered only with
 // --self-test-allocation-check, to prove the check fails (a ctest expects it).
 void BM_AllocationCheckSelfTest(benchmark::State& state) {
-  const long before = g_allocations.load();
+  const long before = asmc_testing::Allocations();
   for (auto _ : state) {
     std::vector<double>* v = new std::vector<double>(4, 1.0);
     benchmark::DoNotOptimize(v);

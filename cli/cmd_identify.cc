@@ -15,7 +15,7 @@
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/log_io.h"
-#include "cli/params_io.h"
+#include "cli/params_document.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "identification/identify.h"

@@ -106,7 +106,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
       if (member[l] < 0) SetLane(plant, l, jobs[0].plant);
   }
 
-  ReferenceT<V> ref;
+  ReferenceT<V> ref{};  // idle lanes keep zeros
   while (AnyLane(busy)) {
     const V t = st.n * timing.ts;
     // One reference for all lanes while their clocks agree; else one each.
@@ -163,8 +163,13 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
 /// Compiled for AVX2 and for the x86-64 baseline; the loader picks the one
 /// the CPU runs (the results are the same: no FMA). `flatten` inlines the
 /// step into each clone, so it is vectorised for that clone's instruction
-/// set.
-__attribute__((target_clones("avx2", "default"), flatten)) void RunLanes(
+/// set. Sanitizer builds leave inlining to the compiler (ASMC_NO_FLATTEN).
+#if defined(ASMC_NO_FLATTEN)
+#define ASMC_LANES_ATTRIBUTES __attribute__((target_clones("avx2", "default")))
+#else
+#define ASMC_LANES_ATTRIBUTES __attribute__((target_clones("avx2", "default"), flatten))
+#endif
+ASMC_LANES_ATTRIBUTES void RunLanes(
     const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs, int count,
     bool no_coriolis, RunMetrics* results) {
   VisitLaw(law, [&](const auto& l) { LaneLoop(config, l, trajectory, jobs, count, no_coriolis, results); });

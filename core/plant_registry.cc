@@ -24,6 +24,13 @@ PlantParameter Pair(const char* key, const char* unit, double lo, double hi,
   return p;
 }
 
+/// m_c, I_zzc, I_yy, m_w, I_zzw, a: the masses and inertias H comes from
+/// unless its base entries are given.
+PlantParameter Physical(PlantParameter p) {
+  p.physical_inertia = true;
+  return p;
+}
+
 /// h11, h12, mca: setting one makes H come from them (filled from the
 /// masses first); read, they are H's entries whichever way it is given.
 PlantParameter Base(const char* key, const char* unit, double lo, double hi, bool lo_open,
@@ -65,15 +72,15 @@ PlantParameter Eigen(const char* key, double sign) {
 
 std::vector<PlantParameter> Build() {
   std::vector<PlantParameter> t = {
-      Number("m_c", "kg", 0.0, 1e6, true, &PlatformParams::m_c, true),
-      Number("I_zzc", "kg m^2", 0.0, 1e6, true, &PlatformParams::I_zzc, true),
-      Number("I_yy", "kg m^2", 0.0, 1e4, true, &PlatformParams::I_yy, true),
+      Physical(Number("m_c", "kg", 0.0, 1e6, true, &PlatformParams::m_c, true)),
+      Physical(Number("I_zzc", "kg m^2", 0.0, 1e6, true, &PlatformParams::I_zzc, true)),
+      Physical(Number("I_yy", "kg m^2", 0.0, 1e4, true, &PlatformParams::I_yy, true)),
       Pair("F_v", "N m s/rad", 0.0, 1e4, &PlatformParams::F_v, true),
       Pair("F_s", "N m", 0.0, 1e5, &PlatformParams::F_s, true),
       Pair("tau_offset", "N m", -1e5, 1e5, &PlatformParams::tau_offset, true),
-      Number("m_w", "kg", 0.0, 1e5, false, &PlatformParams::m_w, true),
-      Number("I_zzw", "kg m^2", 0.0, 1e4, false, &PlatformParams::I_zzw, true),
-      Number("a", "m", -10.0, 10.0, false, &PlatformParams::a, true),
+      Physical(Number("m_w", "kg", 0.0, 1e5, false, &PlatformParams::m_w, true)),
+      Physical(Number("I_zzw", "kg m^2", 0.0, 1e4, false, &PlatformParams::I_zzw, true)),
+      Physical(Number("a", "m", -10.0, 10.0, false, &PlatformParams::a, true)),
       Number("r", "m", 0.0, 10.0, true, &PlatformParams::r),
       Number("b", "m", 0.0, 10.0, true, &PlatformParams::b),
       Number("d", "m", -10.0, 10.0, false, &PlatformParams::d),

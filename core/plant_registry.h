@@ -23,7 +23,8 @@ struct PlantParameter {
   std::function<double(const PlatformParams&, int wheel)> get;
   std::function<void(PlatformParams&, int wheel, double)> set;
   std::string model;          ///< the friction model it belongs to; empty for every plant
-  bool base_inertia = false;  ///< h11, h12, mca: the identified base parameters
+  bool physical_inertia = false;  ///< m_c, I_zzc, I_yy, m_w, I_zzw, a: H from the masses
+  bool base_inertia = false;      ///< h11, h12, mca, H_sum, H_diff: H given directly
   bool derived = false;       ///< H_sum, H_diff: set through h11 and h12, not a key of its own
   bool in_box = false;        ///< may be drawn in an uncertainty box
   /// The name of one wheel's value: F_v1, F_v2; the key itself for a number.

@@ -98,7 +98,9 @@ TEST(ParameterListTest, EveryNameIsARegistryParameterAndTheVectorRoundTrips) {
   PlatformParams other = PaperNominalPlatform();
   other.SetCoulombWidth(0.01);
   for (int p = 0; p < kParamCount; ++p)
-    if (UsedBy(Parametrisation::kBase, p) && p > kMca) ASSERT_TRUE(SetNamedParameter(other, kParamNames[p], theta[p]));
+    if (UsedBy(Parametrisation::kBase, p) && p > kMca) {
+      ASSERT_TRUE(SetNamedParameter(other, kParamNames[p], theta[p]));
+    }
   ASSERT_TRUE(SetNamedParameter(other, "H_sum", theta[kHsum]));
   ASSERT_TRUE(SetNamedParameter(other, "H_diff", theta[kHdiff]));
   ASSERT_TRUE(SetNamedParameter(other, "mca", theta[kMca]));
@@ -107,7 +109,9 @@ TEST(ParameterListTest, EveryNameIsARegistryParameterAndTheVectorRoundTrips) {
   EXPECT_NEAR(g.h12, h.h12, 1e-12);
   const auto again = ThetaOf(other);
   for (int p = 0; p < kParamCount; ++p)
-    if (UsedBy(Parametrisation::kBase, p)) EXPECT_NEAR(again[p], theta[p], 1e-12) << kParamNames[p];
+    if (UsedBy(Parametrisation::kBase, p)) {
+      EXPECT_NEAR(again[p], theta[p], 1e-12) << kParamNames[p];
+    }
   // Setting one eigenvalue of H keeps the other.
   ASSERT_TRUE(SetNamedParameter(other, "H_sum", 2.0 * theta[kHsum]));
   EXPECT_NEAR(ThetaOf(other)[kHdiff], theta[kHdiff], 1e-12);

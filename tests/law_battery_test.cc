@@ -5,27 +5,16 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <new>
 #include <string>
 #include <tuple>
 
 #include "core/laws.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
+#include "tests/allocation_counter.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace asmc {
 namespace {
@@ -103,10 +92,10 @@ TEST_P(LawBatteryTest, AStepAllocatesNothing) {
   double x[kStateSize] = {0.1, 0.0, 0.1, 0, 0, 0.5, 0.4};
   const WheelModel<double> plant = MakeWheelModel(sc.plant);
   Simulate(plant, *ctrl, *traj, sc.simulation, sc.metrics, sc.initial);  // warm up
-  const long before = g_allocations.load();
+  const long before = asmc_testing::Allocations();
   for (int n = 0; n < 500; ++n) ctrl->Step(x, traj->Eval(n * 1e-3), 1e-3, st, out);
   Simulate(plant, *ctrl, *traj, sc.simulation, sc.metrics, sc.initial);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(asmc_testing::Allocations() - before, 0);
 }
 
 // The lanes give every member what the one-member loop gives it, bit for

@@ -12,7 +12,7 @@
 #include <fstream>
 
 #include "cli/errors.h"
-#include "cli/params_io.h"
+#include "cli/params_document.h"
 #include "core/ensemble.h"
 
 namespace asmc::app {

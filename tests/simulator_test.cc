@@ -2,25 +2,13 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "core/scenario.h"
+#include "tests/allocation_counter.h"
 
-// Counts heap allocations so the tests can prove the step loop makes none.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace asmc {
 namespace {
@@ -88,26 +76,26 @@ TEST(SimulatorTest, StepLoopAllocatesNothing) {
   ControlOutput out;
   const double x[kStateSize] = {0, 0, 0.1, 0, 0, 1, 1};
   const ReferencePoint ref = traj->Eval(1.0);
-  long before = g_allocations.load();
+  long before = asmc_testing::Allocations();
   for (int n = 0; n < 1000; ++n) ctrl->Step(x, ref, 1e-3, st, out);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(asmc_testing::Allocations() - before, 0);
 
   // A whole run makes a fixed number of allocations whatever its length:
   // none of them is in the step loop.
   opt.duration = 1.0;
-  before = g_allocations.load();
+  before = asmc_testing::Allocations();
   Simulate(plant, *ctrl, *traj, opt, sc.metrics, sc.initial);
-  const long short_run = g_allocations.load() - before;
+  const long short_run = asmc_testing::Allocations() - before;
   opt.duration = 10.0;
-  before = g_allocations.load();
+  before = asmc_testing::Allocations();
   Simulate(plant, *ctrl, *traj, opt, sc.metrics, sc.initial);
-  const long long_run = g_allocations.load() - before;
+  const long long_run = asmc_testing::Allocations() - before;
   EXPECT_EQ(short_run, long_run);
   // With a log, the buffer is reserved once before the loop.
   std::vector<LogRow> log;
-  before = g_allocations.load();
+  before = asmc_testing::Allocations();
   Simulate(plant, *ctrl, *traj, opt, sc.metrics, sc.initial, &log);
-  EXPECT_LE(g_allocations.load() - before, long_run + 1);
+  EXPECT_LE(asmc_testing::Allocations() - before, long_run + 1);
 }
 
 TEST(SimulatorTest, SubstepsConvergeForSmoothSwitching) {

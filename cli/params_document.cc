@@ -1,0 +1,125 @@
+#include "cli/params_document.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace asmc::app {
+
+namespace {
+
+nlohmann::json FitMetrics(const ident::FitReport& f) {
+  if (f.diverged) return {{"diverged", true}, {"nrmse", nullptr}, {"fit_percent", nullptr}};
+  return {{"diverged", false},
+          {"nrmse", {f.nrmse[0], f.nrmse[1]}},
+          {"fit_percent", {f.fit_percent[0], f.fit_percent[1]}},
+          {"rms_error_rad_s", {f.rms_error[0], f.rms_error[1]}}};
+}
+
+nlohmann::json Parameters(const ident::IdentResult& r, const ident::IdentOptions& o) {
+  nlohmann::json params;
+  for (int p = 0; p < ident::kParamCount; ++p) {
+    nlohmann::json e = {{"value", r.theta[p]}, {"unit", ident::ParamUnit(p)}};
+    const auto it = std::find(r.free.begin(), r.free.end(), p);
+    e["free"] = it != r.free.end();
+    e["used"] = ident::UsedBy(o.mode, p);
+    if (o.params[p].has_prior) e["prior"] = {o.params[p].prior_mean, o.params[p].prior_sd};
+    if (it != r.free.end() && r.has_covariance) {
+      const double se = r.std_error[static_cast<std::size_t>(it - r.free.begin())];
+      e["std_error"] = se;
+      e["ci95"] = {r.theta[p] - 1.96 * se, r.theta[p] + 1.96 * se};
+    }
+    params[ident::kParamNames[p]] = e;
+  }
+  return params;
+}
+
+/// The entries of H from H_sum and H_diff, with standard errors when both are free.
+nlohmann::json DerivedInertia(const ident::IdentResult& r) {
+  const double S = r.theta[ident::kHsum], D = r.theta[ident::kHdiff];
+  nlohmann::json derived = {{"h11", {{"value", 0.5 * (S + D)}}}, {"h12", {{"value", 0.5 * (S - D)}}}};
+  const auto is = std::find(r.free.begin(), r.free.end(), ident::kHsum);
+  const auto id = std::find(r.free.begin(), r.free.end(), ident::kHdiff);
+  if (r.has_covariance && is != r.free.end() && id != r.free.end()) {
+    const long a = is - r.free.begin(), b = id - r.free.begin();
+    const double vs = r.covariance(a, a), vd = r.covariance(b, b), c = r.covariance(a, b);
+    derived["h11"]["std_error"] = 0.5 * std::sqrt(std::max(0.0, vs + vd + 2 * c));
+    derived["h12"]["std_error"] = 0.5 * std::sqrt(std::max(0.0, vs + vd - 2 * c));
+  }
+  return derived;
+}
+
+void Covariance(const ident::IdentResult& r, nlohmann::json& j) {
+  if (!r.has_covariance) {
+    j["covariance"] = nullptr;
+    j["correlation"] = nullptr;
+    return;
+  }
+  std::vector<std::string> names;
+  for (int p : r.free) names.push_back(ident::kParamNames[p]);
+  std::vector<std::vector<double>> cov(r.free.size()), cor(r.free.size());
+  for (std::size_t a = 0; a < r.free.size(); ++a)
+    for (std::size_t b = 0; b < r.free.size(); ++b) {
+      cov[a].push_back(r.covariance(static_cast<long>(a), static_cast<long>(b)));
+      cor[a].push_back(r.correlation(static_cast<long>(a), static_cast<long>(b)));
+    }
+  j["covariance"] = {{"names", names}, {"matrix", cov}};
+  j["correlation"] = {{"names", names}, {"matrix", cor}};
+}
+
+}  // namespace
+
+nlohmann::json FitToJson(const ident::FitReport& free_run, const ident::FitReport& restarted,
+                         double horizon_s, const std::string& name, std::size_t samples) {
+  return {{"log", name},
+          {"samples", samples},
+          {"free_run", FitMetrics(free_run)},
+          {"horizon_s", horizon_s},
+          {"restarted_every_horizon", FitMetrics(restarted)},
+          {"persistence_baseline_fit_percent",
+           {restarted.persistence_fit_percent[0], restarted.persistence_fit_percent[1]}}};
+}
+
+nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOptions& o,
+                              const ParamsEvidence& ev) {
+  nlohmann::json j;
+  j["format"] = kParamsFormat;
+  j["version"] = std::string("asmc ") + ASMC_VERSION;
+  j["method"] = ToString(r.method);
+  j["parametrisation"] = o.mode == ident::Parametrisation::kBase ? "base" : "physical";
+  j["geometry"] = {{"r", o.r}, {"b", o.b}};
+  j["coulomb_width"] = o.coulomb_width;
+  j["parameters"] = Parameters(r, o);
+  if (o.mode == ident::Parametrisation::kBase) j["derived"] = DerivedInertia(r);
+  Covariance(r, j);
+  j["identifiability"] = {
+      {"singular_values", r.singular_values},
+      {"condition_number",
+       std::isfinite(r.condition_number) ? nlohmann::json(r.condition_number) : nlohmann::json("inf")},
+      {"rank_deficient", r.rank_deficient},
+      {"notes", r.notes}};
+  nlohmann::json ee;
+  for (int p : r.free) ee[ident::kParamNames[p]] = r.ee_theta[p];
+  j["fit"] = {{"sigma", r.sigma},
+              {"sigma_unit", r.method == ident::Method::kEquationError ? "N m" : "rad/s"},
+              {"residual_rms", r.residual_rms},
+              {"residuals", r.data_residuals},
+              {"iterations", r.iterations},
+              {"solve_time_s", r.solve_time_s},
+              {"equation_error_time_s", r.ee_time_s},
+              {"equation_error_estimate", ee},
+              {"solver", r.solver_report},
+              {"loss", ToString(o.loss)},
+              {"differentiator", {{"window", o.differentiator.window}, {"order", o.differentiator.order}}},
+              {"segment_length_s", o.segment_length},
+              {"substeps", ev.substeps},
+              {"training", ev.training}};
+  j["validation"] = {{"held_out", ev.held_out}, {"logs", ev.validation}};
+  nlohmann::json files = nlohmann::json::array();
+  for (const ident::WheelLog* log : ev.fit_logs)
+    files.push_back({{"log", log->name}, {"samples", log->size()}, {"dt", log->dt}});
+  j["data"] = {{"fit", files}, {"notes", ev.notes}};
+  j["figures"] = ev.figures;
+  return j;
+}
+
+}  // namespace asmc::app
