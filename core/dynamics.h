@@ -58,10 +58,13 @@ WheelModel<double> MakeWheelModel(const PlatformParams& p);
 /// Friction torque of one wheel, tau_f = F_v omega + level(omega) + offset
 /// (paper eq. 25 with the model's Coulomb-type level, plus an optional
 /// constant offset) [N m].
+template <typename T, typename F>
+inline T FrictionTorqueWith(const WheelModel<T>& m, const F& model, int i, const T& omega) {
+  return m.fv[i] * omega + model.Level(i, m.fs[i], omega) + m.offset[i];
+}
 template <typename T>
 inline T FrictionTorque(const WheelModel<T>& m, int i, const T& omega) {
-  const T level = VisitFriction(m.friction, [&](const auto& f) { return f.Level(i, m.fs[i], omega); });
-  return m.fv[i] * omega + level + m.offset[i];
+  return VisitFriction(m.friction, [&](const auto& f) { return FrictionTorqueWith(m, f, i, omega); });
 }
 
 /// Velocity-dependent term C(omega) of MODEL.md section 2 [N m]; zero for a = 0
@@ -75,9 +78,12 @@ inline void CoriolisTorque(const WheelModel<T>& m, const T omega[2], T out[2]) {
   out[1] = k * (-m.c * v - m.r * T(0.5) * yaw);
 }
 
-/// omega_dot = H^-1 (tau - C(omega) - tau_f(omega)) [rad/s^2].
-template <typename T>
-inline void WheelAcceleration(const WheelModel<T>& m, const T omega[2], const T tau[2], T omega_dot[2]) {
+/// omega_dot = H^-1 (tau - C(omega) - tau_f(omega)) [rad/s^2], with the
+/// friction model already picked from the variant (an integrator picks it
+/// once per step, not once per stage).
+template <typename T, typename F>
+inline void WheelAccelerationWith(const WheelModel<T>& m, const F& model, const T omega[2], const T tau[2],
+                                  T omega_dot[2]) {
   T f0 = tau[0], f1 = tau[1];
   if (!m.no_coriolis) {  // (tau - 0) - tau_f is tau - tau_f: skipping C changes no bit
     T cor[2];
@@ -85,10 +91,14 @@ inline void WheelAcceleration(const WheelModel<T>& m, const T omega[2], const T 
     f0 = f0 - cor[0];
     f1 = f1 - cor[1];
   }
-  f0 = f0 - FrictionTorque(m, 0, omega[0]);
-  f1 = f1 - FrictionTorque(m, 1, omega[1]);
+  f0 = f0 - FrictionTorqueWith(m, model, 0, omega[0]);
+  f1 = f1 - FrictionTorqueWith(m, model, 1, omega[1]);
   omega_dot[0] = m.inv11 * f0 + m.inv12 * f1;
   omega_dot[1] = m.inv12 * f0 + m.inv11 * f1;
+}
+template <typename T>
+inline void WheelAcceleration(const WheelModel<T>& m, const T omega[2], const T tau[2], T omega_dot[2]) {
+  VisitFriction(m.friction, [&](const auto& f) { WheelAccelerationWith(m, f, omega, tau, omega_dot); });
 }
 
 /// Full 7-state right-hand side (kinematics of MODEL.md section 2 and the
@@ -108,9 +118,10 @@ inline void PlatformRhs(const WheelModel<T>& m, const T x[kStateSize], const T t
 }
 
 /// PlatformRhs with cos(phi) and sin(phi) given, so an integrator can
-/// reuse them across stages (doubles and lanes).
-template <typename V>
-inline void PlatformRhsWithHeading(const WheelModel<V>& m, const V x[kStateSize], const V& cos_phi,
+/// reuse them across stages (doubles and lanes), and the friction model
+/// picked from the variant.
+template <typename V, typename F>
+inline void PlatformRhsWithHeading(const WheelModel<V>& m, const F& model, const V x[kStateSize], const V& cos_phi,
                                    const V& sin_phi, const V tau[2], V dx[kStateSize]) {
   const V omega[2] = {x[kOmega1], x[kOmega2]};
   const V v = m.r * (omega[0] + omega[1]) * 0.5;
@@ -119,7 +130,7 @@ inline void PlatformRhsWithHeading(const WheelModel<V>& m, const V x[kStateSize]
   dx[kPhi] = m.c * (omega[0] - omega[1]);
   dx[kTheta1] = omega[0];
   dx[kTheta2] = omega[1];
-  WheelAcceleration(m, omega, tau, dx + kOmega1);
+  WheelAccelerationWith(m, model, omega, tau, dx + kOmega1);
 }
 
 /// cos and sin of phi + d from those of phi: angle addition with a Taylor

@@ -24,6 +24,7 @@
 #include <variant>
 
 #include "core/lanes.h"
+#include "core/visit.h"
 
 namespace asmc {
 
@@ -146,16 +147,7 @@ using FrictionSet = std::tuple<ExactCoulomb<double>, SmoothCoulomb<double>, Stri
 /// Calls f(model) with the model a variant holds, by plain branches.
 template <typename Variant, typename F>
 decltype(auto) VisitFriction(const Variant& v, F&& f) {
-  return [&]<std::size_t... I>(std::index_sequence<I...>) -> decltype(auto) {
-    using R = decltype(f(std::get<0>(v)));
-    if constexpr (std::is_void_v<R>) {
-      ((v.index() == I ? (f(std::get<I>(v)), true) : false) || ...);
-    } else {
-      R out{};
-      ((v.index() == I ? (out = f(std::get<I>(v)), true) : false) || ...);
-      return out;
-    }
-  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+  return VisitByBranches(v, std::forward<F>(f));
 }
 
 /// Calls f(static_cast<const Model<double>*>(nullptr)) for every model.

@@ -422,8 +422,7 @@ inline bool AllLanes(const LaneMask<N>& m) {
 inline double Tanh(double x) {
   const double ax = std::abs(x);
   if (ax < 0.625) return TanhSmall(x);
-  if (ax >= 20.0) return x < 0.0 ? -1.0 : 1.0;  // 1 - 2 / (exp(40) + 1) rounds to 1
-  const double t = 1.0 - 2.0 / (ExpPositive(2.0 * ax) + 1.0);
+  const double t = 1.0 - 2.0 / (ExpPositive(2.0 * (20.0 < ax ? 20.0 : ax)) + 1.0);  // tanh(20) is 1 in double
   return x < 0.0 ? -t : t;
 }
 template <typename V>

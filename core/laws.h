@@ -9,6 +9,8 @@
 #include <utility>
 #include <variant>
 
+#include "core/visit.h"
+
 #include "core/law_asmc.h"
 #include "core/law_smc.h"
 #include "core/law_super_twisting.h"
@@ -36,16 +38,7 @@ using LawSet = Laws::Tuple;
 /// into a vectorised loop, unlike a jump table).
 template <typename Variant, typename F>
 decltype(auto) VisitLaw(const Variant& v, F&& f) {
-  return [&]<std::size_t... I>(std::index_sequence<I...>) -> decltype(auto) {
-    using R = decltype(f(std::get<0>(v)));
-    if constexpr (std::is_void_v<R>) {
-      ((v.index() == I ? (f(std::get<I>(v)), true) : false) || ...);
-    } else {
-      R out{};
-      ((v.index() == I ? (out = f(std::get<I>(v)), true) : false) || ...);
-      return out;
-    }
-  }(std::make_index_sequence<std::variant_size_v<Variant>>{});
+  return VisitByBranches(v, std::forward<F>(f));
 }
 
 /// "asmc, asmc-projected, smc": every law name, for messages.

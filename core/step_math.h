@@ -71,7 +71,7 @@ inline void SlidingSurface(const SlidingModeModel& p, const V x[kStateSize], con
 
 /// tau = H0 J^-1 (u0 + us) + C0 + tau_f_hat (eq. 35).
 template <typename V>
-inline void FeedbackTorque(const SlidingModeModel& p, const SurfacePoint<V>& o, const V us[2], V tau[2]) {
+[[gnu::always_inline]] inline void FeedbackTorque(const SlidingModeModel& p, const SurfacePoint<V>& o, const V us[2], V tau[2]) {
   const V u[2] = {o.u0[0] + us[0], o.u0[1] + us[1]};
   const V inv_det = 1.0 / (o.j11 * o.j22 - o.j12 * o.j21);
   const V a0 = (o.j22 * u[0] - o.j12 * u[1]) * inv_det;
@@ -116,24 +116,27 @@ inline void LawStep(const SlidingModeModel& p, const Law& law, typename Law::tem
 }
 
 /// One RK4 step of length h with the torque held; one sine and cosine per
-/// step, the stages' headings rotated from it (RotateHeading).
+/// step, the stages' headings rotated from it (RotateHeading), and the
+/// friction model picked from its variant once for the four stages.
 template <typename V, typename H>
 inline void Rk4StepT(const WheelModel<V>& plant, V x[kStateSize], const V tau[2], const H& h) {
-  V k1[kStateSize], k2[kStateSize], k3[kStateSize], k4[kStateSize], tmp[kStateSize];
-  const V phi = x[kPhi];
-  V s0, c0, c, s;
-  SinCos(phi, &s0, &c0);
-  PlatformRhsWithHeading(plant, x, c0, s0, tau, k1);
-  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k1[j];
-  RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
-  PlatformRhsWithHeading(plant, tmp, c, s, tau, k2);
-  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k2[j];
-  RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
-  PlatformRhsWithHeading(plant, tmp, c, s, tau, k3);
-  for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + h * k3[j];
-  RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
-  PlatformRhsWithHeading(plant, tmp, c, s, tau, k4);
-  for (int j = 0; j < kStateSize; ++j) x[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+  VisitFriction(plant.friction, [&](const auto& model) {
+    V k1[kStateSize], k2[kStateSize], k3[kStateSize], k4[kStateSize], tmp[kStateSize];
+    const V phi = x[kPhi];
+    V s0, c0, c, s;
+    SinCos(phi, &s0, &c0);
+    PlatformRhsWithHeading(plant, model, x, c0, s0, tau, k1);
+    for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k1[j];
+    RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
+    PlatformRhsWithHeading(plant, model, tmp, c, s, tau, k2);
+    for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k2[j];
+    RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
+    PlatformRhsWithHeading(plant, model, tmp, c, s, tau, k3);
+    for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + h * k3[j];
+    RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
+    PlatformRhsWithHeading(plant, model, tmp, c, s, tau, k4);
+    for (int j = 0; j < kStateSize; ++j) x[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+  });
 }
 
 template <typename V>
