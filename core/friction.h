@@ -17,7 +17,6 @@
 
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <string>
 #include <tuple>
 #include <type_traits>
@@ -179,10 +178,11 @@ inline bool SameFrictionShape(const Friction<double>& a, const Friction<double>&
   if (a.index() != b.index()) return false;
   return VisitFriction(a, [&](const auto& m) {
     using M = std::remove_cvref_t<decltype(m)>;
-    M copy = std::get<M>(b);
-    M::Zip(copy, m, [](double& x, const double& y) { x = y; });
-    static_assert(std::is_trivially_copyable_v<M>);
-    return std::memcmp(&copy, &m, sizeof(M)) == 0;
+    const M& other = std::get<M>(b);
+    // The declared constants decide; per-wheel values may differ by lane.
+    for (const auto& d : M::Parameters())
+      if (d.scalar && !(m.*d.scalar == other.*d.scalar)) return false;
+    return true;
   });
 }
 

@@ -183,5 +183,24 @@ TEST(DynamicsTest, SmoothCoulombApproachesSign) {
   EXPECT_EQ(FrictionTorque(exact, 0, 0.0), 0.0);
 }
 
+// Lanes share one friction model and its constants; per-wheel values may
+// differ. Two exact Coulomb models (no data at all) always agree.
+TEST(DynamicsTest, FrictionShapeComparesTheModelAndItsConstantsOnly) {
+  for (int k = 0; k < 4; ++k)
+    EXPECT_TRUE(SameFrictionShape(Friction<double>{ExactCoulomb<double>{}},
+                                  Friction<double>{ExactCoulomb<double>{}}));
+  EXPECT_FALSE(
+      SameFrictionShape(Friction<double>{ExactCoulomb<double>{}}, Friction<double>{SmoothCoulomb<double>{}}));
+  EXPECT_TRUE(SameFrictionShape(Friction<double>{SmoothCoulomb<double>{0.02}},
+                                Friction<double>{SmoothCoulomb<double>{0.02}}));
+  EXPECT_FALSE(SameFrictionShape(Friction<double>{SmoothCoulomb<double>{0.02}},
+                                 Friction<double>{SmoothCoulomb<double>{0.03}}));
+  StribeckFriction<double> a, b;
+  b.static_level = {2.0, 0.5};
+  EXPECT_TRUE(SameFrictionShape(Friction<double>{a}, Friction<double>{b}));
+  b.speed = 0.2;
+  EXPECT_FALSE(SameFrictionShape(Friction<double>{a}, Friction<double>{b}));
+}
+
 }  // namespace
 }  // namespace asmc
