@@ -1,4 +1,4 @@
-/// `asmc reproduce`: the paper's experiment (MODEL.md sections 5 and 7) on
+/// `asmc reproduce`: the paper's experiment (docs/equations.md sections 5 and 7) on
 /// both built-in scenarios with the paper's gains, once with the paper's
 /// sign switching and once with sat switching, so the chattering of the
 /// sign law in discrete time is measured beside its smooth counterpart.
@@ -61,7 +61,7 @@ std::string SummaryMarkdown(const std::vector<Case>& cases, double sat_width) {
        << Fmt("%.2f", m.k_lowest[1]) << "-" << Fmt("%.2f", m.k_highest[1]) << " | "
        << Fmt("%.0f", 100 * m.gain_at_max[0]) << " % / " << Fmt("%.0f", 100 * m.gain_at_max[1]) << " % |\n";
   }
-  md << "\nAgainst what the paper reports (MODEL.md section 7):\n\n";
+  md << "\nAgainst what the paper reports (docs/equations.md section 7):\n\n";
   md << "| scenario | switching | paper: tracking within about 9 s | paper: s near zero within about 1 s "
         "| paper: gains inside their bounds |\n|---|---|---|---|---|\n";
   for (const Case& c : cases) {

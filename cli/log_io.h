@@ -1,5 +1,5 @@
 #pragma once
-/// Reading wheel-log files (MODEL.md section 6) and the flags that say how
+/// Reading wheel-log files (docs/equations.md section 6) and the flags that say how
 /// to adapt them; the adaptation itself is identification's
 /// (identification/log_adapt.h).
 

@@ -1,5 +1,5 @@
 #pragma once
-/// One control period of the sampled-data closed loop (MODEL.md section 4),
+/// One control period of the sampled-data closed loop (docs/equations.md section 4),
 /// written once on the value type V: double for one run (Simulate), Lanes<N>
 /// for N ensemble members in lock-step (SimulateMembers). It covers the
 /// measurement noise, the control law and its gain adaptation, the one-sample

@@ -1,6 +1,6 @@
 #pragma once
 /// Sliding mode controllers with partial feedback linearization at the
-/// look-ahead point Pc (MODEL.md section 4, paper eqs. 26-37).
+/// look-ahead point Pc (docs/equations.md section 4, paper eqs. 26-37).
 ///
 /// A controller is an immutable description; the adaptive gains live in a
 /// ControllerState owned by the caller. Step() allocates nothing.

@@ -1,7 +1,7 @@
 #pragma once
-/// Reduced Euler-Lagrange dynamics of the platform (MODEL.md section 2,
+/// Reduced Euler-Lagrange dynamics of the platform (docs/equations.md section 2,
 /// paper eqs. 5-17 corrected) and the output map of the look-ahead point Pc
-/// (MODEL.md section 3, paper eqs. 18-22).
+/// (docs/equations.md section 3, paper eqs. 18-22).
 ///
 /// The wheel dynamics are written once, templated on the scalar, so the
 /// simulator (double) and identification (Ceres Jets) share one definition.
@@ -67,7 +67,7 @@ inline T FrictionTorque(const WheelModel<T>& m, int i, const T& omega) {
   return VisitFriction(m.friction, [&](const auto& f) { return FrictionTorqueWith(m, f, i, omega); });
 }
 
-/// Velocity-dependent term C(omega) of MODEL.md section 2 [N m]; zero for a = 0
+/// Velocity-dependent term C(omega) of docs/equations.md section 2 [N m]; zero for a = 0
 /// and power-free (omega^T C = 0).
 template <typename T>
 inline void CoriolisTorque(const WheelModel<T>& m, const T omega[2], T out[2]) {
@@ -101,7 +101,7 @@ inline void WheelAcceleration(const WheelModel<T>& m, const T omega[2], const T 
   VisitFriction(m.friction, [&](const auto& f) { WheelAccelerationWith(m, f, omega, tau, omega_dot); });
 }
 
-/// Full 7-state right-hand side (kinematics of MODEL.md section 2 and the
+/// Full 7-state right-hand side (kinematics of docs/equations.md section 2 and the
 /// wheel dynamics) for torques held constant.
 template <typename T>
 inline void PlatformRhs(const WheelModel<T>& m, const T x[kStateSize], const T tau[2], T dx[kStateSize]) {
@@ -168,7 +168,7 @@ inline T KineticEnergy(const WheelModel<T>& m, const T omega[2]) {
   return T(0.5) * (m.h11 * (omega[0] * omega[0] + omega[1] * omega[1]) + T(2) * m.h12 * omega[0] * omega[1]);
 }
 
-/// Decoupling matrix J(phi) of y_dot = J omega (MODEL.md section 3), row major.
+/// Decoupling matrix J(phi) of y_dot = J omega (docs/equations.md section 3), row major.
 struct OutputJacobian {
   double j11, j12, j21, j22;
   double Det() const { return j11 * j22 - j12 * j21; }
@@ -181,7 +181,7 @@ inline OutputJacobian MakeOutputJacobian(double r, double c, double d, double co
           hr * sin_phi - cd * cos_phi};
 }
 
-/// J_dot omega (MODEL.md section 3) [m/s^2].
+/// J_dot omega (docs/equations.md section 3) [m/s^2].
 inline void OutputJacobianRate(double r, double c, double d, double cos_phi, double sin_phi,
                                const double omega[2], double out[2]) {
   const double yaw = c * (omega[0] - omega[1]);

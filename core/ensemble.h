@@ -1,5 +1,5 @@
 #pragma once
-/// Uncertainty ensembles (MODEL.md section 5): plants drawn from a seed.
+/// Uncertainty ensembles (docs/equations.md section 5): plants drawn from a seed.
 /// Member k depends only on (seed, k), never on how many threads evaluate it.
 
 #include <cstdint>
@@ -21,7 +21,7 @@ struct PlantParameter;
 
 /// Uniform box over uncertain plant parameters (any parameter of the
 /// registry, core/plant_registry.h, by key; a per-wheel one drawn per
-/// wheel). The default is the paper's box (MODEL.md section 5).
+/// wheel). The default is the paper's box (docs/equations.md section 5).
 struct UncertaintyBox {
   std::map<std::string, Range> ranges = {
       {"m_c", {94.0, 188.0}}, {"I_zzc", {6.609, 13.218}}, {"I_yy", {0.139, 0.278}}, {"F_v", {0.0, 1.0}}, {"F_s", {0.0, 2.0}}};

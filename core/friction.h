@@ -3,7 +3,7 @@
 ///
 ///     tau_f,i(omega) = F_v,i omega + level_i(omega) + tau_offset,i
 ///
-/// (MODEL.md eq. 25 with an offset), where the viscous F_v, the Coulomb
+/// (docs/equations.md eq. 25 with an offset), where the viscous F_v, the Coulomb
 /// level F_s and the offset are every model's, and `level` is the model's
 /// own Coulomb-type law. A model is a struct templated on the value type T
 /// (double, lanes, Ceres Jets) with
@@ -75,7 +75,7 @@ struct FrictionParameter {
   bool selects = false;
 };
 
-/// The exact Coulomb law: F_s sign(omega) (MODEL.md eq. 25).
+/// The exact Coulomb law: F_s sign(omega) (docs/equations.md eq. 25).
 template <typename T>
 struct ExactCoulomb {
   static constexpr const char* kName = "coulomb";

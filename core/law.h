@@ -4,7 +4,7 @@
 ///
 ///     tau = H0 J^-1 (u0 + us) + C0(omega) [+ tau_f_hat(omega)]
 ///
-/// (MODEL.md section 4) from the sliding variable s = e_dot + Lambda e and
+/// (docs/equations.md section 4) from the sliding variable s = e_dot + Lambda e and
 /// the switching function sw(s). A law is an immutable parameter struct with
 /// a state struct templated on the value type V (double for one run, Lanes
 /// for lock-step members), and it declares its parameters (name, unit,

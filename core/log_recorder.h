@@ -2,7 +2,7 @@
 /// Recording wheel logs from a known plant, so identification can be tested
 /// against the truth: an exciting input (multisine or chirp torques, open
 /// loop, or closed-loop tracking), sampled at a log rate with encoder
-/// quantisation and sensor noise. The log format is MODEL.md section 6.
+/// quantisation and sensor noise. The log format is docs/equations.md section 6.
 
 #include "core/problem.h"
 #include <cstdint>

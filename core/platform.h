@@ -1,6 +1,6 @@
 #pragma once
-/// Physical parameters of the two-wheel platform (MODEL.md section 1, paper
-/// Table 1) and the reduced inertia H = N^T M N (MODEL.md section 2).
+/// Physical parameters of the two-wheel platform (docs/equations.md section 1, paper
+/// Table 1) and the reduced inertia H = N^T M N (docs/equations.md section 2).
 /// SI units throughout. Wheel 1 is the right wheel, wheel 2 the left.
 
 #include <array>
@@ -56,10 +56,10 @@ struct PlatformParams {
 /// Paper Table 1 nominal values, no friction.
 PlatformParams PaperNominalPlatform();
 /// Paper Table 2 upper values (m_c = 188, I_zzc = 13.218, I_yy = 0.278) with
-/// MODEL.md section 5 friction F_v = 0.5, F_s = 1.0 on each wheel.
+/// docs/equations.md section 5 friction F_v = 0.5, F_s = 1.0 on each wheel.
 PlatformParams PaperUpperPlatform();
 
-/// The entries of the constant reduced inertia H (MODEL.md section 2):
+/// The entries of the constant reduced inertia H (docs/equations.md section 2):
 /// H = [h11 h12; h12 h11], plus the coefficient m_c a of the Coriolis term.
 /// These are the base parameters that wheel signals can identify.
 template <typename T>

@@ -48,7 +48,7 @@ struct Scenario {
   Problem Validate() const;
 };
 
-/// The paper scenarios of MODEL.md section 5 (also scenarios/*.yaml, which
+/// The paper scenarios of docs/equations.md section 5 (also scenarios/*.yaml, which
 /// a test keeps equal to these): the lemniscate and the circle, A = 1.5 m,
 /// P = 30 s, the Table 2 upper plant with friction, the Table 1 nominal
 /// model, Table 3 gains with Lambda = I, sign switching.

@@ -1,5 +1,5 @@
 #pragma once
-/// Sampled-data closed-loop simulation (MODEL.md section 4): every Ts the
+/// Sampled-data closed-loop simulation (docs/equations.md section 4): every Ts the
 /// controller reads the (optionally noisy) state, its torque is held
 /// (zero-order hold, optionally one sample late, optionally saturated) while
 /// the plant is integrated by RK4 with a whole number of substeps.

@@ -1,7 +1,7 @@
 #pragma once
 /// The arithmetic of one sampled-data step, written once as templates on
 /// the value type V (double for one run, Lanes<N> for N members in
-/// lock-step, core/lanes.h): the sliding-mode torque (MODEL.md section 4,
+/// lock-step, core/lanes.h): the sliding-mode torque (docs/equations.md section 4,
 /// paper eqs. 26-37), the Plestan gain law, RK4 on the plant, and the
 /// streaming metrics. Simulate() and SimulateBatch() both run these, so a
 /// member's numbers are the same whichever path evaluated it.
@@ -69,7 +69,7 @@ inline void SlidingSurface(const SlidingModeModel& p, const V x[kStateSize], con
   }
 }
 
-/// tau = H0 J^-1 (u0 + us) + C0 + tau_f_hat (eq. 35).
+/// tau = H0 J^-1 (u0 + us) + C0 + tau_f_hat (eq. 29, with us of eq. 35).
 template <typename V>
 [[gnu::always_inline]] inline void FeedbackTorque(const SlidingModeModel& p, const SurfacePoint<V>& o, const V us[2], V tau[2]) {
   const V u[2] = {o.u0[0] + us[0], o.u0[1] + us[1]};

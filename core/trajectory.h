@@ -1,6 +1,6 @@
 #pragma once
 /// Reference trajectories y_d(t) for the look-ahead point Pc with analytic
-/// first and second derivatives (MODEL.md section 5). Positions in m, time in s.
+/// first and second derivatives (docs/equations.md section 5). Positions in m, time in s.
 
 #include "core/problem.h"
 #include <memory>

@@ -1,5 +1,5 @@
 #pragma once
-/// Adapting real wheel logs (MODEL.md section 6) to what identification
+/// Adapting real wheel logs (docs/equations.md section 6) to what identification
 /// reads: a column map, surface speed to wheel speed, motor current to
 /// torque, unsigned current signed by the direction of motion, uneven
 /// stamps resampled, speeds differentiated from encoder angles when a log

@@ -1,4 +1,4 @@
-# Paper reproduction, circle (MODEL.md section 5).
+# Paper reproduction, circle (docs/equations.md section 5).
 # The true plant is the paper's Table 2 upper case with wheel friction; the
 # controller knows only the Table 1 nominal values and no friction.
 name: paper-circle

@@ -68,7 +68,7 @@ fi
 if [ "$what" = all ] || [ "$what" = identification ]; then
   rm -rf results/identification
   mkdir -p results/identification
-  husky=../shared/data/borealtc-husky/FLOORING
+  husky=data/borealtc-husky/FLOORING
   fit="$husky/pro_00.csv $husky/pro_03.csv $husky/pro_04.csv $husky/pro_06.csv"
   held="$husky/pro_05.csv,$husky/pro_07.csv,$husky/pro_09.csv,$husky/pro_01.csv,$husky/pro_02.csv,$husky/pro_08.csv"
   for method in both ee; do

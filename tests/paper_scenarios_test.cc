@@ -1,4 +1,4 @@
-// Both built-in paper scenarios with the paper's gains (MODEL.md sections 5
+// Both built-in paper scenarios with the paper's gains (docs/equations.md sections 5
 // and 7): |e| below 1 cm within 9 s and for the rest of the run, and the
 // adapted gains inside their bounds. Sign switching is not bit-reproducible
 // across machines, so only invariants are compared.

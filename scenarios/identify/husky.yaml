@@ -1,4 +1,4 @@
-# Identification config for the BorealTC Husky A200 logs (../shared/data/borealtc-husky):
+# Identification config for the BorealTC Husky A200 logs (data/borealtc-husky/):
 # how their columns and units map onto the wheel model. Published constants
 # from the dataset README: wheel radius 0.13 m, motor torque constant
 # 0.044 N m/A, gear ratio 78.71, gearbox efficiency 0.7, bias current 0.59 A.
