@@ -19,6 +19,7 @@
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "identification/identify.h"
+#include "identification/prediction.h"
 
 namespace asmc::app {
 namespace {
@@ -38,7 +39,11 @@ struct IdentifyConfig {
   LogReadOptions read;
   ident::IdentOptions ident;
   double holdout = 0.25;
+  std::string holdout_source;  ///< who set the holdout: "--holdout", "FILE: holdout"; empty for the default
   std::vector<std::string> validate_on;
+  double restart_every = 2.0;        ///< validation: restarted runs [s]
+  std::string horizons = "1,3,10";   ///< k-step prediction horizons (samples, or seconds with s)
+  std::string horizons_source = "--horizons";
   bool offsets = false;
   bool has_radius = false, has_half_track = false;
   std::array<ParamOverride, kParamCount> overrides;
@@ -116,7 +121,21 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   s.Add("loss_scale", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss_scale = ToFiniteNumber(n); });
   s.Add("rank_tolerance",
         [](IdentifyConfig& c, const YAML::Node& n) { c.ident.rank_tolerance = ToFiniteNumber(n); });
-  s.Add("holdout", [](IdentifyConfig& c, const YAML::Node& n) { c.holdout = ToFiniteNumber(n); });
+  s.Add("holdout", [](IdentifyConfig& c, const YAML::Node& n) {
+    c.holdout = ToFiniteNumber(n);
+    c.holdout_source = "holdout";
+  });
+  s.Add("restart_every",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.restart_every = ToFiniteNumber(n); });
+  s.Add("horizons", [](IdentifyConfig& c, const YAML::Node& n) {
+    if (n.IsSequence()) {
+      c.horizons.clear();
+      for (const auto& h : n) c.horizons += (c.horizons.empty() ? "" : ",") + ToText(h);
+    } else {
+      c.horizons = ToText(n);
+    }
+    c.horizons_source = "horizons";
+  });
   s.Add("validate_on", [](IdentifyConfig& c, const YAML::Node& n) {
     if (!n.IsSequence()) throw ValueError("must be a list of log files " + Got(n));
     c.validate_on.clear();
@@ -283,7 +302,11 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
       CheckNumber("--holdout", *args.holdout, 0.0, 1.0);
       if (*args.holdout >= 1.0) throw InputError("--holdout: must be below 1 (the share held out; got 1)");
       cfg.holdout = *args.holdout;
+      cfg.holdout_source = "--holdout";
     }
+    if (args.restart_every)
+      cfg.restart_every = CheckNumber("--restart-every", *args.restart_every, 0.0, 1e5, true);
+    if (!args.horizons.empty()) cfg.horizons = args.horizons, cfg.horizons_source = "--horizons";
     if (args.window)
       cfg.ident.differentiator.window = static_cast<int>(CheckCount("--window", *args.window, 3, 100001));
     if (args.order)
@@ -293,7 +316,18 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
     if (args.threads) cfg.ident.threads = static_cast<int>(CheckCount("--threads", *args.threads, 1, 1024));
     if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
   }
-  if (!(cfg.holdout >= 0.0 && cfg.holdout < 1.0)) throw InputError("--holdout: must be a fraction in [0, 1)");
+  const std::string in_config = args.config.empty() ? "" : args.config + ": ";
+  if (cfg.holdout_source == "holdout") cfg.holdout_source = in_config + "holdout";
+  if (cfg.horizons_source == "horizons") cfg.horizons_source = in_config + "horizons";
+  if (!(cfg.holdout >= 0.0 && cfg.holdout < 1.0))
+    throw InputError((cfg.holdout_source.empty() ? "--holdout" : cfg.holdout_source) +
+                     ": must be a fraction in [0, 1)");
+  if (!(cfg.restart_every > 0.0 && std::isfinite(cfg.restart_every)))
+    throw InputError(in_config + "restart_every: must be a finite number of seconds > 0");
+  if (!cfg.validate_on.empty() && !cfg.holdout_source.empty())
+    throw InputError(cfg.holdout_source +
+                     ": cannot be used with held-out files (--validate-on or validate_on): those files are the "
+                     "held-out data; give one or the other");
   cfg.read.wheel_radius = cfg.ident.r;
   cfg.read.differentiator = cfg.ident.differentiator;
   return cfg;
@@ -350,11 +384,22 @@ struct LogSplit {
   std::vector<std::string> notes;
   std::string held_out_text = "none";
   long samples = 0;
+  std::vector<int> horizons;  ///< k-step prediction, in samples of the first fitted log
 };
+
+/// The horizons in samples of the first fitted log's period.
+std::vector<int> Horizons(const IdentifyConfig& cfg, double dt) {
+  try {
+    return ident::ParseHorizons(cfg.horizons, dt);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(cfg.horizons_source + ": " + e.what());
+  }
+}
 
 LogSplit ReadLogs(const IdentifyArgs& args, const IdentifyConfig& cfg) {
   LogSplit d;
   for (const auto& path : args.logs) d.fit.push_back(ReadWheelLog(path, cfg.read, &d.notes));
+  d.horizons = Horizons(cfg, d.fit.front().dt);
   for (const auto& path : cfg.validate_on) d.held_out.push_back(ReadWheelLog(path, cfg.read, &d.notes));
   if (d.held_out.empty() && cfg.holdout > 0.0) {
     std::vector<ident::WheelLog> train;
@@ -401,11 +446,16 @@ ident::IdentResult Fit(const IdentifyArgs& args, const IdentifyConfig& cfg, cons
 }
 
 /// The identified model simulated on the training log and on each held-out
-/// log, free-running and restarted every segment length.
+/// log, free-running and restarted every `restart_every`; and its k-step
+/// predictions on the held-out logs (on the training logs when none is held
+/// out), per log and pooled.
 struct Simulations {
   int substeps = 1;
   ident::FitReport train, train_restarted;
   std::vector<ident::FitReport> held_out, held_out_restarted;
+  bool predicted_on_training = false;
+  std::vector<std::vector<ident::PredictionScore>> predictions;  ///< per log, per horizon
+  std::vector<ident::PredictionScore> pooled;                    ///< per horizon
 };
 
 Simulations Simulate(const IdentifyConfig& cfg, const ident::IdentResult& r, const LogSplit& data) {
@@ -423,13 +473,23 @@ Simulations Simulate(const IdentifyConfig& cfg, const ident::IdentResult& r, con
     return ident::SimulateFit(log, r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b, cfg.ident.coulomb_width,
                               s.substeps, h);
   };
-  const double horizon = cfg.ident.segment_length;
+  const double horizon = cfg.restart_every;
   for (const auto& log : data.held_out) {
     s.held_out.push_back(run(log, 0.0));
     s.held_out_restarted.push_back(run(log, horizon));
   }
   s.train = run(data.fit.front(), 0.0);
   s.train_restarted = run(data.fit.front(), horizon);
+
+  const std::vector<int>& horizons = data.horizons;
+  s.predicted_on_training = data.held_out.empty();
+  s.pooled.resize(horizons.size());
+  for (std::size_t j = 0; j < horizons.size(); ++j) s.pooled[j].horizon = horizons[j];
+  for (const auto& log : s.predicted_on_training ? data.fit : data.held_out) {
+    s.predictions.push_back(ident::PredictAhead(log, r.theta, cfg.ident.mode, cfg.ident.r, cfg.ident.b,
+                                                cfg.ident.coulomb_width, s.substeps, horizons));
+    for (std::size_t j = 0; j < horizons.size(); ++j) s.pooled[j].Add(s.predictions.back()[j]);
+  }
   return s;
 }
 
@@ -450,6 +510,58 @@ std::vector<std::string> PlotFits(const std::string& dir, const LogSplit& data, 
   return figures;
 }
 
+nlohmann::json PredictionScoreJson(const ident::PredictionScore& p) {
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"samples", p.horizon},
+          {"seconds", p.seconds},
+          {"predictions", p.count},
+          {"diverged", p.diverged},
+          {"fit_percent", number(p.FitPercent())},
+          {"fit_percent_per_wheel", {number(p.FitPercent(0)), number(p.FitPercent(1))}},
+          {"persistence_fit_percent", p.PersistenceFitPercent()},
+          {"persistence_fit_percent_per_wheel", {p.PersistenceFitPercent(0), p.PersistenceFitPercent(1)}},
+          {"rms_error_rad_s", number(p.RmsError())}};
+}
+
+nlohmann::json PredictionsToJson(const LogSplit& data, const Simulations& sim) {
+  const auto& logs = sim.predicted_on_training ? data.fit : data.held_out;
+  nlohmann::json j;
+  j["data"] = sim.predicted_on_training ? "training" : "held-out";
+  j["pooled"] = nlohmann::json::array();
+  for (const auto& p : sim.pooled) j["pooled"].push_back(PredictionScoreJson(p));
+  j["logs"] = nlohmann::json::array();
+  for (std::size_t k = 0; k < logs.size(); ++k) {
+    nlohmann::json per = nlohmann::json::array();
+    for (const auto& p : sim.predictions[k]) per.push_back(PredictionScoreJson(p));
+    j["logs"].push_back({{"log", logs[k].name}, {"horizons", per}});
+  }
+  return j;
+}
+
+/// The k-step table: pooled first, then each log, model beside persistence.
+void PrintPredictions(const LogSplit& data, const Simulations& sim) {
+  const auto& logs = sim.predicted_on_training ? data.fit : data.held_out;
+  std::cout << "  k-step-ahead prediction on " << (sim.predicted_on_training ? "the training" : "held-out")
+            << " data, fit % (persistence: holding the last measured speed):\n";
+  char line[256];
+  for (const auto& p : sim.pooled) {
+    std::snprintf(line, sizeof line,
+                  "    %3d samples (%.3g s), pooled over %zu log(s) and both wheels: model %.1f %%, persistence "
+                  "%.1f %%%s\n",
+                  p.horizon, p.seconds, logs.size(), p.FitPercent(), p.PersistenceFitPercent(),
+                  p.count == 0 ? " (no log is that long)" : "");
+    std::cout << line;
+  }
+  for (std::size_t k = 0; k < logs.size(); ++k) {
+    std::string row = "    " + fs::path(logs[k].name).filename().string() + ":";
+    for (const auto& p : sim.predictions[k]) {
+      std::snprintf(line, sizeof line, " k=%d %.1f/%.1f %%", p.horizon, p.FitPercent(), p.PersistenceFitPercent());
+      row += line;
+    }
+    std::cout << row << " (model/persistence)\n";
+  }
+}
+
 void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident::IdentResult& r,
                   const LogSplit& data, const Simulations& sim) {
   std::cout << "identified from " << data.fit.size() << " log(s), " << data.samples << " samples, "
@@ -468,11 +580,17 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
                     unit);
     std::cout << line;
   }
-  std::snprintf(
-      line, sizeof line,
-      "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s (equation error %.2f s)\n",
-      r.sigma, r.method == ident::Method::kEquationError ? "N m" : "rad/s", r.condition_number, r.iterations,
-      r.solve_time_s, r.ee_time_s);
+  std::snprintf(line, sizeof line, "  residual sigma %.4g %s, condition number %.3g, %d iterations, %.2f s",
+                r.sigma, r.method == ident::Method::kEquationError ? "N m" : "rad/s", r.condition_number,
+                r.iterations, r.solve_time_s);
+  std::cout << line;
+  if (r.method == ident::Method::kBoth)
+    std::snprintf(line, sizeof line, " (after equation error, %.2f s, its start)\n", r.ee_time_s);
+  else if (r.method == ident::Method::kOutputError)
+    std::snprintf(line, sizeof line, " (started from the given values; equation error checked excitation, %.2f s)\n",
+                  r.ee_time_s);
+  else
+    std::snprintf(line, sizeof line, "\n");
   std::cout << line;
   for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
   for (std::size_t k = 0; k < sim.held_out.size(); ++k) {
@@ -484,11 +602,12 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
       std::snprintf(line, sizeof line,
                     "  held-out %s: free-run fit %.1f %% / %.1f %%, restarted every %.3g s %.1f %% / %.1f %% "
                     "(holding the speed: %.1f %% / %.1f %%)\n",
-                    data.held_out[k].name.c_str(), f.fit_percent[0], f.fit_percent[1],
-                    cfg.ident.segment_length, h.fit_percent[0], h.fit_percent[1],
-                    h.persistence_fit_percent[0], h.persistence_fit_percent[1]);
+                    data.held_out[k].name.c_str(), f.fit_percent[0], f.fit_percent[1], cfg.restart_every,
+                    h.fit_percent[0], h.fit_percent[1], h.persistence_fit_percent[0],
+                    h.persistence_fit_percent[1]);
     std::cout << line;
   }
+  PrintPredictions(data, sim);
   std::cout << "  wrote " << out << "\n";
 }
 
@@ -509,7 +628,7 @@ int RunIdentify(const IdentifyArgs& args) {
   const ident::IdentResult r = Fit(args, cfg, data);
   const Simulations sim = Simulate(cfg, r, data);
 
-  const double horizon = cfg.ident.segment_length;
+  const double horizon = cfg.restart_every;
   ParamsEvidence ev;
   ev.substeps = sim.substeps;
   ev.training =
@@ -518,6 +637,7 @@ int RunIdentify(const IdentifyArgs& args) {
     ev.validation.push_back(FitToJson(sim.held_out[k], sim.held_out_restarted[k], horizon,
                                       data.held_out[k].name, data.held_out[k].size()));
   ev.held_out = data.held_out_text;
+  ev.prediction = PredictionsToJson(data, sim);
   for (const auto& log : data.fit) ev.fit_logs.push_back(&log);
   ev.notes = data.notes;
   ev.figures = PlotFits(args.plot_dir, data, sim, horizon);

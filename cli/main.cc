@@ -216,13 +216,19 @@ Subcommand AddIdentify(CLI::App& app) {
                   "tanh smoothing of Coulomb friction in the fit [rad/s]");
   cmd->add_option("--window", a.window, "differentiator window [samples, odd]");
   cmd->add_option("--order", a.order, "differentiator polynomial order");
-  cmd->add_option("--segment", a.segment, "output-error shooting segment [s]");
+  cmd->add_option("--segment", a.segment, "output-error shooting segment [s] (at least 10 samples)");
+  cmd->add_option("--restart-every", a.restart_every,
+                  "validation: restart the simulated run from the measured speed this often [s] (default 2)");
+  cmd->add_option("--horizons", a.horizons,
+                  "k-step-ahead prediction horizons: samples (1,3,10, the default) or seconds (0.5s,1.5s)");
   cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error");
   cmd->add_option("--loss", a.loss, "robust loss: none, huber:SCALE or cauchy:SCALE");
   cmd->add_option("--holdout", a.holdout,
                   "fraction at the end of each log held out for validation (default 0.25)");
   cmd->add_option("--validate-on", a.validate_on,
-                  "whole log files held out for validation (instead of --holdout)");
+                  "whole log files held out for validation, FILE[,FILE...] (instead of --holdout)")
+      ->allow_extra_args(false)
+      ->take_all();
   cmd->add_option("--plot", a.plot_dir, "write fit figures into this folder");
   cmd->add_option("--threads", a.threads, "threads for Ceres");
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing");

@@ -114,6 +114,7 @@ nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOpt
               {"substeps", ev.substeps},
               {"training", ev.training}};
   j["validation"] = {{"held_out", ev.held_out}, {"logs", ev.validation}};
+  if (!ev.prediction.is_null()) j["prediction"] = ev.prediction;
   nlohmann::json files = nlohmann::json::array();
   for (const ident::WheelLog* log : ev.fit_logs)
     files.push_back({{"log", log->name}, {"samples", log->size()}, {"dt", log->dt}});

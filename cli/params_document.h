@@ -22,6 +22,7 @@ struct ParamsEvidence {
   nlohmann::json training;                              ///< FitToJson of the first training log
   nlohmann::json validation = nlohmann::json::array();  ///< FitToJson per held-out log
   std::string held_out = "none";                        ///< how the held-out data was chosen
+  nlohmann::json prediction;                            ///< k-step-ahead scores beside persistence
   std::vector<const ident::WheelLog*> fit_logs;
   std::vector<std::string> notes;  ///< what reading the logs changed
   std::vector<std::string> figures;

@@ -355,6 +355,7 @@ void CheckInputs(const std::vector<WheelLog>& logs, const IdentOptions& o, std::
                                   " samples, fewer than the differentiator window " +
                                   std::to_string(o.differentiator.window));
     samples += static_cast<long>(log.size());
+    if (o.method != Method::kEquationError) detail::SegmentSamples(log, o);  // throws when too short
   }
   if (2 * samples <= static_cast<long>(free))
     throw std::invalid_argument("fewer samples (" + std::to_string(samples) + ") than parameters (" +

@@ -39,7 +39,7 @@ struct IdentOptions {
   double coulomb_width = 0.01;                ///< tanh smoothing of Coulomb friction in the fit [rad/s]
   Method method = Method::kBoth;
   DifferentiatorOptions differentiator;  ///< equation error's omega_dot
-  double segment_length = 2.0;           ///< output error: shooting segment [s] (at least 10 samples)
+  double segment_length = 2.0;           ///< output error: shooting segment [s] (at least 10 samples, else an error)
   int substeps = 0;  ///< output error: least RK4 steps per sample (0 = 1); more as stability needs
   double continuity_weight = 1.0;  ///< output error: weight of segment-end continuity
   Loss loss = Loss::kNone;

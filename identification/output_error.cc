@@ -5,28 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 #include "identification/residuals.h"
+#include "identification/wheel_step.h"
 
 namespace asmc::ident {
-namespace {
-
-/// One RK4 step of the wheel speeds with the torque held.
-template <typename T>
-void WheelRk4(const WheelModel<T>& m, T w[2], const T tau[2], const T& h) {
-  T k1[2], k2[2], k3[2], k4[2], tmp[2];
-  WheelAcceleration(m, w, tau, k1);
-  for (int i = 0; i < 2; ++i) tmp[i] = w[i] + T(0.5) * h * k1[i];
-  WheelAcceleration(m, tmp, tau, k2);
-  for (int i = 0; i < 2; ++i) tmp[i] = w[i] + T(0.5) * h * k2[i];
-  WheelAcceleration(m, tmp, tau, k3);
-  for (int i = 0; i < 2; ++i) tmp[i] = w[i] + h * k3[i];
-  WheelAcceleration(m, tmp, tau, k4);
-  for (int i = 0; i < 2; ++i) w[i] = w[i] + h / T(6.0) * (k1[i] + T(2.0) * (k2[i] + k3[i]) + k4[i]);
-}
-
-}  // namespace
 
 namespace detail {
 namespace {
@@ -152,7 +138,16 @@ int StableSubsteps(const std::array<double, kParamCount>& theta, Parametrisation
 namespace detail {
 
 int SegmentSamples(const WheelLog& log, const IdentOptions& o) {
-  return std::max(10, static_cast<int>(std::lround(o.segment_length / log.dt)));
+  const long samples = std::lround(o.segment_length / log.dt);
+  if (samples < kMinSegmentSamples) {
+    char m[256];
+    std::snprintf(m, sizeof m,
+                  "the output-error segment of %.4g s is %ld samples at dt %.4g s; a shooting segment needs at "
+                  "least %d samples (--segment or segment_length %.4g s or more)",
+                  o.segment_length, samples, log.dt, kMinSegmentSamples, kMinSegmentSamples * log.dt);
+    throw std::invalid_argument(m);
+  }
+  return static_cast<int>(samples);
 }
 
 void AddOutputError(ceres::Problem& problem, double* theta, const std::vector<WheelLog>& logs,

@@ -33,7 +33,10 @@ void AddOutputError(ceres::Problem& problem, double* theta, const std::vector<Wh
                     const IdentOptions& options, double scale, std::deque<std::array<double, 2>>& states,
                     ResidualSet& set);
 
-/// Samples per output-error segment.
+/// Fewest samples a shooting segment may have.
+inline constexpr int kMinSegmentSamples = 10;
+/// Samples per shooting segment; throws std::invalid_argument, naming the
+/// option, when the segment is shorter than kMinSegmentSamples.
 int SegmentSamples(const WheelLog& log, const IdentOptions& options);
 
 }  // namespace asmc::ident::detail

@@ -498,6 +498,15 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   EXPECT_TRUE(j["parameters"]["F_v2"].contains("ci95"));
   EXPECT_GT(j["validation"]["logs"][0]["free_run"]["fit_percent"][0].get<double>(), 90.0);
   EXPECT_TRUE(fs::exists(dir_ / "figs" / "fit-validation-1.png"));
+  // k-step prediction on the held-out quarter, pooled and per log, beside
+  // persistence; the model identified from the log beats holding the speed.
+  const auto& pred = j["prediction"];
+  EXPECT_EQ(pred["data"], "held-out");
+  ASSERT_EQ(pred["pooled"].size(), 3u);
+  EXPECT_EQ(pred["pooled"][2]["samples"], 10);
+  EXPECT_GT(pred["pooled"][2]["fit_percent"].get<double>(), pred["pooled"][2]["persistence_fit_percent"].get<double>());
+  EXPECT_EQ(pred["logs"].size(), 1u);
+  EXPECT_NE(r.out.find("k-step-ahead prediction on held-out data"), std::string::npos) << r.out;
 
   const std::string m = (dir_ / "m.json").string();
   r = Run("simulate --plant " + params + " --set simulation.duration=5 --metrics " + m);
@@ -539,6 +548,37 @@ parameters:
   r = Run("identify " + log + " --prior F_vv=1:2 --out " + params);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("'F_vv' is not a parameter; did you mean 'F_v1'?"), std::string::npos) << r.err;
+}
+
+// --validate-on takes one list per use and leaves the training logs alone,
+// wherever it stands; --restart-every is the validation's own horizon,
+// apart from the shooting segment.
+TEST_F(CliTest, IdentifyValidateOnTakesOnlyItsListAndRestartIsItsOwnKnob) {
+  const std::string a = (dir_ / "a.csv").string(), b = (dir_ / "b.csv").string(), c = (dir_ / "c.csv").string();
+  for (const auto& [log, seed] : {std::pair{a, 1}, std::pair{b, 2}, std::pair{c, 3}})
+    ASSERT_EQ(Run("simulate --record-log " + log + " --set record.duration=6 --set record.sample_rate=100 --set " +
+                  "record.seed=" + std::to_string(seed) + " --quiet")
+                  .code,
+              0);
+  const std::string params = (dir_ / "p.json").string();
+  Result r = Run("identify --validate-on " + b + "," + c + " " + a + " --method ee --restart-every 0.5 --out " +
+                 params);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(Slurp(params));
+  ASSERT_EQ(j["data"]["fit"].size(), 1u);
+  EXPECT_EQ(j["data"]["fit"][0]["log"], a);
+  ASSERT_EQ(j["validation"]["logs"].size(), 2u);
+  EXPECT_EQ(j["validation"]["logs"][0]["log"], b);
+  EXPECT_EQ(j["validation"]["logs"][1]["log"], c);
+  EXPECT_EQ(j["validation"]["logs"][0]["horizon_s"], 0.5);
+  EXPECT_EQ(j["fit"]["segment_length_s"], 2.0);
+  EXPECT_NE(r.out.find("restarted every 0.5 s"), std::string::npos) << r.out;
+  // Used twice, it adds; the prediction is scored on both held-out files.
+  r = Run("identify --validate-on " + b + " --validate-on " + c + " " + a + " --method ee --out " + params);
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(Slurp(params));
+  EXPECT_EQ(j["validation"]["logs"].size(), 2u);
+  EXPECT_EQ(j["prediction"]["logs"].size(), 2u);
 }
 
 class CliIdentifyBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
@@ -587,7 +627,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownSpeedUnit", kConstant.c_str(), "--speed-unit km/h",
                  "--speed-unit: must be one of rad/s, m/s (got 'km/h')"},
         BadInput{"UnknownLoss", kConstant.c_str(), "--loss tukey:1",
-                 "--loss: must be one of none, huber, cauchy (got 'tukey')"}),
+                 "--loss: must be one of none, huber, cauchy (got 'tukey')"},
+        BadInput{"HoldoutWithHeldOutFiles", kConstant.c_str(), "--holdout 0.3 --validate-on other.csv",
+                 "--holdout: cannot be used with held-out files (--validate-on or validate_on)"},
+        BadInput{"SegmentBelowTenSamples", kConstant.c_str(), "--holdout 0 --method oe --segment 0.05",
+                 "the output-error segment of 0.05 s is 5 samples at dt 0.01 s; a shooting segment needs at "
+                 "least 10 samples (--segment or segment_length 0.1 s or more)"},
+        BadInput{"BadHorizon", kConstant.c_str(), "--holdout 0 --horizons 1,2.5",
+                 "--horizons: '2.5' is not a horizon: give whole samples (1,3,10) or seconds (0.5s,1.5s)"},
+        BadInput{"ZeroRestart", kConstant.c_str(), "--restart-every 0",
+                 "--restart-every: must be a finite number > 0"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 

@@ -11,6 +11,7 @@
 #include "core/plant_registry.h"
 #include "identification/differentiator.h"
 #include "identification/identify.h"
+#include "identification/prediction.h"
 
 namespace asmc::ident {
 namespace {
@@ -256,6 +257,66 @@ TEST(IdentifyTest, SimulatedFitOfTheTruthIsPerfect) {
   wrong.F_v = {2.0, 2.0};
   const FitReport g = SimulateFit(log, ThetaOf(wrong), Parametrisation::kBase, 0.1, 0.15, 0.01, 1);
   EXPECT_LT(g.fit_percent[0], 90.0);
+}
+
+// k-step prediction from every sample: the true model predicts a noise-free
+// log of itself exactly at every horizon, and beats persistence; a wrong
+// model does worse; persistence is the plain held speed; and logs pool as
+// sums, so the pooled score of a log with itself is that log's score.
+TEST(PredictionTest, TruthPredictsExactlyAndBeatsPersistence) {
+  RecordOptions rec;
+  rec.duration = 4.0;
+  rec.sample_rate = 200.0;
+  rec.substeps = 1;
+  const WheelLog log = Record(rec);
+  const std::vector<int> horizons = {1, 5, 40};
+  const auto truth = PredictAhead(log, ThetaOf(TruePlant()), Parametrisation::kBase, 0.1, 0.15, 0.01, 1, horizons);
+  ASSERT_EQ(truth.size(), 3u);
+  for (const auto& p : truth) {
+    EXPECT_EQ(p.count, static_cast<long>(log.size()) - p.horizon);
+    EXPECT_NEAR(p.seconds, p.horizon * log.dt, 1e-15);
+    EXPECT_GT(p.FitPercent(), 99.9999) << p.horizon;
+    EXPECT_LT(p.RmsError(), 1e-6);
+    EXPECT_LT(p.PersistenceFitPercent(), p.FitPercent());
+  }
+  // Persistence loses more the further ahead it holds.
+  EXPECT_GT(truth[0].PersistenceFitPercent(), truth[2].PersistenceFitPercent());
+  // Persistence by hand for wheel 0 at k = 5.
+  const std::size_t k = 5, n = log.size();
+  double sse = 0.0, mean = 0.0, sst = 0.0;
+  for (std::size_t t = k; t < n; ++t) mean += log.omega[0][t] / static_cast<double>(n - k);
+  for (std::size_t t = k; t < n; ++t) {
+    sse += std::pow(log.omega[0][t] - log.omega[0][t - k], 2);
+    sst += std::pow(log.omega[0][t] - mean, 2);
+  }
+  EXPECT_NEAR(truth[1].PersistenceFitPercent(0), 100.0 * (1.0 - std::sqrt(sse / sst)), 1e-9);
+
+  PlatformParams wrong = TruePlant();
+  wrong.F_v = {2.0, 2.0};
+  const auto bad = PredictAhead(log, ThetaOf(wrong), Parametrisation::kBase, 0.1, 0.15, 0.01, 1, horizons);
+  EXPECT_LT(bad[2].FitPercent(), truth[2].FitPercent() - 1.0);
+  EXPECT_LT(bad[2].FitPercent(), bad[0].FitPercent());  // errors grow with the horizon
+
+  PredictionScore pooled;
+  pooled.Add(bad[1]);
+  pooled.Add(bad[1]);
+  EXPECT_EQ(pooled.count, 2 * bad[1].count);
+  EXPECT_NEAR(pooled.FitPercent(), bad[1].FitPercent(), 1e-12);
+  EXPECT_NEAR(pooled.FitPercent(1), bad[1].FitPercent(1), 1e-12);
+
+  // A horizon longer than the log scores nothing.
+  const auto none = PredictAhead(log, ThetaOf(TruePlant()), Parametrisation::kBase, 0.1, 0.15, 0.01, 1,
+                                 {static_cast<int>(n) + 3});
+  EXPECT_EQ(none[0].count, 0);
+}
+
+TEST(PredictionTest, HorizonsInSamplesOrSeconds) {
+  EXPECT_EQ(ParseHorizons("1,3,10", 0.1), (std::vector<int>{1, 3, 10}));
+  EXPECT_EQ(ParseHorizons("10,1,3,3", 0.1), (std::vector<int>{1, 3, 10}));
+  EXPECT_EQ(ParseHorizons("0.5s,1.5s", 0.1), (std::vector<int>{5, 15}));
+  EXPECT_EQ(ParseHorizons("0.01s", 0.1), (std::vector<int>{1}));  // at least one sample
+  for (const char* bad : {"", "0", "-1", "1.5", "abc", "1,,3", "3x", "0s", "nan"})
+    EXPECT_THROW(ParseHorizons(bad, 0.1), std::invalid_argument) << bad;
 }
 
 }  // namespace
