@@ -18,6 +18,7 @@
 #include "cli/params_document.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
+#include "identification/evidence.h"
 #include "identification/identify.h"
 #include "identification/prediction.h"
 
@@ -44,6 +45,7 @@ struct IdentifyConfig {
   double restart_every = 2.0;        ///< validation: restarted runs [s]
   std::string horizons = "1,3,10";   ///< k-step prediction horizons (samples, or seconds with s)
   std::string horizons_source = "--horizons";
+  ident::EvidenceOptions evidence;
   bool offsets = false;
   bool has_radius = false, has_half_track = false;
   std::array<ParamOverride, kParamCount> overrides;
@@ -58,6 +60,7 @@ constexpr std::array<Named<ident::Parametrisation>, 2> kModes = {
     {{"base", ident::Parametrisation::kBase}, {"physical", ident::Parametrisation::kPhysical}}};
 constexpr std::array<Named<ident::Loss>, 3> kLosses = {
     {{"none", ident::Loss::kNone}, {"huber", ident::Loss::kHuber}, {"cauchy", ident::Loss::kCauchy}}};
+constexpr std::array<Named<bool>, 2> kSpreads = {{{"logs", true}, {"none", false}}};
 constexpr std::array<Named<const char*>, 2> kSpeedUnits = {{{"rad/s", "rad/s"}, {"m/s", "m/s"}}};
 
 /// A flag's choice, its error naming the flag.
@@ -125,6 +128,11 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
     c.holdout = ToFiniteNumber(n);
     c.holdout_source = "holdout";
   });
+  s.Add("spread", [](IdentifyConfig& c, const YAML::Node& n) {
+    c.evidence.leave_one_out = PickNamed(kSpreads, ToText(n));
+  });
+  s.Add("determined_threshold",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.evidence.threshold_points = ToFiniteNumber(n); });
   s.Add("restart_every",
         [](IdentifyConfig& c, const YAML::Node& n) { c.restart_every = ToFiniteNumber(n); });
   s.Add("horizons", [](IdentifyConfig& c, const YAML::Node& n) {
@@ -307,6 +315,10 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
     if (args.restart_every)
       cfg.restart_every = CheckNumber("--restart-every", *args.restart_every, 0.0, 1e5, true);
     if (!args.horizons.empty()) cfg.horizons = args.horizons, cfg.horizons_source = "--horizons";
+    if (!args.spread.empty()) cfg.evidence.leave_one_out = FlagChoice("--spread", kSpreads, args.spread);
+    if (args.determined_threshold)
+      cfg.evidence.threshold_points =
+          CheckNumber("--determined-threshold", *args.determined_threshold, 0.0, 100.0);
     if (args.window)
       cfg.ident.differentiator.window = static_cast<int>(CheckCount("--window", *args.window, 3, 100001));
     if (args.order)
@@ -322,6 +334,8 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
   if (!(cfg.holdout >= 0.0 && cfg.holdout < 1.0))
     throw InputError((cfg.holdout_source.empty() ? "--holdout" : cfg.holdout_source) +
                      ": must be a fraction in [0, 1)");
+  if (!(cfg.evidence.threshold_points >= 0.0 && cfg.evidence.threshold_points <= 100.0))
+    throw InputError(in_config + "determined_threshold: must be a number of points in [0, 100]");
   if (!(cfg.restart_every > 0.0 && std::isfinite(cfg.restart_every)))
     throw InputError(in_config + "restart_every: must be a finite number of seconds > 0");
   if (!cfg.validate_on.empty() && !cfg.holdout_source.empty())
@@ -562,19 +576,86 @@ void PrintPredictions(const LogSplit& data, const Simulations& sim) {
   }
 }
 
+/// Per free parameter: the local and the leave-one-log-out standard
+/// errors, which one the interval uses, and what scaling it does to the
+/// held-out prediction.
+nlohmann::json EvidenceToJson(const ident::Evidence& ev, const IdentifyConfig& cfg) {
+  nlohmann::json j = nlohmann::json::object();
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  for (const auto& p : ev.params) {
+    nlohmann::json e;
+    e["local_std_error"] = p.local_se;
+    e["leave_one_log_out"] = {{"folds", ev.folds},
+                              {"estimates", p.fold_estimates},
+                              {"std_error", p.fold_estimates.size() >= 2 ? number(p.spread_se) : nullptr}};
+    e["interval_from"] = p.widened ? "leave-one-log-out spread" : "local standard error";
+    e["prediction_sensitivity"] = {{"horizon_samples", ev.horizon},
+                                   {"scales", ev.scales},
+                                   {"fit_percent_at_estimate", number(ev.base_fit)},
+                                   {"fit_percent_scaled", {number(p.scaled_fit[0]), number(p.scaled_fit[1])}},
+                                   {"change_points", number(p.fit_change)},
+                                   {"threshold_points", cfg.evidence.threshold_points}};
+    e["determined"] = p.determined;
+    j[kParamNames[p.param]] = e;
+  }
+  return j;
+}
+
+/// The lines that say how far the intervals and the estimates hold.
+void PrintEvidence(const ident::Evidence& ev, const LogSplit& data) {
+  char line[320];
+  if (ev.folds > 0) {
+    std::string widened;
+    for (const auto& p : ev.params)
+      if (p.widened) {
+        std::snprintf(line, sizeof line, "%s%s (%.3g, %.2gx the local %.3g)", widened.empty() ? "" : ", ",
+                      kParamNames[p.param], p.spread_se, p.local_se > 0 ? p.spread_se / p.local_se : 0.0,
+                      p.local_se);
+        widened += line;
+      }
+    std::snprintf(line, sizeof line, "  spread: %d leave-one-log-out refits (%zu failed)", ev.folds,
+                  ev.fold_notes.size());
+    std::cout << line
+              << (widened.empty() ? "; every local standard error is the wider, and the intervals use it\n"
+                                  : "; the intervals use the spread where it is wider: " + widened + "\n");
+    for (const auto& n : ev.fold_notes) std::cout << "    refit " << n << "\n";
+  } else if (data.fit.size() < 2) {
+    std::cout << "  spread: one training log, no leave-one-log-out check; the intervals are local and hold "
+                 "only inside this model at this minimum\n";
+  }
+  if (ev.horizon > 0) {
+    std::string undetermined;
+    for (const auto& p : ev.params)
+      if (!p.determined) {
+        std::snprintf(line, sizeof line, "%s%s (%.2g points)", undetermined.empty() ? "" : ", ",
+                      kParamNames[p.param], p.fit_change);
+        undetermined += line;
+      }
+    std::snprintf(line, sizeof line,
+                  "  sensitivity: a parameter is determined when scaling it by %.3gx or %.3gx moves the %d-sample "
+                  "prediction (fit %.1f %%) by %.3g points or more; ",
+                  ev.scales[0], ev.scales[1], ev.horizon, ev.base_fit, ev.threshold_points);
+    std::cout << line << (undetermined.empty() ? "every parameter is\n"
+                                               : "not determined by these data: " + undetermined + "\n");
+  }
+}
+
 void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident::IdentResult& r,
-                  const LogSplit& data, const Simulations& sim) {
+                  const LogSplit& data, const Simulations& sim, const ident::Evidence& evidence) {
   std::cout << "identified from " << data.fit.size() << " log(s), " << data.samples << " samples, "
             << ToString(r.method) << ", "
             << (cfg.ident.mode == ident::Parametrisation::kBase ? "base" : "physical") << " parameters\n";
-  char line[256];
+  char line[384];
   for (std::size_t a = 0; a < r.free.size(); ++a) {
     const int p = r.free[a];
     const char* unit = ident::ParamUnit(p).c_str();
+    const ident::ParameterEvidence& e = evidence.params[a];
+    const std::string mark = std::string(e.widened && r.has_covariance ? "  (spread)" : "") +
+                             (e.determined ? "" : "  not determined by these data");
     if (r.has_covariance)
-      std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]\n",
+      std::snprintf(line, sizeof line, "  %-12s %12.6g +- %-10.3g [%s]  95 %%: [%.6g, %.6g]%s\n",
                     kParamNames[p], r.theta[p], r.std_error[a], unit, r.theta[p] - 1.96 * r.std_error[a],
-                    r.theta[p] + 1.96 * r.std_error[a]);
+                    r.theta[p] + 1.96 * r.std_error[a], mark.c_str());
     else
       std::snprintf(line, sizeof line, "  %-12s %12.6g  (not determined)  [%s]\n", kParamNames[p], r.theta[p],
                     unit);
@@ -593,6 +674,7 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
     std::snprintf(line, sizeof line, "\n");
   std::cout << line;
   for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
+  PrintEvidence(evidence, data);
   for (std::size_t k = 0; k < sim.held_out.size(); ++k) {
     const ident::FitReport &f = sim.held_out[k], &h = sim.held_out_restarted[k];
     if (f.diverged)
@@ -625,8 +707,12 @@ int RunIdentify(const IdentifyArgs& args) {
   IdentifyConfig cfg = ResolveConfig(args, plant);
   ResolveParameters(cfg, args, plant);
   const LogSplit data = ReadLogs(args, cfg);
-  const ident::IdentResult r = Fit(args, cfg, data);
+  ident::IdentResult r = Fit(args, cfg, data);
   const Simulations sim = Simulate(cfg, r, data);
+  const ident::Evidence evidence =
+      ident::AssessEvidence(data.fit, sim.predicted_on_training ? data.fit : data.held_out, cfg.ident, r,
+                            sim.substeps, data.horizons.empty() ? 0 : data.horizons.back(), cfg.evidence);
+  ident::UseWiderErrors(evidence, r);
 
   const double horizon = cfg.restart_every;
   ParamsEvidence ev;
@@ -638,11 +724,12 @@ int RunIdentify(const IdentifyArgs& args) {
                                       data.held_out[k].name, data.held_out[k].size()));
   ev.held_out = data.held_out_text;
   ev.prediction = PredictionsToJson(data, sim);
+  ev.parameter_evidence = EvidenceToJson(evidence, cfg);
   for (const auto& log : data.fit) ev.fit_logs.push_back(&log);
   ev.notes = data.notes;
   ev.figures = PlotFits(args.plot_dir, data, sim, horizon);
   WriteJson(args.out, ParamsDocument(r, cfg.ident, ev));
-  if (!args.quiet) PrintSummary(args.out, cfg, r, data, sim);
+  if (!args.quiet) PrintSummary(args.out, cfg, r, data, sim, evidence);
   return kExitOk;
 }
 

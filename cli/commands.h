@@ -108,9 +108,10 @@ struct IdentifyArgs {
   std::string out = "params.json";
   std::string config;
   ScenarioRequest request;  ///< start values and geometry come from its plant
-  std::string columns, speed_unit, current, method, parametrisation, loss, horizons;
+  std::string columns, speed_unit, current, method, parametrisation, loss, horizons, spread;
   bool unsigned_current = false, offsets = false, quiet = false;
-  std::optional<double> wheel_radius, half_track, resample, coulomb_width, segment, holdout, restart_every;
+  std::optional<double> wheel_radius, half_track, resample, coulomb_width, segment, holdout, restart_every,
+      determined_threshold;
   std::optional<long long> window, order, substeps, threads;
   std::vector<std::string> fix, free, bound, prior, validate_on;
   std::string plot_dir;

@@ -229,6 +229,11 @@ Subcommand AddIdentify(CLI::App& app) {
                   "whole log files held out for validation, FILE[,FILE...] (instead of --holdout)")
       ->allow_extra_args(false)
       ->take_all();
+  cmd->add_option("--spread", a.spread,
+                  "logs (default: refit leaving out each training log, when there are two or more) or none");
+  cmd->add_option("--determined-threshold", a.determined_threshold,
+                  "a parameter whose 0.3x..3x scaling moves the held-out k-step fit by less than this many "
+                  "points is not determined (default 1)");
   cmd->add_option("--plot", a.plot_dir, "write fit figures into this folder");
   cmd->add_option("--threads", a.threads, "threads for Ceres");
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing");

@@ -115,6 +115,9 @@ nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOpt
               {"training", ev.training}};
   j["validation"] = {{"held_out", ev.held_out}, {"logs", ev.validation}};
   if (!ev.prediction.is_null()) j["prediction"] = ev.prediction;
+  if (ev.parameter_evidence.is_object())
+    for (const auto& [name, e] : ev.parameter_evidence.items())
+      if (j["parameters"].contains(name)) j["parameters"][name].update(e);
   nlohmann::json files = nlohmann::json::array();
   for (const ident::WheelLog* log : ev.fit_logs)
     files.push_back({{"log", log->name}, {"samples", log->size()}, {"dt", log->dt}});

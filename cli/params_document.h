@@ -23,6 +23,7 @@ struct ParamsEvidence {
   nlohmann::json validation = nlohmann::json::array();  ///< FitToJson per held-out log
   std::string held_out = "none";                        ///< how the held-out data was chosen
   nlohmann::json prediction;                            ///< k-step-ahead scores beside persistence
+  nlohmann::json parameter_evidence;  ///< per free parameter name: spread, interval basis, sensitivity
   std::vector<const ident::WheelLog*> fit_logs;
   std::vector<std::string> notes;  ///< what reading the logs changed
   std::vector<std::string> figures;

@@ -8,6 +8,7 @@ add_library(asmc_identification
   output_error.cc
   identify.cc
   prediction.cc
+  evidence.cc
   log_adapt.cc)
 add_library(asmc::identification ALIAS asmc_identification)
 target_link_libraries(asmc_identification PUBLIC asmc::core Ceres::ceres PRIVATE asmc_warnings)

@@ -579,6 +579,19 @@ TEST_F(CliTest, IdentifyValidateOnTakesOnlyItsListAndRestartIsItsOwnKnob) {
   j = nlohmann::json::parse(Slurp(params));
   EXPECT_EQ(j["validation"]["logs"].size(), 2u);
   EXPECT_EQ(j["prediction"]["logs"].size(), 2u);
+  // One training log: no leave-one-log-out spread, and the report says the
+  // intervals are local; every free parameter says whether it is determined.
+  EXPECT_NE(r.out.find("one training log, no leave-one-log-out check"), std::string::npos) << r.out;
+  EXPECT_EQ(j["parameters"]["F_v1"]["interval_from"], "local standard error");
+  EXPECT_TRUE(j["parameters"]["F_v1"]["determined"].is_boolean());
+  EXPECT_EQ(j["parameters"]["F_v1"]["prediction_sensitivity"]["scales"][1], 3.0);
+  // Two training logs: one refit leaves out each.
+  r = Run("identify " + a + " " + b + " --validate-on " + c + " --method ee --out " + params);
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(Slurp(params));
+  EXPECT_EQ(j["parameters"]["F_v1"]["leave_one_log_out"]["folds"], 2);
+  EXPECT_EQ(j["parameters"]["F_v1"]["leave_one_log_out"]["estimates"].size(), 2u);
+  EXPECT_NE(r.out.find("spread: 2 leave-one-log-out refits"), std::string::npos) << r.out;
 }
 
 class CliIdentifyBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
@@ -636,7 +649,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"BadHorizon", kConstant.c_str(), "--holdout 0 --horizons 1,2.5",
                  "--horizons: '2.5' is not a horizon: give whole samples (1,3,10) or seconds (0.5s,1.5s)"},
         BadInput{"ZeroRestart", kConstant.c_str(), "--restart-every 0",
-                 "--restart-every: must be a finite number > 0"}),
+                 "--restart-every: must be a finite number > 0"},
+        BadInput{"UnknownSpread", kConstant.c_str(), "--spread bootstrap",
+                 "--spread: must be one of logs, none (got 'bootstrap')"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 

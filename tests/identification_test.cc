@@ -10,8 +10,10 @@
 #include "core/log_recorder.h"
 #include "core/plant_registry.h"
 #include "identification/differentiator.h"
+#include "identification/evidence.h"
 #include "identification/identify.h"
 #include "identification/prediction.h"
+#include "identification/wheel_step.h"
 
 namespace asmc::ident {
 namespace {
@@ -317,6 +319,98 @@ TEST(PredictionTest, HorizonsInSamplesOrSeconds) {
   EXPECT_EQ(ParseHorizons("0.01s", 0.1), (std::vector<int>{1}));  // at least one sample
   for (const char* bad : {"", "0", "-1", "1.5", "abc", "1,,3", "3x", "0s", "nan"})
     EXPECT_THROW(ParseHorizons(bad, 0.1), std::invalid_argument) << bad;
+}
+
+// A parameter the held-out data cannot see is "not determined", whatever
+// its standard error. Driving straight (equal torques, equal friction),
+// the wheels keep equal speeds: the turning inertia H_diff and the
+// coupling m_c a never act, so scaling them changes no prediction, while
+// the forward inertia H_sum does.
+TEST(EvidenceTest, StraightDrivingDeterminesForwardInertiaNotTurning) {
+  PlatformParams truth = TruePlant();
+  truth.F_v = {0.6, 0.6};
+  truth.F_s = {1.1, 1.1};
+  auto theta = ThetaOf(truth);
+  theta[kMca] = 0.5;
+  const WheelModel<double> m = ModelFromTheta(theta.data(), Parametrisation::kBase, 0.1, 0.15, 0.01);
+  WheelLog straight;
+  straight.name = "straight";
+  straight.dt = 0.01;
+  double w[2] = {0.0, 0.0};
+  for (int k = 0; k < 400; ++k) {
+    const double t = k * straight.dt;
+    const double u = 3.0 + 2.0 * std::sin(2.1 * t) + 1.5 * std::sin(5.3 * t + 1.0);
+    const double tau[2] = {u, u};
+    straight.t.push_back(t);
+    for (int i = 0; i < 2; ++i) {
+      straight.omega[i].push_back(w[i]);
+      straight.tau[i].push_back(tau[i]);
+    }
+    for (int s = 0; s < 4; ++s) WheelRk4(m, w, tau, straight.dt / 4);
+  }
+  ASSERT_EQ(straight.omega[0], straight.omega[1]);
+  IdentResult r;
+  r.theta = theta;
+  r.free = {kHsum, kHdiff, kMca};
+  r.has_covariance = true;
+  r.std_error = {1e-3, 1e-3, 1e-3};
+  r.covariance = Eigen::MatrixXd::Identity(3, 3) * 1e-6;
+  IdentOptions o = BaseOptions();
+  o.r = 0.1, o.b = 0.15, o.coulomb_width = 0.01;
+  EvidenceOptions eo;
+  eo.leave_one_out = false;
+  const Evidence ev = AssessEvidence({straight}, {straight}, o, r, 4, 20, eo);
+  ASSERT_EQ(ev.params.size(), 3u);
+  EXPECT_GT(ev.base_fit, 99.9);  // the truth predicts its own log
+  EXPECT_TRUE(ev.params[0].determined) << ev.params[0].fit_change;
+  EXPECT_GT(ev.params[0].fit_change, 5.0);
+  for (int a : {1, 2}) {
+    EXPECT_FALSE(ev.params[a].determined) << kParamNames[ev.params[a].param];
+    EXPECT_LT(ev.params[a].fit_change, 1e-9) << kParamNames[ev.params[a].param];
+  }
+  EXPECT_EQ(ev.folds, 0);
+}
+
+// Leave-one-log-out refits: one estimate per left-out log, the jackknife
+// standard error of those, and the wider error carried into the
+// covariance with the correlations kept.
+TEST(EvidenceTest, LeaveOneLogOutSpreadIsTheJackknifeOfTheRefits) {
+  std::vector<WheelLog> logs;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    RecordOptions rec;
+    rec.duration = 8.0;
+    rec.sample_rate = 200.0;
+    rec.speed_noise = 0.05;
+    rec.seed = seed;
+    logs.push_back(Record(rec));
+  }
+  IdentOptions o = BaseOptions();
+  o.method = Method::kEquationError;
+  IdentResult r = Identify(logs, o);
+  ASSERT_TRUE(r.has_covariance);
+  EvidenceOptions eo;
+  const Evidence ev = AssessEvidence(logs, logs, o, r, 1, 3, eo);
+  EXPECT_EQ(ev.folds, 3);
+  EXPECT_TRUE(ev.fold_notes.empty());
+  const auto truth = ThetaOf(TruePlant());
+  for (std::size_t a = 0; a < ev.params.size(); ++a) {
+    const ParameterEvidence& p = ev.params[a];
+    ASSERT_EQ(p.fold_estimates.size(), 3u);
+    double mean = 0.0, ss = 0.0;
+    for (double v : p.fold_estimates) mean += v / 3.0;
+    for (double v : p.fold_estimates) ss += (v - mean) * (v - mean);
+    EXPECT_NEAR(p.spread_se, std::sqrt(2.0 / 3.0 * ss), 1e-12);
+    EXPECT_EQ(p.used_se, std::max(p.local_se, p.spread_se));
+    for (double v : p.fold_estimates) EXPECT_NEAR(v, truth[p.param], 0.1 * std::abs(truth[p.param]) + 0.05);
+  }
+  IdentResult wide = r;
+  UseWiderErrors(ev, wide);
+  for (std::size_t a = 0; a < ev.params.size(); ++a) {
+    EXPECT_EQ(wide.std_error[a], ev.params[a].used_se);
+    const auto i = static_cast<Eigen::Index>(a);
+    EXPECT_NEAR(std::sqrt(wide.covariance(i, i)), r.std_error[a] * ev.params[a].used_se / ev.params[a].local_se,
+                1e-9 * ev.params[a].used_se);
+  }
 }
 
 }  // namespace

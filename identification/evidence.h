@@ -1,0 +1,60 @@
+#pragma once
+/// What the data can tell about each estimate, beyond the local Ceres
+/// standard error (which holds only inside the model, at the minimum found):
+///  - leave-one-log-out: the fit is repeated without each training log in
+///    turn; the jackknife standard error of those estimates says how far
+///    the estimate moves with a change of data;
+///  - prediction sensitivity: each free parameter is scaled by 0.3x and 3x
+///    and the k-step prediction on the held-out data is scored again; a
+///    parameter that moves it by less than a threshold is not determined by
+///    these data, whatever its standard error.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "identification/identify.h"
+
+namespace asmc::ident {
+
+struct ParameterEvidence {
+  int param = 0;
+  double local_se = 0.0;              ///< Ceres, at the minimum (0 without a covariance)
+  std::vector<double> fold_estimates; ///< one per leave-one-log-out refit that succeeded
+  double spread_se = 0.0;             ///< jackknife standard error of the folds (0 with < 2)
+  double used_se = 0.0;               ///< the wider of the two
+  bool widened = false;               ///< the spread is the wider
+  std::array<double, 2> scaled_fit{};  ///< pooled k-step fit % at 0.3x and 3x (or 0.3 and 3 times the start at 0)
+  double fit_change = 0.0;  ///< largest |change| of that fit from the estimate's [points]; NaN: not assessed
+  bool determined = true;   ///< fit_change >= the threshold (true when not assessed)
+};
+
+struct EvidenceOptions {
+  bool leave_one_out = true;                ///< needs two or more logs
+  std::array<double, 2> scales = {0.3, 3.0};
+  double threshold_points = 1.0;            ///< of pooled k-step fit %, at the longest horizon
+};
+
+struct Evidence {
+  std::vector<ParameterEvidence> params;  ///< per free parameter, in IdentResult::free order
+  int folds = 0;                          ///< leave-one-log-out refits attempted (0: not run)
+  std::vector<std::string> fold_notes;    ///< refits that failed, and why
+  int horizon = 0;                        ///< samples of the sensitivity's prediction
+  double base_fit = 0.0;                  ///< pooled k-step fit % of the estimate at that horizon
+  double threshold_points = 1.0;
+  std::array<double, 2> scales = {0.3, 3.0};
+};
+
+/// Runs both checks. `scored` are the logs the prediction is scored on (the
+/// held-out logs, or the training logs when none is held out); `start` the
+/// start values (the scale of a parameter estimated at 0).
+Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector<WheelLog>& scored,
+                        const IdentOptions& options, const IdentResult& result, int substeps, int horizon,
+                        const EvidenceOptions& evidence_options);
+
+/// The result with the used standard errors: each free parameter's SE and
+/// its rows and columns of the covariance scaled from the local to the used
+/// one (the correlations stay).
+void UseWiderErrors(const Evidence& evidence, IdentResult& result);
+
+}  // namespace asmc::ident
