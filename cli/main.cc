@@ -39,6 +39,8 @@ void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = t
   if (with_gains) cmd->add_option("--gains", req.gains_file, "gain-set JSON (as written by asmc tune)");
   cmd->add_option("--plant", req.plant_file,
                   "identified params.json as the true plant (and its covariance as the ensemble)");
+  cmd->add_option("--inflate", req.inflate,
+                  "with --plant: the ensemble's standard deviations times K (default 1)");
   cmd->add_option("--nominal", req.nominal_file, "identified params.json as the controller's model");
 }
 

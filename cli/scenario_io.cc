@@ -1,7 +1,9 @@
 #include "cli/scenario_io.h"
 
-#include <filesystem>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 #include <type_traits>
@@ -9,6 +11,7 @@
 #include "cli/builtin_scenarios.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/params_io.h"
 #include "core/plant_registry.h"
@@ -460,6 +463,40 @@ nlohmann::json RecordedConditions(const ScenarioRequest& request, const GainsFil
 
 }  // namespace
 
+namespace {
+
+/// --inflate: the Gaussian of an identified plant widened K times; and a
+/// note when some parameter's spread is far below what a real platform's
+/// plausibly is (under 1 % of its value: effectively a single plant).
+void InflateEnsemble(const ScenarioRequest& request, GaussianUncertainty& g, std::vector<std::string>& notes) {
+  if (!g.Enabled()) return;
+  const std::size_t n = g.names.size();
+  if (request.inflate != 0.0) {
+    const double k = CheckNumber("--inflate", request.inflate, 0.0, 1e6, true);
+    for (double& c : g.covariance) c *= k * k;
+    char text[64];
+    std::snprintf(text, sizeof text, " (standard deviations x %g)", k);
+    g.source += text;
+  }
+  std::string narrow;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double sd = std::sqrt(std::max(0.0, g.covariance[i * n + i]));
+    const double rel = std::abs(g.mean[i]) > 0.0 ? sd / std::abs(g.mean[i]) : 1.0;
+    if (rel < 0.01) {
+      char item[128];
+      std::snprintf(item, sizeof item, "%s%s %.2g %%", narrow.empty() ? "" : ", ", g.names[i].c_str(), 100.0 * rel);
+      narrow += item;
+    }
+  }
+  if (!narrow.empty())
+    notes.push_back("the ensemble from " + request.plant_file +
+                    " is nearly a single plant: standard deviation / value " + narrow +
+                    "; a real platform's parameters plausibly vary far more (load, tyres, floor): widen it with "
+                    "--inflate K");
+}
+
+}  // namespace
+
 LoadedScenario LoadScenario(const ScenarioRequest& request) {
   if (request.conditions != "recorded" && request.conditions != "scenario")
     throw InputError("--conditions: must be recorded or scenario (got '" + request.conditions + "')");
@@ -525,9 +562,12 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
       loaded.notes.push_back("override of the recorded conditions: the controller's model comes from " +
                              request.nominal_file);
   }
+  if (request.inflate != 0.0 && request.plant_file.empty())
+    throw InputError("--inflate: widens the ensemble of an identified plant; give --plant params.json too");
   if (!request.plant_file.empty()) {
     ApplyParamsFile(request.plant_file, sc.plant, &sc.ensemble.gaussian);
     for (const char* key : {"r", "b"}) loaded.provenance[std::string("plant.") + key] = request.plant_file;
+    InflateEnsemble(request, sc.ensemble.gaussian, loaded.notes);
   }
   if (!request.nominal_file.empty()) {
     ApplyParamsFile(request.nominal_file, sc.nominal, nullptr);

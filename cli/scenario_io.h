@@ -38,6 +38,9 @@ struct ScenarioRequest {
   /// Optional identified params.json as the true plant; its estimate and
   /// covariance also become the ensemble that tuning and validation draw.
   std::string plant_file;
+  /// With plant_file: the ensemble's standard deviations times this (its
+  /// covariance times the square); 0 = not given.
+  double inflate = 0.0;
   std::string nominal_file;  ///< optional identified params.json as the controller's model
   bool scenario_given = false;  ///< --scenario was on the command line
   /// "recorded": a gain file's recorded conditions are the scenario;

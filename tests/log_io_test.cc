@@ -13,6 +13,7 @@
 
 #include "cli/errors.h"
 #include "cli/params_document.h"
+#include "cli/scenario_io.h"
 #include "core/ensemble.h"
 
 namespace asmc::app {
@@ -169,6 +170,39 @@ TEST_F(LogIoTest, ParamsFileBecomesAPlantAndAGaussianEnsemble) {
     EXPECT_GE(m.plant.F_v[0], 0.0);
   }
   EXPECT_THROW(ApplyParamsFile(Write("bad.json", R"({"format": "other"})"), plant, nullptr), InputError);
+}
+
+// --inflate widens the ensemble of an identified plant: standard
+// deviations K times, covariance K^2, the mean kept; a Gaussian of a few
+// hundredths of a percent is flagged as a single plant; --inflate without
+// --plant is refused.
+TEST_F(LogIoTest, InflateWidensTheEnsembleAndANarrowOneIsFlagged) {
+  const std::string path = Write("narrow.json", R"({
+    "format": "asmc-params/1", "parametrisation": "base", "geometry": {"r": 0.1, "b": 0.15}, "coulomb_width": 0.01,
+    "parameters": {"H_sum": {"value": 1.5}, "H_diff": {"value": 3.5}, "mca": {"value": 0.0},
+                   "F_v1": {"value": 0.4}, "F_v2": {"value": 0.6}, "F_s1": {"value": 1.1}, "F_s2": {"value": 0.9},
+                   "tau_offset1": {"value": 0}, "tau_offset2": {"value": 0}},
+    "covariance": {"names": ["H_sum", "F_v1"], "matrix": [[1e-8, 0.0], [0.0, 0.0004]]}})");
+  ScenarioRequest req;
+  req.plant_file = path;
+  const LoadedScenario plain = LoadScenario(req);
+  const GaussianUncertainty& g = plain.scenario.ensemble.gaussian;
+  ASSERT_TRUE(g.Enabled());
+  bool flagged = false;
+  for (const auto& n : plain.notes) flagged = flagged || n.find("nearly a single plant: standard deviation / value H_sum 0.0067 %") != std::string::npos;
+  EXPECT_TRUE(flagged);
+  req.inflate = 3.0;
+  const LoadedScenario wide = LoadScenario(req);
+  const GaussianUncertainty& w = wide.scenario.ensemble.gaussian;
+  ASSERT_EQ(w.covariance.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(w.covariance[i], 9.0 * g.covariance[i], 1e-18);
+  EXPECT_EQ(w.mean, g.mean);
+  EXPECT_NE(w.source.find("standard deviations x 3"), std::string::npos) << w.source;
+  ScenarioRequest alone;
+  alone.inflate = 2.0;
+  EXPECT_THROW(LoadScenario(alone), InputError);
+  req.inflate = -1.0;
+  EXPECT_THROW(LoadScenario(req), InputError);
 }
 
 // The writer and the reader sit side by side: what identify writes, with a
