@@ -118,6 +118,10 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
         [](IdentifyConfig& c, const YAML::Node& n) { c.ident.segment_length = ToFiniteNumber(n); });
   s.Add("substeps",
         [](IdentifyConfig& c, const YAML::Node& n) { c.ident.substeps = static_cast<int>(ToInteger(n)); });
+  s.Add("minima_cost_tolerance",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.minima_cost_tolerance = ToFiniteNumber(n); });
+  s.Add("starts",
+        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.extra_starts = static_cast<int>(ToInteger(n)); });
   s.Add("continuity_weight",
         [](IdentifyConfig& c, const YAML::Node& n) { c.ident.continuity_weight = ToFiniteNumber(n); });
   s.Add("loss", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss = PickNamed(kLosses, ToText(n)); });
@@ -271,6 +275,7 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
   IdentifyConfig cfg;
   cfg.ident.r = plant.r;
   cfg.ident.b = plant.b;
+  cfg.ident.extra_starts = 4;  // a global look for output error (the library's default is a single start)
   Provenance prov;
   if (!args.config.empty()) {
     const std::string text = ReadTextFile(args.config, "identification config");
@@ -325,6 +330,7 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
       cfg.ident.differentiator.order = static_cast<int>(CheckCount("--order", *args.order, 1, 10));
     if (args.substeps)
       cfg.ident.substeps = static_cast<int>(CheckCount("--substeps", *args.substeps, 0, 500));
+    if (args.starts) cfg.ident.extra_starts = static_cast<int>(CheckCount("--starts", *args.starts, 0, 1000));
     if (args.threads) cfg.ident.threads = static_cast<int>(CheckCount("--threads", *args.threads, 1, 1024));
     if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
   }
@@ -674,6 +680,21 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
     std::snprintf(line, sizeof line, "\n");
   std::cout << line;
   for (const auto& n : r.notes) std::cout << "  note: " << n << "\n";
+  if (!r.minima.empty()) {
+    std::string costs;
+    int failed = 0;
+    for (const auto& m : r.minima) {
+      if (m.failed) {
+        ++failed;
+        continue;
+      }
+      std::snprintf(line, sizeof line, "%s%.6g (%s)", costs.empty() ? "" : ", ", m.cost, m.start.c_str());
+      costs += line;
+    }
+    std::snprintf(line, sizeof line, "  output-error minima: %zu start(s), %d distinct, %d failed; costs ",
+                  r.minima.size(), r.distinct_minima, failed);
+    std::cout << line << costs << "\n";
+  }
   PrintEvidence(evidence, data);
   for (std::size_t k = 0; k < sim.held_out.size(); ++k) {
     const ident::FitReport &f = sim.held_out[k], &h = sim.held_out_restarted[k];

@@ -112,7 +112,7 @@ struct IdentifyArgs {
   bool unsigned_current = false, offsets = false, quiet = false;
   std::optional<double> wheel_radius, half_track, resample, coulomb_width, segment, holdout, restart_every,
       determined_threshold;
-  std::optional<long long> window, order, substeps, threads;
+  std::optional<long long> window, order, substeps, threads, starts;
   std::vector<std::string> fix, free, bound, prior, validate_on;
   std::string plot_dir;
 };

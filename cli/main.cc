@@ -224,6 +224,8 @@ Subcommand AddIdentify(CLI::App& app) {
   cmd->add_option("--horizons", a.horizons,
                   "k-step-ahead prediction horizons: samples (1,3,10, the default) or seconds (0.5s,1.5s)");
   cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error");
+  cmd->add_option("--starts", a.starts,
+                  "output error: extra space-filling starts beside the equation-error one (default 4)");
   cmd->add_option("--loss", a.loss, "robust loss: none, huber:SCALE or cauchy:SCALE");
   cmd->add_option("--holdout", a.holdout,
                   "fraction at the end of each log held out for validation (default 0.25)");

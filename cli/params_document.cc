@@ -114,6 +114,19 @@ nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOpt
               {"substeps", ev.substeps},
               {"training", ev.training}};
   j["validation"] = {{"held_out", ev.held_out}, {"logs", ev.validation}};
+  if (!r.minima.empty()) {
+    nlohmann::json minima = nlohmann::json::array();
+    for (const auto& m : r.minima) {
+      nlohmann::json e = {{"start", m.start}, {"failed", m.failed}};
+      if (!m.failed) {
+        e["cost"] = m.cost;
+        e["std_errors_from_best"] = m.max_se_distance;
+        for (int p : r.free) e["theta"][ident::kParamNames[p]] = m.theta[p];
+      }
+      minima.push_back(e);
+    }
+    j["fit"]["minima"] = {{"starts", r.minima.size()}, {"distinct", r.distinct_minima}, {"list", minima}};
+  }
   if (!ev.prediction.is_null()) j["prediction"] = ev.prediction;
   if (ev.parameter_evidence.is_object())
     for (const auto& [name, e] : ev.parameter_evidence.items())

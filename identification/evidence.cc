@@ -34,7 +34,15 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
 
   if (eo.leave_one_out && fit_logs.size() >= 2) {
     ev.folds = static_cast<int>(fit_logs.size());
+    // Each refit starts output error from the full-data estimate, so the
+    // spread says how that minimum moves with the data.
     IdentOptions fold_options = o;
+    fold_options.extra_starts = 0;
+    if (o.method != Method::kEquationError) {
+      fold_options.method = Method::kOutputError;
+      for (int p : r.free)
+        fold_options.params[p].value = std::clamp(r.theta[p], o.params[p].lo, o.params[p].hi);
+    }
     for (std::size_t k = 0; k < fit_logs.size(); ++k) {
       std::vector<WheelLog> rest;
       for (std::size_t j = 0; j < fit_logs.size(); ++j)

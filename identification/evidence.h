@@ -2,8 +2,9 @@
 /// What the data can tell about each estimate, beyond the local Ceres
 /// standard error (which holds only inside the model, at the minimum found):
 ///  - leave-one-log-out: the fit is repeated without each training log in
-///    turn; the jackknife standard error of those estimates says how far
-///    the estimate moves with a change of data;
+///    turn (output error started from the full-data estimate, one start);
+///    the jackknife standard error of those estimates says how far that
+///    minimum moves with a change of data;
 ///  - prediction sensitivity: each free parameter is scaled by 0.3x and 3x
 ///    and the k-step prediction on the held-out data is scored again; a
 ///    parameter that moves it by less than a threshold is not determined by

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -64,6 +65,10 @@ std::string IdentOptions::Validate() const {
     os << "substeps: must be a whole number in [1, 1000], or 0 for automatic (got " << substeps << ")";
   else if (!(continuity_weight >= 0.0 && std::isfinite(continuity_weight)))
     os << "continuity_weight: must be a finite number >= 0 (got " << continuity_weight << ")";
+  else if (extra_starts < 0 || extra_starts > 1000)
+    os << "starts: must be a whole number of extra starts in [0, 1000] (got " << extra_starts << ")";
+  else if (!(minima_cost_tolerance >= 0.0 && std::isfinite(minima_cost_tolerance)))
+    os << "minima_cost_tolerance: must be a finite number >= 0 (got " << minima_cost_tolerance << ")";
   else if (loss != Loss::kNone && !(loss_scale > 0.0 && std::isfinite(loss_scale)))
     os << "loss_scale: must be a finite number > 0 (got " << loss_scale << ")";
   else if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
@@ -443,6 +448,65 @@ std::array<double, kParamCount> OutputErrorStart(const IdentOptions& o, const Id
   return oe_start;
 }
 
+/// The k-th point of a Halton sequence over the free parameters: inside
+/// the bounds, log-uniform over 0.3x..3x of the start value (of the
+/// equation-error value where the start is 0) where the bounds are wider.
+std::array<double, kParamCount> SpaceFillingStart(const IdentOptions& o, const IdentResult& result,
+                                                  const std::array<double, kParamCount>& start, int k) {
+  static constexpr int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47};
+  std::array<double, kParamCount> x = start;
+  for (std::size_t a = 0; a < result.free.size(); ++a) {
+    const int p = result.free[a];
+    const ParamSpec& s = o.params[p];
+    double u = 0.0, f = 1.0 / kPrimes[a % 15];
+    for (int i = k + 1; i > 0; i /= kPrimes[a % 15], f /= kPrimes[a % 15]) u += f * (i % kPrimes[a % 15]);
+    double base = std::abs(start[p]) > 0.0 ? std::abs(start[p]) : std::abs(result.ee_theta[p]);
+    if (!(base > 0.0)) base = 1.0;
+    const double lo = std::max(s.lo, 0.3 * base), hi = std::min(s.hi, 3.0 * base);
+    if (!(lo < hi)) continue;
+    x[p] = lo > 0.0 ? lo * std::pow(hi / lo, u) : lo + u * (hi - lo);
+  }
+  return x;
+}
+
+/// Minima compared with the best: distinct ones counted, and the distance
+/// of each from the best in the best's standard errors.
+void CompareMinima(const IdentOptions& o, IdentResult& result) {
+  if (result.minima.empty()) return;
+  const Minimum& best = result.minima.front();
+  std::vector<const Minimum*> distinct;
+  for (Minimum& m : result.minima) {
+    if (m.failed) continue;
+    bool seen = false;
+    for (const Minimum* d : distinct) {
+      bool same = true;
+      for (int p : result.free)
+        same = same && std::abs(m.theta[p] - d->theta[p]) <= 1e-3 * std::max(1e-9, std::abs(d->theta[p]));
+      seen = seen || same;
+    }
+    if (!seen) distinct.push_back(&m);
+    if (result.has_covariance)
+      for (std::size_t a = 0; a < result.free.size(); ++a) {
+        const int p = result.free[a];
+        const double se = result.std_error[a];
+        if (se > 0.0) m.max_se_distance = std::max(m.max_se_distance, std::abs(m.theta[p] - best.theta[p]) / se);
+      }
+  }
+  result.distinct_minima = static_cast<int>(distinct.size());
+  for (const Minimum& m : result.minima) {
+    if (m.failed || &m == &best || m.cost > best.cost * (1.0 + o.minima_cost_tolerance)) continue;
+    if (m.max_se_distance > 2.0) {
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    "Output error from the %s start stops at a cost within %.3g %% of the best (%.6g against "
+                    "%.6g) yet %.3g standard errors away: the data do not pick between these minima, so the "
+                    "intervals understate the uncertainty.",
+                    m.start.c_str(), 100.0 * (m.cost / best.cost - 1.0), m.cost, best.cost, m.max_se_distance);
+      result.notes.push_back(text);
+    }
+  }
+}
+
 /// The requested method in the requested parametrisation; fills the
 /// estimate, its fit statistics and timings into `result`.
 std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Derivatives& omega_dot,
@@ -467,6 +531,29 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
     oe.substeps = std::max(1, o.substeps);  // the minimum; stiffer models get more (StableSubsteps)
     fit = FitMethod(Method::kOutputError, logs, omega_dot, oe, OutputErrorStart(o, result, start),
                     &result.sigma);
+    result.minima.push_back({o.method == Method::kBoth ? "equation error" : "given values",
+                             fit->summary.final_cost, fit->theta});
+    for (int k = 0; k < o.extra_starts; ++k) {
+      const std::string name = "space-filling " + std::to_string(k + 1);
+      try {
+        double sigma = 0.0;
+        auto other = FitMethod(Method::kOutputError, logs, omega_dot, oe, SpaceFillingStart(o, result, start, k),
+                               &sigma);
+        result.minima.push_back({name, other->summary.final_cost, other->theta});
+        if (other->summary.final_cost < fit->summary.final_cost) {
+          fit = std::move(other);
+          result.sigma = sigma;
+        }
+      } catch (const std::exception& e) {
+        Minimum failed;
+        failed.start = name + ": " + e.what();
+        failed.failed = true;
+        result.minima.push_back(failed);
+      }
+    }
+    std::stable_sort(result.minima.begin(), result.minima.end(), [](const Minimum& a, const Minimum& b) {
+      return !a.failed && (b.failed || a.cost < b.cost);
+    });
     double dt = 0.0;
     for (const auto& log : logs) dt = std::max(dt, log.dt);
     result.substeps =
@@ -584,9 +671,11 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
   if (!ComputeCovariance(*fit, o, result)) {
     result.notes.push_back(
         "Ceres could not compute the covariance (numerically singular); no standard errors.");
+    CompareMinima(o, result);
     return result;
   }
   CovarianceNotes(o, result);
+  CompareMinima(o, result);
   return result;
 }
 

@@ -42,6 +42,13 @@ struct IdentOptions {
   double segment_length = 2.0;           ///< output error: shooting segment [s] (at least 10 samples, else an error)
   int substeps = 0;  ///< output error: least RK4 steps per sample (0 = 1); more as stability needs
   double continuity_weight = 1.0;  ///< output error: weight of segment-end continuity
+  /// Output error: extra starts beyond the equation-error one, space-filling
+  /// (Halton) inside the bounds, log-uniform over 0.3x..3x of each free
+  /// parameter's start where the bounds are wider; the lowest cost wins.
+  int extra_starts = 0;
+  /// Minima whose cost is within this fraction of the best are compared
+  /// with it in standard errors.
+  double minima_cost_tolerance = 0.05;
   Loss loss = Loss::kNone;
   double loss_scale = 1.0;       ///< in residual units (N m for equation error, rad/s for output error)
   double rank_tolerance = 1e-7;  ///< relative singular value below which a direction is unidentifiable
@@ -76,6 +83,15 @@ class FitError : public std::runtime_error {
 int StableSubsteps(const std::array<double, kParamCount>& theta, Parametrisation mode, double r, double b,
                    double coulomb_width, double dt);
 
+/// One output-error minimum of a multi-start fit.
+struct Minimum {
+  std::string start;  ///< "equation error" or "space-filling k"
+  double cost = 0.0;  ///< Ceres' final cost (half the weighted sum of squares)
+  std::array<double, kParamCount> theta{};
+  bool failed = false;  ///< the solve from this start failed; `start` says why
+  double max_se_distance = 0.0;  ///< largest |theta - best| / SE over the free parameters
+};
+
 struct IdentResult {
   Method method = Method::kBoth;
   Parametrisation mode = Parametrisation::kBase;
@@ -100,6 +116,10 @@ struct IdentResult {
   std::array<double, kParamCount> ee_theta{};
   double ee_time_s = 0.0;
   double ee_sigma = 0.0;
+  /// Output error: every start's minimum, the best first; distinct ones
+  /// (differing by over 1e-3 relative) counted in `distinct_minima`.
+  std::vector<Minimum> minima;
+  int distinct_minima = 0;
 };
 
 /// Fits the logs. Throws std::invalid_argument on bad options or too few

@@ -506,6 +506,10 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   EXPECT_EQ(pred["pooled"][2]["samples"], 10);
   EXPECT_GT(pred["pooled"][2]["fit_percent"].get<double>(), pred["pooled"][2]["persistence_fit_percent"].get<double>());
   EXPECT_EQ(pred["logs"].size(), 1u);
+  // Output error from the equation-error estimate and 4 space-filling starts.
+  EXPECT_EQ(j["fit"]["minima"]["starts"], 5);
+  EXPECT_GE(j["fit"]["minima"]["distinct"].get<int>(), 1);
+  EXPECT_NE(r.out.find("output-error minima: 5 start(s)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("k-step-ahead prediction on held-out data"), std::string::npos) << r.out;
 
   const std::string m = (dir_ / "m.json").string();

@@ -413,5 +413,32 @@ TEST(EvidenceTest, LeaveOneLogOutSpreadIsTheJackknifeOfTheRefits) {
   }
 }
 
+// Multi-start output error: every space-filling start on a clean log ends
+// at the same minimum as the equation-error start; the best is listed
+// first and no note claims disagreeing minima.
+TEST(IdentifyTest, MultiStartOutputErrorFindsOneMinimumOnCleanData) {
+  RecordOptions rec;
+  rec.duration = 6.0;
+  rec.sample_rate = 200.0;
+  rec.speed_noise = 0.01;
+  const WheelLog log = Record(rec);
+  IdentOptions o = BaseOptions();
+  o.method = Method::kBoth;
+  o.extra_starts = 3;
+  const IdentResult r = Identify({log}, o);
+  ASSERT_EQ(r.minima.size(), 4u);
+  EXPECT_EQ(r.distinct_minima, 1);
+  for (const auto& m : r.minima) {
+    EXPECT_FALSE(m.failed) << m.start;
+    EXPECT_GE(m.cost, r.minima.front().cost);
+    EXPECT_LT(m.max_se_distance, 0.1) << m.start;
+  }
+  for (int p : r.free) EXPECT_EQ(r.theta[p], r.minima.front().theta[p]);
+  for (const auto& n : r.notes) EXPECT_EQ(n.find("do not pick between these minima"), std::string::npos) << n;
+  IdentOptions bad = o;
+  bad.extra_starts = -1;
+  EXPECT_NE(bad.Validate().find("starts: must be a whole number"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace asmc::ident
