@@ -1,6 +1,7 @@
-// Identification cost and Jacobian evaluation on a 60 s log at 1 kHz
-// (equation error and output error), the inner loop of every Ceres
-// iteration.
+// Identification on a 60 s log at 1 kHz: the cost and Jacobian evaluation
+// of equation error and output error (the inner loop of every Ceres
+// iteration), and whole fits (Identify) of each method from the paper's
+// nominal plant, one start, as `asmc identify --starts 0` runs them.
 
 #include <benchmark/benchmark.h>
 
@@ -9,6 +10,7 @@
 
 #include "core/log_recorder.h"
 #include "identification/differentiator.h"
+#include "identification/identify.h"
 #include "identification/residuals.h"
 
 namespace asmc::ident {
@@ -73,6 +75,23 @@ BENCHMARK_CAPTURE(BM_IdentCost, EquationErrorCost60s, false, false)->Unit(benchm
 BENCHMARK_CAPTURE(BM_IdentCost, EquationErrorJacobian60s, false, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_IdentCost, OutputErrorCost60s, true, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_IdentCost, OutputErrorJacobian60s, true, true)->Unit(benchmark::kMillisecond);
+
+/// A whole fit: excitation check, the method, identifiability and the
+/// covariance. Targets: equation error <= 50 ms, output error <= 1 s.
+void BM_IdentifyFit(benchmark::State& state, Method method) {
+  const auto p = Make(false);
+  IdentOptions o;
+  o.params = DefaultParams(PaperNominalPlatform(), Parametrisation::kBase);
+  o.method = method;
+  o.threads = 1;
+  for (auto _ : state) {
+    const IdentResult r = Identify(p->logs, o);
+    benchmark::DoNotOptimize(r.theta);
+  }
+  state.counters["samples"] = static_cast<double>(p->logs[0].size());
+}
+BENCHMARK_CAPTURE(BM_IdentifyFit, EquationError60s, Method::kEquationError)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_IdentifyFit, OutputError60s, Method::kBoth)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace asmc::ident
