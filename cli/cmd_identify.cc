@@ -43,7 +43,7 @@ struct IdentifyConfig {
   std::string holdout_source;  ///< who set the holdout: "--holdout", "FILE: holdout"; empty for the default
   std::vector<std::string> validate_on;
   double restart_every = 2.0;        ///< validation: restarted runs [s]
-  std::string horizons = "1,3,10";   ///< k-step prediction horizons (samples, or seconds with s)
+  std::string horizons = "0.1s,0.5s,1.5s";  ///< k-step prediction horizons (samples, or seconds with s)
   std::string horizons_source = "--horizons";
   ident::EvidenceOptions evidence;
   bool offsets = false;
@@ -629,7 +629,13 @@ void PrintEvidence(const ident::Evidence& ev, const LogSplit& data) {
     std::cout << "  spread: one training log, no leave-one-log-out check; the intervals are local and hold "
                  "only inside this model at this minimum\n";
   }
-  if (ev.horizon > 0) {
+  if (ev.diverged) {
+    std::snprintf(line, sizeof line,
+                  "  sensitivity: the estimate's own %d-sample predictions diverge on the held-out data: no "
+                  "parameter is borne out by these data (all reported not determined)\n",
+                  ev.horizon);
+    std::cout << line;
+  } else if (ev.horizon > 0) {
     std::string undetermined;
     for (const auto& p : ev.params)
       if (!p.determined) {

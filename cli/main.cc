@@ -222,7 +222,7 @@ Subcommand AddIdentify(CLI::App& app) {
   cmd->add_option("--restart-every", a.restart_every,
                   "validation: restart the simulated run from the measured speed this often [s] (default 2)");
   cmd->add_option("--horizons", a.horizons,
-                  "k-step-ahead prediction horizons: samples (1,3,10, the default) or seconds (0.5s,1.5s)");
+                  "k-step-ahead prediction horizons: seconds (0.1s,0.5s,1.5s, the default) or samples (1,3,10)");
   cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error");
   cmd->add_option("--starts", a.starts,
                   "output error: extra space-filling starts beside the equation-error one (default 4)");

@@ -12,8 +12,12 @@ namespace {
 double PooledFit(const std::vector<WheelLog>& logs, const std::array<double, kParamCount>& theta,
                  const IdentOptions& o, int substeps, int horizon) {
   PredictionScore pooled;
-  for (const WheelLog& log : logs)
-    pooled.Add(PredictAhead(log, theta, o.mode, o.r, o.b, o.coulomb_width, substeps, {horizon}).front());
+  for (const WheelLog& log : logs) {
+    // Up to about 2000 starts per log: the scan repeats this for every
+    // parameter and scale.
+    const int stride = std::max<int>(1, static_cast<int>(log.size() / 2000));
+    pooled.Add(PredictAhead(log, theta, o.mode, o.r, o.b, o.coulomb_width, substeps, {horizon}, stride).front());
+  }
   return pooled.FitPercent();
 }
 
@@ -70,6 +74,15 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
 
   if (horizon > 0 && !scored.empty()) {
     ev.base_fit = PooledFit(scored, r.theta, o, substeps, horizon);
+    if (!std::isfinite(ev.base_fit)) {
+      // The estimate's own predictions diverge: no parameter is borne out.
+      ev.diverged = true;
+      for (ParameterEvidence& p : ev.params) {
+        p.fit_change = std::numeric_limits<double>::quiet_NaN();
+        p.determined = false;
+      }
+      return ev;
+    }
     for (ParameterEvidence& p : ev.params) {
       const double value = r.theta[p.param];
       const double start = o.params[p.param].value;

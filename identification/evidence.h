@@ -8,7 +8,9 @@
 ///  - prediction sensitivity: each free parameter is scaled by 0.3x and 3x
 ///    and the k-step prediction on the held-out data is scored again; a
 ///    parameter that moves it by less than a threshold is not determined by
-///    these data, whatever its standard error.
+///    these data, whatever its standard error (every parameter, when the
+///    estimate's own predictions diverge). The scan starts predictions at
+///    about 2000 samples per log.
 
 #include <array>
 #include <string>
@@ -42,6 +44,7 @@ struct Evidence {
   std::vector<std::string> fold_notes;    ///< refits that failed, and why
   int horizon = 0;                        ///< samples of the sensitivity's prediction
   double base_fit = 0.0;                  ///< pooled k-step fit % of the estimate at that horizon
+  bool diverged = false;                  ///< the estimate's predictions diverge: nothing is determined
   double threshold_points = 1.0;
   std::array<double, 2> scales = {0.3, 3.0};
 };

@@ -44,7 +44,8 @@ void PredictionScore::Add(const PredictionScore& o) {
 
 std::vector<PredictionScore> PredictAhead(const WheelLog& log, const std::array<double, kParamCount>& theta,
                                           Parametrisation mode, double r, double b, double coulomb_width,
-                                          int substeps, const std::vector<int>& horizons) {
+                                          int substeps, const std::vector<int>& horizons, int stride) {
+  const auto step = static_cast<std::size_t>(std::max(1, stride));
   const WheelModel<double> m = ModelFromTheta(theta.data(), mode, r, b, coulomb_width);
   const std::size_t n = log.size();
   const int longest = horizons.empty() ? 0 : *std::max_element(horizons.begin(), horizons.end());
@@ -59,12 +60,15 @@ std::vector<PredictionScore> PredictAhead(const WheelLog& log, const std::array<
     s.seconds = horizons[j] * log.dt;
     const auto k = static_cast<std::size_t>(horizons[j]);
     if (k < 1 || k >= n) continue;
-    s.count = static_cast<long>(n - k);
+    // Targets t = start + k for the starts 0, step, 2 step, ... below n - k.
+    long count = 0;
+    for (std::size_t t = k; t < n; t += step) ++count;
+    s.count = count;
     for (int i = 0; i < 2; ++i) {
       double mean = 0.0;
-      for (std::size_t t = k; t < n; ++t) mean += log.omega[i][t];
-      mean /= static_cast<double>(n - k);
-      for (std::size_t t = k; t < n; ++t) {
+      for (std::size_t t = k; t < n; t += step) mean += log.omega[i][t];
+      mean /= static_cast<double>(count);
+      for (std::size_t t = k; t < n; t += step) {
         s.sst[i] += std::pow(log.omega[i][t] - mean, 2);
         s.persistence_sse[i] += std::pow(log.omega[i][t] - log.omega[i][t - k], 2);
       }
@@ -72,7 +76,7 @@ std::vector<PredictionScore> PredictAhead(const WheelLog& log, const std::array<
   }
   const double h = log.dt / std::max(1, substeps);
   std::vector<std::array<double, 2>> ahead(static_cast<std::size_t>(longest) + 1);
-  for (std::size_t start = 0; start + 1 < n; ++start) {
+  for (std::size_t start = 0; start + 1 < n; start += step) {
     // One run from each start serves every horizon.
     double w[2] = {log.omega[0][start], log.omega[1][start]};
     const std::size_t steps = std::min<std::size_t>(static_cast<std::size_t>(longest), n - 1 - start);

@@ -31,11 +31,12 @@ struct PredictionScore {
   void Add(const PredictionScore& other);
 };
 
-/// Scores of each horizon (in samples, each >= 1) on one log. Horizons
-/// longer than the log score nothing (count 0).
+/// Scores of each horizon (in samples, each >= 1) on one log, started from
+/// every `stride`-th sample (1: every sample). Horizons longer than the log
+/// score nothing (count 0).
 std::vector<PredictionScore> PredictAhead(const WheelLog& log, const std::array<double, kParamCount>& theta,
                                           Parametrisation mode, double r, double b, double coulomb_width,
-                                          int substeps, const std::vector<int>& horizons);
+                                          int substeps, const std::vector<int>& horizons, int stride = 1);
 
 /// Horizons from text: "1,3,10" (samples) or "0.5s,1.5s" (seconds, rounded
 /// to samples of dt, at least one). Throws std::invalid_argument with what

@@ -503,7 +503,8 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   const auto& pred = j["prediction"];
   EXPECT_EQ(pred["data"], "held-out");
   ASSERT_EQ(pred["pooled"].size(), 3u);
-  EXPECT_EQ(pred["pooled"][2]["samples"], 10);
+  EXPECT_EQ(pred["pooled"][2]["samples"], 300);  // 1.5 s at 200 Hz
+  EXPECT_NEAR(pred["pooled"][2]["seconds"].get<double>(), 1.5, 1e-9);
   EXPECT_GT(pred["pooled"][2]["fit_percent"].get<double>(), pred["pooled"][2]["persistence_fit_percent"].get<double>());
   EXPECT_EQ(pred["logs"].size(), 1u);
   // Output error from the equation-error estimate and 4 space-filling starts.

@@ -306,6 +306,12 @@ TEST(PredictionTest, TruthPredictsExactlyAndBeatsPersistence) {
   EXPECT_NEAR(pooled.FitPercent(), bad[1].FitPercent(), 1e-12);
   EXPECT_NEAR(pooled.FitPercent(1), bad[1].FitPercent(1), 1e-12);
 
+  // Started every third sample: a third of the predictions, still exact.
+  const auto strided =
+      PredictAhead(log, ThetaOf(TruePlant()), Parametrisation::kBase, 0.1, 0.15, 0.01, 1, horizons, 3);
+  EXPECT_EQ(strided[1].count, static_cast<long>((n - 5 + 2) / 3));
+  EXPECT_GT(strided[1].FitPercent(), 99.9999);
+
   // A horizon longer than the log scores nothing.
   const auto none = PredictAhead(log, ThetaOf(TruePlant()), Parametrisation::kBase, 0.1, 0.15, 0.01, 1,
                                  {static_cast<int>(n) + 3});
