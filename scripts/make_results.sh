@@ -87,10 +87,14 @@ if [ "$what" = all ] || [ "$what" = identification ]; then
     --set record.speed_noise=0.02 --set record.torque_noise=0.1 --set "plant.F_v=[0.5,0.7]" --set "plant.F_s=[1.0,1.3]"
   "$asmc" identify "$syn.log.csv" --holdout 0.25 --out "$syn.params.json" --plot "$syn" > "$syn.txt"
   rm -f "$syn.log.csv"  # 6 MB; the command above makes it again
-  "$asmc" tune --scenario paper-infinity --plant "$syn.params.json" --seed 1 --budget 300 \
-    --out "$syn.gains.json" --quiet
-  "$asmc" validate --scenario paper-infinity --plant "$syn.params.json" --gains "$syn.gains.json" \
-    --baseline scenario --ensemble 300 --seed 1001 --out "$syn.validation.json" --markdown "$syn.validation.md" --quiet
+  # From the log to a robust tuning problem (docs/identification.md): the
+  # estimate's Gaussian widened 5x, tuned under the field profile, validated
+  # on 300 fresh members under the conditions the gain file records.
+  "$asmc" tune --scenario paper-infinity --plant "$syn.params.json" --inflate 5 --config scenarios/tune/field.yaml \
+    --seed 1 --out "$syn.gains.json" --quiet
+  "$asmc" validate --gains "$syn.gains.json" --plant "$syn.params.json" --inflate 5 \
+    --baseline scenario --baseline scenario,switching=sat,width=0.05 --ensemble 300 --seed 1001 \
+    --out "$syn.validation.json" --markdown "$syn.validation.md" --quiet
 fi
 
 if [ "$what" = all ] || [ "$what" = controllers ]; then
