@@ -32,6 +32,8 @@ void SetLane(WheelModel<V>& m, int l, const WheelModel<double>& w) {
     m.offset[i].Set(l, w.offset[i]);
   }
   SetFrictionLane(m.friction, l, w.friction);
+  m.turn.Set(l, w.turn);
+  m.has_turn = m.has_turn || w.has_turn;  // lanes without one add 0 exactly
 }
 
 /// One member as the lanes see it.

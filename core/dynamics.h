@@ -7,6 +7,7 @@
 /// simulator (double) and identification (Ceres Jets) share one definition.
 
 #include <cmath>
+#include <type_traits>
 
 #include "core/friction.h"
 #include "core/lanes.h"
@@ -27,8 +28,13 @@ struct WheelModel {
   T r, c;          ///< wheel radius [m], r/(2b) [-]
   T fv[2], fs[2], offset[2];
   Friction<T> friction;  ///< the Coulomb-type law and its own parameters
+  /// Skid-steer turning resistance [N m]: a Coulomb-type torque on the
+  /// wheel-speed difference, +turn on wheel 1 and -turn on wheel 2 (0: none).
+  T turn{};
   /// m_c a is exactly 0 and not being differentiated: C(omega) is skipped.
   bool no_coriolis = false;
+  /// Some member has a turning resistance; without one it is skipped.
+  bool has_turn = false;
 
   static WheelModel Make(const T& h11_, const T& h12_, const T& mca_, const T& r_, const T& c_,
                          const T fv_[2], const T fs_[2], const T offset_[2],
@@ -67,6 +73,19 @@ inline T FrictionTorque(const WheelModel<T>& m, int i, const T& omega) {
   return VisitFriction(m.friction, [&](const auto& f) { return FrictionTorqueWith(m, f, i, omega); });
 }
 
+/// The skid-steer turning resistance at a wheel-speed difference dw [N m]:
+/// turn tanh(dw / width) with the smoothed Coulomb law, turn sign(dw)
+/// otherwise. It acts +on wheel 1 and -on wheel 2, so its power
+/// turn(dw) dw is never negative: it only dissipates.
+template <typename T, typename F>
+inline T TurnResistance(const WheelModel<T>& m, const F& model, const T& dw) {
+  if constexpr (std::is_same_v<F, SmoothCoulomb<T>>) {
+    return m.turn * SmoothSign(dw / T(model.width));
+  } else {
+    return m.turn * Sign(dw);
+  }
+}
+
 /// Velocity-dependent term C(omega) of docs/equations.md section 2 [N m]; zero for a = 0
 /// and power-free (omega^T C = 0).
 template <typename T>
@@ -93,6 +112,11 @@ inline void WheelAccelerationWith(const WheelModel<T>& m, const F& model, const 
   }
   f0 = f0 - FrictionTorqueWith(m, model, 0, omega[0]);
   f1 = f1 - FrictionTorqueWith(m, model, 1, omega[1]);
+  if (m.has_turn) {
+    const T turn = TurnResistance(m, model, omega[0] - omega[1]);
+    f0 = f0 - turn;
+    f1 = f1 + turn;
+  }
   omega_dot[0] = m.inv11 * f0 + m.inv12 * f1;
   omega_dot[1] = m.inv12 * f0 + m.inv11 * f1;
 }

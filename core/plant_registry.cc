@@ -78,6 +78,7 @@ std::vector<PlantParameter> Build() {
       Pair("F_v", "N m s/rad", 0.0, 1e4, &PlatformParams::F_v, true),
       Pair("F_s", "N m", 0.0, 1e5, &PlatformParams::F_s, true),
       Pair("tau_offset", "N m", -1e5, 1e5, &PlatformParams::tau_offset, true),
+      Number("F_turn", "N m", 0.0, 1e5, false, &PlatformParams::F_turn, true),
       Physical(Number("m_w", "kg", 0.0, 1e5, false, &PlatformParams::m_w, true)),
       Physical(Number("I_zzw", "kg m^2", 0.0, 1e4, false, &PlatformParams::I_zzw, true)),
       Physical(Number("a", "m", -10.0, 10.0, false, &PlatformParams::a, true)),

@@ -24,6 +24,9 @@ struct PlatformParams {
   std::array<double, 2> F_v{0.0, 0.0};         ///< viscous friction per wheel [N m s/rad]
   std::array<double, 2> F_s{0.0, 0.0};         ///< Coulomb friction per wheel [N m]
   std::array<double, 2> tau_offset{0.0, 0.0};  ///< constant torque offset per wheel [N m]
+  /// Skid-steer turning resistance [N m]: Coulomb-type on omega1 - omega2,
+  /// equal and opposite on the two wheels (core/dynamics.h); 0 = none.
+  double F_turn = 0.0;
   /// The friction model (core/friction.h) by name, and every model's own
   /// parameters (the tanh width, ...), of which `friction` picks one.
   std::string friction = "coulomb";

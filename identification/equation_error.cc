@@ -18,10 +18,12 @@ struct EquationErrorResidual {
     const T w[2] = {T(omega[0]), T(omega[1])};
     T cor[2];
     CoriolisTorque(m, w, cor);
+    // The skid-steer term, +on wheel 1 and -on wheel 2 (core/dynamics.h).
+    const T turn = TurnResistance(m, std::get<SmoothCoulomb<T>>(m.friction), w[0] - w[1]);
     for (int i = 0; i < 2; ++i) {
       const T inertial =
           i == 0 ? m.h11 * omega_dot[0] + m.h12 * omega_dot[1] : m.h12 * omega_dot[0] + m.h11 * omega_dot[1];
-      residual[i] = (inertial + cor[i] + FrictionTorque(m, i, w[i]) - tau[i]) * inv_scale;
+      residual[i] = (inertial + cor[i] + FrictionTorque(m, i, w[i]) + (i == 0 ? turn : -turn) - tau[i]) * inv_scale;
     }
     return true;
   }

@@ -114,6 +114,7 @@ std::array<ParamSpec, kParamCount> DefaultParams(const PlatformParams& start, Pa
   }
   for (int i : {kFv1, kFv2, kFs1, kFs2}) free(i, 0.0);
   for (int i : {kMc, kIzzc, kIyy, kMw, kIzzw}) p[i].lo = 1e-9;
+  p[kFturn].lo = 0.0;  // fixed unless --free F_turn: it dissipates, so it is never negative
   return p;
 }
 

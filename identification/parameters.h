@@ -36,6 +36,7 @@ enum Param : int {
   kFs2,
   kOff1,
   kOff2,  // friction and offsets
+  kFturn,  // skid-steer turning resistance (fixed at 0 unless freed)
   kParamCount
 };
 inline constexpr int kThetaSize = kParamCount;
@@ -45,7 +46,7 @@ inline constexpr int kThetaSize = kParamCount;
 /// which gives its unit, range and accessor.
 inline constexpr const char* kParamNames[kParamCount] = {
     "H_sum", "H_diff", "mca",  "m_c",  "I_zzc", "I_yy",        "m_w",        "I_zzw",
-    "a",     "F_v1",   "F_v2", "F_s1", "F_s2",  "tau_offset1", "tau_offset2"};
+    "a",     "F_v1",   "F_v2", "F_s1", "F_s2",  "tau_offset1", "tau_offset2", "F_turn"};
 /// -1 when the name is not a parameter.
 int ParamIndex(const std::string& name);
 /// The registry's unit of parameter p.
@@ -87,7 +88,10 @@ WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, dou
   const T fv[2] = {theta[kFv1], theta[kFv2]};
   const T fs[2] = {theta[kFs1], theta[kFs2]};
   const T off[2] = {theta[kOff1], theta[kOff2]};
-  return WheelModel<T>::Make(h11, h12, mca, T(r), T(c), fv, fs, off, SmoothCoulomb<T>{coulomb_width});
+  WheelModel<T> m = WheelModel<T>::Make(h11, h12, mca, T(r), T(c), fv, fs, off, SmoothCoulomb<T>{coulomb_width});
+  m.turn = theta[kFturn];
+  m.has_turn = true;  // may be a free parameter: always in the model, 0 adds nothing
+  return m;
 }
 
 /// The full vector of a platform, read through the registry: base entries

@@ -202,5 +202,27 @@ TEST(DynamicsTest, FrictionShapeComparesTheModelAndItsConstantsOnly) {
   EXPECT_FALSE(SameFrictionShape(Friction<double>{a}, Friction<double>{b}));
 }
 
+// The turning resistance is equal and opposite on the two wheels, follows
+// the sign of the speed difference, and only dissipates.
+TEST(DynamicsTest, TurningResistanceIsEqualAndOppositeAndDissipative) {
+  PlatformParams p = PaperUpperPlatform();
+  const WheelModel<double> plain = MakeWheelModel(p);
+  p.F_turn = 2.0;
+  const WheelModel<double> turning = MakeWheelModel(p);
+  ASSERT_TRUE(turning.has_turn);
+  for (const auto& w : {std::array<double, 2>{1.0, 0.2}, std::array<double, 2>{-0.5, 0.7}}) {
+    const double tau[2] = {3.0, -1.0};
+    double a0[2], a1[2];
+    WheelAcceleration(plain, w.data(), tau, a0);
+    WheelAcceleration(turning, w.data(), tau, a1);
+    // H (a1 - a0) is the extra torque.
+    const double d0 = turning.h11 * (a1[0] - a0[0]) + turning.h12 * (a1[1] - a0[1]);
+    const double d1 = turning.h12 * (a1[0] - a0[0]) + turning.h11 * (a1[1] - a0[1]);
+    EXPECT_NEAR(d0, -d1, 1e-12);
+    EXPECT_NEAR(std::abs(d0), 2.0, 1e-12);  // exact Coulomb: the full level
+    EXPECT_LE(d0 * w[0] + d1 * w[1], 0.0);   // power taken out of the wheels
+  }
+}
+
 }  // namespace
 }  // namespace asmc

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -444,6 +445,32 @@ TEST(IdentifyTest, MultiStartOutputErrorFindsOneMinimumOnCleanData) {
   IdentOptions bad = o;
   bad.extra_starts = -1;
   EXPECT_NE(bad.Validate().find("starts: must be a whole number"), std::string::npos);
+}
+
+// Skid-steer turning resistance, equal and opposite on the two wheels,
+// recovered from a log that turns (the multisine drives the wheels apart).
+TEST(IdentifyTest, TurningResistanceIsRecoveredWhereTheLogTurns) {
+  PlatformParams truth = TruePlant();
+  truth.F_turn = 0.8;
+  RecordOptions rec;
+  rec.duration = 20.0;
+  rec.sample_rate = 500.0;
+  rec.speed_noise = 0.005;
+  const WheelLog log = Record(rec, truth);
+  IdentOptions o = BaseOptions();
+  o.method = Method::kEquationError;
+  o.params[kFturn].fixed = false;
+  const IdentResult r = Identify({log}, o);
+  ASSERT_TRUE(r.has_covariance);
+  const auto it = std::find(r.free.begin(), r.free.end(), kFturn);
+  ASSERT_NE(it, r.free.end());
+  const double se = r.std_error[static_cast<std::size_t>(it - r.free.begin())];
+  EXPECT_NEAR(r.theta[kFturn], 0.8, std::max(3.0 * se, 0.04)) << "SE " << se;
+  EXPECT_LT(se, 0.1);
+  // Left fixed at 0, the fit of the same log is worse.
+  IdentOptions without = BaseOptions();
+  without.method = Method::kEquationError;
+  EXPECT_GT(Identify({log}, without).sigma, 1.05 * r.sigma);
 }
 
 }  // namespace
