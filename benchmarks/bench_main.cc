@@ -287,6 +287,10 @@ class SummaryReporter : public benchmark::ConsoleReporter {
       return std::string("<= 50 ns: ") + (s <= 50e-9 ? "met" : "NOT met");
     if (name.rfind("BM_ClosedLoopPaperInfinity", 0) == 0)
       return std::string(">= 5e6 steps/s (<= 6 ms): ") + (s <= 6e-3 ? "met" : "NOT met");
+    if (name == "BM_IdentifyFit/EquationError60s")
+      return std::string("<= 50 ms: ") + (s <= 50e-3 ? "met" : "NOT met");
+    if (name == "BM_IdentifyFit/OutputError60s")
+      return std::string("<= 1 s: ") + (s <= 1.0 ? "met" : "NOT met");
     if (name == "BM_Ensemble/16/2/real_time" && one_thread > 0 && row.counters.count("steps_per_s")) {
       const double speedup = row.counters.at("steps_per_s") / one_thread;
       return ">= 1.8x one thread: " + Num(speedup) + "x, " + (speedup >= 1.8 ? "met" : "NOT met");
