@@ -578,6 +578,14 @@ TEST_F(CliTest, IdentifyValidateOnTakesOnlyItsListAndRestartIsItsOwnKnob) {
   EXPECT_EQ(j["validation"]["logs"][0]["horizon_s"], 0.5);
   EXPECT_EQ(j["fit"]["segment_length_s"], 2.0);
   EXPECT_NE(r.out.find("restarted every 0.5 s"), std::string::npos) << r.out;
+  // Equation error alone: no claim about a second method on the time line.
+  EXPECT_EQ(r.out.find("(after equation error"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("checked excitation"), std::string::npos) << r.out;
+  // Output error alone says what equation error did for it.
+  r = Run("identify " + a + " --method oe --starts 0 --holdout 0 --out " + params);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("(started from the given values; equation error checked excitation"), std::string::npos)
+      << r.out;
   // Used twice, it adds; the prediction is scored on both held-out files.
   r = Run("identify --validate-on " + b + " --validate-on " + c + " " + a + " --method ee --out " + params);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -656,7 +664,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"ZeroRestart", kConstant.c_str(), "--restart-every 0",
                  "--restart-every: must be a finite number > 0"},
         BadInput{"UnknownSpread", kConstant.c_str(), "--spread bootstrap",
-                 "--spread: must be one of logs, none (got 'bootstrap')"}),
+                 "--spread: must be one of logs, none (got 'bootstrap')"},
+        BadInput{"ZeroCoulombWidth", kConstant.c_str(), "--coulomb-width 0",
+                 "--coulomb-width: must be a finite number > 0"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 
