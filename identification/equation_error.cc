@@ -11,15 +11,16 @@ struct EquationErrorResidual {
   double omega[2], omega_dot[2], tau[2];
   Parametrisation mode;
   double r, b, width, inv_scale;
+  bool with_turn;
 
   template <typename T>
   bool operator()(const T* theta, T* residual) const {
-    const WheelModel<T> m = ModelFromTheta(theta, mode, r, b, width);
+    const WheelModel<T> m = ModelFromTheta(theta, mode, r, b, width, with_turn);
     const T w[2] = {T(omega[0]), T(omega[1])};
     T cor[2];
     CoriolisTorque(m, w, cor);
     // The skid-steer term, +on wheel 1 and -on wheel 2 (core/dynamics.h).
-    const T turn = TurnResistance(m, std::get<SmoothCoulomb<T>>(m.friction), w[0] - w[1]);
+    const T turn = with_turn ? TurnResistance(m, std::get<SmoothCoulomb<T>>(m.friction), w[0] - w[1]) : T(0.0);
     for (int i = 0; i < 2; ++i) {
       const T inertial =
           i == 0 ? m.h11 * omega_dot[0] + m.h12 * omega_dot[1] : m.h12 * omega_dot[0] + m.h11 * omega_dot[1];
@@ -49,7 +50,8 @@ void AddEquationError(ceres::Problem& problem, double* theta, const std::vector<
                                     o.r,
                                     o.b,
                                     o.coulomb_width,
-                                    1.0 / scale});
+                                    1.0 / scale,
+                                    TurnInModel(o.params[kFturn])});
       set.data.push_back(problem.AddResidualBlock(cost, loss, theta));
       set.data_residuals += 2;
     }

@@ -35,6 +35,7 @@ struct SegmentResidual {
   double inv_scale, continuity_weight;
   Loss loss;
   double delta;  ///< loss scale in scaled residual units
+  bool with_turn;
 
   /// r * sqrt(rho(r^2) / r^2): sum of squares of these equals sum of rho.
   template <typename T>
@@ -58,7 +59,7 @@ struct SegmentResidual {
   /// integration stays stable wherever the solver goes).
   template <typename T>
   bool Simulate(const T* theta, const T* w0, T* residual, T w[2]) const {
-    const WheelModel<T> m = ModelFromTheta(theta, mode, r, b, width);
+    const WheelModel<T> m = ModelFromTheta(theta, mode, r, b, width, with_turn);
     std::array<double, kParamCount> value;
     for (int i = 0; i < kParamCount; ++i) value[static_cast<std::size_t>(i)] = Scalar(theta[i]);
     const int steps_per_sample = std::max(substeps, StableSubsteps(value, mode, r, b, width, log->dt));
@@ -117,7 +118,8 @@ SegmentResidual<kContinuity> MakeSegment(const WheelLog& log, std::size_t begin,
           1.0 / scale,
           o.continuity_weight,
           o.loss,
-          o.loss_scale / scale};
+          o.loss_scale / scale,
+          TurnInModel(o.params[kFturn])};
 }
 
 }  // namespace

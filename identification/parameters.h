@@ -67,8 +67,11 @@ struct ParamSpec {
 bool UsedBy(Parametrisation mode, int p);
 
 /// Wheel model of a parameter vector; r and b are known geometry.
+/// `with_turn`: the skid-steer term is evaluated (TurnInModel); without
+/// it the model is the same as with F_turn = 0, at less cost.
 template <typename T>
-WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, double b, double coulomb_width) {
+WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, double b, double coulomb_width,
+                             bool with_turn) {
   const double c = r / (2.0 * b);
   T h11, h12, mca;
   if (mode == Parametrisation::kBase) {
@@ -90,9 +93,19 @@ WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, dou
   const T off[2] = {theta[kOff1], theta[kOff2]};
   WheelModel<T> m = WheelModel<T>::Make(h11, h12, mca, T(r), T(c), fv, fs, off, SmoothCoulomb<T>{coulomb_width});
   m.turn = theta[kFturn];
-  m.has_turn = true;  // may be a free parameter: always in the model, 0 adds nothing
+  m.has_turn = with_turn;
   return m;
 }
+
+/// A value vector: the skid-steer term is evaluated only where it is not 0.
+inline WheelModel<double> ModelFromTheta(const double* theta, Parametrisation mode, double r, double b,
+                                         double coulomb_width) {
+  return ModelFromTheta(theta, mode, r, b, coulomb_width, theta[kFturn] != 0.0);
+}
+
+/// Whether a fit must carry the skid-steer term: it is free, or fixed at a
+/// value other than 0.
+inline bool TurnInModel(const ParamSpec& turn) { return !turn.fixed || turn.value != 0.0; }
 
 /// The full vector of a platform, read through the registry: base entries
 /// from its H (however it is given), physical ones as given.
