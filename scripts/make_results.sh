@@ -77,6 +77,11 @@ if [ "$what" = all ] || [ "$what" = identification ]; then
       --out "results/identification/husky-$method.params.json" --plot "results/identification/husky-$method" \
       > "results/identification/husky-$method.txt"
   done
+  # The same with the skid-steer turning resistance freed.
+  # shellcheck disable=SC2086
+  "$asmc" identify $fit --validate-on "$held" --config scenarios/identify/husky.yaml --free F_turn \
+    --out results/identification/husky-turn.params.json --plot results/identification/husky-turn \
+    > results/identification/husky-turn.txt
 
   # A log with a known truth: the paper plant under multisine torques, 60 s at
   # 1 kHz, 4096-count encoders, speed and torque noise; identified, then the
