@@ -530,8 +530,10 @@ std::vector<std::string> PlotFits(const std::string& dir, const LogSplit& data, 
   return figures;
 }
 
+/// A number, or null where it is not finite (a diverged prediction).
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 nlohmann::json PredictionScoreJson(const ident::PredictionScore& p) {
-  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   return {{"samples", p.horizon},
           {"seconds", p.seconds},
           {"predictions", p.count},
@@ -585,9 +587,8 @@ void PrintPredictions(const LogSplit& data, const Simulations& sim) {
 /// Per free parameter: the local and the leave-one-log-out standard
 /// errors, which one the interval uses, and what scaling it does to the
 /// held-out prediction.
-nlohmann::json EvidenceToJson(const ident::Evidence& ev, const IdentifyConfig& cfg) {
+nlohmann::json EvidenceToJson(const ident::Evidence& ev) {
   nlohmann::json j = nlohmann::json::object();
-  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const auto& p : ev.params) {
     nlohmann::json e;
     e["local_std_error"] = p.local_se;
@@ -600,7 +601,7 @@ nlohmann::json EvidenceToJson(const ident::Evidence& ev, const IdentifyConfig& c
                                    {"fit_percent_at_estimate", number(ev.base_fit)},
                                    {"fit_percent_scaled", {number(p.scaled_fit[0]), number(p.scaled_fit[1])}},
                                    {"change_points", number(p.fit_change)},
-                                   {"threshold_points", cfg.evidence.threshold_points}};
+                                   {"threshold_points", ev.threshold_points}};
     e["determined"] = p.determined;
     j[kParamNames[p.param]] = e;
   }
@@ -751,7 +752,7 @@ int RunIdentify(const IdentifyArgs& args) {
                                       data.held_out[k].name, data.held_out[k].size()));
   ev.held_out = data.held_out_text;
   ev.prediction = PredictionsToJson(data, sim);
-  ev.parameter_evidence = EvidenceToJson(evidence, cfg);
+  ev.parameter_evidence = EvidenceToJson(evidence);
   for (const auto& log : data.fit) ev.fit_logs.push_back(&log);
   ev.notes = data.notes;
   ev.figures = PlotFits(args.plot_dir, data, sim, horizon);

@@ -20,12 +20,17 @@ struct EquationErrorResidual {
     T cor[2];
     CoriolisTorque(m, w, cor);
     // The skid-steer term, +on wheel 1 and -on wheel 2 (core/dynamics.h).
-    const T turn = with_turn ? TurnResistance(m, std::get<SmoothCoulomb<T>>(m.friction), w[0] - w[1]) : T(0.0);
     for (int i = 0; i < 2; ++i) {
       const T inertial =
           i == 0 ? m.h11 * omega_dot[0] + m.h12 * omega_dot[1] : m.h12 * omega_dot[0] + m.h11 * omega_dot[1];
-      residual[i] = (inertial + cor[i] + FrictionTorque(m, i, w[i]) + (i == 0 ? turn : -turn) - tau[i]) * inv_scale;
+      residual[i] = inertial + cor[i] + FrictionTorque(m, i, w[i]) - tau[i];
     }
+    if (with_turn) {
+      const T turn = TurnResistance(m, std::get<SmoothCoulomb<T>>(m.friction), w[0] - w[1]);
+      residual[0] = residual[0] + turn;
+      residual[1] = residual[1] - turn;
+    }
+    for (int i = 0; i < 2; ++i) residual[i] = residual[i] * inv_scale;
     return true;
   }
 };
