@@ -21,10 +21,19 @@ struct IdentProblem {
   std::vector<std::array<std::vector<double>, 2>> omega_dot;
   IdentOptions options;
   std::array<double, kParamCount> theta{};
+  detail::Packing pack;  // before the problem: its residuals point here
+  std::array<double, kParamCount> x{};
   std::deque<std::array<double, 2>> states;
   detail::ResidualSet set;
   ceres::Problem problem;
 };
+
+std::vector<int> FreeOf(const IdentOptions& o) {
+  std::vector<int> free;
+  for (int p = 0; p < kParamCount; ++p)
+    if (UsedBy(o.mode, p) && !o.params[p].fixed) free.push_back(p);
+  return free;
+}
 
 std::unique_ptr<IdentProblem> Make(bool output_error) {
   auto p = std::make_unique<IdentProblem>();
@@ -53,10 +62,15 @@ std::unique_ptr<IdentProblem> Make(bool output_error) {
   p->omega_dot.resize(1);
   for (int i = 0; i < 2; ++i)
     p->omega_dot[0][i] = SmoothDerivative(p->logs[0].omega[i], 1e-3, p->options.differentiator);
+  p->pack = detail::Packing(p->theta, FreeOf(p->options));
+  p->x = p->pack.Pack(p->theta);
+  // The per-sample equation error: what every iteration costs with a robust
+  // loss (without one, the samples are compressed once; see below).
   if (output_error)
-    detail::AddOutputError(p->problem, p->theta.data(), p->logs, p->options, 1.0, p->states, p->set);
+    detail::AddOutputError(p->problem, p->x.data(), p->pack, p->logs, p->options, 1.0, p->states, p->set);
   else
-    detail::AddEquationError(p->problem, p->theta.data(), p->logs, p->omega_dot, p->options, 1.0, p->set);
+    detail::AddEquationErrorPerSample(p->problem, p->x.data(), p->pack, p->logs, p->omega_dot, p->options, 1.0,
+                                      p->set);
   return p;
 }
 
@@ -76,6 +90,19 @@ BENCHMARK_CAPTURE(BM_IdentCost, EquationErrorJacobian60s, false, true)->Unit(ben
 BENCHMARK_CAPTURE(BM_IdentCost, OutputErrorCost60s, true, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_IdentCost, OutputErrorJacobian60s, true, true)->Unit(benchmark::kMillisecond);
 
+/// Compressing a 60 s log into the equation error's 11 residuals: the
+/// per-sample work of an equation-error fit without a robust loss.
+void BM_EquationErrorCompress60s(benchmark::State& state) {
+  const auto p = Make(false);
+  for (auto _ : state) {
+    ceres::Problem problem;
+    detail::ResidualSet set;
+    detail::AddEquationError(problem, p->x.data(), p->pack, p->logs, p->omega_dot, p->options, 1.0, set);
+    benchmark::DoNotOptimize(set.data_residuals);
+  }
+}
+BENCHMARK(BM_EquationErrorCompress60s)->Unit(benchmark::kMillisecond);
+
 /// A whole fit: excitation check, the method, identifiability and the
 /// covariance. Targets: equation error <= 50 ms, output error <= 1 s.
 void BM_IdentifyFit(benchmark::State& state, Method method) {
@@ -84,10 +111,13 @@ void BM_IdentifyFit(benchmark::State& state, Method method) {
   o.params = DefaultParams(PaperNominalPlatform(), Parametrisation::kBase);
   o.method = method;
   o.threads = 1;
+  int iterations = 0;
   for (auto _ : state) {
     const IdentResult r = Identify(p->logs, o);
     benchmark::DoNotOptimize(r.theta);
+    iterations = r.iterations;
   }
+  state.counters["iterations"] = iterations;
   state.counters["samples"] = static_cast<double>(p->logs[0].size());
 }
 BENCHMARK_CAPTURE(BM_IdentifyFit, EquationError60s, Method::kEquationError)->Unit(benchmark::kMillisecond);

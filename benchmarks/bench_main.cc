@@ -303,7 +303,7 @@ class SummaryReporter : public benchmark::ConsoleReporter {
       per_step = 1.0 / row.counters.at("steps_per_s");
       if (name.rfind("BM_Ensemble", 0) == 0) return Num(1e-3 / per_step) + "x (per member-step, all threads)";
     }
-    if (name.rfind("BM_Ident", 0) == 0) return "-";
+    if (name.rfind("BM_Ident", 0) == 0 || name.rfind("BM_EquationError", 0) == 0) return "-";
     return Num(1e-3 / per_step) + "x";
   }
   bool failed_ = false;

@@ -25,7 +25,7 @@ struct WheelModel {
   T h11, h12;      ///< reduced inertia entries [kg m^2]
   T inv11, inv12;  ///< entries of H^-1 (same symmetric structure)
   T mca;           ///< m_c a [kg m]
-  T r, c;          ///< wheel radius [m], r/(2b) [-]
+  Constant<T> r, c;  ///< wheel radius [m], r/(2b) [-]
   T fv[2], fs[2], offset[2];
   Friction<T> friction;  ///< the Coulomb-type law and its own parameters
   /// Skid-steer turning resistance [N m]: a Coulomb-type torque on the
@@ -36,7 +36,7 @@ struct WheelModel {
   /// Some member has a turning resistance; without one it is skipped.
   bool has_turn = false;
 
-  static WheelModel Make(const T& h11_, const T& h12_, const T& mca_, const T& r_, const T& c_,
+  static WheelModel Make(const T& h11_, const T& h12_, const T& mca_, const Constant<T>& r_, const Constant<T>& c_,
                          const T fv_[2], const T fs_[2], const T offset_[2],
                          const Friction<T>& friction_ = ExactCoulomb<T>{}) {
     WheelModel m;
@@ -80,7 +80,7 @@ inline T FrictionTorque(const WheelModel<T>& m, int i, const T& omega) {
 template <typename T, typename F>
 inline T TurnResistance(const WheelModel<T>& m, const F& model, const T& dw) {
   if constexpr (std::is_same_v<F, SmoothCoulomb<T>>) {
-    return m.turn * SmoothSign(dw / T(model.width));
+    return m.turn * SmoothSign(dw / Constant<T>(model.width));
   } else {
     return m.turn * Sign(dw);
   }
@@ -90,11 +90,12 @@ inline T TurnResistance(const WheelModel<T>& m, const F& model, const T& dw) {
 /// and power-free (omega^T C = 0).
 template <typename T>
 inline void CoriolisTorque(const WheelModel<T>& m, const T omega[2], T out[2]) {
-  const T v = m.r * (omega[0] + omega[1]) * T(0.5);
+  using K = Constant<T>;
+  const T v = m.r * (omega[0] + omega[1]) * K(0.5);
   const T yaw = m.c * (omega[0] - omega[1]);
   const T k = m.mca * yaw;
-  out[0] = k * (m.c * v - m.r * T(0.5) * yaw);
-  out[1] = k * (-m.c * v - m.r * T(0.5) * yaw);
+  out[0] = k * (m.c * v - m.r * K(0.5) * yaw);
+  out[1] = k * (-m.c * v - m.r * K(0.5) * yaw);
 }
 
 /// omega_dot = H^-1 (tau - C(omega) - tau_f(omega)) [rad/s^2], with the

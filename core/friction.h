@@ -27,6 +27,17 @@
 
 namespace asmc {
 
+/// The type of a known constant (a radius, a width) in arithmetic on T: T
+/// itself for doubles and lanes. Automatic differentiation specialises it
+/// to the Jet's scalar (identification/jet_constant.h), so that a constant
+/// carries no derivative part and costs a scalar product, not a Jet one.
+template <typename T>
+struct ConstantOf {
+  using type = T;
+};
+template <typename T>
+using Constant = typename ConstantOf<T>::type;
+
 /// Sign with sign(0) = 0, for scalars, Ceres Jets and lanes alike.
 template <typename T>
 inline T Sign(const T& v) {
@@ -97,7 +108,7 @@ struct SmoothCoulomb {
   static constexpr std::array<FrictionParameter<SmoothCoulomb<double>>, 1> Parameters() {
     return {{{"coulomb_width", "rad/s", &SmoothCoulomb<double>::width, nullptr, 0.0, 1e3, true, true}}};
   }
-  T Level(int, const T& fs, const T& omega) const { return fs * SmoothSign(omega / T(width)); }
+  T Level(int, const T& fs, const T& omega) const { return fs * SmoothSign(omega / Constant<T>(width)); }
   template <typename U>
   SmoothCoulomb<U> As() const {
     return {width};
@@ -122,7 +133,7 @@ struct StribeckFriction {
              {"stribeck_speed", "rad/s", &StribeckFriction<double>::speed, nullptr, 0.0, 1e3, true, false}}};
   }
   T Level(int i, const T& fs, const T& omega) const {
-    const T u = omega / T(speed);
+    const T u = omega / Constant<T>(speed);
     return (fs + (static_level[static_cast<std::size_t>(i)] - fs) * ExpNegative(u * u)) * Sign(omega);
   }
   template <typename U>

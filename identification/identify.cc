@@ -125,7 +125,11 @@ using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// One assembled least-squares problem and what is needed to analyse it.
+/// Ceres solves for `x`, the free parameters packed (detail::Packing);
+/// `theta` is the whole vector, updated from `x` after each solve.
 struct Fit {
+  detail::Packing pack;  // before the problem: its residuals point here
+  std::array<double, kParamCount> x{};
   ceres::Problem problem;
   std::array<double, kParamCount> theta{};
   std::deque<std::array<double, 2>> states;
@@ -134,23 +138,27 @@ struct Fit {
   double scale = 1.0;
   bool has_priors = false;
   ceres::Solver::Summary summary;
+  void Unpack() { pack.Unpack(x.data(), theta.data()); }
 };
 
-/// Prior (theta_i - mean) / sd, in units of its standard deviation.
-class PriorCost final : public ceres::SizedCostFunction<1, kThetaSize> {
+/// Prior (x_a - mean) / sd on block entry a, in units of its standard deviation.
+class PriorCost final : public ceres::CostFunction {
  public:
-  PriorCost(int index, double mean, double sd) : index_(index), mean_(mean), sd_(sd) {}
+  PriorCost(int entry, int block, double mean, double sd) : entry_(entry), block_(block), mean_(mean), sd_(sd) {
+    set_num_residuals(1);
+    mutable_parameter_block_sizes()->push_back(block);
+  }
   bool Evaluate(double const* const* params, double* residual, double** jacobians) const override {
-    residual[0] = (params[0][index_] - mean_) / sd_;
+    residual[0] = (params[0][entry_] - mean_) / sd_;
     if (jacobians && jacobians[0]) {
-      std::fill(jacobians[0], jacobians[0] + kThetaSize, 0.0);
-      jacobians[0][index_] = 1.0 / sd_;
+      std::fill(jacobians[0], jacobians[0] + block_, 0.0);
+      jacobians[0][entry_] = 1.0 / sd_;
     }
     return true;
   }
 
  private:
-  int index_;
+  int entry_, block_;
   double mean_, sd_;
 };
 
@@ -169,28 +177,30 @@ std::unique_ptr<Fit> Assemble(Method method, const std::vector<WheelLog>& logs,
   fit->theta = start;
   fit->scale = scale;
   fit->free = FreeParams(o);
+  fit->pack = detail::Packing(start, fit->free);
+  fit->x = fit->pack.Pack(start);
+  double* x = fit->x.data();
   if (method == Method::kEquationError)
-    detail::AddEquationError(fit->problem, fit->theta.data(), logs, omega_dot, o, scale, fit->set);
+    detail::AddEquationError(fit->problem, x, fit->pack, logs, omega_dot, o, scale, fit->set);
   else
-    detail::AddOutputError(fit->problem, fit->theta.data(), logs, o, scale, fit->states, fit->set);
+    detail::AddOutputError(fit->problem, x, fit->pack, logs, o, scale, fit->states, fit->set);
+  const int nf = fit->pack.count;
   if (with_priors) {
-    for (int p : fit->free) {
-      if (!o.params[p].has_prior) continue;
+    for (int a = 0; a < nf; ++a) {
+      const ParamSpec& s = o.params[fit->free[static_cast<std::size_t>(a)]];
+      if (!s.has_prior) continue;
       fit->set.other.push_back(fit->problem.AddResidualBlock(
-          new PriorCost(p, o.params[p].prior_mean, o.params[p].prior_sd), nullptr, fit->theta.data()));
+          new PriorCost(a, fit->pack.block, s.prior_mean, s.prior_sd), nullptr, x));
       fit->has_priors = true;
     }
   }
-  std::vector<int> fixed;
-  for (int p = 0; p < kParamCount; ++p)
-    if (std::find(fit->free.begin(), fit->free.end(), p) == fit->free.end()) fixed.push_back(p);
-  if (!fixed.empty())
-    fit->problem.SetManifold(fit->theta.data(), new ceres::SubsetManifold(kThetaSize, fixed));
-  for (int p : fit->free) {
-    if (std::isfinite(o.params[p].lo))
-      fit->problem.SetParameterLowerBound(fit->theta.data(), p, o.params[p].lo);
-    if (std::isfinite(o.params[p].hi))
-      fit->problem.SetParameterUpperBound(fit->theta.data(), p, o.params[p].hi);
+  std::vector<int> padding;
+  for (int a = nf; a < fit->pack.block; ++a) padding.push_back(a);
+  if (!padding.empty()) fit->problem.SetManifold(x, new ceres::SubsetManifold(fit->pack.block, padding));
+  for (int a = 0; a < nf; ++a) {
+    const ParamSpec& s = o.params[fit->free[static_cast<std::size_t>(a)]];
+    if (std::isfinite(s.lo)) fit->problem.SetParameterLowerBound(x, a, s.lo);
+    if (std::isfinite(s.hi)) fit->problem.SetParameterUpperBound(x, a, s.hi);
   }
   return fit;
 }
@@ -207,6 +217,7 @@ void Solve(Fit& fit, Method method, const IdentOptions& o) {
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
   ceres::Solve(so, &fit.problem, &fit.summary);
+  fit.Unpack();
   if (fit.summary.termination_type == ceres::FAILURE || !std::isfinite(fit.summary.final_cost)) {
     throw FitError(
         std::string(method == Method::kEquationError ? "equation error" : "output error") +
@@ -231,10 +242,11 @@ double DataSquares(Fit& fit) {
 int Nuisance(const Fit& fit) { return static_cast<int>(2 * fit.states.size()); }
 
 /// Reduced information matrix of the free parameters (nuisance segment
-/// states eliminated by a Schur complement), from J^T J of the whole problem.
+/// states eliminated by a Schur complement), from J^T J of the whole problem
+/// (priors and continuity terms included). Its inverse is the covariance.
 Eigen::MatrixXd ReducedInformation(Fit& fit) {
   ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks.push_back(fit.theta.data());
+  eo.parameter_blocks.push_back(fit.x.data());
   for (auto& s : fit.states) eo.parameter_blocks.push_back(s.data());
   ceres::CRSMatrix crs;
   double cost = 0.0;
@@ -254,11 +266,13 @@ Eigen::MatrixXd ReducedInformation(Fit& fit) {
   if (ns > 0) {
     const Eigen::SparseMatrix<double> C = M.bottomRightCorner(ns, ns);
     const Eigen::MatrixXd B = Eigen::MatrixXd(M.topRightCorner(nf, ns));
+    // Each segment's start speeds enter its first residuals directly, so C
+    // is positive definite whatever the parameters.
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(C);
-    if (ldlt.info() == Eigen::Success) {
-      const Eigen::MatrixXd X = ldlt.solve(Eigen::MatrixXd(B.transpose()));
-      A -= B * X;
-    }
+    if (ldlt.info() != Eigen::Success)
+      throw std::logic_error("the information of the segment start speeds is singular");
+    const Eigen::MatrixXd X = ldlt.solve(Eigen::MatrixXd(B.transpose()));
+    A -= B * X;
   }
   return A;
 }
@@ -570,25 +584,27 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
   return fit;
 }
 
-/// The covariance of the free parameters by Ceres, scaled by the residual
-/// variance when the data were unscaled; false when it is singular.
-bool ComputeCovariance(Fit& fit, const IdentOptions& o, IdentResult& result) {
-  ceres::Covariance::Options co;
-  // Dense SVD is the most robust but cubic in the number of parameters,
-  // segment states included; long output-error problems use sparse QR.
-  const int tangent = static_cast<int>(fit.free.size()) + Nuisance(fit);
-  co.algorithm_type = tangent <= 400 ? ceres::DENSE_SVD : ceres::SPARSE_QR;
-  co.null_space_rank = -1;
-  co.min_reciprocal_condition_number = 1e-14;
-  co.num_threads = std::max(1, o.threads);
-  ceres::Covariance cov(co);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{fit.theta.data(), fit.theta.data()}};
-  const int nf = static_cast<int>(fit.free.size());
-  if (!cov.Compute(blocks, &fit.problem)) return false;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(nf, nf);
-  if (!cov.GetCovarianceBlockInTangentSpace(fit.theta.data(), fit.theta.data(), c.data())) return false;
+/// The covariance of the free parameters, the inverse of the reduced
+/// information (the parameter block of the inverse of the whole problem's
+/// J^T J), scaled by the residual variance when the data were unscaled;
+/// false when the information is numerically singular (reciprocal
+/// condition number below 1e-14 after scaling to a unit diagonal).
+bool ComputeCovariance(const Eigen::MatrixXd& info, Fit& fit, IdentResult& result) {
+  const long nf = info.rows();
+  Eigen::VectorXd d(nf);
+  for (long a = 0; a < nf; ++a) {
+    if (!(info(a, a) > 0.0) || !std::isfinite(info(a, a))) return false;
+    d[a] = std::sqrt(info(a, a));
+  }
+  const Eigen::MatrixXd S = d.cwiseInverse().asDiagonal() * info * d.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S);
+  if (eig.info() != Eigen::Success) return false;
+  const Eigen::VectorXd lam = eig.eigenvalues();
+  if (!(lam.minCoeff() > 1e-14 * lam.maxCoeff())) return false;
+  const Eigen::MatrixXd V = d.cwiseInverse().asDiagonal() * eig.eigenvectors();
+  const Eigen::MatrixXd c = V * lam.cwiseInverse().asDiagonal() * V.transpose();
   result.covariance = c;
-  // Without priors the residuals were unscaled: Ceres assumes unit variance.
+  // Without priors the residuals were unscaled: the information is that of unit variance.
   if (!fit.has_priors) result.covariance *= result.sigma * result.sigma;
   result.has_covariance = true;
   result.std_error.resize(static_cast<std::size_t>(nf));
@@ -657,7 +673,8 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
   std::unique_ptr<Fit> fit = FitRequested(logs, omega_dot, o, start, std::move(ee), result);
 
   // Identifiability of the requested parametrisation, then the covariance.
-  const Identifiability id = Analyse(ReducedInformation(*fit), fit->free, o.rank_tolerance);
+  const Eigen::MatrixXd info = ReducedInformation(*fit);
+  const Identifiability id = Analyse(info, fit->free, o.rank_tolerance);
   result.singular_values = id.singular_values;
   result.condition_number = id.condition;
   result.rank_deficient = id.deficient;
@@ -669,9 +686,8 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
         "the entries of H among the inertias).");
     return result;
   }
-  if (!ComputeCovariance(*fit, o, result)) {
-    result.notes.push_back(
-        "Ceres could not compute the covariance (numerically singular); no standard errors.");
+  if (!ComputeCovariance(info, *fit, result)) {
+    result.notes.push_back("The covariance is numerically singular; no standard errors.");
     CompareMinima(o, result);
     return result;
   }

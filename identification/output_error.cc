@@ -27,6 +27,7 @@ double Scalar(const J& j) {
 /// sample; with `kContinuity` also the speed at the next segment's start.
 template <bool kContinuity>
 struct SegmentResidual {
+  const Packing* pack;
   const WheelLog* log;
   std::size_t begin, count;
   Parametrisation mode;
@@ -58,14 +59,16 @@ struct SegmentResidual {
   /// the current parameters make the wheel model stiffer (so the explicit
   /// integration stays stable wherever the solver goes).
   template <typename T>
-  bool Simulate(const T* theta, const T* w0, T* residual, T w[2]) const {
+  bool Simulate(const T* x, const T* w0, T* residual, T w[2]) const {
+    T theta[kParamCount];
+    pack->Unpack(x, theta);
     const WheelModel<T> m = ModelFromTheta(theta, mode, r, b, width, with_turn);
     std::array<double, kParamCount> value;
     for (int i = 0; i < kParamCount; ++i) value[static_cast<std::size_t>(i)] = Scalar(theta[i]);
     const int steps_per_sample = std::max(substeps, StableSubsteps(value, mode, r, b, width, log->dt));
     w[0] = w0[0];
     w[1] = w0[1];
-    const T h = T(log->dt / steps_per_sample);
+    const double h = log->dt / steps_per_sample;
     const std::size_t steps = kContinuity ? count : count - 1;
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t k = begin + j;
@@ -88,16 +91,16 @@ struct SegmentResidual {
   }
 
   template <typename T>
-  bool operator()(const T* theta, const T* w0, T* residual) const {
+  bool operator()(const T* x, const T* w0, T* residual) const {
     T w[2];
-    Simulate(theta, w0, residual, w);
+    Simulate(x, w0, residual, w);
     return Finite(residual, 2 * count);
   }
 
   template <typename T>
-  bool operator()(const T* theta, const T* w0, const T* w_next, T* residual) const {
+  bool operator()(const T* x, const T* w0, const T* w_next, T* residual) const {
     T w[2];
-    Simulate(theta, w0, residual, w);
+    Simulate(x, w0, residual, w);
     for (int i = 0; i < 2; ++i)
       residual[2 * count + i] = T(continuity_weight * inv_scale) * (w[i] - w_next[i]);
     return Finite(residual, 2 * count + 2);
@@ -105,9 +108,10 @@ struct SegmentResidual {
 };
 
 template <bool kContinuity>
-SegmentResidual<kContinuity> MakeSegment(const WheelLog& log, std::size_t begin, std::size_t count,
-                                         const IdentOptions& o, double scale) {
-  return {&log,
+SegmentResidual<kContinuity> MakeSegment(const Packing& pack, const WheelLog& log, std::size_t begin,
+                                         std::size_t count, const IdentOptions& o, double scale) {
+  return {&pack,
+          &log,
           begin,
           count,
           o.mode,
@@ -120,6 +124,24 @@ SegmentResidual<kContinuity> MakeSegment(const WheelLog& log, std::size_t begin,
           o.loss,
           o.loss_scale / scale,
           TurnInModel(o.params[kFturn])};
+}
+
+/// The segment's cost function, its parameter block sized to the packing.
+template <bool kContinuity>
+ceres::CostFunction* SegmentCost(const Packing& pack, const WheelLog& log, std::size_t begin, std::size_t count,
+                                 const IdentOptions& o, double scale, int residuals) {
+  auto* f = new SegmentResidual<kContinuity>(MakeSegment<kContinuity>(pack, log, begin, count, o, scale));
+  if constexpr (kContinuity) {
+    if (pack.block == Packing::kSmallBlock)
+      return new ceres::AutoDiffCostFunction<SegmentResidual<true>, ceres::DYNAMIC, Packing::kSmallBlock, 2, 2>(
+          f, residuals);
+    return new ceres::AutoDiffCostFunction<SegmentResidual<true>, ceres::DYNAMIC, kParamCount, 2, 2>(f, residuals);
+  } else {
+    if (pack.block == Packing::kSmallBlock)
+      return new ceres::AutoDiffCostFunction<SegmentResidual<false>, ceres::DYNAMIC, Packing::kSmallBlock, 2>(
+          f, residuals);
+    return new ceres::AutoDiffCostFunction<SegmentResidual<false>, ceres::DYNAMIC, kParamCount, 2>(f, residuals);
+  }
 }
 
 }  // namespace
@@ -152,7 +174,7 @@ int SegmentSamples(const WheelLog& log, const IdentOptions& o) {
   return static_cast<int>(samples);
 }
 
-void AddOutputError(ceres::Problem& problem, double* theta, const std::vector<WheelLog>& logs,
+void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack, const std::vector<WheelLog>& logs,
                     const IdentOptions& o, double scale, std::deque<std::array<double, 2>>& states,
                     ResidualSet& set) {
   for (const WheelLog& log : logs) {
@@ -170,16 +192,13 @@ void AddOutputError(ceres::Problem& problem, double* theta, const std::vector<Wh
       const bool link = j + 1 < starts.size() && o.continuity_weight > 0.0;
       double* w0 = states[first_state + j].data();
       const int residuals = static_cast<int>(2 * (end - begin) + (link ? 2 : 0));
-      if (link) {
-        auto* cost = new ceres::AutoDiffCostFunction<SegmentResidual<true>, ceres::DYNAMIC, kThetaSize, 2, 2>(
-            new SegmentResidual<true>(MakeSegment<true>(log, begin, end - begin, o, scale)), residuals);
-        set.data.push_back(
-            problem.AddResidualBlock(cost, nullptr, theta, w0, states[first_state + j + 1].data()));
-      } else {
-        auto* cost = new ceres::AutoDiffCostFunction<SegmentResidual<false>, ceres::DYNAMIC, kThetaSize, 2>(
-            new SegmentResidual<false>(MakeSegment<false>(log, begin, end - begin, o, scale)), residuals);
-        set.data.push_back(problem.AddResidualBlock(cost, nullptr, theta, w0));
-      }
+      if (link)
+        set.data.push_back(problem.AddResidualBlock(
+            SegmentCost<true>(pack, log, begin, end - begin, o, scale, residuals), nullptr, x, w0,
+            states[first_state + j + 1].data()));
+      else
+        set.data.push_back(problem.AddResidualBlock(
+            SegmentCost<false>(pack, log, begin, end - begin, o, scale, residuals), nullptr, x, w0));
       set.data_residuals += static_cast<long>(2 * (end - begin));
     }
   }

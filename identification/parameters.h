@@ -69,16 +69,15 @@ bool UsedBy(Parametrisation mode, int p);
 /// Wheel model of a parameter vector; r and b are known geometry.
 /// `with_turn`: the skid-steer term is evaluated (TurnInModel); without
 /// it the model is the same as with F_turn = 0, at less cost.
+/// The reduced inertia entries h11, h12 and m_c a of a parameter vector.
 template <typename T>
-WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, double b, double coulomb_width,
-                             bool with_turn) {
-  const double c = r / (2.0 * b);
-  T h11, h12, mca;
+void InertiaFromTheta(const T* theta, Parametrisation mode, double r, double b, T& h11, T& h12, T& mca) {
   if (mode == Parametrisation::kBase) {
     h11 = T(0.5) * (theta[kHsum] + theta[kHdiff]);
     h12 = T(0.5) * (theta[kHsum] - theta[kHdiff]);
     mca = theta[kMca];
   } else {
+    const double c = r / (2.0 * b);
     const T m = theta[kMc] + T(2.0) * theta[kMw];
     const T I = theta[kIzzc] + theta[kMc] * theta[kA] * theta[kA] + T(2.0 * b * b) * theta[kMw] +
                 T(2.0) * theta[kIzzw];
@@ -88,10 +87,18 @@ WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, dou
     h12 = trans - rot;
     mca = theta[kMc] * theta[kA];
   }
+}
+
+template <typename T>
+WheelModel<T> ModelFromTheta(const T* theta, Parametrisation mode, double r, double b, double coulomb_width,
+                             bool with_turn) {
+  const double c = r / (2.0 * b);
+  T h11, h12, mca;
+  InertiaFromTheta(theta, mode, r, b, h11, h12, mca);
   const T fv[2] = {theta[kFv1], theta[kFv2]};
   const T fs[2] = {theta[kFs1], theta[kFs2]};
   const T off[2] = {theta[kOff1], theta[kOff2]};
-  WheelModel<T> m = WheelModel<T>::Make(h11, h12, mca, T(r), T(c), fv, fs, off, SmoothCoulomb<T>{coulomb_width});
+  WheelModel<T> m = WheelModel<T>::Make(h11, h12, mca, r, c, fv, fs, off, SmoothCoulomb<T>{coulomb_width});
   m.turn = theta[kFturn];
   m.has_turn = with_turn;
   return m;

@@ -9,8 +9,33 @@
 #include <vector>
 
 #include "identification/identify.h"
+#include "identification/jet_constant.h"
 
 namespace asmc::ident::detail {
+
+/// The free parameters packed into the one Ceres parameter block a fit
+/// solves for, so autodiff carries derivatives for them alone. The block
+/// has kSmallBlock entries when that many suffice, else kParamCount; the
+/// entries past `count` are padding the fit holds constant. A residual
+/// rebuilds the whole vector from the block and the fixed values.
+struct Packing {
+  static constexpr int kSmallBlock = 8;
+  std::array<double, kParamCount> fixed{};  ///< the whole vector; free entries come from the block
+  std::array<int, kParamCount> index{};     ///< parameter of block entry a, a < count
+  int count = 0;
+  int block = 0;  ///< kSmallBlock or kParamCount
+
+  Packing() = default;
+  Packing(const std::array<double, kParamCount>& theta, const std::vector<int>& free);
+
+  template <typename T>
+  void Unpack(const T* x, T* theta) const {
+    for (int i = 0; i < kParamCount; ++i) theta[i] = T(fixed[static_cast<std::size_t>(i)]);
+    for (int a = 0; a < count; ++a) theta[index[static_cast<std::size_t>(a)]] = x[a];
+  }
+  /// The block of a whole vector (padding 0).
+  std::array<double, kParamCount> Pack(const std::array<double, kParamCount>& theta) const;
+};
 
 /// Residual ids of the data terms (for sigma and the Jacobian).
 struct ResidualSet {
@@ -20,16 +45,30 @@ struct ResidualSet {
 };
 
 /// Equation error: per sample and wheel, (H omega_dot + C + tau_f - tau) / scale.
-/// omega_dot[f][i] is the smoothed derivative of file f, wheel i.
-void AddEquationError(ceres::Problem& problem, double* theta, const std::vector<WheelLog>& logs,
+/// omega_dot[f][i] is the smoothed derivative of file f, wheel i; `x` is
+/// the packed block of `pack`, which must outlive the problem.
+///
+/// The residual is linear in the ten base quantities (H_sum, H_diff, m_c a,
+/// the friction levels, the offsets and F_turn), whatever the
+/// parametrisation. Without a robust loss the samples are therefore
+/// compressed into one block of 11 residuals, R [z(theta); -1], with R^T R
+/// the Gram matrix of the regressors and the torques: the same cost,
+/// gradient and J^T J as the per-sample residuals, at a cost per iteration
+/// that does not grow with the log. With a loss, each sample is its own block.
+void AddEquationError(ceres::Problem& problem, double* x, const Packing& pack, const std::vector<WheelLog>& logs,
                       const std::vector<std::array<std::vector<double>, 2>>& omega_dot,
                       const IdentOptions& options, double scale, ResidualSet& set);
+/// The per-sample blocks, whatever the loss (AddEquationError with a loss).
+void AddEquationErrorPerSample(ceres::Problem& problem, double* x, const Packing& pack,
+                               const std::vector<WheelLog>& logs,
+                               const std::vector<std::array<std::vector<double>, 2>>& omega_dot,
+                               const IdentOptions& options, double scale, ResidualSet& set);
 
 /// Output error by multiple shooting: per segment, the simulated minus the
 /// measured speeds (robustified per sample when a loss is set), and the
 /// weighted mismatch between a segment's end and the next one's start.
 /// `states` receives one 2-vector per segment (its initial speeds).
-void AddOutputError(ceres::Problem& problem, double* theta, const std::vector<WheelLog>& logs,
+void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack, const std::vector<WheelLog>& logs,
                     const IdentOptions& options, double scale, std::deque<std::array<double, 2>>& states,
                     ResidualSet& set);
 

@@ -14,6 +14,7 @@
 #include "identification/evidence.h"
 #include "identification/identify.h"
 #include "identification/prediction.h"
+#include "identification/residuals.h"
 #include "identification/wheel_step.h"
 
 namespace asmc::ident {
@@ -471,6 +472,119 @@ TEST(IdentifyTest, TurningResistanceIsRecoveredWhereTheLogTurns) {
   IdentOptions without = BaseOptions();
   without.method = Method::kEquationError;
   EXPECT_GT(Identify({log}, without).sigma, 1.05 * r.sigma);
+}
+
+
+// The compressed equation error (11 residuals from the Gram matrix of the
+// regressors) is the per-sample least-squares problem in another form: the
+// same cost, gradient and J^T J at any parameter vector, in either
+// parametrisation, with a small block (<= 8 free) and with the full one.
+struct Evaluated {
+  double cost = 0.0;
+  std::vector<double> gradient;
+  Eigen::MatrixXd jtj;
+};
+
+Evaluated EvaluateEquationError(bool compressed, const WheelLog& log, const std::array<std::vector<double>, 2>& wd,
+                                const IdentOptions& o, const std::vector<int>& free,
+                                const std::array<double, kParamCount>& theta) {
+  const detail::Packing pack(theta, free);
+  std::array<double, kParamCount> x = pack.Pack(theta);
+  ceres::Problem problem;
+  detail::ResidualSet set;
+  const std::vector<std::array<std::vector<double>, 2>> omega_dot = {wd};
+  if (compressed)
+    detail::AddEquationError(problem, x.data(), pack, {log}, omega_dot, o, 0.5, set);
+  else
+    detail::AddEquationErrorPerSample(problem, x.data(), pack, {log}, omega_dot, o, 0.5, set);
+  EXPECT_EQ(set.data_residuals, static_cast<long>(2 * log.size()));
+  Evaluated e;
+  ceres::CRSMatrix crs;
+  EXPECT_TRUE(problem.Evaluate(ceres::Problem::EvaluateOptions(), &e.cost, nullptr, &e.gradient, &crs));
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row)
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) J(row, crs.cols[k]) = crs.values[k];
+  e.jtj = J.transpose() * J;
+  e.gradient.resize(free.size());
+  return e;
+}
+
+TEST(EquationErrorTest, CompressedBlockHasThePerSampleCostGradientAndInformation) {
+  PlatformParams truth = TruePlant();
+  truth.F_turn = 0.4;
+  RecordOptions rec;
+  rec.duration = 6.0;
+  rec.sample_rate = 500.0;
+  rec.speed_noise = 0.01;
+  rec.torque_noise = 0.1;
+  const WheelLog log = Record(rec, truth);
+  IdentOptions o = BaseOptions();
+  std::array<std::vector<double>, 2> wd;
+  for (int i = 0; i < 2; ++i) wd[i] = SmoothDerivative(log.omega[i], log.dt, o.differentiator);
+  for (Parametrisation mode : {Parametrisation::kBase, Parametrisation::kPhysical}) {
+    o.mode = mode;
+    o.params = DefaultParams(PaperNominalPlatform(), mode);
+    o.params[kFturn].fixed = false;
+    std::vector<int> few, all;
+    for (int p = 0; p < kParamCount; ++p) {
+      if (!UsedBy(mode, p)) continue;
+      all.push_back(p);
+      if (!o.params[p].fixed) few.push_back(p);
+    }
+    ASSERT_LE(few.size(), 8u);
+    ASSERT_GT(all.size(), 8u);
+    auto theta = ThetaOf(truth);
+    for (int trial = 0; trial < 3; ++trial) {
+      for (int p = 0; p < kParamCount; ++p) theta[p] *= 1.0 + 0.1 * std::sin(3.0 * p + trial);  // off the truth
+      for (const std::vector<int>* free : {&few, &all}) {
+        const Evaluated a = EvaluateEquationError(false, log, wd, o, *free, theta);
+        const Evaluated b = EvaluateEquationError(true, log, wd, o, *free, theta);
+        EXPECT_NEAR(b.cost / a.cost, 1.0, 1e-9) << "trial " << trial;
+        const double gmax = Eigen::Map<const Eigen::VectorXd>(a.gradient.data(), a.gradient.size()).cwiseAbs().maxCoeff();
+        for (std::size_t k = 0; k < free->size(); ++k)
+          EXPECT_NEAR(b.gradient[k], a.gradient[k], 1e-8 * gmax) << kParamNames[(*free)[k]];
+        ASSERT_EQ(a.jtj.rows(), b.jtj.rows());
+        EXPECT_LT((b.jtj - a.jtj).cwiseAbs().maxCoeff(), 1e-9 * a.jtj.cwiseAbs().maxCoeff());
+      }
+    }
+  }
+}
+
+// The covariance Identify reports is sigma^2 (J^T J)^-1 of the per-sample
+// problem, as Ceres's own covariance computes it.
+TEST(EquationErrorTest, CovarianceIsCeresCovarianceOfThePerSampleProblem) {
+  RecordOptions rec;
+  rec.duration = 10.0;
+  rec.sample_rate = 500.0;
+  rec.speed_noise = 0.02;
+  rec.torque_noise = 0.1;
+  const WheelLog log = Record(rec);
+  IdentOptions o = BaseOptions();
+  o.method = Method::kEquationError;
+  const IdentResult r = Identify({log}, o);
+  ASSERT_TRUE(r.has_covariance);
+  std::array<std::vector<double>, 2> wd;
+  for (int i = 0; i < 2; ++i) wd[i] = SmoothDerivative(log.omega[i], log.dt, o.differentiator);
+  const detail::Packing pack(r.theta, r.free);
+  std::array<double, kParamCount> x = pack.Pack(r.theta);
+  ceres::Problem problem;
+  detail::ResidualSet set;
+  detail::AddEquationErrorPerSample(problem, x.data(), pack, {log}, {wd}, o, 1.0, set);
+  std::vector<int> padding;
+  for (int a = pack.count; a < pack.block; ++a) padding.push_back(a);
+  problem.SetManifold(x.data(), new ceres::SubsetManifold(pack.block, padding));
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  ceres::Covariance cov(co);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+  ASSERT_TRUE(cov.Compute(blocks, &problem));
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(pack.count, pack.count);
+  ASSERT_TRUE(cov.GetCovarianceBlockInTangentSpace(x.data(), x.data(), c.data()));
+  c *= r.sigma * r.sigma;
+  for (int a = 0; a < pack.count; ++a)
+    for (int b = 0; b < pack.count; ++b)
+      EXPECT_NEAR(r.covariance(a, b), c(a, b), 1e-6 * std::sqrt(c(a, a) * c(b, b)))
+          << kParamNames[r.free[a]] << ", " << kParamNames[r.free[b]];
 }
 
 }  // namespace
