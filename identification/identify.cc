@@ -484,43 +484,6 @@ std::array<double, kParamCount> SpaceFillingStart(const IdentOptions& o, const I
   return x;
 }
 
-/// Minima compared with the best: distinct ones counted, and the distance
-/// of each from the best in the best's standard errors.
-void CompareMinima(const IdentOptions& o, IdentResult& result) {
-  if (result.minima.empty()) return;
-  const Minimum& best = result.minima.front();
-  std::vector<const Minimum*> distinct;
-  for (Minimum& m : result.minima) {
-    if (m.failed) continue;
-    bool seen = false;
-    for (const Minimum* d : distinct) {
-      bool same = true;
-      for (int p : result.free)
-        same = same && std::abs(m.theta[p] - d->theta[p]) <= 1e-3 * std::max(1e-9, std::abs(d->theta[p]));
-      seen = seen || same;
-    }
-    if (!seen) distinct.push_back(&m);
-    if (result.has_covariance)
-      for (std::size_t a = 0; a < result.free.size(); ++a) {
-        const int p = result.free[a];
-        const double se = result.std_error[a];
-        if (se > 0.0) m.max_se_distance = std::max(m.max_se_distance, std::abs(m.theta[p] - best.theta[p]) / se);
-      }
-  }
-  result.distinct_minima = static_cast<int>(distinct.size());
-  for (const Minimum& m : result.minima) {
-    if (m.failed || &m == &best || m.cost > best.cost * (1.0 + o.minima_cost_tolerance)) continue;
-    if (m.max_se_distance > 2.0) {
-      char text[256];
-      std::snprintf(text, sizeof text,
-                    "Output error from the %s start stops at a cost within %.3g %% of the best (%.6g against "
-                    "%.6g) yet %.3g standard errors away: the data do not pick between these minima, so the "
-                    "intervals understate the uncertainty.",
-                    m.start.c_str(), 100.0 * (m.cost / best.cost - 1.0), m.cost, best.cost, m.max_se_distance);
-      result.notes.push_back(text);
-    }
-  }
-}
 
 /// The requested method in the requested parametrisation; fills the
 /// estimate, its fit statistics and timings into `result`.
@@ -657,6 +620,42 @@ void CovarianceNotes(const IdentOptions& o, IdentResult& result) {
 }
 
 }  // namespace
+
+void CompareMinima(const IdentOptions& o, IdentResult& result) {
+  if (result.minima.empty()) return;
+  const Minimum& best = result.minima.front();
+  std::vector<const Minimum*> distinct;
+  for (Minimum& m : result.minima) {
+    if (m.failed) continue;
+    bool seen = false;
+    for (const Minimum* d : distinct) {
+      bool same = true;
+      for (int p : result.free)
+        same = same && std::abs(m.theta[p] - d->theta[p]) <= 1e-3 * std::max(1e-9, std::abs(d->theta[p]));
+      seen = seen || same;
+    }
+    if (!seen) distinct.push_back(&m);
+    if (result.has_covariance)
+      for (std::size_t a = 0; a < result.free.size(); ++a) {
+        const int p = result.free[a];
+        const double se = result.std_error[a];
+        if (se > 0.0) m.max_se_distance = std::max(m.max_se_distance, std::abs(m.theta[p] - best.theta[p]) / se);
+      }
+  }
+  result.distinct_minima = static_cast<int>(distinct.size());
+  for (const Minimum& m : result.minima) {
+    if (m.failed || &m == &best || m.cost > best.cost * (1.0 + o.minima_cost_tolerance)) continue;
+    if (m.max_se_distance > 2.0) {
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    "Output error from the %s start stops at a cost within %.3g %% of the best (%.6g against "
+                    "%.6g) yet %.3g standard errors away: the data do not pick between these minima, so the "
+                    "intervals understate the uncertainty.",
+                    m.start.c_str(), 100.0 * (m.cost / best.cost - 1.0), m.cost, best.cost, m.max_se_distance);
+      result.notes.push_back(text);
+    }
+  }
+}
 
 IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
   if (std::string m = o.Validate(); !m.empty()) throw std::invalid_argument(m);

@@ -128,6 +128,13 @@ struct IdentResult {
 /// inertias than the data can tell apart) is reported, not thrown.
 IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& options);
 
+/// Compares the minima of `result` (the best first) with the best: counts
+/// the distinct ones, sets each one's distance from the best in the best's
+/// standard errors, and adds a note for each minimum within
+/// `minima_cost_tolerance` of the best cost that lies more than 2 standard
+/// errors away (the data do not pick between them). Identify calls it.
+void CompareMinima(const IdentOptions& options, IdentResult& result);
+
 /// Simulation of the wheel speeds from the logged torques and its agreement
 /// with the measurement: a free run from the first measured speed, or, with
 /// a horizon > 0, restarted from the measured speed every `horizon` seconds

@@ -475,6 +475,48 @@ TEST(IdentifyTest, TurningResistanceIsRecoveredWhereTheLogTurns) {
 }
 
 
+// Two minima within the cost tolerance but far apart in standard errors
+// get the note; one far off in cost, one that agrees, and a failed start
+// do not. Distinct minima are counted once each.
+TEST(IdentifyTest, MinimaThatFitAlikeButDisagreeAreNoted) {
+  IdentOptions o = BaseOptions();
+  o.minima_cost_tolerance = 0.05;
+  IdentResult r;
+  r.free = {kHsum, kHdiff};
+  r.has_covariance = true;
+  r.std_error = {0.1, 0.2};
+  auto minimum = [](const char* start, double cost, double hsum, double hdiff) {
+    Minimum m;
+    m.start = start;
+    m.cost = cost;
+    m.theta[kHsum] = hsum;
+    m.theta[kHdiff] = hdiff;
+    return m;
+  };
+  r.minima = {minimum("equation error", 100.0, 1.0, 3.0),
+              minimum("space-filling 1", 100.0, 1.0, 3.0 + 1e-6),  // the same minimum
+              minimum("space-filling 2", 103.0, 1.0, 3.9),         // 4.5 SE away, 3 % worse
+              minimum("space-filling 3", 104.0, 1.1, 3.1),         // 1 SE away
+              minimum("space-filling 4", 200.0, 5.0, 3.0)};        // far, and far worse
+  Minimum failed;
+  failed.start = "space-filling 5: output error failed";
+  failed.failed = true;
+  r.minima.push_back(failed);
+  CompareMinima(o, r);
+  EXPECT_EQ(r.distinct_minima, 4);
+  EXPECT_NEAR(r.minima[2].max_se_distance, 4.5, 1e-9);
+  EXPECT_NEAR(r.minima[3].max_se_distance, 1.0, 1e-9);
+  EXPECT_NEAR(r.minima[4].max_se_distance, 40.0, 1e-9);
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_NE(r.notes[0].find("space-filling 2 start"), std::string::npos) << r.notes[0];
+  EXPECT_NE(r.notes[0].find("do not pick between these minima"), std::string::npos) << r.notes[0];
+  // A tighter tolerance leaves it out.
+  o.minima_cost_tolerance = 0.01;
+  r.notes.clear();
+  CompareMinima(o, r);
+  EXPECT_TRUE(r.notes.empty());
+}
+
 // The compressed equation error (11 residuals from the Gram matrix of the
 // regressors) is the per-sample least-squares problem in another form: the
 // same cost, gradient and J^T J at any parameter vector, in either
