@@ -17,6 +17,7 @@ add_custom_command(OUTPUT ${ASMC_BUILTIN_CC}
 add_library(asmc_app STATIC
   config_schema.cc
   flags.cc
+  cleanup.cc
   file_io.cc
   gains_io.cc
   scenario_io.cc

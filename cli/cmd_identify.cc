@@ -1,6 +1,7 @@
 /// `asmc identify`: friction and inertia from wheel logs with Ceres, with
 /// identifiability, honest uncertainty, and a simulated fit on held-out data.
 
+#include <algorithm>
 #include <glog/logging.h>
 
 #include <cmath>
@@ -371,12 +372,19 @@ void ResolveParameters(IdentifyConfig& cfg, const IdentifyArgs& args, const Plat
     if (o.has_hi) s.hi = o.hi;
     if (o.has_prior) s.has_prior = true, s.prior_mean = o.mean, s.prior_sd = o.sd;
   }
+  std::vector<int> fixed_by_flag;
   for (const auto& item : SplitList(args.fix)) {
     const auto [p, v] = ParseAssignment(item, "--fix", 1);
     cfg.ident.params[p].fixed = true;
     cfg.ident.params[p].value = v[0];
+    fixed_by_flag.push_back(p);
   }
-  for (const auto& name : SplitList(args.free)) cfg.ident.params[ParamOf(name, "--free")].fixed = false;
+  for (const auto& name : SplitList(args.free)) {
+    const int p = ParamOf(name, "--free");
+    if (std::find(fixed_by_flag.begin(), fixed_by_flag.end(), p) != fixed_by_flag.end())
+      throw InputError("--free " + name + ": also given to --fix; a parameter is either fixed or free");
+    cfg.ident.params[p].fixed = false;
+  }
   for (const auto& item : SplitList(args.bound)) {
     const auto [p, v] = ParseAssignment(item, "--bound", 2);
     cfg.ident.params[p].lo = v[0];
@@ -730,6 +738,7 @@ int RunIdentify(const IdentifyArgs& args) {
   FLAGS_stderrthreshold = 3;
   if (args.logs.empty()) throw InputError("identify: give at least one log file");
   if (args.out.empty()) throw InputError("--out: a path for params.json is required");
+  CheckOutputs({{"--out", args.out}, {"--plot", args.plot_dir, true}});
 
   const PlatformParams plant = LoadScenario(args.request).scenario.plant;
   IdentifyConfig cfg = ResolveConfig(args, plant);

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/file_io.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "core/scenario.h"
@@ -11,6 +12,10 @@ namespace asmc::app {
 int RunSimulate(const SimulateArgs& args) {
   const LoadedScenario loaded = LoadScenario(args.request);
   const Scenario& sc = loaded.scenario;
+  CheckOutputs({{"--record-log", args.record_log},
+                {"--out", args.out_csv},
+                {"--metrics", args.metrics_json},
+                {"--plot", args.plot_dir, true}});
   if (!args.record_log.empty()) {
     const std::vector<LogSample> log = RecordScenarioLog(sc);
     WriteRecordedLog(args.record_log, log);

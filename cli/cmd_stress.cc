@@ -139,6 +139,11 @@ std::string Markdown(const tuning::StressResult& r, const std::string& gains, co
 int RunStress(const StressArgs& args) {
   if (args.gains.empty()) throw InputError("--gains: a gain file is required");
   if (args.resume && args.checkpoint.empty()) throw InputError("--resume: needs --checkpoint FILE to resume from");
+  CheckOutputs({{"--out", args.out},
+                {"--markdown", args.markdown},
+                {"--plot", args.plot_dir, true},
+                {"--checkpoint", args.checkpoint},
+                {"--trace", args.trace}});
   tuning::StressOptions o;
   Provenance prov;
   if (!args.config.empty()) {
@@ -276,7 +281,7 @@ int RunStress(const StressArgs& args) {
     WriteCheckpoint(args.checkpoint, ck);
   }
   const bool interrupted = signals.signal() != 0;
-  if (!args.quiet || interrupted) {
+  if (!args.quiet) {
     std::cout << "stressed " << args.gains << " (" << ToString(o.target) << ", " << result.search.evaluations
               << " evaluations, " << result.search.stop_reason << ")\n  conditions: " << conditions << "\n"
               << PointLine("adversary:", result.worst) << PointLine("sampled worst:", result.sampled_worst);

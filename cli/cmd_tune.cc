@@ -407,6 +407,10 @@ int RunTune(const TuneArgs& args) {
   const TuneJob job = PrepareTune(args);
   const Scenario& sc = job.loaded.scenario;
   const auto& o = job.cfg.options;
+  if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
+  CheckOutputs({{"--out", args.out},
+                {"--trace", args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace},
+                {"--checkpoint", args.checkpoint}});
   EnsureDirectory(fs::path(args.out).parent_path().empty() ? "." : fs::path(args.out).parent_path().string());
   Checkpoint ck;
   ck.kind = "tune";
@@ -461,7 +465,7 @@ int RunTune(const TuneArgs& args) {
   }
 
   const bool interrupted = signals.signal() != 0;
-  if (!args.quiet || interrupted) PrintTuneSummary(args, job, run, trace, png);
+  if (!args.quiet) PrintTuneSummary(args, job, run, trace, png);
   if (interrupted) {
     std::cerr << "asmc: tuning stopped by " << signals.SignalName()
               << "; the best gains so far and the checkpoint are written"

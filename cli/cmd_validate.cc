@@ -275,6 +275,7 @@ int RunValidate(const ValidateArgs& args) {
   CheckCount("--threads", args.threads, 0, 1024);
   const std::uint64_t seed = ParseSeed("--seed", args.seed);
   if (!(args.beta > 0.0 && args.beta < 1.0)) throw InputError("--beta: must be in (0, 1)");
+  CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}, {"--plot", args.plot_dir, true}});
 
   ScenarioRequest request = args.request;
   request.gains_file = args.gains;

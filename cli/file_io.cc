@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "cli/cleanup.h"
 #include "cli/errors.h"
 
 namespace asmc::app {
@@ -20,6 +22,15 @@ namespace fs = std::filesystem;
 std::string ReadTextFile(const std::string& path, const std::string& what) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw MakeInputError(path, "cannot read " + what + ": it is a folder");
+  const fs::file_status st = fs::status(path, ec);
+  if (!ec && fs::exists(st) && !fs::is_regular_file(st))
+    throw MakeInputError(path, "cannot read " + what + ": not a regular file (a device, pipe or socket)");
+  if (!ec && fs::exists(st)) {
+    const auto size = fs::file_size(path, ec);
+    if (!ec && size > kMaxInputBytes)
+      throw MakeInputError(path, "cannot read " + what + ": " + std::to_string(size) + " bytes, above the limit of " +
+                                     std::to_string(kMaxInputBytes >> 20) + " MiB for an input file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw MakeInputError(path, "cannot read " + what + " (" + std::strerror(errno) + ")");
   std::ostringstream ss;
@@ -36,6 +47,33 @@ void EnsureDirectory(const std::string& path) {
     throw MakeInputError(path, "cannot create folder (" + ec.message() + ")");
 }
 
+void CheckOutputs(const std::vector<OutputPath>& outputs) {
+  std::vector<std::pair<fs::path, std::string>> seen;
+  for (const OutputPath& o : outputs) {
+    if (o.path.empty()) continue;
+    std::error_code ec;
+    const fs::path target = fs::absolute(o.path, ec).lexically_normal();
+    for (const auto& [other, flag] : seen)
+      if (other == target)
+        throw InputError(o.flag + ": '" + o.path + "' is also the path of " + flag + "; give each output its own");
+    seen.emplace_back(target, o.flag);
+    const fs::file_status st = fs::status(target, ec);
+    if (o.folder && fs::exists(st) && !fs::is_directory(st))
+      throw InputError(o.flag + ": '" + o.path + "' is a file; a folder of figures is written here");
+    if (!o.folder && fs::is_directory(st))
+      throw InputError(o.flag + ": '" + o.path + "' is a folder; give a file name");
+    // The nearest existing folder must be one we may write into.
+    fs::path dir = o.folder ? target : target.parent_path();
+    while (!dir.empty() && !fs::exists(dir, ec)) dir = dir.parent_path();
+    if (dir.empty()) dir = ".";
+    if (!fs::is_directory(dir, ec))
+      throw InputError(o.flag + ": '" + o.path + "': '" + dir.string() + "' is a file, not a folder");
+    if (::access(dir.c_str(), W_OK) != 0)
+      throw InputError(o.flag + ": '" + o.path + "': cannot write into '" + dir.string() + "' (" +
+                       std::strerror(errno) + ")");
+  }
+}
+
 void WriteFileAtomically(const std::string& path, const std::function<void(const std::string&)>& writer) {
   const fs::path target(path);
   const fs::path parent = target.parent_path();
@@ -48,6 +86,7 @@ void WriteFileAtomically(const std::string& path, const std::function<void(const
   name += '_';
   name += std::to_string(rd() % 1000000);
   const std::string tmp = (parent / name).string();
+  const TemporaryPath registered(tmp);
   try {
     writer(tmp);
   } catch (...) {
@@ -67,9 +106,12 @@ void WriteTextAtomically(const std::string& path, const std::string& text) {
   WriteFileAtomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw MakeInputError(path, std::string("cannot write output (") + std::strerror(errno) + ")");
+    errno = 0;
     out << text;
     out.flush();
-    if (!out) throw MakeInputError(path, "cannot write output (write failed)");
+    if (!out)
+      throw MakeInputError(path, std::string("cannot write output (") +
+                                     (errno ? std::strerror(errno) : "write failed") + ")");
   });
 }
 
@@ -122,9 +164,15 @@ CsvTable ParseCsv(const std::string& text, const std::string& path) {
       if (Trim(line).empty()) continue;
       if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
       table.header = SplitFields(line);
-      for (const auto& h : table.header)
+      for (std::size_t i = 0; i < table.header.size(); ++i) {
+        const std::string& h = table.header[i];
         if (h.empty())
           throw MakeInputError(path, "line " + std::to_string(lineno) + ": empty column name in the header");
+        if (std::find(table.header.begin(), table.header.begin() + static_cast<long>(i), h) !=
+            table.header.begin() + static_cast<long>(i))
+          throw MakeInputError(path, "line " + std::to_string(lineno) + ": column '" + h +
+                                         "' appears twice in the header");
+      }
       have_header = true;
       continue;
     }

@@ -8,7 +8,12 @@
 
 namespace asmc::app {
 
-/// Reads a whole file; throws InputError naming `what` and the path.
+/// The largest input file read (scenario, gains, params, checkpoint, log).
+inline constexpr unsigned long long kMaxInputBytes = 512ULL << 20;
+
+/// Reads a whole regular file of at most kMaxInputBytes; throws InputError
+/// naming `what` and the path (a folder, a device or pipe, a larger file,
+/// a file that cannot be read).
 std::string ReadTextFile(const std::string& path, const std::string& what);
 
 /// Writes through a temporary file in the target's folder, then renames it
@@ -19,6 +24,18 @@ void WriteTextAtomically(const std::string& path, const std::string& text);
 
 /// Creates a folder and its parents; throws InputError when it cannot.
 void EnsureDirectory(const std::string& path);
+
+/// One output a command will write: a file, or a folder of files.
+struct OutputPath {
+  std::string flag;  ///< "--out", "--metrics", ...
+  std::string path;  ///< empty: not asked for
+  bool folder = false;
+};
+/// Checks every output before any work, so a job never fails at its end
+/// on a path: a file is not a folder (a folder is not a file), its folder
+/// exists or can be made and is writable, and no two outputs share a
+/// path. Throws InputError naming the flag.
+void CheckOutputs(const std::vector<OutputPath>& outputs);
 
 /// A CSV table of numbers with a header row.
 struct CsvTable {

@@ -1,7 +1,9 @@
 #include "cli/gains_io.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include "cli/config_schema.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
 
@@ -55,6 +57,18 @@ void ApplyGainsJson(const nlohmann::json& j, const std::string& source, Controll
     g.type = "asmc";  // gain files written before other laws existed
   }
   const std::vector<std::string> keys = GainKeys(g.type);
+  // Beside the gains, a file holds what `tune` records with them.
+  std::vector<std::string> known = keys;
+  for (const char* k :
+       {"controller_type", "adversarial", "algorithm", "conditions", "decision_variables", "ensemble", "evaluations",
+        "evaluations_per_second", "findings", "long_horizon_check", "objective", "pareto", "replayed_evaluations",
+        "scenario", "scenario_fingerprint", "scenario_source", "seed", "simulated_steps_per_second", "stop_reason",
+        "threads", "tuning", "tuning_members_failing", "variables", "version", "wall_time_s"})
+    known.emplace_back(k);
+  for (const auto& item : j.items())
+    if (std::find(known.begin(), known.end(), item.key()) == known.end())
+      throw MakeInputError(source, "unknown key '" + item.key() + "' in the " + g.type + " gain set; did you mean '" +
+                                       NearestKey(item.key(), known) + "'?");
   std::string listed;
   for (const auto& k : keys) listed += (listed.empty() ? "" : ", ") + k;
   for (const std::string& key : keys)
@@ -91,6 +105,8 @@ GainsFile ReadGainsFile(const std::string& path) {
     f.document = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw MakeInputError(path, std::string("JSON syntax error: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // a number beyond a double (1e400)
+    throw MakeInputError(path, std::string("JSON value out of range: ") + e.what());
   }
   ControllerConfig probe;
   f.ApplyTo(probe);

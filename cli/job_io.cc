@@ -11,13 +11,16 @@
 #include "cli/errors.h"
 #include "cli/file_io.h"
 #include "cli/plot.h"
+#include "cli/tune_config.h"
 
 namespace asmc::app {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kCheckpointFormat = "asmc-checkpoint/2";
+/// Version 3 carries a checksum over its content (the FNV-1a fingerprint of
+/// the document without the "checksum" key).
+constexpr const char* kCheckpointFormat = "asmc-checkpoint/3";
 
 nlohmann::json RecordToJson(const tuning::EvalRecord& r) {
   return {{"x", r.x},
@@ -64,6 +67,7 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
     for (const auto& r : job) list.push_back(RecordToJson(r));
     j["jobs"].push_back(list);
   }
+  j["checksum"] = Fingerprint(j);
   WriteTextAtomically(path, j.dump() + "\n");
 }
 
@@ -71,10 +75,15 @@ Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
   const std::string text = ReadTextFile(path, "checkpoint");
   Checkpoint c;
   try {
-    const auto j = nlohmann::json::parse(text);
+    auto j = nlohmann::json::parse(text);
     if (!j.is_object() || j.value("format", "") != kCheckpointFormat)
       throw MakeInputError(path, std::string("not an asmc checkpoint of this version (format '") + kCheckpointFormat +
                                      "' expected)");
+    const std::string checksum = j.value("checksum", "");
+    j.erase("checksum");
+    if (checksum != Fingerprint(j))
+      throw MakeInputError(path, "the checkpoint does not match its checksum (edited or damaged); run without "
+                                 "--resume to start again");
     c.kind = j.at("kind").get<std::string>();
     c.scenario_name = j.at("scenario").get<std::string>();
     c.scenario_fp = j.at("scenario_fingerprint").get<std::string>();

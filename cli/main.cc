@@ -3,12 +3,14 @@
 /// function and runs through one dispatch.
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <functional>
 #include <iostream>
 #include <memory>
 #include <utility>
 #include <vector>
 
+#include "cli/cleanup.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/scenario_io.h"
@@ -51,8 +53,28 @@ struct Subcommand {
 };
 
 /// A defect, not the input: a short report to file, and its own status.
+/// A message as one printable line: control characters from the input
+/// (a carriage return, a tab, a NUL) are shown as escapes.
+std::string Printable(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (unsigned char c : text) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
+    else if (c < 0x20 || c == 0x7f) {
+      char buf[5];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
 int ReportInternalError(const char* what, int argc, char** argv) {
-  std::cerr << "asmc: internal error: " << what << "\n"
+  std::cerr << "asmc: internal error: " << Printable(what) << "\n"
             << "  This is a defect of asmc " << ASMC_VERSION << ", not of the input. To report it, give this "
             << "message and the command line:\n ";
   for (int i = 0; i < argc; ++i) std::cerr << " " << argv[i];
@@ -267,13 +289,13 @@ int Dispatch(const std::vector<Subcommand>& commands, int argc, char** argv) {
     for (const Subcommand& c : commands)
       if (c.cmd->parsed()) return c.run();
   } catch (const InputError& e) {
-    std::cerr << "asmc: error: " << e.what() << "\n";
+    std::cerr << "asmc: error: " << Printable(e.what()) << "\n";
     return kExitBadInput;
   } catch (const asmc::InternalError& e) {
     return ReportInternalError(e.what(), argc, argv);
   } catch (const std::invalid_argument& e) {
     // The libraries' checks of what the user gave (scenario, options, logs).
-    std::cerr << "asmc: error: " << e.what() << "\n";
+    std::cerr << "asmc: error: " << Printable(e.what()) << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     return ReportInternalError(e.what(), argc, argv);
@@ -284,6 +306,7 @@ int Dispatch(const std::vector<Subcommand>& commands, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  InstallCleanupOnSignal();
   CLI::App app{"asmc: adaptive sliding mode control of differential-drive platforms"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("asmc ") + ASMC_VERSION);

@@ -17,6 +17,8 @@ void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUnc
     j = nlohmann::json::parse(ReadTextFile(path, "parameter file"));
   } catch (const nlohmann::json::parse_error& e) {
     throw MakeInputError(path, std::string("JSON syntax error: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // a number beyond a double (1e400)
+    throw MakeInputError(path, std::string("JSON value out of range: ") + e.what());
   }
   if (!j.is_object() || j.value("format", "") != kParamsFormat)
     throw MakeInputError(path, std::string("not an identified-parameter file (format '") + kParamsFormat +

@@ -37,6 +37,7 @@ std::string GnuplotLiteral(const std::string& text) {
 TempDataFile::TempDataFile(const std::string& dir, const std::string& stem, const std::string& text) {
   EnsureDirectory(dir);
   path_ = (fs::path(dir) / ("." + stem + ".plotdata")).string();
+  registered_ = std::make_unique<TemporaryPath>(path_);
   std::ofstream out(path_, std::ios::trunc);
   out << text;
   if (!out) throw MakeInputError(path_, "cannot write plot data");
@@ -52,6 +53,7 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
   std::ostringstream script;
   script << "set encoding utf8\n";
   std::vector<std::pair<std::string, std::string>> moves;
+  std::vector<std::unique_ptr<TemporaryPath>> registered;
   for (const Figure& f : figures) {
     const fs::path target = fs::path(dir) / f.file;
     const std::string ext = target.extension().string();
@@ -64,6 +66,7 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
            << "reset session\nset grid\nset key outside right top\n"
            << f.commands << "\nunset output\n";
     moves.emplace_back(tmp, target.string());
+    registered.push_back(std::make_unique<TemporaryPath>(tmp));
   }
   FILE* pipe = popen("gnuplot 2>&1 >/dev/null", "w");
   if (!pipe) throw InputError("gnuplot: cannot start it (install gnuplot-nox with scripts/install_deps.sh)");

@@ -1,9 +1,11 @@
 #pragma once
 /// Figures drawn with gnuplot (pngcairo or svg terminal).
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "cli/cleanup.h"
 #include "core/controller.h"
 #include "core/simulator.h"
 
@@ -33,6 +35,7 @@ class TempDataFile {
 
  private:
   std::string path_;
+  std::unique_ptr<TemporaryPath> registered_;
 };
 
 /// Gain bounds to draw on the gain figure (none for a law whose gain does

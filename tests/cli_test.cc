@@ -10,6 +10,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#ifdef ASMC_WITH_TUNING
+#include "cli/tune_config.h"  // Fingerprint, to forge a checkpoint's checksum
+#endif
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -99,12 +103,19 @@ TEST_F(CliTest, SimulateWritesLogMetricsAndFigures) {
 
 TEST_F(CliTest, GainsFileChangesTheController) {
   const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
-    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05, "note": "extra keys are fine"})");
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05})");
   const std::string m1 = (dir_ / "a.json").string(), m2 = (dir_ / "b.json").string();
   ASSERT_EQ(Run("simulate --set simulation.duration=5 --metrics " + m1).code, 0);
   ASSERT_EQ(Run("simulate --set simulation.duration=5 --gains " + gains + " --metrics " + m2).code, 0);
   const auto a = nlohmann::json::parse(Slurp(m1)), b = nlohmann::json::parse(Slurp(m2));
   EXPECT_EQ(b["switching"], "tanh");
+  // A key the gain set does not know is refused, with the nearest one.
+  const std::string typo = Write("typo.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05, "gama": [1, 1]})");
+  const Result bad = Run("simulate --gains " + typo);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("unknown key 'gama' in the asmc gain set; did you mean 'gamma'?"), std::string::npos)
+      << bad.err;
   EXPECT_LT(b["metrics"]["convergence_time_s"].get<double>(),
             a["metrics"]["convergence_time_s"].get<double>());
 }
@@ -140,6 +151,37 @@ TEST_P(CliBadInputTest, OneLineNonZeroExitNothingWritten) {
   EXPECT_TRUE(Outputs(inputs).empty()) << Outputs(inputs).front();
 }
 
+// Outputs are checked before any work: two outputs on one path, a folder
+// given for a file, a file given for a folder, a path under a file; one
+// line naming the flag, exit 2, nothing written.
+TEST_F(CliTest, OutputPathsAreCheckedBeforeAnyWork) {
+  const std::string csv = (dir_ / "run.csv").string(), folder = dir_.string();
+  const std::string file = Write("a-file.txt", "x");
+  struct Case {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases = {
+      {"simulate --out " + csv + " --metrics " + csv, "--metrics: '" + csv + "' is also the path of --out"},
+      {"simulate --out " + csv + " --metrics " + folder, "--metrics: '" + folder + "' is a folder"},
+      {"simulate --out " + csv + " --plot " + file, "--plot: '" + file + "' is a file"},
+      {"simulate --out " + file + "/run.csv", "is a file, not a folder"},
+#ifdef ASMC_WITH_TUNING
+      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out " + csv + " --trace " + file + "/t.csv",
+       "--trace: '" + file + "/t.csv'"},
+      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out ''", "--out: a path for the gain set is required"},
+      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out " + csv + " --checkpoint " + csv,
+       "--checkpoint: '" + csv + "' is also the path of --out"},
+#endif
+  };
+  for (const Case& c : cases) {
+    const Result r = Run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(Outputs({file}).size(), 0u) << c.args << ": " << Outputs({file}).front();
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Inputs, CliBadInputTest,
     ::testing::Values(
@@ -166,7 +208,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"BadSwitching", nullptr, "--set controller.switching=signum",
                  "controller.switching: must be one of sign, sat, tanh"},
         BadInput{"MissingGains", nullptr, "--gains /nonexistent/g.json",
-                 "/nonexistent/g.json: cannot read gain file"}),
+                 "/nonexistent/g.json: cannot read gain file"},
+        BadInput{"DeviceAsScenario", nullptr, "--scenario /dev/zero",
+                 "/dev/zero: cannot read scenario file: not a regular file"},
+        BadInput{"DeviceAsGains", nullptr, "--gains /dev/zero", "/dev/zero: cannot read gain file: not a regular file"},
+        BadInput{"RecordLogIsAFolder", nullptr, "--record-log /tmp",
+                 "--record-log: '/tmp' is a folder; give a file name"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 
 TEST_F(CliTest, ScenariosListAndShow) {
@@ -252,6 +299,52 @@ TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
   EXPECT_FALSE(fs::exists(other));
 }
 
+// A checkpoint is tamper-evident: an edit that keeps it valid JSON breaks
+// its checksum; an edit with the checksum made again is caught by the
+// spot re-evaluation of the first, best, last and three drawn replays.
+// Neither resume writes an output; the untouched checkpoint resumes to
+// the uninterrupted result.
+TEST_F(CliTest, EditedCheckpointIsRefusedOnResume) {
+  const std::string g = (dir_ / "g.json").string(), ck = (dir_ / "ck.json").string();
+  const std::string run = std::string("tune ") + kShort + " --budget 10 --ensemble 2 --seed 4 --quiet";
+  Result r = Run(run + " --out " + g + " --checkpoint " + ck);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string original = Slurp(ck);
+  const auto best = nlohmann::json::parse(Slurp(g))["objective"]["value"];
+  auto edit = [&](bool forge) {
+    auto j = nlohmann::json::parse(original);
+    auto& records = j["jobs"][0];
+    std::size_t worst = 0;
+    for (std::size_t i = 0; i < records.size(); ++i)
+      if (records[i]["penalised"].get<double>() > records[worst]["penalised"].get<double>()) worst = i;
+    // The worst evaluation made the best: every pick of the spot check.
+    records[worst]["cost"] = 1e-3;
+    records[worst]["penalised"] = 1e-3;
+    if (forge) {
+      j.erase("checksum");
+      j["checksum"] = asmc::app::Fingerprint(j);
+    }
+    std::ofstream(ck) << j.dump() << "\n";
+  };
+  const std::string resumed = (dir_ / "resumed.json").string();
+  edit(false);
+  r = Run(run + " --out " + resumed + " --checkpoint " + ck + " --resume");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("does not match its checksum"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(resumed));
+  edit(true);
+  r = Run(run + " --out " + resumed + " --checkpoint " + ck + " --resume");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("is recorded with cost 0.001"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(resumed));
+  std::ofstream(ck) << original;
+  r = Run(run + " --out " + resumed + " --checkpoint " + ck + " --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(resumed))["objective"]["value"], best);
+}
+
 TEST_F(CliTest, SigtermWritesBestGainsAndCheckpointThenExitsNonZero) {
   const std::string g = (dir_ / "g.json").string(), ck = (dir_ / "ck.json").string();
   const std::string code = (dir_ / "code.txt").string();
@@ -265,6 +358,33 @@ TEST_F(CliTest, SigtermWritesBestGainsAndCheckpointThenExitsNonZero) {
   EXPECT_EQ(j["stop_reason"], "interrupted");
   const auto c = nlohmann::json::parse(Slurp(ck));
   EXPECT_EQ(c["jobs"][0].size(), j["evaluations"].get<std::size_t>());
+}
+
+// SIGINT while simulate writes its log and figures: the process ends by
+// the signal (130), and no temporary file (an output before its rename,
+// plot data, a figure before its rename) is left. Run four times at
+// different moments of the output phase.
+TEST_F(CliTest, InterruptedSimulateLeavesNoTemporaries) {
+  int interrupted = 0;
+  for (int k = 0; k < 4; ++k) {
+    const fs::path out = dir_ / ("run" + std::to_string(k));
+    fs::create_directories(out);
+    const std::string code = (dir_ / "code.txt").string();
+    const std::string cmd = "sh -c '" + std::string(ASMC_BINARY) +
+                            " simulate --set simulation.duration=2000 --out " + (out / "run.csv").string() +
+                            " --plot " + (out / "figs").string() + " >/dev/null 2>&1 & pid=$!; sleep " +
+                            std::to_string(0.4 + 0.5 * k) + "; kill -INT $pid; wait $pid; echo $? > " + code + "'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const std::string status = Slurp(code);
+    EXPECT_TRUE(status == "130\n" || status == "0\n") << status;
+    interrupted += status == "130\n";
+    for (const auto& e : fs::recursive_directory_iterator(out)) {
+      const std::string name = e.path().filename().string();
+      EXPECT_NE(name[0], '.') << "left behind: " << e.path();
+      EXPECT_EQ(name.find(".tmp"), std::string::npos) << "left behind: " << e.path();
+    }
+  }
+  EXPECT_GT(interrupted, 0) << "every run ended before its interrupt: lengthen the run";
 }
 
 /// A short field-like tuning config: noise, delay, a limit, drawn periods.

@@ -122,13 +122,28 @@ TEST(SearchTest, ReplayReproducesAndMismatchIsDetected) {
                                        },
                                        part.records);
   EXPECT_EQ(resumed.replayed, 40);
-  EXPECT_EQ(fresh, full.evaluations - 40);
+  // The first, best and last replays and up to three drawn ones are
+  // evaluated again (and match); the rest are fresh.
+  EXPECT_GE(resumed.spot_checked, 3);
+  EXPECT_LE(resumed.spot_checked, 6);
+  EXPECT_EQ(fresh, full.evaluations - 40 + resumed.spot_checked);
   EXPECT_EQ(resumed.best_x, full.best_x);
   EXPECT_EQ(resumed.best.cost, full.best.cost);
   // A replay from another problem is refused.
   std::vector<EvalRecord> wrong = part.records;
   wrong[3].x[0] += 1e-9;
   EXPECT_THROW(Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f, wrong), std::runtime_error);
+  // A recorded value that is not what its point evaluates to is refused,
+  // whichever of the spot-checked replays it is: the best is always one.
+  std::vector<EvalRecord> edited = part.records;
+  const int last = static_cast<int>(edited.size()) - 1;
+  edited[last].value.cost = edited[last].value.penalised = -1.0;  // now the best of the record
+  try {
+    Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f, edited);
+    ADD_FAILURE() << "an edited replay was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("evaluation 40 is recorded with cost -1"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SearchTest, BadOptions) {

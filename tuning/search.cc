@@ -134,7 +134,8 @@ class Search::RunState {
  public:
   RunState(const Search& search, const EvaluateFn& evaluate, const std::vector<EvalRecord>& replay,
            double time_offset)
-      : search_(search), evaluate_(evaluate), replay_(replay), time_offset_(time_offset) {}
+      : search_(search), evaluate_(evaluate), replay_(replay), time_offset_(time_offset),
+        spot_checks_(SpotChecks(replay)) {}
 
   SearchResult Run() {
     const SearchOptions& o = search_.options_;
@@ -181,6 +182,19 @@ class Search::RunState {
         throw std::runtime_error("the checkpoint does not match this run at evaluation " +
                                  std::to_string(result_.evaluations + 1) +
                                  " (different problem, options, seed or build)");
+      if (std::binary_search(spot_checks_.begin(), spot_checks_.end(),
+                             static_cast<std::size_t>(result_.evaluations))) {
+        const Evaluation fresh = evaluate_(x);
+        if (!SameBits(fresh, old.value)) {
+          std::ostringstream os;
+          os.precision(17);
+          os << "the checkpoint does not match this run: evaluation " << result_.evaluations + 1
+             << " is recorded with cost " << old.value.cost << " and evaluates to " << fresh.cost
+             << " (an edited checkpoint, or another build); run without --resume";
+          throw std::runtime_error(os.str());
+        }
+        ++result_.spot_checked;
+      }
       rec.value = old.value;
       rec.time_s = old.time_s;
       ++result_.replayed;
@@ -221,6 +235,9 @@ class Search::RunState {
   /// failure"; keep ours and stop the run with forced_stop instead.
   static double Call(unsigned, const double* x, double*, void* data) {
     auto* c = static_cast<Callback*>(data);
+    // NLopt may call again after a forced stop (CRS finishes its initial
+    // population): the first error is the one to report.
+    if (c->run->failure_) throw nlopt::forced_stop();
     try {
       const Evaluation& e = c->run->Lookup(x);
       if (c->index < 0) return c->run->constrained_ ? e.cost : e.penalised;
@@ -299,10 +316,45 @@ class Search::RunState {
     opt.optimize(x, f);
   }
 
+  /// The replayed evaluations that are evaluated again and must match bit
+  /// for bit: the first, the best, the last and three drawn from the
+  /// record itself (so an edit cannot know them in advance without
+  /// changing them), sorted.
+  static std::vector<std::size_t> SpotChecks(const std::vector<EvalRecord>& replay) {
+    std::vector<std::size_t> picks;
+    if (replay.empty()) return picks;
+    std::size_t best = 0;
+    std::uint64_t h = 0x9e3779b97f4a7c15ULL ^ replay.size();
+    for (std::size_t i = 0; i < replay.size(); ++i) {
+      if (replay[i].value.penalised < replay[best].value.penalised) best = i;
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &replay[i].value.penalised, sizeof bits);
+      h = (h ^ bits) * 0x100000001b3ULL;
+    }
+    picks = {0, best, replay.size() - 1};
+    for (int k = 0; k < 3; ++k) {
+      h = MixSeed(h, static_cast<std::uint64_t>(k) + 1);
+      picks.push_back(static_cast<std::size_t>(h % replay.size()));
+    }
+    std::sort(picks.begin(), picks.end());
+    picks.erase(std::unique(picks.begin(), picks.end()), picks.end());
+    return picks;
+  }
+
+  static bool SameBits(const Evaluation& a, const Evaluation& b) {
+    auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+    if (!same(a.cost, b.cost) || !same(a.penalised, b.penalised) || a.constraints.size() != b.constraints.size())
+      return false;
+    for (std::size_t i = 0; i < a.constraints.size(); ++i)
+      if (!same(a.constraints[i], b.constraints[i])) return false;
+    return true;
+  }
+
   const Search& search_;
   const EvaluateFn& evaluate_;
   const std::vector<EvalRecord>& replay_;
   const double time_offset_;
+  const std::vector<std::size_t> spot_checks_;
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   SearchResult result_;
   Stop stop_ = Stop::kNone;

@@ -47,6 +47,7 @@ struct SearchResult {
   int best_index = -1;
   int evaluations = 0;  ///< including replayed ones
   int replayed = 0;
+  int spot_checked = 0;  ///< replayed evaluations evaluated again, and matched
   double wall_time_s = 0.0;  ///< this run's time (replay included)
   std::string stop_reason;
   bool interrupted = false;

@@ -1,0 +1,30 @@
+#pragma once
+/// Temporary files of this process, removed when SIGINT or SIGTERM ends it.
+///
+/// Every temporary the front end writes (an output before its rename, plot
+/// data, a figure before its rename) is registered while it exists. The
+/// handler InstallCleanupOnSignal sets removes the registered files and then
+/// ends the process by the same signal, with its usual exit status (130 for
+/// SIGINT, 143 for SIGTERM). Long jobs (tune, stress) put their own handler
+/// in place while they run, stop cleanly, and put this one back.
+
+#include <string>
+
+namespace asmc::app {
+
+void InstallCleanupOnSignal();
+
+/// Registers `path` for removal on a signal while alive (it does not
+/// create or remove the file itself).
+class TemporaryPath {
+ public:
+  explicit TemporaryPath(const std::string& path);
+  ~TemporaryPath();
+  TemporaryPath(const TemporaryPath&) = delete;
+  TemporaryPath& operator=(const TemporaryPath&) = delete;
+
+ private:
+  int slot_ = -1;
+};
+
+}  // namespace asmc::app
