@@ -280,12 +280,7 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
   Provenance prov;
   if (!args.config.empty()) {
     const std::string text = ReadTextFile(args.config, "identification config");
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::ParserException& e) {
-      throw InputError(args.config + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-    }
+    const YAML::Node root = ParseYaml(text, args.config);
     Schema().ApplyDocument(cfg, root, args.config, prov);
   }
   {

@@ -148,12 +148,7 @@ int RunStress(const StressArgs& args) {
   Provenance prov;
   if (!args.config.empty()) {
     const std::string text = ReadTextFile(args.config, "stress config");
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::ParserException& e) {
-      throw InputError(args.config + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-    }
+    const YAML::Node root = ParseYaml(text, args.config);
     static const Schema schema = BuildStressSchema();
     schema.ApplyDocument(o, root, args.config, prov);
   }

@@ -20,6 +20,67 @@ std::size_t EditDistance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
+namespace {
+
+/// The 1-based line of the first byte that is not valid UTF-8, or 0.
+long InvalidUtf8Line(const std::string& text) {
+  long line = 1;
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line;
+    std::size_t extra = 0;
+    if (c >= 0x80) {
+      if (c >= 0xc2 && c <= 0xdf)
+        extra = 1;
+      else if (c >= 0xe0 && c <= 0xef)
+        extra = 2;
+      else if (c >= 0xf0 && c <= 0xf4)
+        extra = 3;
+      else
+        return line;
+      if (i + extra >= n) return line;
+      for (std::size_t k = 1; k <= extra; ++k)
+        if ((static_cast<unsigned char>(text[i + k]) & 0xc0) != 0x80) return line;
+    }
+    i += extra + 1;
+  }
+  return 0;
+}
+
+void CheckUniqueKeys(const YAML::Node& node, const std::string& source, const std::string& prefix) {
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& item : node) {
+      const std::string key = item.first.IsScalar() ? item.first.Scalar() : item.first.Tag();
+      if (!seen.insert(key).second)
+        throw InputError(source + ":" + std::to_string(item.first.Mark().line + 1) + ": key '" + prefix + key +
+                         "' is given twice; give it once");
+      CheckUniqueKeys(item.second, source, prefix + key + ".");
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) CheckUniqueKeys(item, source, prefix);
+  }
+}
+
+}  // namespace
+
+YAML::Node ParseYaml(const std::string& text, const std::string& source) {
+  if (const long line = InvalidUtf8Line(text))
+    throw InputError(source + ":" + std::to_string(line) + ": not valid UTF-8 text");
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                     ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": cannot read YAML: " + e.msg);
+  }
+  CheckUniqueKeys(root, source, "");
+  return root;
+}
+
 std::string NearestKey(const std::string& key, const std::vector<std::string>& candidates) {
   // Prefer candidates in the same section, then the smallest edit distance.
   const std::string section = key.substr(0, key.rfind('.') == std::string::npos ? 0 : key.rfind('.'));

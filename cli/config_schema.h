@@ -27,6 +27,10 @@ class ValueError : public std::runtime_error {
 /// Where each key got its value: file path or "--set".
 using Provenance = std::map<std::string, std::string>;
 
+/// Parses YAML text from `source` (a path): a syntax error, invalid UTF-8
+/// or a key given twice in one map is an InputError naming the line.
+YAML::Node ParseYaml(const std::string& text, const std::string& source);
+
 /// Levenshtein distance, for "did you mean".
 std::size_t EditDistance(const std::string& a, const std::string& b);
 /// The candidate closest to `key`.
@@ -122,6 +126,16 @@ class ConfigSchema {
     if (eq == std::string::npos || eq == 0) throw ValueErrorAt(source, assignment, "expected key=value");
     const std::string key = assignment.substr(0, eq);
     const std::string text = assignment.substr(eq + 1);
+    if (sections_.count(key)) {
+      std::string example;
+      for (const std::string& k : Keys())
+        if (k.rfind(key + ".", 0) == 0) {
+          example = k;
+          break;
+        }
+      throw MakeInputError(source, "'" + key + "' is a section, not a value; set one of its keys (" + example +
+                                       "=...)");
+    }
     if (!Has(key)) throw UnknownKey(source, key);
     YAML::Node value;
     try {

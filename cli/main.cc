@@ -3,6 +3,7 @@
 /// function and runs through one dispatch.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <functional>
 #include <iostream>
@@ -12,6 +13,7 @@
 
 #include "cli/cleanup.h"
 #include "cli/commands.h"
+#include "cli/config_schema.h"
 #include "cli/errors.h"
 #include "cli/scenario_io.h"
 #include "core/laws.h"
@@ -321,6 +323,16 @@ int main(int argc, char** argv) {
 #endif
   commands.push_back(AddScenarios(app));
 
+  // A first word that is no subcommand: name the nearest one.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::cerr << "asmc: error: unknown subcommand '" << Printable(argv[1]) << "'; did you mean '"
+                << NearestKey(argv[1], names) << "'? (see asmc --help)\n";
+      return kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -343,16 +343,6 @@ Schema BuildSchema() {
   return s;
 }
 
-YAML::Node ParseYaml(const std::string& text, const std::string& source) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                     std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ": cannot read YAML: " + e.msg);
-  }
-}
 
 }  // namespace
 

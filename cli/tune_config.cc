@@ -192,13 +192,7 @@ const ConfigSchema<TuneConfig>& TuneConfigSchema() {
 
 void ApplyTuneConfigFile(const std::string& path, TuneConfig& config, Provenance& provenance) {
   const std::string text = ReadTextFile(path, "tuning config");
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                     ": YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = ParseYaml(text, path);
   TuneConfigSchema().ApplyDocument(config, root, path, provenance);
 }
 

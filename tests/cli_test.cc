@@ -151,6 +151,19 @@ TEST_P(CliBadInputTest, OneLineNonZeroExitNothingWritten) {
   EXPECT_TRUE(Outputs(inputs).empty()) << Outputs(inputs).front();
 }
 
+// A mistyped subcommand is named with the nearest one; a control character
+// from the command line is shown as an escape, so the error stays one line.
+TEST_F(CliTest, MistypedSubcommandNamesTheNearest) {
+  Result r = Run("simulat");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown subcommand 'simulat'; did you mean 'simulate'?"), std::string::npos) << r.err;
+  r = Run("simulate --set \"$(printf 'plant.m_cc\\r=3')\"");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("m_cc\\r"), std::string::npos) << r.err;
+}
+
 // Outputs are checked before any work: two outputs on one path, a folder
 // given for a file, a file given for a folder, a path under a file; one
 // line naming the flag, exit 2, nothing written.
@@ -213,7 +226,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "/dev/zero: cannot read scenario file: not a regular file"},
         BadInput{"DeviceAsGains", nullptr, "--gains /dev/zero", "/dev/zero: cannot read gain file: not a regular file"},
         BadInput{"RecordLogIsAFolder", nullptr, "--record-log /tmp",
-                 "--record-log: '/tmp' is a folder; give a file name"}),
+                 "--record-log: '/tmp' is a folder; give a file name"},
+        BadInput{"DuplicateKey", "plant:\n  m_c: 3\n  m_c: 4\n", "", "bad.yaml:3: key 'plant.m_c' is given twice"},
+        BadInput{"InvalidUtf8", "name: \"\xff\xfe\"\n", "", "bad.yaml:1: not valid UTF-8 text"},
+        BadInput{"SetASection", nullptr, "--set plant=3", "--set: 'plant' is a section, not a value"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 
 TEST_F(CliTest, ScenariosListAndShow) {
@@ -761,6 +777,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "line 4: time does not increase"},
         BadInput{"NaNRow", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,nan,1,1,1\n", "",
                  "line 3, column 'omega1': NaN"},
+        BadInput{"DuplicateColumn", "t,omega1,omega2,tau1,tau2,omega1\n0,1,1,1,1,1\n", "",
+                 "line 1: column 'omega1' appears twice in the header"},
+        BadInput{"FixedAndFree", kConstant.c_str(), "--fix F_v1=1 --free F_v1",
+                 "--free F_v1: also given to --fix; a parameter is either fixed or free"},
         BadInput{"EmptyRow", "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n,,,,\n", "",
                  "line 3, column 't': not a number"},
         BadInput{"FewerSamplesThanParameters",
