@@ -320,8 +320,11 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
     if (args.determined_threshold)
       cfg.evidence.threshold_points =
           CheckNumber("--determined-threshold", *args.determined_threshold, 0.0, 100.0);
-    if (args.window)
+    if (args.window) {
       cfg.ident.differentiator.window = static_cast<int>(CheckCount("--window", *args.window, 3, 100001));
+      if (*args.window % 2 == 0)
+        throw InputError("--window: must be an odd number of samples (got " + std::to_string(*args.window) + ")");
+    }
     if (args.order)
       cfg.ident.differentiator.order = static_cast<int>(CheckCount("--order", *args.order, 1, 10));
     if (args.substeps)

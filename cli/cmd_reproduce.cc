@@ -11,6 +11,7 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/flags.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "core/parallel.h"
@@ -79,8 +80,9 @@ std::string SummaryMarkdown(const std::vector<Case>& cases, double sat_width) {
 }  // namespace
 
 int RunReproduce(const ReproduceArgs& args) {
-  if (!(args.sat_width > 0.0))
-    throw InputError("--sat-width: must be a number > 0 (got " + std::to_string(args.sat_width) + ")");
+  CheckNumber("--sat-width", args.sat_width, 0.0, 1e3, true);
+  CheckCount("--threads", args.threads, 0, 1024);
+  CheckOutputs({{"--out", args.out_dir, true}});
   std::vector<Case> cases;
   for (const char* name : {"paper-infinity", "paper-circle"}) {
     for (Switching sw : {Switching::kSign, Switching::kSat}) {

@@ -154,7 +154,10 @@ int RunStress(const StressArgs& args) {
   }
   if (!args.target.empty() && !tuning::ParseStressTarget(args.target, &o.target))
     throw InputError("--target: must be objective or margin (got '" + args.target + "')");
-  if (!args.algorithm.empty()) o.search.algorithm = args.algorithm;
+  if (!args.algorithm.empty()) {
+    if (std::string why = tuning::CheckAlgorithm(args.algorithm); !why.empty()) throw InputError("--algorithm: " + why);
+    o.search.algorithm = args.algorithm;
+  }
   if (args.budget) o.search.budget = static_cast<int>(CheckCount("--budget", *args.budget, 1, 100000000));
   if (args.max_time) o.search.max_time = CheckNumber("--max-time", *args.max_time, 0.0, 1e9);
   if (args.seed) o.search.seed = ParseSeed("--seed", *args.seed);

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -32,9 +33,12 @@ class CliTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Result Run(const std::string& args) {
+  /// Runs asmc with `args`; with `in_folder`, from the test's folder (so a
+  /// default output path would land where the test looks).
+  Result Run(const std::string& args, bool in_folder = false) {
     const std::string out = (dir_ / "stdout.txt").string(), err = (dir_ / "stderr.txt").string();
-    const std::string cmd = std::string(ASMC_BINARY) + " " + args + " >" + out + " 2>" + err;
+    const std::string cmd = (in_folder ? "cd " + dir_.string() + " && " : std::string()) + ASMC_BINARY + " " +
+                            args + " >" + out + " 2>" + err;
     const int status = std::system(cmd.c_str());
     Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
     fs::remove(out);
@@ -742,6 +746,195 @@ TEST_F(CliTest, IdentifyValidateOnTakesOnlyItsListAndRestartIsItsOwnKnob) {
   EXPECT_EQ(j["parameters"]["F_v1"]["leave_one_log_out"]["estimates"].size(), 2u);
   EXPECT_NE(r.out.find("spread: 2 leave-one-log-out refits"), std::string::npos) << r.out;
 }
+
+#ifdef ASMC_WITH_TUNING  // the table covers tune, validate and stress too
+// Bad input on every subcommand and flag, table-driven: exit 2, one line
+// that starts "asmc: error: " and names the flag, key or file, and no file
+// written. {dir} is the test's folder, {gains} a valid gain file in it,
+// {log} a valid wheel log.
+struct CommandCase {
+  const char* name;
+  const char* args;
+  const char* expect;
+};
+
+void PrintTo(const CommandCase& c, std::ostream* os) { *os << c.name; }
+
+class CliEveryCommandBadInputTest : public CliTest, public ::testing::WithParamInterface<CommandCase> {};
+
+TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
+  const CommandCase& c = GetParam();
+  const std::string gains = Write("good.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05})");
+  std::string log = "t,omega1,omega2,tau1,tau2\n";
+  for (int k = 0; k < 400; ++k) {
+    const double t = 0.01 * k;
+    log += std::to_string(t) + "," + std::to_string(std::sin(t)) + "," + std::to_string(std::cos(1.3 * t)) + "," +
+           std::to_string(std::sin(2.1 * t)) + "," + std::to_string(std::cos(0.7 * t)) + "\n";
+  }
+  const std::string log_path = Write("log.csv", log);
+  auto expand = [&](std::string s) {
+    for (const auto& [key, value] :
+         {std::pair<std::string, std::string>{"{dir}", dir_.string()}, {"{gains}", gains}, {"{log}", log_path}})
+      for (std::size_t at = s.find(key); at != std::string::npos; at = s.find(key, at + value.size()))
+        s.replace(at, key.size(), value);
+    return s;
+  };
+  const Result r = Run(expand(c.args), true);
+  EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("asmc: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
+  const std::vector<std::string> left = Outputs({gains, log_path});
+  EXPECT_TRUE(left.empty()) << c.args << " left " << left.front();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Commands, CliEveryCommandBadInputTest,
+    ::testing::Values(
+        CommandCase{"SimInflateNoPlant", "simulate --inflate 3", "--inflate"},
+        CommandCase{"SimInflateNegative", "simulate --inflate -1", "--inflate"},
+        CommandCase{"SimBadConditions", "simulate --gains {gains} --conditions maybe", "--conditions"},
+        CommandCase{"SimMissingPlant", "simulate --plant {dir}/none.json", "none.json"},
+        CommandCase{"SimMissingNominal", "simulate --nominal {dir}/none.json", "none.json"},
+        CommandCase{"SimPlantIsLog", "simulate --plant {log}", "log.csv"},
+        CommandCase{"SimGainsIsLog", "simulate --gains {log}", "log.csv"},
+        CommandCase{"SimSetNoEquals", "simulate --set plant.m_c", "--set"},
+        CommandCase{"SimSetUnknown", "simulate --set plant.mass=3", "plant.mass"},
+        CommandCase{"SimSetNotNumber", "simulate --set plant.m_c=heavy", "plant.m_c"},
+        CommandCase{"SimSetIn", "simulate --set plant.m_c=.in", "plant.m_c"},
+        CommandCase{"SimSetHugeMass", "simulate --set plant.m_c=1e308", "plant.m_c"},
+        CommandCase{"SimSetNegativeWidth", "simulate --set controller.switching=sat --set controller.width=-1", "controller.width"},
+        CommandCase{"SimSetLambdaZero", "simulate --set controller.lambda=0", "controller.lambda"},
+        CommandCase{"SimSetBadType", "simulate --set controller.type=pid", "controller.type"},
+        CommandCase{"SimSetKinitOutside", "simulate --set controller.k_init=[100,20]", "k_init"},
+        CommandCase{"SimSetGammaNegative", "simulate --set controller.gamma=-1", "controller.gamma"},
+        CommandCase{"SimSetEpsilonZero", "simulate --set controller.epsilon=0", "controller.epsilon"},
+        CommandCase{"SimSetSubstepsZero", "simulate --set simulation.substeps=0", "simulation.substeps"},
+        CommandCase{"SimSetTrajectoryUnknown", "simulate --set trajectory.type=spiral", "trajectory.type"},
+        CommandCase{"SimSetNoiseNegative", "simulate --set simulation.noise.position=-1", "simulation.noise.position"},
+        CommandCase{"SimSetTorqueLimitNegative", "simulate --set simulation.torque_limit=-5", "simulation.torque_limit"},
+        CommandCase{"SimSetSeedNegative", "simulate --set record.seed=-1", "record.seed"},
+        CommandCase{"SimSetRecordRateZero", "simulate --record-log {dir}/r.csv --set record.sample_rate=0", "record.sample_rate"},
+        CommandCase{"SimUnknownFlag", "simulate --bogus", "--bogus"},
+        CommandCase{"SimExtraArgument", "simulate extra", "extra"},
+        CommandCase{"SimScenarioFolder", "simulate --scenario {dir}", "cannot read scenario file: it is a folder"},
+        CommandCase{"SimUnknownBuiltin", "simulate --scenario paper-square", "paper-square"},
+        CommandCase{"SimMetricsUnderFile", "simulate --metrics {log}/m.json", "--metrics"},
+        CommandCase{"SimPlotIsFile", "simulate --plot {log}", "--plot"},
+        CommandCase{"SimSameOutTwice", "simulate --out {dir}/a.csv --record-log {dir}/a.csv", "--record-log"},
+        CommandCase{"RepSatWidthZero", "reproduce --out {dir}/rep --sat-width 0", "--sat-width"},
+        CommandCase{"RepSatWidthNaN", "reproduce --out {dir}/rep --sat-width nan", "--sat-width"},
+        CommandCase{"RepThreadsNegative", "reproduce --out {dir}/rep --threads -3", "--threads"},
+        CommandCase{"RepOutIsFile", "reproduce --out {log}", "--out"},
+        CommandCase{"RepUnknownFlag", "reproduce --seed 3", "--seed"},
+        CommandCase{"ScenUnknown", "scenarios --show paper-square", "paper-square"},
+        CommandCase{"ScenExtra", "scenarios --show", "--show"},
+        CommandCase{"TuneBudgetZero", "tune --set simulation.duration=2 --budget 0", "--budget"},
+        CommandCase{"TuneBudgetText", "tune --set simulation.duration=2 --budget many", "--budget"},
+        CommandCase{"TuneEnsembleZero", "tune --set simulation.duration=2 --ensemble 0", "--ensemble"},
+        CommandCase{"TuneSeedNegative", "tune --set simulation.duration=2 --seed -1", "--seed"},
+        CommandCase{"TuneSeedTooLarge", "tune --set simulation.duration=2 --seed 18446744073709551616", "--seed"},
+        CommandCase{"TuneSeedHex", "tune --set simulation.duration=2 --seed 0x10", "--seed"},
+        CommandCase{"TuneThreadsNegative", "tune --set simulation.duration=2 --threads -1", "--threads"},
+        CommandCase{"TuneMaxTimeNegative", "tune --set simulation.duration=2 --max-time -1", "--max-time"},
+        CommandCase{"TuneMaxTimeNaN", "tune --set simulation.duration=2 --max-time nan", "--max-time"},
+        CommandCase{"TuneAlgorithmUnknown", "tune --set simulation.duration=2 --algorithm GN_NOPE", "--algorithm"},
+        CommandCase{"TuneAlgorithmGradient", "tune --set simulation.duration=2 --algorithm LD_LBFGS", "--algorithm"},
+        CommandCase{"TuneControllerUnknown", "tune --set simulation.duration=2 --controller pid", "--controller"},
+        CommandCase{"TuneObjectiveUnknown", "tune --set simulation.duration=2 --objective speed", "--objective"},
+        CommandCase{"TuneResumeNoCheckpoint", "tune --set simulation.duration=2 --resume", "--resume"},
+        CommandCase{"TuneAdversarialZero", "tune --set simulation.duration=2 --adversarial 0", "--adversarial"},
+        CommandCase{"TuneParetoOneMetric", "tune --set simulation.duration=2 --pareto tail_rms", "--pareto"},
+        CommandCase{"TuneParetoUnknown", "tune --set simulation.duration=2 --pareto tail_rms,speed", "--pareto"},
+        CommandCase{"TuneParetoPointsZero", "tune --set simulation.duration=2 --pareto tail_rms,chattering --pareto-points 0", "--pareto-points"},
+        CommandCase{"TuneConfigMissing", "tune --set simulation.duration=2 --config {dir}/none.yaml", "none.yaml"},
+        CommandCase{"TuneConfigIsLog", "tune --set simulation.duration=2 --config {log}", "log.csv"},
+        CommandCase{"TuneOutEmpty", "tune --set simulation.duration=2 --out ''", "--out"},
+        CommandCase{"TuneOutFolder", "tune --set simulation.duration=2 --out {dir}", "--out"},
+        CommandCase{"TuneCheckpointSameAsOut", "tune --set simulation.duration=2 --out {dir}/g.json --checkpoint {dir}/g.json", "--checkpoint"},
+        CommandCase{"TuneTraceUnderFile", "tune --set simulation.duration=2 --trace {log}/t.csv", "--trace"},
+        CommandCase{"TuneResumeMissing", "tune --set simulation.duration=2 --checkpoint {dir}/none.json --resume", "none.json"},
+        CommandCase{"TuneResumeFromLog", "tune --set simulation.duration=2 --checkpoint {log} --resume", "log.csv"},
+        CommandCase{"TuneInflateNoPlant", "tune --set simulation.duration=2 --inflate 2", "--inflate"},
+        CommandCase{"TuneUnknownFlag", "tune --set simulation.duration=2 --budgets 3", "--budgets"},
+        CommandCase{"ValNoGains", "validate --seed 3", "--gains"},
+        CommandCase{"ValNoSeed", "validate --gains {gains}", "--seed"},
+        CommandCase{"ValSeedNegative", "validate --gains {gains} --seed -4", "--seed"},
+        CommandCase{"ValEnsembleZero", "validate --gains {gains} --seed 3 --ensemble 0", "--ensemble"},
+        CommandCase{"ValThreadsNegative", "validate --gains {gains} --seed 3 --threads -1", "--threads"},
+        CommandCase{"ValBetaOne", "validate --gains {gains} --seed 3 --beta 1", "--beta"},
+        CommandCase{"ValBetaNaN", "validate --gains {gains} --seed 3 --beta nan", "--beta"},
+        CommandCase{"ValTailNegative", "validate --gains {gains} --seed 3 --tail-tolerance -1", "--tail-tolerance"},
+        CommandCase{"ValTorqueNegative", "validate --gains {gains} --seed 3 --torque-limit -2", "--torque-limit"},
+        CommandCase{"ValLimitUnknown", "validate --gains {gains} --seed 3 --limit speed=3", "--limit"},
+        CommandCase{"ValLimitNoValue", "validate --gains {gains} --seed 3 --limit chattering", "--limit"},
+        CommandCase{"ValLongHorizonNegative", "validate --gains {gains} --seed 3 --long-horizon -1", "--long-horizon"},
+        CommandCase{"ValLongMembersNegative", "validate --gains {gains} --seed 3 --long-members -1", "--long-members"},
+        CommandCase{"ValBaselineMissing", "validate --gains {gains} --seed 3 --baseline {dir}/none.json", "none.json"},
+        CommandCase{"ValBaselineBadKey", "validate --gains {gains} --seed 3 --baseline scenario,speed=3", "speed"},
+        CommandCase{"ValObjectiveUnknown", "validate --gains {gains} --seed 3 --objective speed", "--objective"},
+        CommandCase{"ValGainsMissing", "validate --gains {dir}/none.json --seed 3", "none.json"},
+        CommandCase{"ValGainsDevice", "validate --gains /dev/null --seed 3", "/dev/null"},
+        CommandCase{"ValOutSameAsMarkdown", "validate --gains {gains} --seed 3 --out {dir}/r.json --markdown {dir}/r.json", "--markdown"},
+        CommandCase{"ValPlotIsFile", "validate --gains {gains} --seed 3 --plot {log}", "--plot"},
+        CommandCase{"StressNoGains", "stress", "--gains"},
+        CommandCase{"StressBudgetZero", "stress --gains {gains} --budget 0", "--budget"},
+        CommandCase{"StressSeedNegative", "stress --gains {gains} --seed -1", "--seed"},
+        CommandCase{"StressSampledZero", "stress --gains {gains} --sampled 0", "--sampled"},
+        CommandCase{"StressSampledSeedText", "stress --gains {gains} --sampled-seed abc", "--sampled-seed"},
+        CommandCase{"StressTargetUnknown", "stress --gains {gains} --target speed", "--target"},
+        CommandCase{"StressAlgorithmUnknown", "stress --gains {gains} --algorithm GN_NOPE", "--algorithm"},
+        CommandCase{"StressThreadsNegative", "stress --gains {gains} --threads -2", "--threads"},
+        CommandCase{"StressMaxTimeNegative", "stress --gains {gains} --max-time -3", "--max-time"},
+        CommandCase{"StressResumeNoCheckpoint", "stress --gains {gains} --resume", "--resume"},
+        CommandCase{"StressLimitUnknown", "stress --gains {gains} --limit speed=3", "--limit"},
+        CommandCase{"StressConfigMissing", "stress --gains {gains} --config {dir}/none.yaml", "none.yaml"},
+        CommandCase{"StressOutFolder", "stress --gains {gains} --out {dir}", "--out"},
+        CommandCase{"StressCheckpointSameAsOut", "stress --gains {gains} --out {dir}/s.json --checkpoint {dir}/s.json", "--checkpoint"},
+        CommandCase{"StressTailNegative", "stress --gains {gains} --tail-tolerance -1", "--tail-tolerance"},
+        CommandCase{"IdNoLogs", "identify", "logs is required"},
+        CommandCase{"IdLogMissing", "identify {dir}/none.csv", "none.csv"},
+        CommandCase{"IdLogDevice", "identify /dev/zero", "/dev/zero"},
+        CommandCase{"IdHoldoutNegative", "identify {log} --holdout -0.5", "--holdout"},
+        CommandCase{"IdHoldoutNaN", "identify {log} --holdout nan", "--holdout"},
+        CommandCase{"IdHoldoutOne", "identify {log} --holdout 1", "--holdout"},
+        CommandCase{"IdWindowNegative", "identify {log} --window -5", "--window"},
+        CommandCase{"IdWindowEven", "identify {log} --window 20", "--window"},
+        CommandCase{"IdOrderZero", "identify {log} --order 0", "--order"},
+        CommandCase{"IdResampleZero", "identify {log} --resample 0", "--resample"},
+        CommandCase{"IdThreadsNegative", "identify {log} --threads -2", "--threads"},
+        CommandCase{"IdMethodUnknown", "identify {log} --method xx", "--method"},
+        CommandCase{"IdParametrisationUnknown", "identify {log} --parametrisation weird", "--parametrisation"},
+        CommandCase{"IdFixUnknown", "identify {log} --fix mass=3", "--fix"},
+        CommandCase{"IdFixNoValue", "identify {log} --fix F_v1", "--fix"},
+        CommandCase{"IdFreeUnknown", "identify {log} --free mass", "--free"},
+        CommandCase{"IdBoundReversed", "identify {log} --bound F_v1=2:1", "F_v1"},
+        CommandCase{"IdPriorZeroSd", "identify {log} --prior F_v1=1:0", "--prior"},
+        CommandCase{"IdCoulombWidthZero", "identify {log} --coulomb-width 0", "--coulomb-width"},
+        CommandCase{"IdSegmentZero", "identify {log} --segment 0", "--segment"},
+        CommandCase{"IdRestartNegative", "identify {log} --restart-every -1", "--restart-every"},
+        CommandCase{"IdHorizonsBad", "identify {log} --horizons abc", "--horizons"},
+        CommandCase{"IdHorizonsZero", "identify {log} --horizons 0", "--horizons"},
+        CommandCase{"IdSubstepsNegative", "identify {log} --substeps -1", "--substeps"},
+        CommandCase{"IdStartsNegative", "identify {log} --starts -1", "--starts"},
+        CommandCase{"IdLossUnknown", "identify {log} --loss square", "--loss"},
+        CommandCase{"IdSpreadUnknown", "identify {log} --spread bootstrap", "--spread"},
+        CommandCase{"IdThresholdNegative", "identify {log} --determined-threshold -1", "--determined-threshold"},
+        CommandCase{"IdSpeedUnitUnknown", "identify {log} --speed-unit furlongs", "--speed-unit"},
+        CommandCase{"IdWheelRadiusZero", "identify {log} --wheel-radius 0", "--wheel-radius"},
+        CommandCase{"IdHalfTrackNegative", "identify {log} --half-track -1", "--half-track"},
+        CommandCase{"IdCurrentToTorqueBad", "identify {log} --current-to-torque x", "--current-to-torque"},
+        CommandCase{"IdColumnsBad", "identify {log} --columns t", "--columns"},
+        CommandCase{"IdValidateOnMissing", "identify {log} --validate-on {dir}/none.csv", "none.csv"},
+        CommandCase{"IdValidateOnWithHoldout", "identify {log} --validate-on {log} --holdout 0.3", "--holdout"},
+        CommandCase{"IdOutEmpty", "identify {log} --out ''", "--out"},
+        CommandCase{"IdOutFolder", "identify {log} --out {dir}", "--out"},
+        CommandCase{"IdPlotIsFile", "identify {log} --plot {log}", "--plot"},
+        CommandCase{"IdConfigMissing", "identify {log} --config {dir}/none.yaml", "none.yaml"},
+        CommandCase{"IdSetUnknown", "identify {log} --set plant.mass=3", "plant.mass"}),
+    [](const ::testing::TestParamInfo<CommandCase>& p) { return std::string(p.param.name); });
+#endif
 
 class CliIdentifyBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
 
