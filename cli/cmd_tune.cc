@@ -186,6 +186,10 @@ std::string SourceOf(const Problem& problem, const Provenance& prov, const TuneA
 
 TuneJob PrepareTune(const TuneArgs& args) {
   if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
+  if (args.checkpoint_every) {
+    CheckNumber("--checkpoint-every", *args.checkpoint_every, 0.0, 86400.0);
+    if (args.checkpoint.empty()) throw InputError("--checkpoint-every: needs --checkpoint FILE");
+  }
   if (args.resume && args.checkpoint.empty())
     throw InputError("--resume: needs --checkpoint FILE to resume from");
   if (!args.pareto.empty() && args.adversarial)
@@ -247,11 +251,12 @@ TuneJob PrepareTune(const TuneArgs& args) {
   return job;
 }
 
-/// Progress lines and a checkpoint every 5 s, per search job.
+/// Progress lines and a checkpoint every --checkpoint-every seconds (5), per search job.
 class Recorder {
  public:
   Recorder(const TuneArgs& args, Checkpoint& ck, Progress& progress, double time_offset)
-      : args_(args), ck_(ck), progress_(progress), time_offset_(time_offset) {}
+      : args_(args), ck_(ck), progress_(progress), time_offset_(time_offset),
+        every_(std::chrono::duration<double>(args.checkpoint_every.value_or(5.0))) {}
 
   void Evaluated(int job, const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
     if (job != current_job_) {
@@ -261,8 +266,7 @@ class Recorder {
     }
     current_.push_back(r);
     progress_.Update(r, so_far);
-    if (args_.checkpoint.empty() || std::chrono::steady_clock::now() - last_ < std::chrono::seconds(5))
-      return;
+    if (args_.checkpoint.empty() || std::chrono::steady_clock::now() - last_ < every_) return;
     ck_.jobs = done_;
     ck_.jobs.push_back(current_);
     ck_.elapsed = time_offset_ + r.time_s;
@@ -275,6 +279,7 @@ class Recorder {
   Checkpoint& ck_;
   Progress& progress_;
   double time_offset_;
+  std::chrono::duration<double> every_;
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
   std::vector<std::vector<tuning::EvalRecord>> done_;
   std::vector<tuning::EvalRecord> current_;

@@ -49,6 +49,7 @@ struct TuneArgs {
   std::string objective;
   std::optional<double> max_time;
   std::string checkpoint;
+  std::optional<double> checkpoint_every;  ///< seconds between checkpoints (default 5; 0: every evaluation)
   bool resume = false;
   bool quiet = false;
   std::string trace;  ///< default: next to --out

@@ -132,6 +132,8 @@ Subcommand AddTune(CLI::App& app) {
                   "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst");
   cmd->add_option("--threads", a.threads, "threads (0 = all cores)");
   cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
+  cmd->add_option("--checkpoint-every", a.checkpoint_every,
+                  "seconds between checkpoints (default 5; 0: after every evaluation)");
   cmd->add_flag("--resume", a.resume, "continue the job recorded in --checkpoint");
   cmd->add_option("--trace", a.trace, "convergence trace CSV (default: next to --out)");
   cmd->add_option("--adversarial", a.adversarial,

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 
 #ifdef ASMC_WITH_TUNING
@@ -405,6 +406,38 @@ TEST_F(CliTest, InterruptedSimulateLeavesNoTemporaries) {
     }
   }
   EXPECT_GT(interrupted, 0) << "every run ended before its interrupt: lengthen the run";
+}
+
+// Kill soak: a tune killed with SIGKILL at five moments, each time resumed
+// from its checkpoint (written after every evaluation here), ends with the
+// gains and objective of the run that was never interrupted.
+TEST_F(CliTest, TuneKilledFiveTimesResumesToTheUninterruptedResult) {
+  const std::string run = std::string(ASMC_BINARY) +
+                          " tune --set simulation.duration=40 --budget 150 --ensemble 2 --seed 6 --quiet";
+  const std::string whole = (dir_ / "whole.json").string(), g = (dir_ / "g.json").string();
+  const std::string ck = (dir_ / "ck.json").string();
+  ASSERT_EQ(std::system((run + " --out " + whole + " >/dev/null 2>&1").c_str()), 0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> moment(0.2, 0.6);  // the whole run takes about 2.5 s
+  int killed = 0;
+  for (int k = 0; k < 5; ++k) {
+    const std::string code = (dir_ / "code.txt").string();
+    const std::string cmd = "sh -c '" + run + " --out " + g + " --checkpoint " + ck + " --checkpoint-every 0" +
+                            (fs::exists(ck) ? " --resume" : "") + " >/dev/null 2>&1 & pid=$!; sleep " +
+                            std::to_string(moment(rng)) + "; kill -KILL $pid 2>/dev/null; wait $pid; echo $? > " +
+                            code + "' 2>/dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    killed += Slurp(code) == "137\n";
+    if (Slurp(code) == "0\n") break;  // it finished before the kill
+  }
+  EXPECT_GE(killed, 3) << "the runs ended before their kills: lengthen the run";
+  const Result r = Run("tune --set simulation.duration=40 --budget 150 --ensemble 2 --seed 6 --quiet --out " + g +
+                       " --checkpoint " + ck + (fs::exists(ck) ? " --resume" : ""));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto a = nlohmann::json::parse(Slurp(whole)), b = nlohmann::json::parse(Slurp(g));
+  EXPECT_EQ(b["objective"]["value"], a["objective"]["value"]);
+  for (const char* key : {"lambda", "gamma", "epsilon", "k_min", "k_max", "k_init"}) EXPECT_EQ(b[key], a[key]) << key;
+  EXPECT_EQ(b["evaluations"], a["evaluations"]);
 }
 
 /// A short field-like tuning config: noise, delay, a limit, drawn periods.
@@ -857,6 +890,8 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"TuneResumeMissing", "tune --set simulation.duration=2 --checkpoint {dir}/none.json --resume", "none.json"},
         CommandCase{"TuneResumeFromLog", "tune --set simulation.duration=2 --checkpoint {log} --resume", "log.csv"},
         CommandCase{"TuneInflateNoPlant", "tune --set simulation.duration=2 --inflate 2", "--inflate"},
+        CommandCase{"TuneCheckpointEveryAlone", "tune --set simulation.duration=2 --checkpoint-every 1", "--checkpoint-every: needs --checkpoint"},
+        CommandCase{"TuneCheckpointEveryNegative", "tune --set simulation.duration=2 --checkpoint {dir}/ck.json --checkpoint-every -1", "--checkpoint-every"},
         CommandCase{"TuneUnknownFlag", "tune --set simulation.duration=2 --budgets 3", "--budgets"},
         CommandCase{"ValNoGains", "validate --seed 3", "--gains"},
         CommandCase{"ValNoSeed", "validate --gains {gains}", "--seed"},
