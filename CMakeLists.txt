@@ -11,6 +11,7 @@ option(ASMC_BUILD_BENCHMARKS "Build the Google Benchmark binary" ON)
 option(ASMC_BUILD_TUNING "Build the NLopt tuning library" ON)
 option(ASMC_BUILD_IDENTIFICATION "Build the Ceres identification library" ON)
 option(ASMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ASMC_FUZZ "Build the libFuzzer harnesses of the input readers (clang; scripts/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,6 +32,18 @@ if(ASMC_SANITIZE)
   add_compile_definitions(ASMC_NO_FLATTEN)
 endif()
 
+if(ASMC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ASMC_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer in every unit, and the sanitizers that turn a
+  # memory or arithmetic defect into a crash it reports.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -ffp-contract=off)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(ASMC_NO_FLATTEN)
+endif()
+
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -44,6 +57,9 @@ if(ASMC_BUILD_IDENTIFICATION)
   add_subdirectory(identification)
 endif()
 add_subdirectory(cli)
+if(ASMC_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 
 

@@ -164,9 +164,9 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& condit
     const std::string at = " at " + Fmt(cs[0].report.long_duration) + " s";
     const int growth = tuning::MetricIndex("gain_growth"), at_max = tuning::MetricIndex("gain_at_max");
     row("worst gain growth" + at, tuning::kMetrics[growth].unit,
-        [growth](const tuning::ValidationReport& r) { return r.long_stats[growth].worst; });
+        [=](const tuning::ValidationReport& r) { return r.long_stats[growth].worst; });
     row("worst share at K_max" + at, "-",
-        [at_max](const tuning::ValidationReport& r) { return r.long_stats[at_max].worst; });
+        [=](const tuning::ValidationReport& r) { return r.long_stats[at_max].worst; });
   }
   md << "\n";
   for (const auto& c : cs) {

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Configures and builds one flavour of asmc with CMake and Ninja.
 #   scripts/build.sh release   -> build/release (Release, no -march=native)
-#   scripts/build.sh asan      -> build/asan (AddressSanitizer + UBSan, core tests only)
+#   scripts/build.sh asan      -> build/asan (clang, AddressSanitizer + UBSan: the core tests and
+#                                 the libFuzzer harnesses of the input readers)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flavour=${1:-release}
@@ -12,9 +13,13 @@ case "$flavour" in
     cmake --build build/release -j "$jobs"
     ;;
   asan)
-    cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DASMC_SANITIZE=ON \
-      -DASMC_BUILD_IDENTIFICATION=OFF -DASMC_BUILD_TUNING=OFF -DASMC_BUILD_BENCHMARKS=OFF >/dev/null
-    cmake --build build/asan -j "$jobs" --target core_tests
+    # A folder configured for another compiler (earlier versions used g++) starts afresh.
+    if [[ -f build/asan/CMakeCache.txt ]] && ! grep -q '^CMAKE_CXX_COMPILER:.*clang' build/asan/CMakeCache.txt; then
+      rm -rf build/asan
+    fi
+    cmake -S . -B build/asan -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DASMC_FUZZ=ON -DASMC_BUILD_IDENTIFICATION=OFF -DASMC_BUILD_BENCHMARKS=OFF >/dev/null
+    cmake --build build/asan -j "$jobs" --target core_tests fuzz_harnesses
     ;;
   *)
     echo "scripts/build.sh: unknown flavour '$flavour' (release or asan)" >&2

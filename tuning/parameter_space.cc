@@ -81,7 +81,8 @@ Problem TuningSpace::Validate() const {
   if (!IsLawName(type)) return {"controller_type", "must be one of " + LawNameList() + " (got '" + type + "')"};
   const std::vector<SpaceParameter> params = SpaceParameters(type, switching);
   for (const auto& [name, b] : bounds) {
-    const bool known = std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == name; });
+    const std::string& key = name;  // a structured binding cannot be captured before C++20 in clang 14
+    const bool known = std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == key; });
     // The width of sign switching is never searched: its bounds may stay.
     if (!known && name != "width")
       return {"variables." + name, "law '" + type + "' has no such parameter"};

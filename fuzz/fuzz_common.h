@@ -1,0 +1,38 @@
+#pragma once
+/// What every fuzz harness shares: the input written to a file of this
+/// process (the readers take paths, as the commands do), and the rule that
+/// bad input may only end as a one-line input error. Any other exception
+/// escapes and libFuzzer reports it as a crash.
+
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "cli/errors.h"
+
+namespace asmc::fuzz {
+
+/// The input as a file; the same path for every run of this process.
+inline const std::string& InputFile(const uint8_t* data, std::size_t size, const char* extension) {
+  static const std::string path = "/tmp/asmc-fuzz-" + std::to_string(::getpid()) + extension;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  return path;
+}
+
+/// Runs `read`; the input errors the commands report with exit 2 are fine.
+template <typename F>
+int Expect(F&& read) {
+  try {
+    read();
+  } catch (const app::InputError&) {
+  } catch (const std::invalid_argument&) {
+  }
+  return 0;
+}
+
+}  // namespace asmc::fuzz

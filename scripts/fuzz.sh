@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Runs each libFuzzer harness of the input readers (scenario YAML, --set,
+# gain JSON, params.json, checkpoint, CSV) for SECONDS (default 60), from
+# the checked-in seed corpus in fuzz/corpus/ (left as it is: new inputs go
+# to build/asan/fuzz-corpus/). A crash stops with its input saved under
+# build/asan/fuzz-crashes/ and a non-zero exit; add that input to
+# fuzz/corpus/<harness>/ so every later run replays it.
+#   scripts/fuzz.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+if ! [[ "$seconds" =~ ^[1-9][0-9]*$ ]]; then
+  echo "fuzz.sh: SECONDS must be a whole number >= 1 (got '$seconds')" >&2
+  exit 2
+fi
+scripts/build.sh asan
+root=$(pwd)
+for name in scenario set gains params checkpoint log_csv; do
+  work="$root/build/asan/fuzz-corpus/$name"
+  crashes="$root/build/asan/fuzz-crashes/$name"
+  mkdir -p "$work" "$crashes"
+  log="$root/build/asan/fuzz-$name.log"
+  if ! (cd "$work" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      "$root/build/asan/fuzz/fuzz_$name" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+      -artifact_prefix="$crashes/" "$work" "$root/fuzz/corpus/$name" >"$log" 2>&1); then
+    echo "fuzz.sh: fuzz_$name crashed; its input is in $crashes/ (log: $log)" >&2
+    tail -n 30 "$log" >&2
+    exit 1
+  fi
+  echo "fuzz_$name: $(grep -m1 -o 'Done [0-9]* runs in [0-9]* second(s)' "$log" || echo 'no summary'), no crash"
+done
