@@ -1,10 +1,12 @@
 #include "cli/params_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "cli/config_schema.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
 #include "core/plant_registry.h"
@@ -23,6 +25,14 @@ void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUnc
   if (!j.is_object() || j.value("format", "") != kParamsFormat)
     throw MakeInputError(path, std::string("not an identified-parameter file (format '") + kParamsFormat +
                                    "' expected, as asmc identify --out writes)");
+  static const std::vector<std::string> kKnown = {
+      "correlation", "coulomb_width", "covariance",      "data",       "derived",    "figures",
+      "fit",         "format",        "identifiability", "method",     "parameters", "parametrisation",
+      "prediction",  "validation",    "version",         "geometry"};
+  for (const auto& item : j.items())
+    if (std::find(kKnown.begin(), kKnown.end(), item.key()) == kKnown.end())
+      throw MakeInputError(path, "unknown key '" + item.key() + "'; did you mean '" + NearestKey(item.key(), kKnown) +
+                                     "'?");
   try {
     const auto& geo = j.at("geometry");
     plant.r = geo.at("r").get<double>();

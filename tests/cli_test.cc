@@ -689,6 +689,13 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   const std::string m = (dir_ / "m.json").string();
   r = Run("simulate --plant " + params + " --set simulation.duration=5 --metrics " + m);
   ASSERT_EQ(r.code, 0) << r.err;
+  // A key the file does not know is refused with the nearest one.
+  auto edited = nlohmann::json::parse(Slurp(params));
+  edited["parametres"] = 1;
+  const std::string typo = Write("typo.params.json", edited.dump());
+  r = Run("simulate --plant " + typo);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown key 'parametres'; did you mean 'parameters'?"), std::string::npos) << r.err;
   const std::string rep = (dir_ / "rep.json").string();
   r = Run("validate --plant " + params + " --set simulation.duration=3 --gains " +
           Write("g.json", R"({"lambda": [1, 1],
