@@ -762,8 +762,10 @@ int RunIdentify(const IdentifyArgs& args) {
   ev.parameter_evidence = EvidenceToJson(evidence);
   for (const auto& log : data.fit) ev.fit_logs.push_back(&log);
   ev.notes = data.notes;
+  OutputTransaction outputs;  // every output, or none
   ev.figures = PlotFits(args.plot_dir, data, sim, horizon);
   WriteJson(args.out, ParamsDocument(r, cfg.ident, ev));
+  outputs.Commit();
   if (!args.quiet) PrintSummary(args.out, cfg, r, data, sim, evidence);
   return kExitOk;
 }

@@ -104,6 +104,7 @@ int RunReproduce(const ReproduceArgs& args) {
   });
 
   EnsureDirectory(args.out_dir);
+  OutputTransaction outputs;  // every output, or none
   nlohmann::json all = nlohmann::json::array();
   for (const Case& c : cases) {
     const std::string dir = (fs::path(args.out_dir) / c.folder).string();
@@ -144,6 +145,7 @@ int RunReproduce(const ReproduceArgs& args) {
   WriteJson((fs::path(args.out_dir) / "metrics.json").string(), all);
   WriteTextAtomically((fs::path(args.out_dir) / "summary.md").string(),
                       SummaryMarkdown(cases, args.sat_width));
+  outputs.Commit();
   if (!args.quiet) std::cout << SummaryMarkdown(cases, args.sat_width) << "\n";
   std::cout << "paper reproduction written to " << args.out_dir << "\n";
   return kExitOk;

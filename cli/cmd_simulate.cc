@@ -16,6 +16,7 @@ int RunSimulate(const SimulateArgs& args) {
                 {"--out", args.out_csv},
                 {"--metrics", args.metrics_json},
                 {"--plot", args.plot_dir, true}});
+  OutputTransaction outputs;  // every output, or none
   if (!args.record_log.empty()) {
     const std::vector<LogSample> log = RecordScenarioLog(sc);
     WriteRecordedLog(args.record_log, log);
@@ -23,7 +24,10 @@ int RunSimulate(const SimulateArgs& args) {
       std::cout << "recorded " << log.size() << " samples (" << ToString(sc.record.excitation) << ", "
                 << sc.record.sample_rate << " Hz, " << sc.record.duration << " s) of " << sc.name
                 << "'s plant to " << args.record_log << "\n";
-    if (args.out_csv.empty() && args.metrics_json.empty() && args.plot_dir.empty()) return kExitOk;
+    if (args.out_csv.empty() && args.metrics_json.empty() && args.plot_dir.empty()) {
+      outputs.Commit();
+      return kExitOk;
+    }
   }
   const bool want_log = !args.out_csv.empty() || !args.plot_dir.empty();
   std::vector<LogRow> log;
@@ -44,6 +48,7 @@ int RunSimulate(const SimulateArgs& args) {
     PlotRun(log, args.plot_dir, sc.name + " (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")",
             bounds);
   }
+  outputs.Commit();
   if (!args.quiet) {
     std::cout << "scenario " << sc.name << " (" << loaded.source << "), controller "
               << sc.controller.type << ", switching " << ToString(sc.controller.switching) << "\n"

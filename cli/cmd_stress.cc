@@ -255,6 +255,7 @@ int RunStress(const StressArgs& args) {
                   {"failures", result.sampled_failures},
                   {"worst", PointToJson(result.sampled_worst, objective.criteria)}};
   j["ratio_to_sampled_worst"] = result.Ratio();
+  OutputTransaction outputs;  // every output, or none (the checkpoint is written at once)
   if (!args.out.empty()) WriteJson(args.out, j);
   if (!args.markdown.empty())
     WriteTextAtomically(args.markdown, Markdown(result, args.gains, conditions, o, objective.criteria));
@@ -278,6 +279,7 @@ int RunStress(const StressArgs& args) {
     ck.elapsed = time_offset + result.search.wall_time_s;
     WriteCheckpoint(args.checkpoint, ck);
   }
+  outputs.Commit();
   const bool interrupted = signals.signal() != 0;
   if (!args.quiet) {
     std::cout << "stressed " << args.gains << " (" << ToString(o.target) << ", " << result.search.evaluations

@@ -456,6 +456,7 @@ int RunTune(const TuneArgs& args) {
   const tuning::ParameterMap map(o.space);
   int replayed = 0;
   for (const auto& records : hooks.replay) replayed += static_cast<int>(records.size());
+  OutputTransaction outputs;  // every output, or none (the checkpoint is written at once)
   WriteJson(args.out, GainSetDocument(args, job, run, map, ck.scenario_fp, time_offset, replayed));
   const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
   const std::string png =
@@ -468,6 +469,7 @@ int RunTune(const TuneArgs& args) {
     ck.elapsed = time_offset + run.summary.search.wall_time_s;
     WriteCheckpoint(args.checkpoint, ck);
   }
+  outputs.Commit();
 
   const bool interrupted = signals.signal() != 0;
   if (!args.quiet) PrintTuneSummary(args, job, run, trace, png);

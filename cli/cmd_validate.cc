@@ -373,10 +373,12 @@ int RunValidate(const ValidateArgs& args) {
     j["objective_change"] = (candidates[0].report.objective - candidates[1].report.objective) /
                             std::abs(candidates[1].report.objective);
   }
+  OutputTransaction outputs;  // every output, or none
   if (!args.out.empty()) WriteJson(args.out, j);
   if (!args.markdown.empty())
     WriteTextAtomically(args.markdown, Markdown(candidates, conditions, members.size(), args.seed, criteria));
   if (!args.plot_dir.empty()) PlotDistributions(args.plot_dir, candidates, criteria);
+  outputs.Commit();
   if (!args.quiet) {
     std::cout << "validated " << args.gains << " on " << members.size() << " fresh members of " << sc.name
               << " (seed " << args.seed << ")\n  conditions: " << conditions

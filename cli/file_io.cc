@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -74,6 +75,76 @@ void CheckOutputs(const std::vector<OutputPath>& outputs) {
   }
 }
 
+namespace {
+
+struct Pending {
+  std::string tmp, target;
+  std::unique_ptr<TemporaryPath> registered;
+};
+
+/// The open transaction's finished outputs; null when none is open.
+std::vector<Pending>* g_pending = nullptr;
+bool g_write_now = false;
+
+void RenameNow(const std::string& tmp, const std::string& target) {
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw MakeInputError(target, "cannot write output (" + ec.message() + ")");
+  }
+}
+
+}  // namespace
+
+OutputTransaction::OutputTransaction() {
+  if (g_pending) throw std::logic_error("an output transaction is already open");
+  g_pending = new std::vector<Pending>();
+}
+
+OutputTransaction::~OutputTransaction() {
+  if (!g_pending) return;
+  for (const Pending& p : *g_pending) {
+    std::error_code ec;
+    fs::remove(p.tmp, ec);
+  }
+  delete g_pending;
+  g_pending = nullptr;
+}
+
+void OutputTransaction::Commit() {
+  if (!g_pending) return;
+  std::vector<Pending> pending = std::move(*g_pending);
+  delete g_pending;
+  g_pending = nullptr;
+  std::size_t done = 0;
+  try {
+    for (; done < pending.size(); ++done) RenameNow(pending[done].tmp, pending[done].target);
+  } catch (...) {
+    for (std::size_t k = done + 1; k < pending.size(); ++k) {
+      std::error_code ec;
+      fs::remove(pending[k].tmp, ec);
+    }
+    throw;
+  }
+}
+
+void PlaceOutput(const std::string& tmp, const std::string& target) {
+  if (g_pending && !g_write_now) {
+    for (Pending& p : *g_pending)
+      if (p.target == target) {  // written again: the newer one stands
+        std::error_code ec;
+        fs::remove(p.tmp, ec);
+        p.tmp = tmp;
+        p.registered = std::make_unique<TemporaryPath>(tmp);
+        return;
+      }
+    g_pending->push_back({tmp, target, std::make_unique<TemporaryPath>(tmp)});
+    return;
+  }
+  RenameNow(tmp, target);
+}
+
 void WriteFileAtomically(const std::string& path, const std::function<void(const std::string&)>& writer) {
   const fs::path target(path);
   const fs::path parent = target.parent_path();
@@ -94,12 +165,7 @@ void WriteFileAtomically(const std::string& path, const std::function<void(const
     fs::remove(tmp, ec);
     throw;
   }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw MakeInputError(path, "cannot write output (" + ec.message() + ")");
-  }
+  PlaceOutput(tmp, target.string());
 }
 
 void WriteTextAtomically(const std::string& path, const std::string& text) {
@@ -113,6 +179,17 @@ void WriteTextAtomically(const std::string& path, const std::string& text) {
       throw MakeInputError(path, std::string("cannot write output (") +
                                      (errno ? std::strerror(errno) : "write failed") + ")");
   });
+}
+
+void WriteTextNow(const std::string& path, const std::string& text) {
+  g_write_now = true;
+  try {
+    WriteTextAtomically(path, text);
+  } catch (...) {
+    g_write_now = false;
+    throw;
+  }
+  g_write_now = false;
 }
 
 int CsvTable::Column(const std::string& name) const {

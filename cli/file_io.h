@@ -18,9 +18,30 @@ std::string ReadTextFile(const std::string& path, const std::string& what);
 
 /// Writes through a temporary file in the target's folder, then renames it
 /// over the target, so readers never see a half-written file. The writer
-/// gets the temporary path. Creates missing parent folders.
+/// gets the temporary path. Creates missing parent folders. While an
+/// OutputTransaction is open the rename waits for its Commit.
 void WriteFileAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& writer);
 void WriteTextAtomically(const std::string& path, const std::string& text);
+/// Renames a finished temporary over its target now, or at the open
+/// transaction's Commit. Throws InputError naming the target.
+void PlaceOutput(const std::string& tmp, const std::string& target);
+
+/// All of a command's outputs, or none: while one is open, every finished
+/// output waits as a temporary; Commit renames them all, and a transaction
+/// that ends without Commit (an error) removes them. A signal removes them
+/// too (cli/cleanup.h). One per process at a time.
+class OutputTransaction {
+ public:
+  OutputTransaction();
+  ~OutputTransaction();
+  OutputTransaction(const OutputTransaction&) = delete;
+  OutputTransaction& operator=(const OutputTransaction&) = delete;
+  void Commit();
+};
+
+/// Writes now, whatever transaction is open: for a checkpoint, which must
+/// exist should the job be killed.
+void WriteTextNow(const std::string& path, const std::string& text);
 
 /// Creates a folder and its parents; throws InputError when it cannot.
 void EnsureDirectory(const std::string& path);

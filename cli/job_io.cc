@@ -68,7 +68,7 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
     j["jobs"].push_back(list);
   }
   j["checksum"] = Fingerprint(j);
-  WriteTextAtomically(path, j.dump() + "\n");
+  WriteTextNow(path, j.dump() + "\n");
 }
 
 Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {

@@ -83,11 +83,7 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
       throw InputError("gnuplot: not found (install gnuplot-nox with scripts/install_deps.sh)");
     throw InputError(dir + ": gnuplot failed to draw the figures");
   }
-  for (const auto& [tmp, target] : moves) {
-    std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) throw MakeInputError(target, "cannot write figure (" + ec.message() + ")");
-  }
+  for (const auto& [tmp, target] : moves) PlaceOutput(tmp, target);
 }
 
 GainBounds GainBounds::Of(const ControllerConfig& controller) {

@@ -169,6 +169,22 @@ TEST_F(CliTest, MistypedSubcommandNamesTheNearest) {
   EXPECT_NE(r.err.find("m_cc\\r"), std::string::npos) << r.err;
 }
 
+// All outputs or none: when the figures cannot be drawn (no gnuplot on the
+// PATH), the log and the metrics finished before them are not left either.
+TEST_F(CliTest, AFailedFigureLeavesNoOtherOutput) {
+  const std::string err = (dir_ / "err.txt").string(), code = (dir_ / "code.txt").string();
+  const std::string cmd = "sh -c 'PATH=/nonexistent " + std::string(ASMC_BINARY) + " simulate --out " +
+                          (dir_ / "run.csv").string() + " --metrics " + (dir_ / "m.json").string() + " --plot " +
+                          (dir_ / "figs").string() + " 2>" + err + "; echo $? > " + code + "'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(Slurp(code), "2\n");
+  EXPECT_NE(Slurp(err).find("gnuplot: not found"), std::string::npos) << Slurp(err);
+  for (const auto& e : fs::recursive_directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(name == "err.txt" || name == "code.txt" || e.is_directory()) << "left behind: " << e.path();
+  }
+}
+
 // Outputs are checked before any work: two outputs on one path, a folder
 // given for a file, a file given for a folder, a path under a file; one
 // line naming the flag, exit 2, nothing written.
