@@ -324,6 +324,16 @@ int main(int argc, char** argv) {
   commands.push_back(AddIdentify(app));
 #endif
   commands.push_back(AddScenarios(app));
+  // A path flag given an empty value is a mistake, not "no output".
+  const CLI::Validator non_empty(
+      [](std::string& value) { return value.empty() ? std::string("must not be empty (a path)") : std::string(); },
+      "PATH");
+  for (CLI::App* sub : app.get_subcommands({}))
+    for (CLI::Option* option : sub->get_options({}))
+      for (const char* flag : {"--out", "--metrics", "--plot", "--record-log", "--checkpoint", "--trace",
+                               "--markdown", "--gains", "--plant", "--nominal", "--config", "--scenario",
+                               "--validate-on"})
+        if (option->check_name(flag)) option->check(non_empty);
 
   // A first word that is no subcommand: name the nearest one.
   if (argc > 1 && argv[1][0] != '-') {

@@ -202,7 +202,7 @@ TEST_F(CliTest, OutputPathsAreCheckedBeforeAnyWork) {
 #ifdef ASMC_WITH_TUNING
       {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out " + csv + " --trace " + file + "/t.csv",
        "--trace: '" + file + "/t.csv'"},
-      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out ''", "--out: a path for the gain set is required"},
+      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out ''", "--out: must not be empty"},
       {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out " + csv + " --checkpoint " + csv,
        "--checkpoint: '" + csv + "' is also the path of --out"},
 #endif
@@ -878,6 +878,8 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"SimUnknownBuiltin", "simulate --scenario paper-square", "paper-square"},
         CommandCase{"SimMetricsUnderFile", "simulate --metrics {log}/m.json", "--metrics"},
         CommandCase{"SimPlotIsFile", "simulate --plot {log}", "--plot"},
+        CommandCase{"SimMetricsEmpty", "simulate --metrics ''", "--metrics: must not be empty"},
+        CommandCase{"SimPlotEmpty", "simulate --plot ''", "--plot: must not be empty"},
         CommandCase{"SimSameOutTwice", "simulate --out {dir}/a.csv --record-log {dir}/a.csv", "--record-log"},
         CommandCase{"RepSatWidthZero", "reproduce --out {dir}/rep --sat-width 0", "--sat-width"},
         CommandCase{"RepSatWidthNaN", "reproduce --out {dir}/rep --sat-width nan", "--sat-width"},
