@@ -192,6 +192,22 @@ void WriteTextNow(const std::string& path, const std::string& text) {
   g_write_now = false;
 }
 
+nlohmann::json ParseJsonText(const std::string& text, const std::string& path) {
+  std::string key = "(top level)";
+  const nlohmann::json::parser_callback_t track = [&key](int, nlohmann::json::parse_event_t event,
+                                                         nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::key) key = parsed.get<std::string>();
+    return true;
+  };
+  try {
+    return nlohmann::json::parse(text, track);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw MakeInputError(path, std::string("JSON syntax error: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // a number beyond a double
+    throw MakeInputError(path, key + ": a number out of range (beyond a double): " + e.what());
+  }
+}
+
 int CsvTable::Column(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return static_cast<int>(i);

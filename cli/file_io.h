@@ -3,6 +3,7 @@
 /// reading whole files, and small CSV tables.
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,11 @@ struct OutputPath {
 /// exists or can be made and is writable, and no two outputs share a
 /// path. Throws InputError naming the flag.
 void CheckOutputs(const std::vector<OutputPath>& outputs);
+
+/// Parses the JSON text read from `path`: a syntax error names the
+/// position, a number beyond a double (1e400) names its key; both are
+/// InputErrors naming the file.
+nlohmann::json ParseJsonText(const std::string& text, const std::string& path);
 
 /// A CSV table of numbers with a header row.
 struct CsvTable {

@@ -101,13 +101,7 @@ GainsFile ReadGainsFile(const std::string& path) {
   const std::string text = ReadTextFile(path, "gain file");
   GainsFile f;
   f.path = path;
-  try {
-    f.document = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw MakeInputError(path, std::string("JSON syntax error: ") + e.what());
-  } catch (const nlohmann::json::exception& e) {  // a number beyond a double (1e400)
-    throw MakeInputError(path, std::string("JSON value out of range: ") + e.what());
-  }
+  f.document = ParseJsonText(text, path);
   ControllerConfig probe;
   f.ApplyTo(probe);
   if (f.HasConditions()) {

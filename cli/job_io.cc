@@ -74,8 +74,8 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
 Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
   const std::string text = ReadTextFile(path, "checkpoint");
   Checkpoint c;
+  auto j = ParseJsonText(text, path);
   try {
-    auto j = nlohmann::json::parse(text);
     if (!j.is_object() || j.value("format", "") != kCheckpointFormat)
       throw MakeInputError(path, std::string("not an asmc checkpoint of this version (format '") + kCheckpointFormat +
                                      "' expected)");

@@ -14,14 +14,7 @@
 namespace asmc::app {
 
 void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUncertainty* gaussian) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadTextFile(path, "parameter file"));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw MakeInputError(path, std::string("JSON syntax error: ") + e.what());
-  } catch (const nlohmann::json::exception& e) {  // a number beyond a double (1e400)
-    throw MakeInputError(path, std::string("JSON value out of range: ") + e.what());
-  }
+  const nlohmann::json j = ParseJsonText(ReadTextFile(path, "parameter file"), path);
   if (!j.is_object() || j.value("format", "") != kParamsFormat)
     throw MakeInputError(path, std::string("not an identified-parameter file (format '") + kParamsFormat +
                                    "' expected, as asmc identify --out writes)");

@@ -807,7 +807,7 @@ TEST_F(CliTest, IdentifyValidateOnTakesOnlyItsListAndRestartIsItsOwnKnob) {
 // Bad input on every subcommand and flag, table-driven: exit 2, one line
 // that starts "asmc: error: " and names the flag, key or file, and no file
 // written. {dir} is the test's folder, {gains} a valid gain file in it,
-// {log} a valid wheel log.
+// {log} a valid wheel log; {dir}/big.json a gain file with 1e400 in it.
 struct CommandCase {
   const char* name;
   const char* args;
@@ -829,6 +829,8 @@ TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
            std::to_string(std::sin(2.1 * t)) + "," + std::to_string(std::cos(0.7 * t)) + "\n";
   }
   const std::string log_path = Write("log.csv", log);
+  const std::string big = Write("big.json", R"({"lambda": [1e400, 1], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05})");
   auto expand = [&](std::string s) {
     for (const auto& [key, value] :
          {std::pair<std::string, std::string>{"{dir}", dir_.string()}, {"{gains}", gains}, {"{log}", log_path}})
@@ -841,7 +843,7 @@ TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(r.err.rfind("asmc: error: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
-  const std::vector<std::string> left = Outputs({gains, log_path});
+  const std::vector<std::string> left = Outputs({gains, log_path, big});
   EXPECT_TRUE(left.empty()) << c.args << " left " << left.front();
 }
 
@@ -880,6 +882,7 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"SimPlotIsFile", "simulate --plot {log}", "--plot"},
         CommandCase{"SimMetricsEmpty", "simulate --metrics ''", "--metrics: must not be empty"},
         CommandCase{"SimPlotEmpty", "simulate --plot ''", "--plot: must not be empty"},
+        CommandCase{"SimGainsNumberOutOfRange", "simulate --gains {dir}/big.json", "big.json: lambda: a number out of range"},
         CommandCase{"SimSameOutTwice", "simulate --out {dir}/a.csv --record-log {dir}/a.csv", "--record-log"},
         CommandCase{"RepSatWidthZero", "reproduce --out {dir}/rep --sat-width 0", "--sat-width"},
         CommandCase{"RepSatWidthNaN", "reproduce --out {dir}/rep --sat-width nan", "--sat-width"},
