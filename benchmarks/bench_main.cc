@@ -11,9 +11,12 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -224,11 +227,33 @@ void BM_AllocationCheckSelfTest(benchmark::State& state) {
 
 namespace {
 
-/// Console output, plus the medians (or single runs) and whether any
+/// The display Google Benchmark's --benchmark_format asks for (console,
+/// json or csv), plus the medians (or single runs) and whether any
 /// benchmark failed, for --summary and the exit status.
-class SummaryReporter : public benchmark::ConsoleReporter {
+class SummaryReporter : public benchmark::BenchmarkReporter {
  public:
-  SummaryReporter() : ConsoleReporter(isatty(STDOUT_FILENO) ? OO_ColorTabular : OO_Tabular) {}
+  explicit SummaryReporter(const std::string& format) {
+    if (format == "json")
+      display_ = std::make_unique<benchmark::JSONReporter>();
+    else if (format == "csv")
+      csv_ = true;  // written at the end: Google's CSV reporter aborts when benchmarks differ in counters
+    else
+      display_ = std::make_unique<benchmark::ConsoleReporter>(
+          isatty(STDOUT_FILENO) ? benchmark::ConsoleReporter::OO_ColorTabular : benchmark::ConsoleReporter::OO_Tabular);
+  }
+  bool ReportContext(const Context& context) override {
+    if (csv_) {
+      PrintBasicContext(&GetErrorStream(), context);
+      return true;
+    }
+    return display_->ReportContext(context);
+  }
+  void Finalize() override {
+    if (csv_)
+      WriteCsv();
+    else
+      display_->Finalize();
+  }
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       if (r.error_occurred) failed_ = true;
@@ -244,7 +269,10 @@ class SummaryReporter : public benchmark::ConsoleReporter {
       if (aggregate) name = name.substr(0, name.size() - std::string("_median").size());
       rows_.emplace_back(name, row);
     }
-    ConsoleReporter::ReportRuns(runs);
+    if (csv_)
+      csv_runs_.insert(csv_runs_.end(), runs.begin(), runs.end());
+    else
+      display_->ReportRuns(runs);
   }
   bool failed() const { return failed_; }
 
@@ -306,6 +334,37 @@ class SummaryReporter : public benchmark::ConsoleReporter {
     if (name.rfind("BM_Ident", 0) == 0 || name.rfind("BM_EquationError", 0) == 0) return "-";
     return Num(1e-3 / per_step) + "x";
   }
+  /// Google Benchmark's CSV columns, then the union of every run's counters
+  /// (empty where a benchmark has none of that name).
+  void WriteCsv() {
+    std::set<std::string> counters;
+    for (const Run& r : csv_runs_)
+      for (const auto& [k, c] : r.counters) counters.insert(k);
+    std::ostream& out = GetOutputStream();
+    out << "name,iterations,real_time,cpu_time,time_unit,bytes_per_second,items_per_second,label,error_occurred,"
+           "error_message";
+    for (const std::string& k : counters) out << ",\"" << k << "\"";
+    out << "\n";
+    out.precision(10);
+    for (const Run& r : csv_runs_) {
+      const bool aggregate = r.run_type == Run::RT_Aggregate;
+      const bool share = aggregate && r.aggregate_unit == benchmark::StatisticUnit::kPercentage;  // cv: a fraction
+      out << '"' << r.benchmark_name() << "\"," << (aggregate ? std::string() : std::to_string(r.iterations)) << ','
+          << (share ? r.real_accumulated_time : r.GetAdjustedRealTime()) << ','
+          << (share ? r.cpu_accumulated_time : r.GetAdjustedCPUTime()) << ','
+          << (share ? "" : benchmark::GetTimeUnitString(r.time_unit)) << ",,,\"" << r.report_label << "\","
+          << (r.error_occurred ? "true" : "") << ",\"" << r.error_message << '"';
+      for (const std::string& k : counters) {
+        out << ',';
+        if (const auto it = r.counters.find(k); it != r.counters.end()) out << it->second.value;
+      }
+      out << "\n";
+    }
+  }
+
+  std::unique_ptr<benchmark::BenchmarkReporter> display_;
+  bool csv_ = false;
+  std::vector<Run> csv_runs_;
   bool failed_ = false;
   std::vector<std::pair<std::string, Row>> rows_;
 };
@@ -314,8 +373,19 @@ class SummaryReporter : public benchmark::ConsoleReporter {
 
 int main(int argc, char** argv) {
   std::string summary;
+  std::string format = "console";
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
+    // The display format is the reporter's to choose: Google Benchmark
+    // honours --benchmark_format only for its own reporter.
+    if (std::strncmp(argv[i], "--benchmark_format=", 19) == 0) {
+      format = argv[i] + 19;
+      if (format != "console" && format != "json" && format != "csv") {
+        std::fprintf(stderr, "asmc_bench: --benchmark_format: must be one of console, json, csv (got '%s')\n",
+                     format.c_str());
+        return 2;
+      }
+    }
     if (std::strcmp(argv[i], "--self-test-allocation-check") == 0) {
       benchmark::RegisterBenchmark("BM_AllocationCheckSelfTest", asmc::BM_AllocationCheckSelfTest);
       continue;
@@ -329,7 +399,7 @@ int main(int argc, char** argv) {
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
-  SummaryReporter reporter;
+  SummaryReporter reporter(format);
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   if (!summary.empty()) {
