@@ -2,6 +2,8 @@
 
 #include <sys/wait.h>
 
+#include <csignal>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -68,11 +70,22 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
     moves.emplace_back(tmp, target.string());
     registered.push_back(std::make_unique<TemporaryPath>(tmp));
   }
-  FILE* pipe = popen("gnuplot 2>&1 >/dev/null", "w");
-  if (!pipe) throw InputError("gnuplot: cannot start it (install gnuplot-nox with scripts/install_deps.sh)");
+  // A gnuplot that is missing or fails closes the pipe early: the write must
+  // then fail (EPIPE), not end the process by SIGPIPE with its temporaries.
+  struct sigaction ignore {}, previous {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGPIPE, &ignore, &previous);
+  // The shell's own "not found" would be a second error line: look first.
+  FILE* pipe = popen("command -v gnuplot >/dev/null 2>&1 || exit 127; exec gnuplot >/dev/null 2>&1", "w");
+  if (!pipe) {
+    sigaction(SIGPIPE, &previous, nullptr);
+    throw InputError("gnuplot: cannot start it (install gnuplot-nox with scripts/install_deps.sh)");
+  }
   const std::string text = script.str();
   std::fwrite(text.data(), 1, text.size(), pipe);
   const int status = pclose(pipe);
+  sigaction(SIGPIPE, &previous, nullptr);
   const bool ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
   if (!ok) {
     for (const auto& [tmp, target] : moves) {

@@ -178,7 +178,9 @@ TEST_F(CliTest, AFailedFigureLeavesNoOtherOutput) {
                           (dir_ / "figs").string() + " 2>" + err + "; echo $? > " + code + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(Slurp(code), "2\n");
-  EXPECT_NE(Slurp(err).find("gnuplot: not found"), std::string::npos) << Slurp(err);
+  const std::string message = Slurp(err);
+  EXPECT_NE(message.find("gnuplot: not found"), std::string::npos) << message;
+  EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;
   for (const auto& e : fs::recursive_directory_iterator(dir_)) {
     const std::string name = e.path().filename().string();
     EXPECT_TRUE(name == "err.txt" || name == "code.txt" || e.is_directory()) << "left behind: " << e.path();
