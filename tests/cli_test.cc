@@ -187,6 +187,23 @@ TEST_F(CliTest, AFailedFigureLeavesNoOtherOutput) {
   }
 }
 
+// A full disk: the system's reason, one line, exit 2, nothing left (a
+// 64 KiB tmpfs holds none of a 30 s run's log; mounting it needs root).
+TEST_F(CliTest, AFullDiskReportsTheSystemsReason) {
+  const fs::path full = dir_ / "full";
+  fs::create_directories(full);
+  if (std::system(("mount -t tmpfs -o size=64k tmpfs " + full.string() + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  const Result r = Run("simulate --out " + (full / "run.csv").string() + " --metrics " + (full / "m.json").string());
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(full)) left.push_back(e.path().string());
+  EXPECT_EQ(std::system(("umount " + full.string()).c_str()), 0);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("run.csv: cannot write output (No space left on device)"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_TRUE(left.empty()) << left.front();
+}
+
 // Outputs are checked before any work: two outputs on one path, a folder
 // given for a file, a file given for a folder, a path under a file; one
 // line naming the flag, exit 2, nothing written.
