@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <csignal>
@@ -17,7 +18,21 @@ constexpr std::size_t kPathBytes = 4096;
 std::array<std::atomic<int>, kSlots> g_state{};
 std::array<std::array<char, kPathBytes>, kSlots> g_path{};
 
+/// Two buffers: the handler reads the one g_note points at while the other
+/// is written.
+constexpr std::size_t kNoteBytes = 1024;
+std::array<std::array<char, kNoteBytes>, 2> g_notes{};
+std::atomic<int> g_note{-1};
+
 extern "C" void RemoveTemporariesAndDie(int sig) {
+  const int note = g_note.load();
+  if (note >= 0) {
+    const char* head = sig == SIGINT ? "asmc: stopped by SIGINT " : "asmc: stopped by SIGTERM ";
+    const char* text = g_notes[static_cast<std::size_t>(note)].data();
+    ssize_t ignored = ::write(2, head, std::strlen(head));
+    ignored = ::write(2, text, std::strlen(text));
+    (void)ignored;
+  }
   for (int i = 0; i < kSlots; ++i)
     if (g_state[static_cast<std::size_t>(i)].load() == 2) ::unlink(g_path[static_cast<std::size_t>(i)].data());
   std::signal(sig, SIG_DFL);
@@ -32,6 +47,20 @@ void InstallCleanupOnSignal() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+}
+
+void SetSignalNote(const std::string& line) {
+  if (line.empty()) {
+    g_note.store(-1);
+    return;
+  }
+  const int next = g_note.load() == 0 ? 1 : 0;
+  auto& buf = g_notes[static_cast<std::size_t>(next)];
+  const std::size_t n = std::min(line.size(), kNoteBytes - 2);
+  std::memcpy(buf.data(), line.data(), n);
+  buf[n] = '\n';
+  buf[n + 1] = '\0';
+  g_note.store(next);
 }
 
 TemporaryPath::TemporaryPath(const std::string& path) {

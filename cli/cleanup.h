@@ -14,6 +14,13 @@ namespace asmc::app {
 
 void InstallCleanupOnSignal();
 
+/// What the handler prints after "asmc: stopped by SIGTERM " before it ends
+/// the process (empty: nothing), such as what an MPI job was doing when its
+/// launcher stopped it. Set it
+/// from one thread; it is copied, so the handler never reads a half-written
+/// line.
+void SetSignalNote(const std::string& line);
+
 /// Registers `path` for removal on a signal while alive (it does not
 /// create or remove the file itself).
 class TemporaryPath {

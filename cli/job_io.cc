@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "cli/cluster.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
 #include "cli/plot.h"
@@ -112,6 +113,12 @@ Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
 StopOnSignal::StopOnSignal() {
   g_stop = false;
   g_signal = 0;
+  // Under an MPI launcher the process has a second between SIGTERM and
+  // SIGKILL: too short to finish an evaluation, so the cleanup handler acts.
+  if (cluster::UnderLauncher()) {
+    installed_ = false;
+    return;
+  }
   struct sigaction sa {};
   sa.sa_handler = OnStopSignal;
   sigemptyset(&sa.sa_mask);
@@ -120,6 +127,7 @@ StopOnSignal::StopOnSignal() {
 }
 
 StopOnSignal::~StopOnSignal() {
+  if (!installed_) return;
   sigaction(SIGINT, &g_old_int, nullptr);
   sigaction(SIGTERM, &g_old_term, nullptr);
 }

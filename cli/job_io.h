@@ -40,6 +40,9 @@ class StopOnSignal {
   /// The exit status of a job stopped by the signal (128 + signal).
   int ExitStatus() const;
   const char* SignalName() const;
+
+ private:
+  bool installed_ = true;
 };
 
 /// Progress on stderr: a bar when it is a terminal, else one line per

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli/cleanup.h"
+#include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
@@ -295,6 +296,9 @@ int Dispatch(const std::vector<Subcommand>& commands, int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "asmc: error: " << Printable(e.what()) << "\n";
     return kExitBadInput;
+  } catch (const cluster::RankFailure& e) {
+    std::cerr << "asmc: error: " << Printable(e.what()) << "\n";
+    return cluster::kExitRankFailed;
   } catch (const asmc::InternalError& e) {
     return ReportInternalError(e.what(), argc, argv);
   } catch (const std::invalid_argument& e) {
@@ -307,10 +311,8 @@ int Dispatch(const std::vector<Subcommand>& commands, int argc, char** argv) {
   return kExitOk;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  InstallCleanupOnSignal();
+/// The command line of rank 0 (or of the one process).
+int RunCommandLine(int argc, char** argv) {
   CLI::App app{"asmc: adaptive sliding mode control of differential-drive platforms"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("asmc ") + ASMC_VERSION);
@@ -354,4 +356,13 @@ int main(int argc, char** argv) {
   }
   for (auto& [option, request] : g_scenario_options) request->scenario_given = option->count() > 0;
   return Dispatch(commands, argc, argv);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  InstallCleanupOnSignal();
+  if (const int status = cluster::Start(); status != 0) return status;
+  if (cluster::Rank() > 0) return cluster::Serve();
+  return cluster::Finish(RunCommandLine(argc, argv));
 }

@@ -9,7 +9,8 @@ add_library(asmc_core
   ensemble.cc
   scenario.cc
   log_recorder.cc
-  batch_simulator.cc)
+  batch_simulator.cc
+  wire.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

@@ -1,6 +1,7 @@
 #include "core/scenario.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -100,8 +101,20 @@ Scenario PaperScenario(TrajectoryType type) {
   return sc;  // the controller, trajectory, simulation and box defaults are the paper's
 }
 
+namespace {
+std::atomic<EnsembleRunner> g_runner{nullptr};
+}  // namespace
+
+void SetEnsembleRunner(EnsembleRunner runner) { g_runner.store(runner); }
+
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                          int threads, EnsemblePath* path) {
+  if (const EnsembleRunner runner = g_runner.load()) return runner(scenario, members, threads, path);
+  return EvaluateEnsembleHere(scenario, members, threads, path);
+}
+
+std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std::vector<EnsembleMember>& members,
+                                             int threads, EnsemblePath* path) {
   const int n = static_cast<int>(members.size());
   if (path) *path = EnsemblePath{};
   if (n == 0) return {};
@@ -126,7 +139,7 @@ std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::ve
       for (std::size_t i = 0; i < members.size(); ++i)
         if (group[i] == static_cast<int>(g)) subset.push_back(members[i]), where.push_back(i);
       EnsemblePath sub;
-      std::vector<RunMetrics> part = EvaluateEnsemble(scenario, subset, threads, &sub);
+      std::vector<RunMetrics> part = EvaluateEnsembleHere(scenario, subset, threads, &sub);
       for (std::size_t k = 0; k < where.size(); ++k) results[where[k]] = std::move(part[k]);
       if (path) path->lane_members += sub.lane_members, path->scalar_members += sub.scalar_members;
     }

@@ -74,8 +74,22 @@ struct EnsemblePath {
 /// Runs the scenario on every member, in parallel on `threads` threads
 /// (0 = all cores); result i belongs to member i whatever the thread count.
 /// Every member runs in the lock-step lanes; `path`, when given, says so.
+/// With an ensemble runner set (SetEnsembleRunner), that runner evaluates.
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                          int threads, EnsemblePath* path = nullptr);
+
+/// The same, always in this process: what a runner calls for its own share.
+std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std::vector<EnsembleMember>& members,
+                                             int threads, EnsemblePath* path = nullptr);
+
+/// Where EvaluateEnsemble sends its work, such as the ranks of an MPI job
+/// (cli/cluster.h). A runner must give each member the metrics
+/// EvaluateEnsembleHere gives it, so that where members run never changes a
+/// result. Null (the default) evaluates here.
+using EnsembleRunner = std::vector<RunMetrics> (*)(const Scenario& scenario,
+                                                   const std::vector<EnsembleMember>& members, int threads,
+                                                   EnsemblePath* path);
+void SetEnsembleRunner(EnsembleRunner runner);
 
 /// The same, one member at a time through Simulate(): the reference the
 /// lock-step batch of EvaluateEnsemble is checked and measured against.

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libnlopt-cxx-dev libceres-dev libboost-dev
   libbenchmark-dev libgtest-dev nlohmann-json3-dev libyaml-cpp-dev
   libcli11-dev libtbb-dev gnuplot-nox
+  openmpi-bin libopenmpi-dev
   clang libclang-rt-dev
 )
 

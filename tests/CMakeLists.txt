@@ -41,3 +41,15 @@ add_dependencies(cli_test asmc)
 add_custom_target(core_tests DEPENDS
   platform_test dynamics_test trajectory_test controller_test simulator_test ensemble_test noise_test
   law_battery_test paper_scenarios_test)
+
+# asmc under mpirun (docs/cluster.md), labelled "mpi".
+if(ASMC_WITH_MPI AND MPIEXEC_EXECUTABLE)
+  find_package(nlohmann_json CONFIG REQUIRED)
+  add_executable(mpi_test mpi_test.cc)
+  target_include_directories(mpi_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(mpi_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main asmc_warnings)
+  target_compile_definitions(mpi_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>"
+                                              ASMC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(mpi_test asmc)
+  gtest_discover_tests(mpi_test PROPERTIES LABELS mpi RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+endif()

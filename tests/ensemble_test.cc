@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/scenario.h"
+#include "core/wire.h"
 
 namespace asmc {
 namespace {
@@ -246,6 +247,104 @@ INSTANTIATE_TEST_SUITE_P(
                                   s.simulation.divergence_bound = 1.3;
                                 }}),
     [](const ::testing::TestParamInfo<BatchCase>& p) { return std::string(p.param.name); });
+
+}  // namespace
+}  // namespace asmc
+
+namespace asmc {
+namespace {
+
+/// A runner like an MPI job's: every member crosses the wire format, in
+/// reversed order and one at a time, and its metrics cross back.
+std::vector<RunMetrics> ThroughTheWire(const Scenario& scenario, const std::vector<EnsembleMember>& members,
+                                       int threads, EnsemblePath* path) {
+  wire::Writer w;
+  wire::PutEvaluationScenario(w, scenario);
+  for (const EnsembleMember& m : members) wire::Put(w, m);
+  const std::string request = w.Take();
+  wire::Reader r(request);
+  const Scenario copy = wire::GetEvaluationScenario(r);
+  std::vector<EnsembleMember> received;
+  while (!r.AtEnd()) received.push_back(wire::GetMember(r));
+  std::vector<RunMetrics> out(members.size());
+  for (std::size_t k = received.size(); k-- > 0;) {
+    wire::Writer back;
+    wire::Put(back, EvaluateEnsembleHere(copy, {received[k]}, threads, path).front());
+    wire::Reader rb(back.bytes());
+    out[k] = wire::GetMetrics(rb);
+    rb.ExpectEnd();
+  }
+  return out;
+}
+
+// Where members run never changes their metrics: a runner that sends the
+// scenario and the members through the wire format, one member at a time,
+// gives EvaluateEnsemble the metrics it gives in one process, bit for bit,
+// for plants of every friction model, a waypoint path and every law.
+TEST(WireTest, ARunnerThroughTheWireGivesTheSameMetrics) {
+  Scenario sc;
+  sc.simulation.duration = 3.0;
+  sc.simulation.noise.position = 1e-3;
+  sc.simulation.delay = true;
+  sc.simulation.torque_limit = 120.0;
+  sc.controller.switching = Switching::kTanh;
+  sc.trajectory.type = TrajectoryType::kWaypoints;
+  sc.trajectory.t = {0.0, 1.0, 2.0, 3.0};
+  sc.trajectory.x = {0.0, 0.5, 1.0, 1.2};
+  sc.trajectory.y = {0.0, 0.1, 0.4, 0.9};
+  EnsembleSpec spec;
+  spec.size = 5;
+  spec.control_period = {0.001, 0.004};
+  std::vector<EnsembleMember> members = DrawEnsemble(sc.plant, spec);
+  members[1].plant.friction = "stribeck";
+  members[2].plant.SetCoulombWidth(0.05);
+  for (const char* law : {"asmc", "smc", "super-twisting"}) {
+    sc.controller.type = law;
+    const auto here = EvaluateEnsemble(sc, members, 2);
+    SetEnsembleRunner(&ThroughTheWire);
+    const auto there = EvaluateEnsemble(sc, members, 1);
+    SetEnsembleRunner(nullptr);
+    ASSERT_EQ(here.size(), there.size());
+    for (std::size_t i = 0; i < here.size(); ++i) {
+      ExpectSameMetrics(here[i], there[i], std::string(law) + " member " + std::to_string(i));
+      EXPECT_EQ(here[i].layer_slope, there[i].layer_slope);
+      EXPECT_EQ(here[i].windup_rate, there[i].windup_rate);
+      EXPECT_EQ(here[i].control_period, there[i].control_period);
+    }
+    EXPECT_NE(here[0].ise, here[1].ise);
+  }
+}
+
+// A message cut short, at any byte, is refused; it is never read past its end.
+TEST(WireTest, ATruncatedMessageIsRefusedAtEveryCut) {
+  Scenario sc;
+  sc.trajectory.t = {0.0, 1.0};
+  sc.trajectory.x = {0.0, 1.0};
+  sc.trajectory.y = {0.0, 0.0};
+  wire::Writer w;
+  wire::PutEvaluationScenario(w, sc);
+  wire::Put(w, EnsembleMember{});
+  RunMetrics m;
+  m.divergence_reason = "speed bound";
+  wire::Put(w, m);
+  const std::string whole = w.Take();
+  for (std::size_t cut = 0; cut < whole.size(); ++cut) {
+    wire::Reader r(std::string_view(whole).substr(0, cut));
+    EXPECT_THROW(
+        {
+          wire::GetEvaluationScenario(r);
+          wire::GetMember(r);
+          wire::GetMetrics(r);
+        },
+        std::runtime_error)
+        << "cut at " << cut;
+  }
+  wire::Reader r(whole);
+  wire::GetEvaluationScenario(r);
+  wire::GetMember(r);
+  EXPECT_EQ(wire::GetMetrics(r).divergence_reason, "speed bound");
+  EXPECT_NO_THROW(r.ExpectEnd());
+}
 
 }  // namespace
 }  // namespace asmc

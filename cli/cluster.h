@@ -1,0 +1,59 @@
+#pragma once
+/// An asmc job across the ranks of MPI (docs/cluster.md). Under an MPI
+/// launcher (mpirun, srun), rank 0 runs the command: it parses the flags,
+/// runs NLopt or the adversary, writes every output and the checkpoint and
+/// prints. Every other rank only evaluates: EvaluateEnsemble on rank 0
+/// deals each evaluation's members out to all ranks, and each rank runs its
+/// share in its lanes and threads, as one process would. A member's metrics
+/// depend only on the member, and rank 0 puts them back in member order, so
+/// every result is bit-identical to one process, for any number of ranks
+/// and threads.
+///
+/// MPI itself lives in libasmc_mpi.so, loaded only under a launcher: a
+/// plain run neither loads nor initialises it.
+
+#include <stdexcept>
+#include <string>
+
+namespace asmc::app::cluster {
+
+/// A rank that died, hung or failed: the job cannot go on. Its message
+/// names the rank and what it was doing.
+class RankFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Exit status of a job ended by a failed rank (EX_TEMPFAIL: resume it).
+inline constexpr int kExitRankFailed = 75;
+
+/// Joins the MPI job when a launcher started this process with more than
+/// one rank; else does nothing. Returns 0, or an exit status after printing
+/// one line (rank 0 only) when the job cannot start: an asmc built without
+/// MPI, a missing module, MPI_Init failing, a bad ASMC_RANK_TIMEOUT.
+int Start();
+
+/// True while this process is one rank of several.
+bool Active();
+/// True when an MPI launcher started this process, with any number of
+/// ranks. A launcher ends a job it stops with SIGKILL a second after
+/// SIGTERM, so a job under one does not wait for the current evaluation
+/// to finish on a signal: it removes its temporaries at once and leaves
+/// the checkpoint as last written.
+bool UnderLauncher();
+int Rank();  ///< 0 without MPI
+int Size();  ///< 1 without MPI
+
+/// Ranks other than 0: evaluate what rank 0 sends until it says stop.
+/// Returns the exit status.
+int Serve();
+
+/// Rank 0, at the end: tells the other ranks to stop and leaves MPI, or
+/// after a RankFailure ends the whole job (MPI_Abort). Returns `status`.
+int Finish(int status);
+
+/// Threads for one rank when the user asks for 0 (all cores): the cores of
+/// the node shared among the ranks on it.
+int DefaultThreads();
+
+}  // namespace asmc::app::cluster

@@ -1,0 +1,188 @@
+#include "core/wire.h"
+
+#include <tuple>
+
+namespace asmc::wire {
+
+// A field added to one of these structs must be added to its Put and Get
+// below; the sizes on the x86-64 ABI make the build say so.
+#if defined(__x86_64__) && defined(__GLIBCXX__)
+static_assert(sizeof(PlatformParams) == 224, "PlatformParams changed: update wire::Put and GetPlatform");
+static_assert(sizeof(RunMetrics) == 288, "RunMetrics changed: update wire::Put and GetMetrics");
+static_assert(sizeof(ControllerConfig) == 208, "ControllerConfig changed: update PutEvaluationScenario");
+static_assert(sizeof(TrajectoryConfig) == 152, "TrajectoryConfig changed: update PutEvaluationScenario");
+static_assert(sizeof(EnsembleMember) == 272, "EnsembleMember changed: update wire::Put and GetMember");
+#endif
+
+namespace {
+
+// Each element of a tuple of plain parameter structs, in order.
+template <typename Tuple>
+void PutTuple(Writer& w, const Tuple& t) {
+  std::apply([&w](const auto&... e) { (w.Put(e), ...); }, t);
+}
+template <typename Tuple>
+void GetTuple(Reader& r, Tuple& t) {
+  std::apply([&r](auto&... e) { ((e = r.Get<std::remove_reference_t<decltype(e)>>()), ...); }, t);
+}
+
+constexpr std::size_t kMaxCount = std::size_t{1} << 28;
+
+}  // namespace
+
+void Writer::PutString(const std::string& s) {
+  Put(static_cast<std::uint64_t>(s.size()));
+  bytes_.append(s);
+}
+
+void Writer::PutDoubles(const std::vector<double>& v) {
+  Put(static_cast<std::uint64_t>(v.size()));
+  bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+}
+
+void Reader::Need(std::size_t n) const {
+  if (n > data_.size() - at_)
+    throw std::runtime_error("malformed message: " + std::to_string(n) + " bytes wanted at byte " +
+                             std::to_string(at_) + " of " + std::to_string(data_.size()));
+}
+
+std::string Reader::GetString() {
+  const auto n = Get<std::uint64_t>();
+  Need(n);
+  std::string s(data_.substr(at_, n));
+  at_ += n;
+  return s;
+}
+
+std::vector<double> Reader::GetDoubles() {
+  const auto n = Get<std::uint64_t>();
+  if (n > kMaxCount) throw std::runtime_error("malformed message: " + std::to_string(n) + " doubles");
+  Need(n * sizeof(double));
+  std::vector<double> v(n);
+  std::memcpy(v.data(), data_.data() + at_, n * sizeof(double));
+  at_ += n * sizeof(double);
+  return v;
+}
+
+void Reader::ExpectEnd() const {
+  if (!AtEnd())
+    throw std::runtime_error("malformed message: " + std::to_string(data_.size() - at_) + " bytes left over");
+}
+
+void Put(Writer& w, const PlatformParams& p) {
+  for (double v : {p.r, p.b, p.d, p.m_c, p.m_w, p.I_zzc, p.I_zzw, p.I_yy, p.a}) w.Put(v);
+  w.Put(p.F_v), w.Put(p.F_s), w.Put(p.tau_offset), w.Put(p.F_turn);
+  w.PutString(p.friction);
+  PutTuple(w, p.friction_models);
+  w.Put(p.has_base_inertia), w.Put(p.base_h11), w.Put(p.base_h12), w.Put(p.base_mca);
+}
+
+PlatformParams GetPlatform(Reader& r) {
+  PlatformParams p;
+  for (double* v : {&p.r, &p.b, &p.d, &p.m_c, &p.m_w, &p.I_zzc, &p.I_zzw, &p.I_yy, &p.a}) *v = r.Get<double>();
+  p.F_v = r.Get<std::array<double, 2>>();
+  p.F_s = r.Get<std::array<double, 2>>();
+  p.tau_offset = r.Get<std::array<double, 2>>();
+  p.F_turn = r.Get<double>();
+  p.friction = r.GetString();
+  GetTuple(r, p.friction_models);
+  p.has_base_inertia = r.Get<bool>();
+  p.base_h11 = r.Get<double>(), p.base_h12 = r.Get<double>(), p.base_mca = r.Get<double>();
+  return p;
+}
+
+void PutEvaluationScenario(Writer& w, const Scenario& s) {
+  const ControllerConfig& c = s.controller;
+  w.PutString(c.type);
+  w.Put(c.lambda), w.Put(c.switching), w.Put(c.width), w.Put(c.friction_compensation);
+  PutTuple(w, c.laws);
+  Put(w, s.nominal);
+  const TrajectoryConfig& t = s.trajectory;
+  w.Put(t.type), w.Put(t.shape);
+  w.PutString(t.file);
+  w.PutDoubles(t.t), w.PutDoubles(t.x), w.PutDoubles(t.y);
+  w.Put(s.simulation), w.Put(s.metrics), w.Put(s.initial);
+}
+
+Scenario GetEvaluationScenario(Reader& r) {
+  Scenario s;
+  ControllerConfig& c = s.controller;
+  c.type = r.GetString();
+  c.lambda = r.Get<std::array<double, 2>>();
+  c.switching = r.Get<Switching>();
+  c.width = r.Get<double>();
+  c.friction_compensation = r.Get<bool>();
+  GetTuple(r, c.laws);
+  s.nominal = GetPlatform(r);
+  TrajectoryConfig& t = s.trajectory;
+  t.type = r.Get<TrajectoryType>();
+  t.shape = r.Get<PeriodicShape>();
+  t.file = r.GetString();
+  t.t = r.GetDoubles(), t.x = r.GetDoubles(), t.y = r.GetDoubles();
+  s.simulation = r.Get<SimOptions>();
+  s.metrics = r.Get<MetricsOptions>();
+  s.initial = r.Get<InitialState>();
+  return s;
+}
+
+void Put(Writer& w, const EnsembleMember& m) {
+  Put(w, m.plant);
+  w.Put(m.noise_seed), w.Put(m.control_period);
+  w.PutString(m.label);
+}
+
+EnsembleMember GetMember(Reader& r) {
+  EnsembleMember m;
+  m.plant = GetPlatform(r);
+  m.noise_seed = r.Get<std::uint64_t>();
+  m.control_period = r.Get<double>();
+  m.label = r.GetString();
+  return m;
+}
+
+void Put(Writer& w, const RunMetrics& m) {
+  for (double v : {m.duration, m.control_period, m.tail_rms_error, m.tail_max_error, m.max_error, m.ise, m.iae,
+                   m.convergence_time})
+    w.Put(v);
+  w.Put(m.converged), w.Put(m.reaching_time), w.Put(m.reached);
+  for (double v : {m.effort, m.torque_rms, m.torque_peak, m.torque_peak_time, m.chattering}) w.Put(v);
+  w.Put(m.has_gain_bounds);
+  w.Put(m.gain_at_min), w.Put(m.gain_at_max), w.Put(m.k_lowest), w.Put(m.k_highest);
+  for (double v : {m.gain_growth, m.gain_drift, m.windup_rate, m.layer_slope}) w.Put(v);
+  w.Put(m.diverged);
+  w.PutString(m.divergence_reason);
+  w.Put(m.steps), w.Put(m.requested_steps);
+}
+
+RunMetrics GetMetrics(Reader& r) {
+  RunMetrics m;
+  for (double* v : {&m.duration, &m.control_period, &m.tail_rms_error, &m.tail_max_error, &m.max_error, &m.ise,
+                    &m.iae, &m.convergence_time})
+    *v = r.Get<double>();
+  m.converged = r.Get<bool>();
+  m.reaching_time = r.Get<double>();
+  m.reached = r.Get<bool>();
+  for (double* v : {&m.effort, &m.torque_rms, &m.torque_peak, &m.torque_peak_time, &m.chattering})
+    *v = r.Get<double>();
+  m.has_gain_bounds = r.Get<bool>();
+  using Pair = double[2];
+  auto get_pair = [&r](Pair& out) {
+    const auto a = r.Get<std::array<double, 2>>();
+    out[0] = a[0], out[1] = a[1];
+  };
+  get_pair(m.gain_at_min), get_pair(m.gain_at_max), get_pair(m.k_lowest), get_pair(m.k_highest);
+  for (double* v : {&m.gain_growth, &m.gain_drift, &m.windup_rate, &m.layer_slope}) *v = r.Get<double>();
+  m.diverged = r.Get<bool>();
+  m.divergence_reason = r.GetString();
+  m.steps = r.Get<long>();
+  m.requested_steps = r.Get<long>();
+  return m;
+}
+
+std::uint64_t Fingerprint(std::string_view bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace asmc::wire
