@@ -101,9 +101,14 @@ TEST_F(MpiTest, ValidateIsBitIdenticalOnOneTwoAndThreeRanksAndAnyThreads) {
     ++compared;
   }
   EXPECT_EQ(compared, 5);
-  // The report does hold per-member results that differ (not a constant).
+  // The report scores both sets on all 11 members, and they differ: the
+  // comparison above is of two real evaluations, not of empty reports.
   const auto j = nlohmann::json::parse(Slurp(one));
-  EXPECT_FALSE(j.empty());
+  EXPECT_EQ(j["gains"]["members"], 11);
+  ASSERT_EQ(j["baselines"].size(), 1u);
+  EXPECT_NE(j["gains"]["objective"]["value"], j["baselines"][0]["objective"]["value"]);
+  EXPECT_GT(j["gains"]["objective"]["member_cost"]["worst"].get<double>(),
+            j["gains"]["objective"]["member_cost"]["median"].get<double>());
 }
 
 TEST_F(MpiTest, ShortTuneAndStressAreBitIdenticalAcrossRanks) {
