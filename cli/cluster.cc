@@ -5,11 +5,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
+#include <limits>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -19,6 +23,7 @@
 
 #include "cli/cleanup.h"
 #include "cli/mpi_transport.h"
+#include "core/batch_simulator.h"
 #include "core/parallel.h"
 #include "core/problem.h"
 #include "core/scenario.h"
@@ -35,13 +40,16 @@ constexpr std::uint32_t kRequestMagic = 0x51434d41;  // "AMCQ"
 constexpr std::uint32_t kReplyMagic = 0x52434d41;    // "AMCR"
 enum Kind : std::uint32_t { kStop = 0, kEvaluate = 1, kEcho = 2 };
 enum Status : std::uint32_t { kOk = 0, kBadInput = 1, kFailed = 2 };
+/// How a piece names its members: indices into the ensemble the rank holds,
+/// the same after a new ensemble, or the members themselves.
+enum MemberMode : std::int32_t { kIndices = 0, kEnsembleThenIndices = 1, kPieceMembers = 2 };
 
 struct RequestHeader {
   std::uint32_t magic = kRequestMagic;
   std::uint32_t kind = kEvaluate;
   std::uint64_t evaluation = 0;
   std::int32_t threads = 0;
-  std::int32_t with_members = 0;  ///< the members follow; else the rank keeps its last ones
+  std::int32_t with_members = 0;  ///< a MemberMode: how the piece's members come
   std::int64_t echo_bytes = 0;    ///< kEcho: the size of the answer
 };
 
@@ -64,10 +72,20 @@ struct State {
   std::vector<bool> holds_members;
   std::mutex mutex;
   // Statistics for ASMC_MPI_STATS.
-  std::vector<double> request_bytes, reply_bytes;
+  std::vector<double> request_bytes, reply_bytes;      ///< per message (one piece)
+  std::vector<double> rank_bytes_out, rank_bytes_back;  ///< per rank and evaluation
+  double reply_total = 0.0, members_answered = 0.0;     ///< over the job, from ranks other than 0
   double member_steps = 0.0, evaluation_seconds = 0.0;
-  std::vector<double> rank_seconds;  ///< per rank: time on its shares
-  long first_request_bytes = 0;
+  std::vector<double> rank_seconds;  ///< per rank: time on its pieces
+  std::vector<double> rank_members;  ///< per rank: members it ran
+  double own_seconds_per_step = 0.0;  ///< rank 0's slowest piece, per member-step: the base of the timeout
+  /// Per rank, over the job so far: time and member-steps of its pieces,
+  /// and their ratio (0: not timed yet). An average over the whole job, so
+  /// that one noisy evaluation does not swing the split.
+  std::vector<double> busy_seconds, busy_steps, seconds_per_step;
+  long pieces = 0;  ///< pieces sent to ranks other than 0
+  std::uint64_t last_ensemble = 0;  ///< fingerprint of the last evaluation's members
+  long ensemble_bytes = 0;          ///< size of the last ensemble sent whole
 };
 State g;
 
@@ -151,183 +169,435 @@ std::string RankList(const std::vector<int>& ranks) {
   return out;
 }
 
+/// How rank 0 deals one evaluation's members: in pieces of the members
+/// sorted longest run first, each handed to a rank as it frees up, so that
+/// a slower core or node takes fewer members instead of holding the job
+/// back. Once an evaluation has timed every rank (a tuning job's later
+/// evaluations), each rank's first piece is three quarters of its share of
+/// the steps in proportion to its speed, and only the rest is dealt as
+/// ranks free up. Otherwise (a first evaluation, a validation) pieces start
+/// at half of each rank's share and shrink as the work runs out: half of
+/// the rest's share per rank (guided self-scheduling), never under one lane
+/// group per thread. Rank 0 runs pieces of its own in a thread beside the
+/// one that talks to MPI.
+class Dealer {
+ public:
+  Dealer(const Scenario& scenario, const std::vector<EnsembleMember>& members, int threads, std::uint64_t evaluation)
+      : scenario_(scenario), members_(members), threads_(threads), evaluation_(evaluation) {
+    const int n = static_cast<int>(members.size());
+    auto steps_of = [&](const EnsembleMember& m) {
+      const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
+      return std::lround(scenario.simulation.duration / ts);
+    };
+    order_.resize(static_cast<std::size_t>(n));
+    steps_.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) order_[static_cast<std::size_t>(i)] = i;
+    for (int i = 0; i < n; ++i) {
+      steps_[static_cast<std::size_t>(i)] = steps_of(members[static_cast<std::size_t>(i)]);
+      left_steps_ += static_cast<double>(steps_[static_cast<std::size_t>(i)]);
+    }
+    std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
+      return steps_[static_cast<std::size_t>(a)] > steps_[static_cast<std::size_t>(b)];
+    });
+    const int t = threads > 0 ? threads : DefaultThreads();
+    const int per_rank = (n + g.size - 1) / std::max(1, g.size);
+    min_piece_ = std::max(1, std::min(kBatchLanes * t, per_rank));
+    // Each rank's speed, from the last evaluation that timed them all.
+    double sum = 0.0;
+    for (double sps : g.seconds_per_step) sum += sps > 0.0 ? 1.0 / sps : 0.0;
+    const bool all_timed = std::all_of(g.seconds_per_step.begin(), g.seconds_per_step.end(),
+                                       [](double sps) { return sps > 0.0; });
+    first_share_.assign(static_cast<std::size_t>(g.size), 0.0);
+    by_speed_ = all_timed && sum > 0.0;
+    if (by_speed_)
+      for (int r = 1; r < g.size; ++r)
+        first_share_[static_cast<std::size_t>(r)] =
+            left_steps_ / g.seconds_per_step[static_cast<std::size_t>(r)] / sum;
+  }
+
+  /// The next piece for `rank` (indices into the members), empty when none
+  /// is left.
+  std::vector<int> Take(int rank) {
+    std::lock_guard<std::mutex> lock(take_mutex_);
+    const int n = static_cast<int>(order_.size());
+    if (next_ >= n || stop_taking_) return {};
+    double& first = first_share_[static_cast<std::size_t>(rank)];
+    const double target = rank == 0 && by_speed_ ? left_steps_ : first > 0.0 ? first : left_steps_ / (2.0 * g.size);
+    first = 0.0;
+    int p = 0;
+    double acc = 0.0;
+    while (next_ + p < n && (p < min_piece_ || acc < target))
+      acc += static_cast<double>(steps_[static_cast<std::size_t>(order_[static_cast<std::size_t>(next_ + p)])]), ++p;
+    // Whole lane groups, to the nearest; the last piece takes what is left.
+    if (p > kBatchLanes) p = std::min(n - next_, std::max(min_piece_, (p + kBatchLanes / 2) / kBatchLanes * kBatchLanes));
+    std::vector<int> piece(order_.begin() + next_, order_.begin() + next_ + p);
+    next_ += p;
+    left_steps_ -= Steps(piece);
+    return piece;
+  }
+  int Left() {
+    std::lock_guard<std::mutex> lock(take_mutex_);
+    return static_cast<int>(order_.size()) - next_;
+  }
+  void StopTaking() {
+    std::lock_guard<std::mutex> lock(take_mutex_);
+    stop_taking_ = true;
+  }
+  double Steps(const std::vector<int>& piece) const {
+    double s = 0.0;
+    for (int i : piece) s += static_cast<double>(steps_[static_cast<std::size_t>(i)]);
+    return s;
+  }
+
+  std::vector<RunMetrics> Run(EnsemblePath* path);
+
+ private:
+  struct Outstanding {
+    std::vector<int> piece;
+    Clock::time_point sent;
+    double steps = 0.0;
+    std::unique_ptr<std::string> request;  ///< the message, until its send is done
+    int handle = -1;                       ///< the send's handle
+  };
+  /// Waits for a send to be done (an answered piece's is) and frees it.
+  static void Complete(Outstanding& o) {
+    Backoff backoff;
+    while (o.handle >= 0 && g.mpi->test_send(o.handle) == 0) backoff.Pause();
+    o.handle = -1;
+  }
+  void Send(int rank, std::vector<int> piece);
+  void Receive(int from, const std::string& reply);
+  void Note();
+  void RunOwn();
+  double Timeout(double steps) const;
+
+  const Scenario& scenario_;
+  const std::vector<EnsembleMember>& members_;
+  const int threads_;
+  const std::uint64_t evaluation_;
+  std::vector<int> order_;
+  std::vector<long> steps_;
+  int min_piece_ = 1;
+  std::vector<double> first_share_;  ///< per rank: the steps of its first piece (0: guided)
+  bool by_speed_ = false;            ///< every rank's speed is known: one piece each, in proportion
+  double left_steps_ = 0.0;
+  std::mutex take_mutex_;
+  int next_ = 0;
+  bool stop_taking_ = false;
+
+  std::string scenario_bytes_, ensemble_bytes_;
+  std::uint64_t ensemble_fp_ = 0;
+  bool broadcast_ = false;  ///< the whole ensemble goes to each rank once; pieces name indices
+  std::vector<std::deque<Outstanding>> outstanding_;  ///< per rank, in the order sent
+  std::vector<double> bytes_out_, bytes_back_;  ///< per rank, this evaluation
+  std::vector<double> busy_seconds_, busy_steps_;  ///< per rank, this evaluation: time and steps of its pieces
+
+  std::vector<RunMetrics> results_;
+  EnsemblePath path_;
+  std::string bad_input_;
+  std::exception_ptr own_error_;
+  std::atomic<bool> own_done_{false};
+  mutable std::mutex own_mutex_;  ///< guards results_, path_ and the timings against rank 0's own pieces
+};
+
+/// An ensemble evaluated again that is at most this big goes to each rank
+/// whole, once, and the rank keeps it: a tuning job then sends its members
+/// once, and each evaluation a few hundred bytes per piece. Else each piece
+/// carries its own members.
+constexpr std::size_t kBroadcastBytes = std::size_t{4} << 20;
+
+double Dealer::Timeout(double steps) const {
+  if (g.fixed_timeout > 0.0) return g.fixed_timeout;
+  // Ten times what rank 0 would take for the piece, at least a minute; none
+  // while rank 0 has not yet timed a piece and is still at work.
+  double per_step = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(own_mutex_);
+    per_step = g.own_seconds_per_step;
+  }
+  if (per_step > 0.0) return std::max(60.0, 10.0 * steps * per_step);
+  return own_done_.load() ? 60.0 : std::numeric_limits<double>::infinity();
+}
+
+void Dealer::Send(int rank, std::vector<int> piece) {
+  const auto r = static_cast<std::size_t>(rank);
+  RequestHeader h;
+  h.evaluation = evaluation_;
+  h.threads = threads_;
+  wire::Writer body;
+  if (broadcast_) {
+    h.with_members = kIndices;
+    if (!g.holds_members[r] || g.members_sent[r] != ensemble_fp_) {
+      h.with_members = kEnsembleThenIndices;
+      g.members_sent[r] = ensemble_fp_;
+      g.holds_members[r] = true;
+    }
+    body.Put(static_cast<std::uint64_t>(piece.size()));
+    for (int i : piece) body.Put(static_cast<std::uint32_t>(i));
+  } else {
+    h.with_members = kPieceMembers;
+    g.holds_members[r] = false;
+    body.Put(static_cast<std::uint64_t>(piece.size()));
+    for (int i : piece) wire::Put(body, members_[static_cast<std::size_t>(i)]);
+  }
+  wire::Writer w;
+  w.Put(h);
+  std::string req = w.Take() + scenario_bytes_;
+  if (h.with_members == kEnsembleThenIndices) req += ensemble_bytes_;
+  req += body.bytes();
+  bytes_out_[r] += static_cast<double>(req.size());
+  g.request_bytes.push_back(static_cast<double>(req.size()));
+  Outstanding o;
+  o.steps = Steps(piece);
+  o.piece = std::move(piece);
+  o.request = std::make_unique<std::string>(std::move(req));  // stays put while MPI sends it
+  o.handle = g.mpi->isend(o.request->data(), static_cast<long>(o.request->size()), rank, kTagRequest);
+  if (o.handle < 0) {
+    g.failed = true;
+    throw RankFailure("MPI: could not send evaluation " + std::to_string(evaluation_) + " to rank " +
+                      std::to_string(rank));
+  }
+  ++g.pieces;
+  o.sent = Clock::now();
+  outstanding_[r].push_back(std::move(o));
+}
+
+void Dealer::Note() {
+  std::vector<int> pending;
+  for (int r = 1; r < g.size; ++r)
+    if (!outstanding_[static_cast<std::size_t>(r)].empty()) pending.push_back(r);
+  SetSignalNote("during evaluation " + std::to_string(evaluation_) + " (" + std::to_string(members_.size()) +
+                " members on " + std::to_string(g.size) + " MPI ranks), which " +
+                (pending.size() == 1 ? "rank " : "ranks ") + (pending.empty() ? "0" : RankList(pending)) +
+                " had not answered yet" +
+                "; a rank the launcher reports dead ended the job. The checkpoint keeps the evaluations it "
+                "recorded before (resume with --resume)");
+}
+
+void Dealer::Receive(int from, const std::string& reply) {
+  const auto r = static_cast<std::size_t>(from);
+  const std::string doing = "in evaluation " + std::to_string(evaluation_);
+  try {
+    if (from <= 0 || from >= g.size || outstanding_[r].empty())
+      throw std::runtime_error("an answer it was not asked for");
+    wire::Reader rd(reply);
+    const auto h = rd.Get<ReplyHeader>();
+    if (h.magic != kReplyMagic || h.evaluation != evaluation_)
+      throw std::runtime_error("an answer to evaluation " + std::to_string(h.evaluation));
+    Outstanding o = std::move(outstanding_[r].front());
+    outstanding_[r].pop_front();
+    Complete(o);
+    g.reply_bytes.push_back(static_cast<double>(reply.size()));
+    g.reply_total += static_cast<double>(reply.size()), g.members_answered += static_cast<double>(o.piece.size());
+    if (h.status == kBadInput) {
+      if (bad_input_.empty()) bad_input_ = rd.GetString();
+      StopTaking();
+    } else if (h.status != kOk) {
+      g.failed = true;
+      throw RankFailure("MPI rank " + std::to_string(from) + " failed " + doing + ": " + rd.GetString());
+    } else {
+      if (h.count != static_cast<std::int32_t>(o.piece.size()))
+        throw std::runtime_error(std::to_string(h.count) + " results for " + std::to_string(o.piece.size()) +
+                                 " members");
+      std::lock_guard<std::mutex> lock(own_mutex_);
+      for (int i : o.piece) results_[static_cast<std::size_t>(i)] = wire::GetMetrics(rd);
+      rd.ExpectEnd();
+      g.rank_seconds[r] += h.seconds;
+      busy_seconds_[r] += h.seconds, busy_steps_[r] += o.steps;
+      g.rank_members[r] += static_cast<double>(o.piece.size());
+      path_.lane_members += h.lane_members, path_.scalar_members += h.scalar_members;
+      path_.groups = std::max(path_.groups, h.groups);
+    }
+    bytes_back_[r] += static_cast<double>(reply.size());
+  } catch (const RankFailure&) {
+    throw;
+  } catch (const std::exception& e) {
+    g.failed = true;
+    throw InternalError("MPI: rank " + std::to_string(from) + " answered " + doing + " with " + e.what());
+  }
+}
+
+void Dealer::RunOwn() {
+  try {
+    for (std::vector<int> piece = Take(0); !piece.empty(); piece = Take(0)) {
+      std::vector<EnsembleMember> mine;
+      mine.reserve(piece.size());
+      for (int i : piece) mine.push_back(members_[static_cast<std::size_t>(i)]);
+      EnsemblePath own;
+      const auto start = Clock::now();
+      std::vector<RunMetrics> part =
+          EvaluateEnsembleHere(scenario_, mine, threads_ > 0 ? threads_ : DefaultThreads(), &own);
+      const double seconds = Seconds(start);
+      std::lock_guard<std::mutex> lock(own_mutex_);
+      for (std::size_t k = 0; k < piece.size(); ++k) results_[static_cast<std::size_t>(piece[k])] = std::move(part[k]);
+      g.rank_seconds[0] += seconds;
+      const double steps = Steps(piece);
+      busy_seconds_[0] += seconds, busy_steps_[0] += steps;
+      g.rank_members[0] += static_cast<double>(piece.size());
+      if (steps > 0.0) g.own_seconds_per_step = std::max(g.own_seconds_per_step, seconds / steps);
+      path_.lane_members += own.lane_members, path_.scalar_members += own.scalar_members;
+      path_.groups = std::max(path_.groups, own.groups);
+    }
+  } catch (...) {
+    own_error_ = std::current_exception();
+    StopTaking();
+  }
+  own_done_ = true;
+}
+
+std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
+  const auto start = Clock::now();
+  results_.assign(members_.size(), RunMetrics{});
+  outstanding_.clear();
+  outstanding_.resize(static_cast<std::size_t>(g.size));
+  bytes_out_.assign(static_cast<std::size_t>(g.size), 0.0);
+  bytes_back_.assign(static_cast<std::size_t>(g.size), 0.0);
+  busy_seconds_.assign(static_cast<std::size_t>(g.size), 0.0);
+  busy_steps_.assign(static_cast<std::size_t>(g.size), 0.0);
+  wire::Writer sw;
+  wire::PutEvaluationScenario(sw, scenario_);
+  scenario_bytes_ = sw.Take();
+  wire::Writer mw;
+  mw.Put(static_cast<std::uint64_t>(members_.size()));
+  for (const EnsembleMember& m : members_) wire::Put(mw, m);
+  // An ensemble met again (a tuning job's) goes to each rank whole, once;
+  // pieces then name indices. The first time, each piece carries its own.
+  ensemble_fp_ = wire::Fingerprint(mw.bytes());
+  broadcast_ = mw.bytes().size() <= kBroadcastBytes && ensemble_fp_ == g.last_ensemble;
+  g.last_ensemble = ensemble_fp_;
+  if (broadcast_) {
+    g.ensemble_bytes = static_cast<long>(mw.bytes().size());
+    ensemble_bytes_ = mw.Take();
+  }
+
+  // A first piece to every other rank, then rank 0's own thread starts,
+  // then a second piece to each (so no rank waits on a round trip) while
+  // there is enough left for every rank to have one more.
+  for (int r = 1; r < g.size; ++r) {
+    std::vector<int> piece = Take(r);
+    if (piece.empty()) break;
+    Send(r, std::move(piece));
+  }
+  Note();
+  // Dealt by speed, every rank has its piece and rank 0 takes the rest in
+  // this thread; else rank 0 computes beside this thread, which deals.
+  std::thread own;
+  if (by_speed_)
+    RunOwn();
+  else
+    own = std::thread([this] { RunOwn(); });
+  struct Joiner {
+    std::thread& t;
+    Dealer& d;
+    ~Joiner() {
+      d.StopTaking();
+      if (t.joinable()) t.join();
+    }
+  } joiner{own, *this};
+
+  Backoff backoff;
+  for (;;) {
+    bool waiting = false;
+    for (const auto& q : outstanding_) waiting = waiting || !q.empty();
+    if (!waiting && own_done_.load()) break;
+    int from = -1;
+    const std::string reply = cluster::Receive(-1, kTagReply, &from);
+    if (reply == "\x01") {
+      g.failed = true;
+      throw RankFailure("MPI: receiving evaluation " + std::to_string(evaluation_) + " failed");
+    }
+    if (!reply.empty()) {
+      Receive(from, reply);
+      if (std::vector<int> piece = Take(from); !piece.empty()) Send(from, std::move(piece));
+      Note();
+      backoff = Backoff();
+      continue;
+    }
+    for (int r = 1; r < g.size; ++r) {
+      const auto& q = outstanding_[static_cast<std::size_t>(r)];
+      if (q.empty()) continue;
+      const double timeout = Timeout(q.front().steps);
+      if (Seconds(q.front().sent) <= timeout) continue;
+      g.failed = true;
+      int held = 0;
+      for (const Outstanding& o : q) held += static_cast<int>(o.piece.size());
+      throw RankFailure("MPI rank " + std::to_string(r) + " of " + std::to_string(g.size) +
+                        " gave no answer within " + Text(timeout) + " s to evaluation " +
+                        std::to_string(evaluation_) + " (it holds " + std::to_string(held) + " of its " +
+                        std::to_string(members_.size()) + " members): it hangs or died; the job ends, and the "
+                        "checkpoint keeps the evaluations it recorded before (resume with --resume)");
+    }
+    // While rank 0's own thread computes, nap (its cores are busy): until
+    // about halfway to the first answer due, as the ranks' speeds so far
+    // tell, between 100 us and 5 ms; 500 us while no rank is timed.
+    if (own_done_.load()) {
+      backoff.Pause();
+    } else {
+      double due = std::numeric_limits<double>::infinity();
+      for (int r = 1; r < g.size; ++r) {
+        const auto& q = outstanding_[static_cast<std::size_t>(r)];
+        const double sps = g.seconds_per_step[static_cast<std::size_t>(r)];
+        if (!q.empty() && sps > 0.0) due = std::min(due, q.front().steps * sps - Seconds(q.front().sent));
+      }
+      const double nap = std::isfinite(due) ? std::clamp(due / 2.0, 100e-6, 5e-3) : 500e-6;
+      std::this_thread::sleep_for(std::chrono::duration<double>(nap));
+    }
+  }
+  if (own.joinable()) own.join();
+  SetSignalNote("after evaluation " + std::to_string(evaluation_) + " (on " + std::to_string(g.size) +
+                " MPI ranks); the checkpoint keeps the evaluations it recorded (resume with --resume)");
+  if (own_error_) std::rethrow_exception(own_error_);
+  if (!bad_input_.empty()) throw std::invalid_argument(bad_input_);
+  for (int r = 1; r < g.size; ++r) {
+    g.rank_bytes_out.push_back(bytes_out_[static_cast<std::size_t>(r)]);
+    g.rank_bytes_back.push_back(bytes_back_[static_cast<std::size_t>(r)]);
+  }
+  g.evaluation_seconds += Seconds(start);
+  for (const RunMetrics& m : results_) g.member_steps += static_cast<double>(m.steps);
+  for (std::size_t r = 0; r < busy_steps_.size(); ++r) {
+    g.busy_seconds[r] += busy_seconds_[r], g.busy_steps[r] += busy_steps_[r];
+    if (g.busy_steps[r] > 0.0 && g.busy_seconds[r] > 0.0) g.seconds_per_step[r] = g.busy_seconds[r] / g.busy_steps[r];
+  }
+  if (path) *path = path_;
+  return std::move(results_);
+}
+
 std::vector<RunMetrics> Distribute(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                    int threads, EnsemblePath* path) {
   std::lock_guard<std::mutex> lock(g.mutex);
-  const std::uint64_t evaluation = ++g.evaluation;
-  const int n = static_cast<int>(members.size());
   if (path) *path = EnsemblePath{};
-  // Longest runs first, dealt round-robin: every rank gets a like share of
-  // the steps. Where a member runs never changes its metrics.
-  auto steps_of = [&](const EnsembleMember& m) {
-    const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
-    return std::lround(scenario.simulation.duration / ts);
-  };
-  std::vector<int> order(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return steps_of(members[static_cast<std::size_t>(a)]) > steps_of(members[static_cast<std::size_t>(b)]);
-  });
-  std::vector<std::vector<int>> share(static_cast<std::size_t>(g.size));
-  for (int k = 0; k < n; ++k) share[static_cast<std::size_t>(k % g.size)].push_back(order[static_cast<std::size_t>(k)]);
-
-  wire::Writer sw;
-  wire::PutEvaluationScenario(sw, scenario);
-  const std::string scenario_bytes = sw.Take();
-  std::vector<std::string> requests(static_cast<std::size_t>(g.size));
-  std::vector<std::pair<int, const std::string*>> sends;
-  for (int r = 1; r < g.size; ++r) {
-    wire::Writer mw;
-    mw.Put(static_cast<std::uint64_t>(share[static_cast<std::size_t>(r)].size()));
-    for (int i : share[static_cast<std::size_t>(r)]) wire::Put(mw, members[static_cast<std::size_t>(i)]);
-    const std::uint64_t fp = wire::Fingerprint(mw.bytes());
-    RequestHeader h;
-    h.evaluation = evaluation;
-    h.threads = threads;
-    h.with_members = !g.holds_members[static_cast<std::size_t>(r)] || g.members_sent[static_cast<std::size_t>(r)] != fp;
-    wire::Writer w;
-    w.Put(h);
-    std::string& req = requests[static_cast<std::size_t>(r)];
-    req = w.Take() + scenario_bytes;
-    if (h.with_members) req += mw.bytes();
-    g.members_sent[static_cast<std::size_t>(r)] = fp;
-    g.holds_members[static_cast<std::size_t>(r)] = true;
-    if (g.request_bytes.empty() && r == 1) g.first_request_bytes = static_cast<long>(req.size());
-    g.request_bytes.push_back(static_cast<double>(req.size()));
-    sends.emplace_back(r, &req);
-  }
-  const auto start = Clock::now();
-  const std::string doing = "in evaluation " + std::to_string(evaluation);
-  std::vector<int> pending;
-  for (int r = 1; r < g.size; ++r) pending.push_back(r);
-  auto note = [&] {
-    SetSignalNote("during evaluation " + std::to_string(evaluation) + " (" + std::to_string(n) + " members on " +
-                  std::to_string(g.size) + " MPI ranks), which " + (pending.size() == 1 ? "rank " : "ranks ") +
-                  RankList(pending) + " had not answered yet" +
-                  "; a rank the launcher reports dead ended the job. The checkpoint keeps the evaluations it "
-                  "recorded before (resume with --resume)");
-  };
-  note();
-
-  // Start the sends (small messages go out at once; a rank that is not
-  // listening is found at the wait below), then run rank 0's share.
-  std::vector<int> handles;
-  for (const auto& [dest, bytes] : sends) {
-    const int hnd = g.mpi->isend(bytes->data(), static_cast<long>(bytes->size()), dest, kTagRequest);
-    if (hnd < 0) {
-      g.failed = true;
-      throw RankFailure("MPI: could not send " + doing + " to rank " + std::to_string(dest));
-    }
-    handles.push_back(hnd);
-  }
-  std::vector<RunMetrics> results(members.size());
-  std::exception_ptr own_error;
-  double own_seconds = 0.0;
-  {
-    std::vector<EnsembleMember> mine;
-    for (int i : share[0]) mine.push_back(members[static_cast<std::size_t>(i)]);
-    EnsemblePath own_path;
-    const auto own_start = Clock::now();
-    try {
-      std::vector<RunMetrics> part =
-          EvaluateEnsembleHere(scenario, mine, threads > 0 ? threads : DefaultThreads(), &own_path);
-      for (std::size_t k = 0; k < share[0].size(); ++k)
-        results[static_cast<std::size_t>(share[0][k])] = std::move(part[k]);
-    } catch (...) {
-      own_error = std::current_exception();
-    }
-    own_seconds = Seconds(own_start);
-    g.rank_seconds[0] += own_seconds;
-    if (path) *path = own_path;
-  }
-
-  // Collect every answer, also after an error of rank 0's own, so that the
-  // next evaluation starts clean.
-  const double timeout = g.fixed_timeout > 0.0 ? g.fixed_timeout : std::max(60.0, 10.0 * own_seconds);
-  std::string bad_input;
-  Backoff backoff;
-  while (!pending.empty()) {
-    int from = -1;
-    const std::string reply = Receive(-1, kTagReply, &from);
-    if (reply == "\x01") {
-      g.failed = true;
-      throw RankFailure("MPI: receiving " + doing + " failed");
-    }
-    if (reply.empty()) {
-      if (Seconds(start) > timeout) {
-        g.failed = true;
-        const int r = pending.front();
-        throw RankFailure("MPI rank " + std::to_string(r) + " of " + std::to_string(g.size) +
-                          " gave no answer within " + Text(timeout) + " s to evaluation " +
-                          std::to_string(evaluation) + " (its " +
-                          std::to_string(share[static_cast<std::size_t>(r)].size()) + " of " + std::to_string(n) +
-                          " members; rank 0 ran its " + std::to_string(share[0].size()) + " in " +
-                          Text(own_seconds) + " s): it hangs or died; the job ends, and the checkpoint keeps the "
-                          "evaluations it recorded before (resume with --resume)");
-      }
-      backoff.Pause();
-      continue;
-    }
-    try {
-      wire::Reader rd(reply);
-      const auto h = rd.Get<ReplyHeader>();
-      if (h.magic != kReplyMagic || h.evaluation != evaluation)
-        throw std::runtime_error("an answer to evaluation " + std::to_string(h.evaluation));
-      const auto& mine = share[static_cast<std::size_t>(from)];
-      if (h.status == kBadInput) {
-        bad_input = rd.GetString();
-      } else if (h.status != kOk) {
-        g.failed = true;
-        throw RankFailure("MPI rank " + std::to_string(from) + " failed " + doing + ": " + rd.GetString());
-      } else {
-        if (h.count != static_cast<std::int32_t>(mine.size()))
-          throw std::runtime_error(std::to_string(h.count) + " results for " + std::to_string(mine.size()) +
-                                   " members");
-        for (int i : mine) results[static_cast<std::size_t>(i)] = wire::GetMetrics(rd);
-        rd.ExpectEnd();
-        g.rank_seconds[static_cast<std::size_t>(from)] += h.seconds;
-        if (path) {
-          path->lane_members += h.lane_members, path->scalar_members += h.scalar_members;
-          path->groups = std::max(path->groups, h.groups);
-        }
-      }
-      g.reply_bytes.push_back(static_cast<double>(reply.size()));
-    } catch (const RankFailure&) {
-      throw;
-    } catch (const std::exception& e) {
-      g.failed = true;
-      throw InternalError("MPI: rank " + std::to_string(from) + " answered " + doing + " with " + e.what());
-    }
-    pending.erase(std::find(pending.begin(), pending.end(), from));
-    if (!pending.empty()) note();
-  }
-  for (std::size_t i = 0; i < handles.size(); ++i)
-    while (g.mpi->test_send(handles[i]) == 0) backoff.Pause();
-  SetSignalNote("after evaluation " + std::to_string(evaluation) + " (on " + std::to_string(g.size) +
-                " MPI ranks); the checkpoint keeps the evaluations it recorded (resume with --resume)");
-  if (own_error) std::rethrow_exception(own_error);
-  if (!bad_input.empty()) throw std::invalid_argument(bad_input);
-  g.evaluation_seconds += Seconds(start);
-  for (const RunMetrics& m : results) g.member_steps += static_cast<double>(m.steps);
-  return results;
+  Dealer dealer(scenario, members, threads, ++g.evaluation);
+  return dealer.Run(path);
 }
 
-std::string Answer(const RequestHeader& h, wire::Reader& rd, std::vector<EnsembleMember>& members) {
+std::string Answer(const RequestHeader& h, wire::Reader& rd, std::vector<EnsembleMember>& ensemble) {
   ReplyHeader out;
   out.evaluation = h.evaluation;
   wire::Writer body;
   const auto start = Clock::now();
   try {
     const Scenario scenario = wire::GetEvaluationScenario(rd);
-    if (h.with_members) {
+    auto read_members = [&rd] {
+      std::vector<EnsembleMember> v(static_cast<std::size_t>(rd.Get<std::uint64_t>()));
+      for (EnsembleMember& m : v) m = wire::GetMember(rd);
+      return v;
+    };
+    if (h.with_members == kEnsembleThenIndices) ensemble = read_members();
+    std::vector<EnsembleMember> piece;
+    if (h.with_members == kPieceMembers) {
+      piece = read_members();
+    } else {
       const auto count = rd.Get<std::uint64_t>();
-      members.clear();
-      for (std::uint64_t i = 0; i < count; ++i) members.push_back(wire::GetMember(rd));
+      for (std::uint64_t k = 0; k < count; ++k) {
+        const auto i = rd.Get<std::uint32_t>();
+        if (i >= ensemble.size()) throw std::runtime_error("a member index past the ensemble it holds");
+        piece.push_back(ensemble[i]);
+      }
     }
     rd.ExpectEnd();
     EnsemblePath path;
     const std::vector<RunMetrics> runs =
-        EvaluateEnsembleHere(scenario, members, h.threads > 0 ? h.threads : DefaultThreads(), &path);
+        EvaluateEnsembleHere(scenario, piece, h.threads > 0 ? h.threads : DefaultThreads(), &path);
     out.lane_members = path.lane_members, out.scalar_members = path.scalar_members, out.groups = path.groups;
     out.count = static_cast<std::int32_t>(runs.size());
     for (const RunMetrics& m : runs) wire::Put(body, m);
@@ -391,13 +661,17 @@ void WriteStats(const char* file) {
   std::sort(times.begin(), times.end());
   std::ofstream out(file);
   out << "{\n  \"ranks\": " << g.size << ",\n  \"evaluations\": " << g.evaluation
-      << ",\n  \"first_request_bytes_per_rank\": " << g.first_request_bytes
-      << ",\n  \"request_bytes_per_rank\": " << req << ",\n  \"reply_bytes_per_rank\": " << rep
+      << ",\n  \"request_bytes_per_piece\": " << req << ",\n  \"reply_bytes_per_piece\": " << rep
+      << ",\n  \"reply_bytes_per_member\": " << (g.members_answered > 0 ? g.reply_total / g.members_answered : 0.0)
+      << ",\n  \"request_bytes_per_rank\": " << static_cast<long>(Median(g.rank_bytes_out))
+      << ",\n  \"reply_bytes_per_rank\": " << static_cast<long>(Median(g.rank_bytes_back))
       << ",\n  \"exchange_seconds_median\": " << Median(times)
       << ",\n  \"exchange_seconds_p90\": " << times[times.size() * 9 / 10]
-      << ",\n  \"member_steps\": " << g.member_steps << ",\n  \"evaluation_seconds\": " << g.evaluation_seconds
+      << ",\n  \"ensemble_bytes\": " << g.ensemble_bytes << ",\n  \"pieces_sent\": " << g.pieces << ",\n  \"member_steps\": " << g.member_steps << ",\n  \"evaluation_seconds\": " << g.evaluation_seconds
       << ",\n  \"rank_seconds\": [";
   for (std::size_t r = 0; r < g.rank_seconds.size(); ++r) out << (r ? ", " : "") << g.rank_seconds[r];
+  out << "],\n  \"rank_members\": [";
+  for (std::size_t r = 0; r < g.rank_members.size(); ++r) out << (r ? ", " : "") << g.rank_members[r];
   out << "],\n  \"member_steps_per_second\": "
       << (g.evaluation_seconds > 0 ? g.member_steps / g.evaluation_seconds : 0.0) << ",\n  \"mpi\": \""
       << g.mpi->library_version() << "\"\n}\n";
@@ -457,6 +731,10 @@ int Start() {
   g.members_sent.assign(static_cast<std::size_t>(g.size), 0);
   g.holds_members.assign(static_cast<std::size_t>(g.size), false);
   g.rank_seconds.assign(static_cast<std::size_t>(g.size), 0.0);
+  g.rank_members.assign(static_cast<std::size_t>(g.size), 0.0);
+  g.seconds_per_step.assign(static_cast<std::size_t>(g.size), 0.0);
+  g.busy_seconds.assign(static_cast<std::size_t>(g.size), 0.0);
+  g.busy_steps.assign(static_cast<std::size_t>(g.size), 0.0);
   if (g.rank == 0 && g.size > 1) SetEnsembleRunner(&Distribute);
   return 0;
 #endif

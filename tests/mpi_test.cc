@@ -134,6 +134,40 @@ TEST_F(MpiTest, ShortTuneAndStressAreBitIdenticalAcrossRanks) {
   EXPECT_EQ(Untimed(Slurp(s3)), Untimed(Slurp(s1)));
 }
 
+// Rank 0 deals each evaluation in pieces, as ranks free up: every rank
+// runs some, every member runs once, and the other ranks get more than one
+// piece each. A tuning job sends its members whole once; after that a
+// piece names indices into them, a few hundred bytes.
+TEST_F(MpiTest, MembersAreDealtInPiecesToEveryRankEachOnce) {
+  const std::string cfg = Write("field.yaml", kField), g = (dir_ / "g.json").string();
+  const std::string stats = (dir_ / "stats.json").string(), tune_stats = (dir_ / "tune-stats.json").string();
+  Result m = RunShell("ASMC_MPI_STATS=" + tune_stats + " " + Mpi(2, "tune --config " + cfg + " --seed 3 --quiet --out " + g));
+  ASSERT_EQ(m.code, 0) << m.err;
+  const auto t = nlohmann::json::parse(Slurp(tune_stats));
+  EXPECT_EQ(t["ranks"], 2);
+  EXPECT_GT(t["ensemble_bytes"].get<long>(), 7 * 100);  // 7 members, sent whole once
+  EXPECT_LT(t["request_bytes_per_piece"].get<long>(), 2000);  // then a scenario and indices
+  EXPECT_GT(t["reply_bytes_per_member"].get<double>(), 100.0);
+  EXPECT_LT(t["reply_bytes_per_member"].get<double>(), 1000.0);
+
+  m = RunShell("ASMC_MPI_STATS=" + stats + " " +
+               Mpi(3, "validate --gains " + g + " --seed 9 --ensemble 400 --long-horizon 0 --threads 1 --quiet --out " +
+                          (dir_ / "v.json").string()));
+  ASSERT_EQ(m.code, 0) << m.err;
+  const auto v = nlohmann::json::parse(Slurp(stats));
+  const int evaluations = v["evaluations"].get<int>();
+  ASSERT_GE(evaluations, 1);
+  double members = 0.0;
+  ASSERT_EQ(v["rank_members"].size(), 3u);
+  for (const auto& n : v["rank_members"]) {
+    EXPECT_GT(n.get<double>(), 0.0);
+    members += n.get<double>();
+  }
+  EXPECT_EQ(members, 400.0 * evaluations);
+  EXPECT_GE(v["pieces_sent"].get<int>(), 3 * evaluations);  // more than one piece per other rank
+  EXPECT_EQ(v["ensemble_bytes"], 0);  // each member met once: it travels with its piece
+}
+
 TEST_F(MpiTest, MoreRanksThanMembersStillAgree) {
   const std::string one = (dir_ / "one.json").string(), four = (dir_ / "four.json").string();
   const std::string common = "tune --set simulation.duration=3 --budget 6 --ensemble 2 --seed 2 --quiet --out ";
