@@ -1,5 +1,17 @@
 # Front end: files, flags, plots. Nothing in core/ depends on it.
 find_package(yaml-cpp CONFIG REQUIRED)
+# yaml-cpp linked statically where Debian ships its archive: one shared
+# library fewer to load at every start (results/benchmarks/startup.md).
+find_library(ASMC_YAML_CPP_STATIC NAMES libyaml-cpp.a)
+if(ASMC_YAML_CPP_STATIC)
+  add_library(asmc_yaml_cpp INTERFACE)
+  target_link_libraries(asmc_yaml_cpp INTERFACE ${ASMC_YAML_CPP_STATIC})
+  get_target_property(ASMC_YAML_CPP_INCLUDE yaml-cpp INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(asmc_yaml_cpp SYSTEM INTERFACE ${ASMC_YAML_CPP_INCLUDE})
+else()
+  add_library(asmc_yaml_cpp INTERFACE)
+  target_link_libraries(asmc_yaml_cpp INTERFACE yaml-cpp)
+endif()
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 
@@ -15,6 +27,7 @@ add_custom_command(OUTPUT ${ASMC_BUILTIN_CC}
   VERBATIM)
 
 add_library(asmc_app STATIC
+  module.cc
   config_schema.cc
   flags.cc
   cleanup.cc
@@ -33,21 +46,22 @@ if(ASMC_BUILD_TUNING)
   target_compile_definitions(asmc_app PUBLIC ASMC_WITH_TUNING=1)
 endif()
 if(ASMC_BUILD_IDENTIFICATION)
-  target_sources(asmc_app PRIVATE log_io.cc params_document.cc cmd_identify.cc)
-  target_link_libraries(asmc_app PUBLIC asmc::identification)
+  # asmc itself only loads the identify module (cli/identify_module.h).
+  target_sources(asmc_app PRIVATE identify_loader.cc)
   target_compile_definitions(asmc_app PUBLIC ASMC_WITH_IDENTIFICATION=1)
+  target_compile_definitions(asmc_app PRIVATE ASMC_IDENTIFY_MODULE="libasmc_identify.so")
 endif()
 add_library(asmc::app ALIAS asmc_app)
 target_include_directories(asmc_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(asmc_app
-  PUBLIC asmc::core yaml-cpp nlohmann_json::nlohmann_json
+  PUBLIC asmc::core asmc_yaml_cpp nlohmann_json::nlohmann_json
   PRIVATE asmc_warnings)
 target_compile_definitions(asmc_app PUBLIC ASMC_VERSION="${PROJECT_VERSION}")
 
 # MPI (docs/cluster.md): its calls sit in a module that asmc loads only
 # when an MPI launcher starts it, so a plain run never loads libmpi.
 target_sources(asmc_app PRIVATE cluster.cc)
-target_link_libraries(asmc_app PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(asmc_app PUBLIC ${CMAKE_DL_LIBS})
 if(ASMC_WITH_MPI)
   add_library(asmc_mpi MODULE mpi_transport.cc)
   target_include_directories(asmc_mpi PRIVATE ${PROJECT_SOURCE_DIR})
@@ -64,3 +78,28 @@ if(ASMC_WITH_MPI)
   add_dependencies(asmc asmc_mpi)
 endif()
 install(TARGETS asmc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(ASMC_BUILD_IDENTIFICATION)
+  # identify: the command and identification with Ceres, in a module that
+  # resolves the rest of asmc against the binary (which exports its symbols
+  # for it). asmc_identify_cli holds the same code as a static library, for
+  # the tests that call it in-process.
+  add_library(asmc_identify_cli_objects OBJECT cmd_identify.cc log_io.cc params_document.cc)
+  set_target_properties(asmc_identify_cli_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(asmc_identify_cli_objects PUBLIC asmc::app asmc_identification_objects PRIVATE asmc_warnings)
+  add_library(asmc_identify_cli STATIC $<TARGET_OBJECTS:asmc_identify_cli_objects>)
+  target_link_libraries(asmc_identify_cli PUBLIC asmc::app asmc::identification)
+
+  add_library(asmc_identify MODULE $<TARGET_OBJECTS:asmc_identify_cli_objects>
+                                   $<TARGET_OBJECTS:asmc_identification_objects>)
+  target_link_libraries(asmc_identify PRIVATE Ceres::ceres)
+  set_target_properties(asmc_identify PROPERTIES OUTPUT_NAME asmc_identify PREFIX lib SUFFIX .so)
+  set_target_properties(asmc PROPERTIES ENABLE_EXPORTS ON)
+  # The module takes yaml-cpp from the binary (the archive is not PIC), so
+  # the binary holds all of it, not only what it calls itself.
+  if(ASMC_YAML_CPP_STATIC)
+    target_link_options(asmc PRIVATE "LINKER:--whole-archive,${ASMC_YAML_CPP_STATIC},--no-whole-archive")
+  endif()
+  add_dependencies(asmc asmc_identify)
+  install(TARGETS asmc_identify LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/asmc)
+endif()

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "cli/cleanup.h"
+#include "cli/module.h"
 #include "cli/mpi_transport.h"
 #include "core/batch_simulator.h"
 #include "core/parallel.h"
@@ -703,25 +704,17 @@ int Start() {
                  "libopenmpi-dev and rebuild, ASMC_WITH_MPI=ON); run it without mpirun\n";
   return 2;
 #else
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   std::string tried;
-  void* module = nullptr;
-  for (const std::filesystem::path& p : {exe.parent_path() / ASMC_MPI_MODULE,
-                                         exe.parent_path().parent_path() / "lib" / "asmc" / ASMC_MPI_MODULE}) {
-    module = ::dlopen(p.c_str(), RTLD_NOW | RTLD_GLOBAL);
-    if (module) break;
-    tried += (tried.empty() ? "" : "; ") + std::string(::dlerror());
-  }
+  void* module = LoadModule(ASMC_MPI_MODULE, true, &tried);
   if (!module) {
     if (speaks) std::cerr << "asmc: error: MPI launcher found, but its module does not load: " << tried << "\n";
-    return 2;
+    return kExitUnavailable;
   }
   const auto entry = reinterpret_cast<AsmcTransportEntry>(::dlsym(module, "asmc_mpi_transport"));
   g.mpi = entry ? entry() : nullptr;
   if (!g.mpi || g.mpi->abi != ASMC_TRANSPORT_ABI) {
     if (speaks) std::cerr << "asmc: error: " << ASMC_MPI_MODULE << " is of another asmc build; rebuild asmc\n";
-    return 2;
+    return kExitUnavailable;
   }
   char err[256] = "";
   if (g.mpi->init(&g.rank, &g.size, &g.local_size, err, sizeof err) != 0) {

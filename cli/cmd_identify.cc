@@ -15,6 +15,7 @@
 #include "cli/errors.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
+#include "cli/identify_module.h"
 #include "cli/log_io.h"
 #include "cli/params_document.h"
 #include "cli/plot.h"
@@ -729,7 +730,7 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
 
 }  // namespace
 
-int RunIdentify(const IdentifyArgs& args) {
+int RunIdentifyHere(const IdentifyArgs& args) {
   // The process's logging is the front end's to set: the solver's own
   // messages stay quiet, and this command reports trouble in one line.
   FLAGS_minloglevel = 3;
@@ -771,3 +772,9 @@ int RunIdentify(const IdentifyArgs& args) {
 }
 
 }  // namespace asmc::app
+
+const asmc::app::IdentifyModule* asmc_identify_module(void) {
+  static const asmc::app::IdentifyModule m{asmc::app::kIdentifyModuleAbi, sizeof(asmc::app::IdentifyArgs),
+                                           &asmc::app::RunIdentifyHere};
+  return &m;
+}

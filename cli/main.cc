@@ -13,6 +13,7 @@
 
 #include "cli/cleanup.h"
 #include "cli/cluster.h"
+#include "cli/module.h"
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
@@ -299,6 +300,9 @@ int Dispatch(const std::vector<Subcommand>& commands, int argc, char** argv) {
   } catch (const cluster::RankFailure& e) {
     std::cerr << "asmc: error: " << Printable(e.what()) << "\n";
     return cluster::kExitRankFailed;
+  } catch (const InstallError& e) {
+    std::cerr << "asmc: error: " << Printable(e.what()) << "\n";
+    return kExitUnavailable;
   } catch (const asmc::InternalError& e) {
     return ReportInternalError(e.what(), argc, argv);
   } catch (const std::invalid_argument& e) {

@@ -1,7 +1,9 @@
 # Identification from logs with Ceres. The autodiff residuals live in two
 # translation units (equation_error.cc, output_error.cc): they dominate the
 # build time.
-add_library(asmc_identification
+# Its objects go into the static library (tests, benchmarks) and into the
+# identify module of asmc (cli/identify_module.h), which must be PIC.
+add_library(asmc_identification_objects OBJECT
   parameters.cc
   differentiator.cc
   equation_error.cc
@@ -10,6 +12,11 @@ add_library(asmc_identification
   prediction.cc
   evidence.cc
   log_adapt.cc)
+set_target_properties(asmc_identification_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(asmc_identification_objects PUBLIC asmc::core Ceres::ceres PRIVATE asmc_warnings)
+target_compile_features(asmc_identification_objects PUBLIC cxx_std_20)
+
+add_library(asmc_identification STATIC $<TARGET_OBJECTS:asmc_identification_objects>)
 add_library(asmc::identification ALIAS asmc_identification)
-target_link_libraries(asmc_identification PUBLIC asmc::core Ceres::ceres PRIVATE asmc_warnings)
+target_link_libraries(asmc_identification PUBLIC asmc::core Ceres::ceres)
 target_compile_features(asmc_identification PUBLIC cxx_std_20)

@@ -29,7 +29,7 @@ endif()
 
 if(ASMC_BUILD_IDENTIFICATION)
   asmc_test(identification_test LABEL identification LIBS asmc::identification)
-  asmc_test(log_io_test LABEL cli LIBS asmc::app)
+  asmc_test(log_io_test LABEL cli LIBS asmc_identify_cli)
 endif()
 
 asmc_test(scenario_io_test LABEL cli LIBS asmc::app)

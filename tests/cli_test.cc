@@ -1,6 +1,7 @@
 // The asmc binary end to end: outputs of a good run, and for each bad input
 // one error line, a non-zero exit and no output file.
 
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -632,6 +633,34 @@ INSTANTIATE_TEST_SUITE_P(
 #ifdef ASMC_WITH_IDENTIFICATION
 // From a recorded log to an identified plant, and that plant back into
 // simulation and validation.
+// identify runs in a module that asmc loads only for it: a binary without
+// the module beside it runs every other command, loads no Ceres library at
+// start, and says in one line what identify misses.
+TEST_F(CliTest, IdentifyIsAModuleTheOtherCommandsDoNotLoad) {
+  const Result libs = RunShell(std::string("ldd ") + ASMC_BINARY);
+  ASSERT_EQ(libs.code, 0);
+  for (const char* lib : {"libceres", "libglog", "libgflags", "libcholmod", "liblapack", "libgfortran"})
+    EXPECT_EQ(libs.out.find(lib), std::string::npos) << lib << " is loaded at start:\n" << libs.out;
+  EXPECT_EQ(libs.out.find("libmpi"), std::string::npos);
+
+  const fs::path alone = dir_ / "alone";
+  fs::create_directories(alone / "bin");
+  fs::copy_file(ASMC_BINARY, alone / "bin" / "asmc");
+  fs::permissions(alone / "bin" / "asmc", fs::perms::owner_all);
+  const std::string exe = (alone / "bin" / "asmc").string();
+  const std::string metrics = (dir_ / "m.json").string();
+  Result r = RunShell(exe + " simulate --quiet --set simulation.duration=1 --metrics " + metrics);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(metrics));
+  const std::string log = Write("log.csv", "t,omega1,omega2,tau1,tau2\n0,0,0,1,1\n0.01,0.1,0.1,1,1\n");
+  const std::string params = (dir_ / "params.json").string();
+  r = RunShell(exe + " identify " + log + " --out " + params);
+  EXPECT_EQ(r.code, 69) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("identify needs libasmc_identify.so beside asmc"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(params));
+}
+
 TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   const std::string log = (dir_ / "log.csv").string(), params = (dir_ / "params.json").string();
   Result r =

@@ -1,0 +1,32 @@
+#pragma once
+/// `asmc identify` lives in a module of its own, libasmc_identify.so, with
+/// Ceres and everything Ceres loads (glog, gflags, SuiteSparse, BLAS,
+/// LAPACK, gfortran): asmc loads it only when the command is identify, so
+/// no other command pays for loading those libraries at start-up. The
+/// module uses the rest of asmc from the binary that loads it.
+
+#include <cstddef>
+
+#include "cli/commands.h"
+
+namespace asmc::app {
+
+/// Bumped whenever the table changes; asmc refuses a module of another.
+inline constexpr int kIdentifyModuleAbi = 1;
+
+struct IdentifyModule {
+  int abi;
+  std::size_t args_size;  ///< sizeof(IdentifyArgs) where the module was built
+  int (*run)(const IdentifyArgs& args);
+};
+
+/// The command itself, inside the module.
+int RunIdentifyHere(const IdentifyArgs& args);
+
+}  // namespace asmc::app
+
+extern "C" {
+/// The module's entry point.
+const asmc::app::IdentifyModule* asmc_identify_module(void);
+typedef const asmc::app::IdentifyModule* (*AsmcIdentifyEntry)(void);
+}
