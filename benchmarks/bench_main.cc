@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "core/batch_simulator.h"
 #include "core/controller.h"
 #include "core/dynamics.h"
 #include "core/ensemble.h"
@@ -205,6 +206,20 @@ void BM_EnsembleIdentifiedPlant(benchmark::State& state) {
   state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_EnsembleIdentifiedPlant)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The 16-member ensemble on one thread, with the lanes compiled for each
+// instruction set this CPU has (docs/simd.md): baseline (SSE2), AVX2, AVX-512.
+void BM_EnsembleIsa(benchmark::State& state, BatchIsa isa) {
+  if (!SetBatchIsa(isa)) {
+    state.SkipWithError("this CPU lacks the instruction set");
+    return;
+  }
+  TimeEnsemble(state, true);
+  SetBatchIsa(std::nullopt);
+}
+BENCHMARK_CAPTURE(BM_EnsembleIsa, baseline, BatchIsa::kBaseline)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_EnsembleIsa, avx2, BatchIsa::kAvx2)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_EnsembleIsa, avx512f, BatchIsa::kAvx512)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Ensemble)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EnsembleScalar(benchmark::State& state) { TimeEnsemble(state, false); }

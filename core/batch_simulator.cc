@@ -1,6 +1,7 @@
 #include "core/batch_simulator.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <type_traits>
 #include <numeric>
@@ -161,23 +162,91 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   }
 }
 
-/// The lanes' loop of the law a run uses, chosen once, outside the loop.
-/// Compiled for AVX2 and for the x86-64 baseline; the loader picks the one
-/// the CPU runs (the results are the same: no FMA). `flatten` inlines the
-/// step into each clone, so it is vectorised for that clone's instruction
-/// set. Sanitizer builds leave inlining to the compiler (ASMC_NO_FLATTEN).
+/// The lanes' loop of the law a run uses, chosen once, outside the loop,
+/// compiled three times: for AVX-512 (8 doubles to a register), AVX2 (two
+/// registers) and the x86-64 baseline (SSE2). SimulateMembers runs the one
+/// the CPU has (or the one SetBatchIsa asks for). `flatten` inlines the step
+/// into each, so it is vectorised for that instruction set; the results are
+/// the same bits (no FMA contraction, the same polynomials; docs/simd.md).
+/// Sanitizer builds leave inlining to the compiler (ASMC_NO_FLATTEN).
 #if defined(ASMC_NO_FLATTEN)
-#define ASMC_LANES_ATTRIBUTES __attribute__((target_clones("avx2", "default")))
+#define ASMC_LANES_FLATTEN
 #else
-#define ASMC_LANES_ATTRIBUTES __attribute__((target_clones("avx2", "default"), flatten))
+#define ASMC_LANES_FLATTEN flatten,
 #endif
-ASMC_LANES_ATTRIBUTES void RunLanes(
+#define ASMC_RUN_LANES_BODY                                                                                \
+  VisitLaw(law, [&](const auto& l) { LaneLoop(config, l, trajectory, jobs, count, no_coriolis, results); })
+
+__attribute__((ASMC_LANES_FLATTEN target("avx512f"))) void RunLanesAvx512(
     const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs, int count,
     bool no_coriolis, RunMetrics* results) {
-  VisitLaw(law, [&](const auto& l) { LaneLoop(config, l, trajectory, jobs, count, no_coriolis, results); });
+  ASMC_RUN_LANES_BODY;
+}
+__attribute__((ASMC_LANES_FLATTEN target("avx2"))) void RunLanesAvx2(
+    const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs, int count,
+    bool no_coriolis, RunMetrics* results) {
+  ASMC_RUN_LANES_BODY;
+}
+__attribute__((ASMC_LANES_FLATTEN used)) void RunLanesBaseline(
+    const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs, int count,
+    bool no_coriolis, RunMetrics* results) {
+  ASMC_RUN_LANES_BODY;
+}
+#undef ASMC_RUN_LANES_BODY
+#undef ASMC_LANES_FLATTEN
+
+std::atomic<int> g_isa_asked{-1};  ///< a BatchIsa, or -1: the best the CPU has
+
+void RunLanes(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs,
+              int count, bool no_coriolis, RunMetrics* results) {
+  switch (ActiveBatchIsa()) {
+    case BatchIsa::kAvx512:
+      return RunLanesAvx512(config, law, trajectory, jobs, count, no_coriolis, results);
+    case BatchIsa::kAvx2:
+      return RunLanesAvx2(config, law, trajectory, jobs, count, no_coriolis, results);
+    case BatchIsa::kBaseline:
+      break;
+  }
+  RunLanesBaseline(config, law, trajectory, jobs, count, no_coriolis, results);
 }
 
 }  // namespace
+
+bool CpuHas(BatchIsa isa) {
+  switch (isa) {
+    case BatchIsa::kAvx512:
+      return __builtin_cpu_supports("avx512f");
+    case BatchIsa::kAvx2:
+      return __builtin_cpu_supports("avx2");
+    case BatchIsa::kBaseline:
+      return true;
+  }
+  return false;
+}
+
+BatchIsa ActiveBatchIsa() {
+  const int asked = g_isa_asked.load(std::memory_order_relaxed);
+  if (asked >= 0) return static_cast<BatchIsa>(asked);
+  return CpuHas(BatchIsa::kAvx512) ? BatchIsa::kAvx512 : CpuHas(BatchIsa::kAvx2) ? BatchIsa::kAvx2 : BatchIsa::kBaseline;
+}
+
+bool SetBatchIsa(std::optional<BatchIsa> isa) {
+  if (isa && !CpuHas(*isa)) return false;
+  g_isa_asked.store(isa ? static_cast<int>(*isa) : -1, std::memory_order_relaxed);
+  return true;
+}
+
+const char* ToString(BatchIsa isa) {
+  switch (isa) {
+    case BatchIsa::kAvx512:
+      return "avx512f";
+    case BatchIsa::kAvx2:
+      return "avx2";
+    case BatchIsa::kBaseline:
+      return "baseline";
+  }
+  return "?";
+}
 
 bool BatchCompatible(const PlatformParams* const* plants, int count) {
   if (count < 1) return false;

@@ -8,6 +8,7 @@
 /// member's metrics equal those of Simulate() on that member, bit for bit.
 
 #include <cstdint>
+#include <optional>
 
 #include "core/controller.h"
 #include "core/metrics.h"
@@ -38,5 +39,18 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
 /// True when the plants can share lanes: one friction model with the same
 /// constants (core/friction.h, SameFrictionShape).
 bool BatchCompatible(const PlatformParams* const* plants, int count);
+
+/// The instruction sets the lanes are compiled for (docs/simd.md). Every one
+/// gives the same bits.
+enum class BatchIsa { kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
+const char* ToString(BatchIsa isa);
+/// True when this CPU runs code for `isa`.
+bool CpuHas(BatchIsa isa);
+/// The one SimulateMembers runs: the one SetBatchIsa asked for, else the
+/// best this CPU has.
+BatchIsa ActiveBatchIsa();
+/// Asks for one (false, and no change, when this CPU lacks it), or with
+/// nullopt for the best again. For tests and benchmarks; process-wide.
+bool SetBatchIsa(std::optional<BatchIsa> isa);
 
 }  // namespace asmc

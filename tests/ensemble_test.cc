@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "core/batch_simulator.h"
 #include "core/scenario.h"
 #include "core/wire.h"
 
@@ -184,9 +185,10 @@ struct BatchCase {
 
 class LockStepBatchTest : public ::testing::TestWithParam<BatchCase> {};
 
-// The lock-step batch (EvaluateEnsemble) and the one-member loop
-// (EvaluateEnsembleScalar) give every member the same metrics, bit for bit,
-// also for the chattering sign law, noise, delay, limits and divergence.
+// The lock-step batch (EvaluateEnsemble), compiled for each instruction set,
+// and the one-member loop (EvaluateEnsembleScalar) give every member the same
+// metrics, bit for bit, also for the chattering sign law, noise, delay,
+// limits and divergence.
 TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
   Scenario sc;
   sc.simulation.duration = 6.0;
@@ -195,14 +197,28 @@ TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
   spec.size = 11;  // one full batch and a partial one
   spec.corners = false;
   const auto members = DrawEnsemble(sc.plant, spec);
-  const auto batch = EvaluateEnsemble(sc, members, 2);
   const auto scalar = EvaluateEnsembleScalar(sc, members, 1);
-  ASSERT_EQ(batch.size(), scalar.size());
-  int diverged = 0;
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    ExpectSameMetrics(batch[i], scalar[i], std::string(GetParam().name) + " member " + std::to_string(i));
-    diverged += batch[i].diverged;
+  // The lanes compiled for each instruction set this CPU has (docs/simd.md).
+  int diverged = 0, sets = 0;
+  for (BatchIsa isa : {BatchIsa::kBaseline, BatchIsa::kAvx2, BatchIsa::kAvx512}) {
+    if (!CpuHas(isa)) continue;
+    ASSERT_TRUE(SetBatchIsa(isa));
+    EXPECT_EQ(ActiveBatchIsa(), isa);
+    const auto batch = EvaluateEnsemble(sc, members, 2);
+    ASSERT_EQ(batch.size(), scalar.size());
+    diverged = 0;
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      ExpectSameMetrics(batch[i], scalar[i],
+                        std::string(GetParam().name) + " " + ToString(isa) + " member " + std::to_string(i));
+      diverged += batch[i].diverged;
+    }
+    ++sets;
   }
+  ASSERT_TRUE(SetBatchIsa(std::nullopt));
+  EXPECT_GE(sets, 1);  // the baseline runs everywhere
+  EXPECT_EQ(ActiveBatchIsa(), CpuHas(BatchIsa::kAvx512) ? BatchIsa::kAvx512
+                              : CpuHas(BatchIsa::kAvx2) ? BatchIsa::kAvx2
+                                                        : BatchIsa::kBaseline);
   if (std::string(GetParam().name) == "SomeMembersDiverge") {
     EXPECT_GT(diverged, 0);
     EXPECT_LT(diverged, 11);
