@@ -15,7 +15,9 @@ int RunIdentify(const IdentifyArgs& args) {
   void* module = LoadModule(ASMC_IDENTIFY_MODULE, false, &why);
   if (!module)
     throw InstallError("identify needs " + std::string(ASMC_IDENTIFY_MODULE) +
-                        " beside asmc (or in ../lib/asmc), which does not load: " + why);
+                        " beside asmc (or in ../lib/asmc; scripts/build.sh release builds it), which does not "
+                        "load: " +
+                        why);
   const auto entry = reinterpret_cast<AsmcIdentifyEntry>(::dlsym(module, "asmc_identify_module"));
   const IdentifyModule* m = entry ? entry() : nullptr;
   if (!m || m->abi != kIdentifyModuleAbi || m->args_size != sizeof(IdentifyArgs))

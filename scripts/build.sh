@@ -1,16 +1,23 @@
 #!/usr/bin/env bash
 # Configures and builds one flavour of asmc with CMake and Ninja.
-#   scripts/build.sh release   -> build/release (Release, no -march=native)
+#   scripts/build.sh release [TARGET...]
+#                              -> build/release (Release, no -march=native); all targets, or only
+#                                 those named (the main job builds only asmc)
 #   scripts/build.sh asan      -> build/asan (clang, AddressSanitizer + UBSan: the core tests and
 #                                 the libFuzzer harnesses of the input readers)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flavour=${1:-release}
+shift || true
 jobs=${ASMC_JOBS:-$(nproc)}
 case "$flavour" in
   release)
     cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-    cmake --build build/release -j "$jobs"
+    if [[ $# -gt 0 ]]; then
+      cmake --build build/release -j "$jobs" --target "$@"
+    else
+      cmake --build build/release -j "$jobs"
+    fi
     ;;
   asan)
     # A folder configured for another compiler (earlier versions used g++) starts afresh.

@@ -13,7 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-output}
 scripts/install_deps.sh
-scripts/build.sh release
+scripts/build.sh release asmc  # what the job runs: not the tests, the benchmarks or the identify module
 asmc=build/release/cli/asmc
 start=$(date +%s)
 

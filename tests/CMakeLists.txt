@@ -36,6 +36,9 @@ asmc_test(scenario_io_test LABEL cli LIBS asmc::app)
 asmc_test(cli_test LABEL cli LIBS asmc::app)
 target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>")
 add_dependencies(cli_test asmc)
+if(ASMC_BUILD_IDENTIFICATION)
+  add_dependencies(cli_test asmc_identify)  # asmc identify loads it
+endif()
 
 # Everything labelled "core", for the sanitizer build of the test command.
 add_custom_target(core_tests DEPENDS
