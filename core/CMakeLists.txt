@@ -10,6 +10,9 @@ add_library(asmc_core
   scenario.cc
   log_recorder.cc
   batch_simulator.cc
+  batch_lanes_avx512.cc
+  batch_lanes_avx2.cc
+  batch_lanes_baseline.cc
   wire.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC
@@ -17,8 +20,9 @@ target_include_directories(asmc_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/asmc>)
 target_compile_features(asmc_core PUBLIC cxx_std_20)
 target_link_libraries(asmc_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE asmc_warnings)
-# No fused multiply-add contraction: the lock-step batch (with its AVX2
-# clone) and the scalar loop must round every operation the same way.
+# No fused multiply-add contraction: the lock-step batch (its AVX-512, AVX2
+# and baseline builds) and the scalar loop must round every operation the
+# same way (docs/simd.md).
 target_compile_options(asmc_core PRIVATE -ffp-contract=off)
 set_target_properties(asmc_core PROPERTIES EXPORT_NAME core)
 

@@ -1,0 +1,190 @@
+#pragma once
+/// The lock-step loop of core/batch_simulator.cc, for the three files that
+/// compile it for one instruction set each (batch_lanes_*.cc), so that the
+/// three builds compile in parallel. Not an interface: only
+/// batch_simulator.cc calls these. The loop's functions sit in an unnamed
+/// namespace, so each file keeps its own copies, compiled for its own
+/// instruction set, and none leaks into another through the linker.
+
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+#include "core/batch_simulator.h"
+#include "core/closed_loop.h"
+
+namespace asmc::batch {
+
+using V = Lanes<kBatchLanes>;
+using M = LaneMask<kBatchLanes>;
+using U = ULanes<kBatchLanes>;
+
+/// One member as the lanes see it.
+struct LaneJob {
+  int index;  ///< where its result goes
+  WheelModel<double> plant;
+  std::uint64_t seed;
+  LoopTiming<double> timing;
+};
+
+/// The lanes' loop of the law a run uses, chosen once, outside the loop:
+/// one for each instruction set (docs/simd.md). Each is built with
+/// `flatten`, which inlines the whole step into it, so that it is
+/// vectorised for that instruction set; the results are the same bits.
+void RunLanesAvx512(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
+                    const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results);
+void RunLanesAvx2(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
+                  const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results);
+void RunLanesBaseline(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
+                      const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results);
+
+namespace {
+
+/// Writes one plant into lane l of the packed model.
+inline void SetLane(WheelModel<V>& m, int l, const WheelModel<double>& w) {
+  m.h11.Set(l, w.h11);
+  m.h12.Set(l, w.h12);
+  m.inv11.Set(l, w.inv11);
+  m.inv12.Set(l, w.inv12);
+  m.mca.Set(l, w.mca);
+  m.r.Set(l, w.r);
+  m.c.Set(l, w.c);
+  for (int i = 0; i < 2; ++i) {
+    m.fv[i].Set(l, w.fv[i]);
+    m.fs[i].Set(l, w.fs[i]);
+    m.offset[i].Set(l, w.offset[i]);
+  }
+  SetFrictionLane(m.friction, l, w.friction);
+  m.turn.Set(l, w.turn);
+  m.has_turn = m.has_turn || w.has_turn;  // lanes without one add 0 exactly
+}
+
+/// Copies a law state of one run into lane l of a lane state. Law states
+/// hold only values (core/law.h), so the lane state is an array of lanes.
+template <typename LaneState, typename OneState>
+inline void SetLaneState(LaneState& lanes, int l, const OneState& one) {
+  if constexpr (!std::is_empty_v<OneState>) {
+    constexpr std::size_t n = sizeof(OneState) / sizeof(double);
+    static_assert(sizeof(LaneState) == n * sizeof(V) && sizeof(OneState) == n * sizeof(double),
+                  "a law state must hold only values");
+    V lane_values[n];
+    double values[n];
+    std::memcpy(lane_values, &lanes, sizeof lanes);
+    std::memcpy(values, &one, sizeof one);
+    for (std::size_t k = 0; k < n; ++k) lane_values[k].Set(l, values[k]);
+    std::memcpy(&lanes, lane_values, sizeof lanes);
+  }
+}
+
+/// The lanes' loop for one law.
+template <typename Law>
+inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory& trajectory,
+                     const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results) {
+  WheelModel<V> plant{};
+  plant.no_coriolis = no_coriolis;
+  plant.friction = FrictionAs<V>(jobs[0].plant.friction);  // the shape every lane shares
+  LoopTiming<V> timing;
+  U seeds(0ULL);
+  LoopState<V, Law> st;
+  ResetLoop(config, law, st);
+  LoopState<double, Law> fresh;
+  ResetLoop(config, law, fresh);
+  int member[kBatchLanes];
+  int next = 0;
+  M busy;
+
+  // Starts the next job in lane l, or leaves the lane idle.
+  auto load = [&](int l) {
+    if (next >= count) {
+      member[l] = -1;
+      busy.Set(l, false);
+      return;
+    }
+    const LaneJob& job = jobs[next];
+    member[l] = next++;
+    busy.Set(l, true);
+    SetLane(plant, l, job.plant);
+    seeds.Set(l, job.seed);
+    timing.ts.Set(l, job.timing.ts);
+    timing.h.Set(l, job.timing.h);
+    timing.steps.Set(l, job.timing.steps);
+    timing.clock.ts.Set(l, job.timing.clock.ts);
+    timing.clock.tail_start.Set(l, job.timing.clock.tail_start);
+    for (int j = 0; j < kStateSize; ++j) st.x[j].Set(l, fresh.x[j]);
+    SetLaneState(st.law, l, fresh.law);
+    for (int i = 0; i < 2; ++i) st.pending[i].Set(l, fresh.pending[i]);
+    st.n.Set(l, 0.0);
+    ForEachMetricField(st.metrics, fresh.metrics, [l](V& lanes, const double& v) { lanes.Set(l, v); });
+  };
+  for (int l = 0; l < kBatchLanes; ++l) load(l);
+  if (count > 0) {
+    // Idle lanes run a harmless copy of the first plant.
+    for (int l = 0; l < kBatchLanes; ++l)
+      if (member[l] < 0) SetLane(plant, l, jobs[0].plant);
+  }
+
+  ReferenceT<V> ref{};  // idle lanes keep zeros
+  while (AnyLane(busy)) {
+    const V t = st.n * timing.ts;
+    // One reference for all lanes while their clocks agree; else one each.
+    int first = 0;
+    while (!busy[first]) ++first;
+    bool same = true;
+    for (int l = 0; l < kBatchLanes; ++l) same = same && (!busy[l] || t[l] == t[first]);
+    if (same) {
+      const ReferencePoint r = trajectory.Eval(t[first]);
+      for (int i = 0; i < 2; ++i) {
+        ref.p[i] = V(r.p[i]);
+        ref.v[i] = V(r.v[i]);
+        ref.a[i] = V(r.a[i]);
+      }
+    } else {
+      for (int l = 0; l < kBatchLanes; ++l) {
+        if (!busy[l]) continue;
+        const ReferencePoint r = trajectory.Eval(t[l]);
+        for (int i = 0; i < 2; ++i) {
+          ref.p[i].Set(l, r.p[i]);
+          ref.v[i].Set(l, r.v[i]);
+          ref.a[i].Set(l, r.a[i]);
+        }
+      }
+    }
+    const StepOutcome<V> out = ClosedLoopStep(config, law, plant, timing, seeds, ref, t, busy, st);
+    const M stopped = out.bad_output || out.beyond || out.bad_state;
+    const M done = busy && (stopped || st.n >= timing.steps);
+    if (AnyLane(done)) {
+      for (int l = 0; l < kBatchLanes; ++l) {
+        if (!done[l]) continue;
+        const LaneJob& job = jobs[member[l]];
+        const bool diverged = stopped[l] != 0;
+        std::string reason;
+        double error = config.divergence_bound;
+        if (diverged) {
+          reason = DivergenceReason(out.bad_output[l] != 0, out.beyond[l] != 0, t[l]);
+          if (!out.bad_output[l] && out.beyond[l]) error = out.error[l];
+        }
+        MetricsState<double> one;
+        ForEachMetricField(one, st.metrics, [l](double& v, const V& lanes) { v = lanes[l]; });
+        results[job.index] = FinishMetrics(config.metrics, job.timing.clock, one,
+                                           static_cast<long>(job.timing.steps), diverged, reason, error);
+        results[job.index].layer_slope = LayerSlope(config.model, law, job.plant, job.timing.ts);
+        load(l);
+      }
+    }
+    // Idle lanes stay at the start so they carry no NaN along.
+    for (int j = 0; j < kStateSize; ++j) st.x[j] = Select(busy, st.x[j], V(fresh.x[j]));
+  }
+}
+
+}  // namespace
+}  // namespace asmc::batch
+
+/// The body of each RunLanes*: the law's loop. Sanitizer builds leave
+/// inlining to the compiler (ASMC_NO_FLATTEN).
+#if defined(ASMC_NO_FLATTEN)
+#define ASMC_LANES_FLATTEN
+#else
+#define ASMC_LANES_FLATTEN flatten,
+#endif
+#define ASMC_RUN_LANES_BODY \
+  VisitLaw(law, [&](const auto& l) { LaneLoop(config, l, trajectory, jobs, count, no_coriolis, results); })

@@ -1,0 +1,15 @@
+// The lock-step loop compiled for the x86-64 baseline (SSE2): four xmm registers
+// to a Lanes<8> (core/batch_lanes.h).
+#include "core/batch_lanes.h"
+
+namespace asmc::batch {
+
+__attribute__((ASMC_LANES_FLATTEN used)) void RunLanesBaseline(const LoopConfig& config,
+                                                               const LawVariant& law,
+                                                               const Trajectory& trajectory,
+                                                               const LaneJob* jobs, int count,
+                                                               bool no_coriolis, RunMetrics* results) {
+  ASMC_RUN_LANES_BODY;
+}
+
+}  // namespace asmc::batch
