@@ -20,20 +20,8 @@ if ! [[ "$runs" =~ ^[1-9][0-9]*$ ]]; then
   echo "bench_compare.sh: RUNS must be a whole number >= 1 (got '$runs')" >&2
   exit 2
 fi
-if ! sha=$(git rev-parse --verify --quiet "$rev^{commit}"); then
-  echo "bench_compare.sh: '$rev' is not a revision of this repository" >&2
-  exit 2
-fi
-scripts/install_deps.sh
-scripts/build.sh release
-old_tree=${TMPDIR:-/tmp}/asmc-bench-${sha:0:12}
-if [[ ! -x "$old_tree/build/benchmarks/asmc_bench" ]]; then
-  rm -rf "$old_tree"
-  git worktree prune
-  git worktree add --detach -f "$old_tree" "$sha" >/dev/null
-  cmake -S "$old_tree" -B "$old_tree/build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$old_tree/build" --target asmc_bench
-fi
+source scripts/old_tree.sh
+old_tree_build bench_compare.sh "$rev" asmc_bench benchmarks/asmc_bench
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 for ((i = 1; i <= runs; ++i)); do

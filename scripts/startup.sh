@@ -19,20 +19,8 @@ if ! [[ "$runs" =~ ^[1-9][0-9]*$ ]]; then
   echo "startup.sh: RUNS must be a whole number >= 1 (got '$runs')" >&2
   exit 2
 fi
-if ! sha=$(git rev-parse --verify --quiet "$rev^{commit}"); then
-  echo "startup.sh: '$rev' is not a revision of this repository" >&2
-  exit 2
-fi
-scripts/install_deps.sh
-scripts/build.sh release
-old_tree=${TMPDIR:-/tmp}/asmc-bench-${sha:0:12}
-if [[ ! -x "$old_tree/build/cli/asmc" ]]; then
-  rm -rf "$old_tree"
-  git worktree prune
-  git worktree add --detach -f "$old_tree" "$sha" >/dev/null
-  cmake -S "$old_tree" -B "$old_tree/build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$old_tree/build" --target asmc
-fi
+source scripts/old_tree.sh
+old_tree_build startup.sh "$rev" asmc cli/asmc
 python3 - "$old_tree/build/cli/asmc" build/release/cli/asmc "${sha:0:12}" "$runs" "$out" <<'PY'
 import os, platform, statistics, subprocess, sys, tempfile, time
 old, new, rev, runs, out = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5]
