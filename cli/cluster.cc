@@ -236,10 +236,6 @@ class Dealer {
     left_steps_ -= Steps(piece);
     return piece;
   }
-  int Left() {
-    std::lock_guard<std::mutex> lock(take_mutex_);
-    return static_cast<int>(order_.size()) - next_;
-  }
   void StopTaking() {
     std::lock_guard<std::mutex> lock(take_mutex_);
     stop_taking_ = true;
