@@ -1,6 +1,7 @@
 #include "cli/cluster.h"
 
 #include <dlfcn.h>
+#include <signal.h>
 #include <sched.h>
 #include <unistd.h>
 
@@ -22,12 +23,16 @@
 #include <vector>
 
 #include "cli/cleanup.h"
+#ifdef ASMC_WITH_TUNING
+#include "cli/job_io.h"
+#endif
 #include "cli/module.h"
 #include "cli/mpi_transport.h"
 #include "core/batch_simulator.h"
 #include "core/parallel.h"
 #include "core/problem.h"
 #include "core/scenario.h"
+#include "core/stop.h"
 #include "core/wire.h"
 
 namespace asmc::app::cluster {
@@ -67,7 +72,7 @@ struct State {
   int rank = 0, size = 1, local_size = 1;
   double fixed_timeout = 0.0;  ///< ASMC_RANK_TIMEOUT [s]; 0: 10 x rank 0's own time, at least 60 s
   bool failed = false;         ///< a rank failed: Finish aborts the job
-  bool launched = false;       ///< an MPI launcher started this process
+  bool stopped = false;        ///< a stop request ended an evaluation
   std::uint64_t evaluation = 0;
   std::vector<std::uint64_t> members_sent;  ///< per rank: fingerprint of the members it holds
   std::vector<bool> holds_members;
@@ -266,6 +271,8 @@ class Dealer {
   void Receive(int from, const std::string& reply);
   void Note();
   void RunOwn();
+  /// A stop request: gives the evaluation up and throws Stopped.
+  [[noreturn]] void Abandon();
   double Timeout(double steps) const;
 
   const Scenario& scenario_;
@@ -359,6 +366,17 @@ void Dealer::Send(int rank, std::vector<int> piece) {
   outstanding_[r].push_back(std::move(o));
 }
 
+/// How long a stopped rank 0 waits for the other ranks' answers.
+constexpr double kStopAnswerSeconds = 0.25;
+
+/// Whether this process is being stopped too: a launcher ending the job
+/// signals every rank at once, so a rank's failure may come just before
+/// this process's own SIGTERM. Waits up to 0.1 s for it.
+bool StopComing() {
+  for (int k = 0; k < 20 && !StopRequested(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  return StopRequested();
+}
+
 void Dealer::Note() {
   std::vector<int> pending;
   for (int r = 1; r < g.size; ++r)
@@ -390,6 +408,7 @@ void Dealer::Receive(int from, const std::string& reply) {
       if (bad_input_.empty()) bad_input_ = rd.GetString();
       StopTaking();
     } else if (h.status != kOk) {
+      if (StopComing()) Abandon();  // the rank was stopped with this one
       g.failed = true;
       throw RankFailure("MPI rank " + std::to_string(from) + " failed " + doing + ": " + rd.GetString());
     } else {
@@ -408,10 +427,57 @@ void Dealer::Receive(int from, const std::string& reply) {
     bytes_back_[r] += static_cast<double>(reply.size());
   } catch (const RankFailure&) {
     throw;
+  } catch (const Stopped&) {
+    throw;
   } catch (const std::exception& e) {
     g.failed = true;
     throw InternalError("MPI: rank " + std::to_string(from) + " answered " + doing + " with " + e.what());
   }
+}
+
+void Dealer::Abandon() {
+  g.stopped = true;
+  StopTaking();
+  // A launcher that ends the job signals every rank at once, and a rank so
+  // stopped answers its pieces at once ("stopped"). One that stays silent
+  // died or hangs: its death is why the launcher ends the job.
+  const auto start = Clock::now();
+  Backoff backoff;
+  while (Seconds(start) < kStopAnswerSeconds) {
+    bool waiting = false;
+    for (const auto& q : outstanding_) waiting = waiting || !q.empty();
+    if (!waiting) break;
+    int from = -1;
+    const std::string reply = cluster::Receive(-1, kTagReply, &from);
+    if (reply == "\x01") break;
+    if (reply.empty()) {
+      backoff.Pause();
+      continue;
+    }
+    if (from > 0 && from < g.size && !outstanding_[static_cast<std::size_t>(from)].empty()) {
+      Complete(outstanding_[static_cast<std::size_t>(from)].front());
+      outstanding_[static_cast<std::size_t>(from)].pop_front();
+    }
+  }
+  std::vector<int> silent;
+  int held = 0;
+  for (int r = 1; r < g.size; ++r) {
+    auto& q = outstanding_[static_cast<std::size_t>(r)];
+    if (!q.empty()) silent.push_back(r);
+    // A send still in flight keeps its buffer, which MPI may still read,
+    // until the process exits (rank 0 leaves without MPI_Finalize).
+    for (Outstanding& o : q) held += static_cast<int>(o.piece.size()), static_cast<void>(o.request.release());
+  }
+  if (!silent.empty()) {
+    g.failed = true;
+    throw RankFailure(std::string("MPI ") + (silent.size() == 1 ? "rank " : "ranks ") + RankList(silent) + " of " +
+                      std::to_string(g.size) + " died or hang" + (silent.size() == 1 ? "s" : "") +
+                      ": no answer to evaluation " + std::to_string(evaluation_) + " (" + std::to_string(held) +
+                      " of its " + std::to_string(members_.size()) +
+                      " members) when the launcher ended the job; the checkpoint keeps the evaluations it recorded "
+                      "before (resume with --resume)");
+  }
+  throw Stopped();
 }
 
 void Dealer::RunOwn() {
@@ -494,12 +560,14 @@ std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
 
   Backoff backoff;
   for (;;) {
+    if (StopRequested()) Abandon();
     bool waiting = false;
     for (const auto& q : outstanding_) waiting = waiting || !q.empty();
     if (!waiting && own_done_.load()) break;
     int from = -1;
     const std::string reply = cluster::Receive(-1, kTagReply, &from);
     if (reply == "\x01") {
+      if (StopComing()) Abandon();
       g.failed = true;
       throw RankFailure("MPI: receiving evaluation " + std::to_string(evaluation_) + " failed");
     }
@@ -515,6 +583,7 @@ std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
       if (q.empty()) continue;
       const double timeout = Timeout(q.front().steps);
       if (Seconds(q.front().sent) <= timeout) continue;
+      if (StopRequested()) Abandon();
       g.failed = true;
       int held = 0;
       for (const Outstanding& o : q) held += static_cast<int>(o.piece.size());
@@ -567,6 +636,18 @@ std::vector<RunMetrics> Distribute(const Scenario& scenario, const std::vector<E
   return dealer.Run(path);
 }
 
+/// Set on a rank other than 0 by SIGINT or SIGTERM (Serve).
+std::atomic<bool> g_serve_stop{false};
+std::atomic<int> g_serve_signal{0};
+extern "C" void OnServeSignal(int sig) {
+  g_serve_signal.store(sig);
+  g_serve_stop.store(true);
+}
+
+std::string StoppedBy() {
+  return std::string("it was stopped by ") + (g_serve_signal.load() == SIGINT ? "SIGINT" : "SIGTERM");
+}
+
 std::string Answer(const RequestHeader& h, wire::Reader& rd, std::vector<EnsembleMember>& ensemble) {
   ReplyHeader out;
   out.evaluation = h.evaluation;
@@ -598,6 +679,10 @@ std::string Answer(const RequestHeader& h, wire::Reader& rd, std::vector<Ensembl
     out.lane_members = path.lane_members, out.scalar_members = path.scalar_members, out.groups = path.groups;
     out.count = static_cast<std::int32_t>(runs.size());
     for (const RunMetrics& m : runs) wire::Put(body, m);
+  } catch (const Stopped&) {
+    out.status = kFailed;
+    body = wire::Writer{};
+    body.PutString(StoppedBy());
   } catch (const std::invalid_argument& e) {
     out.status = kBadInput;
     body = wire::Writer{};
@@ -680,7 +765,6 @@ int Start() {
   bool launched = false;
   int env_rank = -1, env_size = -1;
   LaunchedAs(&launched, &env_rank, &env_size);
-  g.launched = launched;
   if (!launched || env_size == 1) return 0;
   const bool speaks = env_rank <= 0;  // only rank 0 prints why the job cannot start
   if (const char* t = Env("ASMC_RANK_TIMEOUT")) {
@@ -730,13 +814,22 @@ int Start() {
 }
 
 bool Active() { return g.mpi != nullptr && g.size > 1; }
-bool UnderLauncher() { return g.launched; }
 int Rank() { return g.rank; }
 int Size() { return g.size; }
 
 int DefaultThreads() { return std::max(1, HardwareThreads() / std::max(1, g.local_size)); }
 
 int Serve() {
+  // SIGINT or SIGTERM (from the launcher, which ends rank 0 with it) stops
+  // the piece in flight and every later one, each answered as failed.
+  // The rank does not exit by itself: a rank that ends makes the launcher
+  // kill the others at once, rank 0 among them while it writes.
+  struct sigaction sa {};
+  sa.sa_handler = OnServeSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  WatchStopFlag(&g_serve_stop);
   std::vector<EnsembleMember> members;
   for (;;) {
     Backoff backoff;
@@ -770,6 +863,14 @@ int Serve() {
       w.Put(out);
       reply = w.Take();
       reply.resize(static_cast<std::size_t>(std::max<long>(h.echo_bytes, static_cast<long>(reply.size()))), '\0');
+    } else if (g_serve_stop.load()) {
+      ReplyHeader out;
+      out.evaluation = h.evaluation;
+      out.status = kFailed;
+      wire::Writer w, body;
+      w.Put(out);
+      body.PutString(StoppedBy());
+      reply = w.Take() + body.bytes();
     } else {
       reply = Answer(h, rd, members);
     }
@@ -784,6 +885,13 @@ int Finish(int status) {
   if (!g.mpi) return status;
   if (g.rank == 0 && g.size > 1) {
     SetSignalNote("");
+    // A job stopped by a signal from the launcher: the other ranks are
+    // being ended with it, and cannot take part in MPI_Finalize.
+    bool signalled = g.stopped;
+#ifdef ASMC_WITH_TUNING
+    signalled = signalled || LastStopSignal() != 0;
+#endif
+    if (signalled) return status;
     if (g.failed) {
       std::cerr.flush();
       g.mpi->abort(status);

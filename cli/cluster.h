@@ -35,12 +35,6 @@ int Start();
 
 /// True while this process is one rank of several.
 bool Active();
-/// True when an MPI launcher started this process, with any number of
-/// ranks. A launcher ends a job it stops with SIGKILL a second after
-/// SIGTERM, so a job under one does not wait for the current evaluation
-/// to finish on a signal: it removes its temporaries at once and leaves
-/// the checkpoint as last written.
-bool UnderLauncher();
 int Rank();  ///< 0 without MPI
 int Size();  ///< 1 without MPI
 

@@ -324,6 +324,11 @@ nlohmann::json RoundsToJson(const tuning::AdversarialResult& rounds) {
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t r = 0; r < rounds.rounds.size(); ++r) {
     const auto& rd = rounds.rounds[r];
+    if (rd.tune.search.interrupted) {
+      list.push_back({{"round", r}, {"members", rd.tune.members}, {"objective", rd.tune.best_score.penalised},
+                      {"accepted", false}, {"adversary", "not run: the round's search was stopped"}});
+      continue;
+    }
     list.push_back({{"round", r},
                     {"members", rd.tune.members},
                     {"objective", rd.tune.best_score.penalised},
@@ -349,13 +354,19 @@ nlohmann::json GainSetDocument(const TuneArgs& args, const TuneJob& job, const T
   j["scenario_source"] = job.loaded.source;
   j["scenario_fingerprint"] = scenario_fp;
   j["conditions"] = ConditionsToJson(job.loaded, args.config, o);
-  j["objective"] = ScoreToJson(summary.best_score, o.objective);
+  const bool scored = !summary.best_runs.empty();  // else a stopped search's recorded value only
+  j["objective"] = scored ? ScoreToJson(summary.best_score, o.objective)
+                          : nlohmann::json{{"value", summary.best_score.penalised},
+                                           {"cost", summary.best_score.cost},
+                                           {"constraints", summary.best_score.constraints},
+                                           {"limits", o.objective.LimitTexts()}};
   j["objective"]["spec"] = o.objective.Text();
   j["objective"]["aggregate"] = o.objective.AggregateText();
-  j["objective"]["start_value"] = summary.start_score.penalised;
+  if (summary.complete) j["objective"]["start_value"] = summary.start_score.penalised;
   j["variables"] = VariablesToJson(summary.variables);
   j["findings"] = summary.findings;
-  j["tuning_members_failing"] = summary.best_score.failures;
+  if (scored) j["tuning_members_failing"] = summary.best_score.failures;
+  if (!summary.complete) j["complete"] = false;  // stopped: see the last finding
   if (!summary.long_runs.empty())
     j["long_horizon_check"] = {{"duration", summary.long_duration},
                                {"members", summary.long_runs.size()},

@@ -8,11 +8,11 @@
 #include <filesystem>
 #include <sstream>
 
-#include "cli/cluster.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
 #include "cli/plot.h"
 #include "cli/tune_config.h"
+#include "core/stop.h"
 
 namespace asmc::app {
 namespace {
@@ -113,12 +113,10 @@ Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
 StopOnSignal::StopOnSignal() {
   g_stop = false;
   g_signal = 0;
-  // Under an MPI launcher the process has a second between SIGTERM and
-  // SIGKILL: too short to finish an evaluation, so the cleanup handler acts.
-  if (cluster::UnderLauncher()) {
-    installed_ = false;
-    return;
-  }
+  // The evaluation in flight watches the flag too and is given up, so the
+  // job writes what it has at once: an MPI launcher sends SIGKILL a second
+  // after SIGTERM.
+  WatchStopFlag(&g_stop);
   struct sigaction sa {};
   sa.sa_handler = OnStopSignal;
   sigemptyset(&sa.sa_mask);
@@ -127,13 +125,14 @@ StopOnSignal::StopOnSignal() {
 }
 
 StopOnSignal::~StopOnSignal() {
-  if (!installed_) return;
+  WatchStopFlag(nullptr);
   sigaction(SIGINT, &g_old_int, nullptr);
   sigaction(SIGTERM, &g_old_term, nullptr);
 }
 
 const std::atomic<bool>* StopOnSignal::flag() const { return &g_stop; }
 int StopOnSignal::signal() const { return g_signal.load(); }
+int LastStopSignal() { return g_signal.load(); }
 int StopOnSignal::ExitStatus() const { return 128 + (signal() ? signal() : SIGINT); }
 const char* StopOnSignal::SignalName() const { return signal() == SIGTERM ? "SIGTERM" : "SIGINT"; }
 

@@ -27,8 +27,9 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& checkpoint);
 /// fingerprints); throws InputError naming the file and what differs.
 Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected);
 
-/// SIGINT and SIGTERM set a stop flag while alive; the previous handlers
-/// come back on destruction.
+/// SIGINT and SIGTERM set a stop flag while alive, which the evaluations in
+/// flight watch (core/stop.h); the previous handlers come back on
+/// destruction.
 class StopOnSignal {
  public:
   StopOnSignal();
@@ -40,10 +41,10 @@ class StopOnSignal {
   /// The exit status of a job stopped by the signal (128 + signal).
   int ExitStatus() const;
   const char* SignalName() const;
-
- private:
-  bool installed_ = true;
 };
+
+/// The signal that set the stop flag of the last StopOnSignal, 0 if none.
+int LastStopSignal();
 
 /// Progress on stderr: a bar when it is a terminal, else one line per
 /// improvement; nothing when quiet.

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <functional>
 #include <iostream>
@@ -17,8 +18,12 @@
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
+#ifdef ASMC_WITH_TUNING
+#include "cli/job_io.h"
+#endif
 #include "cli/scenario_io.h"
 #include "core/laws.h"
+#include "core/stop.h"
 
 namespace {
 
@@ -303,6 +308,15 @@ int Dispatch(const std::vector<Subcommand>& commands, int argc, char** argv) {
   } catch (const InstallError& e) {
     std::cerr << "asmc: error: " << Printable(e.what()) << "\n";
     return kExitUnavailable;
+  } catch (const asmc::Stopped&) {
+#ifdef ASMC_WITH_TUNING
+    const int sig = LastStopSignal() ? LastStopSignal() : SIGINT;
+#else
+    const int sig = SIGINT;
+#endif
+    std::cerr << "asmc: stopped by " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+              << " before its first evaluation ended; nothing is written\n";
+    return 128 + sig;
   } catch (const asmc::InternalError& e) {
     return ReportInternalError(e.what(), argc, argv);
   } catch (const std::invalid_argument& e) {

@@ -13,7 +13,8 @@ add_library(asmc_core
   batch_lanes_avx512.cc
   batch_lanes_avx2.cc
   batch_lanes_baseline.cc
-  wire.cc)
+  wire.cc
+  stop.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

@@ -12,6 +12,7 @@
 
 #include "core/batch_simulator.h"
 #include "core/closed_loop.h"
+#include "core/stop.h"
 
 namespace asmc::batch {
 
@@ -124,7 +125,10 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   }
 
   ReferenceT<V> ref{};  // idle lanes keep zeros
+  unsigned tick = 0;
   while (AnyLane(busy)) {
+    // A stop request ends the loop within 1024 steps; the caller throws.
+    if ((++tick & 1023u) == 0 && StopRequested()) return;
     const V t = st.n * timing.ts;
     // One reference for all lanes while their clocks agree; else one each.
     int first = 0;

@@ -11,6 +11,7 @@
 
 #include "core/batch_lanes.h"
 #include "core/closed_loop.h"
+#include "core/stop.h"
 
 namespace asmc {
 namespace {
@@ -116,6 +117,7 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
   const LoopConfig config =
       LoopConfig::Make(SlidingModeModel::Make(controller, nominal), law, options, metrics, initial);
   RunLanes(config, law, trajectory, jobs.data(), count, no_coriolis, results);
+  ThrowIfStopRequested();  // the lanes may have ended early: their results are incomplete
 }
 
 }  // namespace asmc

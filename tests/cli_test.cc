@@ -360,6 +360,11 @@ TEST_F(CliTest, SigtermWritesBestGainsAndCheckpointThenExitsNonZero) {
   EXPECT_EQ(Slurp(code), "143\n");
   const auto j = nlohmann::json::parse(Slurp(g));
   EXPECT_EQ(j["stop_reason"], "interrupted");
+  // Written at once, from what the search has: the start point and the
+  // long horizon are not evaluated again, and the gain file says so.
+  EXPECT_EQ(j["complete"], false);
+  EXPECT_FALSE(j["objective"].contains("start_value"));
+  EXPECT_NE(j["findings"].back().get<std::string>().find("the job was stopped"), std::string::npos);
   const auto c = nlohmann::json::parse(Slurp(ck));
   EXPECT_EQ(c["jobs"][0].size(), j["evaluations"].get<std::size_t>());
 }

@@ -2,11 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <set>
+#include <thread>
 
 #include "core/batch_simulator.h"
 #include "core/scenario.h"
+#include "core/stop.h"
 #include "core/wire.h"
 
 namespace asmc {
@@ -106,6 +110,40 @@ TEST(EnsembleTest, ResultsIndependentOfThreadCount) {
   }
   // Different members really are different plants.
   EXPECT_NE(one[0].ise, one[1].ise);
+}
+
+// A stop request ends an evaluation in flight within a few thousand steps
+// (it throws Stopped); without one the same ensemble runs as before, and a
+// flag that is set but no longer watched changes nothing.
+TEST(EnsembleTest, AStopRequestEndsTheEvaluationInFlight) {
+  Scenario sc;
+  sc.simulation.duration = 4.0;
+  EnsembleSpec spec;
+  spec.size = 4;
+  spec.corners = false;
+  const auto members = DrawEnsemble(sc.plant, spec);
+  const auto before = EvaluateEnsemble(sc, members, 2);
+  std::atomic<bool> flag{false};
+  WatchStopFlag(&flag);
+  Scenario longer = sc;
+  longer.simulation.duration = 1e5;  // 1e8 steps a member: minutes of work if it ran to the end
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    flag.store(true);
+  });
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THROW(EvaluateEnsemble(longer, members, 2), Stopped);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stopper.join();
+  EXPECT_LT(seconds, 20.0) << "the evaluation ran on after the stop request";
+  EXPECT_THROW(EvaluateEnsemble(sc, members, 1), Stopped);  // still requested: nothing runs to its end
+  WatchStopFlag(nullptr);
+  const auto after = EvaluateEnsemble(sc, members, 2);
+  ASSERT_EQ(after.size(), before.size());
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    EXPECT_EQ(after[i].ise, before[i].ise);
+    EXPECT_EQ(after[i].k_highest[0], before[i].k_highest[0]);
+  }
 }
 
 /// Every metric of two runs, compared exactly.

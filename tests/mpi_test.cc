@@ -188,8 +188,9 @@ TEST_F(MpiTest, KilledRankEndsTheJobAndTheCheckpointResumesOnOtherRanks) {
   const Result killed =
       SignalRankWhen(Mpi(2, run + " --out " + g + " --checkpoint " + ck + " --checkpoint-every 0"), ck, 1, SIGKILL);
   EXPECT_NE(killed.code, 0);
-  EXPECT_NE(killed.err.find("asmc: stopped by SIGTERM during evaluation"), std::string::npos) << killed.err;
-  EXPECT_NE(killed.err.find("rank 1 had not answered yet"), std::string::npos) << killed.err;
+  EXPECT_NE(killed.err.find("asmc: error: MPI rank 1 of 2 died or hangs: no answer to evaluation"), std::string::npos)
+      << killed.err;
+  EXPECT_NE(killed.err.find("when the launcher ended the job"), std::string::npos) << killed.err;
   EXPECT_FALSE(fs::exists(g));
   for (const auto& e : fs::directory_iterator(dir_))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
@@ -221,21 +222,42 @@ TEST_F(MpiTest, HungRankIsNamedAndTheJobEnds) {
   EXPECT_EQ(nlohmann::json::parse(Slurp(ck))["format"], "asmc-checkpoint/3");
 }
 
-// SIGINT to mpirun: as for one process, no output and no temporary is left.
-TEST_F(MpiTest, SigintToMpirunLeavesNoOutputAndNoTemporary) {
-  const std::string g = (dir_ / "g.json").string(), done = (dir_ / "started").string();
-  const std::string cmd = "sh -c '" + Mpi(2, "tune --set simulation.duration=40 --budget 400 --ensemble 4 --quiet "
-                                             "--out " + g) +
-                          " >/dev/null 2>" + (dir_ / "err").string() + " & pid=$!; sleep 1; kill -INT $pid; wait $pid; "
-                          "echo $? >" + (dir_ / "code").string() + "'";
+// SIGINT to mpirun: as for one process, the job stops at once (mpirun
+// sends SIGTERM, then SIGKILL a second later), writes the best gains so far
+// and the checkpoint, leaves no temporary, and the checkpoint resumes on
+// another number of ranks to the result of a run never interrupted.
+TEST_F(MpiTest, SigintToMpirunWritesTheBestGainsAndACheckpointThatResumes) {
+  const std::string run = "tune --set simulation.duration=40 --budget 150 --ensemble 4 --seed 6 --quiet";
+  const std::string whole = (dir_ / "whole.json").string(), g = (dir_ / "g.json").string(),
+                    ck = (dir_ / "ck.json").string();
+  ASSERT_EQ(Run(run + " --out " + whole).code, 0);
+  const std::string cmd = "sh -c '" + Mpi(2, run + " --out " + g + " --checkpoint " + ck + " --checkpoint-every 0") +
+                          " >/dev/null 2>" + (dir_ / "err").string() + " & pid=$!; while [ ! -e " + ck +
+                          " ]; do sleep 0.02; done; sleep 0.3; kill -INT $pid; wait $pid; echo $? >" +
+                          (dir_ / "code").string() + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_NE(std::atoi(Slurp(dir_ / "code").c_str()), 0);
   const std::string err = Slurp(dir_ / "err");
-  EXPECT_NE(err.find("asmc: stopped by SIGTERM during evaluation"), std::string::npos) << err;
-  std::vector<std::string> left;
-  for (const auto& e : fs::directory_iterator(dir_))
-    if (e.path().filename() != "err" && e.path().filename() != "code") left.push_back(e.path().string());
-  EXPECT_TRUE(left.empty()) << left.front();
+  EXPECT_NE(err.find("asmc: tuning stopped by SIGTERM; the best gains so far and the checkpoint are written"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(err.find("-----"), std::string::npos) << "a banner of the launcher: " << err;
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(name[0] != '.' && name.find(".tmp") == std::string::npos) << "left behind: " << e.path();
+  }
+  const auto stopped = nlohmann::json::parse(Slurp(g));
+  EXPECT_EQ(stopped["stop_reason"], "interrupted");
+  EXPECT_EQ(stopped["complete"], false);
+  EXPECT_EQ(nlohmann::json::parse(Slurp(ck))["jobs"][0].size(), stopped["evaluations"].get<std::size_t>());
+  EXPECT_LT(stopped["evaluations"].get<int>(), 150);
+  const Result resumed = RunShell(Mpi(3, run + " --out " + g + " --checkpoint " + ck + " --resume"));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  const auto a = nlohmann::json::parse(Slurp(whole)), b = nlohmann::json::parse(Slurp(g));
+  EXPECT_GT(b["replayed_evaluations"].get<int>(), 0);
+  EXPECT_EQ(b["objective"], a["objective"]);
+  for (const char* key : {"lambda", "gamma", "epsilon", "k_min", "k_max", "k_init"}) EXPECT_EQ(b[key], a[key]) << key;
+  EXPECT_EQ(b["evaluations"], a["evaluations"]);
 }
 
 TEST_F(MpiTest, BadTimeoutIsOneLineAndCommandsWithoutEnsemblesRunOnRankZero) {

@@ -10,6 +10,7 @@
 
 #include "core/laws.h"
 #include "core/scenario.h"
+#include "core/stop.h"
 #include "tuning/objective.h"
 #include "tuning/parameter_space.h"
 #include "tuning/search.h"
@@ -94,6 +95,35 @@ TEST(SearchTest, SameSeedSameRunDifferentSeedDifferentRun) {
   ASSERT_EQ(a.records.size(), b.records.size());
   for (std::size_t k = 0; k < a.records.size(); ++k) EXPECT_EQ(a.records[k].x, b.records[k].x);
   EXPECT_NE(a.records[5].x, c.records[5].x);
+}
+
+// An evaluation a stop request gives up (it throws Stopped) is not
+// recorded: the search ends interrupted with the evaluations before it,
+// and a resume from them reaches the uninterrupted result. A stop before
+// the first evaluation ends has nothing to report: Stopped again.
+TEST(SearchTest, AnEvaluationGivenUpByAStopIsNotRecorded) {
+  auto f = [](const std::vector<double>& x) {
+    return Unconstrained(std::pow(x[0] - 0.7, 2) + std::abs(x[1] + 0.2));
+  };
+  SearchOptions opt;
+  opt.budget = 80;
+  const SearchResult full = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f);
+  int calls = 0;
+  const SearchResult part = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run([&](const std::vector<double>& x) {
+    if (++calls == 31) throw Stopped();
+    return f(x);
+  });
+  EXPECT_TRUE(part.interrupted);
+  EXPECT_EQ(part.stop_reason, "interrupted");
+  ASSERT_EQ(part.evaluations, 30);
+  for (int k = 0; k < 30; ++k) EXPECT_EQ(part.records[k].x, full.records[k].x) << k;
+  const SearchResult resumed = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f, part.records);
+  EXPECT_EQ(resumed.best_x, full.best_x);
+  EXPECT_EQ(resumed.evaluations, full.evaluations);
+  EXPECT_THROW(Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run([](const std::vector<double>&) -> Evaluation {
+    throw Stopped();
+  }),
+               Stopped);
 }
 
 TEST(SearchTest, ReplayReproducesAndMismatchIsDetected) {

@@ -52,6 +52,11 @@ AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions&
     AdversarialRound r;
     r.tune = RunJob(tuner, round, hooks);
     r.members_worst = r.tune.best_score.worst_cost;
+    if (r.tune.search.interrupted) {  // stopped: no adversary for this round
+      result.rounds.push_back(r);
+      result.stop_reason = "interrupted";
+      break;
+    }
     Scenario sc = scenario;
     sc.controller = r.tune.best;
     Adversary adversary(sc, options.objective, stress);
@@ -126,8 +131,10 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
       av.push_back(m.diverged ? std::numeric_limits<double>::infinity() : MetricValue(m, pareto.a));
       bv.push_back(m.diverged ? std::numeric_limits<double>::infinity() : MetricValue(m, pareto.b));
     }
-    p.a = AggregateCosts(o.objective, av);
-    p.b = AggregateCosts(o.objective, bv);
+    // A stopped job whose best was replayed has no runs here: off the front.
+    const double inf = std::numeric_limits<double>::infinity();
+    p.a = runs.empty() ? inf : AggregateCosts(o.objective, av);
+    p.b = runs.empty() ? inf : AggregateCosts(o.objective, bv);
     start = p.tune.search.best_x;
     if (hooks.on_progress)
       hooks.on_progress("front point " + std::to_string(job) + ": " + kMetrics[pareto.a].name + " " + Fmt(p.a) + " " +

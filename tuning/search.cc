@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/stop.h"
 #include "core/ensemble.h"
 
 namespace asmc::tuning {
@@ -151,6 +152,8 @@ class Search::RunState {
       if (failure_) std::rethrow_exception(failure_);
       if (stop_ == Stop::kBudget) stop_ = Stop::kNone;  // a stage's share is spent; the next one goes on
     }
+    // Stopped before its first evaluation completed: nothing to report.
+    if (result_.best_index < 0 && stop_ == Stop::kInterrupt) throw Stopped();
     if (result_.best_index < 0) throw InternalError("Search: no evaluation was made");
     result_.stop_reason = StopReason(stop_, result_, o.budget);
     result_.interrupted = stop_ == Stop::kInterrupt;
@@ -166,6 +169,16 @@ class Search::RunState {
   [[noreturn]] void StopWith(Stop why) {
     stop_ = why;
     throw nlopt::forced_stop();
+  }
+
+  /// One call of the evaluation function; a stop request during it gives
+  /// the evaluation up (it is not recorded) and stops the run.
+  Evaluation EvaluateOnce(const std::vector<double>& x) {
+    try {
+      return evaluate_(x);
+    } catch (const Stopped&) {
+      StopWith(Stop::kInterrupt);
+    }
   }
 
   /// The one place evaluations happen.
@@ -184,7 +197,7 @@ class Search::RunState {
                                  " (different problem, options, seed or build)");
       if (std::binary_search(spot_checks_.begin(), spot_checks_.end(),
                              static_cast<std::size_t>(result_.evaluations))) {
-        const Evaluation fresh = evaluate_(x);
+        const Evaluation fresh = EvaluateOnce(x);
         if (!SameBits(fresh, old.value)) {
           std::ostringstream os;
           os.precision(17);
@@ -201,7 +214,7 @@ class Search::RunState {
     } else {
       const double max_time = search_.options_.max_time;
       if (max_time > 0.0 && Elapsed() >= max_time) StopWith(Stop::kTime);
-      rec.value = evaluate_(x);
+      rec.value = EvaluateOnce(x);
       rec.time_s = Elapsed();
     }
     ++result_.evaluations;

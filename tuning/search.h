@@ -71,6 +71,8 @@ class Search {
   /// Called after every evaluation, replayed or fresh.
   std::function<void(const EvalRecord&, const SearchResult&)> on_evaluation;
   /// When set and true, the run stops at the next evaluation (interrupted).
+  /// An evaluation that throws Stopped (core/stop.h) is given up, not
+  /// recorded, and stops the run the same way.
   const std::atomic<bool>* stop_flag = nullptr;
 
   /// Runs all stages. `replay` holds the evaluations of an earlier run with

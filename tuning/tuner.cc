@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/stop.h"
+
 namespace asmc::tuning {
 
 Problem TuneOptions::Validate() const {
@@ -43,8 +45,9 @@ std::string Fmt(const char* format, double v) {
 std::string TuneSummary::Report() const {
   std::ostringstream os;
   char line[256];
-  std::snprintf(line, sizeof line, "  best cost:    %.6g (start %.6g), %d evaluations (%d replayed), %s\n",
-                best_score.penalised, start_score.penalised, search.evaluations, search.replayed,
+  const std::string start = complete ? Fmt("start %.6g", start_score.penalised) : "start not evaluated";
+  std::snprintf(line, sizeof line, "  best cost:    %.6g (%s), %d evaluations (%d replayed), %s\n",
+                best_score.penalised, start.c_str(), search.evaluations, search.replayed,
                 search.stop_reason.c_str());
   os << line;
   std::snprintf(line, sizeof line,
@@ -147,7 +150,7 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
                     " % of the time; the fastest rise (" + Fmt("%.3g", growth) + " m/s^2 per s) would take " +
                     (rate > 0.0 ? Fmt("%.3g", 1.0 / rate) + " s" : std::string("forever")) + " to reach K_max");
   }
-  if (objective.criteria.Text() != "diverged" || s.best_score.failures > 0) {
+  if (!s.best_runs.empty() && (objective.criteria.Text() != "diverged" || s.best_score.failures > 0)) {
     out.push_back(std::to_string(s.best_score.failures) + " of " + std::to_string(s.members) +
                   " tuning members fail (" + objective.criteria.Text() + ")" +
                   (s.long_runs.empty() ? ""
@@ -203,37 +206,75 @@ TuneSummary Tuner::Run(const std::vector<EvalRecord>& replay, double time_offset
                 options_.search);
   search.on_evaluation = on_evaluation;
   search.stop_flag = stop_flag;
+  // The best evaluation this process made, with its runs: what a stopped
+  // search reports without evaluating again.
+  std::vector<double> kept_x;
+  std::vector<RunMetrics> kept_runs;
+  Score kept_score;
   summary.search = search.Run(
       [&](const std::vector<double>& x) {
         const auto t0 = std::chrono::steady_clock::now();
-        const Score s = ScoreOf(x);
+        std::vector<RunMetrics> runs = RunsOf(map_.Decode(x, scenario_.controller));
+        const Score s = ScoreEnsemble(options_.objective, runs);
         fresh_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (kept_x.empty() || s.penalised < kept_score.penalised) {
+          kept_x = x;
+          kept_runs = std::move(runs);
+          kept_score = s;
+        }
         return Evaluation{s.cost, s.penalised, s.constraints};
       },
       replay, time_offset);
   summary.simulated_steps = steps_;
   summary.fresh_time_s = fresh_time;
   summary.best = map_.Decode(summary.search.best_x, scenario_.controller);
-  summary.best_runs = RunsOf(summary.best);
-  summary.best_score = ScoreEnsemble(options_.objective, summary.best_runs);
-  summary.start_score = ScoreOf(StartPoint());
   summary.variables = map_.Report(summary.best);
-  if (options_.long_horizon.Enabled()) {
-    const Scenario longer = [&] {
+  // A stop request (during the search, or while the tuned set is run
+  // again): report at once, from what the search has.
+  auto stopped = [&] {
+    summary.complete = false;
+    summary.start_score = Score{};
+    summary.long_runs.clear();
+    summary.long_failures = 0;
+    if (kept_x == summary.search.best_x) {
+      summary.best_runs = std::move(kept_runs);
+      summary.best_score = kept_score;
+    } else {  // the best is a replayed evaluation: its value only
+      summary.best_runs.clear();
+      summary.best_score = Score{};
+      summary.best_score.cost = summary.search.best.cost;
+      summary.best_score.penalised = summary.search.best.penalised;
+      summary.best_score.constraints = summary.search.best.constraints;
+    }
+    summary.findings = TuningFindings(summary, scenario_, options_.objective);
+    summary.findings.push_back(
+        "the job was stopped: the start point and the long horizon were not evaluated" +
+        std::string(summary.best_runs.empty() ? ", nor the tuned set's runs (its value is the recorded one)" : "") +
+        "; resume from the checkpoint to complete them, or validate the gains");
+    return summary;
+  };
+  if (summary.search.interrupted) return stopped();
+  try {
+    summary.best_runs = RunsOf(summary.best);
+    summary.best_score = ScoreEnsemble(options_.objective, summary.best_runs);
+    summary.start_score = ScoreOf(StartPoint());
+    if (options_.long_horizon.Enabled()) {
       Scenario sc = scenario_;
       sc.simulation.duration = options_.long_horizon.duration;
-      return sc;
-    }();
-    const std::size_t n = options_.long_horizon.members > 0
-                              ? std::min(members_.size(), static_cast<std::size_t>(options_.long_horizon.members))
-                              : members_.size();
-    Scenario sc = longer;
-    sc.controller = summary.best;
-    summary.long_runs = EvaluateEnsemble(
-        sc, std::vector<EnsembleMember>(members_.begin(), members_.begin() + static_cast<std::ptrdiff_t>(n)),
-        options_.threads);
-    summary.long_duration = options_.long_horizon.duration;
-    for (const RunMetrics& m : summary.long_runs) summary.long_failures += options_.objective.criteria.Fails(m);
+      sc.controller = summary.best;
+      const std::size_t n = options_.long_horizon.members > 0
+                                ? std::min(members_.size(), static_cast<std::size_t>(options_.long_horizon.members))
+                                : members_.size();
+      summary.long_runs = EvaluateEnsemble(
+          sc, std::vector<EnsembleMember>(members_.begin(), members_.begin() + static_cast<std::ptrdiff_t>(n)),
+          options_.threads);
+      summary.long_duration = options_.long_horizon.duration;
+      for (const RunMetrics& m : summary.long_runs) summary.long_failures += options_.objective.criteria.Fails(m);
+    }
+  } catch (const Stopped&) {
+    summary.search.interrupted = true;
+    summary.search.stop_reason = "interrupted";
+    return stopped();
   }
   summary.findings = TuningFindings(summary, scenario_, options_.objective);
   return summary;

@@ -47,6 +47,10 @@ struct TuneSummary {
   /// a bound, adaptation that is off, a peak torque set by the initial
   /// error, windup, the boundary-layer slope, failing members.
   std::vector<std::string> findings;
+  /// False when a stop request ended the search: the tuned set's score and
+  /// runs are those of its own evaluation where this process made it, and
+  /// the start point and the long horizon are not evaluated again.
+  bool complete = true;
   long long simulated_steps = 0;  ///< control steps simulated by fresh evaluations
   double fresh_time_s = 0.0;      ///< wall time of fresh evaluations
   int members = 0;
