@@ -10,6 +10,7 @@
 #include <memory>
 #include <sstream>
 
+#include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -19,6 +20,7 @@
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
+#include "core/stop.h"
 #include "tuning/stress.h"
 
 namespace asmc::app {
@@ -224,6 +226,12 @@ int RunStress(const StressArgs& args) {
   tuning::StressResult result;
   try {
     result = adversary->Run(replay, time_offset);
+  } catch (const cluster::RankFailure&) {  // not about the checkpoint
+    progress.Finish();
+    throw;
+  } catch (const Stopped&) {
+    progress.Finish();
+    throw;
   } catch (const std::runtime_error& e) {
     progress.Finish();
     if (args.resume) throw MakeInputError(args.checkpoint, e.what());

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -20,6 +21,7 @@
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
 #include "core/laws.h"
+#include "core/stop.h"
 #include "tuning/robust.h"
 
 namespace asmc::app {
@@ -455,6 +457,12 @@ int RunTune(const TuneArgs& args) {
   TuneOutcome run;
   try {
     run = RunJobs(job, hooks, time_offset);
+  } catch (const cluster::RankFailure&) {  // not about the checkpoint
+    progress.Finish();
+    throw;
+  } catch (const Stopped&) {
+    progress.Finish();
+    throw;
   } catch (const std::runtime_error& e) {
     progress.Finish();
     if (args.resume) throw MakeInputError(args.checkpoint, e.what());

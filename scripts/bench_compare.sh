@@ -5,7 +5,9 @@
 #   scripts/bench_compare.sh REV [FILTER] [RUNS] [OUT.md]
 # REV is built in a git worktree under ${TMPDIR:-/tmp}; FILTER is a Google
 # Benchmark regex (default: all); RUNS defaults to 5; the Markdown table goes
-# to OUT.md (default: standard output).
+# to OUT.md (default: standard output). ASMC_BENCH_CPU=N runs every binary
+# on CPU N alone (taskset): on a VM whose vCPUs differ in speed, a run that
+# lands on the slower one would otherwise pick the side it falls on.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ $# -lt 1 ]]; then
@@ -20,6 +22,14 @@ if ! [[ "$runs" =~ ^[1-9][0-9]*$ ]]; then
   echo "bench_compare.sh: RUNS must be a whole number >= 1 (got '$runs')" >&2
   exit 2
 fi
+pin=()
+if [[ -n "${ASMC_BENCH_CPU:-}" ]]; then
+  if ! [[ "$ASMC_BENCH_CPU" =~ ^[0-9]+$ ]] || ((ASMC_BENCH_CPU >= $(nproc))); then
+    echo "bench_compare.sh: ASMC_BENCH_CPU must be a CPU number in [0, $(($(nproc) - 1))] (got '$ASMC_BENCH_CPU')" >&2
+    exit 2
+  fi
+  pin=(taskset -c "$ASMC_BENCH_CPU")
+fi
 source scripts/old_tree.sh
 old_tree_build bench_compare.sh "$rev" asmc_bench benchmarks/asmc_bench
 work=$(mktemp -d)
@@ -28,7 +38,7 @@ for ((i = 1; i <= runs; ++i)); do
   for side in old new; do
     bin=build/release/benchmarks/asmc_bench
     [[ $side == old ]] && bin=$old_tree/build/benchmarks/asmc_bench
-    "$bin" --benchmark_filter="$filter" --benchmark_min_time=0.5 \
+    "${pin[@]}" "$bin" --benchmark_filter="$filter" --benchmark_min_time=0.5 \
       --benchmark_out="$work/$side.$i.json" --benchmark_out_format=json >/dev/null 2>&1
   done
 done
@@ -72,7 +82,7 @@ table=$(awk -v rev="${sha:0:12}" -v runs="$runs" '
   }' "$work/rows")
 {
   echo "Benchmarks of ${sha:0:12} and of the work tree, interleaved, $runs runs each"
-  echo "(\`scripts/bench_compare.sh $rev '$filter' $runs\`); real time per iteration;"
+  echo "(\`${ASMC_BENCH_CPU:+ASMC_BENCH_CPU=$ASMC_BENCH_CPU }scripts/bench_compare.sh $rev '$filter' $runs\`); real time per iteration;"
   echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores."
   echo
   echo "$table"
