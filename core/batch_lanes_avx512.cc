@@ -1,4 +1,5 @@
-// The lock-step loop compiled for AVX-512F: one zmm register to a Lanes<8> (core/batch_lanes.h).
+// The lock-step loop compiled for AVX-512F: its 32 registers hold more of the step (core/batch_lanes.h,
+// docs/simd.md); the 4-double vectors stay ymm.
 #include "core/batch_lanes.h"
 
 namespace asmc::batch {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs everything asmc needs from Debian's archive: compiler, build tools
 # and libraries. Safe to run again; it does nothing when all are present.
+#   scripts/install_deps.sh [--profiling]   (--profiling adds Valgrind, for scripts/flops.sh)
 set -euo pipefail
 
 packages=(
@@ -11,6 +12,14 @@ packages=(
   openmpi-bin libopenmpi-dev
   clang libclang-rt-dev
 )
+case "${1:-}" in
+  "") ;;
+  --profiling) packages+=(valgrind) ;;
+  *)
+    echo "install_deps.sh: unknown option '$1' (allowed: --profiling)" >&2
+    exit 2
+    ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
