@@ -6,6 +6,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
@@ -25,10 +26,11 @@ class MpiTest : public CliTest {
     ::unsetenv("ASMC_RANK_TIMEOUT");
   }
 
-  /// asmc on `ranks` ranks, oversubscribing this machine's cores.
-  static std::string Mpi(int ranks, const std::string& args) {
-    return std::string(ASMC_MPIEXEC) + " --oversubscribe -np " + std::to_string(ranks) + " " + ASMC_BINARY + " " +
-           args;
+  /// asmc on `ranks` ranks, oversubscribing this machine's cores; `quiet`
+  /// passes mpirun's -q, which leaves out Open MPI's own notes.
+  static std::string Mpi(int ranks, const std::string& args, bool quiet = false) {
+    return std::string(ASMC_MPIEXEC) + (quiet ? " -q" : "") + " --oversubscribe -np " + std::to_string(ranks) + " " +
+           ASMC_BINARY + " " + args;
   }
 
   /// Starts `command` in the background, waits until `file` exists, then
@@ -211,13 +213,16 @@ TEST_F(MpiTest, HungRankIsNamedAndTheJobEnds) {
   ::setenv("ASMC_RANK_TIMEOUT", "2", 1);
   const std::string g = (dir_ / "g.json").string(), ck = (dir_ / "ck.json").string();
   const Result hung = SignalRankWhen(
-      Mpi(2, "tune --set simulation.duration=40 --budget 150 --ensemble 4 --seed 6 --quiet --out " + g +
-                 " --checkpoint " + ck + " --checkpoint-every 0"),
+      Mpi(2,
+          "tune --set simulation.duration=40 --budget 150 --ensemble 4 --seed 6 --quiet --out " + g +
+              " --checkpoint " + ck + " --checkpoint-every 0",
+          true),
       ck, 1, SIGSTOP);
   ::unsetenv("ASMC_RANK_TIMEOUT");
   EXPECT_EQ(hung.code, 75) << hung.err;
-  EXPECT_NE(hung.err.find("asmc: error: MPI rank 1 of 2 gave no answer within 2 s to evaluation"), std::string::npos)
+  EXPECT_EQ(hung.err.rfind("asmc: error: MPI rank 1 of 2 gave no answer within 2 s to evaluation", 0), 0u)
       << hung.err;
+  EXPECT_EQ(std::count(hung.err.begin(), hung.err.end(), '\n'), 1) << "one line, with mpirun -q: " << hung.err;
   EXPECT_FALSE(fs::exists(g));
   EXPECT_EQ(nlohmann::json::parse(Slurp(ck))["format"], "asmc-checkpoint/3");
 }
