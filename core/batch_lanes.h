@@ -14,6 +14,12 @@
 #include "core/closed_loop.h"
 #include "core/stop.h"
 
+/// What a flattened build keeps out of line (the start and end of a run);
+/// batch_lanes_baseline.cc, which is not flattened, sets it empty.
+#ifndef ASMC_LANES_COLD
+#define ASMC_LANES_COLD __attribute__((noinline))
+#endif
+
 namespace asmc::batch {
 
 using V = Lanes<kBatchLanes>;
@@ -94,8 +100,11 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   int next = 0;
   M busy;
 
-  // Starts the next job in lane l, or leaves the lane idle.
-  auto load = [&](int l) {
+  // Starts the next job in lane l, or leaves the lane idle. Kept out of
+  // line (ASMC_LANES_COLD), as is the end of a run below: `flatten` would
+  // inline them, strings and all, into the loop, which doubled the build
+  // time of each flattened file without making the step any faster.
+  auto load = [&](int l) ASMC_LANES_COLD {
     if (next >= count) {
       member[l] = -1;
       busy.Set(l, false);
@@ -156,7 +165,8 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     const StepOutcome<V> out = ClosedLoopStep(config, law, plant, timing, seeds, ref, t, busy, st);
     const M stopped = out.bad_output || out.beyond || out.bad_state;
     const M done = busy && (stopped || st.n >= timing.steps);
-    if (AnyLane(done)) {
+    // The runs that ended this step: their metrics, then the next jobs.
+    auto finish = [&]() ASMC_LANES_COLD {
       for (int l = 0; l < kBatchLanes; ++l) {
         if (!done[l]) continue;
         const LaneJob& job = jobs[member[l]];
@@ -174,7 +184,8 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
         results[job.index].layer_slope = LayerSlope(config.model, law, job.plant, job.timing.ts);
         load(l);
       }
-    }
+    };
+    if (AnyLane(done)) finish();
     // Idle lanes stay at the start so they carry no NaN along.
     for (int j = 0; j < kStateSize; ++j) st.x[j] = Select(busy, st.x[j], V(fresh.x[j]));
   }

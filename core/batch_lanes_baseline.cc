@@ -1,10 +1,13 @@
 // The lock-step loop compiled for the x86-64 baseline (SSE2): four xmm registers
-// to a Lanes<8> (core/batch_lanes.h).
+// to a Lanes<8> (core/batch_lanes.h). Not flattened, unlike the AVX2 and AVX-512
+// builds: SSE2's 16 registers cannot hold the inlined step, whose spills made it
+// slower (97 against 83 ms for 16 members) and took 80-110 s to compile instead of 6 s.
+#define ASMC_LANES_COLD __attribute__((always_inline))  // as the code reads: nothing is flattened here
 #include "core/batch_lanes.h"
 
 namespace asmc::batch {
 
-__attribute__((ASMC_LANES_FLATTEN used)) void RunLanesBaseline(const LoopConfig& config,
+__attribute__((used)) void RunLanesBaseline(const LoopConfig& config,
                                                                const LawVariant& law,
                                                                const Trajectory& trajectory,
                                                                const LaneJob* jobs, int count,
