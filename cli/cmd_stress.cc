@@ -10,7 +10,6 @@
 #include <memory>
 #include <sstream>
 
-#include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -20,7 +19,6 @@
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
-#include "core/stop.h"
 #include "tuning/stress.h"
 
 namespace asmc::app {
@@ -223,21 +221,8 @@ int RunStress(const StressArgs& args) {
       last_checkpoint = std::chrono::steady_clock::now();
     }
   };
-  tuning::StressResult result;
-  try {
-    result = adversary->Run(replay, time_offset);
-  } catch (const cluster::RankFailure&) {  // not about the checkpoint
-    progress.Finish();
-    throw;
-  } catch (const Stopped&) {
-    progress.Finish();
-    throw;
-  } catch (const std::runtime_error& e) {
-    progress.Finish();
-    if (args.resume) throw MakeInputError(args.checkpoint, e.what());
-    throw;
-  }
-  progress.Finish();
+  const tuning::StressResult result =
+      RunSearch(progress, args.resume, args.checkpoint, [&] { return adversary->Run(replay, time_offset); });
 
   const std::string conditions = DescribeConditions(sc);
   nlohmann::json j;

@@ -10,7 +10,6 @@
 #include <iostream>
 #include <sstream>
 
-#include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -21,7 +20,6 @@
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
 #include "core/laws.h"
-#include "core/stop.h"
 #include "tuning/robust.h"
 
 namespace asmc::app {
@@ -454,21 +452,8 @@ int RunTune(const TuneArgs& args) {
     recorder.Evaluated(j, r, s);
   };
   hooks.on_progress = [&](const std::string& line) { progress.Line(line); };
-  TuneOutcome run;
-  try {
-    run = RunJobs(job, hooks, time_offset);
-  } catch (const cluster::RankFailure&) {  // not about the checkpoint
-    progress.Finish();
-    throw;
-  } catch (const Stopped&) {
-    progress.Finish();
-    throw;
-  } catch (const std::runtime_error& e) {
-    progress.Finish();
-    if (args.resume) throw MakeInputError(args.checkpoint, e.what());
-    throw;
-  }
-  progress.Finish();
+  const TuneOutcome run =
+      RunSearch(progress, args.resume, args.checkpoint, [&] { return RunJobs(job, hooks, time_offset); });
 
   // Outputs: gain set with its evidence and its conditions, trace and its
   // plot, the front, the checkpoint.

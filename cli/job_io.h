@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "cli/cluster.h"
+#include "cli/errors.h"
+#include "core/stop.h"
 #include "tuning/search.h"
 
 namespace asmc::app {
@@ -63,6 +66,30 @@ class Progress {
   int fresh_ = 0;
   std::chrono::steady_clock::time_point start_, last_draw_{};
 };
+
+/// Runs a search job (`search()`, a tune or a stress) and finishes its
+/// progress display whatever happens. On a resume, a std::runtime_error of
+/// the search (a replay that does not match) is the checkpoint's fault and
+/// becomes an input error naming it; a rank failure or a stop keeps its own
+/// kind and exit status.
+template <typename F>
+auto RunSearch(Progress& progress, bool resume, const std::string& checkpoint, F&& search) {
+  try {
+    auto result = search();
+    progress.Finish();
+    return result;
+  } catch (const cluster::RankFailure&) {
+    progress.Finish();
+    throw;
+  } catch (const Stopped&) {
+    progress.Finish();
+    throw;
+  } catch (const std::runtime_error& e) {
+    progress.Finish();
+    if (resume) throw MakeInputError(checkpoint, e.what());
+    throw;
+  }
+}
 
 /// One row per evaluation (job, stage, time, cost, penalised cost, best so
 /// far, decision vector) and a plot of the cost and of every decision
