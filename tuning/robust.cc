@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/stop.h"
+
 namespace asmc::tuning {
 namespace {
 
@@ -50,7 +52,13 @@ AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions&
     Tuner tuner(scenario, options, result.added);
     if (!start.empty()) tuner.SetStartPoint(start);
     AdversarialRound r;
-    r.tune = RunJob(tuner, round, hooks);
+    try {
+      r.tune = RunJob(tuner, round, hooks);
+    } catch (const asmc::Stopped&) {  // before the round's first evaluation ended
+      if (result.rounds.empty()) throw;  // nothing to report
+      result.stop_reason = "interrupted";
+      break;
+    }
     r.members_worst = r.tune.best_score.worst_cost;
     if (r.tune.search.interrupted) {  // stopped: no adversary for this round
       result.rounds.push_back(r);
@@ -156,12 +164,24 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     result.knee = 0;
     return result;
   }
-  ParetoPoint end_b = solve(pareto.b, scale_of(pareto.b), inf);
+  // A stop before a job's first evaluation ended leaves the points so far.
+  ParetoPoint end_b;
+  try {
+    end_b = solve(pareto.b, scale_of(pareto.b), inf);
+  } catch (const asmc::Stopped&) {
+    result.points = std::move(points);
+    result.knee = 0;
+    return result;
+  }
   if (end_a.b > end_b.b) {
     start = end_a.tune.search.best_x;
     for (int k = 1; k + 1 < pareto.points && !Stopped(hooks); ++k) {
       const double level = end_a.b + (end_b.b - end_a.b) * k / (pareto.points - 1);
-      points.push_back(solve(pareto.a, scale_of(pareto.a), level));
+      try {
+        points.push_back(solve(pareto.a, scale_of(pareto.a), level));
+      } catch (const asmc::Stopped&) {
+        break;
+      }
     }
   }
   points.push_back(end_b);
