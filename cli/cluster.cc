@@ -654,6 +654,7 @@ std::string Answer(const RequestHeader& h, wire::Reader& rd, std::vector<Ensembl
   wire::Writer body;
   const auto start = Clock::now();
   try {
+    ThrowIfStopRequested();  // a stopped rank answers every later piece "stopped"
     const Scenario scenario = wire::GetEvaluationScenario(rd);
     auto read_members = [&rd] {
       std::vector<EnsembleMember> v(static_cast<std::size_t>(rd.Get<std::uint64_t>()));
@@ -863,14 +864,6 @@ int Serve() {
       w.Put(out);
       reply = w.Take();
       reply.resize(static_cast<std::size_t>(std::max<long>(h.echo_bytes, static_cast<long>(reply.size()))), '\0');
-    } else if (g_serve_stop.load()) {
-      ReplyHeader out;
-      out.evaluation = h.evaluation;
-      out.status = kFailed;
-      wire::Writer w, body;
-      w.Put(out);
-      body.PutString(StoppedBy());
-      reply = w.Take() + body.bytes();
     } else {
       reply = Answer(h, rd, members);
     }

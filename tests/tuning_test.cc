@@ -97,14 +97,17 @@ TEST(SearchTest, SameSeedSameRunDifferentSeedDifferentRun) {
   EXPECT_NE(a.records[5].x, c.records[5].x);
 }
 
+/// A kink-and-bowl objective on [-1, 1]^2 with its minimum at (0.7, -0.2).
+Evaluation Kinked(const std::vector<double>& x) {
+  return Unconstrained(std::pow(x[0] - 0.7, 2) + std::abs(x[1] + 0.2));
+}
+
 // An evaluation a stop request gives up (it throws Stopped) is not
 // recorded: the search ends interrupted with the evaluations before it,
 // and a resume from them reaches the uninterrupted result. A stop before
 // the first evaluation ends has nothing to report: Stopped again.
 TEST(SearchTest, AnEvaluationGivenUpByAStopIsNotRecorded) {
-  auto f = [](const std::vector<double>& x) {
-    return Unconstrained(std::pow(x[0] - 0.7, 2) + std::abs(x[1] + 0.2));
-  };
+  const auto f = Kinked;
   SearchOptions opt;
   opt.budget = 80;
   const SearchResult full = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f);
@@ -127,9 +130,7 @@ TEST(SearchTest, AnEvaluationGivenUpByAStopIsNotRecorded) {
 }
 
 TEST(SearchTest, ReplayReproducesAndMismatchIsDetected) {
-  auto f = [](const std::vector<double>& x) {
-    return Unconstrained(std::pow(x[0] - 0.7, 2) + std::abs(x[1] + 0.2));
-  };
+  const auto f = Kinked;
   SearchOptions opt;
   opt.budget = 120;
   const SearchResult full = Search({-1, -1}, {1, 1}, {0, 0}, 0, opt).Run(f);
