@@ -31,7 +31,20 @@ struct Packing {
   template <typename T>
   void Unpack(const T* x, T* theta) const {
     for (int i = 0; i < kParamCount; ++i) theta[i] = T(fixed[static_cast<std::size_t>(i)]);
-    for (int a = 0; a < count; ++a) theta[index[static_cast<std::size_t>(a)]] = x[a];
+    // The free entries, as one jump into straight-line stores rather than a
+    // loop: this runs in every residual evaluation, where the loop's
+    // counting was an eighth of a per-sample equation-error residual.
+    static_assert(kParamCount == 16, "one case per parameter below");
+    // clang-format off
+    switch (count) {
+#define ASMC_UNPACK(k) case k: theta[index[static_cast<std::size_t>(k - 1)]] = x[k - 1]; [[fallthrough]];
+      ASMC_UNPACK(16) ASMC_UNPACK(15) ASMC_UNPACK(14) ASMC_UNPACK(13) ASMC_UNPACK(12) ASMC_UNPACK(11)
+      ASMC_UNPACK(10) ASMC_UNPACK(9) ASMC_UNPACK(8) ASMC_UNPACK(7) ASMC_UNPACK(6) ASMC_UNPACK(5)
+      ASMC_UNPACK(4) ASMC_UNPACK(3) ASMC_UNPACK(2) ASMC_UNPACK(1)
+#undef ASMC_UNPACK
+      default: break;
+    }
+    // clang-format on
   }
   /// The block of a whole vector (padding 0).
   std::array<double, kParamCount> Pack(const std::array<double, kParamCount>& theta) const;
@@ -55,7 +68,8 @@ struct ResidualSet {
 /// the Gram matrix of the regressors and the torques: the same cost,
 /// gradient and J^T J as the per-sample residuals, at a cost per iteration
 /// that does not grow with the log. With a loss, each sample is its own block.
-void AddEquationError(ceres::Problem& problem, double* x, const Packing& pack, const std::vector<WheelLog>& logs,
+void AddEquationError(ceres::Problem& problem, double* x, const Packing& pack,
+                      const std::vector<WheelLog>& logs,
                       const std::vector<std::array<std::vector<double>, 2>>& omega_dot,
                       const IdentOptions& options, double scale, ResidualSet& set);
 /// The per-sample blocks, whatever the loss (AddEquationError with a loss).
@@ -68,9 +82,9 @@ void AddEquationErrorPerSample(ceres::Problem& problem, double* x, const Packing
 /// measured speeds (robustified per sample when a loss is set), and the
 /// weighted mismatch between a segment's end and the next one's start.
 /// `states` receives one 2-vector per segment (its initial speeds).
-void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack, const std::vector<WheelLog>& logs,
-                    const IdentOptions& options, double scale, std::deque<std::array<double, 2>>& states,
-                    ResidualSet& set);
+void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack,
+                    const std::vector<WheelLog>& logs, const IdentOptions& options, double scale,
+                    std::deque<std::array<double, 2>>& states, ResidualSet& set);
 
 /// Fewest samples a shooting segment may have.
 inline constexpr int kMinSegmentSamples = 10;
