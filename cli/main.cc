@@ -9,15 +9,16 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 #include "cli/cleanup.h"
 #include "cli/cluster.h"
-#include "cli/module.h"
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
+#include "cli/module.h"
 #ifdef ASMC_WITH_TUNING
 #include "cli/job_io.h"
 #endif
@@ -55,10 +56,13 @@ void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = t
   cmd->add_option("--nominal", req.nominal_file, "identified params.json as the controller's model");
 }
 
+/// What runs a subcommand once it is parsed.
+using Runner = std::function<int()>;
+
 /// A subcommand and what runs it once it is parsed.
 struct Subcommand {
   CLI::App* cmd;
-  std::function<int()> run;
+  Runner run;
 };
 
 /// A defect, not the input: a short report to file, and its own status.
@@ -68,9 +72,12 @@ std::string Printable(const std::string& text) {
   std::string out;
   out.reserve(text.size());
   for (unsigned char c : text) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\r') out += "\\r";
-    else if (c == '\t') out += "\\t";
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '\r')
+      out += "\\r";
+    else if (c == '\t')
+      out += "\\t";
     else if (c < 0x20 || c == 0x7f) {
       char buf[5];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
@@ -91,10 +98,9 @@ int ReportInternalError(const char* what, int argc, char** argv) {
   return kExitInternal;
 }
 
-Subcommand AddSimulate(CLI::App& app) {
+Runner AddSimulate(CLI::App* cmd) {
   auto args = std::make_shared<SimulateArgs>();
   SimulateArgs& a = *args;
-  CLI::App* cmd = app.add_subcommand("simulate", "run one closed-loop simulation");
   AddScenarioOptions(cmd, a.request);
   cmd->add_option("--out", a.out_csv, "write the run log CSV here");
   cmd->add_option("--metrics", a.metrics_json, "write the run metrics JSON here");
@@ -103,32 +109,30 @@ Subcommand AddSimulate(CLI::App& app) {
       "--record-log", a.record_log,
       "record a wheel log of the plant (record.* keys: excitation, rate, noise; docs/identification.md)");
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing on success");
-  return {cmd, [args] { return RunSimulate(*args); }};
+  return [args] { return RunSimulate(*args); };
 }
 
-Subcommand AddReproduce(CLI::App& app) {
+Runner AddReproduce(CLI::App* cmd) {
   auto args = std::make_shared<ReproduceArgs>();
   ReproduceArgs& a = *args;
-  CLI::App* cmd =
-      app.add_subcommand("reproduce", "the paper's experiment on both scenarios, sign and sat switching");
   cmd->add_option("--out", a.out_dir, "output folder")->capture_default_str();
   cmd->add_option("--sat-width", a.sat_width, "boundary-layer width of the sat runs [m/s]")
       ->capture_default_str();
   cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--quiet,-q", a.quiet, "print only the output folder");
-  return {cmd, [args] { return RunReproduce(*args); }};
+  return [args] { return RunReproduce(*args); };
 }
 
 #ifdef ASMC_WITH_TUNING
-Subcommand AddTune(CLI::App& app) {
+Runner AddTune(CLI::App* cmd) {
   auto args = std::make_shared<TuneArgs>();
   TuneArgs& a = *args;
-  CLI::App* cmd = app.add_subcommand("tune", "tune the ASMC gains across an ensemble of uncertain plants");
   AddScenarioOptions(cmd, a.request);
   cmd->add_option("--out", a.out, "gain set JSON to write")->capture_default_str();
   cmd->add_option("--config", a.config, "tuning config YAML (bounds, objective, search; docs/tuning.md)");
-  cmd->add_option("--controller", a.controller,
-                  "the law to tune: " + asmc::LawNameList() + " (default: the config's controller_type, else asmc)");
+  cmd->add_option(
+      "--controller", a.controller,
+      "the law to tune: " + asmc::LawNameList() + " (default: the config's controller_type, else asmc)");
   cmd->add_option("--algorithm", a.algorithm,
                   "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
   cmd->add_option("--budget", a.budget, "evaluations in all (default 600)");
@@ -150,13 +154,12 @@ Subcommand AddTune(CLI::App& app) {
   cmd->add_option("--pareto-points", a.pareto_points, "points of the front, both ends included")
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", a.quiet, "no progress and no summary");
-  return {cmd, [args] { return RunTune(*args); }};
+  return [args] { return RunTune(*args); };
 }
 
-Subcommand AddValidate(CLI::App& app) {
+Runner AddValidate(CLI::App* cmd) {
   auto args = std::make_shared<ValidateArgs>();
   ValidateArgs& a = *args;
-  CLI::App* cmd = app.add_subcommand("validate", "score a gain set on fresh ensemble members");
   AddScenarioOptions(cmd, a.request, false);
   cmd->add_option("--gains", a.gains, "gain set to validate")->required();
   cmd->add_option(
@@ -168,8 +171,9 @@ Subcommand AddValidate(CLI::App& app) {
   cmd->add_flag("--corners", a.corners, "add the 32 box corners");
   cmd->add_option("--out", a.out, "report JSON to write");
   cmd->add_option("--markdown", a.markdown, "also write a markdown comparison table here");
-  cmd->add_option("--plot", a.plot_dir,
-                  "figures of the per-member distributions (tail error, torque, chattering) into this folder");
+  cmd->add_option(
+      "--plot", a.plot_dir,
+      "figures of the per-member distributions (tail error, torque, chattering) into this folder");
   cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
   cmd->add_option("--tail-tolerance", a.tail_tolerance,
                   "a member fails above this tail max error [m] (default: as recorded, else 0.01)");
@@ -184,14 +188,12 @@ Subcommand AddValidate(CLI::App& app) {
   cmd->add_option("--beta", a.beta, "confidence parameter of the failure bound")->capture_default_str();
   cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
-  return {cmd, [args] { return RunValidate(*args); }};
+  return [args] { return RunValidate(*args); };
 }
 
-Subcommand AddStress(CLI::App& app) {
+Runner AddStress(CLI::App* cmd) {
   auto args = std::make_shared<StressArgs>();
   StressArgs& a = *args;
-  CLI::App* cmd = app.add_subcommand(
-      "stress", "search the uncertainty box, control period and noise seed for a gain set's worst case");
   AddScenarioOptions(cmd, a.request, false);
   cmd->add_option("--gains", a.gains, "gain set to stress")->required();
   cmd->add_option("--config", a.config, "stress config YAML (target, search, sampled; docs/tuning.md)");
@@ -215,15 +217,14 @@ Subcommand AddStress(CLI::App& app) {
   cmd->add_option("--trace", a.trace, "search trace CSV (default: beside --out)");
   cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing on success");
-  return {cmd, [args] { return RunStress(*args); }};
+  return [args] { return RunStress(*args); };
 }
 #endif
 
 #ifdef ASMC_WITH_IDENTIFICATION
-Subcommand AddIdentify(CLI::App& app) {
+Runner AddIdentify(CLI::App* cmd) {
   auto args = std::make_shared<IdentifyArgs>();
   IdentifyArgs& a = *args;
-  CLI::App* cmd = app.add_subcommand("identify", "identify friction and inertia from wheel logs (Ceres)");
   cmd->add_option("logs", a.logs, "log files (CSV)")->required();
   cmd->add_option("--out", a.out, "params.json to write")->capture_default_str();
   cmd->add_option("--config", a.config, "identification config YAML (docs/identification.md)");
@@ -254,8 +255,9 @@ Subcommand AddIdentify(CLI::App& app) {
   cmd->add_option("--segment", a.segment, "output-error shooting segment [s] (at least 10 samples)");
   cmd->add_option("--restart-every", a.restart_every,
                   "validation: restart the simulated run from the measured speed this often [s] (default 2)");
-  cmd->add_option("--horizons", a.horizons,
-                  "k-step-ahead prediction horizons: seconds (0.1s,0.5s,1.5s, the default) or samples (1,3,10)");
+  cmd->add_option(
+      "--horizons", a.horizons,
+      "k-step-ahead prediction horizons: seconds (0.1s,0.5s,1.5s, the default) or samples (1,3,10)");
   cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error");
   cmd->add_option("--starts", a.starts,
                   "output error: extra space-filling starts beside the equation-error one (default 4)");
@@ -274,25 +276,45 @@ Subcommand AddIdentify(CLI::App& app) {
   cmd->add_option("--plot", a.plot_dir, "write fit figures into this folder");
   cmd->add_option("--threads", a.threads, "threads for Ceres");
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
-  return {cmd, [args] { return RunIdentify(*args); }};
+  return [args] { return RunIdentify(*args); };
 }
 #endif
 
-Subcommand AddScenarios(CLI::App& app) {
+Runner AddScenarios(CLI::App* cmd) {
   auto show = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("scenarios", "list the built-in scenarios, or print one");
   cmd->add_option("--show", *show, "print this built-in scenario's YAML");
-  return {cmd, [show] {
-            if (show->empty()) {
-              for (const auto& n : BuiltinScenarioNames()) std::cout << n << "\n";
-              return kExitOk;
-            }
-            const std::string text = BuiltinScenarioText(*show);
-            if (text.empty()) throw InputError("--show: no built-in scenario '" + *show + "'");
-            std::cout << text;
-            return kExitOk;
-          }};
+  return [show] {
+    if (show->empty()) {
+      for (const auto& n : BuiltinScenarioNames()) std::cout << n << "\n";
+      return kExitOk;
+    }
+    const std::string text = BuiltinScenarioText(*show);
+    if (text.empty()) throw InputError("--show: no built-in scenario '" + *show + "'");
+    std::cout << text;
+    return kExitOk;
+  };
 }
+
+/// The subcommands, in the order asmc --help lists them.
+struct SubcommandSpec {
+  const char* name;
+  const char* description;
+  Runner (*add)(CLI::App* cmd);  ///< declares its options, returns its runner
+};
+const SubcommandSpec kSubcommands[] = {
+    {"simulate", "run one closed-loop simulation", AddSimulate},
+    {"reproduce", "the paper's experiment on both scenarios, sign and sat switching", AddReproduce},
+#ifdef ASMC_WITH_TUNING
+    {"tune", "tune the ASMC gains across an ensemble of uncertain plants", AddTune},
+    {"validate", "score a gain set on fresh ensemble members", AddValidate},
+    {"stress", "search the uncertainty box, control period and noise seed for a gain set's worst case",
+     AddStress},
+#endif
+#ifdef ASMC_WITH_IDENTIFICATION
+    {"identify", "identify friction and inertia from wheel logs (Ceres)", AddIdentify},
+#endif
+    {"scenarios", "list the built-in scenarios, or print one", AddScenarios},
+};
 
 /// Runs the parsed subcommand; each failure kind gets its own status.
 int Dispatch(const std::vector<Subcommand>& commands, int argc, char** argv) {
@@ -334,25 +356,29 @@ int RunCommandLine(int argc, char** argv) {
   CLI::App app{"asmc: adaptive sliding mode control of differential-drive platforms"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("asmc ") + ASMC_VERSION);
-  std::vector<Subcommand> commands = {AddSimulate(app), AddReproduce(app)};
-#ifdef ASMC_WITH_TUNING
-  commands.push_back(AddTune(app));
-  commands.push_back(AddValidate(app));
-  commands.push_back(AddStress(app));
-#endif
-#ifdef ASMC_WITH_IDENTIFICATION
-  commands.push_back(AddIdentify(app));
-#endif
-  commands.push_back(AddScenarios(app));
+  // Every subcommand is listed (asmc --help shows them all), but only one
+  // whose name is on the command line gets its options: declaring them all
+  // was a quarter of a start-up (results/benchmarks/startup.md). A name
+  // that is only an option's value builds one subcommand too many, which
+  // does no harm.
+  std::vector<Subcommand> commands;
+  for (const SubcommandSpec& spec : kSubcommands) {
+    CLI::App* cmd = app.add_subcommand(spec.name, spec.description);
+    const bool named = std::any_of(argv + 1, argv + argc,
+                                   [&](const char* word) { return spec.name == std::string_view(word); });
+    commands.push_back({cmd, named ? spec.add(cmd) : Runner()});
+  }
   // A path flag given an empty value is a mistake, not "no output".
   const CLI::Validator non_empty(
-      [](std::string& value) { return value.empty() ? std::string("must not be empty (a path)") : std::string(); },
+      [](std::string& value) {
+        return value.empty() ? std::string("must not be empty (a path)") : std::string();
+      },
       "PATH");
   for (CLI::App* sub : app.get_subcommands({}))
     for (CLI::Option* option : sub->get_options({}))
-      for (const char* flag : {"--out", "--metrics", "--plot", "--record-log", "--checkpoint", "--trace",
-                               "--markdown", "--gains", "--plant", "--nominal", "--config", "--scenario",
-                               "--validate-on"})
+      for (const char* flag :
+           {"--out", "--metrics", "--plot", "--record-log", "--checkpoint", "--trace", "--markdown",
+            "--gains", "--plant", "--nominal", "--config", "--scenario", "--validate-on"})
         if (option->check_name(flag)) option->check(non_empty);
 
   // A first word that is no subcommand: name the nearest one.
