@@ -8,6 +8,9 @@
 # to OUT.md (default: standard output). ASMC_BENCH_CPU=N runs every binary
 # on CPU N alone (taskset): on a VM whose vCPUs differ in speed, a run that
 # lands on the slower one would otherwise pick the side it falls on.
+# ASMC_BENCH_SAME=1 runs REV's binary on both sides: the "change" column is
+# then the noise of the comparison itself, the band a real change must
+# leave before it counts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ $# -lt 1 ]]; then
@@ -37,7 +40,7 @@ trap 'rm -rf "$work"' EXIT
 for ((i = 1; i <= runs; ++i)); do
   for side in old new; do
     bin=build/release/benchmarks/asmc_bench
-    [[ $side == old ]] && bin=$old_tree/build/benchmarks/asmc_bench
+    [[ $side == old || -n "${ASMC_BENCH_SAME:-}" ]] && bin=$old_tree/build/benchmarks/asmc_bench
     "${pin[@]}" "$bin" --benchmark_filter="$filter" --benchmark_min_time=0.5 \
       --benchmark_out="$work/$side.$i.json" --benchmark_out_format=json >/dev/null 2>&1
   done
@@ -56,7 +59,9 @@ for f in "$work"/*.json; do
       printf "%s %s %.6g\n", side, name, t * s
     }' "$f"
 done > "$work/rows"
-table=$(awk -v rev="${sha:0:12}" -v runs="$runs" '
+newside="work tree"
+[[ -n "${ASMC_BENCH_SAME:-}" ]] && newside="${sha:0:12} again"
+table=$(awk -v rev="${sha:0:12}" -v runs="$runs" -v newside="$newside" '
   function median(list,   n, a, i, j, t) {
     n = split(list, a, " ")
     for (i = 1; i <= n; ++i) for (j = i + 1; j <= n; ++j) if (a[j] + 0 < a[i] + 0) { t = a[i]; a[i] = a[j]; a[j] = t }
@@ -71,7 +76,7 @@ table=$(awk -v rev="${sha:0:12}" -v runs="$runs" '
   }
   { key = $2; if (!(key in seen)) { seen[key] = 1; order[++n] = key }; v[$1, key] = v[$1, key] " " $3 }
   END {
-    printf "| benchmark | %s (median of %d) | work tree (median of %d) | change |\n|---|---|---|---|\n", rev, runs, runs
+    printf "| benchmark | %s (median of %d) | %s (median of %d) | change |\n|---|---|---|---|\n", rev, runs, newside, runs
     for (k = 1; k <= n; ++k) {
       key = order[k]
       o = ((("old", key) in v) ? median(v["old", key]) : "")
@@ -81,8 +86,8 @@ table=$(awk -v rev="${sha:0:12}" -v runs="$runs" '
     }
   }' "$work/rows")
 {
-  echo "Benchmarks of ${sha:0:12} and of the work tree, interleaved, $runs runs each"
-  echo "(\`${ASMC_BENCH_CPU:+ASMC_BENCH_CPU=$ASMC_BENCH_CPU }scripts/bench_compare.sh $rev '$filter' $runs\`); real time per iteration;"
+  echo "Benchmarks of ${sha:0:12} and of the $newside, interleaved, $runs runs each"
+  echo "(\`${ASMC_BENCH_SAME:+ASMC_BENCH_SAME=1 }${ASMC_BENCH_CPU:+ASMC_BENCH_CPU=$ASMC_BENCH_CPU }scripts/bench_compare.sh $rev '$filter' $runs\`); real time per iteration;"
   echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores."
   echo
   echo "$table"
