@@ -15,10 +15,10 @@
 
 #include "cli/cleanup.h"
 #include "cli/cluster.h"
+#include "cli/module.h"
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
-#include "cli/module.h"
 #ifdef ASMC_WITH_TUNING
 #include "cli/job_io.h"
 #endif
@@ -72,12 +72,9 @@ std::string Printable(const std::string& text) {
   std::string out;
   out.reserve(text.size());
   for (unsigned char c : text) {
-    if (c == '\n')
-      out += "\\n";
-    else if (c == '\r')
-      out += "\\r";
-    else if (c == '\t')
-      out += "\\t";
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
     else if (c < 0x20 || c == 0x7f) {
       char buf[5];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
@@ -130,9 +127,8 @@ Runner AddTune(CLI::App* cmd) {
   AddScenarioOptions(cmd, a.request);
   cmd->add_option("--out", a.out, "gain set JSON to write")->capture_default_str();
   cmd->add_option("--config", a.config, "tuning config YAML (bounds, objective, search; docs/tuning.md)");
-  cmd->add_option(
-      "--controller", a.controller,
-      "the law to tune: " + asmc::LawNameList() + " (default: the config's controller_type, else asmc)");
+  cmd->add_option("--controller", a.controller,
+                  "the law to tune: " + asmc::LawNameList() + " (default: the config's controller_type, else asmc)");
   cmd->add_option("--algorithm", a.algorithm,
                   "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
   cmd->add_option("--budget", a.budget, "evaluations in all (default 600)");
@@ -171,9 +167,8 @@ Runner AddValidate(CLI::App* cmd) {
   cmd->add_flag("--corners", a.corners, "add the 32 box corners");
   cmd->add_option("--out", a.out, "report JSON to write");
   cmd->add_option("--markdown", a.markdown, "also write a markdown comparison table here");
-  cmd->add_option(
-      "--plot", a.plot_dir,
-      "figures of the per-member distributions (tail error, torque, chattering) into this folder");
+  cmd->add_option("--plot", a.plot_dir,
+                  "figures of the per-member distributions (tail error, torque, chattering) into this folder");
   cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
   cmd->add_option("--tail-tolerance", a.tail_tolerance,
                   "a member fails above this tail max error [m] (default: as recorded, else 0.01)");
@@ -255,9 +250,8 @@ Runner AddIdentify(CLI::App* cmd) {
   cmd->add_option("--segment", a.segment, "output-error shooting segment [s] (at least 10 samples)");
   cmd->add_option("--restart-every", a.restart_every,
                   "validation: restart the simulated run from the measured speed this often [s] (default 2)");
-  cmd->add_option(
-      "--horizons", a.horizons,
-      "k-step-ahead prediction horizons: seconds (0.1s,0.5s,1.5s, the default) or samples (1,3,10)");
+  cmd->add_option("--horizons", a.horizons,
+                  "k-step-ahead prediction horizons: seconds (0.1s,0.5s,1.5s, the default) or samples (1,3,10)");
   cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error");
   cmd->add_option("--starts", a.starts,
                   "output error: extra space-filling starts beside the equation-error one (default 4)");
@@ -356,11 +350,11 @@ int RunCommandLine(int argc, char** argv) {
   CLI::App app{"asmc: adaptive sliding mode control of differential-drive platforms"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("asmc ") + ASMC_VERSION);
-  // Every subcommand is listed (asmc --help shows them all), but only one
-  // whose name is on the command line gets its options: declaring them all
-  // was a quarter of a start-up (results/benchmarks/startup.md). A name
-  // that is only an option's value builds one subcommand too many, which
-  // does no harm.
+  // Every subcommand is listed (asmc --help shows them all), but only a
+  // subcommand whose name is on the command line gets its options:
+  // declaring all of them took about 1 ms of a 6 ms start-up
+  // (results/README.md, "Start-up"). A name that is only an option's value
+  // declares one subcommand too many, which does no harm.
   std::vector<Subcommand> commands;
   for (const SubcommandSpec& spec : kSubcommands) {
     CLI::App* cmd = app.add_subcommand(spec.name, spec.description);
@@ -370,15 +364,13 @@ int RunCommandLine(int argc, char** argv) {
   }
   // A path flag given an empty value is a mistake, not "no output".
   const CLI::Validator non_empty(
-      [](std::string& value) {
-        return value.empty() ? std::string("must not be empty (a path)") : std::string();
-      },
+      [](std::string& value) { return value.empty() ? std::string("must not be empty (a path)") : std::string(); },
       "PATH");
   for (CLI::App* sub : app.get_subcommands({}))
     for (CLI::Option* option : sub->get_options({}))
-      for (const char* flag :
-           {"--out", "--metrics", "--plot", "--record-log", "--checkpoint", "--trace", "--markdown",
-            "--gains", "--plant", "--nominal", "--config", "--scenario", "--validate-on"})
+      for (const char* flag : {"--out", "--metrics", "--plot", "--record-log", "--checkpoint", "--trace",
+                               "--markdown", "--gains", "--plant", "--nominal", "--config", "--scenario",
+                               "--validate-on"})
         if (option->check_name(flag)) option->check(non_empty);
 
   // A first word that is no subcommand: name the nearest one.

@@ -103,8 +103,8 @@ void Controller::Reset(ControllerState& state) const {
 
 // Flattened: the law's step is inlined into the dispatch, so that one step
 // is one call, not two that each save and restore the callee-saved
-// registers (about 8 % of a step). The closed loop keeps LawStep out of
-// line, which is faster there.
+// registers (7 % of a step's instructions). Only here: LawStep forced
+// inline everywhere made the closed loop 5 % slower.
 [[gnu::flatten]] void Controller::Step(const double x[kStateSize], const ReferencePoint& ref, double Ts,
                                        ControllerState& state, ControlOutput& out) const {
   VisitLaw(law_, [&](const auto& law) {

@@ -1,11 +1,11 @@
 // The asmc binary end to end: outputs of a good run, and for each bad input
 // one error line, a non-zero exit and no output file.
 
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -156,8 +156,8 @@ TEST_F(CliTest, HelpListsEverySubcommandAndEachItsOwnOptions) {
 TEST_F(CliTest, AFailedFigureLeavesNoOtherOutput) {
   const std::string err = (dir_ / "err.txt").string(), code = (dir_ / "code.txt").string();
   const std::string cmd = "sh -c 'PATH=/nonexistent " + std::string(ASMC_BINARY) + " simulate --out " +
-                          (dir_ / "run.csv").string() + " --metrics " + (dir_ / "m.json").string() +
-                          " --plot " + (dir_ / "figs").string() + " 2>" + err + "; echo $? > " + code + "'";
+                          (dir_ / "run.csv").string() + " --metrics " + (dir_ / "m.json").string() + " --plot " +
+                          (dir_ / "figs").string() + " 2>" + err + "; echo $? > " + code + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(Slurp(code), "2\n");
   const std::string message = Slurp(err);
@@ -176,8 +176,7 @@ TEST_F(CliTest, AFullDiskReportsTheSystemsReason) {
   fs::create_directories(full);
   if (std::system(("mount -t tmpfs -o size=64k tmpfs " + full.string() + " 2>/dev/null").c_str()) != 0)
     GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
-  const Result r =
-      Run("simulate --out " + (full / "run.csv").string() + " --metrics " + (full / "m.json").string());
+  const Result r = Run("simulate --out " + (full / "run.csv").string() + " --metrics " + (full / "m.json").string());
   std::vector<std::string> left;
   for (const auto& e : fs::directory_iterator(full)) left.push_back(e.path().string());
   EXPECT_EQ(std::system(("umount " + full.string()).c_str()), 0);
@@ -202,13 +201,10 @@ TEST_F(CliTest, OutputPathsAreCheckedBeforeAnyWork) {
       {"simulate --out " + csv + " --plot " + file, "--plot: '" + file + "' is a file"},
       {"simulate --out " + file + "/run.csv", "is a file, not a folder"},
 #ifdef ASMC_WITH_TUNING
-      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out " + csv + " --trace " +
-           file + "/t.csv",
+      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out " + csv + " --trace " + file + "/t.csv",
        "--trace: '" + file + "/t.csv'"},
-      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out ''",
-       "--out: must not be empty"},
-      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out " + csv + " --checkpoint " +
-           csv,
+      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out ''", "--out: must not be empty"},
+      {std::string("tune ") + "--set simulation.duration=3" + " --budget 2 --out " + csv + " --checkpoint " + csv,
        "--checkpoint: '" + csv + "' is also the path of --out"},
 #endif
   };
@@ -250,12 +246,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "/nonexistent/g.json: cannot read gain file"},
         BadInput{"DeviceAsScenario", nullptr, "--scenario /dev/zero",
                  "/dev/zero: cannot read scenario file: not a regular file"},
-        BadInput{"DeviceAsGains", nullptr, "--gains /dev/zero",
-                 "/dev/zero: cannot read gain file: not a regular file"},
+        BadInput{"DeviceAsGains", nullptr, "--gains /dev/zero", "/dev/zero: cannot read gain file: not a regular file"},
         BadInput{"RecordLogIsAFolder", nullptr, "--record-log /tmp",
                  "--record-log: '/tmp' is a folder; give a file name"},
-        BadInput{"DuplicateKey", "plant:\n  m_c: 3\n  m_c: 4\n", "",
-                 "bad.yaml:3: key 'plant.m_c' is given twice"},
+        BadInput{"DuplicateKey", "plant:\n  m_c: 3\n  m_c: 4\n", "", "bad.yaml:3: key 'plant.m_c' is given twice"},
         BadInput{"InvalidUtf8", "name: \"\xff\xfe\"\n", "", "bad.yaml:1: not valid UTF-8 text"},
         BadInput{"SetASection", nullptr, "--set plant=3", "--set: 'plant' is a section, not a value"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
@@ -321,8 +315,7 @@ TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
   // Another law, tuned from the same scenario, names itself in its gain file
   // and in the baseline labels.
   const std::string smc = (dir_ / "smc.json").string();
-  r = Run(std::string("tune ") + kShort +
-          " --controller smc --budget 8 --ensemble 2 --seed 4 --quiet --out " + smc);
+  r = Run(std::string("tune ") + kShort + " --controller smc --budget 8 --ensemble 2 --seed 4 --quiet --out " + smc);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(Slurp(smc))["controller_type"], "smc");
   r = Run(std::string("validate ") + kShort + " --gains " + g + " --seed 9 --ensemble 3 --baseline " + smc +
@@ -423,8 +416,7 @@ TEST_F(CliTest, InterruptedSimulateLeavesNoTemporaries) {
     const std::string cmd = "sh -c '" + std::string(ASMC_BINARY) +
                             " simulate --set simulation.duration=2000 --out " + (out / "run.csv").string() +
                             " --plot " + (out / "figs").string() + " >/dev/null 2>&1 & pid=$!; sleep " +
-                            std::to_string(0.4 + 0.5 * k) + "; kill -INT $pid; wait $pid; echo $? > " + code +
-                            "'";
+                            std::to_string(0.4 + 0.5 * k) + "; kill -INT $pid; wait $pid; echo $? > " + code + "'";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     const std::string status = Slurp(code);
     EXPECT_TRUE(status == "130\n" || status == "0\n") << status;
@@ -452,22 +444,21 @@ TEST_F(CliTest, TuneKilledFiveTimesResumesToTheUninterruptedResult) {
   int killed = 0;
   for (int k = 0; k < 5; ++k) {
     const std::string code = (dir_ / "code.txt").string();
-    const std::string cmd = "sh -c '" + run + " --out " + g + " --checkpoint " + ck +
-                            " --checkpoint-every 0" + (fs::exists(ck) ? " --resume" : "") +
-                            " >/dev/null 2>&1 & pid=$!; sleep " + std::to_string(moment(rng)) +
-                            "; kill -KILL $pid 2>/dev/null; wait $pid; echo $? > " + code + "' 2>/dev/null";
+    const std::string cmd = "sh -c '" + run + " --out " + g + " --checkpoint " + ck + " --checkpoint-every 0" +
+                            (fs::exists(ck) ? " --resume" : "") + " >/dev/null 2>&1 & pid=$!; sleep " +
+                            std::to_string(moment(rng)) + "; kill -KILL $pid 2>/dev/null; wait $pid; echo $? > " +
+                            code + "' 2>/dev/null";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     killed += Slurp(code) == "137\n";
     if (Slurp(code) == "0\n") break;  // it finished before the kill
   }
   EXPECT_GE(killed, 3) << "the runs ended before their kills: lengthen the run";
-  const Result r = Run("tune --set simulation.duration=40 --budget 150 --ensemble 2 --seed 6 --quiet --out " +
-                       g + " --checkpoint " + ck + (fs::exists(ck) ? " --resume" : ""));
+  const Result r = Run("tune --set simulation.duration=40 --budget 150 --ensemble 2 --seed 6 --quiet --out " + g +
+                       " --checkpoint " + ck + (fs::exists(ck) ? " --resume" : ""));
   ASSERT_EQ(r.code, 0) << r.err;
   const auto a = nlohmann::json::parse(Slurp(whole)), b = nlohmann::json::parse(Slurp(g));
   EXPECT_EQ(b["objective"]["value"], a["objective"]["value"]);
-  for (const char* key : {"lambda", "gamma", "epsilon", "k_min", "k_max", "k_init"})
-    EXPECT_EQ(b[key], a[key]) << key;
+  for (const char* key : {"lambda", "gamma", "epsilon", "k_min", "k_max", "k_init"}) EXPECT_EQ(b[key], a[key]) << key;
   EXPECT_EQ(b["evaluations"], a["evaluations"]);
 }
 
@@ -500,8 +491,8 @@ TEST_F(CliTest, TuningConditionsTravelWithTheGainSet) {
   EXPECT_TRUE(j["variables"].is_array());
 
   const std::string rep = (dir_ / "rep.json").string();
-  r = Run("validate --gains " + g +
-          " --seed 9 --ensemble 4 --baseline scenario --baseline scenario,switching=sat --out " + rep);
+  r = Run("validate --gains " + g + " --seed 9 --ensemble 4 --baseline scenario --baseline scenario,switching=sat --out " +
+          rep);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("using the conditions " + g + " records"), std::string::npos) << r.err;
   auto v = nlohmann::json::parse(Slurp(rep));
@@ -518,28 +509,22 @@ TEST_F(CliTest, TuningConditionsTravelWithTheGainSet) {
   EXPECT_EQ(v["ensemble"]["members"], 4);
 
   // An override is applied and printed with the recorded value.
-  r = Run("validate --gains " + g +
-          " --seed 9 --ensemble 2 --set simulation.control_period=0.01 "
-          "--set ensemble.control_period=none --out " +
-          rep);
+  r = Run("validate --gains " + g + " --seed 9 --ensemble 2 --set simulation.control_period=0.01 "
+          "--set ensemble.control_period=none --out " + rep);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(
-      r.err.find("override of the recorded conditions: simulation.control_period = 0.01 (recorded 0.001)"),
-      std::string::npos)
+  EXPECT_NE(r.err.find("override of the recorded conditions: simulation.control_period = 0.01 (recorded 0.001)"),
+            std::string::npos)
       << r.err;
-  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("Ts 10 ms"),
-            std::string::npos);
+  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("Ts 10 ms"), std::string::npos);
   // The same scenario named explicitly still gets the recorded conditions;
   // --conditions scenario sets them aside, and says so.
   r = Run("validate --gains " + g + " --scenario paper-infinity --seed 9 --ensemble 2 --out " + rep);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("noise 1 mm"),
-            std::string::npos);
+  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("noise 1 mm"), std::string::npos);
   r = Run("validate --gains " + g + " --conditions scenario --seed 9 --ensemble 2 --out " + rep);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("set aside"), std::string::npos) << r.err;
-  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("no noise"),
-            std::string::npos);
+  EXPECT_NE(nlohmann::json::parse(Slurp(rep))["conditions"].get<std::string>().find("no noise"), std::string::npos);
 
   // simulate --gains runs under them too.
   const std::string m = (dir_ / "m.json").string();
@@ -562,8 +547,8 @@ TEST_F(CliTest, StressHonoursBudgetsCheckpointsAndSignals) {
   const std::string cfg = Write("field.yaml", kFieldConfig), g = (dir_ / "g.json").string();
   ASSERT_EQ(Run("tune --config " + cfg + " --seed 3 --quiet --out " + g).code, 0);
   const std::string out = (dir_ / "s.json").string(), ck = (dir_ / "sck.json").string();
-  Result r = Run("stress --gains " + g + " --budget 30 --sampled 6 --quiet --out " + out + " --checkpoint " +
-                 ck + " --plot " + (dir_ / "worst").string() + " --markdown " + (dir_ / "s.md").string());
+  Result r = Run("stress --gains " + g + " --budget 30 --sampled 6 --quiet --out " + out + " --checkpoint " + ck +
+                 " --plot " + (dir_ / "worst").string() + " --markdown " + (dir_ / "s.md").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto a = nlohmann::json::parse(Slurp(out));
   EXPECT_EQ(a["search"]["evaluations"], 30);
@@ -589,8 +574,7 @@ TEST_F(CliTest, StressHonoursBudgetsCheckpointsAndSignals) {
   const std::string code = (dir_ / "code.txt").string();
   const std::string cmd = "sh -c '" + std::string(ASMC_BINARY) + " stress --gains " + g +
                           " --budget 1000000 --sampled 2 --quiet --out " + out + " --checkpoint " + ck +
-                          " >/dev/null 2>&1 & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $? > " +
-                          code + "'";
+                          " >/dev/null 2>&1 & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $? > " + code + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(Slurp(code), "130\n");
   EXPECT_EQ(nlohmann::json::parse(Slurp(out))["search"]["stop_reason"], "interrupted");
@@ -601,8 +585,7 @@ TEST_F(CliTest, StressHonoursBudgetsCheckpointsAndSignals) {
 TEST_F(CliTest, FieldJobsRefuseBadInputInOneLine) {
   const std::string cfg = Write("field.yaml", kFieldConfig), g = (dir_ / "g.json").string();
   ASSERT_EQ(Run("tune --config " + cfg + " --seed 3 --quiet --out " + g).code, 0);
-  const std::string box =
-      Write("nobox.yaml", R"(ensemble: {m_c: [150, 150], I_zzc: [10, 10], I_yy: [0.2, 0.2],
+  const std::string box = Write("nobox.yaml", R"(ensemble: {m_c: [150, 150], I_zzc: [10, 10], I_yy: [0.2, 0.2],
   F_v: [0.5, 0.5], F_s: [1, 1]}
 )");
   const std::vector<std::string> inputs = {cfg, g, box};
@@ -611,23 +594,18 @@ TEST_F(CliTest, FieldJobsRefuseBadInputInOneLine) {
     std::string args, expect;
   };
   const std::vector<Case> cases = {
-      {"tune --config " + cfg + " --pareto tail_rms,wobble --out " + out,
-       "--pareto: unknown metric 'wobble'"},
+      {"tune --config " + cfg + " --pareto tail_rms,wobble --out " + out, "--pareto: unknown metric 'wobble'"},
       {"tune --config " + cfg + " --pareto tail_rms --out " + out, "--pareto: expected two metrics A,B"},
-      {"tune --config " + cfg + " --adversarial 0 --out " + out,
-       "--adversarial: must be a whole number in [1, 100] (got 0)"},
+      {"tune --config " + cfg + " --adversarial 0 --out " + out, "--adversarial: must be a whole number in [1, 100] (got 0)"},
       {"stress --gains " + g + " --conditions scenario --scenario " + box + " --out " + out,
        "no box to search"},
       {"validate --gains " + g + " --scenario paper-circle --seed 9 --out " + out,
        "--scenario: 'paper-circle' conflicts with the conditions"},
       {"stress --gains " + g + " --scenario paper-circle --out " + out,
        "--scenario: 'paper-circle' conflicts with the conditions"},
-      {"validate --gains " + g + " --seed 9 --limit wobble=3 --out " + out,
-       "--limit: unknown metric 'wobble'"},
-      {"validate --gains " + g + " --seed 9 --limit chattering=-1 --out " + out,
-       "the limit must be a number > 0"},
-      {"validate --gains " + g + " --seed 9 --conditions maybe --out " + out,
-       "--conditions: must be recorded or scenario"},
+      {"validate --gains " + g + " --seed 9 --limit wobble=3 --out " + out, "--limit: unknown metric 'wobble'"},
+      {"validate --gains " + g + " --seed 9 --limit chattering=-1 --out " + out, "the limit must be a number > 0"},
+      {"validate --gains " + g + " --seed 9 --conditions maybe --out " + out, "--conditions: must be recorded or scenario"},
       {"stress --gains " + g + " --target worst --out " + out, "--target: must be objective or margin"},
       {"validate --gains " + g + " --seed 9 --baseline scenario,switching=wiggle --out " + out,
        "must be one of sign, sat, tanh"},
@@ -640,7 +618,8 @@ TEST_F(CliTest, FieldJobsRefuseBadInputInOneLine) {
     EXPECT_FALSE(fs::exists(out)) << c.args;
   }
   // The gain file and trace of the good run are the only outputs.
-  for (const std::string& f : Outputs(inputs)) EXPECT_TRUE(f.find("g.trace") != std::string::npos) << f;
+  for (const std::string& f : Outputs(inputs))
+    EXPECT_TRUE(f.find("g.trace") != std::string::npos) << f;
 }
 
 class CliTuneBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
@@ -672,10 +651,8 @@ INSTANTIATE_TEST_SUITE_P(
             "UnknownAlgorithm", nullptr, "--algorithm GN_FOO",
             "--algorithm: search.algorithm: 'GN_FOO' is not an algorithm; valid: default, RANDOM, GN_DIRECT"},
         BadInput{"GradientAlgorithm", nullptr, "--algorithm LD_LBFGS", "needs gradients"},
-        BadInput{"ZeroBudget", nullptr, "--budget 0",
-                 "--budget: must be a whole number in [1, 100000000] (got 0)"},
-        BadInput{"ZeroEnsemble", nullptr, "--ensemble 0",
-                 "--ensemble: must be a whole number in [1, 1000000] (got 0)"},
+        BadInput{"ZeroBudget", nullptr, "--budget 0", "--budget: must be a whole number in [1, 100000000] (got 0)"},
+        BadInput{"ZeroEnsemble", nullptr, "--ensemble 0", "--ensemble: must be a whole number in [1, 1000000] (got 0)"},
         BadInput{"BadObjective", nullptr, "--objective cvar:2",
                  "--objective: 'cvar:2': the cvar level must be in [0, 1)"},
         BadInput{"UnknownObjective", nullptr, "--objective median",
@@ -688,8 +665,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"BadSwitchingInConfig", "switching: signum\n", "",
                  "tune.yaml: switching: must be one of sign, sat, tanh (got 'signum')"},
         BadInput{"UnknownLaw", "controller_type: pid\n", "",
-                 "tune.yaml: controller_type: must be one of asmc, asmc-projected, smc, super-twisting (got "
-                 "'pid')"}),
+                 "tune.yaml: controller_type: must be one of asmc, asmc-projected, smc, super-twisting (got 'pid')"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 
@@ -752,8 +728,7 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   ASSERT_EQ(pred["pooled"].size(), 3u);
   EXPECT_EQ(pred["pooled"][2]["samples"], 300);  // 1.5 s at 200 Hz
   EXPECT_NEAR(pred["pooled"][2]["seconds"].get<double>(), 1.5, 1e-9);
-  EXPECT_GT(pred["pooled"][2]["fit_percent"].get<double>(),
-            pred["pooled"][2]["persistence_fit_percent"].get<double>());
+  EXPECT_GT(pred["pooled"][2]["fit_percent"].get<double>(), pred["pooled"][2]["persistence_fit_percent"].get<double>());
   EXPECT_EQ(pred["logs"].size(), 1u);
   // Output error from the equation-error estimate and 4 space-filling starts.
   EXPECT_EQ(j["fit"]["minima"]["starts"], 5);
@@ -784,10 +759,7 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
 
 TEST_F(CliTest, IdentifyConfigFixesBoundsAndPriors) {
   const std::string log = (dir_ / "log.csv").string(), params = (dir_ / "params.json").string();
-  ASSERT_EQ(
-      Run("simulate --record-log " + log + " --set record.duration=10 --set record.sample_rate=200 --quiet")
-          .code,
-      0);
+  ASSERT_EQ(Run("simulate --record-log " + log + " --set record.duration=10 --set record.sample_rate=200 --quiet").code, 0);
   const std::string config = Write("id.yaml", R"(method: ee
 parameters:
   F_v1: {value: 0.5, fixed: true}
@@ -803,8 +775,7 @@ parameters:
   EXPECT_EQ(j["parameters"]["H_sum"]["prior"][1].get<double>(), 0.01);
   EXPECT_EQ(j["method"], "equation-error");
   // The command line says the same thing with flags, and wins over the config.
-  r = Run("identify " + log + " --config " + config + " --free F_v1 --fix F_s1=1.0 --holdout 0 --out " +
-          params);
+  r = Run("identify " + log + " --config " + config + " --free F_v1 --fix F_s1=1.0 --holdout 0 --out " + params);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto k = nlohmann::json::parse(Slurp(params));
   EXPECT_TRUE(k["parameters"]["F_v1"]["free"].get<bool>());
@@ -818,17 +789,15 @@ parameters:
 // wherever it stands; --restart-every is the validation's own horizon,
 // apart from the shooting segment.
 TEST_F(CliTest, IdentifyValidateOnTakesOnlyItsListAndRestartIsItsOwnKnob) {
-  const std::string a = (dir_ / "a.csv").string(), b = (dir_ / "b.csv").string(),
-                    c = (dir_ / "c.csv").string();
+  const std::string a = (dir_ / "a.csv").string(), b = (dir_ / "b.csv").string(), c = (dir_ / "c.csv").string();
   for (const auto& [log, seed] : {std::pair{a, 1}, std::pair{b, 2}, std::pair{c, 3}})
-    ASSERT_EQ(
-        Run("simulate --record-log " + log + " --set record.duration=6 --set record.sample_rate=100 --set " +
-            "record.seed=" + std::to_string(seed) + " --quiet")
-            .code,
-        0);
+    ASSERT_EQ(Run("simulate --record-log " + log + " --set record.duration=6 --set record.sample_rate=100 --set " +
+                  "record.seed=" + std::to_string(seed) + " --quiet")
+                  .code,
+              0);
   const std::string params = (dir_ / "p.json").string();
-  Result r = Run("identify --validate-on " + b + "," + c + " " + a +
-                 " --method ee --restart-every 0.5 --out " + params);
+  Result r = Run("identify --validate-on " + b + "," + c + " " + a + " --method ee --restart-every 0.5 --out " +
+                 params);
   ASSERT_EQ(r.code, 0) << r.err;
   auto j = nlohmann::json::parse(Slurp(params));
   ASSERT_EQ(j["data"]["fit"].size(), 1u);
@@ -845,8 +814,7 @@ TEST_F(CliTest, IdentifyValidateOnTakesOnlyItsListAndRestartIsItsOwnKnob) {
   // Output error alone says what equation error did for it.
   r = Run("identify " + a + " --method oe --starts 0 --holdout 0 --out " + params);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("(started from the given values; equation error checked excitation"),
-            std::string::npos)
+  EXPECT_NE(r.out.find("(started from the given values; equation error checked excitation"), std::string::npos)
       << r.out;
   // Used twice, it adds; the prediction is scored on both held-out files.
   r = Run("identify --validate-on " + b + " --validate-on " + c + " " + a + " --method ee --out " + params);
@@ -891,17 +859,15 @@ TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
   std::string log = "t,omega1,omega2,tau1,tau2\n";
   for (int k = 0; k < 400; ++k) {
     const double t = 0.01 * k;
-    log += std::to_string(t) + "," + std::to_string(std::sin(t)) + "," + std::to_string(std::cos(1.3 * t)) +
-           "," + std::to_string(std::sin(2.1 * t)) + "," + std::to_string(std::cos(0.7 * t)) + "\n";
+    log += std::to_string(t) + "," + std::to_string(std::sin(t)) + "," + std::to_string(std::cos(1.3 * t)) + "," +
+           std::to_string(std::sin(2.1 * t)) + "," + std::to_string(std::cos(0.7 * t)) + "\n";
   }
   const std::string log_path = Write("log.csv", log);
-  const std::string big =
-      Write("big.json", R"({"lambda": [1e400, 1], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+  const std::string big = Write("big.json", R"({"lambda": [1e400, 1], "gamma": [3, 4], "epsilon": [0.02, 0.02],
     "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05})");
   auto expand = [&](std::string s) {
-    for (const auto& [key, value] : {std::pair<std::string, std::string>{"{dir}", dir_.string()},
-                                     {"{gains}", gains},
-                                     {"{log}", log_path}})
+    for (const auto& [key, value] :
+         {std::pair<std::string, std::string>{"{dir}", dir_.string()}, {"{gains}", gains}, {"{log}", log_path}})
       for (std::size_t at = s.find(key); at != std::string::npos; at = s.find(key, at + value.size()))
         s.replace(at, key.size(), value);
     return s;
@@ -930,8 +896,7 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"SimSetNotNumber", "simulate --set plant.m_c=heavy", "plant.m_c"},
         CommandCase{"SimSetIn", "simulate --set plant.m_c=.in", "plant.m_c"},
         CommandCase{"SimSetHugeMass", "simulate --set plant.m_c=1e308", "plant.m_c"},
-        CommandCase{"SimSetNegativeWidth",
-                    "simulate --set controller.switching=sat --set controller.width=-1", "controller.width"},
+        CommandCase{"SimSetNegativeWidth", "simulate --set controller.switching=sat --set controller.width=-1", "controller.width"},
         CommandCase{"SimSetLambdaZero", "simulate --set controller.lambda=0", "controller.lambda"},
         CommandCase{"SimSetBadType", "simulate --set controller.type=pid", "controller.type"},
         CommandCase{"SimSetKinitOutside", "simulate --set controller.k_init=[100,20]", "k_init"},
@@ -939,24 +904,19 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"SimSetEpsilonZero", "simulate --set controller.epsilon=0", "controller.epsilon"},
         CommandCase{"SimSetSubstepsZero", "simulate --set simulation.substeps=0", "simulation.substeps"},
         CommandCase{"SimSetTrajectoryUnknown", "simulate --set trajectory.type=spiral", "trajectory.type"},
-        CommandCase{"SimSetNoiseNegative", "simulate --set simulation.noise.position=-1",
-                    "simulation.noise.position"},
-        CommandCase{"SimSetTorqueLimitNegative", "simulate --set simulation.torque_limit=-5",
-                    "simulation.torque_limit"},
+        CommandCase{"SimSetNoiseNegative", "simulate --set simulation.noise.position=-1", "simulation.noise.position"},
+        CommandCase{"SimSetTorqueLimitNegative", "simulate --set simulation.torque_limit=-5", "simulation.torque_limit"},
         CommandCase{"SimSetSeedNegative", "simulate --set record.seed=-1", "record.seed"},
-        CommandCase{"SimSetRecordRateZero", "simulate --record-log {dir}/r.csv --set record.sample_rate=0",
-                    "record.sample_rate"},
+        CommandCase{"SimSetRecordRateZero", "simulate --record-log {dir}/r.csv --set record.sample_rate=0", "record.sample_rate"},
         CommandCase{"SimUnknownFlag", "simulate --bogus", "--bogus"},
         CommandCase{"SimExtraArgument", "simulate extra", "extra"},
-        CommandCase{"SimScenarioFolder", "simulate --scenario {dir}",
-                    "cannot read scenario file: it is a folder"},
+        CommandCase{"SimScenarioFolder", "simulate --scenario {dir}", "cannot read scenario file: it is a folder"},
         CommandCase{"SimUnknownBuiltin", "simulate --scenario paper-square", "paper-square"},
         CommandCase{"SimMetricsUnderFile", "simulate --metrics {log}/m.json", "--metrics"},
         CommandCase{"SimPlotIsFile", "simulate --plot {log}", "--plot"},
         CommandCase{"SimMetricsEmpty", "simulate --metrics ''", "--metrics: must not be empty"},
         CommandCase{"SimPlotEmpty", "simulate --plot ''", "--plot: must not be empty"},
-        CommandCase{"SimGainsNumberOutOfRange", "simulate --gains {dir}/big.json",
-                    "big.json: lambda: a number out of range"},
+        CommandCase{"SimGainsNumberOutOfRange", "simulate --gains {dir}/big.json", "big.json: lambda: a number out of range"},
         CommandCase{"SimSameOutTwice", "simulate --out {dir}/a.csv --record-log {dir}/a.csv", "--record-log"},
         CommandCase{"RepSatWidthZero", "reproduce --out {dir}/rep --sat-width 0", "--sat-width"},
         CommandCase{"RepSatWidthNaN", "reproduce --out {dir}/rep --sat-width nan", "--sat-width"},
@@ -969,48 +929,31 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"TuneBudgetText", "tune --set simulation.duration=2 --budget many", "--budget"},
         CommandCase{"TuneEnsembleZero", "tune --set simulation.duration=2 --ensemble 0", "--ensemble"},
         CommandCase{"TuneSeedNegative", "tune --set simulation.duration=2 --seed -1", "--seed"},
-        CommandCase{"TuneSeedTooLarge", "tune --set simulation.duration=2 --seed 18446744073709551616",
-                    "--seed"},
+        CommandCase{"TuneSeedTooLarge", "tune --set simulation.duration=2 --seed 18446744073709551616", "--seed"},
         CommandCase{"TuneSeedHex", "tune --set simulation.duration=2 --seed 0x10", "--seed"},
         CommandCase{"TuneThreadsNegative", "tune --set simulation.duration=2 --threads -1", "--threads"},
         CommandCase{"TuneMaxTimeNegative", "tune --set simulation.duration=2 --max-time -1", "--max-time"},
         CommandCase{"TuneMaxTimeNaN", "tune --set simulation.duration=2 --max-time nan", "--max-time"},
-        CommandCase{"TuneAlgorithmUnknown", "tune --set simulation.duration=2 --algorithm GN_NOPE",
-                    "--algorithm"},
-        CommandCase{"TuneAlgorithmGradient", "tune --set simulation.duration=2 --algorithm LD_LBFGS",
-                    "--algorithm"},
-        CommandCase{"TuneControllerUnknown", "tune --set simulation.duration=2 --controller pid",
-                    "--controller"},
-        CommandCase{"TuneObjectiveUnknown", "tune --set simulation.duration=2 --objective speed",
-                    "--objective"},
+        CommandCase{"TuneAlgorithmUnknown", "tune --set simulation.duration=2 --algorithm GN_NOPE", "--algorithm"},
+        CommandCase{"TuneAlgorithmGradient", "tune --set simulation.duration=2 --algorithm LD_LBFGS", "--algorithm"},
+        CommandCase{"TuneControllerUnknown", "tune --set simulation.duration=2 --controller pid", "--controller"},
+        CommandCase{"TuneObjectiveUnknown", "tune --set simulation.duration=2 --objective speed", "--objective"},
         CommandCase{"TuneResumeNoCheckpoint", "tune --set simulation.duration=2 --resume", "--resume"},
-        CommandCase{"TuneAdversarialZero", "tune --set simulation.duration=2 --adversarial 0",
-                    "--adversarial"},
+        CommandCase{"TuneAdversarialZero", "tune --set simulation.duration=2 --adversarial 0", "--adversarial"},
         CommandCase{"TuneParetoOneMetric", "tune --set simulation.duration=2 --pareto tail_rms", "--pareto"},
-        CommandCase{"TuneParetoUnknown", "tune --set simulation.duration=2 --pareto tail_rms,speed",
-                    "--pareto"},
-        CommandCase{"TuneParetoPointsZero",
-                    "tune --set simulation.duration=2 --pareto tail_rms,chattering --pareto-points 0",
-                    "--pareto-points"},
-        CommandCase{"TuneConfigMissing", "tune --set simulation.duration=2 --config {dir}/none.yaml",
-                    "none.yaml"},
+        CommandCase{"TuneParetoUnknown", "tune --set simulation.duration=2 --pareto tail_rms,speed", "--pareto"},
+        CommandCase{"TuneParetoPointsZero", "tune --set simulation.duration=2 --pareto tail_rms,chattering --pareto-points 0", "--pareto-points"},
+        CommandCase{"TuneConfigMissing", "tune --set simulation.duration=2 --config {dir}/none.yaml", "none.yaml"},
         CommandCase{"TuneConfigIsLog", "tune --set simulation.duration=2 --config {log}", "log.csv"},
         CommandCase{"TuneOutEmpty", "tune --set simulation.duration=2 --out ''", "--out"},
         CommandCase{"TuneOutFolder", "tune --set simulation.duration=2 --out {dir}", "--out"},
-        CommandCase{"TuneCheckpointSameAsOut",
-                    "tune --set simulation.duration=2 --out {dir}/g.json --checkpoint {dir}/g.json",
-                    "--checkpoint"},
+        CommandCase{"TuneCheckpointSameAsOut", "tune --set simulation.duration=2 --out {dir}/g.json --checkpoint {dir}/g.json", "--checkpoint"},
         CommandCase{"TuneTraceUnderFile", "tune --set simulation.duration=2 --trace {log}/t.csv", "--trace"},
-        CommandCase{"TuneResumeMissing",
-                    "tune --set simulation.duration=2 --checkpoint {dir}/none.json --resume", "none.json"},
-        CommandCase{"TuneResumeFromLog", "tune --set simulation.duration=2 --checkpoint {log} --resume",
-                    "log.csv"},
+        CommandCase{"TuneResumeMissing", "tune --set simulation.duration=2 --checkpoint {dir}/none.json --resume", "none.json"},
+        CommandCase{"TuneResumeFromLog", "tune --set simulation.duration=2 --checkpoint {log} --resume", "log.csv"},
         CommandCase{"TuneInflateNoPlant", "tune --set simulation.duration=2 --inflate 2", "--inflate"},
-        CommandCase{"TuneCheckpointEveryAlone", "tune --set simulation.duration=2 --checkpoint-every 1",
-                    "--checkpoint-every: needs --checkpoint"},
-        CommandCase{"TuneCheckpointEveryNegative",
-                    "tune --set simulation.duration=2 --checkpoint {dir}/ck.json --checkpoint-every -1",
-                    "--checkpoint-every"},
+        CommandCase{"TuneCheckpointEveryAlone", "tune --set simulation.duration=2 --checkpoint-every 1", "--checkpoint-every: needs --checkpoint"},
+        CommandCase{"TuneCheckpointEveryNegative", "tune --set simulation.duration=2 --checkpoint {dir}/ck.json --checkpoint-every -1", "--checkpoint-every"},
         CommandCase{"TuneUnknownFlag", "tune --set simulation.duration=2 --budgets 3", "--budgets"},
         CommandCase{"ValNoGains", "validate --seed 3", "--gains"},
         CommandCase{"ValNoSeed", "validate --gains {gains}", "--seed"},
@@ -1019,27 +962,18 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"ValThreadsNegative", "validate --gains {gains} --seed 3 --threads -1", "--threads"},
         CommandCase{"ValBetaOne", "validate --gains {gains} --seed 3 --beta 1", "--beta"},
         CommandCase{"ValBetaNaN", "validate --gains {gains} --seed 3 --beta nan", "--beta"},
-        CommandCase{"ValTailNegative", "validate --gains {gains} --seed 3 --tail-tolerance -1",
-                    "--tail-tolerance"},
-        CommandCase{"ValTorqueNegative", "validate --gains {gains} --seed 3 --torque-limit -2",
-                    "--torque-limit"},
+        CommandCase{"ValTailNegative", "validate --gains {gains} --seed 3 --tail-tolerance -1", "--tail-tolerance"},
+        CommandCase{"ValTorqueNegative", "validate --gains {gains} --seed 3 --torque-limit -2", "--torque-limit"},
         CommandCase{"ValLimitUnknown", "validate --gains {gains} --seed 3 --limit speed=3", "--limit"},
         CommandCase{"ValLimitNoValue", "validate --gains {gains} --seed 3 --limit chattering", "--limit"},
-        CommandCase{"ValLongHorizonNegative", "validate --gains {gains} --seed 3 --long-horizon -1",
-                    "--long-horizon"},
-        CommandCase{"ValLongMembersNegative", "validate --gains {gains} --seed 3 --long-members -1",
-                    "--long-members"},
-        CommandCase{"ValBaselineMissing", "validate --gains {gains} --seed 3 --baseline {dir}/none.json",
-                    "none.json"},
-        CommandCase{"ValBaselineBadKey", "validate --gains {gains} --seed 3 --baseline scenario,speed=3",
-                    "speed"},
-        CommandCase{"ValObjectiveUnknown", "validate --gains {gains} --seed 3 --objective speed",
-                    "--objective"},
+        CommandCase{"ValLongHorizonNegative", "validate --gains {gains} --seed 3 --long-horizon -1", "--long-horizon"},
+        CommandCase{"ValLongMembersNegative", "validate --gains {gains} --seed 3 --long-members -1", "--long-members"},
+        CommandCase{"ValBaselineMissing", "validate --gains {gains} --seed 3 --baseline {dir}/none.json", "none.json"},
+        CommandCase{"ValBaselineBadKey", "validate --gains {gains} --seed 3 --baseline scenario,speed=3", "speed"},
+        CommandCase{"ValObjectiveUnknown", "validate --gains {gains} --seed 3 --objective speed", "--objective"},
         CommandCase{"ValGainsMissing", "validate --gains {dir}/none.json --seed 3", "none.json"},
         CommandCase{"ValGainsDevice", "validate --gains /dev/null --seed 3", "/dev/null"},
-        CommandCase{"ValOutSameAsMarkdown",
-                    "validate --gains {gains} --seed 3 --out {dir}/r.json --markdown {dir}/r.json",
-                    "--markdown"},
+        CommandCase{"ValOutSameAsMarkdown", "validate --gains {gains} --seed 3 --out {dir}/r.json --markdown {dir}/r.json", "--markdown"},
         CommandCase{"ValPlotIsFile", "validate --gains {gains} --seed 3 --plot {log}", "--plot"},
         CommandCase{"StressNoGains", "stress", "--gains"},
         CommandCase{"StressBudgetZero", "stress --gains {gains} --budget 0", "--budget"},
@@ -1054,8 +988,7 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"StressLimitUnknown", "stress --gains {gains} --limit speed=3", "--limit"},
         CommandCase{"StressConfigMissing", "stress --gains {gains} --config {dir}/none.yaml", "none.yaml"},
         CommandCase{"StressOutFolder", "stress --gains {gains} --out {dir}", "--out"},
-        CommandCase{"StressCheckpointSameAsOut",
-                    "stress --gains {gains} --out {dir}/s.json --checkpoint {dir}/s.json", "--checkpoint"},
+        CommandCase{"StressCheckpointSameAsOut", "stress --gains {gains} --out {dir}/s.json --checkpoint {dir}/s.json", "--checkpoint"},
         CommandCase{"StressTailNegative", "stress --gains {gains} --tail-tolerance -1", "--tail-tolerance"},
         CommandCase{"IdNoLogs", "identify", "logs is required"},
         CommandCase{"IdLogMissing", "identify {dir}/none.csv", "none.csv"},
@@ -1069,8 +1002,7 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"IdResampleZero", "identify {log} --resample 0", "--resample"},
         CommandCase{"IdThreadsNegative", "identify {log} --threads -2", "--threads"},
         CommandCase{"IdMethodUnknown", "identify {log} --method xx", "--method"},
-        CommandCase{"IdParametrisationUnknown", "identify {log} --parametrisation weird",
-                    "--parametrisation"},
+        CommandCase{"IdParametrisationUnknown", "identify {log} --parametrisation weird", "--parametrisation"},
         CommandCase{"IdFixUnknown", "identify {log} --fix mass=3", "--fix"},
         CommandCase{"IdFixNoValue", "identify {log} --fix F_v1", "--fix"},
         CommandCase{"IdFreeUnknown", "identify {log} --free mass", "--free"},
@@ -1085,16 +1017,14 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"IdStartsNegative", "identify {log} --starts -1", "--starts"},
         CommandCase{"IdLossUnknown", "identify {log} --loss square", "--loss"},
         CommandCase{"IdSpreadUnknown", "identify {log} --spread bootstrap", "--spread"},
-        CommandCase{"IdThresholdNegative", "identify {log} --determined-threshold -1",
-                    "--determined-threshold"},
+        CommandCase{"IdThresholdNegative", "identify {log} --determined-threshold -1", "--determined-threshold"},
         CommandCase{"IdSpeedUnitUnknown", "identify {log} --speed-unit furlongs", "--speed-unit"},
         CommandCase{"IdWheelRadiusZero", "identify {log} --wheel-radius 0", "--wheel-radius"},
         CommandCase{"IdHalfTrackNegative", "identify {log} --half-track -1", "--half-track"},
         CommandCase{"IdCurrentToTorqueBad", "identify {log} --current-to-torque x", "--current-to-torque"},
         CommandCase{"IdColumnsBad", "identify {log} --columns t", "--columns"},
         CommandCase{"IdValidateOnMissing", "identify {log} --validate-on {dir}/none.csv", "none.csv"},
-        CommandCase{"IdValidateOnWithHoldout", "identify {log} --validate-on {log} --holdout 0.3",
-                    "--holdout"},
+        CommandCase{"IdValidateOnWithHoldout", "identify {log} --validate-on {log} --holdout 0.3", "--holdout"},
         CommandCase{"IdOutEmpty", "identify {log} --out ''", "--out"},
         CommandCase{"IdOutFolder", "identify {log} --out {dir}", "--out"},
         CommandCase{"IdPlotIsFile", "identify {log} --plot {log}", "--plot"},
