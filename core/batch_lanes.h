@@ -15,7 +15,7 @@
 #include "core/stop.h"
 
 /// What a flattened build keeps out of line (the start and end of a run);
-/// batch_lanes_baseline.cc, which is not flattened, sets it empty.
+/// batch_lanes_baseline.cc, which is not flattened, keeps them inline.
 #ifndef ASMC_LANES_COLD
 #define ASMC_LANES_COLD __attribute__((noinline))
 #endif
