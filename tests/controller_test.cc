@@ -251,5 +251,35 @@ TEST(LanesTest, SinCosTanhAndExpAgreeWithTheLibrary) {
   }
 }
 
+// The scalar SinCos reads its quadrant from the bits of the reduced
+// argument, the lanes' in floating point: the two must agree bit for bit in
+// every quadrant, on both sides of each multiple of pi/4 where the quadrant
+// changes, for negative arguments and up to |x| = 1e6.
+TEST(LanesTest, ScalarSinCosGivesTheLanesBitsInEveryQuadrant) {
+  std::vector<double> xs;
+  for (int j = -4000; j <= 4000; ++j) {
+    const double edge = j * 0.78539816339744830962;  // j pi/4
+    for (double dx : {-1e-12, 0.0, 1e-12, 1e-3}) xs.push_back(edge + dx);
+  }
+  for (double x : {1e6, -1e6, 123456.789, -98765.4321, 0.0, -0.0, 1e-300}) xs.push_back(x);
+  int quadrants_seen = 0;
+  while (xs.size() % 8 != 0) xs.push_back(2.5);
+  for (std::size_t i = 0; i < xs.size(); i += 8) {
+    Lanes<8> x, s, c;
+    for (int l = 0; l < 8; ++l) x.Set(l, xs[i + l]);
+    SinCos(x, &s, &c);
+    for (int l = 0; l < 8; ++l) {
+      double sl, cl;
+      SinCos(xs[i + l], &sl, &cl);
+      ASSERT_EQ(ToBits(sl), ToBits(s[l])) << xs[i + l];
+      ASSERT_EQ(ToBits(cl), ToBits(c[l])) << xs[i + l];
+      EXPECT_NEAR(sl, std::sin(xs[i + l]), 1e-15 * std::max(1.0, std::abs(xs[i + l]))) << xs[i + l];
+      EXPECT_NEAR(cl, std::cos(xs[i + l]), 1e-15 * std::max(1.0, std::abs(xs[i + l]))) << xs[i + l];
+      quadrants_seen |= 1 << ((sl < 0) * 2 + (cl < 0));
+    }
+  }
+  EXPECT_EQ(quadrants_seen, 15);  // every sign pair of (sin, cos) occurred
+}
+
 }  // namespace
 }  // namespace asmc
