@@ -256,17 +256,28 @@ inline void SinCos(const V& x, V* s, V* c) {
 /// The same for one double, with the quadrant read from the low bits of
 /// kd: below 2^51 in magnitude, kd's significand holds 2^51 + k, and
 /// 2^51 + k = k (mod 4). The same values as the lanes' quadrant in floating
-/// point, in fewer instructions: the sat control step executes 306 instead
-/// of 334 (scripts/flops.sh).
+/// point, in fewer instructions: the sat control step executes 300 instead
+/// of 334 (scripts/flops.sh). One case per quadrant, so that each path only
+/// copies and negates SSE registers: with two selects GCC swapped sin and
+/// cos through a general register, a round trip on the step's critical path.
 inline void SinCos(double x, double* s, double* c) {
   const double kd = x * kTwoOverPi + 6755399441055744.0;
   double k, sp, cp;
   SinCosKernel(x, kd, &k, &sp, &cp);
-  const std::uint64_t q = std::bit_cast<std::uint64_t>(kd) & 3;
-  const double a = (q & 1) ? cp : sp;
-  const double b = (q & 1) ? sp : cp;
-  *s = (q & 2) ? -a : a;
-  *c = ((q + 1) & 2) ? -b : b;
+  switch (std::bit_cast<std::uint64_t>(kd) & 3) {
+    case 0:
+      *s = sp, *c = cp;
+      break;
+    case 1:
+      *s = cp, *c = -sp;
+      break;
+    case 2:
+      *s = -sp, *c = -cp;
+      break;
+    default:
+      *s = -cp, *c = sp;
+      break;
+  }
 }
 
 /// The unsigned integer type with the bit pattern of V (uint64 per lane).
