@@ -256,7 +256,7 @@ inline void SinCos(const V& x, V* s, V* c) {
 /// The same for one double, with the quadrant read from the low bits of
 /// kd: below 2^51 in magnitude, kd's significand holds 2^51 + k, and
 /// 2^51 + k = k (mod 4). The same values as the lanes' quadrant in floating
-/// point, in fewer instructions: the sat control step executes 300 instead
+/// point, in fewer instructions: the sat control step executes 297 instead
 /// of 334 (scripts/flops.sh). One case per quadrant, so that each path only
 /// copies and negates SSE registers: with two selects GCC swapped sin and
 /// cos through a general register, a round trip on the step's critical path.
