@@ -95,8 +95,8 @@ BENCHMARK_CAPTURE(BM_IdentCost, OutputErrorJacobian60s, true, true)->Unit(benchm
 void BM_EquationErrorCompress60s(benchmark::State& state) {
   const auto p = Make(false);
   for (auto _ : state) {
-    ceres::Problem problem;
     detail::ResidualSet set;
+    ceres::Problem problem;
     detail::AddEquationError(problem, p->x.data(), p->pack, p->logs, p->omega_dot, p->options, 1.0, set);
     benchmark::DoNotOptimize(set.data_residuals);
   }

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <memory>
 
 #include "identification/residuals.h"
 #include "identification/wheel_step.h"
@@ -126,10 +127,10 @@ struct CompressedResidual {
 };
 
 template <typename Functor, int kResiduals>
-ceres::CostFunction* Sized(Functor* f, int block) {
+ceres::CostFunction* Sized(Functor* f, int block, ceres::Ownership ownership = ceres::TAKE_OWNERSHIP) {
   if (block == Packing::kSmallBlock)
-    return new ceres::AutoDiffCostFunction<Functor, kResiduals, Packing::kSmallBlock>(f);
-  return new ceres::AutoDiffCostFunction<Functor, kResiduals, kParamCount>(f);
+    return new ceres::AutoDiffCostFunction<Functor, kResiduals, Packing::kSmallBlock>(f, ownership);
+  return new ceres::AutoDiffCostFunction<Functor, kResiduals, kParamCount>(f, ownership);
 }
 
 }  // namespace
@@ -142,23 +143,32 @@ void AddEquationErrorPerSample(ceres::Problem& problem, double* x, const Packing
   ceres::LossFunction* loss = nullptr;
   if (o.loss == Loss::kHuber) loss = new ceres::HuberLoss(o.loss_scale / scale);
   if (o.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(o.loss_scale / scale);
+  // The samples' functors in one array, in log order, rather than one heap
+  // object each between Ceres' own blocks: a cost evaluation reads them in
+  // order, and Ceres' residual blocks stay packed together.
+  std::size_t samples = 0;
+  for (const WheelLog& log : logs) samples += log.size();
+  auto functors = std::make_shared<std::vector<EquationErrorResidual>>();
+  functors->reserve(samples);
   for (std::size_t f = 0; f < logs.size(); ++f) {
     const WheelLog& log = logs[f];
-    for (std::size_t k = 0; k < log.size(); ++k) {
-      auto* cost = Sized<EquationErrorResidual, 2>(new EquationErrorResidual{&pack,
-                                                                            {log.omega[0][k], log.omega[1][k]},
-                                                                            {omega_dot[f][0][k], omega_dot[f][1][k]},
-                                                                            {log.tau[0][k], log.tau[1][k]},
-                                                                            o.mode,
-                                                                            o.r,
-                                                                            o.b,
-                                                                            o.coulomb_width,
-                                                                            1.0 / scale,
-                                                                            TurnInModel(o.params[kFturn])},
-                                                   pack.block);
-      set.data.push_back(problem.AddResidualBlock(cost, loss, x));
-      set.data_residuals += 2;
-    }
+    for (std::size_t k = 0; k < log.size(); ++k)
+      functors->push_back(EquationErrorResidual{&pack,
+                                                {log.omega[0][k], log.omega[1][k]},
+                                                {omega_dot[f][0][k], omega_dot[f][1][k]},
+                                                {log.tau[0][k], log.tau[1][k]},
+                                                o.mode,
+                                                o.r,
+                                                o.b,
+                                                o.coulomb_width,
+                                                1.0 / scale,
+                                                TurnInModel(o.params[kFturn])});
+  }
+  set.storage.push_back(functors);
+  for (EquationErrorResidual& functor : *functors) {
+    auto* cost = Sized<EquationErrorResidual, 2>(&functor, pack.block, ceres::DO_NOT_TAKE_OWNERSHIP);
+    set.data.push_back(problem.AddResidualBlock(cost, loss, x));
+    set.data_residuals += 2;
   }
 }
 

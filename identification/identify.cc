@@ -130,10 +130,10 @@ double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Cloc
 struct Fit {
   detail::Packing pack;  // before the problem: its residuals point here
   std::array<double, kParamCount> x{};
+  detail::ResidualSet set;  // before the problem too: it holds the residuals' functors
   ceres::Problem problem;
   std::array<double, kParamCount> theta{};
   std::deque<std::array<double, 2>> states;
-  detail::ResidualSet set;
   std::vector<int> free;
   double scale = 1.0;
   bool has_priors = false;

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <deque>
+#include <memory>
 #include <vector>
 
 #include "identification/identify.h"
@@ -51,10 +52,14 @@ struct Packing {
 };
 
 /// Residual ids of the data terms (for sigma and the Jacobian).
+/// The residual blocks point into `storage` (functors held in arrays rather
+/// than one heap object each), so a set must outlive every evaluation of its
+/// problem.
 struct ResidualSet {
   std::vector<ceres::ResidualBlockId> data;
   std::vector<ceres::ResidualBlockId> other;  ///< continuity terms
   long data_residuals = 0;
+  std::vector<std::shared_ptr<const void>> storage;
 };
 
 /// Equation error: per sample and wheel, (H omega_dot + C + tau_f - tau) / scale.

@@ -532,8 +532,8 @@ Evaluated EvaluateEquationError(bool compressed, const WheelLog& log, const std:
                                 const std::array<double, kParamCount>& theta) {
   const detail::Packing pack(theta, free);
   std::array<double, kParamCount> x = pack.Pack(theta);
+  detail::ResidualSet set;  // before the problem: it holds the residuals' functors
   ceres::Problem problem;
-  detail::ResidualSet set;
   const std::vector<std::array<std::vector<double>, 2>> omega_dot = {wd};
   if (compressed)
     detail::AddEquationError(problem, x.data(), pack, {log}, omega_dot, o, 0.5, set);
@@ -609,8 +609,8 @@ TEST(EquationErrorTest, CovarianceIsCeresCovarianceOfThePerSampleProblem) {
   for (int i = 0; i < 2; ++i) wd[i] = SmoothDerivative(log.omega[i], log.dt, o.differentiator);
   const detail::Packing pack(r.theta, r.free);
   std::array<double, kParamCount> x = pack.Pack(r.theta);
+  detail::ResidualSet set;  // before the problem: it holds the residuals' functors
   ceres::Problem problem;
-  detail::ResidualSet set;
   detail::AddEquationErrorPerSample(problem, x.data(), pack, {log}, {wd}, o, 1.0, set);
   std::vector<int> padding;
   for (int a = pack.count; a < pack.block; ++a) padding.push_back(a);
