@@ -51,10 +51,9 @@ struct Packing {
   std::array<double, kParamCount> Pack(const std::array<double, kParamCount>& theta) const;
 };
 
-/// Residual ids of the data terms (for sigma and the Jacobian).
-/// The residual blocks point into `storage` (functors held in arrays rather
-/// than one heap object each), so a set must outlive every evaluation of its
-/// problem.
+/// Residual ids of the data terms (for sigma and the Jacobian). The residual
+/// blocks point into `storage` (functors held in arrays rather than one heap
+/// object each), so a set must outlive every evaluation of its problem.
 struct ResidualSet {
   std::vector<ceres::ResidualBlockId> data;
   std::vector<ceres::ResidualBlockId> other;  ///< continuity terms

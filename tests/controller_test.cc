@@ -251,7 +251,7 @@ TEST(LanesTest, SinCosTanhAndExpAgreeWithTheLibrary) {
   }
 }
 
-// The scalar SinCos reads its quadrant from the bits of the reduced
+// The scalar SinCos reads its quadrant from the bits of the rounded
 // argument, the lanes' in floating point: the two must agree bit for bit in
 // every quadrant, on both sides of each multiple of pi/4 where the quadrant
 // changes, for negative arguments and up to |x| = 1e6.
