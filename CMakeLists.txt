@@ -12,6 +12,7 @@ option(ASMC_BUILD_TUNING "Build the NLopt tuning library" ON)
 option(ASMC_BUILD_IDENTIFICATION "Build the Ceres identification library" ON)
 option(ASMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ASMC_FUZZ "Build the libFuzzer harnesses of the input readers (clang; scripts/fuzz.sh)" OFF)
+option(ASMC_UNITY_BUILD "Compile the front end and tuning as a few unity units (docs/build.md)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,6 +20,20 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 include(GNUInstallDirs)
+
+# asmc_unity(TARGET BATCH): compiles TARGET's sources BATCH to a unit. The
+# front end's files each parse the same JSON, YAML and standard headers and
+# compile the same inline functions of them; one unit does it once.
+function(asmc_unity target batch)
+  if(ASMC_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
+    # GCC takes a unit's included .cc files for headers and warns of their
+    # unnamed-namespace types in named classes, as it would in a header.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+    endif()
+  endif()
+endfunction()
 
 # Warnings for our own targets only; no -march=native so binaries run on any x86-64.
 add_library(asmc_warnings INTERFACE)

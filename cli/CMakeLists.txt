@@ -26,24 +26,41 @@ add_custom_command(OUTPUT ${ASMC_BUILTIN_CC}
   COMMENT "Embedding built-in scenarios"
   VERBATIM)
 
-add_library(asmc_app STATIC
-  module.cc
+# The readers and writers of asmc's files (scenarios, gains, parameters,
+# configurations, checkpoints, plots): what the fuzz harnesses and the
+# in-process tests need, without the commands, so that the sanitizer build
+# compiles no command it does not run.
+add_library(asmc_io STATIC
   config_schema.cc
   flags.cc
   cleanup.cc
   file_io.cc
   gains_io.cc
   scenario_io.cc
-  run_output.cc
   params_io.cc
   plot.cc
-  cmd_simulate.cc
-  cmd_reproduce.cc
   ${ASMC_BUILTIN_CC})
 if(ASMC_BUILD_TUNING)
-  target_sources(asmc_app PRIVATE tune_config.cc job_io.cc cmd_tune.cc cmd_validate.cc cmd_stress.cc)
-  target_link_libraries(asmc_app PUBLIC asmc::tuning)
-  target_compile_definitions(asmc_app PUBLIC ASMC_WITH_TUNING=1)
+  target_sources(asmc_io PRIVATE tune_config.cc job_io.cc)
+  target_link_libraries(asmc_io PUBLIC asmc::tuning)
+  target_compile_definitions(asmc_io PUBLIC ASMC_WITH_TUNING=1)
+endif()
+add_library(asmc::io ALIAS asmc_io)
+asmc_unity(asmc_io 16)
+target_include_directories(asmc_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(asmc_io
+  PUBLIC asmc::core asmc_yaml_cpp nlohmann_json::nlohmann_json
+  PRIVATE asmc_warnings)
+target_compile_definitions(asmc_io PUBLIC ASMC_VERSION="${PROJECT_VERSION}")
+
+# The commands.
+add_library(asmc_app STATIC
+  module.cc
+  run_output.cc
+  cmd_simulate.cc
+  cmd_reproduce.cc)
+if(ASMC_BUILD_TUNING)
+  target_sources(asmc_app PRIVATE cmd_tune.cc cmd_validate.cc cmd_stress.cc)
 endif()
 if(ASMC_BUILD_IDENTIFICATION)
   # asmc itself only loads the identify module (cli/identify_module.h).
@@ -52,11 +69,8 @@ if(ASMC_BUILD_IDENTIFICATION)
   target_compile_definitions(asmc_app PRIVATE ASMC_IDENTIFY_MODULE="libasmc_identify.so")
 endif()
 add_library(asmc::app ALIAS asmc_app)
-target_include_directories(asmc_app PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(asmc_app
-  PUBLIC asmc::core asmc_yaml_cpp nlohmann_json::nlohmann_json
-  PRIVATE asmc_warnings)
-target_compile_definitions(asmc_app PUBLIC ASMC_VERSION="${PROJECT_VERSION}")
+asmc_unity(asmc_app 16)
+target_link_libraries(asmc_app PUBLIC asmc::io PRIVATE asmc_warnings)
 
 # MPI (docs/cluster.md): its calls sit in a module that asmc loads only
 # when an MPI launcher starts it, so a plain run never loads libmpi.
@@ -86,6 +100,7 @@ if(ASMC_BUILD_IDENTIFICATION)
   # the tests that call it in-process.
   add_library(asmc_identify_cli_objects OBJECT cmd_identify.cc log_io.cc params_document.cc)
   set_target_properties(asmc_identify_cli_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  asmc_unity(asmc_identify_cli_objects 8)
   target_link_libraries(asmc_identify_cli_objects PUBLIC asmc::app asmc_identification_objects PRIVATE asmc_warnings)
   add_library(asmc_identify_cli STATIC $<TARGET_OBJECTS:asmc_identify_cli_objects>)
   target_link_libraries(asmc_identify_cli PUBLIC asmc::app asmc::identification)

@@ -25,10 +25,10 @@ namespace asmc::app {
 namespace {
 
 namespace fs = std::filesystem;
-using Schema = ConfigSchema<tuning::StressOptions>;
+using StressKeys = ConfigSchema<tuning::StressOptions>;
 
-Schema BuildStressSchema() {
-  Schema s;
+StressKeys BuildStressKeys() {
+  StressKeys s;
   s.Add("target", [](tuning::StressOptions& o, const YAML::Node& n) {
     if (!tuning::ParseStressTarget(ToText(n), &o.target)) throw ValueError("must be objective or margin " + Got(n));
   });
@@ -149,7 +149,7 @@ int RunStress(const StressArgs& args) {
   if (!args.config.empty()) {
     const std::string text = ReadTextFile(args.config, "stress config");
     const YAML::Node root = ParseYaml(text, args.config);
-    static const Schema schema = BuildStressSchema();
+    static const StressKeys schema = BuildStressKeys();
     schema.ApplyDocument(o, root, args.config, prov);
   }
   if (!args.target.empty() && !tuning::ParseStressTarget(args.target, &o.target))

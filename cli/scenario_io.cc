@@ -21,24 +21,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using Schema = ConfigSchema<Scenario>;
+using ScenarioKeys = ConfigSchema<Scenario>;
 
 // Each `get` is a generic lambda returning a reference into the scenario,
 // so one accessor serves the setter and the document getter.
 template <typename Get>
-void AddNumber(Schema& s, const std::string& key, Get get) {
+void AddNumber(ScenarioKeys& s, const std::string& key, Get get) {
   s.Add(
       key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToFiniteNumber(n); },
       [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
 }
 template <typename Get>
-void AddPair(Schema& s, const std::string& key, Get get) {
+void AddPair(ScenarioKeys& s, const std::string& key, Get get) {
   s.Add(
       key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToPair(n); },
       [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
 }
 template <typename Get>
-void AddRange(Schema& s, const std::string& key, Get get) {
+void AddRange(ScenarioKeys& s, const std::string& key, Get get) {
   s.Add(
       key,
       [get](Scenario& sc, const YAML::Node& n) {
@@ -48,14 +48,14 @@ void AddRange(Schema& s, const std::string& key, Get get) {
       [get](const Scenario& sc) { return nlohmann::json::array({get(sc).lo, get(sc).hi}); });
 }
 template <typename Get>
-void AddBool(Schema& s, const std::string& key, Get get) {
+void AddBool(ScenarioKeys& s, const std::string& key, Get get) {
   s.Add(
       key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToBool(n); },
       [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
 }
 /// A whole number in [lo, hi].
 template <typename Get>
-void AddCount(Schema& s, const std::string& key, long lo, long hi, Get get) {
+void AddCount(ScenarioKeys& s, const std::string& key, long lo, long hi, Get get) {
   s.Add(
       key,
       [get, lo, hi](Scenario& sc, const YAML::Node& n) {
@@ -69,7 +69,7 @@ void AddCount(Schema& s, const std::string& key, long lo, long hi, Get get) {
 }
 /// A seed: a whole number >= 0.
 template <typename Get>
-void AddSeed(Schema& s, const std::string& key, Get get) {
+void AddSeed(ScenarioKeys& s, const std::string& key, Get get) {
   s.Add(
       key,
       [get](Scenario& sc, const YAML::Node& n) {
@@ -81,7 +81,8 @@ void AddSeed(Schema& s, const std::string& key, Get get) {
 }
 /// A choice among named values: parse gives false on anything else.
 template <typename Get, typename Parse, typename Show>
-void AddChoice(Schema& s, const std::string& key, const std::string& allowed, Get get, Parse parse, Show show) {
+void AddChoice(ScenarioKeys& s, const std::string& key, const std::string& allowed, Get get, Parse parse,
+               Show show) {
   s.Add(
       key,
       [get, parse, allowed](Scenario& sc, const YAML::Node& n) {
@@ -93,7 +94,7 @@ void AddChoice(Schema& s, const std::string& key, const std::string& allowed, Ge
 /// Every plant parameter of the registry (core/plant_registry.h) under a
 /// section: numbers, pairs (per wheel), the base inertia (written only when
 /// the plant has one), and the friction model's name.
-void AddPlatform(Schema& s, const std::string& section, PlatformParams Scenario::*which) {
+void AddPlatform(ScenarioKeys& s, const std::string& section, PlatformParams Scenario::*which) {
   for (const PlantParameter& p : PlantParameters()) {
     if (p.derived) continue;  // H_sum, H_diff: h11 and h12 say it
     const PlantParameter* entry = &p;
@@ -133,8 +134,8 @@ nlohmann::json LimitToJson(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("none");
 }
 
-Schema BuildSchema() {
-  Schema s;
+ScenarioKeys BuildScenarioKeys() {
+  ScenarioKeys s;
   s.Add(
       "name", [](Scenario& sc, const YAML::Node& n) { sc.name = ToText(n); },
       [](const Scenario& sc) { return nlohmann::json(sc.name); });
@@ -347,7 +348,7 @@ Schema BuildSchema() {
 }  // namespace
 
 const ConfigSchema<Scenario>& ScenarioSchema() {
-  static const Schema schema = BuildSchema();
+  static const ScenarioKeys schema = BuildScenarioKeys();
   return schema;
 }
 
@@ -494,7 +495,7 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
   GainsFile gains;
   if (!request.gains_file.empty()) gains = ReadGainsFile(request.gains_file);
   loaded.recorded = RecordedConditions(request, gains);
-  const Schema& schema = ScenarioSchema();
+  const ScenarioKeys& schema = ScenarioSchema();
   std::string base_dir = fs::current_path().string();
   Scenario& sc = loaded.scenario;
   if (!loaded.recorded.is_null()) {

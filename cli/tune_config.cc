@@ -12,7 +12,7 @@
 namespace asmc::app {
 namespace {
 
-using Schema = ConfigSchema<TuneConfig>;
+using TuneKeys = ConfigSchema<TuneConfig>;
 using tuning::Bound;
 
 /// A variable value: [lo, hi] (a range), a number (fixed), or "scenario".
@@ -30,7 +30,7 @@ Bound ToBound(const YAML::Node& n, bool* from_scenario) {
 }
 
 /// The variable of a parameter by name: NAME (both channels), NAME1, NAME2.
-void AddVariable(Schema& s, const std::string& name, bool per_channel) {
+void AddVariable(TuneKeys& s, const std::string& name, bool per_channel) {
   auto set = [name, per_channel](TuneConfig& c, const YAML::Node& n, int ch) {
     bool from_scenario = false;
     const Bound b = ToBound(n, &from_scenario);
@@ -63,8 +63,8 @@ double ToLimit(const YAML::Node& n) {
   return v;
 }
 
-Schema BuildSchema() {
-  Schema s;
+TuneKeys BuildTuneKeys() {
+  TuneKeys s;
   // Every parameter of the surface and of every law, from the declarations.
   AddVariable(s, "lambda", true);
   AddVariable(s, "width", false);
@@ -186,7 +186,7 @@ TuneConfig DefaultTuneConfig() {
 }
 
 const ConfigSchema<TuneConfig>& TuneConfigSchema() {
-  static const Schema schema = BuildSchema();
+  static const TuneKeys schema = BuildTuneKeys();
   return schema;
 }
 

@@ -8,5 +8,6 @@ add_library(asmc_tuning
   stress.cc
   robust.cc)
 add_library(asmc::tuning ALIAS asmc_tuning)
+asmc_unity(asmc_tuning 8)
 target_link_libraries(asmc_tuning PUBLIC asmc::core PRIVATE NLopt::nlopt_cxx asmc_warnings)
 target_compile_features(asmc_tuning PUBLIC cxx_std_20)
