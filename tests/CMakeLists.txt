@@ -1,5 +1,14 @@
 include(GoogleTest)
 
+# The front end's tests drive files and processes; what they call is built
+# optimised in the libraries, so their own code compiles at -O1 (a third
+# less compile time than -O3, the same run time).
+function(asmc_front_end_test name label)
+  if(label STREQUAL "cli" OR label STREQUAL "mpi")
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
+endfunction()
+
 # Core tests: physics and contracts of the model, controllers, simulator,
 # metrics and ensembles. Labelled "core"; the sanitizer build runs them.
 function(asmc_test name)
@@ -7,6 +16,7 @@ function(asmc_test name)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main asmc_warnings)
   gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+  asmc_front_end_test(${name} ${T_LABEL})
 endfunction()
 
 asmc_test(platform_test LABEL core LIBS asmc::core)
@@ -35,9 +45,12 @@ endif()
 asmc_test(scenario_io_test LABEL cli LIBS asmc::io)
 asmc_test(cli_test LABEL cli LIBS asmc::app)
 target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>")
-add_dependencies(cli_test asmc)
+# The binaries the test runs, as dependencies of its link only: a target
+# dependency would hold back the test's compile until they are linked, at
+# the end of the build, where one core would compile it alone.
+set_property(TARGET cli_test APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:asmc>)
 if(ASMC_BUILD_IDENTIFICATION)
-  add_dependencies(cli_test asmc_identify)  # asmc identify loads it
+  set_property(TARGET cli_test APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:asmc_identify>)  # asmc identify loads it
 endif()
 
 # Everything labelled "core", for the sanitizer build of the test command.
@@ -51,8 +64,9 @@ if(ASMC_WITH_MPI AND MPIEXEC_EXECUTABLE)
   add_executable(mpi_test mpi_test.cc)
   target_include_directories(mpi_test PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(mpi_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main asmc_warnings)
+  asmc_front_end_test(mpi_test mpi)
   target_compile_definitions(mpi_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>"
                                               ASMC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-  add_dependencies(mpi_test asmc)
+  set_property(TARGET mpi_test APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:asmc>)
   gtest_discover_tests(mpi_test PROPERTIES LABELS mpi RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
 endif()
