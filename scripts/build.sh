@@ -25,7 +25,7 @@ case "$flavour" in
       rm -rf build/asan
     fi
     # Line tables are all a sanitizer's report needs (file and line of each
-    # frame); full debug information took a quarter longer to compile.
+    # frame); full debug information took about a third longer to compile.
     cmake -S . -B build/asan -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
       -DASMC_FUZZ=ON -DASMC_BUILD_IDENTIFICATION=OFF -DASMC_BUILD_BENCHMARKS=OFF >/dev/null
