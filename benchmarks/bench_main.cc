@@ -219,7 +219,7 @@ void BM_EnsembleIsa(benchmark::State& state, BatchIsa isa) {
 }
 BENCHMARK_CAPTURE(BM_EnsembleIsa, baseline, BatchIsa::kBaseline)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_EnsembleIsa, avx2, BatchIsa::kAvx2)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_EnsembleIsa, avx512f, BatchIsa::kAvx512)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_EnsembleIsa, avx512, BatchIsa::kAvx512)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Ensemble)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EnsembleScalar(benchmark::State& state) { TimeEnsemble(state, false); }

@@ -24,7 +24,7 @@ target_link_libraries(asmc_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE as
 # No fused multiply-add contraction: the lock-step batch (its AVX-512, AVX2
 # and baseline builds) and the scalar loop must round every operation the
 # same way (docs/simd.md).
-target_compile_options(asmc_core PRIVATE -ffp-contract=off)
+target_compile_options(asmc_core PRIVATE -ffp-contract=off -fno-math-errno)
 set_target_properties(asmc_core PROPERTIES EXPORT_NAME core)
 
 install(TARGETS asmc_core asmc_warnings EXPORT asmcTargets

@@ -20,11 +20,18 @@
 #define ASMC_LANES_COLD __attribute__((noinline))
 #endif
 
-namespace asmc::batch {
+/// The doubles to a vector register in the lanes of this file, and the
+/// lanes: 8 doubles (one zmm) and kBatchLanesAvx512 lanes in
+/// batch_lanes_avx512.cc, 4 doubles and kBatchLanes lanes elsewhere
+/// (docs/simd.md).
+#ifndef ASMC_LANE_WIDTH
+#define ASMC_LANE_WIDTH 4
+#endif
+#ifndef ASMC_LANE_COUNT
+#define ASMC_LANE_COUNT kBatchLanes
+#endif
 
-using V = Lanes<kBatchLanes>;
-using M = LaneMask<kBatchLanes>;
-using U = ULanes<kBatchLanes>;
+namespace asmc::batch {
 
 /// One member as the lanes see it.
 struct LaneJob {
@@ -46,6 +53,11 @@ void RunLanesBaseline(const LoopConfig& config, const LawVariant& law, const Tra
                       const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results);
 
 namespace {
+
+constexpr int kLanes = ASMC_LANE_COUNT;
+using V = Lanes<kLanes, ASMC_LANE_WIDTH>;
+using M = LaneMask<kLanes, ASMC_LANE_WIDTH>;
+using U = ULanes<kLanes, ASMC_LANE_WIDTH>;
 
 /// Writes one plant into lane l of the packed model.
 inline void SetLane(WheelModel<V>& m, int l, const WheelModel<double>& w) {
@@ -96,7 +108,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   ResetLoop(config, law, st);
   LoopState<double, Law> fresh;
   ResetLoop(config, law, fresh);
-  int member[kBatchLanes];
+  int member[kLanes];
   int next = 0;
   M busy;
 
@@ -126,10 +138,10 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     st.n.Set(l, 0.0);
     ForEachMetricField(st.metrics, fresh.metrics, [l](V& lanes, const double& v) { lanes.Set(l, v); });
   };
-  for (int l = 0; l < kBatchLanes; ++l) load(l);
+  for (int l = 0; l < kLanes; ++l) load(l);
   if (count > 0) {
     // Idle lanes run a harmless copy of the first plant.
-    for (int l = 0; l < kBatchLanes; ++l)
+    for (int l = 0; l < kLanes; ++l)
       if (member[l] < 0) SetLane(plant, l, jobs[0].plant);
   }
 
@@ -142,9 +154,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     // One reference for all lanes while their clocks agree; else one each.
     int first = 0;
     while (!busy[first]) ++first;
-    bool same = true;
-    for (int l = 0; l < kBatchLanes; ++l) same = same && (!busy[l] || t[l] == t[first]);
-    if (same) {
+    if (AllLanes(!busy || t == V(t[first]))) {
       const ReferencePoint r = trajectory.Eval(t[first]);
       for (int i = 0; i < 2; ++i) {
         ref.p[i] = V(r.p[i]);
@@ -152,7 +162,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
         ref.a[i] = V(r.a[i]);
       }
     } else {
-      for (int l = 0; l < kBatchLanes; ++l) {
+      for (int l = 0; l < kLanes; ++l) {
         if (!busy[l]) continue;
         const ReferencePoint r = trajectory.Eval(t[l]);
         for (int i = 0; i < 2; ++i) {
@@ -167,7 +177,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     const M done = busy && (stopped || st.n >= timing.steps);
     // The runs that ended this step: their metrics, then the next jobs.
     auto finish = [&]() ASMC_LANES_COLD {
-      for (int l = 0; l < kBatchLanes; ++l) {
+      for (int l = 0; l < kLanes; ++l) {
         if (!done[l]) continue;
         const LaneJob& job = jobs[member[l]];
         const bool diverged = stopped[l] != 0;

@@ -1,10 +1,12 @@
-// The lock-step loop compiled for AVX-512F: its 32 registers hold more of the step (core/batch_lanes.h,
-// docs/simd.md); the 4-double vectors stay ymm.
+// The lock-step loop compiled for AVX-512 (F, DQ, VL, BW): 16 lanes in vectors of 8 doubles, two zmm
+// registers to a value, of which AVX-512 has 32 (core/batch_lanes.h, docs/simd.md).
+#define ASMC_LANE_WIDTH 8
+#define ASMC_LANE_COUNT kBatchLanesAvx512
 #include "core/batch_lanes.h"
 
 namespace asmc::batch {
 
-__attribute__((ASMC_LANES_FLATTEN target("avx512f"))) void RunLanesAvx512(
+__attribute__((ASMC_LANES_FLATTEN target("avx512f,avx512dq,avx512vl,avx512bw"))) void RunLanesAvx512(
     const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs,
     int count, bool no_coriolis, RunMetrics* results) {
   ASMC_RUN_LANES_BODY;

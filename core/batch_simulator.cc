@@ -38,7 +38,8 @@ void RunLanes(const LoopConfig& config, const LawVariant& law, const Trajectory&
 bool CpuHas(BatchIsa isa) {
   switch (isa) {
     case BatchIsa::kAvx512:
-      return __builtin_cpu_supports("avx512f");
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
     case BatchIsa::kAvx2:
       return __builtin_cpu_supports("avx2");
     case BatchIsa::kBaseline:
@@ -64,7 +65,7 @@ bool SetBatchIsa(std::optional<BatchIsa> isa) {
 const char* ToString(BatchIsa isa) {
   switch (isa) {
     case BatchIsa::kAvx512:
-      return "avx512f";
+      return "avx512";
     case BatchIsa::kAvx2:
       return "avx2";
     case BatchIsa::kBaseline:

@@ -1,6 +1,6 @@
 #pragma once
-/// Lock-step simulation of ensemble members: kBatchLanes members side by
-/// side in a structure of arrays, so that every step vectorises across
+/// Lock-step simulation of ensemble members: 8 or 16 members (BatchLanes)
+/// side by side in a structure of arrays, so that every step vectorises across
 /// members. Each lane runs one member and takes the next one when it
 /// finishes, so members of different control periods (and so of different
 /// step counts) share the lanes without idling. The arithmetic is the one
@@ -18,8 +18,12 @@
 
 namespace asmc {
 
-/// Members per lock-step batch.
+/// Members per lock-step batch: 8 in the baseline and AVX2 builds (two
+/// vectors of 4 doubles to a value), 16 in the AVX-512 build (two vectors
+/// of 8), so that each build has two independent chains of arithmetic in
+/// flight (docs/simd.md).
 inline constexpr int kBatchLanes = 8;
+inline constexpr int kBatchLanesAvx512 = 16;
 
 /// One member of a lock-step run.
 struct BatchMember {
@@ -28,7 +32,8 @@ struct BatchMember {
   double control_period = 0.0;  ///< Ts [s]; 0 = options.control_period
 };
 
-/// Simulates `count` members (any number) through kBatchLanes lanes;
+/// Simulates `count` members (any number) through the lanes of the active
+/// build (BatchLanes(ActiveBatchIsa()));
 /// results[i] belongs to members[i]. Throws std::invalid_argument on
 /// invalid options or plants, or when the plants do not share one friction
 /// model (BatchCompatible).
@@ -44,8 +49,11 @@ bool BatchCompatible(const PlatformParams* const* plants, int count);
 /// gives the same bits.
 enum class BatchIsa { kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
 const char* ToString(BatchIsa isa);
-/// True when this CPU runs code for `isa`.
+/// True when this CPU runs code for `isa`: for kAvx512, AVX-512 F, DQ, VL
+/// and BW, as every AVX-512 CPU since 2017 has.
 bool CpuHas(BatchIsa isa);
+/// Members side by side in the build for `isa`.
+inline int BatchLanes(BatchIsa isa) { return isa == BatchIsa::kAvx512 ? kBatchLanesAvx512 : kBatchLanes; }
 /// The one SimulateMembers runs: the one SetBatchIsa asked for, else the
 /// best this CPU has.
 BatchIsa ActiveBatchIsa();

@@ -102,18 +102,6 @@ struct StepOutcome {
   MaskOf<V> bad_state;   ///< plant state not finite, or a wheel speed above the bound, after the RK4
 };
 
-template <typename M>
-inline bool AnyLane(const M& m) {
-  if constexpr (std::is_same_v<M, bool>) {
-    return m;
-  } else {
-    long long any = 0;
-    for (int g = 0; g < static_cast<int>(sizeof(m.m) / sizeof(m.m[0])); ++g)
-      for (int k = 0; k < kVecWidth; ++k) any |= m.m[g][k];
-    return any != 0;
-  }
-}
-
 /// One control period at t = n Ts for the lanes where `active` holds: the
 /// controller reads the (noisy) state, its torque is held (delayed and
 /// limited) while the plant is integrated; metrics score the true state.

@@ -176,13 +176,13 @@ inline void RotateHeading(double cos_phi, double sin_phi, double phi, double d, 
   }
   SinCos(phi + d, s, c);
 }
-template <int N>
-inline void RotateHeading(const Lanes<N>& cos_phi, const Lanes<N>& sin_phi, const Lanes<N>& phi,
-                          const Lanes<N>& d, Lanes<N>* c, Lanes<N>* s) {
-  Lanes<N> cs, ss, cl, sl;
+template <int N, int W>
+inline void RotateHeading(const Lanes<N, W>& cos_phi, const Lanes<N, W>& sin_phi, const Lanes<N, W>& phi,
+                          const Lanes<N, W>& d, Lanes<N, W>* c, Lanes<N, W>* s) {
+  Lanes<N, W> cs, ss, cl, sl;
   RotateHeadingSeries(cos_phi, sin_phi, d, &cs, &ss);
   SinCos(phi + d, &sl, &cl);
-  const LaneMask<N> small = Abs(d) < 0.05;
+  const LaneMask<N, W> small = Abs(d) < 0.05;
   *c = Select(small, cs, cl);
   *s = Select(small, ss, sl);
 }

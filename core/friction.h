@@ -48,8 +48,8 @@ inline T Sign(const T& v) {
 /// lanes (so the one-member loop and the lanes agree bit for bit), the
 /// scalar type's own tanh for automatic differentiation.
 inline double SmoothSign(double x) { return Tanh(x); }
-template <int N>
-inline Lanes<N> SmoothSign(const Lanes<N>& x) {
+template <int N, int W>
+inline Lanes<N, W> SmoothSign(const Lanes<N, W>& x) {
   return Tanh(x);
 }
 template <typename T>
@@ -62,9 +62,9 @@ inline T SmoothSign(const T& x) {
 /// x = 40 it is below 5e-18 and taken as exp(-40)), the scalar type's own
 /// exp for automatic differentiation.
 inline double ExpNegative(double x) { return 1.0 / ExpPositive(Min(x, 40.0)); }
-template <int N>
-inline Lanes<N> ExpNegative(const Lanes<N>& x) {
-  return 1.0 / ExpPositive(Min(x, Lanes<N>(40.0)));
+template <int N, int W>
+inline Lanes<N, W> ExpNegative(const Lanes<N, W>& x) {
+  return 1.0 / ExpPositive(Min(x, Lanes<N, W>(40.0)));
 }
 template <typename T>
 inline T ExpNegative(const T& x) {

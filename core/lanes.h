@@ -4,7 +4,7 @@
 /// operator is a fixed-size loop the compiler turns into vector
 /// instructions. The step math of the simulator is written once, as
 /// templates on the value type V, and instantiated with V = double (one
-/// run) and V = Lanes<N> (N members in lock-step). Every operation on a
+/// run) and V = Lanes<N, W> (N members in lock-step). Every operation on a
 /// lane is the same IEEE operation as on a double, so a member's result
 /// does not depend on which path ran it.
 
@@ -12,60 +12,124 @@
 #include <cmath>
 #include <cstdint>
 
+#include <immintrin.h>
+
 namespace asmc {
 
-/// Four doubles in one vector register (GCC vector extension): AVX2 holds
-/// one, the x86-64 baseline splits it into two SSE2 registers.
-typedef double LaneVec __attribute__((vector_size(32)));
-typedef long long LaneVecMask __attribute__((vector_size(32)));
+/// The vector registers of the lanes: W doubles (or 64-bit integers) in one
+/// GCC vector extension. W = 4 (32 bytes) is one AVX2 register, which the
+/// x86-64 baseline splits into two SSE2 registers; W = 8 (64 bytes) is one
+/// AVX-512 register, which only the AVX-512 build of the batch uses
+/// (docs/simd.md).
+template <int W>
+struct LaneVecOf {
+  static_assert(W == 4 || W == 8, "vectors of 4 or 8 doubles");
+  typedef double D __attribute__((vector_size(8 * W)));
+  typedef long long M __attribute__((vector_size(8 * W)));
+  typedef unsigned long long U __attribute__((vector_size(8 * W)));
+};
+/// The broadcasts, comparisons, mask logic and selects of 8-double vectors,
+/// each in a function of its own compiled for AVX-512. GCC 12 builds these
+/// in the form the target of the function that holds them asks for; in a
+/// function compiled for the x86-64 baseline, which has no 64-byte vectors,
+/// that form survives inlining into an AVX-512 function as one scalar
+/// operation per element (2237 `vucomisd` in the AVX-512 loop, and eight
+/// masked inserts for each broadcast constant). Written here, `flatten`
+/// inlines them into that loop (core/batch_lanes_avx512.cc) as single
+/// instructions. Only that loop uses 8-double vectors, and only on a CPU
+/// with these instruction sets.
+#define ASMC_LANES_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl,avx512bw")))
+namespace lanes512 {
+using D = LaneVecOf<8>::D;
+using B = LaneVecOf<8>::M;
+using U = LaneVecOf<8>::U;
+ASMC_LANES_AVX512 inline void Broadcast(D* r, double x) { *r = (D)_mm512_set1_pd(x); }
+ASMC_LANES_AVX512 inline void Broadcast(B* r, long long x) { *r = (B)_mm512_set1_epi64(x); }
+ASMC_LANES_AVX512 inline void Broadcast(U* r, unsigned long long x) {
+  *r = (U)_mm512_set1_epi64(static_cast<long long>(x));
+}
+#define ASMC_LANES512_COMPARE(name, op) \
+  ASMC_LANES_AVX512 inline void name(B* r, const D& a, const D& b) { *r = a op b; }
+ASMC_LANES512_COMPARE(Less, <)
+ASMC_LANES512_COMPARE(LessEqual, <=)
+ASMC_LANES512_COMPARE(Greater, >)
+ASMC_LANES512_COMPARE(GreaterEqual, >=)
+ASMC_LANES512_COMPARE(Equal, ==)
+#undef ASMC_LANES512_COMPARE
+ASMC_LANES_AVX512 inline void And(B* r, const B& a, const B& b) { *r = a & b; }
+ASMC_LANES_AVX512 inline void Or(B* r, const B& a, const B& b) { *r = a | b; }
+ASMC_LANES_AVX512 inline void Not(B* r, const B& a) { *r = ~a; }
+ASMC_LANES_AVX512 inline void Select(D* r, const B& c, const D& a, const D& b) { *r = c ? a : b; }
+/// Whether any, or every, element of a mask is set.
+ASMC_LANES_AVX512 inline bool Any(const B& m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
+ASMC_LANES_AVX512 inline bool All(const B& m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) == 0xff; }
+}  // namespace lanes512
+
+/// Sets every element of a vector of 4 or 8 to x (for doubles, -0.0 stays
+/// -0.0). Through a pointer: returning a vector by value changes the ABI
+/// without AVX (-Wpsabi).
+template <typename Vec, typename T>
+inline void Broadcast(Vec* r, T x) {
+  if constexpr (sizeof(Vec) == 64)
+    lanes512::Broadcast(r, x);
+  else
+    *r = Vec{x, x, x, x};
+}
+/// The width every build can run.
 inline constexpr int kVecWidth = 4;
 
-template <int N>
+/// N lanes of a condition, in vectors of W: all bits set where it holds.
+template <int N, int W = kVecWidth>
 struct LaneMask {
-  static_assert(N % kVecWidth == 0, "lanes come in groups of four");
-  LaneVecMask m[N / kVecWidth];
-  long long operator[](int l) const { return m[l / kVecWidth][l % kVecWidth]; }
-  void Set(int l, bool on) { m[l / kVecWidth][l % kVecWidth] = on ? -1 : 0; }
+  static_assert(N % W == 0, "lanes come in whole vectors");
+  using Vec = typename LaneVecOf<W>::M;
+  static constexpr int kGroups = N / W;
+  Vec m[kGroups];
+  long long operator[](int l) const { return m[l / W][l % W]; }
+  void Set(int l, bool on) { m[l / W][l % W] = on ? -1 : 0; }
 };
 
-template <int N>
+/// N doubles side by side, in vectors of W.
+template <int N, int W = kVecWidth>
 struct Lanes {
-  static_assert(N % kVecWidth == 0, "lanes come in groups of four");
-  LaneVec v[N / kVecWidth];
+  static_assert(N % W == 0, "lanes come in whole vectors");
+  using Vec = typename LaneVecOf<W>::D;
+  static constexpr int kGroups = N / W;
+  Vec v[kGroups];
   Lanes() = default;
   Lanes(double x) {  // NOLINT: broadcast a constant to every lane
-    for (int g = 0; g < N / kVecWidth; ++g) v[g] = LaneVec{x, x, x, x};
+    for (int g = 0; g < kGroups; ++g) Broadcast(&v[g], x);
   }
-  double operator[](int l) const { return v[l / kVecWidth][l % kVecWidth]; }
-  void Set(int l, double x) { v[l / kVecWidth][l % kVecWidth] = x; }
+  double operator[](int l) const { return v[l / W][l % W]; }
+  void Set(int l, double x) { v[l / W][l % W] = x; }
 };
 
-/// Four unsigned 64-bit integers (hashes of the noise stream, bit patterns).
-typedef unsigned long long LaneVecU __attribute__((vector_size(32)));
-
-/// N unsigned 64-bit integers side by side, for counter-based noise.
-template <int N>
+/// N unsigned 64-bit integers side by side (hashes of the noise stream, bit
+/// patterns), in vectors of W, for counter-based noise.
+template <int N, int W = kVecWidth>
 struct ULanes {
-  static_assert(N % kVecWidth == 0, "lanes come in groups of four");
-  LaneVecU v[N / kVecWidth];
+  static_assert(N % W == 0, "lanes come in whole vectors");
+  using Vec = typename LaneVecOf<W>::U;
+  static constexpr int kGroups = N / W;
+  Vec v[kGroups];
   ULanes() = default;
   ULanes(unsigned long long x) {  // NOLINT: broadcast a constant to every lane
-    for (int g = 0; g < N / kVecWidth; ++g) v[g] = LaneVecU{x, x, x, x};
+    for (int g = 0; g < kGroups; ++g) Broadcast(&v[g], x);
   }
-  unsigned long long operator[](int l) const { return v[l / kVecWidth][l % kVecWidth]; }
-  void Set(int l, unsigned long long x) { v[l / kVecWidth][l % kVecWidth] = x; }
+  unsigned long long operator[](int l) const { return v[l / W][l % W]; }
+  void Set(int l, unsigned long long x) { v[l / W][l % W] = x; }
 };
 
 #define ASMC_ULANE_BINARY(op)                                                      \
-  template <int N>                                                                 \
-  inline ULanes<N> operator op(const ULanes<N>& a, const ULanes<N>& b) {           \
-    ULanes<N> r;                                                                   \
-    for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = a.v[g] op b.v[g];             \
+  template <int N, int W>                                                                 \
+  inline ULanes<N, W> operator op(const ULanes<N, W>& a, const ULanes<N, W>& b) {           \
+    ULanes<N, W> r;                                                                   \
+    for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] op b.v[g];             \
     return r;                                                                      \
   }                                                                                \
-  template <int N>                                                                 \
-  inline ULanes<N> operator op(const ULanes<N>& a, unsigned long long b) {         \
-    return a op ULanes<N>(b);                                                      \
+  template <int N, int W>                                                                 \
+  inline ULanes<N, W> operator op(const ULanes<N, W>& a, unsigned long long b) {         \
+    return a op ULanes<N, W>(b);                                                      \
   }
 ASMC_ULANE_BINARY(+)
 ASMC_ULANE_BINARY(*)
@@ -73,30 +137,30 @@ ASMC_ULANE_BINARY(^)
 ASMC_ULANE_BINARY(|)
 ASMC_ULANE_BINARY(&)
 #undef ASMC_ULANE_BINARY
-template <int N>
-inline ULanes<N> operator>>(const ULanes<N>& a, int k) {
-  ULanes<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = a.v[g] >> k;
+template <int N, int W>
+inline ULanes<N, W> operator>>(const ULanes<N, W>& a, int k) {
+  ULanes<N, W> r;
+  for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] >> k;
   return r;
 }
 
 #define ASMC_LANE_BINARY(op)                                           \
-  template <int N>                                                     \
-  inline Lanes<N> operator op(const Lanes<N>& a, const Lanes<N>& b) {  \
-    Lanes<N> r;                                                        \
-    for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = a.v[g] op b.v[g]; \
+  template <int N, int W>                                                     \
+  inline Lanes<N, W> operator op(const Lanes<N, W>& a, const Lanes<N, W>& b) {  \
+    Lanes<N, W> r;                                                        \
+    for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] op b.v[g]; \
     return r;                                                          \
   }                                                                    \
-  template <int N>                                                     \
-  inline Lanes<N> operator op(const Lanes<N>& a, double b) {           \
-    return a op Lanes<N>(b);                                           \
+  template <int N, int W>                                                     \
+  inline Lanes<N, W> operator op(const Lanes<N, W>& a, double b) {           \
+    return a op Lanes<N, W>(b);                                           \
   }                                                                    \
-  template <int N>                                                     \
-  inline Lanes<N> operator op(double a, const Lanes<N>& b) {           \
-    return Lanes<N>(a) op b;                                           \
+  template <int N, int W>                                                     \
+  inline Lanes<N, W> operator op(double a, const Lanes<N, W>& b) {           \
+    return Lanes<N, W>(a) op b;                                           \
   }                                                                    \
-  template <int N>                                                     \
-  inline Lanes<N>& operator op##=(Lanes<N>& a, const Lanes<N>& b) {    \
+  template <int N, int W>                                                     \
+  inline Lanes<N, W>& operator op##=(Lanes<N, W>& a, const Lanes<N, W>& b) {    \
     a = a op b;                                                        \
     return a;                                                          \
   }
@@ -106,47 +170,67 @@ ASMC_LANE_BINARY(*)
 ASMC_LANE_BINARY(/)
 #undef ASMC_LANE_BINARY
 
-template <int N>
-inline Lanes<N> operator-(const Lanes<N>& a) {
-  Lanes<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = -a.v[g];
+template <int N, int W>
+inline Lanes<N, W> operator-(const Lanes<N, W>& a) {
+  Lanes<N, W> r;
+  for (int g = 0; g < N / W; ++g) r.v[g] = -a.v[g];
   return r;
 }
 
-#define ASMC_LANE_COMPARE(op)                                            \
-  template <int N>                                                       \
-  inline LaneMask<N> operator op(const Lanes<N>& a, const Lanes<N>& b) { \
-    LaneMask<N> r;                                                       \
-    for (int g = 0; g < N / kVecWidth; ++g) r.m[g] = a.v[g] op b.v[g];   \
-    return r;                                                            \
-  }                                                                      \
-  template <int N>                                                       \
-  inline LaneMask<N> operator op(const Lanes<N>& a, double b) {          \
-    return a op Lanes<N>(b);                                             \
+#define ASMC_LANE_COMPARE(op, name)                                                 \
+  template <int N, int W>                                                           \
+  inline LaneMask<N, W> operator op(const Lanes<N, W>& a, const Lanes<N, W>& b) {   \
+    LaneMask<N, W> r;                                                               \
+    for (int g = 0; g < N / W; ++g) {                                               \
+      if constexpr (W == 8)                                                         \
+        lanes512::name(&r.m[g], a.v[g], b.v[g]);                                    \
+      else                                                                          \
+        r.m[g] = a.v[g] op b.v[g];                                                  \
+    }                                                                               \
+    return r;                                                                       \
+  }                                                                                 \
+  template <int N, int W>                                                       \
+  inline LaneMask<N, W> operator op(const Lanes<N, W>& a, double b) {          \
+    return a op Lanes<N, W>(b);                                             \
   }
-ASMC_LANE_COMPARE(<)
-ASMC_LANE_COMPARE(<=)
-ASMC_LANE_COMPARE(>)
-ASMC_LANE_COMPARE(>=)
-ASMC_LANE_COMPARE(==)
+ASMC_LANE_COMPARE(<, Less)
+ASMC_LANE_COMPARE(<=, LessEqual)
+ASMC_LANE_COMPARE(>, Greater)
+ASMC_LANE_COMPARE(>=, GreaterEqual)
+ASMC_LANE_COMPARE(==, Equal)
 #undef ASMC_LANE_COMPARE
 
-template <int N>
-inline LaneMask<N> operator&&(const LaneMask<N>& a, const LaneMask<N>& b) {
-  LaneMask<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) r.m[g] = a.m[g] & b.m[g];
+template <int N, int W>
+inline LaneMask<N, W> operator&&(const LaneMask<N, W>& a, const LaneMask<N, W>& b) {
+  LaneMask<N, W> r;
+  for (int g = 0; g < N / W; ++g) {
+    if constexpr (W == 8)
+      lanes512::And(&r.m[g], a.m[g], b.m[g]);
+    else
+      r.m[g] = a.m[g] & b.m[g];
+  }
   return r;
 }
-template <int N>
-inline LaneMask<N> operator||(const LaneMask<N>& a, const LaneMask<N>& b) {
-  LaneMask<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) r.m[g] = a.m[g] | b.m[g];
+template <int N, int W>
+inline LaneMask<N, W> operator||(const LaneMask<N, W>& a, const LaneMask<N, W>& b) {
+  LaneMask<N, W> r;
+  for (int g = 0; g < N / W; ++g) {
+    if constexpr (W == 8)
+      lanes512::Or(&r.m[g], a.m[g], b.m[g]);
+    else
+      r.m[g] = a.m[g] | b.m[g];
+  }
   return r;
 }
-template <int N>
-inline LaneMask<N> operator!(const LaneMask<N>& a) {
-  LaneMask<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) r.m[g] = ~a.m[g];
+template <int N, int W>
+inline LaneMask<N, W> operator!(const LaneMask<N, W>& a) {
+  LaneMask<N, W> r;
+  for (int g = 0; g < N / W; ++g) {
+    if constexpr (W == 8)
+      lanes512::Not(&r.m[g], a.m[g]);
+    else
+      r.m[g] = ~a.m[g];
+  }
   return r;
 }
 
@@ -155,28 +239,35 @@ template <typename T>
 inline T Select(bool cond, const T& a, const T& b) {
   return cond ? a : b;
 }
-template <int N>
-inline Lanes<N> Select(const LaneMask<N>& c, const Lanes<N>& a, const Lanes<N>& b) {
-  Lanes<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = c.m[g] ? a.v[g] : b.v[g];
+template <int N, int W>
+inline Lanes<N, W> Select(const LaneMask<N, W>& c, const Lanes<N, W>& a, const Lanes<N, W>& b) {
+  Lanes<N, W> r;
+  for (int g = 0; g < N / W; ++g) {
+    if constexpr (W == 8)
+      lanes512::Select(&r.v[g], c.m[g], a.v[g], b.v[g]);
+    else
+      r.v[g] = c.m[g] ? a.v[g] : b.v[g];
+  }
   return r;
 }
 
 inline double Abs(double x) { return std::abs(x); }
-template <int N>
-inline Lanes<N> Abs(const Lanes<N>& a) {
-  Lanes<N> r;
-  const LaneVecMask no_sign = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
-                               0x7fffffffffffffffLL};
-  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = (LaneVec)((LaneVecMask)a.v[g] & no_sign);
+template <int N, int W>
+inline Lanes<N, W> Abs(const Lanes<N, W>& a) {
+  Lanes<N, W> r;
+  using D = typename LaneVecOf<W>::D;
+  using B = typename LaneVecOf<W>::M;
+  B no_sign;
+  Broadcast(&no_sign, 0x7fffffffffffffffLL);
+  for (int g = 0; g < N / W; ++g) r.v[g] = (D)((B)a.v[g] & no_sign);
   return r;
 }
 inline double Sqrt(double x) { return std::sqrt(x); }
-template <int N>
-inline Lanes<N> Sqrt(const Lanes<N>& a) {
-  Lanes<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g)
-    for (int k = 0; k < kVecWidth; ++k) r.v[g][k] = std::sqrt(a.v[g][k]);
+template <int N, int W>
+inline Lanes<N, W> Sqrt(const Lanes<N, W>& a) {
+  Lanes<N, W> r;
+  for (int g = 0; g < N / W; ++g)
+    for (int k = 0; k < W; ++k) r.v[g][k] = std::sqrt(a.v[g][k]);
   return r;
 }
 /// max / min as (a < b ? b : a), the same for scalars and lanes.
@@ -194,8 +285,8 @@ inline V Clamp(const V& v, const V& lo, const V& hi) {
 }
 /// True for finite values: x - x is 0 only for finite x (NaN and inf give NaN).
 inline bool IsFinite(double x) { return x - x == 0.0; }
-template <int N>
-inline LaneMask<N> IsFinite(const Lanes<N>& a) {
+template <int N, int W>
+inline LaneMask<N, W> IsFinite(const Lanes<N, W>& a) {
   return (a - a) == 0.0;
 }
 
@@ -287,25 +378,25 @@ template <>
 struct BitsType<double> {
   using type = std::uint64_t;
 };
-template <int N>
-struct BitsType<Lanes<N>> {
-  using type = ULanes<N>;
+template <int N, int W>
+struct BitsType<Lanes<N, W>> {
+  using type = ULanes<N, W>;
 };
 template <typename V>
 using BitsOf = typename BitsType<V>::type;
 
 inline std::uint64_t ToBits(double x) { return std::bit_cast<std::uint64_t>(x); }
 inline double FromBits(std::uint64_t b) { return std::bit_cast<double>(b); }
-template <int N>
-inline ULanes<N> ToBits(const Lanes<N>& a) {
-  ULanes<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = (LaneVecU)a.v[g];
+template <int N, int W>
+inline ULanes<N, W> ToBits(const Lanes<N, W>& a) {
+  ULanes<N, W> r;
+  for (int g = 0; g < N / W; ++g) r.v[g] = (typename LaneVecOf<W>::U)a.v[g];
   return r;
 }
-template <int N>
-inline Lanes<N> FromBits(const ULanes<N>& a) {
-  Lanes<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) r.v[g] = (LaneVec)a.v[g];
+template <int N, int W>
+inline Lanes<N, W> FromBits(const ULanes<N, W>& a) {
+  Lanes<N, W> r;
+  for (int g = 0; g < N / W; ++g) r.v[g] = (typename LaneVecOf<W>::D)a.v[g];
   return r;
 }
 
@@ -350,16 +441,16 @@ inline double Pow2(double n) {
   const auto bits = static_cast<std::uint64_t>(static_cast<std::int64_t>(n) + 1023) << 52;
   return std::bit_cast<double>(bits);
 }
-template <int N>
-inline Lanes<N> Pow2(const Lanes<N>& n) {
+template <int N, int W>
+inline Lanes<N, W> Pow2(const Lanes<N, W>& n) {
   // (n + 1023) lands in the low mantissa bits of (n + 1023 + 2^52); shifted
   // to the exponent field it is the bit pattern of 2^n.
-  Lanes<N> r;
-  for (int g = 0; g < N / kVecWidth; ++g) {
-    const LaneVec biased = n.v[g] + (1023.0 + 4503599627370496.0);
-    LaneVecMask bits = (LaneVecMask)biased;
+  Lanes<N, W> r;
+  for (int g = 0; g < N / W; ++g) {
+    const typename LaneVecOf<W>::D biased = n.v[g] + (1023.0 + 4503599627370496.0);
+    typename LaneVecOf<W>::M bits = (typename LaneVecOf<W>::M)biased;
     bits = bits << 52;
-    r.v[g] = (LaneVec)bits;
+    r.v[g] = (typename LaneVecOf<W>::D)bits;
   }
   return r;
 }
@@ -441,12 +532,35 @@ inline V TanhSmall(const V& x) {
 
 /// Whether a condition holds in every lane (a plain bool for scalars).
 inline bool AllLanes(bool m) { return m; }
-template <int N>
-inline bool AllLanes(const LaneMask<N>& m) {
-  long long all = -1;
-  for (int g = 0; g < N / kVecWidth; ++g)
-    for (int k = 0; k < kVecWidth; ++k) all &= m.m[g][k];
-  return all != 0;
+template <int N, int W>
+inline bool AllLanes(const LaneMask<N, W>& m) {
+  bool all = true;
+  for (int g = 0; g < N / W; ++g) {
+    if constexpr (W == 8) {
+      all = all && lanes512::All(m.m[g]);
+    } else {
+      long long every = -1;
+      for (int k = 0; k < W; ++k) every &= m.m[g][k];
+      all = all && every != 0;
+    }
+  }
+  return all;
+}
+/// Whether a condition holds in any lane (a plain bool for scalars).
+inline bool AnyLane(bool m) { return m; }
+template <int N, int W>
+inline bool AnyLane(const LaneMask<N, W>& m) {
+  bool any = false;
+  for (int g = 0; g < N / W; ++g) {
+    if constexpr (W == 8) {
+      any = any || lanes512::Any(m.m[g]);
+    } else {
+      long long some = 0;
+      for (int k = 0; k < W; ++k) some |= m.m[g][k];
+      any = any || some != 0;
+    }
+  }
+  return any;
 }
 
 /// tanh, accurate to a few ulp and branch-free so that it vectorises:

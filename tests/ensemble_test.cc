@@ -232,7 +232,10 @@ TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
   sc.simulation.duration = 6.0;
   GetParam().configure(sc);
   EnsembleSpec spec;
-  spec.size = 11;  // one full batch and a partial one
+  // With two threads, two chunks of 18 and 19 members: more than the 16
+  // lanes of the AVX-512 build and the 8 of the others, so lanes take new
+  // members as runs end, and the last group is partial.
+  spec.size = 37;
   spec.corners = false;
   const auto members = DrawEnsemble(sc.plant, spec);
   const auto scalar = EvaluateEnsembleScalar(sc, members, 1);
@@ -259,7 +262,7 @@ TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
                                                         : BatchIsa::kBaseline);
   if (std::string(GetParam().name) == "SomeMembersDiverge") {
     EXPECT_GT(diverged, 0);
-    EXPECT_LT(diverged, 11);
+    EXPECT_LT(diverged, 37);
   } else {
     EXPECT_EQ(diverged, 0);
   }
