@@ -20,15 +20,10 @@
 #define ASMC_LANES_COLD __attribute__((noinline))
 #endif
 
-/// The doubles to a vector register in the lanes of this file, and the
-/// lanes: 8 doubles (one zmm) and kBatchLanesAvx512 lanes in
-/// batch_lanes_avx512.cc, 4 doubles and kBatchLanes lanes elsewhere
-/// (docs/simd.md).
+/// The doubles to a vector register in the lanes of this file: 8 (one zmm)
+/// in batch_lanes_avx512.cc, 4 elsewhere (docs/simd.md).
 #ifndef ASMC_LANE_WIDTH
 #define ASMC_LANE_WIDTH 4
-#endif
-#ifndef ASMC_LANE_COUNT
-#define ASMC_LANE_COUNT kBatchLanes
 #endif
 
 namespace asmc::batch {
@@ -54,12 +49,8 @@ void RunLanesBaseline(const LoopConfig& config, const LawVariant& law, const Tra
 
 namespace {
 
-constexpr int kLanes = ASMC_LANE_COUNT;
-using V = Lanes<kLanes, ASMC_LANE_WIDTH>;
-using M = LaneMask<kLanes, ASMC_LANE_WIDTH>;
-using U = ULanes<kLanes, ASMC_LANE_WIDTH>;
-
 /// Writes one plant into lane l of the packed model.
+template <typename V>
 inline void SetLane(WheelModel<V>& m, int l, const WheelModel<double>& w) {
   m.h11.Set(l, w.h11);
   m.h12.Set(l, w.h12);
@@ -80,7 +71,7 @@ inline void SetLane(WheelModel<V>& m, int l, const WheelModel<double>& w) {
 
 /// Copies a law state of one run into lane l of a lane state. Law states
 /// hold only values (core/law.h), so the lane state is an array of lanes.
-template <typename LaneState, typename OneState>
+template <typename V, typename LaneState, typename OneState>
 inline void SetLaneState(LaneState& lanes, int l, const OneState& one) {
   if constexpr (!std::is_empty_v<OneState>) {
     constexpr std::size_t n = sizeof(OneState) / sizeof(double);
@@ -95,10 +86,13 @@ inline void SetLaneState(LaneState& lanes, int l, const OneState& one) {
   }
 }
 
-/// The lanes' loop for one law.
-template <typename Law>
+/// The lanes' loop for one law, kLanes members side by side.
+template <int kLanes, typename Law>
 inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory& trajectory,
                      const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results) {
+  using V = Lanes<kLanes, ASMC_LANE_WIDTH>;
+  using M = LaneMask<kLanes, ASMC_LANE_WIDTH>;
+  using U = ULanes<kLanes, ASMC_LANE_WIDTH>;
   WheelModel<V> plant{};
   plant.no_coriolis = no_coriolis;
   plant.friction = FrictionAs<V>(jobs[0].plant.friction);  // the shape every lane shares
@@ -133,7 +127,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     timing.clock.ts.Set(l, job.timing.clock.ts);
     timing.clock.tail_start.Set(l, job.timing.clock.tail_start);
     for (int j = 0; j < kStateSize; ++j) st.x[j].Set(l, fresh.x[j]);
-    SetLaneState(st.law, l, fresh.law);
+    SetLaneState<V>(st.law, l, fresh.law);
     for (int i = 0; i < 2; ++i) st.pending[i].Set(l, fresh.pending[i]);
     st.n.Set(l, 0.0);
     ForEachMetricField(st.metrics, fresh.metrics, [l](V& lanes, const double& v) { lanes.Set(l, v); });
@@ -211,5 +205,5 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
 #else
 #define ASMC_LANES_FLATTEN flatten,
 #endif
-#define ASMC_RUN_LANES_BODY \
-  VisitLaw(law, [&](const auto& l) { LaneLoop(config, l, trajectory, jobs, count, no_coriolis, results); })
+#define ASMC_RUN_LANES_BODY(lanes) \
+  VisitLaw(law, [&](const auto& l) { LaneLoop<lanes>(config, l, trajectory, jobs, count, no_coriolis, results); })

@@ -8,7 +8,7 @@ __attribute__((ASMC_LANES_FLATTEN target("avx2"))) void RunLanesAvx2(const LoopC
                                                                      const Trajectory& trajectory,
                                                                      const LaneJob* jobs, int count,
                                                                      bool no_coriolis, RunMetrics* results) {
-  ASMC_RUN_LANES_BODY;
+  ASMC_RUN_LANES_BODY(kBatchLanes);
 }
 
 }  // namespace asmc::batch

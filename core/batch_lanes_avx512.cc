@@ -1,7 +1,6 @@
 // The lock-step loop compiled for AVX-512 (F, DQ, VL, BW): 16 lanes in vectors of 8 doubles, two zmm
 // registers to a value, of which AVX-512 has 32 (core/batch_lanes.h, docs/simd.md).
 #define ASMC_LANE_WIDTH 8
-#define ASMC_LANE_COUNT kBatchLanesAvx512
 #include "core/batch_lanes.h"
 
 namespace asmc::batch {
@@ -9,7 +8,12 @@ namespace asmc::batch {
 __attribute__((ASMC_LANES_FLATTEN target("avx512f,avx512dq,avx512vl,avx512bw"))) void RunLanesAvx512(
     const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs,
     int count, bool no_coriolis, RunMetrics* results) {
-  ASMC_RUN_LANES_BODY;
+  // At most 8 members (a chunk of an ensemble of 16 on two threads) run in 8 lanes, one zmm to a value:
+  // in 16, half the arithmetic would be idle lanes.
+  if (count <= kBatchLanesAvx512 / 2)
+    ASMC_RUN_LANES_BODY(kBatchLanesAvx512 / 2);
+  else
+    ASMC_RUN_LANES_BODY(kBatchLanesAvx512);
 }
 
 }  // namespace asmc::batch

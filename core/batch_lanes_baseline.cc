@@ -12,7 +12,7 @@ namespace asmc::batch {
 __attribute__((used)) void RunLanesBaseline(const LoopConfig& config, const LawVariant& law,
                                             const Trajectory& trajectory, const LaneJob* jobs, int count,
                                             bool no_coriolis, RunMetrics* results) {
-  ASMC_RUN_LANES_BODY;
+  ASMC_RUN_LANES_BODY(kBatchLanes);
 }
 
 }  // namespace asmc::batch

@@ -151,8 +151,10 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
   // member's result does not depend on its chunk or lane, so the split may
   // follow the thread count; longest runs are dealt first, round-robin.
   if (threads <= 0) threads = HardwareThreads();
+  // At least 8 members to a thread (the AVX-512 build runs a chunk of 8 in
+  // 8 lanes); chunks of 4 lane groups or more beyond that.
   const int lanes = BatchLanes(ActiveBatchIsa());
-  const int by_threads = std::min(threads, (n + lanes - 1) / lanes);
+  const int by_threads = std::min(threads, (n + kBatchLanes - 1) / kBatchLanes);
   const int chunks = std::max(1, std::max(by_threads, n / (4 * lanes)));
   auto steps_of = [&](const EnsembleMember& m) {
     const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;

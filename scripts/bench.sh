@@ -14,7 +14,7 @@ mkdir -p "$out"
   echo "cores: $(nproc)"
   echo "compiler: $(c++ --version | head -1)"
   echo "build type: $(grep -m1 '^CMAKE_BUILD_TYPE' build/release/CMakeCache.txt | cut -d= -f2)"
-  echo "flags: $(grep -m1 '^CMAKE_CXX_FLAGS_RELEASE' build/release/CMakeCache.txt | cut -d= -f2) -std=c++20 -ffp-contract=off (core); lock-step batch: built for avx512f, avx2 and the SSE2 baseline, picked at run time (docs/simd.md); no -march=native"
+  echo "flags: $(grep -m1 '^CMAKE_CXX_FLAGS_RELEASE' build/release/CMakeCache.txt | cut -d= -f2) -std=c++20 -ffp-contract=off -fno-math-errno (core); lock-step batch: built for avx512 (16 lanes), avx2 and the SSE2 baseline (8), picked at run time (docs/simd.md); no -march=native"
   echo "benchmark library: $(dpkg-query -W -f='${Version}' libbenchmark-dev 2>/dev/null)"
 } > "$out/machine.txt"
 build/release/benchmarks/asmc_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \

@@ -7,8 +7,8 @@
 # each address is). A flop is one double-precision add, subtract, multiply,
 # divide or square root, in each lane of a vector instruction; a fused
 # multiply-add is two. Valgrind runs no AVX-512, so the batch is counted in
-# its AVX2 build: the same arithmetic as the AVX-512 build (docs/simd.md),
-# four doubles to an instruction instead of eight. The speeds and the clock
+# its AVX2 build: the same arithmetic per member as the AVX-512 build
+# (docs/simd.md), four doubles to an instruction instead of eight. The speeds and the clock
 # are measured on the machine itself, outside Valgrind.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -95,7 +95,7 @@ g++ -O2 "$work/clock.cc" -o "$work/clock"
 ghz=$("$work/clock")
 
 # The speeds, outside Valgrind: medians of 5.
-"$bench" --benchmark_filter='BM_AsmcControlStep/sat$|BM_ClosedLoopPaperInfinity|BM_EnsembleIsa/(avx2|avx512f)/16/1' \
+"$bench" --benchmark_filter='BM_AsmcControlStep/sat$|BM_ClosedLoopPaperInfinity|BM_EnsembleIsa/(avx2|avx512)/16/1' \
   --benchmark_repetitions=5 --benchmark_report_aggregates_only=true --benchmark_min_time=0.3 \
   --benchmark_format=json 2>/dev/null >"$work/speed.json"
 speed() {  # NAME -> seconds per iteration (median)
@@ -108,7 +108,7 @@ speed() {  # NAME -> seconds per iteration (median)
 t_step=$(speed 'BM_AsmcControlStep/sat')
 t_loop=$(speed 'BM_ClosedLoopPaperInfinity')
 t_avx2=$(speed 'BM_EnsembleIsa/avx2/16/1/real_time')
-t_avx512=$(speed 'BM_EnsembleIsa/avx512f/16/1/real_time')
+t_avx512=$(speed 'BM_EnsembleIsa/avx512/16/1/real_time')
 
 awk -v ghz="$ghz" -v spr="$steps_per_run" -v step="$step" -v loop="$loop" -v batch="$batch" \
   -v t_step="$t_step" -v t_loop="$t_loop" -v t_avx2="$t_avx2" -v t_avx512="$t_avx512" \
@@ -117,18 +117,20 @@ awk -v ghz="$ghz" -v spr="$steps_per_run" -v step="$step" -v loop="$loop" -v bat
     split(counted, c, " ")
     rate = 1 / secs_per_step
     gflops = c[3] * rate / 1e9
-    peak = ghz * (lanes == 1 ? 4 : 16)  # per core: 2 multiply and 2 add pipes, 256 bits each
+    peak = ghz * 4 * lanes  # per core: 2 multiply and 2 add pipes, each `lanes` doubles wide
     printf "| %s | %d | %d | %d | %s | %.3g M | %.2f | %.0f %% of %.1f (%s) |\n", what, c[1], c[2], c[3],
       c[4] " " c[5] " " c[6] " " c[7] " " c[8] " " c[9], rate / 1e6, gflops, 100 * gflops / peak, peak,
-      lanes == 1 ? "scalar" : "256-bit vectors"
+      lanes == 1 ? "scalar" : lanes == 4 ? "256-bit vectors" : "512-bit vectors"
   }
   BEGIN {
     printf "Flops and instructions per step, counted by `scripts/flops.sh` (Valgrind callgrind and objdump);\n"
     printf "speeds from asmc_bench (medians of 5, outside Valgrind); %s, %d cores, clock %.3g GHz\n", cpu, cores, ghz
-    printf "(a chain of dependent adds, one a cycle). Peak per core, double precision: 4 scalar flops a\n"
-    printf "cycle (two multiply and two add pipes), 16 in 256-bit vectors; an AVX-512 instruction runs as\n"
-    printf "two 256-bit halves on this core (AMD Zen 4), so its peak is that of AVX2. No fused\n"
-    printf "multiply-add is generated (-ffp-contract=off, docs/simd.md): the FMA flops are glibc'"'"'s sincos.\n\n"
+    printf "(a chain of dependent adds, one a cycle). Peak per core, double precision, without fused\n"
+    printf "multiply-adds: 4 scalar flops a cycle (two multiply and two add pipes), 16 in 256-bit vectors,\n"
+    printf "32 in 512-bit vectors, which this core (CPU family 26, AMD Zen 5) runs at full width: the\n"
+    printf "AVX-512 build took 12.3 ms for 16 members in 8-double vectors, against 21.7 ms in 4-double\n"
+    printf "ones (docs/simd.md). No fused multiply-add is generated (-ffp-contract=off): the FMA flops\n"
+    printf "are glibc'"'"'s sincos.\n\n"
     printf "| what (per step) | instructions | FP instructions | flops | by kind | steps/s | GFLOP/s | of peak [GFLOP/s] |\n"
     printf "|---|---|---|---|---|---|---|---|\n"
     row("ASMC control step, sat (BM_AsmcControlStep/sat)", step, t_step, 1)
@@ -136,11 +138,11 @@ awk -v ghz="$ghz" -v spr="$steps_per_run" -v step="$step" -v loop="$loop" -v bat
     row("lock-step batch, AVX2, per member-step (BM_EnsembleIsa/avx2)", batch, t_avx2 / (16 * spr), 4)
     split(batch, b, " ")
     rate = 16 * spr / t_avx512
-    printf "| lock-step batch, AVX-512 (same flops), per member-step | - | - | %d | - | %.3g M | %.2f | %.0f %% of %.1f (256-bit datapath) |\n",
-      b[3], rate / 1e6, b[3] * rate / 1e9, 100 * b[3] * rate / 1e9 / (16 * ghz), 16 * ghz
+    printf "| lock-step batch, AVX-512 (BM_EnsembleIsa/avx512, the same flops), per member-step | - | - | %d | - | %.3g M | %.2f | %.0f %% of %.1f (512-bit vectors) |\n",
+      b[3], rate / 1e6, b[3] * rate / 1e9, 100 * b[3] * rate / 1e9 / (32 * ghz), 32 * ghz
     printf "\nTargets of issue 13, as flops at this clock: 50 M member-steps/s on one core is %.1f GFLOP/s,\n", 50e6 * b[3] / 1e9
-    printf "%.0f %% of the vector peak; 10 M closed-loop steps/s is %.1f GFLOP/s, %.0f %% of the scalar peak.\n",
-      100 * 50e6 * b[3] / 1e9 / (16 * ghz), 10e6 * (split(loop, l, " ") ? l[3] : 0) / 1e9, 100 * 10e6 * l[3] / 1e9 / (4 * ghz)
+    printf "%.0f %% of the 512-bit peak; 10 M closed-loop steps/s is %.1f GFLOP/s, %.0f %% of the scalar peak.\n",
+      100 * 50e6 * b[3] / 1e9 / (32 * ghz), 10e6 * (split(loop, l, " ") ? l[3] : 0) / 1e9, 100 * 10e6 * l[3] / 1e9 / (4 * ghz)
     split(step, s, " ")
     printf "A 20 ns control step is %.0f cycles for its %d instructions: %.1f a cycle.\n", 20e-9 * ghz * 1e9, s[1], s[1] / (20e-9 * ghz * 1e9)
   }' >"$work/table.md"
