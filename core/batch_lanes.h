@@ -40,8 +40,9 @@ struct LaneJob {
 /// one for each instruction set (docs/simd.md). Each is built with
 /// `flatten`, which inlines the whole step into it, so that it is
 /// vectorised for that instruction set; the results are the same bits.
+/// The AVX-512 build runs `lanes` = 16 or 8 lanes, in vectors of 8 doubles.
 void RunLanesAvx512(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
-                    const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results);
+                    const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results, int lanes);
 void RunLanesAvx2(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
                   const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results);
 void RunLanesBaseline(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,

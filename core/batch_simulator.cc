@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstring>
+#include <functional>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -20,11 +21,38 @@ using batch::LaneJob;
 
 std::atomic<int> g_isa_asked{-1};  ///< a BatchIsa, or -1: the best the CPU has
 
+/// Steps until the last of the runs ends when `lanes` lanes take them in
+/// order, each lane the next run as its own ends: LaneLoop's schedule.
+double LaneMakespan(const LaneJob* jobs, int count, int lanes) {
+  std::vector<double> ends(static_cast<std::size_t>(lanes), 0.0);  // a min-heap
+  for (int i = 0; i < count; ++i) {
+    std::pop_heap(ends.begin(), ends.end(), std::greater<>());
+    ends.back() += jobs[i].timing.steps;
+    std::push_heap(ends.begin(), ends.end(), std::greater<>());
+  }
+  return *std::max_element(ends.begin(), ends.end());
+}
+
+/// Whether the AVX-512 build's 16 lanes finish these runs sooner than its
+/// 8. A step of 16 lanes costs about 1.7 steps of 8 (8.6 ms for 16 members
+/// of paper-infinity in 16 lanes against 10.3 ms in 8, interleaved), so 16
+/// lanes pay only where they stay busy: runs of equal length, more than 8
+/// of them. Where control periods differ, lanes of finished runs idle
+/// until the longest ends, and 8 lanes, refilled sooner, win. Only the
+/// speed depends on the choice, never a bit of a result.
+bool SixteenLanesPay(const LaneJob* jobs, int count) {
+  constexpr double kStepCost16Over8 = 1.7;
+  if (count <= kBatchLanesAvx512 / 2) return false;
+  return kStepCost16Over8 * LaneMakespan(jobs, count, kBatchLanesAvx512) <
+         LaneMakespan(jobs, count, kBatchLanesAvx512 / 2);
+}
+
 void RunLanes(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
               const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results) {
   switch (ActiveBatchIsa()) {
     case BatchIsa::kAvx512:
-      return batch::RunLanesAvx512(config, law, trajectory, jobs, count, no_coriolis, results);
+      return batch::RunLanesAvx512(config, law, trajectory, jobs, count, no_coriolis, results,
+                                   SixteenLanesPay(jobs, count) ? kBatchLanesAvx512 : kBatchLanesAvx512 / 2);
     case BatchIsa::kAvx2:
       return batch::RunLanesAvx2(config, law, trajectory, jobs, count, no_coriolis, results);
     case BatchIsa::kBaseline:

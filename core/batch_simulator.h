@@ -21,8 +21,9 @@ namespace asmc {
 /// Members per lock-step batch: 8 in the baseline and AVX2 builds (two
 /// vectors of 4 doubles to a value), 16 in the AVX-512 build (two vectors
 /// of 8), so that each build has two independent chains of arithmetic in
-/// flight (docs/simd.md). The AVX-512 build runs a call of at most 8
-/// members in 8 lanes, one vector of 8 to a value.
+/// flight (docs/simd.md). The AVX-512 build also runs 8 lanes, one vector
+/// of 8 to a value, where they end sooner: at most 8 members, or runs of
+/// different lengths.
 inline constexpr int kBatchLanes = 8;
 inline constexpr int kBatchLanesAvx512 = 16;
 
