@@ -21,38 +21,29 @@ using batch::LaneJob;
 
 std::atomic<int> g_isa_asked{-1};  ///< a BatchIsa, or -1: the best the CPU has
 
-/// Steps until the last of the runs ends when `lanes` lanes take them in
-/// order, each lane the next run as its own ends: LaneLoop's schedule.
-double LaneMakespan(const LaneJob* jobs, int count, int lanes) {
+/// Steps until the last of the runs ends when `lanes` lanes take them
+/// longest first, each lane the next run as its own ends: LaneLoop's
+/// schedule.
+double LaneMakespan(const std::vector<double>& steps, int lanes) {
   std::vector<double> ends(static_cast<std::size_t>(lanes), 0.0);  // a min-heap
-  for (int i = 0; i < count; ++i) {
+  for (double s : steps) {
     std::pop_heap(ends.begin(), ends.end(), std::greater<>());
-    ends.back() += jobs[i].timing.steps;
+    ends.back() += s;
     std::push_heap(ends.begin(), ends.end(), std::greater<>());
   }
   return *std::max_element(ends.begin(), ends.end());
-}
-
-/// Whether the AVX-512 build's 16 lanes finish these runs sooner than its
-/// 8. A step of 16 lanes costs about 1.7 steps of 8 (8.6 ms for 16 members
-/// of paper-infinity in 16 lanes against 10.3 ms in 8, interleaved), so 16
-/// lanes pay only where they stay busy: runs of equal length, more than 8
-/// of them. Where control periods differ, lanes of finished runs idle
-/// until the longest ends, and 8 lanes, refilled sooner, win. Only the
-/// speed depends on the choice, never a bit of a result.
-bool SixteenLanesPay(const LaneJob* jobs, int count) {
-  constexpr double kStepCost16Over8 = 1.7;
-  if (count <= kBatchLanesAvx512 / 2) return false;
-  return kStepCost16Over8 * LaneMakespan(jobs, count, kBatchLanesAvx512) <
-         LaneMakespan(jobs, count, kBatchLanesAvx512 / 2);
 }
 
 void RunLanes(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
               const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results) {
   switch (ActiveBatchIsa()) {
     case BatchIsa::kAvx512:
+    {
+      std::vector<double> steps(static_cast<std::size_t>(count));
+      for (int i = 0; i < count; ++i) steps[static_cast<std::size_t>(i)] = jobs[i].timing.steps;
       return batch::RunLanesAvx512(config, law, trajectory, jobs, count, no_coriolis, results,
-                                   SixteenLanesPay(jobs, count) ? kBatchLanesAvx512 : kBatchLanesAvx512 / 2);
+                                   LanesFor(BatchIsa::kAvx512, steps.data(), count));
+    }
     case BatchIsa::kAvx2:
       return batch::RunLanesAvx2(config, law, trajectory, jobs, count, no_coriolis, results);
     case BatchIsa::kBaseline:
@@ -62,6 +53,22 @@ void RunLanes(const LoopConfig& config, const LawVariant& law, const Trajectory&
 }
 
 }  // namespace
+
+int LanesFor(BatchIsa isa, const double* steps, int count) {
+  // A step of 16 lanes costs about 1.7 steps of 8 (8.6 ms for 16 members
+  // of paper-infinity in 16 lanes against 10.3 ms in 8, interleaved), so 16
+  // lanes pay only where they stay busy: runs of equal length, more than 8
+  // of them. Where control periods differ, the lanes of finished runs idle
+  // until the longest of their group ends, and 8 lanes, refilled sooner,
+  // win. Only the speed depends on the choice, never a bit of a result.
+  constexpr double kStepCost16Over8 = 1.7;
+  if (isa != BatchIsa::kAvx512 || count <= kBatchLanesAvx512 / 2) return kBatchLanes;
+  std::vector<double> sorted(steps, steps + count);
+  std::sort(sorted.begin(), sorted.end(), std::greater<>());
+  return kStepCost16Over8 * LaneMakespan(sorted, kBatchLanesAvx512) < LaneMakespan(sorted, kBatchLanesAvx512 / 2)
+             ? kBatchLanesAvx512
+             : kBatchLanesAvx512 / 2;
+}
 
 bool CpuHas(BatchIsa isa) {
   switch (isa) {

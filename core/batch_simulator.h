@@ -54,8 +54,13 @@ const char* ToString(BatchIsa isa);
 /// True when this CPU runs code for `isa`: for kAvx512, AVX-512 F, DQ, VL
 /// and BW, as every AVX-512 CPU since 2017 has.
 bool CpuHas(BatchIsa isa);
-/// Members side by side in the build for `isa`.
+/// Members side by side in the build for `isa`, at most.
 inline int BatchLanes(BatchIsa isa) { return isa == BatchIsa::kAvx512 ? kBatchLanesAvx512 : kBatchLanes; }
+/// The lanes the build for `isa` runs `count` runs of `steps` steps each
+/// in: 8, or in the AVX-512 build 16 where 16 lanes end them sooner (at a
+/// step cost of 1.7 times that of 8), which takes runs of equal length and
+/// more than 8 of them.
+int LanesFor(BatchIsa isa, const double* steps, int count);
 /// The one SimulateMembers runs: the one SetBatchIsa asked for, else the
 /// best this CPU has.
 BatchIsa ActiveBatchIsa();

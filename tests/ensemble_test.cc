@@ -216,6 +216,36 @@ TEST(EnsembleTest, MembersOfDifferentControlPeriodsMatchTheScalarLoop) {
   }
 }
 
+// The AVX-512 build takes 16 lanes only where they end the runs sooner
+// than 8 at 1.7 times the cost of a step: runs of equal length, more than
+// 8 of them and not just past a multiple of 16. The other builds run 8.
+TEST(LockStepBatchLanes, SixteenOnlyWhereTheyEndSooner) {
+  auto lanes = [](BatchIsa isa, std::vector<double> steps) {
+    return LanesFor(isa, steps.data(), static_cast<int>(steps.size()));
+  };
+  auto equal = [](int n) { return std::vector<double>(static_cast<std::size_t>(n), 30000.0); };
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, equal(16)), 16);  // one group of 16 against two of 8
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, equal(32)), 16);  // 2 x 1.7 < 4
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, equal(47)), 16);  // 3 x 1.7 < 6
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, equal(24)), 8);   // 2 x 1.7 > 3
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, equal(33)), 8);   // 3 x 1.7 > 5
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, equal(8)), 8);
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, equal(1)), 8);
+  for (BatchIsa isa : {BatchIsa::kAvx2, BatchIsa::kBaseline}) EXPECT_EQ(lanes(isa, equal(32)), 8);
+  // Control periods of 1 to 5 ms over one duration: 16 runs of 6000 down
+  // to 1200 steps. 16 lanes idle until the longest ends (6000 steps at 1.7
+  // times the cost); 8 lanes, refilled as runs end, also end with the
+  // longest (6000 steps).
+  std::vector<double> drawn;
+  for (int i = 0; i < 16; ++i) drawn.push_back(std::round(6.0 / (1e-3 * (1.0 + 4.0 * i / 15.0))));
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, drawn), 8);
+  // The order given does not matter: the lanes take runs longest first.
+  std::vector<double> mixed = equal(32);
+  mixed[3] = 100.0;
+  std::vector<double> reversed(mixed.rbegin(), mixed.rend());
+  EXPECT_EQ(lanes(BatchIsa::kAvx512, mixed), lanes(BatchIsa::kAvx512, reversed));
+}
+
 struct BatchCase {
   const char* name;
   void (*configure)(Scenario&);
@@ -232,10 +262,11 @@ TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
   sc.simulation.duration = 6.0;
   GetParam().configure(sc);
   EnsembleSpec spec;
-  // With two threads, two chunks of 18 and 19 members: more than the 16
-  // lanes of the AVX-512 build and the 8 of the others, so lanes take new
-  // members as runs end, and the last group is partial.
-  spec.size = 37;
+  // 47 members of equal runs: on one thread the AVX-512 build runs them in
+  // 16 lanes (three groups, the last partial), on two in chunks of 23 and
+  // 24 in 8 lanes; the other builds in 8. Lanes take new members as runs
+  // end, and the last group is partial.
+  spec.size = 47;
   spec.corners = false;
   const auto members = DrawEnsemble(sc.plant, spec);
   const auto scalar = EvaluateEnsembleScalar(sc, members, 1);
@@ -245,13 +276,16 @@ TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
     if (!CpuHas(isa)) continue;
     ASSERT_TRUE(SetBatchIsa(isa));
     EXPECT_EQ(ActiveBatchIsa(), isa);
-    const auto batch = EvaluateEnsemble(sc, members, 2);
-    ASSERT_EQ(batch.size(), scalar.size());
-    diverged = 0;
-    for (std::size_t i = 0; i < batch.size(); ++i) {
-      ExpectSameMetrics(batch[i], scalar[i],
-                        std::string(GetParam().name) + " " + ToString(isa) + " member " + std::to_string(i));
-      diverged += batch[i].diverged;
+    for (int threads : {1, 2}) {
+      const auto batch = EvaluateEnsemble(sc, members, threads);
+      ASSERT_EQ(batch.size(), scalar.size());
+      diverged = 0;
+      for (std::size_t i = 0; i < batch.size(); ++i) {
+        ExpectSameMetrics(batch[i], scalar[i],
+                          std::string(GetParam().name) + " " + ToString(isa) + " " + std::to_string(threads) +
+                              " threads, member " + std::to_string(i));
+        diverged += batch[i].diverged;
+      }
     }
     ++sets;
   }
@@ -262,7 +296,7 @@ TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
                                                         : BatchIsa::kBaseline);
   if (std::string(GetParam().name) == "SomeMembersDiverge") {
     EXPECT_GT(diverged, 0);
-    EXPECT_LT(diverged, 37);
+    EXPECT_LT(diverged, 47);
   } else {
     EXPECT_EQ(diverged, 0);
   }
