@@ -219,7 +219,10 @@ void BM_EnsembleIsa(benchmark::State& state, BatchIsa isa) {
 }
 BENCHMARK_CAPTURE(BM_EnsembleIsa, baseline, BatchIsa::kBaseline)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_EnsembleIsa, avx2, BatchIsa::kAvx2)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_EnsembleIsa, avx512, BatchIsa::kAvx512)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_EnsembleIsa, avx512, BatchIsa::kAvx512)
+    ->Args({16, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_Ensemble)
     ->Args({16, 1})
     ->Args({16, 2})
@@ -307,7 +310,8 @@ class SummaryReporter : public benchmark::BenchmarkReporter {
       for (const auto& [k, v] : row.counters) md << k << " " << Num(v) << "; ";
       // A two-thread ensemble against the same ensemble on one thread.
       double one_thread = 0.0;
-      if (const auto at = name.find("/2/real_time"); name.rfind("BM_Ensemble/", 0) == 0 && at != std::string::npos)
+      if (const auto at = name.find("/2/real_time");
+          name.rfind("BM_Ensemble/", 0) == 0 && at != std::string::npos)
         one_thread = Rate(name.substr(0, at) + "/1/real_time");
       md << " | " << Target(name, row, one_thread) << " | " << Headroom(name, row) << " |\n";
     }

@@ -206,5 +206,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
 #else
 #define ASMC_LANES_FLATTEN flatten,
 #endif
-#define ASMC_RUN_LANES_BODY(lanes) \
-  VisitLaw(law, [&](const auto& l) { LaneLoop<lanes>(config, l, trajectory, jobs, count, no_coriolis, results); })
+#define ASMC_RUN_LANES_BODY(lanes)                                             \
+  VisitLaw(law, [&](const auto& l) {                                           \
+    LaneLoop<lanes>(config, l, trajectory, jobs, count, no_coriolis, results); \
+  })

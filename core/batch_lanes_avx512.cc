@@ -8,7 +8,8 @@ namespace asmc::batch {
 __attribute__((ASMC_LANES_FLATTEN target("avx512f,avx512dq,avx512vl,avx512bw"))) void RunLanesAvx512(
     const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory, const LaneJob* jobs,
     int count, bool no_coriolis, RunMetrics* results, int lanes) {
-  // 16 lanes, two zmm to a value, or 8, one zmm to a value: batch_simulator.cc picks the one that ends sooner.
+  // 16 lanes, two zmm to a value, or 8, one zmm to a value: batch_simulator.cc picks the one that ends
+  // sooner.
   if (lanes == kBatchLanesAvx512)
     ASMC_RUN_LANES_BODY(kBatchLanesAvx512);
   else

@@ -37,8 +37,7 @@ double LaneMakespan(const std::vector<double>& steps, int lanes) {
 void RunLanes(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
               const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results) {
   switch (ActiveBatchIsa()) {
-    case BatchIsa::kAvx512:
-    {
+    case BatchIsa::kAvx512: {
       std::vector<double> steps(static_cast<std::size_t>(count));
       for (int i = 0; i < count; ++i) steps[static_cast<std::size_t>(i)] = jobs[i].timing.steps;
       return batch::RunLanesAvx512(config, law, trajectory, jobs, count, no_coriolis, results,
@@ -65,7 +64,8 @@ int LanesFor(BatchIsa isa, const double* steps, int count) {
   if (isa != BatchIsa::kAvx512 || count <= kBatchLanesAvx512 / 2) return kBatchLanes;
   std::vector<double> sorted(steps, steps + count);
   std::sort(sorted.begin(), sorted.end(), std::greater<>());
-  return kStepCost16Over8 * LaneMakespan(sorted, kBatchLanesAvx512) < LaneMakespan(sorted, kBatchLanesAvx512 / 2)
+  return kStepCost16Over8 * LaneMakespan(sorted, kBatchLanesAvx512) <
+                 LaneMakespan(sorted, kBatchLanesAvx512 / 2)
              ? kBatchLanesAvx512
              : kBatchLanesAvx512 / 2;
 }

@@ -8,11 +8,11 @@
 /// lane is the same IEEE operation as on a double, so a member's result
 /// does not depend on which path ran it.
 
+#include <immintrin.h>
+
 #include <bit>
 #include <cmath>
 #include <cstdint>
-
-#include <immintrin.h>
 
 namespace asmc {
 
@@ -62,7 +62,9 @@ ASMC_LANES_AVX512 inline void Not(B* r, const B& a) { *r = ~a; }
 ASMC_LANES_AVX512 inline void Select(D* r, const B& c, const D& a, const D& b) { *r = c ? a : b; }
 /// Whether any, or every, element of a mask is set.
 ASMC_LANES_AVX512 inline bool Any(const B& m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
-ASMC_LANES_AVX512 inline bool All(const B& m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) == 0xff; }
+ASMC_LANES_AVX512 inline bool All(const B& m) {
+  return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) == 0xff;
+}
 }  // namespace lanes512
 
 /// Sets every element of a vector of 4 or 8 to x (for doubles, -0.0 stays
@@ -120,16 +122,16 @@ struct ULanes {
   void Set(int l, unsigned long long x) { v[l / W][l % W] = x; }
 };
 
-#define ASMC_ULANE_BINARY(op)                                                      \
-  template <int N, int W>                                                                 \
-  inline ULanes<N, W> operator op(const ULanes<N, W>& a, const ULanes<N, W>& b) {           \
-    ULanes<N, W> r;                                                                   \
-    for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] op b.v[g];             \
-    return r;                                                                      \
-  }                                                                                \
-  template <int N, int W>                                                                 \
-  inline ULanes<N, W> operator op(const ULanes<N, W>& a, unsigned long long b) {         \
-    return a op ULanes<N, W>(b);                                                      \
+#define ASMC_ULANE_BINARY(op)                                                     \
+  template <int N, int W>                                                         \
+  inline ULanes<N, W> operator op(const ULanes<N, W>& a, const ULanes<N, W>& b) { \
+    ULanes<N, W> r;                                                               \
+    for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] op b.v[g];                    \
+    return r;                                                                     \
+  }                                                                               \
+  template <int N, int W>                                                         \
+  inline ULanes<N, W> operator op(const ULanes<N, W>& a, unsigned long long b) {  \
+    return a op ULanes<N, W>(b);                                                  \
   }
 ASMC_ULANE_BINARY(+)
 ASMC_ULANE_BINARY(*)
@@ -144,25 +146,25 @@ inline ULanes<N, W> operator>>(const ULanes<N, W>& a, int k) {
   return r;
 }
 
-#define ASMC_LANE_BINARY(op)                                           \
-  template <int N, int W>                                                     \
-  inline Lanes<N, W> operator op(const Lanes<N, W>& a, const Lanes<N, W>& b) {  \
-    Lanes<N, W> r;                                                        \
-    for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] op b.v[g]; \
-    return r;                                                          \
-  }                                                                    \
-  template <int N, int W>                                                     \
-  inline Lanes<N, W> operator op(const Lanes<N, W>& a, double b) {           \
-    return a op Lanes<N, W>(b);                                           \
-  }                                                                    \
-  template <int N, int W>                                                     \
-  inline Lanes<N, W> operator op(double a, const Lanes<N, W>& b) {           \
-    return Lanes<N, W>(a) op b;                                           \
-  }                                                                    \
-  template <int N, int W>                                                     \
-  inline Lanes<N, W>& operator op##=(Lanes<N, W>& a, const Lanes<N, W>& b) {    \
-    a = a op b;                                                        \
-    return a;                                                          \
+#define ASMC_LANE_BINARY(op)                                                   \
+  template <int N, int W>                                                      \
+  inline Lanes<N, W> operator op(const Lanes<N, W>& a, const Lanes<N, W>& b) { \
+    Lanes<N, W> r;                                                             \
+    for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] op b.v[g];                 \
+    return r;                                                                  \
+  }                                                                            \
+  template <int N, int W>                                                      \
+  inline Lanes<N, W> operator op(const Lanes<N, W>& a, double b) {             \
+    return a op Lanes<N, W>(b);                                                \
+  }                                                                            \
+  template <int N, int W>                                                      \
+  inline Lanes<N, W> operator op(double a, const Lanes<N, W>& b) {             \
+    return Lanes<N, W>(a) op b;                                                \
+  }                                                                            \
+  template <int N, int W>                                                      \
+  inline Lanes<N, W>& operator op##=(Lanes<N, W>& a, const Lanes<N, W>& b) {   \
+    a = a op b;                                                                \
+    return a;                                                                  \
   }
 ASMC_LANE_BINARY(+)
 ASMC_LANE_BINARY(-)
@@ -177,21 +179,21 @@ inline Lanes<N, W> operator-(const Lanes<N, W>& a) {
   return r;
 }
 
-#define ASMC_LANE_COMPARE(op, name)                                                 \
-  template <int N, int W>                                                           \
-  inline LaneMask<N, W> operator op(const Lanes<N, W>& a, const Lanes<N, W>& b) {   \
-    LaneMask<N, W> r;                                                               \
-    for (int g = 0; g < N / W; ++g) {                                               \
-      if constexpr (W == 8)                                                         \
-        lanes512::name(&r.m[g], a.v[g], b.v[g]);                                    \
-      else                                                                          \
-        r.m[g] = a.v[g] op b.v[g];                                                  \
-    }                                                                               \
-    return r;                                                                       \
-  }                                                                                 \
-  template <int N, int W>                                                       \
-  inline LaneMask<N, W> operator op(const Lanes<N, W>& a, double b) {          \
-    return a op Lanes<N, W>(b);                                             \
+#define ASMC_LANE_COMPARE(op, name)                                               \
+  template <int N, int W>                                                         \
+  inline LaneMask<N, W> operator op(const Lanes<N, W>& a, const Lanes<N, W>& b) { \
+    LaneMask<N, W> r;                                                             \
+    for (int g = 0; g < N / W; ++g) {                                             \
+      if constexpr (W == 8)                                                       \
+        lanes512::name(&r.m[g], a.v[g], b.v[g]);                                  \
+      else                                                                        \
+        r.m[g] = a.v[g] op b.v[g];                                                \
+    }                                                                             \
+    return r;                                                                     \
+  }                                                                               \
+  template <int N, int W>                                                         \
+  inline LaneMask<N, W> operator op(const Lanes<N, W>& a, double b) {             \
+    return a op Lanes<N, W>(b);                                                   \
   }
 ASMC_LANE_COMPARE(<, Less)
 ASMC_LANE_COMPARE(<=, LessEqual)

@@ -239,7 +239,8 @@ TEST_F(MpiTest, SigintToMpirunWritesTheBestGainsAndACheckpointThatResumes) {
   const std::string whole = (dir_ / "whole.json").string(), g = (dir_ / "g.json").string(),
                     ck = (dir_ / "ck.json").string();
   ASSERT_EQ(Run(run + " --out " + whole).code, 0);
-  const std::string cmd = "sh -c '" + Mpi(2, run + " --out " + g + " --checkpoint " + ck + " --checkpoint-every 0") +
+  const std::string cmd = "sh -c '" +
+                          Mpi(2, run + " --out " + g + " --checkpoint " + ck + " --checkpoint-every 0") +
                           " >/dev/null 2>" + (dir_ / "err").string() + " & pid=$!; while [ ! -e " + ck +
                           " ]; do sleep 0.02; done; sleep 0.1; kill -INT $pid; wait $pid; echo $? >" +
                           (dir_ / "code").string() + "'";
