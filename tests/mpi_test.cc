@@ -152,8 +152,13 @@ TEST_F(MpiTest, MembersAreDealtInPiecesToEveryRankEachOnce) {
   EXPECT_GT(t["reply_bytes_per_member"].get<double>(), 100.0);
   EXPECT_LT(t["reply_bytes_per_member"].get<double>(), 1000.0);
 
+  // 30 s runs: with the 3 s of the tuning, the 400 members took about 20 ms
+  // of arithmetic, and rank 0's own thread could take every piece after the
+  // first two before the other ranks, on a loaded machine, answered theirs.
   m = RunShell("ASMC_MPI_STATS=" + stats + " " +
-               Mpi(3, "validate --gains " + g + " --seed 9 --ensemble 400 --long-horizon 0 --threads 1 --quiet --out " +
+               Mpi(3, "validate --gains " + g +
+                          " --set simulation.duration=30 --seed 9 --ensemble 400 --long-horizon 0 --threads 1 "
+                          "--quiet --out " +
                           (dir_ / "v.json").string()));
   ASSERT_EQ(m.code, 0) << m.err;
   const auto v = nlohmann::json::parse(Slurp(stats));
