@@ -8,6 +8,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -16,12 +18,29 @@
 
 namespace asmc::fuzz {
 
+/// The input file of this process, removed when the harness exits
+/// (libFuzzer ends with exit()), under $TMPDIR or /tmp.
+class InputPath {
+ public:
+  explicit InputPath(const char* extension) {
+    const char* dir = std::getenv("TMPDIR");
+    path_ = std::string(dir && *dir ? dir : "/tmp") + "/asmc-fuzz-" + std::to_string(::getpid()) + extension;
+  }
+  ~InputPath() { std::remove(path_.c_str()); }
+  InputPath(const InputPath&) = delete;
+  InputPath& operator=(const InputPath&) = delete;
+  const std::string& str() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
 /// The input as a file; the same path for every run of this process.
 inline const std::string& InputFile(const uint8_t* data, std::size_t size, const char* extension) {
-  static const std::string path = "/tmp/asmc-fuzz-" + std::to_string(::getpid()) + extension;
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  static const InputPath path(extension);
+  std::ofstream out(path.str(), std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  return path;
+  return path.str();
 }
 
 /// Runs `read`; the input errors the commands report with exit 2 are fine.

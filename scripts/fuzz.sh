@@ -5,7 +5,9 @@
 # to build/asan/fuzz-corpus/), as many at once as there are cores. A crash
 # ends the run once the harnesses beside it finish, with its input saved
 # under build/asan/fuzz-crashes/ and a non-zero exit; add that input to
-# fuzz/corpus/<harness>/ so every later run replays it.
+# fuzz/corpus/<harness>/ so every later run replays it. Each harness gets
+# a TMPDIR of its own, which must be empty when it ends: a harness that
+# leaves its input files behind fails.
 #   scripts/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,9 +22,10 @@ root=$(pwd)
 fuzz_one() {  # fuzz_one NAME
   local name=$1
   local work="$root/build/asan/fuzz-corpus/$name" crashes="$root/build/asan/fuzz-crashes/$name"
-  local log="$root/build/asan/fuzz-$name.log"
-  mkdir -p "$work" "$crashes"
-  (cd "$work" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  local log="$root/build/asan/fuzz-$name.log" tmp="$root/build/asan/fuzz-tmp/$name"
+  rm -rf "$tmp"
+  mkdir -p "$work" "$crashes" "$tmp"
+  (cd "$work" && TMPDIR="$tmp" ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     "$root/build/asan/fuzz/fuzz_$name" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
     -artifact_prefix="$crashes/" "$work" "$root/fuzz/corpus/$name" >"$log" 2>&1)
 }
@@ -45,6 +48,9 @@ for name in "${names[@]}"; do
   if [[ " $failed " == *" $name "* ]]; then
     echo "fuzz.sh: fuzz_$name crashed; its input is in $root/build/asan/fuzz-crashes/$name/ (log: $log)" >&2
     tail -n 30 "$log" >&2
+  elif left=$(find "$root/build/asan/fuzz-tmp/$name" -mindepth 1 | head -n 1) && [[ -n "$left" ]]; then
+    echo "fuzz.sh: fuzz_$name left $left behind in its TMPDIR" >&2
+    failed+=" $name"
   else
     echo "fuzz_$name: $(grep -m1 -o 'Done [0-9]* runs in [0-9]* second(s)' "$log" || echo 'no summary'), no crash"
   fi
