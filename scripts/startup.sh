@@ -22,9 +22,10 @@ fi
 source scripts/old_tree.sh
 old_tree_build startup.sh "$rev" asmc cli/asmc
 python3 - "$old_tree/build/cli/asmc" build/release/cli/asmc "${sha:0:12}" "$runs" "$out" <<'PY'
-import os, platform, statistics, subprocess, sys, tempfile, time
+import atexit, os, platform, shutil, statistics, subprocess, sys, tempfile, time
 old, new, rev, runs, out = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5]
 work = tempfile.mkdtemp()
+atexit.register(shutil.rmtree, work, True)
 commands = [("`asmc --help`", ["--help"]), ("`asmc --version`", ["--version"]),
             ("`asmc scenarios`", ["scenarios"]),
             ("`asmc simulate --quiet` (paper-infinity, 30 s at 1 kHz)", ["simulate", "--quiet"]),
