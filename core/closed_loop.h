@@ -112,10 +112,17 @@ inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const 
                                      const LoopTiming<V>& timing, const BitsOf<V>& noise_seed,
                                      const ReferenceT<V>& ref, const V& t, const M& active, LoopState<V, Law>& st,
                                      StepTrace<V>* trace = nullptr) {
+  // One sine and cosine of the true heading serves the controller where it
+  // reads the heading without noise, the true tracking error and the first
+  // RK4 stage: the same bits as three calls, in one.
+  V sp, cp;
+  SinCos(st.x[kPhi], &sp, &cp);
   V measured[kStateSize];
   MeasureWithNoise(c.noise, noise_seed, st.n, st.x, measured);
   V k[2], tau_cmd[2], e[2], s[2];
-  LawStep(c.model, law, st.law, measured, ref, timing.ts, tau_cmd, e, s, k);
+  V msp = sp, mcp = cp;
+  if (!c.noise.HeadingExact()) SinCos(measured[kPhi], &msp, &mcp);
+  LawStep(c.model, law, st.law, measured, msp, mcp, ref, timing.ts, tau_cmd, e, s, k);
   V tau[2];
   const V limit(c.torque_limit);
   for (int i = 0; i < 2; ++i) {
@@ -126,8 +133,6 @@ inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const 
   // Metrics score the true state at the tracked point, not the noisy reading.
   V e_true[2] = {e[0], e[1]};
   if (c.noise.any) {
-    V sp, cp;
-    SinCos(st.x[kPhi], &sp, &cp);
     e_true[0] = st.x[kX] + c.model.d * cp - ref.p[0];
     e_true[1] = st.x[kY] + c.model.d * sp - ref.p[1];
   }
@@ -149,7 +154,12 @@ inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const 
   }
   if (!AnyLane(ok)) return out;
   AddMetrics(c.metrics, timing.clock, st.metrics, t, e_true, s, tau, k, ok);
-  for (int sub = 0; sub < c.substeps; ++sub) Rk4StepT(plant, st.x, tau, timing.h);
+  for (int sub = 0; sub < c.substeps; ++sub) {
+    // One call site, so that the compiler inlines the RK4 step as before.
+    V s0 = sp, c0 = cp;
+    if (sub > 0) SinCos(st.x[kPhi], &s0, &c0);
+    Rk4StepFrom(plant, st.x, s0, c0, tau, timing.h);
+  }
   const auto state_ok = IsFinite(st.x[kX]) && IsFinite(st.x[kY]) && IsFinite(st.x[kPhi]) &&
                         IsFinite(st.x[kTheta1]) && IsFinite(st.x[kTheta2]) && IsFinite(st.x[kOmega1]) &&
                         IsFinite(st.x[kOmega2]) && Abs(st.x[kOmega1]) <= c.speed_bound &&

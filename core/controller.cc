@@ -111,7 +111,9 @@ void Controller::Reset(ControllerState& state) const {
     using L = std::remove_cvref_t<decltype(law)>;
     auto* st = std::get_if<typename L::template State<double>>(&state.law);
     if (!st) throw InternalError("Controller::Step: the state belongs to another law (call Reset first)");
-    LawStep(model_, law, *st, x, ref, Ts, out.tau, out.e, out.s, out.k);
+    double sp, cp;
+    SinCos(x[kPhi], &sp, &cp);
+    LawStep(model_, law, *st, x, sp, cp, ref, Ts, out.tau, out.e, out.s, out.k);
   });
 }
 

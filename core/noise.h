@@ -58,6 +58,8 @@ struct NoiseTable {
     }
     return t;
   }
+  /// The measured heading is the true one, bit for bit.
+  bool HeadingExact() const { return !(sigma[kPhi] > 0.0); }
 };
 
 /// measured = x + sigma * N(0, 1) for control step `step` (a whole number

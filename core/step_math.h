@@ -43,11 +43,11 @@ struct SurfacePoint {
   V w0, w1, yaw;
 };
 
+/// sp, cp: the sine and cosine of x[kPhi] (the closed loop shares them
+/// with the plant's RK4 step where the heading is read without noise).
 template <typename V>
-inline void SlidingSurface(const SlidingModeModel& p, const V x[kStateSize], const ReferenceT<V>& ref,
-                           SurfacePoint<V>& o) {
-  V sp, cp;
-  SinCos(x[kPhi], &sp, &cp);
+inline void SlidingSurface(const SlidingModeModel& p, const V x[kStateSize], const V& sp, const V& cp,
+                           const ReferenceT<V>& ref, SurfacePoint<V>& o) {
   o.w0 = x[kOmega1];
   o.w1 = x[kOmega2];
   const double hr = 0.5 * p.r;
@@ -97,13 +97,15 @@ template <typename V>
 }
 
 /// One controller step of any law: its gain, the surface, its switching
-/// term, the torque, then its state advanced by Ts.
+/// term, the torque, then its state advanced by Ts. sp, cp: the sine and
+/// cosine of x[kPhi].
 template <typename V, typename Law, typename T>
 inline void LawStep(const SlidingModeModel& p, const Law& law, typename Law::template State<V>& st,
-                    const V x[kStateSize], const ReferenceT<V>& ref, const T& ts, V tau[2], V e[2], V s[2], V k[2]) {
+                    const V x[kStateSize], const V& sp, const V& cp, const ReferenceT<V>& ref, const T& ts,
+                    V tau[2], V e[2], V s[2], V k[2]) {
   law.Gain(st, k);
   SurfacePoint<V> o;
-  SlidingSurface(p, x, ref, o);
+  SlidingSurface(p, x, sp, cp, ref, o);
   const V sw[2] = {SwitchingOf(p.switching, p.inv_width, o.s[0]), SwitchingOf(p.switching, p.inv_width, o.s[1])};
   V us[2];
   law.Term(st, k, o.s, sw, us);
@@ -115,16 +117,17 @@ inline void LawStep(const SlidingModeModel& p, const Law& law, typename Law::tem
   }
 }
 
-/// One RK4 step of length h with the torque held; one sine and cosine per
-/// step, the stages' headings rotated from it (RotateHeading), and the
-/// friction model picked from its variant once for the four stages.
+/// One RK4 step of length h with the torque held, from s0, c0, the sine
+/// and cosine of x[kPhi]: the stages' headings are rotated from them
+/// (RotateHeading), and the friction model is picked from its variant once
+/// for the four stages.
 template <typename V, typename H>
-inline void Rk4StepT(const WheelModel<V>& plant, V x[kStateSize], const V tau[2], const H& h) {
+inline void Rk4StepFrom(const WheelModel<V>& plant, V x[kStateSize], const V& s0, const V& c0, const V tau[2],
+                        const H& h) {
   VisitFriction(plant.friction, [&](const auto& model) {
     V k1[kStateSize], k2[kStateSize], k3[kStateSize], k4[kStateSize], tmp[kStateSize];
     const V phi = x[kPhi];
-    V s0, c0, c, s;
-    SinCos(phi, &s0, &c0);
+    V c, s;
     PlatformRhsWithHeading(plant, model, x, c0, s0, tau, k1);
     for (int j = 0; j < kStateSize; ++j) tmp[j] = x[j] + 0.5 * h * k1[j];
     RotateHeading(c0, s0, phi, tmp[kPhi] - phi, &c, &s);
@@ -137,6 +140,14 @@ inline void Rk4StepT(const WheelModel<V>& plant, V x[kStateSize], const V tau[2]
     PlatformRhsWithHeading(plant, model, tmp, c, s, tau, k4);
     for (int j = 0; j < kStateSize; ++j) x[j] = x[j] + h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
   });
+}
+
+/// One RK4 step of length h with the torque held: one sine and cosine.
+template <typename V, typename H>
+inline void Rk4StepT(const WheelModel<V>& plant, V x[kStateSize], const V tau[2], const H& h) {
+  V s0, c0;
+  SinCos(x[kPhi], &s0, &c0);
+  Rk4StepFrom(plant, x, s0, c0, tau, h);
 }
 
 template <typename V>

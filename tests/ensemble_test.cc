@@ -312,8 +312,7 @@ INSTANTIATE_TEST_SUITE_P(
                                   s.controller.type = "asmc-projected";
                                   s.controller.law<AsmcLaw>().gamma = {400, 400};
                                 }},
-                      BatchCase{"FixedGainSmc",
-                                [](Scenario& s) { s.controller.type = "smc"; }},
+                      BatchCase{"FixedGainSmc", [](Scenario& s) { s.controller.type = "smc"; }},
                       BatchCase{"NoiseDelayLimit",
                                 [](Scenario& s) {
                                   s.simulation.noise.position = 2e-3;
@@ -321,6 +320,15 @@ INSTANTIATE_TEST_SUITE_P(
                                   s.simulation.delay = true;
                                   s.simulation.torque_limit = 120.0;
                                   s.controller.switching = Switching::kSat;
+                                }},
+                      // The controller reads a noisy heading (its own sine and cosine),
+                      // and RK4 substeps after the first take theirs afresh.
+                      BatchCase{"HeadingNoiseSubsteps",
+                                [](Scenario& s) {
+                                  s.simulation.noise.heading = 3e-3;
+                                  s.simulation.noise.position = 1e-3;
+                                  s.simulation.substeps = 3;
+                                  s.controller.switching = Switching::kTanh;
                                 }},
                       BatchCase{"FrictionCompensationAndOffset",
                                 [](Scenario& s) {
