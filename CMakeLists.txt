@@ -12,8 +12,6 @@ option(ASMC_BUILD_TUNING "Build the NLopt tuning library" ON)
 option(ASMC_BUILD_IDENTIFICATION "Build the Ceres identification library" ON)
 option(ASMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ASMC_FUZZ "Build the libFuzzer harnesses of the input readers (clang; scripts/fuzz.sh)" OFF)
-set(ASMC_CORE_OPTIMIZE "" CACHE STRING
-    "Optimisation flag for asmc_core alone, after the build type's (the sanitizer build: -O2 in a -O1 build)")
 option(ASMC_UNITY_BUILD "Compile the front end and tuning as a few unity units (docs/build.md)" ON)
 
 set(CMAKE_CXX_STANDARD 20)

@@ -25,11 +25,6 @@ target_link_libraries(asmc_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE as
 # and baseline builds) and the scalar loop must round every operation the
 # same way (docs/simd.md).
 target_compile_options(asmc_core PRIVATE -ffp-contract=off -fno-math-errno)
-# The sanitizer build compiles everything at -O1 but the core at -O2: its
-# tests spend their time in the core's loops (scripts/build.sh, docs/build.md).
-if(ASMC_CORE_OPTIMIZE)
-  target_compile_options(asmc_core PRIVATE ${ASMC_CORE_OPTIMIZE})
-endif()
 set_target_properties(asmc_core PROPERTIES EXPORT_NAME core)
 
 install(TARGETS asmc_core asmc_warnings EXPORT asmcTargets

@@ -26,10 +26,8 @@ case "$flavour" in
     fi
     # Line tables are all a sanitizer's report needs (file and line of each
     # frame); full debug information took about a third longer to compile.
-    # -O1, but the core at -O2: the core tests spend their time in its loops
-    # (at -O1 they ran twice as long), the rest compiles faster (docs/build.md).
     cmake -S . -B build/asan -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DASMC_CORE_OPTIMIZE=-O2 \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
       -DASMC_FUZZ=ON -DASMC_BUILD_IDENTIFICATION=OFF -DASMC_BUILD_BENCHMARKS=OFF >/dev/null
     cmake --build build/asan -j "$jobs" --target core_tests fuzz_harnesses
     ;;
