@@ -322,12 +322,13 @@ INSTANTIATE_TEST_SUITE_P(
                                   s.controller.switching = Switching::kSat;
                                 }},
                       // The controller reads a noisy heading (its own sine and cosine),
-                      // and RK4 substeps after the first take theirs afresh.
+                      // and the RK4 substep after the first takes its own.
                       BatchCase{"HeadingNoiseSubsteps",
                                 [](Scenario& s) {
+                                  s.simulation.duration = 3.0;  // substeps make each step dearer
                                   s.simulation.noise.heading = 3e-3;
                                   s.simulation.noise.position = 1e-3;
-                                  s.simulation.substeps = 3;
+                                  s.simulation.substeps = 2;
                                   s.controller.switching = Switching::kTanh;
                                 }},
                       BatchCase{"FrictionCompensationAndOffset",
