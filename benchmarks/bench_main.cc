@@ -10,8 +10,8 @@
 
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -25,10 +25,10 @@
 #include "core/controller.h"
 #include "core/dynamics.h"
 #include "core/ensemble.h"
+#include "core/reference_cache.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
 #include "tests/allocation_counter.h"
-
 
 namespace asmc {
 namespace {
@@ -167,6 +167,9 @@ void TimeEnsemble(benchmark::State& state, bool lock_step) {
   const auto ms = DrawEnsemble(sc.plant, spec);
   long steps = 0;
   for (auto _ : state) {
+    // Each evaluation from scratch, without the sampled references that a
+    // tuning job's later evaluations read (BM_EnsembleField shows those).
+    ClearReferenceCache();
     const auto runs = lock_step ? EvaluateEnsemble(sc, ms, threads) : EvaluateEnsembleScalar(sc, ms, threads);
     for (const auto& r : runs) steps += r.steps;
     benchmark::DoNotOptimize(runs);
@@ -196,6 +199,7 @@ void BM_EnsembleIdentifiedPlant(benchmark::State& state) {
   long steps = 0;
   EnsemblePath path;
   for (auto _ : state) {
+    ClearReferenceCache();
     const auto runs = EvaluateEnsemble(sc, ms, threads, &path);
     for (const auto& r : runs) steps += r.steps;
     benchmark::DoNotOptimize(runs);
@@ -230,6 +234,38 @@ BENCHMARK(BM_Ensemble)
     ->Args({32, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// 32 members under the field profile's conditions (scenarios/tune/field.yaml:
+// noise, delay, torque limit, control periods drawn in [1, 5] ms), evaluated
+// again and again as a tuning job does: with every evaluation from scratch
+// (0), and with the sampled references kept from the second on (1), so that
+// no lane evaluates the reference's sines (core/reference_cache.h).
+void BM_EnsembleField(benchmark::State& state) {
+  const bool keep = state.range(2) != 0;
+  Scenario sc = PaperInfinity();
+  sc.simulation.noise.position = 0.002;
+  sc.simulation.noise.heading = 0.003;
+  sc.simulation.noise.wheel_speed = 0.02;
+  sc.simulation.delay = true;
+  sc.simulation.torque_limit = 100.0;
+  EnsembleSpec spec = sc.ensemble;
+  spec.size = static_cast<int>(state.range(0));
+  spec.control_period = {1e-3, 5e-3};
+  const auto ms = DrawEnsemble(sc.plant, spec);
+  const int threads = static_cast<int>(state.range(1));
+  ClearReferenceCache();
+  if (keep) EvaluateEnsemble(sc, ms, threads);  // the first evaluation only records the requests
+  long steps = 0;
+  for (auto _ : state) {
+    if (!keep) ClearReferenceCache();
+    const auto runs = EvaluateEnsemble(sc, ms, threads);
+    for (const auto& r : runs) steps += r.steps;
+    benchmark::DoNotOptimize(runs);
+  }
+  ClearReferenceCache();
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EnsembleField)->Args({32, 1, 0})->Args({32, 1, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EnsembleScalar(benchmark::State& state) { TimeEnsemble(state, false); }
 BENCHMARK(BM_EnsembleScalar)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();

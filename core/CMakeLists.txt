@@ -10,6 +10,7 @@ add_library(asmc_core
   scenario.cc
   log_recorder.cc
   batch_simulator.cc
+  reference_cache.cc
   batch_lanes_avx512.cc
   batch_lanes_avx2.cc
   batch_lanes_baseline.cc

@@ -34,6 +34,7 @@ struct LaneJob {
   WheelModel<double> plant;
   std::uint64_t seed;
   LoopTiming<double> timing;
+  const ReferencePoint* reference = nullptr;  ///< Eval(n Ts) for n < steps, or null
 };
 
 /// The lanes' loop of the law a run uses, chosen once, outside the loop:
@@ -104,6 +105,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   LoopState<double, Law> fresh;
   ResetLoop(config, law, fresh);
   int member[kLanes];
+  const ReferencePoint* table[kLanes];  // the lane's sampled reference, or null
   int next = 0;
   M busy;
 
@@ -114,11 +116,13 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   auto load = [&](int l) ASMC_LANES_COLD {
     if (next >= count) {
       member[l] = -1;
+      table[l] = nullptr;
       busy.Set(l, false);
       return;
     }
     const LaneJob& job = jobs[next];
     member[l] = next++;
+    table[l] = job.reference;
     busy.Set(l, true);
     SetLane(plant, l, job.plant);
     seeds.Set(l, job.seed);
@@ -149,8 +153,12 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     // One reference for all lanes while their clocks agree; else one each.
     int first = 0;
     while (!busy[first]) ++first;
+    // A lane's table holds Eval(n Ts): the same values, without the sines.
+    auto reference = [&](int l) {
+      return table[l] ? table[l][static_cast<long>(st.n[l])] : trajectory.Eval(t[l]);
+    };
     if (AllLanes(!busy || t == V(t[first]))) {
-      const ReferencePoint r = trajectory.Eval(t[first]);
+      const ReferencePoint r = reference(first);
       for (int i = 0; i < 2; ++i) {
         ref.p[i] = V(r.p[i]);
         ref.v[i] = V(r.v[i]);
@@ -159,7 +167,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     } else {
       for (int l = 0; l < kLanes; ++l) {
         if (!busy[l]) continue;
-        const ReferencePoint r = trajectory.Eval(t[l]);
+        const ReferencePoint r = reference(l);
         for (int i = 0; i < 2; ++i) {
           ref.p[i].Set(l, r.p[i]);
           ref.v[i].Set(l, r.v[i]);

@@ -144,6 +144,11 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
     job.plant = MakeWheelModel(*m.plant);
     job.seed = m.noise_seed;
     job.timing = MakeTiming(own.control_period, own.duration, own.substeps);
+    if (m.reference) {
+      if (static_cast<double>(m.reference->size()) != job.timing.steps)
+        throw InternalError("SimulateMembers: a member's sampled reference does not cover its steps");
+      job.reference = m.reference->data();
+    }
     no_coriolis = no_coriolis && job.plant.no_coriolis;
   }
   // Longest runs first, so the lanes finish together.

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "core/controller.h"
 #include "core/metrics.h"
@@ -32,6 +33,9 @@ struct BatchMember {
   const PlatformParams* plant = nullptr;
   std::uint64_t noise_seed = 1;
   double control_period = 0.0;  ///< Ts [s]; 0 = options.control_period
+  /// The reference at n Ts for each of its steps (CachedReference), or
+  /// null: the lanes then evaluate the trajectory.
+  const std::vector<ReferencePoint>* reference = nullptr;
 };
 
 /// Simulates `count` members (any number) through the lanes of the active

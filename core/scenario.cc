@@ -6,7 +6,9 @@
 #include <stdexcept>
 
 #include "core/batch_simulator.h"
+#include "core/closed_loop.h"
 #include "core/parallel.h"
+#include "core/reference_cache.h"
 
 namespace asmc {
 
@@ -173,9 +175,15 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
   ParallelFor(chunks, threads, [&](int c) {
     const auto& idx = chunk_members[static_cast<std::size_t>(c)];
     std::vector<BatchMember> batch(idx.size());
+    // Sampled references from the second evaluation of the same members on
+    // (a tuning job's candidates): core/reference_cache.h.
+    std::vector<std::shared_ptr<const SampledReference>> tables(idx.size());
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const EnsembleMember& m = members[static_cast<std::size_t>(idx[k])];
-      batch[k] = {&m.plant, m.noise_seed, m.control_period};
+      const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
+      tables[k] = CachedReference(scenario.trajectory, *trajectory, ts,
+                                  static_cast<long>(MakeTiming(ts, scenario.simulation.duration, 1).steps));
+      batch[k] = {&m.plant, m.noise_seed, m.control_period, tables[k].get()};
     }
     std::vector<RunMetrics> out(idx.size());
     SimulateMembers(batch.data(), static_cast<int>(batch.size()), scenario.controller, scenario.nominal,

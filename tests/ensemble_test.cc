@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <set>
 #include <thread>
 
 #include "core/batch_simulator.h"
+#include "core/reference_cache.h"
 #include "core/scenario.h"
 #include "core/stop.h"
 #include "core/wire.h"
@@ -347,6 +349,86 @@ INSTANTIATE_TEST_SUITE_P(
                                   s.simulation.divergence_bound = 1.3;
                                 }}),
     [](const ::testing::TestParamInfo<BatchCase>& p) { return std::string(p.param.name); });
+
+// The sampled reference: Eval(n Ts) bit for bit, built from the second
+// request on, one table per trajectory, control period and length.
+TEST(ReferenceCacheTest, TablesHoldTheTrajectoryBitForBitFromTheSecondRequest) {
+  ClearReferenceCache();
+  const TrajectoryConfig config = Scenario().trajectory;
+  const auto traj = MakeTrajectory(config);
+  const double ts = 3.7e-3;
+  EXPECT_EQ(CachedReference(config, *traj, ts, 500), nullptr);  // a first request builds nothing
+  EXPECT_EQ(ReferenceCacheHeld().tables, 0u);
+  const auto table = CachedReference(config, *traj, ts, 500);
+  ASSERT_NE(table, nullptr);
+  ASSERT_EQ(table->size(), 500u);
+  for (long n : {0L, 1L, 137L, 499L}) {
+    const ReferencePoint want = traj->Eval(static_cast<double>(n) * ts);
+    const ReferencePoint& got = (*table)[static_cast<std::size_t>(n)];
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(got.p[i]), std::bit_cast<std::uint64_t>(want.p[i])) << n;
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(got.v[i]), std::bit_cast<std::uint64_t>(want.v[i])) << n;
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(got.a[i]), std::bit_cast<std::uint64_t>(want.a[i])) << n;
+    }
+  }
+  EXPECT_EQ(CachedReference(config, *traj, ts, 500), table);  // the same table, not a new one
+  EXPECT_EQ(ReferenceCacheHeld().tables, 1u);
+  EXPECT_EQ(ReferenceCacheHeld().bytes, 500 * sizeof(ReferencePoint));
+  // Another length, control period or trajectory (one ulp of amplitude) is another table.
+  TrajectoryConfig wider = config;
+  wider.shape.amplitude = std::nextafter(wider.shape.amplitude, 2.0);
+  const auto wider_traj = MakeTrajectory(wider);
+  EXPECT_EQ(CachedReference(config, *traj, ts, 499), nullptr);
+  EXPECT_EQ(CachedReference(config, *traj, std::nextafter(ts, 1.0), 500), nullptr);
+  EXPECT_EQ(CachedReference(wider, *wider_traj, ts, 500), nullptr);
+  const auto other = CachedReference(wider, *wider_traj, ts, 500);
+  ASSERT_NE(other, nullptr);
+  EXPECT_NE(std::bit_cast<std::uint64_t>((*other)[100].p[0]),
+            std::bit_cast<std::uint64_t>((*table)[100].p[0]));
+  ClearReferenceCache();
+  EXPECT_EQ(ReferenceCacheHeld().tables, 0u);
+}
+
+TEST(ReferenceCacheTest, NoTableBeyondTheBudgetOrForNoSteps) {
+  ClearReferenceCache();
+  const TrajectoryConfig config = Scenario().trajectory;
+  const auto traj = MakeTrajectory(config);
+  const std::size_t budget = 1000 * sizeof(ReferencePoint);
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(CachedReference(config, *traj, 1e-3, 1001, budget), nullptr);
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(CachedReference(config, *traj, 1e-3, 0, budget), nullptr);
+  EXPECT_EQ(CachedReference(config, *traj, 1e-3, 600, budget), nullptr);
+  EXPECT_NE(CachedReference(config, *traj, 1e-3, 600, budget), nullptr);
+  for (int k = 0; k < 2; ++k)
+    EXPECT_EQ(CachedReference(config, *traj, 2e-3, 600, budget), nullptr);  // 1200 > 1000
+  EXPECT_EQ(ReferenceCacheHeld().tables, 1u);
+  ClearReferenceCache();
+}
+
+// A tuning job evaluates the same members again and again: from the second
+// evaluation on the lanes read the sampled references, and every member
+// keeps the metrics of the one-member loop, bit for bit.
+TEST(EnsembleTest, RepeatedEvaluationsReadSampledReferencesAndKeepTheirBits) {
+  ClearReferenceCache();
+  Scenario sc;
+  sc.simulation.duration = 2.0;
+  sc.controller.switching = Switching::kSat;
+  sc.simulation.noise.position = 1e-3;
+  EnsembleSpec spec;
+  spec.size = 19;
+  spec.control_period = {1e-3, 5e-3};
+  const auto members = DrawEnsemble(sc.plant, spec);
+  const auto scalar = EvaluateEnsembleScalar(sc, members, 1);
+  for (int round = 0; round < 3; ++round) {
+    const auto batch = EvaluateEnsemble(sc, members, 1 + round % 2);
+    ASSERT_EQ(batch.size(), scalar.size());
+    for (std::size_t i = 0; i < batch.size(); ++i)
+      ExpectSameMetrics(batch[i], scalar[i],
+                        "round " + std::to_string(round) + ", member " + std::to_string(i));
+    // None after the first evaluation; one per member (each its own period) after the second.
+    EXPECT_EQ(ReferenceCacheHeld().tables, round == 0 ? 0u : members.size()) << round;
+  }
+  ClearReferenceCache();
+}
 
 }  // namespace
 }  // namespace asmc
