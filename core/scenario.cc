@@ -6,7 +6,6 @@
 #include <stdexcept>
 
 #include "core/batch_simulator.h"
-#include "core/closed_loop.h"
 #include "core/parallel.h"
 #include "core/reference_cache.h"
 
@@ -181,8 +180,7 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const EnsembleMember& m = members[static_cast<std::size_t>(idx[k])];
       const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
-      tables[k] = CachedReference(scenario.trajectory, *trajectory, ts,
-                                  static_cast<long>(MakeTiming(ts, scenario.simulation.duration, 1).steps));
+      tables[k] = CachedReference(scenario.trajectory, *trajectory, ts, steps_of(m));
       batch[k] = {&m.plant, m.noise_seed, m.control_period, tables[k].get()};
     }
     std::vector<RunMetrics> out(idx.size());
