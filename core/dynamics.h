@@ -181,8 +181,16 @@ inline void RotateHeading(const Lanes<N, W>& cos_phi, const Lanes<N, W>& sin_phi
                           const Lanes<N, W>& d, Lanes<N, W>* c, Lanes<N, W>* s) {
   Lanes<N, W> cs, ss, cl, sl;
   RotateHeadingSeries(cos_phi, sin_phi, d, &cs, &ss);
-  SinCos(phi + d, &sl, &cl);
   const LaneMask<N, W> small = Abs(d) < 0.05;
+  // A stage turns the heading by a few mrad at a 1 ms step and a yaw rate
+  // of a few rad/s, so every lane usually takes the series; the sine and
+  // cosine are then skipped, which gives the same bits.
+  if (AllLanes(small)) {
+    *c = cs;
+    *s = ss;
+    return;
+  }
+  SinCos(phi + d, &sl, &cl);
   *c = Select(small, cs, cl);
   *s = Select(small, ss, sl);
 }

@@ -224,5 +224,33 @@ TEST(DynamicsTest, TurningResistanceIsEqualAndOppositeAndDissipative) {
   }
 }
 
+// The RK4 stages rotate the heading's sine and cosine by the stage's turn
+// d: a series below 0.05 rad, else a sine and cosine of phi + d. The lanes
+// skip the sine and cosine where every lane turns by less; each lane must
+// give the scalar's bits whether all, some or none of the lanes do, and
+// both paths must give sin and cos of phi + d.
+TEST(DynamicsTest, RotatedHeadingOfLanesIsTheScalarsWhateverTheTurns) {
+  const double phi0 = 0.83;
+  const double turns[3][8] = {{1e-3, -2e-3, 4e-2, -4.9e-2, 0.0, 1e-9, 3e-2, -1e-4},  // all small
+                              {1e-3, 0.2, -4.9e-2, -0.05, 0.05, 1e-9, 0.7, -1e-4},   // mixed
+                              {0.2, -0.3, 0.05, -0.05, 1.5, -2.0, 0.06, -0.06}};     // all large
+  for (int row = 0; row < 3; ++row) {
+    Lanes<8> phi, d, c, s;
+    for (int l = 0; l < 8; ++l) phi.Set(l, phi0 + 0.4 * l), d.Set(l, turns[row][l]);
+    Lanes<8> c0, s0;
+    SinCos(phi, &s0, &c0);
+    RotateHeading(c0, s0, phi, d, &c, &s);
+    for (int l = 0; l < 8; ++l) {
+      double cl, sl, sp, cp;
+      SinCos(phi[l], &sp, &cp);
+      RotateHeading(cp, sp, phi[l], turns[row][l], &cl, &sl);
+      EXPECT_EQ(ToBits(c[l]), ToBits(cl)) << row << " " << l;
+      EXPECT_EQ(ToBits(s[l]), ToBits(sl)) << row << " " << l;
+      EXPECT_NEAR(cl, std::cos(phi[l] + turns[row][l]), 8e-16) << row << " " << l;
+      EXPECT_NEAR(sl, std::sin(phi[l] + turns[row][l]), 8e-16) << row << " " << l;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace asmc
