@@ -137,7 +137,16 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     st.n.Set(l, 0.0);
     ForEachMetricField(st.metrics, fresh.metrics, [l](V& lanes, const double& v) { lanes.Set(l, v); });
   };
+  // A busy lane with a sampled reference, or -1: where the lanes' clocks
+  // agree, its table serves them all, and no lane evaluates the trajectory.
+  int tabled = -1;
+  auto pick_tabled = [&]() {
+    tabled = -1;
+    for (int l = 0; l < kLanes && tabled < 0; ++l)
+      if (busy[l] && table[l]) tabled = l;
+  };
   for (int l = 0; l < kLanes; ++l) load(l);
+  pick_tabled();
   if (count > 0) {
     // Idle lanes run a harmless copy of the first plant.
     for (int l = 0; l < kLanes; ++l)
@@ -158,7 +167,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
       return table[l] ? table[l][static_cast<long>(st.n[l])] : trajectory.Eval(t[l]);
     };
     if (AllLanes(!busy || t == V(t[first]))) {
-      const ReferencePoint r = reference(first);
+      const ReferencePoint r = reference(tabled >= 0 ? tabled : first);
       for (int i = 0; i < 2; ++i) {
         ref.p[i] = V(r.p[i]);
         ref.v[i] = V(r.v[i]);
@@ -197,6 +206,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
         results[job.index].layer_slope = LayerSlope(config.model, law, job.plant, job.timing.ts);
         load(l);
       }
+      pick_tabled();
     };
     if (AnyLane(done)) finish();
     // Idle lanes stay at the start so they carry no NaN along.
