@@ -134,6 +134,7 @@ struct ULanes {
     return a op ULanes<N, W>(b);                                                  \
   }
 ASMC_ULANE_BINARY(+)
+ASMC_ULANE_BINARY(-)
 ASMC_ULANE_BINARY(*)
 ASMC_ULANE_BINARY(^)
 ASMC_ULANE_BINARY(|)
@@ -143,6 +144,12 @@ template <int N, int W>
 inline ULanes<N, W> operator>>(const ULanes<N, W>& a, int k) {
   ULanes<N, W> r;
   for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] >> k;
+  return r;
+}
+template <int N, int W>
+inline ULanes<N, W> operator<<(const ULanes<N, W>& a, int k) {
+  ULanes<N, W> r;
+  for (int g = 0; g < N / W; ++g) r.v[g] = a.v[g] << k;
   return r;
 }
 
@@ -333,26 +340,13 @@ inline constexpr double kTwoOverPi = 6.36619772367581382433e-01;
 /// branch-free so that it vectorises. Used by the simulator's step math for
 /// scalars and lanes alike; both give the same bits.
 template <typename V>
-inline void SinCos(const V& x, V* s, V* c) {
-  V k, sp, cp;
-  SinCosKernel(x, x * kTwoOverPi + 6755399441055744.0, &k, &sp, &cp);
-  // Quadrant q = k mod 4 in {0, 1, 2, 3}, in floating point.
-  const V quarter = k * 0.25;
-  V fl = RoundNearest(quarter);
-  fl = Select(quarter < fl, fl - 1.0, fl);
-  const V q = k - 4.0 * fl;
-  const V swap_s = Select(q == 1.0 || q == 3.0, cp, sp);
-  const V swap_c = Select(q == 1.0 || q == 3.0, sp, cp);
-  *s = Select(q >= 2.0, -swap_s, swap_s);
-  *c = Select(q == 1.0 || q == 2.0, -swap_c, swap_c);
-}
-/// The same for one double, with the quadrant read from the low bits of
-/// kd: below 2^51 in magnitude, kd's significand holds 2^51 + k, and
-/// 2^51 + k = k (mod 4). The same values as the lanes' quadrant in floating
-/// point, in fewer instructions: the sat control step executes 297 instead
-/// of 334 (scripts/flops.sh). One case per quadrant, so that each path only
-/// copies and negates SSE registers: with two selects GCC swapped sin and
-/// cos through a general register, a round trip on the step's critical path.
+inline void SinCos(const V& x, V* s, V* c);
+/// The same for one double. The quadrant is read from the low bits of kd:
+/// below 2^51 in magnitude, kd's significand holds 2^51 + k, and
+/// 2^51 + k = k (mod 4). The lanes read it the same way, with bit logic
+/// (below). One case per quadrant, so that each path only copies and
+/// negates SSE registers: with two selects GCC swapped sin and cos through a
+/// general register, a round trip on the step's critical path.
 inline void SinCos(double x, double* s, double* c) {
   const double kd = x * kTwoOverPi + 6755399441055744.0;
   double k, sp, cp;
@@ -412,6 +406,27 @@ inline BitsOf<V> WholeToBits(const V& n) {
 template <typename U>
 inline auto BitsToWhole(const U& u) {
   return FromBits(u | 0x4330000000000000ULL) - 4503599627370496.0;
+}
+
+/// SinCos of lanes. The quadrant q = k mod 4 comes from the low bits of kd,
+/// as for one double: where q is odd, sine and cosine swap (an exclusive or
+/// of their bits under a mask); where q is 2 or 3 the sine's sign flips, and
+/// where q is 1 or 2 the cosine's. The masks depend on kd alone, so they are
+/// ready before the polynomials end; the quadrant in floating point (k / 4
+/// rounded down, then compares and selects) had put about 20 dependent
+/// operations after them.
+template <typename V>
+inline void SinCos(const V& x, V* s, V* c) {
+  const V kd = x * kTwoOverPi + 6755399441055744.0;
+  V k, sp, cp;
+  SinCosKernel(x, kd, &k, &sp, &cp);
+  using U = BitsOf<V>;
+  const U q = ToBits(kd);
+  const U odd = U(0ULL) - (q & 1ULL);  // every bit set where q is 1 or 3
+  const U bs = ToBits(sp), bc = ToBits(cp);
+  const U swap = (bs ^ bc) & odd;
+  *s = FromBits(bs ^ swap ^ ((q & 2ULL) << 62));
+  *c = FromBits(bc ^ swap ^ (((q + 1ULL) & 2ULL) << 62));
 }
 
 /// Natural logarithm of a positive, finite, normal x: fdlibm's reduction
