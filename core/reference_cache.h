@@ -24,8 +24,10 @@ inline constexpr std::size_t kReferenceCacheBytes = std::size_t{64} << 20;
 /// The reference of `config` (made into `trajectory`) at n * ts for
 /// n = 0 .. steps - 1, from the second request for the same config, ts and
 /// steps on: one pass costs what evaluating it in the loop costs, so a job
-/// that evaluates each member once builds none. Null on a first request,
-/// or when the tables would hold more than `budget` bytes. Thread-safe.
+/// that asks once for each control period (members of their own drawn
+/// periods, evaluated once) builds none; members that share a period share
+/// one table from the second on. Null on a first request, or when the
+/// tables would hold more than `budget` bytes. Thread-safe.
 std::shared_ptr<const SampledReference> CachedReference(const TrajectoryConfig& config,
                                                         const Trajectory& trajectory, double ts, long steps,
                                                         std::size_t budget = kReferenceCacheBytes);

@@ -157,9 +157,11 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
   const int lanes = BatchLanes(ActiveBatchIsa());
   const int by_threads = std::min(threads, (n + kBatchLanes - 1) / kBatchLanes);
   const int chunks = std::max(1, std::max(by_threads, n / (4 * lanes)));
+  auto ts_of = [&](const EnsembleMember& m) {
+    return m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
+  };
   auto steps_of = [&](const EnsembleMember& m) {
-    const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
-    return std::lround(scenario.simulation.duration / ts);
+    return std::lround(scenario.simulation.duration / ts_of(m));
   };
   std::vector<int> order(members.size());
   for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
@@ -174,13 +176,13 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
   ParallelFor(chunks, threads, [&](int c) {
     const auto& idx = chunk_members[static_cast<std::size_t>(c)];
     std::vector<BatchMember> batch(idx.size());
-    // Sampled references from the second evaluation of the same members on
-    // (a tuning job's candidates): core/reference_cache.h.
+    // Sampled references from the second request for a control period on:
+    // a tuning job's later candidates, or the other members of one period
+    // (core/reference_cache.h).
     std::vector<std::shared_ptr<const SampledReference>> tables(idx.size());
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const EnsembleMember& m = members[static_cast<std::size_t>(idx[k])];
-      const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
-      tables[k] = CachedReference(scenario.trajectory, *trajectory, ts, steps_of(m));
+      tables[k] = CachedReference(scenario.trajectory, *trajectory, ts_of(m), steps_of(m));
       batch[k] = {&m.plant, m.noise_seed, m.control_period, tables[k].get()};
     }
     std::vector<RunMetrics> out(idx.size());
