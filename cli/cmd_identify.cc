@@ -423,7 +423,22 @@ std::vector<int> Horizons(const IdentifyConfig& cfg, double dt) {
   }
 }
 
+/// Each log once: a file given twice (or fitted and held out at once)
+/// would count its data twice or validate on what was fitted.
+void RefuseRepeatedLogs(const IdentifyArgs& args, const IdentifyConfig& cfg) {
+  std::vector<std::pair<std::string, std::string>> named;  // flag, path
+  for (const auto& path : args.logs) named.emplace_back("a log argument", path);
+  for (const auto& path : cfg.validate_on) named.emplace_back("a held-out log (--validate-on or validate_on)", path);
+  for (std::size_t i = 0; i < named.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (IsSameFile(named[i].second, named[j].second))
+        throw MakeInputError(named[i].second, "this log is given twice (as " + named[j].first + " '" +
+                                                  named[j].second + "' and again as " + named[i].first +
+                                                  "); give each log once");
+}
+
 LogSplit ReadLogs(const IdentifyArgs& args, const IdentifyConfig& cfg) {
+  RefuseRepeatedLogs(args, cfg);
   LogSplit d;
   for (const auto& path : args.logs) d.fit.push_back(ReadWheelLog(path, cfg.read, &d.notes));
   d.horizons = Horizons(cfg, d.fit.front().dt);
@@ -737,7 +752,11 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   FLAGS_stderrthreshold = 3;
   if (args.logs.empty()) throw InputError("identify: give at least one log file");
   if (args.out.empty()) throw InputError("--out: a path for params.json is required");
-  CheckOutputs({{"--out", args.out}, {"--plot", args.plot_dir, true}});
+  std::vector<InputPath> inputs = ScenarioInputs(args.request);
+  inputs.push_back({"--config", args.config});
+  for (const std::string& log : args.logs) inputs.push_back({"log argument", log});
+  for (const std::string& log : SplitList(args.validate_on)) inputs.push_back({"--validate-on", log});
+  CheckOutputs({{"--out", args.out}, {"--plot", args.plot_dir, true}}, inputs);
 
   const PlatformParams plant = LoadScenario(args.request).scenario.plant;
   IdentifyConfig cfg = ResolveConfig(args, plant);

@@ -10,12 +10,13 @@
 namespace asmc::app {
 
 int RunSimulate(const SimulateArgs& args) {
-  const LoadedScenario loaded = LoadScenario(args.request);
-  const Scenario& sc = loaded.scenario;
   CheckOutputs({{"--record-log", args.record_log},
                 {"--out", args.out_csv},
                 {"--metrics", args.metrics_json},
-                {"--plot", args.plot_dir, true}});
+                {"--plot", args.plot_dir, true}},
+               ScenarioInputs(args.request));
+  const LoadedScenario loaded = LoadScenario(args.request);
+  const Scenario& sc = loaded.scenario;
   OutputTransaction outputs;  // every output, or none
   if (!args.record_log.empty()) {
     const std::vector<LogSample> log = RecordScenarioLog(sc);

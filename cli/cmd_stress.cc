@@ -139,11 +139,18 @@ std::string Markdown(const tuning::StressResult& r, const std::string& gains, co
 int RunStress(const StressArgs& args) {
   if (args.gains.empty()) throw InputError("--gains: a gain file is required");
   if (args.resume && args.checkpoint.empty()) throw InputError("--resume: needs --checkpoint FILE to resume from");
+  const std::string trace = args.trace.empty() && !args.out.empty() ? Beside(args.out, ".trace.csv") : args.trace;
+  std::vector<InputPath> inputs = ScenarioInputs(args.request);
+  inputs.push_back({"--gains", args.gains});
+  inputs.push_back({"--config", args.config});
   CheckOutputs({{"--out", args.out},
                 {"--markdown", args.markdown},
                 {"--plot", args.plot_dir, true},
                 {"--checkpoint", args.checkpoint},
-                {"--trace", args.trace}});
+                {args.trace.empty() ? "--out" : "--trace", trace, false, {}, args.trace.empty() ? args.out : ""},
+                {args.trace.empty() ? "--out" : "--trace", trace.empty() ? trace : TraceFigure(trace), false, {},
+                 args.trace.empty() ? args.out : args.trace}},
+               inputs);
   tuning::StressOptions o;
   Provenance prov;
   if (!args.config.empty()) {
@@ -179,8 +186,6 @@ int RunStress(const StressArgs& args) {
   } catch (const std::invalid_argument& e) {
     throw MakeInputError(loaded.source, e.what());
   }
-  if (!args.out.empty())
-    EnsureDirectory(fs::path(args.out).parent_path().empty() ? "." : fs::path(args.out).parent_path().string());
 
   Checkpoint ck;
   ck.kind = "stress";
@@ -252,10 +257,8 @@ int RunStress(const StressArgs& args) {
   if (!args.out.empty()) WriteJson(args.out, j);
   if (!args.markdown.empty())
     WriteTextAtomically(args.markdown, Markdown(result, args.gains, conditions, o, objective.criteria));
-  if (!args.trace.empty() || !args.out.empty()) {
-    const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
-    const std::string png = (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
-    WriteTrace(trace, png, result.variable_names, result.lower, result.upper, {result.search.records}, "job", true);
+  if (!trace.empty()) {
+    WriteTrace(trace, TraceFigure(trace), result.variable_names, result.lower, result.upper, {result.search.records}, "job", true);
   }
   if (!args.plot_dir.empty()) {
     Scenario worst = sc;

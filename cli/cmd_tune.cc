@@ -424,10 +424,19 @@ int RunTune(const TuneArgs& args) {
   const Scenario& sc = job.loaded.scenario;
   const auto& o = job.cfg.options;
   if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
-  CheckOutputs({{"--out", args.out},
-                {"--trace", args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace},
-                {"--checkpoint", args.checkpoint}});
-  EnsureDirectory(fs::path(args.out).parent_path().empty() ? "." : fs::path(args.out).parent_path().string());
+  const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
+  OutputPath figure{args.trace.empty() ? "--out" : "--trace", TraceFigure(trace)};
+  figure.implied_by = args.trace.empty() ? args.out : args.trace;
+  std::vector<OutputPath> written = {{"--out", args.out}, {"--trace", trace}, figure, {"--checkpoint", args.checkpoint}};
+  if (args.trace.empty()) written[1].flag = "--out", written[1].implied_by = args.out;
+  if (job.pareto)
+    for (const char* suffix : {".front.csv", ".front.json", ".front.png"}) {
+      written.push_back({"--out", Beside(args.out, suffix)});
+      written.back().implied_by = args.out;
+    }
+  std::vector<InputPath> inputs = ScenarioInputs(args.request);
+  inputs.push_back({"--config", args.config});
+  CheckOutputs(written, inputs);
   Checkpoint ck;
   ck.kind = "tune";
   ck.scenario_name = sc.name;
@@ -462,9 +471,7 @@ int RunTune(const TuneArgs& args) {
   for (const auto& records : hooks.replay) replayed += static_cast<int>(records.size());
   OutputTransaction outputs;  // every output, or none (the checkpoint is written at once)
   WriteJson(args.out, GainSetDocument(args, job, run, map, ck.scenario_fp, time_offset, replayed));
-  const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
-  const std::string png =
-      (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
+  const std::string png = TraceFigure(trace);
   WriteTrace(trace, png, map.names(), map.lower(), map.upper(), run.jobs,
              job.adversarial ? "round" : (job.pareto ? "point" : "job"));
   if (job.pareto) WriteFront(args.out, run.front, job.front_options);

@@ -234,6 +234,12 @@ void PlotDistributions(const std::string& dir, const std::vector<Candidate>& cs,
   RenderFigures(dir, {{"distributions.png", script, "1300,900"}});
 }
 
+/// The gain file a --baseline names (empty for "scenario").
+std::string BaselineFile(const std::string& spec) {
+  const std::string head = spec.substr(0, spec.find(','));
+  return head == "scenario" ? std::string() : head;
+}
+
 /// "scenario[,key=value...]" or "FILE[,key=value...]": a baseline's gains
 /// and controller keys changed on top of them.
 Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) {
@@ -275,7 +281,10 @@ int RunValidate(const ValidateArgs& args) {
   CheckCount("--threads", args.threads, 0, 1024);
   const std::uint64_t seed = ParseSeed("--seed", args.seed);
   if (!(args.beta > 0.0 && args.beta < 1.0)) throw InputError("--beta: must be in (0, 1)");
-  CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}, {"--plot", args.plot_dir, true}});
+  std::vector<InputPath> inputs = ScenarioInputs(args.request);
+  inputs.push_back({"--gains", args.gains});
+  for (const std::string& b : args.baselines) inputs.push_back({"--baseline", BaselineFile(b)});
+  CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}, {"--plot", args.plot_dir, true}}, inputs);
 
   ScenarioRequest request = args.request;
   request.gains_file = args.gains;

@@ -1,8 +1,10 @@
 #include "cli/file_io.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <climits>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -20,7 +22,125 @@ namespace asmc::app {
 
 namespace fs = std::filesystem;
 
-std::string ReadTextFile(const std::string& path, const std::string& what) {
+namespace {
+
+/// The characters a temporary adds to an output's name.
+constexpr std::size_t kTemporarySuffix = 24;
+
+/// Where a path leads: its absolute form with symbolic links and ".."
+/// resolved as far as the path exists, and its device and inode if it
+/// exists.
+struct FileIdentity {
+  fs::path resolved;
+  bool exists = false;
+  dev_t device = 0;
+  ino_t inode = 0;
+};
+
+FileIdentity Identify(const std::string& path) {
+  FileIdentity id;
+  std::error_code ec;
+  fs::path abs = fs::absolute(path, ec);
+  if (ec) abs = fs::path(path);
+  id.resolved = fs::weakly_canonical(abs, ec);
+  if (ec) id.resolved = abs.lexically_normal();
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    id.exists = true;
+    id.device = st.st_dev;
+    id.inode = st.st_ino;
+  }
+  return id;
+}
+
+bool SameFile(const FileIdentity& a, const FileIdentity& b) {
+  if (a.exists && b.exists) return a.device == b.device && a.inode == b.inode;
+  return a.resolved == b.resolved;
+}
+
+/// `file` lies inside the folder `dir` (at any depth).
+bool Inside(const FileIdentity& file, const FileIdentity& dir) {
+  const auto [d, f] = std::mismatch(dir.resolved.begin(), dir.resolved.end(), file.resolved.begin(),
+                                    file.resolved.end());
+  return d == dir.resolved.end() && f != file.resolved.end();
+}
+
+struct KnownInput {
+  std::string label;  ///< the flag, or what the file is
+  std::string path;   ///< as given
+  FileIdentity id;
+  InputUse use = InputUse::kInput;
+};
+
+struct KnownOutput {
+  OutputPath output;
+  FileIdentity id;
+};
+
+/// The process's inputs (every file read, and those a command named) and
+/// the outputs its command declared.
+std::vector<KnownInput>& Inputs() {
+  static std::vector<KnownInput> inputs;
+  return inputs;
+}
+std::vector<KnownOutput>& Outputs() {
+  static std::vector<KnownOutput> outputs;
+  return outputs;
+}
+
+/// What the input is, for a message: "the input of --scenario ('a.yaml')".
+std::string Describe(const KnownInput& in) {
+  const bool flag = in.label.rfind("--", 0) == 0;
+  return (flag ? "the input of " : "the ") + in.label + " ('" + in.path + "')";
+}
+
+/// Throws when the output would write over the input.
+void RefuseOverlap(const KnownOutput& out, const KnownInput& in) {
+  if (in.use == InputUse::kRewritten) return;
+  const OutputPath& o = out.output;
+  bool hit = SameFile(out.id, in.id);
+  if (!hit && o.folder) {
+    const std::string ext = in.id.resolved.extension().string();
+    hit = Inside(in.id, out.id) &&
+          std::find(o.extensions.begin(), o.extensions.end(), ext) != o.extensions.end();
+  }
+  if (!hit) return;
+  const std::string what = o.implied_by.empty() ? "'" + o.path + "' "
+                                                : "'" + o.implied_by + "' means writing '" + o.path + "', which ";
+  throw InputError(o.flag + ": " + what + (o.folder && !SameFile(out.id, in.id) ? "holds " : "is ") +
+                   Describe(in) + "; an output never replaces an input, give " + o.flag + " another path");
+}
+
+/// Registers an input (once per file) and checks it against the declared
+/// outputs.
+void RememberInput(const std::string& label, const std::string& path, InputUse use) {
+  KnownInput in{label, path, Identify(path), use};
+  for (const KnownOutput& o : Outputs()) RefuseOverlap(o, in);
+  for (KnownInput& k : Inputs())
+    if (SameFile(k.id, in.id)) {
+      // A file read again keeps the flag that named it.
+      if (k.label.rfind("--", 0) != 0 && label.rfind("--", 0) == 0) k.label = label;
+      k.id = in.id;
+      if (use == InputUse::kInput) k.use = use;
+      return;
+    }
+  Inputs().push_back(std::move(in));
+}
+
+/// Folders EnsureDirectory made while a transaction is open (defined below).
+void RecordCreatedFolders(const std::vector<fs::path>& folders);
+
+/// Throws when writing `target` would replace an input.
+void RefuseInputTarget(const std::string& target) {
+  KnownOutput out{{"output", target}, Identify(target)};
+  for (const KnownOutput& o : Outputs())
+    if (SameFile(o.id, out.id)) out.output.flag = o.output.flag;
+  for (const KnownInput& in : Inputs()) RefuseOverlap(out, in);
+}
+
+}  // namespace
+
+std::string ReadTextFile(const std::string& path, const std::string& what, InputUse use) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw MakeInputError(path, "cannot read " + what + ": it is a folder");
   const fs::file_status st = fs::status(path, ec);
@@ -34,6 +154,7 @@ std::string ReadTextFile(const std::string& path, const std::string& what) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw MakeInputError(path, "cannot read " + what + " (" + std::strerror(errno) + ")");
+  RememberInput(what, path, use);
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw MakeInputError(path, "error while reading " + what);
@@ -43,21 +164,42 @@ std::string ReadTextFile(const std::string& path, const std::string& what) {
 void EnsureDirectory(const std::string& path) {
   if (path.empty()) return;
   std::error_code ec;
+  // The folders about to be made, outermost first, for the open transaction.
+  std::vector<fs::path> missing;
+  for (fs::path p = fs::absolute(path, ec).lexically_normal(); !p.empty() && !fs::exists(p, ec);
+       p = p.parent_path()) {
+    missing.insert(missing.begin(), p);
+    if (p == p.parent_path()) break;
+  }
   fs::create_directories(path, ec);
   if (ec || !fs::is_directory(path))
     throw MakeInputError(path, "cannot create folder (" + ec.message() + ")");
+  RecordCreatedFolders(missing);
 }
 
-void CheckOutputs(const std::vector<OutputPath>& outputs) {
+bool IsSameFile(const std::string& a, const std::string& b) { return SameFile(Identify(a), Identify(b)); }
+
+void CheckOutputs(const std::vector<OutputPath>& outputs, const std::vector<InputPath>& inputs) {
+  for (const InputPath& i : inputs)
+    if (!i.path.empty()) RememberInput(i.flag, i.path, InputUse::kInput);
   std::vector<std::pair<fs::path, std::string>> seen;
   for (const OutputPath& o : outputs) {
     if (o.path.empty()) continue;
     std::error_code ec;
     const fs::path target = fs::absolute(o.path, ec).lexically_normal();
+    const KnownOutput known{o, Identify(o.path)};
     for (const auto& [other, flag] : seen)
-      if (other == target)
+      if (other == target || other == known.id.resolved)
         throw InputError(o.flag + ": '" + o.path + "' is also the path of " + flag + "; give each output its own");
     seen.emplace_back(target, o.flag);
+    seen.emplace_back(known.id.resolved, o.flag);
+    for (const KnownInput& in : Inputs()) RefuseOverlap(known, in);
+    // The temporary beside it ("." NAME ".tmp" PID "_" N) must fit the
+    // system's limit on a name too.
+    const std::size_t name = target.filename().string().size();
+    if (!o.folder && name + kTemporarySuffix > NAME_MAX)
+      throw InputError(o.flag + ": '" + o.path + "': a file name of " + std::to_string(name) +
+                       " characters is too long (at most " + std::to_string(NAME_MAX - kTemporarySuffix) + ")");
     const fs::file_status st = fs::status(target, ec);
     if (o.folder && fs::exists(st) && !fs::is_directory(st))
       throw InputError(o.flag + ": '" + o.path + "' is a file; a folder of figures is written here");
@@ -72,6 +214,7 @@ void CheckOutputs(const std::vector<OutputPath>& outputs) {
     if (::access(dir.c_str(), W_OK) != 0)
       throw InputError(o.flag + ": '" + o.path + "': cannot write into '" + dir.string() + "' (" +
                        std::strerror(errno) + ")");
+    Outputs().push_back(known);
   }
 }
 
@@ -82,56 +225,106 @@ struct Pending {
   std::unique_ptr<TemporaryPath> registered;
 };
 
-/// The open transaction's finished outputs; null when none is open.
-std::vector<Pending>* g_pending = nullptr;
+/// The open transaction: its finished outputs, and the folders it created
+/// (removed again, when empty, if it ends without Commit).
+struct Transaction {
+  std::vector<Pending> pending;
+  std::vector<fs::path> created;
+};
+Transaction* g_open = nullptr;
 bool g_write_now = false;
 
+std::string SystemReason(int error, const std::string& fallback) {
+  return error ? std::strerror(error) : fallback;
+}
+
 void RenameNow(const std::string& tmp, const std::string& target) {
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
+  RefuseInputTarget(target);
+  if (::rename(tmp.c_str(), target.c_str()) != 0) {
+    const int error = errno;
+    std::error_code ec;
     fs::remove(tmp, ec);
-    throw MakeInputError(target, "cannot write output (" + ec.message() + ")");
+    throw MakeInputError(target, "cannot write output (" + SystemReason(error, "rename failed") + ")");
   }
+}
+
+/// A hard link (or, where links are refused, a copy) of an existing
+/// target, to put back should a later rename of the same commit fail.
+std::string Backup(const std::string& target) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(target, ec))) return "";
+  const fs::path t(target);
+  std::random_device rd;
+  const std::string backup =
+      (t.parent_path() / ("." + t.filename().string() + ".old" + std::to_string(::getpid()) + "_" +
+                          std::to_string(rd() % 1000000)))
+          .string();
+  if (::link(target.c_str(), backup.c_str()) == 0) return backup;
+  if (fs::copy_file(target, backup, ec) && !ec) return backup;
+  return "";
+}
+
+void RecordCreatedFolders(const std::vector<fs::path>& folders) {
+  if (g_open) g_open->created.insert(g_open->created.end(), folders.begin(), folders.end());
 }
 
 }  // namespace
 
 OutputTransaction::OutputTransaction() {
-  if (g_pending) throw std::logic_error("an output transaction is already open");
-  g_pending = new std::vector<Pending>();
+  if (g_open) throw std::logic_error("an output transaction is already open");
+  g_open = new Transaction();
 }
 
 OutputTransaction::~OutputTransaction() {
-  if (!g_pending) return;
-  for (const Pending& p : *g_pending) {
-    std::error_code ec;
-    fs::remove(p.tmp, ec);
-  }
-  delete g_pending;
-  g_pending = nullptr;
+  if (!g_open) return;
+  std::error_code ec;
+  for (const Pending& p : g_open->pending) fs::remove(p.tmp, ec);
+  // Folders this transaction made, deepest first, where they stayed empty.
+  for (auto it = g_open->created.rbegin(); it != g_open->created.rend(); ++it)
+    if (fs::is_empty(*it, ec)) fs::remove(*it, ec);
+  delete g_open;
+  g_open = nullptr;
 }
 
 void OutputTransaction::Commit() {
-  if (!g_pending) return;
-  std::vector<Pending> pending = std::move(*g_pending);
-  delete g_pending;
-  g_pending = nullptr;
+  if (!g_open) return;
+  // Nothing is renamed unless every target may be written.
+  for (const Pending& p : g_open->pending) RefuseInputTarget(p.target);
+  std::vector<Pending> pending = std::move(g_open->pending);
+  g_open->pending.clear();
+  std::vector<std::string> backups;
+  std::vector<std::unique_ptr<TemporaryPath>> registered;
   std::size_t done = 0;
   try {
-    for (; done < pending.size(); ++done) RenameNow(pending[done].tmp, pending[done].target);
-  } catch (...) {
-    for (std::size_t k = done + 1; k < pending.size(); ++k) {
-      std::error_code ec;
-      fs::remove(pending[k].tmp, ec);
+    for (; done < pending.size(); ++done) {
+      backups.push_back(Backup(pending[done].target));
+      if (!backups.back().empty()) registered.push_back(std::make_unique<TemporaryPath>(backups.back()));
+      RenameNow(pending[done].tmp, pending[done].target);
     }
+  } catch (...) {
+    // All or none: the outputs renamed so far go back to what they were.
+    std::error_code ec;
+    for (std::size_t k = 0; k < done; ++k) {
+      if (!backups[k].empty())
+        fs::rename(backups[k], pending[k].target, ec);
+      else
+        fs::remove(pending[k].target, ec);
+    }
+    if (done < backups.size() && !backups[done].empty()) fs::remove(backups[done], ec);
+    for (std::size_t k = done + 1; k < pending.size(); ++k) fs::remove(pending[k].tmp, ec);
+    pending.clear();
     throw;
   }
+  std::error_code ec;
+  for (const std::string& b : backups)
+    if (!b.empty()) fs::remove(b, ec);
+  delete g_open;
+  g_open = nullptr;
 }
 
 void PlaceOutput(const std::string& tmp, const std::string& target) {
-  if (g_pending && !g_write_now) {
-    for (Pending& p : *g_pending)
+  if (g_open && !g_write_now) {
+    for (Pending& p : g_open->pending)
       if (p.target == target) {  // written again: the newer one stands
         std::error_code ec;
         fs::remove(p.tmp, ec);
@@ -139,7 +332,7 @@ void PlaceOutput(const std::string& tmp, const std::string& target) {
         p.registered = std::make_unique<TemporaryPath>(tmp);
         return;
       }
-    g_pending->push_back({tmp, target, std::make_unique<TemporaryPath>(tmp)});
+    g_open->pending.push_back({tmp, target, std::make_unique<TemporaryPath>(tmp)});
     return;
   }
   RenameNow(tmp, target);

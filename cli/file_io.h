@@ -12,10 +12,17 @@ namespace asmc::app {
 /// The largest input file read (scenario, gains, params, checkpoint, log).
 inline constexpr unsigned long long kMaxInputBytes = 512ULL << 20;
 
+/// How a command uses a file it reads: an input is never written over; a
+/// file the command reads back and then replaces (a checkpoint on
+/// --resume) is an output as well.
+enum class InputUse { kInput, kRewritten };
+
 /// Reads a whole regular file of at most kMaxInputBytes; throws InputError
 /// naming `what` and the path (a folder, a device or pipe, a larger file,
-/// a file that cannot be read).
-std::string ReadTextFile(const std::string& path, const std::string& what);
+/// a file that cannot be read). The file becomes one of the process's
+/// inputs: no output may replace it (CheckOutputs), checked here against
+/// the outputs already declared and again at every write.
+std::string ReadTextFile(const std::string& path, const std::string& what, InputUse use = InputUse::kInput);
 
 /// Writes through a temporary file in the target's folder, then renames it
 /// over the target, so readers never see a half-written file. The writer
@@ -52,12 +59,32 @@ struct OutputPath {
   std::string flag;  ///< "--out", "--metrics", ...
   std::string path;  ///< empty: not asked for
   bool folder = false;
+  /// A folder's files, by extension: an input inside the folder with one
+  /// of them could be written over.
+  std::vector<std::string> extensions = {".png", ".svg"};
+  /// For a file the command writes beside another (a trace beside --out):
+  /// the path given to `flag`, from which `path` follows.
+  std::string implied_by;
+};
+/// One input a command names: a file it reads now or later.
+struct InputPath {
+  std::string flag;  ///< "--scenario", "--gains", "the log argument", ...
+  std::string path;  ///< empty: not given
 };
 /// Checks every output before any work, so a job never fails at its end
-/// on a path: a file is not a folder (a folder is not a file), its folder
-/// exists or can be made and is writable, and no two outputs share a
-/// path. Throws InputError naming the flag.
-void CheckOutputs(const std::vector<OutputPath>& outputs);
+/// on a path and never destroys an input: a file is not a folder (a
+/// folder is not a file), its folder exists or can be made and is
+/// writable, no two outputs share a path, and no output is an input
+/// (`inputs`, and every file read so far) after resolving symbolic links
+/// and "..", or by device and inode where both exist. The outputs stay
+/// declared for the rest of the process: an input read later that is one
+/// of them is refused when it is read. Throws InputError naming both
+/// flags.
+void CheckOutputs(const std::vector<OutputPath>& outputs, const std::vector<InputPath>& inputs = {});
+
+/// Whether two paths lead to the same file (symbolic links and ".."
+/// resolved; device and inode where both exist).
+bool IsSameFile(const std::string& a, const std::string& b);
 
 /// Parses the JSON text read from `path`: a syntax error names the
 /// position, a number beyond a double (1e400) names its key; both are

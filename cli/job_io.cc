@@ -73,7 +73,7 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& c) {
 }
 
 Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
-  const std::string text = ReadTextFile(path, "checkpoint");
+  const std::string text = ReadTextFile(path, "checkpoint", InputUse::kRewritten);
   Checkpoint c;
   auto j = ParseJsonText(text, path);
   try {
@@ -177,6 +177,10 @@ void Progress::Finish() {
 std::string Beside(const std::string& out, const std::string& suffix) {
   const fs::path p(out);
   return ((p.parent_path() / p.stem()).string()) + suffix;
+}
+
+std::string TraceFigure(const std::string& trace) {
+  return (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
 }
 
 void WriteTrace(const std::string& csv_path, const std::string& png_path, const std::vector<std::string>& names,

@@ -101,5 +101,7 @@ void WriteTrace(const std::string& csv_path, const std::string& png_path, const 
 
 /// The path beside `out` with a new suffix: "g.json" + ".trace.csv" -> "g.trace.csv".
 std::string Beside(const std::string& out, const std::string& suffix);
+/// The figure of a trace: "g.trace.csv" -> "g.trace.png".
+std::string TraceFigure(const std::string& trace);
 
 }  // namespace asmc::app

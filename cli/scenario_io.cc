@@ -488,6 +488,14 @@ void InflateEnsemble(const ScenarioRequest& request, GaussianUncertainty& g, std
 
 }  // namespace
 
+std::vector<InputPath> ScenarioInputs(const ScenarioRequest& request) {
+  const bool builtin = !BuiltinScenarioText(request.scenario).empty();
+  return {{"--scenario", builtin ? std::string() : request.scenario},
+          {"--gains", request.gains_file},
+          {"--plant", request.plant_file},
+          {"--nominal", request.nominal_file}};
+}
+
 LoadedScenario LoadScenario(const ScenarioRequest& request) {
   if (request.conditions != "recorded" && request.conditions != "scenario")
     throw InputError("--conditions: must be recorded or scenario (got '" + request.conditions + "')");

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli/config_schema.h"
+#include "cli/file_io.h"
 #include "core/scenario.h"
 
 namespace asmc::app {
@@ -48,6 +49,11 @@ struct ScenarioRequest {
   std::string conditions = "recorded";
   std::vector<ScenarioLayer> layers;
 };
+
+/// The files a request names (the scenario file, unless it is a built-in
+/// name; the gain, plant and nominal files), with their flags: what no
+/// output of the command may replace.
+std::vector<InputPath> ScenarioInputs(const ScenarioRequest& request);
 
 /// Loads, overrides, validates. A gain file with recorded conditions
 /// (asmc tune writes them) supplies the whole scenario unless --conditions
