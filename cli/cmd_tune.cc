@@ -104,6 +104,15 @@ nlohmann::json ConditionsToJson(const LoadedScenario& loaded, const std::string&
           {"limits", o.objective.LimitTexts()}};
 }
 
+/// The indices of the front's points whose sets break a bound they were
+/// tuned under.
+std::vector<int> BrokenPoints(const tuning::ParetoResult& front) {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < front.points.size(); ++i)
+    if (!front.points[i].broken.empty()) out.push_back(static_cast<int>(i));
+  return out;
+}
+
 void WriteFront(const std::string& out, const tuning::ParetoResult& front, const tuning::ParetoOptions& p) {
   const auto& a = tuning::kMetrics[p.a];
   const auto& b = tuning::kMetrics[p.b];
@@ -112,21 +121,23 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
   // The gain columns are the tuned law's own.
   const std::vector<tuning::VariableReport> columns =
       front.points.empty() ? std::vector<tuning::VariableReport>{} : front.points.front().tune.variables;
-  csv << "point," << a.name << "," << b.name << ",bound_" << b.name << ",dominated,knee";
+  csv << "point," << a.name << "," << b.name << ",bound_" << b.name << ",dominated,knee,breaks_bound";
   for (const auto& v : columns) csv << "," << v.name;
   csv << "\n";
-  std::ostringstream data;
+  std::ostringstream data, broken;
   data.precision(10);
+  broken.precision(10);
   nlohmann::json points = nlohmann::json::array();
   for (std::size_t i = 0; i < front.points.size(); ++i) {
     const auto& pt = front.points[i];
     const ControllerConfig& c = pt.tune.best;
     csv << i << "," << pt.a << "," << pt.b << ","
         << (std::isfinite(pt.level) ? std::to_string(pt.level) : "none") << "," << pt.dominated << ","
-        << (static_cast<int>(i) == front.knee);
+        << (static_cast<int>(i) == front.knee) << "," << !pt.broken.empty();
     for (const auto& v : pt.tune.variables) csv << "," << v.value;
     csv << "\n";
     if (!pt.dominated) data << pt.b << " " << pt.a << " " << i << "\n";
+    if (!pt.broken.empty()) broken << pt.b << " " << pt.a << " " << i << "\n";
     const nlohmann::json g = GainsToJson(c);
     points.push_back({{"point", i},
                       {a.name, pt.a},
@@ -134,6 +145,8 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
                       {"bound", std::isfinite(pt.level) ? nlohmann::json(pt.level) : nlohmann::json("none")},
                       {"dominated", pt.dominated},
                       {"knee", static_cast<int>(i) == front.knee},
+                      {"breaks_bound", !pt.broken.empty()},
+                      {"broken_bounds", pt.broken},
                       {"gains", g}});
   }
   const std::string csv_path = Beside(out, ".front.csv");
@@ -143,11 +156,16 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
              {"b", b.name},
              {"knee", front.knee},
              {"method", "epsilon-constraint: minimise a with the aggregate of b bounded"},
+             {"points_breaking_their_bound", BrokenPoints(front)},
+             {"complete", front.defect.empty()},
              {"points", points}});
   const fs::path png(Beside(out, ".front.png"));
   const std::string dir = png.parent_path().empty() ? "." : png.parent_path().string();
   const TempDataFile file(dir, png.stem().string(), data.str());
   const std::string src = GnuplotQuote(file.path());
+  const std::string broken_text = broken.str();
+  const TempDataFile broken_file(dir, png.stem().string() + ".broken", broken_text.empty() ? "nan nan 0\n" : broken_text);
+  const std::string bsrc = GnuplotQuote(broken_file.path());
   std::ostringstream knee;
   if (front.knee >= 0) {
     const auto& k = front.points[static_cast<std::size_t>(front.knee)];
@@ -158,7 +176,10 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
                            GnuplotLiteral(std::string(b.name) + " [" + b.unit + "]") + "\nset ylabel " +
                            GnuplotLiteral(std::string(a.name) + " [" + a.unit + "]") + "\n" + knee.str() +
                            "plot " + src + " u 1:2 w lp pt 7 lw 2 t 'non-dominated tuned sets', " + src +
-                           " u 1:2:(sprintf('%d', $3)) w labels offset 0,1 notitle"}});
+                           " u 1:2:(sprintf('%d', $3)) w labels offset 0,1 notitle" +
+                           (broken_text.empty() ? std::string()
+                                                : ", " + bsrc +
+                                                      " u 1:2 w p pt 2 ps 3 lw 3 lc rgb '#d62728' t 'breaks its bound'")}});
 }
 
 /// Everything a tuning run needs, checked before anything is written.
@@ -395,6 +416,8 @@ nlohmann::json GainSetDocument(const TuneArgs& args, const TuneJob& job, const T
   if (job.pareto)
     j["pareto"] = {{"metrics", args.pareto},
                    {"knee", run.front.knee},
+                   {"points_breaking_their_bound", BrokenPoints(run.front)},
+                   {"complete", run.front.defect.empty()},
                    {"front", Beside(args.out, ".front.csv")},
                    {"note", "this gain set is the knee of the front"}};
   return j;
@@ -409,9 +432,14 @@ void PrintTuneSummary(const TuneArgs& args, const TuneJob& job, const TuneOutcom
   if (job.adversarial)
     std::cout << "  adversarial:  " << run.rounds.rounds.size() << " rounds, gains of round "
               << run.rounds.chosen << "; " << run.rounds.stop_reason << "\n";
-  if (job.pareto)
+  if (job.pareto) {
     std::cout << "  front:        " << run.front.points.size() << " points, knee = point " << run.front.knee
               << " (" << Beside(args.out, ".front.csv") << ")\n";
+    for (int i : BrokenPoints(run.front))
+      for (const std::string& b : run.front.points[static_cast<std::size_t>(i)].broken)
+        std::cout << "  warning:      front point " << i << (i == run.front.knee ? " (the knee)" : "")
+                  << " breaks its bound: " << b << "\n";
+  }
   std::cout << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png
             << (args.checkpoint.empty() ? "" : ", " + args.checkpoint) << "\n";
 }
@@ -484,6 +512,13 @@ int RunTune(const TuneArgs& args) {
 
   const bool interrupted = signals.signal() != 0;
   if (!args.quiet) PrintTuneSummary(args, job, run, trace, png);
+  if (!run.front.defect.empty()) {
+    // The points finished before the defect are written; the defect is ours.
+    std::cerr << "asmc: internal error: " << run.front.defect << "\n  This is a defect of asmc " << ASMC_VERSION
+              << ", not of the input; the front's " << run.front.points.size()
+              << " finished points are written. To report it, give this message and the command line.\n";
+    return kExitInternal;
+  }
   if (interrupted) {
     std::cerr << "asmc: tuning stopped by " << signals.SignalName()
               << "; the best gains so far and the checkpoint are written"

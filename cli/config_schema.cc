@@ -1,5 +1,7 @@
 #include "cli/config_schema.h"
 
+#include <yaml-cpp/depthguard.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -48,6 +50,41 @@ long InvalidUtf8Line(const std::string& text) {
   return 0;
 }
 
+/// The limits on a YAML document once its aliases are expanded: asmc's
+/// files hold a few hundred values, nested a few levels deep.
+constexpr long kMaxYamlValues = 100000;
+constexpr int kMaxYamlDepth = 32;
+
+/// Walks the document as its readers will, aliases expanded, and stops at
+/// the limits: a few lines of aliases that name aliases (an "alias bomb")
+/// expand to billions of values, which no reader should walk.
+}  // namespace
+
+void CheckYamlSize(const YAML::Node& root, const std::string& source) {
+  long values = 0;
+  std::vector<std::pair<YAML::Node, int>> stack = {{root, 0}};
+  while (!stack.empty()) {
+    const auto [node, depth] = stack.back();
+    stack.pop_back();
+    if (++values > kMaxYamlValues)
+      throw InputError(source + ": more than " + std::to_string(kMaxYamlValues) +
+                       " values once its YAML aliases (*name) are expanded; asmc's files hold a few hundred");
+    if (depth > kMaxYamlDepth)
+      throw InputError(source + ":" + std::to_string(node.Mark().line + 1) + ": nested more than " +
+                       std::to_string(kMaxYamlDepth) + " levels deep; asmc's files nest a few levels");
+    if (node.IsMap()) {
+      for (const auto& item : node) {
+        stack.emplace_back(item.first, depth + 1);
+        stack.emplace_back(item.second, depth + 1);
+      }
+    } else if (node.IsSequence()) {
+      for (const auto& item : node) stack.emplace_back(item, depth + 1);
+    }
+  }
+}
+
+namespace {
+
 void CheckUniqueKeys(const YAML::Node& node, const std::string& source, const std::string& prefix) {
   if (node.IsMap()) {
     std::set<std::string> seen;
@@ -68,15 +105,23 @@ void CheckUniqueKeys(const YAML::Node& node, const std::string& source, const st
 YAML::Node ParseYaml(const std::string& text, const std::string& source) {
   if (const long line = InvalidUtf8Line(text))
     throw InputError(source + ":" + std::to_string(line) + ": not valid UTF-8 text");
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(source + ":" + std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n')) +
+                     ": a NUL byte: a binary file, not YAML text");
   YAML::Node root;
   try {
     root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                     ": nested more than " + std::to_string(kMaxYamlDepth) +
+                     " levels deep; asmc's files nest a few levels");
   } catch (const YAML::ParserException& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                      ": YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw InputError(source + ": cannot read YAML: " + e.msg);
   }
+  CheckYamlSize(root, source);
   CheckUniqueKeys(root, source, "");
   return root;
 }
@@ -124,11 +169,15 @@ std::array<double, 2> ToPair(const YAML::Node& node) {
   }
   if (!node.IsSequence() || node.size() != 2)
     throw ValueError("must be a number (both channels) or a list of 2 numbers " + Got(node));
-  try {
-    return {ToFiniteNumber(node[0]), ToFiniteNumber(node[1])};
-  } catch (const ValueError&) {
-    throw ValueError("must be a list of 2 finite numbers " + Got(node.IsScalar() ? node : node[0]));
+  std::array<double, 2> out{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    try {
+      out[i] = ToFiniteNumber(node[i]);
+    } catch (const ValueError&) {
+      throw ValueError("must be a list of 2 finite numbers (item " + std::to_string(i + 1) + " " + Got(node[i]) + ")");
+    }
   }
+  return out;
 }
 
 long ToInteger(const YAML::Node& node) {

@@ -31,6 +31,11 @@ using Provenance = std::map<std::string, std::string>;
 /// or a key given twice in one map is an InputError naming the line.
 YAML::Node ParseYaml(const std::string& text, const std::string& source);
 
+/// Refuses a document that, its aliases expanded, holds more values or
+/// nests deeper than any file of asmc (an alias bomb), within a bounded
+/// walk. ParseYaml calls it; so does a --set value.
+void CheckYamlSize(const YAML::Node& root, const std::string& source);
+
 /// Levenshtein distance, for "did you mean".
 std::size_t EditDistance(const std::string& a, const std::string& b);
 /// The candidate closest to `key`.
@@ -141,8 +146,14 @@ class ConfigSchema {
     try {
       value = YAML::Load(text);
     } catch (const YAML::Exception&) {
+      // A value that opens a list or map and does not close it is not text.
+      if (!text.empty() && (text.front() == '[' || text.front() == '{'))
+        throw ValueErrorAt(source, key,
+                           "not a complete YAML " + std::string(text.front() == '[' ? "list" : "map") + " (got '" +
+                               text + "'); write it whole, e.g. " + key + "=[1, 2]");
       value = YAML::Node(text);
     }
+    CheckYamlSize(value, source + " " + key);
     ApplyLeaf(target, key, value, source, provenance);
   }
 

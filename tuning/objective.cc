@@ -136,6 +136,26 @@ std::vector<std::string> ObjectiveSpec::LimitTexts() const {
   return out;
 }
 
+std::vector<std::string> BrokenBounds(const Score& score, const ObjectiveSpec& spec) {
+  std::vector<std::string> out;
+  const std::vector<std::string> texts = spec.LimitTexts();
+  // A relative excess below 1e-9 is rounding, not a broken bound.
+  for (std::size_t k = 0; k < score.constraints.size() && k < texts.size(); ++k) {
+    const double g = score.constraints[k];
+    if (!(g > 1e-9)) continue;
+    if (k < spec.limits.size()) {
+      const MetricLimit& l = spec.limits[k];
+      const std::string unit = kMetrics[l.metric].unit;
+      out.push_back(texts[k] + ": reached " + Num(l.max * (1.0 + g)) + (unit == "-" ? "" : " " + unit) + " (" +
+                    Num(100.0 * g) + " % over)");
+    } else {
+      out.push_back(texts[k] + ": the worst member reaches " + Num(spec.failure_margin * (1.0 + g)) +
+                    " of a limit");
+    }
+  }
+  return out;
+}
+
 std::string ObjectiveSpec::AggregateText() const {
   std::ostringstream os;
   switch (aggregate) {

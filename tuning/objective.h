@@ -159,6 +159,11 @@ struct Score {
   int worst_member = -1;       ///< index of that member
 };
 
+/// The bounds of `spec` (its limits, then no_failures) that a scored set
+/// breaks, each as one line: the bound, the value reached and by how much
+/// it exceeds the bound. Empty when every bound holds.
+std::vector<std::string> BrokenBounds(const Score& score, const ObjectiveSpec& spec);
+
 Score ScoreEnsemble(const ObjectiveSpec& spec, const std::vector<RunMetrics>& members);
 
 }  // namespace asmc::tuning

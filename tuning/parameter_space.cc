@@ -184,7 +184,10 @@ ControllerConfig ParameterMap::Decode(const std::vector<double>& x, const Contro
       for (int i = 0; i < 2; ++i)
         if (s.channel < 0 || s.channel == i) fraction[s.param][i] = std::clamp(v, 0.0, 1.0);
     } else {
-      Set(c, s.param, s.channel, v);
+      // exp(log(hi)) may land an ulp beyond hi: a derived value is clamped
+      // to the range it was drawn from.
+      const Bound b = space_.At(params_[s.param].name, s.channel < 0 ? 0 : s.channel);
+      Set(c, s.param, s.channel, std::clamp(v, Lo(b), std::max(Lo(b), Hi(b))));
     }
   }
   // The orderings, in declaration order, from the values they depend on.
@@ -195,16 +198,21 @@ ControllerConfig ParameterMap::Decode(const std::vector<double>& x, const Contro
       const Bound b = space_.At(p.name, i);
       if (b.fixed) continue;
       double v = 0.0;
+      // lo + f (hi - lo) may round past hi at f = 1: clamped, so that the
+      // set always satisfies the order it was decoded under.
       if (p.order == ParamOrder::kAbove) {
         const double lo = std::max(b.lo, Get(c, Index(p.other), i) + space_.gain_gap);
-        v = lo + fraction[k][i] * (b.hi - lo);
+        v = std::clamp(lo + fraction[k][i] * (b.hi - lo), lo, std::max(lo, b.hi));
       } else {
         const double lo = Get(c, Index(p.other), i), hi = Get(c, Index(p.other2), i);
-        v = lo + fraction[k][i] * (hi - lo);
+        v = std::clamp(lo + fraction[k][i] * (hi - lo), lo, std::max(lo, hi));
       }
       Set(c, k, i, v);
     }
   }
+  // A decoded set is the tool's own: one that breaks its law's rules is a
+  // defect of asmc, never the user's input.
+  if (Problem m = c.Validate()) throw InternalError("decoded gain set breaks its law's rules: controller." + m.Text());
   return c;
 }
 

@@ -143,6 +143,7 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     const double inf = std::numeric_limits<double>::infinity();
     p.a = runs.empty() ? inf : AggregateCosts(o.objective, av);
     p.b = runs.empty() ? inf : AggregateCosts(o.objective, bv);
+    if (!runs.empty()) p.broken = BrokenBounds(p.tune.best_score, o.objective);
     start = p.tune.search.best_x;
     if (hooks.on_progress)
       hooks.on_progress("front point " + std::to_string(job) + ": " + kMetrics[pareto.a].name + " " + Fmt(p.a) + " " +
@@ -165,12 +166,18 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     return result;
   }
   // A stop before a job's first evaluation ended leaves the points so far.
+  // A defect in a later point keeps the points finished before it.
   ParetoPoint end_b;
   try {
     end_b = solve(pareto.b, scale_of(pareto.b), inf);
   } catch (const asmc::Stopped&) {
     result.points = std::move(points);
     result.knee = 0;
+    return result;
+  } catch (const InternalError& e) {
+    result.points = std::move(points);
+    result.knee = 0;
+    result.defect = e.what();
     return result;
   }
   if (end_a.b > end_b.b) {
@@ -180,6 +187,9 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
       try {
         points.push_back(solve(pareto.a, scale_of(pareto.a), level));
       } catch (const asmc::Stopped&) {
+        break;
+      } catch (const InternalError& e) {
+        result.defect = e.what();
         break;
       }
     }

@@ -66,11 +66,17 @@ struct ParetoPoint {
   TuneSummary tune;
   double a = 0.0, b = 0.0;  ///< aggregates over the tuning members
   bool dominated = false;
+  /// The bounds this point was tuned under that its set breaks (its bound
+  /// on b among them), one line each; empty when all hold.
+  std::vector<std::string> broken;
 };
 
 struct ParetoResult {
   std::vector<ParetoPoint> points;  ///< by increasing b
   int knee = -1;                    ///< the non-dominated point farthest from the line between the ends
+  /// A defect of asmc that ended the front early: the points before it
+  /// are kept; empty when the front is complete.
+  std::string defect;
 };
 
 /// The trade-off front: the two ends (minimise a alone, then b alone),

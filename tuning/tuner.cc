@@ -150,6 +150,9 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
                     " % of the time; the fastest rise (" + Fmt("%.3g", growth) + " m/s^2 per s) would take " +
                     (rate > 0.0 ? Fmt("%.3g", 1.0 / rate) + " s" : std::string("forever")) + " to reach K_max");
   }
+  if (!s.best_runs.empty())
+    for (const std::string& b : BrokenBounds(s.best_score, objective))
+      out.push_back("the tuned set breaks a bound it was tuned under: " + b);
   if (!s.best_runs.empty() && (objective.criteria.Text() != "diverged" || s.best_score.failures > 0)) {
     out.push_back(std::to_string(s.best_score.failures) + " of " + std::to_string(s.members) +
                   " tuning members fail (" + objective.criteria.Text() + ")" +
