@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -39,6 +40,20 @@ namespace asmc::app::cluster {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// What a failed job leaves the user, as the command set it (SetRecovery).
+std::string& RecoveryText() {
+  static std::string text = "the job keeps nothing; run it again";
+  return text;
+}
+
+/// The end of a rank-failure message: what survives and how to go on,
+/// capitalised where it starts a sentence.
+std::string Recovery(bool capital) {
+  std::string text = RecoveryText();
+  if (capital && !text.empty()) text[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(text[0])));
+  return text;
+}
 
 constexpr int kTagRequest = 11;
 constexpr int kTagReply = 12;
@@ -385,8 +400,7 @@ void Dealer::Note() {
                 " members on " + std::to_string(g.size) + " MPI ranks), which " +
                 (pending.size() == 1 ? "rank " : "ranks ") + (pending.empty() ? "0" : RankList(pending)) +
                 " had not answered yet" +
-                "; a rank the launcher reports dead ended the job. The checkpoint keeps the evaluations it "
-                "recorded before (resume with --resume)");
+                "; a rank the launcher reports dead ended the job. " + Recovery(true));
 }
 
 void Dealer::Receive(int from, const std::string& reply) {
@@ -474,8 +488,7 @@ void Dealer::Abandon() {
                       std::to_string(g.size) + " died or hang" + (silent.size() == 1 ? "s" : "") +
                       ": no answer to evaluation " + std::to_string(evaluation_) + " (" + std::to_string(held) +
                       " of its " + std::to_string(members_.size()) +
-                      " members) when the launcher ended the job; the checkpoint keeps the evaluations it recorded "
-                      "before (resume with --resume)");
+                      " members) when the launcher ended the job; " + Recovery(false));
   }
   throw Stopped();
 }
@@ -590,8 +603,8 @@ std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
       throw RankFailure("MPI rank " + std::to_string(r) + " of " + std::to_string(g.size) +
                         " gave no answer within " + Text(timeout) + " s to evaluation " +
                         std::to_string(evaluation_) + " (it holds " + std::to_string(held) + " of its " +
-                        std::to_string(members_.size()) + " members): it hangs or died; the job ends, and the "
-                        "checkpoint keeps the evaluations it recorded before (resume with --resume)");
+                        std::to_string(members_.size()) + " members): it hangs or died; the job ends; " +
+                        Recovery(false));
     }
     // While rank 0's own thread computes, nap (its cores are busy): until
     // about halfway to the first answer due, as the ranks' speeds so far
@@ -611,7 +624,7 @@ std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
   }
   if (own.joinable()) own.join();
   SetSignalNote("after evaluation " + std::to_string(evaluation_) + " (on " + std::to_string(g.size) +
-                " MPI ranks); the checkpoint keeps the evaluations it recorded (resume with --resume)");
+                " MPI ranks); " + Recovery(false));
   if (own_error_) std::rethrow_exception(own_error_);
   if (!bad_input_.empty()) throw std::invalid_argument(bad_input_);
   for (int r = 1; r < g.size; ++r) {
@@ -761,6 +774,8 @@ void WriteStats(const char* file) {
 }
 
 }  // namespace
+
+void SetRecovery(const std::string& what_survives) { RecoveryText() = what_survives; }
 
 int Start() {
   bool launched = false;

@@ -33,6 +33,12 @@ inline constexpr int kExitRankFailed = 75;
 /// MPI, a missing module, MPI_Init failing, a bad ASMC_RANK_TIMEOUT.
 int Start();
 
+/// What a job ended by a failed rank leaves the user, in the words that end
+/// its message: "the checkpoint keeps the evaluations it recorded before
+/// (resume with --resume)" for a tune or stress with a checkpoint; "validate
+/// keeps nothing; run it again" for validate. Set by each command.
+void SetRecovery(const std::string& what_survives);
+
 /// True while this process is one rank of several.
 bool Active();
 int Rank();  ///< 0 without MPI

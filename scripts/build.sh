@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Configures and builds one flavour of asmc with CMake and Ninja.
+# Configures and builds one flavour of asmc with CMake.
 #   scripts/build.sh release [TARGET...]
-#                              -> build/release (Release, no -march=native); all targets, or only
-#                                 those named (the main job builds only asmc)
+#                              -> build/release (Release, no -march=native, CMake's default
+#                                 generator, Unix Makefiles, so that the test command proves
+#                                 the build a user gets from a plain `cmake -S . -B build`);
+#                                 all targets, or only those named (the main job builds only asmc)
 #   scripts/build.sh asan      -> build/asan (clang, AddressSanitizer + UBSan: the core tests and
 #                                 the libFuzzer harnesses of the input readers)
 set -euo pipefail
@@ -12,7 +14,11 @@ shift || true
 jobs=${ASMC_JOBS:-$(nproc)}
 case "$flavour" in
   release)
-    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+    # A folder configured with another generator (earlier versions used Ninja) starts afresh.
+    if [[ -f build/release/CMakeCache.txt ]] && ! grep -q '^CMAKE_GENERATOR:INTERNAL=Unix Makefiles' build/release/CMakeCache.txt; then
+      rm -rf build/release
+    fi
+    cmake -S . -B build/release -DCMAKE_BUILD_TYPE=Release >/dev/null
     if [[ $# -gt 0 ]]; then
       cmake --build build/release -j "$jobs" --target "$@"
     else
@@ -20,6 +26,7 @@ case "$flavour" in
     fi
     ;;
   asan)
+    # Ninja here: this flavour builds only the core tests and the harnesses.
     # A folder configured for another compiler (earlier versions used g++) starts afresh.
     if [[ -f build/asan/CMakeCache.txt ]] && ! grep -q '^CMAKE_CXX_COMPILER:.*clang' build/asan/CMakeCache.txt; then
       rm -rf build/asan

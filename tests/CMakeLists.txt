@@ -44,13 +44,17 @@ endif()
 
 asmc_test(scenario_io_test LABEL cli LIBS asmc::io)
 asmc_test(cli_test LABEL cli LIBS asmc::app)
-target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>")
-# The binaries the test runs, as dependencies of its link only: a target
-# dependency would hold back the test's compile until they are linked, at
-# the end of the build, where one core would compile it alone.
+target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>"
+                                            ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The binaries the test runs are target dependencies, so that every generator
+# (Ninja and the default Unix Makefiles) builds them first; Ninja still
+# compiles the test's objects while they link. LINK_DEPENDS relinks the test
+# when they change.
+add_dependencies(cli_test asmc)
 set_property(TARGET cli_test APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:asmc>)
 if(ASMC_BUILD_IDENTIFICATION)
-  set_property(TARGET cli_test APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:asmc_identify>)  # asmc identify loads it
+  add_dependencies(cli_test asmc_identify)  # asmc identify loads it
+  set_property(TARGET cli_test APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:asmc_identify>)
 endif()
 
 # Everything labelled "core", for the sanitizer build of the test command.
@@ -67,6 +71,7 @@ if(ASMC_WITH_MPI AND MPIEXEC_EXECUTABLE)
   asmc_front_end_test(mpi_test mpi)
   target_compile_definitions(mpi_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>"
                                               ASMC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(mpi_test asmc)
   set_property(TARGET mpi_test APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:asmc>)
   gtest_discover_tests(mpi_test PROPERTIES LABELS mpi RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
 endif()

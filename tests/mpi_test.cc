@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include "tests/cli_fixture.h"
@@ -55,6 +57,14 @@ class MpiTest : public CliTest {
     return {std::atoi(Slurp(code).c_str()), "", Slurp(err)};
   }
 };
+
+/// The lines of `err` that asmc wrote (they start "asmc:").
+long AsmcLines(const std::string& err) {
+  std::istringstream in(err);
+  long n = 0;
+  for (std::string line; std::getline(in, line);) n += line.rfind("asmc:", 0) == 0;
+  return n;
+}
 
 /// The JSON of a file without the keys that time the run or record its
 /// thread count.
@@ -212,6 +222,30 @@ TEST_F(MpiTest, KilledRankEndsTheJobAndTheCheckpointResumesOnOtherRanks) {
   EXPECT_EQ(b["evaluations"], a["evaluations"]);
 }
 
+// A rank killed during validate: the line names the rank and offers no
+// --resume, which validate does not have; no report is written.
+TEST_F(MpiTest, KilledRankDuringValidateIsNamedWithoutAResume) {
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05})");
+  const std::string report = (dir_ / "r.json").string(), go = (dir_ / "go").string();
+  const Result killed = SignalRankWhen(
+      "(sleep 2; touch " + go + ") & " +
+          Mpi(2, "validate --gains " + gains + " --ensemble 20000 --seed 3 --set simulation.duration=30 --quiet --out " +
+                     report),
+      go, 1, SIGKILL);
+  EXPECT_NE(killed.code, 0);
+  // Rank 0 hears of the death either as mpirun's SIGTERM (the note says
+  // which rank had not answered) or as a rank that stopped answering.
+  EXPECT_TRUE(killed.err.find("which rank 1 had not answered yet") != std::string::npos ||
+              killed.err.find("asmc: error: MPI rank 1 of 2") != std::string::npos)
+      << killed.err;
+  EXPECT_TRUE(killed.err.find("Validate keeps nothing; run it again") != std::string::npos ||
+              killed.err.find("validate keeps nothing; run it again") != std::string::npos)
+      << killed.err;
+  EXPECT_EQ(killed.err.find("--resume"), std::string::npos) << killed.err;
+  EXPECT_FALSE(fs::exists(report));
+}
+
 // A hung rank (stopped by SIGSTOP): rank 0 names it within the timeout and
 // ends the job with status 75; the checkpoint stays whole.
 TEST_F(MpiTest, HungRankIsNamedAndTheJobEnds) {
@@ -227,9 +261,14 @@ TEST_F(MpiTest, HungRankIsNamedAndTheJobEnds) {
   EXPECT_EQ(hung.code, 75) << hung.err;
   EXPECT_EQ(hung.err.rfind("asmc: error: MPI rank 1 of 2 gave no answer within 2 s to evaluation", 0), 0u)
       << hung.err;
-  EXPECT_EQ(std::count(hung.err.begin(), hung.err.end(), '\n'), 1) << "one line, with mpirun -q: " << hung.err;
+  // One line of asmc's own; Open MPI and hwloc may print warnings of theirs
+  // (a container without /sys), which are not asmc's to count.
+  EXPECT_EQ(AsmcLines(hung.err), 1) << "one line of asmc's: " << hung.err;
+  EXPECT_NE(hung.err.find("the checkpoint keeps the evaluations it recorded before (resume with --resume)"),
+            std::string::npos)
+      << hung.err;
   EXPECT_FALSE(fs::exists(g));
-  EXPECT_EQ(nlohmann::json::parse(Slurp(ck))["format"], "asmc-checkpoint/3");
+  EXPECT_EQ(nlohmann::json::parse(Slurp(ck))["format"], "asmc-checkpoint/4");
 }
 
 // SIGINT to mpirun: as for one process, the job stops at once (mpirun
