@@ -19,9 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// Version 3 carries a checksum over its content (the FNV-1a fingerprint of
-/// the document without the "checksum" key).
-constexpr const char* kCheckpointFormat = "asmc-checkpoint/3";
+/// Version 4 carries a checksum over its content (the 64-bit FNV-1a hash of
+/// the document without the "checksum" key). Version 3 hashed with a wrong
+/// offset basis; its files are refused by name.
+constexpr const char* kCheckpointFormat = "asmc-checkpoint/4";
 
 nlohmann::json RecordToJson(const tuning::EvalRecord& r) {
   return {{"x", r.x},
@@ -77,6 +78,11 @@ Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
   Checkpoint c;
   auto j = ParseJsonText(text, path);
   try {
+    if (j.is_object() && j.value("format", "") == "asmc-checkpoint/3")
+      throw MakeInputError(path, "a checkpoint of an earlier asmc (format 'asmc-checkpoint/3', '" +
+                                     std::string(kCheckpointFormat) +
+                                     "' expected): its checksum and fingerprints are computed otherwise; run "
+                                     "without --resume to start again");
     if (!j.is_object() || j.value("format", "") != kCheckpointFormat)
       throw MakeInputError(path, std::string("not an asmc checkpoint of this version (format '") + kCheckpointFormat +
                                      "' expected)");

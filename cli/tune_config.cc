@@ -344,7 +344,7 @@ nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& o) {
 
 std::string Fingerprint(const nlohmann::json& j) {
   const std::string text = j.dump();
-  std::uint64_t h = 1469598103934665603ULL;
+  std::uint64_t h = 14695981039346656037ULL;
   for (unsigned char ch : text) {
     h ^= ch;
     h *= 1099511628211ULL;

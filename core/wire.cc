@@ -180,7 +180,7 @@ RunMetrics GetMetrics(Reader& r) {
 }
 
 std::uint64_t Fingerprint(std::string_view bytes) {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 14695981039346656037ull;
   for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
   return h;
 }

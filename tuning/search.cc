@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <nlopt.hpp>
@@ -198,14 +199,11 @@ class Search::RunState {
       if (std::binary_search(spot_checks_.begin(), spot_checks_.end(),
                              static_cast<std::size_t>(result_.evaluations))) {
         const Evaluation fresh = EvaluateOnce(x);
-        if (!SameBits(fresh, old.value)) {
-          std::ostringstream os;
-          os.precision(17);
-          os << "the checkpoint does not match this run: evaluation " << result_.evaluations + 1
-             << " is recorded with cost " << old.value.cost << " and evaluates to " << fresh.cost
-             << " (an edited checkpoint, or another build); run without --resume";
-          throw std::runtime_error(os.str());
-        }
+        if (!SameBits(fresh, old.value))
+          throw std::runtime_error("the checkpoint does not match this run: evaluation " +
+                                   std::to_string(result_.evaluations + 1) + " is recorded with " +
+                                   Difference(old.value, fresh) +
+                                   " (an edited checkpoint, or another build); run without --resume");
         ++result_.spot_checked;
       }
       rec.value = old.value;
@@ -352,6 +350,39 @@ class Search::RunState {
     std::sort(picks.begin(), picks.end());
     picks.erase(std::unique(picks.begin(), picks.end()), picks.end());
     return picks;
+  }
+
+  /// The first field in which a recorded evaluation and a fresh one differ,
+  /// both values in full (17 digits; bit patterns where they print alike).
+  static std::string Difference(const Evaluation& recorded, const Evaluation& fresh) {
+    auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+    auto both = [](const std::string& what, double a, double b) {
+      std::ostringstream os;
+      os.precision(17);
+      os << what << " " << a << " and evaluates to " << b;
+      std::ostringstream sa, sb;
+      sa.precision(17);
+      sb.precision(17);
+      sa << a;
+      sb << b;
+      if (sa.str() == sb.str()) {
+        std::uint64_t ba = 0, bb = 0;
+        std::memcpy(&ba, &a, sizeof ba);
+        std::memcpy(&bb, &b, sizeof bb);
+        os << std::hex << " (bits 0x" << ba << " against 0x" << bb << ")";
+      }
+      return os.str();
+    };
+    if (!same(recorded.cost, fresh.cost)) return both("cost", recorded.cost, fresh.cost);
+    if (!same(recorded.penalised, fresh.penalised))
+      return both("penalised cost", recorded.penalised, fresh.penalised);
+    if (recorded.constraints.size() != fresh.constraints.size())
+      return std::to_string(recorded.constraints.size()) + " constraints and evaluates to " +
+             std::to_string(fresh.constraints.size());
+    for (std::size_t i = 0; i < recorded.constraints.size(); ++i)
+      if (!same(recorded.constraints[i], fresh.constraints[i]))
+        return both("constraint " + std::to_string(i + 1), recorded.constraints[i], fresh.constraints[i]);
+    return "the same values";
   }
 
   static bool SameBits(const Evaluation& a, const Evaluation& b) {
