@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -322,16 +323,16 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
       cfg.evidence.threshold_points =
           CheckNumber("--determined-threshold", *args.determined_threshold, 0.0, 100.0);
     if (args.window) {
-      cfg.ident.differentiator.window = static_cast<int>(CheckCount("--window", *args.window, 3, 100001));
+      cfg.ident.differentiator.window = static_cast<int>(*args.window);
       if (*args.window % 2 == 0)
         throw InputError("--window: must be an odd number of samples (got " + std::to_string(*args.window) + ")");
     }
     if (args.order)
-      cfg.ident.differentiator.order = static_cast<int>(CheckCount("--order", *args.order, 1, 10));
+      cfg.ident.differentiator.order = static_cast<int>(*args.order);
     if (args.substeps)
-      cfg.ident.substeps = static_cast<int>(CheckCount("--substeps", *args.substeps, 0, 500));
-    if (args.starts) cfg.ident.extra_starts = static_cast<int>(CheckCount("--starts", *args.starts, 0, 1000));
-    if (args.threads) cfg.ident.threads = static_cast<int>(CheckCount("--threads", *args.threads, 1, 1024));
+      cfg.ident.substeps = static_cast<int>(*args.substeps);
+    if (args.starts) cfg.ident.extra_starts = static_cast<int>(*args.starts);
+    if (args.threads) cfg.ident.threads = static_cast<int>(*args.threads);
     if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
   }
   const std::string in_config = args.config.empty() ? "" : args.config + ": ";
@@ -437,12 +438,54 @@ void RefuseRepeatedLogs(const IdentifyArgs& args, const IdentifyConfig& cfg) {
                                                   "); give each log once");
 }
 
+/// Values whose squares overflow a double make the fit's sums infinite:
+/// refused by name before any work.
+void RefuseOverflowingValues(const ident::WheelLog& log) {
+  constexpr double kLargest = 1e150;
+  auto check = [&](const std::vector<double>& v, const char* column) {
+    for (std::size_t k = 0; k < v.size(); ++k)
+      if (std::abs(v[k]) > kLargest) {
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      ": column '%s', sample %zu: %g is too large to fit (allowed: |value| <= 1e150)", column,
+                      k + 1, v[k]);
+        throw InputError(log.name + line);
+      }
+  };
+  check(log.omega[0], "omega1");
+  check(log.omega[1], "omega2");
+  check(log.tau[0], "tau1");
+  check(log.tau[1], "tau2");
+}
+
+/// A wheel whose torque is constant in every training log: a warning (the
+/// fit rests on its transient alone). No torque at all, or speeds that never
+/// change, are refused by the fit's own checks (ident::Identify).
+void NoteConstantTorque(LogSplit& d) {
+  for (int i = 0; i < 2; ++i) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& log : d.fit)
+      for (double v : log.tau[i]) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (lo == hi) {
+      char note[200];
+      std::snprintf(note, sizeof note,
+                    "tau%d is constant (%g N m) in every training log: wheel %d's friction and inertia rest on "
+                    "its transient alone",
+                    i + 1, lo, i + 1);
+      d.notes.push_back(note);
+    }
+  }
+}
+
 LogSplit ReadLogs(const IdentifyArgs& args, const IdentifyConfig& cfg) {
   RefuseRepeatedLogs(args, cfg);
   LogSplit d;
   for (const auto& path : args.logs) d.fit.push_back(ReadWheelLog(path, cfg.read, &d.notes));
+  for (const auto& log : d.fit) RefuseOverflowingValues(log);
+  NoteConstantTorque(d);
   d.horizons = Horizons(cfg, d.fit.front().dt);
   for (const auto& path : cfg.validate_on) d.held_out.push_back(ReadWheelLog(path, cfg.read, &d.notes));
+  for (const auto& log : d.held_out) RefuseOverflowingValues(log);
   if (d.held_out.empty() && cfg.holdout > 0.0) {
     std::vector<ident::WheelLog> train;
     for (const auto& log : d.fit) {
@@ -583,6 +626,34 @@ nlohmann::json PredictionsToJson(const LogSplit& data, const Simulations& sim) {
 }
 
 /// The k-step table: pooled first, then each log, model beside persistence.
+/// A fit percentage, or "diverges" where the prediction is not finite.
+std::string Percent(double v) {
+  if (!std::isfinite(v)) return "diverges";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f %%", v);
+  return text;
+}
+
+/// Findings on the identified model's predictions: a prediction that is not
+/// finite on some log is said in words, in the report and in params.json.
+std::vector<std::string> PredictionFindings(const LogSplit& data, const Simulations& sim) {
+  std::vector<std::string> findings;
+  const auto& logs = sim.predicted_on_training ? data.fit : data.held_out;
+  for (std::size_t k = 0; k < logs.size() && k < sim.predictions.size(); ++k)
+    for (const auto& p : sim.predictions[k])
+      if (p.count > 0 && !std::isfinite(p.FitPercent())) {
+        findings.push_back("the model's " + std::to_string(p.horizon) + "-sample prediction on " +
+                           fs::path(logs[k].name).filename().string() +
+                           " is not finite (the identified model diverges on these data): do not use it");
+        break;
+      }
+  for (std::size_t k = 0; k < sim.held_out.size(); ++k)
+    if (sim.held_out[k].diverged)
+      findings.push_back("the free-run simulation of held-out " + fs::path(data.held_out[k].name).filename().string() +
+                         " diverges");
+  return findings;
+}
+
 void PrintPredictions(const LogSplit& data, const Simulations& sim) {
   const auto& logs = sim.predicted_on_training ? data.fit : data.held_out;
   std::cout << "  k-step-ahead prediction on " << (sim.predicted_on_training ? "the training" : "held-out")
@@ -590,16 +661,20 @@ void PrintPredictions(const LogSplit& data, const Simulations& sim) {
   char line[256];
   for (const auto& p : sim.pooled) {
     std::snprintf(line, sizeof line,
-                  "    %3d samples (%.3g s), pooled over %zu log(s) and both wheels: model %.1f %%, persistence "
+                  "    %3d samples (%.3g s), pooled over %zu log(s) and both wheels: model %s, persistence "
                   "%.1f %%%s\n",
-                  p.horizon, p.seconds, logs.size(), p.FitPercent(), p.PersistenceFitPercent(),
+                  p.horizon, p.seconds, logs.size(), Percent(p.FitPercent()).c_str(), p.PersistenceFitPercent(),
                   p.count == 0 ? " (no log is that long)" : "");
     std::cout << line;
   }
   for (std::size_t k = 0; k < logs.size(); ++k) {
     std::string row = "    " + fs::path(logs[k].name).filename().string() + ":";
     for (const auto& p : sim.predictions[k]) {
-      std::snprintf(line, sizeof line, " k=%d %.1f/%.1f %%", p.horizon, p.FitPercent(), p.PersistenceFitPercent());
+      if (std::isfinite(p.FitPercent()))
+        std::snprintf(line, sizeof line, " k=%d %.1f/%.1f %%", p.horizon, p.FitPercent(),
+                      p.PersistenceFitPercent());
+      else
+        std::snprintf(line, sizeof line, " k=%d diverges/%.1f %%", p.horizon, p.PersistenceFitPercent());
       row += line;
     }
     std::cout << row << " (model/persistence)\n";
@@ -680,6 +755,7 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
   std::cout << "identified from " << data.fit.size() << " log(s), " << data.samples << " samples, "
             << ToString(r.method) << ", "
             << (cfg.ident.mode == ident::Parametrisation::kBase ? "base" : "physical") << " parameters\n";
+  for (const auto& n : data.notes) std::cout << "  log: " << n << "\n";
   char line[384];
   for (std::size_t a = 0; a < r.free.size(); ++a) {
     const int p = r.free[a];
@@ -764,6 +840,7 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   const LogSplit data = ReadLogs(args, cfg);
   ident::IdentResult r = Fit(args, cfg, data);
   const Simulations sim = Simulate(cfg, r, data);
+  for (std::string& finding : PredictionFindings(data, sim)) r.notes.push_back("Finding: " + finding + ".");
   const ident::Evidence evidence =
       ident::AssessEvidence(data.fit, sim.predicted_on_training ? data.fit : data.held_out, cfg.ident, r,
                             sim.substeps, data.horizons.empty() ? 0 : data.horizons.back(), cfg.evidence);

@@ -81,7 +81,6 @@ std::string SummaryMarkdown(const std::vector<Case>& cases, double sat_width) {
 
 int RunReproduce(const ReproduceArgs& args) {
   CheckNumber("--sat-width", args.sat_width, 0.0, 1e3, true);
-  CheckCount("--threads", args.threads, 0, 1024);
   CheckOutputs({{"--out", args.out_dir, true}});
   std::vector<Case> cases;
   for (const char* name : {"paper-infinity", "paper-circle"}) {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <sstream>
 
+#include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -137,6 +138,9 @@ std::string Markdown(const tuning::StressResult& r, const std::string& gains, co
 }  // namespace
 
 int RunStress(const StressArgs& args) {
+  cluster::SetRecovery(args.checkpoint.empty()
+                           ? "the job keeps nothing (--checkpoint FILE keeps its evaluations); run it again"
+                           : "the checkpoint keeps the evaluations it recorded before (resume with --resume)");
   if (args.gains.empty()) throw InputError("--gains: a gain file is required");
   if (args.resume && args.checkpoint.empty()) throw InputError("--resume: needs --checkpoint FILE to resume from");
   const std::string trace = args.trace.empty() && !args.out.empty() ? Beside(args.out, ".trace.csv") : args.trace;
@@ -165,12 +169,12 @@ int RunStress(const StressArgs& args) {
     if (std::string why = tuning::CheckAlgorithm(args.algorithm); !why.empty()) throw InputError("--algorithm: " + why);
     o.search.algorithm = args.algorithm;
   }
-  if (args.budget) o.search.budget = static_cast<int>(CheckCount("--budget", *args.budget, 1, 100000000));
+  if (args.budget) o.search.budget = static_cast<int>(*args.budget);
   if (args.max_time) o.search.max_time = CheckNumber("--max-time", *args.max_time, 0.0, 1e9);
   if (args.seed) o.search.seed = ParseSeed("--seed", *args.seed);
-  if (args.sampled) o.sampled = static_cast<int>(CheckCount("--sampled", *args.sampled, 1, 1000000));
+  if (args.sampled) o.sampled = static_cast<int>(*args.sampled);
   if (args.sampled_seed) o.sampled_seed = ParseSeed("--sampled-seed", *args.sampled_seed);
-  o.threads = static_cast<int>(CheckCount("--threads", args.threads, 0, 1024));
+  o.threads = static_cast<int>(args.threads);
   if (std::string m = o.Validate(); !m.empty()) throw MakeInputError(args.config.empty() ? "stress options" : args.config, m);
 
   ScenarioRequest request = args.request;

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -216,7 +217,6 @@ TuneJob PrepareTune(const TuneArgs& args) {
   if (!args.pareto.empty() && args.adversarial)
     throw InputError(
         "--pareto: cannot be combined with --adversarial (a front of adversarial rounds is not built)");
-  if (args.adversarial) CheckCount("--adversarial", *args.adversarial, 1, 100);
 
   TuneJob job;
   job.cfg = DefaultTuneConfig();
@@ -235,8 +235,8 @@ TuneJob PrepareTune(const TuneArgs& args) {
     prov["controller_type"] = "--controller";
   }
   if (!args.algorithm.empty()) o.search.algorithm = args.algorithm, prov["search.algorithm"] = "--algorithm";
-  if (args.budget) o.search.budget = static_cast<int>(CheckCount("--budget", *args.budget, 1, 100000000));
-  if (args.ensemble) o.members = static_cast<int>(CheckCount("--ensemble", *args.ensemble, 1, 1000000));
+  if (args.budget) o.search.budget = static_cast<int>(*args.budget);
+  if (args.ensemble) o.members = static_cast<int>(*args.ensemble);
   if (args.seed) o.search.seed = ParseSeed("--seed", *args.seed);
   if (!args.objective.empty()) {
     try {
@@ -245,7 +245,7 @@ TuneJob PrepareTune(const TuneArgs& args) {
       throw InputError(std::string("--objective: ") + e.what());
     }
   }
-  if (args.threads) o.threads = static_cast<int>(CheckCount("--threads", *args.threads, 0, 1024));
+  if (args.threads) o.threads = static_cast<int>(*args.threads);
   if (args.max_time) o.search.max_time = CheckNumber("--max-time", *args.max_time, 0.0, 1e9);
   ResolveFixedFromScenario(job.cfg, sc.controller);
   if (const Problem problem = o.Validate())
@@ -447,17 +447,18 @@ void PrintTuneSummary(const TuneArgs& args, const TuneJob& job, const TuneOutcom
 }  // namespace
 
 int RunTune(const TuneArgs& args) {
-  // Everything about the input is checked before anything is written.
-  const TuneJob job = PrepareTune(args);
-  const Scenario& sc = job.loaded.scenario;
-  const auto& o = job.cfg.options;
+  cluster::SetRecovery(args.checkpoint.empty()
+                           ? "the job keeps nothing (--checkpoint FILE keeps its evaluations); run it again"
+                           : "the checkpoint keeps the evaluations it recorded before (resume with --resume)");
+  // Every output against every input first, before any input is read;
+  // then everything about the input, before anything is written.
   if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
   const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
   OutputPath figure{args.trace.empty() ? "--out" : "--trace", TraceFigure(trace)};
   figure.implied_by = args.trace.empty() ? args.out : args.trace;
   std::vector<OutputPath> written = {{"--out", args.out}, {"--trace", trace}, figure, {"--checkpoint", args.checkpoint}};
   if (args.trace.empty()) written[1].flag = "--out", written[1].implied_by = args.out;
-  if (job.pareto)
+  if (!args.pareto.empty())
     for (const char* suffix : {".front.csv", ".front.json", ".front.png"}) {
       written.push_back({"--out", Beside(args.out, suffix)});
       written.back().implied_by = args.out;
@@ -465,6 +466,9 @@ int RunTune(const TuneArgs& args) {
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
   inputs.push_back({"--config", args.config});
   CheckOutputs(written, inputs);
+  const TuneJob job = PrepareTune(args);
+  const Scenario& sc = job.loaded.scenario;
+  const auto& o = job.cfg.options;
   Checkpoint ck;
   ck.kind = "tune";
   ck.scenario_name = sc.name;

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
@@ -276,9 +277,8 @@ Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) 
 }  // namespace
 
 int RunValidate(const ValidateArgs& args) {
+  cluster::SetRecovery("validate keeps nothing; run it again");
   if (args.gains.empty()) throw InputError("--gains: a gain file is required");
-  CheckCount("--ensemble", args.ensemble, 1, 10000000);
-  CheckCount("--threads", args.threads, 0, 1024);
   const std::uint64_t seed = ParseSeed("--seed", args.seed);
   if (!(args.beta > 0.0 && args.beta < 1.0)) throw InputError("--beta: must be in (0, 1)");
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
@@ -307,7 +307,7 @@ int RunValidate(const ValidateArgs& args) {
     long_horizon.duration = loaded.recorded["long_horizon"].value("duration", 0.0);
   if (args.long_horizon) long_horizon.duration = CheckNumber("--long-horizon", *args.long_horizon, 0.0, 1e5);
   if (args.long_members)
-    long_horizon.members = static_cast<int>(CheckCount("--long-members", *args.long_members, 0, 10000000));
+    long_horizon.members = static_cast<int>(*args.long_members);
   if (std::string m = long_horizon.Validate(); !m.empty()) throw InputError("--" + m);
 
   std::vector<Candidate> candidates;

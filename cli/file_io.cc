@@ -13,6 +13,7 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "cli/cleanup.h"
@@ -132,7 +133,7 @@ void RecordCreatedFolders(const std::vector<fs::path>& folders);
 
 /// Throws when writing `target` would replace an input.
 void RefuseInputTarget(const std::string& target) {
-  KnownOutput out{{"output", target}, Identify(target)};
+  KnownOutput out{OutputPath("output", target), Identify(target)};
   for (const KnownOutput& o : Outputs())
     if (SameFile(o.id, out.id)) out.output.flag = o.output.flag;
   for (const KnownInput& in : Inputs()) RefuseOverlap(out, in);
@@ -387,9 +388,27 @@ void WriteTextNow(const std::string& path, const std::string& text) {
 
 nlohmann::json ParseJsonText(const std::string& text, const std::string& path) {
   std::string key = "(top level)";
-  const nlohmann::json::parser_callback_t track = [&key](int, nlohmann::json::parse_event_t event,
-                                                         nlohmann::json& parsed) {
-    if (event == nlohmann::json::parse_event_t::key) key = parsed.get<std::string>();
+  // The keys of each open object: a key given twice is refused, as YAML's
+  // are, rather than the last one silently winning.
+  std::vector<std::set<std::string>> open;
+  std::vector<std::string> where;
+  const nlohmann::json::parser_callback_t track = [&](int, nlohmann::json::parse_event_t event,
+                                                      nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    if (event == Event::object_start) {
+      open.emplace_back();
+      where.push_back(key);
+    } else if (event == Event::object_end && !open.empty()) {
+      open.pop_back();
+      where.pop_back();
+    } else if (event == Event::key) {
+      key = parsed.get<std::string>();
+      if (!open.empty() && !open.back().insert(key).second) {
+        std::string path_of_key;
+        for (std::size_t k = 1; k < where.size(); ++k) path_of_key += where[k] + ".";
+        throw MakeInputError(path, "key '" + path_of_key + key + "' is given twice; give it once");
+      }
+    }
     return true;
   };
   try {

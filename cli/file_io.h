@@ -5,6 +5,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace asmc::app {
@@ -56,6 +57,14 @@ void EnsureDirectory(const std::string& path);
 
 /// One output a command will write: a file, or a folder of files.
 struct OutputPath {
+  OutputPath() = default;
+  OutputPath(std::string flag_name, std::string target, bool is_folder = false,
+             std::vector<std::string> folder_extensions = {".png", ".svg"}, std::string implied = {})
+      : flag(std::move(flag_name)),
+        path(std::move(target)),
+        folder(is_folder),
+        extensions(std::move(folder_extensions)),
+        implied_by(std::move(implied)) {}
   std::string flag;  ///< "--out", "--metrics", ...
   std::string path;  ///< empty: not asked for
   bool folder = false;

@@ -17,25 +17,22 @@ std::string Num(double v) {
 
 }  // namespace
 
-std::uint64_t ParseSeed(const std::string& flag, const std::string& text) {
-  const std::string allowed = "must be a whole number in [0, 18446744073709551615]";
-  if (text.empty() || text.size() > 20 || text.find_first_not_of("0123456789") != std::string::npos)
-    throw MakeInputError(flag, allowed + " (got '" + text + "')");
+bool ParseUint64(const std::string& text, std::uint64_t* value) {
+  if (text.empty() || text.size() > 20 || text.find_first_not_of("0123456789") != std::string::npos) return false;
   std::uint64_t v = 0;
   for (char c : text) {
     const std::uint64_t digit = static_cast<std::uint64_t>(c - '0');
-    if (v > (std::numeric_limits<std::uint64_t>::max() - digit) / 10)
-      throw MakeInputError(flag, allowed + " (got '" + text + "', which is larger)");
+    if (v > (std::numeric_limits<std::uint64_t>::max() - digit) / 10) return false;
     v = v * 10 + digit;
   }
-  return v;
+  *value = v;
+  return true;
 }
 
-long long CheckCount(const std::string& flag, long long value, long long lo, long long hi) {
-  if (value < lo || value > hi)
-    throw MakeInputError(flag, "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                   "] (got " + std::to_string(value) + ")");
-  return value;
+std::uint64_t ParseSeed(const std::string& flag, const std::string& text) {
+  std::uint64_t v = 0;
+  if (!ParseUint64(text, &v)) throw MakeInputError(flag, std::string(kSeedRange) + " (got '" + text + "')");
+  return v;
 }
 
 double CheckNumber(const std::string& flag, double value, double lo, double hi, bool lo_open) {

@@ -13,8 +13,11 @@ namespace asmc::app {
 /// A seed: a whole number in [0, 2^64 - 1], given in decimal, without
 /// wrapping or clamping. Throws InputError naming the flag.
 std::uint64_t ParseSeed(const std::string& flag, const std::string& text);
-/// A whole number in [lo, hi]. Throws InputError naming the flag.
-long long CheckCount(const std::string& flag, long long value, long long lo, long long hi);
+/// What every seed must be, for messages.
+inline constexpr const char* kSeedRange = "must be a whole number in [0, 18446744073709551615]";
+/// Decimal digits in [0, 2^64 - 1]: false on anything else (a sign, a
+/// point, an exponent, a value beyond 2^64 - 1).
+bool ParseUint64(const std::string& text, std::uint64_t* value);
 /// A finite number in [lo, hi] (lo excluded when lo_open). Throws InputError naming the flag.
 double CheckNumber(const std::string& flag, double value, double lo, double hi, bool lo_open = false);
 

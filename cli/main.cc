@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <functional>
@@ -29,6 +31,24 @@
 namespace {
 
 using namespace asmc::app;
+
+/// A whole-number flag in [lo, hi]: written in any number syntax ("1000",
+/// "1e3", "1000.0"), and refused in one line that gives the range.
+CLI::Validator WholeNumber(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        const std::string allowed = "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        double v = 0.0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
+          return allowed + " (got '" + text + "')";
+        if (std::floor(v) != v) return allowed + " (got " + text + ", not whole)";
+        if (v < static_cast<double>(lo) || v > static_cast<double>(hi)) return allowed + " (got " + text + ")";
+        text = std::to_string(static_cast<long long>(v));
+        return {};
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
 
 /// The --scenario options of each subcommand, to learn after parsing
 /// whether --scenario was given.
@@ -115,7 +135,7 @@ Runner AddReproduce(CLI::App* cmd) {
   cmd->add_option("--out", a.out_dir, "output folder")->capture_default_str();
   cmd->add_option("--sat-width", a.sat_width, "boundary-layer width of the sat runs [m/s]")
       ->capture_default_str();
-  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str()->transform(WholeNumber(0, 1024));
   cmd->add_flag("--quiet,-q", a.quiet, "print only the output folder");
   return [args] { return RunReproduce(*args); };
 }
@@ -131,23 +151,25 @@ Runner AddTune(CLI::App* cmd) {
                   "the law to tune: " + asmc::LawNameList() + " (default: the config's controller_type, else asmc)");
   cmd->add_option("--algorithm", a.algorithm,
                   "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
-  cmd->add_option("--budget", a.budget, "evaluations in all (default 600)");
+  cmd->add_option("--budget", a.budget, "evaluations in all (default 600)")->transform(WholeNumber(1, 100000000));
   cmd->add_option("--max-time", a.max_time, "wall-time budget in seconds (0 = none)");
-  cmd->add_option("--ensemble", a.ensemble, "random ensemble members (default 16)");
+  cmd->add_option("--ensemble", a.ensemble, "random ensemble members (default 16)")->transform(WholeNumber(1, 1000000));
   cmd->add_option("--seed", a.seed, "seed of the ensemble and of NLopt (default 1)");
   cmd->add_option("--objective", a.objective,
                   "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst");
-  cmd->add_option("--threads", a.threads, "threads (0 = all cores)");
+  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->transform(WholeNumber(0, 1024));
   cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
   cmd->add_option("--checkpoint-every", a.checkpoint_every,
                   "seconds between checkpoints (default 5; 0: after every evaluation)");
   cmd->add_flag("--resume", a.resume, "continue the job recorded in --checkpoint");
   cmd->add_option("--trace", a.trace, "convergence trace CSV (default: next to --out)");
   cmd->add_option("--adversarial", a.adversarial,
-                  "rounds of adversarial enlargement: tune, stress, add the worst member, tune again");
+                  "rounds of adversarial enlargement: tune, stress, add the worst member, tune again")
+      ->transform(WholeNumber(1, 100));
   cmd->add_option("--pareto", a.pareto,
                   "A,B: a trade-off front (minimise A with B bounded), e.g. tail_rms,chattering");
   cmd->add_option("--pareto-points", a.pareto_points, "points of the front, both ends included")
+      ->transform(WholeNumber(2, 50))
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", a.quiet, "no progress and no summary");
   return [args] { return RunTune(*args); };
@@ -162,7 +184,7 @@ Runner AddValidate(CLI::App* cmd) {
       "--baseline", a.baselines,
       "a gain set scored on the same members: 'scenario' (the scenario's own gains) or a gain file, "
       "then optional ,key=value controller changes, e.g. scenario,switching=sat (repeatable)");
-  cmd->add_option("--ensemble", a.ensemble, "members")->capture_default_str();
+  cmd->add_option("--ensemble", a.ensemble, "members")->capture_default_str()->transform(WholeNumber(1, 10000000));
   cmd->add_option("--seed", a.seed, "seed of the members (not the tuning seed)")->required();
   cmd->add_flag("--corners", a.corners, "add the 32 box corners");
   cmd->add_option("--out", a.out, "report JSON to write");
@@ -179,9 +201,10 @@ Runner AddValidate(CLI::App* cmd) {
   cmd->add_option("--long-horizon", a.long_horizon,
                   "also run the members this long [s] and fail them on windup there (0 = off; default: as "
                   "recorded)");
-  cmd->add_option("--long-members", a.long_members, "members of the long-horizon check (0 = all)");
+  cmd->add_option("--long-members", a.long_members, "members of the long-horizon check (0 = all)")
+      ->transform(WholeNumber(0, 10000000));
   cmd->add_option("--beta", a.beta, "confidence parameter of the failure bound")->capture_default_str();
-  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str()->transform(WholeNumber(0, 1024));
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
   return [args] { return RunValidate(*args); };
 }
@@ -195,10 +218,11 @@ Runner AddStress(CLI::App* cmd) {
   cmd->add_option("--target", a.target,
                   "what to maximise: objective (member cost) or margin (failure margin)");
   cmd->add_option("--algorithm", a.algorithm, "NLopt algorithm name, RANDOM, or default");
-  cmd->add_option("--budget", a.budget, "evaluations (default 200)");
+  cmd->add_option("--budget", a.budget, "evaluations (default 200)")->transform(WholeNumber(1, 100000000));
   cmd->add_option("--max-time", a.max_time, "wall-time budget in seconds (0 = none)");
   cmd->add_option("--seed", a.seed, "seed of the search (default 1)");
-  cmd->add_option("--sampled", a.sampled, "members sampled from the box for the comparison (default 200)");
+  cmd->add_option("--sampled", a.sampled, "members sampled from the box for the comparison (default 200)")
+      ->transform(WholeNumber(1, 1000000));
   cmd->add_option("--sampled-seed", a.sampled_seed, "their seed (default 2001)");
   cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
   cmd->add_option("--tail-tolerance", a.tail_tolerance, "failure: tail max error above this [m]");
@@ -210,7 +234,7 @@ Runner AddStress(CLI::App* cmd) {
   cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
   cmd->add_flag("--resume", a.resume, "continue the search recorded in --checkpoint");
   cmd->add_option("--trace", a.trace, "search trace CSV (default: beside --out)");
-  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str()->transform(WholeNumber(0, 1024));
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing on success");
   return [args] { return RunStress(*args); };
 }
@@ -245,16 +269,17 @@ Runner AddIdentify(CLI::App* cmd) {
   cmd->add_flag("--offsets", a.offsets, "fit a constant torque offset per wheel");
   cmd->add_option("--coulomb-width", a.coulomb_width,
                   "tanh smoothing of Coulomb friction in the fit [rad/s]");
-  cmd->add_option("--window", a.window, "differentiator window [samples, odd]");
-  cmd->add_option("--order", a.order, "differentiator polynomial order");
+  cmd->add_option("--window", a.window, "differentiator window [samples, odd]")->transform(WholeNumber(3, 100001));
+  cmd->add_option("--order", a.order, "differentiator polynomial order")->transform(WholeNumber(1, 10));
   cmd->add_option("--segment", a.segment, "output-error shooting segment [s] (at least 10 samples)");
   cmd->add_option("--restart-every", a.restart_every,
                   "validation: restart the simulated run from the measured speed this often [s] (default 2)");
   cmd->add_option("--horizons", a.horizons,
                   "k-step-ahead prediction horizons: seconds (0.1s,0.5s,1.5s, the default) or samples (1,3,10)");
-  cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error");
+  cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error")->transform(WholeNumber(0, 500));
   cmd->add_option("--starts", a.starts,
-                  "output error: extra space-filling starts beside the equation-error one (default 4)");
+                  "output error: extra space-filling starts beside the equation-error one (default 4)")
+      ->transform(WholeNumber(0, 1000));
   cmd->add_option("--loss", a.loss, "robust loss: none, huber:SCALE or cauchy:SCALE");
   cmd->add_option("--holdout", a.holdout,
                   "fraction at the end of each log held out for validation (default 0.25)");
@@ -268,7 +293,7 @@ Runner AddIdentify(CLI::App* cmd) {
                   "a parameter whose 0.3x..3x scaling moves the held-out k-step fit by less than this many "
                   "points is not determined (default 1)");
   cmd->add_option("--plot", a.plot_dir, "write fit figures into this folder");
-  cmd->add_option("--threads", a.threads, "threads for Ceres");
+  cmd->add_option("--threads", a.threads, "threads for Ceres")->transform(WholeNumber(1, 1024));
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
   return [args] { return RunIdentify(*args); };
 }
@@ -372,6 +397,13 @@ int RunCommandLine(int argc, char** argv) {
                                "--markdown", "--gains", "--plant", "--nominal", "--config", "--scenario",
                                "--validate-on"})
         if (option->check_name(flag)) option->check(non_empty);
+  // An empty name is no scenario (it would list them all and exit 0).
+  if (CLI::Option* show = app.get_subcommand("scenarios")->get_option_no_throw("--show"))
+    show->check(CLI::Validator(
+        [](std::string& value) {
+          return value.empty() ? std::string("must not be empty (a built-in scenario's name)") : std::string();
+        },
+        "NAME"));
 
   // A first word that is no subcommand: name the nearest one.
   if (argc > 1 && argv[1][0] != '-') {

@@ -73,9 +73,18 @@ void AddSeed(ScenarioKeys& s, const std::string& key, Get get) {
   s.Add(
       key,
       [get](Scenario& sc, const YAML::Node& n) {
-        const long v = ToInteger(n);
-        if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
-        get(sc) = static_cast<std::uint64_t>(v);
+        std::uint64_t v = 0;
+        if (!n.IsScalar() || !ParseUint64(n.Scalar(), &v)) {
+          // A whole number in another syntax (1e3, 1000.0) is the same seed.
+          long whole = -1;
+          try {
+            whole = ToInteger(n);
+          } catch (const ValueError&) {
+          }
+          if (whole < 0) throw ValueError(std::string(kSeedRange) + " " + Got(n));
+          v = static_cast<std::uint64_t>(whole);
+        }
+        get(sc) = v;
       },
       [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
 }

@@ -106,7 +106,7 @@ struct SmoothCoulomb {
   static constexpr const char* kName = "tanh";
   double width = 0.01;  ///< [rad/s]
   static constexpr std::array<FrictionParameter<SmoothCoulomb<double>>, 1> Parameters() {
-    return {{{"coulomb_width", "rad/s", &SmoothCoulomb<double>::width, nullptr, 0.0, 1e3, true, true}}};
+    return {{{"coulomb_width", "rad/s", &SmoothCoulomb<double>::width, nullptr, 1e-6, 1e3, false, true}}};
   }
   T Level(int, const T& fs, const T& omega) const { return fs * SmoothSign(omega / Constant<T>(width)); }
   template <typename U>
@@ -130,7 +130,7 @@ struct StribeckFriction {
   double speed = 0.1;                              ///< omega_s [rad/s]
   static constexpr std::array<FrictionParameter<StribeckFriction<double>>, 2> Parameters() {
     return {{{"F_static", "N m", nullptr, &StribeckFriction<double>::static_level, 0.0, 1e5, false, false},
-             {"stribeck_speed", "rad/s", &StribeckFriction<double>::speed, nullptr, 0.0, 1e3, true, false}}};
+             {"stribeck_speed", "rad/s", &StribeckFriction<double>::speed, nullptr, 1e-6, 1e3, false, false}}};
   }
   T Level(int i, const T& fs, const T& omega) const {
     const T u = omega / Constant<T>(speed);

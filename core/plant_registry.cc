@@ -54,7 +54,7 @@ PlantParameter Base(const char* key, const char* unit, double lo, double hi, boo
 /// setting one keeps the other.
 PlantParameter Eigen(const char* key, double sign) {
   PlantParameter p;
-  p.key = key, p.unit = "kg m^2", p.lo = 0.0, p.hi = 2e6, p.lo_open = true;
+  p.key = key, p.unit = "kg m^2", p.lo = 1e-8, p.hi = 2e6, p.lo_open = false;
   p.base_inertia = true, p.derived = true;
   p.get = [sign](const PlatformParams& q, int) {
     const WheelInertia<double> h = ReducedInertia(q);
@@ -70,11 +70,13 @@ PlantParameter Eigen(const char* key, double sign) {
   return p;
 }
 
+// Lower bounds of what must be positive are physical floors, not 0: a
+// wheel of 1e-320 m is accepted by "> 0" and divides by zero at t = 0.
 std::vector<PlantParameter> Build() {
   std::vector<PlantParameter> t = {
-      Physical(Number("m_c", "kg", 0.0, 1e6, true, &PlatformParams::m_c, true)),
-      Physical(Number("I_zzc", "kg m^2", 0.0, 1e6, true, &PlatformParams::I_zzc, true)),
-      Physical(Number("I_yy", "kg m^2", 0.0, 1e4, true, &PlatformParams::I_yy, true)),
+      Physical(Number("m_c", "kg", 1e-3, 1e6, false, &PlatformParams::m_c, true)),
+      Physical(Number("I_zzc", "kg m^2", 1e-6, 1e6, false, &PlatformParams::I_zzc, true)),
+      Physical(Number("I_yy", "kg m^2", 1e-8, 1e4, false, &PlatformParams::I_yy, true)),
       Pair("F_v", "N m s/rad", 0.0, 1e4, &PlatformParams::F_v, true),
       Pair("F_s", "N m", 0.0, 1e5, &PlatformParams::F_s, true),
       Pair("tau_offset", "N m", -1e5, 1e5, &PlatformParams::tau_offset, true),
@@ -82,10 +84,10 @@ std::vector<PlantParameter> Build() {
       Physical(Number("m_w", "kg", 0.0, 1e5, false, &PlatformParams::m_w, true)),
       Physical(Number("I_zzw", "kg m^2", 0.0, 1e4, false, &PlatformParams::I_zzw, true)),
       Physical(Number("a", "m", -10.0, 10.0, false, &PlatformParams::a, true)),
-      Number("r", "m", 0.0, 10.0, true, &PlatformParams::r),
-      Number("b", "m", 0.0, 10.0, true, &PlatformParams::b),
+      Number("r", "m", 1e-3, 10.0, false, &PlatformParams::r),
+      Number("b", "m", 1e-3, 10.0, false, &PlatformParams::b),
       Number("d", "m", -10.0, 10.0, false, &PlatformParams::d),
-      Base("h11", "kg m^2", 0.0, 1e6, true, &PlatformParams::base_h11,
+      Base("h11", "kg m^2", 1e-8, 1e6, false, &PlatformParams::base_h11,
            [](const WheelInertia<double>& h) { return h.h11; }),
       Base("h12", "kg m^2", -1e6, 1e6, false, &PlatformParams::base_h12,
            [](const WheelInertia<double>& h) { return h.h12; }),

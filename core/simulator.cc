@@ -19,12 +19,17 @@ Problem SimOptions::Validate() const {
   };
   if (!(std::isfinite(duration) && duration > 0.0))
     return fail("duration", "must be a finite number > 0", duration);
+  if (duration > 1e6) return fail("duration", "must be at most 1e6 s (11.6 days)", duration);
   if (!(std::isfinite(control_period) && control_period > 0.0))
     return fail("control_period", "must be a finite number > 0", control_period);
   if (control_period > duration)
     return fail("control_period", "must not exceed the duration", control_period);
-  if (duration / control_period > 1e9)
-    return fail("control_period", "gives more than 1e9 control steps", control_period);
+  if (duration / control_period > 1e9) {
+    std::ostringstream os;
+    os << "gives more than 1e9 control steps over the duration of " << duration << " s (got " << control_period
+       << ")";
+    return Problem("control_period", os.str());
+  }
   if (substeps < 1 || substeps > 10000)
     return fail("substeps", "must be a whole number in [1, 10000]", substeps);
   if (!(torque_limit > 0.0))
@@ -43,9 +48,19 @@ Problem SimOptions::Validate() const {
 }
 
 Problem InitialState::Validate() const {
-  for (const auto& [key, v] : {std::pair{"x", x}, std::pair{"y", y}, std::pair{"phi", phi}})
-    if (!std::isfinite(v)) return {key, "must be a finite number"};
-  if (!std::isfinite(omega[0]) || !std::isfinite(omega[1])) return {"omega", "must be two finite numbers"};
+  // Bounds far beyond any run, that keep x + d cos(phi) and the wheel
+  // dynamics finite: a heading of 1e308 rad is a typo, not a start.
+  auto fail = [](const char* key, const char* allowed, double got) {
+    std::ostringstream os;
+    os << allowed << " (got " << got << ")";
+    return Problem(key, os.str());
+  };
+  for (const auto& [key, v] : {std::pair{"x", x}, std::pair{"y", y}})
+    if (!(std::isfinite(v) && std::abs(v) <= 1e6)) return fail(key, "must be a finite number in [-1e6, 1e6] m", v);
+  if (!(std::isfinite(phi) && std::abs(phi) <= 1e4)) return fail("phi", "must be a finite number in [-1e4, 1e4] rad", phi);
+  for (int i = 0; i < 2; ++i)
+    if (!(std::isfinite(omega[i]) && std::abs(omega[i]) <= 1e4))
+      return fail("omega", "must be two finite numbers in [-1e4, 1e4] rad/s", omega[i]);
   return {};
 }
 

@@ -84,9 +84,9 @@ std::string IdentOptions::Validate() const {
       os << kParamNames[p] << ": the value must be finite";
     else if (s.lo > s.hi)
       os << kParamNames[p] << ": lower bound " << s.lo << " is above upper bound " << s.hi;
-    else if (!s.fixed && (s.value < s.lo || s.value > s.hi))
-      os << kParamNames[p] << ": start value " << s.value << " is outside its bounds [" << s.lo << ", "
-         << s.hi << "]";
+    else if (s.value < s.lo || s.value > s.hi)
+      os << kParamNames[p] << ": " << (s.fixed ? "fixed" : "start") << " value " << s.value
+         << " is outside its bounds [" << s.lo << ", " << s.hi << "]";
     else if (s.has_prior && !(s.prior_sd > 0.0 && std::isfinite(s.prior_sd) && std::isfinite(s.prior_mean)))
       os << kParamNames[p] << ": a prior needs a finite mean and a standard deviation > 0";
     if (!os.str().empty()) return os.str();
@@ -260,6 +260,14 @@ Eigen::MatrixXd ReducedInformation(Fit& fit) {
   Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
   J.setFromTriplets(trip.begin(), trip.end());
   const Eigen::SparseMatrix<double> M = (J.transpose() * J).pruned();
+  // A model that diverges on the data (a fixed value that makes it
+  // unstable) gives an information matrix that is not finite: the data's
+  // fault, said as such, not a singular solve.
+  for (int k = 0; k < M.nonZeros(); ++k)
+    if (!std::isfinite(M.valuePtr()[k]))
+      throw FitError(
+          "the fitted model diverges on the data (its sensitivities are not finite): check the values given to "
+          "--fix, --bound and --prior");
   const int nf = static_cast<int>(fit.free.size());
   const int ns = crs.num_cols - nf;
   Eigen::MatrixXd A = Eigen::MatrixXd(M.topLeftCorner(nf, nf));
@@ -267,10 +275,13 @@ Eigen::MatrixXd ReducedInformation(Fit& fit) {
     const Eigen::SparseMatrix<double> C = M.bottomRightCorner(ns, ns);
     const Eigen::MatrixXd B = Eigen::MatrixXd(M.topRightCorner(nf, ns));
     // Each segment's start speeds enter its first residuals directly, so C
-    // is positive definite whatever the parameters.
+    // is positive definite for any model whose simulation stays finite; one
+    // that diverges (an unstable fixed value) saturates them away.
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(C);
     if (ldlt.info() != Eigen::Success)
-      throw std::logic_error("the information of the segment start speeds is singular");
+      throw FitError(
+          "the fitted model diverges on the data (its segment start speeds no longer affect the residuals): "
+          "check the values given to --fix, --bound and --prior");
     const Eigen::MatrixXd X = ldlt.solve(Eigen::MatrixXd(B.transpose()));
     A -= B * X;
   }
@@ -380,6 +391,23 @@ void CheckInputs(const std::vector<WheelLog>& logs, const IdentOptions& o, std::
   if (2 * samples <= static_cast<long>(free))
     throw std::invalid_argument("fewer samples (" + std::to_string(samples) + ") than parameters (" +
                                 std::to_string(free) + ")");
+  // What no fit can use, found in one pass before any fit: the model is
+  // driven by torque alone, so with none its scale is not determined; and
+  // speeds that never change carry no dynamics.
+  bool torque = false, moves = false;
+  for (const WheelLog& log : logs)
+    for (int i = 0; i < 2; ++i) {
+      for (double v : log.tau[i]) torque = torque || v != 0.0;
+      for (double v : log.omega[i]) moves = moves || v != log.omega[i].front();
+    }
+  if (!torque)
+    throw NotExcitedError(
+        "the torque columns tau1 and tau2 are zero throughout: the log carries no excitation (with no torque the "
+        "model's scale is not determined); record a run with varying torque");
+  if (!moves)
+    throw NotExcitedError(
+        "the speed columns omega1 and omega2 are constant throughout: the log carries no excitation; record a "
+        "run in which the wheel speeds change");
 }
 
 using Derivatives = std::vector<std::array<std::vector<double>, 2>>;

@@ -226,9 +226,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownKey", "plant:\n  I_zz: 3\n", "",
                  "unknown key 'plant.I_zz'; did you mean 'plant.I_zzc'?"},
         BadInput{"NegativeMass", "plant: {m_c: -1}\n", "",
-                 "bad.yaml: plant.m_c: must be a finite number > 0, at most 1e+06 (got -1)"},
-        BadInput{"ZeroInertia", "nominal: {I_zzc: 0}\n", "", "nominal.I_zzc: must be a finite number > 0"},
-        BadInput{"ZeroRadius", "plant: {r: 0}\n", "", "plant.r: must be a finite number > 0"},
+                 "bad.yaml: plant.m_c: must be a finite number >= 0.001, at most 1e+06 (got -1)"},
+        BadInput{"ZeroInertia", "nominal: {I_zzc: 0}\n", "", "nominal.I_zzc: must be a finite number >= 1e-06"},
+        BadInput{"ZeroRadius", "plant: {r: 0}\n", "", "plant.r: must be a finite number >= 0.001"},
         BadInput{"ZeroPeriod", nullptr, "--set simulation.control_period=0",
                  "--set: simulation.control_period: must be a finite number > 0"},
         BadInput{"ZeroDuration", nullptr, "--set simulation.duration=0",
@@ -661,7 +661,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "unknown key 'search.budjet'; did you mean 'search.budget'?"},
         BadInput{"MissingCheckpoint", nullptr, "--resume", "ck.json: cannot read checkpoint"},
         BadInput{"BadScenarioForTune", nullptr, "--set plant.m_c=0",
-                 "--set: plant.m_c: must be a finite number > 0"},
+                 "--set: plant.m_c: must be a finite number >= 0.001"},
         BadInput{"BadSwitchingInConfig", "switching: signum\n", "",
                  "tune.yaml: switching: must be one of sign, sat, tanh (got 'signum')"},
         BadInput{"UnknownLaw", "controller_type: pid\n", "",
@@ -865,9 +865,31 @@ TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
   const std::string log_path = Write("log.csv", log);
   const std::string big = Write("big.json", R"({"lambda": [1e400, 1], "gamma": [3, 4], "epsilon": [0.02, 0.02],
     "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05})");
+  // Inputs an output may be pointed at: a scenario, configs, a second log, a
+  // symlink, a hard link, a '..' path, the names of implied outputs (the
+  // trace and its figure beside --out) and a file inside a plot folder.
+  const std::string scen = Write("scen.yaml", "simulation: {duration: 2}\n");
+  const std::string conf = Write("conf.yaml", "search: {budget: 3}\n");
+  std::vector<std::string> inputs = {gains, log_path, big, scen, conf};
+  for (const char* copy : {"base.json", "ident.yaml", "log2.csv", "g.trace.csv", "g2.trace.png", "s.trace.csv",
+                           "f.front.csv", "f.front.png"})
+    inputs.push_back(Write(copy, std::string(copy).find(".csv") != std::string::npos ? log : Slurp(gains)));
+  fs::create_symlink(scen, dir_ / "link.yaml");
+  fs::create_symlink(gains, dir_ / "link.json");
+  fs::create_symlink(log_path, dir_ / "link.csv");
+  fs::create_hard_link(scen, dir_ / "hard.yaml");
+  fs::create_hard_link(gains, dir_ / "hard.json");
+  fs::create_directories(dir_ / "figs");
+  for (const char* extra : {"link.yaml", "link.json", "link.csv", "hard.yaml", "hard.json", "figs"})
+    inputs.push_back((dir_ / extra).string());
+  inputs.push_back(Write("figs/errors.png", Slurp(scen)));
+  std::vector<std::pair<std::string, std::string>> before;
+  for (const std::string& in : inputs)
+    if (fs::is_regular_file(in)) before.emplace_back(in, Slurp(in));
   auto expand = [&](std::string s) {
     for (const auto& [key, value] :
-         {std::pair<std::string, std::string>{"{dir}", dir_.string()}, {"{gains}", gains}, {"{log}", log_path}})
+         {std::pair<std::string, std::string>{"{dir}", dir_.string()}, {"{gains}", gains}, {"{log}", log_path},
+          {"{scen}", scen}, {"{conf}", conf}})
       for (std::size_t at = s.find(key); at != std::string::npos; at = s.find(key, at + value.size()))
         s.replace(at, key.size(), value);
     return s;
@@ -877,8 +899,12 @@ TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(r.err.rfind("asmc: error: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
-  const std::vector<std::string> left = Outputs({gains, log_path, big});
+  const std::vector<std::string> left = Outputs(inputs);
   EXPECT_TRUE(left.empty()) << c.args << " left " << left.front();
+  // Every input is as it was, byte for byte, and the links still are links.
+  for (const auto& [path, text] : before) EXPECT_EQ(Slurp(path), text) << c.args << " changed " << path;
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.yaml")) << c.args;
+  EXPECT_EQ(fs::hard_link_count(scen), 2u) << c.args;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -1029,8 +1055,324 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"IdOutFolder", "identify {log} --out {dir}", "--out"},
         CommandCase{"IdPlotIsFile", "identify {log} --plot {log}", "--plot"},
         CommandCase{"IdConfigMissing", "identify {log} --config {dir}/none.yaml", "none.yaml"},
-        CommandCase{"IdSetUnknown", "identify {log} --set plant.mass=3", "plant.mass"}),
+        CommandCase{"IdSetUnknown", "identify {log} --set plant.mass=3", "plant.mass"},
+        // An output given an input's path, in every form: the same path, a
+        // relative one, a symlink, a hard link, '..', an implied output, a
+        // plot folder that holds the input.
+        CommandCase{"SimOutIsScenario", "simulate --scenario {scen} --out {scen}", "--out"},
+        CommandCase{"SimOutIsScenarioRelative", "simulate --scenario scen.yaml --out ./scen.yaml", "--out"},
+        CommandCase{"SimMetricsIsScenario", "simulate --scenario {scen} --metrics {scen}", "--metrics"},
+        CommandCase{"SimMetricsIsGains", "simulate --gains {gains} --metrics {gains}", "--metrics"},
+        CommandCase{"SimOutIsPlant", "simulate --plant {gains} --out {gains}", "--plant"},
+        CommandCase{"SimOutIsNominal", "simulate --nominal {gains} --out {gains}", "--nominal"},
+        CommandCase{"SimRecordLogIsGains", "simulate --gains {gains} --record-log {gains}", "--record-log"},
+        CommandCase{"SimOutSymlinkToScenario", "simulate --scenario {scen} --out {dir}/link.yaml", "--out"},
+        CommandCase{"SimOutIsScenarioViaLink", "simulate --scenario {dir}/link.yaml --out {scen}", "--out"},
+        CommandCase{"SimOutHardLinkOfScenario", "simulate --scenario {scen} --out {dir}/hard.yaml", "--out"},
+        CommandCase{"SimOutDotDotScenario", "simulate --scenario {scen} --out {dir}/figs/../scen.yaml", "--out"},
+        CommandCase{"SimPlotFolderHoldsScenario", "simulate --scenario {dir}/figs/errors.png --plot {dir}/figs", "--plot"},
+        CommandCase{"SimMetricsIsGainsHardLink", "simulate --gains {gains} --metrics {dir}/hard.json", "--metrics"},
+        CommandCase{"ValOutIsGains", "validate --gains {gains} --seed 3 --out {gains}", "--out"},
+        CommandCase{"ValOutIsGainsSymlink", "validate --gains {gains} --seed 3 --out {dir}/link.json", "--out"},
+        CommandCase{"ValMarkdownIsBaseline", "validate --gains {gains} --seed 3 --baseline {dir}/base.json --markdown {dir}/base.json", "--markdown"},
+        CommandCase{"ValOutIsBaseline", "validate --gains {gains} --seed 3 --baseline {dir}/base.json --out {dir}/base.json", "--out"},
+        CommandCase{"ValOutIsScenario", "validate --gains {gains} --seed 3 --scenario {scen} --out {scen}", "--out"},
+        CommandCase{"ValPlotHoldsScenario", "validate --gains {gains} --seed 3 --scenario {dir}/figs/errors.png --plot {dir}/figs", "--plot"},
+        CommandCase{"TuneOutIsConfig", "tune --config {conf} --out {conf}", "--out"},
+        CommandCase{"TuneCheckpointIsConfig", "tune --config {conf} --checkpoint {conf}", "--checkpoint"},
+        CommandCase{"TuneTraceIsScenario", "tune --scenario {scen} --trace {scen}", "--trace"},
+        CommandCase{"TuneImpliedTraceIsScenario", "tune --scenario {dir}/g.trace.csv --out {dir}/g.json", "--out"},
+        CommandCase{"TuneImpliedTraceFigureIsScenario", "tune --scenario {dir}/g2.trace.png --out {dir}/g2.json", "--out"},
+        CommandCase{"TuneImpliedFrontCsvIsScenario", "tune --scenario {dir}/f.front.csv --pareto tail_rms,chattering --out {dir}/f.json", "--out"},
+        CommandCase{"TuneImpliedFrontPngIsScenario", "tune --scenario {dir}/f.front.png --pareto tail_rms,chattering --out {dir}/f.json", "--out"},
+        CommandCase{"TuneOutIsPlant", "tune --plant {gains} --out {gains}", "--out"},
+        CommandCase{"TuneOutHardLinkOfPlant", "tune --plant {gains} --out {dir}/hard.json", "--out"},
+        CommandCase{"TuneCheckpointSymlinkToPlant", "tune --plant {gains} --checkpoint {dir}/link.json", "--checkpoint"},
+        CommandCase{"TuneOutIsConfigDotDot", "tune --config {conf} --out {dir}/figs/../conf.yaml", "--out"},
+        CommandCase{"StressOutIsGains", "stress --gains {gains} --out {gains}", "--out"},
+        CommandCase{"StressMarkdownIsGains", "stress --gains {gains} --markdown {gains}", "--markdown"},
+        CommandCase{"StressTraceIsGains", "stress --gains {gains} --trace {gains}", "--trace"},
+        CommandCase{"StressCheckpointIsGainsLink", "stress --gains {gains} --checkpoint {dir}/link.json", "--checkpoint"},
+        CommandCase{"StressImpliedTraceIsConfig", "stress --gains {gains} --config {dir}/s.trace.csv --out {dir}/s.json", "--out"},
+        CommandCase{"StressPlotHoldsScenario", "stress --gains {gains} --scenario {dir}/figs/errors.png --plot {dir}/figs", "--plot"},
+        CommandCase{"IdOutIsLog", "identify {log} --out {log}", "--out"},
+        CommandCase{"IdOutIsConfig", "identify {log} --config {dir}/ident.yaml --out {dir}/ident.yaml", "--out"},
+        CommandCase{"IdOutIsValidateOn", "identify {log} --validate-on {dir}/log2.csv --out {dir}/log2.csv", "--out"},
+        CommandCase{"IdOutSymlinkToLog", "identify {log} --out {dir}/link.csv", "--out"},
+        CommandCase{"IdPlotHoldsLog", "identify {dir}/figs/errors.png --plot {dir}/figs", "--plot"},
+        CommandCase{"SimRecordLogIsLogLink", "simulate --scenario {log} --record-log {dir}/link.csv", "--record-log"},
+        // The same input twice.
+        CommandCase{"IdSameLogTwice", "identify {log} {log}", "given twice"},
+        CommandCase{"IdSameLogViaSymlink", "identify {log} {dir}/link.csv", "given twice"},
+        CommandCase{"IdLogAlsoHeldOut", "identify {log} --validate-on {log}", "given twice"},
+        CommandCase{"IdHeldOutTwice", "identify {log} --validate-on {dir}/log2.csv --validate-on {dir}/log2.csv", "given twice"},
+        // Partial or odd lists in --set.
+        CommandCase{"SimSetPartialList", "simulate --set 'controller.lambda=[1,'", "not a complete YAML list"},
+        CommandCase{"SimSetListWithNaN", "simulate --set 'controller.lambda=[1,.nan]'", ".nan"},
+        CommandCase{"SimSetNestedList", "simulate --set 'controller.lambda=[[1],[2]]'", "controller.lambda"},
+        CommandCase{"SimSetListTooLong", "simulate --set 'controller.lambda=[1,2,3]'", "controller.lambda"},
+        CommandCase{"SimSetUnclosedMap", "simulate --set 'plant={m_c: 3'", "--set"},
+        // Integers in float syntax: 1e3 is a whole number, 1.5 is not.
+        CommandCase{"TuneBudgetFraction", "tune --set simulation.duration=2 --budget 1.5", "not whole"},
+        CommandCase{"TuneBudgetHugeFloat", "tune --set simulation.duration=2 --budget 1e300", "--budget"},
+        CommandCase{"TuneEnsembleFraction", "tune --set simulation.duration=2 --ensemble 2.5", "--ensemble"},
+        CommandCase{"TuneParetoPointsFraction", "tune --set simulation.duration=2 --pareto tail_rms,chattering --pareto-points 3.5", "--pareto-points"},
+        CommandCase{"TuneAdversarialFraction", "tune --set simulation.duration=2 --adversarial 0.5", "--adversarial"},
+        CommandCase{"ValEnsembleFraction", "validate --gains {gains} --seed 3 --ensemble 9.5", "--ensemble"},
+        CommandCase{"ValLongMembersFraction", "validate --gains {gains} --seed 3 --long-members 1.25", "--long-members"},
+        CommandCase{"StressSampledFraction", "stress --gains {gains} --sampled 0.5", "--sampled"},
+        CommandCase{"StressBudgetFraction", "stress --gains {gains} --budget 2.75", "--budget"},
+        CommandCase{"RepThreadsFraction", "reproduce --out {dir}/rep --threads 1.5", "--threads"},
+        CommandCase{"IdWindowFraction", "identify {log} --window 7.5", "--window"},
+        CommandCase{"IdOrderFraction", "identify {log} --order 2.5", "--order"},
+        CommandCase{"IdStartsFraction", "identify {log} --starts 1.5", "--starts"},
+        CommandCase{"SimSetSeedFraction", "simulate --set record.seed=1.5", "record.seed"},
+        // Values that are tiny rather than huge.
+        CommandCase{"SimSetTinyRadius", "simulate --set plant.r=1e-320", "plant.r"},
+        CommandCase{"SimSetTinyHalfTrack", "simulate --set plant.b=1e-300", "plant.b"},
+        CommandCase{"SimSetTinyMass", "simulate --set plant.m_c=1e-300", "plant.m_c"},
+        CommandCase{"SimSetTinyInertia", "simulate --set plant.I_zzc=5e-324", "plant.I_zzc"},
+        CommandCase{"SimSetTinyCoulombWidth", "simulate --set plant.coulomb_width=1e-320", "plant.coulomb_width"},
+        CommandCase{"SimSetTinyControlPeriod", "simulate --set simulation.control_period=1e-300", "simulation.control_period"},
+        CommandCase{"SimSetTinyDuration", "simulate --set simulation.duration=1e-300", "simulation."},
+        // Absurd sizes and empty names.
+        CommandCase{"ScenShowEmpty", "scenarios --show ''", "--show: must not be empty"},
+        CommandCase{"SimSetHugeHeading", "simulate --set initial.phi=1e308", "initial.phi"},
+        CommandCase{"SimSetHugePosition", "simulate --set initial.x=1e7", "initial.x"},
+        CommandCase{"SimSetHugeDuration", "simulate --set simulation.duration=1e12", "simulation.duration: must be at most 1e6 s"},
+        CommandCase{"SimSetSeedTwoToThe64", "simulate --set record.seed=18446744073709551616", "[0, 18446744073709551615]"},
+        CommandCase{"TuneSeedFraction", "tune --set simulation.duration=2 --seed 1.5", "--seed"},
+        CommandCase{"IdFixOutsideBounds", "identify {log} --fix F_v1=-50", "F_v1"}),
     [](const ::testing::TestParamInfo<CommandCase>& p) { return std::string(p.param.name); });
+#endif
+
+#ifdef ASMC_WITH_TUNING
+// Hostile files, one per case, named {file} in the arguments: YAML alias
+// bombs, deep nesting, NUL bytes, duplicate JSON keys, absurd or tiny
+// values, logs with no excitation. Each is refused with one line within a
+// bounded walk (the command runs under a 20 s timeout, far above the
+// fraction of a second a refusal takes, so a hang fails the case).
+using namespace std::string_literals;
+
+struct HostileFile {
+  const char* name;
+  const char* file;
+  std::string content;
+  const char* args;
+  const char* expect;
+};
+
+void PrintTo(const HostileFile& h, std::ostream* os) { *os << h.name; }
+
+class CliHostileFileTest : public CliTest, public ::testing::WithParamInterface<HostileFile> {};
+
+TEST_P(CliHostileFileTest, RefusedInOneLineNothingWritten) {
+  const HostileFile& h = GetParam();
+  const std::string gains = Write("good.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05})");
+  const std::string file = Write(h.file, h.content);
+  std::string args = h.args;
+  for (const auto& [key, value] : {std::pair<std::string, std::string>{"{file}", file}, {"{gains}", gains}})
+    for (std::size_t at = args.find(key); at != std::string::npos; at = args.find(key, at + value.size()))
+      args.replace(at, key.size(), value);
+  const Result r = RunShell("cd " + dir_.string() + " && timeout 20 " + std::string(ASMC_BINARY) + " " + args);
+  EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("asmc: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(h.expect), std::string::npos) << args << "\n" << r.err;
+  EXPECT_EQ(Slurp(file), h.content);
+  const std::vector<std::string> left = Outputs({gains, file});
+  EXPECT_TRUE(left.empty()) << args << " left " << left.front();
+}
+
+/// A billion-laughs YAML: `levels` anchors, each a list of nine aliases of
+/// the one before, under `key`.
+std::string AliasBomb(int levels, const std::string& key) {
+  std::string s = "a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int k = 1; k <= levels; ++k) {
+    s += "a" + std::to_string(k) + ": &a" + std::to_string(k) + " [";
+    for (int j = 0; j < 9; ++j) s += (j ? ", *a" : "*a") + std::to_string(k - 1);
+    s += "]\n";
+  }
+  return s + key + ": *a" + std::to_string(levels) + "\n";
+}
+
+std::string Nested(int depth, bool maps) {
+  std::string s;
+  for (int k = 0; k < depth; ++k) s += maps ? "{a: " : "[";
+  s += "1";
+  for (int k = 0; k < depth; ++k) s += maps ? "}" : "]";
+  return s;
+}
+
+/// A 3 s wheel log at 100 Hz whose columns follow `row(k)`.
+template <class Row>
+std::string WheelLogText(Row row) {
+  std::string s = "t,omega1,omega2,tau1,tau2\n";
+  for (int k = 0; k < 300; ++k) s += std::to_string(0.01 * k) + "," + row(k) + "\n";
+  return s;
+}
+
+const std::string kGainsWithDuplicate = R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05, "lambda": [3, 3]})";
+
+INSTANTIATE_TEST_SUITE_P(
+    Files, CliHostileFileTest,
+    ::testing::Values(
+        HostileFile{"ScenarioAliasBombTen", "bomb.yaml", AliasBomb(10, "plant"), "simulate --scenario {file} --out r.csv",
+                    "values once its YAML aliases"},
+        HostileFile{"ScenarioAliasBombNine", "bomb.yaml", AliasBomb(9, "plant"), "simulate --scenario {file}",
+                    "values once its YAML aliases"},
+        HostileFile{"ScenarioAliasBombSix", "bomb.yaml", AliasBomb(6, "controller"), "simulate --scenario {file}",
+                    "values once its YAML aliases"},
+        HostileFile{"TuneConfigAliasBomb", "bomb.yaml", AliasBomb(9, "search"), "tune --config {file} --out g.json",
+                    "values once its YAML aliases"},
+        HostileFile{"StressConfigAliasBomb", "bomb.yaml", AliasBomb(9, "search"), "stress --gains {gains} --config {file}",
+                    "values once its YAML aliases"},
+        HostileFile{"IdentifyConfigAliasBomb", "bomb.yaml", AliasBomb(9, "columns"),
+                    "identify {gains} --config {file} --out p.json", "values once its YAML aliases"},
+        HostileFile{"ScenarioNestedLists", "deep.yaml", "plant: " + Nested(200, false) + "\n", "simulate --scenario {file}",
+                    "levels deep"},
+        HostileFile{"ScenarioNestedMaps", "deep.yaml", "plant: " + Nested(200, true) + "\n", "simulate --scenario {file}",
+                    "levels deep"},
+        HostileFile{"ScenarioNestedBlock", "deep.yaml",
+                    [] {
+                      std::string s;
+                      for (int k = 0; k < 60; ++k) s += std::string(static_cast<std::size_t>(2 * k), ' ') + "a:\n";
+                      return s + std::string(120, ' ') + "1\n";
+                    }(),
+                    "simulate --scenario {file}", "levels deep"},
+        HostileFile{"TuneConfigNested", "deep.yaml", "search: " + Nested(100, true) + "\n", "tune --config {file}",
+                    "levels deep"},
+        HostileFile{"ScenarioNulByte", "nul.yaml", "plant:\n  m_c: 9\0\n"s, "simulate --scenario {file}",
+                    "nul.yaml:2: a NUL byte"},
+        HostileFile{"TuneConfigNulByte", "nul.yaml", "search: {budget: 3}\n\0"s, "tune --config {file}",
+                    "a NUL byte"},
+        HostileFile{"GainsNulByte", "nul.json", "{\"lambda\": [2,\0 2]}"s, "simulate --gains {file}",
+                    "nul.json"},
+        HostileFile{"LogNulByte", "nul.csv", "t,omega1,omega2,tau1,tau2\n0,1,1,1\0,1\n"s,
+                    "identify {file} --out p.json", "nul.csv"},
+        HostileFile{"GainsDuplicateKey", "dup.json", kGainsWithDuplicate, "simulate --gains {file}",
+                    "key 'lambda' is given twice"},
+        HostileFile{"ValidateGainsDuplicateKey", "dup.json", kGainsWithDuplicate, "validate --gains {file} --seed 3",
+                    "key 'lambda' is given twice"},
+        HostileFile{"BaselineDuplicateKey", "dup.json", kGainsWithDuplicate,
+                    "validate --gains {gains} --seed 3 --baseline {file}", "key 'lambda' is given twice"},
+        HostileFile{"NestedDuplicateKey", "dup.json",
+                    R"({"lambda": [2, 2], "conditions": {"profile": "a", "profile": "b"}})", "simulate --gains {file}",
+                    "key 'conditions.profile' is given twice"},
+        HostileFile{"PlantDuplicateKey", "dup.json", R"({"parameters": {}, "parameters": {}})", "simulate --plant {file}",
+                    "key 'parameters' is given twice"},
+        HostileFile{"ScenarioSeedTwoToThe64", "seed.yaml", "record:\n  seed: 18446744073709551616\n",
+                    "simulate --scenario {file}", "record.seed: must be a whole number in [0, 18446744073709551615]"},
+        HostileFile{"ScenarioHugeHeading", "phi.yaml", "initial:\n  phi: 1e308\n", "simulate --scenario {file}",
+                    "initial.phi: must be a finite number in [-1e4, 1e4] rad (got 1e+308)"},
+        HostileFile{"ScenarioHugeWheelSpeed", "w.yaml", "initial:\n  omega: [1e9, 0]\n", "simulate --scenario {file}",
+                    "initial.omega"},
+        HostileFile{"ScenarioHugeDuration", "d.yaml", "simulation:\n  duration: 1e12\n", "simulate --scenario {file}",
+                    "simulation.duration: must be at most 1e6 s"},
+        HostileFile{"ScenarioTinyRadius", "r.yaml", "plant:\n  r: 1e-320\n", "simulate --scenario {file}", "plant.r"},
+        HostileFile{"ScenarioTinyInertia", "i.yaml", "plant:\n  I_yy: 1e-310\n", "simulate --scenario {file}",
+                    "plant.I_yy"},
+        HostileFile{"LogZeroTorque", "zero.csv", WheelLogText([](int k) {
+                      return std::to_string(2.0 * std::exp(-0.01 * k)) + "," + std::to_string(std::exp(-0.02 * k)) + ",0,0";
+                    }),
+                    "identify {file} --out p.json", "the torque columns tau1 and tau2 are zero throughout"},
+        HostileFile{"LogConstantSpeed", "speed.csv", WheelLogText([](int k) {
+                      return "2,1.5," + std::to_string(std::sin(0.05 * k)) + "," + std::to_string(std::cos(0.07 * k));
+                    }),
+                    "identify {file} --out p.json", "the speed columns omega1 and omega2 are constant"},
+        HostileFile{"LogHugeValues", "huge.csv", WheelLogText([](int k) {
+                      return std::string(k % 3 ? "1e300" : "0") + ",1," + std::to_string(std::sin(0.05 * k)) + ",1";
+                    }),
+                    "identify {file} --out p.json", "column 'omega1', sample 2: 1e+300 is too large"},
+        HostileFile{"LogHugeTorque", "huge.csv", WheelLogText([](int k) {
+                      return std::to_string(std::sin(0.03 * k)) + ",1," + (k == 7 ? "-1e200" : "1") + ",1";
+                    }),
+                    "identify {file} --out p.json", "column 'tau1', sample 8"}),
+    [](const ::testing::TestParamInfo<HostileFile>& p) { return std::string(p.param.name); });
+#endif
+
+#if defined(ASMC_WITH_TUNING) && defined(ASMC_WITH_IDENTIFICATION)
+/// The asmc command lines of the README's shell blocks (continuations
+/// joined), in order.
+std::vector<std::string> ReadmeExamples(const std::string& readme) {
+  std::vector<std::string> lines;
+  std::istringstream in(readme);
+  bool in_sh = false;
+  std::string joined;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("```", 0) == 0) {
+      in_sh = !in_sh && line == "```sh";
+      continue;
+    }
+    if (!in_sh) continue;
+    if (joined.empty() && line.rfind("build/release/cli/asmc ", 0) != 0) continue;
+    const bool more = !line.empty() && line.back() == '\\';
+    joined += more ? line.substr(0, line.size() - 1) : line;
+    if (!more) {
+      lines.push_back(joined);
+      joined.clear();
+    }
+  }
+  return lines;
+}
+
+/// `line` with the value of `flag` set to `value` (added when absent).
+std::string WithFlag(std::string line, const std::string& flag, const std::string& value) {
+  const std::size_t at = line.find(" " + flag + " ");
+  if (at == std::string::npos) {
+    const std::size_t comment = line.find("  #");
+    const std::string add = " " + flag + " " + value;
+    return comment == std::string::npos ? line + add : line.insert(comment, add);
+  }
+  const std::size_t begin = at + flag.size() + 2, end = line.find(' ', begin);
+  return line.replace(begin, end == std::string::npos ? std::string::npos : end - begin, value);
+}
+
+// Every asmc example of the README runs and exits 0, in the README's order,
+// in a folder of its own with the repository's data and scenarios; long
+// jobs at a reduced budget (a few evaluations, a few members). An example
+// that needs a file a later one writes (simulate --gains before the tune
+// that writes gains.json) runs again after the rest.
+TEST_F(CliTest, EveryReadmeExampleRuns) {
+  const std::vector<std::string> examples = ReadmeExamples(Slurp(std::string(ASMC_SOURCE_DIR) + "/README.md"));
+  ASSERT_GE(examples.size(), 15u);
+  fs::create_directory_symlink(fs::path(ASMC_SOURCE_DIR) / "data", dir_ / "data");
+  fs::create_directory_symlink(fs::path(ASMC_SOURCE_DIR) / "scenarios", dir_ / "scenarios");
+  auto reduced = [](std::string line) {
+    line.replace(0, std::string("build/release/cli/asmc").size(), ASMC_BINARY);
+    const std::string command = line.substr(line.find("asmc ") + 5, line.find(' ', line.find("asmc ") + 5) -
+                                                                     line.find("asmc ") - 5);
+    if (command == "tune") {
+      line = WithFlag(WithFlag(line, "--budget", "4"), "--ensemble", "2");
+      if (line.find("--pareto ") != std::string::npos) line = WithFlag(line, "--pareto-points", "3");
+      if (line.find("--adversarial ") != std::string::npos) line = WithFlag(line, "--adversarial", "1");
+      line = WithFlag(line, "--set", "simulation.duration=4");
+    } else if (command == "validate") {
+      line = WithFlag(WithFlag(line, "--ensemble", "3"), "--long-members", "1");
+    } else if (command == "stress") {
+      line = WithFlag(WithFlag(line, "--budget", "4"), "--sampled", "3");
+    }
+    return line;
+  };
+  std::vector<std::string> deferred;
+  for (const std::string& example : examples) {
+    const std::string line = reduced(example);
+    const Result r = RunShell("cd " + dir_.string() + " && bash -c '" + line + "' </dev/null");
+    if (r.code == 2 && (r.err.find("No such file") != std::string::npos ||
+                        r.err.find("no such scenario file") != std::string::npos)) {
+      deferred.push_back(line);
+      continue;
+    }
+    EXPECT_EQ(r.code, 0) << example << "\nran as: " << line << "\n" << r.err;
+  }
+  for (const std::string& line : deferred) {
+    const Result r = RunShell("cd " + dir_.string() + " && bash -c '" + line + "' </dev/null");
+    EXPECT_EQ(r.code, 0) << line << "\n" << r.err;
+  }
+  EXPECT_LE(deferred.size(), 3u);
+}
 #endif
 
 class CliIdentifyBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInput> {};
@@ -1054,6 +1396,21 @@ std::string ConstantLog() {
 
 const std::string kConstant = ConstantLog();
 
+/// Speeds that ramp at a constant rate: the inertia's regressor (the
+/// acceleration) is a constant, as the Coulomb level's is, so the fit
+/// cannot tell them apart whatever the torque does.
+std::string RampLog() {
+  std::string s = "t,omega1,omega2,tau1,tau2\n";
+  for (int k = 0; k < 400; ++k) {
+    const double t = 0.01 * k;
+    s += std::to_string(t) + "," + std::to_string(1 + 0.5 * t) + "," + std::to_string(2 + 0.25 * t) + "," +
+         std::to_string(std::sin(3 * t)) + "," + std::to_string(std::cos(2 * t)) + "\n";
+  }
+  return s;
+}
+
+const std::string kRamp = RampLog();
+
 INSTANTIATE_TEST_SUITE_P(
     Inputs, CliIdentifyBadInputTest,
     ::testing::Values(
@@ -1076,8 +1433,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"FewerSamplesThanParameters",
                  "t,omega1,omega2,tau1,tau2\n0,1,1,1,1\n0.1,1,2,1,2\n0.2,2,2,2,2\n",
                  "--window 3 --order 1 --holdout 0", "samples to fit, not more than the 6 free parameters"},
-        BadInput{"ConstantTorque", kConstant.c_str(), "--holdout 0",
-                 "the input does not excite every parameter: H_sum has no effect"},
+        BadInput{"ConstantTorqueAndSpeed", kConstant.c_str(), "--holdout 0",
+                 "the speed columns omega1 and omega2 are constant throughout"},
+        BadInput{"RampedSpeeds", kRamp.c_str(), "--holdout 0",
+                 "the input does not excite every parameter: "},
         BadInput{"UnknownMethod", kConstant.c_str(), "--method lsq",
                  "--method: must be one of ee, oe, both, equation-error, output-error (got 'lsq')"},
         BadInput{"UnknownSpeedUnit", kConstant.c_str(), "--speed-unit km/h",

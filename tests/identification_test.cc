@@ -201,27 +201,44 @@ TEST(IdentifyTest, PhysicalWithEveryInertiaFreeIsReportedRankDeficient) {
   EXPECT_NEAR(prior.theta[kIyy], 0.278, 0.003);
 }
 
-TEST(IdentifyTest, ConstantTorqueIsRefusedNamingTheParameters) {
-  // Steady state: constant torque and constant speed on both wheels.
-  WheelLog log;
-  log.name = "constant";
-  log.dt = 0.01;
-  for (int k = 0; k < 500; ++k) {
-    log.t.push_back(k * 0.01);
-    log.omega[0].push_back(3.0);
-    log.omega[1].push_back(2.0);
-    log.tau[0].push_back(2.5);
-    log.tau[1].push_back(2.4);
-  }
-  try {
-    Identify({log}, BaseOptions());
-    FAIL() << "expected NotExcitedError";
-  } catch (const NotExcitedError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("H_sum"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("F_v1"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("F_s1"), std::string::npos) << msg;
-  }
+// What no fit can use is refused before any fit, naming what is missing:
+// a steady state (constant speeds), no torque at all, and speeds that ramp
+// at a constant rate (the acceleration's regressor is then a constant, like
+// the Coulomb level's, and the two cannot be told apart).
+TEST(IdentifyTest, LogsWithoutExcitationAreRefusedNamingWhatIsMissing) {
+  auto make = [](auto omega, auto tau) {
+    WheelLog log;
+    log.name = "log";
+    log.dt = 0.01;
+    for (int k = 0; k < 500; ++k) {
+      const double t = k * 0.01;
+      log.t.push_back(t);
+      for (int i = 0; i < 2; ++i) {
+        log.omega[i].push_back(omega(i, t));
+        log.tau[i].push_back(tau(i, t));
+      }
+    }
+    return log;
+  };
+  auto refusal = [](const WheelLog& log) {
+    try {
+      Identify({log}, BaseOptions());
+    } catch (const NotExcitedError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  const std::string steady =
+      refusal(make([](int i, double) { return i ? 2.0 : 3.0; }, [](int i, double) { return i ? 2.4 : 2.5; }));
+  EXPECT_NE(steady.find("the speed columns omega1 and omega2 are constant"), std::string::npos) << steady;
+  const std::string no_torque = refusal(
+      make([](int i, double t) { return (i + 1) * std::exp(-t); }, [](int, double) { return 0.0; }));
+  EXPECT_NE(no_torque.find("the torque columns tau1 and tau2 are zero"), std::string::npos) << no_torque;
+  const std::string ramp = refusal(make([](int i, double t) { return 1.0 + i + 0.5 * t; },
+                                        [](int i, double t) { return std::sin((3.0 - i) * t); }));
+  EXPECT_NE(ramp.find("does not excite every parameter"), std::string::npos) << ramp;
+  EXPECT_NE(ramp.find("H_sum"), std::string::npos) << ramp;
+  EXPECT_NE(ramp.find("F_s1"), std::string::npos) << ramp;
 }
 
 TEST(IdentifyTest, BadOptionsAndTooFewSamples) {

@@ -134,11 +134,12 @@ TEST_F(ScenarioIoTest, UnknownKeySuggestsTheNearest) {
 
 TEST_F(ScenarioIoTest, NonPositivePhysicalValues) {
   const std::pair<const char*, const char*> cases[] = {
-      {"plant: {m_c: -5}", "plant.m_c: must be a finite number > 0"},
-      {"plant: {m_c: 0}", "plant.m_c: must be a finite number > 0"},
-      {"plant: {I_zzc: 0}", "plant.I_zzc: must be a finite number > 0"},
-      {"nominal: {I_yy: -1}", "nominal.I_yy: must be a finite number > 0"},
-      {"plant: {r: 0}", "plant.r: must be a finite number > 0"},
+      {"plant: {m_c: -5}", "plant.m_c: must be a finite number >= 0.001"},
+      {"plant: {m_c: 0}", "plant.m_c: must be a finite number >= 0.001"},
+      {"plant: {I_zzc: 0}", "plant.I_zzc: must be a finite number >= 1e-06"},
+      {"nominal: {I_yy: -1}", "nominal.I_yy: must be a finite number >= 1e-08"},
+      {"plant: {r: 0}", "plant.r: must be a finite number >= 0.001"}
+      ,{"plant: {r: 1e-320}", "plant.r: must be a finite number >= 0.001"},
       {"trajectory: {period: 0}", "trajectory.period: must be a finite number > 0"},
       {"simulation: {control_period: -0.001}", "simulation.control_period: must be a finite number > 0"},
       {"simulation: {duration: 0}", "simulation.duration: must be a finite number > 0"},
@@ -161,7 +162,7 @@ TEST_F(ScenarioIoTest, NonPositivePhysicalValues) {
 TEST_F(ScenarioIoTest, OverrideErrorsNameTheFlag) {
   ScenarioRequest req;
   req.sets = {"plant.m_c=-3"};
-  EXPECT_EQ(ErrorOf(req).rfind("--set: plant.m_c: must be a finite number > 0", 0), 0u);
+  EXPECT_EQ(ErrorOf(req).rfind("--set: plant.m_c: must be a finite number >= 0.001", 0), 0u);
   req.sets = {"plant.d=0"};
   EXPECT_EQ(ErrorOf(req).rfind("--set: plant.d:", 0), 0u);
   req.sets = {"controller.k_min=nan"};

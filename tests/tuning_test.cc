@@ -346,6 +346,53 @@ TEST(ObjectiveTest, DivergedMembersCostALargeFiniteAmount) {
   EXPECT_NEAR(sc.penalised - sc.cost, s.constraint_penalty * 0.5, 1e-9);
 }
 
+// A scored set that breaks a bound it was tuned under is named with the
+// bound, the value reached and the excess; one within rounding (1e-9
+// relative) holds, so a set exactly at its limit is not flagged.
+TEST(ObjectiveTest, BrokenBoundsNameTheBoundTheValueAndTheExcess) {
+  ObjectiveSpec s;
+  s.SetWorstLimit(MetricIndex("chattering"), 2205);
+  RunMetrics member;
+  member.converged = true;
+  member.chattering = 2518;
+  Score sc = ScoreEnsemble(s, {member});
+  std::vector<std::string> broken = BrokenBounds(sc, s);
+  ASSERT_EQ(broken.size(), 1u);
+  EXPECT_NE(broken[0].find("chattering"), std::string::npos) << broken[0];
+  EXPECT_NE(broken[0].find("reached 2518"), std::string::npos) << broken[0];
+  EXPECT_NE(broken[0].find("14.19"), std::string::npos) << broken[0];
+  EXPECT_NE(broken[0].find("% over"), std::string::npos) << broken[0];
+  member.chattering = 2205 * (1 + 1e-12);
+  EXPECT_TRUE(BrokenBounds(ScoreEnsemble(s, {member}), s).empty());
+  member.chattering = 1000;
+  EXPECT_TRUE(BrokenBounds(ScoreEnsemble(s, {member}), s).empty());
+}
+
+// The corners of the search box, where a fraction is exactly 0 or 1 and a
+// log-scaled variable sits at its bound, decode to sets that satisfy their
+// law's rules exactly (k_min <= k_init <= k_max with no ulp over), and
+// decoding is the tool's own: it never throws for a point of the box.
+TEST(ParameterMapTest, TheCornersOfTheBoxDecodeToValidSets) {
+  TuningSpace space;
+  space.Set("k_min", 0, Bound::Range(1.41179, 3.0));
+  space.Set("k_max", 0, Bound::Range(2.0, 3.96388));
+  const ParameterMap map(space);
+  const std::size_t n = map.size();
+  ASSERT_LE(n, 16u);
+  for (std::uint32_t corner = 0; corner < (1u << n); ++corner) {
+    std::vector<double> x(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = (corner >> i) & 1u ? map.upper()[i] : map.lower()[i];
+    ControllerConfig c;
+    ASSERT_NO_THROW(c = map.Decode(x, ControllerConfig{})) << "corner " << corner;
+    const AsmcLaw& a = c.law<AsmcLaw>();
+    for (int ch = 0; ch < 2; ++ch) {
+      ASSERT_LE(a.k_min[ch], a.k_init[ch]) << "corner " << corner;
+      ASSERT_LE(a.k_init[ch], a.k_max[ch]) << "corner " << corner;
+    }
+    ASSERT_TRUE(c.Validate().empty()) << c.Validate();
+  }
+}
+
 TEST(ValidationTest, FailureBoundMatchesTheBinomialTail) {
   // k = 0: (1 - eps)^N = beta.
   const double e0 = FailureProbabilityBound(200, 0, 1e-3);
