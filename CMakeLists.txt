@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(asmc VERSION 0.1.0 LANGUAGES CXX
+project(asmc VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Adaptive sliding mode control of differential-drive platforms: simulate, tune, identify, benchmark")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

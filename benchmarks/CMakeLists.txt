@@ -37,3 +37,29 @@ if(ASMC_BUILD_TESTS)
   add_test(NAME BenchmarkFormatUnknownIsRefused COMMAND asmc_bench --benchmark_format=xml)
   set_tests_properties(BenchmarkFormatUnknownIsRefused PROPERTIES LABELS bench WILL_FAIL TRUE)
 endif()
+
+# asmc_export_bench: the step of the exported C controller (asmc export,
+# docs/deploy.md), from a header generated at build time and compiled as a
+# user would compile it (C99, -O2, no -march=native), in double and float.
+set(ASMC_EXPORT_DIR ${CMAKE_CURRENT_BINARY_DIR}/export)
+add_custom_command(
+  OUTPUT ${ASMC_EXPORT_DIR}/asmc_controller.h
+  COMMAND asmc export --gains ${CMAKE_CURRENT_SOURCE_DIR}/export_gains.json --out ${ASMC_EXPORT_DIR}
+          --replay-duration 0.1 -q
+  DEPENDS asmc ${CMAKE_CURRENT_SOURCE_DIR}/export_gains.json
+  COMMENT "Exporting benchmarks/export_gains.json to C")
+add_custom_target(asmc_export_header DEPENDS ${ASMC_EXPORT_DIR}/asmc_controller.h)
+foreach(real double float)
+  add_library(asmc_export_step_${real} OBJECT export_step.c)
+  add_dependencies(asmc_export_step_${real} asmc_export_header)
+  target_include_directories(asmc_export_step_${real} PRIVATE ${ASMC_EXPORT_DIR})
+  target_compile_definitions(asmc_export_step_${real} PRIVATE ASMC_REAL=${real} ASMC_BENCH_SUFFIX=${real})
+  target_compile_options(asmc_export_step_${real} PRIVATE -std=c99 -O2 -Wall -Wextra -pedantic -Werror)
+endforeach()
+add_executable(asmc_export_bench bench_export.cc $<TARGET_OBJECTS:asmc_export_step_double>
+                                 $<TARGET_OBJECTS:asmc_export_step_float>)
+target_link_libraries(asmc_export_bench PRIVATE benchmark::benchmark asmc_warnings m)
+if(ASMC_BUILD_TESTS)
+  add_test(NAME ExportBenchmarkSmoke COMMAND asmc_export_bench --benchmark_min_time=0.001)
+  set_tests_properties(ExportBenchmarkSmoke PROPERTIES LABELS bench TIMEOUT 120)
+endif()

@@ -58,7 +58,8 @@ add_library(asmc_app STATIC
   module.cc
   run_output.cc
   cmd_simulate.cc
-  cmd_reproduce.cc)
+  cmd_reproduce.cc
+  cmd_export.cc)
 if(ASMC_BUILD_TUNING)
   target_sources(asmc_app PRIVATE cmd_tune.cc cmd_validate.cc cmd_stress.cc)
 endif()

@@ -26,6 +26,16 @@ struct SimulateArgs {
 };
 int RunSimulate(const SimulateArgs& args);
 
+/// asmc export: the controller of a gain set as dependency-free C
+/// (docs/deploy.md).
+struct ExportArgs {
+  ScenarioRequest request;  ///< --gains and the scenario options, as for simulate --gains
+  std::string out_dir;      ///< folder for asmc_controller.h, asmc_replay.c, asmc_replay.csv
+  double replay_duration = 30.0;
+  bool quiet = false;
+};
+int RunExport(const ExportArgs& args);
+
 struct ReproduceArgs {
   std::string out_dir = "output/paper";
   double sat_width = 0.05;

@@ -10,9 +10,12 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <memory>
+#include <sstream>
 #include <string_view>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "cli/cleanup.h"
@@ -127,6 +130,57 @@ Runner AddSimulate(CLI::App* cmd) {
       "record a wheel log of the plant (record.* keys: excitation, rate, noise; docs/identification.md)");
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing on success");
   return [args] { return RunSimulate(*args); };
+}
+
+/// One option of a subcommand, declared once (the option-table design of
+/// docs/files.md): its flag, help, where its value goes and, for numbers,
+/// the range it must lie in; CLI11's option, its help text with the
+/// default and the one-line refusal follow from the row.
+struct OptionRow {
+  const char* flag;
+  const char* help;
+  std::variant<std::string*, double*, bool*> target;
+  double lo = -std::numeric_limits<double>::infinity();  ///< numbers: the range, lo < value <= hi
+  double hi = std::numeric_limits<double>::infinity();
+};
+
+void AddOptionTable(CLI::App* cmd, const std::vector<OptionRow>& rows) {
+  for (const OptionRow& row : rows) {
+    if (auto* text = std::get_if<std::string*>(&row.target)) {
+      cmd->add_option(row.flag, **text, row.help)->capture_default_str();
+    } else if (auto* flag = std::get_if<bool*>(&row.target)) {
+      cmd->add_flag(row.flag, **flag, row.help);
+    } else {
+      const double lo = row.lo, hi = row.hi;
+      cmd->add_option(row.flag, *std::get<double*>(row.target), row.help)
+          ->capture_default_str()
+          ->check(CLI::Validator(
+              [lo, hi](std::string& value) {
+                double v = 0.0;
+                const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+                std::ostringstream allowed;
+                allowed << "must be a number in (" << lo << ", " << hi << "] (got '" << value << "')";
+                if (value.empty() || ec != std::errc() || end != value.data() + value.size() || !std::isfinite(v) ||
+                    !(v > lo && v <= hi))
+                  return allowed.str();
+                return std::string();
+              },
+              "NUMBER"));
+    }
+  }
+}
+
+Runner AddExport(CLI::App* cmd) {
+  auto args = std::make_shared<ExportArgs>();
+  ExportArgs& a = *args;
+  AddScenarioOptions(cmd, a.request);
+  AddOptionTable(cmd, {
+                          {"--out", "folder for asmc_controller.h, asmc_replay.c and asmc_replay.csv", &a.out_dir},
+                          {"--replay-duration", "seconds of the replay run (its rows prove the export)",
+                           &a.replay_duration, 0.0, 3600.0},
+                          {"--quiet,-q", "print nothing on success", &a.quiet},
+                      });
+  return [args] { return RunExport(*args); };
 }
 
 Runner AddReproduce(CLI::App* cmd) {
@@ -323,6 +377,8 @@ struct SubcommandSpec {
 const SubcommandSpec kSubcommands[] = {
     {"simulate", "run one closed-loop simulation", AddSimulate},
     {"reproduce", "the paper's experiment on both scenarios, sign and sat switching", AddReproduce},
+    {"export", "write a gain set's controller as dependency-free C99 (asmc_controller.h) with its replay proof",
+     AddExport},
 #ifdef ASMC_WITH_TUNING
     {"tune", "tune the ASMC gains across an ensemble of uncertain plants", AddTune},
     {"validate", "score a gain set on fresh ensemble members", AddValidate},

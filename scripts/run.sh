@@ -30,6 +30,11 @@ tune_start=$(date +%s)
 "$asmc" simulate --gains "$out/tuning/gains.json" \
   --metrics "$out/tuning/tuned-run.json" --plot "$out/tuning/tuned-run" --quiet
 tune_end=$(date +%s)
+# The tuned controller as dependency-free C, and the proof that it is the
+# simulated one: its replay of a 30 s run, compiled with the system's C compiler.
+"$asmc" export --gains "$out/tuning/gains.json" --out "$out/export" --quiet
+cc -std=c99 -Wall -Wextra -pedantic -Werror -O2 "$out/export/asmc_replay.c" -lm -o "$out/export/replay"
+"$out/export/replay" "$out/export/asmc_replay.csv" >"$out/export/replay.txt"
 
 echo "main job finished in $(( tune_end - start )) s, the tuning part in $(( tune_end - tune_start )) s" \
   "(install and build aside): everything is in $out/"
@@ -38,3 +43,4 @@ echo "  $out/tuning/gains.json           gain set tuned under the field profile,
 echo "  $out/tuning/validation.md        held out: against the paper's gains (sign and sat) on 500 plants"
 echo "  $out/tuning/stress.md            the worst case an adversary finds, figures in $out/tuning/worst-case/"
 echo "  $out/tuning/tuned-run/           figures of the tuned gains on the paper plant under field conditions"
+echo "  $out/export/asmc_controller.h    the tuned controller as C99 (docs/deploy.md); replay: $(cat "$out/export/replay.txt")"

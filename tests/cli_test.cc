@@ -1142,7 +1142,16 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"SimSetHugeDuration", "simulate --set simulation.duration=1e12", "simulation.duration: must be at most 1e6 s"},
         CommandCase{"SimSetSeedTwoToThe64", "simulate --set record.seed=18446744073709551616", "[0, 18446744073709551615]"},
         CommandCase{"TuneSeedFraction", "tune --set simulation.duration=2 --seed 1.5", "--seed"},
-        CommandCase{"IdFixOutsideBounds", "identify {log} --fix F_v1=-50", "F_v1"}),
+        CommandCase{"IdFixOutsideBounds", "identify {log} --fix F_v1=-50", "F_v1"},
+        CommandCase{"ExportNoGains", "export --out {dir}/exp", "--gains"},
+        CommandCase{"ExportNoOut", "export --gains {gains}", "--out"},
+        CommandCase{"ExportOutIsGains", "export --gains {gains} --out {gains}", "--out"},
+        CommandCase{"ExportOutHoldsScenario", "export --gains {gains} --scenario {dir}/g.trace.csv --out {dir}", "--out"},
+        CommandCase{"ExportReplayZero", "export --gains {gains} --out {dir}/exp --replay-duration 0", "--replay-duration"},
+        CommandCase{"ExportReplayNaN", "export --gains {gains} --out {dir}/exp --replay-duration nan", "--replay-duration"},
+        CommandCase{"ExportReplayLong", "export --gains {gains} --out {dir}/exp --replay-duration 1e5", "--replay-duration"},
+        CommandCase{"ExportGainsMissing", "export --gains {dir}/none.json --out {dir}/exp", "none.json"},
+        CommandCase{"ExportGainsDuplicateKey", "export --gains {dir}/big.json --out {dir}/exp", "big.json"}),
     [](const ::testing::TestParamInfo<CommandCase>& p) { return std::string(p.param.name); });
 #endif
 
@@ -1292,6 +1301,86 @@ INSTANTIATE_TEST_SUITE_P(
                     "identify {file} --out p.json", "column 'tau1', sample 8"}),
     [](const ::testing::TestParamInfo<HostileFile>& p) { return std::string(p.param.name); });
 #endif
+
+// asmc export, per law: the header compiles clean as C99 with gcc and clang
+// (-Wall -Wextra -pedantic -Werror, double and float), uses <math.h> only,
+// has no file-scope state, and the replay of a 30 s simulator run through it
+// (what the controller read, its reference, the torque it commanded) agrees
+// within 1e-9 N m for every switching function, noise-free and under the
+// field profile's noise, delay and torque limit. The float build's largest
+// difference is printed (docs/deploy.md quotes it).
+class CliExportTest : public CliTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(CliExportTest, ReplayAgreesWithinOneNanoNewtonMetre) {
+  const std::string law = GetParam();
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.05})");
+  const std::string field =
+      " --set simulation.noise.position=0.002 --set simulation.noise.heading=0.003"
+      " --set simulation.noise.wheel_speed=0.02 --set simulation.delay=true --set simulation.torque_limit=100";
+  for (const char* switching : {"sign", "sat", "tanh"})
+    for (const std::string& profile : {std::string(), field}) {
+      const std::string out = (dir_ / (law + "_" + switching + (profile.empty() ? "" : "_field"))).string();
+      const std::string what = law + ", " + switching + (profile.empty() ? "" : ", field");
+      const Result r = Run("export --gains " + gains + " --set controller.type=" + law +
+                           " --set controller.switching=" + switching + profile + " --out " + out + " -q");
+      ASSERT_EQ(r.code, 0) << what << ": " << r.err;
+      const std::string header = Slurp(out + "/asmc_controller.h");
+      std::istringstream lines(header);
+      for (std::string line; std::getline(lines, line);) {
+        if (line.rfind("#include", 0) == 0) {
+          EXPECT_EQ(line, "#include <math.h>") << what;
+        }
+        if (line.rfind("static ", 0) == 0) {
+          EXPECT_EQ(line.rfind("static inline ", 0), 0u) << what << ": " << line;
+        }
+        EXPECT_EQ(line.find("malloc"), std::string::npos) << what;
+      }
+      EXPECT_NE(header.find("void asmc_controller_step(asmc_controller *c, double ts_in, const double meas[5],"),
+                std::string::npos);
+      EXPECT_NE(header.find("void asmc_controller_gain(const asmc_controller *c, double k[2])"), std::string::npos);
+      EXPECT_NE(header.find("Gain file fingerprint"), std::string::npos);
+      for (const char* cc : {"gcc", "clang"}) {
+        const std::string build = std::string("cd ") + out + " && " + cc +
+                                  " -std=c99 -Wall -Wextra -pedantic -Werror -O2 asmc_replay.c -lm -o replay_" + cc +
+                                  " && " + cc +
+                                  " -std=c99 -Wall -Wextra -pedantic -Werror -O2 -DASMC_REAL=float asmc_replay.c -lm "
+                                  "-o replay_float_" + cc;
+        const Result b = RunShell(build);
+        ASSERT_EQ(b.code, 0) << what << ", " << cc << ": " << b.err << b.out;
+      }
+      const Result replay = RunShell("cd " + out + " && ./replay_gcc asmc_replay.csv 1e-9");
+      EXPECT_EQ(replay.code, 0) << what << ": " << replay.out << replay.err;
+      EXPECT_NE(replay.out.find(profile.empty() ? "30000 steps" : "29999 steps"), std::string::npos) << replay.out;
+      const Result clang = RunShell("cd " + out + " && ./replay_clang asmc_replay.csv 1e-9");
+      EXPECT_EQ(clang.code, 0) << what << " (clang): " << clang.out;
+      // The float build agrees to a fraction of a newton metre where the
+      // switching function is continuous, and not to 1e-9; with sign, a
+      // step whose s lies within float rounding of 0 flips its sign.
+      const Result single = RunShell("cd " + out + " && ./replay_float_gcc asmc_replay.csv 0.5");
+      if (std::string(switching) != "sign") {
+        EXPECT_EQ(single.code, 0) << what << " (float): " << single.out;
+      }
+      EXPECT_NE(RunShell("cd " + out + " && ./replay_float_gcc asmc_replay.csv 1e-9").code, 0) << what;
+      std::cout << "[ export ] " << what << ": double " << replay.out << "[ export ] " << what << ": float "
+                << single.out;
+    }
+  // A torque on the replay file that the controller did not command is caught.
+  const std::string out = (dir_ / (law + "_tampered")).string();
+  ASSERT_EQ(Run("export --gains " + gains + " --set controller.type=" + law + " --out " + out + " -q").code, 0);
+  ASSERT_EQ(RunShell("cd " + out + " && sed -i '500s/,\\([-0-9.e]*\\)$/,1\\1/' asmc_replay.csv && gcc -std=c99 -O2 "
+                     "asmc_replay.c -lm -o r")
+                .code,
+            0);
+  EXPECT_EQ(RunShell("cd " + out + " && ./r asmc_replay.csv 1e-9").code, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, CliExportTest, ::testing::Values("asmc", "asmc-projected", "smc", "super-twisting"),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           std::string n = p.param;
+                           n.erase(std::remove(n.begin(), n.end(), '-'), n.end());
+                           return n;
+                         });
 
 #if defined(ASMC_WITH_TUNING) && defined(ASMC_WITH_IDENTIFICATION)
 /// The asmc command lines of the README's shell blocks (continuations
