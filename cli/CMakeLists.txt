@@ -59,7 +59,11 @@ add_library(asmc_app STATIC
   run_output.cc
   cmd_simulate.cc
   cmd_reproduce.cc
-  cmd_export.cc)
+  cmd_export.cc
+  cmd_hil.cc)
+# asmc hil builds this example client against the exported header.
+target_compile_definitions(asmc_app PUBLIC
+                           ASMC_HIL_CLIENT_SOURCE="${PROJECT_SOURCE_DIR}/examples/hil/asmc_hil_client.c")
 if(ASMC_BUILD_TUNING)
   target_sources(asmc_app PRIVATE cmd_tune.cc cmd_validate.cc cmd_stress.cc)
 endif()

@@ -36,6 +36,28 @@ struct ExportArgs {
 };
 int RunExport(const ExportArgs& args);
 
+/// asmc plant-server: the plant of a gain file's conditions in real time,
+/// over UDP on loopback, for a controller of the user's own.
+struct PlantServerArgs {
+  ScenarioRequest request;
+  double port = 47000;  ///< UDP port on 127.0.0.1 (0: any free port)
+  double rate = 1000.0, duration = 10.0, wait = 30.0;
+  std::string out, markdown;
+  bool quiet = false;
+};
+int RunPlantServer(const PlantServerArgs& args);
+
+/// asmc hil: the exported controller (examples/hil/) against the plant
+/// server, and the report.
+struct HilArgs {
+  ScenarioRequest request;
+  double rate = 1000.0, duration = 10.0;
+  std::string out = "hil.json", markdown;
+  std::string client_source = ASMC_HIL_CLIENT_SOURCE;
+  bool quiet = false;
+};
+int RunHil(const HilArgs& args);
+
 struct ReproduceArgs {
   std::string out_dir = "output/paper";
   double sat_width = 0.05;

@@ -183,6 +183,37 @@ Runner AddExport(CLI::App* cmd) {
   return [args] { return RunExport(*args); };
 }
 
+Runner AddPlantServer(CLI::App* cmd) {
+  auto args = std::make_shared<PlantServerArgs>();
+  PlantServerArgs& a = *args;
+  AddScenarioOptions(cmd, a.request);
+  AddOptionTable(cmd, {
+                          {"--port", "UDP port on 127.0.0.1 (0: any free port)", &a.port, -1.0, 65535.0},
+                          {"--rate", "control rate [Hz]", &a.rate, 0.0, 20000.0},
+                          {"--duration", "wall-clock seconds of the session", &a.duration, 0.0, 3600.0},
+                          {"--wait", "seconds to wait for the controller's hello", &a.wait, 0.0, 3600.0},
+                          {"--out", "report JSON to write", &a.out},
+                          {"--markdown", "also a markdown report here", &a.markdown},
+                          {"--quiet,-q", "print nothing on success", &a.quiet},
+                      });
+  return [args] { return RunPlantServer(*args); };
+}
+
+Runner AddHil(CLI::App* cmd) {
+  auto args = std::make_shared<HilArgs>();
+  HilArgs& a = *args;
+  AddScenarioOptions(cmd, a.request);
+  AddOptionTable(cmd, {
+                          {"--rate", "control rate [Hz]", &a.rate, 0.0, 20000.0},
+                          {"--duration", "wall-clock seconds of the session", &a.duration, 0.0, 3600.0},
+                          {"--out", "report JSON to write", &a.out},
+                          {"--markdown", "also a markdown report here", &a.markdown},
+                          {"--client-source", "the controller process's C source (built with cc)", &a.client_source},
+                          {"--quiet,-q", "print nothing on success", &a.quiet},
+                      });
+  return [args] { return RunHil(*args); };
+}
+
 Runner AddReproduce(CLI::App* cmd) {
   auto args = std::make_shared<ReproduceArgs>();
   ReproduceArgs& a = *args;
@@ -379,6 +410,10 @@ const SubcommandSpec kSubcommands[] = {
     {"reproduce", "the paper's experiment on both scenarios, sign and sat switching", AddReproduce},
     {"export", "write a gain set's controller as dependency-free C99 (asmc_controller.h) with its replay proof",
      AddExport},
+    {"plant-server", "run a gain file's plant in real time over UDP on loopback, for a controller process",
+     AddPlantServer},
+    {"hil", "run the exported controller against the real-time plant over UDP and report deadlines and tracking",
+     AddHil},
 #ifdef ASMC_WITH_TUNING
     {"tune", "tune the ASMC gains across an ensemble of uncertain plants", AddTune},
     {"validate", "score a gain set on fresh ensemble members", AddValidate},

@@ -35,6 +35,10 @@ tune_end=$(date +%s)
 "$asmc" export --gains "$out/tuning/gains.json" --out "$out/export" --quiet
 cc -std=c99 -Wall -Wextra -pedantic -Werror -O2 "$out/export/asmc_replay.c" -lm -o "$out/export/replay"
 "$out/export/replay" "$out/export/asmc_replay.csv" >"$out/export/replay.txt"
+# A short real-time session: the exported controller (examples/hil/) against
+# the plant over UDP on loopback.
+"$asmc" hil --gains "$out/tuning/gains.json" --duration 5 --out "$out/export/hil.json" \
+  --markdown "$out/export/hil.md" --quiet
 
 echo "main job finished in $(( tune_end - start )) s, the tuning part in $(( tune_end - tune_start )) s" \
   "(install and build aside): everything is in $out/"
@@ -44,3 +48,4 @@ echo "  $out/tuning/validation.md        held out: against the paper's gains (si
 echo "  $out/tuning/stress.md            the worst case an adversary finds, figures in $out/tuning/worst-case/"
 echo "  $out/tuning/tuned-run/           figures of the tuned gains on the paper plant under field conditions"
 echo "  $out/export/asmc_controller.h    the tuned controller as C99 (docs/deploy.md); replay: $(cat "$out/export/replay.txt")"
+echo "  $out/export/hil.md               5 s of it in real time against the plant over UDP: deadlines, latency, tracking"

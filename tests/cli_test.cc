@@ -1151,7 +1151,16 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"ExportReplayNaN", "export --gains {gains} --out {dir}/exp --replay-duration nan", "--replay-duration"},
         CommandCase{"ExportReplayLong", "export --gains {gains} --out {dir}/exp --replay-duration 1e5", "--replay-duration"},
         CommandCase{"ExportGainsMissing", "export --gains {dir}/none.json --out {dir}/exp", "none.json"},
-        CommandCase{"ExportGainsDuplicateKey", "export --gains {dir}/big.json --out {dir}/exp", "big.json"}),
+        CommandCase{"ExportGainsDuplicateKey", "export --gains {dir}/big.json --out {dir}/exp", "big.json"},
+        CommandCase{"HilNoGains", "hil --duration 1", "--gains"},
+        CommandCase{"HilRateZero", "hil --gains {gains} --rate 0", "--rate"},
+        CommandCase{"HilRateHuge", "hil --gains {gains} --rate 1e6", "--rate"},
+        CommandCase{"HilDurationNegative", "hil --gains {gains} --duration -1", "--duration"},
+        CommandCase{"HilOutIsGains", "hil --gains {gains} --out {gains}", "--out"},
+        CommandCase{"HilClientSourceMissing", "hil --gains {gains} --client-source {dir}/none.c", "--client-source"},
+        CommandCase{"PlantServerNoOut", "plant-server --gains {gains}", "--out"},
+        CommandCase{"PlantServerPortFraction", "plant-server --gains {gains} --out {dir}/r.json --port 80.5", "--port"},
+        CommandCase{"PlantServerMarkdownIsGains", "plant-server --gains {gains} --out {dir}/r.json --markdown {gains}", "--markdown"}),
     [](const ::testing::TestParamInfo<CommandCase>& p) { return std::string(p.param.name); });
 #endif
 
@@ -1375,6 +1384,45 @@ TEST_P(CliExportTest, ReplayAgreesWithinOneNanoNewtonMetre) {
   EXPECT_EQ(RunShell("cd " + out + " && ./r asmc_replay.csv 1e-9").code, 1);
 }
 
+// asmc hil: the example client built on the exported header drives the
+// real-time plant over UDP; the report's counts add up (every state sent
+// is answered in time, late, or lost, and every step without a torque in
+// time held the last one). A client that drops every tenth reply is
+// counted as such and the loop still tracks: the drive holds the torque.
+TEST_F(CliTest, HilCountsEveryPacketAndHoldsTheTorqueOfALostOne) {
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.05})");
+  const std::string dropper = (dir_ / "dropper.c").string();
+  // The example with one line more: no answer to every tenth state.
+  const Result made = RunShell("sed 's|    asmc_controller_step(&c, ts, meas, ref, tau);|"
+                               "    asmc_controller_step(\\&c, ts, meas, ref, tau);\\n    if (seq % 10 == 0) continue;|' " +
+                               std::string(ASMC_HIL_CLIENT_SOURCE) + " >" + dropper + " && grep -c 'seq % 10' " + dropper);
+  ASSERT_EQ(made.out, "1\n") << made.err;
+  for (const std::string& source : {std::string(ASMC_HIL_CLIENT_SOURCE), dropper}) {
+    const std::string out = (dir_ / "hil.json").string(), md = (dir_ / "hil.md").string();
+    const Result r = Run("hil --gains " + gains + " --duration 2 --rate 500 --client-source " + source + " --out " +
+                         out + " --markdown " + md + " -q");
+    ASSERT_EQ(r.code, 0) << source << ": " << r.err;
+    const auto j = nlohmann::json::parse(Slurp(out));
+    const long steps = j["steps"], sent = j["packets"]["states_sent"], on_time = j["packets"]["torques_on_time"];
+    const long late = j["packets"]["torques_late"], lost = j["packets"]["lost"];
+    const long held = j["packets"]["steps_holding_the_last_torque"];
+    EXPECT_EQ(steps, 1000);
+    EXPECT_EQ(sent, steps);
+    EXPECT_EQ(on_time + held, steps);
+    EXPECT_EQ(on_time + late + lost, sent);
+    EXPECT_EQ(j["client"]["exit_status"], 0);
+    EXPECT_FALSE(j["hil"]["diverged"].get<bool>());
+    EXPECT_TRUE(std::isfinite(j["round_trip_us"]["p99"].get<double>()));
+    EXPECT_LT(j["hil"]["tail_rms_error_m"].get<double>(), 0.05);
+    EXPECT_NE(Slurp(md).find("| tail RMS error [m] |"), std::string::npos);
+    if (source == dropper) {
+      EXPECT_GE(held, 100);  // every tenth step had no answer
+      EXPECT_GE(lost, 100);
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Laws, CliExportTest, ::testing::Values("asmc", "asmc-projected", "smc", "super-twisting"),
                          [](const ::testing::TestParamInfo<const char*>& p) {
                            std::string n = p.param;
@@ -1440,6 +1488,8 @@ TEST_F(CliTest, EveryReadmeExampleRuns) {
       line = WithFlag(line, "--set", "simulation.duration=4");
     } else if (command == "validate") {
       line = WithFlag(WithFlag(line, "--ensemble", "3"), "--long-members", "1");
+    } else if (command == "hil") {
+      line = WithFlag(line, "--duration", "1");
     } else if (command == "stress") {
       line = WithFlag(WithFlag(line, "--budget", "4"), "--sampled", "3");
     }
