@@ -151,6 +151,47 @@ std::string FrictionLevel(const WheelModel<double>& nominal, int i) {
   });
 }
 
+/// sin and cos of the heading: in double, the simulator's own kernel
+/// (core/lanes.h: Cody-Waite reduction by pi/2, the fdlibm polynomials),
+/// faster than two calls of <math.h> and the same to about an ulp; in
+/// float, sinf and cosf.
+constexpr const char* kSinCos = R"(/* sin and cos together: in double, Cody-Waite reduction by pi/2 and the fdlibm kernel
+ * polynomials on [-pi/4, pi/4] (the simulator's own, about an ulp for |x| < 1e6); in float,
+ * sinf and cosf. Needs IEEE double arithmetic without -ffast-math. */
+static inline void asmc_sincos(asmc_real x, asmc_real *s, asmc_real *c) {
+  const double xd = (double)x;
+  double kd, k, r, z, sr, cr;
+  if (ASMC_SINGLE || !(fabs(xd) < 1e6)) {
+    *s = ASMC_SIN(x);
+    *c = ASMC_COS(x);
+    return;
+  }
+  kd = xd * 6.36619772367581382433e-01 + 6755399441055744.0;
+  k = kd - 6755399441055744.0;
+  r = ((xd - k * 1.57079632673412561417e+00) - k * 6.07710050630396597660e-11) - k * 2.02226624871116645580e-21;
+  z = r * r;
+  sr = r + r * z *
+               (-1.66666666666666324348e-01 +
+                z * (8.33333333332248946124e-03 +
+                     z * (-1.98412698298579493134e-04 +
+                          z * (2.75573137070700676789e-06 +
+                               z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+  cr = 1.0 - 0.5 * z +
+       z * z *
+           (4.16666666666666019037e-02 +
+            z * (-1.38888888888741095749e-03 +
+                 z * (2.48015872894767294178e-05 +
+                      z * (-2.75573143513906633035e-07 +
+                           z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+  switch ((long long)k & 3) {
+    case 0: *s = (asmc_real)sr; *c = (asmc_real)cr; break;
+    case 1: *s = (asmc_real)cr; *c = (asmc_real)-sr; break;
+    case 2: *s = (asmc_real)-sr; *c = (asmc_real)-cr; break;
+    default: *s = (asmc_real)-cr; *c = (asmc_real)sr; break;
+  }
+}
+)";
+
 std::string SwitchingCode(const SlidingModeModel& m, int i) {
   const std::string s = "s" + std::to_string(i);
   switch (m.switching) {
@@ -241,7 +282,8 @@ std::string Header(const ExportInput& in, const Controller& ctl) {
     << "static inline asmc_real asmc_sat(asmc_real u) {\n"
     << "  return u > ASMC_R(1.0) ? ASMC_R(1.0) : (u < ASMC_R(-1.0) ? ASMC_R(-1.0) : u);\n}\n"
     << "static inline asmc_real asmc_clamp(asmc_real v, asmc_real lo, asmc_real hi) {\n"
-    << "  return v < lo ? lo : (v > hi ? hi : v);\n}\n\n"
+    << "  return v < lo ? lo : (v > hi ? hi : v);\n}\n"
+    << kSinCos << "\n"
     << "/* The law's state at its initial values. */\n"
     << "static inline void asmc_controller_init(asmc_controller *c) {\n"
     << code.reset << "}\n\n"
@@ -261,7 +303,8 @@ std::string Header(const ExportInput& in, const Controller& ctl) {
     << "  const asmc_real ts = (asmc_real)ts_in;\n"
     << "  const asmc_real px = (asmc_real)meas[0], py = (asmc_real)meas[1], phi = (asmc_real)meas[2];\n"
     << "  const asmc_real w0 = (asmc_real)meas[3], w1 = (asmc_real)meas[4];\n"
-    << "  const asmc_real sp = ASMC_SIN(phi), cp = ASMC_COS(phi);\n"
+    << "  asmc_real sp, cp;\n"
+    << "  asmc_sincos(phi, &sp, &cp);\n"
     << "  /* J, its rate times omega, and the point's position and velocity (eqs. 26-31) */\n"
     << "  const asmc_real j11 = ASMC_HALF_R * cp - ASMC_CD * sp, j12 = ASMC_HALF_R * cp + ASMC_CD * sp;\n"
     << "  const asmc_real j21 = ASMC_HALF_R * sp + ASMC_CD * cp, j22 = ASMC_HALF_R * sp - ASMC_CD * cp;\n"

@@ -337,6 +337,8 @@ int RunHil(const HilArgs& args) {
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
   inputs.push_back({"--client-source", args.client_source});
   CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}}, inputs);
+  if (args.real != "double" && args.real != "float")
+    throw InputError("--real: must be one of double, float (got '" + args.real + "')");
   if (!fs::is_regular_file(args.client_source))
     throw InputError("--client-source: " + args.client_source + " is not a file (examples/hil/asmc_hil_client.c)");
   const LoadedScenario loaded = LoadScenario(args.request);
@@ -358,7 +360,8 @@ int RunHil(const HilArgs& args) {
   ex.quiet = true;
   RunExport(ex);
   const std::string client = (dir / "client").string();
-  const std::string build = "cc -std=c99 -O2 -I" + ex.out_dir + " '" + args.client_source + "' -lm -o " + client +
+  const std::string build = "cc -std=c99 -O2 -DASMC_REAL=" + args.real + " -I" + ex.out_dir + " '" +
+                            args.client_source + "' -lm -o " + client +
                             " 2>" + (dir / "cc.log").string();
   if (std::system(build.c_str()) != 0)
     throw InputError("cannot build the HIL client with cc (a C compiler is needed): see " + args.client_source);
@@ -386,7 +389,9 @@ int RunHil(const HilArgs& args) {
   waitpid(pid, &status, 0);
   close(fd);
   nlohmann::json j = Report(s, loaded.scenario, args.rate, args.duration, args.request.gains_file);
-  j["client"] = {{"source", args.client_source}, {"exit_status", WIFEXITED(status) ? WEXITSTATUS(status) : -1}};
+  j["client"] = {{"source", args.client_source},
+                 {"real", args.real},
+                 {"exit_status", WIFEXITED(status) ? WEXITSTATUS(status) : -1}};
   WriteReport(j, args.out, args.markdown);
   if (!args.quiet) {
     std::cout << "hil: " << args.duration << " s at " << args.rate << " Hz; round trip p50 "

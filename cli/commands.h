@@ -54,6 +54,7 @@ struct HilArgs {
   double rate = 1000.0, duration = 10.0;
   std::string out = "hil.json", markdown;
   std::string client_source = ASMC_HIL_CLIENT_SOURCE;
+  std::string real = "double";  ///< the client's ASMC_REAL: double or float
   bool quiet = false;
 };
 int RunHil(const HilArgs& args);

@@ -209,6 +209,7 @@ Runner AddHil(CLI::App* cmd) {
                           {"--out", "report JSON to write", &a.out},
                           {"--markdown", "also a markdown report here", &a.markdown},
                           {"--client-source", "the controller process's C source (built with cc)", &a.client_source},
+                          {"--real", "the client's arithmetic: double or float (-DASMC_REAL=float)", &a.real},
                           {"--quiet,-q", "print nothing on success", &a.quiet},
                       });
   return [args] { return RunHil(*args); };

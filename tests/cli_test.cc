@@ -1157,6 +1157,7 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"HilRateHuge", "hil --gains {gains} --rate 1e6", "--rate"},
         CommandCase{"HilDurationNegative", "hil --gains {gains} --duration -1", "--duration"},
         CommandCase{"HilOutIsGains", "hil --gains {gains} --out {gains}", "--out"},
+        CommandCase{"HilRealUnknown", "hil --gains {gains} --real half", "--real"},
         CommandCase{"HilClientSourceMissing", "hil --gains {gains} --client-source {dir}/none.c", "--client-source"},
         CommandCase{"PlantServerNoOut", "plant-server --gains {gains}", "--out"},
         CommandCase{"PlantServerPortFraction", "plant-server --gains {gains} --out {dir}/r.json --port 80.5", "--port"},
