@@ -156,11 +156,12 @@ std::string FrictionLevel(const WheelModel<double>& nominal, int i) {
 /// faster than two calls of <math.h> and the same to about an ulp; in
 /// float, sinf and cosf.
 constexpr const char* kSinCos = R"(/* sin and cos together: in double, Cody-Waite reduction by pi/2 and the fdlibm kernel
- * polynomials on [-pi/4, pi/4] (the simulator's own, about an ulp for |x| < 1e6); in float,
- * sinf and cosf. Needs IEEE double arithmetic without -ffast-math. */
+ * polynomials on [-pi/4, pi/4] (the simulator's, core/lanes.h, about an ulp for |x| < 1e6,
+ * evaluated with a shorter dependency chain); in float, sinf and cosf. Needs IEEE double
+ * arithmetic without -ffast-math. */
 static inline void asmc_sincos(asmc_real x, asmc_real *s, asmc_real *c) {
   const double xd = (double)x;
-  double kd, k, r, z, sr, cr;
+  double kd, k, r, z, z2, z4, sr, cr;
   if (ASMC_SINGLE || !(fabs(xd) < 1e6)) {
     *s = ASMC_SIN(x);
     *c = ASMC_COS(x);
@@ -170,19 +171,17 @@ static inline void asmc_sincos(asmc_real x, asmc_real *s, asmc_real *c) {
   k = kd - 6755399441055744.0;
   r = ((xd - k * 1.57079632673412561417e+00) - k * 6.07710050630396597660e-11) - k * 2.02226624871116645580e-21;
   z = r * r;
+  /* The kernel polynomials by Estrin's scheme (three levels, not six). */
+  z2 = z * z;
+  z4 = z2 * z2;
   sr = r + r * z *
-               (-1.66666666666666324348e-01 +
-                z * (8.33333333332248946124e-03 +
-                     z * (-1.98412698298579493134e-04 +
-                          z * (2.75573137070700676789e-06 +
-                               z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+               ((-1.66666666666666324348e-01 + z * 8.33333333332248946124e-03) +
+                z2 * (-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06) +
+                z4 * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10));
   cr = 1.0 - 0.5 * z +
-       z * z *
-           (4.16666666666666019037e-02 +
-            z * (-1.38888888888741095749e-03 +
-                 z * (2.48015872894767294178e-05 +
-                      z * (-2.75573143513906633035e-07 +
-                           z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+       z2 * ((4.16666666666666019037e-02 + z * -1.38888888888741095749e-03) +
+             z2 * (2.48015872894767294178e-05 + z * -2.75573143513906633035e-07) +
+             z4 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
   switch ((long long)k & 3) {
     case 0: *s = (asmc_real)sr; *c = (asmc_real)cr; break;
     case 1: *s = (asmc_real)cr; *c = (asmc_real)-sr; break;
@@ -261,6 +260,7 @@ std::string Header(const ExportInput& in, const Controller& ctl) {
     << "#define ASMC_C " << Lit(m.c) << " /* r / (2 b) [-] */\n"
     << "#define ASMC_D " << Lit(m.d) << " /* look-ahead distance d [m] */\n"
     << "#define ASMC_CD " << Lit(m.c * m.d) << " /* c d [m] */\n"
+    << "#define ASMC_INV_DET " << Lit(1.0 / (-2.0 * (0.5 * m.r) * (m.c * m.d))) << " /* 1 / det J [1/m^2] */\n"
     << "#define ASMC_LAMBDA_0 " << Lit(m.lambda[0]) << " /* Lambda [1/s] */\n"
     << "#define ASMC_LAMBDA_1 " << Lit(m.lambda[1]) << "\n"
     << "/* Nominal model (the controller's H0, C0) */\n"
@@ -324,7 +324,7 @@ std::string Header(const ExportInput& in, const Controller& ctl) {
   for (int i = 0; i < 2; ++i) h << "  const asmc_real us" << i << " = " << ForChannel(code.term, i) << ";\n";
   h << "  /* tau = H0 J^-1 (u0 + us) + C0 (eq. 29) */\n"
     << "  const asmc_real u0 = u00 + us0, u1 = u01 + us1;\n"
-    << "  const asmc_real inv_det = ASMC_R(1.0) / (j11 * j22 - j12 * j21);\n"
+    << "  const asmc_real inv_det = ASMC_INV_DET; /* 1 / det J = 1 / (-r c d), whatever phi */\n"
     << "  const asmc_real a0 = (j22 * u0 - j12 * u1) * inv_det, a1 = (-j21 * u0 + j11 * u1) * inv_det;\n"
     << "  asmc_real t0 = ASMC_H11 * a0 + ASMC_H12 * a1, t1 = ASMC_H12 * a0 + ASMC_H11 * a1;\n";
   if (m.nominal.mca != 0.0)
