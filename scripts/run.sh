@@ -40,7 +40,8 @@ cc -std=c99 -Wall -Wextra -pedantic -Werror -O2 "$out/export/asmc_replay.c" -lm 
 "$asmc" hil --gains "$out/tuning/gains.json" --duration 5 --out "$out/export/hil.json" \
   --markdown "$out/export/hil.md" --quiet
 
-echo "main job finished in $(( tune_end - start )) s, the tuning part in $(( tune_end - tune_start )) s" \
+end=$(date +%s)
+echo "main job finished in $(( end - start )) s, the tuning part in $(( tune_end - tune_start )) s" \
   "(install and build aside): everything is in $out/"
 echo "  $out/paper/summary.md            paper reproduction, figures in $out/paper/*/"
 echo "  $out/tuning/gains.json           gain set tuned under the field profile, with its conditions and findings"
