@@ -27,11 +27,15 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#ifdef ASMC_WITH_TUNING
+#include "cli/job_io.h"  // StopOnSignal
+#endif
 #include "cli/run_output.h"
 #include "cli/scenario_io.h"
 #include "core/dynamics.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
+#include "core/stop.h"
 #include "core/trajectory.h"
 
 namespace asmc::app {
@@ -82,6 +86,7 @@ struct Session {
   double tail_sq = 0.0, max_error = 0.0, torque_sq = 0.0;
   long tail_n = 0, steps = 0;
   bool diverged = false;
+  bool stopped = false;  ///< SIGINT or SIGTERM ended it early
 };
 
 Session RunSession(int fd, const Scenario& sc, double rate, double duration, sockaddr_in* client) {
@@ -103,6 +108,11 @@ Session RunSession(int fd, const Scenario& sc, double rate, double duration, soc
   const std::int64_t period_ns = std::llround(ts * 1e9);
   const std::int64_t start = NowNs() + 2 * period_ns;
   for (long k = 0; k < steps; ++k) {
+    if (StopRequested()) {
+      out.stopped = true;
+      out.steps = k;
+      break;
+    }
     const std::int64_t deadline = start + k * period_ns;
     SleepUntil(deadline);
     const std::int64_t wake = NowNs();
@@ -318,6 +328,9 @@ int RunPlantServer(const PlantServerArgs& args) {
     throw InputError("--wait: must be a number of seconds in (0, 3600]");
   CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}}, ScenarioInputs(args.request));
   const LoadedScenario loaded = LoadScenario(args.request);
+#ifdef ASMC_WITH_TUNING
+  const StopOnSignal stop_on_signal;  // SIGINT or SIGTERM ends the session cleanly, no report
+#endif
   int port = 0;
   const int fd = BindLoopback(static_cast<int>(args.port), &port);
   if (!args.quiet) std::cout << "plant server on 127.0.0.1:" << port << ", waiting for a controller" << std::endl;
@@ -325,6 +338,7 @@ int RunPlantServer(const PlantServerArgs& args) {
   AwaitHello(fd, args.wait, &client);
   const Session s = RunSession(fd, loaded.scenario, args.rate, args.duration, &client);
   close(fd);
+  if (s.stopped) throw Stopped();
   WriteReport(Report(s, loaded.scenario, args.rate, args.duration, args.request.gains_file), args.out, args.markdown);
   if (!args.quiet) std::cout << "wrote " << args.out << "\n";
   return kExitOk;
@@ -343,8 +357,10 @@ int RunHil(const HilArgs& args) {
     throw InputError("--client-source: " + args.client_source + " is not a file (examples/hil/asmc_hil_client.c)");
   const LoadedScenario loaded = LoadScenario(args.request);
   // The controller: exported into a scratch folder, built with the system's C compiler.
-  char scratch[] = "/tmp/asmc-hil.XXXXXX";
-  if (!mkdtemp(scratch)) throw InputError(std::string("cannot make a scratch folder: ") + std::strerror(errno));
+  std::string scratch = (fs::temp_directory_path() / "asmc-hil.XXXXXX").string();
+  if (!mkdtemp(scratch.data()))
+    throw InputError("cannot make a scratch folder under " + fs::temp_directory_path().string() + ": " +
+                     std::strerror(errno));
   const fs::path dir(scratch);
   struct Cleanup {
     fs::path dir;
@@ -353,6 +369,9 @@ int RunHil(const HilArgs& args) {
       fs::remove_all(dir, ec);
     }
   } cleanup{dir};
+#ifdef ASMC_WITH_TUNING
+  const StopOnSignal stop_on_signal;  // SIGINT or SIGTERM ends the session cleanly: no report, no scratch left
+#endif
   ExportArgs ex;
   ex.request = args.request;
   ex.out_dir = (dir / "ctl").string();
@@ -388,6 +407,7 @@ int RunHil(const HilArgs& args) {
   int status = 0;
   waitpid(pid, &status, 0);
   close(fd);
+  if (s.stopped) throw Stopped();
   nlohmann::json j = Report(s, loaded.scenario, args.rate, args.duration, args.request.gains_file);
   j["client"] = {{"source", args.client_source},
                  {"real", args.real},

@@ -1424,6 +1424,21 @@ TEST_F(CliTest, HilCountsEveryPacketAndHoldsTheTorqueOfALostOne) {
   }
 }
 
+// SIGINT during a HIL session: exit 130, no report, the client told to
+// stop, and no scratch folder left.
+TEST_F(CliTest, HilStoppedBySigintWritesNothingAndLeavesNothing) {
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.05})");
+  const std::string out = (dir_ / "hil.json").string(), tmp = (dir_ / "tmp").string();
+  fs::create_directories(tmp);
+  const Result r = RunShell("TMPDIR=" + tmp + " " + std::string(ASMC_BINARY) + " hil --gains " + gains +
+                            " --duration 20 --out " + out + " -q & pid=$!; sleep 2; kill -INT $pid; wait $pid");
+  EXPECT_EQ(r.code, 130) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(fs::is_empty(tmp)) << "a scratch folder is left in " << tmp;
+  EXPECT_NE(r.out.find("states answered"), std::string::npos) << "the client was not told to stop: " << r.out;
+}
+
 INSTANTIATE_TEST_SUITE_P(Laws, CliExportTest, ::testing::Values("asmc", "asmc-projected", "smc", "super-twisting"),
                          [](const ::testing::TestParamInfo<const char*>& p) {
                            std::string n = p.param;
