@@ -23,6 +23,7 @@
 #include "core/controller.h"
 #include "core/scenario.h"
 #include "core/trajectory.h"
+#include "core/wire.h"
 
 namespace asmc::app {
 namespace {
@@ -46,12 +47,10 @@ std::string CommentText(std::string s) {
   return s;
 }
 
-/// The 64-bit FNV-1a hash of a file's bytes, as 16 hex digits.
+/// The 64-bit FNV-1a hash of a file's bytes (core/wire.h), as 16 hex digits.
 std::string FileFingerprint(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
   char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(wire::Fingerprint(text)));
   return buf;
 }
 

@@ -8,6 +8,7 @@
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "core/plant_registry.h"
+#include "core/wire.h"
 
 namespace asmc::app {
 namespace {
@@ -343,14 +344,8 @@ nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& o) {
 }
 
 std::string Fingerprint(const nlohmann::json& j) {
-  const std::string text = j.dump();
-  std::uint64_t h = 14695981039346656037ULL;
-  for (unsigned char ch : text) {
-    h ^= ch;
-    h *= 1099511628211ULL;
-  }
   char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(wire::Fingerprint(j.dump())));
   return buf;
 }
 
