@@ -222,7 +222,9 @@ std::string Header(const ExportInput& in, const Controller& ctl) {
   if (sc.controller.switching != Switching::kSign) h << " (width " << sc.controller.width << " m/s)";
   h << ", friction compensation " << (m.compensate ? "on" : "off") << "\n"
     << " * Control period it was tuned and validated at: " << sc.simulation.control_period << " s"
-    << (sc.simulation.delay ? ", torque applied one sample late (the drive's delay, not the controller's)" : "")
+    << (sc.simulation.delay > 0 ? ", torque applied " + std::to_string(sc.simulation.delay) +
+                                     " sample(s) late (the drive's delay, not the controller's)"
+                                 : std::string())
     << "\n";
   if (std::isfinite(sc.simulation.torque_limit))
     h << " * Torque limit: +-" << sc.simulation.torque_limit << " N m per wheel, applied by asmc_controller_step\n";
@@ -426,7 +428,7 @@ std::string ReplayCsv(const Scenario& sc, double duration) {
   std::string out = "t,ts,x,y,phi,omega1,omega2,yd1,yd2,yd1_dot,yd2_dot,yd1_ddot,yd2_ddot,tau1,tau2\n";
   out.reserve(log.size() * 300);
   // With the drive's delay, row n applies the command of row n - 1.
-  const std::size_t shift = run.simulation.delay ? 1 : 0;
+  const auto shift = static_cast<std::size_t>(run.simulation.delay);
   char line[512];
   for (std::size_t n = 0; n + shift < log.size(); ++n) {
     const LogRow& r = log[n];

@@ -32,6 +32,7 @@
 #endif
 #include "cli/run_output.h"
 #include "cli/scenario_io.h"
+#include "core/closed_loop.h"
 #include "core/dynamics.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
@@ -95,14 +96,25 @@ Session RunSession(int fd, const Scenario& sc, double rate, double duration, soc
   const long steps = std::lround(duration * rate);
   out.steps = steps;
   const WheelModel<double> plant = MakeWheelModel(sc.plant);
+  const WheelModel<double> after = MakeWheelModel(AfterEvents(sc.plant, sc.simulation.events));
+  // The sensors, the drive and the events as the simulator has them; the
+  // law's part of the state is unused.
+  LoopConfig side;
+  side.SetPlantSide(sc.simulation);
+  const LoopTiming<double> timing = MakeTiming(side, ts, duration, 1, sc.simulation.events);
+  LoopState<double, SmcLaw> carried;
+  for (int k = 0; k < kMaxDelay; ++k) carried.pending[k][0] = carried.pending[k][1] = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    carried.ticks[i] = carried.slew[i] = carried.drive[i] = 0.0;
+    carried.speed[i] = sc.initial.omega[i];
+  }
   const auto trajectory = MakeTrajectory(sc.trajectory);
   double x[kStateSize] = {sc.initial.x, sc.initial.y, sc.initial.phi, 0.0, 0.0, sc.initial.omega[0],
                           sc.initial.omega[1]};
   std::mt19937_64 rng(sc.simulation.noise.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   const NoiseOptions& noise = sc.simulation.noise;
-  const double limit = sc.simulation.torque_limit;
-  double applied[2] = {0.0, 0.0}, pending[2] = {0.0, 0.0};
+  double applied[2] = {0.0, 0.0};
   const int substeps = std::max(1, sc.simulation.substeps);
   unsigned char buf[256];
   const std::int64_t period_ns = std::llround(ts * 1e9);
@@ -132,10 +144,16 @@ Session RunSession(int fd, const Scenario& sc, double rate, double duration, soc
     out.max_error = std::max(out.max_error, en);
     if (t >= duration * 2.0 / 3.0) out.tail_sq += en * en, ++out.tail_n;
     // Measure, with the conditions' sensor noise, and send.
-    double meas[5] = {x[kX], x[kY], x[kPhi], x[kOmega1], x[kOmega2]};
+    double read[kStateSize];
+    for (int j = 0; j < kStateSize; ++j) read[j] = x[j];
     const double sd[5] = {noise.position, noise.position, noise.heading, noise.wheel_speed, noise.wheel_speed};
+    const int channel[5] = {kX, kY, kPhi, kOmega1, kOmega2};
     for (int j = 0; j < 5; ++j)
-      if (sd[j] > 0.0) meas[j] += sd[j] * gauss(rng);
+      if (sd[j] > 0.0) read[channel[j]] += sd[j] * gauss(rng);
+    carried.n = static_cast<double>(k);
+    if (side.encoder) ReadEncoders(side, timing, carried, read);
+    double meas[5];
+    for (int j = 0; j < 5; ++j) meas[j] = read[channel[j]];
     const std::uint32_t seq = static_cast<std::uint32_t>(k);
     const std::int64_t sent_ns = NowNs();
     std::memcpy(buf, &kState, 4);
@@ -183,15 +201,12 @@ Session RunSession(int fd, const Scenario& sc, double rate, double duration, soc
       ++out.on_time;
     }
     if (!got) ++out.held;
-    // A drive holds the last torque when none comes in time; the limit and
-    // the conditions' one-sample delay apply as in the simulator.
-    for (int i = 0; i < 2; ++i) {
-      const double cmd = sc.simulation.delay ? pending[i] : tau[i];
-      pending[i] = tau[i];
-      applied[i] = std::clamp(cmd, -limit, limit);
-      out.torque_sq += applied[i] * applied[i];
-    }
-    for (int j = 0; j < substeps; ++j) Rk4Step(plant, x, applied, ts / substeps);
+    // A drive holds the last torque when none comes in time; the delay,
+    // the limit, the rate limit and the lag apply as in the simulator.
+    DriveTorque(side, timing, tau, carried, applied);
+    for (int i = 0; i < 2; ++i) out.torque_sq += applied[i] * applied[i];
+    const WheelModel<double> now = side.events ? PlantAt(plant, after, timing, t) : plant;
+    for (int j = 0; j < substeps; ++j) Rk4Step(now, x, applied, ts / substeps);
   }
   // Stragglers after the end count as late.
   for (;;) {

@@ -269,7 +269,8 @@ int RunStress(const StressArgs& args) {
     worst.simulation.noise.seed = result.worst.member.noise_seed;
     if (result.worst.member.control_period > 0.0) worst.simulation.control_period = result.worst.member.control_period;
     std::vector<LogRow> log;
-    RunScenario(worst, &result.worst.member.plant, result.worst.member.noise_seed, &log);
+    RunScenario(worst, &result.worst.member.plant, result.worst.member.noise_seed, &log,
+                &result.worst.member.events);
     const GainBounds bounds = GainBounds::Of(sc.controller);
     PlotRun(log, args.plot_dir,
             sc.name + " worst case (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")", bounds);

@@ -237,7 +237,62 @@ ScenarioKeys BuildScenarioKeys() {
         sc.simulation.torque_limit = v;
       },
       [](const Scenario& sc) { return LimitToJson(sc.simulation.torque_limit); });
-  AddBool(s, "simulation.delay", [](auto& sc) -> auto& { return sc.simulation.delay; });
+  // A delay in whole samples; true and false stay as 1 and 0.
+  s.Add(
+      "simulation.delay",
+      [](Scenario& sc, const YAML::Node& n) {
+        if (n.IsScalar() && (n.Scalar() == "true" || n.Scalar() == "false")) {
+          sc.simulation.delay = n.Scalar() == "true" ? 1 : 0;
+          return;
+        }
+        long v = -1;
+        try {
+          v = ToInteger(n);
+        } catch (const ValueError&) {
+        }
+        if (v < 0 || v > kMaxDelay)
+          throw ValueError("must be a whole number of samples in [0, " + std::to_string(kMaxDelay) +
+                           "], or true (1) / false (0) " + Got(n));
+        sc.simulation.delay = static_cast<int>(v);
+      },
+      [](const Scenario& sc) { return nlohmann::json(sc.simulation.delay); });
+  AddCount(s, "simulation.encoder.ticks", 0, 100000000, [](auto& sc) -> auto& { return sc.simulation.encoder.ticks; });
+  AddNumber(s, "simulation.encoder.bandwidth", [](auto& sc) -> auto& { return sc.simulation.encoder.bandwidth; });
+  AddNumber(s, "simulation.actuator.lag", [](auto& sc) -> auto& { return sc.simulation.actuator.lag; });
+  s.Add(
+      "simulation.actuator.rate_limit",
+      [](Scenario& sc, const YAML::Node& n) {
+        if (n.IsNull() || (n.IsScalar() && (n.Scalar() == "none" || n.Scalar() == "~"))) {
+          sc.simulation.actuator.rate_limit = std::numeric_limits<double>::infinity();
+          return;
+        }
+        const double v = ToFiniteNumber(n);
+        if (!(v > 0.0)) throw ValueError("must be a number > 0 N m/s, or none for no limit " + Got(n));
+        sc.simulation.actuator.rate_limit = v;
+      },
+      [](const Scenario& sc) { return LimitToJson(sc.simulation.actuator.rate_limit); });
+  // One run's events: a time, or none for no event.
+  auto add_time = [&s](const std::string& key, double PlantEvents::*field) {
+    s.Add(
+        key,
+        [field](Scenario& sc, const YAML::Node& n) {
+          if (n.IsNull() || (n.IsScalar() && (n.Scalar() == "none" || n.Scalar() == "~"))) {
+            sc.simulation.events.*field = std::numeric_limits<double>::infinity();
+            return;
+          }
+          const double v = ToFiniteNumber(n);
+          if (!(v >= 0.0)) throw ValueError("must be a time >= 0 s, or none for no event " + Got(n));
+          sc.simulation.events.*field = v;
+        },
+        [field](const Scenario& sc) { return LimitToJson(sc.simulation.events.*field); });
+  };
+  add_time("simulation.events.load_time", &PlantEvents::load_time);
+  AddNumber(s, "simulation.events.load_fraction", [](auto& sc) -> auto& { return sc.simulation.events.load_fraction; });
+  add_time("simulation.events.terrain_time", &PlantEvents::terrain_time);
+  AddNumber(s, "simulation.events.terrain_coulomb",
+            [](auto& sc) -> auto& { return sc.simulation.events.terrain_coulomb; });
+  AddNumber(s, "simulation.events.terrain_viscous",
+            [](auto& sc) -> auto& { return sc.simulation.events.terrain_viscous; });
   AddNumber(s, "simulation.divergence_bound", [](auto& sc) -> auto& { return sc.simulation.divergence_bound; });
   AddNumber(s, "simulation.speed_bound", [](auto& sc) -> auto& { return sc.simulation.speed_bound; });
   AddSeed(s, "simulation.noise.seed", [](auto& sc) -> auto& { return sc.simulation.noise.seed; });
@@ -303,6 +358,35 @@ ScenarioKeys BuildScenarioKeys() {
         const Range& r = sc.ensemble.control_period;
         return sc.ensemble.DrawsControlPeriod() ? nlohmann::json::array({r.lo, r.hi}) : nlohmann::json(nullptr);
       });
+  // Events drawn per member: [low, high], or none for no such event.
+  const std::pair<const char*, Range EnsembleSpec::*> event_ranges[] = {
+      {"load_time", &EnsembleSpec::load_time},
+      {"load_fraction", &EnsembleSpec::load_fraction},
+      {"terrain_time", &EnsembleSpec::terrain_time},
+      {"terrain_coulomb", &EnsembleSpec::terrain_coulomb},
+      {"terrain_viscous", &EnsembleSpec::terrain_viscous}};
+  for (const auto& [name, field] : event_ranges) {
+    const bool is_time = std::string(name).ends_with("_time");
+    s.Add(
+        std::string("ensemble.events.") + name,
+        [field](Scenario& sc, const YAML::Node& n) {
+          if (n.IsNull() || (n.IsScalar() && n.Scalar() == "none")) {
+            sc.ensemble.*field = {0.0, 0.0};
+          } else if (n.IsScalar()) {
+            const double v = ToFiniteNumber(n);
+            sc.ensemble.*field = {v, v};
+          } else if (n.IsSequence() && n.size() == 2) {
+            sc.ensemble.*field = {ToFiniteNumber(n[0]), ToFiniteNumber(n[1])};
+          } else {
+            throw ValueError("must be [low, high], a number, or none " + Got(n));
+          }
+        },
+        [field, is_time](const Scenario& sc) {
+          const Range& r = sc.ensemble.*field;
+          if (is_time ? !(r.hi > 0.0) : (r.lo == 0.0 && r.hi == 0.0)) return nlohmann::json(nullptr);
+          return nlohmann::json::array({r.lo, r.hi});
+        });
+  }
   // An identified estimate and its covariance (asmc identify), inline.
   s.Add(
       "ensemble.gaussian",
@@ -406,7 +490,29 @@ std::string DescribeConditions(const Scenario& sc) {
        << n.wheel_speed << " rad/s";
   else
     os << "no noise";
-  os << ", " << (sc.simulation.delay ? "one-sample delay" : "no delay") << ", torque limit ";
+  const SimOptions& sim = sc.simulation;
+  if (sim.delay == 0)
+    os << ", no delay";
+  else
+    os << ", " << (sim.delay == 1 ? std::string("one") : std::to_string(sim.delay)) << "-sample delay";
+  if (sim.encoder.Enabled()) {
+    os << ", encoders " << sim.encoder.ticks << " ticks/rev";
+    if (sim.encoder.bandwidth > 0.0) os << " filtered at " << sim.encoder.bandwidth << " Hz";
+  }
+  if (sim.actuator.lag > 0.0) os << ", drive lag " << sim.actuator.lag * 1e3 << " ms";
+  if (std::isfinite(sim.actuator.rate_limit)) os << ", torque rate limit " << sim.actuator.rate_limit << " N m/s";
+  const EnsembleSpec& ens = sc.ensemble;
+  if (ens.DrawsLoad())
+    os << ", load change [" << ens.load_fraction.lo * 100 << ", " << ens.load_fraction.hi * 100 << "] % at ["
+       << ens.load_time.lo << ", " << ens.load_time.hi << "] s";
+  else if (std::isfinite(sim.events.load_time))
+    os << ", load change " << sim.events.load_fraction * 100 << " % at " << sim.events.load_time << " s";
+  if (ens.DrawsTerrain())
+    os << ", terrain change F_s +[" << ens.terrain_coulomb.lo << ", " << ens.terrain_coulomb.hi << "] N m at ["
+       << ens.terrain_time.lo << ", " << ens.terrain_time.hi << "] s";
+  else if (std::isfinite(sim.events.terrain_time))
+    os << ", terrain change F_s +" << sim.events.terrain_coulomb << " N m at " << sim.events.terrain_time << " s";
+  os << ", torque limit ";
   if (std::isfinite(sc.simulation.torque_limit))
     os << sc.simulation.torque_limit << " N m";
   else

@@ -32,6 +32,7 @@ namespace asmc::batch {
 struct LaneJob {
   int index;  ///< where its result goes
   WheelModel<double> plant;
+  WheelModel<double> after;  ///< the plant after the run's events (when the loop has events)
   std::uint64_t seed;
   LoopTiming<double> timing;
   const ReferencePoint* reference = nullptr;  ///< Eval(n Ts) for n < steps, or null
@@ -98,6 +99,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   WheelModel<V> plant{};
   plant.no_coriolis = no_coriolis;
   plant.friction = FrictionAs<V>(jobs[0].plant.friction);  // the shape every lane shares
+  WheelModel<V> after = plant;  // the plants after their events (config.events)
   LoopTiming<V> timing;
   U seeds(0ULL);
   LoopState<V, Law> st;
@@ -126,14 +128,11 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
     busy.Set(l, true);
     SetLane(plant, l, job.plant);
     seeds.Set(l, job.seed);
-    timing.ts.Set(l, job.timing.ts);
-    timing.h.Set(l, job.timing.h);
-    timing.steps.Set(l, job.timing.steps);
-    timing.clock.ts.Set(l, job.timing.clock.ts);
-    timing.clock.tail_start.Set(l, job.timing.clock.tail_start);
+    if (config.events) SetLane(after, l, job.after);
+    SetTimingLane(timing, l, job.timing);
     for (int j = 0; j < kStateSize; ++j) st.x[j].Set(l, fresh.x[j]);
     SetLaneState<V>(st.law, l, fresh.law);
-    for (int i = 0; i < 2; ++i) st.pending[i].Set(l, fresh.pending[i]);
+    ForEachCarried(st, fresh, [l](V& lanes, const double& v) { lanes.Set(l, v); });
     st.n.Set(l, 0.0);
     ForEachMetricField(st.metrics, fresh.metrics, [l](V& lanes, const double& v) { lanes.Set(l, v); });
   };
@@ -150,7 +149,10 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   if (count > 0) {
     // Idle lanes run a harmless copy of the first plant.
     for (int l = 0; l < kLanes; ++l)
-      if (member[l] < 0) SetLane(plant, l, jobs[0].plant);
+      if (member[l] < 0) {
+        SetLane(plant, l, jobs[0].plant);
+        if (config.events) SetLane(after, l, jobs[0].after);
+      }
   }
 
   ReferenceT<V> ref{};  // idle lanes keep zeros
@@ -184,7 +186,8 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
         }
       }
     }
-    const StepOutcome<V> out = ClosedLoopStep(config, law, plant, timing, seeds, ref, t, busy, st);
+    const StepOutcome<V> out = ClosedLoopStep(config, law, plant, timing, seeds, ref, t, busy, st,
+                                              static_cast<StepTrace<V>*>(nullptr), &after);
     const M stopped = out.bad_output || out.beyond || out.bad_state;
     const M done = busy && (stopped || st.n >= timing.steps);
     // The runs that ended this step: their metrics, then the next jobs.

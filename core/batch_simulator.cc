@@ -131,6 +131,9 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
   if (std::string m = initial.Validate(); !m.empty()) throw std::invalid_argument("initial." + m);
   if (std::string m = controller.Validate(); !m.empty()) throw std::invalid_argument("controller." + m);
   if (std::string m = nominal.Validate(); !m.empty()) throw std::invalid_argument("nominal." + m);
+  const LawVariant law = controller.Active();
+  LoopConfig config = LoopConfig::Make(SlidingModeModel::Make(controller, nominal), law, options, metrics, initial);
+  for (int i = 0; i < count; ++i) config.events = config.events || (members[i].events && members[i].events->Any());
   bool no_coriolis = true;
   std::vector<LaneJob> jobs(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) {
@@ -143,7 +146,10 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
     job.index = i;
     job.plant = MakeWheelModel(*m.plant);
     job.seed = m.noise_seed;
-    job.timing = MakeTiming(own.control_period, own.duration, own.substeps);
+    const PlantEvents& events = m.events ? *m.events : options.events;
+    if (Problem p = events.Validate()) throw std::invalid_argument("events." + std::string(p));
+    job.timing = MakeTiming(config, own.control_period, own.duration, own.substeps, events);
+    if (config.events) job.after = MakeWheelModel(AfterEvents(*m.plant, events));
     if (m.reference) {
       if (static_cast<double>(m.reference->size()) != job.timing.steps)
         throw InternalError("SimulateMembers: a member's sampled reference does not cover its steps");
@@ -154,9 +160,6 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
   // Longest runs first, so the lanes finish together.
   std::stable_sort(jobs.begin(), jobs.end(),
                    [](const LaneJob& a, const LaneJob& b) { return a.timing.steps > b.timing.steps; });
-  const LawVariant law = controller.Active();
-  const LoopConfig config =
-      LoopConfig::Make(SlidingModeModel::Make(controller, nominal), law, options, metrics, initial);
   RunLanes(config, law, trajectory, jobs.data(), count, no_coriolis, results);
   ThrowIfStopRequested();  // the lanes may have ended early: their results are incomplete
 }

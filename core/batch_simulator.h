@@ -33,6 +33,7 @@ struct BatchMember {
   const PlatformParams* plant = nullptr;
   std::uint64_t noise_seed = 1;
   double control_period = 0.0;  ///< Ts [s]; 0 = options.control_period
+  const PlantEvents* events = nullptr;  ///< this member's events, or null: options.events
   /// The reference at n Ts for each of its steps (CachedReference), or
   /// null: the lanes then evaluate the trajectory.
   const std::vector<ReferencePoint>* reference = nullptr;

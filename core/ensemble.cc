@@ -92,6 +92,32 @@ Problem EnsembleSpec::Validate() const {
     os << "a box of " << box.ranges.size() << " ranges has too many corners (at most 12 ranges)";
     return {"corners", os.str()};
   }
+  const std::pair<const char*, const Range*> events[] = {{"load_time", &load_time},
+                                                          {"load_fraction", &load_fraction},
+                                                          {"terrain_time", &terrain_time},
+                                                          {"terrain_coulomb", &terrain_coulomb},
+                                                          {"terrain_viscous", &terrain_viscous}};
+  for (const auto& [key, r] : events) {
+    if (!(std::isfinite(r->lo) && std::isfinite(r->hi) && r->lo <= r->hi)) {
+      os << "must be [low, high] with finite low <= high (got [" << r->lo << ", " << r->hi << "])";
+      return {key, os.str()};
+    }
+  }
+  for (const Range* r : {&load_time, &terrain_time}) {
+    if (r->lo < 0.0) {
+      os << "must be [low, high] with 0 <= low <= high s (got [" << r->lo << ", " << r->hi << "])";
+      return {r == &load_time ? "load_time" : "terrain_time", os.str()};
+    }
+  }
+  if (!(load_fraction.lo > -0.9 && load_fraction.hi <= 10.0)) {
+    os << "must lie in (-0.9, 10] (got [" << load_fraction.lo << ", " << load_fraction.hi << "])";
+    return {"load_fraction", os.str()};
+  }
+  if (!DrawsLoad() && (load_fraction.lo != 0.0 || load_fraction.hi != 0.0))
+    return {"load_fraction", "needs ensemble.load_time: when the load changes"};
+  if (!DrawsTerrain() && (terrain_coulomb.lo != 0.0 || terrain_coulomb.hi != 0.0 || terrain_viscous.lo != 0.0 ||
+                          terrain_viscous.hi != 0.0))
+    return {"terrain_coulomb", "needs ensemble.terrain_time: when the terrain changes"};
   if (control_period.lo != 0.0 || control_period.hi != 0.0) {
     const Range& r = control_period;
     if (!(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo > 0.0 && r.lo <= r.hi && r.hi <= 1.0)) {
@@ -120,6 +146,24 @@ double DrawControlPeriod(const EnsembleSpec& spec, std::uint64_t state) {
   if (!spec.DrawsControlPeriod()) return 0.0;
   std::uint64_t stream = MixSeed(state, 2);
   return Draw(spec.control_period, stream);
+}
+
+/// The member's events from a stream of their own (none when not drawn),
+/// so that the plants, noise seeds and periods of a seed are the same with
+/// or without them.
+PlantEvents DrawEvents(const EnsembleSpec& spec, std::uint64_t state) {
+  PlantEvents e;
+  std::uint64_t stream = MixSeed(state, 3);
+  if (spec.DrawsLoad()) {
+    e.load_time = Draw(spec.load_time, stream);
+    e.load_fraction = Draw(spec.load_fraction, stream);
+  }
+  if (spec.DrawsTerrain()) {
+    e.terrain_time = Draw(spec.terrain_time, stream);
+    e.terrain_coulomb = Draw(spec.terrain_coulomb, stream);
+    e.terrain_viscous = Draw(spec.terrain_viscous, stream);
+  }
+  return e;
 }
 
 std::vector<EnsembleMember> DrawGaussian(const PlatformParams& base, const EnsembleSpec& spec) {
@@ -154,6 +198,7 @@ std::vector<EnsembleMember> DrawGaussian(const PlatformParams& base, const Ensem
     }
     m.noise_seed = MixSeed(state, 1);
     m.control_period = DrawControlPeriod(spec, state);
+    m.events = DrawEvents(spec, state);
     m.label = "gaussian " + std::to_string(k);
     members.push_back(std::move(m));
   }
@@ -175,6 +220,7 @@ std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const Ensem
       for (int w = 0; w < (p->per_wheel ? 2 : 1); ++w) p->set(m.plant, w, Draw(r, state));
     m.noise_seed = MixSeed(state, 1);
     m.control_period = DrawControlPeriod(spec, state);
+    m.events = DrawEvents(spec, state);
     m.label = "random " + std::to_string(k);
     members.push_back(std::move(m));
   }
@@ -194,6 +240,16 @@ std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const Ensem
       // parameter at both of its ends.
       if (spec.DrawsControlPeriod())
         m.control_period = std::popcount(static_cast<unsigned>(c)) % 2 ? spec.control_period.hi : spec.control_period.lo;
+      // Events at the middle of their ranges: corners span the plants.
+      if (spec.DrawsLoad()) {
+        m.events.load_time = 0.5 * (spec.load_time.lo + spec.load_time.hi);
+        m.events.load_fraction = 0.5 * (spec.load_fraction.lo + spec.load_fraction.hi);
+      }
+      if (spec.DrawsTerrain()) {
+        m.events.terrain_time = 0.5 * (spec.terrain_time.lo + spec.terrain_time.hi);
+        m.events.terrain_coulomb = 0.5 * (spec.terrain_coulomb.lo + spec.terrain_coulomb.hi);
+        m.events.terrain_viscous = 0.5 * (spec.terrain_viscous.lo + spec.terrain_viscous.hi);
+      }
       m.label = "corner " + std::to_string(c);
       members.push_back(std::move(m));
     }

@@ -10,6 +10,7 @@
 
 #include "core/platform.h"
 #include "core/problem.h"
+#include "core/simulator.h"
 
 namespace asmc {
 
@@ -54,6 +55,15 @@ struct EnsembleSpec {
   Range control_period{0.0, 0.0};
   bool DrawsControlPeriod() const { return control_period.hi > 0.0; }
   GaussianUncertainty gaussian;  ///< when enabled, members are drawn from it instead of the box
+  /// Events drawn per member, uniform on each range (docs/model.md,
+  /// "Events"); a time range {0, 0} draws no such event.
+  Range load_time{0.0, 0.0};      ///< [s]
+  Range load_fraction{0.0, 0.0};  ///< [-]
+  Range terrain_time{0.0, 0.0};   ///< [s]
+  Range terrain_coulomb{0.0, 0.0};  ///< [N m]
+  Range terrain_viscous{0.0, 0.0};  ///< [N m s]
+  bool DrawsLoad() const { return load_time.hi > 0.0; }
+  bool DrawsTerrain() const { return terrain_time.hi > 0.0; }
   Problem Validate() const;
 };
 
@@ -61,6 +71,7 @@ struct EnsembleMember {
   PlatformParams plant;
   std::uint64_t noise_seed = 1;  ///< seed of this member's sensor noise
   double control_period = 0.0;   ///< this member's Ts [s]; 0 = the scenario's
+  PlantEvents events;            ///< this member's events (none: the scenario's)
   std::string label;             ///< "random 3", "corner 17"
 };
 

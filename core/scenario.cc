@@ -68,14 +68,17 @@ Problem Scenario::Validate() const {
 }
 
 RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant, std::uint64_t noise_seed,
-                      std::vector<LogRow>* log) {
+                      std::vector<LogRow>* log, const PlantEvents* events) {
   const PlatformParams& p = plant ? *plant : scenario.plant;
   if (std::string m = p.Validate(); !m.empty()) throw std::invalid_argument("plant." + m);
   const auto controller = MakeController(scenario.controller, scenario.nominal);
   const auto trajectory = MakeTrajectory(scenario.trajectory);
   SimOptions sim = scenario.simulation;
   if (noise_seed != 0) sim.noise.seed = noise_seed;
-  return Simulate(MakeWheelModel(p), *controller, *trajectory, sim, scenario.metrics, scenario.initial, log);
+  if (events && events->Any()) sim.events = *events;
+  const WheelModel<double> after = MakeWheelModel(AfterEvents(p, sim.events));
+  return Simulate(MakeWheelModel(p), *controller, *trajectory, sim, scenario.metrics, scenario.initial, log,
+                  &after);
 }
 
 std::vector<LogSample> RecordScenarioLog(const Scenario& scenario) {
@@ -183,7 +186,7 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
     for (std::size_t k = 0; k < idx.size(); ++k) {
       const EnsembleMember& m = members[static_cast<std::size_t>(idx[k])];
       tables[k] = CachedReference(scenario.trajectory, *trajectory, ts_of(m), steps_of(m));
-      batch[k] = {&m.plant, m.noise_seed, m.control_period, tables[k].get()};
+      batch[k] = {&m.plant, m.noise_seed, m.control_period, m.events.Any() ? &m.events : nullptr, tables[k].get()};
     }
     std::vector<RunMetrics> out(idx.size());
     SimulateMembers(batch.data(), static_cast<int>(batch.size()), scenario.controller, scenario.nominal,
@@ -203,9 +206,11 @@ std::vector<RunMetrics> EvaluateEnsembleScalar(const Scenario& scenario,
     SimOptions sim = scenario.simulation;
     sim.noise.seed = m.noise_seed;
     if (m.control_period > 0.0) sim.control_period = m.control_period;
-    results[static_cast<std::size_t>(i)] =
-        Simulate(MakeWheelModel(m.plant), *controller, *trajectory, sim, scenario.metrics, scenario.initial)
-            .metrics;
+    if (m.events.Any()) sim.events = m.events;
+    const WheelModel<double> after = MakeWheelModel(AfterEvents(m.plant, sim.events));
+    results[static_cast<std::size_t>(i)] = Simulate(MakeWheelModel(m.plant), *controller, *trajectory, sim,
+                                                    scenario.metrics, scenario.initial, nullptr, &after)
+                                               .metrics;
   });
   return results;
 }

@@ -55,9 +55,11 @@ struct Scenario {
 Scenario PaperScenario(TrajectoryType type);
 
 /// Runs the scenario's closed loop on `plant` (the scenario's own plant when
-/// null) with the given noise seed (the scenario's when 0).
+/// null) with the given noise seed (the scenario's when 0) and a member's
+/// events (the scenario's when null or none).
 RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant = nullptr,
-                      std::uint64_t noise_seed = 0, std::vector<LogRow>* log = nullptr);
+                      std::uint64_t noise_seed = 0, std::vector<LogRow>* log = nullptr,
+                      const PlantEvents* events = nullptr);
 
 /// Records a wheel log of the scenario's plant with its record options:
 /// open-loop multisine or chirp torques, or the closed loop tracking the

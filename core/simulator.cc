@@ -1,6 +1,9 @@
 #include "core/simulator.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -44,7 +47,62 @@ Problem SimOptions::Validate() const {
                                                         {"noise.wheel_speed", noise.wheel_speed}};
   for (const auto& [key, v] : noise_terms)
     if (!(std::isfinite(v) && v >= 0.0)) return fail(key, "must be a finite standard deviation >= 0", v);
+  if (delay < 0 || delay > kMaxDelay) return fail("delay", "must be a whole number of samples in [0, 32], or true/false", delay);
+  if (encoder.ticks < 0 || encoder.ticks > 100000000)
+    return fail("encoder.ticks", "must be a whole number of ticks per revolution in [0, 1e8] (0: an ideal speed sensor)",
+                encoder.ticks);
+  if (!(std::isfinite(encoder.bandwidth) && encoder.bandwidth >= 0.0))
+    return fail("encoder.bandwidth", "must be a finite number >= 0 Hz (0: no filter)", encoder.bandwidth);
+  if (encoder.bandwidth > 0.0 && !encoder.Enabled())
+    return fail("encoder.bandwidth", "needs encoder.ticks > 0: it filters the encoder's speed estimate", encoder.bandwidth);
+  if (!(std::isfinite(actuator.lag) && actuator.lag >= 0.0 && actuator.lag <= 10.0))
+    return fail("actuator.lag", "must be a time constant in [0, 10] s (0: an ideal drive)", actuator.lag);
+  if (!(actuator.rate_limit > 0.0))
+    return fail("actuator.rate_limit", "must be a number > 0 N m/s, or none for no limit", actuator.rate_limit);
+  if (Problem p = events.Validate()) return p.In("events");
   return {};
+}
+
+Problem PlantEvents::Validate() const {
+  auto fail = [](const char* key, const char* allowed, double got) {
+    std::ostringstream os;
+    os << allowed << " (got " << got << ")";
+    return Problem(key, os.str());
+  };
+  if (std::isnan(load_time) || load_time < 0.0)
+    return fail("load_time", "must be a time >= 0 s, or none for no load change", load_time);
+  if (!(std::isfinite(load_fraction) && load_fraction > -0.9 && load_fraction <= 10.0))
+    return fail("load_fraction", "must be a fraction in (-0.9, 10]: the load's change of mass and inertia", load_fraction);
+  if (std::isnan(terrain_time) || terrain_time < 0.0)
+    return fail("terrain_time", "must be a time >= 0 s, or none for no terrain change", terrain_time);
+  if (!(std::isfinite(terrain_coulomb) && std::abs(terrain_coulomb) <= 1e4))
+    return fail("terrain_coulomb", "must be a finite change of F_s in [-1e4, 1e4] N m", terrain_coulomb);
+  if (!(std::isfinite(terrain_viscous) && std::abs(terrain_viscous) <= 1e4))
+    return fail("terrain_viscous", "must be a finite change of F_v in [-1e4, 1e4] N m s", terrain_viscous);
+  return {};
+}
+
+PlatformParams AfterEvents(const PlatformParams& p, const PlantEvents& events) {
+  PlatformParams out = p;
+  if (events.load_time < std::numeric_limits<double>::infinity()) {
+    const double scale = 1.0 + events.load_fraction;
+    out.m_c *= scale;
+    out.I_zzc *= scale;
+    // An identified plant keeps its inertia as base values: the load
+    // scales them as a whole (the wheels' share with them).
+    out.base_h11 *= scale;
+    out.base_h12 *= scale;
+    out.base_mca *= scale;
+  }
+  if (events.terrain_time < std::numeric_limits<double>::infinity()) {
+    // A change that would make friction negative stops at zero: terrain
+    // cannot push the robot.
+    for (int i = 0; i < 2; ++i) {
+      out.F_s[i] = std::max(0.0, out.F_s[i] + events.terrain_coulomb);
+      out.F_v[i] = std::max(0.0, out.F_v[i] + events.terrain_viscous);
+    }
+  }
+  return out;
 }
 
 Problem InitialState::Validate() const {
@@ -74,17 +132,27 @@ LoopConfig LoopConfig::Make(const SlidingModeModel& model, const LawVariant& law
   c.model = model;
   c.noise = NoiseTable::Make(options.noise.position, options.noise.heading, options.noise.wheel_angle,
                              options.noise.wheel_speed);
-  c.delay = options.delay;
-  c.torque_limit = options.torque_limit;
-  c.substeps = options.substeps;
-  c.divergence_bound = options.divergence_bound;
-  c.speed_bound = options.speed_bound;
+  c.SetPlantSide(options);
   VisitLaw(law, [&](const auto& l) {
     const double floor[2] = {l.GainFloor(0), l.GainFloor(1)}, ceiling[2] = {l.GainCeiling(0), l.GainCeiling(1)};
     c.metrics = MetricsSetup::Make(metrics, l.Adapts(), floor, ceiling);
   });
   c.initial = initial;
   return c;
+}
+
+void LoopConfig::SetPlantSide(const SimOptions& options) {
+  delay = options.delay;
+  encoder = options.encoder.Enabled();
+  tick = encoder ? 2.0 * std::numbers::pi / options.encoder.ticks : 0.0;
+  speed_filter = options.encoder.bandwidth;
+  lag = options.actuator.lag;
+  rate_limit = options.actuator.rate_limit;
+  events = options.events.Any();
+  torque_limit = options.torque_limit;
+  substeps = options.substeps;
+  divergence_bound = options.divergence_bound;
+  speed_bound = options.speed_bound;
 }
 
 std::string DivergenceReason(bool bad_output, bool beyond, double t) {
@@ -96,7 +164,7 @@ std::string DivergenceReason(bool bad_output, bool beyond, double t) {
 RunResult Simulate(const WheelModel<double>& plant, const Controller& controller,
                    const Trajectory& trajectory, const SimOptions& options,
                    const MetricsOptions& metrics_options, const InitialState& initial,
-                   std::vector<LogRow>* log) {
+                   std::vector<LogRow>* log, const WheelModel<double>* after) {
   if (std::string msg = options.Validate(); !msg.empty()) throw std::invalid_argument("simulation." + msg);
   if (std::string msg = metrics_options.Validate(); !msg.empty())
     throw std::invalid_argument("metrics." + msg);
@@ -104,7 +172,9 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
 
   const LoopConfig config =
       LoopConfig::Make(controller.model(), controller.law(), options, metrics_options, initial);
-  const LoopTiming<double> timing = MakeTiming(options.control_period, options.duration, options.substeps);
+  const LoopTiming<double> timing =
+      MakeTiming(config, options.control_period, options.duration, options.substeps, options.events);
+  if (config.events && !after) throw InternalError("Simulate: a run with events needs the plant after them");
   const long n_steps = static_cast<long>(timing.steps);
   if (log) {
     log->clear();
@@ -123,7 +193,7 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
       const double t = static_cast<double>(n) * timing.ts;
       const ReferencePoint ref = trajectory.Eval(t);
       const StepOutcome<double> out = ClosedLoopStep(config, law, plant, timing, options.noise.seed, ref, t, true,
-                                                     st, log ? &trace : nullptr);
+                                                     st, log ? &trace : nullptr, after);
       if (out.bad_output || out.beyond) {
         diverged = true;
         if (!out.bad_output) divergence_error = out.error;

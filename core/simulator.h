@@ -14,6 +14,7 @@
 #include "core/controller.h"
 #include "core/dynamics.h"
 #include "core/metrics.h"
+#include "core/platform.h"
 #include "core/trajectory.h"
 
 namespace asmc {
@@ -28,13 +29,54 @@ struct NoiseOptions {
   bool Enabled() const { return position > 0 || heading > 0 || wheel_angle > 0 || wheel_speed > 0; }
 };
 
+/// Wheel encoders (docs/model.md, "Encoders"): the controller reads each
+/// wheel's angle as a whole number of ticks, and its speed as the backward
+/// difference of those angles over Ts, low-pass filtered.
+struct EncoderOptions {
+  int ticks = 0;           ///< ticks per wheel revolution; 0 reads the speed from an ideal sensor
+  double bandwidth = 0.0;  ///< first-order filter of the difference [Hz]; 0 = no filter
+  bool Enabled() const { return ticks > 0; }
+};
+
+/// The drive between the controller and the wheel (docs/model.md,
+/// "Actuator"): a torque rate limit, then a first-order lag.
+struct ActuatorOptions {
+  double lag = 0.0;                                             ///< time constant [s]; 0 = ideal
+  double rate_limit = std::numeric_limits<double>::infinity();  ///< |dtau/dt| [N m/s]
+};
+
+/// What changes during a run (docs/model.md, "Events"): from load_time on,
+/// the cart's mass and inertia are (1 + load_fraction) times their values;
+/// from terrain_time on, both wheels' Coulomb friction F_s grows by
+/// terrain_coulomb and their viscous friction F_v by terrain_viscous. An
+/// infinite time is no event.
+struct PlantEvents {
+  double load_time = std::numeric_limits<double>::infinity();  ///< [s]
+  double load_fraction = 0.0;                                  ///< [-], > -1
+  double terrain_time = std::numeric_limits<double>::infinity();  ///< [s]
+  double terrain_coulomb = 0.0;                                   ///< [N m]
+  double terrain_viscous = 0.0;                                   ///< [N m s]
+  bool Any() const { return load_time < std::numeric_limits<double>::infinity() ||
+                            terrain_time < std::numeric_limits<double>::infinity(); }
+  Problem Validate() const;
+};
+
+/// The plant after a run's events (mass, inertia and friction changed).
+PlatformParams AfterEvents(const PlatformParams& p, const PlantEvents& events);
+
+/// The longest delay a run may have, in control periods.
+inline constexpr int kMaxDelay = 32;
+
 struct SimOptions {
   double duration = 30.0;                                         ///< [s]
   double control_period = 1e-3;                                   ///< Ts [s]
   int substeps = 1;                                               ///< RK4 steps per control period
   double torque_limit = std::numeric_limits<double>::infinity();  ///< |tau_i| limit [N m]
-  bool delay = false;                                             ///< apply the torque one sample late
+  int delay = 0;  ///< the torque computed at n Ts is applied at (n + delay) Ts, 0..kMaxDelay
   NoiseOptions noise;
+  EncoderOptions encoder;
+  ActuatorOptions actuator;
+  PlantEvents events;
   double divergence_bound = 10.0;  ///< |e| above this ends the run as diverged [m]
   double speed_bound = 1.0e4;      ///< |omega_i| above this ends the run as diverged [rad/s]
 
@@ -65,9 +107,12 @@ struct RunResult {
 /// step (reserved before the loop, so the loop itself allocates nothing).
 /// A run that diverges ends early with metrics.diverged set; it never throws
 /// for numerical reasons. Throws std::invalid_argument on invalid options.
+/// With events in the options, `after` is the plant after them
+/// (MakeWheelModel(AfterEvents(...))); without, it is ignored.
 RunResult Simulate(const WheelModel<double>& plant, const Controller& controller,
                    const Trajectory& trajectory, const SimOptions& options, const MetricsOptions& metrics,
-                   const InitialState& initial, std::vector<LogRow>* log = nullptr);
+                   const InitialState& initial, std::vector<LogRow>* log = nullptr,
+                   const WheelModel<double>* after = nullptr);
 
 /// One RK4 step of length h with constant torque (exposed for tests and benchmarks).
 void Rk4Step(const WheelModel<double>& plant, double x[kStateSize], const double tau[2], double h);

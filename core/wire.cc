@@ -11,7 +11,7 @@ static_assert(sizeof(PlatformParams) == 224, "PlatformParams changed: update wir
 static_assert(sizeof(RunMetrics) == 288, "RunMetrics changed: update wire::Put and GetMetrics");
 static_assert(sizeof(ControllerConfig) == 208, "ControllerConfig changed: update PutEvaluationScenario");
 static_assert(sizeof(TrajectoryConfig) == 152, "TrajectoryConfig changed: update PutEvaluationScenario");
-static_assert(sizeof(EnsembleMember) == 272, "EnsembleMember changed: update wire::Put and GetMember");
+static_assert(sizeof(EnsembleMember) == 312, "EnsembleMember changed: update wire::Put and GetMember");
 #endif
 
 namespace {
@@ -127,7 +127,7 @@ Scenario GetEvaluationScenario(Reader& r) {
 
 void Put(Writer& w, const EnsembleMember& m) {
   Put(w, m.plant);
-  w.Put(m.noise_seed), w.Put(m.control_period);
+  w.Put(m.noise_seed), w.Put(m.control_period), w.Put(m.events);
   w.PutString(m.label);
 }
 
@@ -136,6 +136,7 @@ EnsembleMember GetMember(Reader& r) {
   m.plant = GetPlatform(r);
   m.noise_seed = r.Get<std::uint64_t>();
   m.control_period = r.Get<double>();
+  m.events = r.Get<PlantEvents>();
   m.label = r.GetString();
   return m;
 }

@@ -482,7 +482,7 @@ TEST_F(CliTest, TuningConditionsTravelWithTheGainSet) {
   const auto& c = j["conditions"];
   EXPECT_EQ(c["format"], "asmc-conditions/1");
   EXPECT_EQ(c["scenario"]["simulation"]["noise"]["position"], 0.001);
-  EXPECT_TRUE(c["scenario"]["simulation"]["delay"].get<bool>());
+  EXPECT_EQ(c["scenario"]["simulation"]["delay"], 1);  // true reads as one sample
   EXPECT_EQ(c["scenario"]["simulation"]["torque_limit"], 150);
   EXPECT_EQ(c["scenario"]["ensemble"]["control_period"], nlohmann::json::array({0.001, 0.004}));
   EXPECT_EQ(c["criteria"]["chattering"], 1e5);

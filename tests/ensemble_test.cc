@@ -218,6 +218,42 @@ TEST(EnsembleTest, MembersOfDifferentControlPeriodsMatchTheScalarLoop) {
   }
 }
 
+// Events drawn per member, with the field profile's encoders and drive, on
+// members of different periods: each lane changes its plant at its own time,
+// and the lanes give every member the scalar loop's metrics, bit for bit.
+TEST(EnsembleTest, DrawnEventsMatchTheScalarLoopInEveryLane) {
+  Scenario sc;
+  sc.simulation.duration = 4.0;
+  sc.controller.switching = Switching::kSat;
+  sc.controller.width = 0.5;
+  sc.simulation.encoder.ticks = 2048;
+  sc.simulation.encoder.bandwidth = 50.0;
+  sc.simulation.delay = 2;
+  sc.simulation.actuator.lag = 0.003;
+  sc.simulation.actuator.rate_limit = 8000.0;
+  EnsembleSpec spec;
+  spec.size = 19;
+  spec.control_period = {1e-3, 3e-3};
+  spec.load_time = {1.0, 3.0};
+  spec.load_fraction = {-0.2, 0.5};
+  spec.terrain_time = {0.5, 3.5};
+  spec.terrain_coulomb = {2.5, 3.0};
+  const auto members = DrawEnsemble(sc.plant, spec);
+  const auto scalar = EvaluateEnsembleScalar(sc, members, 1);
+  for (int threads : {1, 2}) {
+    const auto batch = EvaluateEnsemble(sc, members, threads);
+    for (std::size_t i = 0; i < batch.size(); ++i)
+      ExpectSameMetrics(batch[i], scalar[i], "member " + std::to_string(i) + ", threads " + std::to_string(threads));
+  }
+  // The events matter: without them the members score otherwise.
+  auto calm = members;
+  for (auto& m : calm) m.events = PlantEvents{};
+  const auto without = EvaluateEnsemble(sc, calm, 2);
+  int moved = 0;
+  for (std::size_t i = 0; i < without.size(); ++i) moved += without[i].ise != scalar[i].ise;
+  EXPECT_EQ(moved, static_cast<int>(members.size()));
+}
+
 // The AVX-512 build takes 16 lanes only where they end the runs sooner
 // than 8 at 1.7 times the cost of a step: runs of equal length, more than
 // 8 of them and not just past a multiple of 16. The other builds run 8.
@@ -341,6 +377,25 @@ INSTANTIATE_TEST_SUITE_P(
                                   s.nominal.a = 0.05;
                                   s.plant.a = 0.05;
                                   s.simulation.substeps = 2;
+                                }},
+                      // The field profile's second edition: encoders with a filter,
+                      // a three-sample delay, a drive with a rate limit and a lag, and
+                      // load and terrain changes during the run.
+                      BatchCase{"EncodersDriveAndEvents",
+                                [](Scenario& s) {
+                                  s.simulation.noise.position = 1e-3;
+                                  s.simulation.encoder.ticks = 2048;
+                                  s.simulation.encoder.bandwidth = 40.0;
+                                  s.simulation.delay = 3;
+                                  s.simulation.actuator.lag = 0.004;
+                                  s.simulation.actuator.rate_limit = 5000.0;
+                                  s.simulation.torque_limit = 150.0;
+                                  s.simulation.events.load_time = 2.5;
+                                  s.simulation.events.load_fraction = 0.4;
+                                  s.simulation.events.terrain_time = 4.0;
+                                  s.simulation.events.terrain_coulomb = 2.5;
+                                  s.controller.switching = Switching::kSat;
+                                  s.controller.width = 0.5;
                                 }},
                       BatchCase{"SomeMembersDiverge",
                                 [](Scenario& s) {

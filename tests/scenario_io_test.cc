@@ -260,7 +260,7 @@ nominal: {F_v: [0.1, 0.2]}
   const nlohmann::json doc = ScenarioDocument(LoadScenario(req).scenario);
   EXPECT_EQ(doc["simulation"]["torque_limit"], 100);
   EXPECT_EQ(doc["ensemble"]["control_period"], nlohmann::json::array({0.001, 0.005}));
-  EXPECT_TRUE(doc["simulation"]["delay"].get<bool>());
+  EXPECT_EQ(doc["simulation"]["delay"], 1);  // true reads as one sample
 }
 
 TEST_F(ScenarioIoTest, AtomicWriteLeavesNoTemporaryFiles) {

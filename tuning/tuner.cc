@@ -5,6 +5,7 @@
 #include <sstream>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "core/stop.h"
@@ -120,11 +121,16 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
   if (c.switching != Switching::kSign && !s.best_runs.empty()) {
     double slope = 0.0;
     for (const RunMetrics& m : s.best_runs) slope = std::max(slope, m.layer_slope);
-    const double limit = scenario.simulation.delay ? 1.0 : 2.0;
+    // s(n+1) = s(n) - g s(n-d) is stable for g < 2 sin(pi / (2 (2d + 1)))
+    // and free of oscillation for g <= d^d / (d + 1)^(d + 1): 2 and 1
+    // without a delay, 1 and 0.25 with one sample.
+    const int d = scenario.simulation.delay;
+    const double limit = 2.0 * std::sin(std::numbers::pi / (2.0 * (2.0 * d + 1.0)));
+    const double monotone = std::pow(static_cast<double>(d), d) / std::pow(d + 1.0, d + 1.0);
     out.push_back("discrete-time boundary-layer slope k Ts rho / w: up to " + Fmt("%.3g", slope) +
-                  " over the members (stable below " + Fmt("%.0f", limit) +
-                  (scenario.simulation.delay ? " with the one-sample delay" : "") + ", oscillation-free below " +
-                  (scenario.simulation.delay ? "0.25" : "1") + ")");
+                  " over the members (stable below " + Fmt("%.3g", limit) +
+                  (d > 0 ? " with the " + std::to_string(d) + "-sample delay" : std::string()) +
+                  ", oscillation-free below " + Fmt("%.3g", monotone) + ")");
   }
   // Windup at the long horizon, or over the tail of the tuning horizon: a
   // gain at K_max for more than 5 % of the run, or one that would reach it
