@@ -79,21 +79,71 @@ LawCode CodeOf(const L& law);
 template <>
 LawCode CodeOf(const AsmcLaw& law) {
   LawCode c;
-  c.state = "  asmc_real mu[2]; /* adaptation variable of eq. 36 [m/s^2] */\n";
+  c.state =
+      "  asmc_real mu[2]; /* adaptation variable of eq. 36 [m/s^2] */\n"
+      "  asmc_real filter[2]; /* the filtered |s| [m/s] or u_eq [m/s^2] of the variants */\n";
   for (int i = 0; i < 2; ++i) {
     const double start = law.projected ? std::clamp(law.k_init[i], law.k_min[i], law.k_max[i]) : law.k_init[i];
     c.reset += "  c->mu[" + std::to_string(i) + "] = " + Lit(start) + ";\n";
+    c.reset += "  c->filter[" + std::to_string(i) + "] = ASMC_R(0.0);\n";
   }
   c.gain = "asmc_clamp(c->mu[{i}], ASMC_K_MIN_{i}, ASMC_K_MAX_{i})";
   c.term = "-(k{i} * sw{i})";
+  std::string update;
+  switch (law.variant) {
+    case AsmcLaw::kEquivalent:
+      update =
+          "    const asmc_real blend = ts / (ASMC_S_FILTER_{i} + ts);\n"
+          "    c->filter[{i}] = c->filter[{i}] + blend * (k{i} * sw{i} - c->filter[{i}]);\n"
+          "    const asmc_real delta = c->mu[{i}] - ASMC_FABS(c->filter[{i}]) * (ASMC_R(1.0) / ASMC_UEQ_RATIO_{i}) - "
+          "ASMC_UEQ_MARGIN_{i};\n"
+          "    const asmc_real dir = delta > ASMC_R(0.0) ? ASMC_R(1.0) : (delta < ASMC_R(0.0) ? ASMC_R(-1.0) : "
+          "ASMC_R(0.0));\n"
+          "    asmc_real next = c->mu[{i}] - ts * ASMC_UEQ_RATE_{i} * dir;\n";
+      break;
+    case AsmcLaw::kFiltered:
+      update =
+          "    const asmc_real blend = ts / (ASMC_S_FILTER_{i} + ts);\n"
+          "    c->filter[{i}] = c->filter[{i}] + blend * (ASMC_FABS(s{i}) - c->filter[{i}]);\n"
+          "    const asmc_real f = c->filter[{i}];\n"
+          "    const asmc_real dir = f > ASMC_EPSILON_{i} ? ASMC_R(1.0) : (f < ASMC_EPSILON_{i} ? ASMC_R(-1.0) : "
+          "ASMC_R(0.0));\n"
+          "    asmc_real next = c->mu[{i}] + ts * ASMC_GAMMA_{i} * f * dir;\n";
+      break;
+    default:
+      update =
+          "    const asmc_real as = ASMC_FABS(s{i});\n"
+          "    const asmc_real dir = as > ASMC_EPSILON_{i} ? ASMC_R(1.0) : (as < ASMC_EPSILON_{i} ? ASMC_R(-1.0) : "
+          "ASMC_R(0.0));\n"
+          "    asmc_real next = c->mu[{i}] + ts * ASMC_GAMMA_{i} * as * dir;\n";
+  }
+  c.advance = "  {\n" + update +
+              std::string(law.projected ? "    next = asmc_clamp(next, ASMC_K_MIN_{i}, ASMC_K_MAX_{i});\n" : "") +
+              "    c->mu[{i}] = next;\n"
+              "  }\n";
+  return c;
+}
+
+template <>
+LawCode CodeOf(const AdaptiveSuperTwistingLaw& law) {
+  LawCode c;
+  c.state =
+      "  asmc_real alpha[2]; /* the adapted k1 [m^0.5/s^1.5] */\n"
+      "  asmc_real v[2]; /* the integral term [m/s^2] */\n";
+  for (int i = 0; i < 2; ++i) {
+    const std::string at = "[" + std::to_string(i) + "]";
+    c.reset += "  c->alpha" + at + " = " + Lit(std::clamp(law.alpha_init[i], law.alpha_min[i], law.alpha_max[i])) +
+               ";\n  c->v" + at + " = ASMC_R(0.0);\n";
+  }
+  c.gain = "c->alpha[{i}]";
+  c.term = "c->v[{i}] - k{i} * ASMC_SQRT(ASMC_FABS(s{i})) * sw{i}";
   c.advance =
       "  {\n"
-      "    const asmc_real as = ASMC_FABS(s{i});\n"
-      "    const asmc_real dir = as > ASMC_EPSILON_{i} ? ASMC_R(1.0) : (as < ASMC_EPSILON_{i} ? ASMC_R(-1.0) : "
-      "ASMC_R(0.0));\n"
-      "    asmc_real next = c->mu[{i}] + ts * ASMC_GAMMA_{i} * as * dir;\n" +
-      std::string(law.projected ? "    next = asmc_clamp(next, ASMC_K_MIN_{i}, ASMC_K_MAX_{i});\n" : "") +
-      "    c->mu[{i}] = next;\n"
+      "    c->v[{i}] = c->v[{i}] - ts * ASMC_BETA_RATIO_{i} * c->alpha[{i}] * sw{i};\n"
+      "    const asmc_real gap = ASMC_FABS(s{i}) - ASMC_AST_THRESHOLD_{i};\n"
+      "    const asmc_real dir = gap > ASMC_R(0.0) ? ASMC_R(1.0) : (gap < ASMC_R(0.0) ? ASMC_R(-1.0) : ASMC_R(0.0));\n"
+      "    c->alpha[{i}] = asmc_clamp(c->alpha[{i}] + ts * ASMC_ALPHA_RATE_{i} * dir, ASMC_ALPHA_MIN_{i}, "
+      "ASMC_ALPHA_MAX_{i});\n"
       "  }\n";
   return c;
 }

@@ -18,7 +18,8 @@ void ForLawParameters(const std::string& type, F&& f) {
     bool named = false;
     for (const char* n : L::kNames) named = named || type == n;
     if (named)
-      for (const auto& p : L::kParameters) f(p.name);
+      for (const auto& p : L::kParameters)
+        if (UsesParameter(p, type)) f(p.name);
   });
 }
 

@@ -55,7 +55,17 @@ struct LawParameter {
   ParamOrder order = ParamOrder::kNone;
   const char* other = nullptr;   ///< kAbove: the parameter below it; kBetween: the low end
   const char* other2 = nullptr;  ///< kBetween: the high end
+  unsigned variants = ~0u;       ///< bit v: variant kNames[v] uses it (tuned, written to gain files)
 };
+
+/// Whether the variant of Law that `type` names uses parameter p (a type
+/// that names no variant of Law uses none).
+template <typename Law>
+bool UsesParameter(const LawParameter<Law>& p, const std::string& type) {
+  for (std::size_t v = 0; v < Law::kNames.size(); ++v)
+    if (type == Law::kNames[v]) return (p.variants >> v) & 1u;
+  return false;
+}
 
 /// The entry of a law's table with this name, or nullptr.
 template <typename Law>

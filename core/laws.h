@@ -11,6 +11,7 @@
 
 #include "core/visit.h"
 
+#include "core/law_adaptive_super_twisting.h"
 #include "core/law_asmc.h"
 #include "core/law_smc.h"
 #include "core/law_super_twisting.h"
@@ -30,7 +31,7 @@ struct LawRegistry {
   }
 };
 
-using Laws = LawRegistry<AsmcLaw, SmcLaw, SuperTwistingLaw>;
+using Laws = LawRegistry<AsmcLaw, SmcLaw, SuperTwistingLaw, AdaptiveSuperTwistingLaw>;
 using LawVariant = Laws::Variant;
 using LawSet = Laws::Tuple;
 
@@ -41,7 +42,7 @@ decltype(auto) VisitLaw(const Variant& v, F&& f) {
   return VisitByBranches(v, std::forward<F>(f));
 }
 
-/// "asmc, asmc-projected, smc": every law name, for messages.
+/// "asmc, asmc-projected, ..., smc, ...": every law name, for messages.
 inline std::string LawNameList() {
   std::string out;
   Laws::ForEach([&out](const auto* tag) {

@@ -9,7 +9,7 @@ namespace asmc::wire {
 #if defined(__x86_64__) && defined(__GLIBCXX__)
 static_assert(sizeof(PlatformParams) == 224, "PlatformParams changed: update wire::Put and GetPlatform");
 static_assert(sizeof(RunMetrics) == 288, "RunMetrics changed: update wire::Put and GetMetrics");
-static_assert(sizeof(ControllerConfig) == 208, "ControllerConfig changed: update PutEvaluationScenario");
+static_assert(sizeof(ControllerConfig) == 368, "ControllerConfig changed: update PutEvaluationScenario");
 static_assert(sizeof(TrajectoryConfig) == 152, "TrajectoryConfig changed: update PutEvaluationScenario");
 static_assert(sizeof(EnsembleMember) == 312, "EnsembleMember changed: update wire::Put and GetMember");
 #endif

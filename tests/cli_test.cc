@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "tests/cli_fixture.h"
+#include "core/laws.h"
 
 #ifdef ASMC_WITH_TUNING
 #include "cli/tune_config.h"  // Fingerprint, to forge a checkpoint's checksum
@@ -665,7 +666,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"BadSwitchingInConfig", "switching: signum\n", "",
                  "tune.yaml: switching: must be one of sign, sat, tanh (got 'signum')"},
         BadInput{"UnknownLaw", "controller_type: pid\n", "",
-                 "tune.yaml: controller_type: must be one of asmc, asmc-projected, smc, super-twisting (got 'pid')"}),
+                 "tune.yaml: controller_type: must be one of asmc, asmc-projected, asmc-filtered, asmc-equivalent, smc, "
+                 "super-twisting, adaptive-super-twisting (got 'pid')"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 
@@ -1439,7 +1441,16 @@ TEST_F(CliTest, HilStoppedBySigintWritesNothingAndLeavesNothing) {
   EXPECT_NE(r.out.find("states answered"), std::string::npos) << "the client was not told to stop: " << r.out;
 }
 
-INSTANTIATE_TEST_SUITE_P(Laws, CliExportTest, ::testing::Values("asmc", "asmc-projected", "smc", "super-twisting"),
+/// Every law name of the registry: a new law exports, or this test fails.
+std::vector<const char*> EveryLawName() {
+  std::vector<const char*> out;
+  asmc::Laws::ForEach([&out](const auto* tag) {
+    for (const char* n : std::remove_pointer_t<decltype(tag)>::kNames) out.push_back(n);
+  });
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, CliExportTest, ::testing::ValuesIn(EveryLawName()),
                          [](const ::testing::TestParamInfo<const char*>& p) {
                            std::string n = p.param;
                            n.erase(std::remove(n.begin(), n.end(), '-'), n.end());

@@ -51,7 +51,8 @@ std::vector<SpaceParameter> SpaceParameters(const std::string& law, Switching sw
     if (!named) return;
     found = true;
     for (const auto& p : L::kParameters)
-      out.push_back({p.name, p.unit, p.sign, p.lo, p.hi, p.scale, p.order, p.other ? p.other : "",
+      if (UsesParameter(p, law))
+        out.push_back({p.name, p.unit, p.sign, p.lo, p.hi, p.scale, p.order, p.other ? p.other : "",
                      p.other2 ? p.other2 : ""});
   });
   if (!found) throw std::invalid_argument("controller_type: must be one of " + LawNameList() + " (got '" + law + "')");
