@@ -21,6 +21,7 @@
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
 #include "core/laws.h"
+#include "tuning/candidates.h"
 #include "tuning/robust.h"
 
 namespace asmc::app {
@@ -190,6 +191,7 @@ struct TuneJob {
   bool pareto = false, adversarial = false;
   tuning::ParetoOptions front_options;
   tuning::AdversarialOptions adv;
+  std::vector<std::string> candidates;  ///< --controller auto: the laws compared, in order
   nlohmann::json job_json;  ///< the options as the checkpoint fingerprints them
 };
 
@@ -228,9 +230,16 @@ TuneJob PrepareTune(const TuneArgs& args) {
   const Scenario& sc = job.loaded.scenario;
 
   auto& o = job.cfg.options;
-  if (!args.controller.empty()) {
+  if (args.controller == "auto") {
+    if (!args.pareto.empty() || args.adversarial)
+      throw InputError("--controller auto: cannot be combined with --pareto or --adversarial (tune the recommended "
+                       "law with them afterwards)");
+    job.candidates = tuning::AutoCandidates();
+    o.space.type = job.candidates.front();
+    prov["controller_type"] = "--controller";
+  } else if (!args.controller.empty()) {
     if (!IsLawName(args.controller))
-      throw InputError("--controller: must be one of " + LawNameList() + " (got '" + args.controller + "')");
+      throw InputError("--controller: must be one of " + LawNameList() + ", or auto (got '" + args.controller + "')");
     o.space.type = args.controller;
     prov["controller_type"] = "--controller";
   }
@@ -250,6 +259,9 @@ TuneJob PrepareTune(const TuneArgs& args) {
   ResolveFixedFromScenario(job.cfg, sc.controller);
   if (const Problem problem = o.Validate())
     throw MakeInputError(SourceOf(problem, prov, args), problem.Text());
+  for (const std::string& law : job.candidates)
+    if (const Problem problem = tuning::OptionsForLaw(o, law).Validate())
+      throw MakeInputError(SourceOf(problem, prov, args), "for " + law + ": " + problem.Text());
 
   job.pareto = !args.pareto.empty();
   job.adversarial = args.adversarial.has_value();
@@ -269,6 +281,7 @@ TuneJob PrepareTune(const TuneArgs& args) {
   job.job_json = TuneOptionsToJson(o);
   if (job.adversarial) job.job_json["adversarial"] = {{"rounds", job.adv.rounds}, {"margin", job.adv.margin}};
   if (job.pareto) job.job_json["pareto"] = {{"metrics", args.pareto}, {"points", job.front_options.points}};
+  if (!job.candidates.empty()) job.job_json["auto"] = job.candidates;
   return job;
 }
 
@@ -314,13 +327,24 @@ struct TuneOutcome {
   std::vector<std::vector<tuning::EvalRecord>> jobs;
   tuning::AdversarialResult rounds;
   tuning::ParetoResult front;
+  tuning::CandidateResult laws;  ///< --controller auto
+  /// The options of the law whose set is written (the recommended one).
+  tuning::TuneOptions chosen;
 };
 
 TuneOutcome RunJobs(const TuneJob& job, const tuning::JobHooks& hooks, double time_offset) {
   const Scenario& sc = job.loaded.scenario;
   const auto& o = job.cfg.options;
   TuneOutcome out;
-  if (job.adversarial) {
+  out.chosen = o;
+  if (!job.candidates.empty()) {
+    out.laws = tuning::TuneCandidates(sc, o, job.candidates, hooks);
+    const auto& best = out.laws.candidates[static_cast<std::size_t>(out.laws.chosen)];
+    out.summary = best.tune;
+    out.chosen = tuning::OptionsForLaw(o, best.law);
+    for (const auto& c : out.laws.candidates) out.jobs.push_back(c.tune.search.records);
+    if (hooks.on_progress) hooks.on_progress("recommended: " + out.laws.reason);
+  } else if (job.adversarial) {
     out.rounds = tuning::TuneAdversarially(sc, o, job.adv, hooks);
     out.summary = out.rounds.rounds[static_cast<std::size_t>(out.rounds.chosen)].tune;
     for (const auto& r : out.rounds.rounds) out.jobs.push_back(r.tune.search.records);
@@ -361,6 +385,31 @@ nlohmann::json RoundsToJson(const tuning::AdversarialResult& rounds) {
                     {"adversary_member", MemberToJson(rd.stress.worst.member)}});
   }
   return {{"rounds", list}, {"chosen_round", rounds.chosen}, {"stop_reason", rounds.stop_reason}};
+}
+
+/// The evidence of --controller auto: every law's tuned set on the same
+/// members, and why the written one was chosen.
+nlohmann::json RecommendationToJson(const tuning::CandidateResult& laws, const tuning::ObjectiveSpec& spec) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& c : laws.candidates) {
+    nlohmann::json e = {{"law", c.law}, {"gains", GainsToJson(c.tune.best)},
+                        {"evaluations", c.tune.search.evaluations}, {"complete", c.tune.complete}};
+    if (!c.tune.best_runs.empty()) {
+      e["objective"] = ScoreToJson(c.tune.best_score, spec);
+      double tail = 0.0;
+      for (const RunMetrics& m : c.tune.best_runs) tail += m.tail_rms_error;
+      e["mean_tail_rms_error"] = tail / static_cast<double>(c.tune.best_runs.size());
+    }
+    if (!c.seeded_from.empty()) e["started_from"] = {{"law", c.seeded_from}, {"value", c.seed_cost}};
+    e["findings"] = c.tune.findings;
+    list.push_back(e);
+  }
+  const auto& chosen = laws.candidates[static_cast<std::size_t>(laws.chosen)];
+  return {{"law", chosen.law}, {"reason", laws.reason}, {"complete", laws.complete},
+          {"rule", "the lowest penalised objective on the same tuning members; a law that contains another "
+                   "(every ASMC variant contains smc, adaptive-super-twisting contains super-twisting) also "
+                   "started from that law's optimum"},
+          {"candidates", list}};
 }
 
 /// The gain file: the gains with their evidence and their conditions.
@@ -413,6 +462,7 @@ nlohmann::json GainSetDocument(const TuneArgs& args, const TuneJob& job, const T
         {"value", summary.search.best_x[k]}, {"lower", map.lower()[k]}, {"upper", map.upper()[k]}};
   j["decision_variables"] = vars;
   if (job.adversarial) j["adversarial"] = RoundsToJson(run.rounds);
+  if (!job.candidates.empty()) j["recommendation"] = RecommendationToJson(run.laws, o.objective);
   if (job.pareto)
     j["pareto"] = {{"metrics", args.pareto},
                    {"knee", run.front.knee},
@@ -429,6 +479,13 @@ void PrintTuneSummary(const TuneArgs& args, const TuneJob& job, const TuneOutcom
   const auto& o = job.cfg.options;
   std::cout << "tuned " << job.loaded.scenario.name << " (" << summary.members << " members, seed "
             << o.search.seed << ", " << o.objective.Text() << ")\n";
+  if (!job.candidates.empty()) {
+    for (const auto& c : run.laws.candidates)
+      std::cout << "  law:          " << c.law << ": objective "
+                << (c.tune.best_runs.empty() ? std::string("(stopped)") : std::to_string(c.tune.best_score.penalised))
+                << (c.seeded_from.empty() ? "" : ", started also from the " + c.seeded_from + " optimum") << "\n";
+    std::cout << "  recommended:  " << run.laws.reason << "\n";
+  }
   if (job.adversarial)
     std::cout << "  adversarial:  " << run.rounds.rounds.size() << " rounds, gains of round "
               << run.rounds.chosen << "; " << run.rounds.stop_reason << "\n";
@@ -487,7 +544,8 @@ int RunTune(const TuneArgs& args) {
     for (const std::string& n : job.loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const StopOnSignal signals;
   hooks.stop_flag = signals.flag();
-  Progress progress("tune", o.search.budget, args.quiet);
+  Progress progress("tune", o.search.budget * static_cast<int>(std::max<std::size_t>(1, job.candidates.size())),
+                    args.quiet);
   Recorder recorder(args, ck, progress, time_offset);
   hooks.on_evaluation = [&](int j, const tuning::EvalRecord& r, const tuning::SearchResult& s) {
     recorder.Evaluated(j, r, s);
@@ -498,13 +556,18 @@ int RunTune(const TuneArgs& args) {
 
   // Outputs: gain set with its evidence and its conditions, trace and its
   // plot, the front, the checkpoint.
-  const tuning::ParameterMap map(o.space);
+  const tuning::ParameterMap map(run.chosen.space);
   int replayed = 0;
   for (const auto& records : hooks.replay) replayed += static_cast<int>(records.size());
   OutputTransaction outputs;  // every output, or none (the checkpoint is written at once)
   WriteJson(args.out, GainSetDocument(args, job, run, map, ck.scenario_fp, time_offset, replayed));
   const std::string png = TraceFigure(trace);
-  WriteTrace(trace, png, map.names(), map.lower(), map.upper(), run.jobs,
+  // The trace follows the written set's search: the recommended law's, for auto.
+  const std::vector<std::vector<tuning::EvalRecord>> traced =
+      job.candidates.empty() ? run.jobs
+                             : std::vector<std::vector<tuning::EvalRecord>>{
+                                   run.jobs[static_cast<std::size_t>(run.laws.chosen)]};
+  WriteTrace(trace, png, map.names(), map.lower(), map.upper(), traced,
              job.adversarial ? "round" : (job.pareto ? "point" : "job"));
   if (job.pareto) WriteFront(args.out, run.front, job.front_options);
   if (!args.checkpoint.empty()) {

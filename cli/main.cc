@@ -234,7 +234,9 @@ Runner AddTune(CLI::App* cmd) {
   cmd->add_option("--out", a.out, "gain set JSON to write")->capture_default_str();
   cmd->add_option("--config", a.config, "tuning config YAML (bounds, objective, search; docs/tuning.md)");
   cmd->add_option("--controller", a.controller,
-                  "the law to tune: " + asmc::LawNameList() + " (default: the config's controller_type, else asmc)");
+                  "the law to tune: " + asmc::LawNameList() +
+                      ", or auto: tune each and write the one with the lowest objective, with the comparison "
+                      "(default: the config's controller_type, else asmc)");
   cmd->add_option("--algorithm", a.algorithm,
                   "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
   cmd->add_option("--budget", a.budget, "evaluations in all (default 600)")->transform(WholeNumber(1, 100000000));

@@ -43,7 +43,8 @@ struct AdaptiveSuperTwistingLaw {
        ParamScale::kLinear},
       {"ast_threshold", "m/s", &AdaptiveSuperTwistingLaw::ast_threshold, ParamSign::kPositive, 0.002, 0.5,
        ParamScale::kLog},
-      {"beta_ratio", "m^0.5/s^1.5", &AdaptiveSuperTwistingLaw::beta_ratio, ParamSign::kPositive, 0.05, 50.0,
+      // Wide enough for beta / alpha of every super-twisting set the search can reach.
+      {"beta_ratio", "m^0.5/s^1.5", &AdaptiveSuperTwistingLaw::beta_ratio, ParamSign::kPositive, 0.002, 5000.0,
        ParamScale::kLog},
   };
 

@@ -66,7 +66,8 @@ struct AsmcLaw {
        "k_min", "k_max"},
       {"s_filter", "s", &AsmcLaw::s_filter, ParamSign::kPositive, 0.005, 2.0, ParamScale::kLog, ParamOrder::kNone,
        nullptr, nullptr, kFilter},
-      {"ueq_rate", "m/s^3", &AsmcLaw::ueq_rate, ParamSign::kNonNegative, 0.1, 500.0, ParamScale::kLog,
+      // Linear from 0, so that the fixed-gain law (rate 0) is a point of the search.
+      {"ueq_rate", "m/s^3", &AsmcLaw::ueq_rate, ParamSign::kNonNegative, 0.0, 200.0, ParamScale::kLinear,
        ParamOrder::kNone, nullptr, nullptr, kUeq},
       {"ueq_margin", "m/s^2", &AsmcLaw::ueq_margin, ParamSign::kNonNegative, 0.05, 20.0, ParamScale::kLog,
        ParamOrder::kNone, nullptr, nullptr, kUeq},

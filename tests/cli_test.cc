@@ -463,6 +463,55 @@ TEST_F(CliTest, TuneKilledFiveTimesResumesToTheUninterruptedResult) {
   EXPECT_EQ(b["evaluations"], a["evaluations"]);
 }
 
+// --controller auto tunes every candidate law on the same members, each law
+// that contains another also from that law's optimum, and writes the one of
+// lowest objective with the comparison; a resumed job gives the same file.
+TEST_F(CliTest, AutoTunesEveryLawAndWritesTheBestWithTheComparison) {
+  const std::string args =
+      "tune --controller auto --set simulation.duration=4 --set controller.switching=sat --budget 14 --ensemble 3 "
+      "--seed 4 --quiet --out ";
+  const std::string g = (dir_ / "auto.json").string(), ck = (dir_ / "ck.json").string();
+  Result r = Run(args + g + " --checkpoint " + ck);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(g));
+  const auto& rec = j["recommendation"];
+  ASSERT_EQ(rec["candidates"].size(), 6u);
+  double best = 1e300;
+  std::string best_law;
+  std::map<std::string, double> value;
+  for (const auto& c : rec["candidates"]) value[c["law"]] = c["objective"]["value"].get<double>();
+  for (const auto& c : rec["candidates"]) {
+    const double v = c["objective"]["value"].get<double>();
+    if (v < best) best = v, best_law = c["law"];
+    if (c.contains("started_from")) {
+      // Started from the contained law's optimum: never worse than it.
+      const std::string inner = c["started_from"]["law"];
+      EXPECT_EQ(c["started_from"]["value"].get<double>(), value.at(inner)) << c["law"];
+      EXPECT_LE(v, value.at(inner)) << c["law"] << " ended worse than " << inner;
+    }
+  }
+  EXPECT_TRUE(rec["candidates"][2].contains("started_from"));  // asmc after smc
+  EXPECT_EQ(rec["law"], best_law);
+  EXPECT_EQ(j["controller_type"], best_law);
+  EXPECT_EQ(j["objective"]["value"].get<double>(), best);
+  EXPECT_EQ(j["evaluations"], 6 * 14);
+  EXPECT_NE(rec["reason"].get<std::string>().find(best_law), std::string::npos);
+  // The trace follows the recommended law's search alone.
+  const std::string tr = Slurp((dir_ / "auto.trace.csv").string());
+  EXPECT_EQ(std::count(tr.begin(), tr.end(), '\n'), 1 + 14);
+  // Resumed from its own checkpoint, the job replays to the same file.
+  const std::string again = (dir_ / "again.json").string();
+  r = Run(args + again + " --checkpoint " + ck + " --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto k = nlohmann::json::parse(Slurp(again));
+  EXPECT_EQ(k["recommendation"]["law"], rec["law"]);
+  EXPECT_EQ(k["objective"]["value"], j["objective"]["value"]);
+  EXPECT_EQ(k["replayed_evaluations"], 6 * 14);
+  r = Run("tune --controller auto --pareto tail_rms,torque_rms --out " + (dir_ / "x.json").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--controller auto: cannot be combined with --pareto"), std::string::npos) << r.err;
+}
+
 /// A short field-like tuning config: noise, delay, a limit, drawn periods.
 constexpr const char* kFieldConfig = R"(scenario:
   simulation: {duration: 2, noise: {position: 0.001, wheel_speed: 0.01}, delay: true, torque_limit: 150}

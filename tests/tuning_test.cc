@@ -13,6 +13,7 @@
 #include "core/stop.h"
 #include "tuning/objective.h"
 #include "tuning/parameter_space.h"
+#include "tuning/candidates.h"
 #include "tuning/search.h"
 #include "tuning/tuner.h"
 #include "tuning/validation.h"
@@ -514,6 +515,58 @@ TEST(TunerTest, ADivergingMemberDoesNotStopTheJob) {
   EXPECT_GT(s.best_score.diverged, 0);
   EXPECT_TRUE(std::isfinite(s.best_score.penalised));
   EXPECT_GE(s.best_score.penalised, ObjectiveSpec{}.divergence_penalty * s.best_score.diverged / s.members);
+}
+
+}  // namespace
+}  // namespace asmc::tuning
+
+namespace asmc::tuning {
+namespace {
+
+// A law embeds the law it contains: the embedded controller, through the
+// tuner's map and back, runs the contained law's loop on every member (the
+// same metrics, to rounding of the decision vector), and a search seeded
+// with it can only end at that cost or lower.
+TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
+  Scenario sc = PaperScenario(TrajectoryType::kInfinity);
+  sc.simulation.duration = 6.0;
+  sc.controller.switching = Switching::kSat;
+  sc.controller.width = 0.1;
+  sc.simulation.noise.position = 1e-3;
+  for (const std::string outer : {"asmc", "asmc-filtered", "asmc-equivalent", "adaptive-super-twisting"}) {
+    const std::string inner = NestedLaw(outer);
+    ASSERT_FALSE(inner.empty()) << outer;
+    ControllerConfig c = sc.controller;
+    c.type = inner;
+    if (inner == "smc") c.law<SmcLaw>().k = {17.0, 23.0};
+    TuneOptions o;
+    o.members = 6;
+    o.search.budget = 12;
+    o.space.switching = Switching::kSat;
+    Scenario in = sc;
+    in.controller = c;
+    Tuner inner_tuner(in, OptionsForLaw(o, inner));
+    const std::vector<RunMetrics> inner_runs = inner_tuner.RunsOf(c);
+    Scenario out = sc;
+    out.controller.type = outer;
+    Tuner tuner(out, OptionsForLaw(o, outer));
+    const ControllerConfig embedded = EmbedNested(c, outer, o.space.gain_gap);
+    const ControllerConfig decoded = tuner.map().Decode(tuner.map().Encode(embedded), out.controller);
+    const std::vector<RunMetrics> runs = tuner.RunsOf(decoded);
+    ASSERT_EQ(runs.size(), inner_runs.size());
+    for (std::size_t m = 0; m < runs.size(); ++m) {
+      EXPECT_NEAR(runs[m].tail_rms_error, inner_runs[m].tail_rms_error, 1e-9 * inner_runs[m].tail_rms_error) << outer;
+      EXPECT_NEAR(runs[m].effort, inner_runs[m].effort, 1e-9 * inner_runs[m].effort) << outer;
+    }
+    const double seed_cost = ScoreEnsemble(o.objective, runs).penalised;
+    tuner.AddSeed(embedded);
+    const TuneSummary s = tuner.Run();
+    EXPECT_NEAR(s.search.records.front().value.penalised, seed_cost, 1e-12 * seed_cost) << outer;
+    EXPECT_LE(s.best_score.penalised, seed_cost) << outer;
+  }
+  EXPECT_EQ(NestedLaw("smc"), "");
+  EXPECT_EQ(NestedLaw("super-twisting"), "");
+  EXPECT_THROW(EmbedNested(sc.controller, "smc", 0.5), InternalError);
 }
 
 }  // namespace

@@ -6,7 +6,8 @@ add_library(asmc_tuning
   tuner.cc
   validation.cc
   stress.cc
-  robust.cc)
+  robust.cc
+  candidates.cc)
 add_library(asmc::tuning ALIAS asmc_tuning)
 asmc_unity(asmc_tuning 8)
 target_link_libraries(asmc_tuning PUBLIC asmc::core PRIVATE NLopt::nlopt_cxx asmc_warnings)

@@ -144,6 +144,21 @@ class Search::RunState {
     const auto stages = Stages(o);
     nlopt::srand(o.seed);
     random_state_ = MixSeed(o.seed, 77);
+    if (!search_.seeds.empty()) {
+      // The seeds belong to the first stage, within its share of the budget.
+      stage_ = 0;
+      stage_cap_ = std::min(o.budget, stages.empty() ? o.budget : stages[0].second);
+      try {
+        for (std::vector<double> x : search_.seeds) {
+          if (x.size() != search_.lower_.size()) throw InternalError("Search: a seed of the wrong size");
+          for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::clamp(x[i], search_.lower_[i], search_.upper_[i]);
+          Evaluate(x);
+        }
+      } catch (const nlopt::forced_stop&) {
+        if (failure_) std::rethrow_exception(failure_);
+      }
+      if (stop_ == Stop::kBudget) stop_ = Stop::kNone;
+    }
     for (std::size_t si = 0; si < stages.size() && stop_ == Stop::kNone; ++si) {
       stage_ = static_cast<int>(si);
       result_.stage_algorithms.push_back(stages[si].first);

@@ -70,6 +70,10 @@ class Search {
 
   /// Called after every evaluation, replayed or fresh.
   std::function<void(const EvalRecord&, const SearchResult&)> on_evaluation;
+  /// Points evaluated first, before the stages (clamped to the bounds): the
+  /// optimum of a law this one contains, say, so that the search can only
+  /// end at it or better.
+  std::vector<std::vector<double>> seeds;
   /// When set and true, the run stops at the next evaluation (interrupted).
   /// An evaluation that throws Stopped (core/stop.h) is given up, not
   /// recorded, and stops the run the same way.

@@ -215,6 +215,7 @@ TuneSummary Tuner::Run(const std::vector<EvalRecord>& replay, double time_offset
                 options_.search);
   search.on_evaluation = on_evaluation;
   search.stop_flag = stop_flag;
+  search.seeds = seeds_;
   // The best evaluation this process made, with its runs: what a stopped
   // search reports without evaluating again.
   std::vector<double> kept_x;

@@ -74,6 +74,9 @@ class Tuner {
   /// unless SetStartPoint gave another.
   std::vector<double> StartPoint() const;
   void SetStartPoint(const std::vector<double>& x) { start_ = x; }
+  /// Controllers evaluated before the search (Search::seeds), encoded in
+  /// this law's space: the optimum of a law it contains, for one.
+  void AddSeed(const ControllerConfig& c) { seeds_.push_back(map_.Encode(c)); }
   /// Scores a decision vector on the tuning ensemble.
   Score ScoreOf(const std::vector<double>& x) const;
   /// The runs of a controller on the tuning members (at `duration` when > 0).
@@ -94,6 +97,7 @@ class Tuner {
   ParameterMap map_;
   std::vector<EnsembleMember> members_;
   std::vector<double> start_;
+  std::vector<std::vector<double>> seeds_;
   mutable std::atomic<long long> steps_{0};
 };
 

@@ -1,0 +1,147 @@
+#include "tuning/candidates.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/stop.h"
+
+namespace asmc::tuning {
+
+std::string NestedLaw(const std::string& type) {
+  if (type == "asmc" || type == "asmc-projected" || type == "asmc-filtered" || type == "asmc-equivalent")
+    return "smc";
+  if (type == "adaptive-super-twisting") return "super-twisting";
+  return "";
+}
+
+ControllerConfig EmbedNested(const ControllerConfig& inner, const std::string& outer, double gap) {
+  if (NestedLaw(outer) != inner.type)
+    throw InternalError("EmbedNested: '" + outer + "' does not contain '" + inner.type + "'");
+  ControllerConfig c = inner;
+  c.type = outer;
+  if (inner.type == "smc") {
+    const SmcLaw& smc = inner.law<SmcLaw>();
+    AsmcLaw& a = c.law<AsmcLaw>();
+    for (int i = 0; i < 2; ++i) {
+      // mu stays at k_init = k: no adaptation, k inside [k_min, k_max].
+      a.gamma[i] = 0.0;
+      a.ueq_rate[i] = 0.0;
+      a.k_max[i] = smc.k[i];
+      a.k_min[i] = std::max(0.0, smc.k[i] - gap);
+      a.k_init[i] = smc.k[i];
+    }
+  } else {
+    const SuperTwistingLaw& sta = inner.law<SuperTwistingLaw>();
+    AdaptiveSuperTwistingLaw& a = c.law<AdaptiveSuperTwistingLaw>();
+    for (int i = 0; i < 2; ++i) {
+      a.alpha_rate[i] = 0.0;
+      a.alpha_max[i] = sta.alpha[i];
+      a.alpha_min[i] = std::max(1e-3, sta.alpha[i] - gap);
+      a.alpha_init[i] = sta.alpha[i];
+      a.beta_ratio[i] = sta.beta[i] / sta.alpha[i];
+    }
+  }
+  return c;
+}
+
+std::vector<std::string> AutoCandidates() {
+  return {"smc", "super-twisting", "asmc", "asmc-filtered", "asmc-equivalent", "adaptive-super-twisting"};
+}
+
+TuneOptions OptionsForLaw(const TuneOptions& options, const std::string& law) {
+  TuneOptions o = options;
+  o.space.type = law;
+  const auto params = SpaceParameters(law, o.space.switching);
+  for (auto it = o.space.bounds.begin(); it != o.space.bounds.end();) {
+    const bool known = std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == it->first; });
+    it = known || it->first == "width" ? std::next(it) : o.space.bounds.erase(it);
+  }
+  for (auto it = o.space.shared.begin(); it != o.space.shared.end();) {
+    const bool known = std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == *it; });
+    it = known ? std::next(it) : o.space.shared.erase(it);
+  }
+  return o;
+}
+
+namespace {
+
+std::string Digits4(double v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& options,
+                               const std::vector<std::string>& laws, const JobHooks& hooks) {
+  if (laws.empty()) throw std::invalid_argument("auto: no law to compare");
+  CandidateResult result;
+  for (std::size_t j = 0; j < laws.size(); ++j) {
+    const std::string& law = laws[j];
+    Scenario sc = scenario;
+    sc.controller.type = law;
+    Tuner tuner(sc, OptionsForLaw(options, law));
+    Candidate cand;
+    cand.law = law;
+    const std::string inner = NestedLaw(law);
+    for (const Candidate& done : result.candidates) {
+      if (done.law != inner || done.tune.best_runs.empty()) continue;
+      tuner.AddSeed(EmbedNested(done.tune.best, law, options.space.gain_gap));
+      cand.seeded_from = inner;
+      cand.seed_cost = done.tune.best_score.penalised;
+    }
+    tuner.stop_flag = hooks.stop_flag;
+    const int job = static_cast<int>(j);
+    if (hooks.on_evaluation)
+      tuner.on_evaluation = [&hooks, job](const EvalRecord& r, const SearchResult& s) { hooks.on_evaluation(job, r, s); };
+    const std::vector<EvalRecord> none;
+    const auto& replay = j < hooks.replay.size() ? hooks.replay[j] : none;
+    try {
+      cand.tune = tuner.Run(replay);
+    } catch (const asmc::Stopped&) {
+      if (result.candidates.empty()) throw;
+      result.complete = false;
+      break;
+    }
+    if (hooks.on_progress)
+      hooks.on_progress("law " + law + ": cost " + Digits4(cand.tune.best_score.cost) +
+                        (cand.seeded_from.empty() ? std::string()
+                                                  : " (started also from the " + cand.seeded_from + " optimum, " +
+                                                        Digits4(cand.seed_cost) + ")"));
+    const bool stopped = !cand.tune.complete;
+    result.candidates.push_back(std::move(cand));
+    if (stopped) {
+      result.complete = false;
+      break;
+    }
+  }
+  // The recommendation: the lowest penalised cost, where ties go to the
+  // law listed first (the simpler one).
+  for (std::size_t j = 0; j < result.candidates.size(); ++j) {
+    const auto& c = result.candidates[j];
+    if (c.tune.best_runs.empty()) continue;
+    if (result.chosen < 0 ||
+        c.tune.best_score.penalised < result.candidates[static_cast<std::size_t>(result.chosen)].tune.best_score.penalised)
+      result.chosen = static_cast<int>(j);
+  }
+  if (result.chosen < 0) throw asmc::Stopped();
+  const Candidate& best = result.candidates[static_cast<std::size_t>(result.chosen)];
+  std::ostringstream why;
+  why << best.law << " has the lowest penalised cost on the " << best.tune.members << " tuning members ("
+      << Digits4(best.tune.best_score.penalised) << ")";
+  double runner = std::numeric_limits<double>::infinity();
+  std::string runner_law;
+  for (const auto& c : result.candidates)
+    if (c.law != best.law && !c.tune.best_runs.empty() && c.tune.best_score.penalised < runner)
+      runner = c.tune.best_score.penalised, runner_law = c.law;
+  if (!runner_law.empty()) why << "; next " << runner_law << " (" << Digits4(runner) << ")";
+  if (!result.complete) why << "; the comparison was stopped before every law was tuned";
+  result.reason = why.str();
+  return result;
+}
+
+}  // namespace asmc::tuning
