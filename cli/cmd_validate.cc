@@ -257,10 +257,37 @@ Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) 
     c.source = "the scenario's own gains";
   } else {
     c.source = parts[0];
-    ReadGainsFile(parts[0]).ApplyTo(s.controller);
+    const auto gains = ReadGainsFile(parts[0]);
+    // candidate=LAW picks one law of a `tune --controller auto` comparison.
+    std::string law;
+    for (std::size_t k = 1; k < parts.size(); ++k)
+      if (parts[k].rfind("candidate=", 0) == 0) law = parts[k].substr(10);
+    if (law.empty()) {
+      gains.ApplyTo(s.controller);
+    } else {
+      const nlohmann::json& doc = gains.document;
+      if (!doc.contains("recommendation") || !doc["recommendation"].contains("candidates"))
+        throw MakeInputError("--baseline " + spec,
+                             "candidate=: " + parts[0] + " holds no comparison (tune --controller auto writes one)");
+      std::string have;
+      bool found = false;
+      for (const auto& cand : doc["recommendation"]["candidates"]) {
+        const std::string name = cand.value("law", "");
+        have += (have.empty() ? "" : ", ") + name;
+        if (name != law || !cand.contains("gains")) continue;
+        ApplyGainsJson(cand["gains"], parts[0] + " (candidate " + law + ")", s.controller);
+        found = true;
+      }
+      if (!found)
+        throw MakeInputError("--baseline " + spec, "candidate=: no law '" + law + "' in the comparison (it has " + have + ")");
+    }
   }
   Provenance prov;
   for (std::size_t k = 1; k < parts.size(); ++k) {
+    if (parts[k].rfind("candidate=", 0) == 0) {
+      c.source += ", " + parts[k];
+      continue;
+    }
     const std::string kv = parts[k].rfind("controller.", 0) == 0 ? parts[k] : "controller." + parts[k];
     ScenarioSchema().ApplyOverride(s, kv, "--baseline", prov);
     c.source += ", " + parts[k];

@@ -60,16 +60,37 @@ void ApplyGainsJson(const nlohmann::json& j, const std::string& source, Controll
   const std::vector<std::string> keys = GainKeys(g.type);
   // Beside the gains, a file holds what `tune` records with them.
   std::vector<std::string> known = keys;
-  for (const char* k :
-       {"controller_type", "adversarial", "algorithm", "conditions", "decision_variables", "ensemble", "evaluations",
-        "evaluations_per_second", "findings", "long_horizon_check", "objective", "pareto", "replayed_evaluations",
-        "scenario", "scenario_fingerprint", "scenario_source", "seed", "simulated_steps_per_second", "stop_reason",
-        "threads", "tuning", "tuning_members_failing", "variables", "version", "wall_time_s"})
+  for (const char* k : {"controller_type",
+                        "adversarial",
+                        "algorithm",
+                        "conditions",
+                        "decision_variables",
+                        "ensemble",
+                        "evaluations",
+                        "evaluations_per_second",
+                        "findings",
+                        "long_horizon_check",
+                        "objective",
+                        "pareto",
+                        "recommendation",
+                        "replayed_evaluations",
+                        "scenario",
+                        "scenario_fingerprint",
+                        "scenario_source",
+                        "seed",
+                        "simulated_steps_per_second",
+                        "stop_reason",
+                        "threads",
+                        "tuning",
+                        "tuning_members_failing",
+                        "variables",
+                        "version",
+                        "wall_time_s"})
     known.emplace_back(k);
   for (const auto& item : j.items())
     if (std::find(known.begin(), known.end(), item.key()) == known.end())
-      throw MakeInputError(source, "unknown key '" + item.key() + "' in the " + g.type + " gain set; did you mean '" +
-                                       NearestKey(item.key(), known) + "'?");
+      throw MakeInputError(source, "unknown key '" + item.key() + "' in the " + g.type +
+                                       " gain set; did you mean '" + NearestKey(item.key(), known) + "'?");
   std::string listed;
   for (const auto& k : keys) listed += (listed.empty() ? "" : ", ") + k;
   for (const std::string& key : keys)

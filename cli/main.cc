@@ -271,7 +271,8 @@ Runner AddValidate(CLI::App* cmd) {
   cmd->add_option(
       "--baseline", a.baselines,
       "a gain set scored on the same members: 'scenario' (the scenario's own gains) or a gain file, "
-      "then optional ,key=value controller changes, e.g. scenario,switching=sat (repeatable)");
+      "then optional ,key=value controller changes, e.g. scenario,switching=sat, or ,candidate=LAW for one law "
+      "of a tune --controller auto comparison (repeatable)");
   cmd->add_option("--ensemble", a.ensemble, "members")->capture_default_str()->transform(WholeNumber(1, 10000000));
   cmd->add_option("--seed", a.seed, "seed of the members (not the tuning seed)")->required();
   cmd->add_flag("--corners", a.corners, "add the 32 box corners");

@@ -25,27 +25,28 @@ namespace asmc {
 struct AdaptiveSuperTwistingLaw {
   static constexpr std::array<const char*, 1> kNames = {"adaptive-super-twisting"};
 
-  std::array<double, 2> alpha_min{1.0, 1.0};         ///< floor of alpha [m^(1/2)/s^(3/2)]
-  std::array<double, 2> alpha_max{15.0, 15.0};       ///< ceiling of alpha [m^(1/2)/s^(3/2)]
-  std::array<double, 2> alpha_init{4.7, 4.7};        ///< alpha(0) [m^(1/2)/s^(3/2)]
-  std::array<double, 2> alpha_rate{2.0, 2.0};        ///< omega [m^(1/2)/s^(5/2)]
-  std::array<double, 2> ast_threshold{0.02, 0.02};   ///< mu, the threshold on |s| [m/s]
-  std::array<double, 2> beta_ratio{2.34, 2.34};      ///< beta / alpha [m^(1/2)/s^(3/2)]
+  std::array<double, 2> alpha_min{1.0, 1.0};        ///< floor of alpha [m^(1/2)/s^(3/2)]
+  std::array<double, 2> alpha_max{15.0, 15.0};      ///< ceiling of alpha [m^(1/2)/s^(3/2)]
+  std::array<double, 2> alpha_init{4.7, 4.7};       ///< alpha(0) [m^(1/2)/s^(3/2)]
+  std::array<double, 2> alpha_rate{2.0, 2.0};       ///< omega [m^(1/2)/s^(5/2)]
+  std::array<double, 2> ast_threshold{0.02, 0.02};  ///< mu, the threshold on |s| [m/s]
+  std::array<double, 2> beta_ratio{2.34, 2.34};     ///< beta / alpha [m^(1/2)/s^(3/2)]
 
   static constexpr LawParameter<AdaptiveSuperTwistingLaw> kParameters[] = {
       {"alpha_min", "m^0.5/s^1.5", &AdaptiveSuperTwistingLaw::alpha_min, ParamSign::kPositive, 0.1, 20.0,
        ParamScale::kLog},
-      {"alpha_max", "m^0.5/s^1.5", &AdaptiveSuperTwistingLaw::alpha_max, ParamSign::kPositive, 0.5, 50.0,
+      // Beyond the fixed law's range (0.1-50), so that every super-twisting set lies strictly inside.
+      {"alpha_max", "m^0.5/s^1.5", &AdaptiveSuperTwistingLaw::alpha_max, ParamSign::kPositive, 0.5, 60.0,
        ParamScale::kLog, ParamOrder::kAbove, "alpha_min"},
       {"alpha_init", "m^0.5/s^1.5", &AdaptiveSuperTwistingLaw::alpha_init, ParamSign::kAny, 0.0, 0.0,
        ParamScale::kLinear, ParamOrder::kBetween, "alpha_min", "alpha_max"},
-      {"alpha_rate", "m^0.5/s^2.5", &AdaptiveSuperTwistingLaw::alpha_rate, ParamSign::kNonNegative, 0.0, 100.0,
-       ParamScale::kLinear},
+      {"alpha_rate", "m^0.5/s^2.5", &AdaptiveSuperTwistingLaw::alpha_rate, ParamSign::kNonNegative, 0.0,
+       100.0, ParamScale::kLinear},
       {"ast_threshold", "m/s", &AdaptiveSuperTwistingLaw::ast_threshold, ParamSign::kPositive, 0.002, 0.5,
        ParamScale::kLog},
       // Wide enough for beta / alpha of every super-twisting set the search can reach.
-      {"beta_ratio", "m^0.5/s^1.5", &AdaptiveSuperTwistingLaw::beta_ratio, ParamSign::kPositive, 0.002, 5000.0,
-       ParamScale::kLog},
+      {"beta_ratio", "m^0.5/s^1.5", &AdaptiveSuperTwistingLaw::beta_ratio, ParamSign::kPositive, 0.002,
+       5000.0, ParamScale::kLog},
   };
 
   void SetVariant(int) {}
@@ -84,8 +85,12 @@ struct AdaptiveSuperTwistingLaw {
   bool Adapts() const { return true; }
   double GainFloor(int i) const { return alpha_min[i]; }
   double GainCeiling(int i) const { return alpha_max[i]; }
-  /// As super-twisting's, at the ceiling: k_top = 1.5 alpha_max sqrt(w).
-  double LayerGain(int i, double width) const { return 1.5 * alpha_max[i] * std::sqrt(width); }
+  /// As super-twisting's, at the ceiling: k_top = 1.5 alpha_max sqrt(w);
+  /// at alpha_init when alpha does not move.
+  double LayerGain(int i, double width) const {
+    const double top = alpha_rate[i] == 0.0 ? Clamp(alpha_init[i], alpha_min[i], alpha_max[i]) : alpha_max[i];
+    return 1.5 * top * std::sqrt(width);
+  }
 };
 
 }  // namespace asmc

@@ -60,7 +60,8 @@ struct AsmcLaw {
       {"epsilon", "m/s", &AsmcLaw::epsilon, ParamSign::kPositive, 0.002, 0.1, ParamScale::kLog, ParamOrder::kNone,
        nullptr, nullptr, kPlestan},
       {"k_min", "m/s^2", &AsmcLaw::k_min, ParamSign::kNonNegative, 1.0, 40.0, ParamScale::kLinear},
-      {"k_max", "m/s^2", &AsmcLaw::k_max, ParamSign::kNonNegative, 2.0, 60.0, ParamScale::kLinear,
+      // Beyond the fixed gain's range (1-60), so that every SMC set lies strictly inside [k_min, k_max].
+      {"k_max", "m/s^2", &AsmcLaw::k_max, ParamSign::kNonNegative, 2.0, 80.0, ParamScale::kLinear,
        ParamOrder::kAbove, "k_min"},
       {"k_init", "m/s^2", &AsmcLaw::k_init, ParamSign::kAny, 0.0, 0.0, ParamScale::kLinear, ParamOrder::kBetween,
        "k_min", "k_max"},
@@ -133,8 +134,11 @@ struct AsmcLaw {
   bool Adapts() const { return true; }
   double GainFloor(int i) const { return k_min[i]; }
   double GainCeiling(int i) const { return k_max[i]; }
-  /// The gain may adapt up to K_max.
-  double LayerGain(int i, double) const { return k_max[i]; }
+  /// The gain may adapt up to K_max; a law whose rate is 0 keeps k_init.
+  double LayerGain(int i, double) const {
+    const bool still = variant == kEquivalent ? ueq_rate[i] == 0.0 : gamma[i] == 0.0;
+    return still ? Clamp(k_init[i], k_min[i], k_max[i]) : k_max[i];
+  }
 };
 
 }  // namespace asmc

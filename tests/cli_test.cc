@@ -507,6 +507,17 @@ TEST_F(CliTest, AutoTunesEveryLawAndWritesTheBestWithTheComparison) {
   EXPECT_EQ(k["recommendation"]["law"], rec["law"]);
   EXPECT_EQ(k["objective"]["value"], j["objective"]["value"]);
   EXPECT_EQ(k["replayed_evaluations"], 6 * 14);
+  // Validation scores the other candidates of the comparison beside it.
+  const std::string rep = (dir_ / "rep.json").string();
+  r = Run("validate --gains " + g + " --baseline " + g + ",candidate=smc --ensemble 3 --seed 9 --quiet --out " + rep);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto v = nlohmann::json::parse(Slurp(rep));
+  EXPECT_EQ(v["baselines"][0]["controller"]["controller_type"], "smc");
+  EXPECT_EQ(v["baselines"][0]["controller"]["k"], rec["candidates"][0]["gains"]["k"]);
+  r = Run("validate --gains " + g + " --baseline " + g + ",candidate=pid --ensemble 3 --seed 9 --quiet --out " + rep);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("candidate=: no law 'pid' in the comparison (it has smc, super-twisting"), std::string::npos)
+      << r.err;
   r = Run("tune --controller auto --pareto tail_rms,torque_rms --out " + (dir_ / "x.json").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--controller auto: cannot be combined with --pareto"), std::string::npos) << r.err;

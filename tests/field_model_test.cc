@@ -91,7 +91,7 @@ TEST(DriveTest, DelayRateLimitAndLagHaveTheirClosedForms) {
     SimOptions o;
     o.control_period = ts;
     o.delay = delay;
-    o.torque_limit = 8.0;           // the command of 10 is limited to 8 first
+    o.torque_limit = 8.0;            // the command of 10 is limited to 8 first
     o.actuator.rate_limit = 2000.0;  // 2 N m per period
     o.actuator.lag = 0.01;
     ASSERT_TRUE(o.Validate().empty()) << o.Validate().Text();

@@ -210,7 +210,7 @@ TEST(ParameterMapTest, DecodedGainsAlwaysKeepTheirOrdering) {
       ASSERT_LE(a.k_init[ch], a.k_max[ch]);
       ASSERT_GE(c.lambda[ch], 0.2 - 1e-12);
       ASSERT_LE(c.lambda[ch], 5.0 + 1e-12);
-      ASSERT_LE(a.k_max[ch], 60.0 + 1e-12);
+      ASSERT_LE(a.k_max[ch], 80.0 + 1e-12);  // the declared range of k_max
     }
     ASSERT_TRUE(c.Validate().empty()) << c.Validate();
   }
@@ -269,7 +269,7 @@ TEST(ParameterMapTest, InconsistentSpacesAreRejected) {
   s.Set("lambda", 0, Bound::Range(3, 1));
   EXPECT_EQ(s.Validate(), "variables.lambda1: lower bound 3 is above upper bound 1");
   s = TuningSpace{};
-  s.Set("k_min", 1, Bound::Range(1, 70));
+  s.Set("k_min", 1, Bound::Range(1, 90));  // above the k_max range of 80
   EXPECT_EQ(s.Validate().Text().rfind("variables.k_max2:", 0), 0u) << s.Validate();
   s = TuningSpace{};
   s.Set("k_init", 0, Bound::Fixed(5.0));  // below the k_min upper bound 40
@@ -538,7 +538,8 @@ TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
     ASSERT_FALSE(inner.empty()) << outer;
     ControllerConfig c = sc.controller;
     c.type = inner;
-    if (inner == "smc") c.law<SmcLaw>().k = {17.0, 23.0};
+    // Channel 1 above the range of k_min (1-40): the map keeps k_init all the same.
+    if (inner == "smc") c.law<SmcLaw>().k = {45.4, 23.0};
     TuneOptions o;
     o.members = 6;
     o.search.budget = 12;

@@ -25,10 +25,11 @@ ControllerConfig EmbedNested(const ControllerConfig& inner, const std::string& o
     const SmcLaw& smc = inner.law<SmcLaw>();
     AsmcLaw& a = c.law<AsmcLaw>();
     for (int i = 0; i < 2; ++i) {
-      // mu stays at k_init = k: no adaptation, k inside [k_min, k_max].
+      // mu stays at k_init = k, strictly inside [k_min, k_max] (never
+      // "pinned" at a bound), with no adaptation.
       a.gamma[i] = 0.0;
       a.ueq_rate[i] = 0.0;
-      a.k_max[i] = smc.k[i];
+      a.k_max[i] = smc.k[i] + gap;
       a.k_min[i] = std::max(0.0, smc.k[i] - gap);
       a.k_init[i] = smc.k[i];
     }
@@ -37,7 +38,7 @@ ControllerConfig EmbedNested(const ControllerConfig& inner, const std::string& o
     AdaptiveSuperTwistingLaw& a = c.law<AdaptiveSuperTwistingLaw>();
     for (int i = 0; i < 2; ++i) {
       a.alpha_rate[i] = 0.0;
-      a.alpha_max[i] = sta.alpha[i];
+      a.alpha_max[i] = sta.alpha[i] + gap;
       a.alpha_min[i] = std::max(1e-3, sta.alpha[i] - gap);
       a.alpha_init[i] = sta.alpha[i];
       a.beta_ratio[i] = sta.beta[i] / sta.alpha[i];
@@ -55,11 +56,13 @@ TuneOptions OptionsForLaw(const TuneOptions& options, const std::string& law) {
   o.space.type = law;
   const auto params = SpaceParameters(law, o.space.switching);
   for (auto it = o.space.bounds.begin(); it != o.space.bounds.end();) {
-    const bool known = std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == it->first; });
+    const bool known =
+        std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == it->first; });
     it = known || it->first == "width" ? std::next(it) : o.space.bounds.erase(it);
   }
   for (auto it = o.space.shared.begin(); it != o.space.shared.end();) {
-    const bool known = std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == *it; });
+    const bool known =
+        std::any_of(params.begin(), params.end(), [&](const auto& p) { return p.name == *it; });
     it = known ? std::next(it) : o.space.shared.erase(it);
   }
   return o;
@@ -97,7 +100,9 @@ CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& opti
     tuner.stop_flag = hooks.stop_flag;
     const int job = static_cast<int>(j);
     if (hooks.on_evaluation)
-      tuner.on_evaluation = [&hooks, job](const EvalRecord& r, const SearchResult& s) { hooks.on_evaluation(job, r, s); };
+      tuner.on_evaluation = [&hooks, job](const EvalRecord& r, const SearchResult& s) {
+        hooks.on_evaluation(job, r, s);
+      };
     const std::vector<EvalRecord> none;
     const auto& replay = j < hooks.replay.size() ? hooks.replay[j] : none;
     try {
@@ -110,8 +115,8 @@ CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& opti
     if (hooks.on_progress)
       hooks.on_progress("law " + law + ": cost " + Digits4(cand.tune.best_score.cost) +
                         (cand.seeded_from.empty() ? std::string()
-                                                  : " (started also from the " + cand.seeded_from + " optimum, " +
-                                                        Digits4(cand.seed_cost) + ")"));
+                                                  : " (started also from the " + cand.seeded_from +
+                                                        " optimum, " + Digits4(cand.seed_cost) + ")"));
     const bool stopped = !cand.tune.complete;
     result.candidates.push_back(std::move(cand));
     if (stopped) {
@@ -125,7 +130,8 @@ CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& opti
     const auto& c = result.candidates[j];
     if (c.tune.best_runs.empty()) continue;
     if (result.chosen < 0 ||
-        c.tune.best_score.penalised < result.candidates[static_cast<std::size_t>(result.chosen)].tune.best_score.penalised)
+        c.tune.best_score.penalised <
+            result.candidates[static_cast<std::size_t>(result.chosen)].tune.best_score.penalised)
       result.chosen = static_cast<int>(j);
   }
   if (result.chosen < 0) throw asmc::Stopped();

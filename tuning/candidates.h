@@ -19,7 +19,7 @@ std::string NestedLaw(const std::string& type);
 
 /// A controller of law `outer` whose loop is that of `inner` (a law
 /// NestedLaw(outer) names), to rounding: the adaptation is switched off and
-/// the gain bounds are drawn in around the fixed gain, `gap` apart.
+/// the gain bounds are drawn in around the fixed gain, `gap` on each side.
 ControllerConfig EmbedNested(const ControllerConfig& inner, const std::string& outer, double gap);
 
 /// The laws `--controller auto` compares, each after the law it contains.

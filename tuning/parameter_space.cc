@@ -221,19 +221,43 @@ std::vector<double> ParameterMap::Encode(const ControllerConfig& config) const {
   // The values of the law being tuned, whichever law the config runs.
   ControllerConfig c = config;
   c.type = space_.type;
+  // The values as Decode would give them back, in declaration order (an
+  // ordering refers to parameters declared before it): each within its
+  // range and its ordering, so that a config outside the space (a k_min
+  // above its range, say) keeps the values that depend on it.
+  std::vector<std::array<double, 2>> held(params_.size(), {0.0, 0.0});
+  for (std::size_t k = 0; k < params_.size(); ++k) {
+    const SpaceParameter& p = params_[k];
+    for (int i = 0; i < 2; ++i) {
+      const Bound b = space_.At(p.name, i);
+      double v = b.fixed ? b.value : Get(c, k, i);
+      if (b.fixed) {
+      } else if (p.order == ParamOrder::kAbove) {
+        const double lo = std::max(b.lo, held[Index(p.other)][static_cast<std::size_t>(i)] + space_.gain_gap);
+        v = std::clamp(v, lo, std::max(lo, b.hi));
+      } else if (p.order == ParamOrder::kBetween) {
+        const double lo = held[Index(p.other)][static_cast<std::size_t>(i)];
+        const double hi = held[Index(p.other2)][static_cast<std::size_t>(i)];
+        v = std::clamp(v, lo, std::max(lo, hi));
+      } else {
+        v = std::clamp(v, Lo(b), std::max(Lo(b), Hi(b)));
+      }
+      held[k][static_cast<std::size_t>(i)] = v;
+    }
+  }
   std::vector<double> x(slots_.size());
   for (std::size_t j = 0; j < slots_.size(); ++j) {
     const Slot& s = slots_[j];
     const SpaceParameter& p = params_[s.param];
     const int ch = s.channel < 0 ? 0 : s.channel;
-    double v = Get(c, s.param, ch);
+    const auto at = static_cast<std::size_t>(ch);
+    double v = held[s.param][at];
     if (p.order == ParamOrder::kAbove) {
-      const Bound b = space_.At(p.name, ch), other = space_.At(p.other, ch);
-      const double below = std::clamp(Get(c, Index(p.other), ch), Lo(other), Hi(other));
-      const double lo = std::max(b.lo, below + space_.gain_gap);
+      const Bound b = space_.At(p.name, ch);
+      const double lo = std::max(b.lo, held[Index(p.other)][at] + space_.gain_gap);
       v = b.hi > lo ? (v - lo) / (b.hi - lo) : 0.0;
     } else if (p.order == ParamOrder::kBetween) {
-      const double lo = Get(c, Index(p.other), ch), hi = Get(c, Index(p.other2), ch);
+      const double lo = held[Index(p.other)][at], hi = held[Index(p.other2)][at];
       v = hi > lo ? (v - lo) / (hi - lo) : 0.0;
     }
     if (s.log) v = std::log(std::max(v, 1e-300));

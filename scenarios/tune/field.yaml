@@ -1,28 +1,41 @@
-# The field profile: what a real differential-drive platform adds to the
-# simulation, so that a tuned gain set holds on the robot and not only in
-# an ideal loop. docs/tuning.md ("The field profile") gives the reason for
-# every number. Use it with any scenario:
-#   asmc tune --scenario paper-infinity --config scenarios/tune/field.yaml --out gains.json
-# The gain file records all of it; asmc validate, simulate --gains and
-# stress then run under the same conditions.
+# The field profile, second edition: what a real differential-drive platform
+# adds to the simulation, so that a tuned gain set holds on the robot and not
+# only in an ideal loop. docs/tuning.md ("The field profile") gives the
+# reason for every number; scenarios/tune/field-v1.yaml is the first edition,
+# kept for comparison. Use it with any scenario and law, or let the tool
+# choose the law:
+#   asmc tune --scenario paper-infinity --config scenarios/tune/field.yaml --controller auto --out gains.json
+# The gain file records all of it; asmc validate, simulate --gains, stress,
+# export and hil then run under the same conditions.
 
 scenario:
   simulation:
     noise:
-      position: 0.002      # m, on x and y
+      position: 0.002      # m, on x and y (localisation)
       heading: 0.003       # rad, on phi
-      wheel_speed: 0.02    # rad/s, on omega1 and omega2
-    delay: true            # the torque computed at t is applied at t + Ts
+    encoder:
+      ticks: 4096          # per wheel revolution: a 1024-line quadrature encoder at the wheel
+      bandwidth: 40        # Hz, first-order filter of the differenced counts
+    delay: 1               # samples: the torque computed at t is applied at t + Ts
+    actuator:
+      lag: 0.004           # s, the drive's current loop and motor (first order)
+      rate_limit: 5000     # N m/s: full torque in 20 ms
     torque_limit: 100      # N m per wheel
   ensemble:
     control_period: [0.001, 0.005]   # s, drawn per member
     # The box reaches 20 % below the controller's nominal model (m_c 94,
-    # I_zzc 6.609, I_yy 0.139), so lighter plants than the model are in it.
-    m_c: [75.2, 188]
-    I_zzc: [5.2872, 13.218]
-    I_yy: [0.1112, 0.278]
+    # I_zzc 6.609, I_yy 0.139) and 20 % above the paper's upper plant.
+    m_c: [75.2, 225.6]
+    I_zzc: [5.2872, 15.862]
+    I_yy: [0.1112, 0.3336]
     F_v: [0, 1]
     F_s: [0, 2]
+    events:
+      load_time: [8, 22]           # s: a payload put on or taken off during the run ...
+      load_fraction: [-0.2, 0.5]   # ... changing the cart's mass and inertia by -20 % to +50 %
+      terrain_time: [5, 25]        # s: the floor changes ...
+      terrain_coulomb: [0, 3]      # ... raising Coulomb friction by up to 3 N m per wheel
+      terrain_viscous: [0, 0.3]    # ... and viscous friction by up to 0.3 N m s
 
 # A member fails when it diverges or exceeds any of these.
 criteria:
