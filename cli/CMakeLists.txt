@@ -65,7 +65,7 @@ add_library(asmc_app STATIC
 target_compile_definitions(asmc_app PUBLIC
                            ASMC_HIL_CLIENT_SOURCE="${PROJECT_SOURCE_DIR}/examples/hil/asmc_hil_client.c")
 if(ASMC_BUILD_TUNING)
-  target_sources(asmc_app PRIVATE cmd_tune.cc cmd_validate.cc cmd_stress.cc)
+  target_sources(asmc_app PRIVATE cmd_tune.cc cmd_validate.cc cmd_stress.cc cmd_map.cc)
 endif()
 if(ASMC_BUILD_IDENTIFICATION)
   # asmc itself only loads the identify module (cli/identify_module.h).

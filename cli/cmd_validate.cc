@@ -262,25 +262,10 @@ Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) 
     std::string law;
     for (std::size_t k = 1; k < parts.size(); ++k)
       if (parts[k].rfind("candidate=", 0) == 0) law = parts[k].substr(10);
-    if (law.empty()) {
+    if (law.empty())
       gains.ApplyTo(s.controller);
-    } else {
-      const nlohmann::json& doc = gains.document;
-      if (!doc.contains("recommendation") || !doc["recommendation"].contains("candidates"))
-        throw MakeInputError("--baseline " + spec,
-                             "candidate=: " + parts[0] + " holds no comparison (tune --controller auto writes one)");
-      std::string have;
-      bool found = false;
-      for (const auto& cand : doc["recommendation"]["candidates"]) {
-        const std::string name = cand.value("law", "");
-        have += (have.empty() ? "" : ", ") + name;
-        if (name != law || !cand.contains("gains")) continue;
-        ApplyGainsJson(cand["gains"], parts[0] + " (candidate " + law + ")", s.controller);
-        found = true;
-      }
-      if (!found)
-        throw MakeInputError("--baseline " + spec, "candidate=: no law '" + law + "' in the comparison (it has " + have + ")");
-    }
+    else
+      ApplyCandidateGains(gains, law, "--baseline " + spec, s.controller);
   }
   Provenance prov;
   for (std::size_t k = 1; k < parts.size(); ++k) {

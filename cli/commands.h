@@ -114,6 +114,24 @@ struct ValidateArgs {
 };
 int RunValidate(const ValidateArgs& args);
 
+/// asmc adaptation-map: the laws of a `tune --controller auto` comparison
+/// over a grid of event size and noise level (docs/tuning.md).
+struct AdaptationMapArgs {
+  ScenarioRequest request;
+  std::string gains;                      ///< a gain file with a comparison of laws
+  std::string events = "0,0.5,1,1.5,2";   ///< scales of the recorded events' sizes
+  std::string noise = "0,0.5,1,2,3";      ///< scales of the recorded noise
+  double ensemble = 100;                  ///< held-out members per cell
+  std::string seed;                       ///< required: not the tuning seed
+  double threads = 0;
+  std::string retune;   ///< a tune config: tune every law again in each cell
+  double budget = 300;  ///< evaluations of each of those tunings
+  bool budget_given = false;
+  std::string out, markdown, plot_dir;
+  bool quiet = false;
+};
+int RunAdaptationMap(const AdaptationMapArgs& args);
+
 struct StressArgs {
   ScenarioRequest request;
   std::string gains;

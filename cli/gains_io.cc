@@ -142,4 +142,29 @@ const nlohmann::json& GainsFile::conditions() const {
   return it == document.end() ? none : *it;
 }
 
+std::vector<std::string> ComparedLaws(const GainsFile& gains) {
+  std::vector<std::string> out;
+  const nlohmann::json& doc = gains.document;
+  if (!doc.is_object() || !doc.contains("recommendation") || !doc["recommendation"].contains("candidates"))
+    return out;
+  for (const auto& c : doc["recommendation"]["candidates"])
+    if (c.is_object() && c.contains("law") && c["law"].is_string() && c.contains("gains")) out.push_back(c["law"]);
+  return out;
+}
+
+void ApplyCandidateGains(const GainsFile& gains, const std::string& law, const std::string& what,
+                         ControllerConfig& config) {
+  const std::vector<std::string> laws = ComparedLaws(gains);
+  if (laws.empty())
+    throw MakeInputError(what, gains.path + " holds no comparison of laws (tune --controller auto writes one)");
+  std::string have;
+  for (const std::string& l : laws) have += (have.empty() ? "" : ", ") + l;
+  for (const auto& c : gains.document["recommendation"]["candidates"]) {
+    if (c.value("law", "") != law || !c.contains("gains")) continue;
+    ApplyGainsJson(c["gains"], gains.path + " (candidate " + law + ")", config);
+    return;
+  }
+  throw MakeInputError(what, "no law '" + law + "' in the comparison of " + gains.path + " (it has " + have + ")");
+}
+
 }  // namespace asmc::app

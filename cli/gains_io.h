@@ -41,4 +41,12 @@ GainsFile ReadGainsFile(const std::string& path);
 /// The format tag of recorded conditions.
 inline constexpr const char* kConditionsFormat = "asmc-conditions/1";
 
+/// The laws of a `tune --controller auto` comparison the file holds, in
+/// its order (empty when it holds none).
+std::vector<std::string> ComparedLaws(const GainsFile& gains);
+/// Applies the gains the comparison of `gains` records for `law`; throws
+/// InputError (under `what`) when the file holds no comparison or no such law.
+void ApplyCandidateGains(const GainsFile& gains, const std::string& law, const std::string& what,
+                         ControllerConfig& config);
+
 }  // namespace asmc::app

@@ -183,6 +183,34 @@ Runner AddExport(CLI::App* cmd) {
   return [args] { return RunExport(*args); };
 }
 
+#ifdef ASMC_WITH_TUNING
+Runner AddAdaptationMap(CLI::App* cmd) {
+  auto args = std::make_shared<AdaptationMapArgs>();
+  AdaptationMapArgs& a = *args;
+  AddScenarioOptions(cmd, a.request, false);
+  AddOptionTable(cmd, {
+                          {"--gains", "gain file written by tune --controller auto (its comparison of laws)", &a.gains},
+                          {"--events", "scales of the recorded load and terrain changes, comma-separated", &a.events},
+                          {"--noise", "scales of the recorded sensor noise, comma-separated", &a.noise},
+                          {"--ensemble", "held-out members per cell", &a.ensemble, 0.0, 100000.0},
+                          {"--seed", "seed of the members (not the tuning seed)", &a.seed},
+                          {"--threads", "threads (0: all cores)", &a.threads, -1.0, 4096.0},
+                          {"--retune", "a tune config: tune every law again in each cell, from the gain file's seed",
+                           &a.retune},
+                          {"--budget", "evaluations of each law's tuning in each cell (with --retune)", &a.budget, 0.0,
+                           1e7},
+                          {"--out", "map JSON to write", &a.out},
+                          {"--markdown", "also the map as markdown tables", &a.markdown},
+                          {"--plot", "folder for adaptation-map.png", &a.plot_dir},
+                          {"--quiet,-q", "print nothing on success", &a.quiet},
+                      });
+  return [args, cmd] {
+    args->budget_given = cmd->count("--budget") > 0;
+    return RunAdaptationMap(*args);
+  };
+}
+#endif
+
 Runner AddPlantServer(CLI::App* cmd) {
   auto args = std::make_shared<PlantServerArgs>();
   PlantServerArgs& a = *args;
@@ -419,10 +447,13 @@ const SubcommandSpec kSubcommands[] = {
     {"hil", "run the exported controller against the real-time plant over UDP and report deadlines and tracking",
      AddHil},
 #ifdef ASMC_WITH_TUNING
-    {"tune", "tune the ASMC gains across an ensemble of uncertain plants", AddTune},
+    {"tune", "tune a control law's gains (or choose the law: --controller auto) across an ensemble of uncertain plants",
+     AddTune},
     {"validate", "score a gain set on fresh ensemble members", AddValidate},
     {"stress", "search the uncertainty box, control period and noise seed for a gain set's worst case",
      AddStress},
+    {"adaptation-map", "score the laws of a tune --controller auto comparison over event size and noise level",
+     AddAdaptationMap},
 #endif
 #ifdef ASMC_WITH_IDENTIFICATION
     {"identify", "identify friction and inertia from wheel logs (Ceres)", AddIdentify},

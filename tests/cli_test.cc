@@ -469,7 +469,8 @@ TEST_F(CliTest, TuneKilledFiveTimesResumesToTheUninterruptedResult) {
 TEST_F(CliTest, AutoTunesEveryLawAndWritesTheBestWithTheComparison) {
   const std::string args =
       "tune --controller auto --set simulation.duration=4 --set controller.switching=sat --budget 14 --ensemble 3 "
-      "--seed 4 --quiet --out ";
+      "--set simulation.noise.position=0.002 --set ensemble.events.load_time=[1,3] "
+      "--set ensemble.events.load_fraction=[0.3,0.5] --seed 4 --quiet --out ";
   const std::string g = (dir_ / "auto.json").string(), ck = (dir_ / "ck.json").string();
   Result r = Run(args + g + " --checkpoint " + ck);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -516,8 +517,52 @@ TEST_F(CliTest, AutoTunesEveryLawAndWritesTheBestWithTheComparison) {
   EXPECT_EQ(v["baselines"][0]["controller"]["k"], rec["candidates"][0]["gains"]["k"]);
   r = Run("validate --gains " + g + " --baseline " + g + ",candidate=pid --ensemble 3 --seed 9 --quiet --out " + rep);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("candidate=: no law 'pid' in the comparison (it has smc, super-twisting"), std::string::npos)
+  EXPECT_NE(r.err.find(",candidate=pid: no law 'pid' in the comparison of " + g + " (it has smc, super-twisting"),
+            std::string::npos)
       << r.err;
+  // The map: every law on the same members in each cell, the families'
+  // ratios from those objectives, and a figure.
+  const std::string map = (dir_ / "map.json").string();
+  r = Run("adaptation-map --gains " + g + " --events 0,2 --noise 0,1 --ensemble 3 --seed 9 --quiet --out " + map +
+          " --plot " + (dir_ / "fig").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto m = nlohmann::json::parse(Slurp(map));
+  ASSERT_EQ(m["cells"].size(), 4u);
+  for (const auto& cell : m["cells"]) {
+    ASSERT_EQ(cell["laws"].size(), 6u);
+    const auto& l = cell["laws"];
+    double asmc_best = 1e300;
+    for (const char* a : {"asmc", "asmc-filtered", "asmc-equivalent"})
+      asmc_best = std::min(asmc_best, l[a]["objective"].get<double>());
+    EXPECT_DOUBLE_EQ(cell["families"]["ASMC"]["ratio"].get<double>(), asmc_best / l["smc"]["objective"].get<double>());
+    EXPECT_DOUBLE_EQ(cell["families"]["super-twisting"]["ratio"].get<double>(),
+                     l["adaptive-super-twisting"]["objective"].get<double>() /
+                         l["super-twisting"]["objective"].get<double>());
+  }
+  // No noise and no events is not the recorded conditions: the cells differ.
+  EXPECT_NE(m["cells"][0]["laws"]["smc"]["objective"], m["cells"][3]["laws"]["smc"]["objective"]);
+  EXPECT_TRUE(fs::exists(dir_ / "fig" / "adaptation-map.png"));
+  EXPECT_NE(m["reading"].get<std::string>().find("ASMC: adaptation lowers the objective"), std::string::npos);
+  r = Run("adaptation-map --gains " + g + " --events 0,1 --noise 1 --ensemble 3 --seed 9 --quiet --retune " +
+          (dir_ / "none.yaml").string() + " --out " + map);
+  EXPECT_EQ(r.code, 2);
+  Write("retune.yaml", "ensemble: {size: 3}\n");
+  r = Run("adaptation-map --gains " + g + " --events 1 --noise 1 --ensemble 3 --seed 9 --quiet --retune " +
+          (dir_ / "retune.yaml").string() + " --budget 6 --out " + map);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(Slurp(map))["cells"][0]["tuned_here"].get<bool>());
+  for (const auto& [flags, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--events 0,-1", "--events: must be a comma-separated list of scales in [0, 100] (got '0,-1')"},
+           {"--budget 5", "--budget: needs --retune CONFIG"},
+           {"--seed 4", "--seed: 4 is the seed"},
+           {"--ensemble 2.5", "--ensemble: must be a whole number"}}) {
+    const std::string seed = flags.rfind("--seed", 0) == 0 ? "" : " --seed 9";
+    r = Run("adaptation-map --gains " + g + " --quiet --out " + map + seed + " " + flags);
+    EXPECT_EQ(r.code, 2) << flags;
+    EXPECT_NE(r.err.find(message), std::string::npos) << flags << ": " << r.err;
+  }
+  r = Run("adaptation-map --gains " + again + " --seed 9 --quiet --out " + map);
+  EXPECT_EQ(r.code, 0) << r.err;  // a resumed file keeps its comparison
   r = Run("tune --controller auto --pareto tail_rms,torque_rms --out " + (dir_ / "x.json").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--controller auto: cannot be combined with --pareto"), std::string::npos) << r.err;
