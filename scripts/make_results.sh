@@ -2,9 +2,11 @@
 # Regenerates the committed results in results/ from the current build.
 #   scripts/make_results.sh            -> everything
 #   scripts/make_results.sh paper      -> the paper reproduction
-#   scripts/make_results.sh tuning     -> tuned gain sets and their validation
+#   scripts/make_results.sh tuning     -> the field-robust sets (recommended law) and their validation
+#   scripts/make_results.sh ideal      -> the ideal-simulation sets (no noise, delay or limit)
 #   scripts/make_results.sh identification -> Husky logs and a synthetic log with a known truth
-#   scripts/make_results.sh controllers -> ASMC, fixed-gain SMC and super-twisting tuned and compared
+#   scripts/make_results.sh controllers -> every law tuned and compared under the field profile, and the map
+#                                          of where adaptation pays
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-all}
@@ -18,15 +20,19 @@ if [ "$what" = all ] || [ "$what" = paper ]; then
 fi
 
 if [ "$what" = all ] || [ "$what" = tuning ]; then
-  rm -rf results/tuning
-  mkdir -p results/tuning/ideal
-  # Field-robust sets: tuned under the field profile, validated on 500
-  # held-out members under the same conditions against the paper's gains
-  # with sign and with sat(0.05), again at Ts = 10 ms, stressed, and a
-  # trade-off front between tail error and chattering.
+  find results/tuning -mindepth 1 -maxdepth 1 ! -name ideal -exec rm -rf {} +
+  mkdir -p results/tuning
+  # Field-robust sets: the recommended law and its gains under the field
+  # profile (every law tuned, the lowest objective written, with the
+  # comparison), validated on 500 held-out members under the same conditions
+  # against the paper's gains with sign and with sat(0.05), again at
+  # Ts = 10 ms, stressed, and a trade-off front of the recommended law
+  # between tail error and chattering.
   for name in infinity circle; do
     g=results/tuning/field-$name.gains.json
-    "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --seed 1 --out "$g" --quiet
+    "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --controller auto --seed 1 --out "$g" \
+      --quiet
+    law=$(grep -m1 '"controller_type"' "$g" | sed 's/.*: *"\([^"]*\)".*/\1/')
     "$asmc" validate --gains "$g" --ensemble 500 --seed 1001 \
       --baseline scenario --baseline scenario,switching=sat,width=0.05 \
       --out "results/tuning/field-$name.validation.json" --markdown "results/tuning/field-$name.validation.md" --quiet
@@ -38,17 +44,23 @@ if [ "$what" = all ] || [ "$what" = tuning ]; then
       --markdown "results/tuning/field-$name.stress.md" --plot "results/tuning/field-$name-worst" --quiet
     "$asmc" simulate --gains "$g" --metrics "results/tuning/field-$name.run.json" \
       --plot "results/tuning/field-$name" --quiet
-    "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --seed 1 --budget 800 \
-      --pareto tail_rms,chattering --pareto-points 5 --out "results/tuning/field-$name-front.gains.json" --quiet
+    "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --controller "$law" --seed 1 \
+      --budget 800 --pareto tail_rms,chattering --pareto-points 5 --out "results/tuning/field-$name-front.gains.json" \
+      --quiet
   done
 
+fi
+
+if [ "$what" = all ] || [ "$what" = ideal ]; then
+  rm -rf results/tuning/ideal
+  mkdir -p results/tuning/ideal
   # Ideal-simulation sets: no sensor noise, no delay, no torque limit, a
   # fixed 1 ms period, plants no lighter than the model. Kept to show what
   # the ideal loop rewards; not for a robot.
-  # name, scenario, tuning config (empty = defaults)
+  # name, scenario, tuning config
   jobs=(
-    "paper-infinity paper-infinity -"
-    "paper-circle paper-circle -"
+    "paper-infinity paper-infinity scenarios/tune/ideal.yaml"
+    "paper-circle paper-circle scenarios/tune/ideal.yaml"
     "paper-infinity-sign paper-infinity scenarios/tune/sign.yaml"
     "paper-circle-torque-limited paper-circle scenarios/tune/torque-limited.yaml"
   )
@@ -93,9 +105,10 @@ if [ "$what" = all ] || [ "$what" = identification ]; then
   "$asmc" identify "$syn.log.csv" --holdout 0.25 --out "$syn.params.json" --plot "$syn" > "$syn.txt"
   rm -f "$syn.log.csv"  # 6 MB; the command above makes it again
   # From the log to a robust tuning problem (docs/identification.md): the
-  # estimate's Gaussian widened 5x, tuned under the field profile, validated
-  # on 300 fresh members under the conditions the gain file records.
-  "$asmc" tune --scenario paper-infinity --plant "$syn.params.json" --inflate 5 --config scenarios/tune/field.yaml \
+  # estimate's Gaussian widened 5x, tuned under the first edition of the
+  # field profile, validated on 300 fresh members under the conditions the
+  # gain file records.
+  "$asmc" tune --scenario paper-infinity --plant "$syn.params.json" --inflate 5 --config scenarios/tune/field-v1.yaml \
     --seed 1 --out "$syn.gains.json" --quiet
   "$asmc" validate --gains "$syn.gains.json" --plant "$syn.params.json" --inflate 5 \
     --baseline scenario --baseline scenario,switching=sat,width=0.05 --ensemble 300 --seed 1001 \
@@ -105,20 +118,29 @@ fi
 if [ "$what" = all ] || [ "$what" = controllers ]; then
   rm -rf results/controllers
   mkdir -p results/controllers
-  # Each law tuned by the same job (field profile, seed 1), then all three
-  # scored on the same 500 held-out members (seed 1001) under the recorded
-  # field conditions, with per-member distributions and a run of each.
+  # The benchmark of the laws under the field profile: every law tuned on
+  # the same 32 members (tune --controller auto, seed 1; each adaptive law
+  # also from its fixed-gain law's optimum), then all six scored on the same
+  # 500 held-out members (seed 1001) with per-member distributions, a run of
+  # the recommended set, and the map of where adaptation pays: the laws as
+  # tuned, and tuned again in each cell, over event size and noise level.
   for name in infinity circle; do
-    for law in asmc smc super-twisting; do
-      "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --controller "$law" --seed 1 \
-        --out "results/controllers/$name-$law.gains.json" --quiet
-      "$asmc" simulate --gains "results/controllers/$name-$law.gains.json" \
-        --metrics "results/controllers/$name-$law.run.json" --plot "results/controllers/$name-$law" --quiet
+    g=results/controllers/$name.gains.json
+    "$asmc" tune --scenario "paper-$name" --config scenarios/tune/field.yaml --controller auto --seed 1 --out "$g" \
+      --quiet
+    baselines=()
+    for law in smc super-twisting asmc asmc-filtered asmc-equivalent adaptive-super-twisting; do
+      baselines+=(--baseline "$g,candidate=$law")
     done
-    "$asmc" validate --gains "results/controllers/$name-asmc.gains.json" --ensemble 500 --seed 1001 \
-      --baseline "results/controllers/$name-smc.gains.json" \
-      --baseline "results/controllers/$name-super-twisting.gains.json" \
+    "$asmc" validate --gains "$g" --ensemble 500 --seed 1001 "${baselines[@]}" \
       --out "results/controllers/$name.validation.json" --markdown "results/controllers/$name.validation.md" \
       --plot "results/controllers/$name-distributions" --quiet
+    "$asmc" simulate --gains "$g" --metrics "results/controllers/$name.run.json" --plot "results/controllers/$name" \
+      --quiet
+    "$asmc" adaptation-map --gains "$g" --ensemble 100 --seed 1001 --out "results/controllers/$name.map.json" \
+      --markdown "results/controllers/$name.map.md" --plot "results/controllers/$name-map" --quiet
+    "$asmc" adaptation-map --gains "$g" --ensemble 64 --seed 1001 --retune scenarios/tune/field.yaml --budget 400 \
+      --out "results/controllers/$name.map-retuned.json" --markdown "results/controllers/$name.map-retuned.md" \
+      --plot "results/controllers/$name-map-retuned" --quiet
   done
 fi

@@ -1,3 +1,7 @@
 # Tune the paper's own law: sign switching, every other default kept.
 # Shows how much the gains alone change, with the switching function fixed.
 switching: sign
+
+# The range of k_max these sets were searched in (results/tuning/ideal/).
+variables:
+  k_max: [2, 60]

@@ -6,3 +6,6 @@ constraints:
   torque_peak_max: 200      # N m, worst member
 search:
   algorithm: default        # GN_CRS2_LM then LN_BOBYQA; the limit enters as a penalty
+# The range of k_max these sets were searched in (results/tuning/ideal/).
+variables:
+  k_max: [2, 60]

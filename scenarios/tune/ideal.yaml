@@ -1,0 +1,6 @@
+# The ideal-simulation sets of results/tuning/ideal/ (no sensor noise, no
+# delay, no torque limit, a fixed 1 ms period): the defaults, with the range
+# of k_max those sets were searched in (the default now reaches 80 m/s^2, so
+# that every fixed-gain set lies inside an ASMC space).
+variables:
+  k_max: [2, 60]
