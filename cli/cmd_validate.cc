@@ -157,6 +157,8 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& condit
         [j](const tuning::ValidationReport& r) { return r.stats[j].mean; });
   row("worst tail max error", "m",
       [](const tuning::ValidationReport& r) { return r.stats[tuning::kTailMax].worst; });
+  row("worst member's share of a limit", "-",
+      [](const tuning::ValidationReport& r) { return r.worst_margin; });
   row("failing members", "-",
       [](const tuning::ValidationReport& r) { return static_cast<double>(r.failures); });
   row("diverged members", "-",

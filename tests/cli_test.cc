@@ -1624,6 +1624,8 @@ TEST_F(CliTest, EveryReadmeExampleRuns) {
       line = WithFlag(line, "--duration", "1");
     } else if (command == "stress") {
       line = WithFlag(WithFlag(line, "--budget", "4"), "--sampled", "3");
+    } else if (command == "adaptation-map") {
+      line = WithFlag(WithFlag(WithFlag(line, "--ensemble", "2"), "--events", "0,1"), "--noise", "1");
     }
     return line;
   };
