@@ -150,7 +150,9 @@ Session RunSession(int fd, const Scenario& sc, double rate, double duration, soc
     const int channel[5] = {kX, kY, kPhi, kOmega1, kOmega2};
     for (int j = 0; j < 5; ++j)
       if (sd[j] > 0.0) read[channel[j]] += sd[j] * gauss(rng);
+    // The encoders count the plant's true wheel angles.
     carried.n = static_cast<double>(k);
+    for (int j = 0; j < kStateSize; ++j) carried.x[j] = x[j];
     if (side.encoder) ReadEncoders(side, timing, carried, read);
     double meas[5];
     for (int j = 0; j < 5; ++j) meas[j] = read[channel[j]];

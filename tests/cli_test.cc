@@ -1531,6 +1531,25 @@ TEST_F(CliTest, HilCountsEveryPacketAndHoldsTheTorqueOfALostOne) {
   }
 }
 
+// The plant server reads the wheels through the conditions' encoders and
+// drives them through the delay, rate limit and lag as the simulator does:
+// without noise, a session tracks as the offline run of the same conditions.
+TEST_F(CliTest, HilPlantHasTheSimulatorsEncodersAndDrive) {
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.3})");
+  const std::string out = (dir_ / "hil.json").string();
+  const Result r = Run("hil --gains " + gains + " --duration 3 --rate 500 --set simulation.encoder.ticks=1024 "
+                       "--set simulation.encoder.bandwidth=30 --set simulation.delay=2 --set simulation.actuator.lag=0.005 "
+                       "--set simulation.actuator.rate_limit=3000 --out " + out + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(out));
+  const double hil = j["hil"]["tail_rms_error_m"], offline = j["offline"]["tail_rms_error_m"];
+  const long held = j["packets"]["steps_holding_the_last_torque"];
+  EXPECT_GT(offline, 0.0);
+  // A held step (a late torque on this shared machine) moves the run a little.
+  EXPECT_NEAR(hil, offline, 0.02 * offline + 2e-5 * static_cast<double>(held)) << held << " steps held";
+}
+
 // SIGINT during a HIL session: exit 130, no report, the client told to
 // stop, and no scratch folder left.
 TEST_F(CliTest, HilStoppedBySigintWritesNothingAndLeavesNothing) {
