@@ -467,6 +467,10 @@ int main(int argc, char **argv) {
 std::string ReplayCsv(const Scenario& sc, double duration) {
   Scenario run = sc;
   run.simulation.duration = duration;
+  // The drive's rate limit and lag act after the command, on the robot's
+  // side: the replay run keeps them ideal, so that the logged torque is the
+  // command (limited, and delayed by whole samples, which the rows undo).
+  run.simulation.actuator = ActuatorOptions{};
   if (Problem p = run.simulation.Validate()) throw InputError("--replay-duration: simulation." + p.Text());
   std::vector<LogRow> log;
   const RunResult result = RunScenario(run, nullptr, 0, &log);
@@ -477,7 +481,7 @@ std::string ReplayCsv(const Scenario& sc, double duration) {
   const double ts = run.simulation.control_period;
   std::string out = "t,ts,x,y,phi,omega1,omega2,yd1,yd2,yd1_dot,yd2_dot,yd1_ddot,yd2_ddot,tau1,tau2\n";
   out.reserve(log.size() * 300);
-  // With the drive's delay, row n applies the command of row n - 1.
+  // With the drive's delay of d samples, row n applies the command of row n - d.
   const auto shift = static_cast<std::size_t>(run.simulation.delay);
   char line[512];
   for (std::size_t n = 0; n + shift < log.size(); ++n) {

@@ -3,8 +3,11 @@
 # builds, then runs the whole chain into one output folder (default output/):
 #   1. the paper reproduction (both scenarios, sign and sat switching),
 #   2. a tuning job on paper-infinity under the field profile
-#      (scenarios/tune/field.yaml: sensor noise, a one-sample delay, a torque
-#      limit, control periods of 1-5 ms, lighter plants; seed 1),
+#      (scenarios/tune/field.yaml: sensor noise, encoders, a one-sample delay,
+#      a lagging drive, a torque limit, control periods of 1-5 ms, plants on
+#      both sides of the model, load and terrain changes; seed 1) that tunes
+#      every control law on the same members and keeps the best (--controller
+#      auto; the comparison is in the gain file),
 #   3. its validation on 500 fresh members under the same conditions, against
 #      the paper's gains with sign and with sat switching (seed 1001),
 #   4. a stress search for its worst case, with figures of that member,
@@ -20,8 +23,8 @@ start=$(date +%s)
 "$asmc" reproduce --out "$out/paper" --quiet
 mkdir -p "$out/tuning"
 tune_start=$(date +%s)
-"$asmc" tune --scenario paper-infinity --config scenarios/tune/field.yaml --out "$out/tuning/gains.json" \
-  --checkpoint "$out/tuning/checkpoint.json" --seed 1
+"$asmc" tune --scenario paper-infinity --config scenarios/tune/field.yaml --controller auto \
+  --out "$out/tuning/gains.json" --checkpoint "$out/tuning/checkpoint.json" --seed 1
 "$asmc" validate --gains "$out/tuning/gains.json" --ensemble 500 --seed 1001 \
   --baseline scenario --baseline scenario,switching=sat,width=0.05 \
   --out "$out/tuning/validation.json" --markdown "$out/tuning/validation.md"
@@ -44,7 +47,7 @@ end=$(date +%s)
 echo "main job finished in $(( end - start )) s, the tuning part in $(( tune_end - tune_start )) s" \
   "(install and build aside): everything is in $out/"
 echo "  $out/paper/summary.md            paper reproduction, figures in $out/paper/*/"
-echo "  $out/tuning/gains.json           gain set tuned under the field profile, with its conditions and findings"
+echo "  $out/tuning/gains.json           the recommended law and its gains under the field profile, with the comparison"
 echo "  $out/tuning/validation.md        held out: against the paper's gains (sign and sat) on 500 plants"
 echo "  $out/tuning/stress.md            the worst case an adversary finds, figures in $out/tuning/worst-case/"
 echo "  $out/tuning/tuned-run/           figures of the tuned gains on the paper plant under field conditions"

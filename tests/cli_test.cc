@@ -1565,6 +1565,27 @@ TEST_F(CliTest, HilStoppedBySigintWritesNothingAndLeavesNothing) {
   EXPECT_NE(r.out.find("states answered"), std::string::npos) << "the client was not told to stop: " << r.out;
 }
 
+// Under the second field profile (encoders, a delay of two samples, a drive
+// with a rate limit and a lag) the replay still proves the export: the
+// controller's command, which the drive then shapes, within 1e-9 N m.
+TEST_F(CliTest, ExportReplayHoldsUnderEncodersAndALaggingDrive) {
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.3})");
+  for (const char* law : {"asmc-filtered", "adaptive-super-twisting"}) {
+    const std::string out = (dir_ / law).string();
+    const Result r = Run("export --gains " + gains + " --set controller.type=" + law +
+                         " --set simulation.noise.position=0.002 --set simulation.encoder.ticks=4096"
+                         " --set simulation.encoder.bandwidth=40 --set simulation.delay=2"
+                         " --set simulation.actuator.lag=0.004 --set simulation.actuator.rate_limit=5000"
+                         " --set simulation.torque_limit=100 --out " + out + " -q");
+    ASSERT_EQ(r.code, 0) << law << ": " << r.err;
+    const Result replay =
+        RunShell("cd " + out + " && gcc -std=c99 -O2 asmc_replay.c -lm -o replay && ./replay asmc_replay.csv 1e-9");
+    EXPECT_EQ(replay.code, 0) << law << ": " << replay.out << replay.err;
+    EXPECT_NE(replay.out.find("29998 steps"), std::string::npos) << replay.out;  // two rows undone by the delay
+  }
+}
+
 /// Every law name of the registry: a new law exports, or this test fails.
 std::vector<const char*> EveryLawName() {
   std::vector<const char*> out;
