@@ -93,6 +93,7 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   const std::vector<double> noise = ParseScales("--noise", args.noise);
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
   inputs.push_back({"--gains", args.gains});
+  inputs.push_back({"--retune", args.retune});
   CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}, {"--plot", args.plot_dir, true}}, inputs);
 
   ScenarioRequest request = args.request;
