@@ -192,6 +192,7 @@ struct TuneJob {
   tuning::ParetoOptions front_options;
   tuning::AdversarialOptions adv;
   std::vector<std::string> candidates;  ///< --controller auto: the laws compared, in order
+  std::vector<std::string> nested;      ///< --nested: the contained law, then the law tuned
   nlohmann::json job_json;  ///< the options as the checkpoint fingerprints them
 };
 
@@ -281,6 +282,18 @@ TuneJob PrepareTune(const TuneArgs& args) {
   job.job_json = TuneOptionsToJson(o);
   if (job.adversarial) job.job_json["adversarial"] = {{"rounds", job.adv.rounds}, {"margin", job.adv.margin}};
   if (job.pareto) job.job_json["pareto"] = {{"metrics", args.pareto}, {"points", job.front_options.points}};
+  if (args.nested) {
+    if (!job.candidates.empty()) throw InputError("--nested: --controller auto starts every law from the law it contains already");
+    if (job.pareto || job.adversarial) throw InputError("--nested: cannot be combined with --pareto or --adversarial");
+    const std::string inner = tuning::NestedLaw(o.space.type);
+    if (inner.empty())
+      throw InputError("--nested: " + o.space.type + " contains no other law (the ASMC laws contain smc, "
+                       "adaptive-super-twisting contains super-twisting)");
+    if (const Problem problem = tuning::OptionsForLaw(o, inner).Validate())
+      throw MakeInputError(SourceOf(problem, prov, args), "for " + inner + ": " + problem.Text());
+    job.nested = {inner, o.space.type};
+    job.job_json["nested"] = job.nested;
+  }
   if (!job.candidates.empty()) job.job_json["auto"] = job.candidates;
   return job;
 }
@@ -344,6 +357,13 @@ TuneOutcome RunJobs(const TuneJob& job, const tuning::JobHooks& hooks, double ti
     out.chosen = tuning::OptionsForLaw(o, best.law);
     for (const auto& c : out.laws.candidates) out.jobs.push_back(c.tune.search.records);
     if (hooks.on_progress) hooks.on_progress("recommended: " + out.laws.reason);
+  } else if (!job.nested.empty()) {
+    // The contained law first, then the law asked for, from its optimum too:
+    // the set written is the law asked for, whichever scores lower.
+    out.laws = tuning::TuneCandidates(sc, o, job.nested, hooks);
+    if (out.laws.candidates.size() < 2) throw Stopped();
+    out.summary = out.laws.candidates[1].tune;
+    for (const auto& c : out.laws.candidates) out.jobs.push_back(c.tune.search.records);
   } else if (job.adversarial) {
     out.rounds = tuning::TuneAdversarially(sc, o, job.adv, hooks);
     out.summary = out.rounds.rounds[static_cast<std::size_t>(out.rounds.chosen)].tune;
@@ -463,6 +483,14 @@ nlohmann::json GainSetDocument(const TuneArgs& args, const TuneJob& job, const T
   j["decision_variables"] = vars;
   if (job.adversarial) j["adversarial"] = RoundsToJson(run.rounds);
   if (!job.candidates.empty()) j["recommendation"] = RecommendationToJson(run.laws, o.objective);
+  if (!job.nested.empty()) {
+    const auto& inner = run.laws.candidates[0];
+    j["nested"] = {{"law", inner.law},
+                   {"gains", GainsToJson(inner.tune.best)},
+                   {"value", inner.tune.best_score.penalised},
+                   {"note", "tuned first on the same members; the search of " + job.nested[1] +
+                                " also started from its optimum, so it ends no higher"}};
+  }
   if (job.pareto)
     j["pareto"] = {{"metrics", args.pareto},
                    {"knee", run.front.knee},
@@ -544,7 +572,9 @@ int RunTune(const TuneArgs& args) {
     for (const std::string& n : job.loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const StopOnSignal signals;
   hooks.stop_flag = signals.flag();
-  Progress progress("tune", o.search.budget * static_cast<int>(std::max<std::size_t>(1, job.candidates.size())),
+  Progress progress("tune",
+                    o.search.budget *
+                        static_cast<int>(std::max({std::size_t{1}, job.candidates.size(), job.nested.size()})),
                     args.quiet);
   Recorder recorder(args, ck, progress, time_offset);
   hooks.on_evaluation = [&](int j, const tuning::EvalRecord& r, const tuning::SearchResult& s) {
@@ -564,9 +594,9 @@ int RunTune(const TuneArgs& args) {
   const std::string png = TraceFigure(trace);
   // The trace follows the written set's search: the recommended law's, for auto.
   const std::vector<std::vector<tuning::EvalRecord>> traced =
-      job.candidates.empty() ? run.jobs
-                             : std::vector<std::vector<tuning::EvalRecord>>{
-                                   run.jobs[static_cast<std::size_t>(run.laws.chosen)]};
+      !job.candidates.empty()
+          ? std::vector<std::vector<tuning::EvalRecord>>{run.jobs[static_cast<std::size_t>(run.laws.chosen)]}
+          : (!job.nested.empty() ? std::vector<std::vector<tuning::EvalRecord>>{run.jobs.back()} : run.jobs);
   WriteTrace(trace, png, map.names(), map.lower(), map.upper(), traced,
              job.adversarial ? "round" : (job.pareto ? "point" : "job"));
   if (job.pareto) WriteFront(args.out, run.front, job.front_options);

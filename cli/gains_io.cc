@@ -70,6 +70,7 @@ void ApplyGainsJson(const nlohmann::json& j, const std::string& source, Controll
                         "evaluations_per_second",
                         "findings",
                         "long_horizon_check",
+                        "nested",
                         "objective",
                         "pareto",
                         "recommendation",

@@ -265,6 +265,9 @@ Runner AddTune(CLI::App* cmd) {
                   "the law to tune: " + asmc::LawNameList() +
                       ", or auto: tune each and write the one with the lowest objective, with the comparison "
                       "(default: the config's controller_type, else asmc)");
+  cmd->add_flag("--nested", a.nested,
+               "first tune the law this one contains (smc for the ASMC laws, super-twisting for "
+               "adaptive-super-twisting) on the same members, and start from its optimum as well");
   cmd->add_option("--algorithm", a.algorithm,
                   "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
   cmd->add_option("--budget", a.budget, "evaluations in all (default 600)")->transform(WholeNumber(1, 100000000));

@@ -568,6 +568,26 @@ TEST_F(CliTest, AutoTunesEveryLawAndWritesTheBestWithTheComparison) {
   EXPECT_NE(r.err.find("--controller auto: cannot be combined with --pareto"), std::string::npos) << r.err;
 }
 
+// tune --nested: the contained law first, on the same members, then the
+// law asked for from its optimum as well, which so ends no higher.
+TEST_F(CliTest, NestedTuningNeverEndsAboveTheContainedLaw) {
+  for (const char* law : {"asmc-filtered", "adaptive-super-twisting"}) {
+    const std::string g = (dir_ / (std::string(law) + ".json")).string();
+    const Result r = Run(std::string("tune --controller ") + law +
+                         " --nested --set simulation.duration=4 --set controller.switching=sat --budget 12 --ensemble 3 "
+                         "--set simulation.noise.position=0.002 --seed 4 --quiet --out " + g);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(Slurp(g));
+    EXPECT_EQ(j["controller_type"], law);
+    EXPECT_EQ(j["nested"]["law"], std::string(law) == "asmc-filtered" ? "smc" : "super-twisting");
+    EXPECT_LE(j["objective"]["value"].get<double>(), j["nested"]["value"].get<double>()) << law;
+    EXPECT_EQ(j["evaluations"], 24);
+  }
+  const Result r = Run("tune --controller smc --nested --out " + (dir_ / "x.json").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--nested: smc contains no other law"), std::string::npos) << r.err;
+}
+
 /// A short field-like tuning config: noise, delay, a limit, drawn periods.
 constexpr const char* kFieldConfig = R"(scenario:
   simulation: {duration: 2, noise: {position: 0.001, wheel_speed: 0.01}, delay: true, torque_limit: 150}
