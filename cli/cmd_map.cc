@@ -43,7 +43,8 @@ std::vector<double> ParseScales(const std::string& flag, const std::string& text
       throw InputError(flag + ": must be a comma-separated list of scales in [0, 100] (got '" + text + "')");
     out.push_back(v);
   }
-  if (out.empty() || out.size() > 12) throw InputError(flag + ": must list 1 to 12 scales (got '" + text + "')");
+  if (out.empty() || out.size() > 12)
+    throw InputError(flag + ": must list 1 to 12 scales (got '" + text + "')");
   return out;
 }
 
@@ -83,10 +84,12 @@ std::string Num(double v, int digits = 4) {
 
 int RunAdaptationMap(const AdaptationMapArgs& args) {
   cluster::SetRecovery("adaptation-map keeps nothing; run it again");
-  if (args.gains.empty()) throw InputError("--gains: a gain file written by tune --controller auto is required");
+  if (args.gains.empty())
+    throw InputError("--gains: a gain file written by tune --controller auto is required");
   const std::uint64_t seed = ParseSeed("--seed", args.seed);
   if (args.ensemble != std::floor(args.ensemble) || args.ensemble < 1)
-    throw InputError("--ensemble: must be a whole number of members in [1, 100000] (got " + Num(args.ensemble) + ")");
+    throw InputError("--ensemble: must be a whole number of members in [1, 100000] (got " +
+                     Num(args.ensemble) + ")");
   if (args.threads != std::floor(args.threads))
     throw InputError("--threads: must be a whole number (got " + Num(args.threads) + ")");
   const std::vector<double> events = ParseScales("--events", args.events);
@@ -103,7 +106,8 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   const GainsFile file = ReadGainsFile(args.gains);
   const std::vector<std::string> laws = ComparedLaws(file);
   if (laws.empty())
-    throw MakeInputError("--gains", args.gains + " holds no comparison of laws (tune --controller auto writes one)");
+    throw MakeInputError("--gains",
+                         args.gains + " holds no comparison of laws (tune --controller auto writes one)");
   if (file.document.contains("seed") && file.document["seed"].is_number_unsigned() &&
       file.document["seed"].get<std::uint64_t>() == seed)
     throw InputError("--seed: " + args.seed + " is the seed " + args.gains +
@@ -113,7 +117,8 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   for (const std::string& law : laws) {
     ControllerConfig c = sc.controller;
     ApplyCandidateGains(file, law, "--gains", c);
-    if (std::string m = c.Validate(); !m.empty()) throw MakeInputError(args.gains + " (candidate " + law + ")", m);
+    if (std::string m = c.Validate(); !m.empty())
+      throw MakeInputError(args.gains + " (candidate " + law + ")", m);
     controllers.push_back(c);
   }
   // --retune CONFIG: in each cell every law is tuned again for that cell
@@ -170,10 +175,11 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
         const std::vector<RunMetrics> runs = EvaluateEnsemble(run, members, static_cast<int>(args.threads));
         const tuning::Score score = tuning::ScoreEnsemble(objective, runs);
         cost[laws[k]] = score.cost;
-        cell["laws"][laws[k]] = {{"objective", score.cost},
-                                 {"tail_rms_mm", score.mean[static_cast<std::size_t>(tuning::MetricIndex("tail_rms"))] * 1e3},
-                                 {"failures", score.failures},
-                                 {"diverged", score.diverged}};
+        cell["laws"][laws[k]] = {
+            {"objective", score.cost},
+            {"tail_rms_mm", score.mean[static_cast<std::size_t>(tuning::MetricIndex("tail_rms"))] * 1e3},
+            {"failures", score.failures},
+            {"diverged", score.diverged}};
       }
       for (std::size_t f = 0; f < std::size(kFamilies); ++f) {
         const Family& fam = kFamilies[f];
@@ -184,7 +190,8 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
         if (!cost.count(fam.fixed) || best_law.empty()) continue;
         // Below 1: the adaptive law costs less than its fixed-gain counterpart.
         gain[f][at] = best / cost[fam.fixed];
-        cell["families"][fam.name] = {{"ratio", gain[f][at]}, {"best_adaptive", best_law}, {"fixed", fam.fixed}};
+        cell["families"][fam.name] = {
+            {"ratio", gain[f][at]}, {"best_adaptive", best_law}, {"fixed", fam.fixed}};
       }
       grid.push_back(cell);
       ++at;
@@ -209,10 +216,10 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
       if (r < best) best = r, best_at = c;
       worst = std::max(worst, r);
     }
-    reading << (f ? " " : "") << kFamilies[f].name << ": adaptation lowers the objective by more than 2 % in " << pays
-            << " of " << cells << " cells and raises it by more than 2 % in " << costs << "; best ratio "
-            << Num(best, 3) << " (events x" << events[best_at / noise.size()] << ", noise x"
-            << noise[best_at % noise.size()] << "), worst " << Num(worst, 3) << ".";
+    reading << (f ? " " : "") << kFamilies[f].name << ": adaptation lowers the objective by more than 2 % in "
+            << pays << " of " << cells << " cells and raises it by more than 2 % in " << costs
+            << "; best ratio " << Num(best, 3) << " (events x" << events[best_at / noise.size()]
+            << ", noise x" << noise[best_at % noise.size()] << "), worst " << Num(worst, 3) << ".";
   }
 
   nlohmann::json j;
@@ -225,34 +232,39 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   j["members"] = args.ensemble;
   j["seed"] = seed;
   j["objective"] = objective.Text();
-  j["ratio"] = "best adaptive law's mean objective over its fixed-gain counterpart's, on the same members: below 1, "
-               "adaptation pays";
+  j["ratio"] =
+      "best adaptive law's mean objective over its fixed-gain counterpart's, on the same members: below 1, "
+      "adaptation pays";
   j["retuned"] = retune.has_value();
-  if (retune) j["retune"] = {{"config", args.retune}, {"budget", retune->search.budget}, {"seed", retune->search.seed}};
+  if (retune)
+    j["retune"] = {{"config", args.retune}, {"budget", retune->search.budget}, {"seed", retune->search.seed}};
   j["cells"] = grid;
   j["reading"] = reading.str();
 
   std::ostringstream md;
   md << "# Where adaptation pays: " << sc.name << "\n\n"
      << (retune ? "Each law tuned again in every cell (`" + args.retune + "`, " +
-                      std::to_string(retune->search.budget) + " evaluations each, the tuning seed of `" + args.gains +
-                      "`), then"
+                      std::to_string(retune->search.budget) + " evaluations each, the tuning seed of `" +
+                      args.gains + "`), then"
                 : "Each law as tuned in `" + args.gains + "`,")
-     << " scored on the same " << args.ensemble
-     << " held-out members (seed " << args.seed << ") in every cell; the events' sizes (load change and terrain "
+     << " scored on the same " << args.ensemble << " held-out members (seed " << args.seed
+     << ") in every cell; the events' sizes (load change and terrain "
      << "change) and the noise (position, heading) are scaled from the recorded conditions: "
-     << DescribeConditions(sc) << ".\n\nA cell gives the best adaptive law's mean objective over its fixed-gain "
+     << DescribeConditions(sc)
+     << ".\n\nA cell gives the best adaptive law's mean objective over its fixed-gain "
      << "counterpart's: below 1, adaptation pays.\n\n"
      << reading.str() << "\n";
   for (std::size_t f = 0; f < std::size(kFamilies); ++f) {
-    md << "\n## " << kFamilies[f].name << " (adaptive over " << kFamilies[f].fixed << ")\n\n| events \\ noise |";
+    md << "\n## " << kFamilies[f].name << " (adaptive over " << kFamilies[f].fixed
+       << ")\n\n| events \\ noise |";
     for (double n : noise) md << " x" << n << " |";
     md << "\n|---|";
     for (std::size_t k = 0; k < noise.size(); ++k) md << "---|";
     md << "\n";
     for (std::size_t ei = 0; ei < events.size(); ++ei) {
       md << "| x" << events[ei] << " |";
-      for (std::size_t ni = 0; ni < noise.size(); ++ni) md << " " << Num(gain[f][ei * noise.size() + ni], 3) << " |";
+      for (std::size_t ni = 0; ni < noise.size(); ++ni)
+        md << " " << Num(gain[f][ei * noise.size() + ni], 3) << " |";
       md << "\n";
     }
   }
@@ -273,17 +285,23 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
     const TempDataFile tmp(args.plot_dir, "map", data.str());
     const std::string src = GnuplotQuote(tmp.path());
     std::string xt, yt;
-    for (std::size_t k = 0; k < noise.size(); ++k) xt += (k ? ", " : "") + std::string("'x") + Num(noise[k]) + "' " + std::to_string(k);
-    for (std::size_t k = 0; k < events.size(); ++k) yt += (k ? ", " : "") + std::string("'x") + Num(events[k]) + "' " + std::to_string(k);
+    for (std::size_t k = 0; k < noise.size(); ++k)
+      xt += (k ? ", " : "") + std::string("'x") + Num(noise[k]) + "' " + std::to_string(k);
+    for (std::size_t k = 0; k < events.size(); ++k)
+      yt += (k ? ", " : "") + std::string("'x") + Num(events[k]) + "' " + std::to_string(k);
     std::string script =
-        "set multiplot layout 1,2 title " + GnuplotLiteral("where adaptation pays: " + sc.name +
-                                                           " (best adaptive / fixed-gain objective; below 1 pays)") +
+        "set multiplot layout 1,2 title " +
+        GnuplotLiteral("where adaptation pays: " + sc.name +
+                       " (best adaptive / fixed-gain objective; below 1 pays)") +
         "\nset palette defined (0.6 '#1a9850', 1 '#ffffbf', 1.4 '#d73027')\nset cbrange [0.6:1.4]\n"
-        "set xlabel 'noise level (scale of the recorded noise)'\nset ylabel 'event size (scale of load and terrain "
-        "changes)'\nset xtics (" + xt + ")\nset ytics (" + yt + ")\nset xrange [-0.5:" + std::to_string(noise.size() - 0.5) +
+        "set xlabel 'noise level (scale of the recorded noise)'\nset ylabel 'event size (scale of load and "
+        "terrain "
+        "changes)'\nset xtics (" +
+        xt + ")\nset ytics (" + yt + ")\nset xrange [-0.5:" + std::to_string(noise.size() - 0.5) +
         "]\nset yrange [-0.5:" + std::to_string(events.size() - 0.5) + "]\nunset key\n";
     for (std::size_t f = 0; f < std::size(kFamilies); ++f) {
-      script += "set title " + GnuplotLiteral(std::string(kFamilies[f].name) + " family against " + kFamilies[f].fixed) +
+      script += "set title " +
+                GnuplotLiteral(std::string(kFamilies[f].name) + " family against " + kFamilies[f].fixed) +
                 "\nplot " + src + " index " + std::to_string(f) + " u 1:2:3 w image, " + src + " index " +
                 std::to_string(f) + " u 1:2:(sprintf('%.3f', $3)) w labels font ',10'\n";
     }
