@@ -18,6 +18,7 @@
 #include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/plot.h"
+#include "cli/run_output.h"
 #include "cli/scenario_io.h"
 #include "cli/tune_config.h"
 #include "core/stop.h"

@@ -365,7 +365,10 @@ ScenarioKeys BuildScenarioKeys() {
       {"terrain_time", &EnsembleSpec::terrain_time},
       {"terrain_coulomb", &EnsembleSpec::terrain_coulomb},
       {"terrain_viscous", &EnsembleSpec::terrain_viscous}};
-  for (const auto& [name, field] : event_ranges) {
+  for (const auto& entry : event_ranges) {
+    // A copy: clang 14 cannot capture a structured binding.
+    const auto field = entry.second;
+    const char* name = entry.first;
     const bool is_time = std::string(name).ends_with("_time");
     s.Add(
         std::string("ensemble.events.") + name,
