@@ -135,13 +135,14 @@ std::vector<LogSample> RecordOpenLoop(const WheelModel<double>& plant, const Rec
 std::vector<LogSample> RecordClosedLoop(const WheelModel<double>& plant, const Controller& controller,
                                         const Trajectory& trajectory, SimOptions simulation,
                                         const MetricsOptions& metrics, const RecordOptions& o,
-                                        const InitialState& initial) {
+                                        const InitialState& initial, const WheelModel<double>* after) {
   if (std::string m = o.Validate(); !m.empty()) throw std::invalid_argument("record." + m);
   simulation.control_period = 1.0 / o.sample_rate;
   simulation.duration = o.duration;
   simulation.substeps = o.substeps;
+  simulation.encoder = EncoderOptions{};
   std::vector<LogRow> rows;
-  const RunResult r = Simulate(plant, controller, trajectory, simulation, metrics, initial, &rows);
+  const RunResult r = Simulate(plant, controller, trajectory, simulation, metrics, initial, &rows, after);
   if (r.metrics.diverged)
     throw std::invalid_argument("record: the closed loop diverged: " + r.metrics.divergence_reason);
   std::vector<LogSample> log;

@@ -56,12 +56,14 @@ std::vector<LogSample> RecordOpenLoop(const WheelModel<double>& plant, const Rec
                                       const InitialState& initial);
 
 /// Closed loop: the controller tracks the trajectory (simulation options as
-/// given, control period = 1 / sample rate); the log holds the true state
-/// and the applied torque at every control step.
+/// given, control period = 1 / sample rate); the log holds the state the
+/// controller read and the applied torque at every control step. The
+/// simulation's encoders are left out (the record's own sensor model
+/// quantises the log); with events, `after` is the plant after them.
 std::vector<LogSample> RecordClosedLoop(const WheelModel<double>& plant, const Controller& controller,
                                         const Trajectory& trajectory, SimOptions simulation,
                                         const MetricsOptions& metrics, const RecordOptions& options,
-                                        const InitialState& initial);
+                                        const InitialState& initial, const WheelModel<double>* after = nullptr);
 
 /// Quantisation and noise of the logged signals (applied by both recorders).
 void ApplySensorModel(const RecordOptions& options, std::vector<LogSample>& log);

@@ -88,8 +88,9 @@ std::vector<LogSample> RecordScenarioLog(const Scenario& scenario) {
     return RecordOpenLoop(plant, scenario.record, scenario.initial);
   const auto controller = MakeController(scenario.controller, scenario.nominal);
   const auto trajectory = MakeTrajectory(scenario.trajectory);
+  const WheelModel<double> after = MakeWheelModel(AfterEvents(scenario.plant, scenario.simulation.events));
   return RecordClosedLoop(plant, *controller, *trajectory, scenario.simulation, scenario.metrics,
-                          scenario.record, scenario.initial);
+                          scenario.record, scenario.initial, &after);
 }
 
 Scenario PaperScenario(TrajectoryType type) {

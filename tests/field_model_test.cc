@@ -207,6 +207,28 @@ TEST(EventTest, LoadAndTerrainChangesActAtTheirTimes) {
   }
 }
 
+// A closed-loop record (asmc simulate --record-log) under a scenario with
+// events and encoders: the plant changes at its time, and the log holds the
+// wheels as they turn (the record's own sensor model quantises them).
+TEST(EventTest, ClosedLoopRecordsFollowTheEvents) {
+  Scenario sc = Short(3.0);
+  sc.record.excitation = ExcitationType::kClosedLoop;
+  sc.record.duration = 3.0;
+  sc.record.sample_rate = 1000.0;
+  sc.simulation.encoder.ticks = 1024;
+  const std::vector<LogSample> calm = RecordScenarioLog(sc);
+  sc.simulation.events.load_time = 1.5;
+  sc.simulation.events.load_fraction = 0.5;
+  const std::vector<LogSample> loaded = RecordScenarioLog(sc);
+  ASSERT_EQ(calm.size(), loaded.size());
+  for (std::size_t n = 0; n <= 1500; ++n) ASSERT_EQ(calm[n].omega[0], loaded[n].omega[0]) << n;
+  EXPECT_NE(calm[1600].omega[0], loaded[1600].omega[0]);
+  const double tick = 2.0 * std::numbers::pi / 1024;
+  int off_tick = 0;
+  for (const LogSample& s : calm) off_tick += std::abs(s.theta[0] / tick - std::round(s.theta[0] / tick)) > 1e-6;
+  EXPECT_GT(off_tick, 1000);  // the simulation's encoders do not quantise the record
+}
+
 TEST(EventTest, BadOptionsAreRefusedWithTheirKey) {
   SimOptions o;
   o.delay = 33;
