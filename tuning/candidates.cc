@@ -68,17 +68,6 @@ TuneOptions OptionsForLaw(const TuneOptions& options, const std::string& law) {
   return o;
 }
 
-namespace {
-
-std::string Digits4(double v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << v;
-  return os.str();
-}
-
-}  // namespace
-
 CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& options,
                                const std::vector<std::string>& laws, const JobHooks& hooks) {
   if (laws.empty()) throw std::invalid_argument("auto: no law to compare");
@@ -113,10 +102,10 @@ CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& opti
       break;
     }
     if (hooks.on_progress)
-      hooks.on_progress("law " + law + ": cost " + Digits4(cand.tune.best_score.cost) +
+      hooks.on_progress("law " + law + ": cost " + ShortNumber(cand.tune.best_score.cost) +
                         (cand.seeded_from.empty() ? std::string()
                                                   : " (started also from the " + cand.seeded_from +
-                                                        " optimum, " + Digits4(cand.seed_cost) + ")"));
+                                                        " optimum, " + ShortNumber(cand.seed_cost) + ")"));
     const bool stopped = !cand.tune.complete;
     result.candidates.push_back(std::move(cand));
     if (stopped) {
@@ -138,13 +127,13 @@ CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& opti
   const Candidate& best = result.candidates[static_cast<std::size_t>(result.chosen)];
   std::ostringstream why;
   why << best.law << " has the lowest penalised cost on the " << best.tune.members << " tuning members ("
-      << Digits4(best.tune.best_score.penalised) << ")";
+      << ShortNumber(best.tune.best_score.penalised) << ")";
   double runner = std::numeric_limits<double>::infinity();
   std::string runner_law;
   for (const auto& c : result.candidates)
     if (c.law != best.law && !c.tune.best_runs.empty() && c.tune.best_score.penalised < runner)
       runner = c.tune.best_score.penalised, runner_law = c.law;
-  if (!runner_law.empty()) why << "; next " << runner_law << " (" << Digits4(runner) << ")";
+  if (!runner_law.empty()) why << "; next " << runner_law << " (" << ShortNumber(runner) << ")";
   if (!result.complete) why << "; the comparison was stopped before every law was tuned";
   result.reason = why.str();
   return result;
