@@ -1566,8 +1566,11 @@ TEST_F(CliTest, HilPlantHasTheSimulatorsEncodersAndDrive) {
   const double hil = j["hil"]["tail_rms_error_m"], offline = j["offline"]["tail_rms_error_m"];
   const long held = j["packets"]["steps_holding_the_last_torque"];
   EXPECT_GT(offline, 0.0);
-  // A held step (a late torque on this shared machine) moves the run a little.
-  EXPECT_NEAR(hil, offline, 0.02 * offline + 2e-5 * static_cast<double>(held)) << held << " steps held";
+  // A held step (a late torque on this shared machine) moves the run: one
+  // moved the tail by 3 % under a parallel test run. Encoders that read the
+  // wrong wheels move it by 70 %.
+  const double share = std::min(0.5, 0.02 + 0.05 * static_cast<double>(held));
+  EXPECT_NEAR(hil, offline, share * offline) << held << " steps held";
 }
 
 // SIGINT during a HIL session: exit 130, no report, the client told to
