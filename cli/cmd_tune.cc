@@ -282,17 +282,28 @@ TuneJob PrepareTune(const TuneArgs& args) {
   job.job_json = TuneOptionsToJson(o);
   if (job.adversarial) job.job_json["adversarial"] = {{"rounds", job.adv.rounds}, {"margin", job.adv.margin}};
   if (job.pareto) job.job_json["pareto"] = {{"metrics", args.pareto}, {"points", job.front_options.points}};
-  if (args.nested) {
-    if (!job.candidates.empty()) throw InputError("--nested: --controller auto starts every law from the law it contains already");
+  // Nesting: on by default (the config's `nested`), for a plain job of a
+  // law that contains another; asked for by --nested, it must apply.
+  const std::string inner = tuning::NestedLaw(o.space.type);
+  if (args.nested.value_or(false)) {
+    if (!job.candidates.empty())
+      throw InputError("--nested: --controller auto starts every law from the law it contains already");
     if (job.pareto || job.adversarial) throw InputError("--nested: cannot be combined with --pareto or --adversarial");
-    const std::string inner = tuning::NestedLaw(o.space.type);
     if (inner.empty())
       throw InputError("--nested: " + o.space.type + " contains no other law (the ASMC laws contain smc, "
                        "adaptive-super-twisting contains super-twisting)");
+  }
+  const bool nest = args.nested.value_or(job.cfg.nested) && !inner.empty() && job.candidates.empty();
+  if (nest && (job.pareto || job.adversarial)) {
+    job.loaded.notes.push_back(std::string(job.pareto ? "--pareto" : "--adversarial") + " searches " +
+                               o.space.type + " alone, not also from the " + inner + " optimum");
+  } else if (nest) {
     if (const Problem problem = tuning::OptionsForLaw(o, inner).Validate())
       throw MakeInputError(SourceOf(problem, prov, args), "for " + inner + ": " + problem.Text());
     job.nested = {inner, o.space.type};
     job.job_json["nested"] = job.nested;
+  } else if (!inner.empty() && job.candidates.empty() && !job.pareto && !job.adversarial) {
+    job.job_json["nested"] = false;  // the gain file says the law was searched alone
   }
   if (!job.candidates.empty()) job.job_json["auto"] = job.candidates;
   return job;
@@ -343,6 +354,9 @@ struct TuneOutcome {
   tuning::CandidateResult laws;  ///< --controller auto
   /// The options of the law whose set is written (the recommended one).
   tuning::TuneOptions chosen;
+  /// A nested job stopped before the law asked for was searched: the set
+  /// written is the contained law's, embedded.
+  bool inner_only = false;
 };
 
 TuneOutcome RunJobs(const TuneJob& job, const tuning::JobHooks& hooks, double time_offset) {
@@ -361,8 +375,12 @@ TuneOutcome RunJobs(const TuneJob& job, const tuning::JobHooks& hooks, double ti
     // The contained law first, then the law asked for, from its optimum too:
     // the set written is the law asked for, whichever scores lower.
     out.laws = tuning::TuneCandidates(sc, o, job.nested, hooks);
-    if (out.laws.candidates.size() < 2) throw Stopped();
-    out.summary = out.laws.candidates[1].tune;
+    if (out.laws.candidates.size() < 2) {  // stopped in the contained law's search
+      out.summary = tuning::EmbedNestedSummary(out.laws.candidates[0].tune, o);
+      out.inner_only = true;
+    } else {
+      out.summary = out.laws.candidates[1].tune;
+    }
     for (const auto& c : out.laws.candidates) out.jobs.push_back(c.tune.search.records);
   } else if (job.adversarial) {
     out.rounds = tuning::TuneAdversarially(sc, o, job.adv, hooks);
@@ -488,8 +506,11 @@ nlohmann::json GainSetDocument(const TuneArgs& args, const TuneJob& job, const T
     j["nested"] = {{"law", inner.law},
                    {"gains", GainsToJson(inner.tune.best)},
                    {"value", inner.tune.best_score.penalised},
-                   {"note", "tuned first on the same members; the search of " + job.nested[1] +
-                                " also started from its optimum, so it ends no higher"}};
+                   {"note", run.inner_only
+                                ? "the job was stopped while it tuned this law; the set written is its best "
+                                  "so far, as " + job.nested[1] + " with its adaptation off"
+                                : "tuned first on the same members; the search of " + job.nested[1] +
+                                      " also started from its optimum, so it ends no higher"}};
   }
   if (job.pareto)
     j["pareto"] = {{"metrics", args.pareto},
@@ -513,6 +534,14 @@ void PrintTuneSummary(const TuneArgs& args, const TuneJob& job, const TuneOutcom
                 << (c.tune.best_runs.empty() ? std::string("(stopped)") : std::to_string(c.tune.best_score.penalised))
                 << (c.seeded_from.empty() ? "" : ", started also from the " + c.seeded_from + " optimum") << "\n";
     std::cout << "  recommended:  " << run.laws.reason << "\n";
+  }
+  if (!job.nested.empty()) {
+    const auto& inner = run.laws.candidates[0].tune;
+    std::cout << "  nested:       " << job.nested[0] << " tuned first, objective "
+              << (inner.best_runs.empty() ? std::string("(stopped)") : tuning::ShortNumber(inner.best_score.penalised))
+              << (run.inner_only ? "; stopped before " + job.nested[1] + " was searched"
+                                 : "; " + job.nested[1] + " started also from its optimum")
+              << "\n";
   }
   if (job.adversarial)
     std::cout << "  adversarial:  " << run.rounds.rounds.size() << " rounds, gains of round "
@@ -597,7 +626,9 @@ int RunTune(const TuneArgs& args) {
       !job.candidates.empty()
           ? std::vector<std::vector<tuning::EvalRecord>>{run.jobs[static_cast<std::size_t>(run.laws.chosen)]}
           : (!job.nested.empty() ? std::vector<std::vector<tuning::EvalRecord>>{run.jobs.back()} : run.jobs);
-  WriteTrace(trace, png, map.names(), map.lower(), map.upper(), traced,
+  const tuning::ParameterMap trace_map(run.inner_only ? tuning::OptionsForLaw(o, job.nested[0]).space
+                                                      : run.chosen.space);
+  WriteTrace(trace, png, trace_map.names(), trace_map.lower(), trace_map.upper(), traced,
              job.adversarial ? "round" : (job.pareto ? "point" : "job"));
   if (job.pareto) WriteFront(args.out, run.front, job.front_options);
   if (!args.checkpoint.empty()) {

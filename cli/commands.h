@@ -76,7 +76,7 @@ struct TuneArgs {
   std::string out = "gains.json";
   std::string config;
   std::string controller;  ///< the law to tune (default: the config's controller_type)
-  bool nested = false;     ///< also tune the law it contains first, and start from its optimum
+  std::optional<bool> nested;  ///< --nested / --no-nested (default: the config's nested, else on)
   std::string algorithm;
   std::optional<long long> budget, ensemble, threads;
   std::optional<std::string> seed;

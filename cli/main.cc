@@ -265,9 +265,13 @@ Runner AddTune(CLI::App* cmd) {
                   "the law to tune: " + asmc::LawNameList() +
                       ", or auto: tune each and write the one with the lowest objective, with the comparison "
                       "(default: the config's controller_type, else asmc)");
-  cmd->add_flag("--nested", a.nested,
-               "first tune the law this one contains (smc for the ASMC laws, super-twisting for "
-               "adaptive-super-twisting) on the same members, and start from its optimum as well");
+  auto* no_nested = cmd->add_flag_callback("--no-nested", [&a] { a.nested = false; },
+                                           "search the law alone, at half the cost (see --nested)");
+  cmd->add_flag_callback("--nested", [&a] { a.nested = true; },
+                "a law that contains another (smc in every ASMC law, super-twisting in "
+                "adaptive-super-twisting) is tuned after it on the same members and starts from its optimum as "
+                "well, so it ends no worse (default: on, or the config's nested)")
+      ->excludes(no_nested);
   cmd->add_option("--algorithm", a.algorithm,
                   "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
   cmd->add_option("--budget", a.budget, "evaluations in all (default 600)")->transform(WholeNumber(1, 100000000));

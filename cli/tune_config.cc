@@ -84,6 +84,7 @@ TuneKeys BuildTuneKeys() {
     if (!IsLawName(t)) throw ValueError("must be one of " + LawNameList() + " " + Got(n));
     c.options.space.type = t;
   });
+  s.Add("nested", [](TuneConfig& c, const YAML::Node& n) { c.nested = ToBool(n); });
   s.Add("objective.aggregate", [](TuneConfig& c, const YAML::Node& n) {
     try {
       c.options.objective = tuning::ParseObjectiveSpec(ToText(n), c.options.objective);

@@ -22,6 +22,9 @@ struct TuneConfig {
   YAML::Node scenario;
   /// Variables fixed at the scenario's value ("variables.gamma1: scenario").
   std::set<std::string> fixed_from_scenario;
+  /// A law that contains another (NestedLaw) is tuned after it, from its
+  /// optimum as well ("nested"; --nested / --no-nested).
+  bool nested = true;
 };
 
 /// Defaults: docs/tuning.md (sat switching, two-stage search, 16 members).

@@ -292,7 +292,8 @@ TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
        {"lambda", "gamma", "epsilon", "k_min", "k_max", "k_init", "switching", "width", "objective",
         "ensemble", "seed", "algorithm", "evaluations", "wall_time_s", "version"})
     EXPECT_TRUE(j.contains(key)) << key;
-  EXPECT_EQ(j["evaluations"], 8);
+  EXPECT_EQ(j["evaluations"], 16);  // asmc contains smc: two search jobs of 8 (nested, the default)
+  EXPECT_EQ(j["nested"]["law"], "smc");
   EXPECT_EQ(j["seed"], 4);
   EXPECT_TRUE(j["objective"].contains("breakdown_of_mean"));
   const std::string trace = Slurp((dir_ / "g.trace.csv").string());
@@ -400,6 +401,15 @@ TEST_F(CliTest, SigtermWritesBestGainsAndCheckpointThenExitsNonZero) {
   EXPECT_EQ(j["complete"], false);
   EXPECT_FALSE(j["objective"].contains("start_value"));
   EXPECT_NE(j["findings"].back().get<std::string>().find("the job was stopped"), std::string::npos);
+  // Stopped in the search of smc, which asmc starts from: the set written is
+  // smc's best so far as asmc, adaptation off, the gain inside its bounds.
+  EXPECT_EQ(j["controller_type"], "asmc");
+  EXPECT_NE(j["findings"].back().get<std::string>().find("while it tuned smc"), std::string::npos);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(j["gamma"][i], 0.0);
+    EXPECT_LT(j["k_min"][i].get<double>(), j["k_init"][i].get<double>());
+    EXPECT_LT(j["k_init"][i].get<double>(), j["k_max"][i].get<double>());
+  }
   const auto c = nlohmann::json::parse(Slurp(ck));
   EXPECT_EQ(c["jobs"][0].size(), j["evaluations"].get<std::size_t>());
 }
@@ -568,8 +578,8 @@ TEST_F(CliTest, AutoTunesEveryLawAndWritesTheBestWithTheComparison) {
   EXPECT_NE(r.err.find("--controller auto: cannot be combined with --pareto"), std::string::npos) << r.err;
 }
 
-// tune --nested: the contained law first, on the same members, then the
-// law asked for from its optimum as well, which so ends no higher.
+// Nesting: the contained law first, on the same members, then the law asked
+// for from its optimum as well, which so ends no higher.
 TEST_F(CliTest, NestedTuningNeverEndsAboveTheContainedLaw) {
   for (const char* law : {"asmc-filtered", "adaptive-super-twisting"}) {
     const std::string g = (dir_ / (std::string(law) + ".json")).string();
@@ -583,9 +593,27 @@ TEST_F(CliTest, NestedTuningNeverEndsAboveTheContainedLaw) {
     EXPECT_LE(j["objective"]["value"].get<double>(), j["nested"]["value"].get<double>()) << law;
     EXPECT_EQ(j["evaluations"], 24);
   }
-  const Result r = Run("tune --controller smc --nested --out " + (dir_ / "x.json").string());
+  // On by default; --no-nested, or `nested: false` in the config, searches
+  // the law alone (one job) and the gain file says so.
+  const std::string shortly = "tune --set simulation.duration=3 --budget 6 --ensemble 2 --quiet --out ";
+  const std::string on = (dir_ / "on.json").string(), off = (dir_ / "off.json").string();
+  const std::string cfg = Write("alone.yaml", "nested: false\n");
+  ASSERT_EQ(Run(shortly + on).code, 0);
+  EXPECT_EQ(nlohmann::json::parse(Slurp(on))["tuning"]["nested"], nlohmann::json({"smc", "asmc"}));
+  EXPECT_EQ(nlohmann::json::parse(Slurp(on))["evaluations"], 12);
+  for (const std::string& alone : {std::string("--no-nested"), "--config " + cfg}) {
+    ASSERT_EQ(Run(shortly + off + " " + alone).code, 0) << alone;
+    const auto j = nlohmann::json::parse(Slurp(off));
+    EXPECT_EQ(j["tuning"]["nested"], false) << alone;
+    EXPECT_FALSE(j.contains("nested")) << alone;
+    EXPECT_EQ(j["evaluations"], 6) << alone;
+  }
+  Result r = Run("tune --controller smc --nested --out " + (dir_ / "x.json").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--nested: smc contains no other law"), std::string::npos) << r.err;
+  r = Run("tune --nested --no-nested --out " + (dir_ / "x.json").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
 }
 
 /// A short field-like tuning config: noise, delay, a limit, drawn periods.

@@ -47,6 +47,21 @@ ControllerConfig EmbedNested(const ControllerConfig& inner, const std::string& o
   return c;
 }
 
+TuneSummary EmbedNestedSummary(const TuneSummary& inner, const TuneOptions& outer) {
+  TuneSummary s = inner;
+  s.best = EmbedNested(inner.best, outer.space.type, outer.space.gain_gap);
+  const ParameterMap map(outer.space);
+  s.search.best_x = map.Encode(s.best);
+  s.variable_names = map.names();
+  s.variables = map.Report(s.best);
+  s.complete = false;
+  s.findings.push_back("the job was stopped while it tuned " + inner.best.type + ", which " + outer.space.type +
+                       " contains: the set written is that law's best so far, as " + outer.space.type +
+                       " with its adaptation off; resume from the checkpoint to tune " + outer.space.type +
+                       " itself");
+  return s;
+}
+
 std::vector<std::string> AutoCandidates() {
   return {"smc", "super-twisting", "asmc", "asmc-filtered", "asmc-equivalent", "adaptive-super-twisting"};
 }

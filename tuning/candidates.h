@@ -22,6 +22,12 @@ std::string NestedLaw(const std::string& type);
 /// the gain bounds are drawn in around the fixed gain, `gap` on each side.
 ControllerConfig EmbedNested(const ControllerConfig& inner, const std::string& outer, double gap);
 
+/// A job of law `outer` stopped while it tuned the law it contains: that
+/// law's tuning so far (`inner`), as a tuning of `outer` (its best set
+/// embedded by EmbedNested, in `outer`'s decision variables), with a
+/// finding that says so.
+TuneSummary EmbedNestedSummary(const TuneSummary& inner, const TuneOptions& outer);
+
 /// The laws `--controller auto` compares, each after the law it contains.
 std::vector<std::string> AutoCandidates();
 

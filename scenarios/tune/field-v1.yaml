@@ -7,6 +7,10 @@
 # The gain file records all of it; asmc validate, simulate --gains and
 # stress then run under the same conditions.
 
+# As the first edition's sets were searched: the law alone, not also from
+# the optimum of the law it contains (the default since; --nested turns it on).
+nested: false
+
 scenario:
   simulation:
     noise:

@@ -4,3 +4,6 @@
 # that every fixed-gain set lies inside an ASMC space).
 variables:
   k_max: [2, 60]
+# As these sets were searched: ASMC alone, not also from the optimum of the
+# fixed-gain SMC it contains (the default since; --nested turns it on here).
+nested: false

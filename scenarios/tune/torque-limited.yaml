@@ -9,3 +9,6 @@ search:
 # The range of k_max these sets were searched in (results/tuning/ideal/).
 variables:
   k_max: [2, 60]
+# As these sets were searched: ASMC alone, not also from the optimum of the
+# fixed-gain SMC it contains (the default since; --nested turns it on here).
+nested: false
