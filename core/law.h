@@ -14,6 +14,9 @@
 ///
 /// The members a law provides (see AsmcLaw for a full example):
 ///   static constexpr std::array<const char*, N> kNames   -- names of its variants
+///   static constexpr const char* kContains                -- the law it contains as a special
+///                                                            case (tuning/candidates.h), or nullptr
+///   static constexpr std::array<bool, N> kCompared        -- variants `tune --controller auto` tunes
 ///   static constexpr LawParameter<Law> kParameters[]     -- its parameters
 ///   void SetVariant(int index)                            -- which name was chosen
 ///   template <V> struct State                             -- what it keeps between steps

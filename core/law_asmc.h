@@ -39,6 +39,12 @@ namespace asmc {
 struct AsmcLaw {
   static constexpr std::array<const char*, 4> kNames = {"asmc", "asmc-projected", "asmc-filtered",
                                                         "asmc-equivalent"};
+  /// Every variant is fixed-gain SMC at gamma = 0 (tuning starts from its
+  /// optimum, tuning/candidates.h).
+  static constexpr const char* kContains = "smc";
+  /// asmc-projected is asmc until mu leaves its bounds, which the tuned
+  /// sets avoid: `tune --controller auto` leaves it out.
+  static constexpr std::array<bool, 4> kCompared = {true, false, true, true};
   enum Variant : int { kPaper = 0, kProjected = 1, kFiltered = 2, kEquivalent = 3 };
 
   std::array<double, 2> gamma{3.0, 4.0};      ///< adaptation rate [1/m] (eq. 36)

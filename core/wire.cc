@@ -5,13 +5,19 @@
 namespace asmc::wire {
 
 // A field added to one of these structs must be added to its Put and Get
-// below; the sizes on the x86-64 ABI make the build say so.
+// below; the sizes on the x86-64 ABI make the build say so. The tuples of
+// law and friction-model parameters are written element by element from
+// the registries, so a law or a friction model added there needs no edit
+// here: their sizes are left out of the checks.
 #if defined(__x86_64__) && defined(__GLIBCXX__)
-static_assert(sizeof(PlatformParams) == 224, "PlatformParams changed: update wire::Put and GetPlatform");
+static_assert(sizeof(PlatformParams) - sizeof(PlatformParams::friction_models) == 192,
+              "PlatformParams changed: update wire::Put and GetPlatform");
 static_assert(sizeof(RunMetrics) == 288, "RunMetrics changed: update wire::Put and GetMetrics");
-static_assert(sizeof(ControllerConfig) == 368, "ControllerConfig changed: update PutEvaluationScenario");
+static_assert(sizeof(ControllerConfig) - sizeof(ControllerConfig::laws) == 72,
+              "ControllerConfig changed: update PutEvaluationScenario");
 static_assert(sizeof(TrajectoryConfig) == 152, "TrajectoryConfig changed: update PutEvaluationScenario");
-static_assert(sizeof(EnsembleMember) == 312, "EnsembleMember changed: update wire::Put and GetMember");
+static_assert(sizeof(EnsembleMember) - sizeof(PlatformParams::friction_models) == 280,
+              "EnsembleMember changed: update wire::Put and GetMember");
 #endif
 
 namespace {

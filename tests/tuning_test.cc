@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -533,9 +534,27 @@ TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
   sc.controller.switching = Switching::kSat;
   sc.controller.width = 0.1;
   sc.simulation.noise.position = 1e-3;
-  for (const std::string outer : {"asmc", "asmc-filtered", "asmc-equivalent", "adaptive-super-twisting"}) {
+  // Every law of the registry that declares a contained law (kContains).
+  std::vector<std::string> outers;
+  Laws::ForEach([&outers](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    for (const char* n : L::kNames)
+      if (L::kContains != nullptr) outers.emplace_back(n);
+  });
+  EXPECT_EQ(std::count(outers.begin(), outers.end(), "asmc"), 1);
+  EXPECT_EQ(std::count(outers.begin(), outers.end(), "adaptive-super-twisting"), 1);
+  // --controller auto tunes each after the law it contains.
+  const std::vector<std::string> autos = AutoCandidates();
+  for (std::size_t j = 0; j < autos.size(); ++j) {
+    const std::string inner = NestedLaw(autos[j]);
+    if (inner.empty()) continue;
+    const auto at = std::find(autos.begin(), autos.end(), inner);
+    EXPECT_TRUE(at != autos.end() && at < autos.begin() + static_cast<std::ptrdiff_t>(j)) << autos[j];
+  }
+  EXPECT_EQ(std::count(autos.begin(), autos.end(), "asmc-projected"), 0);
+  for (const std::string& outer : outers) {
     const std::string inner = NestedLaw(outer);
-    ASSERT_FALSE(inner.empty()) << outer;
+    ASSERT_TRUE(IsLawName(inner)) << outer << " contains '" << inner << "'";
     ControllerConfig c = sc.controller;
     c.type = inner;
     // Channel 1 above the range of k_min (1-40): the map keeps k_init all the same.

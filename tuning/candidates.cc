@@ -5,15 +5,19 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/laws.h"
 #include "core/stop.h"
 
 namespace asmc::tuning {
 
 std::string NestedLaw(const std::string& type) {
-  if (type == "asmc" || type == "asmc-projected" || type == "asmc-filtered" || type == "asmc-equivalent")
-    return "smc";
-  if (type == "adaptive-super-twisting") return "super-twisting";
-  return "";
+  std::string inner;
+  Laws::ForEach([&](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    for (const char* n : L::kNames)
+      if (type == n && L::kContains != nullptr) inner = L::kContains;
+  });
+  return inner;
 }
 
 ControllerConfig EmbedNested(const ControllerConfig& inner, const std::string& outer, double gap) {
@@ -63,7 +67,16 @@ TuneSummary EmbedNestedSummary(const TuneSummary& inner, const TuneOptions& oute
 }
 
 std::vector<std::string> AutoCandidates() {
-  return {"smc", "super-twisting", "asmc", "asmc-filtered", "asmc-equivalent", "adaptive-super-twisting"};
+  // The laws that contain none first, then the others, each in registry
+  // order: a law is tuned after the law it contains.
+  std::vector<std::string> plain, nesting;
+  Laws::ForEach([&](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    for (std::size_t v = 0; v < L::kNames.size(); ++v)
+      if (L::kCompared[v]) (L::kContains == nullptr ? plain : nesting).emplace_back(L::kNames[v]);
+  });
+  plain.insert(plain.end(), nesting.begin(), nesting.end());
+  return plain;
 }
 
 TuneOptions OptionsForLaw(const TuneOptions& options, const std::string& law) {
