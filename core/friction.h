@@ -147,12 +147,23 @@ struct StribeckFriction {
   }
 };
 
+/// A list of friction model templates: the variant a run uses and the
+/// tuple of parameters a plant description keeps follow from it.
+template <template <typename> class... Model>
+struct FrictionList {
+  template <typename T>
+  using Variant = std::variant<Model<T>...>;
+  using Set = std::tuple<Model<double>...>;
+};
+
 /// Every friction model, in one list: adding a model is adding its struct
 /// above and its name here.
+using FrictionModels = FrictionList<ExactCoulomb, SmoothCoulomb, StribeckFriction>;
+/// One model on a value type, as a run uses it.
 template <typename T>
-using Friction = std::variant<ExactCoulomb<T>, SmoothCoulomb<T>, StribeckFriction<T>>;
+using Friction = FrictionModels::Variant<T>;
 /// Every model's parameters, as a plant description keeps them.
-using FrictionSet = std::tuple<ExactCoulomb<double>, SmoothCoulomb<double>, StribeckFriction<double>>;
+using FrictionSet = FrictionModels::Set;
 
 /// Calls f(model) with the model a variant holds, by plain branches.
 template <typename Variant, typename F>

@@ -33,6 +33,7 @@ target_compile_options(law_battery_test PRIVATE -Wno-mismatched-new-delete)
 asmc_test(paper_scenarios_test LABEL core LIBS asmc::io)
 asmc_test(field_model_test LABEL core LIBS asmc::core)
 asmc_test(adaptation_test LABEL core LIBS asmc::core)
+asmc_test(friction_test LABEL core LIBS asmc::core)
 
 if(ASMC_BUILD_TUNING)
   asmc_test(tuning_test LABEL tuning LIBS asmc::tuning)
@@ -45,6 +46,7 @@ if(ASMC_BUILD_IDENTIFICATION)
 endif()
 
 asmc_test(scenario_io_test LABEL cli LIBS asmc::io)
+target_compile_definitions(scenario_io_test PRIVATE ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 asmc_test(cli_test LABEL cli LIBS asmc::app)
 target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>"
                                             ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -62,7 +64,7 @@ endif()
 # Everything labelled "core", for the sanitizer build of the test command.
 add_custom_target(core_tests DEPENDS
   platform_test dynamics_test trajectory_test controller_test simulator_test ensemble_test noise_test
-  law_battery_test paper_scenarios_test field_model_test adaptation_test)
+  law_battery_test paper_scenarios_test field_model_test adaptation_test friction_test)
 
 # asmc under mpirun (docs/cluster.md), labelled "mpi".
 if(ASMC_WITH_MPI AND MPIEXEC_EXECUTABLE)

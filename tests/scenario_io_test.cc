@@ -7,11 +7,15 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "cli/errors.h"
 #include "cli/file_io.h"
 #include "cli/gains_io.h"
+#include "core/friction.h"
+#include "core/laws.h"
 
 namespace asmc::app {
 namespace {
@@ -272,6 +276,79 @@ TEST_F(ScenarioIoTest, AtomicWriteLeavesNoTemporaryFiles) {
   int files = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir_ / "out")) ++files;
   EXPECT_EQ(files, 1);
+}
+
+}  // namespace
+}  // namespace asmc::app
+
+namespace asmc::app {
+namespace {
+
+/// The keys a docs table names in its first column: "`plant.r`, `.b`"
+/// is plant.r and plant.b (a name from a dot takes the section of the
+/// full name before it); "`nominal.*`" is every plant key under nominal.
+std::set<std::string> DocumentedKeys(const std::string& path, const std::set<std::string>& plant_keys) {
+  std::ifstream in(path);
+  std::set<std::string> keys;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("| `", 0) != 0) continue;
+    const std::string cell = line.substr(2, line.find(" |", 2) - 2);
+    std::string section;
+    for (std::size_t at = cell.find('`'); at != std::string::npos; at = cell.find('`', at)) {
+      const std::size_t end = cell.find('`', at + 1);
+      std::string name = cell.substr(at + 1, end - at - 1);
+      at = end + 1;
+      if (name[0] == '.') {
+        name = section + name;
+      } else {
+        const std::size_t dot = name.rfind('.');
+        section = dot == std::string::npos ? "" : name.substr(0, dot);
+      }
+      if (name == "nominal.*") {
+        for (const std::string& k : plant_keys) keys.insert("nominal." + k.substr(6));
+        continue;
+      }
+      keys.insert(name);
+    }
+  }
+  return keys;
+}
+
+// docs/scenario.md names every key the scenario schema reads, and no key it
+// does not: a key added to cli/scenario_io.cc without its row fails here.
+TEST(ScenarioDocsTest, EveryKeyIsDocumentedAndEveryDocumentedKeyExists) {
+  const std::vector<std::string> all = ScenarioSchema().Keys();
+  const std::set<std::string> schema(all.begin(), all.end());
+  std::set<std::string> plant;
+  for (const std::string& k : schema)
+    if (k.rfind("plant.", 0) == 0) plant.insert(k);
+  const std::set<std::string> documented = DocumentedKeys(std::string(ASMC_SOURCE_DIR) + "/docs/scenario.md", plant);
+  for (const std::string& k : schema) EXPECT_TRUE(documented.count(k)) << "docs/scenario.md leaves out " << k;
+  for (const std::string& k : documented) EXPECT_TRUE(schema.count(k)) << "docs/scenario.md names " << k << ", no key";
+}
+
+}  // namespace
+}  // namespace asmc::app
+
+namespace asmc::app {
+namespace {
+
+// docs/model.md names every law and every friction model of the registries
+// (its law table and friction table): a law or model added without its
+// row fails here.
+TEST(ScenarioDocsTest, ModelDocsNameEveryLawAndFrictionModel) {
+  std::ifstream in(std::string(ASMC_SOURCE_DIR) + "/docs/model.md");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(text.empty());
+  Laws::ForEach([&text](const auto* tag) {
+    for (const char* n : std::remove_pointer_t<decltype(tag)>::kNames)
+      EXPECT_NE(text.find("`" + std::string(n) + "`"), std::string::npos) << "docs/model.md leaves out law " << n;
+  });
+  ForEachFrictionModel([&text](const auto* tag) {
+    const std::string n = std::remove_pointer_t<decltype(tag)>::kName;
+    EXPECT_NE(text.find("`" + n + "`"), std::string::npos) << "docs/model.md leaves out friction model " << n;
+  });
 }
 
 }  // namespace
