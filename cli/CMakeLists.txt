@@ -39,6 +39,7 @@ add_library(asmc_io STATIC
   scenario_io.cc
   params_io.cc
   plot.cc
+  meter.cc
   ${ASMC_BUILTIN_CC})
 if(ASMC_BUILD_TUNING)
   target_sources(asmc_io PRIVATE tune_config.cc job_io.cc)

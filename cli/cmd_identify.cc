@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
+#include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/identify_module.h"
@@ -837,10 +838,16 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   const PlatformParams plant = LoadScenario(args.request).scenario.plant;
   IdentifyConfig cfg = ResolveConfig(args, plant);
   ResolveParameters(cfg, args, plant);
+  // Its stages, on a terminal: the fit and the evidence take the time.
+  Meter meter("identify", "stages", 4, args.quiet);
+  meter.Set(0, "reading " + std::to_string(args.logs.size()) + " logs", -1, true);
   const LogSplit data = ReadLogs(args, cfg);
+  meter.Set(1, "fitting " + std::to_string(data.samples) + " samples", -1, true);
   ident::IdentResult r = Fit(args, cfg, data);
+  meter.Set(2, "simulating the fit", -1, true);
   const Simulations sim = Simulate(cfg, r, data);
   for (std::string& finding : PredictionFindings(data, sim)) r.notes.push_back("Finding: " + finding + ".");
+  meter.Set(3, "refits and sensitivity", -1, true);
   const ident::Evidence evidence =
       ident::AssessEvidence(data.fit, sim.predicted_on_training ? data.fit : data.held_out, cfg.ident, r,
                             sim.substeps, data.horizons.empty() ? 0 : data.horizons.back(), cfg.evidence);
@@ -863,6 +870,7 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   ev.figures = PlotFits(args.plot_dir, data, sim, horizon);
   WriteJson(args.out, ParamsDocument(r, cfg.ident, ev));
   outputs.Commit();
+  meter.Finish();
   if (!args.quiet) PrintSummary(args.out, cfg, r, data, sim, evidence);
   return kExitOk;
 }

@@ -10,11 +10,13 @@
 
 #include "cli/commands.h"
 #include "cli/errors.h"
+#include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "core/parallel.h"
+#include "core/format.h"
 
 namespace asmc::app {
 namespace {
@@ -29,12 +31,6 @@ struct Case {
   std::vector<LogRow> log;
   RunMetrics metrics;
 };
-
-std::string Fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 
 bool GainsInsideBounds(const Case& c) {
   const GainBounds b = GainBounds::Of(c.sc.controller);
@@ -53,14 +49,14 @@ std::string SummaryMarkdown(const std::vector<Case>& cases, double sat_width) {
   for (const Case& c : cases) {
     const RunMetrics& m = c.metrics;
     md << "| " << c.scenario << " | " << ToString(c.switching)
-       << (c.switching == Switching::kSign ? "" : " (w = " + Fmt("%g", sat_width) + " m/s)") << " | "
-       << (m.converged ? Fmt("%.2f", m.convergence_time) : std::string("not converged")) << " | "
-       << Fmt("%.3f", m.reaching_time) << " | " << Fmt("%.3f", 1e3 * m.tail_rms_error) << " | "
-       << Fmt("%.3f", 1e3 * m.tail_max_error) << " | " << Fmt("%.4g", m.chattering) << " | "
-       << Fmt("%.4g", m.torque_rms) << " | " << Fmt("%.4g", m.torque_peak) << " | "
-       << Fmt("%.2f", m.k_lowest[0]) << "-" << Fmt("%.2f", m.k_highest[0]) << " | "
-       << Fmt("%.2f", m.k_lowest[1]) << "-" << Fmt("%.2f", m.k_highest[1]) << " | "
-       << Fmt("%.0f", 100 * m.gain_at_max[0]) << " % / " << Fmt("%.0f", 100 * m.gain_at_max[1]) << " % |\n";
+       << (c.switching == Switching::kSign ? "" : " (w = " + FormatNumber("%g", sat_width) + " m/s)") << " | "
+       << (m.converged ? FormatNumber("%.2f", m.convergence_time) : std::string("not converged")) << " | "
+       << FormatNumber("%.3f", m.reaching_time) << " | " << FormatNumber("%.3f", 1e3 * m.tail_rms_error) << " | "
+       << FormatNumber("%.3f", 1e3 * m.tail_max_error) << " | " << FormatNumber("%.4g", m.chattering) << " | "
+       << FormatNumber("%.4g", m.torque_rms) << " | " << FormatNumber("%.4g", m.torque_peak) << " | "
+       << FormatNumber("%.2f", m.k_lowest[0]) << "-" << FormatNumber("%.2f", m.k_highest[0]) << " | "
+       << FormatNumber("%.2f", m.k_lowest[1]) << "-" << FormatNumber("%.2f", m.k_highest[1]) << " | "
+       << FormatNumber("%.0f", 100 * m.gain_at_max[0]) << " % / " << FormatNumber("%.0f", 100 * m.gain_at_max[1]) << " % |\n";
   }
   md << "\nAgainst what the paper reports (docs/equations.md section 7):\n\n";
   md << "| scenario | switching | paper: tracking within about 9 s | paper: s near zero within about 1 s "
@@ -70,8 +66,8 @@ std::string SummaryMarkdown(const std::vector<Case>& cases, double sat_width) {
     const bool track = m.converged && m.convergence_time <= 9.0;
     const bool slide = m.reached && m.reaching_time <= 1.0;
     md << "| " << c.scenario << " | " << ToString(c.switching) << " | " << (track ? "holds" : "does not hold")
-       << " (" << (m.converged ? Fmt("%.2f s", m.convergence_time) : std::string("not converged")) << ") | "
-       << (slide ? "holds" : "does not hold") << " (" << Fmt("%.3f s", m.reaching_time) << ") | "
+       << " (" << (m.converged ? FormatNumber("%.2f s", m.convergence_time) : std::string("not converged")) << ") | "
+       << (slide ? "holds" : "does not hold") << " (" << FormatNumber("%.3f s", m.reaching_time) << ") | "
        << (GainsInsideBounds(c) ? "holds" : "does not hold") << " |\n";
   }
   return md.str();
@@ -92,7 +88,7 @@ int RunReproduce(const ReproduceArgs& args) {
       ScenarioRequest req;
       req.scenario = name;
       req.sets = {std::string("controller.switching=") + ToString(sw)};
-      if (sw != Switching::kSign) req.sets.push_back("controller.width=" + Fmt("%.17g", args.sat_width));
+      if (sw != Switching::kSign) req.sets.push_back("controller.width=" + FormatNumber("%.17g", args.sat_width));
       c.sc = LoadScenario(req).scenario;
       cases.push_back(std::move(c));
     }
@@ -105,7 +101,11 @@ int RunReproduce(const ReproduceArgs& args) {
   EnsureDirectory(args.out_dir);
   OutputTransaction outputs;  // every output, or none
   nlohmann::json all = nlohmann::json::array();
+  // The figures take the time: one set per run, one close-up per scenario.
+  Meter meter("reproduce", "figure sets", static_cast<long long>(cases.size() + cases.size() / 2), args.quiet);
+  long long drawn = 0;
   for (const Case& c : cases) {
+    meter.Set(drawn++, c.folder, -1, true);
     const std::string dir = (fs::path(args.out_dir) / c.folder).string();
     PlotRun(c.log, dir, c.scenario + ", " + ToString(c.switching) + " switching", GainBounds::Of(c.sc.controller));
     nlohmann::json j;
@@ -120,6 +120,7 @@ int RunReproduce(const ReproduceArgs& args) {
 
   // Chattering close-up: tau1 of sign against sat over 0.2 s mid-run.
   for (std::size_t k = 0; k + 1 < cases.size(); k += 2) {
+    meter.Set(drawn++, cases[k].scenario + " close-up", -1, true);
     std::ostringstream data;
     data.precision(9);
     const auto& a = cases[k].log;
@@ -145,6 +146,7 @@ int RunReproduce(const ReproduceArgs& args) {
   WriteTextAtomically((fs::path(args.out_dir) / "summary.md").string(),
                       SummaryMarkdown(cases, args.sat_width));
   outputs.Commit();
+  meter.Finish();
   if (!args.quiet) std::cout << SummaryMarkdown(cases, args.sat_width) << "\n";
   std::cout << "paper reproduction written to " << args.out_dir << "\n";
   return kExitOk;

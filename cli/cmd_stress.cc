@@ -219,7 +219,7 @@ int RunStress(const StressArgs& args) {
     for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const StopOnSignal signals;
   adversary->stop_flag = signals.flag();
-  Progress progress("stress", o.search.budget, args.quiet);
+  Progress progress("stress", o.search.budget, args.quiet, /*maximise=*/true);
   auto last_checkpoint = std::chrono::steady_clock::now();
   adversary->on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
     progress.Update(r, so_far);

@@ -142,43 +142,28 @@ int LastStopSignal() { return g_signal.load(); }
 int StopOnSignal::ExitStatus() const { return 128 + (signal() ? signal() : SIGINT); }
 const char* StopOnSignal::SignalName() const { return signal() == SIGTERM ? "SIGTERM" : "SIGINT"; }
 
-Progress::Progress(std::string label, int budget, bool quiet)
-    : label_(std::move(label)), budget_(budget), quiet_(quiet), tty_(::isatty(2) != 0),
-      start_(std::chrono::steady_clock::now()) {}
+Progress::Progress(std::string label, int budget, bool quiet, bool maximise)
+    : meter_(std::move(label), "evaluations", budget, quiet), maximise_(maximise) {}
 
-void Progress::Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
+void Progress::Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far, int job) {
+  if (job != job_) before_ += last_, job_ = job;  // the next search job
+  last_ = so_far.evaluations;
   if (so_far.evaluations > so_far.replayed) ++fresh_;
-  if (quiet_) return;
-  const auto now = std::chrono::steady_clock::now();
-  const double dt = std::chrono::duration<double>(now - start_).count();
-  const double rate = dt > 0 ? fresh_ / dt : 0.0;
-  const bool improved = so_far.best_index == so_far.evaluations - 1;
-  const int done = so_far.evaluations;
-  const double left = rate > 0.0 ? std::max(0, budget_ - done) / rate : 0.0;
-  if (tty_) {
-    if (!improved && done < budget_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
-    last_draw_ = now;
-    const int width = 30;
-    const int filled = budget_ > 0 ? std::min(width, width * done / budget_) : width;
-    std::fprintf(stderr, "\r[%s%s] %d/%d  best %.5g  %.1f eval/s  %.0f s left   ",
-                 std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, budget_,
-                 so_far.best.penalised, rate, left);
-    std::fflush(stderr);
-  } else if (improved) {
-    std::fprintf(stderr, "%s: evaluation %d/%d (stage %d, t = %.1f s): best %.6g\n", label_.c_str(), done, budget_,
-                 r.stage, r.time_s, so_far.best.penalised);
+  if (!meter_.Shown()) return;
+  char best[32];
+  std::snprintf(best, sizeof best, "%.5g", maximise_ ? -so_far.best.penalised : so_far.best.penalised);
+  const int done = before_ + so_far.evaluations;
+  const bool changed = so_far.best_index == so_far.evaluations - 1 && best != shown_best_;
+  if (changed) {
+    meter_.Line("evaluation " + std::to_string(done) + " (stage " + std::to_string(r.stage) + "): best " + best);
+    shown_best_ = best;
   }
+  meter_.Set(done, std::string("best ") + best, fresh_, changed);
 }
 
-void Progress::Line(const std::string& text) {
-  if (quiet_) return;
-  std::fprintf(stderr, "%s%s: %s\n", tty_ ? "\r" : "", label_.c_str(), text.c_str());
-}
+void Progress::Line(const std::string& text) { meter_.Line(text); }
 
-void Progress::Finish() {
-  if (!quiet_ && tty_) std::fprintf(stderr, "\n");
-}
+void Progress::Finish() { meter_.Finish(); }
 
 std::string Beside(const std::string& out, const std::string& suffix) {
   const fs::path p(out);

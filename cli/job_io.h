@@ -11,6 +11,7 @@
 
 #include "cli/cluster.h"
 #include "cli/errors.h"
+#include "cli/meter.h"
 #include "core/stop.h"
 #include "tuning/search.h"
 
@@ -49,22 +50,24 @@ class StopOnSignal {
 /// The signal that set the stop flag of the last StopOnSignal, 0 if none.
 int LastStopSignal();
 
-/// Progress on stderr: a bar when it is a terminal, else one line per
-/// improvement; nothing when quiet.
+/// A search job's progress (cli/meter.h): on a terminal the evaluations
+/// done, their rate, the time left and the best value, with a line each
+/// time the best value shown changes; nothing when quiet or when stderr is
+/// not a terminal. `maximise`: the search minimises the negated value
+/// (stress), the value shown is the one maximised.
 class Progress {
  public:
-  Progress(std::string label, int budget, bool quiet);
-  void Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far);
+  Progress(std::string label, int budget, bool quiet, bool maximise = false);
+  /// One evaluation of search job `job` (jobs run one after another).
+  void Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far, int job = 0);
   void Line(const std::string& text);
   void Finish();
 
  private:
-  std::string label_;
-  int budget_;
-  bool quiet_;
-  bool tty_;
-  int fresh_ = 0;
-  std::chrono::steady_clock::time_point start_, last_draw_{};
+  Meter meter_;
+  bool maximise_;
+  int fresh_ = 0, job_ = 0, before_ = 0, last_ = 0;
+  std::string shown_best_;
 };
 
 /// Runs a search job (`search()`, a tune or a stress) and finishes its

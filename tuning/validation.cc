@@ -93,10 +93,27 @@ std::string ReasonKey(const FailureCriteria& criteria, const RunMetrics& m) {
 
 ValidationReport ValidateController(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                     const ObjectiveSpec& objective, const FailureCriteria& criteria,
-                                    int threads, double beta, const LongHorizon& long_horizon) {
+                                    int threads, double beta, const LongHorizon& long_horizon,
+                                    const std::function<void(std::size_t)>& progress) {
   ValidationReport r;
   r.beta = beta;
-  r.runs = EvaluateEnsemble(scenario, members, threads);
+  std::size_t done = 0;
+  // Members are independent: in pieces, for the progress, the same runs.
+  auto run = [&](const Scenario& sc, const std::vector<EnsembleMember>& all) {
+    if (!progress) return EvaluateEnsemble(sc, all, threads);
+    std::vector<RunMetrics> out;
+    out.reserve(all.size());
+    constexpr std::size_t kPiece = 256;
+    for (std::size_t at = 0; at < all.size(); at += kPiece) {
+      const auto end = all.begin() + static_cast<std::ptrdiff_t>(std::min(all.size(), at + kPiece));
+      const std::vector<RunMetrics> piece =
+          EvaluateEnsemble(sc, std::vector<EnsembleMember>(all.begin() + static_cast<std::ptrdiff_t>(at), end), threads);
+      out.insert(out.end(), piece.begin(), piece.end());
+      progress(done += piece.size());
+    }
+    return out;
+  };
+  r.runs = run(scenario, members);
   r.members = static_cast<int>(r.runs.size());
   if (long_horizon.Enabled()) {
     Scenario longer = scenario;
@@ -105,7 +122,7 @@ ValidationReport ValidateController(const Scenario& scenario, const std::vector<
                               ? std::min(members.size(), static_cast<std::size_t>(long_horizon.members))
                               : members.size();
     const std::vector<EnsembleMember> first(members.begin(), members.begin() + static_cast<std::ptrdiff_t>(n));
-    r.long_runs = EvaluateEnsemble(longer, first, threads);
+    r.long_runs = run(longer, first);
     r.long_members = static_cast<int>(n);
     r.long_duration = long_horizon.duration;
     r.long_stats = MetricStats(r.long_runs);

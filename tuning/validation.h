@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <functional>
 #include <vector>
 
 #include "core/ensemble.h"
@@ -59,8 +60,12 @@ struct ValidationReport {
 
 /// Scores a controller on members; with a long horizon, the first members
 /// run again that long, and a member fails when it fails at either horizon.
+/// `progress`, when given, is called with the members run so far (the long
+/// horizon's counted again), the members then run in pieces; the results
+/// are the same.
 ValidationReport ValidateController(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                     const ObjectiveSpec& objective, const FailureCriteria& criteria,
-                                    int threads, double beta = 1e-3, const LongHorizon& long_horizon = {});
+                                    int threads, double beta = 1e-3, const LongHorizon& long_horizon = {},
+                                    const std::function<void(std::size_t)>& progress = {});
 
 }  // namespace asmc::tuning
