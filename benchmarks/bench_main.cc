@@ -29,6 +29,7 @@
 #include "core/scenario.h"
 #include "core/simulator.h"
 #include "tests/allocation_counter.h"
+#include "core/format.h"
 
 namespace asmc {
 namespace {
@@ -342,8 +343,8 @@ class SummaryReporter : public benchmark::BenchmarkReporter {
     md << "| benchmark | median | counters | target | headroom vs 1 ms control period "
           "|\n|---|---|---|---|---|\n";
     for (const auto& [name, row] : rows_) {
-      md << "| `" << name << "` | " << Num(row.time) << " " << row.unit << " | ";
-      for (const auto& [k, v] : row.counters) md << k << " " << Num(v) << "; ";
+      md << "| `" << name << "` | " << asmc::FormatNumber(row.time, 4) << " " << row.unit << " | ";
+      for (const auto& [k, v] : row.counters) md << k << " " << asmc::FormatNumber(v, 4) << "; ";
       // A two-thread ensemble against the same ensemble on one thread.
       double one_thread = 0.0;
       if (const auto at = name.find("/2/real_time");
@@ -360,11 +361,6 @@ class SummaryReporter : public benchmark::BenchmarkReporter {
     std::string unit, error;
     std::map<std::string, double> counters;
   };
-  static std::string Num(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return b;
-  }
   static double Seconds(double t, const std::string& unit) {
     return unit == "ns" ? t * 1e-9 : unit == "us" ? t * 1e-6 : unit == "ms" ? t * 1e-3 : t;
   }
@@ -389,8 +385,8 @@ class SummaryReporter : public benchmark::BenchmarkReporter {
       // two threads 8 each in 8 lanes, which are slower per member
       // (docs/simd.md): the thread scaling is that of 32 members.
       if (name == "BM_Ensemble/16/2/real_time" && asmc::ActiveBatchIsa() == asmc::BatchIsa::kAvx512)
-        return Num(speedup) + "x one thread (16 lanes against 2 x 8)";
-      return ">= 1.8x one thread: " + Num(speedup) + "x, " + (speedup >= 1.8 ? "met" : "NOT met");
+        return asmc::FormatNumber(speedup, 4) + "x one thread (16 lanes against 2 x 8)";
+      return ">= 1.8x one thread: " + asmc::FormatNumber(speedup, 4) + "x, " + (speedup >= 1.8 ? "met" : "NOT met");
     }
     return "-";
   }
@@ -398,10 +394,10 @@ class SummaryReporter : public benchmark::BenchmarkReporter {
     double per_step = Seconds(row.time, row.unit);  // one control step, unless a run or an ensemble
     if (row.counters.count("steps_per_s") && row.counters.at("steps_per_s") > 0) {
       per_step = 1.0 / row.counters.at("steps_per_s");
-      if (name.rfind("BM_Ensemble", 0) == 0) return Num(1e-3 / per_step) + "x (per member-step, all threads)";
+      if (name.rfind("BM_Ensemble", 0) == 0) return asmc::FormatNumber(1e-3 / per_step, 4) + "x (per member-step, all threads)";
     }
     if (name.rfind("BM_Ident", 0) == 0 || name.rfind("BM_EquationError", 0) == 0) return "-";
-    return Num(1e-3 / per_step) + "x";
+    return asmc::FormatNumber(1e-3 / per_step, 4) + "x";
   }
   /// Google Benchmark's CSV columns, then the union of every run's counters
   /// (empty where a benchmark has none of that name).

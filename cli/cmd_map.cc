@@ -24,6 +24,7 @@
 #include "core/stop.h"
 #include "tuning/candidates.h"
 #include "tuning/objective.h"
+#include "core/format.h"
 
 namespace asmc::app {
 namespace {
@@ -74,13 +75,6 @@ Scenario Cell(const Scenario& sc, double events, double noise) {
   return s;
 }
 
-std::string Num(double v, int digits = 4) {
-  std::ostringstream os;
-  os.precision(digits);
-  os << v;
-  return os.str();
-}
-
 }  // namespace
 
 int RunAdaptationMap(const AdaptationMapArgs& args) {
@@ -90,9 +84,9 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   const std::uint64_t seed = ParseSeed("--seed", args.seed);
   if (args.ensemble != std::floor(args.ensemble) || args.ensemble < 1)
     throw InputError("--ensemble: must be a whole number of members in [1, 100000] (got " +
-                     Num(args.ensemble) + ")");
+                     FormatNumber(args.ensemble, 4) + ")");
   if (args.threads != std::floor(args.threads))
-    throw InputError("--threads: must be a whole number (got " + Num(args.threads) + ")");
+    throw InputError("--threads: must be a whole number (got " + FormatNumber(args.threads, 4) + ")");
   const std::vector<double> events = ParseScales("--events", args.events);
   const std::vector<double> noise = ParseScales("--noise", args.noise);
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
@@ -127,7 +121,7 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   std::optional<tuning::TuneOptions> retune;
   if (!args.retune.empty()) {
     if (args.budget != std::floor(args.budget) || args.budget < 1)
-      throw InputError("--budget: must be a whole number of evaluations >= 1 (got " + Num(args.budget) + ")");
+      throw InputError("--budget: must be a whole number of evaluations >= 1 (got " + FormatNumber(args.budget, 4) + ")");
     TuneConfig cfg = DefaultTuneConfig();
     Provenance prov;
     ApplyTuneConfigFile(args.retune, cfg, prov);
@@ -198,8 +192,8 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
       ++at;
       if (!args.quiet)
         std::cerr << "adaptation-map: cell " << at << "/" << cells << " (events x" << e << ", noise x" << n
-                  << "): ASMC/SMC " << Num(gain[0][at - 1]) << ", adaptive/plain super-twisting "
-                  << Num(gain[1][at - 1]) << "\n";
+                  << "): ASMC/SMC " << FormatNumber(gain[0][at - 1], 4) << ", adaptive/plain super-twisting "
+                  << FormatNumber(gain[1][at - 1], 4) << "\n";
     }
   }
 
@@ -219,8 +213,8 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
     }
     reading << (f ? " " : "") << kFamilies[f].name << ": adaptation lowers the objective by more than 2 % in "
             << pays << " of " << cells << " cells and raises it by more than 2 % in " << costs
-            << "; best ratio " << Num(best, 3) << " (events x" << events[best_at / noise.size()]
-            << ", noise x" << noise[best_at % noise.size()] << "), worst " << Num(worst, 3) << ".";
+            << "; best ratio " << FormatNumber(best, 3) << " (events x" << events[best_at / noise.size()]
+            << ", noise x" << noise[best_at % noise.size()] << "), worst " << FormatNumber(worst, 3) << ".";
   }
 
   nlohmann::json j;
@@ -265,7 +259,7 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
     for (std::size_t ei = 0; ei < events.size(); ++ei) {
       md << "| x" << events[ei] << " |";
       for (std::size_t ni = 0; ni < noise.size(); ++ni)
-        md << " " << Num(gain[f][ei * noise.size() + ni], 3) << " |";
+        md << " " << FormatNumber(gain[f][ei * noise.size() + ni], 3) << " |";
       md << "\n";
     }
   }
@@ -287,9 +281,9 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
     const std::string src = GnuplotQuote(tmp.path());
     std::string xt, yt;
     for (std::size_t k = 0; k < noise.size(); ++k)
-      xt += (k ? ", " : "") + std::string("'x") + Num(noise[k]) + "' " + std::to_string(k);
+      xt += (k ? ", " : "") + std::string("'x") + FormatNumber(noise[k], 4) + "' " + std::to_string(k);
     for (std::size_t k = 0; k < events.size(); ++k)
-      yt += (k ? ", " : "") + std::string("'x") + Num(events[k]) + "' " + std::to_string(k);
+      yt += (k ? ", " : "") + std::string("'x") + FormatNumber(events[k], 4) + "' " + std::to_string(k);
     std::string script =
         "set multiplot layout 1,2 title " +
         GnuplotLiteral("where adaptation pays: " + sc.name +

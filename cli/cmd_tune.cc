@@ -23,6 +23,7 @@
 #include "core/laws.h"
 #include "tuning/candidates.h"
 #include "tuning/robust.h"
+#include "core/format.h"
 
 namespace asmc::app {
 namespace {
@@ -323,7 +324,7 @@ class Recorder {
       current_job_ = job;
     }
     current_.push_back(r);
-    progress_.Update(r, so_far);
+    progress_.Update(r, so_far, job);
     if (args_.checkpoint.empty() || std::chrono::steady_clock::now() - last_ < every_) return;
     ck_.jobs = done_;
     ck_.jobs.push_back(current_);
@@ -538,7 +539,7 @@ void PrintTuneSummary(const TuneArgs& args, const TuneJob& job, const TuneOutcom
   if (!job.nested.empty()) {
     const auto& inner = run.laws.candidates[0].tune;
     std::cout << "  nested:       " << job.nested[0] << " tuned first, objective "
-              << (inner.best_runs.empty() ? std::string("(stopped)") : tuning::ShortNumber(inner.best_score.penalised))
+              << (inner.best_runs.empty() ? std::string("(stopped)") : FormatNumber(inner.best_score.penalised, 4))
               << (run.inner_only ? "; stopped before " + job.nested[1] + " was searched"
                                  : "; " + job.nested[1] + " started also from its optimum")
               << "\n";

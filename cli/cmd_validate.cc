@@ -13,13 +13,16 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
+#include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
+#include "tuning/robust.h"
 #include "tuning/validation.h"
+#include "core/format.h"
 
 namespace asmc::app {
 namespace {
@@ -75,12 +78,6 @@ nlohmann::json ReportToJson(const Candidate& c, const tuning::ObjectiveSpec& spe
   return j;
 }
 
-std::string Fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-
 std::string Table(const std::vector<Candidate>& cs) {
   std::ostringstream os;
   char line[512];
@@ -96,8 +93,8 @@ std::string Table(const std::vector<Candidate>& cs) {
     os << line;
     for (const auto& c : cs) {
       const tuning::Stats s = get(c.report);
-      std::snprintf(line, sizeof line, " | %10s %10s %10s %10s", Fmt(s.mean).c_str(), Fmt(s.median).c_str(),
-                    Fmt(s.p90).c_str(), Fmt(s.worst).c_str());
+      std::snprintf(line, sizeof line, " | %10s %10s %10s %10s", FormatNumber(s.mean, 4).c_str(), FormatNumber(s.median, 4).c_str(),
+                    FormatNumber(s.p90, 4).c_str(), FormatNumber(s.worst, 4).c_str());
       os << line;
     }
     os << "\n";
@@ -109,7 +106,7 @@ std::string Table(const std::vector<Candidate>& cs) {
   if (!cs.empty() && cs[0].report.long_members > 0) {
     for (const char* name : {"gain_growth", "gain_at_max", "tail_max"}) {
       const int j = tuning::MetricIndex(name);
-      row(std::string(name) + " @" + Fmt(cs[0].report.long_duration) + " s",
+      row(std::string(name) + " @" + FormatNumber(cs[0].report.long_duration, 4) + " s",
           [j](const tuning::ValidationReport& r) { return r.long_stats[j]; });
     }
   }
@@ -142,7 +139,7 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& condit
   md << "|\n";
   auto row = [&](const std::string& name, const std::string& unit, auto get) {
     md << "| " << name << " | " << unit;
-    for (const auto& c : cs) md << " | " << Fmt(get(c.report));
+    for (const auto& c : cs) md << " | " << FormatNumber(get(c.report), 4);
     for (std::size_t k = 1; k < cs.size(); ++k) {
       const double a = get(cs[0].report), b = get(cs[k].report);
       char pct[32];
@@ -164,7 +161,7 @@ std::string Markdown(const std::vector<Candidate>& cs, const std::string& condit
   row("diverged members", "-",
       [](const tuning::ValidationReport& r) { return static_cast<double>(r.diverged); });
   if (!cs.empty() && cs[0].report.long_members > 0) {
-    const std::string at = " at " + Fmt(cs[0].report.long_duration) + " s";
+    const std::string at = " at " + FormatNumber(cs[0].report.long_duration, 4) + " s";
     const int growth = tuning::MetricIndex("gain_growth"), at_max = tuning::MetricIndex("gain_at_max");
     row("worst gain growth" + at, tuning::kMetrics[growth].unit,
         [=](const tuning::ValidationReport& r) { return r.long_stats[growth].worst; });
@@ -359,13 +356,27 @@ int RunValidate(const ValidateArgs& args) {
   spec.seed = seed;
   spec.corners = args.corners;
   const std::vector<EnsembleMember> members = DrawEnsemble(sc.plant, spec);
-  for (auto& c : candidates) {
+  const std::size_t long_members =
+      long_horizon.Enabled() ? (long_horizon.members > 0 ? std::min(members.size(), std::size_t(long_horizon.members))
+                                                         : members.size())
+                             : 0;
+  const std::size_t per_set = members.size() + long_members;
+  Meter meter("validate", "member runs", static_cast<long long>(per_set * candidates.size()), args.quiet);
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    auto& c = candidates[k];
     Scenario s = sc;
     s.controller = c.controller;
     if (std::string m = s.controller.Validate(); !m.empty()) throw MakeInputError(c.source, m);
-    c.report = tuning::ValidateController(s, members, objective, criteria, static_cast<int>(args.threads),
-                                          args.beta, long_horizon);
+    const std::string which = k == 0 ? std::string("gains") : "baseline " + std::to_string(k);
+    c.report = tuning::ValidateController(
+        s, members, objective, criteria, static_cast<int>(args.threads), args.beta, long_horizon,
+        meter.Shown() ? std::function<void(std::size_t)>([&meter, k, per_set, which](std::size_t done) {
+          meter.Set(static_cast<long long>(k * per_set + done), which);
+        })
+                      : std::function<void(std::size_t)>());
   }
+  meter.Finish(std::to_string(candidates.size()) + " gain set" + (candidates.size() == 1 ? "" : "s") + " on " +
+               std::to_string(members.size()) + " members in " + FormatNumber("%.2f", meter.Elapsed()) + " s");
 
   const std::string conditions = DescribeConditions(sc);
   nlohmann::json j;

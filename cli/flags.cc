@@ -5,15 +5,10 @@
 #include <sstream>
 
 #include "cli/errors.h"
+#include "core/format.h"
 
 namespace asmc::app {
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -37,8 +32,8 @@ std::uint64_t ParseSeed(const std::string& flag, const std::string& text) {
 
 double CheckNumber(const std::string& flag, double value, double lo, double hi, bool lo_open) {
   if (!std::isfinite(value) || (lo_open ? value <= lo : value < lo) || value > hi)
-    throw MakeInputError(flag, "must be a finite number " + std::string(lo_open ? "> " : ">= ") + Num(lo) +
-                                   ", at most " + Num(hi) + " (got " + Num(value) + ")");
+    throw MakeInputError(flag, "must be a finite number " + std::string(lo_open ? "> " : ">= ") + FormatNumber(lo) +
+                                   ", at most " + FormatNumber(hi) + " (got " + FormatNumber(value) + ")");
   return value;
 }
 

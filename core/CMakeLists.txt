@@ -15,7 +15,8 @@ add_library(asmc_core
   batch_lanes_avx2.cc
   batch_lanes_baseline.cc
   wire.cc
-  stop.cc)
+  stop.cc
+  format.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

@@ -1,4 +1,5 @@
 #include "core/plant_registry.h"
+#include "core/format.h"
 
 #include <cmath>
 #include <sstream>
@@ -127,19 +128,13 @@ std::vector<PlantParameter> Build() {
   return t;
 }
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 }  // namespace
 
 std::string PlantParameter::Check(double v) const {
   const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
   if (ok) return {};
-  return "must be a finite number " + std::string(lo_open ? "> " : ">= ") + Num(lo) + ", at most " + Num(hi) +
-         " (got " + Num(v) + ")";
+  return "must be a finite number " + std::string(lo_open ? "> " : ">= ") + FormatNumber(lo) + ", at most " + FormatNumber(hi) +
+         " (got " + FormatNumber(v) + ")";
 }
 
 const std::vector<PlantParameter>& PlantParameters() {

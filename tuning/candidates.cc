@@ -7,6 +7,7 @@
 
 #include "core/laws.h"
 #include "core/stop.h"
+#include "core/format.h"
 
 namespace asmc::tuning {
 
@@ -130,10 +131,10 @@ CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& opti
       break;
     }
     if (hooks.on_progress)
-      hooks.on_progress("law " + law + ": cost " + ShortNumber(cand.tune.best_score.cost) +
+      hooks.on_progress("law " + law + ": cost " + FormatNumber(cand.tune.best_score.cost, 4) +
                         (cand.seeded_from.empty() ? std::string()
                                                   : " (started also from the " + cand.seeded_from +
-                                                        " optimum, " + ShortNumber(cand.seed_cost) + ")"));
+                                                        " optimum, " + FormatNumber(cand.seed_cost, 4) + ")"));
     const bool stopped = !cand.tune.complete;
     result.candidates.push_back(std::move(cand));
     if (stopped) {
@@ -155,13 +156,13 @@ CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& opti
   const Candidate& best = result.candidates[static_cast<std::size_t>(result.chosen)];
   std::ostringstream why;
   why << best.law << " has the lowest penalised cost on the " << best.tune.members << " tuning members ("
-      << ShortNumber(best.tune.best_score.penalised) << ")";
+      << FormatNumber(best.tune.best_score.penalised, 4) << ")";
   double runner = std::numeric_limits<double>::infinity();
   std::string runner_law;
   for (const auto& c : result.candidates)
     if (c.law != best.law && !c.tune.best_runs.empty() && c.tune.best_score.penalised < runner)
       runner = c.tune.best_score.penalised, runner_law = c.law;
-  if (!runner_law.empty()) why << "; next " << runner_law << " (" << ShortNumber(runner) << ")";
+  if (!runner_law.empty()) why << "; next " << runner_law << " (" << FormatNumber(runner, 4) << ")";
   if (!result.complete) why << "; the comparison was stopped before every law was tuned";
   result.reason = why.str();
   return result;

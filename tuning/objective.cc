@@ -1,4 +1,5 @@
 #include "tuning/objective.h"
+#include "core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,12 +21,6 @@ int ParseMetric(const std::string& name) {
 }
 
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -55,15 +50,15 @@ std::string FailureCriteria::Why(const RunMetrics& m) const {
         (worst < 0 || MetricValue(m, j) / max[j] > MetricValue(m, worst) / max[worst]))
       worst = j;
   if (worst < 0) return {};
-  return std::string(kMetrics[worst].name) + " " + Num(MetricValue(m, worst)) + " " + kMetrics[worst].unit + " > " +
-         Num(max[worst]);
+  return std::string(kMetrics[worst].name) + " " + FormatNumber(MetricValue(m, worst)) + " " + kMetrics[worst].unit + " > " +
+         FormatNumber(max[worst]);
 }
 
 std::string FailureCriteria::Text() const {
   std::string out = "diverged";
   for (int j = 0; j < kMetricCount; ++j)
     if (Limited(j))
-      out += std::string(", or ") + kMetrics[j].name + " > " + Num(max[j]) +
+      out += std::string(", or ") + kMetrics[j].name + " > " + FormatNumber(max[j]) +
              (std::string(kMetrics[j].unit) == "-" ? "" : std::string(" ") + kMetrics[j].unit);
   return out;
 }
@@ -72,7 +67,7 @@ Problem FailureCriteria::Validate() const {
   for (int j = 0; j < kMetricCount; ++j)
     if (!(max[j] > 0.0))
       return {std::string("criteria.") + kMetrics[j].name,
-              "the limit must be a number > 0, or none (got " + Num(max[j]) + ")"};
+              "the limit must be a number > 0, or none (got " + FormatNumber(max[j]) + ")"};
   return {};
 }
 
@@ -84,11 +79,11 @@ Problem ObjectiveSpec::Validate() const {
   for (int j = 0; j < kMetricCount; ++j)
     if (!(std::isfinite(weights[j]) && weights[j] >= 0.0))
       return {std::string("objective.weights.") + kMetrics[j].name,
-              "must be a finite number >= 0 (got " + Num(weights[j]) + ")"};
+              "must be a finite number >= 0 (got " + FormatNumber(weights[j]) + ")"};
   if ((aggregate == Aggregate::kCvar && !(level >= 0.0 && level < 1.0)) ||
       (aggregate == Aggregate::kQuantile && !(level >= 0.0 && level <= 1.0)))
     return {"objective.aggregate", std::string("level must be in ") +
-                                       (aggregate == Aggregate::kCvar ? "[0, 1)" : "[0, 1]") + " (got " + Num(level) +
+                                       (aggregate == Aggregate::kCvar ? "[0, 1)" : "[0, 1]") + " (got " + FormatNumber(level) +
                                        ")"};
   if (!(std::isfinite(divergence_penalty) && divergence_penalty > 0.0))
     return {"objective.divergence_penalty", "must be a finite number > 0"};
@@ -96,11 +91,11 @@ Problem ObjectiveSpec::Validate() const {
     if (l.metric < 0 || l.metric >= kMetricCount) return {"constraints", "unknown metric"};
     if (!(std::isfinite(l.max) && l.max > 0.0))
       return {std::string("constraints.") + kMetrics[l.metric].name + "_max",
-              "must be a finite number > 0 (got " + Num(l.max) + ")"};
+              "must be a finite number > 0 (got " + FormatNumber(l.max) + ")"};
   }
   if (Problem m = criteria.Validate()) return m;
   if (!(failure_margin > 0.0 && failure_margin <= 1.0))
-    return {"constraints.failure_margin", "must be in (0, 1] (got " + Num(failure_margin) + ")"};
+    return {"constraints.failure_margin", "must be in (0, 1] (got " + FormatNumber(failure_margin) + ")"};
   if (!(std::isfinite(constraint_penalty) && constraint_penalty >= 0.0))
     return {"constraints.penalty", "must be a finite number >= 0"};
   return {};
@@ -128,11 +123,11 @@ void ObjectiveSpec::SetWorstLimit(int metric, double max) {
 std::vector<std::string> ObjectiveSpec::LimitTexts() const {
   std::vector<std::string> out;
   for (const MetricLimit& l : limits)
-    out.push_back(std::string(kMetrics[l.metric].name) + " <= " + Num(l.max) + " " + kMetrics[l.metric].unit +
+    out.push_back(std::string(kMetrics[l.metric].name) + " <= " + FormatNumber(l.max) + " " + kMetrics[l.metric].unit +
                   (l.of == LimitOf::kWorst ? " (worst member)" : " (" + AggregateText() + " over members)"));
   if (no_failures)
     out.push_back("no member fails (" + criteria.Text() + ")" +
-                  (failure_margin < 1.0 ? ", with every value below " + Num(failure_margin) + " of its limit" : ""));
+                  (failure_margin < 1.0 ? ", with every value below " + FormatNumber(failure_margin) + " of its limit" : ""));
   return out;
 }
 
@@ -146,10 +141,10 @@ std::vector<std::string> BrokenBounds(const Score& score, const ObjectiveSpec& s
     if (k < spec.limits.size()) {
       const MetricLimit& l = spec.limits[k];
       const std::string unit = kMetrics[l.metric].unit;
-      out.push_back(texts[k] + ": reached " + Num(l.max * (1.0 + g)) + (unit == "-" ? "" : " " + unit) + " (" +
-                    Num(100.0 * g) + " % over)");
+      out.push_back(texts[k] + ": reached " + FormatNumber(l.max * (1.0 + g)) + (unit == "-" ? "" : " " + unit) + " (" +
+                    FormatNumber(100.0 * g) + " % over)");
     } else {
-      out.push_back(texts[k] + ": the worst member reaches " + Num(spec.failure_margin * (1.0 + g)) +
+      out.push_back(texts[k] + ": the worst member reaches " + FormatNumber(spec.failure_margin * (1.0 + g)) +
                     " of a limit");
     }
   }

@@ -7,15 +7,9 @@
 #include <stdexcept>
 
 #include "core/stop.h"
+#include "core/format.h"
 
 namespace asmc::tuning {
-std::string ShortNumber(double v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << v;
-  return os.str();
-}
-
 namespace {
 
 /// Runs one tuning job of a sequence with the hooks.
@@ -74,8 +68,8 @@ AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions&
     r.accepted = r.worst <= accepted_worst && !r.tune.search.interrupted;
     if (hooks.on_progress)
       hooks.on_progress("round " + std::to_string(round) + ": " + std::to_string(tuner.members().size()) +
-                        " members, objective " + ShortNumber(r.tune.best_score.penalised) + ", worst member " +
-                        ShortNumber(r.members_worst) + ", adversary's worst " + ShortNumber(r.stress.worst.cost) +
+                        " members, objective " + FormatNumber(r.tune.best_score.penalised, 4) + ", worst member " +
+                        FormatNumber(r.members_worst, 4) + ", adversary's worst " + FormatNumber(r.stress.worst.cost, 4) +
                         (r.accepted ? "" : " (not accepted: worse than round " + std::to_string(result.chosen) + ")"));
     result.rounds.push_back(r);
     if (!r.accepted) {
@@ -89,7 +83,7 @@ AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions&
     accepted_worst = r.worst;
     if (r.stress.worst.cost <= r.members_worst * (1.0 + adv.margin)) {
       result.stop_reason = "the adversary found nothing worse than the tuning members' worst by more than " +
-                           ShortNumber(100.0 * adv.margin) + " %";
+                           FormatNumber(100.0 * adv.margin, 4) + " %";
       break;
     }
     if (round == adv.rounds) {
@@ -146,10 +140,10 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     if (!runs.empty()) p.broken = BrokenBounds(p.tune.best_score, o.objective);
     start = p.tune.search.best_x;
     if (hooks.on_progress)
-      hooks.on_progress("front point " + std::to_string(job) + ": " + kMetrics[pareto.a].name + " " + ShortNumber(p.a) + " " +
-                        kMetrics[pareto.a].unit + ", " + kMetrics[pareto.b].name + " " + ShortNumber(p.b) + " " +
+      hooks.on_progress("front point " + std::to_string(job) + ": " + kMetrics[pareto.a].name + " " + FormatNumber(p.a, 4) + " " +
+                        kMetrics[pareto.a].unit + ", " + kMetrics[pareto.b].name + " " + FormatNumber(p.b, 4) + " " +
                         kMetrics[pareto.b].unit +
-                        (std::isfinite(level) ? " (bound " + ShortNumber(level) + ")" : std::string(" (free)")));
+                        (std::isfinite(level) ? " (bound " + FormatNumber(level, 4) + ")" : std::string(" (free)")));
     return p;
   };
   const double inf = std::numeric_limits<double>::infinity();

@@ -37,9 +37,6 @@ struct AdversarialResult {
   std::vector<EnsembleMember> added;  ///< the members the adversary added
 };
 
-/// A number in 4 significant digits, for the jobs' progress lines.
-std::string ShortNumber(double v);
-
 /// Callbacks and replay shared by the jobs below. `replay[r]` holds the
 /// recorded evaluations of tuning job r (round, or front point).
 struct JobHooks {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "core/stop.h"
+#include "core/format.h"
 
 namespace asmc::tuning {
 
@@ -35,18 +36,12 @@ double TuneSummary::StepsPerSecond() const {
 
 namespace {
 
-std::string Fmt(const char* format, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, format, v);
-  return b;
-}
-
 }  // namespace
 
 std::string TuneSummary::Report() const {
   std::ostringstream os;
   char line[256];
-  const std::string start = complete ? Fmt("start %.6g", start_score.penalised) : "start not evaluated";
+  const std::string start = complete ? FormatNumber("start %.6g", start_score.penalised) : "start not evaluated";
   std::snprintf(line, sizeof line, "  best cost:    %.6g (%s), %d evaluations (%d replayed), %s\n",
                 best_score.penalised, start.c_str(), search.evaluations, search.replayed,
                 search.stop_reason.c_str());
@@ -76,8 +71,8 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
   std::vector<std::string> out;
   for (const VariableReport& v : s.variables) {
     if (v.fixed || v.at_bound == 0 || !v.order_high.empty()) continue;
-    out.push_back(v.name + " = " + Fmt("%.4g", v.value) + " " + v.unit + " sits at its " +
-                  (v.at_bound < 0 ? "lower" : "upper") + " bound (" + Fmt("%.4g", v.at_bound < 0 ? v.lo : v.hi) +
+    out.push_back(v.name + " = " + FormatNumber("%.4g", v.value) + " " + v.unit + " sits at its " +
+                  (v.at_bound < 0 ? "lower" : "upper") + " bound (" + FormatNumber("%.4g", v.at_bound < 0 ? v.lo : v.hi) +
                   "): the optimum may lie beyond it; widen the range or state why not");
   }
   const ControllerConfig& c = s.best;
@@ -93,14 +88,14 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
       for (const RunMetrics& m : s.best_runs) moved = std::max(moved, m.k_highest[i] - m.k_lowest[i]);
       if (!s.best_runs.empty() && moved < 0.01 * range)
         out.push_back("channel " + std::to_string(i + 1) + ": adaptation is effectively off: k moved by at most " +
-                      Fmt("%.3g", moved) + " m/s^2 on any member, under 1 % of its range [" + Fmt("%.4g", floor) +
-                      ", " + Fmt("%.4g", ceiling) + "]");
+                      FormatNumber("%.3g", moved) + " m/s^2 on any member, under 1 % of its range [" + FormatNumber("%.4g", floor) +
+                      ", " + FormatNumber("%.4g", ceiling) + "]");
     }
   }
   // A parameter placed between two others that sits at one of them.
   for (const VariableReport& v : s.variables) {
     if (v.fixed || v.order_high.empty() || v.at_bound == 0) continue;
-    out.push_back(v.name + " = " + Fmt("%.4g", v.value) + " " + v.unit + " sits at " +
+    out.push_back(v.name + " = " + FormatNumber("%.4g", v.value) + " " + v.unit + " sits at " +
                   (v.at_bound > 0 ? v.order_high : v.order_low) + (v.at_bound > 0 ? " (its upper end)" : " (its lower end)") +
                   (v.at_bound > 0 && adapts ? ": the gain can only fall from there" : ""));
   }
@@ -112,8 +107,8 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
     const ReferencePoint r0 = MakeTrajectory(scenario.trajectory)->Eval(0.0);
     const double e0 = std::hypot(scenario.initial.x + scenario.nominal.d * std::cos(scenario.initial.phi) - r0.p[0],
                                  scenario.initial.y + scenario.nominal.d * std::sin(scenario.initial.phi) - r0.p[1]);
-    out.push_back("the peak torque (" + Fmt("%.4g", peak) + " N m, worst member) comes at t = " +
-                  Fmt("%.3g", peak_t) + " s: it is set by the initial error (|e(0)| = " + Fmt("%.3g", e0) +
+    out.push_back("the peak torque (" + FormatNumber("%.4g", peak) + " N m, worst member) comes at t = " +
+                  FormatNumber("%.3g", peak_t) + " s: it is set by the initial error (|e(0)| = " + FormatNumber("%.3g", e0) +
                   " m, scaled by lambda and the gains), not by tracking; a torque limit, a smaller lambda or a "
                   "start on the path lowers it");
   }
@@ -127,10 +122,10 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
     const int d = scenario.simulation.delay;
     const double limit = 2.0 * std::sin(std::numbers::pi / (2.0 * (2.0 * d + 1.0)));
     const double monotone = std::pow(static_cast<double>(d), d) / std::pow(d + 1.0, d + 1.0);
-    out.push_back("discrete-time boundary-layer slope k Ts rho / w: up to " + Fmt("%.3g", slope) +
-                  " over the members (stable below " + Fmt("%.3g", limit) +
+    out.push_back("discrete-time boundary-layer slope k Ts rho / w: up to " + FormatNumber("%.3g", slope) +
+                  " over the members (stable below " + FormatNumber("%.3g", limit) +
                   (d > 0 ? " with the " + std::to_string(d) + "-sample delay" : std::string()) +
-                  ", oscillation-free below " + Fmt("%.3g", monotone) + ")");
+                  ", oscillation-free below " + FormatNumber("%.3g", monotone) + ")");
   }
   // Windup at the long horizon, or over the tail of the tuning horizon: a
   // gain at K_max for more than 5 % of the run, or one that would reach it
@@ -145,16 +140,16 @@ std::vector<std::string> TuningFindings(const TuneSummary& s, const Scenario& sc
     }
     const double horizon = s.long_runs.empty() ? scenario.simulation.duration : s.long_duration;
     const std::string where = s.long_runs.empty() ? "over the tuning horizon"
-                                                  : "at the long horizon (" + Fmt("%.0f", s.long_duration) + " s)";
+                                                  : "at the long horizon (" + FormatNumber("%.0f", s.long_duration) + " s)";
     if (at_max > 0.05 || rate * horizon > 1.0)
-      out.push_back("gain windup " + where + ": k sits at K_max up to " + Fmt("%.1f", 100.0 * at_max) +
+      out.push_back("gain windup " + where + ": k sits at K_max up to " + FormatNumber("%.1f", 100.0 * at_max) +
                     " % of the time" +
-                    (rate > 0.0 ? ", and a rising gain would reach it in " + Fmt("%.3g", 1.0 / rate) + " s" : "") +
+                    (rate > 0.0 ? ", and a rising gain would reach it in " + FormatNumber("%.3g", 1.0 / rate) + " s" : "") +
                     " (an epsilon below the noise floor of |s| lets the gain only grow)");
     else
-      out.push_back("no gain windup " + where + ": k at K_max at most " + Fmt("%.1f", 100.0 * at_max) +
-                    " % of the time; the fastest rise (" + Fmt("%.3g", growth) + " m/s^2 per s) would take " +
-                    (rate > 0.0 ? Fmt("%.3g", 1.0 / rate) + " s" : std::string("forever")) + " to reach K_max");
+      out.push_back("no gain windup " + where + ": k at K_max at most " + FormatNumber("%.1f", 100.0 * at_max) +
+                    " % of the time; the fastest rise (" + FormatNumber("%.3g", growth) + " m/s^2 per s) would take " +
+                    (rate > 0.0 ? FormatNumber("%.3g", 1.0 / rate) + " s" : std::string("forever")) + " to reach K_max");
   }
   if (!s.best_runs.empty())
     for (const std::string& b : BrokenBounds(s.best_score, objective))
