@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <set>
+#include <utility>
+
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -216,14 +219,22 @@ void WriteTrace(const std::string& csv_path, const std::string& png_path, const 
   const std::string src = GnuplotQuote(file.path());
   std::ostringstream vars;
   for (std::size_t j = 0; j < names.size(); ++j)
-    vars << (j ? ", " : "") << src << " u 1:" << 5 + j << " w steps lw 2 t " << GnuplotLiteral(names[j]);
+    vars << (j ? ", " : "") << src << " u 1:" << 5 + j << " w steps lw 2 lc rgb '" << DistinctColour(j)
+         << "' dt " << (j < 10 ? 1 : 2) << " t " << GnuplotLiteral(names[j]);
+  // The candidates' colours: one legend entry per search job and stage.
+  std::ostringstream keys;
+  std::set<std::pair<std::size_t, int>> shown;
+  for (std::size_t job = 0; job < jobs.size(); ++job)
+    for (const auto& r : jobs[job])
+      if (shown.insert({job, r.stage}).second)
+        keys << ", NaN w p pt 7 ps 1 lc " << (static_cast<int>(job) * 2 + r.stage) % 8 + 1 << " t "
+             << GnuplotLiteral(job_label + " " + std::to_string(job) + ", stage " + std::to_string(r.stage));
   std::string plot = "set multiplot layout 2,1\nset title " +
-                     GnuplotLiteral(std::string(maximise ? "stress search" : "tuning convergence") +
-                                    " (colour: " + job_label + " and stage)") +
+                     GnuplotLiteral(std::string(maximise ? "stress search" : "tuning convergence")) +
                      "\nset xlabel 'evaluation'\nset ylabel '" + (maximise ? "value" : "objective") +
-                     "'\nset logscale y\nplot " + src +
-                     " u 1:($2 > 0 ? $2 : 1/0):4 w p pt 7 ps 0.4 lc variable t 'candidate', " + src +
-                     " u 1:($3 > 0 ? $3 : 1/0) w steps lw 2 lc rgb '#000000' t 'best so far'\n"
+                     "'\nset key outside right\nset logscale y\nplot " + src +
+                     " u 1:($2 > 0 ? $2 : 1/0):4 w p pt 7 ps 0.4 lc variable notitle, " + src +
+                     " u 1:($3 > 0 ? $3 : 1/0) w steps lw 2 lc rgb '#000000' t 'best so far'" + keys.str() + "\n"
                      "unset logscale y\nset title 'decision variables of the best point so far, each scaled to its search range'\n"
                      "set ylabel 'position in range'\nset yrange [-0.05:1.05]\nset key outside right\n";
   if (!names.empty()) plot += "plot " + vars.str() + "\n";

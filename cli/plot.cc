@@ -16,6 +16,14 @@ namespace asmc::app {
 
 namespace fs = std::filesystem;
 
+const char* DistinctColour(std::size_t k) {
+  // Tableau's 10 colours, then their light partners.
+  static const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
+                                         "#7f7f7f", "#bcbd22", "#17becf", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896",
+                                         "#c5b0d5", "#c49c94", "#f7b6d2", "#c7c7c7", "#dbdb8d", "#9edae5"};
+  return kColours[k % (sizeof kColours / sizeof kColours[0])];
+}
+
 std::string GnuplotQuote(const std::string& text) {
   std::string out = "'";
   for (char c : text) {

@@ -54,6 +54,9 @@ void PlotRun(const std::vector<LogRow>& log, const std::string& dir, const std::
 /// gnuplot-safe quoting of a path, or of a label in gnuplot's enhanced
 /// text syntax (x_1 is a subscript).
 std::string GnuplotQuote(const std::string& text);
+/// The k-th of 20 colours that stay apart from each other ("#1f77b4", ...),
+/// for figures with one curve per variable; from the 21st on they repeat.
+const char* DistinctColour(std::size_t k);
 /// Quoted literal text: enhanced-text markup characters (_ ^ { } @ &) shown
 /// as themselves, for titles made from file and scenario names.
 std::string GnuplotLiteral(const std::string& text);
