@@ -40,6 +40,7 @@ add_library(asmc_io STATIC
   params_io.cc
   plot.cc
   meter.cc
+  report.cc
   ${ASMC_BUILTIN_CC})
 if(ASMC_BUILD_TUNING)
   target_sources(asmc_io PRIVATE tune_config.cc job_io.cc)
@@ -61,7 +62,8 @@ add_library(asmc_app STATIC
   cmd_simulate.cc
   cmd_reproduce.cc
   cmd_export.cc
-  cmd_hil.cc)
+  cmd_hil.cc
+  cmd_report.cc)
 # asmc hil builds this example client against the exported header.
 target_compile_definitions(asmc_app PUBLIC
                            ASMC_HIL_CLIENT_SOURCE="${PROJECT_SOURCE_DIR}/examples/hil/asmc_hil_client.c")

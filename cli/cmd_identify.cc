@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
+#include "cli/report.h"
 #include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
@@ -833,7 +834,7 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   inputs.push_back({"--config", args.config});
   for (const std::string& log : args.logs) inputs.push_back({"log argument", log});
   for (const std::string& log : SplitList(args.validate_on)) inputs.push_back({"--validate-on", log});
-  CheckOutputs({{"--out", args.out}, {"--plot", args.plot_dir, true}}, inputs);
+  CheckOutputs({{"--out", args.out}, {"--plot", args.plot_dir, true}, {"--report", args.report}}, inputs);
 
   const PlatformParams plant = LoadScenario(args.request).scenario.plant;
   IdentifyConfig cfg = ResolveConfig(args, plant);
@@ -868,7 +869,13 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   ev.notes = data.notes;
   OutputTransaction outputs;  // every output, or none
   ev.figures = PlotFits(args.plot_dir, data, sim, horizon);
-  WriteJson(args.out, ParamsDocument(r, cfg.ident, ev));
+  const nlohmann::json params = ParamsDocument(r, cfg.ident, ev);
+  WriteJson(args.out, params);
+  if (!args.report.empty()) {
+    ReportInputs page;
+    page.params = params;
+    WriteTextAtomically(args.report, ReportHtml(page));
+  }
   outputs.Commit();
   meter.Finish();
   if (!args.quiet) PrintSummary(args.out, cfg, r, data, sim, evidence);

@@ -13,6 +13,7 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
+#include "cli/report.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
@@ -151,6 +152,7 @@ int RunStress(const StressArgs& args) {
                 {"--markdown", args.markdown},
                 {"--plot", args.plot_dir, true},
                 {"--checkpoint", args.checkpoint},
+                {"--report", args.report},
                 {args.trace.empty() ? "--out" : "--trace", trace, false, {}, args.trace.empty() ? args.out : ""},
                 {args.trace.empty() ? "--out" : "--trace", trace.empty() ? trace : TraceFigure(trace), false, {},
                  args.trace.empty() ? args.out : args.trace}},
@@ -259,6 +261,11 @@ int RunStress(const StressArgs& args) {
   j["ratio_to_sampled_worst"] = result.Ratio();
   OutputTransaction outputs;  // every output, or none (the checkpoint is written at once)
   if (!args.out.empty()) WriteJson(args.out, j);
+  if (!args.report.empty()) {
+    ReportInputs page;
+    page.stress = j;
+    WriteTextAtomically(args.report, ReportHtml(page));
+  }
   if (!args.markdown.empty())
     WriteTextAtomically(args.markdown, Markdown(result, args.gains, conditions, o, objective.criteria));
   if (!trace.empty()) {

@@ -13,6 +13,7 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
+#include "cli/report.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
@@ -571,7 +572,8 @@ int RunTune(const TuneArgs& args) {
   const std::string trace = args.trace.empty() ? Beside(args.out, ".trace.csv") : args.trace;
   OutputPath figure{args.trace.empty() ? "--out" : "--trace", TraceFigure(trace)};
   figure.implied_by = args.trace.empty() ? args.out : args.trace;
-  std::vector<OutputPath> written = {{"--out", args.out}, {"--trace", trace}, figure, {"--checkpoint", args.checkpoint}};
+  std::vector<OutputPath> written = {{"--out", args.out}, {"--trace", trace}, figure, {"--checkpoint", args.checkpoint},
+                                     {"--report", args.report}};
   if (args.trace.empty()) written[1].flag = "--out", written[1].implied_by = args.out;
   if (!args.pareto.empty())
     for (const char* suffix : {".front.csv", ".front.json", ".front.png"}) {
@@ -620,7 +622,8 @@ int RunTune(const TuneArgs& args) {
   int replayed = 0;
   for (const auto& records : hooks.replay) replayed += static_cast<int>(records.size());
   OutputTransaction outputs;  // every output, or none (the checkpoint is written at once)
-  WriteJson(args.out, GainSetDocument(args, job, run, map, ck.scenario_fp, time_offset, replayed));
+  const nlohmann::json gain_file = GainSetDocument(args, job, run, map, ck.scenario_fp, time_offset, replayed);
+  WriteJson(args.out, gain_file);
   const std::string png = TraceFigure(trace);
   // The trace follows the written set's search: the recommended law's, for auto.
   const std::vector<std::vector<tuning::EvalRecord>> traced =
@@ -632,6 +635,23 @@ int RunTune(const TuneArgs& args) {
   WriteTrace(trace, png, trace_map.names(), trace_map.lower(), trace_map.upper(), traced,
              job.adversarial ? "round" : (job.pareto ? "point" : "job"));
   if (job.pareto) WriteFront(args.out, run.front, job.front_options);
+  if (!args.report.empty()) {
+    ReportInputs page;
+    page.gains = gain_file;
+    page.gains_path = args.out;
+    // The trace as written above (its file appears at the commit).
+    int k = 0;
+    for (std::size_t j = 0; j < traced.size(); ++j) {
+      double best = 0.0;
+      for (std::size_t i = 0; i < traced[j].size(); ++i) {
+        const auto& rec = traced[j][i];
+        if (i == 0 || rec.value.penalised < best) best = rec.value.penalised;
+        page.trace.push_back({static_cast<double>(++k), static_cast<double>(j), static_cast<double>(rec.stage),
+                              rec.time_s, rec.value.cost, rec.value.penalised, best});
+      }
+    }
+    WriteTextAtomically(args.report, ReportHtml(page));
+  }
   if (!args.checkpoint.empty()) {
     ck.jobs = run.jobs;
     ck.elapsed = time_offset + run.summary.search.wall_time_s;

@@ -13,6 +13,7 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
+#include "cli/report.h"
 #include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
@@ -295,7 +296,8 @@ int RunValidate(const ValidateArgs& args) {
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
   inputs.push_back({"--gains", args.gains});
   for (const std::string& b : args.baselines) inputs.push_back({"--baseline", BaselineFile(b)});
-  CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}, {"--plot", args.plot_dir, true}}, inputs);
+  CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}, {"--plot", args.plot_dir, true}, {"--report", args.report}},
+               inputs);
 
   ScenarioRequest request = args.request;
   request.gains_file = args.gains;
@@ -409,6 +411,11 @@ int RunValidate(const ValidateArgs& args) {
   }
   OutputTransaction outputs;  // every output, or none
   if (!args.out.empty()) WriteJson(args.out, j);
+  if (!args.report.empty()) {
+    ReportInputs page;
+    page.validation = j;
+    WriteTextAtomically(args.report, ReportHtml(page));
+  }
   if (!args.markdown.empty())
     WriteTextAtomically(args.markdown, Markdown(candidates, conditions, members.size(), args.seed, criteria));
   if (!args.plot_dir.empty()) PlotDistributions(args.plot_dir, candidates, criteria);

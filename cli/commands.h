@@ -71,7 +71,14 @@ int RunReproduce(const ReproduceArgs& args);
 
 namespace asmc::app {
 
+/// asmc report: one page from the documents the jobs wrote.
+struct ReportArgs {
+  std::string gains, validation, stress, params, out;
+};
+int RunReport(const ReportArgs& args);
+
 struct TuneArgs {
+  std::string report;  ///< --report FILE.html: the job's page (cli/report.h)
   ScenarioRequest request;
   std::string out = "gains.json";
   std::string config;
@@ -94,6 +101,7 @@ struct TuneArgs {
 int RunTune(const TuneArgs& args);
 
 struct ValidateArgs {
+  std::string report;  ///< --report FILE.html: the job's page (cli/report.h)
   ScenarioRequest request;
   std::string gains;
   std::vector<std::string> baselines;  ///< "scenario[,key=value...]" or "FILE[,key=value...]"
@@ -134,6 +142,7 @@ struct AdaptationMapArgs {
 int RunAdaptationMap(const AdaptationMapArgs& args);
 
 struct StressArgs {
+  std::string report;  ///< --report FILE.html: the job's page (cli/report.h)
   ScenarioRequest request;
   std::string gains;
   std::string config;
@@ -157,6 +166,7 @@ int RunStress(const StressArgs& args);
 namespace asmc::app {
 
 struct IdentifyArgs {
+  std::string report;  ///< --report FILE.html: the job's page (cli/report.h)
   std::vector<std::string> logs;
   std::string out = "params.json";
   std::string config;

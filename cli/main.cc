@@ -170,6 +170,19 @@ void AddOptionTable(CLI::App* cmd, const std::vector<OptionRow>& rows) {
   }
 }
 
+Runner AddReport(CLI::App* cmd) {
+  auto args = std::make_shared<ReportArgs>();
+  ReportArgs& a = *args;
+  AddOptionTable(cmd, {
+                          {"--gains", "a gain file written by tune (its trace CSV beside it is drawn too)", &a.gains},
+                          {"--validation", "a validate --out document", &a.validation},
+                          {"--stress", "a stress --out document", &a.stress},
+                          {"--params", "an identify --out document (params.json)", &a.params},
+                          {"--out", "the HTML page to write", &a.out},
+                      });
+  return [args] { return RunReport(*args); };
+}
+
 Runner AddExport(CLI::App* cmd) {
   auto args = std::make_shared<ExportArgs>();
   ExportArgs& a = *args;
@@ -282,6 +295,7 @@ Runner AddTune(CLI::App* cmd) {
                   "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst");
   cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->transform(WholeNumber(0, 1024));
   cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
+  cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
   cmd->add_option("--checkpoint-every", a.checkpoint_every,
                   "seconds between checkpoints (default 5; 0: after every evaluation)");
   cmd->add_flag("--resume", a.resume, "continue the job recorded in --checkpoint");
@@ -313,6 +327,7 @@ Runner AddValidate(CLI::App* cmd) {
   cmd->add_flag("--corners", a.corners, "add the 32 box corners");
   cmd->add_option("--out", a.out, "report JSON to write");
   cmd->add_option("--markdown", a.markdown, "also write a markdown comparison table here");
+  cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
   cmd->add_option("--plot", a.plot_dir,
                   "figures of the per-member distributions (tail error, torque, chattering) into this folder");
   cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
@@ -356,6 +371,7 @@ Runner AddStress(CLI::App* cmd) {
   cmd->add_option("--markdown", a.markdown, "also write a markdown summary here");
   cmd->add_option("--plot", a.plot_dir, "figures of the worst member's run into this folder");
   cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
+  cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
   cmd->add_flag("--resume", a.resume, "continue the search recorded in --checkpoint");
   cmd->add_option("--trace", a.trace, "search trace CSV (default: beside --out)");
   cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str()->transform(WholeNumber(0, 1024));
@@ -417,6 +433,7 @@ Runner AddIdentify(CLI::App* cmd) {
                   "a parameter whose 0.3x..3x scaling moves the held-out k-step fit by less than this many "
                   "points is not determined (default 1)");
   cmd->add_option("--plot", a.plot_dir, "write fit figures into this folder");
+  cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
   cmd->add_option("--threads", a.threads, "threads for Ceres")->transform(WholeNumber(1, 1024));
   cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
   return [args] { return RunIdentify(*args); };
@@ -465,6 +482,7 @@ const SubcommandSpec kSubcommands[] = {
 #ifdef ASMC_WITH_IDENTIFICATION
     {"identify", "identify friction and inertia from wheel logs (Ceres)", AddIdentify},
 #endif
+    {"report", "one self-contained HTML page from the documents of tune, validate, stress and identify", AddReport},
     {"scenarios", "list the built-in scenarios, or print one", AddScenarios},
 };
 
@@ -528,7 +546,7 @@ int RunCommandLine(int argc, char** argv) {
     for (CLI::Option* option : sub->get_options({}))
       for (const char* flag : {"--out", "--metrics", "--plot", "--record-log", "--checkpoint", "--trace",
                                "--markdown", "--gains", "--plant", "--nominal", "--config", "--scenario",
-                               "--validate-on"})
+                               "--validate-on", "--report", "--validation", "--stress", "--params"})
         if (option->check_name(flag)) option->check(non_empty);
   // An empty name is no scenario (it would list them all and exit 0).
   if (CLI::Option* show = app.get_subcommand("scenarios")->get_option_no_throw("--show"))

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev libtbb-dev gnuplot-nox
   openmpi-bin libopenmpi-dev
   clang libclang-rt-dev
+  chromium
 )
 case "${1:-}" in
   "") ;;

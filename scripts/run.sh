@@ -11,7 +11,8 @@
 #   3. its validation on 500 fresh members under the same conditions, against
 #      the paper's gains with sign and with sat switching (seed 1001),
 #   4. a stress search for its worst case, with figures of that member,
-#   5. the tuned gains on the paper plant under those conditions, with figures.
+#   5. the tuned gains on the paper plant under those conditions, with figures,
+#   6. one HTML page of the evidence (output/report.html).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-output}
@@ -32,6 +33,10 @@ tune_start=$(date +%s)
   --markdown "$out/tuning/stress.md" --plot "$out/tuning/worst-case" --quiet
 "$asmc" simulate --gains "$out/tuning/gains.json" \
   --metrics "$out/tuning/tuned-run.json" --plot "$out/tuning/tuned-run" --quiet
+# The evidence on one page: the gain set, the comparison of laws, the
+# validation against the paper's gains, the worst case.
+"$asmc" report --gains "$out/tuning/gains.json" --validation "$out/tuning/validation.json" \
+  --stress "$out/tuning/stress.json" --out "$out/report.html"
 tune_end=$(date +%s)
 # The tuned controller as dependency-free C, and the proof that it is the
 # simulated one: its replay of a 30 s run, compiled with the system's C compiler.
@@ -46,6 +51,7 @@ cc -std=c99 -Wall -Wextra -pedantic -Werror -O2 "$out/export/asmc_replay.c" -lm 
 end=$(date +%s)
 echo "main job finished in $(( end - start )) s, the tuning part in $(( tune_end - tune_start )) s" \
   "(install and build aside): everything is in $out/"
+echo "  $out/report.html               the tuning job's evidence on one page (gain set, laws, validation, worst case)"
 echo "  $out/paper/summary.md            paper reproduction, figures in $out/paper/*/"
 echo "  $out/tuning/gains.json           the recommended law and its gains under the field profile, with the comparison"
 echo "  $out/tuning/validation.md        held out: against the paper's gains (sign and sat) on 500 plants"

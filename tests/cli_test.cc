@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "tests/cli_fixture.h"
+#include "core/format.h"
 #include "core/laws.h"
 
 #ifdef ASMC_WITH_TUNING
@@ -127,7 +128,7 @@ TEST_F(CliTest, HelpListsEverySubcommandAndEachItsOwnOptions) {
   const Result top = Run("--help");
   ASSERT_EQ(top.code, 0) << top.err;
   std::vector<std::pair<std::string, std::string>> own = {
-      {"simulate", "--record-log"}, {"reproduce", "--sat-width"}, {"scenarios", "--show"}};
+      {"simulate", "--record-log"}, {"reproduce", "--sat-width"}, {"scenarios", "--show"}, {"report", "--validation"}};
 #ifdef ASMC_WITH_TUNING
   own.insert(own.end(),
              {{"tune", "--pareto-points"}, {"validate", "--long-members"}, {"stress", "--sampled-seed"}});
@@ -282,6 +283,52 @@ TEST_F(CliTest, DivergedRunIsReportedNotCrashed) {
 #ifdef ASMC_WITH_TUNING
 // Tuning and validation end to end, on a short scenario so it takes seconds.
 constexpr const char* kShort = "--set simulation.duration=3";
+
+// One page per job: tune --report, validate --report and `asmc report` of
+// both, rendered by headless Chromium (Debian's, which
+// scripts/install_deps.sh installs): each page is self-contained (inline
+// SVG, no script, nothing loaded), not blank, and its rendered text holds
+// the documents' key numbers.
+TEST_F(CliTest, ReportsRenderInHeadlessChromiumWithTheirNumbers) {
+  const std::string g = (dir_ / "g.json").string(), v = (dir_ / "v.json").string();
+  const std::string tune_page = (dir_ / "tune.html").string(), page = (dir_ / "report.html").string();
+  ASSERT_EQ(Run(std::string("tune ") + kShort + " --budget 8 --ensemble 2 --seed 4 --quiet --out " + g +
+                " --report " + tune_page).code, 0);
+  ASSERT_EQ(Run("validate --gains " + g + " --ensemble 20 --seed 9 --baseline scenario --quiet --out " + v +
+                " --report " + (dir_ / "v.html").string()).code, 0);
+  const Result r = Run("report --gains " + g + " --validation " + v + " --out " + page);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const std::string& p : {tune_page, page, (dir_ / "v.html").string()}) {
+    const std::string html = Slurp(p);
+    EXPECT_NE(html.find("<svg"), std::string::npos) << p;
+    for (const char* external : {"<script", "src=", "href=", "<link"})
+      EXPECT_EQ(html.find(external), std::string::npos) << p << " has " << external;
+  }
+  const std::string browser = "chromium";
+  ASSERT_EQ(std::system(("command -v " + browser + " >/dev/null").c_str()), 0)
+      << "chromium is not installed: scripts/install_deps.sh installs it";
+  auto render = [&](const std::string& html, const std::string& stem) {
+    const std::string base = browser + " --headless --no-sandbox --disable-gpu --user-data-dir=" +
+                             (dir_ / "chrome").string() + " --window-size=1100,2400 ";
+    const std::string shot = (dir_ / (stem + ".png")).string(), dom = (dir_ / (stem + ".dom")).string();
+    EXPECT_EQ(std::system((base + "--screenshot=" + shot + " file://" + html + " >/dev/null 2>&1").c_str()), 0);
+    EXPECT_EQ(std::system((base + "--dump-dom file://" + html + " >" + dom + " 2>/dev/null").c_str()), 0);
+    return std::make_pair(fs::exists(shot) ? fs::file_size(shot) : 0, Slurp(dom));
+  };
+  const auto [blank_size, blank_dom] = render(Write("blank.html", "<!DOCTYPE html><html><body></body></html>"), "blank");
+  const auto [size, dom] = render(page, "report");
+  ASSERT_GT(blank_size, 0u);
+  EXPECT_GT(size, 4 * blank_size) << "the rendered page is as plain as a blank one";
+  const auto gains = nlohmann::json::parse(Slurp(g)), val = nlohmann::json::parse(Slurp(v));
+  for (const std::string& number :
+       {asmc::FormatNumber(gains["objective"]["value"].get<double>(), 4),
+        asmc::FormatNumber(val["gains"]["objective"]["value"].get<double>(), 4),
+        asmc::FormatNumber(val["baselines"][0]["objective"]["value"].get<double>(), 4),
+        asmc::FormatNumber(gains["variables"][0]["value"].get<double>(), 5)})
+    EXPECT_NE(dom.find(number), std::string::npos) << number << " is not in the rendered page";
+  EXPECT_NE(dom.find("Validation on 20 held-out members"), std::string::npos);
+  EXPECT_NE(dom.find("Gain set: asmc on paper-infinity"), std::string::npos);
+}
 
 TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
   const std::string g = (dir_ / "g.json").string(), ck = (dir_ / "ck.json").string();
@@ -1316,7 +1363,18 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"HilClientSourceMissing", "hil --gains {gains} --client-source {dir}/none.c", "--client-source"},
         CommandCase{"PlantServerNoOut", "plant-server --gains {gains}", "--out"},
         CommandCase{"PlantServerPortFraction", "plant-server --gains {gains} --out {dir}/r.json --port 80.5", "--port"},
-        CommandCase{"PlantServerMarkdownIsGains", "plant-server --gains {gains} --out {dir}/r.json --markdown {gains}", "--markdown"}),
+        CommandCase{"PlantServerMarkdownIsGains", "plant-server --gains {gains} --out {dir}/r.json --markdown {gains}", "--markdown"},
+        CommandCase{"ReportNothing", "report --out {dir}/r.html", "at least one of --gains"},
+        CommandCase{"ReportNoOut", "report --gains {gains}", "--out"},
+        CommandCase{"ReportOutIsGains", "report --gains {gains} --out {gains}", "--out"},
+        CommandCase{"ReportOutIsTrace", "report --gains {dir}/g.json --out {dir}/g.trace.csv", "--out"},
+        CommandCase{"ReportNotAGainFile", "report --gains {gains} --out {dir}/r.html", "expects a gain file"},
+        CommandCase{"ReportValidationIsLog", "report --validation {log} --out {dir}/r.html", "log.csv"},
+        CommandCase{"ReportStressIsGains", "report --stress {gains} --out {dir}/r.html", "expects a stress --out document"},
+        CommandCase{"ReportParamsMissing", "report --params {dir}/none.json --out {dir}/r.html", "none.json"},
+        CommandCase{"TuneReportIsConfig", "tune --set simulation.duration=2 --config {conf} --report {conf}", "--report"},
+        CommandCase{"ValidateReportIsGains", "validate --gains {gains} --seed 5 --report {gains}", "--report"},
+        CommandCase{"StressReportIsGains", "stress --gains {gains} --report {gains}", "--report"}),
     [](const ::testing::TestParamInfo<CommandCase>& p) { return std::string(p.param.name); });
 #endif
 
