@@ -51,7 +51,7 @@ cc -std=c99 -Wall -Wextra -pedantic -Werror -O2 "$out/export/asmc_replay.c" -lm 
 end=$(date +%s)
 echo "main job finished in $(( end - start )) s, the tuning part in $(( tune_end - tune_start )) s" \
   "(install and build aside): everything is in $out/"
-echo "  $out/report.html               the tuning job's evidence on one page (gain set, laws, validation, worst case)"
+echo "  $out/report.html                 the tuning job's evidence on one page (gain set, laws, validation, worst case)"
 echo "  $out/paper/summary.md            paper reproduction, figures in $out/paper/*/"
 echo "  $out/tuning/gains.json           the recommended law and its gains under the field profile, with the comparison"
 echo "  $out/tuning/validation.md        held out: against the paper's gains (sign and sat) on 500 plants"
