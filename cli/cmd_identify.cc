@@ -56,11 +56,13 @@ struct IdentifyConfig {
   std::array<ParamOverride, kParamCount> overrides;
 };
 
-constexpr std::array<Named<ident::Method>, 5> kMethods = {{{"ee", ident::Method::kEquationError},
+// The short names, and the names params.json records (ident::ToString).
+constexpr std::array<Named<ident::Method>, 6> kMethods = {{{"ee", ident::Method::kEquationError},
                                                            {"oe", ident::Method::kOutputError},
                                                            {"both", ident::Method::kBoth},
                                                            {"equation-error", ident::Method::kEquationError},
-                                                           {"output-error", ident::Method::kOutputError}}};
+                                                           {"output-error", ident::Method::kOutputError},
+                                                           {"equation-error+output-error", ident::Method::kBoth}}};
 constexpr std::array<Named<ident::Parametrisation>, 2> kModes = {
     {{"base", ident::Parametrisation::kBase}, {"physical", ident::Parametrisation::kPhysical}}};
 constexpr std::array<Named<ident::Loss>, 3> kLosses = {

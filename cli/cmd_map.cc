@@ -14,6 +14,7 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
+#include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
@@ -146,6 +147,7 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   nlohmann::json grid = nlohmann::json::array();
   std::vector<std::vector<double>> gain(std::size(kFamilies), std::vector<double>(cells, 0.0));
   std::size_t at = 0;
+  Meter meter("adaptation-map", "cells", static_cast<long long>(cells), args.quiet);
   for (double e : events) {
     for (double n : noise) {
       ThrowIfStopRequested();
@@ -159,6 +161,10 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
       std::vector<ControllerConfig> tuned = controllers;
       if (retune) {
         tuning::JobHooks hooks;
+        hooks.on_evaluation = [&meter, &laws, at](int job, const tuning::EvalRecord&, const tuning::SearchResult& so) {
+          meter.Set(static_cast<long long>(at),
+                    "tuning " + laws[static_cast<std::size_t>(job)] + ", evaluation " + std::to_string(so.evaluations));
+        };
         const tuning::CandidateResult r = tuning::TuneCandidates(s, *retune, laws, hooks);
         for (std::size_t k = 0; k < r.candidates.size(); ++k) tuned[k] = r.candidates[k].tune.best;
         cell["tuned_here"] = true;
@@ -190,13 +196,14 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
       }
       grid.push_back(cell);
       ++at;
-      if (!args.quiet)
-        std::cerr << "adaptation-map: cell " << at << "/" << cells << " (events x" << e << ", noise x" << n
-                  << "): ASMC/SMC " << FormatNumber(gain[0][at - 1], 4) << ", adaptive/plain super-twisting "
-                  << FormatNumber(gain[1][at - 1], 4) << "\n";
+      meter.Line("cell " + std::to_string(at) + "/" + std::to_string(cells) + " (events x" + FormatNumber(e) +
+                 ", noise x" + FormatNumber(n) + "): ASMC/SMC " + FormatNumber(gain[0][at - 1], 4) +
+                 ", adaptive/plain super-twisting " + FormatNumber(gain[1][at - 1], 4));
+      meter.Set(static_cast<long long>(at), "", -1, true);
     }
   }
 
+  meter.Finish();
   // The reading, whatever it shows.
   std::ostringstream reading;
   for (std::size_t f = 0; f < std::size(kFamilies); ++f) {

@@ -13,6 +13,8 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
+#include "core/format.h"
+#include "core/plant_registry.h"
 #include "cli/report.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
@@ -72,14 +74,10 @@ StressKeys BuildStressKeys() {
   return s;
 }
 
-nlohmann::json PointToJson(const tuning::StressPoint& p, const tuning::FailureCriteria& criteria) {
+nlohmann::json PointToJson(const tuning::StressPoint& p, const tuning::FailureCriteria& criteria,
+                           const EnsembleSpec& spec) {
   const auto& m = p.member;
-  return {{"plant",
-           {{"m_c", m.plant.m_c},
-            {"I_zzc", m.plant.I_zzc},
-            {"I_yy", m.plant.I_yy},
-            {"F_v", m.plant.F_v},
-            {"F_s", m.plant.F_s}}},
+  return {{"plant", DrawnParameters(m.plant, spec)},
           {"control_period", p.metrics.control_period},
           {"noise_seed", m.noise_seed},
           {"label", m.label},
@@ -90,19 +88,16 @@ nlohmann::json PointToJson(const tuning::StressPoint& p, const tuning::FailureCr
           {"metrics", MetricsToJson(p.metrics)}};
 }
 
-std::string PointLine(const char* what, const tuning::StressPoint& p) {
-  char line[400];
-  const auto& q = p.member.plant;
-  std::snprintf(line, sizeof line,
-                "  %-14s cost %.5g, margin %.4g: m_c %.4g kg, I_zzc %.4g, I_yy %.4g, F_v [%.3g, %.3g], F_s [%.3g, "
-                "%.3g], Ts %.3g ms\n",
-                what, p.cost, p.margin, q.m_c, q.I_zzc, q.I_yy, q.F_v[0], q.F_v[1], q.F_s[0], q.F_s[1],
-                p.metrics.control_period * 1e3);
-  return line;
+std::string PointLine(const char* what, const tuning::StressPoint& p, const EnsembleSpec& spec) {
+  char head[120];
+  std::snprintf(head, sizeof head, "  %-14s cost %.5g, margin %.4g: ", what, p.cost, p.margin);
+  return head + DrawnParametersText(p.member.plant, spec) + ", Ts " +
+         FormatNumber(p.metrics.control_period * 1e3, 3) + " ms\n";
 }
 
 std::string Markdown(const tuning::StressResult& r, const std::string& gains, const std::string& conditions,
-                     const tuning::StressOptions& o, const tuning::FailureCriteria& criteria) {
+                     const tuning::StressOptions& o, const tuning::FailureCriteria& criteria,
+                     const EnsembleSpec& spec) {
   std::ostringstream md;
   md << "Stress of `" << gains << "`, " << conditions << ".\n\n";
   md << "Target: " << ToString(o.target) << "; search " << r.search.evaluations << " evaluations ("
@@ -110,18 +105,25 @@ std::string Markdown(const tuning::StressResult& r, const std::string& gains, co
      << (r.search.stage_algorithms.size() > 1 ? " then " + r.search.stage_algorithms.back() : "") << ", "
      << r.search.wall_time_s << " s); sampled comparison " << r.sampled << " members (seed " << o.sampled_seed
      << "). Failure: " << criteria.Text() << ".\n\n";
-  md << "| | member cost | margin | m_c [kg] | I_zzc | I_yy | F_v | F_s | Ts [ms] | tail_rms [m] | tail_max [m] | "
-        "torque_rms [N m] | chattering [N m/s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  // The member's columns: the parameters the ensemble draws (the registry's).
+  const std::vector<const PlantParameter*> drawn = DrawnParameterEntries(spec);
+  md << "| | member cost | margin |";
+  for (const PlantParameter* q : drawn) md << " " << q->key << " [" << q->unit << "] |";
+  md << " Ts [ms] | tail_rms [m] | tail_max [m] | torque_rms [N m] | chattering [N m/s] |\n|---|---|---|";
+  for (std::size_t k = 0; k < drawn.size(); ++k) md << "---|";
+  md << "---|---|---|---|---|\n";
   auto row = [&](const char* what, const tuning::StressPoint& p) {
-    const auto& q = p.member.plant;
-    char line[600];
-    std::snprintf(line, sizeof line,
-                  "| %s | %.4g | %.3g | %.4g | %.4g | %.4g | %.3g, %.3g | %.3g, %.3g | %.3g | %.3g | %.3g | %.4g | "
-                  "%.4g |\n",
-                  what, p.cost, p.margin, q.m_c, q.I_zzc, q.I_yy, q.F_v[0], q.F_v[1], q.F_s[0], q.F_s[1],
-                  p.metrics.control_period * 1e3, p.metrics.tail_rms_error, p.metrics.tail_max_error,
-                  p.metrics.torque_rms, p.metrics.chattering);
-    md << line;
+    md << "| " << what << " | " << FormatNumber(p.cost, 4) << " | " << FormatNumber(p.margin, 3) << " |";
+    for (const PlantParameter* q : drawn) {
+      if (q->per_wheel)
+        md << " " << FormatNumber(q->get(p.member.plant, 0), 3) << ", " << FormatNumber(q->get(p.member.plant, 1), 3);
+      else
+        md << " " << FormatNumber(q->get(p.member.plant, 0), 4);
+      md << " |";
+    }
+    md << " " << FormatNumber(p.metrics.control_period * 1e3, 3) << " | " << FormatNumber(p.metrics.tail_rms_error, 3)
+       << " | " << FormatNumber(p.metrics.tail_max_error, 3) << " | " << FormatNumber(p.metrics.torque_rms, 4) << " | "
+       << FormatNumber(p.metrics.chattering, 4) << " |\n";
   };
   row("adversary's worst", r.worst);
   row("worst sampled member", r.sampled_worst);
@@ -225,7 +227,8 @@ int RunStress(const StressArgs& args) {
   auto last_checkpoint = std::chrono::steady_clock::now();
   adversary->on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
     progress.Update(r, so_far);
-    if (!args.checkpoint.empty() && std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(5)) {
+    if (!args.checkpoint.empty() && std::chrono::steady_clock::now() - last_checkpoint >
+                                          std::chrono::duration<double>(kCheckpointEverySeconds)) {
       ck.jobs = {so_far.records};
       ck.elapsed = time_offset + r.time_s;
       WriteCheckpoint(args.checkpoint, ck);
@@ -253,11 +256,11 @@ int RunStress(const StressArgs& args) {
                  {"variables", result.variable_names},
                  {"lower", result.lower},
                  {"upper", result.upper}};
-  j["worst"] = PointToJson(result.worst, objective.criteria);
+  j["worst"] = PointToJson(result.worst, objective.criteria, sc.ensemble);
   j["sampled"] = {{"members", result.sampled},
                   {"seed", o.sampled_seed},
                   {"failures", result.sampled_failures},
-                  {"worst", PointToJson(result.sampled_worst, objective.criteria)}};
+                  {"worst", PointToJson(result.sampled_worst, objective.criteria, sc.ensemble)}};
   j["ratio_to_sampled_worst"] = result.Ratio();
   OutputTransaction outputs;  // every output, or none (the checkpoint is written at once)
   if (!args.out.empty()) WriteJson(args.out, j);
@@ -267,7 +270,7 @@ int RunStress(const StressArgs& args) {
     WriteTextAtomically(args.report, ReportHtml(page));
   }
   if (!args.markdown.empty())
-    WriteTextAtomically(args.markdown, Markdown(result, args.gains, conditions, o, objective.criteria));
+    WriteTextAtomically(args.markdown, Markdown(result, args.gains, conditions, o, objective.criteria, sc.ensemble));
   if (!trace.empty()) {
     WriteTrace(trace, TraceFigure(trace), result.variable_names, result.lower, result.upper, {result.search.records}, "job", true);
   }
@@ -292,7 +295,7 @@ int RunStress(const StressArgs& args) {
   if (!args.quiet) {
     std::cout << "stressed " << args.gains << " (" << ToString(o.target) << ", " << result.search.evaluations
               << " evaluations, " << result.search.stop_reason << ")\n  conditions: " << conditions << "\n"
-              << PointLine("adversary:", result.worst) << PointLine("sampled worst:", result.sampled_worst);
+              << PointLine("adversary:", result.worst, sc.ensemble) << PointLine("sampled worst:", result.sampled_worst, sc.ensemble);
     std::printf("  ratio:         %.3g (adversary / worst of %d sampled members; %d of them fail)\n", result.Ratio(),
                 result.sampled, result.sampled_failures);
     if (result.worst.margin > 1.0)

@@ -62,15 +62,14 @@ nlohmann::json VariablesToJson(const std::vector<tuning::VariableReport>& vars) 
   return out;
 }
 
-nlohmann::json MemberToJson(const EnsembleMember& m) {
-  return {{"label", m.label},
-          {"m_c", m.plant.m_c},
-          {"I_zzc", m.plant.I_zzc},
-          {"I_yy", m.plant.I_yy},
-          {"F_v", m.plant.F_v},
-          {"F_s", m.plant.F_s},
-          {"control_period", m.control_period},
-          {"noise_seed", m.noise_seed}};
+/// A member: the parameters its ensemble draws (the registry's keys), its
+/// control period and noise seed.
+nlohmann::json MemberToJson(const EnsembleMember& m, const EnsembleSpec& spec) {
+  nlohmann::json j = DrawnParameters(m.plant, spec);
+  j["label"] = m.label;
+  j["control_period"] = m.control_period;
+  j["noise_seed"] = m.noise_seed;
+  return j;
 }
 
 /// What --pareto names: "A,B", two metrics.
@@ -316,7 +315,7 @@ class Recorder {
  public:
   Recorder(const TuneArgs& args, Checkpoint& ck, Progress& progress, double time_offset)
       : args_(args), ck_(ck), progress_(progress), time_offset_(time_offset),
-        every_(std::chrono::duration<double>(args.checkpoint_every.value_or(5.0))) {}
+        every_(std::chrono::duration<double>(args.checkpoint_every.value_or(kCheckpointEverySeconds))) {}
 
   void Evaluated(int job, const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {
     if (job != current_job_) {
@@ -405,7 +404,7 @@ TuneOutcome RunJobs(const TuneJob& job, const tuning::JobHooks& hooks, double ti
   return out;
 }
 
-nlohmann::json RoundsToJson(const tuning::AdversarialResult& rounds) {
+nlohmann::json RoundsToJson(const tuning::AdversarialResult& rounds, const EnsembleSpec& spec) {
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t r = 0; r < rounds.rounds.size(); ++r) {
     const auto& rd = rounds.rounds[r];
@@ -422,7 +421,7 @@ nlohmann::json RoundsToJson(const tuning::AdversarialResult& rounds) {
                     {"sampled_worst_cost", rd.stress.sampled_worst.cost},
                     {"worst_case", rd.worst},
                     {"accepted", rd.accepted},
-                    {"adversary_member", MemberToJson(rd.stress.worst.member)}});
+                    {"adversary_member", MemberToJson(rd.stress.worst.member, spec)}});
   }
   return {{"rounds", list}, {"chosen_round", rounds.chosen}, {"stop_reason", rounds.stop_reason}};
 }
@@ -501,7 +500,7 @@ nlohmann::json GainSetDocument(const TuneArgs& args, const TuneJob& job, const T
     vars[map.names()[k]] = {
         {"value", summary.search.best_x[k]}, {"lower", map.lower()[k]}, {"upper", map.upper()[k]}};
   j["decision_variables"] = vars;
-  if (job.adversarial) j["adversarial"] = RoundsToJson(run.rounds);
+  if (job.adversarial) j["adversarial"] = RoundsToJson(run.rounds, sc.ensemble);
   if (!job.candidates.empty()) j["recommendation"] = RecommendationToJson(run.laws, o.objective);
   if (!job.nested.empty()) {
     const auto& inner = run.laws.candidates[0];

@@ -26,6 +26,9 @@ struct Checkpoint {
   double elapsed = 0.0;
 };
 
+/// Seconds between checkpoints unless --checkpoint-every says otherwise.
+inline constexpr double kCheckpointEverySeconds = 5.0;
+
 void WriteCheckpoint(const std::string& path, const Checkpoint& checkpoint);
 /// Reads a checkpoint and checks it belongs to this job (kind and
 /// fingerprints); throws InputError naming the file and what differs.

@@ -26,8 +26,10 @@
 #include "cli/errors.h"
 #ifdef ASMC_WITH_TUNING
 #include "cli/job_io.h"
+#include "cli/tune_config.h"
 #endif
 #include "cli/scenario_io.h"
+#include "core/format.h"
 #include "core/laws.h"
 #include "core/stop.h"
 
@@ -287,9 +289,12 @@ Runner AddTune(CLI::App* cmd) {
       ->excludes(no_nested);
   cmd->add_option("--algorithm", a.algorithm,
                   "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
-  cmd->add_option("--budget", a.budget, "evaluations in all (default 600)")->transform(WholeNumber(1, 100000000));
+  const asmc::tuning::TuneOptions defaults = DefaultTuneConfig().options;
+  cmd->add_option("--budget", a.budget, "evaluations in all (default " + std::to_string(defaults.search.budget) + ")")
+      ->transform(WholeNumber(1, 100000000));
   cmd->add_option("--max-time", a.max_time, "wall-time budget in seconds (0 = none)");
-  cmd->add_option("--ensemble", a.ensemble, "random ensemble members (default 16)")->transform(WholeNumber(1, 1000000));
+  cmd->add_option("--ensemble", a.ensemble, "random ensemble members (default " + std::to_string(defaults.members) + ")")
+      ->transform(WholeNumber(1, 1000000));
   cmd->add_option("--seed", a.seed, "seed of the ensemble and of NLopt (default 1)");
   cmd->add_option("--objective", a.objective,
                   "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst");
@@ -297,7 +302,8 @@ Runner AddTune(CLI::App* cmd) {
   cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
   cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
   cmd->add_option("--checkpoint-every", a.checkpoint_every,
-                  "seconds between checkpoints (default 5; 0: after every evaluation)");
+                  "seconds between checkpoints (default " + asmc::FormatNumber(kCheckpointEverySeconds) +
+                      "; 0: after every evaluation)");
   cmd->add_flag("--resume", a.resume, "continue the job recorded in --checkpoint");
   cmd->add_option("--trace", a.trace, "convergence trace CSV (default: next to --out)");
   cmd->add_option("--adversarial", a.adversarial,

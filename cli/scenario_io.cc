@@ -14,6 +14,7 @@
 #include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/params_io.h"
+#include "core/format.h"
 #include "core/plant_registry.h"
 
 namespace asmc::app {
@@ -718,6 +719,40 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
     throw MakeInputError(source, problem.Text());
   }
   return loaded;
+}
+
+std::vector<const PlantParameter*> DrawnParameterEntries(const EnsembleSpec& spec) {
+  std::vector<const PlantParameter*> out;
+  if (spec.gaussian.Enabled()) {
+    for (const std::string& name : spec.gaussian.names)
+      if (const PlantParameter* p = FindPlantParameter(name); p && std::find(out.begin(), out.end(), p) == out.end())
+        out.push_back(p);
+  } else {
+    for (const auto& [p, range] : spec.box.Ordered()) out.push_back(p);
+  }
+  return out;
+}
+
+nlohmann::json DrawnParameters(const PlatformParams& plant, const EnsembleSpec& spec) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const PlantParameter* p : DrawnParameterEntries(spec))
+    j[p->key] = p->per_wheel ? nlohmann::json({p->get(plant, 0), p->get(plant, 1)}) : nlohmann::json(p->get(plant, 0));
+  return j;
+}
+
+std::string DrawnParametersText(const PlatformParams& plant, const EnsembleSpec& spec) {
+  std::ostringstream out;
+  bool first = true;
+  for (const PlantParameter* p : DrawnParameterEntries(spec)) {
+    out << (first ? "" : ", ") << p->key << " ";
+    first = false;
+    if (p->per_wheel)
+      out << "[" << FormatNumber(p->get(plant, 0), 4) << ", " << FormatNumber(p->get(plant, 1), 4) << "]";
+    else
+      out << FormatNumber(p->get(plant, 0), 4);
+    if (!p->unit.empty() && p->unit != "-") out << " " << p->unit;
+  }
+  return out.str();
 }
 
 }  // namespace asmc::app

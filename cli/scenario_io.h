@@ -8,6 +8,7 @@
 
 #include "cli/config_schema.h"
 #include "cli/file_io.h"
+#include "core/plant_registry.h"
 #include "core/scenario.h"
 
 namespace asmc::app {
@@ -68,6 +69,16 @@ nlohmann::json ScenarioDocument(const Scenario& scenario);
 /// One line on the conditions of a scenario's ensemble: noise, delay,
 /// torque limit, control periods, box, horizon.
 std::string DescribeConditions(const Scenario& scenario);
+
+/// The registry's entries an ensemble draws, in the registry's order: its
+/// box's keys, or its Gaussian's names.
+std::vector<const PlantParameter*> DrawnParameterEntries(const EnsembleSpec& spec);
+/// The plant parameters an ensemble draws, with their values in `plant`
+/// (the parameter registry's keys and order: its box's keys, or its
+/// Gaussian's names): {"m_c": 94.1, "F_v": [0.4, 0.5], ...}.
+nlohmann::json DrawnParameters(const PlatformParams& plant, const EnsembleSpec& spec);
+/// The same as text: "m_c 94.1 kg, F_v [0.4, 0.5] N m s/rad, ...".
+std::string DrawnParametersText(const PlatformParams& plant, const EnsembleSpec& spec);
 
 const ConfigSchema<Scenario>& ScenarioSchema();
 std::vector<std::string> BuiltinScenarioNames();

@@ -179,13 +179,7 @@ TuneKeys BuildTuneKeys() {
 
 }  // namespace
 
-TuneConfig DefaultTuneConfig() {
-  TuneConfig c;
-  c.options.members = 16;
-  c.options.corners = false;
-  c.options.search.budget = 600;
-  return c;
-}
+TuneConfig DefaultTuneConfig() { return TuneConfig{}; }
 
 const ConfigSchema<TuneConfig>& TuneConfigSchema() {
   static const TuneKeys schema = BuildTuneKeys();

@@ -982,6 +982,13 @@ parameters:
   const auto k = nlohmann::json::parse(Slurp(params));
   EXPECT_TRUE(k["parameters"]["F_v1"]["free"].get<bool>());
   EXPECT_FALSE(k["parameters"]["F_s1"]["free"].get<bool>());
+  // The method a params.json records is a name --method takes.
+  ASSERT_EQ(Run("identify " + log + " --holdout 0 --quiet --out " + params).code, 0);
+  const std::string method = nlohmann::json::parse(Slurp(params))["method"];
+  EXPECT_EQ(method, "equation-error+output-error");
+  r = Run("identify " + log + " --method " + method + " --holdout 0 --quiet --out " + params);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(params))["method"], method);
   r = Run("identify " + log + " --prior F_vv=1:2 --out " + params);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("'F_vv' is not a parameter; did you mean 'F_v1'?"), std::string::npos) << r.err;
@@ -1860,7 +1867,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"RampedSpeeds", kRamp.c_str(), "--holdout 0",
                  "the input does not excite every parameter: "},
         BadInput{"UnknownMethod", kConstant.c_str(), "--method lsq",
-                 "--method: must be one of ee, oe, both, equation-error, output-error (got 'lsq')"},
+                 "--method: must be one of ee, oe, both, equation-error, output-error, equation-error+output-error (got "
+                 "'lsq')"},
         BadInput{"UnknownSpeedUnit", kConstant.c_str(), "--speed-unit km/h",
                  "--speed-unit: must be one of rad/s, m/s (got 'km/h')"},
         BadInput{"UnknownLoss", kConstant.c_str(), "--loss tukey:1",
