@@ -37,6 +37,7 @@ add_library(asmc_io STATIC
   file_io.cc
   gains_io.cc
   scenario_io.cc
+  scenario_docs.cc
   params_io.cc
   plot.cc
   meter.cc

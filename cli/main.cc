@@ -28,6 +28,7 @@
 #include "cli/job_io.h"
 #include "cli/tune_config.h"
 #endif
+#include "cli/scenario_docs.h"
 #include "cli/scenario_io.h"
 #include "core/format.h"
 #include "core/laws.h"
@@ -448,8 +449,17 @@ Runner AddIdentify(CLI::App* cmd) {
 
 Runner AddScenarios(CLI::App* cmd) {
   auto show = std::make_shared<std::string>();
+  auto keys = std::make_shared<bool>(false), markdown = std::make_shared<bool>(false);
   cmd->add_option("--show", *show, "print this built-in scenario's YAML");
-  return [show] {
+  cmd->add_flag("--keys", *keys, "print every scenario key with its default (paper-infinity's value)");
+  cmd->add_flag("--markdown", *markdown, "with --keys: the table of docs/scenario.md (keys, meanings, defaults)");
+  return [show, keys, markdown] {
+    if (*markdown && !*keys) throw InputError("--markdown: goes with --keys");
+    if (*keys) {
+      if (!show->empty()) throw InputError("--keys: prints every key; --show prints one scenario (give one)");
+      std::cout << (*markdown ? ScenarioKeysMarkdown() : ScenarioKeysList());
+      return kExitOk;
+    }
     if (show->empty()) {
       for (const auto& n : BuiltinScenarioNames()) std::cout << n << "\n";
       return kExitOk;

@@ -1371,6 +1371,8 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"PlantServerNoOut", "plant-server --gains {gains}", "--out"},
         CommandCase{"PlantServerPortFraction", "plant-server --gains {gains} --out {dir}/r.json --port 80.5", "--port"},
         CommandCase{"PlantServerMarkdownIsGains", "plant-server --gains {gains} --out {dir}/r.json --markdown {gains}", "--markdown"},
+        CommandCase{"ScenariosMarkdownAlone", "scenarios --markdown", "--markdown: goes with --keys"},
+        CommandCase{"ScenariosKeysAndShow", "scenarios --keys --show paper-circle", "--keys"},
         CommandCase{"ReportNothing", "report --out {dir}/r.html", "at least one of --gains"},
         CommandCase{"ReportNoOut", "report --gains {gains}", "--out"},
         CommandCase{"ReportOutIsGains", "report --gains {gains} --out {gains}", "--out"},

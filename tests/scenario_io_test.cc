@@ -2,6 +2,7 @@
 // every bad input named in one line with its file, key and what is allowed.
 
 #include "cli/scenario_io.h"
+#include "cli/scenario_docs.h"
 
 #include <gtest/gtest.h>
 
@@ -284,48 +285,29 @@ TEST_F(ScenarioIoTest, AtomicWriteLeavesNoTemporaryFiles) {
 namespace asmc::app {
 namespace {
 
-/// The keys a docs table names in its first column: "`plant.r`, `.b`"
-/// is plant.r and plant.b (a name from a dot takes the section of the
-/// full name before it); "`nominal.*`" is every plant key under nominal.
-std::set<std::string> DocumentedKeys(const std::string& path, const std::set<std::string>& plant_keys) {
-  std::ifstream in(path);
-  std::set<std::string> keys;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("| `", 0) != 0) continue;
-    const std::string cell = line.substr(2, line.find(" |", 2) - 2);
-    std::string section;
-    for (std::size_t at = cell.find('`'); at != std::string::npos; at = cell.find('`', at)) {
-      const std::size_t end = cell.find('`', at + 1);
-      std::string name = cell.substr(at + 1, end - at - 1);
-      at = end + 1;
-      if (name[0] == '.') {
-        name = section + name;
-      } else {
-        const std::size_t dot = name.rfind('.');
-        section = dot == std::string::npos ? "" : name.substr(0, dot);
-      }
-      if (name == "nominal.*") {
-        for (const std::string& k : plant_keys) keys.insert("nominal." + k.substr(6));
-        continue;
-      }
-      keys.insert(name);
-    }
-  }
-  return keys;
-}
-
-// docs/scenario.md names every key the scenario schema reads, and no key it
-// does not: a key added to cli/scenario_io.cc without its row fails here.
-TEST(ScenarioDocsTest, EveryKeyIsDocumentedAndEveryDocumentedKeyExists) {
+// docs/scenario.md holds the table `asmc scenarios --keys --markdown`
+// writes, every key of the schema has a row there and every row names keys
+// of the schema: a key added to cli/scenario_io.cc without its row in
+// cli/scenario_docs.cc, or a doc edited by hand, fails here.
+TEST(ScenarioDocsTest, EveryKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
   const std::vector<std::string> all = ScenarioSchema().Keys();
   const std::set<std::string> schema(all.begin(), all.end());
-  std::set<std::string> plant;
-  for (const std::string& k : schema)
-    if (k.rfind("plant.", 0) == 0) plant.insert(k);
-  const std::set<std::string> documented = DocumentedKeys(std::string(ASMC_SOURCE_DIR) + "/docs/scenario.md", plant);
-  for (const std::string& k : schema) EXPECT_TRUE(documented.count(k)) << "docs/scenario.md leaves out " << k;
-  for (const std::string& k : documented) EXPECT_TRUE(schema.count(k)) << "docs/scenario.md names " << k << ", no key";
+  std::set<std::string> documented;
+  for (const KeyDoc& row : ScenarioKeyDocs())
+    for (const std::string& k : row.keys) {
+      if (k == "nominal.*") {
+        for (const std::string& s : schema)
+          if (s.rfind("nominal.", 0) == 0) documented.insert(s);
+        continue;
+      }
+      EXPECT_TRUE(schema.count(k)) << "cli/scenario_docs.cc documents " << k << ", which is no key";
+      EXPECT_TRUE(documented.insert(k).second) << k << " is documented twice";
+    }
+  for (const std::string& k : schema) EXPECT_TRUE(documented.count(k)) << "no row documents " << k;
+  std::ifstream in(std::string(ASMC_SOURCE_DIR) + "/docs/scenario.md");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find(ScenarioKeysMarkdown()), std::string::npos)
+      << "docs/scenario.md differs from `asmc scenarios --keys --markdown`; write it again";
 }
 
 }  // namespace
