@@ -65,8 +65,7 @@ constexpr std::array<Named<ident::Method>, 6> kMethods = {{{"ee", ident::Method:
                                                            {"equation-error+output-error", ident::Method::kBoth}}};
 constexpr std::array<Named<ident::Parametrisation>, 2> kModes = {
     {{"base", ident::Parametrisation::kBase}, {"physical", ident::Parametrisation::kPhysical}}};
-constexpr std::array<Named<ident::Loss>, 3> kLosses = {
-    {{"none", ident::Loss::kNone}, {"huber", ident::Loss::kHuber}, {"cauchy", ident::Loss::kCauchy}}};
+constexpr const auto& kLosses = ident::kLossNames;
 constexpr std::array<Named<bool>, 2> kSpreads = {{{"logs", true}, {"none", false}}};
 constexpr std::array<Named<const char*>, 2> kSpeedUnits = {{{"rad/s", "rad/s"}, {"m/s", "m/s"}}};
 

@@ -34,7 +34,7 @@ using StressKeys = ConfigSchema<tuning::StressOptions>;
 StressKeys BuildStressKeys() {
   StressKeys s;
   s.Add("target", [](tuning::StressOptions& o, const YAML::Node& n) {
-    if (!tuning::ParseStressTarget(ToText(n), &o.target)) throw ValueError("must be objective or margin " + Got(n));
+    if (!tuning::ParseStressTarget(ToText(n), &o.target)) throw ValueError("must be one of " + NameList(tuning::kStressTargetNames) + " " + Got(n));
   });
   s.Add("search.algorithm", [](tuning::StressOptions& o, const YAML::Node& n) { o.search.algorithm = ToText(n); });
   s.Add("search.local_algorithm",
@@ -168,7 +168,7 @@ int RunStress(const StressArgs& args) {
     schema.ApplyDocument(o, root, args.config, prov);
   }
   if (!args.target.empty() && !tuning::ParseStressTarget(args.target, &o.target))
-    throw InputError("--target: must be objective or margin (got '" + args.target + "')");
+    throw InputError("--target: must be one of " + NameList(tuning::kStressTargetNames) + " (got '" + args.target + "')");
   if (!args.algorithm.empty()) {
     if (std::string why = tuning::CheckAlgorithm(args.algorithm); !why.empty()) throw InputError("--algorithm: " + why);
     o.search.algorithm = args.algorithm;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cli/errors.h"
+#include "core/named.h"
 
 namespace asmc::app {
 
@@ -49,21 +50,6 @@ bool ToBool(const YAML::Node& node);
 std::string ToText(const YAML::Node& node);
 /// "what (got 'x')" for the scalar in node, for error messages.
 std::string Got(const YAML::Node& node);
-
-/// A value chosen by name: each choice's table gives both the parse and the
-/// "must be one of ..." message, so the two cannot disagree.
-template <typename E>
-struct Named {
-  const char* name;
-  E value;
-};
-
-template <typename E, std::size_t N>
-std::string NameList(const std::array<Named<E>, N>& table) {
-  std::string list;
-  for (const auto& c : table) list += (list.empty() ? "" : ", ") + std::string(c.name);
-  return list;
-}
 
 /// The value named `text`; ValueError "must be one of a, b (got 'x')" else.
 template <typename E, std::size_t N>

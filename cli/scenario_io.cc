@@ -89,16 +89,15 @@ void AddSeed(ScenarioKeys& s, const std::string& key, Get get) {
       },
       [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
 }
-/// A choice among named values: parse gives false on anything else.
-template <typename Get, typename Parse, typename Show>
-void AddChoice(ScenarioKeys& s, const std::string& key, const std::string& allowed, Get get, Parse parse,
-               Show show) {
+/// A choice among the named values of an enum's table (core/named.h).
+template <typename E, std::size_t N, typename Get>
+void AddChoice(ScenarioKeys& s, const std::string& key, const std::array<Named<E>, N>& table, Get get) {
   s.Add(
       key,
-      [get, parse, allowed](Scenario& sc, const YAML::Node& n) {
-        if (!parse(ToText(n), &get(sc))) throw ValueError("must be one of " + allowed + " " + Got(n));
+      [get, &table](Scenario& sc, const YAML::Node& n) {
+        if (!ParseNamed(table, ToText(n), &get(sc))) throw ValueError("must be one of " + NameList(table) + " " + Got(n));
       },
-      [get, show](const Scenario& sc) { return nlohmann::json(show(get(sc))); });
+      [get, &table](const Scenario& sc) { return nlohmann::json(NameOf(table, get(sc))); });
 }
 
 /// Every plant parameter of the registry (core/plant_registry.h) under a
@@ -173,18 +172,12 @@ ScenarioKeys BuildScenarioKeys() {
               [member](auto& sc) -> auto& { return sc.controller.template law<L>().*member; });
     }
   });
-  AddChoice(
-      s, "controller.switching", SwitchingNameList(), [](auto& sc) -> auto& { return sc.controller.switching; },
-      [](const std::string& t, Switching* out) { return ParseSwitching(t, out); },
-      [](Switching w) { return ToString(w); });
+  AddChoice(s, "controller.switching", kSwitchingNames, [](auto& sc) -> auto& { return sc.controller.switching; });
   AddNumber(s, "controller.width", [](auto& sc) -> auto& { return sc.controller.width; });
   AddBool(s, "controller.friction_compensation",
           [](auto& sc) -> auto& { return sc.controller.friction_compensation; });
 
-  AddChoice(
-      s, "trajectory.type", "infinity, circle, waypoints", [](auto& sc) -> auto& { return sc.trajectory.type; },
-      [](const std::string& t, TrajectoryType* out) { return ParseTrajectoryType(t, out); },
-      [](TrajectoryType t) { return ToString(t); });
+  AddChoice(s, "trajectory.type", kTrajectoryTypeNames, [](auto& sc) -> auto& { return sc.trajectory.type; });
   AddNumber(s, "trajectory.amplitude", [](auto& sc) -> auto& { return sc.trajectory.shape.amplitude; });
   AddNumber(s, "trajectory.period", [](auto& sc) -> auto& { return sc.trajectory.shape.period; });
   AddNumber(s, "trajectory.start_time", [](auto& sc) -> auto& { return sc.trajectory.shape.start_time; });
@@ -414,10 +407,7 @@ ScenarioKeys BuildScenarioKeys() {
         return nlohmann::json{{"names", g.names}, {"mean", g.mean}, {"covariance", g.covariance}, {"source", g.source}};
       });
 
-  AddChoice(
-      s, "record.excitation", "multisine, chirp, closed-loop", [](auto& sc) -> auto& { return sc.record.excitation; },
-      [](const std::string& t, ExcitationType* out) { return ParseExcitationType(t, out); },
-      [](ExcitationType t) { return ToString(t); });
+  AddChoice(s, "record.excitation", kExcitationTypeNames, [](auto& sc) -> auto& { return sc.record.excitation; });
   AddNumber(s, "record.amplitude", [](auto& sc) -> auto& { return sc.record.amplitude; });
   AddNumber(s, "record.f_min", [](auto& sc) -> auto& { return sc.record.f_min; });
   AddNumber(s, "record.f_max", [](auto& sc) -> auto& { return sc.record.f_max; });

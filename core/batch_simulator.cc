@@ -97,17 +97,7 @@ bool SetBatchIsa(std::optional<BatchIsa> isa) {
   return true;
 }
 
-const char* ToString(BatchIsa isa) {
-  switch (isa) {
-    case BatchIsa::kAvx512:
-      return "avx512";
-    case BatchIsa::kAvx2:
-      return "avx2";
-    case BatchIsa::kBaseline:
-      return "baseline";
-  }
-  return "?";
-}
+const char* ToString(BatchIsa isa) { return NameOf(kBatchIsaNames, isa); }
 
 bool BatchCompatible(const PlatformParams* const* plants, int count) {
   if (count < 1) return false;

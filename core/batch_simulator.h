@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/named.h"
 #include "core/controller.h"
 #include "core/metrics.h"
 #include "core/platform.h"
@@ -55,6 +56,8 @@ bool BatchCompatible(const PlatformParams* const* plants, int count);
 /// The instruction sets the lanes are compiled for (docs/simd.md). Every one
 /// gives the same bits.
 enum class BatchIsa { kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
+inline constexpr std::array<Named<BatchIsa>, 3> kBatchIsaNames = {
+    {{"avx512", BatchIsa::kAvx512}, {"avx2", BatchIsa::kAvx2}, {"baseline", BatchIsa::kBaseline}}};
 const char* ToString(BatchIsa isa);
 /// True when this CPU runs code for `isa`: for kAvx512, AVX-512 F, DQ, VL
 /// and BW, as every AVX-512 CPU since 2017 has.

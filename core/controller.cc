@@ -8,33 +8,11 @@
 
 namespace asmc {
 
-const char* ToString(Switching s) {
-  switch (s) {
-    case Switching::kSign:
-      return "sign";
-    case Switching::kSat:
-      return "sat";
-    case Switching::kTanh:
-      return "tanh";
-  }
-  return "?";
-}
+const char* ToString(Switching s) { return NameOf(kSwitchingNames, s); }
 
-bool ParseSwitching(const std::string& text, Switching* out) {
-  for (Switching s : kSwitchings) {
-    if (text == ToString(s)) {
-      *out = s;
-      return true;
-    }
-  }
-  return false;
-}
+bool ParseSwitching(const std::string& text, Switching* out) { return ParseNamed(kSwitchingNames, text, out); }
 
-std::string SwitchingNameList() {
-  std::string list;
-  for (Switching s : kSwitchings) list += (list.empty() ? "" : ", ") + std::string(ToString(s));
-  return list;
-}
+std::string SwitchingNameList() { return NameList(kSwitchingNames); }
 
 LawVariant ControllerConfig::Active() const {
   LawVariant out;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "core/named.h"
 #include "core/dynamics.h"
 #include "core/lanes.h"
 #include "core/laws.h"
@@ -20,6 +21,8 @@ namespace asmc {
 enum class Switching { kSign, kSat, kTanh };
 /// Every switching function, in the order messages list them.
 inline constexpr std::array<Switching, 3> kSwitchings = {Switching::kSign, Switching::kSat, Switching::kTanh};
+inline constexpr std::array<Named<Switching>, 3> kSwitchingNames = {
+    {{"sign", Switching::kSign}, {"sat", Switching::kSat}, {"tanh", Switching::kTanh}}};
 
 const char* ToString(Switching s);
 /// Parses one of the names ToString gives; false on anything else.

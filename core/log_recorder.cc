@@ -10,26 +10,10 @@
 
 namespace asmc {
 
-const char* ToString(ExcitationType t) {
-  switch (t) {
-    case ExcitationType::kMultisine:
-      return "multisine";
-    case ExcitationType::kChirp:
-      return "chirp";
-    case ExcitationType::kClosedLoop:
-      return "closed-loop";
-  }
-  return "?";
-}
+const char* ToString(ExcitationType t) { return NameOf(kExcitationTypeNames, t); }
 
 bool ParseExcitationType(const std::string& text, ExcitationType* out) {
-  for (ExcitationType t : {ExcitationType::kMultisine, ExcitationType::kChirp, ExcitationType::kClosedLoop}) {
-    if (text == ToString(t)) {
-      *out = t;
-      return true;
-    }
-  }
-  return false;
+  return ParseNamed(kExcitationTypeNames, text, out);
 }
 
 Problem RecordOptions::Validate() const {

@@ -4,6 +4,7 @@
 /// loop, or closed-loop tracking), sampled at a log rate with encoder
 /// quantisation and sensor noise. The log format is docs/equations.md section 6.
 
+#include "core/named.h"
 #include "core/problem.h"
 #include <cstdint>
 #include <string>
@@ -17,6 +18,8 @@
 namespace asmc {
 
 enum class ExcitationType { kMultisine, kChirp, kClosedLoop };
+inline constexpr std::array<Named<ExcitationType>, 3> kExcitationTypeNames = {
+    {{"multisine", ExcitationType::kMultisine}, {"chirp", ExcitationType::kChirp}, {"closed-loop", ExcitationType::kClosedLoop}}};
 const char* ToString(ExcitationType t);
 bool ParseExcitationType(const std::string& text, ExcitationType* out);
 

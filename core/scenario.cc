@@ -11,26 +11,10 @@
 
 namespace asmc {
 
-const char* ToString(TrajectoryType t) {
-  switch (t) {
-    case TrajectoryType::kInfinity:
-      return "infinity";
-    case TrajectoryType::kCircle:
-      return "circle";
-    case TrajectoryType::kWaypoints:
-      return "waypoints";
-  }
-  return "?";
-}
+const char* ToString(TrajectoryType t) { return NameOf(kTrajectoryTypeNames, t); }
 
 bool ParseTrajectoryType(const std::string& text, TrajectoryType* out) {
-  for (TrajectoryType t : {TrajectoryType::kInfinity, TrajectoryType::kCircle, TrajectoryType::kWaypoints}) {
-    if (text == ToString(t)) {
-      *out = t;
-      return true;
-    }
-  }
-  return false;
+  return ParseNamed(kTrajectoryTypeNames, text, out);
 }
 
 std::unique_ptr<Trajectory> MakeTrajectory(const TrajectoryConfig& config) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/named.h"
 #include "core/controller.h"
 #include "core/ensemble.h"
 #include "core/log_recorder.h"
@@ -18,6 +19,8 @@
 namespace asmc {
 
 enum class TrajectoryType { kInfinity, kCircle, kWaypoints };
+inline constexpr std::array<Named<TrajectoryType>, 3> kTrajectoryTypeNames = {
+    {{"infinity", TrajectoryType::kInfinity}, {"circle", TrajectoryType::kCircle}, {"waypoints", TrajectoryType::kWaypoints}}};
 const char* ToString(TrajectoryType t);
 bool ParseTrajectoryType(const std::string& text, TrajectoryType* out);
 

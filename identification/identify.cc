@@ -14,29 +14,9 @@
 
 namespace asmc::ident {
 
-const char* ToString(Method m) {
-  switch (m) {
-    case Method::kEquationError:
-      return "equation-error";
-    case Method::kOutputError:
-      return "output-error";
-    case Method::kBoth:
-      return "equation-error+output-error";
-  }
-  return "?";
-}
+const char* ToString(Method m) { return NameOf(kMethodNames, m); }
 
-const char* ToString(Loss l) {
-  switch (l) {
-    case Loss::kNone:
-      return "none";
-    case Loss::kHuber:
-      return "huber";
-    case Loss::kCauchy:
-      return "cauchy";
-  }
-  return "?";
-}
+const char* ToString(Loss l) { return NameOf(kLossNames, l); }
 
 WheelLog WheelLog::Slice(std::size_t begin, std::size_t end) const {
   WheelLog s;

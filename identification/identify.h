@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/named.h"
 #include "identification/differentiator.h"
 #include "identification/parameters.h"
 
@@ -29,6 +30,13 @@ struct WheelLog {
 
 enum class Method { kEquationError, kOutputError, kBoth };
 enum class Loss { kNone, kHuber, kCauchy };
+/// The names params.json records; the command line's aliases are in
+/// cli/cmd_identify.cc.
+inline constexpr std::array<Named<Method>, 3> kMethodNames = {{{"equation-error", Method::kEquationError},
+                                                               {"output-error", Method::kOutputError},
+                                                               {"equation-error+output-error", Method::kBoth}}};
+inline constexpr std::array<Named<Loss>, 3> kLossNames = {
+    {{"none", Loss::kNone}, {"huber", Loss::kHuber}, {"cauchy", Loss::kCauchy}}};
 const char* ToString(Method m);
 const char* ToString(Loss l);
 

@@ -808,7 +808,7 @@ TEST_F(CliTest, FieldJobsRefuseBadInputInOneLine) {
       {"validate --gains " + g + " --seed 9 --limit wobble=3 --out " + out, "--limit: unknown metric 'wobble'"},
       {"validate --gains " + g + " --seed 9 --limit chattering=-1 --out " + out, "the limit must be a number > 0"},
       {"validate --gains " + g + " --seed 9 --conditions maybe --out " + out, "--conditions: must be recorded or scenario"},
-      {"stress --gains " + g + " --target worst --out " + out, "--target: must be objective or margin"},
+      {"stress --gains " + g + " --target worst --out " + out, "--target: must be one of objective, margin"},
       {"validate --gains " + g + " --seed 9 --baseline scenario,switching=wiggle --out " + out,
        "must be one of sign, sat, tanh"},
   };

@@ -112,7 +112,9 @@ TEST(DriveTest, DelayRateLimitAndLagHaveTheirClosedForms) {
       lagged = lagged + (1.0 - std::exp(-ts / 0.01)) * (slew - lagged);
       EXPECT_NEAR(tau[0], lagged, 1e-12) << "delay " << delay << ", n " << n;
       EXPECT_NEAR(tau[1], -lagged, 1e-12) << "delay " << delay << ", n " << n;
-      if (n < delay) EXPECT_EQ(tau[0], 0.0);
+      if (n < delay) {
+        EXPECT_EQ(tau[0], 0.0);
+      }
     }
     // The lag's step response: after the ramp, 8 (1 - exp(-t/T)) shifted.
     EXPECT_GT(lagged, 8.0 * (1.0 - std::exp(-(60 - delay - 4) * ts / 0.01)) - 1e-9);
@@ -139,7 +141,9 @@ TEST(DriveTest, ClosedLoopAppliesTheCommandOfDSamplesAgo) {
       controller->Step(x, trajectory->Eval(log[n][0]), sc.simulation.control_period, state, out);
       ASSERT_NEAR(log[n + d][kTau1], out.tau[0], 1e-9) << "delay " << d << ", row " << n;
       ASSERT_NEAR(log[n + d][kTau2], out.tau[1], 1e-9) << "delay " << d << ", row " << n;
-      if (n < static_cast<std::size_t>(d)) EXPECT_EQ(log[n][kTau1], 0.0);
+      if (n < static_cast<std::size_t>(d)) {
+        EXPECT_EQ(log[n][kTau1], 0.0);
+      }
     }
   }
 }
@@ -291,7 +295,9 @@ TEST(EventTest, DrawnEventsLieInTheirRangesAndLeaveThePlantsAlone) {
     EXPECT_GE(e.terrain_coulomb, 2.5);
     EXPECT_LE(e.terrain_coulomb, 3.0);
     lighter += e.load_fraction < 0.0;
-    if (k > 0) EXPECT_NE(e.load_time, drawn[k - 1].events.load_time);
+    if (k > 0) {
+      EXPECT_NE(e.load_time, drawn[k - 1].events.load_time);
+    }
   }
   EXPECT_GT(lighter, 4);  // the load goes down as well as up
 }

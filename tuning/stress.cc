@@ -7,16 +7,10 @@
 
 namespace asmc::tuning {
 
-const char* ToString(StressTarget t) { return t == StressTarget::kObjective ? "objective" : "margin"; }
+const char* ToString(StressTarget t) { return NameOf(kStressTargetNames, t); }
 
 bool ParseStressTarget(const std::string& text, StressTarget* out) {
-  for (StressTarget t : {StressTarget::kObjective, StressTarget::kMargin}) {
-    if (text == ToString(t)) {
-      *out = t;
-      return true;
-    }
-  }
-  return false;
+  return ParseNamed(kStressTargetNames, text, out);
 }
 
 Problem StressOptions::Validate() const {

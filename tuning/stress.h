@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/named.h"
 #include "core/ensemble.h"
 #include "core/plant_registry.h"
 #include "core/scenario.h"
@@ -25,6 +26,8 @@ enum class StressTarget {
   kObjective,  ///< the member cost of the objective
   kMargin,     ///< the failure margin (value / limit, the largest; > 1 fails)
 };
+inline constexpr std::array<Named<StressTarget>, 2> kStressTargetNames = {
+    {{"objective", StressTarget::kObjective}, {"margin", StressTarget::kMargin}}};
 const char* ToString(StressTarget t);
 bool ParseStressTarget(const std::string& text, StressTarget* out);
 
