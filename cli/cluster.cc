@@ -35,6 +35,7 @@
 #include "core/scenario.h"
 #include "core/stop.h"
 #include "core/wire.h"
+#include "core/format.h"
 
 namespace asmc::app::cluster {
 namespace {
@@ -784,9 +785,8 @@ int Start() {
   if (!launched || env_size == 1) return 0;
   const bool speaks = env_rank <= 0;  // only rank 0 prints why the job cannot start
   if (const char* t = Env("ASMC_RANK_TIMEOUT")) {
-    char* end = nullptr;
-    const double v = std::strtod(t, &end);
-    if (end == t || *end != '\0' || !(v > 0.0) || !std::isfinite(v)) {
+    double v = 0.0;
+    if (!ParseFiniteNumber(t, &v) || !(v > 0.0)) {
       if (speaks)
         std::cerr << "asmc: error: ASMC_RANK_TIMEOUT: seconds a rank may take to answer, a number > 0 (got '" << t
                   << "')\n";

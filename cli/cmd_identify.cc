@@ -26,6 +26,7 @@
 #include "identification/evidence.h"
 #include "identification/identify.h"
 #include "identification/prediction.h"
+#include "core/format.h"
 
 namespace asmc::app {
 namespace {
@@ -206,14 +207,8 @@ int ParamOf(const std::string& name, const std::string& flag) {
 }
 
 double Number(const std::string& text, const std::string& flag) {
-  std::size_t used = 0;
   double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
+  if (!ParseFiniteNumber(text, &v))
     throw InputError(flag + ": '" + text + "' is not a finite number");
   return v;
 }

@@ -35,14 +35,8 @@ std::vector<double> ParseScales(const std::string& flag, const std::string& text
   std::vector<double> out;
   std::stringstream ss(text);
   for (std::string item; std::getline(ss, item, ',');) {
-    std::size_t used = 0;
     double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v) || v < 0.0 || v > 100.0)
+    if (!ParseFiniteNumber(item, &v) || v < 0.0 || v > 100.0)
       throw InputError(flag + ": must be a comma-separated list of scales in [0, 100] (got '" + text + "')");
     out.push_back(v);
   }

@@ -18,6 +18,7 @@
 
 #include "cli/cleanup.h"
 #include "cli/errors.h"
+#include "core/format.h"
 
 namespace asmc::app {
 
@@ -490,8 +491,7 @@ CsvTable ParseCsv(const std::string& text, const std::string& path) {
     for (std::size_t i = 0; i < fields.size(); ++i) {
       const std::string& f = fields[i];
       double v = 0.0;
-      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
-      if (f.empty() || ec != std::errc() || ptr != f.data() + f.size())
+      if (!ParseNumber(f, &v))
         throw MakeInputError(path, "line " + std::to_string(lineno) + ", column '" + table.header[i] +
                                        "': not a number ('" + f + "')");
       if (!std::isfinite(v))

@@ -7,6 +7,7 @@
 
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "core/format.h"
 
 namespace asmc::app {
 namespace {
@@ -49,13 +50,7 @@ ident::CurrentToTorque ParseCurrentToTorque(const std::string& text, const std::
                              text + "'");
   double v[4];
   for (int i = 0; i < 4; ++i) {
-    std::size_t used = 0;
-    try {
-      v[i] = std::stod(parts[static_cast<std::size_t>(i)], &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != parts[static_cast<std::size_t>(i)].size() || !std::isfinite(v[i]))
+    if (!ParseFiniteNumber(parts[static_cast<std::size_t>(i)], &v[i]))
       throw MakeInputError(
           source, "'" + parts[static_cast<std::size_t>(i)] + "' is not a number in KT:GEAR:ETA:BIAS");
   }

@@ -45,9 +45,7 @@ CLI::Validator WholeNumber(long long lo, long long hi) {
       [lo, hi](std::string& text) -> std::string {
         const std::string allowed = "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
         double v = 0.0;
-        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-        if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
-          return allowed + " (got '" + text + "')";
+        if (!asmc::ParseFiniteNumber(text, &v)) return allowed + " (got '" + text + "')";
         if (std::floor(v) != v) return allowed + " (got " + text + ", not whole)";
         if (v < static_cast<double>(lo) || v > static_cast<double>(hi)) return allowed + " (got " + text + ")";
         text = std::to_string(static_cast<long long>(v));
@@ -160,11 +158,9 @@ void AddOptionTable(CLI::App* cmd, const std::vector<OptionRow>& rows) {
           ->check(CLI::Validator(
               [lo, hi](std::string& value) {
                 double v = 0.0;
-                const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
                 std::ostringstream allowed;
                 allowed << "must be a number in (" << lo << ", " << hi << "] (got '" << value << "')";
-                if (value.empty() || ec != std::errc() || end != value.data() + value.size() || !std::isfinite(v) ||
-                    !(v > lo && v <= hi))
+                if (!asmc::ParseFiniteNumber(value, &v) || !(v > lo && v <= hi))
                   return allowed.str();
                 return std::string();
               },

@@ -357,11 +357,10 @@ std::vector<std::vector<double>> ReadTraceRows(const std::string& path) {
     std::stringstream cells(line);
     std::string cell;
     while (row.size() < 7 && std::getline(cells, cell, ',')) {
-      try {
-        row.push_back(std::stod(cell));
-      } catch (const std::exception&) {
+      double v = 0.0;
+      if (!ParseNumber(cell, &v))
         throw InputError(path + ":" + std::to_string(n) + ": not a trace row (a number expected, got '" + cell + "')");
-      }
+      row.push_back(v);
     }
     if (row.size() < 7) throw InputError(path + ":" + std::to_string(n) + ": a trace row has at least 7 columns");
     rows.push_back(std::move(row));

@@ -9,6 +9,7 @@
 #include "cli/flags.h"
 #include "core/plant_registry.h"
 #include "core/wire.h"
+#include "core/format.h"
 
 namespace asmc::app {
 namespace {
@@ -295,9 +296,8 @@ tuning::FailureCriteria ResolveCriteria(const nlohmann::json& recorded, const st
       criteria.max[k] = none;
       continue;
     }
-    char* end = nullptr;
-    const double x = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end != '\0' || !std::isfinite(x) || !(x > 0.0))
+    double x = 0.0;
+    if (!ParseFiniteNumber(v, &x) || !(x > 0.0))
       throw InputError("--limit " + limit + ": the limit must be a number > 0, or none");
     criteria.max[k] = x;
   }

@@ -1,5 +1,7 @@
 #include "core/format.h"
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 
 namespace asmc {
@@ -14,6 +16,23 @@ std::string FormatNumber(const char* format, double v) {
   char b[256];
   std::snprintf(b, sizeof b, format, v);
   return b;
+}
+
+bool ParseNumber(std::string_view text, double* out) {
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.empty() || text.front() == '+') return false;  // one sign at most
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size()) return false;
+  *out = v;
+  return true;
+}
+
+bool ParseFiniteNumber(std::string_view text, double* out) {
+  double v = 0.0;
+  if (!ParseNumber(text, &v) || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
 }
 
 }  // namespace asmc

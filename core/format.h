@@ -1,7 +1,9 @@
 #pragma once
-/// The one number formatter of messages, reports and figures.
+/// The one number formatter and parser of messages, reports, figures,
+/// flags and files.
 
 #include <string>
+#include <string_view>
 
 namespace asmc {
 
@@ -10,5 +12,12 @@ namespace asmc {
 std::string FormatNumber(double v, int digits = 6);
 /// `v` in one printf conversion of a double ("%.2f", "%.17g", "x = %g m").
 std::string FormatNumber(const char* format, double v);
+
+/// `text` as a number, the whole of it (an optional leading '+', then what
+/// strtod reads in the C locale: "1", "-2.5e3", "inf", "nan"); false on
+/// anything else, an empty text or trailing characters included.
+bool ParseNumber(std::string_view text, double* out);
+/// The same, and the number is finite.
+bool ParseFiniteNumber(std::string_view text, double* out);
 
 }  // namespace asmc

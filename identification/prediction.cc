@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "identification/wheel_step.h"
+#include "core/format.h"
 
 namespace asmc::ident {
 namespace {
@@ -109,14 +110,8 @@ std::vector<int> ParseHorizons(const std::string& text, double dt) {
     pos = comma + 1;
     const bool seconds = !item.empty() && item.back() == 's';
     const std::string number = seconds ? item.substr(0, item.size() - 1) : item;
-    std::size_t used = 0;
     double v = 0.0;
-    try {
-      v = std::stod(number, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (number.empty() || used != number.size() || !std::isfinite(v) || !(v > 0.0) ||
+    if (!ParseFiniteNumber(number, &v) || !(v > 0.0) ||
         (!seconds && v != std::floor(v)) || v > 1e6)
       throw std::invalid_argument("'" + item +
                                   "' is not a horizon: give whole samples (1,3,10) or seconds (0.5s,1.5s), each > 0");

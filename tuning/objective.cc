@@ -182,15 +182,9 @@ int ObjectiveSpec::ConstraintCount() const { return static_cast<int>(limits.size
 
 namespace {
 
-double ParseNumber(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
+double NumberIn(const std::string& text, const std::string& what) {
   double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
+  if (!ParseFiniteNumber(text, &v))
     throw std::invalid_argument(what + ": '" + text + "' is not a number");
   return v;
 }
@@ -214,12 +208,12 @@ ObjectiveSpec ParseObjectiveSpec(const std::string& text, const ObjectiveSpec& b
     spec.aggregate = Aggregate::kWorst;
   } else if (agg.rfind("cvar:", 0) == 0) {
     spec.aggregate = Aggregate::kCvar;
-    spec.level = ParseNumber(agg.substr(5), "cvar level");
+    spec.level = NumberIn(agg.substr(5), "cvar level");
     if (!(spec.level >= 0.0 && spec.level < 1.0))
       throw std::invalid_argument("'" + agg + "': the cvar level must be in [0, 1)");
   } else if (agg.rfind("quantile:", 0) == 0) {
     spec.aggregate = Aggregate::kQuantile;
-    spec.level = ParseNumber(agg.substr(9), "quantile level");
+    spec.level = NumberIn(agg.substr(9), "quantile level");
     if (!(spec.level >= 0.0 && spec.level <= 1.0))
       throw std::invalid_argument("'" + agg + "': the quantile level must be in [0, 1]");
   } else {
@@ -232,7 +226,7 @@ ObjectiveSpec ParseObjectiveSpec(const std::string& text, const ObjectiveSpec& b
     const std::string name = parts[k].substr(0, eq);
     const int j = MetricIndex(name);
     if (j < 0) throw std::invalid_argument("unknown metric '" + name + "'; " + allowed);
-    const double w = ParseNumber(parts[k].substr(eq + 1), "weight of " + name);
+    const double w = NumberIn(parts[k].substr(eq + 1), "weight of " + name);
     if (w < 0.0) throw std::invalid_argument("weight of " + name + " must be >= 0");
     spec.weights[j] = w;
   }
