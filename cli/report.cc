@@ -18,6 +18,23 @@ namespace {
 
 using nlohmann::json;
 
+/// A member of an object, or null: documents may lack any of them (a gain
+/// file written by hand), and a page shows "-" for what is not there.
+const json& Field(const json& j, const std::string& key) {
+  static const json kNull;
+  if (!j.is_object()) return kNull;
+  const auto it = j.find(key);
+  return it == j.end() ? kNull : *it;
+}
+std::string Str(const json& j, const std::string& key) {
+  const json& v = Field(j, key);
+  return v.is_string() ? v.get<std::string>() : std::string();
+}
+bool Flag(const json& j, const std::string& key, bool otherwise = false) {
+  const json& v = Field(j, key);
+  return v.is_boolean() ? v.get<bool>() : otherwise;
+}
+
 std::string Num(const json& v, int digits = 4) {
   if (v.is_number()) return FormatNumber(v.get<double>(), digits);
   if (v.is_array()) {
@@ -79,51 +96,51 @@ class Page {
 
 void GainSection(Page& page, const ReportInputs& in) {
   const json& g = in.gains;
-  page.Heading(2, "Gain set: " + g.value("controller_type", std::string("?")) + " on " + g.value("scenario", std::string("?")));
-  if (!in.gains_path.empty()) page.Paragraph("File: " + in.gains_path + " (" + g.value("version", std::string()) + ")");
+  page.Heading(2, "Gain set: " + Str(g, "controller_type") + " on " + Str(g, "scenario"));
+  if (!in.gains_path.empty()) page.Paragraph("File: " + in.gains_path + " (" + Str(g, "version") + ")");
   std::vector<std::vector<std::string>> rows;
   std::vector<bool> marked;
-  const json variables = g.value("variables", json::array());
+  const json variables = Field(g, "variables");
   for (const auto& v : variables) {
-    const std::string bound = v.value("at_bound", std::string("none"));
-    rows.push_back({v.value("name", std::string()), Num(v["value"], 5), v.value("unit", std::string()),
-                    Num(v.value("range", json()), 4), v.value("fixed", false) ? "fixed" : (bound == "none" ? "" : "at its " + bound + " bound")});
-    marked.push_back(bound != "none" && !v.value("fixed", false));
+    const std::string bound = Str(v, "at_bound").empty() ? std::string("none") : Str(v, "at_bound");
+    rows.push_back({Str(v, "name"), Num(Field(v, "value"), 5), Str(v, "unit"),
+                    Num(Field(v, "range"), 4), Flag(v, "fixed") ? "fixed" : (bound == "none" ? "" : "at its " + bound + " bound")});
+    marked.push_back(bound != "none" && !Flag(v, "fixed"));
   }
   page.Table({"variable", "value", "unit", "search range", "note"}, rows, marked);
-  const json& o = g.value("objective", json::object());
+  const json& o = Field(g, "objective");
   std::ostringstream obj;
-  obj << "Objective " << Num(o.value("value", json())) << " (" << o.value("spec", std::string()) << ")";
-  if (o.contains("start_value")) obj << ", from " << Num(o["start_value"]) << " at the start point";
-  obj << "; " << Num(g.value("tuning_members_failing", json())) << " of " << Num(g["ensemble"].value("members", json()))
-      << " tuning members fail; " << Num(g.value("evaluations", json())) << " evaluations in "
-      << Num(g.value("wall_time_s", json()), 3) << " s, seed " << Num(g.value("seed", json())) << ".";
+  obj << "Objective " << Num(Field(o, "value")) << " (" << Str(o, "spec") << ")";
+  if (o.contains("start_value")) obj << ", from " << Num(Field(o, "start_value")) << " at the start point";
+  obj << "; " << Num(Field(g, "tuning_members_failing")) << " of " << Num(Field(Field(g, "ensemble"), "members"))
+      << " tuning members fail; " << Num(Field(g, "evaluations")) << " evaluations in "
+      << Num(Field(g, "wall_time_s"), 3) << " s, seed " << Num(Field(g, "seed")) << ".";
   page.Paragraph(obj.str());
-  const json& c = g.value("conditions", json::object());
-  if (c.contains("tuned_with")) page.Paragraph("Conditions: " + Num(c["tuned_with"]));
-  if (c.contains("criteria")) page.Paragraph("A member fails above: " + Num(c["criteria"]) + ".");
+  const json& c = Field(g, "conditions");
+  if (c.contains("tuned_with")) page.Paragraph("Conditions: " + Num(Field(c, "tuned_with")));
+  if (c.contains("criteria")) page.Paragraph("A member fails above: " + Num(Field(c, "criteria")) + ".");
   page.Heading(3, "Findings");
   std::vector<std::string> findings;
-  const json listed = g.value("findings", json::array());
-  for (const auto& f : listed) findings.push_back(f.get<std::string>());
+  const json listed = Field(g, "findings");
+  for (const auto& f : listed) findings.push_back(f.is_string() ? f.get<std::string>() : Num(f));
   page.List(findings);
   if (g.contains("recommendation")) {
-    const json& rec = g["recommendation"];
+    const json& rec = Field(g, "recommendation");
     page.Heading(3, "The laws compared on the same members");
     std::vector<std::vector<std::string>> laws;
     std::vector<bool> chosen;
-    for (const auto& l : rec["candidates"]) {
-      laws.push_back({l.value("law", std::string()), Num(l.contains("objective") ? l["objective"].value("value", json()) : json()),
-                      Num(l.value("mean_tail_rms_error", json())), Num(l.value("evaluations", json())),
-                      l.contains("started_from") ? "also from the " + l["started_from"].value("law", std::string()) + " optimum" : ""});
-      chosen.push_back(l.value("law", std::string()) == rec.value("law", std::string()));
+    for (const auto& l : Field(rec, "candidates")) {
+      laws.push_back({Str(l, "law"), Num(Field(Field(l, "objective"), "value")),
+                      Num(Field(l, "mean_tail_rms_error")), Num(Field(l, "evaluations")),
+                      l.contains("started_from") ? "also from the " + Str(Field(l, "started_from"), "law") + " optimum" : ""});
+      chosen.push_back(Str(l, "law") == Str(rec, "law"));
     }
     page.Table({"law", "objective", "mean tail RMS [m]", "evaluations", "start"}, laws, chosen);
-    page.Paragraph("Recommended: " + rec.value("reason", std::string()));
+    page.Paragraph("Recommended: " + Str(rec, "reason"));
   }
-  if (g.contains("nested") && g["nested"].is_object())
-    page.Paragraph("Nested: " + g["nested"].value("law", std::string()) + " tuned first, objective " +
-                   Num(g["nested"].value("value", json())) + "; " + g["nested"].value("note", std::string()));
+  if (Field(g, "nested").is_object())
+    page.Paragraph("Nested: " + Str(Field(g, "nested"), "law") + " tuned first, objective " +
+                   Num(Field(Field(g, "nested"), "value")) + "; " + Str(Field(g, "nested"), "note"));
   if (!in.trace.empty()) {
     std::map<int, ChartSeries> best;
     for (const auto& r : in.trace) {
@@ -139,51 +156,52 @@ void GainSection(Page& page, const ReportInputs& in) {
 }
 
 void ValidationSection(Page& page, const json& v) {
-  page.Heading(2, "Validation on " + Num(v["gains"].value("members", json())) + " held-out members");
-  page.Paragraph(v.value("conditions", std::string()));
-  std::vector<const json*> sets = {&v["gains"]};
-  if (v.contains("baselines") && v["baselines"].is_array())
-    for (const auto& b : v["baselines"]) sets.push_back(&b);
+  page.Heading(2, "Validation on " + Num(Field(Field(v, "gains"), "members")) + " held-out members");
+  page.Paragraph(Str(v, "conditions"));
+  std::vector<const json*> sets = {&Field(v, "gains")};
+  for (const auto& b : Field(v, "baselines"))
+    if (b.is_object()) sets.push_back(&b);
   std::vector<std::string> header = {"metric", "unit"};
-  for (const json* s : sets) header.push_back(s->value("label", std::string()));
+  for (const json* s : sets) header.push_back(Str(*s, "label"));
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> objective = {"objective", "-"};
-  for (const json* s : sets) objective.push_back(Num((*s)["objective"].value("value", json())));
+  for (const json* s : sets) objective.push_back(Num(Field(Field(*s, "objective"), "value")));
   rows.push_back(objective);
-  for (const auto& [metric, stats] : v["gains"]["metrics"].items()) {
-    std::vector<std::string> row = {metric + " (mean)", stats.value("unit", std::string())};
+  const json& metrics = Field(Field(v, "gains"), "metrics");
+  for (const auto& [metric, stats] : metrics.items()) {
+    std::vector<std::string> row = {metric + " (mean)", Str(stats, "unit")};
     for (const json* s : sets)
-      row.push_back((*s)["metrics"].contains(metric) ? Num((*s)["metrics"][metric].value("mean", json())) : "-");
+      row.push_back(Field(*s, "metrics").contains(metric) ? Num(Field(Field(Field(*s, "metrics"), metric), "mean")) : "-");
     rows.push_back(row);
   }
   std::vector<std::string> fails = {"failing members", "-"}, worst = {"worst member's share of a limit", "-"};
   for (const json* s : sets) {
-    fails.push_back(Num(s->value("failures", json())) + " of " + Num(s->value("members", json())));
-    worst.push_back(Num(s->value("worst_margin", json())));
+    fails.push_back(Num(Field(*s, "failures")) + " of " + Num(Field(*s, "members")));
+    worst.push_back(Num(Field(*s, "worst_margin")));
   }
   rows.push_back(fails);
   rows.push_back(worst);
   page.Table(header, rows);
-  page.Paragraph(v["gains"].value("statement", std::string()));
+  page.Paragraph(Str(Field(v, "gains"), "statement"));
   // The distributions: median, 90th percentile and worst member of each set.
   std::ostringstream figs;
   for (const char* metric : {"tail_rms", "torque_rms", "chattering", "convergence"}) {
-    if (!v["gains"]["metrics"].contains(metric)) continue;
+    if (!metrics.contains(metric)) continue;
     std::vector<ChartSeries> series;
     for (std::size_t k = 0; k < sets.size(); ++k) {
-      const json& st = (*sets[k])["metrics"].value(metric, json::object());
+      const json& st = Field(Field(*sets[k], "metrics"), metric);
       ChartSeries s;
-      s.name = (*sets[k]).value("label", std::string());
+      s.name = Str((*sets[k]), "label");
       s.points = false;
       const double q[] = {0.5, 0.9, 1.0};
       const char* key[] = {"median", "p90", "worst"};
       for (int i = 0; i < 3; ++i)
-        if (st.contains(key[i]) && st[key[i]].is_number()) s.x.push_back(q[i]), s.y.push_back(st[key[i]].get<double>());
+        if (Field(st, key[i]).is_number()) s.x.push_back(q[i]), s.y.push_back(Field(st, key[i]).get<double>());
       series.push_back(s);
     }
     figs << SvgLineChart(std::string(metric) + ": median, 90th percentile and worst member", series,
                          "quantile of the held-out members", metric + std::string(" [") +
-                             v["gains"]["metrics"][metric].value("unit", std::string()) + "]",
+                             Str(Field(metrics, metric), "unit") + "]",
                          true);
   }
   page.Raw("<div class=\"figs\">" + figs.str() + "</div>");
@@ -191,32 +209,32 @@ void ValidationSection(Page& page, const json& v) {
 
 void StressSection(Page& page, const json& s) {
   page.Heading(2, "Worst case found by stress");
-  const json& w = s.value("worst", json::object());
-  page.Paragraph("Worst cost " + Num(w.value("cost", json())) + " (" + Num(s.value("target", json())) + "), " +
-                 Num(s.value("ratio_to_sampled_worst", json())) + " times the worst of " +
-                 Num(s["sampled"].value("members", json())) + " sampled members; it " +
-                 (w.value("fails", false) ? "fails" : "does not fail") + " the criteria, share of a limit " +
-                 Num(w.value("margin", json())) + ".");
+  const json& w = Field(s, "worst");
+  page.Paragraph("Worst cost " + Num(Field(w, "cost")) + " (" + Num(Field(s, "target")) + "), " +
+                 Num(Field(s, "ratio_to_sampled_worst")) + " times the worst of " +
+                 Num(Field(Field(s, "sampled"), "members")) + " sampled members; it " +
+                 (Flag(w, "fails") ? "fails" : "does not fail") + " the criteria, share of a limit " +
+                 Num(Field(w, "margin")) + ".");
   std::vector<std::vector<std::string>> rows;
-  const json plant = w.value("plant", json::object());
+  const json plant = Field(w, "plant");
   for (const auto& [k, val] : plant.items()) rows.push_back({k, Num(val, 5)});
-  rows.push_back({"control_period", Num(w.value("control_period", json()), 5)});
-  rows.push_back({"noise_seed", Num(w.value("noise_seed", json()))});
+  rows.push_back({"control_period", Num(Field(w, "control_period"), 5)});
+  rows.push_back({"noise_seed", Num(Field(w, "noise_seed"))});
   page.Table({"worst member", "value"}, rows);
-  if (w.contains("why")) page.Paragraph(Num(w["why"]));
+  if (w.contains("why")) page.Paragraph(Num(Field(w, "why")));
 }
 
 void ParamsSection(Page& page, const json& p) {
-  page.Heading(2, "Identification: " + p.value("method", std::string()));
+  page.Heading(2, "Identification: " + Str(p, "method"));
   std::vector<std::vector<std::string>> rows;
   std::vector<bool> marked;
-  const json parameters = p.value("parameters", json::object());
+  const json parameters = Field(p, "parameters");
   for (const auto& [name, e] : parameters.items()) {
-    if (!e.value("used", true)) continue;
-    const bool free = e.value("free", false);
-    const bool determined = e.value("determined", true);
-    rows.push_back({name, Num(e.value("value", json()), 5), free ? Num(e.value("std_error", json()), 3) : "fixed",
-                    free ? "[" + Num(e.value("ci95", json()), 4) + "]" : "", e.value("unit", std::string()),
+    if (!Flag(e, "used", true)) continue;
+    const bool free = Flag(e, "free");
+    const bool determined = Flag(e, "determined", true);
+    rows.push_back({name, Num(Field(e, "value"), 5), free ? Num(Field(e, "std_error"), 3) : "fixed",
+                    free ? "[" + Num(Field(e, "ci95"), 4) + "]" : "", Str(e, "unit"),
                     !free ? "" : (determined ? "determined" : "not determined")});
     marked.push_back(free && !determined);
   }
@@ -225,37 +243,37 @@ void ParamsSection(Page& page, const json& p) {
                  "leave-one-log-out refits disagree, or scaling it moves the prediction little (docs/identification.md).");
   // The fits: each held-out log run free and restarted from the measured
   // speeds every horizon, against holding the last speed (per wheel).
-  const json held = p.value("validation", json::object()).value("logs", json::array());
+  const json& held = Field(Field(p, "validation"), "logs");
   if (!held.empty()) {
     std::vector<std::vector<std::string>> fits;
     for (const auto& log : held) {
-      const json free_run = log.value("free_run", json::object()), restarted = log.value("restarted_every_horizon", json::object());
-      fits.push_back({log.value("log", std::string()), Num(free_run.value("fit_percent", json()), 3),
-                      Num(restarted.value("fit_percent", json()), 3), Num(log.value("persistence_baseline_fit_percent", json()), 3),
-                      Num(log.value("horizon_s", json()))});
+      const json free_run = Field(log, "free_run"), restarted = Field(log, "restarted_every_horizon");
+      fits.push_back({Str(log, "log"), Num(Field(free_run, "fit_percent"), 3),
+                      Num(Field(restarted, "fit_percent"), 3), Num(Field(log, "persistence_baseline_fit_percent"), 3),
+                      Num(Field(log, "horizon_s"))});
     }
     page.Table({"held-out log", "free-run fit [%] (wheel 1, 2)", "restarted every horizon [%]", "holding the last speed [%]",
                 "horizon [s]"},
                fits);
   }
-  const json& pred = p.value("prediction", json::object());
+  const json& pred = Field(p, "prediction");
   std::map<double, std::pair<double, int>> model, hold;
-  const json logs = pred.value("logs", json::array());
+  const json logs = Field(pred, "logs");
   for (const auto& log : logs) {
-    const json horizons = log.value("horizons", json::array());
+    const json horizons = Field(log, "horizons");
     for (const auto& h : horizons) {
-      if (!h.contains("fit_percent") || !h["fit_percent"].is_number()) continue;
-      const double k = h.value("samples", 0.0);
-      model[k].first += h["fit_percent"].get<double>(), ++model[k].second;
-      if (h.contains("persistence_fit_percent") && h["persistence_fit_percent"].is_number())
-        hold[k].first += h["persistence_fit_percent"].get<double>(), ++hold[k].second;
+      if (!Field(h, "fit_percent").is_number() || !Field(h, "samples").is_number()) continue;
+      const double k = Field(h, "samples").get<double>();
+      model[k].first += Field(h, "fit_percent").get<double>(), ++model[k].second;
+      if (Field(h, "persistence_fit_percent").is_number())
+        hold[k].first += Field(h, "persistence_fit_percent").get<double>(), ++hold[k].second;
     }
   }
   if (!model.empty()) {
     ChartSeries m{"the identified model", {}, {}, false}, h{"holding the last speed", {}, {}, false};
     for (const auto& [k, s] : model) m.x.push_back(k), m.y.push_back(s.first / s.second);
     for (const auto& [k, s] : hold) h.x.push_back(k), h.y.push_back(s.first / s.second);
-    page.Raw(SvgLineChart("Prediction fit on the " + pred.value("data", std::string("held-out")) + " logs (mean over logs)",
+    page.Raw(SvgLineChart("Prediction fit on the " + (Str(pred, "data").empty() ? std::string("held-out") : Str(pred, "data")) + " logs (mean over logs)",
                           {m, h}, "samples ahead", "fit [%]", false));
   }
 }
@@ -371,7 +389,7 @@ std::vector<std::vector<double>> ReadTraceRows(const std::string& path) {
 std::string ReportHtml(const ReportInputs& in) {
   Page page;
   std::string title = "asmc report";
-  if (in.gains.is_object()) title += ": " + in.gains.value("controller_type", std::string()) + " on " + in.gains.value("scenario", std::string());
+  if (in.gains.is_object()) title += ": " + Str(in.gains, "controller_type") + " on " + Str(in.gains, "scenario");
   else if (in.params.is_object()) title += ": identification";
   page.Heading(1, title);
   if (in.gains.is_object()) GainSection(page, in);

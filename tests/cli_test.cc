@@ -289,6 +289,30 @@ constexpr const char* kShort = "--set simulation.duration=3";
 // scripts/install_deps.sh installs): each page is self-contained (inline
 // SVG, no script, nothing loaded), not blank, and its rendered text holds
 // the documents' key numbers.
+// A document with parts missing or of the wrong type (a gain file written by
+// hand) still gives a page: what is not there shows as "-", nothing crashes.
+TEST_F(CliTest, ReportOfSparseOrOddDocumentsIsStillAPage) {
+  const std::vector<std::pair<std::string, std::string>> docs = {
+      {"--gains", R"({"controller_type": "asmc"})"},
+      {"--gains", R"({"controller_type": 5, "variables": [1, {"at_bound": 3}], "findings": [1, "x"],
+                      "recommendation": {"candidates": [2]}, "nested": {"law": []}})"},
+      {"--validation", R"({"gains": {}})"},
+      {"--validation", R"({"gains": {"metrics": 5, "label": 3}, "baselines": [1, {"objective": "x"}]})"},
+      {"--stress", R"({"worst": 7, "sampled": []})"},
+      {"--params", R"({"parameters": {"a": 1, "b": {"free": true}}, "validation": {"logs": 3},
+                       "prediction": {"logs": [{"horizons": [{"samples": "x"}]}]}})"}};
+  int k = 0;
+  for (const auto& [flag, text] : docs) {
+    const std::string doc = Write("doc" + std::to_string(k) + ".json", text);
+    const std::string page = (dir_ / ("page" + std::to_string(k++) + ".html")).string();
+    const Result r = Run("report " + flag + " " + doc + " --out " + page);
+    ASSERT_EQ(r.code, 0) << flag << " " << text << "\n" << r.err;
+    const std::string html = Slurp(page);
+    EXPECT_NE(html.find("<h1>asmc report"), std::string::npos) << text;
+    EXPECT_NE(html.find("</html>"), std::string::npos) << text;
+  }
+}
+
 TEST_F(CliTest, ReportsRenderInHeadlessChromiumWithTheirNumbers) {
   const std::string g = (dir_ / "g.json").string(), v = (dir_ / "v.json").string();
   const std::string tune_page = (dir_ / "tune.html").string(), page = (dir_ / "report.html").string();
