@@ -17,6 +17,8 @@
 ///   static constexpr const char* kContains                -- the law it contains as a special
 ///                                                            case (tuning/candidates.h), or nullptr
 ///   static constexpr std::array<bool, N> kCompared        -- variants `tune --controller auto` tunes
+///   void Embed(const Inner&, double gap)                  -- with kContains: become the contained law
+///                                                            (its loop, to rounding; tuning/candidates.h)
 ///   static constexpr LawParameter<Law> kParameters[]     -- its parameters
 ///   void SetVariant(int index)                            -- which name was chosen
 ///   template <V> struct State                             -- what it keeps between steps

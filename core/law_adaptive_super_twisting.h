@@ -14,11 +14,13 @@
 /// alpha_rate = 0, alpha_init = alpha and beta_ratio = beta / alpha it is the
 /// fixed-gain super-twisting law.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
 #include "core/lanes.h"
 #include "core/law.h"
+#include "core/law_super_twisting.h"
 
 namespace asmc {
 
@@ -93,6 +95,18 @@ struct AdaptiveSuperTwistingLaw {
   double LayerGain(int i, double width) const {
     const double top = alpha_rate[i] == 0.0 ? Clamp(alpha_init[i], alpha_min[i], alpha_max[i]) : alpha_max[i];
     return 1.5 * top * std::sqrt(width);
+  }
+  /// Becomes the super-twisting law it contains (kContains): alpha stays at
+  /// alpha_init = alpha, `gap` inside its bounds, and beta / alpha is the
+  /// fixed law's.
+  void Embed(const SuperTwistingLaw& sta, double gap) {
+    for (int i = 0; i < 2; ++i) {
+      alpha_rate[i] = 0.0;
+      alpha_max[i] = sta.alpha[i] + gap;
+      alpha_min[i] = std::max(1e-3, sta.alpha[i] - gap);
+      alpha_init[i] = sta.alpha[i];
+      beta_ratio[i] = sta.beta[i] / sta.alpha[i];
+    }
   }
 };
 

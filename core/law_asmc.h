@@ -29,10 +29,12 @@
 /// Noise flips sw(s) but leaves its average near what the disturbance
 /// needs, so the gain follows the disturbance and not the noise.
 
+#include <algorithm>
 #include <array>
 
 #include "core/lanes.h"
 #include "core/law.h"
+#include "core/law_smc.h"
 
 namespace asmc {
 
@@ -144,6 +146,18 @@ struct AsmcLaw {
   double LayerGain(int i, double) const {
     const bool still = variant == kEquivalent ? ueq_rate[i] == 0.0 : gamma[i] == 0.0;
     return still ? Clamp(k_init[i], k_min[i], k_max[i]) : k_max[i];
+  }
+  /// Becomes the fixed-gain law `smc` it contains (kContains): mu stays at
+  /// k_init = k, strictly inside [k_min, k_max] (never "pinned" at a bound),
+  /// `gap` on each side, with no adaptation.
+  void Embed(const SmcLaw& smc, double gap) {
+    for (int i = 0; i < 2; ++i) {
+      gamma[i] = 0.0;
+      ueq_rate[i] = 0.0;
+      k_max[i] = smc.k[i] + gap;
+      k_min[i] = std::max(0.0, smc.k[i] - gap);
+      k_init[i] = smc.k[i];
+    }
   }
 };
 

@@ -21,34 +21,42 @@ std::string NestedLaw(const std::string& type) {
   return inner;
 }
 
+namespace {
+/// Law L can become law I (it declares Embed(const I&, gap)).
+template <typename L, typename I>
+concept EmbedsFrom = requires(L& l, const I& i, double gap) { l.Embed(i, gap); };
+
+/// l.Embed(i, gap) where L declares it; false where it does not.
+template <typename L, typename I>
+bool EmbedOne(L& l, const I& i, double gap) {
+  if constexpr (EmbedsFrom<L, I>) {
+    l.Embed(i, gap);
+    return true;
+  } else {
+    return false;
+  }
+}
+}  // namespace
+
 ControllerConfig EmbedNested(const ControllerConfig& inner, const std::string& outer, double gap) {
   if (NestedLaw(outer) != inner.type)
     throw InternalError("EmbedNested: '" + outer + "' does not contain '" + inner.type + "'");
   ControllerConfig c = inner;
   c.type = outer;
-  if (inner.type == "smc") {
-    const SmcLaw& smc = inner.law<SmcLaw>();
-    AsmcLaw& a = c.law<AsmcLaw>();
-    for (int i = 0; i < 2; ++i) {
-      // mu stays at k_init = k, strictly inside [k_min, k_max] (never
-      // "pinned" at a bound), with no adaptation.
-      a.gamma[i] = 0.0;
-      a.ueq_rate[i] = 0.0;
-      a.k_max[i] = smc.k[i] + gap;
-      a.k_min[i] = std::max(0.0, smc.k[i] - gap);
-      a.k_init[i] = smc.k[i];
-    }
-  } else {
-    const SuperTwistingLaw& sta = inner.law<SuperTwistingLaw>();
-    AdaptiveSuperTwistingLaw& a = c.law<AdaptiveSuperTwistingLaw>();
-    for (int i = 0; i < 2; ++i) {
-      a.alpha_rate[i] = 0.0;
-      a.alpha_max[i] = sta.alpha[i] + gap;
-      a.alpha_min[i] = std::max(1e-3, sta.alpha[i] - gap);
-      a.alpha_init[i] = sta.alpha[i];
-      a.beta_ratio[i] = sta.beta[i] / sta.alpha[i];
-    }
-  }
+  bool embedded = false;
+  // The outer law's Embed, given the inner law's parameters (core/law.h).
+  Laws::ForEach([&](const auto* outer_tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(outer_tag)>>;
+    if (std::find(L::kNames.begin(), L::kNames.end(), outer) == L::kNames.end()) return;
+    Laws::ForEach([&](const auto* inner_tag) {
+      using I = std::remove_cv_t<std::remove_pointer_t<decltype(inner_tag)>>;
+      if (std::find(I::kNames.begin(), I::kNames.end(), inner.type) == I::kNames.end()) return;
+      embedded = EmbedOne(c.template law<L>(), inner.template law<I>(), gap) || embedded;
+    });
+  });
+  if (!embedded)
+    throw InternalError("EmbedNested: '" + outer + "' declares it contains '" + inner.type +
+                        "' but has no Embed for it (core/law.h)");
   return c;
 }
 
