@@ -192,10 +192,13 @@ std::string FrictionLevel(const WheelModel<double>& nominal, int i) {
       return fs + " * asmc_sign(" + w + ")";
     } else if constexpr (std::is_same_v<F, SmoothCoulomb<double>>) {
       return fs + " * ASMC_TANH(" + w + " / " + Lit(f.width) + ")";
-    } else {
+    } else if constexpr (std::is_same_v<F, StribeckFriction<double>>) {
       const std::string u = "(" + w + " / " + Lit(f.speed) + ")";
       return "(" + fs + " + (" + Lit(f.static_level[static_cast<std::size_t>(i)]) + " - " + fs + ") * ASMC_EXP(-(" +
              u + " * " + u + "))) * asmc_sign(" + w + ")";
+    } else {
+      static_assert(sizeof(F) == 0, "a friction model of core/friction.h needs its C level here (FrictionLevel)");
+      return {};
     }
   });
 }
