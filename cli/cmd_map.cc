@@ -15,6 +15,7 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/meter.h"
+#include "core/laws.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
@@ -52,8 +53,20 @@ struct Family {
   const char* fixed;
   std::vector<std::string> adaptive;
 };
-const Family kFamilies[] = {{"ASMC", "smc", {"asmc", "asmc-projected", "asmc-filtered", "asmc-equivalent"}},
-                            {"super-twisting", "super-twisting", {"adaptive-super-twisting"}}};
+/// Every law that contains another, with its names, against that law
+/// (kContains, kFamily in core/law.h), in registry order.
+std::vector<Family> BuildFamilies() {
+  std::vector<Family> out;
+  Laws::ForEach([&out](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    if (L::kContains == nullptr || L::kFamily == nullptr) return;
+    Family f{L::kFamily, L::kContains, {}};
+    for (const char* n : L::kNames) f.adaptive.emplace_back(n);
+    out.push_back(std::move(f));
+  });
+  return out;
+}
+const std::vector<Family> kFamilies = BuildFamilies();
 
 /// The scenario of one cell: the events' sizes and the noise scaled.
 Scenario Cell(const Scenario& sc, double events, double noise) {
@@ -190,9 +203,12 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
       }
       grid.push_back(cell);
       ++at;
+      std::string ratios;
+      for (std::size_t f = 0; f < kFamilies.size(); ++f)
+        ratios += (f ? ", " : "") + std::string(kFamilies[f].name) + "/" + kFamilies[f].fixed + " " +
+                  FormatNumber(gain[f][at - 1], 4);
       meter.Line("cell " + std::to_string(at) + "/" + std::to_string(cells) + " (events x" + FormatNumber(e) +
-                 ", noise x" + FormatNumber(n) + "): ASMC/SMC " + FormatNumber(gain[0][at - 1], 4) +
-                 ", adaptive/plain super-twisting " + FormatNumber(gain[1][at - 1], 4));
+                 ", noise x" + FormatNumber(n) + "): " + ratios);
       meter.Set(static_cast<long long>(at), "", -1, true);
     }
   }

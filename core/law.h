@@ -17,6 +17,9 @@
 ///   static constexpr const char* kContains                -- the law it contains as a special
 ///                                                            case (tuning/candidates.h), or nullptr
 ///   static constexpr std::array<bool, N> kCompared        -- variants `tune --controller auto` tunes
+///   static constexpr const char* kFamily                  -- with kContains: the family's name (its
+///                                                            names against the contained law) in
+///                                                            adaptation-map; else nullptr
 ///   void Embed(const Inner&, double gap)                  -- with kContains: become the contained law
 ///                                                            (its loop, to rounding; tuning/candidates.h)
 ///   static constexpr LawParameter<Law> kParameters[]     -- its parameters

@@ -28,6 +28,7 @@ struct AdaptiveSuperTwistingLaw {
   static constexpr std::array<const char*, 1> kNames = {"adaptive-super-twisting"};
   /// Super-twisting at alpha_rate = 0 (tuning starts from its optimum).
   static constexpr const char* kContains = "super-twisting";
+  static constexpr const char* kFamily = "super-twisting";  ///< the family's name in adaptation-map
   static constexpr std::array<bool, 1> kCompared = {true};
 
   std::array<double, 2> alpha_min{1.0, 1.0};        ///< floor of alpha [m^(1/2)/s^(3/2)]

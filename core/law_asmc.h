@@ -44,6 +44,7 @@ struct AsmcLaw {
   /// Every variant is fixed-gain SMC at gamma = 0 (tuning starts from its
   /// optimum, tuning/candidates.h).
   static constexpr const char* kContains = "smc";
+  static constexpr const char* kFamily = "ASMC";  ///< the family's name in adaptation-map
   /// asmc-projected is asmc until mu leaves its bounds, which the tuned
   /// sets avoid: `tune --controller auto` leaves it out.
   static constexpr std::array<bool, 4> kCompared = {true, false, true, true};

@@ -14,6 +14,7 @@ namespace asmc {
 struct SmcLaw {
   static constexpr std::array<const char*, 1> kNames = {"smc"};
   static constexpr const char* kContains = nullptr;
+  static constexpr const char* kFamily = nullptr;
   static constexpr std::array<bool, 1> kCompared = {true};
 
   std::array<double, 2> k{20.0, 25.0};  ///< fixed switching gains [m/s^2]

@@ -20,6 +20,7 @@ namespace asmc {
 struct SuperTwistingLaw {
   static constexpr std::array<const char*, 1> kNames = {"super-twisting"};
   static constexpr const char* kContains = nullptr;
+  static constexpr const char* kFamily = nullptr;
   static constexpr std::array<bool, 1> kCompared = {true};
 
   std::array<double, 2> alpha{4.7, 4.7};  ///< k1 [m^(1/2)/s^(3/2)]
