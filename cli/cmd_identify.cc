@@ -14,19 +14,19 @@
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
-#include "cli/report.h"
-#include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/identify_module.h"
 #include "cli/log_io.h"
+#include "cli/meter.h"
 #include "cli/params_document.h"
 #include "cli/plot.h"
+#include "cli/report.h"
 #include "cli/run_output.h"
+#include "core/format.h"
 #include "identification/evidence.h"
 #include "identification/identify.h"
 #include "identification/prediction.h"
-#include "core/format.h"
 
 namespace asmc::app {
 namespace {

@@ -14,19 +14,19 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
-#include "cli/meter.h"
-#include "core/laws.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
+#include "cli/meter.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "cli/scenario_io.h"
 #include "cli/tune_config.h"
+#include "core/format.h"
+#include "core/laws.h"
 #include "core/stop.h"
 #include "tuning/candidates.h"
 #include "tuning/objective.h"
-#include "core/format.h"
 
 namespace asmc::app {
 namespace {

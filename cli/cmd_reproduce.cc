@@ -10,13 +10,13 @@
 
 #include "cli/commands.h"
 #include "cli/errors.h"
-#include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
+#include "cli/meter.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
-#include "core/parallel.h"
 #include "core/format.h"
+#include "core/parallel.h"
 
 namespace asmc::app {
 namespace {

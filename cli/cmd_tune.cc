@@ -13,18 +13,18 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
-#include "cli/report.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/job_io.h"
 #include "cli/plot.h"
+#include "cli/report.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
+#include "core/format.h"
 #include "core/laws.h"
 #include "tuning/candidates.h"
 #include "tuning/robust.h"
-#include "core/format.h"
 
 namespace asmc::app {
 namespace {

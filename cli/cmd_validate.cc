@@ -13,17 +13,16 @@
 #include "cli/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
-#include "cli/report.h"
-#include "cli/meter.h"
 #include "cli/file_io.h"
 #include "cli/flags.h"
 #include "cli/gains_io.h"
+#include "cli/meter.h"
 #include "cli/plot.h"
+#include "cli/report.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
-#include "tuning/robust.h"
-#include "tuning/validation.h"
 #include "core/format.h"
+#include "tuning/validation.h"
 
 namespace asmc::app {
 namespace {

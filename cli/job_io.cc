@@ -2,14 +2,13 @@
 
 #include <unistd.h>
 
-#include <set>
-#include <utility>
-
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 #include <sstream>
+#include <utility>
 
 #include "cli/errors.h"
 #include "cli/file_io.h"

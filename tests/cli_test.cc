@@ -13,13 +13,13 @@
 #include <random>
 #include <sstream>
 
-#include "tests/cli_fixture.h"
 #include "core/format.h"
 #include "core/laws.h"
+#include "tests/cli_fixture.h"
 
 #ifdef ASMC_WITH_TUNING
-#include "tuning/candidates.h"  // AutoCandidates: the laws a comparison holds
 #include "cli/tune_config.h"  // Fingerprint, to forge a checkpoint's checksum
+#include "tuning/candidates.h"  // AutoCandidates: the laws a comparison holds
 #endif
 
 namespace {

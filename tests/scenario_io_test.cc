@@ -1,8 +1,8 @@
 // Reading scenarios, overrides and gain files: the keys, the defaults and
 // every bad input named in one line with its file, key and what is allowed.
 
-#include "cli/scenario_io.h"
 #include "cli/scenario_docs.h"
+#include "cli/scenario_io.h"
 
 #include <gtest/gtest.h>
 
