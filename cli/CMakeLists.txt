@@ -58,6 +58,7 @@ target_compile_definitions(asmc_io PUBLIC ASMC_VERSION="${PROJECT_VERSION}")
 
 # The commands.
 add_library(asmc_app STATIC
+  options.cc
   module.cc
   run_output.cc
   cmd_simulate.cc
@@ -79,7 +80,7 @@ if(ASMC_BUILD_IDENTIFICATION)
 endif()
 add_library(asmc::app ALIAS asmc_app)
 asmc_unity(asmc_app 16)
-target_link_libraries(asmc_app PUBLIC asmc::io PRIVATE asmc_warnings)
+target_link_libraries(asmc_app PUBLIC asmc::io PRIVATE CLI11::CLI11 asmc_warnings)
 
 # MPI (docs/cluster.md): its calls sit in a module that asmc loads only
 # when an MPI launcher starts it, so a plain run never loads libmpi.

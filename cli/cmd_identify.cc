@@ -21,6 +21,7 @@
 #include "cli/meter.h"
 #include "cli/params_document.h"
 #include "cli/plot.h"
+#include "cli/options.h"
 #include "cli/report.h"
 #include "cli/run_output.h"
 #include "core/format.h"
@@ -55,6 +56,9 @@ struct IdentifyConfig {
   bool offsets = false;
   bool has_radius = false, has_half_track = false;
   std::array<ParamOverride, kParamCount> overrides;
+  /// asmc's defaults where they are not the library's: a global look for
+  /// output error (the library's default is a single start).
+  IdentifyConfig() { ident.extra_starts = 4; }
 };
 
 // The short names, and the names params.json records (ident::ToString).
@@ -70,98 +74,118 @@ constexpr const auto& kLosses = ident::kLossNames;
 constexpr std::array<Named<bool>, 2> kSpreads = {{{"logs", true}, {"none", false}}};
 constexpr std::array<Named<const char*>, 2> kSpeedUnits = {{{"rad/s", "rad/s"}, {"m/s", "m/s"}}};
 
-/// A flag's choice, its error naming the flag.
-template <typename E, std::size_t N>
-E FlagChoice(const std::string& flag, const std::array<Named<E>, N>& table, const std::string& text) {
-  try {
-    return PickNamed(table, text);
-  } catch (const ValueError& e) {
-    throw InputError(flag + ": " + e.what());
-  }
+/// A key's getter: its value in a config, for the defaults document.
+template <typename F>
+ConfigSchema<IdentifyConfig>::Getter Get(F f) {
+  return [f](const IdentifyConfig& c) { return nlohmann::json(f(c)); };
 }
 
 ConfigSchema<IdentifyConfig> BuildSchema() {
   ConfigSchema<IdentifyConfig> s;
+  using C = IdentifyConfig;
+  using N = YAML::Node;
   for (const char* c : kLogColumns) {
     const std::string key = c;
-    s.Add("columns." + key,
-          [key](IdentifyConfig& cfg, const YAML::Node& n) { cfg.read.columns[key] = ToText(n); });
+    s.Add("columns." + key, [key](C& cfg, const N& n) { cfg.read.columns[key] = ToText(n); });
   }
-  s.Add("speed_unit", [](IdentifyConfig& c, const YAML::Node& n) {
-    c.read.speed_unit = PickNamed(kSpeedUnits, ToText(n));
-  });
-  s.Add("wheel_radius", [](IdentifyConfig& c, const YAML::Node& n) {
-    c.ident.r = ToFiniteNumber(n);
-    c.has_radius = true;
-  });
-  s.Add("half_track", [](IdentifyConfig& c, const YAML::Node& n) {
-    c.ident.b = ToFiniteNumber(n);
-    c.has_half_track = true;
-  });
-  s.Add("current_to_torque", [](IdentifyConfig& c, const YAML::Node& n) {
+  s.Add(
+      "speed_unit", [](C& c, const N& n) { c.read.speed_unit = PickNamed(kSpeedUnits, ToText(n)); },
+      Get([](const C& c) { return c.read.speed_unit; }));
+  s.Add("wheel_radius", [](C& c, const N& n) { c.ident.r = ToNumberIn(n, 0.0, 10.0, true), c.has_radius = true; });
+  s.Add("half_track", [](C& c, const N& n) { c.ident.b = ToNumberIn(n, 0.0, 10.0, true), c.has_half_track = true; });
+  s.Add("current_to_torque", [](C& c, const N& n) {
     try {
       c.read.current = ParseCurrentToTorque(ToText(n), "current_to_torque");
     } catch (const InputError& e) {
       throw ValueError(std::string(e.what()).substr(std::string("current_to_torque: ").size()));
     }
   });
-  s.Add("unsigned_current",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.read.unsigned_current = ToBool(n); });
-  s.Add("resample", [](IdentifyConfig& c, const YAML::Node& n) { c.read.resample = ToFiniteNumber(n); });
-  s.Add("method",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.method = PickNamed(kMethods, ToText(n)); });
-  s.Add("parametrisation",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.mode = PickNamed(kModes, ToText(n)); });
-  s.Add("offsets", [](IdentifyConfig& c, const YAML::Node& n) { c.offsets = ToBool(n); });
-  s.Add("coulomb_width",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.coulomb_width = ToFiniteNumber(n); });
-  s.Add("differentiator.window", [](IdentifyConfig& c, const YAML::Node& n) {
-    c.ident.differentiator.window = static_cast<int>(ToInteger(n));
-  });
-  s.Add("differentiator.order", [](IdentifyConfig& c, const YAML::Node& n) {
-    c.ident.differentiator.order = static_cast<int>(ToInteger(n));
-  });
-  s.Add("segment_length",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.segment_length = ToFiniteNumber(n); });
-  s.Add("substeps",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.substeps = static_cast<int>(ToInteger(n)); });
-  s.Add("minima_cost_tolerance",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.minima_cost_tolerance = ToFiniteNumber(n); });
-  s.Add("starts",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.extra_starts = static_cast<int>(ToInteger(n)); });
-  s.Add("continuity_weight",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.continuity_weight = ToFiniteNumber(n); });
-  s.Add("loss", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss = PickNamed(kLosses, ToText(n)); });
-  s.Add("loss_scale", [](IdentifyConfig& c, const YAML::Node& n) { c.ident.loss_scale = ToFiniteNumber(n); });
-  s.Add("rank_tolerance",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.rank_tolerance = ToFiniteNumber(n); });
-  s.Add("holdout", [](IdentifyConfig& c, const YAML::Node& n) {
-    c.holdout = ToFiniteNumber(n);
-    c.holdout_source = "holdout";
-  });
-  s.Add("spread", [](IdentifyConfig& c, const YAML::Node& n) {
-    c.evidence.leave_one_out = PickNamed(kSpreads, ToText(n));
-  });
-  s.Add("determined_threshold",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.evidence.threshold_points = ToFiniteNumber(n); });
-  s.Add("restart_every",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.restart_every = ToFiniteNumber(n); });
-  s.Add("horizons", [](IdentifyConfig& c, const YAML::Node& n) {
-    if (n.IsSequence()) {
-      c.horizons.clear();
-      for (const auto& h : n) c.horizons += (c.horizons.empty() ? "" : ",") + ToText(h);
-    } else {
-      c.horizons = ToText(n);
-    }
-    c.horizons_source = "horizons";
-  });
-  s.Add("validate_on", [](IdentifyConfig& c, const YAML::Node& n) {
+  s.Add(
+      "unsigned_current", [](C& c, const N& n) { c.read.unsigned_current = ToBool(n); },
+      Get([](const C& c) { return c.read.unsigned_current; }));
+  s.Add(
+      "resample", [](C& c, const N& n) { c.read.resample = ToNumberIn(n, 0.0, 10.0); },
+      Get([](const C& c) { return c.read.resample; }));
+  s.Add(
+      "method", [](C& c, const N& n) { c.ident.method = PickNamed(kMethods, ToText(n)); },
+      Get([](const C& c) { return NameOf(kMethods, c.ident.method); }));
+  s.Add(
+      "parametrisation", [](C& c, const N& n) { c.ident.mode = PickNamed(kModes, ToText(n)); },
+      Get([](const C& c) { return NameOf(kModes, c.ident.mode); }));
+  s.Add(
+      "offsets", [](C& c, const N& n) { c.offsets = ToBool(n); }, Get([](const C& c) { return c.offsets; }));
+  s.Add(
+      "coulomb_width", [](C& c, const N& n) { c.ident.coulomb_width = ToNumberIn(n, 0.0, 1e3, true); },
+      Get([](const C& c) { return c.ident.coulomb_width; }));
+  s.Add(
+      "differentiator.window",
+      [](C& c, const N& n) {
+        c.ident.differentiator.window = static_cast<int>(ToWholeIn(n, 3, 100001));
+        if (c.ident.differentiator.window % 2 == 0) throw ValueError("must be an odd number of samples " + Got(n));
+      },
+      Get([](const C& c) { return c.ident.differentiator.window; }));
+  s.Add(
+      "differentiator.order",
+      [](C& c, const N& n) { c.ident.differentiator.order = static_cast<int>(ToWholeIn(n, 1, 10)); },
+      Get([](const C& c) { return c.ident.differentiator.order; }));
+  s.Add(
+      "segment_length", [](C& c, const N& n) { c.ident.segment_length = ToNumberIn(n, 0.0, 1e5, true); },
+      Get([](const C& c) { return c.ident.segment_length; }));
+  s.Add(
+      "substeps", [](C& c, const N& n) { c.ident.substeps = static_cast<int>(ToWholeIn(n, 0, 500)); },
+      Get([](const C& c) { return c.ident.substeps; }));
+  s.Add("minima_cost_tolerance", [](C& c, const N& n) { c.ident.minima_cost_tolerance = ToFiniteNumber(n); });
+  s.Add(
+      "starts", [](C& c, const N& n) { c.ident.extra_starts = static_cast<int>(ToWholeIn(n, 0, 1000)); },
+      Get([](const C& c) { return c.ident.extra_starts; }));
+  s.Add("continuity_weight", [](C& c, const N& n) { c.ident.continuity_weight = ToFiniteNumber(n); });
+  // "huber:SCALE" is the loss and its scale in one value (as --loss gives them).
+  s.Add(
+      "loss",
+      [](C& c, const N& n) {
+        const std::string text = ToText(n);
+        const std::size_t colon = text.find(':');
+        c.ident.loss = PickNamed(kLosses, text.substr(0, colon));
+        if (colon != std::string::npos) c.ident.loss_scale = ToNumberIn(N(text.substr(colon + 1)), 0.0, 1e9, true);
+      },
+      Get([](const C& c) { return NameOf(kLosses, c.ident.loss); }));
+  s.Add("loss_scale", [](C& c, const N& n) { c.ident.loss_scale = ToNumberIn(n, 0.0, 1e9, true); });
+  s.Add("rank_tolerance", [](C& c, const N& n) { c.ident.rank_tolerance = ToFiniteNumber(n); });
+  s.Add(
+      "holdout",
+      [](C& c, const N& n) {
+        c.holdout = ToNumberIn(n, 0.0, 1.0);
+        if (c.holdout >= 1.0) throw ValueError("must be a fraction in [0, 1), below 1 (the share held out) " + Got(n));
+      },
+      Get([](const C& c) { return c.holdout; }));
+  s.Add(
+      "spread", [](C& c, const N& n) { c.evidence.leave_one_out = PickNamed(kSpreads, ToText(n)); },
+      Get([](const C& c) { return NameOf(kSpreads, c.evidence.leave_one_out); }));
+  s.Add(
+      "determined_threshold", [](C& c, const N& n) { c.evidence.threshold_points = ToNumberIn(n, 0.0, 100.0); },
+      Get([](const C& c) { return c.evidence.threshold_points; }));
+  s.Add(
+      "restart_every", [](C& c, const N& n) { c.restart_every = ToNumberIn(n, 0.0, 1e5, true); },
+      Get([](const C& c) { return c.restart_every; }));
+  s.Add(
+      "horizons",
+      [](C& c, const N& n) {
+        if (n.IsSequence()) {
+          c.horizons.clear();
+          for (const auto& h : n) c.horizons += (c.horizons.empty() ? "" : ",") + ToText(h);
+        } else {
+          c.horizons = ToText(n);
+        }
+      },
+      Get([](const C& c) { return c.horizons; }));
+  s.Add("validate_on", [](C& c, const N& n) {
     if (!n.IsSequence()) throw ValueError("must be a list of log files " + Got(n));
     c.validate_on.clear();
     for (const auto& f : n) c.validate_on.push_back(ToText(f));
   });
-  s.Add("threads",
-        [](IdentifyConfig& c, const YAML::Node& n) { c.ident.threads = static_cast<int>(ToInteger(n)); });
+  s.Add(
+      "threads", [](C& c, const N& n) { c.ident.threads = static_cast<int>(ToWholeIn(n, 1, 1024)); },
+      Get([](const C& c) { return c.ident.threads; }));
   for (int p = 0; p < kParamCount; ++p) {
     const std::string base = std::string("parameters.") + kParamNames[p];
     s.Add(base + ".value", [p](IdentifyConfig& c, const YAML::Node& n) {
@@ -276,73 +300,23 @@ IdentifyConfig ResolveConfig(const IdentifyArgs& args, const PlatformParams& pla
   IdentifyConfig cfg;
   cfg.ident.r = plant.r;
   cfg.ident.b = plant.b;
-  cfg.ident.extra_starts = 4;  // a global look for output error (the library's default is a single start)
   Provenance prov;
   if (!args.config.empty()) {
     const std::string text = ReadTextFile(args.config, "identification config");
-    const YAML::Node root = ParseYaml(text, args.config);
-    Schema().ApplyDocument(cfg, root, args.config, prov);
+    Schema().ApplyDocument(cfg, ParseYaml(text, args.config), args.config, prov);
   }
-  {
-    if (!args.columns.empty())
-      for (const auto& [k, v] : ParseColumnMap(args.columns, "--columns")) cfg.read.columns[k] = v;
-    if (!args.speed_unit.empty())
-      cfg.read.speed_unit = FlagChoice("--speed-unit", kSpeedUnits, args.speed_unit);
-    if (!args.current.empty()) cfg.read.current = ParseCurrentToTorque(args.current, "--current-to-torque");
-    if (args.unsigned_current) cfg.read.unsigned_current = true;
-    if (args.resample) cfg.read.resample = CheckNumber("--resample", *args.resample, 0.0, 10.0, true);
-    if (args.wheel_radius)
-      cfg.ident.r = CheckNumber("--wheel-radius", *args.wheel_radius, 0.0, 10.0, true), cfg.has_radius = true;
-    if (args.half_track)
-      cfg.ident.b = CheckNumber("--half-track", *args.half_track, 0.0, 10.0, true), cfg.has_half_track = true;
-    if (!args.method.empty()) cfg.ident.method = FlagChoice("--method", kMethods, args.method);
-    if (!args.parametrisation.empty())
-      cfg.ident.mode = FlagChoice("--parametrisation", kModes, args.parametrisation);
-    if (!args.loss.empty()) {
-      const std::size_t colon = args.loss.find(':');
-      cfg.ident.loss = FlagChoice("--loss", kLosses, args.loss.substr(0, colon));
-      if (colon != std::string::npos) cfg.ident.loss_scale = Number(args.loss.substr(colon + 1), "--loss");
-    }
-    if (args.offsets) cfg.offsets = true;
-    if (args.coulomb_width)
-      cfg.ident.coulomb_width = CheckNumber("--coulomb-width", *args.coulomb_width, 0.0, 1e3, true);
-    if (args.segment) cfg.ident.segment_length = CheckNumber("--segment", *args.segment, 0.0, 1e5, true);
-    if (args.holdout) {
-      CheckNumber("--holdout", *args.holdout, 0.0, 1.0);
-      if (*args.holdout >= 1.0) throw InputError("--holdout: must be below 1 (the share held out; got 1)");
-      cfg.holdout = *args.holdout;
-      cfg.holdout_source = "--holdout";
-    }
-    if (args.restart_every)
-      cfg.restart_every = CheckNumber("--restart-every", *args.restart_every, 0.0, 1e5, true);
-    if (!args.horizons.empty()) cfg.horizons = args.horizons, cfg.horizons_source = "--horizons";
-    if (!args.spread.empty()) cfg.evidence.leave_one_out = FlagChoice("--spread", kSpreads, args.spread);
-    if (args.determined_threshold)
-      cfg.evidence.threshold_points =
-          CheckNumber("--determined-threshold", *args.determined_threshold, 0.0, 100.0);
-    if (args.window) {
-      cfg.ident.differentiator.window = static_cast<int>(*args.window);
-      if (*args.window % 2 == 0)
-        throw InputError("--window: must be an odd number of samples (got " + std::to_string(*args.window) + ")");
-    }
-    if (args.order)
-      cfg.ident.differentiator.order = static_cast<int>(*args.order);
-    if (args.substeps)
-      cfg.ident.substeps = static_cast<int>(*args.substeps);
-    if (args.starts) cfg.ident.extra_starts = static_cast<int>(*args.starts);
-    if (args.threads) cfg.ident.threads = static_cast<int>(*args.threads);
-    if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
-  }
-  const std::string in_config = args.config.empty() ? "" : args.config + ": ";
-  if (cfg.holdout_source == "holdout") cfg.holdout_source = in_config + "holdout";
-  if (cfg.horizons_source == "horizons") cfg.horizons_source = in_config + "horizons";
-  if (!(cfg.holdout >= 0.0 && cfg.holdout < 1.0))
-    throw InputError((cfg.holdout_source.empty() ? "--holdout" : cfg.holdout_source) +
-                     ": must be a fraction in [0, 1)");
-  if (!(cfg.evidence.threshold_points >= 0.0 && cfg.evidence.threshold_points <= 100.0))
-    throw InputError(in_config + "determined_threshold: must be a number of points in [0, 100]");
-  if (!(cfg.restart_every > 0.0 && std::isfinite(cfg.restart_every)))
-    throw InputError(in_config + "restart_every: must be a finite number of seconds > 0");
+  args.keys.ApplyTo(Schema(), cfg, prov);
+  if (!args.columns.empty())
+    for (const auto& [k, v] : ParseColumnMap(args.columns, "--columns")) cfg.read.columns[k] = v;
+  if (!args.validate_on.empty()) cfg.validate_on = SplitList(args.validate_on);
+  // Who set a key: its flag, or "FILE: key"; the default has no source.
+  auto source = [&](const std::string& key, const std::string& otherwise) {
+    const auto where = prov.find(key);
+    if (where == prov.end()) return otherwise;
+    return where->second.rfind("--", 0) == 0 ? where->second : where->second + ": " + key;
+  };
+  cfg.holdout_source = source("holdout", "");
+  cfg.horizons_source = source("horizons", "--horizons");
   if (!cfg.validate_on.empty() && !cfg.holdout_source.empty())
     throw InputError(cfg.holdout_source +
                      ": cannot be used with held-out files (--validate-on or validate_on): those files are the "
@@ -819,6 +793,10 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
 
 }  // namespace
 
+std::string IdentifyDefaultsHere() {
+  return nlohmann::json{{"defaults", Schema().ToDocument(IdentifyConfig{})}, {"keys", Schema().Keys()}}.dump();
+}
+
 int RunIdentifyHere(const IdentifyArgs& args) {
   // The process's logging is the front end's to set: the solver's own
   // messages stay quiet, and this command reports trouble in one line.
@@ -869,6 +847,8 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   WriteJson(args.out, params);
   if (!args.report.empty()) {
     ReportInputs page;
+    page.command = "identify";
+    page.options = GivenOptions();
     page.params = params;
     WriteTextAtomically(args.report, ReportHtml(page));
   }
@@ -882,6 +862,6 @@ int RunIdentifyHere(const IdentifyArgs& args) {
 
 const asmc::app::IdentifyModule* asmc_identify_module(void) {
   static const asmc::app::IdentifyModule m{asmc::app::kIdentifyModuleAbi, sizeof(asmc::app::IdentifyArgs),
-                                           &asmc::app::RunIdentifyHere};
+                                           &asmc::app::RunIdentifyHere, &asmc::app::IdentifyDefaultsHere};
   return &m;
 }

@@ -76,7 +76,6 @@ std::string SummaryMarkdown(const std::vector<Case>& cases, double sat_width) {
 }  // namespace
 
 int RunReproduce(const ReproduceArgs& args) {
-  CheckNumber("--sat-width", args.sat_width, 0.0, 1e3, true);
   CheckOutputs({{"--out", args.out_dir, true}});
   std::vector<Case> cases;
   for (const char* name : {"paper-infinity", "paper-circle"}) {

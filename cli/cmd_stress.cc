@@ -18,6 +18,7 @@
 #include "cli/gains_io.h"
 #include "cli/job_io.h"
 #include "cli/plot.h"
+#include "cli/options.h"
 #include "cli/report.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
@@ -29,51 +30,6 @@ namespace asmc::app {
 namespace {
 
 namespace fs = std::filesystem;
-using StressKeys = ConfigSchema<tuning::StressOptions>;
-
-StressKeys BuildStressKeys() {
-  StressKeys s;
-  s.Add("target", [](tuning::StressOptions& o, const YAML::Node& n) {
-    if (!tuning::ParseStressTarget(ToText(n), &o.target)) throw ValueError("must be one of " + NameList(tuning::kStressTargetNames) + " " + Got(n));
-  });
-  s.Add("search.algorithm", [](tuning::StressOptions& o, const YAML::Node& n) { o.search.algorithm = ToText(n); });
-  s.Add("search.local_algorithm",
-        [](tuning::StressOptions& o, const YAML::Node& n) { o.search.local_algorithm = ToText(n); });
-  s.Add("search.global_share",
-        [](tuning::StressOptions& o, const YAML::Node& n) { o.search.global_share = ToFiniteNumber(n); });
-  s.Add("search.budget", [](tuning::StressOptions& o, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 1 || v > 100000000) throw ValueError("must be a whole number of evaluations >= 1 " + Got(n));
-    o.search.budget = static_cast<int>(v);
-  });
-  s.Add("search.max_time", [](tuning::StressOptions& o, const YAML::Node& n) {
-    const double v = ToFiniteNumber(n);
-    if (v < 0.0) throw ValueError("must be a number of seconds >= 0 (0 = no limit) " + Got(n));
-    o.search.max_time = v;
-  });
-  s.Add("search.seed", [](tuning::StressOptions& o, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
-    o.search.seed = static_cast<std::uint64_t>(v);
-  });
-  s.Add("noise_seeds", [](tuning::StressOptions& o, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 1 || v > 1000000000) throw ValueError("must be a whole number in [1, 1e9] " + Got(n));
-    o.noise_seeds = static_cast<int>(v);
-  });
-  s.Add("sampled.size", [](tuning::StressOptions& o, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 1 || v > 1000000) throw ValueError("must be a whole number in [1, 1000000] " + Got(n));
-    o.sampled = static_cast<int>(v);
-  });
-  s.Add("sampled.seed", [](tuning::StressOptions& o, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
-    o.sampled_seed = static_cast<std::uint64_t>(v);
-  });
-  return s;
-}
-
 nlohmann::json PointToJson(const tuning::StressPoint& p, const tuning::FailureCriteria& criteria,
                            const EnsembleSpec& spec) {
   const auto& m = p.member;
@@ -163,22 +119,9 @@ int RunStress(const StressArgs& args) {
   Provenance prov;
   if (!args.config.empty()) {
     const std::string text = ReadTextFile(args.config, "stress config");
-    const YAML::Node root = ParseYaml(text, args.config);
-    static const StressKeys schema = BuildStressKeys();
-    schema.ApplyDocument(o, root, args.config, prov);
+    StressConfigSchema().ApplyDocument(o, ParseYaml(text, args.config), args.config, prov);
   }
-  if (!args.target.empty() && !tuning::ParseStressTarget(args.target, &o.target))
-    throw InputError("--target: must be one of " + NameList(tuning::kStressTargetNames) + " (got '" + args.target + "')");
-  if (!args.algorithm.empty()) {
-    if (std::string why = tuning::CheckAlgorithm(args.algorithm); !why.empty()) throw InputError("--algorithm: " + why);
-    o.search.algorithm = args.algorithm;
-  }
-  if (args.budget) o.search.budget = static_cast<int>(*args.budget);
-  if (args.max_time) o.search.max_time = CheckNumber("--max-time", *args.max_time, 0.0, 1e9);
-  if (args.seed) o.search.seed = ParseSeed("--seed", *args.seed);
-  if (args.sampled) o.sampled = static_cast<int>(*args.sampled);
-  if (args.sampled_seed) o.sampled_seed = ParseSeed("--sampled-seed", *args.sampled_seed);
-  o.threads = static_cast<int>(args.threads);
+  args.keys.ApplyTo(StressConfigSchema(), o, prov);
   if (std::string m = o.Validate(); !m.empty()) throw MakeInputError(args.config.empty() ? "stress options" : args.config, m);
 
   ScenarioRequest request = args.request;
@@ -266,6 +209,8 @@ int RunStress(const StressArgs& args) {
   if (!args.out.empty()) WriteJson(args.out, j);
   if (!args.report.empty()) {
     ReportInputs page;
+    page.command = "stress";
+    page.options = GivenOptions();
     page.stress = j;
     WriteTextAtomically(args.report, ReportHtml(page));
   }

@@ -18,6 +18,7 @@
 #include "cli/gains_io.h"
 #include "cli/job_io.h"
 #include "cli/plot.h"
+#include "cli/options.h"
 #include "cli/report.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
@@ -205,17 +206,14 @@ std::string SourceOf(const Problem& problem, const Provenance& prov, const TuneA
   auto where = prov.find(key);
   if (where == prov.end() && !key.empty() && std::isdigit(static_cast<unsigned char>(key.back())))
     where = prov.find(key.substr(0, key.size() - 1));
-  if (key == "search.algorithm" && !args.algorithm.empty()) return "--algorithm";
   if (where != prov.end()) return where->second;
   return args.config.empty() ? "tuning defaults" : args.config;
 }
 
 TuneJob PrepareTune(const TuneArgs& args) {
   if (args.out.empty()) throw InputError("--out: a path for the gain set is required");
-  if (args.checkpoint_every) {
-    CheckNumber("--checkpoint-every", *args.checkpoint_every, 0.0, 86400.0);
-    if (args.checkpoint.empty()) throw InputError("--checkpoint-every: needs --checkpoint FILE");
-  }
+  if (args.checkpoint_every && args.checkpoint.empty())
+    throw InputError("--checkpoint-every: needs --checkpoint FILE");
   if (args.resume && args.checkpoint.empty())
     throw InputError("--resume: needs --checkpoint FILE to resume from");
   if (!args.pareto.empty() && args.adversarial)
@@ -226,6 +224,7 @@ TuneJob PrepareTune(const TuneArgs& args) {
   job.cfg = DefaultTuneConfig();
   Provenance prov;
   if (!args.config.empty()) ApplyTuneConfigFile(args.config, job.cfg, prov);
+  args.keys.ApplyTo(TuneConfigSchema(), job.cfg, prov);
   ScenarioRequest request = args.request;
   if (job.cfg.scenario) request.layers.push_back({job.cfg.scenario, args.config, "scenario."});
   job.loaded = LoadScenario(request);
@@ -245,19 +244,6 @@ TuneJob PrepareTune(const TuneArgs& args) {
     o.space.type = args.controller;
     prov["controller_type"] = "--controller";
   }
-  if (!args.algorithm.empty()) o.search.algorithm = args.algorithm, prov["search.algorithm"] = "--algorithm";
-  if (args.budget) o.search.budget = static_cast<int>(*args.budget);
-  if (args.ensemble) o.members = static_cast<int>(*args.ensemble);
-  if (args.seed) o.search.seed = ParseSeed("--seed", *args.seed);
-  if (!args.objective.empty()) {
-    try {
-      o.objective = tuning::ParseObjectiveSpec(args.objective, o.objective);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(std::string("--objective: ") + e.what());
-    }
-  }
-  if (args.threads) o.threads = static_cast<int>(*args.threads);
-  if (args.max_time) o.search.max_time = CheckNumber("--max-time", *args.max_time, 0.0, 1e9);
   ResolveFixedFromScenario(job.cfg, sc.controller);
   if (const Problem problem = o.Validate())
     throw MakeInputError(SourceOf(problem, prov, args), problem.Text());
@@ -267,7 +253,7 @@ TuneJob PrepareTune(const TuneArgs& args) {
 
   job.pareto = !args.pareto.empty();
   job.adversarial = args.adversarial.has_value();
-  if (job.pareto) job.front_options = ParsePareto(args.pareto, args.pareto_points);
+  if (job.pareto) job.front_options = ParsePareto(args.pareto, static_cast<int>(args.pareto_points));
   if (job.adversarial) {
     job.adv.rounds = static_cast<int>(*args.adversarial);
     job.adv.stress.search.seed = o.search.seed;
@@ -286,7 +272,8 @@ TuneJob PrepareTune(const TuneArgs& args) {
   // Nesting: on by default (the config's `nested`), for a plain job of a
   // law that contains another; asked for by --nested, it must apply.
   const std::string inner = tuning::NestedLaw(o.space.type);
-  if (args.nested.value_or(false)) {
+  const bool nested_asked = prov.count("nested") && prov["nested"] == "--nested";
+  if (nested_asked) {
     if (!job.candidates.empty())
       throw InputError("--nested: --controller auto starts every law from the law it contains already");
     if (job.pareto || job.adversarial) throw InputError("--nested: cannot be combined with --pareto or --adversarial");
@@ -294,7 +281,7 @@ TuneJob PrepareTune(const TuneArgs& args) {
       throw InputError("--nested: " + o.space.type + " contains no other law (the ASMC laws contain smc, "
                        "adaptive-super-twisting contains super-twisting)");
   }
-  const bool nest = args.nested.value_or(job.cfg.nested) && !inner.empty() && job.candidates.empty();
+  const bool nest = job.cfg.nested && !inner.empty() && job.candidates.empty();
   if (nest && (job.pareto || job.adversarial)) {
     job.loaded.notes.push_back(std::string(job.pareto ? "--pareto" : "--adversarial") + " searches " +
                                o.space.type + " alone, not also from the " + inner + " optimum");
@@ -636,6 +623,8 @@ int RunTune(const TuneArgs& args) {
   if (job.pareto) WriteFront(args.out, run.front, job.front_options);
   if (!args.report.empty()) {
     ReportInputs page;
+    page.command = "tune";
+    page.options = GivenOptions();
     page.gains = gain_file;
     page.gains_path = args.out;
     // The trace as written above (its file appears at the commit).

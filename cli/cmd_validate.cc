@@ -18,6 +18,7 @@
 #include "cli/gains_io.h"
 #include "cli/meter.h"
 #include "cli/plot.h"
+#include "cli/options.h"
 #include "cli/report.h"
 #include "cli/run_output.h"
 #include "cli/tune_config.h"
@@ -317,7 +318,7 @@ int RunValidate(const ValidateArgs& args) {
   // count is the tuning's own check) unless --long-members.
   if (!loaded.recorded.is_null() && loaded.recorded.contains("long_horizon"))
     long_horizon.duration = loaded.recorded["long_horizon"].value("duration", 0.0);
-  if (args.long_horizon) long_horizon.duration = CheckNumber("--long-horizon", *args.long_horizon, 0.0, 1e5);
+  if (args.long_horizon) long_horizon.duration = *args.long_horizon;
   if (args.long_members)
     long_horizon.members = static_cast<int>(*args.long_members);
   if (std::string m = long_horizon.Validate(); !m.empty()) throw InputError("--" + m);
@@ -412,6 +413,8 @@ int RunValidate(const ValidateArgs& args) {
   if (!args.out.empty()) WriteJson(args.out, j);
   if (!args.report.empty()) {
     ReportInputs page;
+    page.command = "validate";
+    page.options = GivenOptions();
     page.validation = j;
     WriteTextAtomically(args.report, ReportHtml(page));
   }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/options.h"
 #include "cli/scenario_io.h"
 
 namespace asmc::app {
@@ -62,7 +63,7 @@ int RunHil(const HilArgs& args);
 struct ReproduceArgs {
   std::string out_dir = "output/paper";
   double sat_width = 0.05;
-  int threads = 0;
+  long long threads = 0;
   bool quiet = false;
 };
 int RunReproduce(const ReproduceArgs& args);
@@ -80,15 +81,10 @@ int RunReport(const ReportArgs& args);
 struct TuneArgs {
   std::string report;  ///< --report FILE.html: the job's page (cli/report.h)
   ScenarioRequest request;
+  KeyFlags keys;  ///< the flags that stand for keys of the tuning config (--budget: search.budget, ...)
   std::string out = "gains.json";
   std::string config;
   std::string controller;  ///< the law to tune (default: the config's controller_type)
-  std::optional<bool> nested;  ///< --nested / --no-nested (default: the config's nested, else on)
-  std::string algorithm;
-  std::optional<long long> budget, ensemble, threads;
-  std::optional<std::string> seed;
-  std::string objective;
-  std::optional<double> max_time;
   std::string checkpoint;
   std::optional<double> checkpoint_every;  ///< seconds between checkpoints (default 5; 0: every evaluation)
   bool resume = false;
@@ -96,7 +92,7 @@ struct TuneArgs {
   std::string trace;  ///< default: next to --out
   std::optional<long long> adversarial;  ///< rounds of adversarial enlargement
   std::string pareto;    ///< "A,B": a trade-off front instead of one tuning job
-  int pareto_points = 7;
+  long long pareto_points = 7;
 };
 int RunTune(const TuneArgs& args);
 
@@ -144,19 +140,14 @@ int RunAdaptationMap(const AdaptationMapArgs& args);
 struct StressArgs {
   std::string report;  ///< --report FILE.html: the job's page (cli/report.h)
   ScenarioRequest request;
+  KeyFlags keys;  ///< the flags that stand for keys of the stress config
   std::string gains;
   std::string config;
-  std::string target;  ///< objective or margin
-  std::string algorithm;
-  std::optional<long long> budget, sampled;
-  std::optional<double> max_time;
-  std::optional<std::string> seed, sampled_seed;
   std::string objective;
   std::optional<double> tail_tolerance, torque_limit;
   std::vector<std::string> limits;
   std::string out, markdown, plot_dir, checkpoint, trace;
   bool resume = false;
-  long long threads = 0;
   bool quiet = false;
 };
 int RunStress(const StressArgs& args);
@@ -168,17 +159,18 @@ namespace asmc::app {
 struct IdentifyArgs {
   std::string report;  ///< --report FILE.html: the job's page (cli/report.h)
   std::vector<std::string> logs;
+  KeyFlags keys;  ///< the flags that stand for keys of the identification config
   std::string out = "params.json";
   std::string config;
   ScenarioRequest request;  ///< start values and geometry come from its plant
-  std::string columns, speed_unit, current, method, parametrisation, loss, horizons, spread;
-  bool unsigned_current = false, offsets = false, quiet = false;
-  std::optional<double> wheel_radius, half_track, resample, coulomb_width, segment, holdout, restart_every,
-      determined_threshold;
-  std::optional<long long> window, order, substeps, threads, starts;
+  std::string columns;
+  bool quiet = false;
   std::vector<std::string> fix, free, bound, prior, validate_on;
   std::string plot_dir;
 };
 int RunIdentify(const IdentifyArgs& args);
+/// The identification config's defaults document and keys, {"defaults",
+/// "keys"} (for identify's option table); empty when the module does not load.
+nlohmann::json IdentifyConfigDefaults();
 
 }  // namespace asmc::app

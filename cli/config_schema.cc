@@ -6,6 +6,9 @@
 #include <cmath>
 #include <sstream>
 
+#include "cli/flags.h"
+#include "core/format.h"
+
 namespace asmc::app {
 
 std::size_t EditDistance(const std::string& a, const std::string& b) {
@@ -193,6 +196,54 @@ bool ToBool(const YAML::Node& node) {
   } catch (const YAML::Exception&) {
     throw ValueError("must be true or false " + Got(node));
   }
+}
+
+std::string RangeText(double lo, double hi, bool lo_open) {
+  // Whole bounds in full digits: [1, 100000000], not [1, 1e+08].
+  auto text = [](double v) {
+    return std::floor(v) == v && std::abs(v) < 1e15 ? std::to_string(static_cast<long long>(v)) : FormatNumber(v);
+  };
+  if (!std::isfinite(hi)) return (lo_open ? "> " : ">= ") + text(lo);
+  return std::string("in ") + (lo_open ? "(" : "[") + text(lo) + ", " + text(hi) + "]";
+}
+
+double ToNumberIn(const YAML::Node& node, double lo, double hi, bool lo_open) {
+  const std::string allowed = "must be a number " + RangeText(lo, hi, lo_open) + " ";
+  double v = 0.0;
+  try {
+    v = ToFiniteNumber(node);
+  } catch (const ValueError&) {
+    throw ValueError(allowed + Got(node));
+  }
+  if ((lo_open ? v <= lo : v < lo) || v > hi) throw ValueError(allowed + Got(node));
+  return v;
+}
+
+long ToWholeIn(const YAML::Node& node, long lo, long hi) {
+  const std::string allowed =
+      "must be a whole number " + RangeText(static_cast<double>(lo), static_cast<double>(hi)) + " ";
+  double v = 0.0;
+  try {
+    v = ToFiniteNumber(node);
+  } catch (const ValueError&) {
+    throw ValueError(allowed + Got(node));
+  }
+  if (std::floor(v) != v || v < static_cast<double>(lo) || v > static_cast<double>(hi))
+    throw ValueError(allowed + Got(node));
+  return static_cast<long>(v);
+}
+
+std::uint64_t ToSeed(const YAML::Node& node) {
+  std::uint64_t v = 0;
+  if (node.IsScalar() && ParseUint64(node.Scalar(), &v)) return v;
+  // A whole number in another syntax (1e3, 1000.0) is the same seed.
+  long whole = -1;
+  try {
+    whole = ToInteger(node);
+  } catch (const ValueError&) {
+  }
+  if (whole < 0) throw ValueError(std::string(kSeedRange) + " " + Got(node));
+  return static_cast<std::uint64_t>(whole);
 }
 
 std::string ToText(const YAML::Node& node) {

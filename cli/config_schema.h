@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 
 #include "cli/errors.h"
 #include "core/named.h"
+#include "core/problem.h"
 
 namespace asmc::app {
 
@@ -50,6 +52,14 @@ bool ToBool(const YAML::Node& node);
 std::string ToText(const YAML::Node& node);
 /// "what (got 'x')" for the scalar in node, for error messages.
 std::string Got(const YAML::Node& node);
+/// What a range allows, in words: "in [0, 1]", "in (0, 10]", ">= 1".
+std::string RangeText(double lo, double hi, bool lo_open = false);
+/// A finite number in [lo, hi] (lo excluded when lo_open), a whole number
+/// in [lo, hi], a seed in [0, 2^64 - 1]: ValueError naming the range else.
+/// The option tables check flags with the same words (cli/options.h).
+double ToNumberIn(const YAML::Node& node, double lo, double hi, bool lo_open = false);
+long ToWholeIn(const YAML::Node& node, long lo, long hi);
+std::uint64_t ToSeed(const YAML::Node& node);
 
 /// The value named `text`; ValueError "must be one of a, b (got 'x')" else.
 template <typename E, std::size_t N>
@@ -141,6 +151,19 @@ class ConfigSchema {
     }
     CheckYamlSize(value, source + " " + key);
     ApplyLeaf(target, key, value, source, provenance);
+  }
+
+  /// Applies one key's value, as a flag that stands for the key gives it
+  /// (cli/options.h): errors read "FLAG: what is allowed".
+  void ApplyValue(Target& target, const std::string& key, const YAML::Node& value, const std::string& flag,
+                  Provenance& provenance) const {
+    if (!Has(key)) throw InternalError(flag + " stands for the config key '" + key + "', which no schema has");
+    try {
+      fields_.at(key)(target, value);
+    } catch (const ValueError& e) {
+      throw MakeInputError(flag, e.what());
+    }
+    provenance[key] = flag;
   }
 
  private:

@@ -10,19 +10,33 @@
 
 namespace asmc::app {
 
-int RunIdentify(const IdentifyArgs& args) {
+namespace {
+
+const IdentifyModule& Module() {
   std::string why;
   void* module = LoadModule(ASMC_IDENTIFY_MODULE, false, &why);
   if (!module)
     throw InstallError("identify needs " + std::string(ASMC_IDENTIFY_MODULE) +
-                        " beside asmc (or in ../lib/asmc; scripts/build.sh release builds it), which does not "
-                        "load: " +
-                        why);
+                       " beside asmc (or in ../lib/asmc; scripts/build.sh release builds it), which does not "
+                       "load: " +
+                       why);
   const auto entry = reinterpret_cast<AsmcIdentifyEntry>(::dlsym(module, "asmc_identify_module"));
   const IdentifyModule* m = entry ? entry() : nullptr;
   if (!m || m->abi != kIdentifyModuleAbi || m->args_size != sizeof(IdentifyArgs))
     throw InstallError(std::string(ASMC_IDENTIFY_MODULE) + " is of another asmc build; rebuild asmc");
-  return m->run(args);
+  return *m;
+}
+
+}  // namespace
+
+int RunIdentify(const IdentifyArgs& args) { return Module().run(args); }
+
+nlohmann::json IdentifyConfigDefaults() {
+  try {
+    return nlohmann::json::parse(Module().defaults());
+  } catch (const InstallError&) {
+    return nlohmann::json::object();  // the help without defaults; running identify says why
+  }
 }
 
 }  // namespace asmc::app

@@ -6,22 +6,25 @@
 /// module uses the rest of asmc from the binary that loads it.
 
 #include <cstddef>
+#include <string>
 
 #include "cli/commands.h"
 
 namespace asmc::app {
 
 /// Bumped whenever the table changes; asmc refuses a module of another.
-inline constexpr int kIdentifyModuleAbi = 1;
+inline constexpr int kIdentifyModuleAbi = 2;
 
 struct IdentifyModule {
   int abi;
   std::size_t args_size;  ///< sizeof(IdentifyArgs) where the module was built
   int (*run)(const IdentifyArgs& args);
+  std::string (*defaults)();  ///< {"defaults": the config's defaults document, "keys": its keys}, as JSON
 };
 
-/// The command itself, inside the module.
+/// The command itself, and its config's defaults, inside the module.
 int RunIdentifyHere(const IdentifyArgs& args);
+std::string IdentifyDefaultsHere();
 
 }  // namespace asmc::app
 

@@ -4,17 +4,13 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <functional>
 #include <iostream>
-#include <limits>
 #include <memory>
-#include <sstream>
 #include <string_view>
 #include <utility>
-#include <variant>
 #include <vector>
 
 #include "cli/cleanup.h"
@@ -23,6 +19,7 @@
 #include "cli/commands.h"
 #include "cli/config_schema.h"
 #include "cli/errors.h"
+#include "cli/options.h"
 #ifdef ASMC_WITH_TUNING
 #include "cli/job_io.h"
 #include "cli/tune_config.h"
@@ -37,47 +34,35 @@ namespace {
 
 using namespace asmc::app;
 
-/// A whole-number flag in [lo, hi]: written in any number syntax ("1000",
-/// "1e3", "1000.0"), and refused in one line that gives the range.
-CLI::Validator WholeNumber(long long lo, long long hi) {
-  return CLI::Validator(
-      [lo, hi](std::string& text) -> std::string {
-        const std::string allowed = "must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-        double v = 0.0;
-        if (!asmc::ParseFiniteNumber(text, &v)) return allowed + " (got '" + text + "')";
-        if (std::floor(v) != v) return allowed + " (got " + text + ", not whole)";
-        if (v < static_cast<double>(lo) || v > static_cast<double>(hi)) return allowed + " (got " + text + ")";
-        text = std::to_string(static_cast<long long>(v));
-        return {};
-      },
-      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-}
-
 /// The --scenario options of each subcommand, to learn after parsing
 /// whether --scenario was given.
 std::vector<std::pair<CLI::Option*, ScenarioRequest*>> g_scenario_options;
 
-void AddScenarioOptions(CLI::App* cmd, ScenarioRequest& req, bool with_gains = true) {
-  g_scenario_options.emplace_back(
-      cmd->add_option(
-             "--scenario", req.scenario,
-             "built-in scenario name (paper-infinity, paper-circle) or YAML file; with a gain file that "
-             "records its conditions, those are the scenario")
-          ->capture_default_str(),
-      &req);
-  cmd->add_option(
-         "--conditions", req.conditions,
-         "with a gain file: recorded (its tuning conditions, the default) or scenario (--scenario as is)")
-      ->capture_default_str();
-  cmd->add_option("--set", req.sets,
-                  "override a scenario key, e.g. --set controller.switching=sat (repeatable)");
-  if (with_gains) cmd->add_option("--gains", req.gains_file, "gain-set JSON (as written by asmc tune)");
-  cmd->add_option("--plant", req.plant_file,
-                  "identified params.json as the true plant (and its covariance as the ensemble)");
-  cmd->add_option("--inflate", req.inflate,
-                  "with --plant: the ensemble's standard deviations times K (default 1)");
-  cmd->add_option("--nominal", req.nominal_file, "identified params.json as the controller's model");
+/// The options of a job on a scenario (the request), then its own rows.
+void AddJobTable(CLI::App* cmd, ScenarioRequest& req, bool with_gains, std::vector<OptionRow> rows,
+                 const KeyTable& keys = {}) {
+  std::vector<OptionRow> all = {
+      {"--scenario",
+       "built-in scenario name (paper-infinity, paper-circle) or YAML file; with a gain file that records its "
+       "conditions, those are the scenario",
+       &req.scenario, Path()},
+      {"--conditions", "with a gain file: recorded (its tuning conditions, the default) or scenario (--scenario as is)",
+       &req.conditions},
+      {"--set", "override a scenario key, e.g. --set controller.switching=sat (repeatable)", &req.sets},
+      {"--plant", "identified params.json as the true plant (and its covariance as the ensemble)", &req.plant_file,
+       Path()},
+      {"--inflate", "with --plant: the ensemble's standard deviations times K (default 1)", &req.inflate},
+      {"--nominal", "identified params.json as the controller's model", &req.nominal_file, Path()},
+  };
+  if (with_gains) all.push_back({"--gains", "gain-set JSON (as written by asmc tune)", &req.gains_file, Path()});
+  all.insert(all.end(), rows.begin(), rows.end());
+  AddOptionTable(cmd, all, keys);
+  g_scenario_options.emplace_back(cmd->get_option("--scenario"), &req);
 }
+
+constexpr const char* kQuiet = "--quiet,-q";
+constexpr const char* kReportHelp = "also a self-contained HTML page of the job (inline SVG figures)";
+constexpr const char* kThreadsHelp = "threads (0: all cores)";
 
 /// What runs a subcommand once it is parsed.
 using Runner = std::function<int()>;
@@ -121,76 +106,37 @@ int ReportInternalError(const char* what, int argc, char** argv) {
 Runner AddSimulate(CLI::App* cmd) {
   auto args = std::make_shared<SimulateArgs>();
   SimulateArgs& a = *args;
-  AddScenarioOptions(cmd, a.request);
-  cmd->add_option("--out", a.out_csv, "write the run log CSV here");
-  cmd->add_option("--metrics", a.metrics_json, "write the run metrics JSON here");
-  cmd->add_option("--plot", a.plot_dir, "write figures (PNG) into this folder");
-  cmd->add_option(
-      "--record-log", a.record_log,
-      "record a wheel log of the plant (record.* keys: excitation, rate, noise; docs/identification.md)");
-  cmd->add_flag("--quiet,-q", a.quiet, "print nothing on success");
+  AddJobTable(cmd, a.request, true,
+              {{"--out", "write the run log CSV here", &a.out_csv, Path()},
+               {"--metrics", "write the run metrics JSON here", &a.metrics_json, Path()},
+               {"--plot", "write figures (PNG) into this folder", &a.plot_dir, Path()},
+               {"--record-log",
+                "record a wheel log of the plant (record.* keys: excitation, rate, noise; docs/identification.md)",
+                &a.record_log, Path()},
+               {kQuiet, "print nothing on success", &a.quiet}});
   return [args] { return RunSimulate(*args); };
-}
-
-/// One option of a subcommand, declared once (the option-table design of
-/// docs/files.md): its flag, help, where its value goes and, for numbers,
-/// the range it must lie in; CLI11's option, its help text with the
-/// default and the one-line refusal follow from the row.
-struct OptionRow {
-  const char* flag;
-  const char* help;
-  std::variant<std::string*, double*, bool*> target;
-  double lo = -std::numeric_limits<double>::infinity();  ///< numbers: the range, lo < value <= hi
-  double hi = std::numeric_limits<double>::infinity();
-};
-
-void AddOptionTable(CLI::App* cmd, const std::vector<OptionRow>& rows) {
-  for (const OptionRow& row : rows) {
-    if (auto* text = std::get_if<std::string*>(&row.target)) {
-      cmd->add_option(row.flag, **text, row.help)->capture_default_str();
-    } else if (auto* flag = std::get_if<bool*>(&row.target)) {
-      cmd->add_flag(row.flag, **flag, row.help);
-    } else {
-      const double lo = row.lo, hi = row.hi;
-      cmd->add_option(row.flag, *std::get<double*>(row.target), row.help)
-          ->capture_default_str()
-          ->check(CLI::Validator(
-              [lo, hi](std::string& value) {
-                double v = 0.0;
-                std::ostringstream allowed;
-                allowed << "must be a number in (" << lo << ", " << hi << "] (got '" << value << "')";
-                if (!asmc::ParseFiniteNumber(value, &v) || !(v > lo && v <= hi))
-                  return allowed.str();
-                return std::string();
-              },
-              "NUMBER"));
-    }
-  }
 }
 
 Runner AddReport(CLI::App* cmd) {
   auto args = std::make_shared<ReportArgs>();
   ReportArgs& a = *args;
-  AddOptionTable(cmd, {
-                          {"--gains", "a gain file written by tune (its trace CSV beside it is drawn too)", &a.gains},
-                          {"--validation", "a validate --out document", &a.validation},
-                          {"--stress", "a stress --out document", &a.stress},
-                          {"--params", "an identify --out document (params.json)", &a.params},
-                          {"--out", "the HTML page to write", &a.out},
-                      });
+  AddOptionTable(cmd, {{"--gains", "a gain file written by tune (its trace CSV beside it is drawn too)", &a.gains,
+                        Path()},
+                       {"--validation", "a validate --out document", &a.validation, Path()},
+                       {"--stress", "a stress --out document", &a.stress, Path()},
+                       {"--params", "an identify --out document (params.json)", &a.params, Path()},
+                       {"--out", "the HTML page to write", &a.out, Path()}});
   return [args] { return RunReport(*args); };
 }
 
 Runner AddExport(CLI::App* cmd) {
   auto args = std::make_shared<ExportArgs>();
   ExportArgs& a = *args;
-  AddScenarioOptions(cmd, a.request);
-  AddOptionTable(cmd, {
-                          {"--out", "folder for asmc_controller.h, asmc_replay.c and asmc_replay.csv", &a.out_dir},
-                          {"--replay-duration", "seconds of the replay run (its rows prove the export)",
-                           &a.replay_duration, 0.0, 3600.0},
-                          {"--quiet,-q", "print nothing on success", &a.quiet},
-                      });
+  AddJobTable(cmd, a.request, true,
+              {{"--out", "folder for asmc_controller.h, asmc_replay.c and asmc_replay.csv", &a.out_dir, Path()},
+               {"--replay-duration", "seconds of the replay run (its rows prove the export)", &a.replay_duration,
+                Number(0.0, 3600.0, true)},
+               {kQuiet, "print nothing on success", &a.quiet}});
   return [args] { return RunExport(*args); };
 }
 
@@ -198,23 +144,20 @@ Runner AddExport(CLI::App* cmd) {
 Runner AddAdaptationMap(CLI::App* cmd) {
   auto args = std::make_shared<AdaptationMapArgs>();
   AdaptationMapArgs& a = *args;
-  AddScenarioOptions(cmd, a.request, false);
-  AddOptionTable(cmd, {
-                          {"--gains", "gain file written by tune --controller auto (its comparison of laws)", &a.gains},
-                          {"--events", "scales of the recorded load and terrain changes, comma-separated", &a.events},
-                          {"--noise", "scales of the recorded sensor noise, comma-separated", &a.noise},
-                          {"--ensemble", "held-out members per cell", &a.ensemble, 0.0, 100000.0},
-                          {"--seed", "seed of the members (not the tuning seed)", &a.seed},
-                          {"--threads", "threads (0: all cores)", &a.threads, -1.0, 4096.0},
-                          {"--retune", "a tune config: tune every law again in each cell, from the gain file's seed",
-                           &a.retune},
-                          {"--budget", "evaluations of each law's tuning in each cell (with --retune)", &a.budget, 0.0,
-                           1e7},
-                          {"--out", "map JSON to write", &a.out},
-                          {"--markdown", "also the map as markdown tables", &a.markdown},
-                          {"--plot", "folder for adaptation-map.png", &a.plot_dir},
-                          {"--quiet,-q", "print nothing on success", &a.quiet},
-                      });
+  AddJobTable(
+      cmd, a.request, false,
+      {{"--gains", "gain file written by tune --controller auto (its comparison of laws)", &a.gains, Path()},
+       {"--events", "scales of the recorded load and terrain changes, comma-separated", &a.events},
+       {"--noise", "scales of the recorded sensor noise, comma-separated", &a.noise},
+       {"--ensemble", "held-out members per cell", &a.ensemble, Whole(1, 100000)},
+       {"--seed", "seed of the members (not the tuning seed)", &a.seed, Seed()},
+       {"--threads", kThreadsHelp, &a.threads, Whole(0, 4096)},
+       {"--retune", "a tune config: tune every law again in each cell, from the gain file's seed", &a.retune, Path()},
+       {"--budget", "evaluations of each law's tuning in each cell (with --retune)", &a.budget, Whole(1, 10000000)},
+       {"--out", "map JSON to write", &a.out, Path()},
+       {"--markdown", "also the map as markdown tables", &a.markdown, Path()},
+       {"--plot", "folder for adaptation-map.png", &a.plot_dir, Path()},
+       {kQuiet, "print nothing on success", &a.quiet}});
   return [args, cmd] {
     args->budget_given = cmd->count("--budget") > 0;
     return RunAdaptationMap(*args);
@@ -225,159 +168,155 @@ Runner AddAdaptationMap(CLI::App* cmd) {
 Runner AddPlantServer(CLI::App* cmd) {
   auto args = std::make_shared<PlantServerArgs>();
   PlantServerArgs& a = *args;
-  AddScenarioOptions(cmd, a.request);
-  AddOptionTable(cmd, {
-                          {"--port", "UDP port on 127.0.0.1 (0: any free port)", &a.port, -1.0, 65535.0},
-                          {"--rate", "control rate [Hz]", &a.rate, 0.0, 20000.0},
-                          {"--duration", "wall-clock seconds of the session", &a.duration, 0.0, 3600.0},
-                          {"--wait", "seconds to wait for the controller's hello", &a.wait, 0.0, 3600.0},
-                          {"--out", "report JSON to write", &a.out},
-                          {"--markdown", "also a markdown report here", &a.markdown},
-                          {"--quiet,-q", "print nothing on success", &a.quiet},
-                      });
+  AddJobTable(cmd, a.request, true,
+              {{"--port", "UDP port on 127.0.0.1 (0: any free port)", &a.port, Whole(0, 65535)},
+               {"--rate", "control rate [Hz]", &a.rate, Number(0.0, 20000.0, true)},
+               {"--duration", "wall-clock seconds of the session", &a.duration, Number(0.0, 3600.0, true)},
+               {"--wait", "seconds to wait for the controller's hello", &a.wait, Number(0.0, 3600.0, true)},
+               {"--out", "report JSON to write", &a.out, Path()},
+               {"--markdown", "also a markdown report here", &a.markdown, Path()},
+               {kQuiet, "print nothing on success", &a.quiet}});
   return [args] { return RunPlantServer(*args); };
 }
 
 Runner AddHil(CLI::App* cmd) {
   auto args = std::make_shared<HilArgs>();
   HilArgs& a = *args;
-  AddScenarioOptions(cmd, a.request);
-  AddOptionTable(cmd, {
-                          {"--rate", "control rate [Hz]", &a.rate, 0.0, 20000.0},
-                          {"--duration", "wall-clock seconds of the session", &a.duration, 0.0, 3600.0},
-                          {"--out", "report JSON to write", &a.out},
-                          {"--markdown", "also a markdown report here", &a.markdown},
-                          {"--client-source", "the controller process's C source (built with cc)", &a.client_source},
-                          {"--real", "the client's arithmetic: double or float (-DASMC_REAL=float)", &a.real},
-                          {"--quiet,-q", "print nothing on success", &a.quiet},
-                      });
+  AddJobTable(cmd, a.request, true,
+              {{"--rate", "control rate [Hz]", &a.rate, Number(0.0, 20000.0, true)},
+               {"--duration", "wall-clock seconds of the session", &a.duration, Number(0.0, 3600.0, true)},
+               {"--out", "report JSON to write", &a.out, Path()},
+               {"--markdown", "also a markdown report here", &a.markdown, Path()},
+               {"--client-source", "the controller process's C source (built with cc)", &a.client_source, Path()},
+               {"--real", "the client's arithmetic: double or float (-DASMC_REAL=float)", &a.real},
+               {kQuiet, "print nothing on success", &a.quiet}});
   return [args] { return RunHil(*args); };
 }
 
 Runner AddReproduce(CLI::App* cmd) {
   auto args = std::make_shared<ReproduceArgs>();
   ReproduceArgs& a = *args;
-  cmd->add_option("--out", a.out_dir, "output folder")->capture_default_str();
-  cmd->add_option("--sat-width", a.sat_width, "boundary-layer width of the sat runs [m/s]")
-      ->capture_default_str();
-  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str()->transform(WholeNumber(0, 1024));
-  cmd->add_flag("--quiet,-q", a.quiet, "print only the output folder");
+  AddOptionTable(cmd, {{"--out", "output folder", &a.out_dir, Path()},
+                       {"--sat-width", "boundary-layer width of the sat runs [m/s]", &a.sat_width,
+                        Number(0.0, 1e3, true)},
+                       {"--threads", kThreadsHelp, &a.threads, Whole(0, 1024)},
+                       {kQuiet, "print only the output folder", &a.quiet}});
   return [args] { return RunReproduce(*args); };
 }
 
 #ifdef ASMC_WITH_TUNING
+/// The rows of tune and stress that are the same: the search keys of their
+/// configs, and the failure criteria.
+std::vector<OptionRow> SearchRows() {
+  return {{"--algorithm", "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)",
+           Key{"search.algorithm"}},
+          {"--budget", "evaluations in all", Key{"search.budget"}, Whole(1, 100000000)},
+          {"--max-time", "wall-time budget in seconds (0 = none)", Key{"search.max_time"}},
+          {"--seed", "seed of the search (and of tune's ensemble)", Key{"search.seed"}, Seed()},
+          {"--threads", kThreadsHelp, Key{"threads"}, Whole(0, 1024)}};
+}
+
 Runner AddTune(CLI::App* cmd) {
   auto args = std::make_shared<TuneArgs>();
   TuneArgs& a = *args;
-  AddScenarioOptions(cmd, a.request);
-  cmd->add_option("--out", a.out, "gain set JSON to write")->capture_default_str();
-  cmd->add_option("--config", a.config, "tuning config YAML (bounds, objective, search; docs/tuning.md)");
-  cmd->add_option("--controller", a.controller,
-                  "the law to tune: " + asmc::LawNameList() +
-                      ", or auto: tune each and write the one with the lowest objective, with the comparison "
-                      "(default: the config's controller_type, else asmc)");
-  auto* no_nested = cmd->add_flag_callback("--no-nested", [&a] { a.nested = false; },
-                                           "search the law alone, at half the cost (see --nested)");
-  cmd->add_flag_callback("--nested", [&a] { a.nested = true; },
-                "a law that contains another (smc in every ASMC law, super-twisting in "
-                "adaptive-super-twisting) is tuned after it on the same members and starts from its optimum as "
-                "well, so it ends no worse (default: on, or the config's nested)")
-      ->excludes(no_nested);
-  cmd->add_option("--algorithm", a.algorithm,
-                  "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)");
-  const asmc::tuning::TuneOptions defaults = DefaultTuneConfig().options;
-  cmd->add_option("--budget", a.budget, "evaluations in all (default " + std::to_string(defaults.search.budget) + ")")
-      ->transform(WholeNumber(1, 100000000));
-  cmd->add_option("--max-time", a.max_time, "wall-time budget in seconds (0 = none)");
-  cmd->add_option("--ensemble", a.ensemble, "random ensemble members (default " + std::to_string(defaults.members) + ")")
-      ->transform(WholeNumber(1, 1000000));
-  cmd->add_option("--seed", a.seed, "seed of the ensemble and of NLopt (default 1)");
-  cmd->add_option("--objective", a.objective,
-                  "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst");
-  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->transform(WholeNumber(0, 1024));
-  cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
-  cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
-  cmd->add_option("--checkpoint-every", a.checkpoint_every,
-                  "seconds between checkpoints (default " + asmc::FormatNumber(kCheckpointEverySeconds) +
-                      "; 0: after every evaluation)");
-  cmd->add_flag("--resume", a.resume, "continue the job recorded in --checkpoint");
-  cmd->add_option("--trace", a.trace, "convergence trace CSV (default: next to --out)");
-  cmd->add_option("--adversarial", a.adversarial,
-                  "rounds of adversarial enlargement: tune, stress, add the worst member, tune again")
-      ->transform(WholeNumber(1, 100));
-  cmd->add_option("--pareto", a.pareto,
-                  "A,B: a trade-off front (minimise A with B bounded), e.g. tail_rms,chattering");
-  cmd->add_option("--pareto-points", a.pareto_points, "points of the front, both ends included")
-      ->transform(WholeNumber(2, 50))
-      ->capture_default_str();
-  cmd->add_flag("--quiet,-q", a.quiet, "no progress and no summary");
+  std::vector<OptionRow> rows = {
+      {"--out", "gain set JSON to write", &a.out, Path()},
+      {"--config", "tuning config YAML (bounds, objective, search; docs/tuning.md)", &a.config, Path()},
+      {"--controller", "the law to tune (" + asmc::LawNameList() + "), or auto: tune each and write the one with the lowest objective, with the "
+                       "comparison (default: the config's controller_type, else asmc)",
+       &a.controller},
+      {"--nested",
+       "a law that contains another (smc in every ASMC law, super-twisting in adaptive-super-twisting) is tuned "
+       "after it on the same members and starts from its optimum as well, so it ends no worse",
+       Key{"nested", "true"}},
+      {"--no-nested", "search the law alone, at half the cost (see --nested)", Key{"nested", "false"}},
+      {"--ensemble", "random ensemble members", Key{"ensemble.size"}, Whole(1, 1000000)},
+      {"--objective", "AGG[,metric=weight]..., AGG = mean | cvar:ALPHA | quantile:Q | worst",
+       Key{"objective.aggregate"}},
+      {"--checkpoint", "write a checkpoint here every few seconds", &a.checkpoint, Path()},
+      {"--checkpoint-every",
+       "seconds between checkpoints (default " + asmc::FormatNumber(kCheckpointEverySeconds) +
+           "; 0: after every evaluation)",
+       &a.checkpoint_every, Number(0.0, 86400.0)},
+      {"--resume", "continue the job recorded in --checkpoint", &a.resume},
+      {"--report", kReportHelp, &a.report, Path()},
+      {"--trace", "convergence trace CSV (default: next to --out)", &a.trace, Path()},
+      {"--adversarial", "rounds of adversarial enlargement: tune, stress, add the worst member, tune again",
+       &a.adversarial, Whole(1, 100)},
+      {"--pareto", "A,B: a trade-off front (minimise A with B bounded), e.g. tail_rms,chattering", &a.pareto},
+      {"--pareto-points", "points of the front, both ends included", &a.pareto_points, Whole(2, 50)},
+      {kQuiet, "no progress and no summary", &a.quiet}};
+  const std::vector<OptionRow> search = SearchRows();
+  rows.insert(rows.begin() + 5, search.begin(), search.end());
+  AddJobTable(cmd, a.request, true, rows, KeysOf(a.keys, TuneConfigSchema(), DefaultTuneConfig()));
   return [args] { return RunTune(*args); };
+}
+
+/// The failure-criteria rows of validate and stress.
+std::vector<OptionRow> CriteriaRows(std::string& objective, std::optional<double>& tail,
+                                    std::optional<double>& torque, std::vector<std::string>& limits) {
+  return {{"--objective", "objective spec (default: the one the gains were tuned with)", &objective},
+          {"--tail-tolerance", "a member fails above this tail max error [m] (default: as recorded, else 0.01)",
+           &tail, Number(0.0, 1e3, true)},
+          {"--torque-limit", "a member fails above this peak torque [N m] (0 = none; default: as recorded)",
+           &torque, Number(0.0, 1e9)},
+          {"--limit", "METRIC=MAX (or METRIC=none): a member fails above it, e.g. chattering=2000 (repeatable)",
+           &limits}};
 }
 
 Runner AddValidate(CLI::App* cmd) {
   auto args = std::make_shared<ValidateArgs>();
   ValidateArgs& a = *args;
-  AddScenarioOptions(cmd, a.request, false);
-  cmd->add_option("--gains", a.gains, "gain set to validate")->required();
-  cmd->add_option(
-      "--baseline", a.baselines,
-      "a gain set scored on the same members: 'scenario' (the scenario's own gains) or a gain file, "
-      "then optional ,key=value controller changes, e.g. scenario,switching=sat, or ,candidate=LAW for one law "
-      "of a tune --controller auto comparison (repeatable)");
-  cmd->add_option("--ensemble", a.ensemble, "members")->capture_default_str()->transform(WholeNumber(1, 10000000));
-  cmd->add_option("--seed", a.seed, "seed of the members (not the tuning seed)")->required();
-  cmd->add_flag("--corners", a.corners, "add the 32 box corners");
-  cmd->add_option("--out", a.out, "report JSON to write");
-  cmd->add_option("--markdown", a.markdown, "also write a markdown comparison table here");
-  cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
-  cmd->add_option("--plot", a.plot_dir,
-                  "figures of the per-member distributions (tail error, torque, chattering) into this folder");
-  cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
-  cmd->add_option("--tail-tolerance", a.tail_tolerance,
-                  "a member fails above this tail max error [m] (default: as recorded, else 0.01)");
-  cmd->add_option("--torque-limit", a.torque_limit,
-                  "a member fails above this peak torque [N m] (0 = none; default: as recorded)");
-  cmd->add_option("--limit", a.limits,
-                  "METRIC=MAX (or METRIC=none): a member fails above it, e.g. chattering=2000 (repeatable)");
-  cmd->add_option("--long-horizon", a.long_horizon,
-                  "also run the members this long [s] and fail them on windup there (0 = off; default: as "
-                  "recorded)");
-  cmd->add_option("--long-members", a.long_members, "members of the long-horizon check (0 = all)")
-      ->transform(WholeNumber(0, 10000000));
-  cmd->add_option("--beta", a.beta, "confidence parameter of the failure bound")->capture_default_str();
-  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str()->transform(WholeNumber(0, 1024));
-  cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
+  std::vector<OptionRow> rows = {
+      {"--gains", "gain set to validate", &a.gains, Path(), true},
+      {"--baseline",
+       "a gain set scored on the same members: 'scenario' (the scenario's own gains) or a gain file, then optional "
+       ",key=value controller changes, e.g. scenario,switching=sat, or ,candidate=LAW for one law of a tune "
+       "--controller auto comparison (repeatable)",
+       &a.baselines},
+      {"--ensemble", "members", &a.ensemble, Whole(1, 10000000)},
+      {"--seed", "seed of the members (not the tuning seed)", &a.seed, Seed(), true},
+      {"--corners", "add the 32 box corners", &a.corners},
+      {"--out", "report JSON to write", &a.out, Path()},
+      {"--markdown", "also write a markdown comparison table here", &a.markdown, Path()},
+      {"--report", kReportHelp, &a.report, Path()},
+      {"--plot", "figures of the per-member distributions (tail error, torque, chattering) into this folder",
+       &a.plot_dir, Path()},
+      {"--long-horizon",
+       "also run the members this long [s] and fail them on windup there (0 = off; default: as recorded)",
+       &a.long_horizon, Number(0.0, 1e5)},
+      {"--long-members", "members of the long-horizon check (0 = all)", &a.long_members, Whole(0, 10000000)},
+      {"--beta", "confidence parameter of the failure bound", &a.beta},
+      {"--threads", kThreadsHelp, &a.threads, Whole(0, 1024)},
+      {kQuiet, "print nothing", &a.quiet}};
+  const auto criteria = CriteriaRows(a.objective, a.tail_tolerance, a.torque_limit, a.limits);
+  rows.insert(rows.begin() + 9, criteria.begin(), criteria.end());
+  AddJobTable(cmd, a.request, false, rows);
   return [args] { return RunValidate(*args); };
 }
 
 Runner AddStress(CLI::App* cmd) {
   auto args = std::make_shared<StressArgs>();
   StressArgs& a = *args;
-  AddScenarioOptions(cmd, a.request, false);
-  cmd->add_option("--gains", a.gains, "gain set to stress")->required();
-  cmd->add_option("--config", a.config, "stress config YAML (target, search, sampled; docs/tuning.md)");
-  cmd->add_option("--target", a.target,
-                  "what to maximise: objective (member cost) or margin (failure margin)");
-  cmd->add_option("--algorithm", a.algorithm, "NLopt algorithm name, RANDOM, or default");
-  cmd->add_option("--budget", a.budget, "evaluations (default 200)")->transform(WholeNumber(1, 100000000));
-  cmd->add_option("--max-time", a.max_time, "wall-time budget in seconds (0 = none)");
-  cmd->add_option("--seed", a.seed, "seed of the search (default 1)");
-  cmd->add_option("--sampled", a.sampled, "members sampled from the box for the comparison (default 200)")
-      ->transform(WholeNumber(1, 1000000));
-  cmd->add_option("--sampled-seed", a.sampled_seed, "their seed (default 2001)");
-  cmd->add_option("--objective", a.objective, "objective spec (default: the one the gains were tuned with)");
-  cmd->add_option("--tail-tolerance", a.tail_tolerance, "failure: tail max error above this [m]");
-  cmd->add_option("--torque-limit", a.torque_limit, "failure: peak torque above this [N m] (0 = none)");
-  cmd->add_option("--limit", a.limits, "failure: METRIC=MAX or METRIC=none (repeatable)");
-  cmd->add_option("--out", a.out, "report JSON to write (the search trace goes beside it)");
-  cmd->add_option("--markdown", a.markdown, "also write a markdown summary here");
-  cmd->add_option("--plot", a.plot_dir, "figures of the worst member's run into this folder");
-  cmd->add_option("--checkpoint", a.checkpoint, "write a checkpoint here every few seconds");
-  cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
-  cmd->add_flag("--resume", a.resume, "continue the search recorded in --checkpoint");
-  cmd->add_option("--trace", a.trace, "search trace CSV (default: beside --out)");
-  cmd->add_option("--threads", a.threads, "threads (0 = all cores)")->capture_default_str()->transform(WholeNumber(0, 1024));
-  cmd->add_flag("--quiet,-q", a.quiet, "print nothing on success");
+  std::vector<OptionRow> rows = {
+      {"--gains", "gain set to stress", &a.gains, Path(), true},
+      {"--config", "stress config YAML (target, search, sampled; docs/tuning.md)", &a.config, Path()},
+      {"--target", "what to maximise: objective (member cost) or margin (failure margin)", Key{"target"}},
+      {"--sampled", "members sampled from the box for the comparison", Key{"sampled.size"}, Whole(1, 1000000)},
+      {"--sampled-seed", "their seed", Key{"sampled.seed"}, Seed()},
+      {"--out", "report JSON to write (the search trace goes beside it)", &a.out, Path()},
+      {"--markdown", "also write a markdown summary here", &a.markdown, Path()},
+      {"--plot", "figures of the worst member's run into this folder", &a.plot_dir, Path()},
+      {"--checkpoint", "write a checkpoint here every few seconds", &a.checkpoint, Path()},
+      {"--report", kReportHelp, &a.report, Path()},
+      {"--resume", "continue the search recorded in --checkpoint", &a.resume},
+      {"--trace", "search trace CSV (default: beside --out)", &a.trace, Path()},
+      {kQuiet, "print nothing on success", &a.quiet}};
+  const auto search = SearchRows();
+  const auto criteria = CriteriaRows(a.objective, a.tail_tolerance, a.torque_limit, a.limits);
+  rows.insert(rows.begin() + 3, search.begin(), search.end());
+  rows.insert(rows.end() - 8, criteria.begin(), criteria.end());
+  AddJobTable(cmd, a.request, false, rows, KeysOf(a.keys, StressConfigSchema(), asmc::tuning::StressOptions{}));
   return [args] { return RunStress(*args); };
 }
 #endif
@@ -386,68 +325,67 @@ Runner AddStress(CLI::App* cmd) {
 Runner AddIdentify(CLI::App* cmd) {
   auto args = std::make_shared<IdentifyArgs>();
   IdentifyArgs& a = *args;
-  cmd->add_option("logs", a.logs, "log files (CSV)")->required();
-  cmd->add_option("--out", a.out, "params.json to write")->capture_default_str();
-  cmd->add_option("--config", a.config, "identification config YAML (docs/identification.md)");
-  cmd->add_option("--scenario", a.request.scenario, "scenario whose plant gives start values and geometry")
-      ->capture_default_str();
-  cmd->add_option("--set", a.request.sets, "override a key of that scenario");
-  cmd->add_option("--columns", a.columns,
-                  "column map, e.g. t=time,tau1=curR,tau2=curL,omega1=velR,omega2=velL");
-  cmd->add_option("--speed-unit", a.speed_unit, "unit of the speed columns: rad/s or m/s (surface speed)");
-  cmd->add_option("--wheel-radius", a.wheel_radius, "wheel radius [m] (geometry and m/s conversion)");
-  cmd->add_option("--half-track", a.half_track, "half the distance between the wheels [m]");
-  cmd->add_option("--current-to-torque", a.current, "torque columns hold motor current: KT:GEAR:ETA:BIAS");
-  cmd->add_flag("--unsigned-current", a.unsigned_current, "sign the torque by the direction of motion");
-  cmd->add_option("--resample", a.resample,
-                  "resample to this period [s] (default: only when stamps are uneven)");
-  cmd->add_option("--method", a.method, "ee, oe or both (default both: equation error, then output error)");
-  cmd->add_option("--parametrisation", a.parametrisation,
-                  "base (entries of H) or physical (masses, inertias)");
-  cmd->add_option("--fix", a.fix, "NAME=VALUE[,...]: hold parameters at values");
-  cmd->add_option("--free", a.free, "NAME[,...]: let parameters be fitted");
-  cmd->add_option("--bound", a.bound, "NAME=LO:HI[,...]");
-  cmd->add_option("--prior", a.prior, "NAME=MEAN:SD[,...]: Gaussian priors");
-  cmd->add_flag("--offsets", a.offsets, "fit a constant torque offset per wheel");
-  cmd->add_option("--coulomb-width", a.coulomb_width,
-                  "tanh smoothing of Coulomb friction in the fit [rad/s]");
-  cmd->add_option("--window", a.window, "differentiator window [samples, odd]")->transform(WholeNumber(3, 100001));
-  cmd->add_option("--order", a.order, "differentiator polynomial order")->transform(WholeNumber(1, 10));
-  cmd->add_option("--segment", a.segment, "output-error shooting segment [s] (at least 10 samples)");
-  cmd->add_option("--restart-every", a.restart_every,
-                  "validation: restart the simulated run from the measured speed this often [s] (default 2)");
-  cmd->add_option("--horizons", a.horizons,
-                  "k-step-ahead prediction horizons: seconds (0.1s,0.5s,1.5s, the default) or samples (1,3,10)");
-  cmd->add_option("--substeps", a.substeps, "RK4 steps per sample in output error")->transform(WholeNumber(0, 500));
-  cmd->add_option("--starts", a.starts,
-                  "output error: extra space-filling starts beside the equation-error one (default 4)")
-      ->transform(WholeNumber(0, 1000));
-  cmd->add_option("--loss", a.loss, "robust loss: none, huber:SCALE or cauchy:SCALE");
-  cmd->add_option("--holdout", a.holdout,
-                  "fraction at the end of each log held out for validation (default 0.25)");
-  cmd->add_option("--validate-on", a.validate_on,
-                  "whole log files held out for validation, FILE[,FILE...] (instead of --holdout)")
-      ->allow_extra_args(false)
-      ->take_all();
-  cmd->add_option("--spread", a.spread,
-                  "logs (default: refit leaving out each training log, when there are two or more) or none");
-  cmd->add_option("--determined-threshold", a.determined_threshold,
-                  "a parameter whose 0.3x..3x scaling moves the held-out k-step fit by less than this many "
-                  "points is not determined (default 1)");
-  cmd->add_option("--plot", a.plot_dir, "write fit figures into this folder");
-  cmd->add_option("--report", a.report, "also a self-contained HTML page of the job (inline SVG figures)");
-  cmd->add_option("--threads", a.threads, "threads for Ceres")->transform(WholeNumber(1, 1024));
-  cmd->add_flag("--quiet,-q", a.quiet, "print nothing");
+  const std::vector<OptionRow> rows = {
+      {"logs", "log files (CSV)", &a.logs, Path(), true},
+      {"--out", "params.json to write", &a.out, Path()},
+      {"--config", "identification config YAML (docs/identification.md)", &a.config, Path()},
+      {"--scenario", "scenario whose plant gives start values and geometry", &a.request.scenario, Path()},
+      {"--set", "override a key of that scenario", &a.request.sets},
+      {"--columns", "column map, e.g. t=time,tau1=curR,tau2=curL,omega1=velR,omega2=velL", &a.columns},
+      {"--speed-unit", "unit of the speed columns: rad/s or m/s (surface speed)", Key{"speed_unit"}},
+      {"--wheel-radius", "wheel radius [m] (geometry and m/s conversion; default: the scenario's)",
+       Key{"wheel_radius"}},
+      {"--half-track", "half the distance between the wheels [m] (default: the scenario's)", Key{"half_track"}},
+      {"--current-to-torque", "torque columns hold motor current: KT:GEAR:ETA:BIAS", Key{"current_to_torque"}},
+      {"--unsigned-current", "sign the torque by the direction of motion", Key{"unsigned_current", "true"}},
+      {"--resample", "resample to this period [s] (0: only when stamps are uneven)", Key{"resample"}},
+      {"--method", "equation error (ee), output error (oe), or both: ee, then oe from it", Key{"method"}},
+      {"--parametrisation", "base (entries of H) or physical (masses, inertias)", Key{"parametrisation"}},
+      {"--fix", "NAME=VALUE[,...]: hold parameters at values", &a.fix},
+      {"--free", "NAME[,...]: let parameters be fitted", &a.free},
+      {"--bound", "NAME=LO:HI[,...]", &a.bound},
+      {"--prior", "NAME=MEAN:SD[,...]: Gaussian priors", &a.prior},
+      {"--offsets", "fit a constant torque offset per wheel", Key{"offsets", "true"}},
+      {"--coulomb-width", "tanh smoothing of Coulomb friction in the fit [rad/s]", Key{"coulomb_width"}},
+      {"--window", "differentiator window [samples, odd]", Key{"differentiator.window"}},
+      {"--order", "differentiator polynomial order", Key{"differentiator.order"}},
+      {"--segment", "output-error shooting segment [s] (at least 10 samples)", Key{"segment_length"}},
+      {"--restart-every", "validation: restart the simulated run from the measured speed this often [s]",
+       Key{"restart_every"}},
+      {"--horizons", "k-step-ahead prediction horizons: seconds (0.1s,0.5s,1.5s) or samples (1,3,10)",
+       Key{"horizons"}},
+      {"--substeps", "RK4 steps per sample in output error (0: as the sample period needs)", Key{"substeps"}},
+      {"--starts", "output error: extra space-filling starts beside the equation-error one", Key{"starts"}},
+      {"--loss", "robust loss: none, huber:SCALE or cauchy:SCALE", Key{"loss"}},
+      {"--holdout", "fraction at the end of each log held out for validation", Key{"holdout"}},
+      {"--validate-on", "whole log files held out for validation, FILE[,FILE...] (instead of --holdout)",
+       &a.validate_on, Path()},
+      {"--spread", "logs (refit leaving out each training log, when there are two or more) or none",
+       Key{"spread"}},
+      {"--determined-threshold",
+       "a parameter whose 0.3x..3x scaling moves the held-out k-step fit by less than this many points is not "
+       "determined",
+       Key{"determined_threshold"}},
+      {"--plot", "write fit figures into this folder", &a.plot_dir, Path()},
+      {"--report", kReportHelp, &a.report, Path()},
+      {"--threads", "threads for Ceres", Key{"threads"}},
+      {kQuiet, "print nothing", &a.quiet}};
+  const nlohmann::json config = IdentifyConfigDefaults();
+  AddOptionTable(cmd, rows, {&a.keys, config.value("defaults", nlohmann::json::object()),
+                             config.value("keys", std::vector<std::string>{})});
+  cmd->get_option("--validate-on")->allow_extra_args(false)->take_all();
   return [args] { return RunIdentify(*args); };
 }
 #endif
 
+
 Runner AddScenarios(CLI::App* cmd) {
   auto show = std::make_shared<std::string>();
   auto keys = std::make_shared<bool>(false), markdown = std::make_shared<bool>(false);
-  cmd->add_option("--show", *show, "print this built-in scenario's YAML");
-  cmd->add_flag("--keys", *keys, "print every scenario key with its default (paper-infinity's value)");
-  cmd->add_flag("--markdown", *markdown, "with --keys: the table of docs/scenario.md (keys, meanings, defaults)");
+  AddOptionTable(cmd, {{"--show", "print this built-in scenario's YAML", show.get()},
+                       {"--keys", "print every scenario key with its default (paper-infinity's value)", keys.get()},
+                       {"--markdown", "with --keys: the table of docs/scenario.md (keys, meanings, defaults)",
+                        markdown.get()}});
   return [show, keys, markdown] {
     if (*markdown && !*keys) throw InputError("--markdown: goes with --keys");
     if (*keys) {
@@ -549,16 +487,6 @@ int RunCommandLine(int argc, char** argv) {
                                    [&](const char* word) { return spec.name == std::string_view(word); });
     commands.push_back({cmd, named ? spec.add(cmd) : Runner()});
   }
-  // A path flag given an empty value is a mistake, not "no output".
-  const CLI::Validator non_empty(
-      [](std::string& value) { return value.empty() ? std::string("must not be empty (a path)") : std::string(); },
-      "PATH");
-  for (CLI::App* sub : app.get_subcommands({}))
-    for (CLI::Option* option : sub->get_options({}))
-      for (const char* flag : {"--out", "--metrics", "--plot", "--record-log", "--checkpoint", "--trace",
-                               "--markdown", "--gains", "--plant", "--nominal", "--config", "--scenario",
-                               "--validate-on", "--report", "--validation", "--stress", "--params"})
-        if (option->check_name(flag)) option->check(non_empty);
   // An empty name is no scenario (it would list them all and exit 0).
   if (CLI::Option* show = app.get_subcommand("scenarios")->get_option_no_throw("--show"))
     show->check(CLI::Validator(
@@ -585,6 +513,7 @@ int RunCommandLine(int argc, char** argv) {
     return kExitBadInput;
   }
   for (auto& [option, request] : g_scenario_options) request->scenario_given = option->count() > 0;
+  for (const CLI::App* sub : app.get_subcommands()) RecordGivenOptions(*sub);
   return Dispatch(commands, argc, argv);
 }
 

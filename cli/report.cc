@@ -392,6 +392,14 @@ std::string ReportHtml(const ReportInputs& in) {
   if (in.gains.is_object()) title += ": " + Str(in.gains, "controller_type") + " on " + Str(in.gains, "scenario");
   else if (in.params.is_object()) title += ": identification";
   page.Heading(1, title);
+  if (in.options.is_array() && !in.options.empty()) {
+    page.Heading(2, "How it was run: asmc " + in.command);
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& o : in.options)
+      if (o.is_array() && o.size() == 2 && o[0].is_string() && o[1].is_string())
+        rows.push_back({o[0].get<std::string>(), o[1].get<std::string>()});
+    page.Table({"option", "value"}, rows);
+  }
   if (in.gains.is_object()) GainSection(page, in);
   if (in.validation.is_object()) ValidationSection(page, in.validation);
   if (in.stress.is_object()) StressSection(page, in.stress);

@@ -22,6 +22,10 @@ struct ReportInputs {
   nlohmann::json validation;  ///< validate --out
   nlohmann::json stress;      ///< stress --out
   nlohmann::json params;      ///< identify --out
+  /// The command and its options as given, [[flag, value], ...] (GivenOptions
+  /// of cli/options.h): the page's echo of how the job was run.
+  std::string command;
+  nlohmann::json options;
 };
 
 /// The page.

@@ -73,20 +73,7 @@ template <typename Get>
 void AddSeed(ScenarioKeys& s, const std::string& key, Get get) {
   s.Add(
       key,
-      [get](Scenario& sc, const YAML::Node& n) {
-        std::uint64_t v = 0;
-        if (!n.IsScalar() || !ParseUint64(n.Scalar(), &v)) {
-          // A whole number in another syntax (1e3, 1000.0) is the same seed.
-          long whole = -1;
-          try {
-            whole = ToInteger(n);
-          } catch (const ValueError&) {
-          }
-          if (whole < 0) throw ValueError(std::string(kSeedRange) + " " + Got(n));
-          v = static_cast<std::uint64_t>(whole);
-        }
-        get(sc) = v;
-      },
+      [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToSeed(n); },
       [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
 }
 /// A choice among the named values of an enum's table (core/named.h).

@@ -85,14 +85,19 @@ TuneKeys BuildTuneKeys() {
     if (!IsLawName(t)) throw ValueError("must be one of " + LawNameList() + " " + Got(n));
     c.options.space.type = t;
   });
-  s.Add("nested", [](TuneConfig& c, const YAML::Node& n) { c.nested = ToBool(n); });
-  s.Add("objective.aggregate", [](TuneConfig& c, const YAML::Node& n) {
-    try {
-      c.options.objective = tuning::ParseObjectiveSpec(ToText(n), c.options.objective);
-    } catch (const std::invalid_argument& e) {
-      throw ValueError(e.what());
-    }
-  });
+  s.Add(
+      "nested", [](TuneConfig& c, const YAML::Node& n) { c.nested = ToBool(n); },
+      [](const TuneConfig& c) { return nlohmann::json(c.nested); });
+  s.Add(
+      "objective.aggregate",
+      [](TuneConfig& c, const YAML::Node& n) {
+        try {
+          c.options.objective = tuning::ParseObjectiveSpec(ToText(n), c.options.objective);
+        } catch (const std::invalid_argument& e) {
+          throw ValueError(e.what());
+        }
+      },
+      [](const TuneConfig& c) { return nlohmann::json(c.options.objective.Text()); });
   for (int j = 0; j < tuning::kMetricCount; ++j) {
     s.Add(std::string("objective.weights.") + tuning::kMetrics[j].name,
           [j](TuneConfig& c, const YAML::Node& n) {
@@ -142,45 +147,52 @@ TuneKeys BuildTuneKeys() {
   s.Add("constraints.penalty", [](TuneConfig& c, const YAML::Node& n) {
     c.options.objective.constraint_penalty = ToFiniteNumber(n);
   });
-  s.Add("search.algorithm",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.search.algorithm = ToText(n); });
-  s.Add("search.local_algorithm",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.search.local_algorithm = ToText(n); });
-  s.Add("search.global_share",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.search.global_share = ToFiniteNumber(n); });
-  s.Add("search.budget", [](TuneConfig& c, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 1 || v > 100000000) throw ValueError("must be a whole number of evaluations >= 1 " + Got(n));
-    c.options.search.budget = static_cast<int>(v);
-  });
-  s.Add("search.max_time", [](TuneConfig& c, const YAML::Node& n) {
-    const double v = ToFiniteNumber(n);
-    if (v < 0.0) throw ValueError("must be a number of seconds >= 0 (0 = no limit) " + Got(n));
-    c.options.search.max_time = v;
-  });
-  s.Add("search.seed", [](TuneConfig& c, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0) throw ValueError("must be a whole number >= 0 " + Got(n));
-    c.options.search.seed = static_cast<std::uint64_t>(v);
-  });
-  s.Add("ensemble.size", [](TuneConfig& c, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0 || v > 1000000) throw ValueError("must be a whole number in [0, 1000000] " + Got(n));
-    c.options.members = static_cast<int>(v);
-  });
+  AddSearchKeys(s, [](auto& c) -> auto& { return c.options.search; });
+  s.Add(
+      "ensemble.size",
+      [](TuneConfig& c, const YAML::Node& n) { c.options.members = static_cast<int>(ToWholeIn(n, 0, 1000000)); },
+      [](const TuneConfig& c) { return nlohmann::json(c.options.members); });
   s.Add("ensemble.corners",
         [](TuneConfig& c, const YAML::Node& n) { c.options.corners = ToBool(n); });
-  s.Add("threads", [](TuneConfig& c, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0 || v > 1024) throw ValueError("must be a whole number in [0, 1024] (0 = all cores) " + Got(n));
-    c.options.threads = static_cast<int>(v);
+  s.Add(
+      "threads", [](TuneConfig& c, const YAML::Node& n) { c.options.threads = static_cast<int>(ToWholeIn(n, 0, 1024)); },
+      [](const TuneConfig& c) { return nlohmann::json(c.options.threads); });
+  return s;
+}
+
+using StressKeys = ConfigSchema<tuning::StressOptions>;
+
+StressKeys BuildStressKeys() {
+  StressKeys s;
+  s.Add(
+      "target",
+      [](tuning::StressOptions& o, const YAML::Node& n) { o.target = PickNamed(tuning::kStressTargetNames, ToText(n)); },
+      [](const tuning::StressOptions& o) { return nlohmann::json(ToString(o.target)); });
+  AddSearchKeys(s, [](auto& o) -> auto& { return o.search; });
+  s.Add("noise_seeds", [](tuning::StressOptions& o, const YAML::Node& n) {
+    o.noise_seeds = static_cast<int>(ToWholeIn(n, 1, 1000000000));
   });
+  s.Add(
+      "sampled.size",
+      [](tuning::StressOptions& o, const YAML::Node& n) { o.sampled = static_cast<int>(ToWholeIn(n, 1, 1000000)); },
+      [](const tuning::StressOptions& o) { return nlohmann::json(o.sampled); });
+  s.Add(
+      "sampled.seed", [](tuning::StressOptions& o, const YAML::Node& n) { o.sampled_seed = ToSeed(n); },
+      [](const tuning::StressOptions& o) { return nlohmann::json(o.sampled_seed); });
+  s.Add(
+      "threads", [](tuning::StressOptions& o, const YAML::Node& n) { o.threads = static_cast<int>(ToWholeIn(n, 0, 1024)); },
+      [](const tuning::StressOptions& o) { return nlohmann::json(o.threads); });
   return s;
 }
 
 }  // namespace
 
 TuneConfig DefaultTuneConfig() { return TuneConfig{}; }
+
+const ConfigSchema<tuning::StressOptions>& StressConfigSchema() {
+  static const StressKeys schema = BuildStressKeys();
+  return schema;
+}
 
 const ConfigSchema<TuneConfig>& TuneConfigSchema() {
   static const TuneKeys schema = BuildTuneKeys();
@@ -278,12 +290,9 @@ tuning::FailureCriteria ResolveCriteria(const nlohmann::json& recorded, const st
   if (!recorded.is_null() && recorded.contains("criteria"))
     criteria = CriteriaFromJson(recorded["criteria"], gains_path + ": conditions");
   const double none = std::numeric_limits<double>::infinity();
-  if (tail_tolerance) criteria.max[tuning::kTailMax] = CheckNumber("--tail-tolerance", *tail_tolerance, 0.0, 1e3, true);
-  const int peak = tuning::MetricIndex("torque_peak");
-  if (torque_limit) {
-    CheckNumber("--torque-limit", *torque_limit, 0.0, 1e9);
-    criteria.max[peak] = *torque_limit > 0.0 ? *torque_limit : none;  // 0 = none
-  }
+  // The flags' ranges are their option rows' (cli/main.cc).
+  if (tail_tolerance) criteria.max[tuning::kTailMax] = *tail_tolerance;
+  if (torque_limit) criteria.max[tuning::MetricIndex("torque_peak")] = *torque_limit > 0.0 ? *torque_limit : none;
   for (const std::string& limit : limits) {
     const std::size_t eq = limit.find('=');
     if (eq == std::string::npos) throw InputError("--limit: expected METRIC=MAX or METRIC=none (got '" + limit + "')");

@@ -11,6 +11,7 @@
 #include "cli/config_schema.h"
 #include "cli/gains_io.h"
 #include "core/scenario.h"
+#include "tuning/stress.h"
 #include "tuning/tuner.h"
 
 namespace asmc::app {
@@ -27,9 +28,38 @@ struct TuneConfig {
   bool nested = true;
 };
 
+/// The search.* keys of a config whose target holds a tuning::SearchOptions
+/// (tune and stress configs); `get` returns it. The keys the flags stand
+/// for have getters, from which their help takes the defaults.
+template <typename T, typename Get>
+void AddSearchKeys(ConfigSchema<T>& s, Get get) {
+  s.Add(
+      "search.algorithm",
+      [get](T& t, const YAML::Node& n) {
+        const std::string name = ToText(n);
+        if (std::string why = tuning::CheckAlgorithm(name); !why.empty()) throw ValueError(why);
+        get(t).algorithm = name;
+      },
+      [get](const T& t) { return nlohmann::json(get(t).algorithm); });
+  s.Add("search.local_algorithm", [get](T& t, const YAML::Node& n) { get(t).local_algorithm = ToText(n); });
+  s.Add("search.global_share", [get](T& t, const YAML::Node& n) { get(t).global_share = ToNumberIn(n, 0.0, 1.0); });
+  s.Add(
+      "search.budget", [get](T& t, const YAML::Node& n) { get(t).budget = static_cast<int>(ToWholeIn(n, 1, 100000000)); },
+      [get](const T& t) { return nlohmann::json(get(t).budget); });
+  s.Add(
+      "search.max_time", [get](T& t, const YAML::Node& n) { get(t).max_time = ToNumberIn(n, 0.0, 1e9); },
+      [get](const T& t) { return nlohmann::json(get(t).max_time); });
+  s.Add(
+      "search.seed", [get](T& t, const YAML::Node& n) { get(t).seed = ToSeed(n); },
+      [get](const T& t) { return nlohmann::json(get(t).seed); });
+}
+
 /// Defaults: docs/tuning.md (sat switching, two-stage search, 16 members).
 TuneConfig DefaultTuneConfig();
 const ConfigSchema<TuneConfig>& TuneConfigSchema();
+/// The stress config (`asmc stress --config`): target, search, sampled
+/// members, threads.
+const ConfigSchema<tuning::StressOptions>& StressConfigSchema();
 /// Reads a tuning config file on top of the defaults; throws InputError.
 void ApplyTuneConfigFile(const std::string& path, TuneConfig& config, Provenance& provenance);
 /// Resolves "scenario" fixed values from the scenario's controller.

@@ -352,6 +352,47 @@ TEST_F(CliTest, ReportsRenderInHeadlessChromiumWithTheirNumbers) {
     EXPECT_NE(dom.find(number), std::string::npos) << number << " is not in the rendered page";
   EXPECT_NE(dom.find("Validation on 20 held-out members"), std::string::npos);
   EXPECT_NE(dom.find("Gain set: asmc on paper-infinity"), std::string::npos);
+  // The job's own page echoes how it was run, each option with its value.
+  const std::string own = Slurp(tune_page);
+  EXPECT_NE(own.find("How it was run: asmc tune"), std::string::npos);
+  for (const char* row : {"<td>--budget</td><td>8</td>", "<td>--seed</td><td>4</td>", "<td>--quiet</td><td>on</td>"})
+    EXPECT_NE(own.find(row), std::string::npos) << row;
+}
+
+// A flag that stands for a config key is one fact: its help gives the key
+// and the config's default, it refuses in the key's words, and it wins over
+// the file, recorded in the gain file as the key's value.
+TEST_F(CliTest, AFlagAndItsConfigKeyAreOneFact) {
+  Result r = Run("tune --help");
+  ASSERT_EQ(r.code, 0);
+  const std::string budget = std::to_string(asmc::tuning::SearchOptions{}.budget);
+  EXPECT_NE(r.out.find("(config key search.budget; default " + budget + ")"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(config key ensemble.size; default " + std::to_string(asmc::tuning::TuneOptions{}.members) +
+                       ")"),
+            std::string::npos);
+  r = Run("stress --help");
+  EXPECT_NE(r.out.find("(config key search.budget; default " + std::to_string(asmc::tuning::StressOptions{}.search.budget) +
+                       ")"),
+            std::string::npos) << r.out;
+  const std::string zero = Write("zero.yaml", "search: {budget: 0}\n");
+  const Result by_file = Run(std::string("tune ") + kShort + " --config " + zero + " --out " + (dir_ / "a.json").string());
+  const Result by_flag = Run(std::string("tune ") + kShort + " --budget 0 --out " + (dir_ / "a.json").string());
+  const std::string words = "must be a whole number in [1, 100000000] (got '0')";
+  EXPECT_NE(by_file.err.find(zero + ": search.budget: " + words), std::string::npos) << by_file.err;
+  EXPECT_NE(by_flag.err.find("--budget: " + words), std::string::npos) << by_flag.err;
+  // The flag is applied after the file.
+  const std::string five = Write("five.yaml", "search: {budget: 5, seed: 8}\nensemble: {size: 2}\n");
+  const std::string g = (dir_ / "g.json").string();
+  r = Run(std::string("tune ") + kShort + " --config " + five + " --budget 3 --no-nested --quiet --out " + g);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(g));
+  EXPECT_EQ(j["tuning"]["search"]["budget"], 3);
+  EXPECT_EQ(j["tuning"]["search"]["seed"], 8);
+  EXPECT_EQ(j["evaluations"], 3);
+  // Two flags that set one key differently are refused, in one line.
+  r = Run(std::string("tune ") + kShort + " --nested --no-nested --out " + g);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--no-nested: contradicts --nested"), std::string::npos) << r.err;
 }
 
 TEST_F(CliTest, TuneThenValidateAgainstTheScenarioGains) {
@@ -822,7 +863,7 @@ TEST_F(CliTest, FieldJobsRefuseBadInputInOneLine) {
   const std::vector<Case> cases = {
       {"tune --config " + cfg + " --pareto tail_rms,wobble --out " + out, "--pareto: unknown metric 'wobble'"},
       {"tune --config " + cfg + " --pareto tail_rms --out " + out, "--pareto: expected two metrics A,B"},
-      {"tune --config " + cfg + " --adversarial 0 --out " + out, "--adversarial: must be a whole number in [1, 100] (got 0)"},
+      {"tune --config " + cfg + " --adversarial 0 --out " + out, "--adversarial: must be a whole number in [1, 100] (got '0')"},
       {"stress --gains " + g + " --conditions scenario --scenario " + box + " --out " + out,
        "no box to search"},
       {"validate --gains " + g + " --scenario paper-circle --seed 9 --out " + out,
@@ -875,10 +916,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "tune.yaml: variables.lambda1: lower bound 3 is above upper bound 1"},
         BadInput{
             "UnknownAlgorithm", nullptr, "--algorithm GN_FOO",
-            "--algorithm: search.algorithm: 'GN_FOO' is not an algorithm; valid: default, RANDOM, GN_DIRECT"},
+            "--algorithm: 'GN_FOO' is not an algorithm; valid: default, RANDOM, GN_DIRECT"},
         BadInput{"GradientAlgorithm", nullptr, "--algorithm LD_LBFGS", "needs gradients"},
-        BadInput{"ZeroBudget", nullptr, "--budget 0", "--budget: must be a whole number in [1, 100000000] (got 0)"},
-        BadInput{"ZeroEnsemble", nullptr, "--ensemble 0", "--ensemble: must be a whole number in [1, 1000000] (got 0)"},
+        BadInput{"ZeroBudget", nullptr, "--budget 0", "--budget: must be a whole number in [1, 100000000] (got '0')"},
+        BadInput{"ZeroEnsemble", nullptr, "--ensemble 0", "--ensemble: must be a whole number in [1, 1000000] (got '0')"},
         BadInput{"BadObjective", nullptr, "--objective cvar:2",
                  "--objective: 'cvar:2': the cvar level must be in [0, 1)"},
         BadInput{"UnknownObjective", nullptr, "--objective median",
@@ -1258,7 +1299,7 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"IdWindowNegative", "identify {log} --window -5", "--window"},
         CommandCase{"IdWindowEven", "identify {log} --window 20", "--window"},
         CommandCase{"IdOrderZero", "identify {log} --order 0", "--order"},
-        CommandCase{"IdResampleZero", "identify {log} --resample 0", "--resample"},
+        CommandCase{"IdResampleNegative", "identify {log} --resample -1", "--resample"},
         CommandCase{"IdThreadsNegative", "identify {log} --threads -2", "--threads"},
         CommandCase{"IdMethodUnknown", "identify {log} --method xx", "--method"},
         CommandCase{"IdParametrisationUnknown", "identify {log} --parametrisation weird", "--parametrisation"},
@@ -1346,7 +1387,7 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"SimSetListTooLong", "simulate --set 'controller.lambda=[1,2,3]'", "controller.lambda"},
         CommandCase{"SimSetUnclosedMap", "simulate --set 'plant={m_c: 3'", "--set"},
         // Integers in float syntax: 1e3 is a whole number, 1.5 is not.
-        CommandCase{"TuneBudgetFraction", "tune --set simulation.duration=2 --budget 1.5", "not whole"},
+        CommandCase{"TuneBudgetFraction", "tune --set simulation.duration=2 --budget 1.5", "must be a whole number"},
         CommandCase{"TuneBudgetHugeFloat", "tune --set simulation.duration=2 --budget 1e300", "--budget"},
         CommandCase{"TuneEnsembleFraction", "tune --set simulation.duration=2 --ensemble 2.5", "--ensemble"},
         CommandCase{"TuneParetoPointsFraction", "tune --set simulation.duration=2 --pareto tail_rms,chattering --pareto-points 3.5", "--pareto-points"},
@@ -1907,11 +1948,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"BadHorizon", kConstant.c_str(), "--holdout 0 --horizons 1,2.5",
                  "--horizons: '2.5' is not a horizon: give whole samples (1,3,10) or seconds (0.5s,1.5s)"},
         BadInput{"ZeroRestart", kConstant.c_str(), "--restart-every 0",
-                 "--restart-every: must be a finite number > 0"},
+                 "--restart-every: must be a number in (0, 100000] (got '0')"},
         BadInput{"UnknownSpread", kConstant.c_str(), "--spread bootstrap",
                  "--spread: must be one of logs, none (got 'bootstrap')"},
         BadInput{"ZeroCoulombWidth", kConstant.c_str(), "--coulomb-width 0",
-                 "--coulomb-width: must be a finite number > 0"}),
+                 "--coulomb-width: must be a number in (0, 1000] (got '0')"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 #endif
 
