@@ -505,9 +505,6 @@ std::string ReplayCsv(const Scenario& sc, double duration) {
 int RunExport(const ExportArgs& args) {
   if (args.request.gains_file.empty()) throw InputError("--gains: the gain set to export is required");
   if (args.out_dir.empty()) throw InputError("--out: a folder for asmc_controller.h is required");
-  if (!(std::isfinite(args.replay_duration) && args.replay_duration > 0.0 && args.replay_duration <= 3600.0))
-    throw InputError("--replay-duration: must be a number of seconds in (0, 3600] (got " +
-                     std::to_string(args.replay_duration) + ")");
   const fs::path dir(args.out_dir);
   CheckOutputs({{"--out", args.out_dir, true, {".h", ".c", ".csv"}}}, ScenarioInputs(args.request));
   const LoadedScenario loaded = LoadScenario(args.request);

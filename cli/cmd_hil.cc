@@ -319,13 +319,6 @@ std::string Markdown(const nlohmann::json& j) {
   return m.str();
 }
 
-void CheckRun(double rate, double duration) {
-  if (!(std::isfinite(rate) && rate >= 10.0 && rate <= 20000.0))
-    throw InputError("--rate: must be a number of hertz in [10, 20000] (got " + std::to_string(rate) + ")");
-  if (!(std::isfinite(duration) && duration > 0.0 && duration <= 3600.0))
-    throw InputError("--duration: must be a number of seconds in (0, 3600] (got " + std::to_string(duration) + ")");
-}
-
 void WriteReport(const nlohmann::json& j, const std::string& out, const std::string& markdown) {
   OutputTransaction outputs;
   WriteJson(out, j);
@@ -338,11 +331,6 @@ void WriteReport(const nlohmann::json& j, const std::string& out, const std::str
 int RunPlantServer(const PlantServerArgs& args) {
   if (args.request.gains_file.empty()) throw InputError("--gains: the gain file whose conditions set the plant");
   if (args.out.empty()) throw InputError("--out: a path for the report is required");
-  CheckRun(args.rate, args.duration);
-  if (!(args.port >= 0.0 && args.port <= 65535.0 && std::floor(args.port) == args.port))
-    throw InputError("--port: must be a whole number in [0, 65535] (0: any free port)");
-  if (!(std::isfinite(args.wait) && args.wait > 0.0 && args.wait <= 3600.0))
-    throw InputError("--wait: must be a number of seconds in (0, 3600]");
   CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}}, ScenarioInputs(args.request));
   const LoadedScenario loaded = LoadScenario(args.request);
 #ifdef ASMC_WITH_TUNING
@@ -364,12 +352,9 @@ int RunPlantServer(const PlantServerArgs& args) {
 int RunHil(const HilArgs& args) {
   if (args.request.gains_file.empty()) throw InputError("--gains: the gain set to run in the loop is required");
   if (args.out.empty()) throw InputError("--out: a path for the report is required");
-  CheckRun(args.rate, args.duration);
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
   inputs.push_back({"--client-source", args.client_source});
   CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}}, inputs);
-  if (args.real != "double" && args.real != "float")
-    throw InputError("--real: must be one of double, float (got '" + args.real + "')");
   if (!fs::is_regular_file(args.client_source))
     throw InputError("--client-source: " + args.client_source + " is not a file (examples/hil/asmc_hil_client.c)");
   const LoadedScenario loaded = LoadScenario(args.request);

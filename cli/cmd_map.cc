@@ -90,11 +90,6 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   if (args.gains.empty())
     throw InputError("--gains: a gain file written by tune --controller auto is required");
   const std::uint64_t seed = ParseSeed("--seed", args.seed);
-  if (args.ensemble != std::floor(args.ensemble) || args.ensemble < 1)
-    throw InputError("--ensemble: must be a whole number of members in [1, 100000] (got " +
-                     FormatNumber(args.ensemble, 4) + ")");
-  if (args.threads != std::floor(args.threads))
-    throw InputError("--threads: must be a whole number (got " + FormatNumber(args.threads, 4) + ")");
   const std::vector<double> events = ParseScales("--events", args.events);
   const std::vector<double> noise = ParseScales("--noise", args.noise);
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
@@ -128,8 +123,6 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   // (the config's options, --budget evaluations, the gain file's seed).
   std::optional<tuning::TuneOptions> retune;
   if (!args.retune.empty()) {
-    if (args.budget != std::floor(args.budget) || args.budget < 1)
-      throw InputError("--budget: must be a whole number of evaluations >= 1 (got " + FormatNumber(args.budget, 4) + ")");
     TuneConfig cfg = DefaultTuneConfig();
     Provenance prov;
     ApplyTuneConfigFile(args.retune, cfg, prov);

@@ -170,7 +170,7 @@ Runner AddPlantServer(CLI::App* cmd) {
   PlantServerArgs& a = *args;
   AddJobTable(cmd, a.request, true,
               {{"--port", "UDP port on 127.0.0.1 (0: any free port)", &a.port, Whole(0, 65535)},
-               {"--rate", "control rate [Hz]", &a.rate, Number(0.0, 20000.0, true)},
+               {"--rate", "control rate [Hz]", &a.rate, Number(10.0, 20000.0)},
                {"--duration", "wall-clock seconds of the session", &a.duration, Number(0.0, 3600.0, true)},
                {"--wait", "seconds to wait for the controller's hello", &a.wait, Number(0.0, 3600.0, true)},
                {"--out", "report JSON to write", &a.out, Path()},
@@ -183,12 +183,13 @@ Runner AddHil(CLI::App* cmd) {
   auto args = std::make_shared<HilArgs>();
   HilArgs& a = *args;
   AddJobTable(cmd, a.request, true,
-              {{"--rate", "control rate [Hz]", &a.rate, Number(0.0, 20000.0, true)},
+              {{"--rate", "control rate [Hz]", &a.rate, Number(10.0, 20000.0)},
                {"--duration", "wall-clock seconds of the session", &a.duration, Number(0.0, 3600.0, true)},
                {"--out", "report JSON to write", &a.out, Path()},
                {"--markdown", "also a markdown report here", &a.markdown, Path()},
                {"--client-source", "the controller process's C source (built with cc)", &a.client_source, Path()},
-               {"--real", "the client's arithmetic: double or float (-DASMC_REAL=float)", &a.real},
+               {"--real", "the client's arithmetic: double or float (-DASMC_REAL=float)", &a.real,
+                Choice({"double", "float"})},
                {kQuiet, "print nothing on success", &a.quiet}});
   return [args] { return RunHil(*args); };
 }

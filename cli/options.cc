@@ -83,6 +83,13 @@ std::string Check::operator()(std::string& text) const {
       case Kind::kSeed:
         text = std::to_string(ToSeed(node));
         return {};
+      case Kind::kChoice:
+        if (std::find(choices.begin(), choices.end(), text) != choices.end()) return {};
+        {
+          std::string list;
+          for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
+          return "must be one of " + list + " " + Got(node);
+        }
     }
   } catch (const ValueError& e) {
     return e.what();
@@ -100,6 +107,8 @@ std::string Check::TypeName() const {
       return "INT";
     case Kind::kSeed:
       return "SEED";
+    case Kind::kChoice:
+      return "NAME";
     case Kind::kAny:
       break;
   }

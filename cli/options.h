@@ -24,22 +24,34 @@ namespace asmc::app {
 /// What a flag's value must be. The words are the config schema's
 /// (RangeText), so a flag and the key it stands for refuse alike.
 struct Check {
-  enum class Kind { kAny, kPath, kNumber, kWhole, kSeed };
+  enum class Kind { kAny, kPath, kNumber, kWhole, kSeed, kChoice };
   Kind kind = Kind::kAny;
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false;
+  std::vector<std::string> choices;  ///< kChoice: the names allowed
   /// Empty when `text` is allowed (a whole number is rewritten in digits:
   /// "1e3" becomes "1000"); else what is allowed and what was given.
   std::string operator()(std::string& text) const;
   std::string TypeName() const;  ///< PATH, NUMBER, INT, SEED: the help's word for the value
 };
-inline Check Path() { return {Check::Kind::kPath}; }
-inline Check Number(double lo, double hi, bool lo_open = false) {
-  return {Check::Kind::kNumber, lo, hi, lo_open};
+inline Check MakeCheck(Check::Kind kind, double lo = -std::numeric_limits<double>::infinity(),
+                       double hi = std::numeric_limits<double>::infinity(), bool lo_open = false) {
+  Check c;
+  c.kind = kind, c.lo = lo, c.hi = hi, c.lo_open = lo_open;
+  return c;
 }
-inline Check Whole(double lo, double hi) { return {Check::Kind::kWhole, lo, hi}; }
-inline Check Seed() { return {Check::Kind::kSeed}; }
+inline Check Path() { return MakeCheck(Check::Kind::kPath); }
+inline Check Number(double lo, double hi, bool lo_open = false) {
+  return MakeCheck(Check::Kind::kNumber, lo, hi, lo_open);
+}
+inline Check Whole(double lo, double hi) { return MakeCheck(Check::Kind::kWhole, lo, hi); }
+inline Check Seed() { return MakeCheck(Check::Kind::kSeed); }
+inline Check Choice(std::vector<std::string> names) {
+  Check c = MakeCheck(Check::Kind::kChoice);
+  c.choices = std::move(names);
+  return c;
+}
 
 /// A flag that stands for a key of the job's config file: given, it sets
 /// the key after the file, through the key's own check, and the config's
