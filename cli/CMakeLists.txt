@@ -32,7 +32,6 @@ add_custom_command(OUTPUT ${ASMC_BUILTIN_CC}
 # compiles no command it does not run.
 add_library(asmc_io STATIC
   config_schema.cc
-  flags.cc
   cleanup.cc
   file_io.cc
   gains_io.cc

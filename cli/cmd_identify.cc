@@ -15,7 +15,6 @@
 #include "cli/config_schema.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
-#include "cli/flags.h"
 #include "cli/identify_module.h"
 #include "cli/log_io.h"
 #include "cli/meter.h"
@@ -74,12 +73,6 @@ constexpr const auto& kLosses = ident::kLossNames;
 constexpr std::array<Named<bool>, 2> kSpreads = {{{"logs", true}, {"none", false}}};
 constexpr std::array<Named<const char*>, 2> kSpeedUnits = {{{"rad/s", "rad/s"}, {"m/s", "m/s"}}};
 
-/// A key's getter: its value in a config, for the defaults document.
-template <typename F>
-ConfigSchema<IdentifyConfig>::Getter Get(F f) {
-  return [f](const IdentifyConfig& c) { return nlohmann::json(f(c)); };
-}
-
 ConfigSchema<IdentifyConfig> BuildSchema() {
   ConfigSchema<IdentifyConfig> s;
   using C = IdentifyConfig;
@@ -90,7 +83,7 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   }
   s.Add(
       "speed_unit", [](C& c, const N& n) { c.read.speed_unit = PickNamed(kSpeedUnits, ToText(n)); },
-      Get([](const C& c) { return c.read.speed_unit; }));
+      [](const C& c) { return nlohmann::json(c.read.speed_unit); });
   s.Add("wheel_radius", [](C& c, const N& n) { c.ident.r = ToNumberIn(n, 0.0, 10.0, true), c.has_radius = true; });
   s.Add("half_track", [](C& c, const N& n) { c.ident.b = ToNumberIn(n, 0.0, 10.0, true), c.has_half_track = true; });
   s.Add("current_to_torque", [](C& c, const N& n) {
@@ -100,45 +93,25 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
       throw ValueError(std::string(e.what()).substr(std::string("current_to_torque: ").size()));
     }
   });
-  s.Add(
-      "unsigned_current", [](C& c, const N& n) { c.read.unsigned_current = ToBool(n); },
-      Get([](const C& c) { return c.read.unsigned_current; }));
-  s.Add(
-      "resample", [](C& c, const N& n) { c.read.resample = ToNumberIn(n, 0.0, 10.0); },
-      Get([](const C& c) { return c.read.resample; }));
-  s.Add(
-      "method", [](C& c, const N& n) { c.ident.method = PickNamed(kMethods, ToText(n)); },
-      Get([](const C& c) { return NameOf(kMethods, c.ident.method); }));
-  s.Add(
-      "parametrisation", [](C& c, const N& n) { c.ident.mode = PickNamed(kModes, ToText(n)); },
-      Get([](const C& c) { return NameOf(kModes, c.ident.mode); }));
-  s.Add(
-      "offsets", [](C& c, const N& n) { c.offsets = ToBool(n); }, Get([](const C& c) { return c.offsets; }));
-  s.Add(
-      "coulomb_width", [](C& c, const N& n) { c.ident.coulomb_width = ToNumberIn(n, 0.0, 1e3, true); },
-      Get([](const C& c) { return c.ident.coulomb_width; }));
+  AddBool(s, "unsigned_current", [](auto& c) -> auto& { return c.read.unsigned_current; });
+  AddNumber(s, "resample", [](auto& c) -> auto& { return c.read.resample; }, 0.0, 10.0);
+  AddChoice(s, "method", kMethods, [](auto& c) -> auto& { return c.ident.method; });
+  AddChoice(s, "parametrisation", kModes, [](auto& c) -> auto& { return c.ident.mode; });
+  AddBool(s, "offsets", [](auto& c) -> auto& { return c.offsets; });
+  AddNumber(s, "coulomb_width", [](auto& c) -> auto& { return c.ident.coulomb_width; }, 0.0, 1e3, true);
   s.Add(
       "differentiator.window",
       [](C& c, const N& n) {
         c.ident.differentiator.window = static_cast<int>(ToWholeIn(n, 3, 100001));
         if (c.ident.differentiator.window % 2 == 0) throw ValueError("must be an odd number of samples " + Got(n));
       },
-      Get([](const C& c) { return c.ident.differentiator.window; }));
-  s.Add(
-      "differentiator.order",
-      [](C& c, const N& n) { c.ident.differentiator.order = static_cast<int>(ToWholeIn(n, 1, 10)); },
-      Get([](const C& c) { return c.ident.differentiator.order; }));
-  s.Add(
-      "segment_length", [](C& c, const N& n) { c.ident.segment_length = ToNumberIn(n, 0.0, 1e5, true); },
-      Get([](const C& c) { return c.ident.segment_length; }));
-  s.Add(
-      "substeps", [](C& c, const N& n) { c.ident.substeps = static_cast<int>(ToWholeIn(n, 0, 500)); },
-      Get([](const C& c) { return c.ident.substeps; }));
-  s.Add("minima_cost_tolerance", [](C& c, const N& n) { c.ident.minima_cost_tolerance = ToFiniteNumber(n); });
-  s.Add(
-      "starts", [](C& c, const N& n) { c.ident.extra_starts = static_cast<int>(ToWholeIn(n, 0, 1000)); },
-      Get([](const C& c) { return c.ident.extra_starts; }));
-  s.Add("continuity_weight", [](C& c, const N& n) { c.ident.continuity_weight = ToFiniteNumber(n); });
+      [](const C& c) { return nlohmann::json(c.ident.differentiator.window); });
+  AddCount(s, "differentiator.order", 1, 10, [](auto& c) -> auto& { return c.ident.differentiator.order; });
+  AddNumber(s, "segment_length", [](auto& c) -> auto& { return c.ident.segment_length; }, 0.0, 1e5, true);
+  AddCount(s, "substeps", 0, 500, [](auto& c) -> auto& { return c.ident.substeps; });
+  AddNumber(s, "minima_cost_tolerance", [](auto& c) -> auto& { return c.ident.minima_cost_tolerance; });
+  AddCount(s, "starts", 0, 1000, [](auto& c) -> auto& { return c.ident.extra_starts; });
+  AddNumber(s, "continuity_weight", [](auto& c) -> auto& { return c.ident.continuity_weight; });
   // "huber:SCALE" is the loss and its scale in one value (as --loss gives them).
   s.Add(
       "loss",
@@ -148,44 +121,33 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
         c.ident.loss = PickNamed(kLosses, text.substr(0, colon));
         if (colon != std::string::npos) c.ident.loss_scale = ToNumberIn(N(text.substr(colon + 1)), 0.0, 1e9, true);
       },
-      Get([](const C& c) { return NameOf(kLosses, c.ident.loss); }));
-  s.Add("loss_scale", [](C& c, const N& n) { c.ident.loss_scale = ToNumberIn(n, 0.0, 1e9, true); });
-  s.Add("rank_tolerance", [](C& c, const N& n) { c.ident.rank_tolerance = ToFiniteNumber(n); });
+      [](const C& c) { return nlohmann::json(NameOf(kLosses, c.ident.loss)); });
+  AddNumber(s, "loss_scale", [](auto& c) -> auto& { return c.ident.loss_scale; }, 0.0, 1e9, true);
+  AddNumber(s, "rank_tolerance", [](auto& c) -> auto& { return c.ident.rank_tolerance; });
   s.Add(
       "holdout",
       [](C& c, const N& n) {
         c.holdout = ToNumberIn(n, 0.0, 1.0);
         if (c.holdout >= 1.0) throw ValueError("must be a fraction in [0, 1), below 1 (the share held out) " + Got(n));
       },
-      Get([](const C& c) { return c.holdout; }));
-  s.Add(
-      "spread", [](C& c, const N& n) { c.evidence.leave_one_out = PickNamed(kSpreads, ToText(n)); },
-      Get([](const C& c) { return NameOf(kSpreads, c.evidence.leave_one_out); }));
-  s.Add(
-      "determined_threshold", [](C& c, const N& n) { c.evidence.threshold_points = ToNumberIn(n, 0.0, 100.0); },
-      Get([](const C& c) { return c.evidence.threshold_points; }));
-  s.Add(
-      "restart_every", [](C& c, const N& n) { c.restart_every = ToNumberIn(n, 0.0, 1e5, true); },
-      Get([](const C& c) { return c.restart_every; }));
+      [](const C& c) { return nlohmann::json(c.holdout); });
+  AddChoice(s, "spread", kSpreads, [](auto& c) -> auto& { return c.evidence.leave_one_out; });
+  AddNumber(s, "determined_threshold", [](auto& c) -> auto& { return c.evidence.threshold_points; }, 0.0, 100.0);
+  AddNumber(s, "restart_every", [](auto& c) -> auto& { return c.restart_every; }, 0.0, 1e5, true);
   s.Add(
       "horizons",
       [](C& c, const N& n) {
-        if (n.IsSequence()) {
-          c.horizons.clear();
-          for (const auto& h : n) c.horizons += (c.horizons.empty() ? "" : ",") + ToText(h);
-        } else {
-          c.horizons = ToText(n);
-        }
+        if (!n.IsSequence()) return void(c.horizons = ToText(n));
+        c.horizons.clear();
+        for (const auto& h : n) c.horizons += (c.horizons.empty() ? "" : ",") + ToText(h);
       },
-      Get([](const C& c) { return c.horizons; }));
+      [](const C& c) { return nlohmann::json(c.horizons); });
   s.Add("validate_on", [](C& c, const N& n) {
     if (!n.IsSequence()) throw ValueError("must be a list of log files " + Got(n));
     c.validate_on.clear();
     for (const auto& f : n) c.validate_on.push_back(ToText(f));
   });
-  s.Add(
-      "threads", [](C& c, const N& n) { c.ident.threads = static_cast<int>(ToWholeIn(n, 1, 1024)); },
-      Get([](const C& c) { return c.ident.threads; }));
+  AddCount(s, "threads", 1, 1024, [](auto& c) -> auto& { return c.ident.threads; });
   for (int p = 0; p < kParamCount; ++p) {
     const std::string base = std::string("parameters.") + kParamNames[p];
     s.Add(base + ".value", [p](IdentifyConfig& c, const YAML::Node& n) {

@@ -15,7 +15,6 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
-#include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/meter.h"
 #include "cli/plot.h"
@@ -89,7 +88,7 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   cluster::SetRecovery("adaptation-map keeps nothing; run it again");
   if (args.gains.empty())
     throw InputError("--gains: a gain file written by tune --controller auto is required");
-  const std::uint64_t seed = ParseSeed("--seed", args.seed);
+  const std::uint64_t seed = ToSeed(YAML::Node(args.seed));  // its option row checked it
   const std::vector<double> events = ParseScales("--events", args.events);
   const std::vector<double> noise = ParseScales("--noise", args.noise);
   std::vector<InputPath> inputs = ScenarioInputs(args.request);

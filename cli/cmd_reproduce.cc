@@ -11,7 +11,6 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
-#include "cli/flags.h"
 #include "cli/meter.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"

@@ -14,7 +14,6 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
-#include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/job_io.h"
 #include "cli/plot.h"

@@ -14,7 +14,6 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
-#include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/meter.h"
 #include "cli/plot.h"
@@ -291,7 +290,7 @@ Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) 
 int RunValidate(const ValidateArgs& args) {
   cluster::SetRecovery("validate keeps nothing; run it again");
   if (args.gains.empty()) throw InputError("--gains: a gain file is required");
-  const std::uint64_t seed = ParseSeed("--seed", args.seed);
+  const std::uint64_t seed = ToSeed(YAML::Node(args.seed));  // its option row checked it
   if (!(args.beta > 0.0 && args.beta < 1.0)) throw InputError("--beta: must be in (0, 1)");
   std::vector<InputPath> inputs = ScenarioInputs(args.request);
   inputs.push_back({"--gains", args.gains});

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <sstream>
 
-#include "cli/flags.h"
 #include "core/format.h"
 
 namespace asmc::app {

@@ -6,6 +6,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
+#include <type_traits>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -60,6 +63,8 @@ std::string RangeText(double lo, double hi, bool lo_open = false);
 double ToNumberIn(const YAML::Node& node, double lo, double hi, bool lo_open = false);
 long ToWholeIn(const YAML::Node& node, long lo, long hi);
 std::uint64_t ToSeed(const YAML::Node& node);
+/// What every seed must be, for messages.
+inline constexpr const char* kSeedRange = "must be a whole number in [0, 18446744073709551615]";
 
 /// The value named `text`; ValueError "must be one of a, b (got 'x')" else.
 template <typename E, std::size_t N>
@@ -67,6 +72,62 @@ E PickNamed(const std::array<Named<E>, N>& table, const std::string& text) {
   for (const auto& c : table)
     if (text == c.name) return c.value;
   throw ValueError("must be one of " + NameList(table) + " (got '" + text + "')");
+}
+
+template <typename Target>
+class ConfigSchema;
+
+// Keys bound to one field of the target. Each `get` is a generic lambda
+// returning a reference into the target, so one accessor serves the setter
+// and the document's getter.
+
+/// A finite number, in [lo, hi] (lo excluded when lo_open) when a bound is given.
+template <typename T, typename Get>
+void AddNumber(ConfigSchema<T>& s, const std::string& key, Get get,
+               double lo = -std::numeric_limits<double>::infinity(),
+               double hi = std::numeric_limits<double>::infinity(), bool lo_open = false) {
+  const bool bounded = std::isfinite(lo) || std::isfinite(hi);
+  s.Add(
+      key, [=](T& t, const YAML::Node& n) { get(t) = bounded ? ToNumberIn(n, lo, hi, lo_open) : ToFiniteNumber(n); },
+      [get](const T& t) { return nlohmann::json(get(t)); });
+}
+/// A whole number in [lo, hi].
+template <typename T, typename Get>
+void AddCount(ConfigSchema<T>& s, const std::string& key, long lo, long hi, Get get) {
+  s.Add(
+      key,
+      [get, lo, hi](T& t, const YAML::Node& n) {
+        get(t) = static_cast<std::remove_reference_t<decltype(get(t))>>(ToWholeIn(n, lo, hi));
+      },
+      [get](const T& t) { return nlohmann::json(get(t)); });
+}
+template <typename T, typename Get>
+void AddPair(ConfigSchema<T>& s, const std::string& key, Get get) {
+  s.Add(
+      key, [get](T& t, const YAML::Node& n) { get(t) = ToPair(n); }, [get](const T& t) { return nlohmann::json(get(t)); });
+}
+template <typename T, typename Get>
+void AddBool(ConfigSchema<T>& s, const std::string& key, Get get) {
+  s.Add(
+      key, [get](T& t, const YAML::Node& n) { get(t) = ToBool(n); }, [get](const T& t) { return nlohmann::json(get(t)); });
+}
+template <typename T, typename Get>
+void AddText(ConfigSchema<T>& s, const std::string& key, Get get) {
+  s.Add(
+      key, [get](T& t, const YAML::Node& n) { get(t) = ToText(n); }, [get](const T& t) { return nlohmann::json(get(t)); });
+}
+/// A seed: a whole number in [0, 2^64 - 1].
+template <typename T, typename Get>
+void AddSeed(ConfigSchema<T>& s, const std::string& key, Get get) {
+  s.Add(
+      key, [get](T& t, const YAML::Node& n) { get(t) = ToSeed(n); }, [get](const T& t) { return nlohmann::json(get(t)); });
+}
+/// A choice among the named values of an enum's table (core/named.h).
+template <typename T, typename E, std::size_t N, typename Get>
+void AddChoice(ConfigSchema<T>& s, const std::string& key, const std::array<Named<E>, N>& table, Get get) {
+  s.Add(
+      key, [get, &table](T& t, const YAML::Node& n) { get(t) = PickNamed(table, ToText(n)); },
+      [get, &table](const T& t) { return nlohmann::json(NameOf(table, get(t))); });
 }
 
 template <typename Target>

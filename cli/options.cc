@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "cli/flags.h"
 #include "core/format.h"
 
 namespace asmc::app {

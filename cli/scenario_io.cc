@@ -11,7 +11,6 @@
 #include "cli/builtin_scenarios.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
-#include "cli/flags.h"
 #include "cli/gains_io.h"
 #include "cli/params_io.h"
 #include "core/format.h"
@@ -24,20 +23,6 @@ namespace fs = std::filesystem;
 
 using ScenarioKeys = ConfigSchema<Scenario>;
 
-// Each `get` is a generic lambda returning a reference into the scenario,
-// so one accessor serves the setter and the document getter.
-template <typename Get>
-void AddNumber(ScenarioKeys& s, const std::string& key, Get get) {
-  s.Add(
-      key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToFiniteNumber(n); },
-      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
-}
-template <typename Get>
-void AddPair(ScenarioKeys& s, const std::string& key, Get get) {
-  s.Add(
-      key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToPair(n); },
-      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
-}
 template <typename Get>
 void AddRange(ScenarioKeys& s, const std::string& key, Get get) {
   s.Add(
@@ -48,43 +33,24 @@ void AddRange(ScenarioKeys& s, const std::string& key, Get get) {
       },
       [get](const Scenario& sc) { return nlohmann::json::array({get(sc).lo, get(sc).hi}); });
 }
-template <typename Get>
-void AddBool(ScenarioKeys& s, const std::string& key, Get get) {
-  s.Add(
-      key, [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToBool(n); },
-      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
+nlohmann::json LimitToJson(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("none");
 }
-/// A whole number in [lo, hi].
+
+/// A number (> 0, or >= 0 with `zero`), or none (~, null) for infinity: a
+/// limit that is not there, an event that does not happen.
 template <typename Get>
-void AddCount(ScenarioKeys& s, const std::string& key, long lo, long hi, Get get) {
+void AddLimit(ScenarioKeys& s, const std::string& key, Get get, bool zero, const char* allowed) {
   s.Add(
       key,
-      [get, lo, hi](Scenario& sc, const YAML::Node& n) {
-        const long v = ToInteger(n);
-        if (v < lo || v > hi)
-          throw ValueError("must be a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] " +
-                           Got(n));
-        get(sc) = static_cast<std::remove_reference_t<decltype(get(sc))>>(v);
+      [get, zero, allowed](Scenario& sc, const YAML::Node& n) {
+        if (n.IsNull() || (n.IsScalar() && (n.Scalar() == "none" || n.Scalar() == "~")))
+          return void(get(sc) = std::numeric_limits<double>::infinity());
+        const double v = ToFiniteNumber(n);
+        if (!(zero ? v >= 0.0 : v > 0.0)) throw ValueError(std::string("must be ") + allowed + " " + Got(n));
+        get(sc) = v;
       },
-      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
-}
-/// A seed: a whole number >= 0.
-template <typename Get>
-void AddSeed(ScenarioKeys& s, const std::string& key, Get get) {
-  s.Add(
-      key,
-      [get](Scenario& sc, const YAML::Node& n) { get(sc) = ToSeed(n); },
-      [get](const Scenario& sc) { return nlohmann::json(get(sc)); });
-}
-/// A choice among the named values of an enum's table (core/named.h).
-template <typename E, std::size_t N, typename Get>
-void AddChoice(ScenarioKeys& s, const std::string& key, const std::array<Named<E>, N>& table, Get get) {
-  s.Add(
-      key,
-      [get, &table](Scenario& sc, const YAML::Node& n) {
-        if (!ParseNamed(table, ToText(n), &get(sc))) throw ValueError("must be one of " + NameList(table) + " " + Got(n));
-      },
-      [get, &table](const Scenario& sc) { return nlohmann::json(NameOf(table, get(sc))); });
+      [get](const Scenario& sc) { return LimitToJson(get(sc)); });
 }
 
 /// Every plant parameter of the registry (core/plant_registry.h) under a
@@ -124,10 +90,6 @@ void AddPlatform(ScenarioKeys& s, const std::string& section, PlatformParams Sce
         (sc.*which).friction = name;
       },
       [which](const Scenario& sc) { return nlohmann::json((sc.*which).friction); });
-}
-
-nlohmann::json LimitToJson(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("none");
 }
 
 ScenarioKeys BuildScenarioKeys() {
@@ -206,18 +168,8 @@ ScenarioKeys BuildScenarioKeys() {
   AddNumber(s, "simulation.duration", [](auto& sc) -> auto& { return sc.simulation.duration; });
   AddNumber(s, "simulation.control_period", [](auto& sc) -> auto& { return sc.simulation.control_period; });
   AddCount(s, "simulation.substeps", 1, 10000, [](auto& sc) -> auto& { return sc.simulation.substeps; });
-  s.Add(
-      "simulation.torque_limit",
-      [](Scenario& sc, const YAML::Node& n) {
-        if (n.IsNull() || (n.IsScalar() && (n.Scalar() == "none" || n.Scalar() == "~"))) {
-          sc.simulation.torque_limit = std::numeric_limits<double>::infinity();
-          return;
-        }
-        const double v = ToFiniteNumber(n);
-        if (!(v > 0.0)) throw ValueError("must be a number > 0, or none for no limit " + Got(n));
-        sc.simulation.torque_limit = v;
-      },
-      [](const Scenario& sc) { return LimitToJson(sc.simulation.torque_limit); });
+  AddLimit(s, "simulation.torque_limit", [](auto& sc) -> auto& { return sc.simulation.torque_limit; }, false,
+           "a number > 0, or none for no limit");
   // A delay in whole samples; true and false stay as 1 and 0.
   s.Add(
       "simulation.delay",
@@ -240,36 +192,14 @@ ScenarioKeys BuildScenarioKeys() {
   AddCount(s, "simulation.encoder.ticks", 0, 100000000, [](auto& sc) -> auto& { return sc.simulation.encoder.ticks; });
   AddNumber(s, "simulation.encoder.bandwidth", [](auto& sc) -> auto& { return sc.simulation.encoder.bandwidth; });
   AddNumber(s, "simulation.actuator.lag", [](auto& sc) -> auto& { return sc.simulation.actuator.lag; });
-  s.Add(
-      "simulation.actuator.rate_limit",
-      [](Scenario& sc, const YAML::Node& n) {
-        if (n.IsNull() || (n.IsScalar() && (n.Scalar() == "none" || n.Scalar() == "~"))) {
-          sc.simulation.actuator.rate_limit = std::numeric_limits<double>::infinity();
-          return;
-        }
-        const double v = ToFiniteNumber(n);
-        if (!(v > 0.0)) throw ValueError("must be a number > 0 N m/s, or none for no limit " + Got(n));
-        sc.simulation.actuator.rate_limit = v;
-      },
-      [](const Scenario& sc) { return LimitToJson(sc.simulation.actuator.rate_limit); });
+  AddLimit(s, "simulation.actuator.rate_limit", [](auto& sc) -> auto& { return sc.simulation.actuator.rate_limit; },
+           false, "a number > 0 N m/s, or none for no limit");
   // One run's events: a time, or none for no event.
-  auto add_time = [&s](const std::string& key, double PlantEvents::*field) {
-    s.Add(
-        key,
-        [field](Scenario& sc, const YAML::Node& n) {
-          if (n.IsNull() || (n.IsScalar() && (n.Scalar() == "none" || n.Scalar() == "~"))) {
-            sc.simulation.events.*field = std::numeric_limits<double>::infinity();
-            return;
-          }
-          const double v = ToFiniteNumber(n);
-          if (!(v >= 0.0)) throw ValueError("must be a time >= 0 s, or none for no event " + Got(n));
-          sc.simulation.events.*field = v;
-        },
-        [field](const Scenario& sc) { return LimitToJson(sc.simulation.events.*field); });
-  };
-  add_time("simulation.events.load_time", &PlantEvents::load_time);
+  AddLimit(s, "simulation.events.load_time", [](auto& sc) -> auto& { return sc.simulation.events.load_time; }, true,
+           "a time >= 0 s, or none for no event");
   AddNumber(s, "simulation.events.load_fraction", [](auto& sc) -> auto& { return sc.simulation.events.load_fraction; });
-  add_time("simulation.events.terrain_time", &PlantEvents::terrain_time);
+  AddLimit(s, "simulation.events.terrain_time", [](auto& sc) -> auto& { return sc.simulation.events.terrain_time; },
+           true, "a time >= 0 s, or none for no event");
   AddNumber(s, "simulation.events.terrain_coulomb",
             [](auto& sc) -> auto& { return sc.simulation.events.terrain_coulomb; });
   AddNumber(s, "simulation.events.terrain_viscous",
@@ -559,7 +489,9 @@ void InflateEnsemble(const ScenarioRequest& request, GaussianUncertainty& g, std
   if (!g.Enabled()) return;
   const std::size_t n = g.names.size();
   if (request.inflate != 0.0) {
-    const double k = CheckNumber("--inflate", request.inflate, 0.0, 1e6, true);
+    const double k = request.inflate;
+    if (!(k > 0.0 && k <= 1e6))
+      throw InputError("--inflate: must be a number in (0, 1000000] (got " + FormatNumber(k) + ")");
     for (double& c : g.covariance) c *= k * k;
     char text[64];
     std::snprintf(text, sizeof text, " (standard deviations x %g)", k);

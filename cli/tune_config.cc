@@ -6,7 +6,6 @@
 
 #include "cli/errors.h"
 #include "cli/file_io.h"
-#include "cli/flags.h"
 #include "core/plant_registry.h"
 #include "core/wire.h"
 #include "core/format.h"
@@ -85,9 +84,7 @@ TuneKeys BuildTuneKeys() {
     if (!IsLawName(t)) throw ValueError("must be one of " + LawNameList() + " " + Got(n));
     c.options.space.type = t;
   });
-  s.Add(
-      "nested", [](TuneConfig& c, const YAML::Node& n) { c.nested = ToBool(n); },
-      [](const TuneConfig& c) { return nlohmann::json(c.nested); });
+  AddBool(s, "nested", [](auto& c) -> auto& { return c.nested; });
   s.Add(
       "objective.aggregate",
       [](TuneConfig& c, const YAML::Node& n) {
@@ -98,17 +95,11 @@ TuneKeys BuildTuneKeys() {
         }
       },
       [](const TuneConfig& c) { return nlohmann::json(c.options.objective.Text()); });
-  for (int j = 0; j < tuning::kMetricCount; ++j) {
-    s.Add(std::string("objective.weights.") + tuning::kMetrics[j].name,
-          [j](TuneConfig& c, const YAML::Node& n) {
-            const double w = ToFiniteNumber(n);
-            if (w < 0.0) throw ValueError("must be a number >= 0 " + Got(n));
-            c.options.objective.weights[j] = w;
-          });
-  }
-  s.Add("objective.divergence_penalty", [](TuneConfig& c, const YAML::Node& n) {
-    c.options.objective.divergence_penalty = ToFiniteNumber(n);
-  });
+  for (int j = 0; j < tuning::kMetricCount; ++j)
+    AddNumber(s, std::string("objective.weights.") + tuning::kMetrics[j].name,
+              [j](auto& c) -> auto& { return c.options.objective.weights[static_cast<std::size_t>(j)]; }, 0.0,
+              std::numeric_limits<double>::infinity());
+  AddNumber(s, "objective.divergence_penalty", [](auto& c) -> auto& { return c.options.objective.divergence_penalty; });
   // A limit on the worst member of every metric (constraints.METRIC_max),
   // the convergence time also under its older name.
   for (int j = 0; j < tuning::kMetricCount; ++j) {
@@ -121,42 +112,22 @@ TuneKeys BuildTuneKeys() {
     s.Add("criteria." + name,
           [j](TuneConfig& c, const YAML::Node& n) { c.options.objective.criteria.max[j] = ToLimit(n); });
   }
-  s.Add("constraints.no_failures",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.objective.no_failures = ToBool(n); });
-  s.Add("constraints.failure_margin", [](TuneConfig& c, const YAML::Node& n) {
-    const double v = ToFiniteNumber(n);
-    if (!(v > 0.0 && v <= 1.0)) throw ValueError("must be a number in (0, 1] " + Got(n));
-    c.options.objective.failure_margin = v;
-  });
-  s.Add("long_horizon.duration", [](TuneConfig& c, const YAML::Node& n) {
-    const double v = ToFiniteNumber(n);
-    if (!(v >= 0.0 && v <= 1e5)) throw ValueError("must be a number of seconds in [0, 1e5] (0 = no check) " + Got(n));
-    c.options.long_horizon.duration = v;
-  });
-  s.Add("long_horizon.members", [](TuneConfig& c, const YAML::Node& n) {
-    const long v = ToInteger(n);
-    if (v < 0 || v > 1000000) throw ValueError("must be a whole number in [0, 1000000] (0 = all) " + Got(n));
-    c.options.long_horizon.members = static_cast<int>(v);
-  });
+  AddBool(s, "constraints.no_failures", [](auto& c) -> auto& { return c.options.objective.no_failures; });
+  AddNumber(s, "constraints.failure_margin", [](auto& c) -> auto& { return c.options.objective.failure_margin; }, 0.0,
+            1.0, true);
+  AddNumber(s, "long_horizon.duration", [](auto& c) -> auto& { return c.options.long_horizon.duration; }, 0.0, 1e5);
+  AddCount(s, "long_horizon.members", 0, 1000000, [](auto& c) -> auto& { return c.options.long_horizon.members; });
   // Scenario keys the tuning problem sets (noise, delay, limits, the box):
   // applied on top of the scenario, under the flags' --set.
   s.Add("scenario", [](TuneConfig& c, const YAML::Node& n) {
     if (!n.IsMap()) throw ValueError("must be a map of scenario keys (docs/scenario.md) " + Got(n));
     c.scenario = YAML::Clone(n);
   });
-  s.Add("constraints.penalty", [](TuneConfig& c, const YAML::Node& n) {
-    c.options.objective.constraint_penalty = ToFiniteNumber(n);
-  });
+  AddNumber(s, "constraints.penalty", [](auto& c) -> auto& { return c.options.objective.constraint_penalty; });
   AddSearchKeys(s, [](auto& c) -> auto& { return c.options.search; });
-  s.Add(
-      "ensemble.size",
-      [](TuneConfig& c, const YAML::Node& n) { c.options.members = static_cast<int>(ToWholeIn(n, 0, 1000000)); },
-      [](const TuneConfig& c) { return nlohmann::json(c.options.members); });
-  s.Add("ensemble.corners",
-        [](TuneConfig& c, const YAML::Node& n) { c.options.corners = ToBool(n); });
-  s.Add(
-      "threads", [](TuneConfig& c, const YAML::Node& n) { c.options.threads = static_cast<int>(ToWholeIn(n, 0, 1024)); },
-      [](const TuneConfig& c) { return nlohmann::json(c.options.threads); });
+  AddCount(s, "ensemble.size", 0, 1000000, [](auto& c) -> auto& { return c.options.members; });
+  AddBool(s, "ensemble.corners", [](auto& c) -> auto& { return c.options.corners; });
+  AddCount(s, "threads", 0, 1024, [](auto& c) -> auto& { return c.options.threads; });
   return s;
 }
 
@@ -164,24 +135,12 @@ using StressKeys = ConfigSchema<tuning::StressOptions>;
 
 StressKeys BuildStressKeys() {
   StressKeys s;
-  s.Add(
-      "target",
-      [](tuning::StressOptions& o, const YAML::Node& n) { o.target = PickNamed(tuning::kStressTargetNames, ToText(n)); },
-      [](const tuning::StressOptions& o) { return nlohmann::json(ToString(o.target)); });
+  AddChoice(s, "target", tuning::kStressTargetNames, [](auto& o) -> auto& { return o.target; });
   AddSearchKeys(s, [](auto& o) -> auto& { return o.search; });
-  s.Add("noise_seeds", [](tuning::StressOptions& o, const YAML::Node& n) {
-    o.noise_seeds = static_cast<int>(ToWholeIn(n, 1, 1000000000));
-  });
-  s.Add(
-      "sampled.size",
-      [](tuning::StressOptions& o, const YAML::Node& n) { o.sampled = static_cast<int>(ToWholeIn(n, 1, 1000000)); },
-      [](const tuning::StressOptions& o) { return nlohmann::json(o.sampled); });
-  s.Add(
-      "sampled.seed", [](tuning::StressOptions& o, const YAML::Node& n) { o.sampled_seed = ToSeed(n); },
-      [](const tuning::StressOptions& o) { return nlohmann::json(o.sampled_seed); });
-  s.Add(
-      "threads", [](tuning::StressOptions& o, const YAML::Node& n) { o.threads = static_cast<int>(ToWholeIn(n, 0, 1024)); },
-      [](const tuning::StressOptions& o) { return nlohmann::json(o.threads); });
+  AddCount(s, "noise_seeds", 1, 1000000000, [](auto& o) -> auto& { return o.noise_seeds; });
+  AddCount(s, "sampled.size", 1, 1000000, [](auto& o) -> auto& { return o.sampled; });
+  AddSeed(s, "sampled.seed", [](auto& o) -> auto& { return o.sampled_seed; });
+  AddCount(s, "threads", 0, 1024, [](auto& o) -> auto& { return o.threads; });
   return s;
 }
 

@@ -41,17 +41,11 @@ void AddSearchKeys(ConfigSchema<T>& s, Get get) {
         get(t).algorithm = name;
       },
       [get](const T& t) { return nlohmann::json(get(t).algorithm); });
-  s.Add("search.local_algorithm", [get](T& t, const YAML::Node& n) { get(t).local_algorithm = ToText(n); });
-  s.Add("search.global_share", [get](T& t, const YAML::Node& n) { get(t).global_share = ToNumberIn(n, 0.0, 1.0); });
-  s.Add(
-      "search.budget", [get](T& t, const YAML::Node& n) { get(t).budget = static_cast<int>(ToWholeIn(n, 1, 100000000)); },
-      [get](const T& t) { return nlohmann::json(get(t).budget); });
-  s.Add(
-      "search.max_time", [get](T& t, const YAML::Node& n) { get(t).max_time = ToNumberIn(n, 0.0, 1e9); },
-      [get](const T& t) { return nlohmann::json(get(t).max_time); });
-  s.Add(
-      "search.seed", [get](T& t, const YAML::Node& n) { get(t).seed = ToSeed(n); },
-      [get](const T& t) { return nlohmann::json(get(t).seed); });
+  AddText(s, "search.local_algorithm", [get](auto& t) -> auto& { return get(t).local_algorithm; });
+  AddNumber(s, "search.global_share", [get](auto& t) -> auto& { return get(t).global_share; }, 0.0, 1.0);
+  AddCount(s, "search.budget", 1, 100000000, [get](auto& t) -> auto& { return get(t).budget; });
+  AddNumber(s, "search.max_time", [get](auto& t) -> auto& { return get(t).max_time; }, 0.0, 1e9);
+  AddSeed(s, "search.seed", [get](auto& t) -> auto& { return get(t).seed; });
 }
 
 /// Defaults: docs/tuning.md (sat switching, two-stage search, 16 members).

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 namespace asmc {
@@ -31,6 +32,18 @@ bool ParseNumber(std::string_view text, double* out) {
 bool ParseFiniteNumber(std::string_view text, double* out) {
   double v = 0.0;
   if (!ParseNumber(text, &v) || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+bool ParseUint64(std::string_view text, std::uint64_t* out) {
+  if (text.empty() || text.size() > 20 || text.find_first_not_of("0123456789") != std::string_view::npos) return false;
+  std::uint64_t v = 0;
+  for (char c : text) {
+    const auto digit = static_cast<std::uint64_t>(c - '0');
+    if (v > (std::numeric_limits<std::uint64_t>::max() - digit) / 10) return false;
+    v = v * 10 + digit;
+  }
   *out = v;
   return true;
 }

@@ -2,6 +2,7 @@
 /// The one number formatter and parser of messages, reports, figures,
 /// flags and files.
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -19,5 +20,8 @@ std::string FormatNumber(const char* format, double v);
 bool ParseNumber(std::string_view text, double* out);
 /// The same, and the number is finite.
 bool ParseFiniteNumber(std::string_view text, double* out);
+/// Decimal digits in [0, 2^64 - 1] (a seed): false on anything else (a
+/// sign, a point, an exponent, a value beyond 2^64 - 1).
+bool ParseUint64(std::string_view text, std::uint64_t* out);
 
 }  // namespace asmc
