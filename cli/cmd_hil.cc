@@ -27,6 +27,7 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/meter.h"
 #ifdef ASMC_WITH_TUNING
 #include "cli/job_io.h"  // StopOnSignal
 #endif
@@ -90,7 +91,8 @@ struct Session {
   bool stopped = false;  ///< SIGINT or SIGTERM ended it early
 };
 
-Session RunSession(int fd, const Scenario& sc, double rate, double duration, sockaddr_in* client) {
+/// The session in real time; `meter` shows its seconds on a terminal.
+Session RunSession(int fd, const Scenario& sc, double rate, double duration, sockaddr_in* client, Meter& meter) {
   Session out;
   const double ts = 1.0 / rate;
   const long steps = std::lround(duration * rate);
@@ -125,6 +127,7 @@ Session RunSession(int fd, const Scenario& sc, double rate, double duration, soc
       out.steps = k;
       break;
     }
+    if (k % 64 == 0) meter.Set(k);
     const std::int64_t deadline = start + k * period_ns;
     SleepUntil(deadline);
     const std::int64_t wake = NowNs();
@@ -341,7 +344,9 @@ int RunPlantServer(const PlantServerArgs& args) {
   if (!args.quiet) std::cout << "plant server on 127.0.0.1:" << port << ", waiting for a controller" << std::endl;
   sockaddr_in client{};
   AwaitHello(fd, args.wait, &client);
-  const Session s = RunSession(fd, loaded.scenario, args.rate, args.duration, &client);
+  Meter meter("plant-server", "steps", std::lround(args.duration * args.rate), args.quiet);
+  const Session s = RunSession(fd, loaded.scenario, args.rate, args.duration, &client, meter);
+  meter.Finish();
   close(fd);
   if (s.stopped) throw Stopped();
   WriteReport(Report(s, loaded.scenario, args.rate, args.duration, args.request.gains_file), args.out, args.markdown);
@@ -399,7 +404,9 @@ int RunHil(const HilArgs& args) {
   Session s;
   try {
     AwaitHello(fd, 10.0, &peer);
-    s = RunSession(fd, loaded.scenario, args.rate, args.duration, &peer);
+    Meter meter("hil", "steps", std::lround(args.duration * args.rate), args.quiet);
+    s = RunSession(fd, loaded.scenario, args.rate, args.duration, &peer, meter);
+    meter.Finish();
   } catch (...) {
     kill(pid, SIGTERM);
     waitpid(pid, nullptr, 0);

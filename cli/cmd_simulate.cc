@@ -3,6 +3,7 @@
 
 #include "cli/commands.h"
 #include "cli/file_io.h"
+#include "cli/meter.h"
 #include "cli/plot.h"
 #include "cli/run_output.h"
 #include "core/scenario.h"
@@ -32,7 +33,13 @@ int RunSimulate(const SimulateArgs& args) {
   }
   const bool want_log = !args.out_csv.empty() || !args.plot_dir.empty();
   std::vector<LogRow> log;
-  const RunResult result = RunScenario(sc, nullptr, 0, want_log ? &log : nullptr);
+  Meter meter("simulate", "steps", 0, args.quiet);
+  const ProgressHook progress = [&meter](long done, long total) {
+    meter.SetTotal(total);
+    meter.Set(done);
+  };
+  const RunResult result = RunScenario(sc, nullptr, 0, want_log ? &log : nullptr, nullptr, &progress);
+  meter.Finish();
 
   if (!args.out_csv.empty()) WriteLogCsv(args.out_csv, log);
   if (!args.metrics_json.empty()) {

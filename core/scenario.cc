@@ -52,7 +52,7 @@ Problem Scenario::Validate() const {
 }
 
 RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant, std::uint64_t noise_seed,
-                      std::vector<LogRow>* log, const PlantEvents* events) {
+                      std::vector<LogRow>* log, const PlantEvents* events, const ProgressHook* progress) {
   const PlatformParams& p = plant ? *plant : scenario.plant;
   if (std::string m = p.Validate(); !m.empty()) throw std::invalid_argument("plant." + m);
   const auto controller = MakeController(scenario.controller, scenario.nominal);
@@ -62,7 +62,7 @@ RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant, std
   if (events && events->Any()) sim.events = *events;
   const WheelModel<double> after = MakeWheelModel(AfterEvents(p, sim.events));
   return Simulate(MakeWheelModel(p), *controller, *trajectory, sim, scenario.metrics, scenario.initial, log,
-                  &after);
+                  &after, progress);
 }
 
 std::vector<LogSample> RecordScenarioLog(const Scenario& scenario) {

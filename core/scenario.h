@@ -62,7 +62,7 @@ Scenario PaperScenario(TrajectoryType type);
 /// events (the scenario's when null or none).
 RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant = nullptr,
                       std::uint64_t noise_seed = 0, std::vector<LogRow>* log = nullptr,
-                      const PlantEvents* events = nullptr);
+                      const PlantEvents* events = nullptr, const ProgressHook* progress = nullptr);
 
 /// Records a wheel log of the scenario's plant with its record options:
 /// open-loop multisine or chirp torques, or the closed loop tracking the

@@ -164,7 +164,7 @@ std::string DivergenceReason(bool bad_output, bool beyond, double t) {
 RunResult Simulate(const WheelModel<double>& plant, const Controller& controller,
                    const Trajectory& trajectory, const SimOptions& options,
                    const MetricsOptions& metrics_options, const InitialState& initial,
-                   std::vector<LogRow>* log, const WheelModel<double>* after) {
+                   std::vector<LogRow>* log, const WheelModel<double>* after, const ProgressHook* progress) {
   if (std::string msg = options.Validate(); !msg.empty()) throw std::invalid_argument("simulation." + msg);
   if (std::string msg = metrics_options.Validate(); !msg.empty())
     throw std::invalid_argument("metrics." + msg);
@@ -190,6 +190,7 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
     double divergence_error = options.divergence_bound;
     StepTrace<double> trace;
     for (long n = 0; n < n_steps; ++n) {
+      if (progress && n % kProgressSteps == 0) (*progress)(n, n_steps);
       const double t = static_cast<double>(n) * timing.ts;
       const ReferencePoint ref = trajectory.Eval(t);
       const StepOutcome<double> out = ClosedLoopStep(config, law, plant, timing, options.noise.seed, ref, t, true,

@@ -7,6 +7,7 @@
 #include "core/problem.h"
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -109,10 +110,14 @@ struct RunResult {
 /// for numerical reasons. Throws std::invalid_argument on invalid options.
 /// With events in the options, `after` is the plant after them
 /// (MakeWheelModel(AfterEvents(...))); without, it is ignored.
+/// `progress`, when given, is called every kProgressSteps steps with the
+/// steps done and in all (a progress line; it may throw to stop the run).
+using ProgressHook = std::function<void(long done, long total)>;
+inline constexpr long kProgressSteps = 16384;
 RunResult Simulate(const WheelModel<double>& plant, const Controller& controller,
                    const Trajectory& trajectory, const SimOptions& options, const MetricsOptions& metrics,
                    const InitialState& initial, std::vector<LogRow>* log = nullptr,
-                   const WheelModel<double>* after = nullptr);
+                   const WheelModel<double>* after = nullptr, const ProgressHook* progress = nullptr);
 
 /// One RK4 step of length h with constant torque (exposed for tests and benchmarks).
 void Rk4Step(const WheelModel<double>& plant, double x[kStateSize], const double tau[2], double h);

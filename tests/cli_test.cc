@@ -359,6 +359,36 @@ TEST_F(CliTest, ReportsRenderInHeadlessChromiumWithTheirNumbers) {
     EXPECT_NE(own.find(row), std::string::npos) << row;
 }
 
+// Progress is for a person at a terminal: under a pseudo-terminal (script)
+// a long simulate, validate or hil draws its line (work done of all, the
+// rate, the time left); without a terminal, or under -q, nothing of it.
+TEST_F(CliTest, ProgressShowsOnATerminalOnlyAndNeverUnderQuiet) {
+  const std::string g = (dir_ / "g.json").string();
+  ASSERT_EQ(Run(std::string("tune ") + kShort + " --budget 4 --ensemble 2 --no-nested --quiet --out " + g).code, 0);
+  auto on_terminal = [&](const std::string& args) {
+    return RunShell("script -qec '" + std::string(ASMC_BINARY) + " " + args + "' /dev/null");
+  };
+  const std::vector<std::pair<std::string, std::string>> jobs = {
+      {"simulate", "simulate --set simulation.duration=10000"},  // 10 million steps, about a second
+      {"validate", "validate --gains " + g + " --seed 9 --ensemble 60"},
+      {"hil", "hil --gains " + g + " --duration 1 --out " + (dir_ / "hil.json").string()}};
+  for (const auto& [label, args] : jobs) {
+    Result r = on_terminal(args);
+    ASSERT_EQ(r.code, 0) << label << ": " << r.out << r.err;
+    const std::size_t line = r.out.rfind("\r" + label + ": [");  // the last line drawn
+    ASSERT_NE(line, std::string::npos) << label << " drew no progress line on a terminal: " << r.out;
+    const std::string drawn = r.out.substr(line, r.out.find('\r', line + 1) - line);
+    EXPECT_NE(drawn.find("/s"), std::string::npos) << drawn;
+    EXPECT_NE(drawn.find("s left"), std::string::npos) << drawn;
+    r = on_terminal(args + " --quiet");
+    EXPECT_EQ(r.code, 0) << label;
+    EXPECT_EQ(r.out.find(label + ": ["), std::string::npos) << label << " under -q: " << r.out;
+    r = Run(args);
+    EXPECT_EQ(r.code, 0) << label;
+    EXPECT_EQ(r.err.find(label + ": ["), std::string::npos) << label << " without a terminal: " << r.err;
+  }
+}
+
 // A flag that stands for a config key is one fact: its help gives the key
 // and the config's default, it refuses in the key's words, and it wins over
 // the file, recorded in the gain file as the key's value.
