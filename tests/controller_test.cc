@@ -34,7 +34,7 @@ TEST(ControllerTest, ParseNames) {
   EXPECT_TRUE(std::get<AsmcLaw>(c.Active()).projected);
   c.type = "pid";
   EXPECT_THROW(c.Active(), std::invalid_argument);
-  EXPECT_EQ(c.Validate().Text().rfind("type: must be one of asmc, asmc-projected, asmc-filtered, asmc-equivalent, smc", 0), 0u) << c.Validate();
+  EXPECT_EQ(c.Validate().Text().rfind("type: must be one of " + LawNameList(), 0), 0u) << c.Validate();
 }
 
 TEST(ControllerTest, ValidateRejectsBadConfigs) {
