@@ -2,7 +2,13 @@
 find_package(yaml-cpp CONFIG REQUIRED)
 # yaml-cpp linked statically where Debian ships its archive: one shared
 # library fewer to load at every start (results/benchmarks/startup.md).
-find_library(ASMC_YAML_CPP_STATIC NAMES libyaml-cpp.a)
+# Not with the Python package: its extension is a shared object, and
+# Debian's archive is not position-independent.
+if(NOT ASMC_BUILD_PYTHON)
+  find_library(ASMC_YAML_CPP_STATIC NAMES libyaml-cpp.a)
+else()
+  unset(ASMC_YAML_CPP_STATIC CACHE)
+endif()
 if(ASMC_YAML_CPP_STATIC)
   add_library(asmc_yaml_cpp INTERFACE)
   target_link_libraries(asmc_yaml_cpp INTERFACE ${ASMC_YAML_CPP_STATIC})
@@ -57,6 +63,7 @@ target_compile_definitions(asmc_io PUBLIC ASMC_VERSION="${PROJECT_VERSION}")
 
 # The commands.
 add_library(asmc_app STATIC
+  command_line.cc
   options.cc
   module.cc
   run_output.cc
@@ -79,6 +86,8 @@ if(ASMC_BUILD_IDENTIFICATION)
 endif()
 add_library(asmc::app ALIAS asmc_app)
 asmc_unity(asmc_app 16)
+# Its unnamed namespace holds the subcommands' Add functions and their own helpers.
+set_source_files_properties(command_line.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(asmc_app PUBLIC asmc::io PRIVATE CLI11::CLI11 asmc_warnings)
 
 # MPI (docs/cluster.md): its calls sit in a module that asmc loads only

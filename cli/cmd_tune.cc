@@ -547,6 +547,11 @@ void PrintTuneSummary(const TuneArgs& args, const TuneJob& job, const TuneOutcom
 
 }  // namespace
 
+TuneProblem PrepareTuneProblem(const TuneArgs& args) {
+  const TuneJob job = PrepareTune(args);
+  return {job.loaded.scenario, job.cfg.options};
+}
+
 int RunTune(const TuneArgs& args) {
   cluster::SetRecovery(args.checkpoint.empty()
                            ? "the job keeps nothing (--checkpoint FILE keeps its evaluations); run it again"

@@ -371,7 +371,7 @@ int RunValidate(const ValidateArgs& args) {
     const std::string which = k == 0 ? std::string("gains") : "baseline " + std::to_string(k);
     c.report = tuning::ValidateController(
         s, members, objective, criteria, static_cast<int>(args.threads), args.beta, long_horizon,
-        meter.Shown() ? std::function<void(std::size_t)>([&meter, k, per_set, which](std::size_t done) {
+        meter.Wanted() ? std::function<void(std::size_t)>([&meter, k, per_set, which](std::size_t done) {
           meter.Set(static_cast<long long>(k * per_set + done), which);
         })
                       : std::function<void(std::size_t)>());

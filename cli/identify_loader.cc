@@ -12,7 +12,10 @@ namespace asmc::app {
 
 namespace {
 
+IdentifyModule g_linked{kIdentifyModuleAbi, sizeof(IdentifyArgs), nullptr, nullptr};
+
 const IdentifyModule& Module() {
+  if (g_linked.run) return g_linked;
   std::string why;
   void* module = LoadModule(ASMC_IDENTIFY_MODULE, false, &why);
   if (!module)
@@ -28,6 +31,11 @@ const IdentifyModule& Module() {
 }
 
 }  // namespace
+
+void SetIdentifyRunner(int (*run)(const IdentifyArgs& args), std::string (*defaults)()) {
+  g_linked.run = run;
+  g_linked.defaults = defaults;
+}
 
 int RunIdentify(const IdentifyArgs& args) { return Module().run(args); }
 

@@ -22,6 +22,11 @@ struct IdentifyModule {
   std::string (*defaults)();  ///< {"defaults": the config's defaults document, "keys": its keys}, as JSON
 };
 
+/// Where `asmc identify` runs when the identification code is linked into
+/// the program itself (the Python module): RunIdentify and
+/// IdentifyConfigDefaults call these instead of loading the module.
+void SetIdentifyRunner(int (*run)(const IdentifyArgs& args), std::string (*defaults)());
+
 /// The command itself, and its config's defaults, inside the module.
 int RunIdentifyHere(const IdentifyArgs& args);
 std::string IdentifyDefaultsHere();

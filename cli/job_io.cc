@@ -151,7 +151,7 @@ void Progress::Update(const tuning::EvalRecord& r, const tuning::SearchResult& s
   if (job != job_) before_ += last_, job_ = job;  // the next search job
   last_ = so_far.evaluations;
   if (so_far.evaluations > so_far.replayed) ++fresh_;
-  if (!meter_.Shown()) return;
+  if (!meter_.Wanted()) return;
   char best[32];
   std::snprintf(best, sizeof best, "%.5g", maximise_ ? -so_far.best.penalised : so_far.best.penalised);
   const int done = before_ + so_far.evaluations;

@@ -6,6 +6,14 @@
 #include <cstdio>
 
 namespace asmc::app {
+namespace {
+ProgressSink& Sink() {
+  static ProgressSink sink;
+  return sink;
+}
+}  // namespace
+
+void SetProgressSink(ProgressSink sink) { Sink() = std::move(sink); }
 
 Meter::Meter(std::string label, std::string unit, long long total, bool quiet)
     : label_(std::move(label)), unit_(std::move(unit)), total_(total), quiet_(quiet), tty_(::isatty(2) != 0),
@@ -13,13 +21,19 @@ Meter::Meter(std::string label, std::string unit, long long total, bool quiet)
 
 Meter::~Meter() { Clear(); }
 
+bool Meter::Wanted() const { return Shown() || static_cast<bool>(Sink()); }
+
 double Meter::Elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
 void Meter::Set(long long done, const std::string& extra, long long fresh, bool force) {
-  if (!Shown() || finished_) return;
   const auto now = std::chrono::steady_clock::now();
+  if (Sink() && !finished_ && (now - last_sink_ >= std::chrono::milliseconds(50) || done >= total_)) {
+    last_sink_ = now;
+    Sink()(label_, done, total_);
+  }
+  if (!Shown() || finished_) return;
   if (!force && drawn_ && now - last_draw_ < std::chrono::milliseconds(100) && done < total_) return;
   last_draw_ = now;
   const double dt = Elapsed();

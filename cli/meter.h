@@ -6,9 +6,16 @@
 /// summary at the end print in both cases, not under -q.
 
 #include <chrono>
+#include <functional>
 #include <string>
 
 namespace asmc::app {
+
+/// Where every meter also reports (label, done, total), at most twenty times
+/// a second and at the end, whatever the terminal or -q: the Python
+/// module's progress callback. Empty: nowhere.
+using ProgressSink = std::function<void(const std::string& label, long long done, long long total)>;
+void SetProgressSink(ProgressSink sink);
 
 class Meter {
  public:
@@ -21,6 +28,8 @@ class Meter {
 
   /// Whether the line is drawn: a terminal, and not quiet.
   bool Shown() const { return tty_ && !quiet_; }
+  /// Whether Set is worth calling: the line is drawn, or a sink listens.
+  bool Wanted() const;
   /// `done` of the total, with `extra` after the rate ("best 0.61");
   /// `fresh` of them done by this process (not replayed), for the rate.
   void Set(long long done, const std::string& extra = "", long long fresh = -1, bool force = false);
@@ -38,7 +47,7 @@ class Meter {
   std::string label_, unit_;
   long long total_;
   bool quiet_, tty_, drawn_ = false, finished_ = false;
-  std::chrono::steady_clock::time_point start_, last_draw_{};
+  std::chrono::steady_clock::time_point start_, last_draw_{}, last_sink_{};
 };
 
 }  // namespace asmc::app

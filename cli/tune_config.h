@@ -59,6 +59,16 @@ void ApplyTuneConfigFile(const std::string& path, TuneConfig& config, Provenance
 /// Resolves "scenario" fixed values from the scenario's controller.
 void ResolveFixedFromScenario(TuneConfig& config, const ControllerConfig& scenario_controller);
 
+/// The problem a tune command line sets (its scenario with the config's
+/// scenario section, and the options after the config and the flags), as
+/// tune builds it; the Python module's evaluate scores gain sets on it.
+struct TuneArgs;  // cli/commands.h
+struct TuneProblem {
+  Scenario scenario;
+  tuning::TuneOptions options;
+};
+TuneProblem PrepareTuneProblem(const TuneArgs& args);
+
 /// Canonical JSON of an ensemble / a tuning job, for reports and fingerprints.
 nlohmann::json EnsembleToJson(const EnsembleSpec& spec);
 nlohmann::json TuneOptionsToJson(const tuning::TuneOptions& options);

@@ -35,7 +35,7 @@ case "$flavour" in
     # frame); full debug information took about a third longer to compile.
     cmake -S . -B build/asan -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
-      -DASMC_FUZZ=ON -DASMC_BUILD_IDENTIFICATION=OFF -DASMC_BUILD_BENCHMARKS=OFF >/dev/null
+      -DASMC_FUZZ=ON -DASMC_BUILD_IDENTIFICATION=OFF -DASMC_BUILD_BENCHMARKS=OFF -DASMC_BUILD_PYTHON=OFF >/dev/null
     cmake --build build/asan -j "$jobs" --target core_tests fuzz_harnesses
     ;;
   *)

@@ -12,6 +12,7 @@ packages=(
   openmpi-bin libopenmpi-dev
   clang libclang-rt-dev
   chromium
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-scipy python3-pandas python3-matplotlib
 )
 case "${1:-}" in
   "") ;;
