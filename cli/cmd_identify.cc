@@ -332,6 +332,12 @@ void ResolveParameters(IdentifyConfig& cfg, const IdentifyArgs& args, const Plat
     cfg.ident.params[p].prior_mean = v[0];
     cfg.ident.params[p].prior_sd = v[1];
   }
+  // A parameter freed beyond the default model: that model's optimum is a
+  // start of this fit too, so freeing a parameter never fits worse.
+  const auto defaults = ident::DefaultParams(start, cfg.ident.mode);
+  cfg.ident.nested_fixed.clear();
+  for (int p = 0; p < kParamCount; ++p)
+    if (!cfg.ident.params[p].fixed && defaults[p].fixed) cfg.ident.nested_fixed.push_back(p);
   // A start value outside its bounds moves inside them.
   for (auto& s : cfg.ident.params)
     if (!s.fixed && s.lo <= s.hi) s.value = std::clamp(s.value, s.lo, s.hi);
@@ -624,7 +630,9 @@ nlohmann::json EvidenceToJson(const ident::Evidence& ev) {
     nlohmann::json e;
     e["local_std_error"] = p.local_se;
     e["leave_one_log_out"] = {{"folds", ev.folds},
+                              {"left_out", ev.blocks ? "blocks of the one training log" : "training logs"},
                               {"estimates", p.fold_estimates},
+                              {"outside_the_fit_interval", p.folds_outside},
                               {"std_error", p.fold_estimates.size() >= 2 ? number(p.spread_se) : nullptr}};
     e["interval_from"] = p.widened ? "leave-one-log-out spread" : "local standard error";
     e["prediction_sensitivity"] = {{"horizon_samples", ev.horizon},
@@ -651,14 +659,21 @@ void PrintEvidence(const ident::Evidence& ev, const LogSplit& data) {
                       p.local_se);
         widened += line;
       }
-    std::snprintf(line, sizeof line, "  spread: %d leave-one-log-out refits (%zu failed)", ev.folds,
-                  ev.fold_notes.size());
+    std::snprintf(line, sizeof line, "  spread: %d leave-one-%s-out refits (%zu failed)", ev.folds,
+                  ev.blocks ? "block" : "log", ev.fold_notes.size());
     std::cout << line
               << (widened.empty() ? "; every local standard error is the wider, and the intervals use it\n"
                                   : "; the intervals use the spread where it is wider: " + widened + "\n");
     for (const auto& n : ev.fold_notes) std::cout << "    refit " << n << "\n";
+    std::string outside;
+    for (const auto& p : ev.params)
+      if (p.folds_outside > 0)
+        outside += (outside.empty() ? "" : ", ") + std::string(kParamNames[p.param]) + " (" +
+                   std::to_string(p.folds_outside) + " of " + std::to_string(p.fold_estimates.size()) + ")";
+    if (!outside.empty())
+      std::cout << "  refits beyond the fit's own interval, so not determined: " << outside << "\n";
   } else if (data.fit.size() < 2) {
-    std::cout << "  spread: one training log, no leave-one-log-out check; the intervals are local and hold "
+    std::cout << "  spread: one training log too short to cut into blocks; the intervals are local and hold "
                  "only inside this model at this minimum\n";
   }
   if (ev.diverged) {

@@ -127,6 +127,14 @@ nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOpt
     }
     j["fit"]["minima"] = {{"starts", r.minima.size()}, {"distinct", r.distinct_minima}, {"list", minima}};
   }
+  if (!o.nested_fixed.empty()) {
+    nlohmann::json fixed = nlohmann::json::array();
+    for (int p : o.nested_fixed) fixed.push_back(ident::kParamNames[p]);
+    j["fit"]["nested"] = {{"fixed_in_the_nested_model", fixed},
+                          {"nested_cost", std::isfinite(r.nested_cost) ? nlohmann::json(r.nested_cost) : nullptr},
+                          {"cost", r.minima.empty() || r.minima.front().failed ? nullptr
+                                                                                 : nlohmann::json(r.minima.front().cost)}};
+  }
   if (!ev.prediction.is_null()) j["prediction"] = ev.prediction;
   if (ev.parameter_evidence.is_object())
     for (const auto& [name, e] : ev.parameter_evidence.items())

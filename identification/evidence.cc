@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/parallel.h"
 #include "identification/prediction.h"
 
 namespace asmc::ident {
@@ -36,27 +37,61 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
     ev.params[a].local_se = r.has_covariance ? r.std_error[a] : 0.0;
   }
 
-  if (eo.leave_one_out && fit_logs.size() >= 2) {
-    ev.folds = static_cast<int>(fit_logs.size());
-    // Each refit starts output error from the full-data estimate, so the
-    // spread says how that minimum moves with the data.
+  // The folds: each training log left out in turn; a single log is cut into
+  // kBlocks contiguous blocks, each left out in turn (a block jackknife).
+  std::vector<WheelLog> parts = fit_logs;
+  if (eo.leave_one_out && fit_logs.size() == 1 && fit_logs.front().size() >= kBlocks * 200) {
+    const WheelLog& log = fit_logs.front();
+    parts.clear();
+    for (std::size_t k = 0; k < kBlocks; ++k)
+      parts.push_back(log.Slice(k * log.size() / kBlocks, (k + 1) * log.size() / kBlocks));
+    for (std::size_t k = 0; k < kBlocks; ++k) parts[k].name = log.name + " block " + std::to_string(k + 1);
+    ev.blocks = true;
+  }
+  if (eo.leave_one_out && parts.size() >= 2) {
+    ev.folds = static_cast<int>(parts.size());
+    // Each refit starts where the full fit's starts ended: from its own
+    // equation-error estimate and from every distinct minimum the full fit
+    // found (those its space-filling starts reached included), so a fold can
+    // reach the other minima, not only move the one the full data chose.
     IdentOptions fold_options = o;
-    fold_options.extra_starts = 0;
+    fold_options.extra_starts = 0;      // their minima are among the starts
+    fold_options.nested_fixed.clear();  // its optimum is among the full fit's minima
     if (o.method != Method::kEquationError) {
-      fold_options.method = Method::kOutputError;
-      for (int p : r.free)
-        fold_options.params[p].value = std::clamp(r.theta[p], o.params[p].lo, o.params[p].hi);
-    }
-    for (std::size_t k = 0; k < fit_logs.size(); ++k) {
-      std::vector<WheelLog> rest;
-      for (std::size_t j = 0; j < fit_logs.size(); ++j)
-        if (j != k) rest.push_back(fit_logs[j]);
-      try {
-        const IdentResult f = Identify(rest, fold_options);
-        for (std::size_t a = 0; a < r.free.size(); ++a) ev.params[a].fold_estimates.push_back(f.theta[r.free[a]]);
-      } catch (const std::exception& e) {
-        ev.fold_notes.push_back("without " + fit_logs[k].name + ": " + e.what());
+      std::vector<std::array<double, kParamCount>> seen;
+      for (const Minimum& m : r.minima) {
+        if (m.failed) continue;
+        const bool again = std::any_of(seen.begin(), seen.end(), [&](const auto& t) {
+          for (int p : r.free)
+            if (std::abs(t[p] - m.theta[p]) > 1e-3 * std::max(1.0, std::abs(t[p]))) return false;
+          return true;
+        });
+        if (again) continue;
+        seen.push_back(m.theta);
+        fold_options.starts.push_back({"full-data minimum from " + m.start, m.theta});
       }
+    }
+    // The refits on every core, one Ceres thread each; each writes its
+    // own slot, so the result does not depend on the thread count.
+    fold_options.threads = 1;
+    std::vector<std::array<double, kParamCount>> theta(parts.size());
+    std::vector<std::string> failed(parts.size());
+    ParallelFor(static_cast<int>(parts.size()), eo.threads, [&](int k) {
+      std::vector<WheelLog> rest;
+      for (std::size_t j = 0; j < parts.size(); ++j)
+        if (j != static_cast<std::size_t>(k)) rest.push_back(parts[j]);
+      try {
+        theta[static_cast<std::size_t>(k)] = Identify(rest, fold_options).theta;
+      } catch (const std::exception& e) {
+        failed[static_cast<std::size_t>(k)] = e.what();
+      }
+    });
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      if (!failed[k].empty()) {
+        ev.fold_notes.push_back("without " + parts[k].name + ": " + failed[k]);
+        continue;
+      }
+      for (std::size_t a = 0; a < r.free.size(); ++a) ev.params[a].fold_estimates.push_back(theta[k][r.free[a]]);
     }
   }
   for (ParameterEvidence& p : ev.params) {
@@ -105,6 +140,15 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
       }
       p.determined = p.fit_change >= eo.threshold_points;
     }
+  }
+  // A refit beyond the interval the fit alone gives (1.96 local standard
+  // errors): the data move the estimate further than the fit admits, so the
+  // interval is the refits' spread and the parameter is not determined.
+  for (ParameterEvidence& p : ev.params) {
+    const double value = r.theta[p.param], half = 1.96 * (p.local_se > 0.0 ? p.local_se : p.used_se);
+    for (double f : p.fold_estimates)
+      if (std::abs(f - value) > half) ++p.folds_outside;
+    if (p.folds_outside > 0) p.determined = false;
   }
   return ev;
 }

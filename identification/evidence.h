@@ -2,9 +2,11 @@
 /// What the data can tell about each estimate, beyond the local Ceres
 /// standard error (which holds only inside the model, at the minimum found):
 ///  - leave-one-log-out: the fit is repeated without each training log in
-///    turn (output error started from the full-data estimate, one start);
-///    the jackknife standard error of those estimates says how far that
-///    minimum moves with a change of data;
+///    turn (a single log: without each of kBlocks contiguous blocks), with
+///    the full fit's starts and from every distinct minimum it found; the
+///    jackknife standard error of those estimates says how far the estimate
+///    moves with a change of data, and a refit outside the fit's own
+///    interval makes the parameter "not determined";
 ///  - prediction sensitivity: each free parameter is scaled by 0.3x and 3x
 ///    and the k-step prediction on the held-out data is scored again; a
 ///    parameter that moves it by less than a threshold is not determined by
@@ -29,18 +31,28 @@ struct ParameterEvidence {
   bool widened = false;               ///< the spread is the wider
   std::array<double, 2> scaled_fit{};  ///< pooled k-step fit % at 0.3x and 3x (or 0.3 and 3 times the start at 0)
   double fit_change = 0.0;  ///< largest |change| of that fit from the estimate's [points]; NaN: not assessed
-  bool determined = true;   ///< fit_change >= the threshold (true when not assessed)
+  /// Refits whose estimate lies outside value +- 1.96 local_se (used_se
+  /// without a covariance).
+  int folds_outside = 0;
+  /// fit_change >= the threshold (true when not assessed), and no refit
+  /// outside the interval.
+  bool determined = true;
 };
+
+/// Blocks a single training log is cut into for its jackknife.
+inline constexpr std::size_t kBlocks = 4;
 
 struct EvidenceOptions {
   bool leave_one_out = true;                ///< needs two or more logs
   std::array<double, 2> scales = {0.3, 3.0};
   double threshold_points = 1.0;            ///< of pooled k-step fit %, at the longest horizon
+  int threads = 0;                          ///< refits at once (0: all cores); the result is the same for any
 };
 
 struct Evidence {
   std::vector<ParameterEvidence> params;  ///< per free parameter, in IdentResult::free order
   int folds = 0;                          ///< leave-one-log-out refits attempted (0: not run)
+  bool blocks = false;                    ///< one training log: the folds leave out blocks of it
   std::vector<std::string> fold_notes;    ///< refits that failed, and why
   int horizon = 0;                        ///< samples of the sensitivity's prediction
   double base_fit = 0.0;                  ///< pooled k-step fit % of the estimate at that horizon

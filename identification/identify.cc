@@ -47,6 +47,9 @@ std::string IdentOptions::Validate() const {
     os << "continuity_weight: must be a finite number >= 0 (got " << continuity_weight << ")";
   else if (extra_starts < 0 || extra_starts > 1000)
     os << "starts: must be a whole number of extra starts in [0, 1000] (got " << extra_starts << ")";
+  else if (std::any_of(nested_fixed.begin(), nested_fixed.end(),
+                       [this](int p) { return p < 0 || p >= kParamCount || params[p].fixed; }))
+    os << "nested_fixed: each must be a free parameter";
   else if (!(minima_cost_tolerance >= 0.0 && std::isfinite(minima_cost_tolerance)))
     os << "minima_cost_tolerance: must be a finite number >= 0 (got " << minima_cost_tolerance << ")";
   else if (loss != Loss::kNone && !(loss_scale > 0.0 && std::isfinite(loss_scale)))
@@ -537,6 +540,24 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
         result.minima.push_back(failed);
       }
     }
+    for (const auto& [name, given] : o.starts) {
+      std::array<double, kParamCount> x = start;
+      for (int p : result.free) x[p] = std::clamp(given[p], o.params[p].lo, o.params[p].hi);
+      try {
+        double sigma = 0.0;
+        auto other = FitMethod(Method::kOutputError, logs, omega_dot, oe, x, &sigma);
+        result.minima.push_back({name, other->summary.final_cost, other->theta});
+        if (other->summary.final_cost < fit->summary.final_cost) {
+          fit = std::move(other);
+          result.sigma = sigma;
+        }
+      } catch (const std::exception& e) {
+        Minimum failed;
+        failed.start = name + ": " + e.what();
+        failed.failed = true;
+        result.minima.push_back(failed);
+      }
+    }
     std::stable_sort(result.minima.begin(), result.minima.end(), [](const Minimum& a, const Minimum& b) {
       return !a.failed && (b.failed || a.cost < b.cost);
     });
@@ -665,8 +686,29 @@ void CompareMinima(const IdentOptions& o, IdentResult& result) {
   }
 }
 
-IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
-  if (std::string m = o.Validate(); !m.empty()) throw std::invalid_argument(m);
+IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& given) {
+  if (std::string m = given.Validate(); !m.empty()) throw std::invalid_argument(m);
+  // The nested model first: its optimum is one more start of this fit.
+  IdentOptions o = given;
+  double nested_cost = std::numeric_limits<double>::quiet_NaN();
+  std::string nested_note;
+  if (!given.nested_fixed.empty() && given.method != Method::kEquationError) {
+    IdentOptions inner = given;
+    inner.nested_fixed.clear();
+    std::string names;
+    for (int p : given.nested_fixed) {
+      inner.params[p].fixed = true;
+      names += (names.empty() ? "" : ", ") + std::string(kParamNames[p]);
+    }
+    try {
+      const IdentResult nested = Identify(logs, inner);
+      if (!nested.minima.empty() && !nested.minima.front().failed) nested_cost = nested.minima.front().cost;
+      o.starts.push_back({"the optimum with " + names + " fixed", nested.theta});
+    } catch (const std::exception& e) {
+      nested_note = "The model with " + names + " fixed could not be fitted first (" + e.what() +
+                    "); the larger model starts without its optimum.";
+    }
+  }
   IdentResult result;
   result.method = o.method;
   result.mode = o.mode;
@@ -678,6 +720,8 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& o) {
 
   std::unique_ptr<Fit> ee = CheckExcitation(logs, omega_dot, o, start, result);
   std::unique_ptr<Fit> fit = FitRequested(logs, omega_dot, o, start, std::move(ee), result);
+  result.nested_cost = nested_cost;
+  if (!nested_note.empty()) result.notes.push_back(nested_note);
 
   // Identifiability of the requested parametrisation, then the covariance.
   const Eigen::MatrixXd info = ReducedInformation(*fit);

@@ -7,6 +7,8 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <limits>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -54,6 +56,16 @@ struct IdentOptions {
   /// (Halton) inside the bounds, log-uniform over 0.3x..3x of each free
   /// parameter's start where the bounds are wider; the lowest cost wins.
   int extra_starts = 0;
+  /// Output error: starts of the caller's own beside those (each clamped
+  /// to the bounds, the fixed parameters at their values): another fit's
+  /// minima, say. Named in IdentResult::minima by their names.
+  std::vector<std::pair<std::string, std::array<double, kParamCount>>> starts;
+  /// Free parameters that extend a smaller model (a parameter freed that
+  /// is usually fixed): the smaller model, with these fixed at their start
+  /// values, is fitted first with the same starts, and its optimum is one
+  /// more start of this fit, so the larger model never fits worse than the
+  /// nested one (IdentResult::nested_cost).
+  std::vector<int> nested_fixed;
   /// Minima whose cost is within this fraction of the best are compared
   /// with it in standard errors.
   double minima_cost_tolerance = 0.05;
@@ -128,6 +140,9 @@ struct IdentResult {
   /// (differing by over 1e-3 relative) counted in `distinct_minima`.
   std::vector<Minimum> minima;
   int distinct_minima = 0;
+  /// With nested_fixed: the best cost of the nested model (NaN: not fitted,
+  /// or its fit failed, with why in `notes`).
+  double nested_cost = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Fits the logs. Throws std::invalid_argument on bad options or too few

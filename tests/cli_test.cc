@@ -1126,9 +1126,11 @@ TEST_F(CliTest, IdentifyValidateOnTakesOnlyItsListAndRestartIsItsOwnKnob) {
   j = nlohmann::json::parse(Slurp(params));
   EXPECT_EQ(j["validation"]["logs"].size(), 2u);
   EXPECT_EQ(j["prediction"]["logs"].size(), 2u);
-  // One training log: no leave-one-log-out spread, and the report says the
-  // intervals are local; every free parameter says whether it is determined.
-  EXPECT_NE(r.out.find("one training log, no leave-one-log-out check"), std::string::npos) << r.out;
+  // One training log of 600 samples, too short for blocks: no spread, and
+  // the report says the intervals are local; every free parameter says
+  // whether it is determined.
+  EXPECT_NE(r.out.find("one training log too short to cut into blocks; the intervals are local"), std::string::npos)
+      << r.out;
   EXPECT_EQ(j["parameters"]["F_v1"]["interval_from"], "local standard error");
   EXPECT_TRUE(j["parameters"]["F_v1"]["determined"].is_boolean());
   EXPECT_EQ(j["parameters"]["F_v1"]["prediction_sensitivity"]["scales"][1], 3.0);

@@ -438,6 +438,95 @@ TEST(EvidenceTest, LeaveOneLogOutSpreadIsTheJackknifeOfTheRefits) {
   }
 }
 
+// A fold that disagrees: two logs of one plant and one of a plant with four
+// times the viscous friction. Left out, that log moves F_v far beyond the
+// fit's own interval, so F_v is not determined, and the count says why.
+TEST(EvidenceTest, ARefitBeyondTheFitsIntervalMakesTheParameterNotDetermined) {
+  PlatformParams other = TruePlant();
+  other.F_v = {2.0, 2.8};
+  std::vector<WheelLog> logs;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    RecordOptions rec;
+    rec.duration = 8.0;
+    rec.sample_rate = 200.0;
+    rec.speed_noise = 0.02;
+    rec.seed = seed;
+    logs.push_back(Record(rec, seed == 3 ? other : TruePlant()));
+  }
+  IdentOptions o = BaseOptions();
+  o.method = Method::kEquationError;
+  const IdentResult r = Identify(logs, o);
+  ASSERT_TRUE(r.has_covariance);
+  const Evidence ev = AssessEvidence(logs, logs, o, r, 1, 3, EvidenceOptions{});
+  const auto it = std::find(r.free.begin(), r.free.end(), kFv1);
+  ASSERT_NE(it, r.free.end());
+  const ParameterEvidence& fv = ev.params[static_cast<std::size_t>(it - r.free.begin())];
+  ASSERT_EQ(fv.fold_estimates.size(), 3u);
+  EXPECT_GE(fv.folds_outside, 1);
+  EXPECT_FALSE(fv.determined);
+  for (const ParameterEvidence& p : ev.params) {
+    int outside = 0;
+    for (double f : p.fold_estimates) outside += std::abs(f - r.theta[p.param]) > 1.96 * p.local_se;
+    EXPECT_EQ(p.folds_outside, outside);
+    if (outside > 0) EXPECT_FALSE(p.determined);
+  }
+}
+
+// One training log: its folds leave out each of kBlocks blocks, and each
+// output-error refit also starts from the full fit's minima.
+TEST(EvidenceTest, OneLogIsCutIntoBlocksAndItsRefitsStartFromTheFullMinima) {
+  RecordOptions rec;
+  rec.duration = 8.0;
+  rec.sample_rate = 200.0;
+  rec.speed_noise = 0.01;
+  const WheelLog log = Record(rec);
+  IdentOptions o = BaseOptions();
+  o.method = Method::kBoth;
+  o.extra_starts = 1;
+  const IdentResult r = Identify({log}, o);
+  const Evidence ev = AssessEvidence({log}, {log}, o, r, 1, 3, EvidenceOptions{});
+  EXPECT_TRUE(ev.blocks);
+  EXPECT_EQ(ev.folds, static_cast<int>(kBlocks));
+  EXPECT_TRUE(ev.fold_notes.empty()) << ev.fold_notes.front();
+  const auto truth = ThetaOf(TruePlant());
+  for (const ParameterEvidence& p : ev.params) {
+    ASSERT_EQ(p.fold_estimates.size(), kBlocks);
+    for (double v : p.fold_estimates) EXPECT_NEAR(v, truth[p.param], 0.1 * std::abs(truth[p.param]) + 0.05);
+  }
+  // A refit with the full fit's minimum as a start lists that start.
+  IdentOptions again = o;
+  again.starts.push_back({"given", r.theta});
+  const IdentResult g = Identify({log}, again);
+  EXPECT_TRUE(std::any_of(g.minima.begin(), g.minima.end(), [](const Minimum& m) { return m.start == "given"; }));
+  EXPECT_LE(g.minima.front().cost, r.minima.front().cost * (1.0 + 1e-9));
+}
+
+// Freeing a parameter starts the larger fit from the optimum of the model
+// with it fixed: the larger model never ends with a higher cost.
+TEST(IdentifyTest, AFreedParameterStartsFromTheNestedOptimumAndNeverFitsWorse) {
+  PlatformParams truth = TruePlant();
+  truth.F_turn = 0.3;
+  RecordOptions rec;
+  rec.duration = 8.0;
+  rec.sample_rate = 200.0;
+  rec.speed_noise = 0.02;
+  const WheelLog log = Record(rec, truth);
+  IdentOptions o = BaseOptions();
+  o.method = Method::kBoth;
+  o.extra_starts = 1;
+  o.params[kFturn].fixed = false;
+  o.nested_fixed = {kFturn};
+  const IdentResult r = Identify({log}, o);
+  ASSERT_TRUE(std::isfinite(r.nested_cost));
+  EXPECT_LE(r.minima.front().cost, r.nested_cost * (1.0 + 1e-9));
+  EXPECT_TRUE(std::any_of(r.minima.begin(), r.minima.end(), [](const Minimum& m) {
+    return m.start.find("the optimum with F_turn fixed") != std::string::npos;
+  }));
+  IdentOptions bad = BaseOptions();
+  bad.nested_fixed = {kFturn};  // fixed here: it extends nothing
+  EXPECT_NE(bad.Validate().find("nested_fixed"), std::string::npos);
+}
+
 // Multi-start output error: every space-filling start on a clean log ends
 // at the same minimum as the equation-error start; the best is listed
 // first and no note claims disagreeing minima.
