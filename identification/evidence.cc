@@ -141,11 +141,12 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
       p.determined = p.fit_change >= eo.threshold_points;
     }
   }
-  // A refit beyond the interval the fit alone gives (1.96 local standard
-  // errors): the data move the estimate further than the fit admits, so the
-  // interval is the refits' spread and the parameter is not determined.
+  // A refit beyond the interval reported (1.96 used standard errors, the
+  // spread's where it is the wider): the refits disagree with the estimate
+  // further than its interval admits (the full fit chose a minimum they do
+  // not reach, say), so the parameter is not determined.
   for (ParameterEvidence& p : ev.params) {
-    const double value = r.theta[p.param], half = 1.96 * (p.local_se > 0.0 ? p.local_se : p.used_se);
+    const double value = r.theta[p.param], half = 1.96 * p.used_se;
     for (double f : p.fold_estimates)
       if (std::abs(f - value) > half) ++p.folds_outside;
     if (p.folds_outside > 0) p.determined = false;

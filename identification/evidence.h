@@ -5,7 +5,7 @@
 ///    turn (a single log: without each of kBlocks contiguous blocks), with
 ///    the full fit's starts and from every distinct minimum it found; the
 ///    jackknife standard error of those estimates says how far the estimate
-///    moves with a change of data, and a refit outside the fit's own
+///    moves with a change of data, and a refit outside the reported
 ///    interval makes the parameter "not determined";
 ///  - prediction sensitivity: each free parameter is scaled by 0.3x and 3x
 ///    and the k-step prediction on the held-out data is scored again; a
@@ -31,8 +31,8 @@ struct ParameterEvidence {
   bool widened = false;               ///< the spread is the wider
   std::array<double, 2> scaled_fit{};  ///< pooled k-step fit % at 0.3x and 3x (or 0.3 and 3 times the start at 0)
   double fit_change = 0.0;  ///< largest |change| of that fit from the estimate's [points]; NaN: not assessed
-  /// Refits whose estimate lies outside value +- 1.96 local_se (used_se
-  /// without a covariance).
+  /// Refits whose estimate lies outside the reported interval, value +-
+  /// 1.96 used_se.
   int folds_outside = 0;
   /// fit_change >= the threshold (true when not assessed), and no refit
   /// outside the interval.

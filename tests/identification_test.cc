@@ -438,12 +438,12 @@ TEST(EvidenceTest, LeaveOneLogOutSpreadIsTheJackknifeOfTheRefits) {
   }
 }
 
-// A fold that disagrees: two logs of one plant and one of a plant with four
-// times the viscous friction. Left out, that log moves F_v far beyond the
-// fit's own interval, so F_v is not determined, and the count says why.
-TEST(EvidenceTest, ARefitBeyondTheFitsIntervalMakesTheParameterNotDetermined) {
-  PlatformParams other = TruePlant();
-  other.F_v = {2.0, 2.8};
+// Refits that disagree with the estimate beyond its interval: three logs of
+// one plant, refitted without each, against an estimate whose F_v1 is moved
+// 0.3 N m s/rad away from where the data put it (a full fit that chose a
+// minimum the refits do not reach). F_v1 is not determined; the rest are
+// untouched by the rule.
+TEST(EvidenceTest, RefitsBeyondTheReportedIntervalMakeTheParameterNotDetermined) {
   std::vector<WheelLog> logs;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     RecordOptions rec;
@@ -451,24 +451,25 @@ TEST(EvidenceTest, ARefitBeyondTheFitsIntervalMakesTheParameterNotDetermined) {
     rec.sample_rate = 200.0;
     rec.speed_noise = 0.02;
     rec.seed = seed;
-    logs.push_back(Record(rec, seed == 3 ? other : TruePlant()));
+    logs.push_back(Record(rec));
   }
   IdentOptions o = BaseOptions();
   o.method = Method::kEquationError;
   const IdentResult r = Identify(logs, o);
   ASSERT_TRUE(r.has_covariance);
-  const Evidence ev = AssessEvidence(logs, logs, o, r, 1, 3, EvidenceOptions{});
-  const auto it = std::find(r.free.begin(), r.free.end(), kFv1);
-  ASSERT_NE(it, r.free.end());
-  const ParameterEvidence& fv = ev.params[static_cast<std::size_t>(it - r.free.begin())];
-  ASSERT_EQ(fv.fold_estimates.size(), 3u);
-  EXPECT_GE(fv.folds_outside, 1);
-  EXPECT_FALSE(fv.determined);
+  IdentResult moved = r;
+  moved.theta[kFv1] += 0.3;
+  EvidenceOptions eo;
+  eo.threshold_points = 0.0;  // the sensitivity check passes every parameter: only the refits decide
+  const Evidence ev = AssessEvidence(logs, logs, o, moved, 1, 3, eo);
   for (const ParameterEvidence& p : ev.params) {
+    ASSERT_EQ(p.fold_estimates.size(), 3u);
     int outside = 0;
-    for (double f : p.fold_estimates) outside += std::abs(f - r.theta[p.param]) > 1.96 * p.local_se;
-    EXPECT_EQ(p.folds_outside, outside);
-    if (outside > 0) EXPECT_FALSE(p.determined);
+    for (double f : p.fold_estimates) outside += std::abs(f - moved.theta[p.param]) > 1.96 * p.used_se;
+    EXPECT_EQ(p.folds_outside, outside) << kParamNames[p.param];
+    EXPECT_EQ(p.determined, outside == 0) << kParamNames[p.param];
+    if (p.param == kFv1) EXPECT_EQ(p.folds_outside, 3);
+    else EXPECT_EQ(p.folds_outside, 0) << kParamNames[p.param];
   }
 }
 
