@@ -61,12 +61,16 @@ struct IdentifyConfig {
 };
 
 // The short names, and the names params.json records (ident::ToString).
-constexpr std::array<Named<ident::Method>, 6> kMethods = {{{"ee", ident::Method::kEquationError},
-                                                           {"oe", ident::Method::kOutputError},
-                                                           {"both", ident::Method::kBoth},
-                                                           {"equation-error", ident::Method::kEquationError},
-                                                           {"output-error", ident::Method::kOutputError},
-                                                           {"equation-error+output-error", ident::Method::kBoth}}};
+constexpr std::array<Named<ident::Method>, 9> kMethods = {
+    {{"ee", ident::Method::kEquationError},
+     {"oe", ident::Method::kOutputError},
+     {"both", ident::Method::kBoth},
+     {"pe", ident::Method::kPredictionError},
+     {"equation-error", ident::Method::kEquationError},
+     {"output-error", ident::Method::kOutputError},
+     {"equation-error+output-error", ident::Method::kBoth},
+     {"prediction-error", ident::Method::kPredictionError},
+     {"equation-error+prediction-error", ident::Method::kPredictionError}}};
 constexpr std::array<Named<ident::Parametrisation>, 2> kModes = {
     {{"base", ident::Parametrisation::kBase}, {"physical", ident::Parametrisation::kPhysical}}};
 constexpr const auto& kLosses = ident::kLossNames;
@@ -109,6 +113,7 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   AddCount(s, "differentiator.order", 1, 10, [](auto& c) -> auto& { return c.ident.differentiator.order; });
   AddNumber(s, "segment_length", [](auto& c) -> auto& { return c.ident.segment_length; }, 0.0, 1e5, true);
   AddCount(s, "substeps", 0, 500, [](auto& c) -> auto& { return c.ident.substeps; });
+  AddCount(s, "prediction_horizon", 1, 100000, [](auto& c) -> auto& { return c.ident.prediction_horizon; });
   AddNumber(s, "minima_cost_tolerance", [](auto& c) -> auto& { return c.ident.minima_cost_tolerance; });
   AddCount(s, "starts", 0, 1000, [](auto& c) -> auto& { return c.ident.extra_starts; });
   AddNumber(s, "continuity_weight", [](auto& c) -> auto& { return c.ident.continuity_weight; });
@@ -725,7 +730,7 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
                 r.sigma, r.method == ident::Method::kEquationError ? "N m" : "rad/s", r.condition_number,
                 r.iterations, r.solve_time_s);
   std::cout << line;
-  if (r.method == ident::Method::kBoth)
+  if (r.method == ident::Method::kBoth || r.method == ident::Method::kPredictionError)
     std::snprintf(line, sizeof line, " (after equation error, %.2f s, its start)\n", r.ee_time_s);
   else if (r.method == ident::Method::kOutputError)
     std::snprintf(line, sizeof line, " (started from the given values; equation error checked excitation, %.2f s)\n",

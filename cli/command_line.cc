@@ -339,7 +339,11 @@ Runner AddIdentify(CLI::App* cmd) {
       {"--current-to-torque", "torque columns hold motor current: KT:GEAR:ETA:BIAS", Key{"current_to_torque"}},
       {"--unsigned-current", "sign the torque by the direction of motion", Key{"unsigned_current", "true"}},
       {"--resample", "resample to this period [s] (0: only when stamps are uneven)", Key{"resample"}},
-      {"--method", "equation error (ee), output error (oe), or both: ee, then oe from it", Key{"method"}},
+      {"--method",
+       "equation error (ee), output error (oe), both (ee, then oe from it), or pe (ee, then the --horizon-step "
+       "prediction error)",
+       Key{"method"}},
+      {"--horizon", "pe: the prediction horizon of the fit [samples]", Key{"prediction_horizon"}},
       {"--parametrisation", "base (entries of H) or physical (masses, inertias)", Key{"parametrisation"}},
       {"--fix", "NAME=VALUE[,...]: hold parameters at values", &a.fix},
       {"--free", "NAME[,...]: let parameters be fitted", &a.free},

@@ -111,6 +111,8 @@ nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOpt
               {"loss", ToString(o.loss)},
               {"differentiator", {{"window", o.differentiator.window}, {"order", o.differentiator.order}}},
               {"segment_length_s", o.segment_length},
+              {"prediction_horizon_samples",
+               r.method == ident::Method::kPredictionError ? nlohmann::json(o.prediction_horizon) : nullptr},
               {"substeps", ev.substeps},
               {"training", ev.training}};
   j["validation"] = {{"held_out", ev.held_out}, {"logs", ev.validation}};

@@ -45,6 +45,8 @@ std::string IdentOptions::Validate() const {
     os << "substeps: must be a whole number in [1, 1000], or 0 for automatic (got " << substeps << ")";
   else if (!(continuity_weight >= 0.0 && std::isfinite(continuity_weight)))
     os << "continuity_weight: must be a finite number >= 0 (got " << continuity_weight << ")";
+  else if (method == Method::kPredictionError && (prediction_horizon < 1 || prediction_horizon > 100000))
+    os << "prediction_horizon: must be a whole number of samples in [1, 100000] (got " << prediction_horizon << ")";
   else if (extra_starts < 0 || extra_starts > 1000)
     os << "starts: must be a whole number of extra starts in [0, 1000] (got " << extra_starts << ")";
   else if (std::any_of(nested_fixed.begin(), nested_fixed.end(),
@@ -464,12 +466,13 @@ std::unique_ptr<Fit> CheckExcitation(const std::vector<WheelLog>& logs, const De
 /// inertias to 0): there the given start is better.
 std::array<double, kParamCount> OutputErrorStart(const IdentOptions& o, const IdentResult& result,
                                                  const std::array<double, kParamCount>& start) {
-  std::array<double, kParamCount> oe_start = o.method == Method::kBoth ? result.ee_theta : start;
+  const bool after_ee = o.method == Method::kBoth || o.method == Method::kPredictionError;
+  std::array<double, kParamCount> oe_start = after_ee ? result.ee_theta : start;
   for (int p : result.free) {
     const ParamSpec& s = o.params[p];
     const bool at_bound = oe_start[p] <= s.lo + 1e-12 * std::max(1.0, std::abs(s.lo)) ||
                           oe_start[p] >= s.hi - 1e-12 * std::max(1.0, std::abs(s.hi));
-    if (o.method == Method::kBoth && at_bound && s.value > s.lo && s.value < s.hi) oe_start[p] = s.value;
+    if (after_ee && at_bound && s.value > s.lo && s.value < s.hi) oe_start[p] = s.value;
   }
   return oe_start;
 }
@@ -520,7 +523,7 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
     oe.substeps = std::max(1, o.substeps);  // the minimum; stiffer models get more (StableSubsteps)
     fit = FitMethod(Method::kOutputError, logs, omega_dot, oe, OutputErrorStart(o, result, start),
                     &result.sigma);
-    result.minima.push_back({o.method == Method::kBoth ? "equation error" : "given values",
+    result.minima.push_back({o.method == Method::kOutputError ? "given values" : "equation error",
                              fit->summary.final_cost, fit->theta});
     for (int k = 0; k < o.extra_starts; ++k) {
       const std::string name = "space-filling " + std::to_string(k + 1);

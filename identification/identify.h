@@ -30,13 +30,17 @@ struct WheelLog {
   WheelLog Slice(std::size_t begin, std::size_t end) const;
 };
 
-enum class Method { kEquationError, kOutputError, kBoth };
+/// kPredictionError: equation error, then the h-step-ahead prediction
+/// error (IdentOptions::prediction_horizon) from its estimate.
+enum class Method { kEquationError, kOutputError, kBoth, kPredictionError };
 enum class Loss { kNone, kHuber, kCauchy };
 /// The names params.json records; the command line's aliases are in
 /// cli/cmd_identify.cc.
-inline constexpr std::array<Named<Method>, 3> kMethodNames = {{{"equation-error", Method::kEquationError},
-                                                               {"output-error", Method::kOutputError},
-                                                               {"equation-error+output-error", Method::kBoth}}};
+inline constexpr std::array<Named<Method>, 4> kMethodNames = {
+    {{"equation-error", Method::kEquationError},
+     {"output-error", Method::kOutputError},
+     {"equation-error+output-error", Method::kBoth},
+     {"equation-error+prediction-error", Method::kPredictionError}}};
 inline constexpr std::array<Named<Loss>, 3> kLossNames = {
     {{"none", Loss::kNone}, {"huber", Loss::kHuber}, {"cauchy", Loss::kCauchy}}};
 const char* ToString(Method m);
@@ -50,6 +54,9 @@ struct IdentOptions {
   Method method = Method::kBoth;
   DifferentiatorOptions differentiator;  ///< equation error's omega_dot
   double segment_length = 2.0;           ///< output error: shooting segment [s] (at least 10 samples, else an error)
+  /// kPredictionError: the horizon h [samples]; each segment of h samples
+  /// starts from the measured speeds (ignored by the other methods).
+  int prediction_horizon = 10;
   int substeps = 0;  ///< output error: least RK4 steps per sample (0 = 1); more as stability needs
   double continuity_weight = 1.0;  ///< output error: weight of segment-end continuity
   /// Output error: extra starts beyond the equation-error one, space-filling

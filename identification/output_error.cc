@@ -126,6 +126,28 @@ SegmentResidual<kContinuity> MakeSegment(const Packing& pack, const WheelLog& lo
           TurnInModel(o.params[kFturn])};
 }
 
+/// k-step prediction error: a segment started from the measured speeds at
+/// its first sample (not a free shooting node), compared over its h
+/// samples, so the cost is the 1..h-step-ahead prediction error.
+struct PredictionResidual {
+  SegmentResidual<false> segment;
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    const T w0[2] = {T(segment.log->omega[0][segment.begin]), T(segment.log->omega[1][segment.begin])};
+    T w[2];
+    segment.Simulate(x, w0, residual, w);
+    return SegmentResidual<false>::Finite(residual, 2 * segment.count);
+  }
+};
+
+ceres::CostFunction* PredictionCost(const Packing& pack, const WheelLog& log, std::size_t begin, std::size_t count,
+                                    const IdentOptions& o, double scale, int residuals) {
+  auto* f = new PredictionResidual{MakeSegment<false>(pack, log, begin, count, o, scale)};
+  if (pack.block == Packing::kSmallBlock)
+    return new ceres::AutoDiffCostFunction<PredictionResidual, ceres::DYNAMIC, Packing::kSmallBlock>(f, residuals);
+  return new ceres::AutoDiffCostFunction<PredictionResidual, ceres::DYNAMIC, kParamCount>(f, residuals);
+}
+
 /// The segment's cost function, its parameter block sized to the packing.
 template <bool kContinuity>
 ceres::CostFunction* SegmentCost(const Packing& pack, const WheelLog& log, std::size_t begin, std::size_t count,
@@ -162,6 +184,7 @@ int StableSubsteps(const std::array<double, kParamCount>& theta, Parametrisation
 namespace detail {
 
 int SegmentSamples(const WheelLog& log, const IdentOptions& o) {
+  if (o.method == Method::kPredictionError) return o.prediction_horizon;  // k-step prediction: any horizon
   const long samples = std::lround(o.segment_length / log.dt);
   if (samples < kMinSegmentSamples) {
     char m[256];
@@ -184,6 +207,16 @@ void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack, con
     for (std::size_t s = 0; s < n; s += seg) starts.push_back(s);
     // A short tail joins the segment before it.
     if (starts.size() > 1 && n - starts.back() < seg / 2) starts.pop_back();
+    if (o.method == Method::kPredictionError) {
+      for (std::size_t j = 0; j < starts.size(); ++j) {
+        const std::size_t begin = starts[j], end = j + 1 < starts.size() ? starts[j + 1] : n;
+        set.data.push_back(problem.AddResidualBlock(
+            PredictionCost(pack, log, begin, end - begin, o, scale, static_cast<int>(2 * (end - begin))), nullptr,
+            x));
+        set.data_residuals += static_cast<long>(2 * (end - begin));
+      }
+      continue;
+    }
     const std::size_t first_state = states.size();
     for (std::size_t s : starts) states.push_back({log.omega[0][s], log.omega[1][s]});
     for (std::size_t j = 0; j < starts.size(); ++j) {

@@ -89,6 +89,10 @@ if [ "$what" = all ] || [ "$what" = identification ]; then
       --out "results/identification/husky-$method.params.json" --plot "results/identification/husky-$method" \
       > "results/identification/husky-$method.txt"
   done
+  # The same fitted on the 10-step-ahead prediction error, scored at 1 to 30 steps.
+  # shellcheck disable=SC2086
+  "$asmc" identify $fit --validate-on "$held" --config scenarios/identify/husky.yaml --method pe --horizon 10 \
+    --horizons 1,3,10,30 --out results/identification/husky-pe.params.json > results/identification/husky-pe.txt
   # The same with the skid-steer turning resistance freed.
   # shellcheck disable=SC2086
   "$asmc" identify $fit --validate-on "$held" --config scenarios/identify/husky.yaml --free F_turn \

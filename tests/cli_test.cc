@@ -1966,8 +1966,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"RampedSpeeds", kRamp.c_str(), "--holdout 0",
                  "the input does not excite every parameter: "},
         BadInput{"UnknownMethod", kConstant.c_str(), "--method lsq",
-                 "--method: must be one of ee, oe, both, equation-error, output-error, equation-error+output-error (got "
-                 "'lsq')"},
+                 "--method: must be one of ee, oe, both, pe, equation-error, output-error, equation-error+output-error, "
+                 "prediction-error, equation-error+prediction-error (got 'lsq')"},
         BadInput{"UnknownSpeedUnit", kConstant.c_str(), "--speed-unit km/h",
                  "--speed-unit: must be one of rad/s, m/s (got 'km/h')"},
         BadInput{"UnknownLoss", kConstant.c_str(), "--loss tukey:1",

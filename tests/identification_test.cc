@@ -528,6 +528,38 @@ TEST(IdentifyTest, AFreedParameterStartsFromTheNestedOptimumAndNeverFitsWorse) {
   EXPECT_NE(bad.Validate().find("nested_fixed"), std::string::npos);
 }
 
+// k-step prediction-error fitting recovers the truth from a log with a
+// little speed noise (each segment starts from a measured, noisy speed, so
+// more noise biases it), and on held-out data predicts h steps ahead at
+// least as well as free-run output error does; its horizon is checked.
+TEST(IdentifyTest, PredictionErrorFitRecoversTheTruthAndPredictsItsHorizon) {
+  RecordOptions rec;
+  rec.duration = 8.0;
+  rec.sample_rate = 200.0;
+  rec.speed_noise = 0.005;
+  const WheelLog log = Record(rec);
+  rec.seed = 7;
+  const WheelLog held = Record(rec);
+  IdentOptions o = BaseOptions();
+  o.method = Method::kPredictionError;
+  o.prediction_horizon = 10;
+  const IdentResult r = Identify({log}, o);
+  EXPECT_EQ(r.method, Method::kPredictionError);
+  const auto truth = ThetaOf(TruePlant());
+  for (int p : r.free) EXPECT_NEAR(r.theta[p], truth[p], 0.05 * std::abs(truth[p]) + 0.05) << kParamNames[p];
+  IdentOptions free_run = BaseOptions();
+  free_run.method = Method::kBoth;
+  const IdentResult f = Identify({log}, free_run);
+  auto predicted = [&](const IdentResult& x) {
+    const FitReport fit = SimulateFit(held, x.theta, x.mode, o.r, o.b, o.coulomb_width, 1, 10 * held.dt);
+    return fit.fit_percent[0] + fit.fit_percent[1];
+  };
+  EXPECT_GE(predicted(r), predicted(f) - 0.5);
+  IdentOptions bad = o;
+  bad.prediction_horizon = 0;
+  EXPECT_NE(bad.Validate().find("prediction_horizon"), std::string::npos);
+}
+
 // Multi-start output error: every space-filling start on a clean log ends
 // at the same minimum as the equation-error start; the best is listed
 // first and no note claims disagreeing minima.
