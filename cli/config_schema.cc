@@ -10,6 +10,18 @@
 
 namespace asmc::app {
 
+nlohmann::json JsonAt(const nlohmann::json& doc, const std::string& key) {
+  const nlohmann::json* node = &doc;
+  std::size_t start = 0;
+  for (std::size_t dot = key.find('.');; dot = key.find('.', start)) {
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (!node->is_object() || !node->contains(part)) return nullptr;
+    node = &(*node)[part];
+    if (dot == std::string::npos) return *node;
+    start = dot + 1;
+  }
+}
+
 std::size_t EditDistance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;

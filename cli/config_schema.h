@@ -42,6 +42,9 @@ YAML::Node ParseYaml(const std::string& text, const std::string& source);
 /// walk. ParseYaml calls it; so does a --set value.
 void CheckYamlSize(const YAML::Node& root, const std::string& source);
 
+/// The value at a dotted key ("search.budget") of a nested document, or null.
+nlohmann::json JsonAt(const nlohmann::json& doc, const std::string& key);
+
 /// Levenshtein distance, for "did you mean".
 std::size_t EditDistance(const std::string& a, const std::string& b);
 /// The candidate closest to `key`.

@@ -14,21 +14,9 @@ nlohmann::json& Given() {
   return given;
 }
 
-/// The value at a dotted key of a nested document, or null.
-nlohmann::json At(const nlohmann::json& doc, const std::string& key) {
-  const nlohmann::json* node = &doc;
-  std::size_t start = 0;
-  for (std::size_t dot = key.find('.');; dot = key.find('.', start)) {
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!node->is_object() || !node->contains(part)) return nullptr;
-    node = &(*node)[part];
-    if (dot == std::string::npos) return *node;
-    start = dot + 1;
-  }
-}
 
 std::string KeyHelp(const OptionRow& row, const Key& key, const nlohmann::json& defaults) {
-  const nlohmann::json value = At(defaults, key.key);
+  const nlohmann::json value = JsonAt(defaults, key.key);
   std::string help = row.help + " (" + (key.value ? "sets " : "") + "config key " + key.key;
   if (key.value) help += ": " + std::string(key.value);
   if (!value.is_null())

@@ -127,18 +127,6 @@ const nlohmann::json& Defaults() {
   return doc;
 }
 
-/// The value at a dotted key, or null.
-nlohmann::json At(const nlohmann::json& doc, const std::string& key) {
-  const nlohmann::json* node = &doc;
-  std::size_t start = 0;
-  for (std::size_t dot = key.find('.');; dot = key.find('.', start)) {
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (!node->is_object() || !node->contains(part)) return nullptr;
-    node = &(*node)[part];
-    if (dot == std::string::npos) return *node;
-    start = dot + 1;
-  }
-}
 
 std::string Shown(const nlohmann::json& v) {
   if (v.is_null()) return "none";
@@ -157,7 +145,7 @@ std::string Shown(const nlohmann::json& v) {
 
 std::string ScenarioKeysList() {
   std::ostringstream os;
-  for (const std::string& key : ScenarioSchema().Keys()) os << key << " " << Shown(At(Defaults(), key)) << "\n";
+  for (const std::string& key : ScenarioSchema().Keys()) os << key << " " << Shown(JsonAt(Defaults(), key)) << "\n";
   return os.str();
 }
 
@@ -172,7 +160,7 @@ std::string ScenarioKeysMarkdown() {
     for (const std::string& k : row.keys) {
       const bool short_name = &k != &row.keys.front() && !section.empty() && k.rfind(section, 0) == 0;
       keys += (keys.empty() ? "`" : ", `") + (short_name ? k.substr(section.size() - 1) : k) + "`";
-      values += (values.empty() ? "" : ", ") + Shown(At(Defaults(), k));
+      values += (values.empty() ? "" : ", ") + Shown(JsonAt(Defaults(), k));
     }
     os << "| " << keys << " | " << row.meaning << " | " << (row.default_text.empty() ? values : row.default_text)
        << " |\n";

@@ -525,27 +525,8 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
                     &result.sigma);
     result.minima.push_back({o.method == Method::kOutputError ? "given values" : "equation error",
                              fit->summary.final_cost, fit->theta});
-    for (int k = 0; k < o.extra_starts; ++k) {
-      const std::string name = "space-filling " + std::to_string(k + 1);
-      try {
-        double sigma = 0.0;
-        auto other = FitMethod(Method::kOutputError, logs, omega_dot, oe, SpaceFillingStart(o, result, start, k),
-                               &sigma);
-        result.minima.push_back({name, other->summary.final_cost, other->theta});
-        if (other->summary.final_cost < fit->summary.final_cost) {
-          fit = std::move(other);
-          result.sigma = sigma;
-        }
-      } catch (const std::exception& e) {
-        Minimum failed;
-        failed.start = name + ": " + e.what();
-        failed.failed = true;
-        result.minima.push_back(failed);
-      }
-    }
-    for (const auto& [name, given] : o.starts) {
-      std::array<double, kParamCount> x = start;
-      for (int p : result.free) x[p] = std::clamp(given[p], o.params[p].lo, o.params[p].hi);
+    // One more start: its minimum is listed, and kept when it is the lowest.
+    auto try_start = [&](const std::string& name, const std::array<double, kParamCount>& x) {
       try {
         double sigma = 0.0;
         auto other = FitMethod(Method::kOutputError, logs, omega_dot, oe, x, &sigma);
@@ -560,6 +541,13 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
         failed.failed = true;
         result.minima.push_back(failed);
       }
+    };
+    for (int k = 0; k < o.extra_starts; ++k)
+      try_start("space-filling " + std::to_string(k + 1), SpaceFillingStart(o, result, start, k));
+    for (const auto& [name, given] : o.starts) {
+      std::array<double, kParamCount> x = start;
+      for (int p : result.free) x[p] = std::clamp(given[p], o.params[p].lo, o.params[p].hi);
+      try_start(name, x);
     }
     std::stable_sort(result.minima.begin(), result.minima.end(), [](const Minimum& a, const Minimum& b) {
       return !a.failed && (b.failed || a.cost < b.cost);
