@@ -71,6 +71,16 @@ WheelLog Record(const RecordOptions& o, const PlatformParams& p = TruePlant()) {
   return ToWheelLog(RecordOpenLoop(MakeWheelModel(p), o, InitialState{}), 1.0 / o.sample_rate);
 }
 
+/// Multisine record options: `duration` s at `rate` Hz, speed noise, seed.
+RecordOptions Multisine(double duration, double rate, double speed_noise, std::uint64_t seed = 1) {
+  RecordOptions rec;
+  rec.duration = duration;
+  rec.sample_rate = rate;
+  rec.speed_noise = speed_noise;
+  rec.seed = seed;
+  return rec;
+}
+
 IdentOptions BaseOptions() {
   IdentOptions o;
   PlatformParams start = PaperNominalPlatform();  // Table 1, no friction: far from the truth
@@ -445,14 +455,7 @@ TEST(EvidenceTest, LeaveOneLogOutSpreadIsTheJackknifeOfTheRefits) {
 // untouched by the rule.
 TEST(EvidenceTest, RefitsBeyondTheReportedIntervalMakeTheParameterNotDetermined) {
   std::vector<WheelLog> logs;
-  for (std::uint64_t seed : {1u, 2u, 3u}) {
-    RecordOptions rec;
-    rec.duration = 8.0;
-    rec.sample_rate = 200.0;
-    rec.speed_noise = 0.02;
-    rec.seed = seed;
-    logs.push_back(Record(rec));
-  }
+  for (std::uint64_t seed : {1u, 2u, 3u}) logs.push_back(Record(Multisine(8.0, 200.0, 0.02, seed)));
   IdentOptions o = BaseOptions();
   o.method = Method::kEquationError;
   const IdentResult r = Identify(logs, o);
@@ -476,11 +479,7 @@ TEST(EvidenceTest, RefitsBeyondTheReportedIntervalMakeTheParameterNotDetermined)
 // One training log: its folds leave out each of kBlocks blocks, and each
 // output-error refit also starts from the full fit's minima.
 TEST(EvidenceTest, OneLogIsCutIntoBlocksAndItsRefitsStartFromTheFullMinima) {
-  RecordOptions rec;
-  rec.duration = 8.0;
-  rec.sample_rate = 200.0;
-  rec.speed_noise = 0.01;
-  const WheelLog log = Record(rec);
+  const WheelLog log = Record(Multisine(8.0, 200.0, 0.01));
   IdentOptions o = BaseOptions();
   o.method = Method::kBoth;
   o.extra_starts = 1;
@@ -507,11 +506,7 @@ TEST(EvidenceTest, OneLogIsCutIntoBlocksAndItsRefitsStartFromTheFullMinima) {
 TEST(IdentifyTest, AFreedParameterStartsFromTheNestedOptimumAndNeverFitsWorse) {
   PlatformParams truth = TruePlant();
   truth.F_turn = 0.3;
-  RecordOptions rec;
-  rec.duration = 8.0;
-  rec.sample_rate = 200.0;
-  rec.speed_noise = 0.02;
-  const WheelLog log = Record(rec, truth);
+  const WheelLog log = Record(Multisine(8.0, 200.0, 0.02), truth);
   IdentOptions o = BaseOptions();
   o.method = Method::kBoth;
   o.extra_starts = 1;
@@ -533,13 +528,8 @@ TEST(IdentifyTest, AFreedParameterStartsFromTheNestedOptimumAndNeverFitsWorse) {
 // more noise biases it), and on held-out data predicts h steps ahead at
 // least as well as free-run output error does; its horizon is checked.
 TEST(IdentifyTest, PredictionErrorFitRecoversTheTruthAndPredictsItsHorizon) {
-  RecordOptions rec;
-  rec.duration = 8.0;
-  rec.sample_rate = 200.0;
-  rec.speed_noise = 0.005;
-  const WheelLog log = Record(rec);
-  rec.seed = 7;
-  const WheelLog held = Record(rec);
+  const WheelLog log = Record(Multisine(8.0, 200.0, 0.005));
+  const WheelLog held = Record(Multisine(8.0, 200.0, 0.005, 7));
   IdentOptions o = BaseOptions();
   o.method = Method::kPredictionError;
   o.prediction_horizon = 10;
