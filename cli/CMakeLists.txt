@@ -71,6 +71,7 @@ add_library(asmc_app STATIC
   cmd_reproduce.cc
   cmd_export.cc
   cmd_hil.cc
+  cmd_excite.cc
   cmd_report.cc)
 # asmc hil builds this example client against the exported header.
 target_compile_definitions(asmc_app PUBLIC

@@ -701,6 +701,9 @@ void PrintEvidence(const ident::Evidence& ev, const LogSplit& data) {
                   ev.scales[0], ev.scales[1], ev.horizon, ev.base_fit, ev.threshold_points);
     std::cout << line << (undetermined.empty() ? "every parameter is\n"
                                                : "not determined by these data: " + undetermined + "\n");
+    if (!undetermined.empty())
+      std::cout << "  an input that determines them: asmc excite --plant PARAMS.json --torque-limit T --out "
+                   "excitation.csv (docs/identification.md, \"Input design\")\n";
   }
 }
 

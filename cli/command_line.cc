@@ -193,6 +193,24 @@ Runner AddHil(CLI::App* cmd) {
   return [args] { return RunHil(*args); };
 }
 
+Runner AddExcite(CLI::App* cmd) {
+  auto args = std::make_shared<ExciteArgs>();
+  ExciteArgs& a = *args;
+  AddJobTable(cmd, a.request, false,
+              {{"--duration", "seconds of the input", &a.duration, Number(0.0, 3600.0, true)},
+               {"--rate", "sample rate of the input [Hz] (the torque is held between samples)", &a.rate,
+                Number(1.0, 10000.0)},
+               {"--torque-limit", "the robot's wheel-torque limit [N m] (default: the scenario's)", &a.torque_limit,
+                Number(0.0, 1e6)},
+               {"--speed-limit", "the robot's wheel-speed limit [rad/s] (0: none): inputs that exceed it are left out",
+                &a.speed_limit, Number(0.0, 1e4)},
+               {"--out", "the input as CSV: t,tau1,tau2", &a.out, Path()},
+               {"--scenario-out", "also the scenario with the input as its record.* keys: simulate --scenario FILE records a log with it",
+                &a.scenario_out, Path()},
+               {kQuiet, "print nothing on success", &a.quiet}});
+  return [args] { return RunExcite(*args); };
+}
+
 Runner AddReproduce(CLI::App* cmd) {
   auto args = std::make_shared<ReproduceArgs>();
   ReproduceArgs& a = *args;
@@ -435,6 +453,8 @@ const SubcommandSpec kSubcommands[] = {
 #ifdef ASMC_WITH_IDENTIFICATION
     {"identify", "identify friction and inertia from wheel logs (Ceres)", AddIdentify},
 #endif
+    {"excite", "design an open-loop torque input that makes a plant's parameters identifiable (Fisher information)",
+     AddExcite},
     {"report", "one self-contained HTML page from the documents of tune, validate, stress and identify", AddReport},
     {"scenarios", "list the built-in scenarios, or print one", AddScenarios},
 };

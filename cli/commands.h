@@ -60,6 +60,18 @@ struct HilArgs {
 };
 int RunHil(const HilArgs& args);
 
+/// asmc excite: an open-loop torque input that makes the plant's
+/// parameters identifiable (docs/identification.md, "Input design").
+struct ExciteArgs {
+  ScenarioRequest request;  ///< the plant (a scenario, or --plant params.json) and record.* sensor keys
+  double duration = 60.0, rate = 100.0;
+  double torque_limit = 0.0;  ///< [N m]; 0: the scenario's simulation.torque_limit
+  double speed_limit = 0.0;   ///< [rad/s]; 0: none
+  std::string out, scenario_out;
+  bool quiet = false;
+};
+int RunExcite(const ExciteArgs& args);
+
 struct ReproduceArgs {
   std::string out_dir = "output/paper";
   double sat_width = 0.05;

@@ -7,14 +7,18 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 
+#include "core/dynamics.h"
 #include "core/format.h"
 #include "core/laws.h"
+#include "core/scenario.h"
 #include "tests/cli_fixture.h"
 
 #ifdef ASMC_WITH_TUNING
@@ -128,7 +132,8 @@ TEST_F(CliTest, HelpListsEverySubcommandAndEachItsOwnOptions) {
   const Result top = Run("--help");
   ASSERT_EQ(top.code, 0) << top.err;
   std::vector<std::pair<std::string, std::string>> own = {
-      {"simulate", "--record-log"}, {"reproduce", "--sat-width"}, {"scenarios", "--show"}, {"report", "--validation"}};
+      {"simulate", "--record-log"}, {"reproduce", "--sat-width"}, {"scenarios", "--show"}, {"report", "--validation"},
+      {"excite", "--scenario-out"}};
 #ifdef ASMC_WITH_TUNING
   own.insert(own.end(),
              {{"tune", "--pareto-points"}, {"validate", "--long-members"}, {"stress", "--sampled-seed"}});
@@ -388,6 +393,52 @@ TEST_F(CliTest, ProgressShowsOnATerminalOnlyAndNeverUnderQuiet) {
     EXPECT_EQ(r.err.find(label + ": ["), std::string::npos) << label << " without a terminal: " << r.err;
   }
 }
+
+#ifdef ASMC_WITH_IDENTIFICATION
+// Input design: the input excite writes stays within the torque limit, and
+// beats the scenario's own record input by its Fisher information; a log
+// recorded with it (speed noise 0.02 rad/s) is identified with every base
+// parameter's 95 % interval holding the truth.
+TEST_F(CliTest, AnExcitationWithinTheLimitMakesEveryParameterRecoverable) {
+  const std::string ex = (dir_ / "ex.csv").string(), sc = (dir_ / "ex.json").string(),
+                    log = (dir_ / "log.csv").string(), params = (dir_ / "p.json").string();
+  const std::string plant = " --set plant.friction=tanh --set plant.coulomb_width=0.01";
+  Result r = Run("excite --torque-limit 60 --speed-limit 40 --duration 40 --rate 200 --out " + ex +
+                 " --scenario-out " + sc + plant);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream rows(Slurp(ex));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "t,tau1,tau2");
+  int n = 0;
+  double peak = 0.0;
+  for (; std::getline(rows, line); ++n) {
+    double t = 0, a = 0, b = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &t, &a, &b), 3) << line;
+    peak = std::max({peak, std::abs(a), std::abs(b)});
+  }
+  EXPECT_EQ(n, 8000);
+  EXPECT_LE(peak, 60.0 + 1e-6);
+  double design = 0, reference = 0;
+  ASSERT_EQ(std::sscanf(r.out.substr(r.out.find("information ")).c_str(), "information %lf (the default multisine: %lf",
+                        &design, &reference), 2) << r.out;
+  EXPECT_GT(design, reference);
+  ASSERT_EQ(Run("simulate --scenario " + sc + " --record-log " + log + " --set record.speed_noise=0.02 -q").code, 0);
+  r = Run("identify " + log + " --holdout 0.25 --out " + params + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(params));
+  asmc::PlatformParams truth = asmc::PaperScenario(asmc::TrajectoryType::kInfinity).plant;
+  const auto m = asmc::MakeWheelModel(truth);
+  const std::map<std::string, double> expected = {{"H_sum", m.h11 + m.h12}, {"H_diff", m.h11 - m.h12},
+                                                  {"F_v1", truth.F_v[0]},   {"F_v2", truth.F_v[1]},
+                                                  {"F_s1", truth.F_s[0]},   {"F_s2", truth.F_s[1]}};
+  for (const auto& [name, value] : expected) {
+    const auto& ci = j["parameters"][name]["ci95"];
+    EXPECT_LE(ci[0].get<double>(), value) << name;
+    EXPECT_GE(ci[1].get<double>(), value) << name;
+  }
+}
+#endif
 
 // A flag that stands for a config key is one fact: its help gives the key
 // and the config's default, it refuses in the key's words, and it wins over
@@ -1449,6 +1500,11 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"SimSetSeedTwoToThe64", "simulate --set record.seed=18446744073709551616", "[0, 18446744073709551615]"},
         CommandCase{"TuneSeedFraction", "tune --set simulation.duration=2 --seed 1.5", "--seed"},
         CommandCase{"IdFixOutsideBounds", "identify {log} --fix F_v1=-50", "F_v1"},
+        CommandCase{"ExciteNoOut", "excite --set simulation.torque_limit=50", "--out"},
+        CommandCase{"ExciteNoLimit", "excite --out {dir}/ex.csv", "--torque-limit"},
+        CommandCase{"ExciteZeroDuration", "excite --torque-limit 50 --duration 0 --out {dir}/ex.csv", "--duration"},
+        CommandCase{"ExciteOutIsScenario", "excite --torque-limit 50 --out {dir}/ex.csv --scenario-out {dir}/ex.csv",
+                    "--scenario-out"},
         CommandCase{"ExportNoGains", "export --out {dir}/exp", "--gains"},
         CommandCase{"ExportNoOut", "export --gains {gains}", "--out"},
         CommandCase{"ExportOutIsGains", "export --gains {gains} --out {gains}", "--out"},
