@@ -830,12 +830,10 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   ev.figures = PlotFits(args.plot_dir, data, sim, horizon);
   const nlohmann::json params = ParamsDocument(r, cfg.ident, ev);
   WriteJson(args.out, params);
-  if (!args.report.empty()) {
+  {
     ReportInputs page;
-    page.command = "identify";
-    page.options = GivenOptions();
     page.params = params;
-    WriteTextAtomically(args.report, ReportHtml(page));
+    WriteJobReport(args.report, "identify", page);
   }
   outputs.Commit();
   meter.Finish();

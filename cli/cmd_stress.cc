@@ -206,12 +206,10 @@ int RunStress(const StressArgs& args) {
   j["ratio_to_sampled_worst"] = result.Ratio();
   OutputTransaction outputs;  // every output, or none (the checkpoint is written at once)
   if (!args.out.empty()) WriteJson(args.out, j);
-  if (!args.report.empty()) {
+  {
     ReportInputs page;
-    page.command = "stress";
-    page.options = GivenOptions();
     page.stress = j;
-    WriteTextAtomically(args.report, ReportHtml(page));
+    WriteJobReport(args.report, "stress", page);
   }
   if (!args.markdown.empty())
     WriteTextAtomically(args.markdown, Markdown(result, args.gains, conditions, o, objective.criteria, sc.ensemble));

@@ -627,8 +627,6 @@ int RunTune(const TuneArgs& args) {
   if (job.pareto) WriteFront(args.out, run.front, job.front_options);
   if (!args.report.empty()) {
     ReportInputs page;
-    page.command = "tune";
-    page.options = GivenOptions();
     page.gains = gain_file;
     page.gains_path = args.out;
     // The trace as written above (its file appears at the commit).
@@ -642,7 +640,7 @@ int RunTune(const TuneArgs& args) {
                               rec.time_s, rec.value.cost, rec.value.penalised, best});
       }
     }
-    WriteTextAtomically(args.report, ReportHtml(page));
+    WriteJobReport(args.report, "tune", page);
   }
   if (!args.checkpoint.empty()) {
     ck.jobs = run.jobs;

@@ -410,12 +410,10 @@ int RunValidate(const ValidateArgs& args) {
   }
   OutputTransaction outputs;  // every output, or none
   if (!args.out.empty()) WriteJson(args.out, j);
-  if (!args.report.empty()) {
+  {
     ReportInputs page;
-    page.command = "validate";
-    page.options = GivenOptions();
     page.validation = j;
-    WriteTextAtomically(args.report, ReportHtml(page));
+    WriteJobReport(args.report, "validate", page);
   }
   if (!args.markdown.empty())
     WriteTextAtomically(args.markdown, Markdown(candidates, conditions, members.size(), args.seed, criteria));

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cli/file_io.h"
+#include "cli/report.h"
 #include "core/format.h"
 
 namespace asmc::app {
@@ -138,6 +140,13 @@ void AddOptionTable(CLI::App* cmd, const std::vector<OptionRow>& rows, const Key
 }
 
 nlohmann::json GivenOptions() { return Given(); }
+
+void WriteJobReport(const std::string& path, const std::string& command, ReportInputs page) {
+  if (path.empty()) return;
+  page.command = command;
+  page.options = GivenOptions();
+  WriteTextAtomically(path, ReportHtml(page));
+}
 
 void RecordGivenOptions(const CLI::App& cmd) {
   nlohmann::json& given = Given();

@@ -107,4 +107,10 @@ void AddOptionTable(CLI::App* cmd, const std::vector<OptionRow>& rows, const Key
 nlohmann::json GivenOptions();
 void RecordGivenOptions(const CLI::App& cmd);
 
+struct ReportInputs;  // cli/report.h
+/// A job's --report page: `page` with the command and the options given
+/// (GivenOptions) echoed at its top, written atomically to `path`; nothing
+/// when `path` is empty.
+void WriteJobReport(const std::string& path, const std::string& command, ReportInputs page);
+
 }  // namespace asmc::app
