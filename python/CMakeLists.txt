@@ -3,11 +3,7 @@
 # It is built for Debian's /usr/bin/python3, whose packages (NumPy, SciPy,
 # pandas, matplotlib, pytest) scripts/install_deps.sh installs; another
 # interpreter can be named with -DPython3_EXECUTABLE=...
-if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python3_EXECUTABLE /usr/bin/python3)
-endif()
-find_package(Python3 COMPONENTS Interpreter Development.Module REQUIRED)
-find_package(pybind11 CONFIG REQUIRED)
+# Python3 and pybind11 are found by the top-level CMakeLists.txt.
 
 set(ASMC_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/asmc)
 pybind11_add_module(asmc_python MODULE module.cc)
