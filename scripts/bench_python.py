@@ -131,7 +131,7 @@ def main():
     t_np = median_time(lambda: numpy_run(duration), 1 if args.quick else 3) * (30.0 / duration)
     rows.append(("asmc.simulate('paper-infinity'), one 30 s run [ms]", f"{1e3 * t_py:.1f}"))
     rows.append(("asmc simulate -q --out run.csv, the process [ms]", f"{1e3 * t_cli:.1f}"))
-    rows.append(("NumPy loop of the same model [ms]", f"{1e3 * t_np:.0f} ({t_np / t_py:.0f} x asmc.simulate)"))
+    rows.append(("NumPy loop of the same model, median of 3 [ms]", f"{1e3 * t_np:.0f} ({t_np / t_py:.0f} x asmc.simulate)"))
 
     load = os.getloadavg()[0]
     table = ["| measure | median of 5 |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows]
