@@ -274,13 +274,7 @@ def identify(logs, config=None, scenario=None, set=None, progress=None, **option
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "params.json")
         files = [_log_file(log, tmp, k) for k, log in enumerate(logs)]
-        args = ["identify"] + files + ["--quiet", "--out", out]
-        if config is not None:
-            args += ["--config", _path(config, tmp, "identify.yaml")]
-        if scenario is not None:
-            args += ["--scenario", _path(scenario, tmp, "scenario.yaml")]
-        for s in _sets(set):
-            args += ["--set", s]
+        args = ["identify"] + files + ["--quiet", "--out", out] + _scenario_flags(tmp, scenario, None, set, None, config)
         _run(args + _flags(options), progress)
         return _read(out)
 
