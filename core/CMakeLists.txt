@@ -11,6 +11,7 @@ add_library(asmc_core
   log_recorder.cc
   batch_simulator.cc
   reference_cache.cc
+  reference_demand.cc
   batch_lanes_avx512.cc
   batch_lanes_avx2.cc
   batch_lanes_baseline.cc

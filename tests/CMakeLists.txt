@@ -35,6 +35,7 @@ asmc_test(field_model_test LABEL core LIBS asmc::core)
 asmc_test(adaptation_test LABEL core LIBS asmc::core)
 asmc_test(friction_test LABEL core LIBS asmc::core)
 asmc_test(format_test LABEL core LIBS asmc::core)
+asmc_test(reference_demand_test LABEL core LIBS asmc::core)
 
 if(ASMC_BUILD_TUNING)
   asmc_test(tuning_test LABEL tuning LIBS asmc::tuning)
@@ -65,7 +66,8 @@ endif()
 # Everything labelled "core", for the sanitizer build of the test command.
 add_custom_target(core_tests DEPENDS
   platform_test dynamics_test trajectory_test controller_test simulator_test ensemble_test noise_test
-  law_battery_test paper_scenarios_test field_model_test adaptation_test friction_test format_test)
+  law_battery_test paper_scenarios_test field_model_test adaptation_test friction_test format_test
+  reference_demand_test)
 
 # asmc under mpirun (docs/cluster.md), labelled "mpi".
 if(ASMC_WITH_MPI AND MPIEXEC_EXECUTABLE)
