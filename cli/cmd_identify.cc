@@ -54,6 +54,9 @@ struct IdentifyConfig {
   ident::EvidenceOptions evidence;
   bool offsets = false;
   bool has_radius = false, has_half_track = false;
+  /// The robot's limits per wheel, recorded for `tune --plant`; 0: the
+  /// largest the training logs show.
+  double torque_limit = 0.0, speed_limit = 0.0;
   std::array<ParamOverride, kParamCount> overrides;
   /// asmc's defaults where they are not the library's: a global look for
   /// output error (the library's default is a single start).
@@ -97,6 +100,8 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
       throw ValueError(std::string(e.what()).substr(std::string("current_to_torque: ").size()));
     }
   });
+  AddNumber(s, "torque_limit", [](auto& c) -> auto& { return c.torque_limit; }, 0.0, 1e6, true);
+  AddNumber(s, "speed_limit", [](auto& c) -> auto& { return c.speed_limit; }, 0.0, 1e6, true);
   AddBool(s, "unsigned_current", [](auto& c) -> auto& { return c.read.unsigned_current; });
   AddNumber(s, "resample", [](auto& c) -> auto& { return c.read.resample; }, 0.0, 10.0);
   AddChoice(s, "method", kMethods, [](auto& c) -> auto& { return c.ident.method; });
@@ -555,6 +560,26 @@ nlohmann::json PredictionScoreJson(const ident::PredictionScore& p) {
           {"rms_error_rad_s", number(p.RmsError())}};
 }
 
+/// The limits params.json records for `tune --plant`: the config's, or the
+/// largest |tau| and |omega| the training logs show, the smaller wheel's
+/// (the robot did at least that on both sides).
+nlohmann::json RobotLimitsOf(const IdentifyConfig& cfg, const std::vector<ident::WheelLog>& logs) {
+  double peak[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // [torque, speed][wheel]
+  for (const ident::WheelLog& log : logs)
+    for (int i = 0; i < 2; ++i)
+      for (std::size_t k = 0; k < log.size(); ++k) {
+        peak[0][i] = std::max(peak[0][i], std::abs(log.tau[i][k]));
+        peak[1][i] = std::max(peak[1][i], std::abs(log.omega[i][k]));
+      }
+  auto entry = [&](double given, const double* wheels, const char* unit) {
+    if (given > 0.0) return nlohmann::json{{"value", given}, {"unit", unit}, {"from", "the identification config"}};
+    return nlohmann::json{{"value", std::min(wheels[0], wheels[1])},
+                          {"unit", unit},
+                          {"from", "the largest the training logs show (the smaller wheel's)"}};
+  };
+  return {{"torque", entry(cfg.torque_limit, peak[0], "N m")}, {"speed", entry(cfg.speed_limit, peak[1], "rad/s")}};
+}
+
 nlohmann::json PredictionsToJson(const LogSplit& data, const Simulations& sim) {
   const auto& logs = sim.predicted_on_training ? data.fit : data.held_out;
   nlohmann::json j;
@@ -825,6 +850,7 @@ int RunIdentifyHere(const IdentifyArgs& args) {
   ev.prediction = PredictionsToJson(data, sim);
   ev.parameter_evidence = EvidenceToJson(evidence);
   for (const auto& log : data.fit) ev.fit_logs.push_back(&log);
+  ev.limits = RobotLimitsOf(cfg, data.fit);
   ev.notes = data.notes;
   OutputTransaction outputs;  // every output, or none
   ev.figures = PlotFits(args.plot_dir, data, sim, horizon);

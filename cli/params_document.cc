@@ -87,6 +87,7 @@ nlohmann::json ParamsDocument(const ident::IdentResult& r, const ident::IdentOpt
   j["method"] = ToString(r.method);
   j["parametrisation"] = o.mode == ident::Parametrisation::kBase ? "base" : "physical";
   j["geometry"] = {{"r", o.r}, {"b", o.b}};
+  if (!ev.limits.is_null()) j["limits"] = ev.limits;
   j["coulomb_width"] = o.coulomb_width;
   j["parameters"] = Parameters(r, o);
   if (o.mode == ident::Parametrisation::kBase) j["derived"] = DerivedInertia(r);

@@ -27,6 +27,7 @@ struct ParamsEvidence {
   std::vector<const ident::WheelLog*> fit_logs;
   std::vector<std::string> notes;  ///< what reading the logs changed
   std::vector<std::string> figures;
+  nlohmann::json limits;  ///< the robot's torque and speed limits per wheel, for `tune --plant`
 };
 
 /// The document `identify --out` writes: every parameter of identification's

@@ -13,7 +13,8 @@
 
 namespace asmc::app {
 
-void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUncertainty* gaussian) {
+void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUncertainty* gaussian,
+                     RobotLimits* limits) {
   const nlohmann::json j = ParseJsonText(ReadTextFile(path, "parameter file"), path);
   if (!j.is_object() || j.value("format", "") != kParamsFormat)
     throw MakeInputError(path, std::string("not an identified-parameter file (format '") + kParamsFormat +
@@ -21,7 +22,7 @@ void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUnc
   static const std::vector<std::string> kKnown = {
       "correlation", "coulomb_width", "covariance",      "data",       "derived",    "figures",
       "fit",         "format",        "identifiability", "method",     "parameters", "parametrisation",
-      "prediction",  "validation",    "version",         "geometry"};
+      "prediction",  "validation",    "version",         "geometry",   "limits"};
   for (const auto& item : j.items())
     if (std::find(kKnown.begin(), kKnown.end(), item.key()) == kKnown.end())
       throw MakeInputError(path, "unknown key '" + item.key() + "'; did you mean '" + NearestKey(item.key(), kKnown) +
@@ -45,6 +46,18 @@ void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUnc
     }
     if (std::string m = plant.Validate(); !m.empty())
       throw MakeInputError(path, "the identified plant is not physical: " + m);
+    if (limits) {
+      *limits = RobotLimits{};
+      if (j.contains("limits")) {
+        const auto& l = j.at("limits");
+        for (const auto& [key, target] : {std::pair{"torque", &limits->torque}, std::pair{"speed", &limits->speed}})
+          if (l.contains(key)) {
+            *target = l.at(key).at("value").get<double>();
+            if (!(std::isfinite(*target) && *target > 0.0))
+              throw MakeInputError(path, std::string("limits.") + key + ".value: must be a number above 0");
+          }
+      }
+    }
     if (gaussian) {
       *gaussian = GaussianUncertainty{};
       const auto& cov = j.at("covariance");

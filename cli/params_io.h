@@ -9,6 +9,7 @@
 
 #include "core/ensemble.h"
 #include "core/platform.h"
+#include "core/reference_demand.h"
 
 namespace asmc::app {
 
@@ -19,8 +20,10 @@ inline constexpr const char* kParamsFormat = "asmc-params/1";
 /// the registry, core/plant_registry.h, says which is which), friction,
 /// offsets and the Coulomb smoothing.
 /// When `gaussian` is given and the file has a covariance, it receives the
-/// estimate and its covariance over the free parameters. Throws InputError
-/// naming the file.
-void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUncertainty* gaussian);
+/// estimate and its covariance over the free parameters. When `limits` is
+/// given it receives the robot's torque and speed limits the file records
+/// (0 where it records none). Throws InputError naming the file.
+void ApplyParamsFile(const std::string& path, PlatformParams& plant, GaussianUncertainty* gaussian,
+                     RobotLimits* limits = nullptr);
 
 }  // namespace asmc::app
