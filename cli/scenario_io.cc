@@ -15,6 +15,7 @@
 #include "cli/params_io.h"
 #include "core/format.h"
 #include "core/plant_registry.h"
+#include "core/reference_demand.h"
 
 namespace asmc::app {
 namespace {
@@ -514,6 +515,56 @@ void InflateEnsemble(const ScenarioRequest& request, GaussianUncertainty& g, std
                     "--inflate K");
 }
 
+/// `--plant` without recorded conditions: the problem around the identified
+/// robot. The controller's model is its estimate (unless --nominal), the
+/// torque limit its own (unless --set), and the reference's time is
+/// stretched (or shrunk) until exact tracking by the estimate asks half its
+/// speed limit and half the torque its Coulomb floor leaves (unless --set
+/// names the period, the waypoints or the duration).
+void FitToRobot(const ScenarioRequest& request, const RobotLimits& limits, LoadedScenario& loaded) {
+  Scenario& sc = loaded.scenario;
+  const std::string& file = request.plant_file;
+  auto by_set = [&](const char* key) {
+    const auto where = loaded.provenance.find(key);
+    return where != loaded.provenance.end() && where->second == "--set";
+  };
+  if (request.nominal_file.empty()) {
+    const double d = sc.nominal.d;
+    ApplyParamsFile(file, sc.nominal, nullptr);
+    sc.nominal.d = d;
+    for (const PlantParameter& p : PlantParameters())
+      if (!p.derived) loaded.provenance["nominal." + std::string(p.key)] = file;
+    loaded.notes.push_back("the controller's model is the estimate in " + file + " (--nominal gives another)");
+  }
+  if (limits.torque > 0.0 && !by_set("simulation.torque_limit") && sc.simulation.torque_limit > limits.torque) {
+    sc.simulation.torque_limit = limits.torque;
+    loaded.provenance["simulation.torque_limit"] = file;
+  }
+  if (by_set("trajectory.period") || by_set("trajectory.waypoints") || by_set("trajectory.file") ||
+      by_set("simulation.duration"))
+    return;
+  if (const Problem problem = sc.Validate()) return;  // reported by the caller, keyed
+  double s = 1.0;
+  try {
+    s = TimeScaleFor(sc, sc.plant, limits);
+  } catch (const std::invalid_argument& e) {
+    throw MakeInputError(file, std::string("the identified robot cannot follow scenario '") + sc.name +
+                                   "' within its limits: " + e.what());
+  }
+  ScaleTime(sc, s);
+  for (const char* key : {"trajectory.period", "trajectory.start_time", "trajectory.waypoints", "simulation.duration"})
+    loaded.provenance[key] = file;
+  const ReferenceDemand demand = DemandOf(sc, sc.plant);
+  loaded.notes.push_back(
+      "the reference is fitted to the robot in " + file + ": its time x " + FormatNumber("%.3g", s) +
+      " (duration " + FormatNumber("%.4g", sc.simulation.duration) + " s); exact tracking by the estimate peaks at " +
+      FormatNumber("%.3g", std::max(demand.PeakSpeed(0), demand.PeakSpeed(1))) + " rad/s (limit " +
+      (limits.speed > 0.0 ? FormatNumber("%.3g", limits.speed) : std::string("none")) + ") and " +
+      FormatNumber("%.3g", std::max(demand.PeakTorque(0), demand.PeakTorque(1))) + " N m (limit " +
+      (limits.torque > 0.0 ? FormatNumber("%.3g", limits.torque) : std::string("none")) +
+      "); --set trajectory.period=P keeps a period of your own");
+}
+
 }  // namespace
 
 std::vector<InputPath> ScenarioInputs(const ScenarioRequest& request) {
@@ -591,8 +642,9 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
   }
   if (request.inflate != 0.0 && request.plant_file.empty())
     throw InputError("--inflate: widens the ensemble of an identified plant; give --plant params.json too");
+  RobotLimits limits;
   if (!request.plant_file.empty()) {
-    ApplyParamsFile(request.plant_file, sc.plant, &sc.ensemble.gaussian);
+    ApplyParamsFile(request.plant_file, sc.plant, &sc.ensemble.gaussian, &limits);
     for (const char* key : {"r", "b"}) loaded.provenance[std::string("plant.") + key] = request.plant_file;
     InflateEnsemble(request, sc.ensemble.gaussian, loaded.notes);
   }
@@ -621,6 +673,7 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
       file = fs::path(base_dir) / file;
     LoadWaypoints(file.string(), sc.trajectory);
   }
+  if (!request.plant_file.empty() && loaded.recorded.is_null()) FitToRobot(request, limits, loaded);
 
   if (const Problem problem = sc.Validate()) {
     const auto where = loaded.provenance.find(problem.BaseKey());

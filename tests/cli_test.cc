@@ -1105,6 +1105,57 @@ TEST_F(CliTest, RecordIdentifyThenSimulateAndValidateOnTheEstimate) {
   EXPECT_NE(v["ensemble"]["distribution"].get<std::string>().find("gaussian"), std::string::npos);
 }
 
+// tune --plant builds the problem around the identified robot: the
+// controller's model is the estimate, the torque limit the robot's, and the
+// reference is slowed until the robot can follow it; validate then reads
+// all of it from the gain file.
+TEST_F(CliTest, TuneForAnIdentifiedRobotFitsTheProblemToItsLimits) {
+  const std::string robot = R"({"format": "asmc-params/1", "geometry": {"r": 0.13, "b": 0.28},
+    "coulomb_width": 0.0, "parametrisation": "base",
+    "limits": {"torque": {"value": 15, "unit": "N m"}, "speed": {"value": 2, "unit": "rad/s"}},
+    "parameters": {"H_sum": {"value": 2.0}, "H_diff": {"value": 2.3}, "F_v1": {"value": 0.5},
+                   "F_v2": {"value": 0.5}, "F_s1": {"value": FS1}, "F_s2": {"value": 3.0}},
+    "covariance": {"names": ["H_sum", "F_s1"], "matrix": [[0.01, 0], [0, 0.04]]}})";
+  auto with_fs1 = [&](const std::string& name, const std::string& fs1) {
+    std::string text = robot;
+    text.replace(text.find("FS1"), 3, fs1);
+    return Write(name, text);
+  };
+  const std::string params = with_fs1("robot.json", "3.0"), gains = (dir_ / "g.json").string();
+  const std::string quick = " --budget 6 --ensemble 4 --set simulation.control_period=0.004";
+  Result r = Run("tune --plant " + params + quick + " --out " + gains);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("the controller's model is the estimate in " + params), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the reference is fitted to the robot in " + params), std::string::npos) << r.err;
+  const auto sc = nlohmann::json::parse(Slurp(gains))["conditions"]["scenario"];
+  EXPECT_EQ(sc["simulation"]["torque_limit"].get<double>(), 15.0);
+  // At the paper's pace the infinity asks about 3.5 rad/s of these wheels:
+  // the period grows until it asks 1 (half the limit), the run with it.
+  const double period = sc["trajectory"]["period"].get<double>();
+  EXPECT_GT(period, 60.0);
+  EXPECT_LT(period, 200.0);
+  EXPECT_DOUBLE_EQ(sc["simulation"]["duration"].get<double>(), period);
+  EXPECT_DOUBLE_EQ(sc["nominal"]["h11"].get<double>(), 2.15);
+  EXPECT_DOUBLE_EQ(sc["nominal"]["F_s"][0].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(sc["nominal"]["d"].get<double>(), 0.5);  // the scenario's look-ahead point
+  r = Run("validate --gains " + gains + " --ensemble 3 --seed 9 --out " + (dir_ / "v.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("torque limit 15 N m"), std::string::npos) << r.out;
+  // A period of the user's own is kept.
+  r = Run("tune --plant " + params + quick + " --set trajectory.period=40 --out " + (dir_ / "g40.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(Slurp((dir_ / "g40.json").string()))["conditions"]["scenario"]["trajectory"]
+                ["period"].get<double>(), 40.0);
+  // Friction that takes all of the torque limit: refused, naming the file and the wheel.
+  const std::string stuck = with_fs1("stuck.json", "15.5");
+  r = Run("tune --plant " + stuck + quick + " --out " + (dir_ / "g2.json").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(stuck + ": the identified robot cannot follow scenario 'paper-infinity' within its limits: "
+                               "wheel 1"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "g2.json"));
+}
+
 TEST_F(CliTest, IdentifyConfigFixesBoundsAndPriors) {
   const std::string log = (dir_ / "log.csv").string(), params = (dir_ / "params.json").string();
   ASSERT_EQ(Run("simulate --record-log " + log + " --set record.duration=10 --set record.sample_rate=200 --quiet").code, 0);
@@ -1122,6 +1173,31 @@ parameters:
   EXPECT_TRUE(j["parameters"]["F_s2"]["free"].get<bool>());
   EXPECT_EQ(j["parameters"]["H_sum"]["prior"][1].get<double>(), 0.01);
   EXPECT_EQ(j["method"], "equation-error");
+  // The robot's limits for tune --plant: the largest |tau| and |omega| the
+  // training log shows, the smaller wheel's; or the config's.
+  {
+    std::ifstream in(log);
+    std::string line;
+    std::getline(in, line);  // t,theta1,theta2,omega1,omega2,tau1,tau2,...
+    double peak[2][2] = {};
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+      for (int i = 0; i < 2; ++i) {
+        peak[0][i] = std::max(peak[0][i], std::abs(v[5 + i]));
+        peak[1][i] = std::max(peak[1][i], std::abs(v[3 + i]));
+      }
+    }
+    EXPECT_DOUBLE_EQ(j["limits"]["torque"]["value"].get<double>(), std::min(peak[0][0], peak[0][1]));
+    EXPECT_DOUBLE_EQ(j["limits"]["speed"]["value"].get<double>(), std::min(peak[1][0], peak[1][1]));
+    const std::string limited = Write("limited.yaml", "torque_limit: 42\nspeed_limit: 7\n");
+    ASSERT_EQ(Run("identify " + log + " --config " + limited + " --holdout 0 --quiet --out " + params).code, 0);
+    const auto l = nlohmann::json::parse(Slurp(params))["limits"];
+    EXPECT_EQ(l["torque"]["value"].get<double>(), 42.0);
+    EXPECT_EQ(l["speed"]["value"].get<double>(), 7.0);
+    EXPECT_EQ(l["speed"]["from"], "the identification config");
+  }
   // The command line says the same thing with flags, and wins over the config.
   r = Run("identify " + log + " --config " + config + " --free F_v1 --fix F_s1=1.0 --holdout 0 --out " + params);
   ASSERT_EQ(r.code, 0) << r.err;
