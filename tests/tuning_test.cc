@@ -589,5 +589,35 @@ TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
   EXPECT_THROW(EmbedNested(sc.controller, "smc", 0.5), InternalError);
 }
 
+// An identified robot whose Coulomb friction on wheel 1 is known only to
+// within a range that reaches past the torque limit: members drawn high
+// cannot move that wheel. The tuner names that range as what fails, from
+// the members run again with F_s1 held at its estimate.
+TEST(TunerTest, NamesTheIdentifiedRangeThatKeepsTheSetFromPassing) {
+  Scenario sc = ShortPaper();
+  sc.simulation.torque_limit = 20.0;
+  GaussianUncertainty& g = sc.ensemble.gaussian;
+  g.names = {"F_v1", "F_s1"};
+  g.mean = {0.5, 1.0};
+  g.source = "robot.params.json";
+  auto with_sd = [&](double sd) {
+    g.covariance = {0.01, 0.0, 0.0, sd * sd};
+    TuneOptions o = SmallJob(20);
+    o.members = 8;
+    return Tuner(sc, o).Run();
+  };
+  const TuneSummary wide = with_sd(25.0);
+  ASSERT_GT(wide.best_score.failures, 0);
+  std::string blame;
+  for (const std::string& f : wide.findings)
+    if (f.find("held at its estimate") != std::string::npos) blame = f;
+  EXPECT_NE(blame.find("with F_s1 held at its estimate 1 "), std::string::npos) << blame;
+  EXPECT_NE(blame.find("the range of F_s1 is what keeps this gain set from passing"), std::string::npos) << blame;
+  // Known to within 0.01 N m: nothing fails, and nothing is named.
+  const TuneSummary narrow = with_sd(0.01);
+  EXPECT_EQ(narrow.best_score.failures, 0);
+  for (const std::string& f : narrow.findings) EXPECT_EQ(f.find("held at its estimate"), std::string::npos) << f;
+}
+
 }  // namespace
 }  // namespace asmc::tuning

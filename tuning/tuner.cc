@@ -10,6 +10,7 @@
 
 #include "core/stop.h"
 #include "core/format.h"
+#include "core/plant_registry.h"
 
 namespace asmc::tuning {
 
@@ -35,6 +36,12 @@ double TuneSummary::StepsPerSecond() const {
 }
 
 namespace {
+
+double PlantParameterValue(const PlatformParams& p, const std::string& name) {
+  int wheel = 0;
+  const PlantParameter* entry = FindPlantParameter(name, &wheel);
+  return entry ? entry->get(p, wheel) : 0.0;
+}
 
 }  // namespace
 
@@ -282,7 +289,46 @@ TuneSummary Tuner::Run(const std::vector<EvalRecord>& replay, double time_offset
     return stopped();
   }
   summary.findings = TuningFindings(summary, scenario_, options_.objective);
+  if (std::string blame = RangeThatFails(summary); !blame.empty()) summary.findings.push_back(std::move(blame));
   return summary;
+}
+
+std::string Tuner::RangeThatFails(const TuneSummary& s) const {
+  const GaussianUncertainty& g = scenario_.ensemble.gaussian;
+  if (s.best_runs.empty() || s.best_score.failures == 0 || !g.Enabled()) return "";
+  Scenario sc = scenario_;
+  sc.controller = s.best;
+  std::size_t best = g.names.size();
+  int best_failures = s.best_score.failures;
+  double lo = 0.0, hi = 0.0;
+  for (std::size_t i = 0; i < g.names.size(); ++i) {
+    std::vector<EnsembleMember> held = members_;
+    double a = g.mean[i], b = g.mean[i];
+    for (EnsembleMember& m : held) {
+      a = std::min(a, PlantParameterValue(m.plant, g.names[i]));
+      b = std::max(b, PlantParameterValue(m.plant, g.names[i]));
+      PlatformParams p = m.plant;
+      SetNamedParameter(p, g.names[i], g.mean[i]);
+      if (p.Validate().empty()) m.plant = p;
+    }
+    int failures = 0;
+    for (const RunMetrics& r : EvaluateEnsemble(sc, held, options_.threads)) failures += options_.objective.criteria.Fails(r);
+    if (failures < best_failures) best = i, best_failures = failures, lo = a, hi = b;
+  }
+  const std::string n = std::to_string(s.members);
+  if (best == g.names.size())
+    return "the tuned set fails " + std::to_string(s.best_score.failures) + " of " + n +
+           " members drawn from " + g.source + ", and holding any one drawn parameter at its estimate fails as "
+           "many: no single parameter's range is to blame; the limits, the reference or the law are";
+  const std::string head = "the tuned set fails " + std::to_string(s.best_score.failures) + " of " + n +
+                           " members drawn from " + g.source + "; with " + g.names[best] + " held at its estimate " +
+                           FormatNumber("%.4g", g.mean[best]) + " (drawn over [" + FormatNumber("%.4g", lo) + ", " +
+                           FormatNumber("%.4g", hi) + "]) it fails " + std::to_string(best_failures);
+  if (best_failures > 0)
+    return head + ", the fewest of any one parameter held: no single range accounts for every failure";
+  return head + ": the range of " + g.names[best] +
+         " is what keeps this gain set from passing; narrow it with data that excite it (asmc excite) or a prior "
+         "(identify --prior)";
 }
 
 }  // namespace asmc::tuning

@@ -90,6 +90,11 @@ class Tuner {
   const std::atomic<bool>* stop_flag = nullptr;
 
   TuneSummary Run(const std::vector<EvalRecord>& replay = {}, double time_offset = 0.0);
+  /// For a tuned set that fails members of an identified (Gaussian)
+  /// ensemble: the members again with each drawn parameter held at its
+  /// estimate, and the one whose holding removes the most failures, named
+  /// in a finding. Empty when nothing fails or the ensemble is not Gaussian.
+  std::string RangeThatFails(const TuneSummary& summary) const;
 
  private:
   Scenario scenario_;
