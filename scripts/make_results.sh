@@ -99,6 +99,23 @@ if [ "$what" = all ] || [ "$what" = identification ]; then
     --out results/identification/husky-turn.params.json --plot results/identification/husky-turn \
     > results/identification/husky-turn.txt
 
+  # The README's chain for the Husky (docs/identification.md, "The Husky, from
+  # logs to a gain set"): the equation-error fit with the yaw inertia from the
+  # datasheet, a gain set tuned for the robot's own limits, its validation on
+  # 500 fresh members; and the same tuning on the default fit, which names the
+  # range that keeps its set from passing.
+  chain=results/identification/husky-chain
+  mkdir -p "$chain"
+  # shellcheck disable=SC2086
+  "$asmc" identify $fit --config scenarios/identify/husky.yaml --validate-on "$husky/pro_05.csv" --method ee \
+    --fix H_diff=2.3 --out "$chain/husky-ee.json" > "$chain/identify.txt"
+  "$asmc" tune --plant "$chain/husky-ee.json" --config scenarios/tune/robot.yaml --out "$chain/husky-gains.json" \
+    > "$chain/tune.txt" 2>&1
+  "$asmc" validate --gains "$chain/husky-gains.json" --ensemble 500 --seed 1001 --out "$chain/validation.json" \
+    --markdown "$chain/validation.md" > "$chain/validate.txt" 2>&1
+  "$asmc" tune --plant results/identification/husky-both.params.json --config scenarios/tune/robot.yaml \
+    --out "$chain/default-fit.gains.json" > "$chain/default-fit.tune.txt" 2>&1
+
   # A log with a known truth: the paper plant under multisine torques, 60 s at
   # 1 kHz, 4096-count encoders, speed and torque noise; identified, then the
   # estimate and its covariance feed a tuning job and its validation.
