@@ -1,5 +1,7 @@
 #include "identification/identify.h"
 
+#include "core/parallel.h"
+
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
@@ -195,7 +197,7 @@ void Solve(Fit& fit, Method method, const IdentOptions& o) {
   so.max_num_iterations = o.max_iterations;
   so.linear_solver_type =
       method == Method::kEquationError ? ceres::DENSE_NORMAL_CHOLESKY : ceres::SPARSE_NORMAL_CHOLESKY;
-  so.function_tolerance = 1e-14;
+  so.function_tolerance = o.function_tolerance;
   so.gradient_tolerance = 1e-14;
   so.parameter_tolerance = 1e-13;
   so.num_threads = std::max(1, o.threads);
@@ -525,29 +527,42 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
                     &result.sigma);
     result.minima.push_back({o.method == Method::kOutputError ? "given values" : "equation error",
                              fit->summary.final_cost, fit->theta});
-    // One more start: its minimum is listed, and kept when it is the lowest.
-    auto try_start = [&](const std::string& name, const std::array<double, kParamCount>& x) {
-      try {
-        double sigma = 0.0;
-        auto other = FitMethod(Method::kOutputError, logs, omega_dot, oe, x, &sigma);
-        result.minima.push_back({name, other->summary.final_cost, other->theta});
-        if (other->summary.final_cost < fit->summary.final_cost) {
-          fit = std::move(other);
-          result.sigma = sigma;
-        }
-      } catch (const std::exception& e) {
-        Minimum failed;
-        failed.start = name + ": " + e.what();
-        failed.failed = true;
-        result.minima.push_back(failed);
-      }
-    };
+    // The other starts, on up to start_threads cores: each fit fills its
+    // own slot, then they are taken in order (a minimum is listed, and kept
+    // when it is the lowest so far), so the result is the same for any
+    // thread count.
+    std::vector<std::pair<std::string, std::array<double, kParamCount>>> others;
     for (int k = 0; k < o.extra_starts; ++k)
-      try_start("space-filling " + std::to_string(k + 1), SpaceFillingStart(o, result, start, k));
+      others.emplace_back("space-filling " + std::to_string(k + 1), SpaceFillingStart(o, result, start, k));
     for (const auto& [name, given] : o.starts) {
       std::array<double, kParamCount> x = start;
       for (int p : result.free) x[p] = std::clamp(given[p], o.params[p].lo, o.params[p].hi);
-      try_start(name, x);
+      others.emplace_back(name, x);
+    }
+    std::vector<std::unique_ptr<Fit>> fits(others.size());
+    std::vector<double> sigmas(others.size(), 0.0);
+    std::vector<std::string> errors(others.size());
+    ParallelFor(static_cast<int>(others.size()), o.start_threads, [&](int k) {
+      const auto i = static_cast<std::size_t>(k);
+      try {
+        fits[i] = FitMethod(Method::kOutputError, logs, omega_dot, oe, others[i].second, &sigmas[i]);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    });
+    for (std::size_t i = 0; i < others.size(); ++i) {
+      if (!fits[i]) {
+        Minimum failed;
+        failed.start = others[i].first + ": " + errors[i];
+        failed.failed = true;
+        result.minima.push_back(failed);
+        continue;
+      }
+      result.minima.push_back({others[i].first, fits[i]->summary.final_cost, fits[i]->theta});
+      if (fits[i]->summary.final_cost < fit->summary.final_cost) {
+        fit = std::move(fits[i]);
+        result.sigma = sigmas[i];
+      }
     }
     std::stable_sort(result.minima.begin(), result.minima.end(), [](const Minimum& a, const Minimum& b) {
       return !a.failed && (b.failed || a.cost < b.cost);

@@ -80,7 +80,13 @@ struct IdentOptions {
   double loss_scale = 1.0;       ///< in residual units (N m for equation error, rad/s for output error)
   double rank_tolerance = 1e-7;  ///< relative singular value below which a direction is unidentifiable
   int max_iterations = 200;
+  /// Ceres's relative cost-change tolerance: the fit stops when an iteration
+  /// lowers the cost by less than this fraction.
+  double function_tolerance = 1e-14;
   int threads = 1;
+  /// Output-error starts fitted at once (0: all cores); the result is the
+  /// same for any number.
+  int start_threads = 0;
   std::string Validate() const;
 };
 
