@@ -501,6 +501,26 @@ TEST(EvidenceTest, OneLogIsCutIntoBlocksAndItsRefitsStartFromTheFullMinima) {
   EXPECT_LE(g.minima.front().cost, r.minima.front().cost * (1.0 + 1e-9));
 }
 
+// The output-error starts run on several cores; the estimate, the minima
+// and their order do not depend on how many.
+TEST(IdentifyTest, StartsFittedAtOnceGiveTheSameResultAsOneByOne) {
+  const WheelLog log = Record(Multisine(6.0, 200.0, 0.02));
+  IdentOptions o = BaseOptions();
+  o.method = Method::kBoth;
+  o.extra_starts = 3;
+  o.start_threads = 1;
+  const IdentResult one = Identify({log}, o);
+  o.start_threads = 3;
+  const IdentResult three = Identify({log}, o);
+  EXPECT_EQ(one.theta, three.theta);
+  ASSERT_EQ(one.minima.size(), 4u);
+  ASSERT_EQ(one.minima.size(), three.minima.size());
+  for (std::size_t k = 0; k < one.minima.size(); ++k) {
+    EXPECT_EQ(one.minima[k].start, three.minima[k].start);
+    EXPECT_EQ(one.minima[k].cost, three.minima[k].cost);
+  }
+}
+
 // Freeing a parameter starts the larger fit from the optimum of the model
 // with it fixed: the larger model never ends with a higher cost.
 TEST(IdentifyTest, AFreedParameterStartsFromTheNestedOptimumAndNeverFitsWorse) {
