@@ -1,7 +1,7 @@
 /// `asmc excite`: an open-loop wheel-torque input that makes a plant's
 /// parameters identifiable (docs/identification.md, "Input design").
-/// Candidate multisines and chirps (bands, component counts, mean torques,
-/// phases) are simulated on the plant, each scored by the log-determinant
+/// Candidate multisines, chirps and PRBS (bands, component counts, mean
+/// torques, phases or bits) are simulated on the plant, each scored by the log-determinant
 /// of the equation-error Fisher information of the base parameters (H_sum,
 /// H_diff, F_v and F_s per wheel) in relative units; the best one within
 /// the torque limit is written.
@@ -15,6 +15,7 @@
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"
+#include "cli/params_io.h"
 #include "core/dynamics.h"
 #include "core/format.h"
 #include "core/log_recorder.h"
@@ -78,8 +79,11 @@ struct Design {
 
 std::string Describe(const RecordOptions& r) {
   std::ostringstream os;
-  os << NameOf(kExcitationTypeNames, r.excitation) << " " << FormatNumber(r.f_min) << "-" << FormatNumber(r.f_max)
-     << " Hz";
+  if (r.excitation == ExcitationType::kPrbs)
+    os << "prbs, sign held " << FormatNumber(1.0 / (2.0 * r.f_max), 3) << " s, bits " << r.seed;
+  else
+    os << NameOf(kExcitationTypeNames, r.excitation) << " " << FormatNumber(r.f_min) << "-" << FormatNumber(r.f_max)
+       << " Hz";
   if (r.excitation == ExcitationType::kMultisine) os << ", " << r.components << " components, phases " << r.seed;
   os << ", amplitude " << FormatNumber(r.amplitude, 4) << " N m, mean torques [" << FormatNumber(r.offset[0], 3)
      << ", " << FormatNumber(r.offset[1], 3) << "] N m";
@@ -97,6 +101,15 @@ int RunExcite(const ExciteArgs& args) {
   if (!std::isfinite(limit))
     throw InputError("--torque-limit: the scenario sets no torque limit (simulation.torque_limit); give the "
                      "robot's limit [N m]");
+  // An identified robot's speed limit, unless --speed-limit gives one (its
+  // torque limit is the scenario's already: LoadScenario).
+  double speed_limit = args.speed_limit;
+  if (!(speed_limit > 0.0) && !args.request.plant_file.empty()) {
+    PlatformParams unused;
+    RobotLimits limits;
+    ApplyParamsFile(args.request.plant_file, unused, nullptr, &limits);
+    speed_limit = limits.speed;
+  }
   const WheelModel<double> plant = MakeWheelModel(sc.plant);
   const double dt = 1.0 / args.rate;
   // The default recording input, scaled to the limit, is one of the candidates.
@@ -105,15 +118,20 @@ int RunExcite(const ExciteArgs& args) {
   base.duration = args.duration;
   base.sample_rate = args.rate;
   base.speed_noise = base.torque_noise = base.speed_quantum = base.encoder_counts = 0.0;
+  // Within the input's band: a slow log cannot carry the scenario's top frequency.
+  base.f_max = std::min(base.f_max, 0.4 * args.rate);
+  base.f_min = std::min(base.f_min, 0.5 * base.f_max);
   // The scenario's own record input first: the reference the design beats.
   std::vector<RecordOptions> candidates = {base};
   candidates.front().offset[0] = candidates.front().offset[1] = 0.0;
   const double nyquist = 0.4 * args.rate;
-  for (ExcitationType type : {ExcitationType::kMultisine, ExcitationType::kChirp})
+  for (ExcitationType type : {ExcitationType::kMultisine, ExcitationType::kChirp, ExcitationType::kPrbs})
     for (double f_max : {0.5, 1.0, 2.0, 5.0, 10.0})
       for (double mean : {0.0, 0.25, -0.25})
         for (std::uint64_t seed : {1u, 2u, 3u}) {
           if (f_max > nyquist || (type == ExcitationType::kChirp && seed > 1)) continue;
+          // A PRBS's sign must be held for whole samples.
+          if (type == ExcitationType::kPrbs && 2.0 * f_max > args.rate) continue;
           RecordOptions r = base;
           r.excitation = type;
           r.f_min = std::min(0.05, f_max / 10.0);
@@ -132,14 +150,34 @@ int RunExcite(const ExciteArgs& args) {
     r.amplitude = 1.0;
     const double unit_peak = PeakTorque(RecordOpenLoop(plant, r, sc.initial));
     if (!(unit_peak > 0.0)) continue;
-    r.amplitude = (1.0 - std::abs(mean)) * limit / unit_peak;
-    r.offset[0] = mean * limit;
-    r.offset[1] = -mean * limit;
-    const std::vector<LogSample> log = RecordOpenLoop(plant, r, sc.initial);
+    // The input at a fraction f of the torque limit, and its peak speed.
+    auto at = [&](double f) {
+      RecordOptions scaled = r;
+      scaled.amplitude = f * (1.0 - std::abs(mean)) * limit / unit_peak;
+      scaled.offset[0] = f * mean * limit;
+      scaled.offset[1] = -f * mean * limit;
+      return scaled;
+    };
+    auto peak_speed = [&](const std::vector<LogSample>& log) {
+      double speed = 0.0;
+      for (const LogSample& s : log) speed = std::max({speed, std::abs(s.omega[0]), std::abs(s.omega[1])});
+      return speed;
+    };
+    r = at(1.0);
+    std::vector<LogSample> log = RecordOpenLoop(plant, r, sc.initial);
     if (PeakTorque(log) > limit * (1.0 + 1e-9)) continue;
-    double speed = 0.0;
-    for (const LogSample& s : log) speed = std::max({speed, std::abs(s.omega[0]), std::abs(s.omega[1])});
-    if (args.speed_limit > 0.0 && speed > args.speed_limit) continue;
+    if (speed_limit > 0.0 && peak_speed(log) > speed_limit) {
+      // Over the speed limit at full torque: the largest fraction within it
+      // (bisection; the speed grows with the input's scale).
+      double lo = 0.0, hi = 1.0;
+      for (int it = 0; it < 20; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (peak_speed(RecordOpenLoop(plant, at(mid), sc.initial)) <= speed_limit ? lo : hi) = mid;
+      }
+      if (!(lo > 0.0)) continue;
+      r = at(lo);
+      log = RecordOpenLoop(plant, r, sc.initial);
+    }
     const double logdet = LogDetInformation(log, plant, dt, nullptr);
     if (c == 0) reference = {r, logdet, Describe(r)};
     if (c == 0 && !std::isfinite(logdet)) reference.logdet = -std::numeric_limits<double>::infinity();
@@ -147,7 +185,8 @@ int RunExcite(const ExciteArgs& args) {
   }
   if (!std::isfinite(best.logdet))
     throw InputError("excite: no candidate input excites every parameter within the torque limit of " +
-                     FormatNumber(limit) + " N m");
+                     FormatNumber(limit) + " N m" +
+                     (speed_limit > 0.0 ? " and the speed limit of " + FormatNumber(speed_limit) + " rad/s" : ""));
   // The chosen input, and the scenario that records a log with it.
   const std::vector<LogSample> log = RecordOpenLoop(plant, best.record, sc.initial);
   Eigen::MatrixXd info;

@@ -101,7 +101,9 @@ const std::vector<KeyDoc>& ScenarioKeyDocs() {
        "an identified estimate and its covariance `{names, mean, covariance, source}` to draw plants from instead "
        "of the box (what `--plant params.json` sets)",
        "none"},
-      {{"record.excitation"}, "`multisine`, `chirp` (open loop) or `closed-loop`, for `asmc simulate --record-log`",
+      {{"record.excitation"},
+       "`multisine`, `chirp`, `prbs` (open loop; `prbs`: a random sign per wheel held for 1 / (2 f_max)) or "
+       "`closed-loop`, for `asmc simulate --record-log`",
        ""},
       {{"record.amplitude", "record.f_min", "record.f_max", "record.components", "record.offset"},
        "torque scale [N m], band [Hz], number of sines, constant torque per wheel [N m]", ""},

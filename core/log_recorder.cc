@@ -73,6 +73,12 @@ double ExcitationTorque(const RecordOptions& o, int wheel, double t) {
     const double f0 = wheel == 0 ? o.f_min : o.f_max;
     const double f1 = wheel == 0 ? o.f_max : o.f_min;
     u = o.amplitude * std::sin(two_pi * (f0 * t + 0.5 * (f1 - f0) * t * t / T));
+  } else if (o.excitation == ExcitationType::kPrbs) {
+    // A random binary sequence: each interval of 1 / (2 f_max) takes the
+    // sign of one seeded bit, the wheels independent.
+    const auto interval = static_cast<std::uint64_t>(std::max(0.0, std::floor(2.0 * o.f_max * t)));
+    const std::uint64_t bit = MixSeed(MixSeed(o.seed, 200 + static_cast<std::uint64_t>(wheel)), interval) >> 63;
+    u = bit ? o.amplitude : -o.amplitude;
   }
   return o.offset[wheel] + u;
 }

@@ -17,16 +17,20 @@
 
 namespace asmc {
 
-enum class ExcitationType { kMultisine, kChirp, kClosedLoop };
-inline constexpr std::array<Named<ExcitationType>, 3> kExcitationTypeNames = {
-    {{"multisine", ExcitationType::kMultisine}, {"chirp", ExcitationType::kChirp}, {"closed-loop", ExcitationType::kClosedLoop}}};
+enum class ExcitationType { kMultisine, kChirp, kPrbs, kClosedLoop };
+inline constexpr std::array<Named<ExcitationType>, 4> kExcitationTypeNames = {
+    {{"multisine", ExcitationType::kMultisine},
+     {"chirp", ExcitationType::kChirp},
+     {"prbs", ExcitationType::kPrbs},
+     {"closed-loop", ExcitationType::kClosedLoop}}};
 const char* ToString(ExcitationType t);
 bool ParseExcitationType(const std::string& text, ExcitationType* out);
 
 struct RecordOptions {
   ExcitationType excitation = ExcitationType::kMultisine;
   /// Open-loop torque scale A [N m]. Multisine: A / sqrt(K) times the sum of K
-  /// unit sines (RMS A / sqrt(2)); chirp: A sin(...).
+  /// unit sines (RMS A / sqrt(2)); chirp: A sin(...); prbs: +-A, a seeded
+  /// random sign per wheel held for 1 / (2 f_max) (f_min unused).
   double amplitude = 20.0;
   double f_min = 0.1, f_max = 5.0;  ///< excitation band [Hz]
   int components = 12;              ///< multisine sines, log-spaced in the band
@@ -53,7 +57,7 @@ inline constexpr const char* kRecordedLogHeader = "t,theta1,theta2,omega1,omega2
 /// Open-loop excitation torque of wheel i at time t (before the hold).
 double ExcitationTorque(const RecordOptions& options, int wheel, double t);
 
-/// Open loop: multisine or chirp torques held over each sample, plant
+/// Open loop: multisine, chirp or PRBS torques held over each sample, plant
 /// integrated by RK4. Throws std::invalid_argument on invalid options.
 std::vector<LogSample> RecordOpenLoop(const WheelModel<double>& plant, const RecordOptions& options,
                                       const InitialState& initial);

@@ -1154,6 +1154,30 @@ TEST_F(CliTest, TuneForAnIdentifiedRobotFitsTheProblemToItsLimits) {
   EXPECT_NE(r.err.find(stuck + ": the identified robot cannot follow scenario 'paper-infinity' within its limits: "
                                "wheel 1"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "g2.json"));
+#ifdef ASMC_WITH_IDENTIFICATION
+  // excite takes the robot's limits from the file too: its input, recorded
+  // on the estimate, stays within 15 N m and 2 rad/s.
+  const std::string ex = (dir_ / "ex.csv").string(), sc_out = (dir_ / "ex.json").string(),
+                    log = (dir_ / "ex-log.csv").string();
+  r = Run("excite --plant " + params + " --duration 20 --rate 50 --out " + ex + " --scenario-out " + sc_out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("within 15 N m"), std::string::npos) << r.out;
+  ASSERT_EQ(Run("simulate --scenario " + sc_out + " --record-log " + log + " -q").code, 0);
+  std::istringstream rows(Slurp(log));
+  std::string line;
+  std::getline(rows, line);  // t,theta1,theta2,omega1,omega2,tau1,tau2,...
+  double speed = 0.0, torque = 0.0;
+  for (; std::getline(rows, line);) {
+    double v[7];
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
+                          &v[6]), 7) << line;
+    speed = std::max({speed, std::abs(v[3]), std::abs(v[4])});
+    torque = std::max({torque, std::abs(v[5]), std::abs(v[6])});
+  }
+  EXPECT_LE(speed, 2.0 + 1e-9);
+  EXPECT_GT(speed, 1.0);  // the input uses the room it has
+  EXPECT_LE(torque, 15.0 + 1e-9);
+#endif
 }
 
 TEST_F(CliTest, IdentifyConfigFixesBoundsAndPriors) {

@@ -152,6 +152,41 @@ TEST(IdentifyTest, NoiseFreeLogRecoversTheBaseParametersTo1e6) {
   EXPECT_LT(r.sigma, 1e-6);
 }
 
+// A PRBS input is +-A on each wheel, its sign held for 1 / (2 f_max), the
+// wheels independent and each sign about as often as the other; a noise-free
+// log driven by it identifies the plant.
+TEST(IdentifyTest, APrbsInputIsBinaryHeldAndIdentifiesThePlant) {
+  RecordOptions rec;
+  rec.excitation = ExcitationType::kPrbs;
+  rec.amplitude = 15.0;
+  rec.f_max = 2.0;  // held 0.25 s
+  rec.duration = 20.0;
+  rec.sample_rate = 500.0;
+  int positive[2] = {0, 0}, same = 0;
+  const int intervals = 400;
+  for (int n = 0; n < intervals; ++n) {
+    double first[2];
+    for (int i = 0; i < 2; ++i) {
+      first[i] = ExcitationTorque(rec, i, 0.25 * n);
+      EXPECT_EQ(std::abs(first[i]), 15.0);
+      for (double f : {0.3, 0.7, 0.999}) EXPECT_EQ(ExcitationTorque(rec, i, 0.25 * (n + f)), first[i]);
+      positive[i] += first[i] > 0.0;
+    }
+    same += first[0] == first[1];
+  }
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_GT(positive[i], 0.4 * intervals);
+    EXPECT_LT(positive[i], 0.6 * intervals);
+  }
+  EXPECT_GT(same, 0.4 * intervals);
+  EXPECT_LT(same, 0.6 * intervals);
+  IdentOptions o = BaseOptions();
+  o.substeps = rec.substeps;
+  const IdentResult r = Identify({Record(rec)}, o);
+  const auto truth = ThetaOf(TruePlant());
+  for (int p : r.free) EXPECT_NEAR(r.theta[p] / truth[p], 1.0, 1e-4) << kParamNames[p];
+}
+
 TEST(IdentifyTest, NoisyQuantisedLogWithinThreeStandardErrorsAndFivePercent) {
   RecordOptions rec;
   rec.duration = 30.0;
