@@ -116,6 +116,9 @@ if [ "$what" = all ] || [ "$what" = identification ]; then
   "$asmc" tune --plant results/identification/husky-both.params.json --config scenarios/tune/robot.yaml \
     --out "$chain/default-fit.gains.json" > "$chain/default-fit.tune.txt" 2>&1
 
+  # Held-out prediction, each FLOORING run left out in turn, per method.
+  /usr/bin/python3 scripts/husky_lolo.py "$asmc" results/identification/husky-lolo.md
+
   # A log with a known truth: the paper plant under multisine torques, 60 s at
   # 1 kHz, 4096-count encoders, speed and torque noise; identified, then the
   # estimate and its covariance feed a tuning job and its validation.
