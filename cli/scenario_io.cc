@@ -518,8 +518,8 @@ void InflateEnsemble(const ScenarioRequest& request, GaussianUncertainty& g, std
 /// `--plant` without recorded conditions: the problem around the identified
 /// robot. The controller's model is its estimate (unless --nominal), the
 /// torque limit its own (unless --set), and the reference's time is
-/// stretched (or shrunk) until exact tracking by the estimate asks half its
-/// speed limit and half the torque its Coulomb floor leaves (unless --set
+/// stretched where exact tracking by the estimate would ask more than half
+/// its speed limit or half the torque its Coulomb floor leaves (unless --set
 /// names the period, the waypoints or the duration).
 void FitToRobot(const ScenarioRequest& request, const RobotLimits& limits, LoadedScenario& loaded) {
   Scenario& sc = loaded.scenario;
@@ -562,7 +562,7 @@ void FitToRobot(const ScenarioRequest& request, const RobotLimits& limits, Loade
       (limits.speed > 0.0 ? FormatNumber("%.3g", limits.speed) : std::string("none")) + ") and " +
       FormatNumber("%.3g", std::max(demand.PeakTorque(0), demand.PeakTorque(1))) + " N m (limit " +
       (limits.torque > 0.0 ? FormatNumber("%.3g", limits.torque) : std::string("none")) +
-      "); --set trajectory.period=P keeps a period of your own");
+      "); --set trajectory.period (or trajectory.waypoints, or simulation.duration) keeps a time of your own");
 }
 
 }  // namespace

@@ -1141,6 +1141,18 @@ TEST_F(CliTest, TuneForAnIdentifiedRobotFitsTheProblemToItsLimits) {
   r = Run("validate --gains " + gains + " --ensemble 3 --seed 9 --out " + (dir_ / "v.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("torque limit 15 N m"), std::string::npos) << r.out;
+  // A waypoint path from the tuning config is slowed the same way: every
+  // time by the factor of the run's duration.
+  const std::string wp = Write("wp.yaml", "scenario:\n  trajectory:\n    type: waypoints\n"
+                                          "    waypoints: [[0, 0.5, 0], [10, 2.5, 1], [20, 4.5, 0]]\n"
+                                          "  simulation: {duration: 25}\n");
+  r = Run("tune --plant " + params + quick + " --config " + wp + " --out " + (dir_ / "gw.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto sw = nlohmann::json::parse(Slurp((dir_ / "gw.json").string()))["conditions"]["scenario"];
+  const double k = sw["simulation"]["duration"].get<double>() / 25.0;
+  EXPECT_GT(k, 1.0);
+  EXPECT_NEAR(sw["trajectory"]["waypoints"][2][0].get<double>(), 20.0 * k, 1e-9 * k);
+  EXPECT_EQ(sw["trajectory"]["waypoints"][2][1].get<double>(), 4.5);
   // A period of the user's own is kept.
   r = Run("tune --plant " + params + quick + " --set trajectory.period=40 --out " + (dir_ / "g40.json").string());
   ASSERT_EQ(r.code, 0) << r.err;
