@@ -130,7 +130,7 @@ int RunExcite(const ExciteArgs& args) {
       for (double mean : {0.0, 0.25, -0.25})
         for (std::uint64_t seed : {1u, 2u, 3u}) {
           if (f_max > nyquist || (type == ExcitationType::kChirp && seed > 1)) continue;
-          // A PRBS's sign must be held for whole samples.
+          // A PRBS holds each sign for at least one sample.
           if (type == ExcitationType::kPrbs && 2.0 * f_max > args.rate) continue;
           RecordOptions r = base;
           r.excitation = type;
