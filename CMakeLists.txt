@@ -103,6 +103,8 @@ option(ASMC_WITH_MPI "Build the MPI module: mpirun -np N asmc tune|validate|stre
 if(ASMC_WITH_MPI AND NOT MPI_CXX_FOUND)
   message(FATAL_ERROR "ASMC_WITH_MPI=ON, but no MPI was found: install libopenmpi-dev (scripts/install_deps.sh)")
 endif()
+add_subdirectory(deploy)
+add_subdirectory(cluster)
 add_subdirectory(cli)
 if(ASMC_FUZZ)
   add_subdirectory(fuzz)

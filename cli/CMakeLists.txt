@@ -89,21 +89,8 @@ add_library(asmc::app ALIAS asmc_app)
 asmc_unity(asmc_app 16)
 # Its unnamed namespace holds the subcommands' Add functions and their own helpers.
 set_source_files_properties(command_line.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-target_link_libraries(asmc_app PUBLIC asmc::io PRIVATE CLI11::CLI11 asmc_warnings)
-
-# MPI (docs/cluster.md): its calls sit in a module that asmc loads only
-# when an MPI launcher starts it, so a plain run never loads libmpi.
-target_sources(asmc_app PRIVATE cluster.cc)
-target_link_libraries(asmc_app PUBLIC ${CMAKE_DL_LIBS})
-if(ASMC_WITH_MPI)
-  add_library(asmc_mpi MODULE mpi_transport.cc)
-  target_include_directories(asmc_mpi PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(asmc_mpi PRIVATE MPI::MPI_CXX asmc_warnings)
-  set_target_properties(asmc_mpi PROPERTIES CXX_VISIBILITY_PRESET hidden)
-  set_target_properties(asmc_mpi PROPERTIES OUTPUT_NAME asmc_mpi PREFIX lib SUFFIX .so)
-  target_compile_definitions(asmc_app PRIVATE ASMC_MPI_MODULE="libasmc_mpi.so")
-  install(TARGETS asmc_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/asmc)
-endif()
+target_link_libraries(asmc_app PUBLIC asmc::io asmc::cluster ${CMAKE_DL_LIBS}
+                      PRIVATE asmc::deploy CLI11::CLI11 asmc_warnings)
 
 add_executable(asmc main.cc)
 target_link_libraries(asmc PRIVATE asmc::app CLI11::CLI11 asmc_warnings)

@@ -11,7 +11,7 @@
 #include <optional>
 #include <sstream>
 
-#include "cli/cluster.h"
+#include "cluster/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"

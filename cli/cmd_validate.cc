@@ -10,7 +10,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "cli/cluster.h"
+#include "cluster/cluster.h"
 #include "cli/commands.h"
 #include "cli/errors.h"
 #include "cli/file_io.h"

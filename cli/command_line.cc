@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "cli/command_line.h"
-#include "cli/cluster.h"
+#include "cluster/cluster.h"
 #include "cli/module.h"
 #include "cli/commands.h"
 #include "cli/config_schema.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/cluster.h"
+#include "cluster/cluster.h"
 #include "cli/errors.h"
 #include "cli/meter.h"
 #include "core/stop.h"

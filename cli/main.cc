@@ -1,14 +1,24 @@
 /// asmc: the command-line front end (cli/command_line.h), on one process or
-/// as rank 0 of an MPI job (cli/cluster.h).
+/// as rank 0 of an MPI job (cluster/cluster.h).
 
 #include "cli/cleanup.h"
-#include "cli/cluster.h"
 #include "cli/command_line.h"
+#ifdef ASMC_WITH_TUNING
+#include "cli/job_io.h"  // LastStopSignal
+#endif
+#include "cli/module.h"
+#include "cluster/cluster.h"
 
 int main(int argc, char** argv) {
   using namespace asmc::app;
   InstallCleanupOnSignal();
-  if (const int status = cluster::Start(); status != 0) return status;
-  if (cluster::Rank() > 0) return cluster::Serve();
-  return cluster::Finish(RunCommandLine(argc, argv));
+  asmc::cluster::Host host;
+  host.load_module = &LoadModule;
+  host.signal_note = &SetSignalNote;
+#ifdef ASMC_WITH_TUNING
+  host.stop_signal = &LastStopSignal;
+#endif
+  if (const int status = asmc::cluster::Start(host); status != 0) return status;
+  if (asmc::cluster::Rank() > 0) return asmc::cluster::Serve();
+  return asmc::cluster::Finish(RunCommandLine(argc, argv));
 }

@@ -88,7 +88,7 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
                                              int threads, EnsemblePath* path = nullptr);
 
 /// Where EvaluateEnsemble sends its work, such as the ranks of an MPI job
-/// (cli/cluster.h). A runner must give each member the metrics
+/// (cluster/cluster.h). A runner must give each member the metrics
 /// EvaluateEnsembleHere gives it, so that where members run never changes a
 /// result. Null (the default) evaluates here.
 using EnsembleRunner = std::vector<RunMetrics> (*)(const Scenario& scenario,

@@ -116,7 +116,7 @@ with open(out, "w") as f:
                for k in ("11", "12", "21") for r in (1, 2, 3))
     f.write(f"\nThe nine gain sets are {'identical' if same else 'NOT identical'} in their objective.\n")
     # Projection (docs/cluster.md): one rank per core at this machine's
-    # per-core rate, dealt as cli/cluster.cc deals (pieces of a half of the
+    # per-core rate, dealt as cluster/cluster.cc deals (pieces of a half of the
     # rest's share per rank, at least a lane group of 8, handed to a rank as
     # it frees up). Rank 0 sends the first pieces one after another; every
     # piece a rank other than 0 runs then costs the round trip measured here

@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace asmc::app::cluster {
+namespace asmc::cluster {
 
 /// A rank that died, hung or failed: the job cannot go on. Its message
 /// names the rank and what it was doing.
@@ -27,11 +27,23 @@ class RankFailure : public std::runtime_error {
 /// Exit status of a job ended by a failed rank (EX_TEMPFAIL: resume it).
 inline constexpr int kExitRankFailed = 75;
 
+/// What the program around the cluster lends it (cli/main.cc gives asmc's).
+struct Host {
+  /// Loads a module of asmc by file name; null on failure, why in `error`.
+  void* (*load_module)(const char* file, bool global, std::string* error) = nullptr;
+  /// Says what the job is doing, for the line a signal's handler prints
+  /// when the launcher stops it ("" clears it). May be null.
+  void (*signal_note)(const std::string& line) = nullptr;
+  /// The signal that stopped rank 0's job (0: none). May be null.
+  int (*stop_signal)() = nullptr;
+};
+
 /// Joins the MPI job when a launcher started this process with more than
 /// one rank; else does nothing. Returns 0, or an exit status after printing
 /// one line (rank 0 only) when the job cannot start: an asmc built without
-/// MPI, a missing module, MPI_Init failing, a bad ASMC_RANK_TIMEOUT.
-int Start();
+/// MPI, a missing module (EX_UNAVAILABLE), MPI_Init failing, a bad
+/// ASMC_RANK_TIMEOUT.
+int Start(const Host& host);
 
 /// What a job ended by a failed rank leaves the user, in the words that end
 /// its message: "the checkpoint keeps the evaluations it recorded before
@@ -56,4 +68,4 @@ int Finish(int status);
 /// the node shared among the ranks on it.
 int DefaultThreads();
 
-}  // namespace asmc::app::cluster
+}  // namespace asmc::cluster

@@ -1,8 +1,13 @@
-#include "cli/cluster.h"
+// The MPI runtime of asmc (cluster/cluster.h): rank 0 deals each
+// ensemble's members out to the ranks and puts their metrics back in
+// order; every other rank evaluates its pieces.
+
+#include "cluster/cluster.h"
 
 #include <dlfcn.h>
 #include <signal.h>
 #include <sched.h>
+#include <sysexits.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,12 +28,7 @@
 #include <thread>
 #include <vector>
 
-#include "cli/cleanup.h"
-#ifdef ASMC_WITH_TUNING
-#include "cli/job_io.h"
-#endif
-#include "cli/module.h"
-#include "cli/mpi_transport.h"
+#include "cluster/mpi_transport.h"
 #include "core/batch_simulator.h"
 #include "core/parallel.h"
 #include "core/problem.h"
@@ -37,7 +37,7 @@
 #include "core/wire.h"
 #include "core/format.h"
 
-namespace asmc::app::cluster {
+namespace asmc::cluster {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -85,6 +85,7 @@ struct ReplyHeader {
 
 struct State {
   const AsmcTransport* mpi = nullptr;
+  Host host;
   int rank = 0, size = 1, local_size = 1;
   double fixed_timeout = 0.0;  ///< ASMC_RANK_TIMEOUT [s]; 0: 10 x rank 0's own time, at least 60 s
   bool failed = false;         ///< a rank failed: Finish aborts the job
@@ -110,6 +111,11 @@ struct State {
   long ensemble_bytes = 0;          ///< size of the last ensemble sent whole
 };
 State g;
+
+/// The line the host's signal handler prints (cluster::Host::signal_note).
+void SignalNote(const std::string& line) {
+  if (g.host.signal_note) g.host.signal_note(line);
+}
 
 const char* Env(const char* name) {
   const char* v = std::getenv(name);
@@ -397,7 +403,7 @@ void Dealer::Note() {
   std::vector<int> pending;
   for (int r = 1; r < g.size; ++r)
     if (!outstanding_[static_cast<std::size_t>(r)].empty()) pending.push_back(r);
-  SetSignalNote("during evaluation " + std::to_string(evaluation_) + " (" + std::to_string(members_.size()) +
+  SignalNote("during evaluation " + std::to_string(evaluation_) + " (" + std::to_string(members_.size()) +
                 " members on " + std::to_string(g.size) + " MPI ranks), which " +
                 (pending.size() == 1 ? "rank " : "ranks ") + (pending.empty() ? "0" : RankList(pending)) +
                 " had not answered yet" +
@@ -624,7 +630,7 @@ std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
     }
   }
   if (own.joinable()) own.join();
-  SetSignalNote("after evaluation " + std::to_string(evaluation_) + " (on " + std::to_string(g.size) +
+  SignalNote("after evaluation " + std::to_string(evaluation_) + " (on " + std::to_string(g.size) +
                 " MPI ranks); " + Recovery(false));
   if (own_error_) std::rethrow_exception(own_error_);
   if (!bad_input_.empty()) throw std::invalid_argument(bad_input_);
@@ -778,7 +784,8 @@ void WriteStats(const char* file) {
 
 void SetRecovery(const std::string& what_survives) { RecoveryText() = what_survives; }
 
-int Start() {
+int Start(const Host& host) {
+  g.host = host;
   bool launched = false;
   int env_rank = -1, env_size = -1;
   LaunchedAs(&launched, &env_rank, &env_size);
@@ -801,16 +808,16 @@ int Start() {
   return 2;
 #else
   std::string tried;
-  void* module = LoadModule(ASMC_MPI_MODULE, true, &tried);
+  void* module = host.load_module ? host.load_module(ASMC_MPI_MODULE, true, &tried) : nullptr;
   if (!module) {
     if (speaks) std::cerr << "asmc: error: MPI launcher found, but its module does not load: " << tried << "\n";
-    return kExitUnavailable;
+    return EX_UNAVAILABLE;
   }
   const auto entry = reinterpret_cast<AsmcTransportEntry>(::dlsym(module, "asmc_mpi_transport"));
   g.mpi = entry ? entry() : nullptr;
   if (!g.mpi || g.mpi->abi != ASMC_TRANSPORT_ABI) {
     if (speaks) std::cerr << "asmc: error: " << ASMC_MPI_MODULE << " is of another asmc build; rebuild asmc\n";
-    return kExitUnavailable;
+    return EX_UNAVAILABLE;
   }
   char err[256] = "";
   if (g.mpi->init(&g.rank, &g.size, &g.local_size, err, sizeof err) != 0) {
@@ -892,13 +899,10 @@ int Serve() {
 int Finish(int status) {
   if (!g.mpi) return status;
   if (g.rank == 0 && g.size > 1) {
-    SetSignalNote("");
+    SignalNote("");
     // A job stopped by a signal from the launcher: the other ranks are
     // being ended with it, and cannot take part in MPI_Finalize.
-    bool signalled = g.stopped;
-#ifdef ASMC_WITH_TUNING
-    signalled = signalled || LastStopSignal() != 0;
-#endif
+    const bool signalled = g.stopped || (g.host.stop_signal && g.host.stop_signal() != 0);
     if (signalled) return status;
     if (g.failed) {
       std::cerr.flush();
@@ -925,4 +929,4 @@ int Finish(int status) {
   return status;
 }
 
-}  // namespace asmc::app::cluster
+}  // namespace asmc::cluster

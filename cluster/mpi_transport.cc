@@ -1,6 +1,6 @@
-// The MPI module (libasmc_mpi.so): cli/mpi_transport.h over MPI_COMM_WORLD.
+// The MPI module (libasmc_mpi.so): cluster/mpi_transport.h over MPI_COMM_WORLD.
 
-#include "cli/mpi_transport.h"
+#include "cluster/mpi_transport.h"
 
 #include <mpi.h>
 
