@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -85,8 +86,9 @@ std::string Describe(const RecordOptions& r) {
     os << NameOf(kExcitationTypeNames, r.excitation) << " " << FormatNumber(r.f_min) << "-" << FormatNumber(r.f_max)
        << " Hz";
   if (r.excitation == ExcitationType::kMultisine) os << ", " << r.components << " components, phases " << r.seed;
-  os << ", amplitude " << FormatNumber(r.amplitude, 4) << " N m, mean torques [" << FormatNumber(r.offset[0], 3)
-     << ", " << FormatNumber(r.offset[1], 3) << "] N m";
+  // (+ 0.0: a mean of -0 prints as 0)
+  os << ", amplitude " << FormatNumber(r.amplitude, 4) << " N m, mean torques [" << FormatNumber(r.offset[0] + 0.0, 3)
+     << ", " << FormatNumber(r.offset[1] + 0.0, 3) << "] N m";
   return os.str();
 }
 
@@ -94,22 +96,36 @@ std::string Describe(const RecordOptions& r) {
 
 int RunExcite(const ExciteArgs& args) {
   if (args.out.empty()) throw InputError("--out: a path for the excitation CSV is required");
-  CheckOutputs({{"--out", args.out}, {"--scenario-out", args.scenario_out}}, ScenarioInputs(args.request));
+  std::vector<InputPath> inputs = ScenarioInputs(args.request);
+  inputs.push_back({"--config", args.config});
+  CheckOutputs({{"--out", args.out}, {"--scenario-out", args.scenario_out}}, inputs);
+  if (!args.config.empty() && !args.request.plant_file.empty())
+    throw InputError("--config: cannot be used with --plant; the robot is the config's or the file's");
   const LoadedScenario loaded = LoadScenario(args.request);
   Scenario sc = loaded.scenario;
+  // The robot's limits: the flags, else an identified robot's (its torque
+  // limit is the scenario's already: LoadScenario), else the config's.
+  RobotLimits robot;
+  if (!args.request.plant_file.empty()) {
+    PlatformParams unused;
+    ApplyParamsFile(args.request.plant_file, unused, nullptr, &robot);
+  }
+  if (!args.config.empty()) {
+#ifdef ASMC_WITH_IDENTIFICATION
+    sc.plant = ConfiguredRobot(args.config, sc.plant, &robot);
+    // The scenario's limit is not this robot's.
+    sc.simulation.torque_limit = robot.torque > 0.0 ? robot.torque : std::numeric_limits<double>::infinity();
+#else
+    throw InputError("--config: this asmc is built without identification, which reads the config");
+#endif
+  }
   const double limit = args.torque_limit > 0.0 ? args.torque_limit : sc.simulation.torque_limit;
   if (!std::isfinite(limit))
-    throw InputError("--torque-limit: the scenario sets no torque limit (simulation.torque_limit); give the "
-                     "robot's limit [N m]");
-  // An identified robot's speed limit, unless --speed-limit gives one (its
-  // torque limit is the scenario's already: LoadScenario).
-  double speed_limit = args.speed_limit;
-  if (!(speed_limit > 0.0) && !args.request.plant_file.empty()) {
-    PlatformParams unused;
-    RobotLimits limits;
-    ApplyParamsFile(args.request.plant_file, unused, nullptr, &limits);
-    speed_limit = limits.speed;
-  }
+    throw InputError(args.config.empty() ? "--torque-limit: the scenario sets no torque limit "
+                                           "(simulation.torque_limit); give the robot's limit [N m]"
+                                         : "--torque-limit: " + args.config +
+                                               " gives no torque_limit; give the robot's limit [N m] here or there");
+  const double speed_limit = args.speed_limit > 0.0 ? args.speed_limit : robot.speed;
   const WheelModel<double> plant = MakeWheelModel(sc.plant);
   const double dt = 1.0 / args.rate;
   // The default recording input, scaled to the limit, is one of the candidates.
@@ -207,7 +223,7 @@ int RunExcite(const ExciteArgs& args) {
   outputs.Commit();
   if (!args.quiet) {
     const Eigen::MatrixXd cov = info.inverse();
-    std::cout << "excitation for " << sc.name << " within " << FormatNumber(limit) << " N m, " << args.duration
+    std::cout << "excitation for " << (args.config.empty() ? sc.name : "the robot of " + args.config) << " within " << FormatNumber(limit) << " N m, " << args.duration
               << " s at " << FormatNumber(args.rate) << " Hz: " << best.text << "\n  log det of the relative "
               << "information " << FormatNumber(best.logdet, 4) << " (the default multisine: "
               << FormatNumber(reference.logdet, 4) << " (the scenario's record input), " << candidates.size()

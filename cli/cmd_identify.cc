@@ -24,6 +24,7 @@
 #include "cli/report.h"
 #include "cli/run_output.h"
 #include "core/format.h"
+#include "core/plant_registry.h"
 #include "identification/evidence.h"
 #include "identification/identify.h"
 #include "identification/prediction.h"
@@ -807,6 +808,28 @@ std::string IdentifyDefaultsHere() {
   return nlohmann::json{{"defaults", Schema().ToDocument(IdentifyConfig{})}, {"keys", Schema().Keys()}}.dump();
 }
 
+PlatformParams ConfiguredRobotHere(const std::string& config, const PlatformParams& start, RobotLimits* limits) {
+  IdentifyArgs args;
+  args.config = config;
+  IdentifyConfig cfg = ResolveConfig(args, start);
+  ResolveParameters(cfg, args, start);
+  PlatformParams robot = start;
+  robot.r = cfg.ident.r;
+  robot.b = cfg.ident.b;
+  robot.SetCoulombWidth(cfg.ident.coulomb_width);
+  const bool base = cfg.ident.mode == ident::Parametrisation::kBase;
+  for (int p = 0; p < kParamCount; ++p) {
+    // The other parametrisation's entries do not describe this model.
+    const PlantParameter* entry = FindPlantParameter(kParamNames[p]);
+    if (entry && (base ? entry->physical_inertia : entry->base_inertia)) continue;
+    SetNamedParameter(robot, kParamNames[p], cfg.ident.params[p].value);
+  }
+  if (std::string m = robot.Validate(); !m.empty())
+    throw MakeInputError(config, "the robot its parameter values describe is not physical: " + m);
+  if (limits) *limits = RobotLimits{cfg.torque_limit, cfg.speed_limit};
+  return robot;
+}
+
 int RunIdentifyHere(const IdentifyArgs& args) {
   // The process's logging is the front end's to set: the solver's own
   // messages stay quiet, and this command reports trouble in one line.
@@ -871,6 +894,7 @@ int RunIdentifyHere(const IdentifyArgs& args) {
 
 const asmc::app::IdentifyModule* asmc_identify_module(void) {
   static const asmc::app::IdentifyModule m{asmc::app::kIdentifyModuleAbi, sizeof(asmc::app::IdentifyArgs),
-                                           &asmc::app::RunIdentifyHere, &asmc::app::IdentifyDefaultsHere};
+                                           &asmc::app::RunIdentifyHere, &asmc::app::IdentifyDefaultsHere,
+                                           &asmc::app::ConfiguredRobotHere};
   return &m;
 }

@@ -200,10 +200,16 @@ Runner AddExcite(CLI::App* cmd) {
               {{"--duration", "seconds of the input", &a.duration, Number(0.0, 3600.0, true)},
                {"--rate", "sample rate of the input [Hz] (the torque is held between samples)", &a.rate,
                 Number(1.0, 10000.0)},
-               {"--torque-limit", "the robot's wheel-torque limit [N m] (default: the scenario's, or --plant's)",
+               {"--config",
+                "an identification config (docs/identification.md): the robot it describes (geometry, parameter "
+                "values, else identify's start values) is the plant, and its torque_limit and speed_limit the limits",
+                &a.config, Path()},
+               {"--torque-limit",
+                "the robot's wheel-torque limit [N m] (default: --config's or --plant's, else the scenario's)",
                 &a.torque_limit, Number(0.0, 1e6)},
                {"--speed-limit",
-                "the robot's wheel-speed limit [rad/s] (default: --plant's, else none): inputs over it are left out",
+                "the robot's wheel-speed limit [rad/s] (default: --config's or --plant's, else none): an input "
+                "over it is scaled down to it",
                 &a.speed_limit, Number(0.0, 1e4)},
                {"--out", "the input as CSV: t,tau1,tau2", &a.out, Path()},
                {"--scenario-out", "also the scenario with the input as its record.* keys: simulate --scenario FILE records a log with it",

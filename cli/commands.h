@@ -8,6 +8,7 @@
 
 #include "cli/options.h"
 #include "cli/scenario_io.h"
+#include "core/reference_demand.h"
 
 namespace asmc::app {
 
@@ -64,6 +65,7 @@ int RunHil(const HilArgs& args);
 /// parameters identifiable (docs/identification.md, "Input design").
 struct ExciteArgs {
   ScenarioRequest request;  ///< the plant (a scenario, or --plant params.json) and record.* sensor keys
+  std::string config;       ///< an identification config: the robot it describes is the plant
   double duration = 60.0, rate = 100.0;
   double torque_limit = 0.0;  ///< [N m]; 0: the scenario's simulation.torque_limit
   double speed_limit = 0.0;   ///< [rad/s]; 0: none
@@ -181,6 +183,11 @@ struct IdentifyArgs {
   std::string plot_dir;
 };
 int RunIdentify(const IdentifyArgs& args);
+/// The robot an identification config describes (its geometry, Coulomb
+/// width and parameter values, else identify's start values on `start`),
+/// and its torque and speed limits (0 where it gives none). Loads the
+/// identify module, which owns the config's schema.
+PlatformParams ConfiguredRobot(const std::string& config, const PlatformParams& start, RobotLimits* limits);
 /// The identification config's defaults document and keys, {"defaults",
 /// "keys"} (for identify's option table); empty when the module does not load.
 nlohmann::json IdentifyConfigDefaults();

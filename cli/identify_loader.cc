@@ -12,7 +12,7 @@ namespace asmc::app {
 
 namespace {
 
-IdentifyModule g_linked{kIdentifyModuleAbi, sizeof(IdentifyArgs), nullptr, nullptr};
+IdentifyModule g_linked{kIdentifyModuleAbi, sizeof(IdentifyArgs), nullptr, nullptr, nullptr};
 
 const IdentifyModule& Module() {
   if (g_linked.run) return g_linked;
@@ -32,12 +32,13 @@ const IdentifyModule& Module() {
 
 }  // namespace
 
-void SetIdentifyRunner(int (*run)(const IdentifyArgs& args), std::string (*defaults)()) {
-  g_linked.run = run;
-  g_linked.defaults = defaults;
-}
+void SetIdentifyRunner(const IdentifyModule& linked) { g_linked = linked; }
 
 int RunIdentify(const IdentifyArgs& args) { return Module().run(args); }
+
+PlatformParams ConfiguredRobot(const std::string& config, const PlatformParams& start, RobotLimits* limits) {
+  return Module().robot(config, start, limits);
+}
 
 nlohmann::json IdentifyConfigDefaults() {
   try {

@@ -120,7 +120,7 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 #ifdef ASMC_WITH_IDENTIFICATION
-  SetIdentifyRunner(&RunIdentifyHere, &IdentifyDefaultsHere);
+  SetIdentifyRunner(*asmc_identify_module());
 #endif
   m.attr("version") = ASMC_VERSION;
   m.attr("log_columns") = std::string(kLogHeader);

@@ -440,6 +440,59 @@ TEST_F(CliTest, AnExcitationWithinTheLimitMakesEveryParameterRecoverable) {
 }
 #endif
 
+// excite --config: the robot an identification config describes (its
+// geometry, Coulomb width, parameter values and limits) is the plant; a log
+// recorded with the input on that robot identifies it, with the same config.
+TEST_F(CliTest, AnExcitationForTheRobotOfAnIdentifyConfigMakesItsParametersRecoverable) {
+  const std::string config = Write("robot.yaml",
+                                   "wheel_radius: 0.2\nhalf_track: 0.4\ncoulomb_width: 0.05\n"
+                                   "torque_limit: 25\nspeed_limit: 12\nparameters:\n"
+                                   "  H_sum: {value: 1.8}\n  H_diff: {value: 0.6}\n  F_v1: {value: 0.4}\n"
+                                   "  F_v2: {value: 0.5}\n  F_s1: {value: 1.2}\n  F_s2: {value: 1.0}\n");
+  const std::string ex = (dir_ / "ex.csv").string(), sc = (dir_ / "ex.json").string(),
+                    log = (dir_ / "log.csv").string(), params = (dir_ / "p.json").string();
+  Result r = Run("excite --config " + config + " --duration 40 --rate 200 --out " + ex + " --scenario-out " + sc);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("excitation for the robot of " + config + " within 25 N m"), std::string::npos) << r.out;
+  const auto scenario = nlohmann::json::parse(Slurp(sc));
+  EXPECT_EQ(scenario["plant"]["r"], 0.2);
+  EXPECT_EQ(scenario["plant"]["b"], 0.4);
+  ASSERT_EQ(Run("simulate --scenario " + sc + " --record-log " + log + " --set record.speed_noise=0.02 -q").code, 0);
+  // Within both limits on the robot itself.
+  std::istringstream rows(Slurp(log));
+  std::string line;
+  std::getline(rows, line);
+  ASSERT_EQ(line.rfind("t,theta1,theta2,omega1,omega2,tau1,tau2", 0), 0U) << line;
+  double peak_tau = 0.0, peak_omega = 0.0;
+  while (std::getline(rows, line)) {
+    double t = 0, q1 = 0, q2 = 0, w1 = 0, w2 = 0, a = 0, b = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &t, &q1, &q2, &w1, &w2, &a, &b), 7) << line;
+    peak_tau = std::max({peak_tau, std::abs(a), std::abs(b)});
+    peak_omega = std::max({peak_omega, std::abs(w1), std::abs(w2)});
+  }
+  EXPECT_LE(peak_tau, 25.0 + 1e-6);
+  EXPECT_LE(peak_omega, 12.0 + 0.1);  // the speed noise on top of the limit
+  EXPECT_GT(peak_omega, 6.0);         // and the limit is used
+  r = Run("identify " + log + " --config " + config + " --out " + params + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(params));
+  const std::map<std::string, double> truth = {{"H_sum", 1.8}, {"H_diff", 0.6}, {"F_v1", 0.4},
+                                               {"F_v2", 0.5},  {"F_s1", 1.2},   {"F_s2", 1.0}};
+  for (const auto& [name, value] : truth) {
+    const auto& ci = j["parameters"][name]["ci95"];
+    EXPECT_LE(ci[0].get<double>(), value) << name;
+    EXPECT_GE(ci[1].get<double>(), value) << name;
+  }
+  // One robot at a time, and a limit to design within.
+  r = Run("excite --config " + config + " --plant " + params + " --out " + ex);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--config: cannot be used with --plant"), std::string::npos) << r.err;
+  const std::string bare = Write("bare.yaml", "wheel_radius: 0.2\n");
+  r = Run("excite --config " + bare + " --out " + ex);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--torque-limit: " + bare + " gives no torque_limit"), std::string::npos) << r.err;
+}
+
 // A flag that stands for a config key is one fact: its help gives the key
 // and the config's default, it refuses in the key's words, and it wins over
 // the file, recorded in the gain file as the key's value.
