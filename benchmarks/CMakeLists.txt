@@ -12,6 +12,21 @@ if(ASMC_BUILD_IDENTIFICATION)
   target_link_libraries(asmc_bench PRIVATE asmc::identification)
 endif()
 
+# asmc_job_bench: whole jobs through the command line in-process (the one
+# benchmark binary that links the front end: it times what a user runs).
+if(ASMC_BUILD_IDENTIFICATION)
+  add_executable(asmc_job_bench bench_jobs.cc)
+  target_link_libraries(asmc_job_bench PRIVATE asmc_identify_cli benchmark::benchmark asmc_warnings)
+  target_compile_definitions(asmc_job_bench PRIVATE ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(ASMC_BUILD_TESTS)
+    # One short job (two logs, no spread), so the benchmark is known to run.
+    add_test(NAME JobBenchmarkSmoke COMMAND asmc_job_bench --benchmark_filter=BM_IdentifyHuskyFlooring/logs:2/spread:0
+                                                           --benchmark_min_time=0.001)
+    set_tests_properties(JobBenchmarkSmoke PROPERTIES LABELS bench TIMEOUT 120
+                         FAIL_REGULAR_EXPRESSION "identify failed|ERROR OCCURRED")
+  endif()
+endif()
+
 if(ASMC_BUILD_TESTS)
   # Smoke run: every benchmark once, briefly; a heap allocation in a timed
   # loop fails it. The self-test proves that check can fail.

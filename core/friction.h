@@ -16,6 +16,7 @@
 /// call FrictionTorque (core/dynamics.h), so they agree by construction.
 
 #include <array>
+#include <concepts>
 #include <cmath>
 #include <string>
 #include <tuple>
@@ -45,8 +46,11 @@ inline T Sign(const T& v) {
 }
 
 /// tanh for the smooth Coulomb law: the branch-free kernel for doubles and
-/// lanes (so the one-member loop and the lanes agree bit for bit), the
-/// scalar type's own tanh for automatic differentiation.
+/// lanes (so the one-member loop and the lanes agree bit for bit); for a
+/// dual number of automatic differentiation (a Ceres Jet: value `a`,
+/// derivatives `v`), the same kernel on the value and tanh' = 1 - tanh^2 on
+/// the derivatives (libm's tanh took a quarter of an output-error fit);
+/// any other scalar type's own tanh.
 inline double SmoothSign(double x) { return Tanh(x); }
 template <int N, int W>
 inline Lanes<N, W> SmoothSign(const Lanes<N, W>& x) {
@@ -54,8 +58,19 @@ inline Lanes<N, W> SmoothSign(const Lanes<N, W>& x) {
 }
 template <typename T>
 inline T SmoothSign(const T& x) {
-  using std::tanh;
-  return tanh(x);
+  if constexpr (requires(T j) {
+                  { j.a } -> std::convertible_to<double>;
+                  j.v *= 1.0;
+                }) {
+    const double t = Tanh(static_cast<double>(x.a));
+    T out = x;
+    out.a = t;
+    out.v *= 1.0 - t * t;
+    return out;
+  } else {
+    using std::tanh;
+    return tanh(x);
+  }
 }
 
 /// exp(-x) for x >= 0: the branch-free kernel for doubles and lanes (beyond

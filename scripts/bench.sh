@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the benchmarks (5 repetitions, medians) and writes their JSON output,
+# Runs the benchmarks (5 repetitions, medians; the whole jobs 3) and writes their JSON output,
 # a summary table and the machine they ran on into results/benchmarks/.
 #   scripts/bench.sh [OUTDIR]
 set -euo pipefail
@@ -20,4 +20,7 @@ mkdir -p "$out"
 build/release/benchmarks/asmc_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
   --benchmark_min_time=0.5 --benchmark_out="$out/asmc_bench.json" --benchmark_out_format=json \
   --summary="$out/summary.md"
-echo "benchmarks written to $out/ (asmc_bench.json, summary.md, machine.txt)"
+# Whole jobs: 3 repetitions (a repetition of identify with the spread takes about 20 s).
+build/release/benchmarks/asmc_job_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_out="$out/asmc_job_bench.json" --benchmark_out_format=json
+echo "benchmarks written to $out/ (asmc_bench.json, asmc_job_bench.json, summary.md, machine.txt)"

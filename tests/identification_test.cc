@@ -2,6 +2,7 @@
 // made with it (noise-free to 1e-6, noisy within three standard errors and
 // 5 %), rank deficiency reported without a crash, and unexcited input refused.
 
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,6 +20,26 @@
 
 namespace asmc::ident {
 namespace {
+
+// The smooth Coulomb law on a Jet (what output error differentiates): its
+// value is tanh to a few ulp and its derivatives are (1 - tanh^2) x', the
+// chain rule, at every speed from the layer to far beyond it.
+TEST(IdentifyTest, TheSmoothSignOfAJetIsTanhWithItsDerivative) {
+  using J = ceres::Jet<double, 2>;
+  for (double x : {-30.0, -3.0, -0.7, -0.3, -1e-9, 0.0, 1e-9, 0.2, 0.624, 0.626, 1.5, 19.9, 25.0}) {
+    J in(x, 0);
+    in.v[1] = -2.5;  // a second derivative direction, scaled
+    const J out = SmoothSign(in);
+    const double t = std::tanh(x);
+    EXPECT_NEAR(out.a, t, 4e-16 * std::max(1.0, std::abs(t))) << x;
+    EXPECT_NEAR(out.v[0], 1.0 - t * t, 1e-15) << x;
+    EXPECT_NEAR(out.v[1], -2.5 * (1.0 - t * t), 3e-15) << x;
+    // Against a central difference of the value itself.
+    const double h = 1e-6;
+    const double fd = (SmoothSign(J(x + h)).a - SmoothSign(J(x - h)).a) / (2 * h);
+    EXPECT_NEAR(out.v[0], fd, 1e-8) << x;
+  }
+}
 
 TEST(DifferentiatorTest, ExactForPolynomialsUpToTheOrderIncludingTheEnds) {
   const double dt = 0.01;
