@@ -223,7 +223,11 @@ int RunExcite(const ExciteArgs& args) {
   outputs.Commit();
   if (!args.quiet) {
     const Eigen::MatrixXd cov = info.inverse();
-    std::cout << "excitation for " << (args.config.empty() ? sc.name : "the robot of " + args.config) << " within " << FormatNumber(limit) << " N m, " << args.duration
+    const std::string robot = !args.config.empty()               ? "the robot of " + args.config
+                              : !args.request.plant_file.empty() ? "the robot of " + args.request.plant_file
+                                                                 : sc.name;
+    std::cout << "excitation for " << robot << " within " << FormatNumber(limit) << " N m"
+              << (speed_limit > 0.0 ? " and " + FormatNumber(speed_limit) + " rad/s" : "") << ", " << args.duration
               << " s at " << FormatNumber(args.rate) << " Hz: " << best.text << "\n  log det of the relative "
               << "information " << FormatNumber(best.logdet, 4) << " (the default multisine: "
               << FormatNumber(reference.logdet, 4) << " (the scenario's record input), " << candidates.size()

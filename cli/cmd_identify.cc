@@ -679,7 +679,7 @@ nlohmann::json EvidenceToJson(const ident::Evidence& ev) {
 }
 
 /// The lines that say how far the intervals and the estimates hold.
-void PrintEvidence(const ident::Evidence& ev, const LogSplit& data) {
+void PrintEvidence(const ident::Evidence& ev, const LogSplit& data, const std::string& out) {
   char line[320];
   if (ev.folds > 0) {
     std::string widened;
@@ -727,9 +727,11 @@ void PrintEvidence(const ident::Evidence& ev, const LogSplit& data) {
                   ev.scales[0], ev.scales[1], ev.horizon, ev.base_fit, ev.threshold_points);
     std::cout << line << (undetermined.empty() ? "every parameter is\n"
                                                : "not determined by these data: " + undetermined + "\n");
+    // The robot as identified so far, at the logs' own rate; its limits are in the file.
     if (!undetermined.empty())
-      std::cout << "  an input that determines them: asmc excite --plant PARAMS.json --torque-limit T --out "
-                   "excitation.csv (docs/identification.md, \"Input design\")\n";
+      std::cout << "  an input that determines them: asmc excite --plant " << out << " --rate "
+                << FormatNumber(1.0 / data.fit.front().dt, 4)
+                << " --duration 60 --out excitation.csv (docs/identification.md, \"Input design\")\n";
   }
 }
 
@@ -783,7 +785,7 @@ void PrintSummary(const std::string& out, const IdentifyConfig& cfg, const ident
                   r.minima.size(), r.distinct_minima, failed);
     std::cout << line << costs << "\n";
   }
-  PrintEvidence(evidence, data);
+  PrintEvidence(evidence, data, out);
   for (std::size_t k = 0; k < sim.held_out.size(); ++k) {
     const ident::FitReport &f = sim.held_out[k], &h = sim.held_out_restarted[k];
     if (f.diverged)

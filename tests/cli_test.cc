@@ -493,6 +493,42 @@ TEST_F(CliTest, AnExcitationForTheRobotOfAnIdentifyConfigMakesItsParametersRecov
   EXPECT_NE(r.err.find("--torque-limit: " + bare + " gives no torque_limit"), std::string::npos) << r.err;
 }
 
+// identify names the parameters the logs leave undetermined and a command
+// that designs an input for them, for the robot as identified, at the logs'
+// rate; that command runs as printed and keeps the limits the file records.
+TEST_F(CliTest, AnUndeterminedParameterPointsToAnExcitationThatRuns) {
+  const std::string data = std::string(ASMC_SOURCE_DIR) + "/data/borealtc-husky/FLOORING/";
+  const std::string params = (dir_ / "h2.json").string();
+  Result r = Run("identify " + data + "pro_00.csv " + data + "pro_03.csv --config " + std::string(ASMC_SOURCE_DIR) +
+                 "/scenarios/identify/husky.yaml --spread none --out " + params);
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_NE(r.out.find("not determined by these data: "), std::string::npos) << r.out;
+  const std::string cue = "an input that determines them: asmc ";
+  const std::size_t at = r.out.find(cue);
+  ASSERT_NE(at, std::string::npos) << r.out;
+  std::string command = r.out.substr(at + cue.size(), r.out.find(" (docs/", at) - at - cue.size());
+  EXPECT_EQ(command, "excite --plant " + params + " --rate 6.5 --duration 60 --out excitation.csv");
+  command.replace(command.find("excitation.csv"), 14, (dir_ / "excitation.csv").string());
+  r = Run(command);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(params));
+  const double torque = j["limits"]["torque"]["value"], speed = j["limits"]["speed"]["value"];
+  EXPECT_NE(r.out.find("excitation for the robot of " + params + " within " + asmc::FormatNumber(torque) + " N m and " +
+                       asmc::FormatNumber(speed) + " rad/s, 60 s at 6.5 Hz"),
+            std::string::npos)
+      << r.out;
+  std::istringstream rows(Slurp((dir_ / "excitation.csv").string()));
+  std::string line;
+  std::getline(rows, line);
+  int n = 0;
+  for (; std::getline(rows, line); ++n) {
+    double t = 0, a = 0, b = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &t, &a, &b), 3) << line;
+    EXPECT_LE(std::max(std::abs(a), std::abs(b)), torque * (1 + 1e-8));  // the CSV keeps 9 digits
+  }
+  EXPECT_EQ(n, 390);
+}
+
 // A flag that stands for a config key is one fact: its help gives the key
 // and the config's default, it refuses in the key's words, and it wins over
 // the file, recorded in the gain file as the key's value.
