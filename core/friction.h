@@ -46,11 +46,11 @@ inline T Sign(const T& v) {
 }
 
 /// tanh for the smooth Coulomb law: the branch-free kernel for doubles and
-/// lanes (so the one-member loop and the lanes agree bit for bit); for a
-/// dual number of automatic differentiation (a Ceres Jet: value `a`,
-/// derivatives `v`), the same kernel on the value and tanh' = 1 - tanh^2 on
-/// the derivatives (libm's tanh took a quarter of an output-error fit);
-/// any other scalar type's own tanh.
+/// lanes (so the one-member loop and the lanes agree bit for bit); any
+/// other scalar type's own tanh, except a dual number of automatic
+/// differentiation (a Ceres Jet: value `a`, derivatives `v`), which gets the
+/// same kernel on its value and tanh' = 1 - tanh^2 on its derivatives
+/// (libm's tanh took a quarter of an output-error fit).
 inline double SmoothSign(double x) { return Tanh(x); }
 template <int N, int W>
 inline Lanes<N, W> SmoothSign(const Lanes<N, W>& x) {
@@ -58,19 +58,20 @@ inline Lanes<N, W> SmoothSign(const Lanes<N, W>& x) {
 }
 template <typename T>
 inline T SmoothSign(const T& x) {
-  if constexpr (requires(T j) {
-                  { j.a } -> std::convertible_to<double>;
-                  j.v *= 1.0;
-                }) {
-    const double t = Tanh(static_cast<double>(x.a));
-    T out = x;
-    out.a = t;
-    out.v *= 1.0 - t * t;
-    return out;
-  } else {
-    using std::tanh;
-    return tanh(x);
+  using std::tanh;
+  return tanh(x);
+}
+template <typename T>
+  requires requires(T j) {
+    { j.a } -> std::convertible_to<double>;
+    j.v *= 1.0;
   }
+inline T SmoothSign(const T& x) {
+  const double t = Tanh(static_cast<double>(x.a));
+  T out = x;
+  out.a = t;
+  out.v *= 1.0 - t * t;
+  return out;
 }
 
 /// exp(-x) for x >= 0: the branch-free kernel for doubles and lanes (beyond
