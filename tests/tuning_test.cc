@@ -617,6 +617,18 @@ TEST(TunerTest, NamesTheIdentifiedRangeThatKeepsTheSetFromPassing) {
   const TuneSummary narrow = with_sd(0.01);
   EXPECT_EQ(narrow.best_score.failures, 0);
   for (const std::string& f : narrow.findings) EXPECT_EQ(f.find("held at its estimate"), std::string::npos) << f;
+  // A torque limit below what the reference needs: the estimated robot
+  // itself fails, whatever its ranges, and the finding says so.
+  sc.simulation.torque_limit = 0.2;
+  const TuneSummary starved = with_sd(0.01);
+  ASSERT_GT(starved.best_score.failures, 0);
+  blame.clear();
+  for (const std::string& f : starved.findings)
+    if (f.find("held at its estimate") != std::string::npos) blame = f;
+  EXPECT_NE(blame.find("with every drawn parameter held at its estimate it still fails " +
+                       std::to_string(starved.best_score.failures) + ": the estimated robot itself"),
+            std::string::npos)
+      << blame;
 }
 
 }  // namespace

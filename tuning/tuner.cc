@@ -316,16 +316,33 @@ std::string Tuner::RangeThatFails(const TuneSummary& s) const {
     if (failures < best_failures) best = i, best_failures = failures, lo = a, hi = b;
   }
   const std::string n = std::to_string(s.members);
+  // No one range accounts for every failure: hold them all. Failures that
+  // remain are the estimated robot's own, not its uncertainty's.
+  std::string all;
+  if (best_failures > 0) {
+    std::vector<EnsembleMember> held = members_;
+    for (EnsembleMember& m : held) {
+      PlatformParams p = m.plant;
+      for (std::size_t i = 0; i < g.names.size(); ++i) SetNamedParameter(p, g.names[i], g.mean[i]);
+      if (p.Validate().empty()) m.plant = p;
+    }
+    int failures = 0;
+    for (const RunMetrics& r : EvaluateEnsemble(sc, held, options_.threads)) failures += options_.objective.criteria.Fails(r);
+    all = failures == 0 ? "; with every drawn parameter held at its estimate it passes: the ranges together keep it "
+                          "from passing; narrow them with data that excite them (asmc excite) or priors (identify "
+                          "--prior)"
+                        : "; with every drawn parameter held at its estimate it still fails " +
+                              std::to_string(failures) + ": the estimated robot itself, not its uncertainty, "
+                              "fails under these limits, this reference and this law";
+  }
   if (best == g.names.size())
-    return "the tuned set fails " + std::to_string(s.best_score.failures) + " of " + n +
-           " members drawn from " + g.source + ", and holding any one drawn parameter at its estimate fails as "
-           "many: no single parameter's range is to blame; the limits, the reference or the law are";
+    return "the tuned set fails " + std::to_string(s.best_score.failures) + " of " + n + " members drawn from " +
+           g.source + ", and holding any one drawn parameter at its estimate fails as many" + all;
   const std::string head = "the tuned set fails " + std::to_string(s.best_score.failures) + " of " + n +
                            " members drawn from " + g.source + "; with " + g.names[best] + " held at its estimate " +
                            FormatNumber("%.4g", g.mean[best]) + " (drawn over [" + FormatNumber("%.4g", lo) + ", " +
                            FormatNumber("%.4g", hi) + "]) it fails " + std::to_string(best_failures);
-  if (best_failures > 0)
-    return head + ", the fewest of any one parameter held: no single range accounts for every failure";
+  if (best_failures > 0) return head + ", the fewest of any one parameter held" + all;
   return head + ": the range of " + g.names[best] +
          " is what keeps this gain set from passing; narrow it with data that excite it (asmc excite) or a prior "
          "(identify --prior)";
