@@ -37,6 +37,8 @@ asmc_test(friction_test LABEL core LIBS asmc::core)
 asmc_test(format_test LABEL core LIBS asmc::core)
 asmc_test(reference_demand_test LABEL core LIBS asmc::core)
 asmc_test(deploy_test LABEL core LIBS asmc::deploy)
+asmc_test(layering_test LABEL core LIBS)
+target_compile_definitions(layering_test PRIVATE ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(ASMC_BUILD_TUNING)
   asmc_test(tuning_test LABEL tuning LIBS asmc::tuning)
@@ -68,7 +70,7 @@ endif()
 add_custom_target(core_tests DEPENDS
   platform_test dynamics_test trajectory_test controller_test simulator_test ensemble_test noise_test
   law_battery_test paper_scenarios_test field_model_test adaptation_test friction_test format_test
-  reference_demand_test deploy_test)
+  reference_demand_test deploy_test layering_test)
 
 # asmc under mpirun (docs/cluster.md), labelled "mpi".
 if(ASMC_WITH_MPI AND MPIEXEC_EXECUTABLE)
