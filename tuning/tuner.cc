@@ -298,36 +298,40 @@ std::string Tuner::RangeThatFails(const TuneSummary& s) const {
   if (s.best_runs.empty() || s.best_score.failures == 0 || !g.Enabled()) return "";
   Scenario sc = scenario_;
   sc.controller = s.best;
-  std::size_t best = g.names.size();
-  int best_failures = s.best_score.failures;
-  double lo = 0.0, hi = 0.0;
-  for (std::size_t i = 0; i < g.names.size(); ++i) {
+  // The failures of the tuning members with the drawn parameters `which`
+  // held at their estimates (a member the holding makes unphysical keeps
+  // its own values).
+  auto failures_holding = [&](const std::vector<std::size_t>& which) {
     std::vector<EnsembleMember> held = members_;
-    double a = g.mean[i], b = g.mean[i];
     for (EnsembleMember& m : held) {
-      a = std::min(a, PlantParameterValue(m.plant, g.names[i]));
-      b = std::max(b, PlantParameterValue(m.plant, g.names[i]));
       PlatformParams p = m.plant;
-      SetNamedParameter(p, g.names[i], g.mean[i]);
+      for (std::size_t i : which) SetNamedParameter(p, g.names[i], g.mean[i]);
       if (p.Validate().empty()) m.plant = p;
     }
     int failures = 0;
     for (const RunMetrics& r : EvaluateEnsemble(sc, held, options_.threads)) failures += options_.objective.criteria.Fails(r);
-    if (failures < best_failures) best = i, best_failures = failures, lo = a, hi = b;
+    return failures;
+  };
+  std::size_t best = g.names.size();
+  int best_failures = s.best_score.failures;
+  double lo = 0.0, hi = 0.0;
+  for (std::size_t i = 0; i < g.names.size(); ++i) {
+    const int failures = failures_holding({i});
+    if (failures >= best_failures) continue;
+    best = i, best_failures = failures, lo = hi = g.mean[i];
+    for (const EnsembleMember& m : members_) {
+      lo = std::min(lo, PlantParameterValue(m.plant, g.names[i]));
+      hi = std::max(hi, PlantParameterValue(m.plant, g.names[i]));
+    }
   }
   const std::string n = std::to_string(s.members);
   // No one range accounts for every failure: hold them all. Failures that
   // remain are the estimated robot's own, not its uncertainty's.
   std::string all;
   if (best_failures > 0) {
-    std::vector<EnsembleMember> held = members_;
-    for (EnsembleMember& m : held) {
-      PlatformParams p = m.plant;
-      for (std::size_t i = 0; i < g.names.size(); ++i) SetNamedParameter(p, g.names[i], g.mean[i]);
-      if (p.Validate().empty()) m.plant = p;
-    }
-    int failures = 0;
-    for (const RunMetrics& r : EvaluateEnsemble(sc, held, options_.threads)) failures += options_.objective.criteria.Fails(r);
+    std::vector<std::size_t> every(g.names.size());
+    for (std::size_t i = 0; i < every.size(); ++i) every[i] = i;
+    const int failures = failures_holding(every);
     all = failures == 0 ? "; with every drawn parameter held at its estimate it passes: the ranges together keep it "
                           "from passing; narrow them with data that excite them (asmc excite) or priors (identify "
                           "--prior)"
