@@ -68,7 +68,7 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
         });
         if (again) continue;
         seen.push_back(m.theta);
-        fold_options.starts.push_back({"full-data minimum from " + m.start, m.theta});
+        fold_options.starts.push_back({"full-data minimum from " + m.start, m.theta, m.states});
       }
     }
     // The refits on every core, one Ceres thread each; each writes its
@@ -86,8 +86,19 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
       std::vector<WheelLog> rest;
       for (std::size_t j = 0; j < parts.size(); ++j)
         if (j != static_cast<std::size_t>(k)) rest.push_back(parts[j]);
+      // A full-data minimum is resumed whole: its segment start speeds
+      // too, less the log left out (the blocks of one log are segmented
+      // anew, so they start from the measured speeds).
+      IdentOptions mine = fold_options;
+      for (GivenStart& g : mine.starts) {
+        if (ev.blocks || g.states.size() != parts.size()) {
+          g.states.clear();
+          continue;
+        }
+        g.states.erase(g.states.begin() + k);
+      }
       try {
-        theta[static_cast<std::size_t>(k)] = Identify(rest, fold_options).theta;
+        theta[static_cast<std::size_t>(k)] = Identify(rest, mine).theta;
       } catch (const std::exception& e) {
         failed[static_cast<std::size_t>(k)] = e.what();
       }

@@ -124,8 +124,19 @@ struct Fit {
   std::vector<int> free;
   double scale = 1.0;
   bool has_priors = false;
-  ceres::Solver::Summary summary;
+  ceres::Solver::Summary summary;  ///< of the last pass of Solve
+  int iterations = 0;               ///< over all passes
   void Unpack() { pack.Unpack(x.data(), theta.data()); }
+  /// The segment start speeds, one list per log.
+  SegmentStates LogStates() const {
+    SegmentStates out;
+    std::size_t k = 0;
+    for (std::size_t n : set.log_states) {
+      out.emplace_back(states.begin() + static_cast<long>(k), states.begin() + static_cast<long>(k + n));
+      k += n;
+    }
+    return out;
+  }
 };
 
 /// Prior (x_a - mean) / sd on block entry a, in units of its standard deviation.
@@ -159,7 +170,7 @@ std::vector<int> FreeParams(const IdentOptions& o) {
 std::unique_ptr<Fit> Assemble(Method method, const std::vector<WheelLog>& logs,
                               const std::vector<std::array<std::vector<double>, 2>>& omega_dot,
                               const IdentOptions& o, const std::array<double, kParamCount>& start,
-                              double scale, bool with_priors) {
+                              double scale, bool with_priors, const SegmentStates* states = nullptr) {
   auto fit = std::make_unique<Fit>();
   fit->theta = start;
   fit->scale = scale;
@@ -170,7 +181,7 @@ std::unique_ptr<Fit> Assemble(Method method, const std::vector<WheelLog>& logs,
   if (method == Method::kEquationError)
     detail::AddEquationError(fit->problem, x, fit->pack, logs, omega_dot, o, scale, fit->set);
   else
-    detail::AddOutputError(fit->problem, x, fit->pack, logs, o, scale, fit->states, fit->set);
+    detail::AddOutputError(fit->problem, x, fit->pack, logs, o, scale, fit->states, fit->set, states);
   const int nf = fit->pack.count;
   if (with_priors) {
     for (int a = 0; a < nf; ++a) {
@@ -192,6 +203,72 @@ std::unique_ptr<Fit> Assemble(Method method, const std::vector<WheelLog>& logs,
   return fit;
 }
 
+/// Ceres keeps a bound by projecting each step back into the box, while
+/// its trust-region model promises the decrease of the step it computed.
+/// Near a minimum with an entry on its bound every step then gains about a
+/// tenth of its promise, the region shrinks by 0.7 an iteration, and the
+/// solve crawls on for tens of Jacobians that change nothing. This callback
+/// ends a pass once the same entries have sat on their bounds for
+/// kSettled successful iterations; Solve then holds them there.
+class BoundWatch final : public ceres::IterationCallback {
+ public:
+  static constexpr int kSettled = 3;
+  BoundWatch(const double* x, const std::vector<std::pair<double, double>>& box, const std::vector<bool>& held)
+      : x_(x), box_(box), held_(held) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    if (!it.step_is_successful) return ceres::SOLVER_CONTINUE;
+    const std::vector<int> now = OnBound();
+    settled_ = !now.empty() && now == last_ ? settled_ + 1 : (now.empty() ? 0 : 1);
+    last_ = now;
+    if (settled_ < kSettled) return ceres::SOLVER_CONTINUE;
+    stopped_ = true;
+    return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  }
+  /// The entries not yet held that sit on a bound.
+  std::vector<int> OnBound() const {
+    std::vector<int> on;
+    for (std::size_t a = 0; a < box_.size(); ++a) {
+      if (held_[a]) continue;
+      const auto [lo, hi] = box_[a];
+      if (AtBound(x_[a], lo) || AtBound(x_[a], hi)) on.push_back(static_cast<int>(a));
+    }
+    return on;
+  }
+  bool stopped() const { return stopped_; }
+  static bool AtBound(double v, double bound) {
+    return std::isfinite(bound) && std::abs(v - bound) <= 1e-12 * std::max(1.0, std::abs(bound));
+  }
+
+ private:
+  const double* x_;
+  const std::vector<std::pair<double, double>>& box_;
+  const std::vector<bool>& held_;
+  std::vector<int> last_;
+  int settled_ = 0;
+  bool stopped_ = false;
+};
+
+/// Holds the padding of the packed block and the entries `held` constant.
+void HoldEntries(Fit& fit, const std::vector<bool>& held) {
+  double* x = fit.x.data();
+  std::vector<int> constant;
+  for (std::size_t a = 0; a < held.size(); ++a)
+    if (held[a]) constant.push_back(static_cast<int>(a));
+  for (int a = fit.pack.count; a < fit.pack.block; ++a) constant.push_back(a);
+  if (static_cast<int>(constant.size()) == fit.pack.block) {
+    fit.problem.SetParameterBlockConstant(x);
+    return;
+  }
+  fit.problem.SetParameterBlockVariable(x);
+  fit.problem.SetManifold(x, constant.empty() ? nullptr : new ceres::SubsetManifold(fit.pack.block, constant));
+}
+
+/// An active-set solve: passes of Ceres, each ended by BoundWatch once
+/// entries settle on their bounds; those are held there and the rest solved
+/// on. At the end of a pass that converges, an entry held whose gradient
+/// points into the box (the cost falls moving off the bound) is released
+/// and the solve goes on, so what is returned is a minimum of the bounded
+/// problem. The last of kPasses is a plain Ceres solve with nothing held.
 void Solve(Fit& fit, Method method, const IdentOptions& o) {
   ceres::Solver::Options so;
   so.max_num_iterations = o.max_iterations;
@@ -203,7 +280,57 @@ void Solve(Fit& fit, Method method, const IdentOptions& o) {
   so.num_threads = std::max(1, o.threads);
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
-  ceres::Solve(so, &fit.problem, &fit.summary);
+  so.update_state_every_iteration = true;  // BoundWatch reads the entries
+  const int nf = fit.pack.count;
+  std::vector<std::pair<double, double>> box(static_cast<std::size_t>(nf));
+  for (int a = 0; a < nf; ++a) {
+    const ParamSpec& s = o.params[fit.free[static_cast<std::size_t>(a)]];
+    box[static_cast<std::size_t>(a)] = {s.lo, s.hi};
+  }
+  std::vector<bool> held(static_cast<std::size_t>(nf), false);
+  const std::vector<bool> none = held;
+  constexpr int kPasses = 4;
+  fit.iterations = 0;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    const bool last = pass + 1 == kPasses;
+    if (last) held = none;
+    HoldEntries(fit, held);
+    BoundWatch watch(fit.x.data(), box, held);
+    so.callbacks.clear();
+    if (!last) so.callbacks.push_back(&watch);
+    so.max_num_iterations = std::max(1, o.max_iterations - fit.iterations);  // the budget is the whole solve's
+    ceres::Solve(so, &fit.problem, &fit.summary);
+    fit.iterations += static_cast<int>(fit.summary.iterations.size()) - 1;
+    if (fit.summary.termination_type == ceres::FAILURE || !std::isfinite(fit.summary.final_cost) || last) break;
+    if (watch.stopped()) {
+      for (int a : watch.OnBound()) held[static_cast<std::size_t>(a)] = true;
+      continue;
+    }
+    if (held == none) break;
+    // Converged with entries held: keep those the gradient presses onto
+    // their bounds (a fall of the cost by more than 1e-12 of it, moving
+    // 1e-6 of the bound's scale into the box, releases one).
+    HoldEntries(fit, none);
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks.push_back(fit.x.data());
+    double cost = 0.0;
+    std::vector<double> gradient;
+    if (!fit.problem.Evaluate(eo, &cost, nullptr, &gradient, nullptr)) break;
+    bool released = false;
+    for (int a = 0; a < nf; ++a) {
+      const auto i = static_cast<std::size_t>(a);
+      if (!held[i]) continue;
+      const auto [lo, hi] = box[i];
+      const double inward = BoundWatch::AtBound(fit.x[i], lo) ? 1.0 : -1.0;
+      const double step = 1e-6 * std::max(1.0, std::abs(inward > 0 ? lo : hi));
+      if (-inward * gradient[i] * step > 1e-12 * std::max(cost, 1e-300)) {
+        held[i] = false;
+        released = true;
+      }
+    }
+    if (!released) break;
+  }
+  HoldEntries(fit, none);
   fit.Unpack();
   if (fit.summary.termination_type == ceres::FAILURE || !std::isfinite(fit.summary.final_cost)) {
     throw FitError(
@@ -343,8 +470,8 @@ std::string Join(const std::vector<std::string>& v, const std::string& sep) {
 std::unique_ptr<Fit> FitMethod(Method method, const std::vector<WheelLog>& logs,
                                const std::vector<std::array<std::vector<double>, 2>>& omega_dot,
                                const IdentOptions& o, const std::array<double, kParamCount>& start,
-                               double* sigma) {
-  auto fit = Assemble(method, logs, omega_dot, o, start, 1.0, false);
+                               double* sigma, const SegmentStates* states = nullptr) {
+  auto fit = Assemble(method, logs, omega_dot, o, start, 1.0, false, states);
   Solve(*fit, method, o);
   const long dof =
       std::max(1L, fit->set.data_residuals - static_cast<long>(fit->free.size()) - Nuisance(*fit));
@@ -526,18 +653,18 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
     fit = FitMethod(Method::kOutputError, logs, omega_dot, oe, OutputErrorStart(o, result, start),
                     &result.sigma);
     result.minima.push_back({o.method == Method::kOutputError ? "given values" : "equation error",
-                             fit->summary.final_cost, fit->theta});
+                             fit->summary.final_cost, fit->theta, false, 0.0, fit->LogStates()});
     // The other starts, on up to start_threads cores: each fit fills its
     // own slot, then they are taken in order (a minimum is listed, and kept
     // when it is the lowest so far), so the result is the same for any
     // thread count.
-    std::vector<std::pair<std::string, std::array<double, kParamCount>>> others;
+    std::vector<GivenStart> others;
     for (int k = 0; k < o.extra_starts; ++k)
-      others.emplace_back("space-filling " + std::to_string(k + 1), SpaceFillingStart(o, result, start, k));
-    for (const auto& [name, given] : o.starts) {
-      std::array<double, kParamCount> x = start;
-      for (int p : result.free) x[p] = std::clamp(given[p], o.params[p].lo, o.params[p].hi);
-      others.emplace_back(name, x);
+      others.push_back({"space-filling " + std::to_string(k + 1), SpaceFillingStart(o, result, start, k), {}});
+    for (const GivenStart& given : o.starts) {
+      GivenStart x{given.name, start, given.states};
+      for (int p : result.free) x.theta[p] = std::clamp(given.theta[p], o.params[p].lo, o.params[p].hi);
+      others.push_back(std::move(x));
     }
     std::vector<std::unique_ptr<Fit>> fits(others.size());
     std::vector<double> sigmas(others.size(), 0.0);
@@ -545,7 +672,7 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
     ParallelFor(static_cast<int>(others.size()), o.start_threads, [&](int k) {
       const auto i = static_cast<std::size_t>(k);
       try {
-        fits[i] = FitMethod(Method::kOutputError, logs, omega_dot, oe, others[i].second, &sigmas[i]);
+        fits[i] = FitMethod(Method::kOutputError, logs, omega_dot, oe, others[i].theta, &sigmas[i], &others[i].states);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -553,12 +680,13 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
     for (std::size_t i = 0; i < others.size(); ++i) {
       if (!fits[i]) {
         Minimum failed;
-        failed.start = others[i].first + ": " + errors[i];
+        failed.start = others[i].name + ": " + errors[i];
         failed.failed = true;
         result.minima.push_back(failed);
         continue;
       }
-      result.minima.push_back({others[i].first, fits[i]->summary.final_cost, fits[i]->theta});
+      result.minima.push_back(
+          {others[i].name, fits[i]->summary.final_cost, fits[i]->theta, false, 0.0, fits[i]->LogStates()});
       if (fits[i]->summary.final_cost < fit->summary.final_cost) {
         fit = std::move(fits[i]);
         result.sigma = sigmas[i];
@@ -577,7 +705,7 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
   result.data_residuals = fit->set.data_residuals;
   result.residual_rms =
       std::sqrt(DataSquares(*fit) / static_cast<double>(std::max(1L, fit->set.data_residuals)));
-  result.iterations = static_cast<int>(fit->summary.iterations.size());
+  result.iterations = fit->iterations;
   result.solver_report = fit->summary.BriefReport();
   return fit;
 }
@@ -709,7 +837,8 @@ IdentResult Identify(const std::vector<WheelLog>& logs, const IdentOptions& give
     try {
       const IdentResult nested = Identify(logs, inner);
       if (!nested.minima.empty() && !nested.minima.front().failed) nested_cost = nested.minima.front().cost;
-      o.starts.push_back({"the optimum with " + names + " fixed", nested.theta});
+      const SegmentStates states = nested.minima.empty() ? SegmentStates{} : nested.minima.front().states;
+      o.starts.push_back({"the optimum with " + names + " fixed", nested.theta, states});
     } catch (const std::exception& e) {
       nested_note = "The model with " + names + " fixed could not be fitted first (" + e.what() +
                     "); the larger model starts without its optimum.";

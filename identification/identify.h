@@ -46,6 +46,20 @@ inline constexpr std::array<Named<Loss>, 3> kLossNames = {
 const char* ToString(Method m);
 const char* ToString(Loss l);
 
+/// Per log, the speeds at the start of each output-error shooting segment.
+using SegmentStates = std::vector<std::vector<std::array<double, 2>>>;
+
+/// A start of the caller's own (IdentOptions::starts).
+struct GivenStart {
+  std::string name;
+  std::array<double, kParamCount> theta{};
+  /// The segment start speeds with it, one list per log (Minimum::states of
+  /// another fit): a minimum is then resumed whole, its nuisance states
+  /// included. Empty, or a list that does not match a log's segments: that
+  /// log's segments start from its measured speeds.
+  SegmentStates states;
+};
+
 struct IdentOptions {
   Parametrisation mode = Parametrisation::kBase;
   std::array<ParamSpec, kParamCount> params;  ///< see DefaultParams
@@ -66,7 +80,7 @@ struct IdentOptions {
   /// Output error: starts of the caller's own beside those (each clamped
   /// to the bounds, the fixed parameters at their values): another fit's
   /// minima, say. Named in IdentResult::minima by their names.
-  std::vector<std::pair<std::string, std::array<double, kParamCount>>> starts;
+  std::vector<GivenStart> starts;
   /// Free parameters that extend a smaller model (a parameter freed that
   /// is usually fixed): the smaller model, with these fixed at their start
   /// values, is fitted first with the same starts, and its optimum is one
@@ -123,6 +137,7 @@ struct Minimum {
   std::array<double, kParamCount> theta{};
   bool failed = false;  ///< the solve from this start failed; `start` says why
   double max_se_distance = 0.0;  ///< largest |theta - best| / SE over the free parameters
+  SegmentStates states;          ///< multiple shooting: the segment start speeds at the minimum, per log
 };
 
 struct IdentResult {

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "identification/residuals.h"
 #include "identification/wheel_step.h"
@@ -148,17 +149,69 @@ ceres::CostFunction* PredictionCost(const Packing& pack, const WheelLog& log, st
   return new ceres::AutoDiffCostFunction<PredictionResidual, ceres::DYNAMIC, kParamCount>(f, residuals);
 }
 
+/// A segment tied to the next one's start speeds, differentiated by hand
+/// around Jets of L + 2 lanes: the first L entries of the block (those the
+/// fit frees; the padding past them is held) and the segment's own start
+/// speeds. Ceres' AutoDiffCostFunction would carry lanes for the padding
+/// and for the next start speeds through the whole simulation, though the
+/// padding never moves and the next speeds enter only the last two
+/// residuals, linearly: with the six default parameters, 12 lanes where 8
+/// carry information. The next start's Jacobian is written directly.
+template <int B, int L>
+class LinkedSegmentCost final : public ceres::CostFunction {
+ public:
+  LinkedSegmentCost(const SegmentResidual<true>& f, int residuals) : f_(f) {
+    static_assert(L <= B, "lanes for the block's entries only");
+    set_num_residuals(residuals);
+    *mutable_parameter_block_sizes() = {B, 2, 2};
+  }
+
+  bool Evaluate(double const* const* p, double* residual, double** jacobians) const override {
+    if (!jacobians) return f_(p[0], p[1], p[2], residual);
+    using J = ceres::Jet<double, L + 2>;
+    J x[kParamCount], w0[2], w[2];  // past B unused: Unpack reads the `count` entries it frees
+    for (int a = 0; a < B; ++a) x[a] = a < L ? J(p[0][a], a) : J(p[0][a]);
+    for (int i = 0; i < 2; ++i) w0[i] = J(p[1][i], L + i);
+    const std::size_t n = 2 * f_.count, m = n + 2;
+    std::vector<J> out(m);
+    f_.Simulate(x, w0, out.data(), w);
+    const double link = f_.continuity_weight * f_.inv_scale;
+    for (int i = 0; i < 2; ++i) out[n + i] = link * (w[i] - p[2][i]);
+    for (std::size_t k = 0; k < m; ++k) residual[k] = out[k].a;
+    if (double* d = jacobians[0])
+      for (std::size_t k = 0; k < m; ++k)
+        for (int a = 0; a < B; ++a) d[k * B + a] = a < L ? out[k].v[a] : 0.0;
+    if (double* d = jacobians[1])
+      for (std::size_t k = 0; k < m; ++k)
+        for (int i = 0; i < 2; ++i) d[k * 2 + i] = out[k].v[L + i];
+    if (double* d = jacobians[2]) {
+      std::fill(d, d + 2 * m, 0.0);
+      for (int i = 0; i < 2; ++i) d[(n + i) * 2 + i] = -link;
+    }
+    return SegmentResidual<true>::Finite(residual, m);
+  }
+
+ private:
+  SegmentResidual<true> f_;
+};
+
+/// The linked segment's cost, with lanes for the entries the fit frees:
+/// 4, 6 or 8 of the small block, all 16 of the large one.
+ceres::CostFunction* LinkedCost(const Packing& pack, const SegmentResidual<true>& f, int residuals) {
+  if (pack.block != Packing::kSmallBlock) return new LinkedSegmentCost<kParamCount, kParamCount>(f, residuals);
+  if (pack.count <= 4) return new LinkedSegmentCost<Packing::kSmallBlock, 4>(f, residuals);
+  if (pack.count <= 6) return new LinkedSegmentCost<Packing::kSmallBlock, 6>(f, residuals);
+  return new LinkedSegmentCost<Packing::kSmallBlock, Packing::kSmallBlock>(f, residuals);
+}
+
 /// The segment's cost function, its parameter block sized to the packing.
 template <bool kContinuity>
 ceres::CostFunction* SegmentCost(const Packing& pack, const WheelLog& log, std::size_t begin, std::size_t count,
                                  const IdentOptions& o, double scale, int residuals) {
-  auto* f = new SegmentResidual<kContinuity>(MakeSegment<kContinuity>(pack, log, begin, count, o, scale));
   if constexpr (kContinuity) {
-    if (pack.block == Packing::kSmallBlock)
-      return new ceres::AutoDiffCostFunction<SegmentResidual<true>, ceres::DYNAMIC, Packing::kSmallBlock, 2, 2>(
-          f, residuals);
-    return new ceres::AutoDiffCostFunction<SegmentResidual<true>, ceres::DYNAMIC, kParamCount, 2, 2>(f, residuals);
+    return LinkedCost(pack, MakeSegment<true>(pack, log, begin, count, o, scale), residuals);
   } else {
+    auto* f = new SegmentResidual<false>(MakeSegment<false>(pack, log, begin, count, o, scale));
     if (pack.block == Packing::kSmallBlock)
       return new ceres::AutoDiffCostFunction<SegmentResidual<false>, ceres::DYNAMIC, Packing::kSmallBlock, 2>(
           f, residuals);
@@ -199,8 +252,9 @@ int SegmentSamples(const WheelLog& log, const IdentOptions& o) {
 
 void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack, const std::vector<WheelLog>& logs,
                     const IdentOptions& o, double scale, std::deque<std::array<double, 2>>& states,
-                    ResidualSet& set) {
-  for (const WheelLog& log : logs) {
+                    ResidualSet& set, const SegmentStates* given) {
+  for (std::size_t f = 0; f < logs.size(); ++f) {
+    const WheelLog& log = logs[f];
     const std::size_t n = log.size();
     const auto seg = static_cast<std::size_t>(SegmentSamples(log, o));
     std::vector<std::size_t> starts;
@@ -218,7 +272,11 @@ void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack, con
       continue;
     }
     const std::size_t first_state = states.size();
-    for (std::size_t s : starts) states.push_back({log.omega[0][s], log.omega[1][s]});
+    const bool resumed = given && f < given->size() && (*given)[f].size() == starts.size();
+    for (std::size_t j = 0; j < starts.size(); ++j)
+      states.push_back(resumed ? (*given)[f][j]
+                               : std::array<double, 2>{log.omega[0][starts[j]], log.omega[1][starts[j]]});
+    set.log_states.push_back(starts.size());
     for (std::size_t j = 0; j < starts.size(); ++j) {
       const std::size_t begin = starts[j];
       const std::size_t end = j + 1 < starts.size() ? starts[j + 1] : n;

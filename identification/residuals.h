@@ -58,6 +58,7 @@ struct ResidualSet {
   std::vector<ceres::ResidualBlockId> data;
   std::vector<ceres::ResidualBlockId> other;  ///< continuity terms
   long data_residuals = 0;
+  std::vector<std::size_t> log_states;  ///< multiple shooting: segment states per log, in log order
   std::vector<std::shared_ptr<const void>> storage;
 };
 
@@ -84,10 +85,12 @@ void AddEquationErrorPerSample(ceres::Problem& problem, double* x, const Packing
 /// Output error by multiple shooting: per segment, the simulated minus the
 /// measured speeds (robustified per sample when a loss is set), and the
 /// weighted mismatch between a segment's end and the next one's start.
-/// `states` receives one 2-vector per segment (its initial speeds).
+/// `states` receives one 2-vector per segment (its initial speeds: the
+/// measured ones, or those of `given` where it has a list of the log's
+/// length), and `set.log_states` the count per log.
 void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack, const std::vector<WheelLog>& logs,
                     const IdentOptions& options, double scale, std::deque<std::array<double, 2>>& states,
-                    ResidualSet& set);
+                    ResidualSet& set, const SegmentStates* given = nullptr);
 
 /// Fewest samples a shooting segment may have.
 inline constexpr int kMinSegmentSamples = 10;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <deque>
 #include <cmath>
 #include <numbers>
 
@@ -551,7 +552,7 @@ TEST(EvidenceTest, OneLogIsCutIntoBlocksAndItsRefitsStartFromTheFullMinima) {
   }
   // A refit with the full fit's minimum as a start lists that start.
   IdentOptions again = o;
-  again.starts.push_back({"given", r.theta});
+  again.starts.push_back({"given", r.theta, {}});
   const IdentResult g = Identify({log}, again);
   EXPECT_TRUE(std::any_of(g.minima.begin(), g.minima.end(), [](const Minimum& m) { return m.start == "given"; }));
   EXPECT_LE(g.minima.front().cost, r.minima.front().cost * (1.0 + 1e-9));
@@ -832,6 +833,135 @@ TEST(EquationErrorTest, CovarianceIsCeresCovarianceOfThePerSampleProblem) {
     for (int b = 0; b < pack.count; ++b)
       EXPECT_NEAR(r.covariance(a, b), c(a, b), 1e-6 * std::sqrt(c(a, a) * c(b, b)))
           << kParamNames[r.free[a]] << ", " << kParamNames[r.free[b]];
+}
+
+// An optimum on a bound: the active-set solve holds the entry there and
+// solves the rest, so the estimate is the fit with that entry fixed at the
+// bound (a minimum of the bounded problem), not a point on the way to it.
+// The entries friction starts on (0, their bound) whose optimum lies inside
+// are released: output error from those start values recovers the truth.
+TEST(IdentifyTest, AnOptimumOnABoundIsTheFitWithTheEntryHeldThere) {
+  const WheelLog log = Record(Multisine(8.0, 200.0, 0.02));
+  IdentOptions o = BaseOptions();
+  o.method = Method::kBoth;
+  o.params[kFv1].lo = o.params[kFv1].value = 0.6;  // above the truth 0.5: the data press F_v1 onto it
+  const IdentResult r = Identify({log}, o);
+  EXPECT_DOUBLE_EQ(r.theta[kFv1], 0.6);
+  EXPECT_TRUE(std::any_of(r.notes.begin(), r.notes.end(),
+                          [](const std::string& n) { return n.rfind("F_v1 sits at its bound", 0) == 0; }));
+  IdentOptions held = o;
+  held.params[kFv1].fixed = true;
+  held.params[kFv1].value = 0.6;
+  const IdentResult h = Identify({log}, held);
+  EXPECT_NEAR(r.minima.front().cost / h.minima.front().cost, 1.0, 1e-10);
+  for (int p : h.free) EXPECT_NEAR(r.theta[p] / h.theta[p], 1.0, 1e-6) << kParamNames[p];
+
+  RecordOptions rec;
+  rec.duration = 20.0;
+  rec.sample_rate = 500.0;
+  const WheelLog clean = Record(rec);
+  IdentOptions from_zero = BaseOptions();  // no friction: every friction entry starts on its bound
+  from_zero.method = Method::kOutputError;
+  from_zero.substeps = rec.substeps;
+  from_zero.params[kHsum].value = 0.8 * ThetaOf(TruePlant())[kHsum];
+  from_zero.params[kHdiff].value = 1.2 * ThetaOf(TruePlant())[kHdiff];
+  const IdentResult z = Identify({clean}, from_zero);
+  const auto truth = ThetaOf(TruePlant());
+  for (int p : z.free) EXPECT_NEAR(z.theta[p] / truth[p], 1.0, 1e-6) << kParamNames[p];
+}
+
+// A minimum resumed whole (GivenStart::states, its segment start speeds as
+// well as its parameters) is where the solve begins: one iteration from it
+// stays at its cost, while the same parameters with the segments started
+// from the measured speeds end that iteration above it. States that do not match the
+// log's segments are ignored, not misread.
+TEST(IdentifyTest, AMinimumResumedWithItsSegmentStatesStartsAtItsCost) {
+  const WheelLog log = Record(Multisine(8.0, 200.0, 0.05));
+  IdentOptions o = BaseOptions();
+  o.method = Method::kBoth;
+  const IdentResult r = Identify({log}, o);
+  const Minimum& best = r.minima.front();
+  ASSERT_EQ(best.states.size(), 1u);
+  EXPECT_EQ(best.states.front().size(), static_cast<std::size_t>(8.0 / o.segment_length));
+  IdentOptions again = o;
+  again.max_iterations = 1;
+  again.starts.push_back({"resumed", r.theta, best.states});
+  again.starts.push_back({"cold", r.theta, {}});
+  again.starts.push_back({"mismatched", r.theta, {{{1.0, 2.0}}}});
+  const IdentResult g = Identify({log}, again);
+  auto cost_of = [&](const std::string& name) {
+    for (const Minimum& m : g.minima)
+      if (m.start == name) return m.cost;
+    ADD_FAILURE() << name;
+    return 0.0;
+  };
+  EXPECT_NEAR(cost_of("resumed") / best.cost, 1.0, 1e-9);
+  EXPECT_GT(cost_of("cold"), best.cost * (1.0 + 1e-5));  // 1.8e-4 above it here
+  EXPECT_DOUBLE_EQ(cost_of("mismatched"), cost_of("cold"));
+}
+
+// The linked shooting segments are differentiated by hand (Jets over the
+// freed entries and the segment's own start speeds, the next start's
+// Jacobian written directly): every column of the Jacobian, the next
+// start's included, is the central difference of the residuals, for 3, 6
+// and 8 free parameters (4, 6 and 8 lanes of the small block) and for 9
+// (the full block).
+TEST(OutputErrorTest, TheLinkedSegmentsJacobianIsTheCentralDifferenceOfTheResiduals) {
+  PlatformParams truth = TruePlant();
+  const WheelLog log = Record(Multisine(1.0, 100.0, 0.02), truth);
+  IdentOptions o = BaseOptions();
+  o.segment_length = 0.2;
+  o.substeps = 2;
+  auto theta = ThetaOf(truth);
+  for (int p : {kHsum, kHdiff, kMca, kFv1, kFv2, kFs1, kFs2, kFturn, kOff1})
+    theta[p] = theta[p] * 1.1 + 0.05;  // off the truth
+  const std::vector<std::vector<int>> sets = {{kHsum, kHdiff, kFv1},
+                                              {kHsum, kHdiff, kFv1, kFv2, kFs1, kFs2},
+                                              {kHsum, kHdiff, kMca, kFv1, kFv2, kFs1, kFs2, kFturn},
+                                              {kHsum, kHdiff, kMca, kFv1, kFv2, kFs1, kFs2, kFturn, kOff1}};
+  for (const std::vector<int>& free : sets) {
+    const detail::Packing pack(theta, free);
+    std::array<double, kParamCount> x = pack.Pack(theta);
+    detail::ResidualSet set;  // before the problem: it holds the residuals' functors
+    std::deque<std::array<double, 2>> states;
+    ceres::Problem problem;
+    IdentOptions oe = o;
+    oe.params[kFturn].fixed = false;
+    detail::AddOutputError(problem, x.data(), pack, {log}, oe, 0.5, states, set);
+    ASSERT_EQ(states.size(), 5u);
+    for (auto& s : states) s = {s[0] + 0.1, s[1] - 0.07};  // off the measured speeds too
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks.push_back(x.data());
+    for (auto& s : states) eo.parameter_blocks.push_back(s.data());
+    ceres::CRSMatrix crs;
+    std::vector<double> base;
+    ASSERT_TRUE(problem.Evaluate(eo, nullptr, &base, nullptr, &crs));
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+    for (int row = 0; row < crs.num_rows; ++row)
+      for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) J(row, crs.cols[k]) = crs.values[k];
+    ASSERT_EQ(crs.num_cols, pack.block + 10);
+    std::vector<double*> entries;
+    for (int a = 0; a < pack.count; ++a) entries.push_back(&x[static_cast<std::size_t>(a)]);
+    for (auto& s : states)
+      for (double& v : s) entries.push_back(&v);
+    for (std::size_t c = 0; c < entries.size(); ++c) {
+      const int col = c < static_cast<std::size_t>(pack.count) ? static_cast<int>(c)
+                                                                : pack.block + static_cast<int>(c) - pack.count;
+      double* v = entries[c];
+      const double keep = *v, h = 1e-6 * std::max(1.0, std::abs(keep));
+      std::vector<double> up, down;
+      *v = keep + h;
+      ASSERT_TRUE(problem.Evaluate(eo, nullptr, &up, nullptr, nullptr));
+      *v = keep - h;
+      ASSERT_TRUE(problem.Evaluate(eo, nullptr, &down, nullptr, nullptr));
+      *v = keep;
+      for (std::size_t row = 0; row < base.size(); ++row) {
+        const double fd = (up[row] - down[row]) / (2 * h);
+        EXPECT_NEAR(J(static_cast<long>(row), col), fd, 1e-6 * std::max(1.0, std::abs(fd)))
+            << free.size() << " free, column " << col << ", row " << row;
+      }
+    }
+  }
 }
 
 }  // namespace
