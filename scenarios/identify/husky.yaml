@@ -19,3 +19,9 @@ differentiator:            # 6.5 Hz samples: a short window (7 samples = 0.92 s)
   window: 7
   order: 2
 segment_length: 2.0
+parameters:
+  H_diff:                  # h11 - h12, the inertia of the differential (turning) mode
+    max: 100000            # kg m^2. The FLOORING runs pull H_diff far past any inertia: the differential
+                           # torque turns the hull against the ground, not the wheels. Unbounded, the best
+                           # fit ends near 160000 and other starts slide on for their whole iteration
+                           # budget; at this cap the cost is 0.01 (0.5 in chi^2) above that best fit.
