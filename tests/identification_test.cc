@@ -908,7 +908,7 @@ TEST(IdentifyTest, AMinimumResumedWithItsSegmentStatesStartsAtItsCost) {
 // (the full block).
 TEST(OutputErrorTest, TheLinkedSegmentsJacobianIsTheCentralDifferenceOfTheResiduals) {
   PlatformParams truth = TruePlant();
-  const WheelLog log = Record(Multisine(1.0, 100.0, 0.02), truth);
+  const std::vector<WheelLog> logs = {Record(Multisine(1.0, 100.0, 0.02), truth)};  // the residuals point into it
   IdentOptions o = BaseOptions();
   o.segment_length = 0.2;
   o.substeps = 2;
@@ -927,7 +927,7 @@ TEST(OutputErrorTest, TheLinkedSegmentsJacobianIsTheCentralDifferenceOfTheResidu
     ceres::Problem problem;
     IdentOptions oe = o;
     oe.params[kFturn].fixed = false;
-    detail::AddOutputError(problem, x.data(), pack, {log}, oe, 0.5, states, set);
+    detail::AddOutputError(problem, x.data(), pack, logs, oe, 0.5, states, set);
     ASSERT_EQ(states.size(), 5u);
     for (auto& s : states) s = {s[0] + 0.1, s[1] - 0.07};  // off the measured speeds too
     ceres::Problem::EvaluateOptions eo;
