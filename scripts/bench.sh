@@ -20,7 +20,7 @@ mkdir -p "$out"
 build/release/benchmarks/asmc_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
   --benchmark_min_time=0.5 --benchmark_out="$out/asmc_bench.json" --benchmark_out_format=json \
   --summary="$out/summary.md"
-# Whole jobs: 3 repetitions (a repetition of identify with the spread takes about 20 s).
+# Whole jobs: 3 repetitions (a repetition of identify with the spread takes about 8 s).
 build/release/benchmarks/asmc_job_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
   --benchmark_out="$out/asmc_job_bench.json" --benchmark_out_format=json
 echo "benchmarks written to $out/ (asmc_bench.json, asmc_job_bench.json, summary.md, machine.txt)"
