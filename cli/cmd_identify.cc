@@ -685,9 +685,13 @@ void PrintEvidence(const ident::Evidence& ev, const LogSplit& data, const std::s
     std::string widened;
     for (const auto& p : ev.params)
       if (p.widened) {
-        std::snprintf(line, sizeof line, "%s%s (%.3g, %.2gx the local %.3g)", widened.empty() ? "" : ", ",
-                      kParamNames[p.param], p.spread_se, p.local_se > 0 ? p.spread_se / p.local_se : 0.0,
-                      p.local_se);
+        // Without a covariance (a rank-deficient fit) there is no local error to compare with.
+        if (p.local_se > 0)
+          std::snprintf(line, sizeof line, "%s%s (%.3g, %.2gx the local %.3g)", widened.empty() ? "" : ", ",
+                        kParamNames[p.param], p.spread_se, p.spread_se / p.local_se, p.local_se);
+        else
+          std::snprintf(line, sizeof line, "%s%s (%.3g, no local error)", widened.empty() ? "" : ", ",
+                        kParamNames[p.param], p.spread_se);
         widened += line;
       }
     std::snprintf(line, sizeof line, "  spread: %d leave-one-%s-out refits (%zu failed)", ev.folds,

@@ -496,6 +496,26 @@ TEST_F(CliTest, AnExcitationForTheRobotOfAnIdentifyConfigMakesItsParametersRecov
 // identify names the parameters the logs leave undetermined and a command
 // that designs an input for them, for the robot as identified, at the logs'
 // rate; that command runs as printed and keeps the limits the file records.
+// Without its cap the Husky's turning inertia runs to infinity and the fit
+// is rank deficient, with no covariance: the spread is then reported
+// without a comparison to a local error that does not exist, and params.json
+// has no interval.
+TEST_F(CliTest, ARankDeficientFitReportsTheSpreadWithoutALocalError) {
+  const std::string data = std::string(ASMC_SOURCE_DIR) + "/data/borealtc-husky/FLOORING/";
+  const std::string params = (dir_ / "rank.json").string();
+  const Result r = Run("identify " + data + "pro_00.csv " + data + "pro_01.csv --config " +
+                       std::string(ASMC_SOURCE_DIR) + "/scenarios/identify/husky.yaml --bound H_diff=1e-9:1e300 --out " +
+                       params);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("H_diff has no effect on the data"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("The problem is rank deficient"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("spread: 2 leave-one-log-out refits"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no local error"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("x the local 0)"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(Slurp(params));
+  EXPECT_TRUE(j["identifiability"]["rank_deficient"].get<bool>());
+}
+
 TEST_F(CliTest, AnUndeterminedParameterPointsToAnExcitationThatRuns) {
   const std::string data = std::string(ASMC_SOURCE_DIR) + "/data/borealtc-husky/FLOORING/";
   const std::string params = (dir_ / "h2.json").string();
