@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -126,6 +127,13 @@ struct Fit {
   bool has_priors = false;
   ceres::Solver::Summary summary;  ///< of the last pass of Solve
   int iterations = 0;               ///< over all passes
+  /// A block entry that rose from `from` to `to` while the solve spent its
+  /// iterations (BoundWatch::Runaways).
+  struct Runaway {
+    int entry;
+    double from, to;
+  };
+  std::vector<Runaway> runaway;
   void Unpack() { pack.Unpack(x.data(), theta.data()); }
   /// The segment start speeds, one list per log.
   SegmentStates LogStates() const {
@@ -217,6 +225,8 @@ class BoundWatch final : public ceres::IterationCallback {
       : x_(x), box_(box), held_(held) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
     if (!it.step_is_successful) return ceres::SOLVER_CONTINUE;
+    trail_.push_back({it.cost, std::vector<double>(x_, x_ + box_.size())});
+    if (!may_stop_) return ceres::SOLVER_CONTINUE;
     const std::vector<int> now = OnBound();
     settled_ = !now.empty() && now == last_ ? settled_ + 1 : (now.empty() ? 0 : 1);
     last_ = now;
@@ -235,6 +245,22 @@ class BoundWatch final : public ceres::IterationCallback {
     return on;
   }
   bool stopped() const { return stopped_; }
+  void NeverStop() { may_stop_ = false; }
+  /// The entries that rose tenfold or more over the pass while its second
+  /// half changed the cost by under 1e-6 of itself: a pass that spent its
+  /// iterations sliding a parameter towards infinity.
+  std::vector<Fit::Runaway> Runaways() const {
+    std::vector<Fit::Runaway> out;
+    if (trail_.size() < 10) return out;
+    const auto& [first_cost, first] = trail_.front();
+    const double mid_cost = trail_[trail_.size() / 2].first;
+    const auto& [end_cost, end] = trail_.back();
+    if (!(std::abs(mid_cost - end_cost) <= 1e-6 * std::abs(end_cost))) return out;
+    for (std::size_t a = 0; a < end.size(); ++a)
+      if (!held_[a] && std::abs(end[a]) >= 10.0 * std::abs(first[a]) && std::abs(end[a]) > 0.0)
+        out.push_back({static_cast<int>(a), first[a], end[a]});
+    return out;
+  }
   static bool AtBound(double v, double bound) {
     return std::isfinite(bound) && std::abs(v - bound) <= 1e-12 * std::max(1.0, std::abs(bound));
   }
@@ -246,6 +272,8 @@ class BoundWatch final : public ceres::IterationCallback {
   std::vector<int> last_;
   int settled_ = 0;
   bool stopped_ = false;
+  bool may_stop_ = true;
+  std::vector<std::pair<double, std::vector<double>>> trail_;  ///< cost and entries, per successful iteration
 };
 
 /// Holds the padding of the packed block and the entries `held` constant.
@@ -296,11 +324,15 @@ void Solve(Fit& fit, Method method, const IdentOptions& o) {
     if (last) held = none;
     HoldEntries(fit, held);
     BoundWatch watch(fit.x.data(), box, held);
-    so.callbacks.clear();
-    if (!last) so.callbacks.push_back(&watch);
+    if (last) watch.NeverStop();
+    so.callbacks.assign(1, &watch);
     so.max_num_iterations = std::max(1, o.max_iterations - fit.iterations);  // the budget is the whole solve's
     ceres::Solve(so, &fit.problem, &fit.summary);
     fit.iterations += static_cast<int>(fit.summary.iterations.size()) - 1;
+    if (fit.summary.termination_type == ceres::NO_CONVERGENCE) {  // the whole budget spent
+      fit.runaway = watch.Runaways();
+      break;
+    }
     if (fit.summary.termination_type == ceres::FAILURE || !std::isfinite(fit.summary.final_cost) || last) break;
     if (watch.stopped()) {
       for (int a : watch.OnBound()) held[static_cast<std::size_t>(a)] = true;
@@ -654,6 +686,25 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
                     &result.sigma);
     result.minima.push_back({o.method == Method::kOutputError ? "given values" : "equation error",
                              fit->summary.final_cost, fit->theta, false, 0.0, fit->LogStates()});
+    // Parameters that some start slid towards infinity, with how many
+    // starts did and the furthest one got.
+    struct Slide {
+      int starts = 0;
+      double to = 0.0;
+      std::string start;
+    };
+    std::map<int, Slide> slides;
+    auto note_slides = [&slides](const Fit& f, const std::string& start) {
+      for (const Fit::Runaway& w : f.runaway) {
+        Slide& s = slides[f.free[static_cast<std::size_t>(w.entry)]];
+        ++s.starts;
+        if (std::abs(w.to) > std::abs(s.to)) {
+          s.to = w.to;
+          s.start = start;
+        }
+      }
+    };
+    note_slides(*fit, result.minima.back().start);
     // The other starts, on up to start_threads cores: each fit fills its
     // own slot, then they are taken in order (a minimum is listed, and kept
     // when it is the lowest so far), so the result is the same for any
@@ -687,10 +738,22 @@ std::unique_ptr<Fit> FitRequested(const std::vector<WheelLog>& logs, const Deriv
       }
       result.minima.push_back(
           {others[i].name, fits[i]->summary.final_cost, fits[i]->theta, false, 0.0, fits[i]->LogStates()});
+      note_slides(*fits[i], others[i].name);
       if (fits[i]->summary.final_cost < fit->summary.final_cost) {
         fit = std::move(fits[i]);
         result.sigma = sigmas[i];
       }
+    }
+    for (const auto& [p, slide] : slides) {
+      char text[512];
+      std::snprintf(text, sizeof text,
+                    "%s grows without bound: in %d of %zu output-error starts the fit spent its %d iterations while "
+                    "%s rose tenfold or more (to %.3g, from the %s start), the cost changing by under 1e-6 of "
+                    "itself over the second half; the data push it towards infinity. Bound it (--bound %s=LO:HI, or parameters.%s.max "
+                    "in the config) or fix it.",
+                    kParamNames[p], slide.starts, others.size() + 1, o.max_iterations, kParamNames[p], slide.to,
+                    slide.start.c_str(), kParamNames[p], kParamNames[p]);
+      result.notes.push_back(text);
     }
     std::stable_sort(result.minima.begin(), result.minima.end(), [](const Minimum& a, const Minimum& b) {
       return !a.failed && (b.failed || a.cost < b.cost);

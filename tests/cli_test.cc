@@ -516,6 +516,29 @@ TEST_F(CliTest, ARankDeficientFitReportsTheSpreadWithoutALocalError) {
   EXPECT_TRUE(j["identifiability"]["rank_deficient"].get<bool>());
 }
 
+// A start that spends its iterations sliding a parameter towards infinity
+// is named, with the remedy; the Husky config's cap on H_diff ends the
+// slide at the bound, and the note with it.
+TEST_F(CliTest, AParameterThatGrowsWithoutBoundIsNamedWithItsRemedy) {
+  std::string logs;
+  for (int k = 0; k < 10; ++k)
+    logs += std::string(ASMC_SOURCE_DIR) + "/data/borealtc-husky/FLOORING/pro_0" + std::to_string(k) + ".csv ";
+  const std::string base = "identify " + logs + "--config " + std::string(ASMC_SOURCE_DIR) +
+                           "/scenarios/identify/husky.yaml --spread none --starts 1 --out ";
+  Result r = Run(base + (dir_ / "free.json").string() + " --bound H_diff=1e-9:1e300");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("note: H_diff grows without bound: in 1 of 2 output-error starts the fit spent its 200 "
+                       "iterations while H_diff rose tenfold or more"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("Bound it (--bound H_diff=LO:HI, or parameters.H_diff.max in the config) or fix it."),
+            std::string::npos);
+  r = Run(base + (dir_ / "capped.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("grows without bound"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("note: H_diff sits at its bound 100000"), std::string::npos) << r.out;
+}
+
 TEST_F(CliTest, AnUndeterminedParameterPointsToAnExcitationThatRuns) {
   const std::string data = std::string(ASMC_SOURCE_DIR) + "/data/borealtc-husky/FLOORING/";
   const std::string params = (dir_ / "h2.json").string();
