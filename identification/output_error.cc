@@ -128,8 +128,8 @@ SegmentResidual<kContinuity> MakeSegment(const Packing& pack, const WheelLog& lo
 }
 
 /// k-step prediction error: a segment started from the measured speeds at
-/// its first sample (not a free shooting node), compared over its h
-/// samples, so the cost is the 1..h-step-ahead prediction error.
+/// its first sample (not a free shooting node), compared at the h samples
+/// after it, so the cost is the 1..h-step-ahead prediction error.
 struct PredictionResidual {
   SegmentResidual<false> segment;
   template <typename T>
@@ -262,12 +262,15 @@ void AddOutputError(ceres::Problem& problem, double* x, const Packing& pack, con
     // A short tail joins the segment before it.
     if (starts.size() > 1 && n - starts.back() < seg / 2) starts.pop_back();
     if (o.method == Method::kPredictionError) {
+      // A segment runs from its start through the next one's (1..h samples
+      // ahead); its first residual, at the measured start, is 0 and not
+      // counted as data.
       for (std::size_t j = 0; j < starts.size(); ++j) {
-        const std::size_t begin = starts[j], end = j + 1 < starts.size() ? starts[j + 1] : n;
+        const std::size_t begin = starts[j], last = j + 1 < starts.size() ? starts[j + 1] : n - 1;
+        const std::size_t count = last - begin + 1;
         set.data.push_back(problem.AddResidualBlock(
-            PredictionCost(pack, log, begin, end - begin, o, scale, static_cast<int>(2 * (end - begin))), nullptr,
-            x));
-        set.data_residuals += static_cast<long>(2 * (end - begin));
+            PredictionCost(pack, log, begin, count, o, scale, static_cast<int>(2 * count)), nullptr, x));
+        set.data_residuals += static_cast<long>(2 * (count - 1));
       }
       continue;
     }

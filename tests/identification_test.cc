@@ -964,5 +964,51 @@ TEST(OutputErrorTest, TheLinkedSegmentsJacobianIsTheCentralDifferenceOfTheResidu
   }
 }
 
+// The prediction-error cost is the 1..h-step-ahead prediction error: each
+// segment starts from the measured speeds and is compared at the h samples
+// after its start, through the next segment's start (the last segment, which
+// takes the short tail, through the log's end), by the simulation itself.
+TEST(OutputErrorTest, ThePredictionErrorIsTheOneToHStepAheadError) {
+  const std::vector<WheelLog> logs = {Record(Multisine(1.0, 100.0, 0.02))};
+  const WheelLog& log = logs.front();
+  IdentOptions o = BaseOptions();
+  o.method = Method::kPredictionError;
+  o.prediction_horizon = 7;
+  o.substeps = 2;
+  auto theta = ThetaOf(TruePlant());
+  theta[kHsum] *= 1.2;  // off the truth, so every step ahead has an error
+  theta[kFs2] *= 0.7;
+  const std::vector<int> free = {kHsum, kHdiff, kFv1, kFv2, kFs1, kFs2};
+  const detail::Packing pack(theta, free);
+  std::array<double, kParamCount> x = pack.Pack(theta);
+  detail::ResidualSet set;  // before the problem: it holds the residuals' functors
+  std::deque<std::array<double, 2>> states;
+  ceres::Problem problem;
+  detail::AddOutputError(problem, x.data(), pack, logs, o, 1.0, states, set);
+  EXPECT_TRUE(states.empty());  // no shooting nodes: every segment starts from the measurement
+  const std::size_t n = log.size();
+  EXPECT_EQ(set.data_residuals, static_cast<long>(2 * (n - 1)));
+  double cost = 0.0;
+  ASSERT_TRUE(problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr));
+
+  const WheelModel<double> m = ModelFromTheta(theta.data(), o.mode, o.r, o.b, o.coulomb_width);
+  const int steps = std::max(o.substeps, StableSubsteps(theta, o.mode, o.r, o.b, o.coulomb_width, log.dt));
+  std::vector<std::size_t> starts;
+  for (std::size_t s = 0; s < n; s += 7) starts.push_back(s);
+  if (n - starts.back() < 3) starts.pop_back();  // the short tail joins the segment before it
+  double squares = 0.0;
+  for (std::size_t j = 0; j < starts.size(); ++j) {
+    const std::size_t last = j + 1 < starts.size() ? starts[j + 1] : n - 1;
+    double w[2] = {log.omega[0][starts[j]], log.omega[1][starts[j]]};
+    for (std::size_t k = starts[j]; k < last; ++k) {
+      const double tau[2] = {log.tau[0][k], log.tau[1][k]};
+      for (int s = 0; s < steps; ++s) WheelRk4(m, w, tau, log.dt / steps);
+      for (int i = 0; i < 2; ++i) squares += std::pow(w[i] - log.omega[i][k + 1], 2);
+    }
+  }
+  ASSERT_GT(squares, 0.0);
+  EXPECT_NEAR(cost, 0.5 * squares, 1e-12 * squares);
+}
+
 }  // namespace
 }  // namespace asmc::ident
