@@ -118,6 +118,8 @@ if [ "$what" = all ] || [ "$what" = identification ]; then
 
   # Held-out prediction, each FLOORING run left out in turn, per method.
   /usr/bin/python3 scripts/husky_lolo.py "$asmc" results/identification/husky-lolo.md
+  # The k-step fit against a SciPy least-squares fit of the same model, each run left out in turn.
+  /usr/bin/python3 scripts/husky_scipy_pe.py "$asmc" results/identification/husky-scipy.md
 
   # A log with a known truth: the paper plant under multisine torques, 60 s at
   # 1 kHz, 4096-count encoders, speed and torque noise; identified, then the
