@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
 # Installs everything asmc needs from Debian's archive: compiler, build tools
-# and libraries. Safe to run again; it does nothing when all are present.
+# and libraries, and every program the build, the main job and the tests call.
+# Safe to run again; it does nothing when all are present. Nothing is taken
+# for granted beyond a minimal Debian 12 (debootstrap --variant=minbase):
+# scripts/fresh_check.sh proves the README's two commands on such a root.
 #   scripts/install_deps.sh [--profiling]   (--profiling adds Valgrind, for scripts/flops.sh)
 set -euo pipefail
 
+# Programs, beside the libraries below:
+#   make      CMake's default generator (scripts/build.sh release)
+#   gcc       cc, the C compiler of the main job's replay, asmc hil's client and the export tests
+#   procps    pgrep and kill (the MPI tests find and stop a rank)
+#   bsdutils  script (the terminal test); util-linux mount/umount (the full-disk test)
+#   gnuplot-nox, chromium, openmpi-bin (mpirun), clang (the sanitizer build and the fuzz harnesses)
 packages=(
-  g++ cmake ninja-build git ca-certificates
+  g++ gcc make cmake ninja-build git ca-certificates procps bsdutils util-linux mount
   libeigen3-dev libnlopt-cxx-dev libceres-dev libboost-dev
   libbenchmark-dev libgtest-dev nlohmann-json3-dev libyaml-cpp-dev
   libcli11-dev libtbb-dev gnuplot-nox
