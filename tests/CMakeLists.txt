@@ -19,6 +19,12 @@ function(asmc_test name)
   asmc_front_end_test(${name} ${T_LABEL})
 endfunction()
 
+# Every program the build, the main job and the tests call is one that
+# scripts/install_deps.sh brings, or that a minimal Debian 12 has.
+add_test(NAME InstallScriptBringsEveryProgram
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_deps_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(InstallScriptBringsEveryProgram PROPERTIES LABELS build)
+
 asmc_test(platform_test LABEL core LIBS asmc::core)
 asmc_test(dynamics_test LABEL core LIBS asmc::core)
 asmc_test(trajectory_test LABEL core LIBS asmc::core)
