@@ -14,9 +14,9 @@
 #include <sstream>
 
 #include "cli/commands.h"
-#include "cli/errors.h"
-#include "cli/file_io.h"
-#include "cli/params_io.h"
+#include "app/errors.h"
+#include "app/file_io.h"
+#include "app/params_io.h"
 #include "core/dynamics.h"
 #include "core/format.h"
 #include "core/log_recorder.h"

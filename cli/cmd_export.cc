@@ -6,9 +6,9 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "cli/errors.h"
-#include "cli/file_io.h"
-#include "cli/scenario_io.h"
+#include "app/errors.h"
+#include "app/file_io.h"
+#include "app/scenario_io.h"
 #include "deploy/c_export.h"
 
 namespace asmc::app {

@@ -19,14 +19,14 @@
 #include <vector>
 
 #include "cli/commands.h"
-#include "cli/errors.h"
-#include "cli/file_io.h"
-#include "cli/meter.h"
+#include "app/errors.h"
+#include "app/file_io.h"
+#include "app/meter.h"
 #ifdef ASMC_WITH_TUNING
-#include "cli/job_io.h"  // StopOnSignal
+#include "app/job_io.h"  // StopOnSignal
 #endif
-#include "cli/run_output.h"
-#include "cli/scenario_io.h"
+#include "app/run_output.h"
+#include "app/scenario_io.h"
 #include "core/scenario.h"
 #include "deploy/hil_plant.h"
 

@@ -5,8 +5,8 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "cli/errors.h"
-#include "cli/file_io.h"
+#include "app/errors.h"
+#include "app/file_io.h"
 #include "cli/report.h"
 
 namespace asmc::app {

@@ -9,11 +9,11 @@
 #include <sstream>
 
 #include "cli/commands.h"
-#include "cli/errors.h"
-#include "cli/file_io.h"
-#include "cli/meter.h"
+#include "app/errors.h"
+#include "app/file_io.h"
+#include "app/meter.h"
 #include "cli/plot.h"
-#include "cli/run_output.h"
+#include "app/run_output.h"
 #include "core/format.h"
 #include "core/parallel.h"
 

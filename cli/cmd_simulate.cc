@@ -2,10 +2,10 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "cli/file_io.h"
-#include "cli/meter.h"
+#include "app/file_io.h"
+#include "app/meter.h"
 #include "cli/plot.h"
-#include "cli/run_output.h"
+#include "app/run_output.h"
 #include "core/scenario.h"
 
 namespace asmc::app {

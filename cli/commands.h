@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cli/options.h"
-#include "cli/scenario_io.h"
+#include "app/scenario_io.h"
 #include "core/reference_demand.h"
 
 namespace asmc::app {

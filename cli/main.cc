@@ -1,10 +1,10 @@
 /// asmc: the command-line front end (cli/command_line.h), on one process or
 /// as rank 0 of an MPI job (cluster/cluster.h).
 
-#include "cli/cleanup.h"
+#include "app/cleanup.h"
 #include "cli/command_line.h"
 #ifdef ASMC_WITH_TUNING
-#include "cli/job_io.h"  // LastStopSignal
+#include "app/job_io.h"  // LastStopSignal
 #endif
 #include "cli/module.h"
 #include "cluster/cluster.h"

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "cli/file_io.h"
+#include "app/file_io.h"
 #include "cli/report.h"
 #include "core/format.h"
 

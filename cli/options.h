@@ -13,7 +13,7 @@
 #include <variant>
 #include <vector>
 
-#include "cli/config_schema.h"
+#include "app/config_schema.h"
 
 namespace CLI {
 class App;

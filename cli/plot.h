@@ -5,9 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "cli/cleanup.h"
+#include "app/cleanup.h"
 #include "core/controller.h"
 #include "core/simulator.h"
+#ifdef ASMC_WITH_TUNING
+#include "tuning/search.h"
+#endif
 
 namespace asmc::app {
 
@@ -60,5 +63,18 @@ const char* DistinctColour(std::size_t k);
 /// Quoted literal text: enhanced-text markup characters (_ ^ { } @ &) shown
 /// as themselves, for titles made from file and scenario names.
 std::string GnuplotLiteral(const std::string& text);
+
+#ifdef ASMC_WITH_TUNING
+/// One row per evaluation (job, stage, time, cost, penalised cost, best so
+/// far, decision vector) and a plot of the cost and of every decision
+/// variable, normalised to its range, over the evaluations.
+void WriteTrace(const std::string& csv_path, const std::string& png_path, const std::vector<std::string>& names,
+                const std::vector<double>& lower, const std::vector<double>& upper,
+                const std::vector<std::vector<tuning::EvalRecord>>& jobs, const std::string& job_label,
+                bool maximise = false);
+
+/// The figure of a trace: "g.trace.csv" -> "g.trace.png".
+std::string TraceFigure(const std::string& trace);
+#endif
 
 }  // namespace asmc::app

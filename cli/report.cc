@@ -8,7 +8,7 @@
 #include <map>
 #include <sstream>
 
-#include "cli/errors.h"
+#include "app/errors.h"
 #include "cli/plot.h"
 #include "core/format.h"
 

@@ -3,8 +3,8 @@
 // fuzzer reaches the reading of the records, not only the checksum test.
 #include <nlohmann/json.hpp>
 
-#include "cli/job_io.h"
-#include "cli/tune_config.h"
+#include "app/job_io.h"
+#include "app/tune_config.h"
 #include "fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {

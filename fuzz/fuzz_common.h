@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "cli/errors.h"
+#include "app/errors.h"
 
 namespace asmc::fuzz {
 

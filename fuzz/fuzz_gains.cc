@@ -1,5 +1,5 @@
 // Gain-set JSON: the reader of --gains FILE, applied to a controller.
-#include "cli/gains_io.h"
+#include "app/gains_io.h"
 #include "fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {

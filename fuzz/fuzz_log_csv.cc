@@ -1,5 +1,5 @@
 // Numeric CSV: the table reader under every wheel log and waypoint file.
-#include "cli/file_io.h"
+#include "app/file_io.h"
 #include "fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {

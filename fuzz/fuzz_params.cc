@@ -1,5 +1,5 @@
 // params.json: the reader of --plant and --nominal, plant and ensemble.
-#include "cli/params_io.h"
+#include "app/params_io.h"
 #include "fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {

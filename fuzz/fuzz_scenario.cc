@@ -1,5 +1,5 @@
 // Scenario YAML: the reader of --scenario FILE, with its schema checks.
-#include "cli/scenario_io.h"
+#include "app/scenario_io.h"
 #include "fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {

@@ -1,7 +1,7 @@
 // --set KEY=VALUE on a built-in scenario: one override per line of input.
 #include <sstream>
 
-#include "cli/scenario_io.h"
+#include "app/scenario_io.h"
 #include "fuzz/fuzz_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {

@@ -12,7 +12,7 @@ target_include_directories(asmc_python PRIVATE ${PROJECT_SOURCE_DIR})
 if(ASMC_BUILD_IDENTIFICATION)
   target_link_libraries(asmc_python PRIVATE asmc_identify_cli)
 else()
-  target_link_libraries(asmc_python PRIVATE asmc::app)
+  target_link_libraries(asmc_python PRIVATE asmc::cli)
 endif()
 target_link_libraries(asmc_python PRIVATE asmc_warnings)
 

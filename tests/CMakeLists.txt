@@ -58,7 +58,7 @@ endif()
 
 asmc_test(scenario_io_test LABEL cli LIBS asmc::io)
 target_compile_definitions(scenario_io_test PRIVATE ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-asmc_test(cli_test LABEL cli LIBS asmc::app)
+asmc_test(cli_test LABEL cli LIBS asmc::cli)
 target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>"
                                             ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The binaries the test runs are target dependencies, so that every generator

@@ -22,7 +22,7 @@
 #include "tests/cli_fixture.h"
 
 #ifdef ASMC_WITH_TUNING
-#include "cli/tune_config.h"  // Fingerprint, to forge a checkpoint's checksum
+#include "app/tune_config.h"  // Fingerprint, to forge a checkpoint's checksum
 #include "tuning/candidates.h"  // AutoCandidates: the laws a comparison holds
 #endif
 

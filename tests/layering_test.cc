@@ -41,8 +41,9 @@ TEST(LayeringTest, EveryFolderIncludesOnlyTheLayersBelowIt) {
       {"identification", {"core", "identification"}},
       {"deploy", {"core", "deploy"}},
       {"cluster", {"core", "cluster"}},
-      {"cli", {"cli", "core", "tuning", "identification", "deploy", "cluster"}},
-      {"python", {"python", "cli", "core", "tuning", "identification"}},
+      {"app", {"app", "core", "tuning", "identification", "deploy", "cluster"}},
+      {"cli", {"cli", "app", "core", "tuning", "identification", "deploy", "cluster"}},
+      {"python", {"python", "app", "cli", "core", "tuning", "identification"}},
   };
   for (const auto& [folder, may] : allowed) {
     const auto included = IncludedFolders(folder);

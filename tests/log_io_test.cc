@@ -2,7 +2,7 @@
 // resampling of uneven stamps, speeds from encoder angles, and the
 // identified-parameter file read back as a plant and an ensemble.
 
-#include "cli/log_io.h"
+#include "app/log_io.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,9 +11,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "cli/errors.h"
-#include "cli/params_document.h"
-#include "cli/scenario_io.h"
+#include "app/errors.h"
+#include "app/params_document.h"
+#include "app/scenario_io.h"
 #include "core/ensemble.h"
 
 namespace asmc::app {

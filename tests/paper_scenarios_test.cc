@@ -8,7 +8,7 @@
 #include <cmath>
 #include <utility>
 
-#include "cli/scenario_io.h"
+#include "app/scenario_io.h"
 #include "core/scenario.h"
 
 namespace asmc {

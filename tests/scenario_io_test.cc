@@ -1,8 +1,8 @@
 // Reading scenarios, overrides and gain files: the keys, the defaults and
 // every bad input named in one line with its file, key and what is allowed.
 
-#include "cli/scenario_docs.h"
-#include "cli/scenario_io.h"
+#include "app/scenario_docs.h"
+#include "app/scenario_io.h"
 
 #include <gtest/gtest.h>
 
@@ -12,9 +12,9 @@
 #include <set>
 #include <nlohmann/json.hpp>
 
-#include "cli/errors.h"
-#include "cli/file_io.h"
-#include "cli/gains_io.h"
+#include "app/errors.h"
+#include "app/file_io.h"
+#include "app/gains_io.h"
 #include "core/friction.h"
 #include "core/laws.h"
 
@@ -287,8 +287,8 @@ namespace {
 
 // docs/scenario.md holds the table `asmc scenarios --keys --markdown`
 // writes, every key of the schema has a row there and every row names keys
-// of the schema: a key added to cli/scenario_io.cc without its row in
-// cli/scenario_docs.cc, or a doc edited by hand, fails here.
+// of the schema: a key added to app/scenario_io.cc without its row in
+// app/scenario_docs.cc, or a doc edited by hand, fails here.
 TEST(ScenarioDocsTest, EveryKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
   const std::vector<std::string> all = ScenarioSchema().Keys();
   const std::set<std::string> schema(all.begin(), all.end());
@@ -300,7 +300,7 @@ TEST(ScenarioDocsTest, EveryKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
           if (s.rfind("nominal.", 0) == 0) documented.insert(s);
         continue;
       }
-      EXPECT_TRUE(schema.count(k)) << "cli/scenario_docs.cc documents " << k << ", which is no key";
+      EXPECT_TRUE(schema.count(k)) << "app/scenario_docs.cc documents " << k << ", which is no key";
       EXPECT_TRUE(documented.insert(k).second) << k << " is documented twice";
     }
   for (const std::string& k : schema) EXPECT_TRUE(documented.count(k)) << "no row documents " << k;

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "cluster/cluster.h"
-#include "cli/errors.h"
-#include "cli/meter.h"
+#include "app/errors.h"
+#include "app/meter.h"
 #include "core/stop.h"
 #include "tuning/search.h"
 
@@ -53,7 +53,7 @@ class StopOnSignal {
 /// The signal that set the stop flag of the last StopOnSignal, 0 if none.
 int LastStopSignal();
 
-/// A search job's progress (cli/meter.h): on a terminal the evaluations
+/// A search job's progress (app/meter.h): on a terminal the evaluations
 /// done, their rate, the time left and the best value, with a line each
 /// time the best value shown changes; nothing when quiet or when stderr is
 /// not a terminal. `maximise`: the search minimises the negated value
@@ -97,17 +97,7 @@ auto RunSearch(Progress& progress, bool resume, const std::string& checkpoint, F
   }
 }
 
-/// One row per evaluation (job, stage, time, cost, penalised cost, best so
-/// far, decision vector) and a plot of the cost and of every decision
-/// variable, normalised to its range, over the evaluations.
-void WriteTrace(const std::string& csv_path, const std::string& png_path, const std::vector<std::string>& names,
-                const std::vector<double>& lower, const std::vector<double>& upper,
-                const std::vector<std::vector<tuning::EvalRecord>>& jobs, const std::string& job_label,
-                bool maximise = false);
-
 /// The path beside `out` with a new suffix: "g.json" + ".trace.csv" -> "g.trace.csv".
 std::string Beside(const std::string& out, const std::string& suffix);
-/// The figure of a trace: "g.trace.csv" -> "g.trace.png".
-std::string TraceFigure(const std::string& trace);
 
 }  // namespace asmc::app

@@ -1,12 +1,12 @@
-#include "cli/log_io.h"
+#include "app/log_io.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include "cli/errors.h"
-#include "cli/file_io.h"
+#include "app/errors.h"
+#include "app/file_io.h"
 #include "core/format.h"
 
 namespace asmc::app {

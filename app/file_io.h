@@ -38,7 +38,7 @@ void PlaceOutput(const std::string& tmp, const std::string& target);
 /// All of a command's outputs, or none: while one is open, every finished
 /// output waits as a temporary; Commit renames them all, and a transaction
 /// that ends without Commit (an error) removes them. A signal removes them
-/// too (cli/cleanup.h). One per process at a time.
+/// too (app/cleanup.h). One per process at a time.
 class OutputTransaction {
  public:
   OutputTransaction();

@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
-#include "cli/config_schema.h"
-#include "cli/gains_io.h"
+#include "app/config_schema.h"
+#include "app/gains_io.h"
 #include "core/scenario.h"
 #include "tuning/stress.h"
 #include "tuning/tuner.h"

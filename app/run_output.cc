@@ -1,11 +1,11 @@
-#include "cli/run_output.h"
+#include "app/run_output.h"
 
 #include <cmath>
 
 #include <cstdio>
 #include <sstream>
 
-#include "cli/file_io.h"
+#include "app/file_io.h"
 
 namespace asmc::app {
 

@@ -1,4 +1,4 @@
-#include "cli/file_io.h"
+#include "app/file_io.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -16,8 +16,8 @@
 #include <set>
 #include <sstream>
 
-#include "cli/cleanup.h"
-#include "cli/errors.h"
+#include "app/cleanup.h"
+#include "app/errors.h"
 #include "core/format.h"
 
 namespace asmc::app {

@@ -1,4 +1,4 @@
-#include "cli/params_document.h"
+#include "app/params_document.h"
 
 #include <algorithm>
 #include <cmath>

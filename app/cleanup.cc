@@ -1,4 +1,4 @@
-#include "cli/cleanup.h"
+#include "app/cleanup.h"
 
 #include <unistd.h>
 

@@ -1,6 +1,6 @@
 #pragma once
 /// Reading the identified-parameter file that `asmc identify --out
-/// params.json` writes (cli/params_document.h), wherever a plant is accepted
+/// params.json` writes (app/params_document.h), wherever a plant is accepted
 /// (`--plant`, `--nominal`). It needs no part of identification, so every
 /// build reads it; tests/log_io_test.cc checks that what one writes the other
 /// reads back.

@@ -1,4 +1,4 @@
-#include "cli/scenario_io.h"
+#include "app/scenario_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <sstream>
 #include <type_traits>
 
-#include "cli/builtin_scenarios.h"
-#include "cli/errors.h"
-#include "cli/file_io.h"
-#include "cli/gains_io.h"
-#include "cli/params_io.h"
+#include "app/builtin_scenarios.h"
+#include "app/errors.h"
+#include "app/file_io.h"
+#include "app/gains_io.h"
+#include "app/params_io.h"
 #include "core/format.h"
 #include "core/plant_registry.h"
 #include "core/reference_demand.h"

@@ -1,4 +1,4 @@
-#include "cli/config_schema.h"
+#include "app/config_schema.h"
 
 #include <yaml-cpp/depthguard.h>
 

@@ -1,4 +1,4 @@
-#include "cli/params_io.h"
+#include "app/params_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "cli/config_schema.h"
-#include "cli/errors.h"
-#include "cli/file_io.h"
+#include "app/config_schema.h"
+#include "app/errors.h"
+#include "app/file_io.h"
 #include "core/plant_registry.h"
 
 namespace asmc::app {

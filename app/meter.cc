@@ -1,4 +1,4 @@
-#include "cli/meter.h"
+#include "app/meter.h"
 
 #include <unistd.h>
 

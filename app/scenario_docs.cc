@@ -1,8 +1,8 @@
-#include "cli/scenario_docs.h"
+#include "app/scenario_docs.h"
 
 #include <sstream>
 
-#include "cli/scenario_io.h"
+#include "app/scenario_io.h"
 #include "core/format.h"
 
 namespace asmc::app {

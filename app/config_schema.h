@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/errors.h"
+#include "app/errors.h"
 #include "core/named.h"
 #include "core/problem.h"
 

@@ -1,4 +1,4 @@
-#include "cli/job_io.h"
+#include "app/job_io.h"
 
 #include <unistd.h>
 
@@ -6,14 +6,12 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <set>
 #include <sstream>
 #include <utility>
 
-#include "cli/errors.h"
-#include "cli/file_io.h"
-#include "cli/plot.h"
-#include "cli/tune_config.h"
+#include "app/errors.h"
+#include "app/file_io.h"
+#include "app/tune_config.h"
 #include "core/stop.h"
 
 namespace asmc::app {
@@ -170,75 +168,6 @@ void Progress::Finish() { meter_.Finish(); }
 std::string Beside(const std::string& out, const std::string& suffix) {
   const fs::path p(out);
   return ((p.parent_path() / p.stem()).string()) + suffix;
-}
-
-std::string TraceFigure(const std::string& trace) {
-  return (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();
-}
-
-void WriteTrace(const std::string& csv_path, const std::string& png_path, const std::vector<std::string>& names,
-                const std::vector<double>& lower, const std::vector<double>& upper,
-                const std::vector<std::vector<tuning::EvalRecord>>& jobs, const std::string& job_label,
-                bool maximise) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "evaluation," << job_label << ",stage,time_s,cost,penalised,best";
-  for (const auto& n : names) os << "," << n;
-  os << "\n";
-  std::ostringstream data;
-  data.precision(10);
-  int k = 0;
-  for (std::size_t job = 0; job < jobs.size(); ++job) {
-    double best = 0.0;
-    std::vector<double> best_x;
-    for (std::size_t i = 0; i < jobs[job].size(); ++i) {
-      const auto& r = jobs[job][i];
-      const double v = maximise ? -r.value.penalised : r.value.penalised;
-      if (i == 0 || (maximise ? v > best : v < best)) {
-        best = v;
-        best_x = r.x;
-      }
-      ++k;
-      os << k << "," << job << "," << r.stage << "," << r.time_s << "," << (maximise ? -r.value.cost : r.value.cost)
-         << "," << v << "," << best;
-      for (double x : r.x) os << "," << x;
-      os << "\n";
-      // Columns: evaluation, value, best, colour, then the best point's
-      // variables scaled to their ranges.
-      data << k << " " << v << " " << best << " " << (job * 2 + r.stage) % 8 + 1;
-      for (std::size_t j = 0; j < best_x.size(); ++j)
-        data << " " << (upper[j] > lower[j] ? (best_x[j] - lower[j]) / (upper[j] - lower[j]) : 0.5);
-      data << "\n";
-    }
-  }
-  WriteTextAtomically(csv_path, os.str());
-  const fs::path png(png_path);
-  const std::string dir = png.parent_path().empty() ? "." : png.parent_path().string();
-  const TempDataFile file(dir, png.stem().string(), data.str());
-  const std::string src = GnuplotQuote(file.path());
-  std::ostringstream vars;
-  for (std::size_t j = 0; j < names.size(); ++j)
-    vars << (j ? ", " : "") << src << " u 1:" << 5 + j << " w steps lw 2 lc rgb '" << DistinctColour(j)
-         << "' dt " << (j < 10 ? 1 : 2) << " t " << GnuplotLiteral(names[j]);
-  // The candidates' colours: one legend entry per search job and stage.
-  std::ostringstream keys;
-  std::set<std::pair<std::size_t, int>> shown;
-  for (std::size_t job = 0; job < jobs.size(); ++job)
-    for (const auto& r : jobs[job])
-      if (shown.insert({job, r.stage}).second)
-        keys << ", NaN w p pt 7 ps 1 lc " << (static_cast<int>(job) * 2 + r.stage) % 8 + 1 << " t "
-             << GnuplotLiteral(job_label + " " + std::to_string(job) + ", stage " + std::to_string(r.stage));
-  std::string plot = "set multiplot layout 2,1\nset title " +
-                     GnuplotLiteral(std::string(maximise ? "stress search" : "tuning convergence")) +
-                     "\nset xlabel 'evaluation'\nset ylabel '" + (maximise ? "value" : "objective") +
-                     "'\nset key outside right\nset logscale y\nplot " + src +
-                     " u 1:($2 > 0 ? $2 : 1/0):4 w p pt 7 ps 0.4 lc variable notitle, " + src +
-                     " u 1:($3 > 0 ? $3 : 1/0) w steps lw 2 lc rgb '#000000' t 'best so far'" + keys.str() + "\n"
-                     "unset logscale y\nset title 'decision variables of the best point so far, each scaled to its search range'\n"
-                     "set ylabel 'position in range'\nset yrange [-0.05:1.05]\nset key outside right\n";
-  if (!names.empty()) plot += "plot " + vars.str() + "\n";
-  plot += "unset multiplot\n";
-  RenderFigures(dir, {{png.filename().string(), plot, "1000,950"}});
 }
 
 }  // namespace asmc::app

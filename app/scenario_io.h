@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "cli/config_schema.h"
-#include "cli/file_io.h"
+#include "app/config_schema.h"
+#include "app/file_io.h"
 #include "core/plant_registry.h"
 #include "core/scenario.h"
 

@@ -1,11 +1,11 @@
-#include "cli/gains_io.h"
+#include "app/gains_io.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "cli/config_schema.h"
-#include "cli/errors.h"
-#include "cli/file_io.h"
+#include "app/config_schema.h"
+#include "app/errors.h"
+#include "app/file_io.h"
 
 namespace asmc::app {
 namespace {

@@ -1,12 +1,12 @@
 #pragma once
 /// Writing the identified-parameter file (`asmc identify --out
-/// params.json`); cli/params_io.h reads it back.
+/// params.json`); app/params_io.h reads it back.
 
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "cli/params_io.h"
+#include "app/params_io.h"
 #include "identification/identify.h"
 
 namespace asmc::app {

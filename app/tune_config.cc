@@ -1,11 +1,11 @@
-#include "cli/tune_config.h"
+#include "app/tune_config.h"
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
-#include "cli/errors.h"
-#include "cli/file_io.h"
+#include "app/errors.h"
+#include "app/file_io.h"
 #include "core/plant_registry.h"
 #include "core/wire.h"
 #include "core/format.h"

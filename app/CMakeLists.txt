@@ -1,0 +1,69 @@
+# The application layer between the libraries and every front end: the
+# readers and writers of asmc's files (asmc_io) and the jobs (asmc_app).
+# Nothing in core/, tuning/, identification/, deploy/ or cluster/ depends
+# on it; cli/ and python/ are its clients.
+find_package(yaml-cpp CONFIG REQUIRED)
+# yaml-cpp linked statically where Debian ships its archive: one shared
+# library fewer to load at every start (results/benchmarks/startup.md).
+# Not with the Python package: its extension is a shared object, and
+# Debian's archive is not position-independent.
+if(NOT ASMC_BUILD_PYTHON)
+  find_library(ASMC_YAML_CPP_STATIC NAMES libyaml-cpp.a)
+else()
+  unset(ASMC_YAML_CPP_STATIC CACHE)
+endif()
+if(ASMC_YAML_CPP_STATIC)
+  add_library(asmc_yaml_cpp INTERFACE)
+  target_link_libraries(asmc_yaml_cpp INTERFACE ${ASMC_YAML_CPP_STATIC})
+  get_target_property(ASMC_YAML_CPP_INCLUDE yaml-cpp INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(asmc_yaml_cpp SYSTEM INTERFACE ${ASMC_YAML_CPP_INCLUDE})
+else()
+  add_library(asmc_yaml_cpp INTERFACE)
+  target_link_libraries(asmc_yaml_cpp INTERFACE yaml-cpp)
+endif()
+find_package(nlohmann_json CONFIG REQUIRED)
+
+file(GLOB ASMC_SCENARIO_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+list(SORT ASMC_SCENARIO_FILES)
+string(REPLACE ";" "|" ASMC_SCENARIO_LIST "${ASMC_SCENARIO_FILES}")
+set(ASMC_BUILTIN_CC ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cc)
+add_custom_command(OUTPUT ${ASMC_BUILTIN_CC}
+  COMMAND ${CMAKE_COMMAND} -DINPUTS=${ASMC_SCENARIO_LIST} -DOUTPUT=${ASMC_BUILTIN_CC}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_scenarios.cmake
+  DEPENDS ${ASMC_SCENARIO_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_scenarios.cmake
+  COMMENT "Embedding built-in scenarios"
+  VERBATIM)
+
+# The readers and writers of asmc's files (scenarios, gains, parameters,
+# configurations, checkpoints): what the fuzz harnesses and the
+# in-process tests need, without the commands, so that the sanitizer build
+# compiles no command it does not run.
+add_library(asmc_io STATIC
+  config_schema.cc
+  cleanup.cc
+  file_io.cc
+  gains_io.cc
+  scenario_io.cc
+  scenario_docs.cc
+  params_io.cc
+  meter.cc
+  run_output.cc
+  ${ASMC_BUILTIN_CC})
+if(ASMC_BUILD_TUNING)
+  target_sources(asmc_io PRIVATE tune_config.cc job_io.cc)
+  target_link_libraries(asmc_io PUBLIC asmc::tuning)
+  target_compile_definitions(asmc_io PUBLIC ASMC_WITH_TUNING=1)
+endif()
+add_library(asmc::io ALIAS asmc_io)
+asmc_unity(asmc_io 16)
+target_include_directories(asmc_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(asmc_io
+  PUBLIC asmc::core asmc_yaml_cpp nlohmann_json::nlohmann_json
+  PRIVATE asmc_warnings)
+target_compile_definitions(asmc_io PUBLIC ASMC_VERSION="${PROJECT_VERSION}")
+
+
+# The jobs, on top of the readers and writers.
+add_library(asmc_app INTERFACE)
+target_link_libraries(asmc_app INTERFACE asmc::io)
+add_library(asmc::app ALIAS asmc_app)
