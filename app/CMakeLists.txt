@@ -47,6 +47,7 @@ add_library(asmc_io STATIC
   scenario_docs.cc
   params_io.cc
   meter.cc
+  signals.cc
   run_output.cc
   ${ASMC_BUILTIN_CC})
 if(ASMC_BUILD_TUNING)

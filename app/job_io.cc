@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -12,7 +11,6 @@
 #include "app/errors.h"
 #include "app/file_io.h"
 #include "app/tune_config.h"
-#include "core/stop.h"
 
 namespace asmc::app {
 namespace {
@@ -42,15 +40,6 @@ tuning::EvalRecord RecordFromJson(const nlohmann::json& j) {
   r.stage = j.at("stage").get<int>();
   r.time_s = j.at("t").get<double>();
   return r;
-}
-
-std::atomic<bool> g_stop{false};
-std::atomic<int> g_signal{0};
-struct sigaction g_old_int {}, g_old_term{};
-
-extern "C" void OnStopSignal(int sig) {
-  g_signal.store(sig);
-  g_stop.store(true);
 }
 
 }  // namespace
@@ -115,32 +104,6 @@ Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
                          "front); resume needs the same ones");
   return c;
 }
-
-StopOnSignal::StopOnSignal() {
-  g_stop = false;
-  g_signal = 0;
-  // The evaluation in flight watches the flag too and is given up, so the
-  // job writes what it has at once: an MPI launcher sends SIGKILL a second
-  // after SIGTERM.
-  WatchStopFlag(&g_stop);
-  struct sigaction sa {};
-  sa.sa_handler = OnStopSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &g_old_int);
-  sigaction(SIGTERM, &sa, &g_old_term);
-}
-
-StopOnSignal::~StopOnSignal() {
-  WatchStopFlag(nullptr);
-  sigaction(SIGINT, &g_old_int, nullptr);
-  sigaction(SIGTERM, &g_old_term, nullptr);
-}
-
-const std::atomic<bool>* StopOnSignal::flag() const { return &g_stop; }
-int StopOnSignal::signal() const { return g_signal.load(); }
-int LastStopSignal() { return g_signal.load(); }
-int StopOnSignal::ExitStatus() const { return 128 + (signal() ? signal() : SIGINT); }
-const char* StopOnSignal::SignalName() const { return signal() == SIGTERM ? "SIGTERM" : "SIGINT"; }
 
 Progress::Progress(std::string label, int budget, bool quiet, bool maximise)
     : meter_(std::move(label), "evaluations", budget, quiet), maximise_(maximise) {}

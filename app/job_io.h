@@ -3,7 +3,6 @@
 /// checkpoint file, progress on stderr, signal handling, and the trace of
 /// evaluations with its plot.
 
-#include <atomic>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -33,25 +32,6 @@ void WriteCheckpoint(const std::string& path, const Checkpoint& checkpoint);
 /// Reads a checkpoint and checks it belongs to this job (kind and
 /// fingerprints); throws InputError naming the file and what differs.
 Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected);
-
-/// SIGINT and SIGTERM set a stop flag while alive, which the evaluations in
-/// flight watch (core/stop.h); the previous handlers come back on
-/// destruction.
-class StopOnSignal {
- public:
-  StopOnSignal();
-  ~StopOnSignal();
-  StopOnSignal(const StopOnSignal&) = delete;
-  StopOnSignal& operator=(const StopOnSignal&) = delete;
-  const std::atomic<bool>* flag() const;
-  int signal() const;  ///< the signal that stopped the job, 0 if none
-  /// The exit status of a job stopped by the signal (128 + signal).
-  int ExitStatus() const;
-  const char* SignalName() const;
-};
-
-/// The signal that set the stop flag of the last StopOnSignal, 0 if none.
-int LastStopSignal();
 
 /// A search job's progress (app/meter.h): on a terminal the evaluations
 /// done, their rate, the time left and the best value, with a line each

@@ -159,7 +159,7 @@ BENCHMARK(BM_ClosedLoopPaperInfinity)->Unit(benchmark::kMillisecond);
 // Ensemble evaluation of N members of paper-infinity on 1 and 2 threads:
 // the lock-step batch (EvaluateEnsemble), and the one-member loop it is
 // measured against (EvaluateEnsembleScalar).
-void TimeEnsemble(benchmark::State& state, bool lock_step) {
+void TimeEnsemble(benchmark::State& state, bool lock_step, const RunContext& context = {}) {
   const int members = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   Scenario sc = PaperInfinity();
@@ -171,7 +171,7 @@ void TimeEnsemble(benchmark::State& state, bool lock_step) {
     // Each evaluation from scratch, without the sampled references that a
     // tuning job's later evaluations read (BM_EnsembleField shows those).
     ClearReferenceCache();
-    const auto runs = lock_step ? EvaluateEnsemble(sc, ms, threads) : EvaluateEnsembleScalar(sc, ms, threads);
+    const auto runs = lock_step ? EvaluateEnsemble(sc, ms, threads, nullptr, context) : EvaluateEnsembleScalar(sc, ms, threads);
     for (const auto& r : runs) steps += r.steps;
     benchmark::DoNotOptimize(runs);
   }
@@ -215,12 +215,13 @@ BENCHMARK(BM_EnsembleIdentifiedPlant)->Args({16, 1})->Args({16, 2})->Unit(benchm
 // The 16-member ensemble on one thread, with the lanes compiled for each
 // instruction set this CPU has (docs/simd.md): baseline (SSE2), AVX2, AVX-512.
 void BM_EnsembleIsa(benchmark::State& state, BatchIsa isa) {
-  if (!SetBatchIsa(isa)) {
+  if (!CpuHas(isa)) {
     state.SkipWithError("this CPU lacks the instruction set");
     return;
   }
-  TimeEnsemble(state, true);
-  SetBatchIsa(std::nullopt);
+  RunContext context;
+  context.isa = isa;
+  TimeEnsemble(state, true, context);
 }
 BENCHMARK_CAPTURE(BM_EnsembleIsa, baseline, BatchIsa::kBaseline)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_EnsembleIsa, avx2, BatchIsa::kAvx2)->Args({16, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -384,7 +385,7 @@ class SummaryReporter : public benchmark::BenchmarkReporter {
       // Of 16 members, one thread runs all in the AVX-512 build's 16 lanes,
       // two threads 8 each in 8 lanes, which are slower per member
       // (docs/simd.md): the thread scaling is that of 32 members.
-      if (name == "BM_Ensemble/16/2/real_time" && asmc::ActiveBatchIsa() == asmc::BatchIsa::kAvx512)
+      if (name == "BM_Ensemble/16/2/real_time" && asmc::BestBatchIsa() == asmc::BatchIsa::kAvx512)
         return asmc::FormatNumber(speedup, 4) + "x one thread (16 lanes against 2 x 8)";
       return ">= 1.8x one thread: " + asmc::FormatNumber(speedup, 4) + "x, " + (speedup >= 1.8 ? "met" : "NOT met");
     }

@@ -22,9 +22,7 @@
 #include "app/errors.h"
 #include "app/file_io.h"
 #include "app/meter.h"
-#ifdef ASMC_WITH_TUNING
-#include "app/job_io.h"  // StopOnSignal
-#endif
+#include "app/signals.h"
 #include "app/run_output.h"
 #include "app/scenario_io.h"
 #include "core/scenario.h"
@@ -126,9 +124,7 @@ int RunPlantServer(const PlantServerArgs& args) {
   if (args.out.empty()) throw InputError("--out: a path for the report is required");
   CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}}, ScenarioInputs(args.request));
   const LoadedScenario loaded = LoadScenario(args.request);
-#ifdef ASMC_WITH_TUNING
   const StopOnSignal stop_on_signal;  // SIGINT or SIGTERM ends the session cleanly, no report
-#endif
   int port = 0;
   const int fd = deploy::BindLoopback(static_cast<int>(args.port), &port);
   if (!args.quiet)
@@ -137,7 +133,8 @@ int RunPlantServer(const PlantServerArgs& args) {
   deploy::AwaitHello(fd, args.wait, &client);
   Meter meter("plant-server", "steps", std::lround(args.duration * args.rate), args.quiet);
   const deploy::PlantSession s = deploy::RunPlantSession(fd, loaded.scenario, args.rate, args.duration,
-                                                         client, [&](long k) { meter.Set(k); });
+                                                         client, [&](long k) { meter.Set(k); },
+                                                         stop_on_signal.flag());
   meter.Finish();
   close(fd);
   if (s.stopped) throw Stopped();
@@ -171,10 +168,7 @@ int RunHil(const HilArgs& args) {
       fs::remove_all(dir, ec);
     }
   } cleanup{dir};
-#ifdef ASMC_WITH_TUNING
-  const StopOnSignal
-      stop_on_signal;  // SIGINT or SIGTERM ends the session cleanly: no report, no scratch left
-#endif
+  const StopOnSignal stop_on_signal;  // SIGINT or SIGTERM ends the session cleanly: no report, no scratch left
   ExportArgs ex;
   ex.request = args.request;
   ex.out_dir = (dir / "ctl").string();
@@ -202,7 +196,7 @@ int RunHil(const HilArgs& args) {
     deploy::AwaitHello(fd, 10.0, &peer);
     Meter meter("hil", "steps", std::lround(args.duration * args.rate), args.quiet);
     s = deploy::RunPlantSession(fd, loaded.scenario, args.rate, args.duration, peer,
-                                [&](long k) { meter.Set(k); });
+                                [&](long k) { meter.Set(k); }, stop_on_signal.flag());
     meter.Finish();
   } catch (...) {
     kill(pid, SIGTERM);

@@ -149,7 +149,6 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
   Meter meter("adaptation-map", "cells", static_cast<long long>(cells), args.quiet);
   for (double e : events) {
     for (double n : noise) {
-      ThrowIfStopRequested();
       const Scenario s = Cell(sc, e, n);
       EnsembleSpec spec = s.ensemble;
       spec.size = static_cast<int>(args.ensemble);
@@ -160,6 +159,7 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
       std::vector<ControllerConfig> tuned = controllers;
       if (retune) {
         tuning::JobHooks hooks;
+        hooks.context.runner = cluster::Runner();
         hooks.on_evaluation = [&meter, &laws, at](int job, const tuning::EvalRecord&, const tuning::SearchResult& so) {
           meter.Set(static_cast<long long>(at),
                     "tuning " + laws[static_cast<std::size_t>(job)] + ", evaluation " + std::to_string(so.evaluations));
@@ -172,7 +172,8 @@ int RunAdaptationMap(const AdaptationMapArgs& args) {
       for (std::size_t k = 0; k < laws.size(); ++k) {
         Scenario run = s;
         run.controller = tuned[k];
-        const std::vector<RunMetrics> runs = EvaluateEnsemble(run, members, static_cast<int>(args.threads));
+        const std::vector<RunMetrics> runs = EvaluateEnsemble(run, members, static_cast<int>(args.threads), nullptr,
+                                                              RunContext{cluster::Runner()});
         const tuning::Score score = tuning::ScoreEnsemble(objective, runs);
         cost[laws[k]] = score.cost;
         cell["laws"][laws[k]] = {

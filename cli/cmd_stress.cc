@@ -16,6 +16,7 @@
 #include "app/file_io.h"
 #include "app/gains_io.h"
 #include "app/job_io.h"
+#include "app/signals.h"
 #include "cli/plot.h"
 #include "cli/options.h"
 #include "cli/report.h"
@@ -165,6 +166,8 @@ int RunStress(const StressArgs& args) {
     for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const StopOnSignal signals;
   adversary->stop_flag = signals.flag();
+  adversary->context.stop = signals.flag();
+  adversary->context.runner = cluster::Runner();
   Progress progress("stress", o.search.budget, args.quiet, /*maximise=*/true);
   auto last_checkpoint = std::chrono::steady_clock::now();
   adversary->on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& so_far) {

@@ -16,6 +16,7 @@
 #include "app/file_io.h"
 #include "app/gains_io.h"
 #include "app/job_io.h"
+#include "app/signals.h"
 #include "cli/plot.h"
 #include "cli/options.h"
 #include "cli/report.h"
@@ -380,6 +381,7 @@ TuneOutcome RunJobs(const TuneJob& job, const tuning::JobHooks& hooks, double ti
   } else {
     tuning::Tuner tuner(sc, o);
     tuner.stop_flag = hooks.stop_flag;
+    tuner.context = hooks.context;
     tuner.on_evaluation = [&](const tuning::EvalRecord& r, const tuning::SearchResult& s) {
       hooks.on_evaluation(0, r, s);
     };
@@ -594,6 +596,8 @@ int RunTune(const TuneArgs& args) {
     for (const std::string& n : job.loaded.notes) std::cerr << "asmc: note: " << n << "\n";
   const StopOnSignal signals;
   hooks.stop_flag = signals.flag();
+  hooks.context.stop = signals.flag();
+  hooks.context.runner = cluster::Runner();
   Progress progress("tune",
                     o.search.budget *
                         static_cast<int>(std::max({std::size_t{1}, job.candidates.size(), job.nested.size()})),

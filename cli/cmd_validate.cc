@@ -374,7 +374,8 @@ int RunValidate(const ValidateArgs& args) {
         meter.Wanted() ? std::function<void(std::size_t)>([&meter, k, per_set, which](std::size_t done) {
           meter.Set(static_cast<long long>(k * per_set + done), which);
         })
-                      : std::function<void(std::size_t)>());
+                      : std::function<void(std::size_t)>(),
+        RunContext{cluster::Runner()});
   }
   meter.Finish(std::to_string(candidates.size()) + " gain set" + (candidates.size() == 1 ? "" : "s") + " on " +
                std::to_string(members.size()) + " members in " + FormatNumber("%.2f", meter.Elapsed()) + " s");

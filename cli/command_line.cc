@@ -24,6 +24,7 @@
 #include "app/tune_config.h"
 #endif
 #include "app/scenario_docs.h"
+#include "app/signals.h"
 #include "app/scenario_io.h"
 #include "core/format.h"
 #include "core/laws.h"

@@ -4,7 +4,7 @@
 #include "app/cleanup.h"
 #include "cli/command_line.h"
 #ifdef ASMC_WITH_TUNING
-#include "app/job_io.h"  // LastStopSignal
+#include "app/signals.h"
 #endif
 #include "cli/module.h"
 #include "cluster/cluster.h"

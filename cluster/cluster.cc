@@ -210,8 +210,9 @@ std::string RankList(const std::vector<int>& ranks) {
 /// one that talks to MPI.
 class Dealer {
  public:
-  Dealer(const Scenario& scenario, const std::vector<EnsembleMember>& members, int threads, std::uint64_t evaluation)
-      : scenario_(scenario), members_(members), threads_(threads), evaluation_(evaluation) {
+  Dealer(const Scenario& scenario, const std::vector<EnsembleMember>& members, int threads, std::uint64_t evaluation,
+         const RunContext& context)
+      : scenario_(scenario), members_(members), threads_(threads), evaluation_(evaluation), context_(context.Here()) {
     const int n = static_cast<int>(members.size());
     auto steps_of = [&](const EnsembleMember& m) {
       const double ts = m.control_period > 0.0 ? m.control_period : scenario.simulation.control_period;
@@ -301,6 +302,7 @@ class Dealer {
   const std::vector<EnsembleMember>& members_;
   const int threads_;
   const std::uint64_t evaluation_;
+  const RunContext context_;  ///< the stop request rank 0 watches, evaluating here
   std::vector<int> order_;
   std::vector<long> steps_;
   int min_piece_ = 1;
@@ -394,9 +396,9 @@ constexpr double kStopAnswerSeconds = 0.25;
 /// Whether this process is being stopped too: a launcher ending the job
 /// signals every rank at once, so a rank's failure may come just before
 /// this process's own SIGTERM. Waits up to 0.1 s for it.
-bool StopComing() {
-  for (int k = 0; k < 20 && !StopRequested(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  return StopRequested();
+bool StopComing(const RunContext& context) {
+  for (int k = 0; k < 20 && !context.StopRequested(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  return context.StopRequested();
 }
 
 void Dealer::Note() {
@@ -429,7 +431,7 @@ void Dealer::Receive(int from, const std::string& reply) {
       if (bad_input_.empty()) bad_input_ = rd.GetString();
       StopTaking();
     } else if (h.status != kOk) {
-      if (StopComing()) Abandon();  // the rank was stopped with this one
+      if (StopComing(context_)) Abandon();  // the rank was stopped with this one
       g.failed = true;
       throw RankFailure("MPI rank " + std::to_string(from) + " failed " + doing + ": " + rd.GetString());
     } else {
@@ -509,7 +511,7 @@ void Dealer::RunOwn() {
       EnsemblePath own;
       const auto start = Clock::now();
       std::vector<RunMetrics> part =
-          EvaluateEnsembleHere(scenario_, mine, threads_ > 0 ? threads_ : DefaultThreads(), &own);
+          EvaluateEnsembleHere(scenario_, mine, threads_ > 0 ? threads_ : DefaultThreads(), &own, context_);
       const double seconds = Seconds(start);
       std::lock_guard<std::mutex> lock(own_mutex_);
       for (std::size_t k = 0; k < piece.size(); ++k) results_[static_cast<std::size_t>(piece[k])] = std::move(part[k]);
@@ -580,14 +582,14 @@ std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
 
   Backoff backoff;
   for (;;) {
-    if (StopRequested()) Abandon();
+    if (context_.StopRequested()) Abandon();
     bool waiting = false;
     for (const auto& q : outstanding_) waiting = waiting || !q.empty();
     if (!waiting && own_done_.load()) break;
     int from = -1;
     const std::string reply = cluster::Receive(-1, kTagReply, &from);
     if (reply == "\x01") {
-      if (StopComing()) Abandon();
+      if (StopComing(context_)) Abandon();
       g.failed = true;
       throw RankFailure("MPI: receiving evaluation " + std::to_string(evaluation_) + " failed");
     }
@@ -603,7 +605,7 @@ std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
       if (q.empty()) continue;
       const double timeout = Timeout(q.front().steps);
       if (Seconds(q.front().sent) <= timeout) continue;
-      if (StopRequested()) Abandon();
+      if (context_.StopRequested()) Abandon();
       g.failed = true;
       int held = 0;
       for (const Outstanding& o : q) held += static_cast<int>(o.piece.size());
@@ -649,10 +651,10 @@ std::vector<RunMetrics> Dealer::Run(EnsemblePath* path) {
 }
 
 std::vector<RunMetrics> Distribute(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                   int threads, EnsemblePath* path) {
+                                   int threads, EnsemblePath* path, const RunContext& context) {
   std::lock_guard<std::mutex> lock(g.mutex);
   if (path) *path = EnsemblePath{};
-  Dealer dealer(scenario, members, threads, ++g.evaluation);
+  Dealer dealer(scenario, members, threads, ++g.evaluation, context);
   return dealer.Run(path);
 }
 
@@ -674,7 +676,9 @@ std::string Answer(const RequestHeader& h, wire::Reader& rd, std::vector<Ensembl
   wire::Writer body;
   const auto start = Clock::now();
   try {
-    ThrowIfStopRequested();  // a stopped rank answers every later piece "stopped"
+    RunContext here;
+    here.stop = &g_serve_stop;
+    here.ThrowIfStopped();  // a stopped rank answers every later piece "stopped"
     const Scenario scenario = wire::GetEvaluationScenario(rd);
     auto read_members = [&rd] {
       std::vector<EnsembleMember> v(static_cast<std::size_t>(rd.Get<std::uint64_t>()));
@@ -696,7 +700,7 @@ std::string Answer(const RequestHeader& h, wire::Reader& rd, std::vector<Ensembl
     rd.ExpectEnd();
     EnsemblePath path;
     const std::vector<RunMetrics> runs =
-        EvaluateEnsembleHere(scenario, piece, h.threads > 0 ? h.threads : DefaultThreads(), &path);
+        EvaluateEnsembleHere(scenario, piece, h.threads > 0 ? h.threads : DefaultThreads(), &path, here);
     out.lane_members = path.lane_members, out.scalar_members = path.scalar_members, out.groups = path.groups;
     out.count = static_cast<std::int32_t>(runs.size());
     for (const RunMetrics& m : runs) wire::Put(body, m);
@@ -831,12 +835,12 @@ int Start(const Host& host) {
   g.seconds_per_step.assign(static_cast<std::size_t>(g.size), 0.0);
   g.busy_seconds.assign(static_cast<std::size_t>(g.size), 0.0);
   g.busy_steps.assign(static_cast<std::size_t>(g.size), 0.0);
-  if (g.rank == 0 && g.size > 1) SetEnsembleRunner(&Distribute);
   return 0;
 #endif
 }
 
 bool Active() { return g.mpi != nullptr && g.size > 1; }
+EnsembleRunner Runner() { return Active() && g.rank == 0 ? &Distribute : nullptr; }
 int Rank() { return g.rank; }
 int Size() { return g.size; }
 
@@ -852,7 +856,6 @@ int Serve() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  WatchStopFlag(&g_serve_stop);
   std::vector<EnsembleMember> members;
   for (;;) {
     Backoff backoff;

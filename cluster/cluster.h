@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/run_context.h"
+
 namespace asmc::cluster {
 
 /// A rank that died, hung or failed: the job cannot go on. Its message
@@ -53,6 +55,9 @@ void SetRecovery(const std::string& what_survives);
 
 /// True while this process is one rank of several.
 bool Active();
+/// On rank 0 of several: the runner that deals an evaluation's members out
+/// to the ranks (a job's RunContext takes it, app/hooks.h); null otherwise.
+EnsembleRunner Runner();
 int Rank();  ///< 0 without MPI
 int Size();  ///< 1 without MPI
 

@@ -16,7 +16,6 @@ add_library(asmc_core
   batch_lanes_avx2.cc
   batch_lanes_baseline.cc
   wire.cc
-  stop.cc
   format.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC

@@ -12,7 +12,6 @@
 
 #include "core/batch_simulator.h"
 #include "core/closed_loop.h"
-#include "core/stop.h"
 
 /// What a flattened build keeps out of line (the start and end of a run);
 /// batch_lanes_baseline.cc, which is not flattened, keeps them inline.
@@ -159,7 +158,7 @@ inline void LaneLoop(const LoopConfig& config, const Law& law, const Trajectory&
   unsigned tick = 0;
   while (AnyLane(busy)) {
     // A stop request ends the loop within 1024 steps; the caller throws.
-    if ((++tick & 1023u) == 0 && StopRequested()) return;
+    if ((++tick & 1023u) == 0 && config.stop != nullptr && config.stop->load(std::memory_order_relaxed)) return;
     const V t = st.n * timing.ts;
     // One reference for all lanes while their clocks agree; else one each.
     int first = 0;

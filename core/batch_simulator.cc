@@ -12,14 +12,13 @@
 
 #include "core/batch_lanes.h"
 #include "core/closed_loop.h"
+#include "core/run_context.h"
 #include "core/stop.h"
 
 namespace asmc {
 namespace {
 
 using batch::LaneJob;
-
-std::atomic<int> g_isa_asked{-1};  ///< a BatchIsa, or -1: the best the CPU has
 
 /// Steps until the last of the runs ends when `lanes` lanes take them
 /// longest first, each lane the next run as its own ends: LaneLoop's
@@ -35,8 +34,8 @@ double LaneMakespan(const std::vector<double>& steps, int lanes) {
 }
 
 void RunLanes(const LoopConfig& config, const LawVariant& law, const Trajectory& trajectory,
-              const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results) {
-  switch (ActiveBatchIsa()) {
+              const LaneJob* jobs, int count, bool no_coriolis, RunMetrics* results, BatchIsa isa) {
+  switch (isa) {
     case BatchIsa::kAvx512: {
       std::vector<double> steps(static_cast<std::size_t>(count));
       for (int i = 0; i < count; ++i) steps[static_cast<std::size_t>(i)] = jobs[i].timing.steps;
@@ -83,18 +82,18 @@ bool CpuHas(BatchIsa isa) {
   return false;
 }
 
-BatchIsa ActiveBatchIsa() {
-  const int asked = g_isa_asked.load(std::memory_order_relaxed);
-  if (asked >= 0) return static_cast<BatchIsa>(asked);
-  return CpuHas(BatchIsa::kAvx512) ? BatchIsa::kAvx512
-         : CpuHas(BatchIsa::kAvx2) ? BatchIsa::kAvx2
-                                   : BatchIsa::kBaseline;
+BatchIsa BestBatchIsa() {
+  static const BatchIsa best = CpuHas(BatchIsa::kAvx512) ? BatchIsa::kAvx512
+                               : CpuHas(BatchIsa::kAvx2) ? BatchIsa::kAvx2
+                                                         : BatchIsa::kBaseline;
+  return best;
 }
 
-bool SetBatchIsa(std::optional<BatchIsa> isa) {
-  if (isa && !CpuHas(*isa)) return false;
-  g_isa_asked.store(isa ? static_cast<int>(*isa) : -1, std::memory_order_relaxed);
-  return true;
+BatchIsa RunContext::Isa() const {
+  if (!isa) return BestBatchIsa();
+  if (!CpuHas(*isa))
+    throw std::invalid_argument(std::string("this CPU cannot run the lanes built for ") + ToString(*isa));
+  return *isa;
 }
 
 const char* ToString(BatchIsa isa) { return NameOf(kBatchIsaNames, isa); }
@@ -109,36 +108,29 @@ bool BatchCompatible(const PlatformParams* const* plants, int count) {
 
 void SimulateMembers(const BatchMember* members, int count, const ControllerConfig& controller,
                      const PlatformParams& nominal, const Trajectory& trajectory, const SimOptions& options,
-                     const MetricsOptions& metrics, const InitialState& initial, RunMetrics* results) {
+                     const MetricsOptions& metrics, const InitialState& initial, RunMetrics* results,
+                     BatchIsa isa, const std::atomic<bool>* stop) {
   if (count < 1) throw InternalError("SimulateMembers: no member to simulate");
   std::vector<const PlatformParams*> plants(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) plants[static_cast<std::size_t>(i)] = members[i].plant;
   if (!BatchCompatible(plants.data(), count))
     throw InternalError(
         "SimulateMembers: the members differ in their friction shape (EvaluateEnsemble groups them)");
-  if (std::string m = options.Validate(); !m.empty()) throw std::invalid_argument("simulation." + m);
-  if (std::string m = metrics.Validate(); !m.empty()) throw std::invalid_argument("metrics." + m);
-  if (std::string m = initial.Validate(); !m.empty()) throw std::invalid_argument("initial." + m);
-  if (std::string m = controller.Validate(); !m.empty()) throw std::invalid_argument("controller." + m);
-  if (std::string m = nominal.Validate(); !m.empty()) throw std::invalid_argument("nominal." + m);
   const LawVariant law = controller.Active();
   LoopConfig config = LoopConfig::Make(SlidingModeModel::Make(controller, nominal), law, options, metrics, initial);
+  config.stop = stop;
   for (int i = 0; i < count; ++i) config.events = config.events || (members[i].events && members[i].events->Any());
   bool no_coriolis = true;
   std::vector<LaneJob> jobs(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) {
     const BatchMember& m = members[i];
-    if (std::string msg = m.plant->Validate(); !msg.empty()) throw std::invalid_argument("plant." + msg);
-    SimOptions own = options;
-    if (m.control_period > 0.0) own.control_period = m.control_period;
-    if (std::string msg = own.Validate(); !msg.empty()) throw std::invalid_argument("simulation." + msg);
+    const double ts = m.control_period > 0.0 ? m.control_period : options.control_period;
     LaneJob& job = jobs[static_cast<std::size_t>(i)];
     job.index = i;
     job.plant = MakeWheelModel(*m.plant);
     job.seed = m.noise_seed;
     const PlantEvents& events = m.events ? *m.events : options.events;
-    if (Problem p = events.Validate()) throw std::invalid_argument("events." + std::string(p));
-    job.timing = MakeTiming(config, own.control_period, own.duration, own.substeps, events);
+    job.timing = MakeTiming(config, ts, options.duration, options.substeps, events);
     if (config.events) job.after = MakeWheelModel(AfterEvents(*m.plant, events));
     if (m.reference) {
       if (static_cast<double>(m.reference->size()) != job.timing.steps)
@@ -150,8 +142,9 @@ void SimulateMembers(const BatchMember* members, int count, const ControllerConf
   // Longest runs first, so the lanes finish together.
   std::stable_sort(jobs.begin(), jobs.end(),
                    [](const LaneJob& a, const LaneJob& b) { return a.timing.steps > b.timing.steps; });
-  RunLanes(config, law, trajectory, jobs.data(), count, no_coriolis, results);
-  ThrowIfStopRequested();  // the lanes may have ended early: their results are incomplete
+  RunLanes(config, law, trajectory, jobs.data(), count, no_coriolis, results, isa);
+  // The lanes may have ended early: their results are incomplete.
+  if (stop != nullptr && stop->load(std::memory_order_relaxed)) throw Stopped();
 }
 
 }  // namespace asmc

@@ -7,6 +7,7 @@
 /// closed-loop step of core/closed_loop.h that Simulate() runs, so each
 /// member's metrics equal those of Simulate() on that member, bit for bit.
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -40,22 +41,26 @@ struct BatchMember {
   const std::vector<ReferencePoint>* reference = nullptr;
 };
 
-/// Simulates `count` members (any number) through the lanes of the active
-/// build (BatchLanes(ActiveBatchIsa()));
-/// results[i] belongs to members[i]. Throws std::invalid_argument on
-/// invalid options or plants, or when the plants do not share one friction
-/// model (BatchCompatible).
+/// The instruction sets the lanes are compiled for (docs/simd.md). Every one
+/// gives the same bits.
+enum class BatchIsa { kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
+
+/// Simulates `count` members (any number) through the lanes of the build
+/// for `isa` (BatchLanes(isa)); results[i] belongs to members[i]. The
+/// options, controller, nominal model, members' plants, control periods and
+/// events must be valid (EvaluateEnsemble checks them once per call); only
+/// the friction shape is checked here (BatchCompatible), an InternalError
+/// when the plants differ. With `stop` set the lanes end early and it throws
+/// Stopped.
 void SimulateMembers(const BatchMember* members, int count, const ControllerConfig& controller,
                      const PlatformParams& nominal, const Trajectory& trajectory, const SimOptions& options,
-                     const MetricsOptions& metrics, const InitialState& initial, RunMetrics* results);
+                     const MetricsOptions& metrics, const InitialState& initial, RunMetrics* results,
+                     BatchIsa isa, const std::atomic<bool>* stop = nullptr);
 
 /// True when the plants can share lanes: one friction model with the same
 /// constants (core/friction.h, SameFrictionShape).
 bool BatchCompatible(const PlatformParams* const* plants, int count);
 
-/// The instruction sets the lanes are compiled for (docs/simd.md). Every one
-/// gives the same bits.
-enum class BatchIsa { kBaseline = 0, kAvx2 = 1, kAvx512 = 2 };
 inline constexpr std::array<Named<BatchIsa>, 3> kBatchIsaNames = {
     {{"avx512", BatchIsa::kAvx512}, {"avx2", BatchIsa::kAvx2}, {"baseline", BatchIsa::kBaseline}}};
 const char* ToString(BatchIsa isa);
@@ -69,11 +74,7 @@ inline int BatchLanes(BatchIsa isa) { return isa == BatchIsa::kAvx512 ? kBatchLa
 /// step cost of 1.7 times that of 8), which takes runs of equal length and
 /// more than 8 of them.
 int LanesFor(BatchIsa isa, const double* steps, int count);
-/// The one SimulateMembers runs: the one SetBatchIsa asked for, else the
-/// best this CPU has.
-BatchIsa ActiveBatchIsa();
-/// Asks for one (false, and no change, when this CPU lacks it), or with
-/// nullopt for the best again. For tests and benchmarks; process-wide.
-bool SetBatchIsa(std::optional<BatchIsa> isa);
+/// The best this CPU has: what a RunContext without an isa runs.
+BatchIsa BestBatchIsa();
 
 }  // namespace asmc

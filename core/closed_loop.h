@@ -7,6 +7,7 @@
 /// checks, the metrics and the RK4 substeps, so every member's numbers are
 /// the same whichever path ran it.
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -41,6 +42,8 @@ struct LoopConfig {
   double divergence_bound = 10.0, speed_bound = 1e4;
   MetricsSetup metrics;
   InitialState initial;
+  /// The lock-step lanes end within 1024 steps once it is set (null: never).
+  const std::atomic<bool>* stop = nullptr;
 
   static LoopConfig Make(const SlidingModeModel& model, const LawVariant& law, const SimOptions& options,
                          const MetricsOptions& metrics, const InitialState& initial);

@@ -90,20 +90,50 @@ Scenario PaperScenario(TrajectoryType type) {
   return sc;  // the controller, trajectory, simulation and box defaults are the paper's
 }
 
-namespace {
-std::atomic<EnsembleRunner> g_runner{nullptr};
-}  // namespace
-
-void SetEnsembleRunner(EnsembleRunner runner) { g_runner.store(runner); }
-
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                         int threads, EnsemblePath* path) {
-  if (const EnsembleRunner runner = g_runner.load()) return runner(scenario, members, threads, path);
-  return EvaluateEnsembleHere(scenario, members, threads, path);
+                                         int threads, EnsemblePath* path, const RunContext& context) {
+  if (context.runner) return context.runner(scenario, members, threads, path, context);
+  return EvaluateEnsembleHere(scenario, members, threads, path, context);
 }
 
+namespace {
+
+/// What the lanes take for granted, checked once for an evaluation: the
+/// loop's options, the controller and its model, and each member's plant,
+/// control period and events.
+void CheckEnsembleRun(const Scenario& scenario, const std::vector<EnsembleMember>& members) {
+  if (std::string m = scenario.simulation.Validate(); !m.empty()) throw std::invalid_argument("simulation." + m);
+  if (std::string m = scenario.metrics.Validate(); !m.empty()) throw std::invalid_argument("metrics." + m);
+  if (std::string m = scenario.initial.Validate(); !m.empty()) throw std::invalid_argument("initial." + m);
+  if (std::string m = scenario.controller.Validate(); !m.empty()) throw std::invalid_argument("controller." + m);
+  if (std::string m = scenario.nominal.Validate(); !m.empty()) throw std::invalid_argument("nominal." + m);
+  for (const EnsembleMember& m : members) {
+    if (std::string msg = m.plant.Validate(); !msg.empty()) throw std::invalid_argument("plant." + msg);
+    if (m.control_period > 0.0 && m.control_period != scenario.simulation.control_period) {
+      SimOptions own = scenario.simulation;
+      own.control_period = m.control_period;
+      if (std::string msg = own.Validate(); !msg.empty()) throw std::invalid_argument("simulation." + msg);
+    }
+    if (m.events.Any())
+      if (Problem p = m.events.Validate()) throw std::invalid_argument("events." + std::string(p));
+  }
+}
+
+std::vector<RunMetrics> EvaluateChecked(const Scenario& scenario, const std::vector<EnsembleMember>& members,
+                                        int threads, EnsemblePath* path, const RunContext& context);
+
+}  // namespace
+
 std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                             int threads, EnsemblePath* path) {
+                                             int threads, EnsemblePath* path, const RunContext& context) {
+  CheckEnsembleRun(scenario, members);
+  return EvaluateChecked(scenario, members, threads, path, context);
+}
+
+namespace {
+
+std::vector<RunMetrics> EvaluateChecked(const Scenario& scenario, const std::vector<EnsembleMember>& members,
+                                        int threads, EnsemblePath* path, const RunContext& context) {
   const int n = static_cast<int>(members.size());
   if (path) *path = EnsemblePath{};
   if (n == 0) return {};
@@ -128,7 +158,7 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
       for (std::size_t i = 0; i < members.size(); ++i)
         if (group[i] == static_cast<int>(g)) subset.push_back(members[i]), where.push_back(i);
       EnsemblePath sub;
-      std::vector<RunMetrics> part = EvaluateEnsembleHere(scenario, subset, threads, &sub);
+      std::vector<RunMetrics> part = EvaluateChecked(scenario, subset, threads, &sub, context);
       for (std::size_t k = 0; k < where.size(); ++k) results[where[k]] = std::move(part[k]);
       if (path) path->lane_members += sub.lane_members, path->scalar_members += sub.scalar_members;
     }
@@ -142,7 +172,8 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
   if (threads <= 0) threads = HardwareThreads();
   // At least 8 members to a thread (the AVX-512 build runs a chunk of 8 in
   // 8 lanes); chunks of 4 lane groups or more beyond that.
-  const int lanes = BatchLanes(ActiveBatchIsa());
+  const BatchIsa isa = context.Isa();
+  const int lanes = BatchLanes(isa);
   const int by_threads = std::min(threads, (n + kBatchLanes - 1) / kBatchLanes);
   const int chunks = std::max(1, std::max(by_threads, n / (4 * lanes)));
   auto ts_of = [&](const EnsembleMember& m) {
@@ -175,11 +206,14 @@ std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std
     }
     std::vector<RunMetrics> out(idx.size());
     SimulateMembers(batch.data(), static_cast<int>(batch.size()), scenario.controller, scenario.nominal,
-                    *trajectory, scenario.simulation, scenario.metrics, scenario.initial, out.data());
+                    *trajectory, scenario.simulation, scenario.metrics, scenario.initial, out.data(), isa,
+                    context.stop);
     for (std::size_t k = 0; k < idx.size(); ++k) results[static_cast<std::size_t>(idx[k])] = std::move(out[k]);
   });
   return results;
 }
+
+}  // namespace
 
 std::vector<RunMetrics> EvaluateEnsembleScalar(const Scenario& scenario,
                                                const std::vector<EnsembleMember>& members, int threads) {

@@ -13,6 +13,7 @@
 #include "core/ensemble.h"
 #include "core/log_recorder.h"
 #include "core/platform.h"
+#include "core/run_context.h"
 #include "core/simulator.h"
 #include "core/trajectory.h"
 
@@ -79,22 +80,17 @@ struct EnsemblePath {
 /// Runs the scenario on every member, in parallel on `threads` threads
 /// (0 = all cores); result i belongs to member i whatever the thread count.
 /// Every member runs in the lock-step lanes; `path`, when given, says so.
-/// With an ensemble runner set (SetEnsembleRunner), that runner evaluates.
+/// With a runner in the context (core/run_context.h), that runner
+/// evaluates; the context's stop request ends it with Stopped. The options,
+/// the controller and every member are checked once per call
+/// (std::invalid_argument naming the key), not again per member or group.
 std::vector<RunMetrics> EvaluateEnsemble(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                         int threads, EnsemblePath* path = nullptr);
+                                         int threads, EnsemblePath* path = nullptr, const RunContext& context = {});
 
 /// The same, always in this process: what a runner calls for its own share.
 std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                             int threads, EnsemblePath* path = nullptr);
-
-/// Where EvaluateEnsemble sends its work, such as the ranks of an MPI job
-/// (cluster/cluster.h). A runner must give each member the metrics
-/// EvaluateEnsembleHere gives it, so that where members run never changes a
-/// result. Null (the default) evaluates here.
-using EnsembleRunner = std::vector<RunMetrics> (*)(const Scenario& scenario,
-                                                   const std::vector<EnsembleMember>& members, int threads,
-                                                   EnsemblePath* path);
-void SetEnsembleRunner(EnsembleRunner runner);
+                                             int threads, EnsemblePath* path = nullptr,
+                                             const RunContext& context = {});
 
 /// The same, one member at a time through Simulate(): the reference the
 /// lock-step batch of EvaluateEnsemble is checked and measured against.

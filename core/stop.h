@@ -1,12 +1,12 @@
 #pragma once
-/// A stop request for the ensemble evaluations in progress. A long job
-/// (tune, stress) points it at the flag its SIGINT/SIGTERM handler sets; the
-/// lock-step lanes look at it every 1024 steps and end early, and
-/// EvaluateEnsemble then throws Stopped. The evaluation in flight is given
-/// up, so the job can write what it has at once: within the second an MPI
-/// launcher leaves between SIGTERM and SIGKILL.
+/// A stop request for the evaluations in progress. A long job (tune,
+/// stress) gives its RunContext (core/run_context.h) the flag that its
+/// SIGINT/SIGTERM handler sets; the lock-step lanes look at it every 1024
+/// steps and end early, and EvaluateEnsemble then throws Stopped. The
+/// evaluation in flight is given up, so the job can write what it has at
+/// once: within the second an MPI launcher leaves between SIGTERM and
+/// SIGKILL.
 
-#include <atomic>
 #include <stdexcept>
 
 namespace asmc {
@@ -16,14 +16,5 @@ class Stopped : public std::runtime_error {
  public:
   Stopped() : std::runtime_error("the evaluation was stopped by a stop request") {}
 };
-
-/// Watches `flag` from now on (null: nothing). The flag outlives the watch.
-void WatchStopFlag(const std::atomic<bool>* flag);
-/// True once the watched flag is set.
-bool StopRequested();
-/// Throws Stopped when a stop is requested.
-inline void ThrowIfStopRequested() {
-  if (StopRequested()) throw Stopped();
-}
 
 }  // namespace asmc

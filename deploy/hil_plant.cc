@@ -59,7 +59,8 @@ double Percentile(std::vector<double> v, double q) {
 }
 
 PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double duration,
-                             const sockaddr_in& peer, const std::function<void(long)>& progress) {
+                             const sockaddr_in& peer, const std::function<void(long)>& progress,
+                             const std::atomic<bool>* stop_request) {
   PlantSession out;
   sockaddr_in to = peer;
   sockaddr_in* client = &to;
@@ -91,7 +92,7 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
   const std::int64_t period_ns = std::llround(ts * 1e9);
   const std::int64_t start = NowNs() + 2 * period_ns;
   for (long k = 0; k < steps; ++k) {
-    if (StopRequested()) {
+    if (stop_request != nullptr && stop_request->load(std::memory_order_relaxed)) {
       out.stopped = true;
       out.steps = k;
       break;

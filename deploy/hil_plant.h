@@ -8,6 +8,7 @@
 
 #include <netinet/in.h>
 
+#include <atomic>
 #include <functional>
 #include <vector>
 
@@ -35,10 +36,12 @@ void AwaitHello(int fd, double seconds, sockaddr_in* client);
 /// sends the state the scenario's sensors read and applies the torque that
 /// came back before the next period, else holds the last one; the drive's
 /// delay, limit, rate limit and lag and the scenario's events apply as in
-/// the simulator. `progress` (may be empty) gets the steps done. It sends
+/// the simulator. `progress` (may be empty) gets the steps done. Once
+/// `stop_request` (may be null) is set, the session ends early (`stopped`). It sends
 /// the stop datagram at the end.
 PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double duration,
-                             const sockaddr_in& client, const std::function<void(long)>& progress);
+                             const sockaddr_in& client, const std::function<void(long)>& progress,
+                             const std::atomic<bool>* stop_request = nullptr);
 
 /// The `q` quantile of `v` by linear interpolation (NaN when empty).
 double Percentile(std::vector<double> v, double q);

@@ -21,6 +21,7 @@
 #include "app/gains_io.h"
 #include "cli/identify_module.h"
 #include "app/job_io.h"
+#include "app/signals.h"
 #include "app/meter.h"
 #include "cli/module.h"
 #include "app/run_output.h"
@@ -63,7 +64,7 @@ auto Guarded(const py::object& progress, F f) {
   try {
     py::gil_scoped_release release;
     stop = std::make_unique<StopOnSignal>();
-    auto out = f();
+    auto out = f(stop->flag());
     const bool stopped = stop->signal() != 0;
     stop.reset();
     if (stopped) throw Stopped();
@@ -130,7 +131,7 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "run",
       [](const std::vector<std::string>& args, const py::object& progress) {
-        return Guarded(progress, [&] { return RunArgs(args); });
+        return Guarded(progress, [&](const std::atomic<bool>*) { return RunArgs(args); });
       },
       py::arg("args"), py::arg("progress") = py::none());
 
@@ -140,10 +141,10 @@ PYBIND11_MODULE(_core, m) {
          const std::string& conditions, const py::object& progress) {
         const LoadedScenario loaded = LoadScenario(Request(scenario, gains, sets, conditions));
         std::vector<LogRow> log;
-        const RunResult result = Guarded(progress, [&] {
+        const RunResult result = Guarded(progress, [&](const std::atomic<bool>* stop) {
           Meter meter("simulate", "steps", 0, true);
-          const ProgressHook hook = [&meter](long done, long total) {
-            ThrowIfStopRequested();
+          const ProgressHook hook = [&meter, stop](long done, long total) {
+            if (stop->load()) throw Stopped();
             meter.SetTotal(total);
             meter.Set(done);
           };
@@ -215,10 +216,11 @@ PYBIND11_MODULE(_core, m) {
         std::vector<std::vector<RunMetrics>> runs(n);
         std::vector<std::string> labels;
         for (const ControllerConfig& c : sets_to_score) tuner(c.type);  // bad options fail before any run
-        Guarded(progress, [&] {
+        Guarded(progress, [&](const std::atomic<bool>* stop) {
           Meter meter("evaluate", "gain sets", static_cast<long long>(n), true);
           for (std::size_t i = 0; i < n; ++i) {
             tuning::Tuner& t = tuner(sets_to_score[i].type);
+            t.stop_flag = stop;
             if (labels.empty())
               for (const EnsembleMember& mem : t.members()) labels.push_back(mem.label);
             runs[i] = t.RunsOf(sets_to_score[i]);

@@ -126,7 +126,8 @@ TEST(EnsembleTest, AStopRequestEndsTheEvaluationInFlight) {
   const auto members = DrawEnsemble(sc.plant, spec);
   const auto before = EvaluateEnsemble(sc, members, 2);
   std::atomic<bool> flag{false};
-  WatchStopFlag(&flag);
+  RunContext stopping;
+  stopping.stop = &flag;
   Scenario longer = sc;
   longer.simulation.duration = 1e5;  // 1e8 steps a member: minutes of work if it ran to the end
   std::thread stopper([&] {
@@ -134,12 +135,12 @@ TEST(EnsembleTest, AStopRequestEndsTheEvaluationInFlight) {
     flag.store(true);
   });
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_THROW(EvaluateEnsemble(longer, members, 2), Stopped);
+  EXPECT_THROW(EvaluateEnsemble(longer, members, 2, nullptr, stopping), Stopped);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stopper.join();
   EXPECT_LT(seconds, 20.0) << "the evaluation ran on after the stop request";
-  EXPECT_THROW(EvaluateEnsemble(sc, members, 1), Stopped);  // still requested: nothing runs to its end
-  WatchStopFlag(nullptr);
+  EXPECT_THROW(EvaluateEnsemble(sc, members, 1, nullptr, stopping), Stopped);  // still requested: nothing runs
+  // The request is the context's: an evaluation without it runs to its end.
   const auto after = EvaluateEnsemble(sc, members, 2);
   ASSERT_EQ(after.size(), before.size());
   for (std::size_t i = 0; i < after.size(); ++i) {
@@ -312,10 +313,11 @@ TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
   int diverged = 0, sets = 0;
   for (BatchIsa isa : {BatchIsa::kBaseline, BatchIsa::kAvx2, BatchIsa::kAvx512}) {
     if (!CpuHas(isa)) continue;
-    ASSERT_TRUE(SetBatchIsa(isa));
-    EXPECT_EQ(ActiveBatchIsa(), isa);
+    RunContext on;
+    on.isa = isa;
+    EXPECT_EQ(on.Isa(), isa);
     for (int threads : {1, 2}) {
-      const auto batch = EvaluateEnsemble(sc, members, threads);
+      const auto batch = EvaluateEnsemble(sc, members, threads, nullptr, on);
       ASSERT_EQ(batch.size(), scalar.size());
       diverged = 0;
       for (std::size_t i = 0; i < batch.size(); ++i) {
@@ -327,9 +329,8 @@ TEST_P(LockStepBatchTest, MembersMatchTheScalarLoopExactly) {
     }
     ++sets;
   }
-  ASSERT_TRUE(SetBatchIsa(std::nullopt));
   EXPECT_GE(sets, 1);  // the baseline runs everywhere
-  EXPECT_EQ(ActiveBatchIsa(), CpuHas(BatchIsa::kAvx512) ? BatchIsa::kAvx512
+  EXPECT_EQ(RunContext{}.Isa(), CpuHas(BatchIsa::kAvx512) ? BatchIsa::kAvx512
                               : CpuHas(BatchIsa::kAvx2) ? BatchIsa::kAvx2
                                                         : BatchIsa::kBaseline);
   if (std::string(GetParam().name) == "SomeMembersDiverge") {
@@ -494,7 +495,7 @@ namespace {
 /// A runner like an MPI job's: every member crosses the wire format, in
 /// reversed order and one at a time, and its metrics cross back.
 std::vector<RunMetrics> ThroughTheWire(const Scenario& scenario, const std::vector<EnsembleMember>& members,
-                                       int threads, EnsemblePath* path) {
+                                       int threads, EnsemblePath* path, const RunContext&) {
   wire::Writer w;
   wire::PutEvaluationScenario(w, scenario);
   for (const EnsembleMember& m : members) wire::Put(w, m);
@@ -538,9 +539,9 @@ TEST(WireTest, ARunnerThroughTheWireGivesTheSameMetrics) {
   for (const char* law : {"asmc", "smc", "super-twisting"}) {
     sc.controller.type = law;
     const auto here = EvaluateEnsemble(sc, members, 2);
-    SetEnsembleRunner(&ThroughTheWire);
-    const auto there = EvaluateEnsemble(sc, members, 1);
-    SetEnsembleRunner(nullptr);
+    RunContext wired;
+    wired.runner = &ThroughTheWire;
+    const auto there = EvaluateEnsemble(sc, members, 1, nullptr, wired);
     ASSERT_EQ(here.size(), there.size());
     for (std::size_t i = 0; i < here.size(); ++i) {
       ExpectSameMetrics(here[i], there[i], std::string(law) + " member " + std::to_string(i));

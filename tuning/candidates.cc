@@ -124,6 +124,7 @@ CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& opti
       cand.seed_cost = done.tune.best_score.penalised;
     }
     tuner.stop_flag = hooks.stop_flag;
+    tuner.context = hooks.context;
     const int job = static_cast<int>(j);
     if (hooks.on_evaluation)
       tuner.on_evaluation = [&hooks, job](const EvalRecord& r, const SearchResult& s) {

@@ -15,6 +15,7 @@ namespace {
 /// Runs one tuning job of a sequence with the hooks.
 TuneSummary RunJob(Tuner& tuner, int job, const JobHooks& hooks) {
   tuner.stop_flag = hooks.stop_flag;
+  tuner.context = hooks.context;
   if (hooks.on_evaluation)
     tuner.on_evaluation = [&hooks, job](const EvalRecord& r, const SearchResult& s) { hooks.on_evaluation(job, r, s); };
   const std::vector<EvalRecord> none;
@@ -62,6 +63,8 @@ AdversarialResult TuneAdversarially(const Scenario& scenario, const TuneOptions&
     Scenario sc = scenario;
     sc.controller = r.tune.best;
     Adversary adversary(sc, options.objective, stress);
+    adversary.stop_flag = hooks.stop_flag;
+    adversary.context = hooks.context;
     if (!result.added.empty()) adversary.SetStart(result.added.back());
     r.stress = adversary.Run();
     r.worst = std::max(r.stress.worst.cost, r.members_worst);
@@ -149,6 +152,8 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
   const double inf = std::numeric_limits<double>::infinity();
   // Scales from the start point, so each job's cost is of order one.
   Tuner probe(scenario, options);
+  probe.stop_flag = hooks.stop_flag;
+  probe.context = hooks.context;
   const Score s0 = probe.ScoreOf(probe.StartPoint());
   auto scale_of = [&](int metric) { return std::max(std::abs(s0.mean[metric]), 1e-12); };
   ParetoPoint end_a = solve(pareto.a, scale_of(pareto.a), inf);

@@ -43,6 +43,7 @@ struct JobHooks {
   std::function<void(int job, const EvalRecord&, const SearchResult&)> on_evaluation;
   std::function<void(const std::string&)> on_progress;  ///< one line per round or point
   const std::atomic<bool>* stop_flag = nullptr;
+  RunContext context;  ///< where the evaluations run (core/run_context.h)
   std::vector<std::vector<EvalRecord>> replay;
 };
 

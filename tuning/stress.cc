@@ -123,7 +123,11 @@ StressResult Adversary::Run(const std::vector<EvalRecord>& replay, double time_o
   spec.seed = options_.sampled_seed;
   spec.corners = false;
   const std::vector<EnsembleMember> sample = DrawEnsemble(scenario_.plant, spec);
-  const std::vector<RunMetrics> runs = EvaluateEnsemble(scenario_, sample, options_.threads);
+  const std::vector<RunMetrics> runs = EvaluateEnsemble(scenario_, sample, options_.threads, nullptr, [&] {
+    RunContext c = context;
+    if (c.stop == nullptr) c.stop = stop_flag;
+    return c;
+  }());
   r.sampled = static_cast<int>(sample.size());
   for (std::size_t i = 0; i < sample.size(); ++i) {
     StressPoint p;

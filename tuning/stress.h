@@ -80,7 +80,11 @@ class Adversary {
   void SetStart(const EnsembleMember& member) { start_ = Encode(member); }
 
   std::function<void(const EvalRecord&, const SearchResult&)> on_evaluation;
+  /// Ends the search (and the evaluation in flight) once set.
   const std::atomic<bool>* stop_flag = nullptr;
+  /// Where the sampled members run (core/run_context.h); its stop request,
+  /// or else stop_flag, ends them.
+  RunContext context;
 
   /// Samples, then searches from the worst sample (or SetStart's member).
   StressResult Run(const std::vector<EvalRecord>& replay = {}, double time_offset = 0.0);

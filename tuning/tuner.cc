@@ -192,11 +192,17 @@ EnsembleSpec Tuner::TuningEnsemble(const Scenario& scenario, const TuneOptions& 
 
 std::vector<double> Tuner::StartPoint() const { return start_.empty() ? map_.Encode(scenario_.controller) : start_; }
 
+RunContext Tuner::Evaluations() const {
+  RunContext c = context;
+  if (c.stop == nullptr) c.stop = stop_flag;
+  return c;
+}
+
 std::vector<RunMetrics> Tuner::RunsOf(const ControllerConfig& controller, double duration) const {
   Scenario sc = scenario_;
   sc.controller = controller;
   if (duration > 0.0) sc.simulation.duration = duration;
-  std::vector<RunMetrics> runs = EvaluateEnsemble(sc, members_, options_.threads);
+  std::vector<RunMetrics> runs = EvaluateEnsemble(sc, members_, options_.threads, nullptr, Evaluations());
   long long steps = 0;
   for (const RunMetrics& r : runs) steps += r.steps;
   steps_ += steps;
@@ -279,7 +285,7 @@ TuneSummary Tuner::Run(const std::vector<EvalRecord>& replay, double time_offset
                                 : members_.size();
       summary.long_runs = EvaluateEnsemble(
           sc, std::vector<EnsembleMember>(members_.begin(), members_.begin() + static_cast<std::ptrdiff_t>(n)),
-          options_.threads);
+          options_.threads, nullptr, Evaluations());
       summary.long_duration = options_.long_horizon.duration;
       for (const RunMetrics& m : summary.long_runs) summary.long_failures += options_.objective.criteria.Fails(m);
     }
@@ -309,7 +315,7 @@ std::string Tuner::RangeThatFails(const TuneSummary& s) const {
       if (p.Validate().empty()) m.plant = p;
     }
     int failures = 0;
-    for (const RunMetrics& r : EvaluateEnsemble(sc, held, options_.threads)) failures += options_.objective.criteria.Fails(r);
+    for (const RunMetrics& r : EvaluateEnsemble(sc, held, options_.threads, nullptr, Evaluations())) failures += options_.objective.criteria.Fails(r);
     return failures;
   };
   std::size_t best = g.names.size();

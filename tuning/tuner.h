@@ -87,7 +87,11 @@ class Tuner {
   static EnsembleSpec TuningEnsemble(const Scenario& scenario, const TuneOptions& options);
 
   std::function<void(const EvalRecord&, const SearchResult&)> on_evaluation;
+  /// Ends the search (and the evaluation in flight) once set.
   const std::atomic<bool>* stop_flag = nullptr;
+  /// Where the evaluations run (core/run_context.h); its stop request, or
+  /// else stop_flag, ends them.
+  RunContext context;
 
   TuneSummary Run(const std::vector<EvalRecord>& replay = {}, double time_offset = 0.0);
   /// For a tuned set that fails members of an identified (Gaussian)
@@ -104,6 +108,7 @@ class Tuner {
   std::vector<double> start_;
   std::vector<std::vector<double>> seeds_;
   mutable std::atomic<long long> steps_{0};
+  RunContext Evaluations() const;
 };
 
 /// The findings of TuneSummary for a tuned set (exposed for tests).

@@ -94,20 +94,21 @@ std::string ReasonKey(const FailureCriteria& criteria, const RunMetrics& m) {
 ValidationReport ValidateController(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                     const ObjectiveSpec& objective, const FailureCriteria& criteria,
                                     int threads, double beta, const LongHorizon& long_horizon,
-                                    const std::function<void(std::size_t)>& progress) {
+                                    const std::function<void(std::size_t)>& progress, const RunContext& context) {
   ValidationReport r;
   r.beta = beta;
   std::size_t done = 0;
   // Members are independent: in pieces, for the progress, the same runs.
   auto run = [&](const Scenario& sc, const std::vector<EnsembleMember>& all) {
-    if (!progress) return EvaluateEnsemble(sc, all, threads);
+    if (!progress) return EvaluateEnsemble(sc, all, threads, nullptr, context);
     std::vector<RunMetrics> out;
     out.reserve(all.size());
     constexpr std::size_t kPiece = 256;
     for (std::size_t at = 0; at < all.size(); at += kPiece) {
       const auto end = all.begin() + static_cast<std::ptrdiff_t>(std::min(all.size(), at + kPiece));
       const std::vector<RunMetrics> piece =
-          EvaluateEnsemble(sc, std::vector<EnsembleMember>(all.begin() + static_cast<std::ptrdiff_t>(at), end), threads);
+          EvaluateEnsemble(sc, std::vector<EnsembleMember>(all.begin() + static_cast<std::ptrdiff_t>(at), end), threads,
+                           nullptr, context);
       out.insert(out.end(), piece.begin(), piece.end());
       progress(done += piece.size());
     }

@@ -66,6 +66,7 @@ struct ValidationReport {
 ValidationReport ValidateController(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                     const ObjectiveSpec& objective, const FailureCriteria& criteria,
                                     int threads, double beta = 1e-3, const LongHorizon& long_horizon = {},
-                                    const std::function<void(std::size_t)>& progress = {});
+                                    const std::function<void(std::size_t)>& progress = {},
+                                    const RunContext& context = {});
 
 }  // namespace asmc::tuning
