@@ -48,6 +48,7 @@ add_library(asmc_io STATIC
   params_io.cc
   meter.cc
   signals.cc
+  fields.cc
   run_output.cc
   ${ASMC_BUILTIN_CC})
 if(ASMC_BUILD_TUNING)
@@ -64,7 +65,43 @@ target_link_libraries(asmc_io
 target_compile_definitions(asmc_io PUBLIC ASMC_VERSION="${PROJECT_VERSION}")
 
 
-# The jobs, on top of the readers and writers.
-add_library(asmc_app INTERFACE)
-target_link_libraries(asmc_app INTERFACE asmc::io)
+# The jobs, on top of the readers and writers (app/jobs.h). The identify
+# job and identify's readers are built into the identify module
+# (app/identify_module.h) and its static twin, where Ceres is.
+add_library(asmc_app STATIC
+  hooks.h
+  identify_loader.cc
+  identify_options.cc
+  module.cc
+  simulate.cc
+  reproduce.cc
+  export.cc
+  hil.cc
+  excite.cc)
+if(ASMC_BUILD_TUNING)
+  target_sources(asmc_app PRIVATE tune.cc validate.cc stress.cc adaptation_map.cc)
+endif()
 add_library(asmc::app ALIAS asmc_app)
+asmc_unity(asmc_app 16)
+target_compile_definitions(asmc_app PUBLIC
+                           ASMC_HIL_CLIENT_SOURCE="${PROJECT_SOURCE_DIR}/examples/hil/asmc_hil_client.c")
+if(ASMC_BUILD_IDENTIFICATION)
+  target_compile_definitions(asmc_app PUBLIC ASMC_WITH_IDENTIFICATION=1)
+  target_compile_definitions(asmc_app PRIVATE ASMC_IDENTIFY_MODULE="libasmc_identify.so")
+endif()
+target_link_libraries(asmc_app PUBLIC asmc::io asmc::deploy asmc::input_design ${CMAKE_DL_LIBS}
+                      PRIVATE asmc_warnings)
+
+if(ASMC_BUILD_IDENTIFICATION)
+  # The identify job and the readers of logs and params.json documents: in
+  # the identify module and in asmc_app_identify (asmc::app_identify), the
+  # static library for programs that link identification themselves (the
+  # Python package, the benchmarks, a project of one's own).
+  add_library(asmc_app_identify_objects OBJECT identify.cc log_io.cc params_document.cc)
+  set_target_properties(asmc_app_identify_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  asmc_unity(asmc_app_identify_objects 8)
+  target_link_libraries(asmc_app_identify_objects PUBLIC asmc::app asmc_identification_objects PRIVATE asmc_warnings)
+  add_library(asmc_app_identify STATIC $<TARGET_OBJECTS:asmc_app_identify_objects>)
+  add_library(asmc::app_identify ALIAS asmc_app_identify)
+  target_link_libraries(asmc_app_identify PUBLIC asmc::app asmc::identification)
+endif()

@@ -142,7 +142,27 @@ void RefuseInputTarget(const std::string& target) {
 
 }  // namespace
 
+namespace {
+thread_local const InlineDocuments* t_documents = nullptr;
+}  // namespace
+
+InlineDocuments::InlineDocuments(std::map<std::string, std::string> documents)
+    : documents_(std::move(documents)), outer_(t_documents) {
+  t_documents = this;
+}
+
+InlineDocuments::~InlineDocuments() { t_documents = outer_; }
+
+const std::string* InlineDocuments::Find(const std::string& name) {
+  for (const InlineDocuments* d = t_documents; d != nullptr; d = d->outer_) {
+    const auto it = d->documents_.find(name);
+    if (it != d->documents_.end()) return &it->second;
+  }
+  return nullptr;
+}
+
 std::string ReadTextFile(const std::string& path, const std::string& what, InputUse use) {
+  if (const std::string* text = InlineDocuments::Find(path)) return *text;
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw MakeInputError(path, "cannot read " + what + ": it is a folder");
   const fs::file_status st = fs::status(path, ec);

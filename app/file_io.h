@@ -3,6 +3,7 @@
 /// reading whole files, and small CSV tables.
 
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -24,6 +25,24 @@ enum class InputUse { kInput, kRewritten };
 /// inputs: no output may replace it (CheckOutputs), checked here against
 /// the outputs already declared and again at every write.
 std::string ReadTextFile(const std::string& path, const std::string& what, InputUse use = InputUse::kInput);
+
+/// Documents held in memory under names, such as a Python dict given as a
+/// scenario ("<scenario dict>"): while one is alive, ReadTextFile of such a
+/// name, in the thread that made it, returns its text, and no file is read
+/// or written. The names are the caller's; choose names no path has.
+class InlineDocuments {
+ public:
+  explicit InlineDocuments(std::map<std::string, std::string> documents);
+  ~InlineDocuments();
+  InlineDocuments(const InlineDocuments&) = delete;
+  InlineDocuments& operator=(const InlineDocuments&) = delete;
+  /// The text of `name` in this thread's documents, or null.
+  static const std::string* Find(const std::string& name);
+
+ private:
+  std::map<std::string, std::string> documents_;
+  const InlineDocuments* outer_;
+};
 
 /// Writes through a temporary file in the target's folder, then renames it
 /// over the target, so readers never see a half-written file. The writer

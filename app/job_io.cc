@@ -105,8 +105,8 @@ Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected) {
   return c;
 }
 
-Progress::Progress(std::string label, int budget, bool quiet, bool maximise)
-    : meter_(std::move(label), "evaluations", budget, quiet), maximise_(maximise) {}
+Progress::Progress(const Hooks& hooks, std::string label, int budget, bool maximise)
+    : meter_(hooks, std::move(label), "evaluations", budget), maximise_(maximise) {}
 
 void Progress::Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far, int job) {
   if (job != job_) before_ += last_, job_ = job;  // the next search job

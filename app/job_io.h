@@ -40,7 +40,7 @@ Checkpoint ReadCheckpoint(const std::string& path, const Checkpoint& expected);
 /// (stress), the value shown is the one maximised.
 class Progress {
  public:
-  Progress(std::string label, int budget, bool quiet, bool maximise = false);
+  Progress(const Hooks& hooks, std::string label, int budget, bool maximise = false);
   /// One evaluation of search job `job` (jobs run one after another).
   void Update(const tuning::EvalRecord& r, const tuning::SearchResult& so_far, int job = 0);
   void Line(const std::string& text);

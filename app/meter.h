@@ -1,53 +1,49 @@
 #pragma once
-/// Progress of a long command on stderr (docs/files.md, "Progress"): on a
-/// terminal a line redrawn at most ten times a second with the work done,
-/// the rate and the time left; nothing of it under -q or when stderr is not
-/// a terminal. Lines of their own (a law tuned, a stage done) and the
-/// summary at the end print in both cases, not under -q.
+/// A job's meter: the work done of a total, reported through the job's
+/// Hooks (app/hooks.h) at most twenty times a second, at forced changes and
+/// at the end, with lines of its own ("LABEL: text") and a summary line at
+/// the end. How it shows is the front end's: on a terminal the command line
+/// redraws one line with the rate and the time left (cli/terminal.h,
+/// docs/files.md "Progress").
 
 #include <chrono>
-#include <functional>
 #include <string>
 
-namespace asmc::app {
+#include "app/hooks.h"
 
-/// Where every meter also reports (label, done, total), at most twenty times
-/// a second and at the end, whatever the terminal or -q: the Python
-/// module's progress callback. Empty: nowhere.
-using ProgressSink = std::function<void(const std::string& label, long long done, long long total)>;
-void SetProgressSink(ProgressSink sink);
+namespace asmc::app {
 
 class Meter {
  public:
   /// `unit` names the work ("evaluations", "members", "runs"); `total` 0
   /// when unknown.
-  Meter(std::string label, std::string unit, long long total, bool quiet);
+  Meter(const Hooks& hooks, std::string label, std::string unit, long long total);
   ~Meter();
   Meter(const Meter&) = delete;
   Meter& operator=(const Meter&) = delete;
 
-  /// Whether the line is drawn: a terminal, and not quiet.
-  bool Shown() const { return tty_ && !quiet_; }
-  /// Whether Set is worth calling: the line is drawn, or a sink listens.
-  bool Wanted() const;
+  /// Whether Set is worth calling: someone watches the progress.
+  bool Wanted() const { return static_cast<bool>(hooks_.progress); }
   /// `done` of the total, with `extra` after the rate ("best 0.61");
   /// `fresh` of them done by this process (not replayed), for the rate.
   void Set(long long done, const std::string& extra = "", long long fresh = -1, bool force = false);
   void SetTotal(long long total) { total_ = total; }
-  /// A line of its own, above the progress line.
+  /// A line of its own, "LABEL: text".
   void Line(const std::string& text);
-  /// Clears the progress line; prints "LABEL: summary" unless quiet (or
-  /// nothing when `summary` is empty). Later calls do nothing.
+  /// Ends the progress; "LABEL: summary" as a line unless `summary` is
+  /// empty. Later calls do nothing.
   void Finish(const std::string& summary = "");
   /// Seconds since the meter started.
   double Elapsed() const;
+  const std::string& label() const { return label_; }
 
  private:
-  void Clear();
+  void Report(long long done, const std::string& extra, long long fresh, bool force, bool finished);
+  const Hooks& hooks_;
   std::string label_, unit_;
   long long total_;
-  bool quiet_, tty_, drawn_ = false, finished_ = false;
-  std::chrono::steady_clock::time_point start_, last_draw_{}, last_sink_{};
+  bool finished_ = false, reported_ = false;
+  std::chrono::steady_clock::time_point start_, last_{};
 };
 
 }  // namespace asmc::app

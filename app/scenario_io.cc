@@ -489,8 +489,8 @@ namespace {
 void InflateEnsemble(const ScenarioRequest& request, GaussianUncertainty& g, std::vector<std::string>& notes) {
   if (!g.Enabled()) return;
   const std::size_t n = g.names.size();
-  if (request.inflate != 0.0) {
-    const double k = request.inflate;
+  if (request.inflate) {
+    const double k = *request.inflate;
     if (!(k > 0.0 && k <= 1e6))
       throw InputError("--inflate: must be a number in (0, 1000000] (got " + FormatNumber(k) + ")");
     for (double& c : g.covariance) c *= k * k;
@@ -567,6 +567,25 @@ void FitToRobot(const ScenarioRequest& request, const RobotLimits& limits, Loade
 
 }  // namespace
 
+std::vector<OptionRow> ScenarioRows(ScenarioRequest& req, bool with_gains) {
+  std::vector<OptionRow> rows = {
+      {"--scenario",
+       "built-in scenario name (paper-infinity, paper-circle) or YAML file; with a gain file that records its "
+       "conditions, those are the scenario",
+       &req.scenario, Path()},
+      {"--conditions", "with a gain file: recorded (its tuning conditions, the default) or scenario (--scenario as is)",
+       &req.conditions},
+      {"--set", "override a scenario key, e.g. --set controller.switching=sat (repeatable)", &req.sets},
+      {"--plant", "identified params.json as the true plant (and its covariance as the ensemble)", &req.plant_file,
+       Path()},
+      {"--inflate", "with --plant: the ensemble's standard deviations times K (default: as identified, K = 1)",
+       &req.inflate, Number(0.0, 1e6, true)},
+      {"--nominal", "identified params.json as the controller's model", &req.nominal_file, Path()},
+  };
+  if (with_gains) rows.push_back({"--gains", "gain-set JSON (as written by asmc tune)", &req.gains_file, Path()});
+  return rows;
+}
+
 std::vector<InputPath> ScenarioInputs(const ScenarioRequest& request) {
   const bool builtin = !BuiltinScenarioText(request.scenario).empty();
   return {{"--scenario", builtin ? std::string() : request.scenario},
@@ -598,7 +617,8 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
       loaded.source = "builtin:" + request.scenario;
     } else {
       std::error_code ec;
-      if (!fs::exists(request.scenario, ec)) {
+      const bool inline_document = InlineDocuments::Find(request.scenario) != nullptr;
+      if (!inline_document && !fs::exists(request.scenario, ec)) {
         std::string names;
         for (const auto& n : BuiltinScenarioNames()) names += (names.empty() ? "" : ", ") + n;
         throw MakeInputError(request.scenario,
@@ -606,7 +626,7 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
       }
       text = ReadTextFile(request.scenario, "scenario file");
       loaded.source = request.scenario;
-      base_dir = fs::absolute(request.scenario).parent_path().string();
+      if (!inline_document) base_dir = fs::absolute(request.scenario).parent_path().string();
     }
     schema.ApplyDocument(sc, ParseYaml(text, loaded.source), loaded.source, loaded.provenance);
     if (gains.HasConditions())
@@ -640,7 +660,7 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
       loaded.notes.push_back("override of the recorded conditions: the controller's model comes from " +
                              request.nominal_file);
   }
-  if (request.inflate != 0.0 && request.plant_file.empty())
+  if (request.inflate && request.plant_file.empty())
     throw InputError("--inflate: widens the ensemble of an identified plant; give --plant params.json too");
   RobotLimits limits;
   if (!request.plant_file.empty()) {

@@ -3,10 +3,12 @@
 /// YAML files, `--set key=value` overrides and `--gains FILE.json`.
 /// Key names and defaults: docs/scenario.md.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "app/config_schema.h"
+#include "app/fields.h"
 #include "app/file_io.h"
 #include "core/plant_registry.h"
 #include "core/scenario.h"
@@ -41,8 +43,8 @@ struct ScenarioRequest {
   /// covariance also become the ensemble that tuning and validation draw.
   std::string plant_file;
   /// With plant_file: the ensemble's standard deviations times this (its
-  /// covariance times the square); 0 = not given.
-  double inflate = 0.0;
+  /// covariance times the square); none: as identified.
+  std::optional<double> inflate;
   std::string nominal_file;  ///< optional identified params.json as the controller's model
   bool scenario_given = false;  ///< --scenario was on the command line
   /// "recorded": a gain file's recorded conditions are the scenario;
@@ -50,6 +52,11 @@ struct ScenarioRequest {
   std::string conditions = "recorded";
   std::vector<ScenarioLayer> layers;
 };
+
+/// The options of a job on a scenario, as rows (app/fields.h): --scenario,
+/// --conditions, --set, --plant, --inflate, --nominal, and --gains when
+/// `with_gains`.
+std::vector<OptionRow> ScenarioRows(ScenarioRequest& request, bool with_gains);
 
 /// The files a request names (the scenario file, unless it is a built-in
 /// name; the gain, plant and nominal files), with their flags: what no

@@ -125,9 +125,9 @@ TuneKeys BuildTuneKeys() {
   });
   AddNumber(s, "constraints.penalty", [](auto& c) -> auto& { return c.options.objective.constraint_penalty; });
   AddSearchKeys(s, [](auto& c) -> auto& { return c.options.search; });
-  AddCount(s, "ensemble.size", 0, 1000000, [](auto& c) -> auto& { return c.options.members; });
+  AddCount(s, "ensemble.size", 1, static_cast<long>(kMaxMembers), [](auto& c) -> auto& { return c.options.members; });
   AddBool(s, "ensemble.corners", [](auto& c) -> auto& { return c.options.corners; });
-  AddCount(s, "threads", 0, 1024, [](auto& c) -> auto& { return c.options.threads; });
+  AddCount(s, "threads", 0, static_cast<long>(kMaxThreads), [](auto& c) -> auto& { return c.options.threads; });
   return s;
 }
 
@@ -140,13 +140,23 @@ StressKeys BuildStressKeys() {
   AddCount(s, "noise_seeds", 1, 1000000000, [](auto& o) -> auto& { return o.noise_seeds; });
   AddCount(s, "sampled.size", 1, 1000000, [](auto& o) -> auto& { return o.sampled; });
   AddSeed(s, "sampled.seed", [](auto& o) -> auto& { return o.sampled_seed; });
-  AddCount(s, "threads", 0, 1024, [](auto& o) -> auto& { return o.threads; });
+  AddCount(s, "threads", 0, static_cast<long>(kMaxThreads), [](auto& o) -> auto& { return o.threads; });
   return s;
 }
 
 }  // namespace
 
 TuneConfig DefaultTuneConfig() { return TuneConfig{}; }
+
+std::vector<OptionRow> SearchRows() {
+  return {{"--algorithm", "NLopt algorithm name, RANDOM, or default (GN_CRS2_LM then LN_BOBYQA)",
+           Key{"search.algorithm"}},
+          {"--budget", "evaluations of each search (tune --controller auto and nesting search each law with it)",
+           Key{"search.budget"}, Whole(1, 100000000)},
+          {"--max-time", "wall-time budget in seconds (0 = none)", Key{"search.max_time"}},
+          SeedRow(Key{"search.seed"}, "of the search (and of tune's ensemble)"),
+          ThreadsRow(Key{"threads"})};
+}
 
 const ConfigSchema<tuning::StressOptions>& StressConfigSchema() {
   static const StressKeys schema = BuildStressKeys();

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/config_schema.h"
+#include "app/fields.h"
 #include "app/gains_io.h"
 #include "core/scenario.h"
 #include "tuning/stress.h"
@@ -48,6 +49,10 @@ void AddSearchKeys(ConfigSchema<T>& s, Get get) {
   AddSeed(s, "search.seed", [get](auto& t) -> auto& { return get(t).seed; });
 }
 
+/// The option rows of tune and stress that are the same: the search keys of
+/// their configs (algorithm, budget, max time, seed) and the threads.
+std::vector<OptionRow> SearchRows();
+
 /// Defaults: docs/tuning.md (sat switching, two-stage search, 16 members).
 TuneConfig DefaultTuneConfig();
 const ConfigSchema<TuneConfig>& TuneConfigSchema();
@@ -59,15 +64,6 @@ void ApplyTuneConfigFile(const std::string& path, TuneConfig& config, Provenance
 /// Resolves "scenario" fixed values from the scenario's controller.
 void ResolveFixedFromScenario(TuneConfig& config, const ControllerConfig& scenario_controller);
 
-/// The problem a tune command line sets (its scenario with the config's
-/// scenario section, and the options after the config and the flags), as
-/// tune builds it; the Python module's evaluate scores gain sets on it.
-struct TuneArgs;  // cli/commands.h
-struct TuneProblem {
-  Scenario scenario;
-  tuning::TuneOptions options;
-};
-TuneProblem PrepareTuneProblem(const TuneArgs& args);
 
 /// Canonical JSON of an ensemble / a tuning job, for reports and fingerprints.
 nlohmann::json EnsembleToJson(const EnsembleSpec& spec);

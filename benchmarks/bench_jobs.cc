@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "cli/command_line.h"
-#include "cli/identify_module.h"
+#include "app/identify_module.h"
 
 namespace {
 

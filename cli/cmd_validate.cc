@@ -1,193 +1,29 @@
-/// `asmc validate`: scores a gain set on fresh ensemble members under the
-/// conditions it was tuned for (recorded in the gain file), states the
-/// failure probability bound for the failure criteria, and scores baselines
-/// on the same members.
+/// `asmc validate`: the front end of the validate job (app/validate.h):
+/// its report, the markdown table, the figures of the per-member
+/// distributions, the HTML page and the table it prints.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <sstream>
 
-#include "cluster/cluster.h"
-#include "cli/commands.h"
 #include "app/errors.h"
 #include "app/file_io.h"
-#include "app/gains_io.h"
-#include "app/meter.h"
-#include "cli/plot.h"
-#include "cli/options.h"
-#include "cli/report.h"
 #include "app/run_output.h"
-#include "app/tune_config.h"
-#include "core/format.h"
-#include "tuning/validation.h"
+#include "cli/commands.h"
+#include "cli/plot.h"
+#include "cli/report.h"
+#include "cli/terminal.h"
+#include "cluster/cluster.h"
 
 namespace asmc::app {
 namespace {
 
-namespace fs = std::filesystem;
-
-struct Candidate {
-  std::string label;
-  std::string source;
-  ControllerConfig controller;
-  tuning::ValidationReport report;
-};
-
-nlohmann::json StatsToJson(const tuning::Stats& s) {
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("inf"); };
-  return {{"mean", num(s.mean)}, {"median", num(s.median)}, {"p90", num(s.p90)}, {"worst", num(s.worst)}};
-}
-
-nlohmann::json ReportToJson(const Candidate& c, const tuning::ObjectiveSpec& spec) {
-  const auto& r = c.report;
-  nlohmann::json metrics, long_metrics;
-  for (int j = 0; j < tuning::kMetricCount; ++j) {
-    metrics[tuning::kMetrics[j].name] = StatsToJson(r.stats[j]);
-    metrics[tuning::kMetrics[j].name]["unit"] = tuning::kMetrics[j].unit;
-    if (r.long_members > 0) long_metrics[tuning::kMetrics[j].name] = StatsToJson(r.long_stats[j]);
-  }
-  char statement[320];
-  std::snprintf(statement, sizeof statement,
-                "with %d independent members and %d failures, the failure probability is at most %.4g with "
-                "confidence %.4g",
-                r.members, r.failures, r.failure_bound, 1.0 - r.beta);
-  nlohmann::json j = {
-      {"label", c.label},
-      {"gains", c.source},
-      {"controller", GainsToJson(c.controller)},
-      {"controller_type", c.controller.type},
-      {"members", r.members},
-      {"failures", r.failures},
-      {"failure_reasons", r.failure_reasons},
-      {"diverged", r.diverged},
-      {"failure_share", r.failure_share},
-      {"worst_margin", r.worst_margin},
-      {"beta", r.beta},
-      {"failure_probability_bound", r.failure_bound},
-      {"statement", statement},
-      {"objective", {{"spec", spec.Text()}, {"value", r.objective}, {"member_cost", StatsToJson(r.cost)}}},
-      {"metrics", metrics}};
-  if (r.long_members > 0)
-    j["long_horizon"] = {{"duration", r.long_duration},
-                         {"members", r.long_members},
-                         {"failures", r.long_failures},
-                         {"metrics", long_metrics}};
-  return j;
-}
-
-std::string Table(const std::vector<Candidate>& cs) {
-  std::ostringstream os;
-  char line[512];
-  std::snprintf(line, sizeof line, "%-30s", "metric: mean median p90 worst");
-  os << line;
-  for (const auto& c : cs) {
-    std::snprintf(line, sizeof line, " | %-44s", c.label.c_str());
-    os << line;
-  }
-  os << "\n";
-  auto row = [&](const std::string& name, auto get) {
-    std::snprintf(line, sizeof line, "%-30s", name.c_str());
-    os << line;
-    for (const auto& c : cs) {
-      const tuning::Stats s = get(c.report);
-      std::snprintf(line, sizeof line, " | %10s %10s %10s %10s", FormatNumber(s.mean, 4).c_str(), FormatNumber(s.median, 4).c_str(),
-                    FormatNumber(s.p90, 4).c_str(), FormatNumber(s.worst, 4).c_str());
-      os << line;
-    }
-    os << "\n";
-  };
-  row("objective per member", [](const tuning::ValidationReport& r) { return r.cost; });
-  for (int j = 0; j < tuning::kMetricCount; ++j)
-    row(std::string(tuning::kMetrics[j].name) + " [" + tuning::kMetrics[j].unit + "]",
-        [j](const tuning::ValidationReport& r) { return r.stats[j]; });
-  if (!cs.empty() && cs[0].report.long_members > 0) {
-    for (const char* name : {"gain_growth", "gain_at_max", "tail_max"}) {
-      const int j = tuning::MetricIndex(name);
-      row(std::string(name) + " @" + FormatNumber(cs[0].report.long_duration, 4) + " s",
-          [j](const tuning::ValidationReport& r) { return r.long_stats[j]; });
-    }
-  }
-  for (const auto& c : cs) {
-    std::string reasons;
-    for (const auto& [why, n] : c.report.failure_reasons)
-      reasons += (reasons.empty() ? "" : ", ") + std::to_string(n) + " " + why;
-    std::snprintf(line, sizeof line,
-                  "%s: objective %.5g; %d of %d members fail (%.1f %%%s%s); failure probability <= %.4g with "
-                  "confidence %.4g\n",
-                  c.label.c_str(), c.report.objective, c.report.failures, c.report.members,
-                  100.0 * c.report.failure_share, reasons.empty() ? "" : ": ", reasons.c_str(),
-                  c.report.failure_bound, 1.0 - c.report.beta);
-    os << line;
-  }
-  return os.str();
-}
-
-/// Markdown comparison of the gain set and its baselines for results tables.
-std::string Markdown(const std::vector<Candidate>& cs, const std::string& conditions, std::size_t members,
-                     const std::string& seed, const tuning::FailureCriteria& criteria) {
-  std::ostringstream md;
-  md << "Held-out validation on " << members << " members (seed " << seed << "), " << conditions << ".\n\n";
-  md << "Failure: " << criteria.Text() << ".\n\n";
-  md << "| metric (ensemble mean) | unit";
-  for (const auto& c : cs) md << " | " << c.label;
-  for (std::size_t k = 1; k < cs.size(); ++k) md << " | change vs baseline " << k;
-  md << " |\n|---|---";
-  for (std::size_t k = 0; k < 2 * cs.size() - 1; ++k) md << "|---";
-  md << "|\n";
-  auto row = [&](const std::string& name, const std::string& unit, auto get) {
-    md << "| " << name << " | " << unit;
-    for (const auto& c : cs) md << " | " << FormatNumber(get(c.report), 4);
-    for (std::size_t k = 1; k < cs.size(); ++k) {
-      const double a = get(cs[0].report), b = get(cs[k].report);
-      char pct[32];
-      std::snprintf(pct, sizeof pct, "%+.4g %%", 100.0 * (a - b) / std::abs(b));
-      md << " | " << (b != 0.0 && std::isfinite(a) && std::isfinite(b) ? pct : "-");
-    }
-    md << " |\n";
-  };
-  row("objective (aggregated)", "-", [](const tuning::ValidationReport& r) { return r.objective; });
-  for (int j = 0; j < tuning::kMetricCount; ++j)
-    row(tuning::kMetrics[j].name, tuning::kMetrics[j].unit,
-        [j](const tuning::ValidationReport& r) { return r.stats[j].mean; });
-  row("worst tail max error", "m",
-      [](const tuning::ValidationReport& r) { return r.stats[tuning::kTailMax].worst; });
-  row("worst member's share of a limit", "-",
-      [](const tuning::ValidationReport& r) { return r.worst_margin; });
-  row("failing members", "-",
-      [](const tuning::ValidationReport& r) { return static_cast<double>(r.failures); });
-  row("diverged members", "-",
-      [](const tuning::ValidationReport& r) { return static_cast<double>(r.diverged); });
-  if (!cs.empty() && cs[0].report.long_members > 0) {
-    const std::string at = " at " + FormatNumber(cs[0].report.long_duration, 4) + " s";
-    const int growth = tuning::MetricIndex("gain_growth"), at_max = tuning::MetricIndex("gain_at_max");
-    row("worst gain growth" + at, tuning::kMetrics[growth].unit,
-        [=](const tuning::ValidationReport& r) { return r.long_stats[growth].worst; });
-    row("worst share at K_max" + at, "-",
-        [=](const tuning::ValidationReport& r) { return r.long_stats[at_max].worst; });
-  }
-  md << "\n";
-  for (const auto& c : cs) {
-    std::string reasons;
-    for (const auto& [why, n] : c.report.failure_reasons)
-      reasons += (reasons.empty() ? "" : ", ") + std::to_string(n) + " " + why;
-    char line[400];
-    std::snprintf(line, sizeof line,
-                  "- %s (%s): %d of %d members fail (%d diverged%s%s); failure probability <= %.4g with "
-                  "confidence %.4g.\n",
-                  c.label.c_str(), c.source.c_str(), c.report.failures, c.report.members, c.report.diverged,
-                  reasons.empty() ? "" : "; ", reasons.c_str(), c.report.failure_bound, 1.0 - c.report.beta);
-    md << line;
-  }
-  return md.str();
-}
-
 /// distributions.png: the empirical distribution over the members of the
 /// metrics a robot cares most about, one curve per gain set, with the
 /// failure limits drawn where they apply.
-void PlotDistributions(const std::string& dir, const std::vector<Candidate>& cs,
+void PlotDistributions(const std::string& dir, const std::vector<ValidateSummary::Candidate>& cs,
                        const tuning::FailureCriteria& criteria) {
   EnsureDirectory(dir);
   const std::array<int, 4> metrics = {tuning::MetricIndex("tail_max"), tuning::MetricIndex("torque_rms"),
@@ -195,7 +31,7 @@ void PlotDistributions(const std::string& dir, const std::vector<Candidate>& cs,
   // One block per candidate: the sorted values of each metric and the share of members at or below.
   std::ostringstream data;
   data.precision(10);
-  for (const Candidate& c : cs) {
+  for (const ValidateSummary::Candidate& c : cs) {
     const std::size_t n = c.report.runs.size();
     std::array<std::vector<double>, 4> sorted;
     for (std::size_t m = 0; m < metrics.size(); ++m) {
@@ -234,181 +70,19 @@ void PlotDistributions(const std::string& dir, const std::vector<Candidate>& cs,
   RenderFigures(dir, {{"distributions.png", script, "1300,900"}});
 }
 
-/// The gain file a --baseline names (empty for "scenario").
-std::string BaselineFile(const std::string& spec) {
-  const std::string head = spec.substr(0, spec.find(','));
-  return head == "scenario" ? std::string() : head;
-}
-
-/// "scenario[,key=value...]" or "FILE[,key=value...]": a baseline's gains
-/// and controller keys changed on top of them.
-Candidate ParseBaseline(const std::string& spec, const Scenario& sc, int index) {
-  std::vector<std::string> parts;
-  std::stringstream ss(spec);
-  for (std::string p; std::getline(ss, p, ',');) parts.push_back(p);
-  if (parts.empty() || parts[0].empty())
-    throw InputError("--baseline: expected scenario or a gain file, then optional ,key=value (got '" + spec +
-                     "')");
-  Candidate c;
-  c.label = "baseline " + std::to_string(index);
-  Scenario s = sc;
-  if (parts[0] == "scenario") {
-    c.source = "the scenario's own gains";
-  } else {
-    c.source = parts[0];
-    const auto gains = ReadGainsFile(parts[0]);
-    // candidate=LAW picks one law of a `tune --controller auto` comparison.
-    std::string law;
-    for (std::size_t k = 1; k < parts.size(); ++k)
-      if (parts[k].rfind("candidate=", 0) == 0) law = parts[k].substr(10);
-    if (law.empty())
-      gains.ApplyTo(s.controller);
-    else
-      ApplyCandidateGains(gains, law, "--baseline " + spec, s.controller);
-  }
-  Provenance prov;
-  for (std::size_t k = 1; k < parts.size(); ++k) {
-    if (parts[k].rfind("candidate=", 0) == 0) {
-      c.source += ", " + parts[k];
-      continue;
-    }
-    const std::string kv = parts[k].rfind("controller.", 0) == 0 ? parts[k] : "controller." + parts[k];
-    ScenarioSchema().ApplyOverride(s, kv, "--baseline", prov);
-    c.source += ", " + parts[k];
-  }
-  if (std::string m = s.controller.Validate(); !m.empty()) throw MakeInputError("--baseline " + spec, m);
-  c.controller = s.controller;
-  c.label +=
-      " (" +
-      (parts[0] == "scenario" ? std::string("scenario gains") : fs::path(parts[0]).filename().string()) +
-      ", " + s.controller.type + ", " + ToString(s.controller.switching) + ")";
-  return c;
-}
-
 }  // namespace
 
 int RunValidate(const ValidateArgs& args) {
+  const ValidateOptions& job = args.job;
   cluster::SetRecovery("validate keeps nothing; run it again");
-  if (args.gains.empty()) throw InputError("--gains: a gain file is required");
-  const std::uint64_t seed = ToSeed(YAML::Node(args.seed));  // its option row checked it
-  if (!(args.beta > 0.0 && args.beta < 1.0)) throw InputError("--beta: must be in (0, 1)");
-  std::vector<InputPath> inputs = ScenarioInputs(args.request);
-  inputs.push_back({"--gains", args.gains});
-  for (const std::string& b : args.baselines) inputs.push_back({"--baseline", BaselineFile(b)});
+  if (job.gains.empty()) throw InputError("--gains: a gain file is required");
+  std::vector<InputPath> inputs = ScenarioInputs(job.request);
+  inputs.push_back({"--gains", job.gains});
+  for (const std::string& b : job.baselines) inputs.push_back({"--baseline", BaselineFile(b)});
   CheckOutputs({{"--out", args.out}, {"--markdown", args.markdown}, {"--plot", args.plot_dir, true}, {"--report", args.report}},
                inputs);
-
-  ScenarioRequest request = args.request;
-  request.gains_file = args.gains;
-  const LoadedScenario loaded = LoadScenario(request);
-  const Scenario& sc = loaded.scenario;
-  const GainsFile file = ReadGainsFile(args.gains);
-  const nlohmann::json& meta = file.document;
-  if (meta.is_object() && meta.contains("seed") && meta.contains("scenario") && meta["scenario"] == sc.name &&
-      meta["seed"].is_number_unsigned() && meta["seed"].get<std::uint64_t>() == seed)
-    throw InputError("--seed: " + args.seed + " is the seed " + args.gains +
-                     " was tuned on; held-out validation needs another seed");
-
-  const tuning::ObjectiveSpec objective = ResolveObjective(file, args.objective);
-  const tuning::FailureCriteria criteria =
-      ResolveCriteria(loaded.recorded, args.gains, args.tail_tolerance, args.torque_limit, args.limits);
-  tuning::LongHorizon long_horizon;
-  // The recorded horizon, on every held-out member (the recorded member
-  // count is the tuning's own check) unless --long-members.
-  if (!loaded.recorded.is_null() && loaded.recorded.contains("long_horizon"))
-    long_horizon.duration = loaded.recorded["long_horizon"].value("duration", 0.0);
-  if (args.long_horizon) long_horizon.duration = *args.long_horizon;
-  if (args.long_members)
-    long_horizon.members = static_cast<int>(*args.long_members);
-  if (std::string m = long_horizon.Validate(); !m.empty()) throw InputError("--" + m);
-
-  std::vector<Candidate> candidates;
-  Candidate tuned;
-  tuned.label = "gains (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")";
-  tuned.source = args.gains;
-  tuned.controller = sc.controller;
-  candidates.push_back(tuned);
-  // The baselines' own gains over the scenario's: with recorded conditions,
-  // the scenario is the one the gains were tuned on.
-  Scenario base_scenario = sc;
-  if (!loaded.recorded.is_null()) {
-    Provenance prov;
-    Scenario recorded;
-    ScenarioSchema().ApplyDocument(recorded, YAML::Load(loaded.recorded["scenario"].dump()), args.gains,
-                                   prov);
-    base_scenario.controller = recorded.controller;
-  } else {
-    Scenario plain = LoadScenario([&] {
-                       ScenarioRequest r = args.request;
-                       r.gains_file.clear();
-                       return r;
-                     }())
-                         .scenario;
-    base_scenario.controller = plain.controller;
-  }
-  for (std::size_t k = 0; k < args.baselines.size(); ++k)
-    candidates.push_back(ParseBaseline(args.baselines[k], base_scenario, static_cast<int>(k) + 1));
-
-  // Every input is checked: now tell what the run will use.
-  if (!args.quiet)
-    for (const std::string& n : loaded.notes) std::cerr << "asmc: note: " << n << "\n";
-  EnsembleSpec spec = sc.ensemble;
-  spec.size = static_cast<int>(args.ensemble);
-  spec.seed = seed;
-  spec.corners = args.corners;
-  const std::vector<EnsembleMember> members = DrawEnsemble(sc.plant, spec);
-  const std::size_t long_members =
-      long_horizon.Enabled() ? (long_horizon.members > 0 ? std::min(members.size(), std::size_t(long_horizon.members))
-                                                         : members.size())
-                             : 0;
-  const std::size_t per_set = members.size() + long_members;
-  Meter meter("validate", "member runs", static_cast<long long>(per_set * candidates.size()), args.quiet);
-  for (std::size_t k = 0; k < candidates.size(); ++k) {
-    auto& c = candidates[k];
-    Scenario s = sc;
-    s.controller = c.controller;
-    if (std::string m = s.controller.Validate(); !m.empty()) throw MakeInputError(c.source, m);
-    const std::string which = k == 0 ? std::string("gains") : "baseline " + std::to_string(k);
-    c.report = tuning::ValidateController(
-        s, members, objective, criteria, static_cast<int>(args.threads), args.beta, long_horizon,
-        meter.Wanted() ? std::function<void(std::size_t)>([&meter, k, per_set, which](std::size_t done) {
-          meter.Set(static_cast<long long>(k * per_set + done), which);
-        })
-                      : std::function<void(std::size_t)>(),
-        RunContext{cluster::Runner()});
-  }
-  meter.Finish(std::to_string(candidates.size()) + " gain set" + (candidates.size() == 1 ? "" : "s") + " on " +
-               std::to_string(members.size()) + " members in " + FormatNumber("%.2f", meter.Elapsed()) + " s");
-
-  const std::string conditions = DescribeConditions(sc);
-  nlohmann::json j;
-  j["scenario"] = sc.name;
-  j["scenario_source"] = loaded.source;
-  j["conditions"] = conditions;
-  j["notes"] = loaded.notes;
-  j["ensemble"] = EnsembleToJson(spec);
-  j["ensemble"]["members"] = members.size();
-  j["criteria"] = {
-      {"limits", CriteriaToJson(criteria)},
-      {"failure", criteria.Text()},
-      {"long_horizon", {{"duration", long_horizon.duration}, {"members", long_horizon.members}}}};
-  j["gains"] = ReportToJson(candidates[0], objective);
-  j["baselines"] = nlohmann::json::array();
-  for (std::size_t k = 1; k < candidates.size(); ++k)
-    j["baselines"].push_back(ReportToJson(candidates[k], objective));
-  if (candidates.size() > 1) {
-    j["baseline"] = j["baselines"][0];
-    nlohmann::json change;
-    for (int k = 0; k < tuning::kMetricCount; ++k) {
-      const double a = candidates[0].report.stats[k].mean, b = candidates[1].report.stats[k].mean;
-      change[tuning::kMetrics[k].name] = b != 0.0 && std::isfinite(a) && std::isfinite(b)
-                                             ? nlohmann::json((a - b) / std::abs(b))
-                                             : nlohmann::json();
-    }
-    j["relative_change_of_mean"] = change;
-    j["objective_change"] = (candidates[0].report.objective - candidates[1].report.objective) /
-                            std::abs(candidates[1].report.objective);
-  }
+  const ValidateSummary s = ValidateJob(job, TerminalHooks(args.quiet));
+  const nlohmann::json j = s.Document();
   OutputTransaction outputs;  // every output, or none
   if (!args.out.empty()) WriteJson(args.out, j);
   {
@@ -416,15 +90,11 @@ int RunValidate(const ValidateArgs& args) {
     page.validation = j;
     WriteJobReport(args.report, "validate", page);
   }
-  if (!args.markdown.empty())
-    WriteTextAtomically(args.markdown, Markdown(candidates, conditions, members.size(), args.seed, criteria));
-  if (!args.plot_dir.empty()) PlotDistributions(args.plot_dir, candidates, criteria);
+  if (!args.markdown.empty()) WriteTextAtomically(args.markdown, s.Markdown());
+  if (!args.plot_dir.empty()) PlotDistributions(args.plot_dir, s.candidates, s.criteria);
   outputs.Commit();
   if (!args.quiet) {
-    std::cout << "validated " << args.gains << " on " << members.size() << " fresh members of " << sc.name
-              << " (seed " << args.seed << ")\n  conditions: " << conditions
-              << "\n  failure: " << criteria.Text() << "\n"
-              << Table(candidates);
+    std::cout << s.Text();
     if (!args.out.empty()) std::cout << "report written to " << args.out << "\n";
   }
   return kExitOk;

@@ -6,7 +6,7 @@
 #ifdef ASMC_WITH_TUNING
 #include "app/signals.h"
 #endif
-#include "cli/module.h"
+#include "app/module.h"
 #include "cluster/cluster.h"
 
 int main(int argc, char** argv) {

@@ -55,55 +55,6 @@ struct AddTarget {
 
 }  // namespace
 
-std::string Check::operator()(std::string& text) const {
-  const YAML::Node node(text);
-  try {
-    switch (kind) {
-      case Kind::kAny:
-        return {};
-      case Kind::kPath:
-        return text.empty() ? "must not be empty (a path)" : "";
-      case Kind::kNumber:
-        ToNumberIn(node, lo, hi, lo_open);
-        return {};
-      case Kind::kWhole:
-        text = std::to_string(ToWholeIn(node, static_cast<long>(lo), static_cast<long>(hi)));
-        return {};
-      case Kind::kSeed:
-        text = std::to_string(ToSeed(node));
-        return {};
-      case Kind::kChoice:
-        if (std::find(choices.begin(), choices.end(), text) != choices.end()) return {};
-        {
-          std::string list;
-          for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
-          return "must be one of " + list + " " + Got(node);
-        }
-    }
-  } catch (const ValueError& e) {
-    return e.what();
-  }
-  return {};
-}
-
-std::string Check::TypeName() const {
-  switch (kind) {
-    case Kind::kPath:
-      return "PATH";
-    case Kind::kNumber:
-      return "NUMBER";
-    case Kind::kWhole:
-      return "INT";
-    case Kind::kSeed:
-      return "SEED";
-    case Kind::kChoice:
-      return "NAME";
-    case Kind::kAny:
-      break;
-  }
-  return "TEXT";
-}
-
 void AddOptionTable(CLI::App* cmd, const std::vector<OptionRow>& rows, const KeyTable& keys) {
   for (const OptionRow& row : rows) {
     CLI::Option* option = nullptr;

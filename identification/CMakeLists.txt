@@ -1,3 +1,13 @@
+# Input design (input_design.cc) needs the core only: it is a library of
+# its own, built with or without Ceres, which asmc links without loading
+# the identify module.
+add_library(asmc_input_design STATIC input_design.cc)
+add_library(asmc::input_design ALIAS asmc_input_design)
+target_link_libraries(asmc_input_design PUBLIC asmc::core PRIVATE asmc_warnings)
+if(NOT ASMC_BUILD_IDENTIFICATION)
+  return()
+endif()
+
 # Identification from logs with Ceres. The autodiff residuals live in two
 # translation units (equation_error.cc, output_error.cc): they dominate the
 # build time.

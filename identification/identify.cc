@@ -305,7 +305,7 @@ void Solve(Fit& fit, Method method, const IdentOptions& o) {
   so.function_tolerance = o.function_tolerance;
   so.gradient_tolerance = 1e-14;
   so.parameter_tolerance = 1e-13;
-  so.num_threads = std::max(1, o.threads);
+  so.num_threads = o.threads > 0 ? o.threads : HardwareThreads();  // 0: all cores
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
   so.update_state_every_iteration = true;  // BoundWatch reads the entries

@@ -9,10 +9,11 @@ set(ASMC_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/asmc)
 pybind11_add_module(asmc_python MODULE module.cc)
 set_target_properties(asmc_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${ASMC_PYTHON_DIR})
 target_include_directories(asmc_python PRIVATE ${PROJECT_SOURCE_DIR})
+# The jobs, not the command line: asmc::app, with identification linked in.
 if(ASMC_BUILD_IDENTIFICATION)
-  target_link_libraries(asmc_python PRIVATE asmc_identify_cli)
+  target_link_libraries(asmc_python PRIVATE asmc::app_identify)
 else()
-  target_link_libraries(asmc_python PRIVATE asmc::cli)
+  target_link_libraries(asmc_python PRIVATE asmc::app)
 endif()
 target_link_libraries(asmc_python PRIVATE asmc_warnings)
 

@@ -1132,7 +1132,7 @@ INSTANTIATE_TEST_SUITE_P(
             "--algorithm: 'GN_FOO' is not an algorithm; valid: default, RANDOM, GN_DIRECT"},
         BadInput{"GradientAlgorithm", nullptr, "--algorithm LD_LBFGS", "needs gradients"},
         BadInput{"ZeroBudget", nullptr, "--budget 0", "--budget: must be a whole number in [1, 100000000] (got '0')"},
-        BadInput{"ZeroEnsemble", nullptr, "--ensemble 0", "--ensemble: must be a whole number in [1, 1000000] (got '0')"},
+        BadInput{"ZeroEnsemble", nullptr, "--ensemble 0", "--ensemble: must be a whole number in [1, 10000000] (got '0')"},
         BadInput{"BadObjective", nullptr, "--objective cvar:2",
                  "--objective: 'cvar:2': the cvar level must be in [0, 1)"},
         BadInput{"UnknownObjective", nullptr, "--objective median",

@@ -7,7 +7,8 @@ add_library(asmc_tuning
   validation.cc
   stress.cc
   robust.cc
-  candidates.cc)
+  candidates.cc
+  adaptation_map.cc)
 add_library(asmc::tuning ALIAS asmc_tuning)
 asmc_unity(asmc_tuning 8)
 target_link_libraries(asmc_tuning PUBLIC asmc::core PRIVATE NLopt::nlopt_cxx asmc_warnings)

@@ -18,9 +18,9 @@ Problem TuneOptions::Validate() const {
   if (Problem m = space.Validate()) return m;
   if (Problem m = objective.Validate()) return m;
   if (Problem m = search.Validate()) return m.In("search");
-  if (members < 0 || members > 1000000 || (members == 0 && !corners))
+  if (members < 0 || members > 10000000 || (members == 0 && !corners))
     return {"ensemble.size",
-            "must be a whole number in [1, 1000000] (0 with corners) (got " + std::to_string(members) + ")"};
+            "must be a whole number in [1, 10000000] (0 with corners) (got " + std::to_string(members) + ")"};
   if (Problem m = long_horizon.Validate()) return m;
   if (threads < 0) return {"threads", "must be >= 0 (0 = all cores)"};
   return {};

@@ -1,13 +1,15 @@
 """asmc from Python: the simulator, the batched ensembles, tuning, validation,
 stress, identification and export of asmc, driven from NumPy.
 
-Every function runs asmc's own C++ code in this process (it never starts the
-command line). Keyword arguments mirror the command line's flags
-(``budget=600`` is ``--budget 600``, ``checkpoint_every=2`` is
-``--checkpoint-every 2``) and ``set`` takes the dotted scenario keys of
-``--set``. A scenario, a gain set or a config may be a built-in name, a path
-or a dict. Bad input raises :class:`InputError` (a ``ValueError``) with the
-command line's one-line message; a diverged run is a result, not an
+Every function runs asmc's jobs (the C++ library asmc::app) in this process:
+it never starts the command line, builds no argument list and writes no
+temporary file. Keyword arguments are the jobs' options, the command line's
+flags (``budget=600`` is ``--budget 600``, ``checkpoint_every=2`` is
+``--checkpoint-every 2``; ``asmc.TuneOptions.keywords()`` lists them), checked
+by the same rows; ``set`` takes the dotted scenario keys of ``--set``. A
+scenario, a gain set or a config may be a built-in name, a path or a dict
+(passed in memory). Bad input raises :class:`InputError` (a ``ValueError``)
+with the command line's one-line message; a diverged run is a result, not an
 exception; Ctrl-C stops a long call within a second with
 ``KeyboardInterrupt`` and leaves no file behind.
 
@@ -20,17 +22,23 @@ See docs/python.md for the whole interface.
 
 import json
 import os
-import tempfile
 
 import numpy as np
 
 from . import _core
 
 __all__ = ["InputError", "Run", "Evaluation", "simulate", "evaluate", "tune", "validate", "stress",
-           "identify", "export", "scenarios"]
+           "identify", "export", "excite", "reproduce", "adaptation_map", "hil", "scenarios",
+           "SimulateOptions", "TuneOptions", "ValidateOptions", "StressOptions", "IdentifyOptions", "ExportOptions",
+           "ExciteOptions", "ReproduceOptions", "AdaptationMapOptions", "HilOptions"]
 __version__ = _core.version
 
 InputError = _core.InputError
+SimulateOptions, TuneOptions, ValidateOptions = _core.SimulateOptions, _core.TuneOptions, _core.ValidateOptions
+StressOptions, IdentifyOptions, ExportOptions = _core.StressOptions, _core.IdentifyOptions, _core.ExportOptions
+ExciteOptions, ReproduceOptions, AdaptationMapOptions = (_core.ExciteOptions, _core.ReproduceOptions,
+                                                         _core.AdaptationMapOptions)
+HilOptions = _core.HilOptions
 InputError.__doc__ = "Bad input: the message is the command line's one line (file, key, what is allowed)."
 
 #: The columns of a run log, in order (the CSV of ``asmc simulate --out``).
@@ -93,21 +101,43 @@ class Evaluation:
         return f"<asmc.Evaluation {len(self.objective)} gain sets on {len(self.members)} members: {self.spec}>"
 
 
-def _path(value, tmp, name):
-    """A built-in name or a path as is; a dict written to a file in `tmp`."""
-    if value is None:
-        return ""
-    if isinstance(value, dict):
-        path = os.path.join(tmp, name)
-        with open(path, "w") as f:
-            json.dump(value, f)  # JSON is YAML too: scenario and config files read it
-        return path
-    return os.fspath(value)
+#: The options that name files the command line writes; a Python call returns its documents instead.
+_OUTPUTS = ("out", "markdown", "plot", "report", "trace", "metrics", "record_log", "scenario_out")
+
+
+class _Call:
+    """One job call: its options object and the dicts it passes in memory."""
+
+    def __init__(self, options_class, job):
+        self.options = options_class()
+        self.documents = {}
+        self.job = job
+
+    def document(self, value, name):
+        """A built-in name or a path as is; a dict as an in-memory document named '<NAME dict>'."""
+        if isinstance(value, dict):
+            key = f"<{name} dict>"
+            self.documents[key] = json.dumps(value)  # JSON is YAML too: every reader takes it
+            return key
+        return os.fspath(value)
+
+    def set(self, **options):
+        for name, value in options.items():
+            if name in _OUTPUTS:
+                raise InputError(f"{name}: the command line's output file; asmc.{self.job} returns its documents "
+                                 "(write them with json.dump)")
+            if value is None:
+                continue
+            if name in ("scenario", "gains", "config") and (isinstance(value, (dict, str)) or
+                                                            isinstance(value, os.PathLike)):
+                value = self.document(value, name)
+            elif name == "set":
+                value = _sets(value)
+            self.options.update(**{name: value})
+        return self
 
 
 def _sets(value):
-    if value is None:
-        return []
     if isinstance(value, dict):
         return [f"{k}={json.dumps(v) if isinstance(v, (list, dict, bool)) else v}" for k, v in value.items()]
     if isinstance(value, str):
@@ -115,48 +145,9 @@ def _sets(value):
     return list(value)
 
 
-def _flags(options):
-    """Keyword arguments as flags: name=value is --name value, True a bare flag, a list repeats it."""
-    args = []
-    for name, value in options.items():
-        if value is None or value is False:
-            continue
-        flag = "--" + name.replace("_", "-")
-        if value is True:
-            args.append(flag)
-        elif isinstance(value, (list, tuple)):
-            for item in value:
-                args += [flag, os.fspath(item) if isinstance(item, os.PathLike) else str(item)]
-        else:
-            args += [flag, os.fspath(value) if isinstance(value, os.PathLike) else str(value)]
-    return args
-
-
-def _scenario_flags(tmp, scenario, gains, set, conditions, config=None):
-    args = []
-    if scenario is not None:
-        args += ["--scenario", _path(scenario, tmp, "scenario.yaml")]
-    if gains is not None:
-        args += ["--gains", _path(gains, tmp, "gains_in.json")]
-    for s in _sets(set):
-        args += ["--set", s]
-    if conditions is not None:
-        args += ["--conditions", conditions]
-    if config is not None:
-        args += ["--config", _path(config, tmp, "config.yaml")]
-    return args
-
-
-def _run(args, progress):
-    status = _core.run(args, progress)
-    if status not in (0, 3):  # 3: the run finished, and diverged or failed a member
-        raise RuntimeError(f"asmc {args[0]} ended with status {status}")
-    return status
-
-
-def _read(path):
-    with open(path) as f:
-        return json.load(f)
+def _run(job, options_class, progress, **options):
+    call = _Call(options_class, job).set(**options)
+    return getattr(_core, job)(call.options, call.documents, progress)
 
 
 def simulate(scenario="paper-infinity", gains=None, set=None, conditions=None, progress=None):
@@ -168,10 +159,9 @@ def simulate(scenario="paper-infinity", gains=None, set=None, conditions=None, p
     value}`` or ``["key=value", ...]``, as ``--set``. progress: a callable
     ``(label, done, total)``. Returns a :class:`Run`.
     """
-    with tempfile.TemporaryDirectory() as tmp:
-        log, doc = _core.simulate(_path(scenario, tmp, "scenario.yaml"), _path(gains, tmp, "gains_in.json"),
-                                  _sets(set), conditions or "", progress)
-    return Run(log, json.loads(doc))
+    summary = _run("simulate", SimulateOptions, progress, scenario=scenario, gains=gains, set=set,
+                   conditions=conditions)
+    return Run(summary.log, summary.document())
 
 
 def evaluate(gain_sets, scenario=None, config=None, ensemble=None, seed=1, threads=0, variables=None,
@@ -183,83 +173,75 @@ def evaluate(gain_sets, scenario=None, config=None, ensemble=None, seed=1, threa
     ``ensemble`` (default: the config's ``ensemble.size``, 16 without one) and
     ``seed``, so the objective of a tuned set equals the one its gain file
     records. gain_sets: a list of gain documents (dicts as ``tune`` writes, or
-    paths), or an N x d array whose columns ``variables`` names (``lambda1``,
+    paths), or an (N, d) array whose columns ``variables`` names (``lambda1``,
     ``k_init2``, ``width``, ...; a name without 1 or 2 sets both channels) of
     the law ``controller`` (default: the config's ``controller_type``).
     threads: 0 for all cores. Runs with the GIL released. Returns an
     :class:`Evaluation`.
     """
-    keys = [("search.seed", str(seed)), ("threads", str(threads))]
-    if ensemble is not None:
-        keys.append(("ensemble.size", str(ensemble)))
-    if controller is not None:
-        keys.append(("controller_type", controller))
-    docs, matrix = [], np.zeros((0, 0))
+    call = _Call(TuneOptions, "evaluate").set(scenario=scenario, config=config, set=set, seed=seed,
+                                              threads=threads, ensemble=ensemble, controller=controller)
+    docs, matrix = [], None
     if isinstance(gain_sets, np.ndarray) or (isinstance(gain_sets, (list, tuple)) and gain_sets
                                              and not isinstance(gain_sets[0], (dict, str, os.PathLike))):
-        matrix = np.atleast_2d(np.asarray(gain_sets, dtype=float))
+        matrix = np.asarray(gain_sets, dtype=float)
+        if matrix.ndim == 1:
+            matrix = matrix[np.newaxis, :]
         if variables is None:
-            raise InputError("gain_sets: an N x d array needs variables= naming its d columns")
+            raise InputError("gain_sets: an (N, d) array needs variables= naming its d columns")
     else:
         for g in gain_sets:
             docs.append(json.dumps(g if isinstance(g, dict) else _read(g)))
-    with tempfile.TemporaryDirectory() as tmp:
-        objective, cost, metrics, members, spec = _core.evaluate(
-            _path(scenario, tmp, "scenario.yaml"), _sets(set), _path(config, tmp, "config.yaml"), keys, docs,
-            list(variables or []), matrix, progress)
+    objective, cost, metrics, members, spec = _core.evaluate(call.options, call.documents, docs,
+                                                             list(variables or []), matrix, progress)
     return Evaluation(objective, cost, metrics, members, spec)
+
+
+def _read(path):
+    with open(path) as f:
+        return json.load(f)
 
 
 def tune(scenario=None, config=None, gains=None, set=None, progress=None, **options):
     """Tune a law's gains, as ``asmc tune``; returns the gain document.
 
-    options are tune's flags: controller, budget, ensemble, seed, objective,
-    algorithm, threads, nested, adversarial, pareto, max_time, checkpoint,
-    resume, ... (``asmc tune --help``). progress: a callable ``(label, done,
-    total)``, called as evaluations end.
+    options are tune's options: controller, budget, ensemble, seed, objective,
+    algorithm, threads, nested, no_nested, adversarial, pareto, max_time,
+    checkpoint, resume, ... (``asmc.TuneOptions.keywords()``). progress: a
+    callable ``(label, done, total)``, called as evaluations end.
     """
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "gains.json")
-        _run(["tune", "--quiet", "--out", out] + _scenario_flags(tmp, scenario, gains, set, None, config) +
-             _flags(options), progress)
-        return _read(out)
+    return _run("tune", TuneOptions, progress, scenario=scenario, config=config, gains=gains, set=set,
+                **options).document()
 
 
 def validate(gains, seed, scenario=None, set=None, conditions=None, progress=None, **options):
     """Score a gain set (path or dict) on fresh members, as ``asmc validate``;
     returns its report document. options: ensemble, baseline (a list),
     corners, objective, tail_tolerance, torque_limit, limit, long_horizon,
-    threads, ... (``asmc validate --help``)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "validation.json")
-        _run(["validate", "--quiet", "--out", out, "--seed", str(seed)] +
-             _scenario_flags(tmp, scenario, gains, set, conditions) + _flags(options), progress)
-        return _read(out)
+    threads, ... (``asmc.ValidateOptions.keywords()``)."""
+    call = _Call(ValidateOptions, "validate")
+    call.set(scenario=scenario, set=set, conditions=conditions, seed=seed, **options)
+    call.options.gains = call.document(gains, "gains")
+    return _core.validate(call.options, call.documents, progress).document()
 
 
 def stress(gains, config=None, scenario=None, set=None, progress=None, **options):
     """Search for a gain set's worst case, as ``asmc stress``; returns its
     report document. options: target, budget, seed, sampled, algorithm, ...
-    (``asmc stress --help``)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "stress.json")
-        _run(["stress", "--quiet", "--out", out] + _scenario_flags(tmp, scenario, gains, set, None, config) +
-             _flags(options), progress)
-        return _read(out)
+    (``asmc.StressOptions.keywords()``)."""
+    call = _Call(StressOptions, "stress")
+    call.set(config=config, scenario=scenario, set=set, **options)
+    call.options.gains = call.document(gains, "gains")
+    return _core.stress(call.options, call.documents, progress).document()
 
 
-def _log_file(log, tmp, k):
-    if isinstance(log, (str, os.PathLike)):
-        return os.fspath(log)
-    path = os.path.join(tmp, f"log{k}.csv")
-    if hasattr(log, "to_csv"):  # a pandas DataFrame
-        log.to_csv(path, index=False)
-        return path
+def _table(log, k):
+    """A log as (name, columns, rows): a path stays a file; a DataFrame or a dict of columns is a table."""
+    if hasattr(log, "to_numpy") and hasattr(log, "columns"):  # a pandas DataFrame
+        return f"logs[{k}] (DataFrame)", [str(c) for c in log.columns], log.to_numpy(dtype=float)
     if isinstance(log, dict):
         names = list(log)
-        data = np.column_stack([np.asarray(log[n], dtype=float) for n in names])
-        np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
-        return path
+        return f"logs[{k}] (dict)", names, np.column_stack([np.asarray(log[n], dtype=float) for n in names])
     raise InputError(f"logs[{k}]: must be a path, a dict of columns or a pandas DataFrame")
 
 
@@ -267,26 +249,57 @@ def identify(logs, config=None, scenario=None, set=None, progress=None, **option
     """Identify friction and inertia from wheel logs, as ``asmc identify``;
     returns the params document. logs: paths, dicts of columns or pandas
     DataFrames (columns t, tau1, tau2, omega1, omega2, or a ``columns=``
-    map). options: method, holdout, validate_on, fix, free, bound, prior,
-    horizons, ... (``asmc identify --help``)."""
-    if isinstance(logs, (str, os.PathLike, dict)) or hasattr(logs, "to_csv"):
+    map), in memory. options: method, holdout, validate_on, fix, free,
+    bound, prior, horizons, ... (``asmc.IdentifyOptions.keywords()``)."""
+    if isinstance(logs, (str, os.PathLike, dict)) or hasattr(logs, "to_numpy"):
         logs = [logs]
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "params.json")
-        files = [_log_file(log, tmp, k) for k, log in enumerate(logs)]
-        args = ["identify"] + files + ["--quiet", "--out", out] + _scenario_flags(tmp, scenario, None, set, None, config)
-        _run(args + _flags(options), progress)
-        return _read(out)
+    call = _Call(IdentifyOptions, "identify").set(config=config, scenario=scenario, set=set, **options)
+    files, tables = [], []
+    for k, log in enumerate(logs):
+        if isinstance(log, (str, os.PathLike)):
+            files.append(os.fspath(log))
+        else:
+            tables.append(_table(log, k))
+    call.options.logs = files
+    return _core.identify(call.options, tables, call.documents, progress).document()
 
 
 def export(gains, out, scenario=None, set=None, conditions=None, **options):
     """Write a gain set's controller as dependency-free C99 into the folder
     `out`, as ``asmc export``: asmc_controller.h with its replay proof
     (asmc_replay.c, asmc_replay.csv). Returns the paths written."""
-    with tempfile.TemporaryDirectory() as tmp:
-        _run(["export", "--quiet", "--out", os.fspath(out)] + _scenario_flags(tmp, scenario, gains, set, conditions) +
-             _flags(options), None)
-    return sorted(os.path.join(os.fspath(out), f) for f in ("asmc_controller.h", "asmc_replay.c", "asmc_replay.csv"))
+    summary = _run("export", ExportOptions, None, gains=gains, scenario=scenario, set=set, conditions=conditions,
+                   **options)
+    return sorted(summary.write(os.fspath(out)))
+
+
+def excite(scenario=None, config=None, set=None, progress=None, **options):
+    """An open-loop torque input that makes a plant's parameters identifiable,
+    as ``asmc excite``; returns (the CSV text t,tau1,tau2, the scenario that
+    records a log with it as a dict)."""
+    summary = _run("excite", ExciteOptions, progress, scenario=scenario, config=config, set=set, **options)
+    return summary.csv(), summary.scenario()
+
+
+def reproduce(progress=None, **options):
+    """The paper's experiment on both scenarios, sign and sat switching, as
+    ``asmc reproduce`` without its figures; returns (the metrics documents,
+    the summary table as markdown)."""
+    summary = _run("reproduce", ReproduceOptions, progress, **options)
+    return summary.document(), summary.markdown()
+
+
+def adaptation_map(gains, seed, scenario=None, set=None, progress=None, **options):
+    """Where adaptation pays, as ``asmc adaptation-map``; returns the map document."""
+    call = _Call(AdaptationMapOptions, "adaptation_map").set(scenario=scenario, set=set, seed=seed, **options)
+    call.options.gains = call.document(gains, "gains")
+    return _core.adaptation_map(call.options, call.documents, progress).document()
+
+
+def hil(gains, progress=None, **options):
+    """The exported controller against the real-time plant over UDP on
+    loopback, as ``asmc hil``; returns the report document."""
+    return _run("hil", HilOptions, progress, gains=gains, **options).document()
 
 
 def scenarios():

@@ -1,4 +1,4 @@
-#include "cli/module.h"
+#include "app/module.h"
 
 #include <dlfcn.h>
 

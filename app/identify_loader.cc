@@ -1,21 +1,25 @@
-// `asmc identify` in asmc itself: loads libasmc_identify.so and runs the
-// command there (cli/identify_module.h).
+// Identification from the program: the registered module table, else
+// libasmc_identify.so loaded (app/identify_module.h).
 
 #include <dlfcn.h>
 
 #include <string>
 
-#include "cli/identify_module.h"
-#include "cli/module.h"
+#include "app/identify_module.h"
+#include "app/module.h"
+
+#ifndef ASMC_IDENTIFY_MODULE
+#define ASMC_IDENTIFY_MODULE "libasmc_identify.so"
+#endif
 
 namespace asmc::app {
 
 namespace {
+IdentifyModule g_linked{kIdentifyModuleAbi, 0, nullptr, nullptr, nullptr, nullptr};
+}  // namespace
 
-IdentifyModule g_linked{kIdentifyModuleAbi, sizeof(IdentifyArgs), nullptr, nullptr, nullptr};
-
-const IdentifyModule& Module() {
-  if (g_linked.run) return g_linked;
+const IdentifyModule& IdentifyModuleTable() {
+  if (g_linked.job) return g_linked;
   std::string why;
   void* module = LoadModule(ASMC_IDENTIFY_MODULE, false, &why);
   if (!module)
@@ -25,24 +29,20 @@ const IdentifyModule& Module() {
                        why);
   const auto entry = reinterpret_cast<AsmcIdentifyEntry>(::dlsym(module, "asmc_identify_module"));
   const IdentifyModule* m = entry ? entry() : nullptr;
-  if (!m || m->abi != kIdentifyModuleAbi || m->args_size != sizeof(IdentifyArgs))
+  if (!m || m->abi != kIdentifyModuleAbi)
     throw InstallError(std::string(ASMC_IDENTIFY_MODULE) + " is of another asmc build; rebuild asmc");
   return *m;
 }
 
-}  // namespace
-
 void SetIdentifyRunner(const IdentifyModule& linked) { g_linked = linked; }
 
-int RunIdentify(const IdentifyArgs& args) { return Module().run(args); }
-
 PlatformParams ConfiguredRobot(const std::string& config, const PlatformParams& start, RobotLimits* limits) {
-  return Module().robot(config, start, limits);
+  return IdentifyModuleTable().robot(config, start, limits);
 }
 
 nlohmann::json IdentifyConfigDefaults() {
   try {
-    return nlohmann::json::parse(Module().defaults());
+    return nlohmann::json::parse(IdentifyModuleTable().defaults());
   } catch (const InstallError&) {
     return nlohmann::json::object();  // the help without defaults; running identify says why
   }

@@ -1,0 +1,202 @@
+#include "app/hil.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/errors.h"
+#include "app/export.h"
+#include "app/file_io.h"
+#include "app/meter.h"
+#include "core/scenario.h"
+#include "deploy/hil_plant.h"
+
+namespace asmc::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json Percentiles(const std::vector<double>& us) {
+  return {{"p50", deploy::Percentile(us, 0.5)},
+          {"p90", deploy::Percentile(us, 0.9)},
+          {"p99", deploy::Percentile(us, 0.99)},
+          {"p999", deploy::Percentile(us, 0.999)},
+          {"max", us.empty() ? std::nan("") : *std::max_element(us.begin(), us.end())}};
+}
+
+nlohmann::json Report(const deploy::PlantSession& s, const Scenario& sc, double rate, double duration,
+                      const std::string& gains) {
+  // The offline simulation of the same conditions at the same rate.
+  Scenario offline = sc;
+  offline.simulation.duration = duration;
+  offline.simulation.control_period = 1.0 / rate;
+  const RunResult sim = RunScenario(offline);
+  nlohmann::json j;
+  j["format"] = "asmc-hil/1";
+  j["gains"] = gains;
+  j["rate_hz"] = rate;
+  j["duration_s"] = duration;
+  j["steps"] = s.steps;
+  j["packets"] = {{"states_sent", s.sent},
+                  {"torques_on_time", s.on_time},
+                  {"torques_late", s.late},
+                  {"malformed", s.bad},
+                  {"steps_holding_the_last_torque", s.held},
+                  {"lost", std::max(0L, s.sent - s.on_time - s.late)}};
+  j["deadline_misses"] = {{"controller", s.held},
+                          {"controller_fraction", s.steps > 0 ? static_cast<double>(s.held) / s.steps : 0.0},
+                          {"plant_wakeups_late_by_over_a_tenth_of_the_period", s.wake_misses}};
+  j["round_trip_us"] = Percentiles(s.rtt_us);
+  j["wakeup_lateness_us"] = Percentiles(s.wake_us);
+  std::ifstream load("/proc/loadavg");
+  double load1 = 0.0;
+  load >> load1;
+  j["load_average_1min"] = load1;
+  j["hil"] = {{"diverged", s.diverged},
+              {"tail_rms_error_m", s.tail_n > 0 ? std::sqrt(s.tail_sq / s.tail_n) : std::nan("")},
+              {"max_error_m", s.max_error},
+              {"torque_rms_nm", s.steps > 0 ? std::sqrt(s.torque_sq / (2.0 * s.steps)) : std::nan("")}};
+  j["offline"] = {{"diverged", sim.metrics.diverged},
+                  {"tail_rms_error_m", sim.metrics.tail_rms_error},
+                  {"max_error_m", sim.metrics.max_error},
+                  {"torque_rms_nm", sim.metrics.torque_rms}};
+  return j;
+}
+
+}  // namespace
+
+HilSummary PlantServerJob(const PlantServerOptions& options, const Hooks& hooks,
+                          const std::function<void(int port)>& listening) {
+  if (options.request.gains_file.empty()) throw InputError("--gains: the gain file whose conditions set the plant");
+  if (Problem p = options.Validate()) throw InputError(p.Text());
+  const LoadedScenario loaded = LoadScenario(options.request);
+  int port = 0;
+  const int fd = deploy::BindLoopback(static_cast<int>(options.port), &port);
+  if (listening) listening(port);
+  sockaddr_in client{};
+  deploy::PlantSession s;
+  try {
+    deploy::AwaitHello(fd, options.wait, &client);
+    Meter meter(hooks, "plant-server", "steps", std::lround(options.duration * options.rate));
+    s = deploy::RunPlantSession(fd, loaded.scenario, options.rate, options.duration, client,
+                                [&](long k) { meter.Set(k); }, hooks.stop);
+    meter.Finish();
+  } catch (...) {
+    close(fd);
+    throw;
+  }
+  close(fd);
+  if (s.stopped) throw Stopped();
+  HilSummary out;
+  out.document = Report(s, loaded.scenario, options.rate, options.duration, options.request.gains_file);
+  out.held = s.held, out.steps = s.steps;
+  return out;
+}
+
+HilSummary HilJob(const HilOptions& options, const Hooks& hooks) {
+  if (options.request.gains_file.empty()) throw InputError("--gains: the gain set to run in the loop is required");
+  if (Problem p = options.Validate()) throw InputError(p.Text());
+  if (!fs::is_regular_file(options.client_source))
+    throw InputError("--client-source: " + options.client_source + " is not a file (examples/hil/asmc_hil_client.c)");
+  const LoadedScenario loaded = LoadScenario(options.request);
+  // The controller: exported into a scratch folder, built with the system's C compiler.
+  std::string scratch = (fs::temp_directory_path() / "asmc-hil.XXXXXX").string();
+  if (!mkdtemp(scratch.data()))
+    throw InputError("cannot make a scratch folder under " + fs::temp_directory_path().string() + ": " +
+                     std::strerror(errno));
+  const fs::path dir(scratch);
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup{dir};
+  ExportOptions ex;
+  ex.request = options.request;
+  ex.replay_duration = 0.1;
+  const ExportSummary exported = ExportJob(ex);
+  const std::string ctl = (dir / "ctl").string();
+  EnsureDirectory(ctl);
+  WriteTextNow((fs::path(ctl) / "asmc_controller.h").string(), exported.header);
+  const std::string client = (dir / "client").string();
+  const std::string build = "cc -std=c99 -O2 -DASMC_REAL=" + options.real + " -I" + ctl + " '" +
+                            options.client_source + "' -lm -o " + client + " 2>" + (dir / "cc.log").string();
+  if (std::system(build.c_str()) != 0)
+    throw InputError("cannot build the HIL client with cc (a C compiler is needed): see " + options.client_source);
+  int port = 0;
+  const int fd = deploy::BindLoopback(0, &port);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd);
+    const std::string port_text = std::to_string(port);
+    execl(client.c_str(), client.c_str(), "127.0.0.1", port_text.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  sockaddr_in peer{};
+  deploy::PlantSession s;
+  try {
+    deploy::AwaitHello(fd, 10.0, &peer);
+    Meter meter(hooks, "hil", "steps", std::lround(options.duration * options.rate));
+    s = deploy::RunPlantSession(fd, loaded.scenario, options.rate, options.duration, peer,
+                                [&](long k) { meter.Set(k); }, hooks.stop);
+    meter.Finish();
+  } catch (...) {
+    kill(pid, SIGTERM);
+    waitpid(pid, nullptr, 0);
+    close(fd);
+    throw;
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  close(fd);
+  if (s.stopped) throw Stopped();
+  HilSummary out;
+  out.document = Report(s, loaded.scenario, options.rate, options.duration, options.request.gains_file);
+  out.document["client"] = {{"source", options.client_source},
+                            {"real", options.real},
+                            {"exit_status", WIFEXITED(status) ? WEXITSTATUS(status) : -1}};
+  out.held = s.held, out.steps = s.steps;
+  return out;
+}
+
+std::string HilSummary::Markdown() const {
+  const nlohmann::json& j = document;
+  std::ostringstream m;
+  auto num = [](const nlohmann::json& v) {
+    std::ostringstream os;
+    os.precision(4);
+    if (v.is_number())
+      os << v.get<double>();
+    else
+      os << v.dump();
+    return os.str();
+  };
+  m << "# Hardware in the loop: " << j["gains"].get<std::string>() << "\n\n"
+    << j["duration_s"].get<double>() << " s at " << j["rate_hz"].get<double>() << " Hz over UDP on loopback, "
+    << "load average " << num(j["load_average_1min"]) << ".\n\n"
+    << "| | HIL | offline simulation |\n|---|---|---|\n"
+    << "| tail RMS error [m] | " << num(j["hil"]["tail_rms_error_m"]) << " | "
+    << num(j["offline"]["tail_rms_error_m"]) << " |\n| max error [m] | " << num(j["hil"]["max_error_m"])
+    << " | " << num(j["offline"]["max_error_m"]) << " |\n| torque RMS [N m] | "
+    << num(j["hil"]["torque_rms_nm"]) << " | " << num(j["offline"]["torque_rms_nm"])
+    << " |\n\n| timing | p50 | p99 | p99.9 | max |\n|---|---|---|---|---|\n";
+  for (const char* k : {"round_trip_us", "wakeup_lateness_us"})
+    m << "| " << k << " | " << num(j[k]["p50"]) << " | " << num(j[k]["p99"]) << " | " << num(j[k]["p999"])
+      << " | " << num(j[k]["max"]) << " |\n";
+  m << "\nSteps holding the last torque (controller deadline misses): "
+    << j["deadline_misses"]["controller"].get<long>() << " of " << j["steps"].get<long>() << "; late torques "
+    << j["packets"]["torques_late"].get<long>() << ", lost " << j["packets"]["lost"].get<long>() << ".\n";
+  return m.str();
+}
+
+
+}  // namespace asmc::app
