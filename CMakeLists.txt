@@ -48,6 +48,23 @@ function(asmc_unity target batch)
   endif()
 endfunction()
 
+# The installed package (find_package(asmc), docs/build.md): each library
+# as asmc::NAME, and its folder's headers under include/asmc/FOLDER.
+function(asmc_install target export_name)
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name})
+  install(TARGETS ${target} EXPORT asmcTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+function(asmc_install_headers folder)
+  install(CODE "set(ASMC_HEADER_SOURCE \"${PROJECT_SOURCE_DIR}/${folder}\")
+set(ASMC_HEADER_DEST \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_INCLUDEDIR}/asmc/${folder}\")
+include(\"${PROJECT_SOURCE_DIR}/cmake/install_headers.cmake\")")
+endfunction()
+# Where a library's headers are: the source tree while building, include/
+# once installed (#include <asmc/core/scenario.h>).
+set(ASMC_INCLUDE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
 # Warnings for our own targets only; no -march=native so binaries run on any x86-64.
 add_library(asmc_warnings INTERFACE)
 target_compile_options(asmc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)

@@ -58,7 +58,7 @@ if(ASMC_BUILD_TUNING)
 endif()
 add_library(asmc::io ALIAS asmc_io)
 asmc_unity(asmc_io 16)
-target_include_directories(asmc_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(asmc_io PUBLIC ${ASMC_INCLUDE})
 target_link_libraries(asmc_io
   PUBLIC asmc::core asmc_yaml_cpp nlohmann_json::nlohmann_json
   PRIVATE asmc_warnings)
@@ -83,14 +83,22 @@ if(ASMC_BUILD_TUNING)
 endif()
 add_library(asmc::app ALIAS asmc_app)
 asmc_unity(asmc_app 16)
+# asmc hil builds this example client against the exported header; the
+# installed package has it in share/asmc.
 target_compile_definitions(asmc_app PUBLIC
-                           ASMC_HIL_CLIENT_SOURCE="${PROJECT_SOURCE_DIR}/examples/hil/asmc_hil_client.c")
+  $<BUILD_INTERFACE:ASMC_HIL_CLIENT_SOURCE="${PROJECT_SOURCE_DIR}/examples/hil/asmc_hil_client.c">
+  $<INSTALL_INTERFACE:ASMC_HIL_CLIENT_SOURCE="${CMAKE_INSTALL_FULL_DATADIR}/asmc/asmc_hil_client.c">)
+install(FILES ${PROJECT_SOURCE_DIR}/examples/hil/asmc_hil_client.c DESTINATION ${CMAKE_INSTALL_DATADIR}/asmc)
 if(ASMC_BUILD_IDENTIFICATION)
   target_compile_definitions(asmc_app PUBLIC ASMC_WITH_IDENTIFICATION=1)
   target_compile_definitions(asmc_app PRIVATE ASMC_IDENTIFY_MODULE="libasmc_identify.so")
 endif()
-target_link_libraries(asmc_app PUBLIC asmc::io asmc::deploy asmc::input_design ${CMAKE_DL_LIBS}
+target_link_libraries(asmc_app PUBLIC asmc::io asmc::deploy asmc::input_design asmc::cluster ${CMAKE_DL_LIBS}
                       PRIVATE asmc_warnings)
+asmc_install(asmc_yaml_cpp yaml_cpp)
+asmc_install(asmc_io io)
+asmc_install(asmc_app app)
+asmc_install_headers(app)
 
 if(ASMC_BUILD_IDENTIFICATION)
   # The identify job and the readers of logs and params.json documents: in
@@ -104,4 +112,5 @@ if(ASMC_BUILD_IDENTIFICATION)
   add_library(asmc_app_identify STATIC $<TARGET_OBJECTS:asmc_app_identify_objects>)
   add_library(asmc::app_identify ALIAS asmc_app_identify)
   target_link_libraries(asmc_app_identify PUBLIC asmc::app asmc::identification)
+  asmc_install(asmc_app_identify app_identify)
 endif()

@@ -181,8 +181,7 @@ PreparedTune PrepareTune(const TuneOptions& args) {
       throw InputError("--nested: --controller auto starts every law from the law it contains already");
     if (job.pareto || job.adversarial) throw InputError("--nested: cannot be combined with --pareto or --adversarial");
     if (inner.empty())
-      throw InputError("--nested: " + o.space.type + " contains no other law (the ASMC laws contain smc, "
-                       "adaptive-super-twisting contains super-twisting)");
+      throw InputError("--nested: " + o.space.type + " contains no other law (" + tuning::ContainmentText() + ")");
   }
   const bool nest = job.cfg.nested && !inner.empty() && job.candidates.empty();
   if (nest && (job.pareto || job.adversarial)) {
@@ -430,8 +429,8 @@ std::vector<OptionRow> TuneOptions::Rows() {
                        "objective, with the comparison (default: the config's controller_type, else asmc)",
        &controller},
       {"--nested",
-       "a law that contains another (smc in every ASMC law, super-twisting in adaptive-super-twisting) is tuned "
-       "after it on the same members and starts from its optimum as well, so it ends no worse",
+       "a law that contains another (" + tuning::ContainmentText() +
+           ") is tuned after it on the same members and starts from its optimum as well, so it ends no worse",
        Key{"nested", "true"}},
       {"--no-nested", "search the law alone, at half the cost (see --nested)", Key{"nested", "false"}}};
   rows.insert(rows.end(), own.begin(), own.end());

@@ -12,11 +12,11 @@ if(ASMC_BUILD_IDENTIFICATION)
   target_link_libraries(asmc_bench PRIVATE asmc::identification)
 endif()
 
-# asmc_job_bench: whole jobs through the command line in-process (the one
-# benchmark binary that links the front end: it times what a user runs).
+# asmc_job_bench: whole jobs in-process, through the jobs of app/ (what a
+# user runs, without the front end's printing and files).
 if(ASMC_BUILD_IDENTIFICATION)
   add_executable(asmc_job_bench bench_jobs.cc)
-  target_link_libraries(asmc_job_bench PRIVATE asmc_identify_cli benchmark::benchmark asmc_warnings)
+  target_link_libraries(asmc_job_bench PRIVATE asmc::app_identify benchmark::benchmark asmc_warnings)
   target_compile_definitions(asmc_job_bench PRIVATE ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(ASMC_BUILD_TESTS)
     # One short job (two logs, no spread), so the benchmark is known to run.

@@ -1,43 +1,40 @@
-// Whole jobs as a user runs them, in-process through the command line's own
-// option tables (cli/command_line.h; the process start and the loading of
-// the identify module are left out): identify on the shipped Husky
+// Whole jobs as a user runs them, in-process through the jobs of app/
+// (app/jobs.h; the process start, the loading of the identify module and
+// the writing of params.json are left out): identify on the shipped Husky
 // FLOORING logs, with and without the leave-one-log-out spread.
 //   build/release/benchmarks/asmc_job_bench --benchmark_repetitions=3
 
 #include <benchmark/benchmark.h>
-#include <unistd.h>
 
-#include <filesystem>
 #include <string>
 #include <vector>
 
-#include "cli/command_line.h"
-#include "app/identify_module.h"
+#include "app/errors.h"
+#include "app/identify.h"
 
 namespace {
-
-namespace fs = std::filesystem;
 
 /// identify on the first `logs` FLOORING runs, the spread on or off (args).
 void BM_IdentifyHuskyFlooring(benchmark::State& state) {
   const int logs = static_cast<int>(state.range(0));
   const bool spread = state.range(1) != 0;
   const std::string data = ASMC_SOURCE_DIR "/data/borealtc-husky/FLOORING/";
-  const fs::path out = fs::temp_directory_path() / ("asmc-job-bench-" + std::to_string(getpid()) + ".json");
-  std::vector<std::string> args = {"identify"};
-  for (int k = 0; k < logs; ++k) args.push_back(data + "pro_0" + std::to_string(k) + ".csv");
-  for (const char* a : {"--config", ASMC_SOURCE_DIR "/scenarios/identify/husky.yaml", "-q"}) args.emplace_back(a);
-  args.push_back("--out");
-  args.push_back(out.string());
+  asmc::app::IdentifyOptions options;
+  for (int k = 0; k < logs; ++k) options.logs.push_back(data + "pro_0" + std::to_string(k) + ".csv");
+  options.config = ASMC_SOURCE_DIR "/scenarios/identify/husky.yaml";
   if (!spread) {
-    args.push_back("--spread");
-    args.push_back("none");
+    const std::vector<asmc::app::OptionRow> rows = options.Rows();
+    asmc::app::SetOption(rows, "spread", "none", {&options.keys, {}, {}});
   }
   for (auto _ : state) {
-    if (asmc::app::RunArgs(args) != 0) state.SkipWithError("identify failed");
+    try {
+      const asmc::app::IdentifySummary s = asmc::app::IdentifyJob(options);
+      benchmark::DoNotOptimize(s.Document());
+    } catch (const std::exception& e) {
+      state.SkipWithError((std::string("identify failed: ") + e.what()).c_str());
+      break;
+    }
   }
-  std::error_code ec;
-  fs::remove(out, ec);
   state.counters["logs"] = logs;
   state.counters["spread"] = spread;
 }
@@ -53,8 +50,6 @@ BENCHMARK(BM_IdentifyHuskyFlooring)
 }  // namespace
 
 int main(int argc, char** argv) {
-  // The identification code is linked in: identify runs here, not in the module.
-  asmc::app::SetIdentifyRunner(*asmc_identify_module());
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -4,7 +4,7 @@
 # starts it, so a plain run never loads libmpi.
 add_library(asmc_cluster STATIC cluster.cc)
 add_library(asmc::cluster ALIAS asmc_cluster)
-target_include_directories(asmc_cluster PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(asmc_cluster PUBLIC ${ASMC_INCLUDE})
 target_link_libraries(asmc_cluster PUBLIC asmc::core ${CMAKE_DL_LIBS} PRIVATE asmc_warnings)
 if(ASMC_WITH_MPI)
   add_library(asmc_mpi MODULE mpi_transport.cc)
@@ -17,3 +17,7 @@ if(ASMC_WITH_MPI)
   target_compile_definitions(asmc_cluster PRIVATE ASMC_MPI_MODULE="libasmc_mpi.so")
   install(TARGETS asmc_mpi LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/asmc)
 endif()
+
+# Its header only: asmc::app names cluster::RankFailure.
+asmc_install(asmc_cluster cluster)
+asmc_install_headers(cluster)

@@ -18,19 +18,17 @@ add_library(asmc_core
   wire.cc
   format.cc)
 add_library(asmc::core ALIAS asmc_core)
-target_include_directories(asmc_core PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/asmc>)
+target_include_directories(asmc_core PUBLIC ${ASMC_INCLUDE})
 target_compile_features(asmc_core PUBLIC cxx_std_20)
 target_link_libraries(asmc_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE asmc_warnings)
 # No fused multiply-add contraction: the lock-step batch (its AVX-512, AVX2
 # and baseline builds) and the scalar loop must round every operation the
-# same way (docs/simd.md).
-target_compile_options(asmc_core PRIVATE -ffp-contract=off -fno-math-errno)
-set_target_properties(asmc_core PROPERTIES EXPORT_NAME core)
+# same way (docs/simd.md). PUBLIC: the step and the lanes are inline
+# templates in the headers, compiled again in every consumer, which must
+# round them as the library does (a consumer's -march=native with FMA would
+# otherwise fuse them and change the bits).
+target_compile_options(asmc_core PUBLIC -ffp-contract=off PRIVATE -fno-math-errno)
 
-install(TARGETS asmc_core asmc_warnings EXPORT asmcTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/asmc/core
-  FILES_MATCHING PATTERN "*.h")
+asmc_install(asmc_core core)
+asmc_install(asmc_warnings warnings)
+asmc_install_headers(core)

@@ -67,8 +67,15 @@ std::string ForChannel(std::string text, int i) {
   return text;
 }
 
+/// A law of the registry (core/laws.h) without its C code here stops the
+/// build with this message, naming what to write.
 template <typename L>
-LawCode CodeOf(const L& law);
+LawCode CodeOf(const L&) {
+  static_assert(sizeof(L) == 0,
+                "deploy/c_export.cc: this law has no C code: write its CodeOf specialisation (state, reset, gain, "
+                "term, advance; docs/architecture.md, recipe 'A control law')");
+  return {};
+}
 
 template <>
 LawCode CodeOf(const AsmcLaw& law) {

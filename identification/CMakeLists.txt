@@ -4,6 +4,8 @@
 add_library(asmc_input_design STATIC input_design.cc)
 add_library(asmc::input_design ALIAS asmc_input_design)
 target_link_libraries(asmc_input_design PUBLIC asmc::core PRIVATE asmc_warnings)
+asmc_install(asmc_input_design input_design)
+asmc_install_headers(identification)
 if(NOT ASMC_BUILD_IDENTIFICATION)
   return()
 endif()
@@ -30,3 +32,4 @@ add_library(asmc_identification STATIC $<TARGET_OBJECTS:asmc_identification_obje
 add_library(asmc::identification ALIAS asmc_identification)
 target_link_libraries(asmc_identification PUBLIC asmc::core Ceres::ceres)
 target_compile_features(asmc_identification PUBLIC cxx_std_20)
+asmc_install(asmc_identification identification)

@@ -25,6 +25,12 @@ add_test(NAME InstallScriptBringsEveryProgram
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_deps_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(InstallScriptBringsEveryProgram PROPERTIES LABELS build)
 
+# The installed package: a consumer built with find_package(asmc) against a
+# scratch prefix gives asmc's own figures (examples/consumer/).
+add_test(NAME InstalledPackageBuildsAConsumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(InstalledPackageBuildsAConsumer PROPERTIES LABELS build TIMEOUT 600)
+
 asmc_test(platform_test LABEL core LIBS asmc::core)
 asmc_test(dynamics_test LABEL core LIBS asmc::core)
 asmc_test(trajectory_test LABEL core LIBS asmc::core)

@@ -43,11 +43,15 @@ TEST(LayeringTest, EveryFolderIncludesOnlyTheLayersBelowIt) {
       {"cluster", {"core", "cluster"}},
       {"app", {"app", "core", "tuning", "identification", "deploy", "cluster"}},
       {"cli", {"cli", "app", "core", "tuning", "identification", "deploy", "cluster"}},
-      {"python", {"python", "app", "cli", "core", "tuning", "identification"}},
+      // The Python package and the benchmarks are clients of the jobs and the
+      // libraries, never of the command line.
+      {"python", {"python", "app", "core", "tuning", "identification"}},
+      {"benchmarks", {"benchmarks", "app", "core", "tuning", "identification", "tests"}},
   };
   for (const auto& [folder, may] : allowed) {
     const auto included = IncludedFolders(folder);
-    EXPECT_TRUE(included.count(folder) > 0 || folder == "python") << folder << " includes none of its own headers";
+    EXPECT_TRUE(included.count(folder) > 0 || folder == "python" || folder == "benchmarks")
+        << folder << " includes none of its own headers";
     for (const auto& [other, file] : included)
       EXPECT_TRUE(may.count(other) > 0) << folder << "/" << file << " includes " << other
                                         << "/: against the layers of docs/architecture.md";

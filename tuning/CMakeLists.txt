@@ -13,3 +13,6 @@ add_library(asmc::tuning ALIAS asmc_tuning)
 asmc_unity(asmc_tuning 8)
 target_link_libraries(asmc_tuning PUBLIC asmc::core PRIVATE NLopt::nlopt_cxx asmc_warnings)
 target_compile_features(asmc_tuning PUBLIC cxx_std_20)
+
+asmc_install(asmc_tuning tuning)
+asmc_install_headers(tuning)

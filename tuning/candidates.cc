@@ -88,6 +88,19 @@ std::vector<std::string> AutoCandidates() {
   return plain;
 }
 
+std::string ContainmentText() {
+  std::string text;
+  Laws::ForEach([&](const auto* tag) {
+    using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
+    if (L::kContains == nullptr) return;
+    std::string names;
+    for (std::size_t v = 0; v < L::kNames.size(); ++v)
+      names += (v == 0 ? "" : (v + 1 == L::kNames.size() ? " and " : ", ")) + std::string(L::kNames[v]);
+    text += (text.empty() ? "" : "; ") + std::string(L::kContains) + " in " + names;
+  });
+  return text;
+}
+
 TuneOptions OptionsForLaw(const TuneOptions& options, const std::string& law) {
   TuneOptions o = options;
   o.space.type = law;

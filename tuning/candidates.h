@@ -30,6 +30,10 @@ TuneSummary EmbedNestedSummary(const TuneSummary& inner, const TuneOptions& oute
 
 /// The laws `--controller auto` compares, each after the law it contains.
 std::vector<std::string> AutoCandidates();
+/// Which law contains which, from the registry (kContains): "smc in asmc,
+/// asmc-projected, ... and asmc-equivalent; super-twisting in
+/// adaptive-super-twisting", for help texts and messages.
+std::string ContainmentText();
 
 /// The options with the space set to `law`, keeping only the bounds and
 /// shared names it has a parameter for.
