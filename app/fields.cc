@@ -198,6 +198,8 @@ OptionRow EnsembleRow(Target target, const std::string& what) {
   return {"--ensemble", "ensemble members: " + what, target, Whole(1, kMaxMembers)};
 }
 
-OptionRow QuietRow(bool* target, const std::string& what) { return {"--quiet,-q", what, target}; }
+OptionRow QuietRow(bool* target) {
+  return {"--quiet,-q", "print nothing on success: no progress, notes or summary (errors still print)", target};
+}
 
 }  // namespace asmc::app

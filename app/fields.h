@@ -134,7 +134,7 @@ std::string ValueText(const OptionRow& row);
 OptionRow ThreadsRow(Target target);
 OptionRow SeedRow(Target target, const std::string& what, bool required = false);
 OptionRow EnsembleRow(Target target, const std::string& what);
-OptionRow QuietRow(bool* target, const std::string& what = "print nothing on success");
+OptionRow QuietRow(bool* target);
 
 /// The upper bound of every count of members and of threads.
 inline constexpr double kMaxMembers = 10000000;

@@ -63,8 +63,7 @@ int RunReproduce(const ReproduceArgs& args) {
   WriteTextAtomically((fs::path(args.out_dir) / "summary.md").string(), summary);
   outputs.Commit();
   meter.Finish();
-  if (!args.quiet) std::cout << summary << "\n";
-  std::cout << "paper reproduction written to " << args.out_dir << "\n";
+  if (!args.quiet) std::cout << summary << "\n" << "paper reproduction written to " << args.out_dir << "\n";
   return kExitOk;
 }
 

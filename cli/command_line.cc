@@ -190,7 +190,7 @@ Runner AddReproduce(CLI::App* cmd) {
   std::vector<OptionRow> rows = {{"--out", "output folder", &a.out_dir, Path()}};
   const std::vector<OptionRow> job = a.job.Rows();
   rows.insert(rows.end(), job.begin(), job.end());
-  rows.push_back(QuietRow(&a.quiet, "print only the output folder"));
+  rows.push_back(QuietRow(&a.quiet));
   AddOptionTable(cmd, rows);
   return [args] { return RunReproduce(*args); };
 }
@@ -203,7 +203,7 @@ Runner AddTune(CLI::App* cmd) {
   rows = With(rows, "--resume",
               {{"--report", kReportHelp, &a.report, Path()},
                {"--trace", "convergence trace CSV (default: next to --out)", &a.trace, Path()}});
-  rows.push_back(QuietRow(&a.quiet, "no progress and no summary"));
+  rows.push_back(QuietRow(&a.quiet));
   AddJobTable(cmd, &a.job.request, rows, a.job.Keys());
   return [args] { return RunTune(*args); };
 }
@@ -218,7 +218,7 @@ Runner AddValidate(CLI::App* cmd) {
             {"--report", kReportHelp, &a.report, Path()},
             {"--plot", "figures of the per-member distributions (tail error, torque, chattering) into this folder",
              &a.plot_dir, Path()}});
-  rows.push_back(QuietRow(&a.quiet, "print nothing"));
+  rows.push_back(QuietRow(&a.quiet));
   AddJobTable(cmd, &a.job.request, rows);
   return [args] { return RunValidate(*args); };
 }
@@ -248,7 +248,7 @@ Runner AddIdentify(CLI::App* cmd) {
   rows = With(rows, "--determined-threshold",
               {{"--plot", "write fit figures into this folder", &a.plot_dir, Path()},
                {"--report", kReportHelp, &a.report, Path()}});
-  rows.push_back(QuietRow(&a.quiet, "print nothing"));
+  rows.push_back(QuietRow(&a.quiet));
   const nlohmann::json config = IdentifyConfigDefaults();
   AddOptionTable(cmd, rows, {&a.job.keys, config.value("defaults", nlohmann::json::object()),
                              config.value("keys", std::vector<std::string>{})});

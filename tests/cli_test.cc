@@ -1508,9 +1508,9 @@ TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
   EXPECT_EQ(fs::hard_link_count(scen), 2u) << c.args;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Commands, CliEveryCommandBadInputTest,
-    ::testing::Values(
+/// The battery: at least one bad input of every subcommand
+/// (CliTest.EveryCommandHasHelpDocsABatteryRowAndAPythonBinding checks it).
+const std::vector<CommandCase> kCommandCases = {
         CommandCase{"SimInflateNoPlant", "simulate --inflate 3", "--inflate"},
         CommandCase{"SimInflateNegative", "simulate --inflate -1", "--inflate"},
         CommandCase{"SimBadConditions", "simulate --gains {gains} --conditions maybe", "--conditions"},
@@ -1780,8 +1780,57 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"ReportParamsMissing", "report --params {dir}/none.json --out {dir}/r.html", "none.json"},
         CommandCase{"TuneReportIsConfig", "tune --set simulation.duration=2 --config {conf} --report {conf}", "--report"},
         CommandCase{"ValidateReportIsGains", "validate --gains {gains} --seed 5 --report {gains}", "--report"},
-        CommandCase{"StressReportIsGains", "stress --gains {gains} --report {gains}", "--report"}),
+        CommandCase{"StressReportIsGains", "stress --gains {gains} --report {gains}", "--report"},
+    CommandCase{"MapNoGains", "adaptation-map --seed 5", "--gains"},
+    CommandCase{"MapNoSeed", "adaptation-map --gains {gains}", "--seed"},
+    CommandCase{"MapNoComparison", "adaptation-map --gains {gains} --seed 5", "holds no comparison of laws"},
+    CommandCase{"MapBadEvents", "adaptation-map --gains {gains} --seed 5 --events 1,x", "--events"},
+    CommandCase{"MapTooManyEvents", "adaptation-map --gains {gains} --seed 5 --events 0,1,2,3,4,5,6,7,8,9,10,11,12",
+                "--events: must list 1 to 12 scales"},
+    CommandCase{"MapBudgetWithoutRetune", "adaptation-map --gains {gains} --seed 5 --budget 3", "--budget: needs --retune"},
+    CommandCase{"MapZeroEnsemble", "adaptation-map --gains {gains} --seed 5 --ensemble 0", "--ensemble"},
+    CommandCase{"MapOutIsGains", "adaptation-map --gains {gains} --seed 5 --out {gains}", "--out"},
+    CommandCase{"PlantServerNoGains", "plant-server --out {dir}/p.json", "--gains"},
+    CommandCase{"PlantServerBadPort", "plant-server --gains {gains} --out {dir}/p.json --port 70000", "--port"},
+    CommandCase{"PlantServerSlowRate", "plant-server --gains {gains} --out {dir}/p.json --rate 1", "--rate"}};
+
+INSTANTIATE_TEST_SUITE_P(
+    Commands, CliEveryCommandBadInputTest, ::testing::ValuesIn(kCommandCases),
     [](const ::testing::TestParamInfo<CommandCase>& p) { return std::string(p.param.name); });
+
+// The recipe of a new subcommand (docs/architecture.md): every command that
+// asmc --help lists has its own help, is documented (an `asmc NAME` in the
+// docs), has a row in the bad-input battery above and a Python binding
+// (asmc.NAME in python/asmc/__init__.py), but for the HTML page, the
+// command line's own (cli/report.cc).
+TEST_F(CliTest, EveryCommandHasHelpDocsABatteryRowAndAPythonBinding) {
+  const Result top = Run("--help");
+  ASSERT_EQ(top.code, 0) << top.err;
+  std::vector<std::string> commands;
+  ASSERT_NE(top.out.find("Subcommands:"), std::string::npos) << top.out;
+  std::istringstream lines(top.out.substr(top.out.find("Subcommands:")));
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("  ", 0) == 0 && line.size() > 2 && line[2] != ' ') commands.push_back(line.substr(2, line.find(' ', 2) - 2));
+  ASSERT_GE(commands.size(), 10u) << top.out;
+  std::string docs;
+  for (const auto& e : fs::directory_iterator(fs::path(ASMC_SOURCE_DIR) / "docs"))
+    if (e.path().extension() == ".md") docs += Slurp(e.path().string());
+  docs += Slurp(std::string(ASMC_SOURCE_DIR) + "/README.md");
+  const std::string python = Slurp(std::string(ASMC_SOURCE_DIR) + "/python/asmc/__init__.py");
+  for (const std::string& name : commands) {
+    const Result help = Run(name + " --help");
+    EXPECT_EQ(help.code, 0) << name << ": " << help.err;
+    EXPECT_NE(help.out.find("Options:"), std::string::npos) << name << " --help shows no options:\n" << help.out;
+    EXPECT_NE(docs.find("asmc " + name), std::string::npos) << name << ": no `asmc " << name << "` in docs/ or README.md";
+    EXPECT_TRUE(std::any_of(kCommandCases.begin(), kCommandCases.end(),
+                            [&](const CommandCase& c) { return std::string(c.args).rfind(name + " ", 0) == 0; }))
+        << name << ": no row in kCommandCases, the bad-input battery";
+    std::string binding = name;
+    std::replace(binding.begin(), binding.end(), '-', '_');
+    if (name != "report")
+      EXPECT_NE(python.find("\ndef " + binding + "("), std::string::npos) << name << ": no asmc." << binding << " in Python";
+  }
+}
 #endif
 
 #ifdef ASMC_WITH_TUNING

@@ -28,9 +28,9 @@ import numpy as np
 from . import _core
 
 __all__ = ["InputError", "Run", "Evaluation", "simulate", "evaluate", "tune", "validate", "stress",
-           "identify", "export", "excite", "reproduce", "adaptation_map", "hil", "scenarios",
+           "identify", "export", "excite", "reproduce", "adaptation_map", "hil", "plant_server", "scenarios",
            "SimulateOptions", "TuneOptions", "ValidateOptions", "StressOptions", "IdentifyOptions", "ExportOptions",
-           "ExciteOptions", "ReproduceOptions", "AdaptationMapOptions", "HilOptions"]
+           "ExciteOptions", "ReproduceOptions", "AdaptationMapOptions", "HilOptions", "PlantServerOptions"]
 __version__ = _core.version
 
 InputError = _core.InputError
@@ -38,7 +38,7 @@ SimulateOptions, TuneOptions, ValidateOptions = _core.SimulateOptions, _core.Tun
 StressOptions, IdentifyOptions, ExportOptions = _core.StressOptions, _core.IdentifyOptions, _core.ExportOptions
 ExciteOptions, ReproduceOptions, AdaptationMapOptions = (_core.ExciteOptions, _core.ReproduceOptions,
                                                          _core.AdaptationMapOptions)
-HilOptions = _core.HilOptions
+HilOptions, PlantServerOptions = _core.HilOptions, _core.PlantServerOptions
 InputError.__doc__ = "Bad input: the message is the command line's one line (file, key, what is allowed)."
 
 #: The columns of a run log, in order (the CSV of ``asmc simulate --out``).
@@ -294,6 +294,14 @@ def adaptation_map(gains, seed, scenario=None, set=None, progress=None, **option
     call = _Call(AdaptationMapOptions, "adaptation_map").set(scenario=scenario, set=set, seed=seed, **options)
     call.options.gains = call.document(gains, "gains")
     return _core.adaptation_map(call.options, call.documents, progress).document()
+
+
+def plant_server(gains, progress=None, **options):
+    """A gain file's plant in real time over UDP on loopback, for a controller
+    process of one's own, as ``asmc plant-server``; returns the report
+    document once the session ends. options: port (0: any free port), rate,
+    duration, wait."""
+    return _run("plant_server", PlantServerOptions, progress, gains=gains, **options).document()
 
 
 def hil(gains, progress=None, **options):
