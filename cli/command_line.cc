@@ -26,6 +26,9 @@
 #endif
 #include "app/scenario_docs.h"
 #include "app/signals.h"
+#include "app/file_io.h"
+#include "app/run_output.h"
+#include "cli/terminal.h"
 #include "app/scenario_io.h"
 #include "core/format.h"
 #include "core/laws.h"
@@ -278,6 +281,51 @@ Runner AddScenarios(CLI::App* cmd) {
     const std::string text = BuiltinScenarioText(*show);
     if (text.empty()) throw InputError("--show: no built-in scenario '" + *show + "'");
     std::cout << text;
+    return kExitOk;
+  };
+}
+
+/// The front end of a job that needs no front end of its own: its rows,
+/// then --out (its Document() as JSON), --markdown where the summary has a
+/// Markdown(), and -q; it checks the outputs against the scenario's inputs,
+/// runs the job with the terminal's hooks, writes all or none and prints
+/// the summary's Text(). A new job needs only its row in kSubcommands:
+/// {"name", "what it does", AddJob<NameOptions, NameJob>}.
+template <typename Options, auto Job>
+Runner AddJob(CLI::App* cmd) {
+  struct Args {
+    Options job;
+    std::string out, markdown;
+    bool quiet = false;
+  };
+  auto args = std::make_shared<Args>();
+  Args& a = *args;
+  using Summary = decltype(Job(a.job, Hooks{}));
+  std::vector<OptionRow> rows = a.job.Rows();
+  rows.push_back({"--out", "the job's document (JSON) to write", &a.out, Path()});
+  if constexpr (requires(const Summary& s) { s.Markdown(); })
+    rows.push_back({"--markdown", "also its tables as markdown", &a.markdown, Path()});
+  rows.push_back(QuietRow(&a.quiet));
+  ScenarioRequest* request = nullptr;
+  if constexpr (requires { a.job.request; }) request = &a.job.request;
+  AddJobTable(cmd, request, rows, [&a]() -> KeyTable {
+    if constexpr (requires { a.job.Keys(); })
+      return a.job.Keys();
+    else
+      return {};
+  }());
+  return [args, request] {
+    const Args& a = *args;
+    CheckOutputs({{"--out", a.out}, {"--markdown", a.markdown}},
+                 request ? ScenarioInputs(*request) : std::vector<InputPath>{});
+    const auto s = Job(a.job, TerminalHooks(a.quiet));
+    OutputTransaction outputs;
+    if (!a.out.empty()) WriteJson(a.out, s.Document());
+    if constexpr (requires { s.Markdown(); })
+      if (!a.markdown.empty()) WriteTextAtomically(a.markdown, s.Markdown());
+    outputs.Commit();
+    if constexpr (requires { s.Text(); })
+      if (!a.quiet) std::cout << s.Text();
     return kExitOk;
   };
 }
