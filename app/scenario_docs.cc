@@ -1,5 +1,8 @@
 #include "app/scenario_docs.h"
 
+#include <algorithm>
+#include <cctype>
+#include <regex>
 #include <sstream>
 
 #include "app/scenario_io.h"
@@ -151,10 +154,46 @@ std::string ScenarioKeysList() {
   return os.str();
 }
 
-std::string ScenarioKeysMarkdown() {
+std::size_t RowDocuments(const KeyDoc& row, const std::string& key) {
+  std::size_t best = 0;
+  for (const std::string& k : row.keys) {
+    if (k == key) return 1000000;  // named whole
+    // A pattern: each word in capitals matches one name of letters, digits and '_'.
+    std::string re;
+    std::size_t fixed = 0;
+    for (std::size_t i = 0; i < k.size();) {
+      if (std::isupper(static_cast<unsigned char>(k[i]))) {
+        while (i < k.size() && (std::isupper(static_cast<unsigned char>(k[i])) || k[i] == '_')) ++i;
+        re += "[A-Za-z0-9_]+";
+      } else {
+        re += k[i] == '.' ? std::string("\\.") : std::string(1, k[i]);
+        ++fixed;
+        ++i;
+      }
+    }
+    if (re != k && std::regex_match(key, std::regex(re))) best = std::max(best, fixed);
+  }
+  return best;
+}
+
+const KeyDoc* DocumentingRow(const std::vector<KeyDoc>& rows, const std::string& key, bool* ambiguous) {
+  const KeyDoc* best = nullptr;
+  std::size_t score = 0;
+  bool tie = false;
+  for (const KeyDoc& row : rows) {
+    const std::size_t s = RowDocuments(row, key);
+    if (s == 0) continue;
+    if (s > score) best = &row, score = s, tie = false;
+    else if (s == score) tie = true;
+  }
+  if (ambiguous) *ambiguous = tie;
+  return tie ? nullptr : best;
+}
+
+std::string KeysMarkdown(const std::vector<KeyDoc>& rows, const nlohmann::json& defaults) {
   std::ostringstream os;
   os << "| key | meaning | default |\n|---|---|---|\n";
-  for (const KeyDoc& row : ScenarioKeyDocs()) {
+  for (const KeyDoc& row : rows) {
     std::string keys, values;
     const std::string first = row.keys.front();
     const std::size_t dot = first.rfind('.');
@@ -162,12 +201,14 @@ std::string ScenarioKeysMarkdown() {
     for (const std::string& k : row.keys) {
       const bool short_name = &k != &row.keys.front() && !section.empty() && k.rfind(section, 0) == 0;
       keys += (keys.empty() ? "`" : ", `") + (short_name ? k.substr(section.size() - 1) : k) + "`";
-      values += (values.empty() ? "" : ", ") + Shown(JsonAt(Defaults(), k));
+      values += (values.empty() ? "" : ", ") + Shown(JsonAt(defaults, k));
     }
     os << "| " << keys << " | " << row.meaning << " | " << (row.default_text.empty() ? values : row.default_text)
        << " |\n";
   }
   return os.str();
 }
+
+std::string ScenarioKeysMarkdown() { return KeysMarkdown(ScenarioKeyDocs(), Defaults()); }
 
 }  // namespace asmc::app

@@ -1,23 +1,42 @@
 #pragma once
-/// The table of scenario keys in docs/scenario.md, written from the schema
-/// (`asmc scenarios --keys --markdown`): each key's meaning and unit from the
-/// rows here, its default from paper-infinity's values as the schema reads
-/// them back. A test fails when docs/scenario.md differs from it, when a key
-/// of the schema has no row, or a row names no key.
+/// The tables of keys in the docs, written from the schemas (`asmc scenarios
+/// --keys --markdown [--config tune|stress|identify]`): each key's meaning
+/// and unit from the rows here, its default from the defaults as the schema
+/// reads them back (paper-infinity's values for a scenario). A test fails
+/// when a doc (docs/scenario.md, docs/tuning.md, docs/identification.md)
+/// differs from its table, when a key of a schema has no row, or a row
+/// names no key.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 namespace asmc::app {
 
 /// One row: its keys (full dotted names), their meaning with units, and a
-/// default to show instead of the values ("" for the values).
+/// default to show instead of the values ("" for the values). A key may be
+/// a pattern: a word in capitals (METRIC, PARAM, NAME, COLUMN) stands for
+/// any name, and the row's default is then its `default_text`.
 struct KeyDoc {
   std::vector<std::string> keys;
   std::string meaning;
   std::string default_text;
 };
 const std::vector<KeyDoc>& ScenarioKeyDocs();
+/// The rows of a config file's keys: "tune", "stress" or "identify";
+/// InputError for another name.
+const std::vector<KeyDoc>& ConfigKeyDocs(const std::string& config);
+/// How well the row documents `key`: 0 not at all; else the number of
+/// characters its key or pattern fixes (a key named whole scores most).
+std::size_t RowDocuments(const KeyDoc& row, const std::string& key);
+/// The row that documents `key`: the one naming it, else the pattern that
+/// fixes the most of it; null when none does, or when two tie
+/// (`*ambiguous` then says so).
+const KeyDoc* DocumentingRow(const std::vector<KeyDoc>& rows, const std::string& key, bool* ambiguous = nullptr);
+
+/// The markdown table of `rows`, its header included, with the defaults of
+/// the keys read from `defaults` (a document of the schema's getters).
+std::string KeysMarkdown(const std::vector<KeyDoc>& rows, const nlohmann::json& defaults);
 
 /// "key value" per line, every key of the schema, in the schema's order.
 std::string ScenarioKeysList();

@@ -260,18 +260,36 @@ Runner AddIdentify(CLI::App* cmd) {
 }
 #endif
 
+/// The defaults document of a config file: "tune", "stress" or "identify".
+nlohmann::json ConfigDefaults(const std::string& config) {
+#ifdef ASMC_WITH_TUNING
+  if (config == "tune") return TuneConfigSchema().ToDocument(DefaultTuneConfig());
+  if (config == "stress") return StressConfigSchema().ToDocument(asmc::tuning::StressOptions{});
+#endif
+  if (config == "identify") return IdentifyConfigDefaults().value("defaults", nlohmann::json::object());
+  return nlohmann::json::object();
+}
+
 Runner AddScenarios(CLI::App* cmd) {
-  auto show = std::make_shared<std::string>();
+  auto show = std::make_shared<std::string>(), config = std::make_shared<std::string>();
   auto keys = std::make_shared<bool>(false), markdown = std::make_shared<bool>(false);
   AddOptionTable(cmd, {{"--show", "print this built-in scenario's YAML", show.get()},
                        {"--keys", "print every scenario key with its default (paper-infinity's value)", keys.get()},
                        {"--markdown", "with --keys: the table of docs/scenario.md (keys, meanings, defaults)",
-                        markdown.get()}});
-  return [show, keys, markdown] {
+                        markdown.get()},
+                       {"--config",
+                        "with --keys --markdown: the table of a config file's keys instead: tune, stress "
+                        "(docs/tuning.md) or identify (docs/identification.md)",
+                        config.get(), Choice({"tune", "stress", "identify"})}});
+  return [show, keys, markdown, config] {
     if (*markdown && !*keys) throw InputError("--markdown: goes with --keys");
+    if (!config->empty() && !*markdown) throw InputError("--config: goes with --keys --markdown");
     if (*keys) {
       if (!show->empty()) throw InputError("--keys: prints every key; --show prints one scenario (give one)");
-      std::cout << (*markdown ? ScenarioKeysMarkdown() : ScenarioKeysList());
+      if (!config->empty())
+        std::cout << KeysMarkdown(ConfigKeyDocs(*config), ConfigDefaults(*config));
+      else
+        std::cout << (*markdown ? ScenarioKeysMarkdown() : ScenarioKeysList());
       return kExitOk;
     }
     if (show->empty()) {

@@ -60,6 +60,7 @@ endif()
 if(ASMC_BUILD_IDENTIFICATION)
   asmc_test(identification_test LABEL identification LIBS asmc::identification)
   asmc_test(log_io_test LABEL cli LIBS asmc_identify_cli)
+  target_compile_definitions(log_io_test PRIVATE ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 asmc_test(scenario_io_test LABEL cli LIBS asmc::io)

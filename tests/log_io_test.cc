@@ -12,6 +12,8 @@
 #include <fstream>
 
 #include "app/errors.h"
+#include "app/identify.h"
+#include "tests/config_docs_check.h"
 #include "app/params_document.h"
 #include "app/scenario_io.h"
 #include "core/ensemble.h"
@@ -256,6 +258,18 @@ TEST_F(LogIoTest, ParamsDocumentReadsBackAsThePlantItDescribes) {
               std::string::npos)
         << e.what();
   }
+}
+
+}  // namespace
+}  // namespace asmc::app
+
+namespace asmc::app {
+namespace {
+
+// The identification config's keys, as docs/identification.md tables them.
+TEST(ConfigDocsTest, EveryIdentifyKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
+  ExpectTheDocumentedTable("identify", IdentifyConfigSchema().Keys(),
+                           IdentifyConfigSchema().ToDocument(IdentifyConfig{}), "docs/identification.md");
 }
 
 }  // namespace

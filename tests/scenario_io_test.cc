@@ -15,6 +15,8 @@
 #include "app/errors.h"
 #include "app/file_io.h"
 #include "app/gains_io.h"
+#include "app/tune_config.h"
+#include "tests/config_docs_check.h"
 #include "core/friction.h"
 #include "core/laws.h"
 
@@ -331,6 +333,42 @@ TEST(ScenarioDocsTest, ModelDocsNameEveryLawAndFrictionModel) {
     const std::string n = std::remove_pointer_t<decltype(tag)>::kName;
     EXPECT_NE(text.find("`" + n + "`"), std::string::npos) << "docs/model.md leaves out friction model " << n;
   });
+}
+
+}  // namespace
+}  // namespace asmc::app
+
+namespace asmc::app {
+namespace {
+
+#ifdef ASMC_WITH_TUNING
+// The tune and stress configs' keys, as docs/tuning.md tables them.
+TEST(ConfigDocsTest, EveryTuneAndStressKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
+  ExpectTheDocumentedTable("tune", TuneConfigSchema().Keys(), TuneConfigSchema().ToDocument(DefaultTuneConfig()),
+                           "docs/tuning.md");
+  ExpectTheDocumentedTable("stress", StressConfigSchema().Keys(),
+                           StressConfigSchema().ToDocument(tuning::StressOptions{}), "docs/tuning.md");
+}
+#endif
+
+// A pattern documents the keys it names and no others.
+TEST(ConfigDocsTest, APatternMatchesItsKeysOnly) {
+  const KeyDoc row{{"criteria.METRIC", "variables.shared_PARAM"}, "", ""};
+  EXPECT_GT(RowDocuments(row, "criteria.tail_rms"), 0u);
+  EXPECT_GT(RowDocuments(row, "variables.shared_k_min"), 0u);
+  EXPECT_EQ(RowDocuments(row, "criteria"), 0u);
+  EXPECT_EQ(RowDocuments(row, "criteria.tail_rms.extra"), 0u);
+  EXPECT_EQ(RowDocuments(row, "variables.k_min"), 0u);
+  // The row that names a key, or fixes more of it, documents it.
+  const std::vector<KeyDoc> rows = {row, {{"variables.PARAM"}, "", ""}, {{"variables.width"}, "", ""}};
+  EXPECT_EQ(DocumentingRow(rows, "variables.shared_k"), &rows[0]);
+  EXPECT_EQ(DocumentingRow(rows, "variables.k"), &rows[1]);
+  EXPECT_EQ(DocumentingRow(rows, "variables.width"), &rows[2]);
+  bool ambiguous = false;
+  const std::vector<KeyDoc> tie = {{{"a.X"}, "", ""}, {{"a.Y"}, "", ""}};
+  EXPECT_EQ(DocumentingRow(tie, "a.b", &ambiguous), nullptr);
+  EXPECT_TRUE(ambiguous);
+  EXPECT_THROW(ConfigKeyDocs("nonsense"), InputError);
 }
 
 }  // namespace
