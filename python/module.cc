@@ -273,37 +273,9 @@ void BindJob(py::module_& m, const char* name, Job job) {
 
 }  // namespace
 
-PYBIND11_MODULE(_core, m) {
-  m.doc() = "The C++ side of asmc (use the asmc package, not this module).";
-  g_input_error = PyErr_NewException("asmc.InputError", PyExc_ValueError, nullptr);
-  m.attr("InputError") = py::handle(g_input_error);
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const InputError& e) {
-      PyErr_SetString(g_input_error, e.what());
-    } catch (const std::invalid_argument& e) {
-      PyErr_SetString(g_input_error, e.what());
-    } catch (const InstallError& e) {
-      PyErr_SetString(PyExc_RuntimeError, e.what());
-    }
-  });
-#ifdef ASMC_WITH_IDENTIFICATION
-  SetIdentifyRunner(IdentifyHere());
-#endif
-  m.attr("version") = ASMC_VERSION;
-  m.attr("log_columns") = std::string(kLogHeader);
-  m.def("builtin_scenarios", &BuiltinScenarioNames);
-  m.def("log_csv", [](const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
-    if (a.ndim() != 2 || a.shape(1) != static_cast<py::ssize_t>(std::tuple_size_v<LogRow>))
-      throw InputError("log: must be an array of shape (rows, 18)");
-    std::vector<LogRow> log(static_cast<std::size_t>(a.shape(0)));
-    auto r = a.unchecked<2>();
-    for (std::size_t i = 0; i < log.size(); ++i)
-      for (std::size_t j = 0; j < log[i].size(); ++j) log[i][j] = r(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(j));
-    return LogToCsv(log);
-  });
+namespace {
 
+void BindAllOptions(py::module_& m) {
   // Options: one class per job.
   BindOptions<SimulateOptions>(m, "SimulateOptions", "Options of simulate (asmc simulate --help).");
   BindOptions<ReproduceOptions>(m, "ReproduceOptions", "Options of reproduce.");
@@ -317,6 +289,9 @@ PYBIND11_MODULE(_core, m) {
   BindOptions<StressOptions>(m, "StressOptions", "Options of stress.");
   BindOptions<AdaptationMapOptions>(m, "AdaptationMapOptions", "Options of adaptation-map.");
 
+}
+
+void BindSummaries(py::module_& m) {
   // Summaries: what each job gives back.
   py::class_<SimulateSummary>(m, "SimulateSummary")
       .def("document", [](const SimulateSummary& s) { return FromJson(s.Document()); })
@@ -378,6 +353,9 @@ PYBIND11_MODULE(_core, m) {
       .def("document", [](const AdaptationMapSummary& s) { return FromJson(s.Document()); })
       .def("markdown", &AdaptationMapSummary::Markdown);
 
+}
+
+void BindJobs(py::module_& m) {
   // The jobs.
   BindJob<SimulateOptions, SimulateSummary>(m, "simulate", SimulateJob);
   BindJob<ReproduceOptions, ReproduceSummary>(m, "reproduce", ReproduceJob);
@@ -418,6 +396,9 @@ PYBIND11_MODULE(_core, m) {
       py::arg("options"), py::arg("tables") = std::vector<py::tuple>{}, py::arg("documents") = Documents{},
       py::arg("progress") = py::none());
 
+}
+
+void BindEvaluate(py::module_& m) {
   m.def(
       "evaluate",
       [](const TuneOptions& options, const Documents& documents, const std::vector<std::string>& gain_docs,
@@ -498,4 +479,43 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("options"), py::arg("documents"), py::arg("gain_docs"), py::arg("variables"), py::arg("matrix"),
       py::arg("progress") = py::none());
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "The C++ side of asmc (use the asmc package, not this module).";
+  g_input_error = PyErr_NewException("asmc.InputError", PyExc_ValueError, nullptr);
+  m.attr("InputError") = py::handle(g_input_error);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(g_input_error, e.what());
+    } catch (const std::invalid_argument& e) {
+      PyErr_SetString(g_input_error, e.what());
+    } catch (const InstallError& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+  });
+#ifdef ASMC_WITH_IDENTIFICATION
+  SetIdentifyRunner(IdentifyHere());
+#endif
+  m.attr("version") = ASMC_VERSION;
+  m.attr("log_columns") = std::string(kLogHeader);
+  m.def("builtin_scenarios", &BuiltinScenarioNames);
+  m.def("log_csv", [](const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
+    if (a.ndim() != 2 || a.shape(1) != static_cast<py::ssize_t>(std::tuple_size_v<LogRow>))
+      throw InputError("log: must be an array of shape (rows, 18)");
+    std::vector<LogRow> log(static_cast<std::size_t>(a.shape(0)));
+    auto r = a.unchecked<2>();
+    for (std::size_t i = 0; i < log.size(); ++i)
+      for (std::size_t j = 0; j < log[i].size(); ++j) log[i][j] = r(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(j));
+    return LogToCsv(log);
+  });
+
+  BindAllOptions(m);
+  BindSummaries(m);
+  BindJobs(m);
+  BindEvaluate(m);
 }

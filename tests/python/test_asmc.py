@@ -196,3 +196,42 @@ def test_the_readme_python_lines_run():
     exec(compile(block, "README.md", "exec"), scope)
     assert scope["run"].metrics["tail_rms_error_m"] > 0
     assert scope["ev"].objective.shape == (1,) and scope["ev"].metrics["tail_rms"].shape == (1, 32)
+
+
+def test_the_options_are_the_jobs_rows():
+    o = asmc.TuneOptions()
+    assert {"budget", "checkpoint_every", "seed", "threads", "scenario", "set"} <= set(o.keywords())
+    o.budget = 12  # a Key row: the tuning config's search.budget
+    assert o.budget == "12"
+    o.checkpoint_every = 2.5
+    assert o.checkpoint_every == 2.5
+    with pytest.raises(asmc.InputError, match=r"--pareto-points: must be a whole number in \[2, 50\]"):
+        o.pareto_points = 1
+    with pytest.raises(asmc.InputError, match="no such option; did you mean 'budget'"):
+        o.update(budgett=3)
+
+
+def test_wrong_types_and_shapes_are_refused():
+    with pytest.raises(asmc.InputError, match="--budget: must be INT, not a bool"):
+        asmc.tune(budget=True)
+    with pytest.raises(asmc.InputError, match="progress: must be a callable"):
+        asmc.simulate(progress=5)
+    with pytest.raises(asmc.InputError, match=r"must be \(N, d\)"):
+        asmc.evaluate(np.zeros((2, 2, 2)), variables=["lambda", "gamma"])
+    with pytest.raises(asmc.InputError, match="--seed: takes one value, not a list"):
+        asmc.tune(seed=[1, 2])
+    with pytest.raises(asmc.InputError, match="out: the command line's output file"):
+        asmc.tune(out="g.json")
+
+
+def test_dicts_travel_in_memory_and_no_temporary_file_is_written(tmp_path, monkeypatch):
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setenv("TMPDIR", str(scratch))
+    config = {"search": {"budget": 4}, "ensemble": {"size": 2}, "scenario": {"simulation": {"duration": 2}}}
+    gains = asmc.tune(config=config, seed=3, no_nested=True)
+    run = asmc.simulate({"simulation": {"duration": 1}}, gains=gains, conditions="scenario")
+    assert gains["conditions"]["tuned_with"].endswith("<config dict>")
+    assert len(run["t"]) == 1000 and list(scratch.iterdir()) == [] and list(tmp_path.iterdir()) == [scratch]
+    with pytest.raises(asmc.InputError, match=r"<scenario dict>: unknown key 'simulation.duratio'"):
+        asmc.simulate({"simulation": {"duratio": 1}})
