@@ -106,6 +106,7 @@ find_package(Eigen3 3.3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(contact)
 if(ASMC_BUILD_TUNING)
   find_package(NLopt CONFIG REQUIRED HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
   add_subdirectory(tuning)

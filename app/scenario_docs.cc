@@ -35,7 +35,31 @@ const std::vector<KeyDoc>& ScenarioKeyDocs() {
        "the reduced inertia given directly (as identified); setting one makes `H` come from these instead of the "
        "masses",
        "from the masses"},
-      {{"nominal.*"}, "the controller's model, same keys",
+      {{"plant.engine"},
+       "the plant's engine: `reduced` (the Euler-Lagrange model the tuner uses) or `mujoco` (a MuJoCo model with "
+       "tyres that slip, casters and terrain; docs/contact.md)",
+       "`reduced`"},
+      {{"plant.mjcf", "plant.mjcf_wheels", "plant.mjcf_chassis"},
+       "`mujoco`: a model file of your own (relative to the scenario file), its two hinge joints [right, left] and "
+       "its chassis body (with a free joint); without a file the model is generated from `plant.*`",
+       "generated; [`wheel1`, `wheel2`]; `chassis`"},
+      {{"plant.mujoco.timestep", "plant.mujoco.integrator"},
+       "`mujoco`: its step [s], a whole fraction of the control period (0: the largest at most 0.5 ms), and its "
+       "integrator (`Euler`, `implicit`, `RK4`)",
+       "0, `RK4`"},
+      {{"plant.contact.tyre_friction", "plant.contact.rolling_friction", "plant.contact.caster_friction"},
+       "`mujoco`: the tyres' sliding friction per wheel [-] (also the traction metric's `mu` on both engines), their "
+       "rolling friction [m], the casters' sliding friction [-] (0: frictionless)",
+       "[1, 1], 0, 0"},
+      {{"plant.contact.solref_time", "plant.contact.solref_damping", "plant.contact.solimp_min",
+        "plant.contact.solimp_max", "plant.contact.solimp_width"},
+       "`mujoco`: the contacts' softness, MuJoCo's `solref` [s, -] and `solimp` [-, -, m]",
+       "0.02, 1, 0.9, 0.95, 0.001"},
+      {{"plant.contact.caster_distance", "plant.contact.caster_clearance"},
+       "the casters ahead of and behind `P0` [m] (also the static load split of the traction metric), their height "
+       "above flat ground at rest [m]",
+       "0.3, 0.001"},
+      {{"nominal.*"}, "the controller's model, same keys (not `plant.contact.*`, `plant.engine`, `plant.mjcf*`)",
        "Table 1 values, no friction; `r`, `b`, `d`, `a` default to the plant's"},
       {{"controller.type"},
        "`asmc` (paper, `mu` unbounded), `asmc-projected` (`mu` clamped too), `asmc-filtered`, `asmc-equivalent`, "
@@ -82,6 +106,11 @@ const std::vector<KeyDoc>& ScenarioKeyDocs() {
       {{"simulation.noise.seed", "simulation.noise.position", "simulation.noise.heading",
         "simulation.noise.wheel_angle", "simulation.noise.wheel_speed"},
        "seeded Gaussian sensor noise, standard deviations [m, rad, rad, rad/s]", ""},
+      {{"simulation.pose"},
+       "where the controller's pose comes from: `truth` (the plant's, with `simulation.noise`) or `odometry` (dead "
+       "reckoning from the wheel angles it reads, with `nominal.r` and `nominal.b`: slip becomes a pose error it "
+       "cannot see)",
+       "`truth`"},
       {{"simulation.divergence_bound", "simulation.speed_bound"},
        "`|e|` [m] and `|omega_i|` [rad/s] that end a run as diverged", ""},
       {{"initial.x", "initial.y", "initial.phi", "initial.omega"}, "initial pose of P0 and wheel speeds", ""},
@@ -91,6 +120,9 @@ const std::vector<KeyDoc>& ScenarioKeyDocs() {
        "uniform ranges `[low, high]` (the paper's box); friction drawn per wheel", ""},
       {{"ensemble.tau_offset", "ensemble.F_turn", "ensemble.m_w", "ensemble.I_zzw", "ensemble.a", "ensemble.F_static"},
        "further uniform ranges `[low, high]` (per-wheel values drawn per wheel)", "not drawn"},
+      {{"ensemble.contact.tyre_friction", "ensemble.contact.rolling_friction", "ensemble.contact.caster_friction",
+        "ensemble.contact.solref_time", "ensemble.contact.solref_damping", "ensemble.contact.caster_clearance"},
+       "the contact drawn per member, uniform ranges `[low, high]` (the tyre friction per wheel)", "not drawn"},
       {{"ensemble.control_period"},
        "a control period per member, drawn uniformly from `[low, high]` [s]; a number for one period; `none` for "
        "`simulation.control_period`",
@@ -104,6 +136,16 @@ const std::vector<KeyDoc>& ScenarioKeyDocs() {
        "an identified estimate and its covariance `{names, mean, covariance, source}` to draw plants from instead "
        "of the box (what `--plant params.json` sets)",
        "none"},
+      {{"terrain.slope", "terrain.slope_heading"},
+       "`mujoco`: the ground's inclination [deg, 0 to 45] and its uphill direction from the x axis [deg]", "0, 0"},
+      {{"terrain.patches"},
+       "`mujoco`: regions of their own tyre friction, `[[x_min, x_max, y_min, y_max, friction], ...]` [m, -] (an ice "
+       "patch: friction 0.05)",
+       "none"},
+      {{"terrain.bumps.height", "terrain.bumps.spacing", "terrain.bumps.from", "terrain.bumps.to"},
+       "`mujoco`: bumps across the x axis (cables, sills): their height [m] (0: none), spacing [m] and the x range "
+       "they cover [m]",
+       "0, 1, -5, 5"},
       {{"record.excitation"},
        "`multisine`, `chirp`, `prbs` (open loop; `prbs`: a random sign per wheel held for 1 / (2 f_max)) or "
        "`closed-loop`, for `asmc simulate --record-log`",

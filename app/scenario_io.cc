@@ -58,10 +58,19 @@ void AddLimit(ScenarioKeys& s, const std::string& key, Get get, bool zero, const
 /// section: numbers, pairs (per wheel), the base inertia (written only when
 /// the plant has one), and the friction model's name.
 void AddPlatform(ScenarioKeys& s, const std::string& section, PlatformParams Scenario::*which) {
+  const bool nominal = which == &Scenario::nominal;
   for (const PlantParameter& p : PlantParameters()) {
     if (p.derived) continue;  // H_sum, H_diff: h11 and h12 say it
+    if (p.contact && nominal) continue;  // the ground is the plant's, not the controller's model
     const PlantParameter* entry = &p;
     const std::string key = section + "." + p.key;
+    // A contact key at its default is left out of documents: a scenario of
+    // the reduced engine reads as before.
+    auto at_default = [entry](const PlatformParams& q) {
+      static const PlatformParams defaults;
+      return entry->contact && entry->get(q, 0) == entry->get(defaults, 0) &&
+             (!entry->per_wheel || entry->get(q, 1) == entry->get(defaults, 1));
+    };
     if (p.per_wheel) {
       s.Add(
           key,
@@ -69,15 +78,17 @@ void AddPlatform(ScenarioKeys& s, const std::string& section, PlatformParams Sce
             const auto v = ToPair(n);
             for (int w = 0; w < 2; ++w) entry->set(sc.*which, w, v[static_cast<std::size_t>(w)]);
           },
-          [which, entry](const Scenario& sc) {
+          [which, entry, at_default](const Scenario& sc) {
+            if (at_default(sc.*which)) return nlohmann::json(nullptr);
             return nlohmann::json::array({entry->get(sc.*which, 0), entry->get(sc.*which, 1)});
           });
       continue;
     }
     s.Add(
         key, [which, entry](Scenario& sc, const YAML::Node& n) { entry->set(sc.*which, 0, ToFiniteNumber(n)); },
-        [which, entry](const Scenario& sc) {
+        [which, entry, at_default](const Scenario& sc) {
           if (entry->base_inertia && !(sc.*which).has_base_inertia) return nlohmann::json(nullptr);
+          if (at_default(sc.*which)) return nlohmann::json(nullptr);
           return nlohmann::json(entry->get(sc.*which, 0));
         });
   }
@@ -93,6 +104,88 @@ void AddPlatform(ScenarioKeys& s, const std::string& section, PlatformParams Sce
       [which](const Scenario& sc) { return nlohmann::json((sc.*which).friction); });
 }
 
+/// The plant engine and the ground (core/contact.h): plant.engine,
+/// plant.mjcf*, plant.mujoco.*, terrain.*, simulation.pose. Each is left
+/// out of documents at its default, so that a reduced-engine scenario's
+/// document is what it was before the engine existed.
+void AddEngineAndGround(ScenarioKeys& s) {
+  const ContactModel model;
+  const TerrainOptions flat;
+  s.Add(
+      "plant.engine",
+      [](Scenario& sc, const YAML::Node& n) { sc.contact.engine = PickNamed(kPlantEngineNames, ToText(n)); },
+      [](const Scenario& sc) {
+        return sc.contact.engine == PlantEngine::kReduced ? nlohmann::json(nullptr)
+                                                          : nlohmann::json(ToString(sc.contact.engine));
+      });
+  s.Add(
+      "plant.mjcf", [](Scenario& sc, const YAML::Node& n) { sc.contact.mjcf = ToText(n); },
+      [](const Scenario& sc) { return sc.contact.mjcf.empty() ? nlohmann::json(nullptr) : nlohmann::json(sc.contact.mjcf); });
+  s.Add(
+      "plant.mjcf_wheels",
+      [](Scenario& sc, const YAML::Node& n) {
+        if (!n.IsSequence() || n.size() != 2 || !n[0].IsScalar() || !n[1].IsScalar())
+          throw ValueError("must be the two wheel joints' names [right, left] " + Got(n));
+        sc.contact.wheel_joints = {n[0].Scalar(), n[1].Scalar()};
+      },
+      [model](const Scenario& sc) {
+        if (sc.contact.wheel_joints == model.wheel_joints) return nlohmann::json(nullptr);
+        return nlohmann::json::array({sc.contact.wheel_joints[0], sc.contact.wheel_joints[1]});
+      });
+  s.Add(
+      "plant.mjcf_chassis", [](Scenario& sc, const YAML::Node& n) { sc.contact.chassis = ToText(n); },
+      [model](const Scenario& sc) {
+        return sc.contact.chassis == model.chassis ? nlohmann::json(nullptr) : nlohmann::json(sc.contact.chassis);
+      });
+  s.Add(
+      "plant.mujoco.timestep", [](Scenario& sc, const YAML::Node& n) { sc.contact.timestep = ToFiniteNumber(n); },
+      [](const Scenario& sc) { return sc.contact.timestep == 0.0 ? nlohmann::json(nullptr) : nlohmann::json(sc.contact.timestep); });
+  s.Add(
+      "plant.mujoco.integrator", [](Scenario& sc, const YAML::Node& n) { sc.contact.integrator = ToText(n); },
+      [model](const Scenario& sc) {
+        return sc.contact.integrator == model.integrator ? nlohmann::json(nullptr) : nlohmann::json(sc.contact.integrator);
+      });
+  s.Add(
+      "simulation.pose",
+      [](Scenario& sc, const YAML::Node& n) { sc.simulation.pose = PickNamed(kPoseSourceNames, ToText(n)); },
+      [](const Scenario& sc) {
+        return sc.simulation.pose == PoseSource::kTruth ? nlohmann::json(nullptr)
+                                                        : nlohmann::json(NameOf(kPoseSourceNames, sc.simulation.pose));
+      });
+  // The ground: numbers left out at their defaults.
+  const std::pair<const char*, double TerrainOptions::*> numbers[] = {
+      {"terrain.slope", &TerrainOptions::slope},           {"terrain.slope_heading", &TerrainOptions::slope_heading},
+      {"terrain.bumps.height", &TerrainOptions::bump_height}, {"terrain.bumps.spacing", &TerrainOptions::bump_spacing},
+      {"terrain.bumps.from", &TerrainOptions::bump_from},     {"terrain.bumps.to", &TerrainOptions::bump_to}};
+  for (const auto& entry : numbers) {
+    const auto field = entry.second;
+    const double fallback = flat.*field;
+    s.Add(
+        entry.first, [field](Scenario& sc, const YAML::Node& n) { sc.terrain.*field = ToFiniteNumber(n); },
+        [field, fallback](const Scenario& sc) {
+          return sc.terrain.*field == fallback ? nlohmann::json(nullptr) : nlohmann::json(sc.terrain.*field);
+        });
+  }
+  s.Add(
+      "terrain.patches",
+      [](Scenario& sc, const YAML::Node& n) {
+        if (!n.IsSequence()) throw ValueError("must be a list of [x_min, x_max, y_min, y_max, friction] " + Got(n));
+        sc.terrain.patches.clear();
+        for (const auto& row : n) {
+          if (!row.IsSequence() || row.size() != 5)
+            throw ValueError("each patch must be [x_min, x_max, y_min, y_max, friction] " + Got(row));
+          sc.terrain.patches.push_back({ToFiniteNumber(row[0]), ToFiniteNumber(row[1]), ToFiniteNumber(row[2]),
+                                        ToFiniteNumber(row[3]), ToFiniteNumber(row[4])});
+        }
+      },
+      [](const Scenario& sc) {
+        if (sc.terrain.patches.empty()) return nlohmann::json(nullptr);
+        nlohmann::json rows = nlohmann::json::array();
+        for (const FrictionPatch& p : sc.terrain.patches) rows.push_back({p.x_min, p.x_max, p.y_min, p.y_max, p.friction});
+        return rows;
+      });
+}
+
 ScenarioKeys BuildScenarioKeys() {
   ScenarioKeys s;
   s.Add(
@@ -103,6 +196,7 @@ ScenarioKeys BuildScenarioKeys() {
       [](const Scenario& sc) { return sc.description.empty() ? nlohmann::json() : nlohmann::json(sc.description); });
   AddPlatform(s, "plant", &Scenario::plant);
   AddPlatform(s, "nominal", &Scenario::nominal);
+  AddEngineAndGround(s);
 
   s.Add(
       "controller.type",
@@ -235,6 +329,7 @@ ScenarioKeys BuildScenarioKeys() {
   for (const PlantParameter& p : PlantParameters()) {
     if (!p.in_box) continue;
     const std::string key = p.key;
+    const bool contact = p.contact;  // left out of documents when not drawn
     s.Add(
         "ensemble." + key,
         [key](Scenario& sc, const YAML::Node& n) {
@@ -245,8 +340,9 @@ ScenarioKeys BuildScenarioKeys() {
           if (!n.IsSequence() || n.size() != 2) throw ValueError("must be a list [low, high], or none " + Got(n));
           sc.ensemble.box.ranges[key] = Range{ToFiniteNumber(n[0]), ToFiniteNumber(n[1])};
         },
-        [key](const Scenario& sc) {
+        [key, contact](const Scenario& sc) {
           const Range* r = sc.ensemble.box.Find(key);
+          if (!r && contact) return nlohmann::json(nullptr);
           return r ? nlohmann::json::array({r->lo, r->hi}) : nlohmann::json("none");
         });
   }
@@ -693,12 +789,30 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
       file = fs::path(base_dir) / file;
     LoadWaypoints(file.string(), sc.trajectory);
   }
+  if (!sc.contact.mjcf.empty()) {
+    // A model file is relative to the scenario file that names it.
+    const auto where = loaded.provenance.find("plant.mjcf");
+    fs::path file(sc.contact.mjcf);
+    if (file.is_relative() && where != loaded.provenance.end() && where->second != "--set")
+      file = fs::path(base_dir) / file;
+    sc.contact.mjcf = file.string();
+  }
   if (!request.plant_file.empty() && loaded.recorded.is_null()) FitToRobot(request, limits, loaded);
 
-  if (const Problem problem = sc.Validate()) {
-    const auto where = loaded.provenance.find(problem.BaseKey());
-    const std::string source = where != loaded.provenance.end() ? where->second : loaded.source;
-    throw MakeInputError(source, problem.Text());
+  auto source_of = [&loaded](const std::string& key) {
+    const auto where = loaded.provenance.find(key);
+    return where != loaded.provenance.end() ? where->second : loaded.source;
+  };
+  if (const Problem problem = sc.Validate()) throw MakeInputError(source_of(problem.BaseKey()), problem.Text());
+  if (sc.contact.engine != PlantEngine::kReduced) {
+    // The engine loads its model now, so that a file it cannot read, or a
+    // joint it does not have, is refused before any job starts.
+    const std::string key = sc.contact.mjcf.empty() ? "plant.engine" : "plant.mjcf";
+    try {
+      PlantEngineOf(sc.contact.engine).check(sc);
+    } catch (const std::invalid_argument& e) {
+      throw MakeInputError(source_of(key), e.what());
+    }
   }
   return loaded;
 }

@@ -25,7 +25,7 @@ set_source_files_properties(command_line.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSIO
 target_link_libraries(asmc_cli PUBLIC asmc::app asmc::cluster PRIVATE CLI11::CLI11 asmc_warnings)
 
 add_executable(asmc main.cc)
-target_link_libraries(asmc PRIVATE asmc::cli CLI11::CLI11 asmc_warnings)
+target_link_libraries(asmc PRIVATE asmc::cli asmc::contact CLI11::CLI11 asmc_warnings)
 if(ASMC_WITH_MPI)
   add_dependencies(asmc asmc_mpi)
 endif()

@@ -8,10 +8,12 @@
 #endif
 #include "app/module.h"
 #include "cluster/cluster.h"
+#include "contact/engine.h"
 
 int main(int argc, char** argv) {
   using namespace asmc::app;
   InstallCleanupOnSignal();
+  asmc::contact::RegisterEngines();
   asmc::cluster::Host host;
   host.load_module = &LoadModule;
   host.signal_note = &SetSignalNote;

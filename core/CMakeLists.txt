@@ -16,7 +16,9 @@ add_library(asmc_core
   batch_lanes_avx2.cc
   batch_lanes_baseline.cc
   wire.cc
-  format.cc)
+  format.cc
+  contact.cc
+  plant_engine.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC ${ASMC_INCLUDE})
 target_compile_features(asmc_core PUBLIC cxx_std_20)

@@ -44,6 +44,9 @@ struct LoopConfig {
   InitialState initial;
   /// The lock-step lanes end within 1024 steps once it is set (null: never).
   const std::atomic<bool>* stop = nullptr;
+  /// The controller's pose is dead-reckoned from the wheel angles it reads
+  /// (SimOptions::pose), with the nominal model's r and c.
+  bool odometry = false;
 
   static LoopConfig Make(const SlidingModeModel& model, const LawVariant& law, const SimOptions& options,
                          const MetricsOptions& metrics, const InitialState& initial);
@@ -121,6 +124,8 @@ struct LoopState {
   V slew[2];                ///< the rate-limited command of the last sample [N m]
   V drive[2];               ///< the drive's lagged torque [N m]
   V n{0.0};      ///< control steps taken
+  V odo[3];         ///< odometry: the pose x, y, phi the controller reads [m, m, rad]
+  V odo_angle[2];   ///< odometry: the wheel angles of the last reading [rad]
   MetricsState<V> metrics;
 };
 
@@ -135,7 +140,9 @@ inline void ForEachCarried(LoopState<V, Law>& lanes, const LoopState<double, Law
     f(lanes.speed[i], one.speed[i]);
     f(lanes.slew[i], one.slew[i]);
     f(lanes.drive[i], one.drive[i]);
+    f(lanes.odo_angle[i], one.odo_angle[i]);
   }
+  for (int j = 0; j < 3; ++j) f(lanes.odo[j], one.odo[j]);
 }
 
 /// floor(x) for |x| < 2^51, on doubles or lanes.
@@ -159,7 +166,9 @@ inline void ResetLoop(const LoopConfig& c, const Law& law, LoopState<V, Law>& st
     st.speed[i] = V(c.initial.omega[i]);
     st.slew[i] = V(0.0);
     st.drive[i] = V(0.0);
+    st.odo_angle[i] = V(0.0);
   }
+  st.odo[0] = V(c.initial.x), st.odo[1] = V(c.initial.y), st.odo[2] = V(c.initial.phi);
   st.n = V(0.0);
   InitMetrics(st.metrics);
 }
@@ -172,6 +181,8 @@ struct StepTrace {
   V e[2];    ///< measured tracking error [m]
   V s[2];    ///< sliding variable [m/s]
   V k[2];    ///< switching gain [m/s^2]
+  V e_true[2];  ///< the true tracking error at Pc (the metrics' error) [m]
+  V drift;      ///< |odometry position - true position| at P0 [m] (0 without odometry)
 };
 
 /// How one step ended, per lane.
@@ -200,6 +211,25 @@ inline void ReadEncoders(const LoopConfig& c, const LoopTiming<V>& timing, LoopS
     measured[rate[i]] = st.speed[i] + (measured[rate[i]] - st.x[rate[i]]);
     measured[angle[i]] = count * c.tick;
   }
+}
+
+/// Dead reckoning (SimOptions::pose = odometry): the pose advanced by the
+/// wheel angles read since the last step, with the nominal r and c and the
+/// heading at the middle of the step; the reading's pose is replaced by it.
+template <typename V, typename Law>
+inline void Odometry(const LoopConfig& c, LoopState<V, Law>& st, V measured[kStateSize]) {
+  const V d1 = measured[kTheta1] - st.odo_angle[0], d2 = measured[kTheta2] - st.odo_angle[1];
+  st.odo_angle[0] = measured[kTheta1];
+  st.odo_angle[1] = measured[kTheta2];
+  const V ds = (0.5 * c.model.r) * (d1 + d2), dphi = c.model.c * (d1 - d2);
+  V sm, cm;
+  SinCos(st.odo[2] + 0.5 * dphi, &sm, &cm);
+  st.odo[0] = st.odo[0] + ds * cm;
+  st.odo[1] = st.odo[1] + ds * sm;
+  st.odo[2] = st.odo[2] + dphi;
+  measured[kX] = st.odo[0];
+  measured[kY] = st.odo[1];
+  measured[kPhi] = st.odo[2];
 }
 
 /// The torque the wheels receive this period: the command of `delay`
@@ -256,14 +286,17 @@ inline WheelModel<V> PlantAt(const WheelModel<V>& before, const WheelModel<V>& a
 
 /// One control period at t = n Ts for the lanes where `active` holds: the
 /// controller reads the (noisy) state, its torque is held (delayed and
-/// limited) while the plant is integrated; metrics score the true state.
-/// Lanes that diverge before the metrics keep their state (the caller stops
-/// them); `trace`, when given, receives what the run log shows.
-template <typename V, typename M, typename Law>
-inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const WheelModel<V>& plant,
-                                     const LoopTiming<V>& timing, const BitsOf<V>& noise_seed,
-                                     const ReferenceT<V>& ref, const V& t, const M& active, LoopState<V, Law>& st,
-                                     StepTrace<V>* trace = nullptr, const WheelModel<V>* after = nullptr) {
+/// limited) while `integrate(tau, sp, cp, t)` advances the plant's state
+/// st.x over the period (sp, cp: the sine and cosine of the true heading);
+/// metrics score the true state. Lanes that diverge before the metrics
+/// keep their state (the caller stops them); `trace`, when given, receives
+/// what the run log shows. ClosedLoopStep integrates the reduced model; the
+/// MuJoCo engine (contact/engine.cc) its own.
+template <typename V, typename M, typename Law, typename Integrate>
+inline StepOutcome<V> ClosedLoopStepWith(const LoopConfig& c, const Law& law, const LoopTiming<V>& timing,
+                                         const BitsOf<V>& noise_seed, const ReferenceT<V>& ref, const V& t,
+                                         const M& active, LoopState<V, Law>& st, StepTrace<V>* trace,
+                                         Integrate&& integrate) {
   // One sine and cosine of the true heading serves the controller where it
   // reads the heading without noise, the true tracking error and the first
   // RK4 stage: the same bits as three calls, in one.
@@ -272,15 +305,16 @@ inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const 
   V measured[kStateSize];
   MeasureWithNoise(c.noise, noise_seed, st.n, st.x, measured);
   if (c.encoder) ReadEncoders(c, timing, st, measured);
+  if (c.odometry) Odometry(c, st, measured);
   V k[2], tau_cmd[2], e[2], s[2];
   V msp = sp, mcp = cp;
-  if (!c.noise.HeadingExact()) SinCos(measured[kPhi], &msp, &mcp);
+  if (!c.noise.HeadingExact() || c.odometry) SinCos(measured[kPhi], &msp, &mcp);
   LawStep(c.model, law, st.law, measured, msp, mcp, ref, timing.ts, tau_cmd, e, s, k);
   V tau[2];
   DriveTorque(c, timing, tau_cmd, st, tau);
   // Metrics score the true state at the tracked point, not the noisy reading.
   V e_true[2] = {e[0], e[1]};
-  if (c.noise.any) {
+  if (c.noise.any || c.odometry) {
     e_true[0] = st.x[kX] + c.model.d * cp - ref.p[0];
     e_true[1] = st.x[kY] + c.model.d * sp - ref.p[1];
   }
@@ -291,6 +325,12 @@ inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const 
   out.beyond = out.error > c.divergence_bound;
   const auto ok = active && !out.bad_output && !out.beyond;
   out.bad_state = ok && !ok;
+  V drift(0.0);
+  if (c.odometry) {
+    const V dx = st.odo[0] - st.x[kX], dy = st.odo[1] - st.x[kY];
+    drift = Sqrt(dx * dx + dy * dy);
+    st.metrics.odometry_drift = Select(ok, Max(st.metrics.odometry_drift, drift), st.metrics.odometry_drift);
+  }
   if (trace) {
     for (int j = 0; j < kStateSize; ++j) trace->measured[j] = measured[j];
     for (int i = 0; i < 2; ++i) {
@@ -298,22 +338,13 @@ inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const 
       trace->e[i] = e[i];
       trace->s[i] = s[i];
       trace->k[i] = k[i];
+      trace->e_true[i] = e_true[i];
     }
+    trace->drift = drift;
   }
   if (!AnyLane(ok)) return out;
   AddMetrics(c.metrics, timing.clock, st.metrics, t, e_true, s, tau, k, ok);
-  auto integrate = [&](const WheelModel<V>& now) {
-    for (int sub = 0; sub < c.substeps; ++sub) {
-      // One call site, so that the compiler inlines the RK4 step as before.
-      V s0 = sp, c0 = cp;
-      if (sub > 0) SinCos(st.x[kPhi], &s0, &c0);
-      Rk4StepFrom(now, st.x, s0, c0, tau, timing.h);
-    }
-  };
-  if (c.events)
-    integrate(PlantAt(plant, *after, timing, t));
-  else
-    integrate(plant);
+  integrate(tau, sp, cp, t);
   const auto state_ok = IsFinite(st.x[kX]) && IsFinite(st.x[kY]) && IsFinite(st.x[kPhi]) &&
                         IsFinite(st.x[kTheta1]) && IsFinite(st.x[kTheta2]) && IsFinite(st.x[kOmega1]) &&
                         IsFinite(st.x[kOmega2]) && Abs(st.x[kOmega1]) <= c.speed_bound &&
@@ -321,6 +352,30 @@ inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const 
   out.bad_state = ok && !state_ok;
   st.n = Select(ok, st.n + 1.0, st.n);
   return out;
+}
+
+/// ClosedLoopStep on the reduced model: RK4 in the loop's substeps, the
+/// plant after the events once they happen.
+template <typename V, typename M, typename Law>
+inline StepOutcome<V> ClosedLoopStep(const LoopConfig& c, const Law& law, const WheelModel<V>& plant,
+                                     const LoopTiming<V>& timing, const BitsOf<V>& noise_seed,
+                                     const ReferenceT<V>& ref, const V& t, const M& active, LoopState<V, Law>& st,
+                                     StepTrace<V>* trace = nullptr, const WheelModel<V>* after = nullptr) {
+  return ClosedLoopStepWith(c, law, timing, noise_seed, ref, t, active, st, trace,
+                            [&](const V tau[2], const V& sp, const V& cp, const V& time) {
+                              auto integrate = [&](const WheelModel<V>& now) {
+                                for (int sub = 0; sub < c.substeps; ++sub) {
+                                  // One call site, so that the compiler inlines the RK4 step as before.
+                                  V s0 = sp, c0 = cp;
+                                  if (sub > 0) SinCos(st.x[kPhi], &s0, &c0);
+                                  Rk4StepFrom(now, st.x, s0, c0, tau, timing.h);
+                                }
+                              };
+                              if (c.events)
+                                integrate(PlantAt(plant, *after, timing, time));
+                              else
+                                integrate(plant);
+                            });
 }
 
 /// The reasons a run reports when it diverges (the same on both paths).

@@ -57,6 +57,8 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& cloc
   m.effort = s.effort;
   m.torque_peak = s.torque_peak;
   m.torque_peak_time = s.torque_peak_time;
+  m.torque_peak_wheel[0] = s.tau_peak[0], m.torque_peak_wheel[1] = s.tau_peak[1];
+  m.odometry_drift = s.odometry_drift;
   m.has_gain_bounds = p.has_gain_bounds;
   if (m.steps > 0) {
     const double n = static_cast<double>(m.steps);

@@ -55,6 +55,16 @@ struct RunMetrics {
   /// layer s_{n+1} = (1 - slope) s_n: stable below 2, below 1 with a
   /// one-sample delay (docs/tuning.md). Infinite for sign switching [-].
   double layer_slope = 0.0;
+  double torque_peak_wheel[2] = {0.0, 0.0};  ///< max over time of |tau_i|, per wheel [N m]
+  /// The largest share of the traction its contact can carry that a wheel
+  /// was commanded, max over time and wheels of |tau_i| / (r mu_i N_i): mu_i
+  /// the tyre's friction, N_i its normal load (on the reduced engine the
+  /// static load split, StaticTractionShare; on MuJoCo the contact force of
+  /// each step). Above 1 the tyre slips [-].
+  double traction_peak = 0.0;
+  /// The largest distance between the pose the controller read from its
+  /// odometry and the true pose, at P0 (0 when the pose is the truth) [m].
+  double odometry_drift = 0.0;
   bool diverged = false;
   std::string divergence_reason;  ///< empty unless diverged
   long steps = 0;                 ///< control steps simulated
@@ -66,8 +76,10 @@ struct RunMetrics {
 /// the lane unpack are all generated from these two lists.
 #define ASMC_METRIC_SUMS(X)                                                                                  \
   X(ise) X(iae) X(max_error) X(tail_sq) X(tail_n) X(tail_max) X(convergence_time) X(converged) X(reached) \
-      X(reaching_time) X(sum_tau_sq) X(effort) X(torque_peak) X(torque_peak_time) X(chattering) X(steps)
-#define ASMC_METRIC_PAIRS(X) X(last_tau) X(at_min) X(at_max) X(k_lowest) X(k_highest) X(k_tail) X(k_last)
+      X(reaching_time) X(sum_tau_sq) X(effort) X(torque_peak) X(torque_peak_time) X(chattering) X(steps)       \
+          X(odometry_drift)
+#define ASMC_METRIC_PAIRS(X) \
+  X(last_tau) X(at_min) X(at_max) X(k_lowest) X(k_highest) X(k_tail) X(k_last) X(tau_peak)
 
 /// Streaming metric sums of one run (V = double) or of N lanes.
 template <typename V>

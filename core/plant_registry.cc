@@ -97,6 +97,33 @@ std::vector<PlantParameter> Build() {
       Eigen("H_sum", 1.0),
       Eigen("H_diff", -1.0),
   };
+  // The ground contact (core/contact.h): keys plant.contact.*.
+  auto contact = [&t](const char* key, const char* unit, double lo, double hi, bool lo_open, double ContactParams::*member,
+                      bool in_box) {
+    PlantParameter p;
+    p.key = std::string("contact.") + key, p.unit = unit, p.lo = lo, p.hi = hi, p.lo_open = lo_open;
+    p.in_box = in_box, p.contact = true;
+    p.get = [member](const PlatformParams& q, int) { return q.contact.*member; };
+    p.set = [member](PlatformParams& q, int, double v) { q.contact.*member = v; };
+    t.push_back(p);
+  };
+  {
+    PlantParameter p;
+    p.key = "contact.tyre_friction", p.unit = "-", p.per_wheel = true, p.lo = 0.0, p.hi = 10.0, p.in_box = true;
+    p.contact = true;
+    p.get = [](const PlatformParams& q, int w) { return q.contact.tyre_friction[static_cast<std::size_t>(w)]; };
+    p.set = [](PlatformParams& q, int w, double v) { q.contact.tyre_friction[static_cast<std::size_t>(w)] = v; };
+    t.push_back(p);
+  }
+  contact("rolling_friction", "m", 0.0, 1.0, false, &ContactParams::rolling_friction, true);
+  contact("caster_friction", "-", 0.0, 10.0, false, &ContactParams::caster_friction, true);
+  contact("solref_time", "s", 1e-4, 1.0, false, &ContactParams::solref_time, true);
+  contact("solref_damping", "-", 0.01, 100.0, false, &ContactParams::solref_damping, true);
+  contact("solimp_min", "-", 0.0, 0.9999, false, &ContactParams::solimp_min, false);
+  contact("solimp_max", "-", 0.0, 0.9999, false, &ContactParams::solimp_max, false);
+  contact("solimp_width", "m", 0.0, 1.0, true, &ContactParams::solimp_width, false);
+  contact("caster_distance", "m", 0.01, 10.0, false, &ContactParams::caster_distance, false);
+  contact("caster_clearance", "m", 0.0, 0.1, false, &ContactParams::caster_clearance, true);
   // The friction models' own parameters, from their declarations.
   ForEachFrictionModel([&t](const auto* tag) {
     using M = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;

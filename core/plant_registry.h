@@ -27,6 +27,10 @@ struct PlantParameter {
   bool base_inertia = false;      ///< h11, h12, mca, H_sum, H_diff: H given directly
   bool derived = false;       ///< H_sum, H_diff: set through h11 and h12, not a key of its own
   bool in_box = false;        ///< may be drawn in an uncertainty box
+  /// contact.*: the ground contact (core/contact.h), a key of the plant
+  /// only (not of the controller's nominal model), left out of documents
+  /// at its default.
+  bool contact = false;
   /// The name of one wheel's value: F_v1, F_v2; the key itself for a number.
   std::string Name(int wheel) const { return per_wheel ? key + std::to_string(wheel + 1) : key; }
   /// "must be a finite number > 0, at most 1e+06 (got -1)" or empty.

@@ -1,6 +1,8 @@
 #include "core/platform.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/plant_registry.h"
@@ -43,12 +45,30 @@ Problem PlatformParams::Validate() const {
       return {p.per_wheel ? p.key + "[" + std::to_string(w) + "]" : p.key, msg};
     }
   }
+  if (contact.solimp_min > contact.solimp_max)
+    return {"contact.solimp_min", "must be at most contact.solimp_max (got " + std::to_string(contact.solimp_min) + " > " +
+                                      std::to_string(contact.solimp_max) + ")"};
   if (has_base_inertia && !(std::abs(base_h12) < base_h11)) {
     std::ostringstream os;
     os << "must satisfy |h12| < h11 (H positive definite) (got " << base_h12 << ")";
     return {"h12", os.str()};
   }
   return {};
+}
+
+double StaticWheelLoad(const PlatformParams& p, int) {
+  const double on_wheels = std::max(0.0, 1.0 - std::abs(p.a) / p.contact.caster_distance);
+  return kGravity * (p.m_w + 0.5 * p.m_c * on_wheels);
+}
+
+double StaticTractionShare(const PlatformParams& p, const double torque_peak_wheel[2]) {
+  double share = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double capacity = p.r * p.contact.tyre_friction[static_cast<std::size_t>(i)] * StaticWheelLoad(p, i);
+    const double t = torque_peak_wheel[i];
+    share = std::max(share, capacity > 0.0 ? t / capacity : (t > 0.0 ? std::numeric_limits<double>::infinity() : 0.0));
+  }
+  return share;
 }
 
 PlatformParams PaperNominalPlatform() { return PlatformParams{}; }

@@ -6,6 +6,7 @@
 #include <array>
 #include <string>
 
+#include "core/contact.h"
 #include "core/friction.h"
 #include "core/problem.h"
 
@@ -35,6 +36,9 @@ struct PlatformParams {
   /// writes them). When set, H comes from here instead of the masses.
   bool has_base_inertia = false;
   double base_h11 = 0.0, base_h12 = 0.0, base_mca = 0.0;
+  /// The tyres' and casters' contact with the ground (core/contact.h): what
+  /// the MuJoCo engine simulates and the traction metric reads.
+  ContactParams contact;
 
   /// c = r / (2 b) (paper eq. 4).
   double c() const { return r / (2.0 * b); }
@@ -55,6 +59,18 @@ struct PlatformParams {
   /// the scenario file).
   Problem Validate() const;
 };
+
+/// Standard gravity [m/s^2].
+inline constexpr double kGravity = 9.81;
+/// A wheel's share of the platform's weight at rest on flat ground [N]: its
+/// own mass and its half of the chassis's, less what the casters carry of a
+/// centre of mass `a` ahead of or behind the axle (casters at
+/// contact.caster_distance).
+double StaticWheelLoad(const PlatformParams& p, int wheel);
+/// RunMetrics::traction_peak of a run on the reduced engine, from the peak
+/// torque of each wheel and the static load split: max_i |tau_i|_max /
+/// (r mu_i N_i) (infinite where a tyre has no friction and a torque).
+double StaticTractionShare(const PlatformParams& p, const double torque_peak_wheel[2]);
 
 /// Paper Table 1 nominal values, no friction.
 PlatformParams PaperNominalPlatform();

@@ -48,21 +48,32 @@ Problem Scenario::Validate() const {
   if (ensemble.DrawsControlPeriod() && ensemble.control_period.hi > simulation.duration)
     return {"ensemble.control_period", "the upper end must not exceed simulation.duration"};
   if (Problem p = record.Validate()) return p.In("record");
+  if (Problem p = contact.Validate()) return p.In("plant");
+  if (Problem p = terrain.Validate()) return p.In("terrain");
+  if (contact.engine == PlantEngine::kReduced && !terrain.Flat())
+    return {"terrain", "needs plant.engine: mujoco (the reduced engine has no ground: a slope, patches or bumps)"};
+  if (!contact.mjcf.empty() && contact.engine != PlantEngine::kMujoco)
+    return {"plant.mjcf", "needs plant.engine: mujoco"};
   return {};
 }
 
 RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant, std::uint64_t noise_seed,
-                      std::vector<LogRow>* log, const PlantEvents* events, const ProgressHook* progress) {
+                      std::vector<LogRow>* log, const PlantEvents* events, const ProgressHook* progress,
+                      std::vector<ContactRow>* contact_log) {
   const PlatformParams& p = plant ? *plant : scenario.plant;
   if (std::string m = p.Validate(); !m.empty()) throw std::invalid_argument("plant." + m);
+  if (scenario.contact.engine != PlantEngine::kReduced)
+    return PlantEngineOf(scenario.contact.engine).run(scenario, p, noise_seed, log, contact_log, events, progress);
   const auto controller = MakeController(scenario.controller, scenario.nominal);
   const auto trajectory = MakeTrajectory(scenario.trajectory);
   SimOptions sim = scenario.simulation;
   if (noise_seed != 0) sim.noise.seed = noise_seed;
   if (events && events->Any()) sim.events = *events;
   const WheelModel<double> after = MakeWheelModel(AfterEvents(p, sim.events));
-  return Simulate(MakeWheelModel(p), *controller, *trajectory, sim, scenario.metrics, scenario.initial, log,
-                  &after, progress);
+  RunResult r = Simulate(MakeWheelModel(p), *controller, *trajectory, sim, scenario.metrics, scenario.initial, log,
+                         &after, progress, contact_log);
+  r.metrics.traction_peak = StaticTractionShare(p, r.metrics.torque_peak_wheel);
+  return r;
 }
 
 std::vector<LogSample> RecordScenarioLog(const Scenario& scenario) {
@@ -127,7 +138,14 @@ std::vector<RunMetrics> EvaluateChecked(const Scenario& scenario, const std::vec
 std::vector<RunMetrics> EvaluateEnsembleHere(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                              int threads, EnsemblePath* path, const RunContext& context) {
   CheckEnsembleRun(scenario, members);
-  return EvaluateChecked(scenario, members, threads, path, context);
+  if (scenario.contact.engine != PlantEngine::kReduced) {
+    if (path) *path = EnsemblePath{0, static_cast<int>(members.size()), 1};
+    return PlantEngineOf(scenario.contact.engine).evaluate(scenario, members, threads, context);
+  }
+  std::vector<RunMetrics> results = EvaluateChecked(scenario, members, threads, path, context);
+  for (std::size_t i = 0; i < results.size(); ++i)
+    results[i].traction_peak = StaticTractionShare(members[i].plant, results[i].torque_peak_wheel);
+  return results;
 }
 
 namespace {
@@ -217,6 +235,8 @@ std::vector<RunMetrics> EvaluateChecked(const Scenario& scenario, const std::vec
 
 std::vector<RunMetrics> EvaluateEnsembleScalar(const Scenario& scenario,
                                                const std::vector<EnsembleMember>& members, int threads) {
+  if (scenario.contact.engine != PlantEngine::kReduced)
+    return EvaluateEnsembleHere(scenario, members, threads, nullptr, RunContext{});
   const auto controller = MakeController(scenario.controller, scenario.nominal);
   const auto trajectory = MakeTrajectory(scenario.trajectory);
   std::vector<RunMetrics> results(members.size());
@@ -230,6 +250,8 @@ std::vector<RunMetrics> EvaluateEnsembleScalar(const Scenario& scenario,
     results[static_cast<std::size_t>(i)] = Simulate(MakeWheelModel(m.plant), *controller, *trajectory, sim,
                                                     scenario.metrics, scenario.initial, nullptr, &after)
                                                .metrics;
+    results[static_cast<std::size_t>(i)].traction_peak =
+        StaticTractionShare(m.plant, results[static_cast<std::size_t>(i)].torque_peak_wheel);
   });
   return results;
 }

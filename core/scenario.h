@@ -8,11 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "core/contact.h"
 #include "core/named.h"
 #include "core/controller.h"
 #include "core/ensemble.h"
 #include "core/log_recorder.h"
 #include "core/platform.h"
+#include "core/plant_engine.h"
 #include "core/run_context.h"
 #include "core/simulator.h"
 #include "core/trajectory.h"
@@ -47,6 +49,8 @@ struct Scenario {
   MetricsOptions metrics;
   EnsembleSpec ensemble;
   RecordOptions record;  ///< how `asmc simulate --record-log` records a wheel log
+  ContactModel contact;   ///< the plant engine (plant.engine) and its model (core/contact.h)
+  TerrainOptions terrain;  ///< the ground, for the MuJoCo engine
 
   /// Empty when valid, else the problem keyed "section.key".
   Problem Validate() const;
@@ -63,7 +67,8 @@ Scenario PaperScenario(TrajectoryType type);
 /// events (the scenario's when null or none).
 RunResult RunScenario(const Scenario& scenario, const PlatformParams* plant = nullptr,
                       std::uint64_t noise_seed = 0, std::vector<LogRow>* log = nullptr,
-                      const PlantEvents* events = nullptr, const ProgressHook* progress = nullptr);
+                      const PlantEvents* events = nullptr, const ProgressHook* progress = nullptr,
+                      std::vector<ContactRow>* contact_log = nullptr);
 
 /// Records a wheel log of the scenario's plant with its record options:
 /// open-loop multisine or chirp torques, or the closed loop tracking the

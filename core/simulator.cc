@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/closed_loop.h"
+#include "core/plant_engine.h"
 
 namespace asmc {
 
@@ -133,6 +134,7 @@ LoopConfig LoopConfig::Make(const SlidingModeModel& model, const LawVariant& law
   c.noise = NoiseTable::Make(options.noise.position, options.noise.heading, options.noise.wheel_angle,
                              options.noise.wheel_speed);
   c.SetPlantSide(options);
+  c.odometry = options.pose == PoseSource::kOdometry;
   VisitLaw(law, [&](const auto& l) {
     const double floor[2] = {l.GainFloor(0), l.GainFloor(1)}, ceiling[2] = {l.GainCeiling(0), l.GainCeiling(1)};
     c.metrics = MetricsSetup::Make(metrics, l.Adapts(), floor, ceiling);
@@ -164,7 +166,8 @@ std::string DivergenceReason(bool bad_output, bool beyond, double t) {
 RunResult Simulate(const WheelModel<double>& plant, const Controller& controller,
                    const Trajectory& trajectory, const SimOptions& options,
                    const MetricsOptions& metrics_options, const InitialState& initial,
-                   std::vector<LogRow>* log, const WheelModel<double>* after, const ProgressHook* progress) {
+                   std::vector<LogRow>* log, const WheelModel<double>* after, const ProgressHook* progress,
+                   std::vector<ContactRow>* contact_log) {
   if (std::string msg = options.Validate(); !msg.empty()) throw std::invalid_argument("simulation." + msg);
   if (std::string msg = metrics_options.Validate(); !msg.empty())
     throw std::invalid_argument("metrics." + msg);
@@ -180,6 +183,10 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
     log->clear();
     log->reserve(static_cast<std::size_t>(n_steps));
   }
+  if (contact_log) {
+    contact_log->clear();
+    contact_log->reserve(static_cast<std::size_t>(n_steps));
+  }
   RunResult result;
   VisitLaw(controller.law(), [&](const auto& law) {
     using L = std::remove_cvref_t<decltype(law)>;
@@ -194,7 +201,7 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
       const double t = static_cast<double>(n) * timing.ts;
       const ReferencePoint ref = trajectory.Eval(t);
       const StepOutcome<double> out = ClosedLoopStep(config, law, plant, timing, options.noise.seed, ref, t, true,
-                                                     st, log ? &trace : nullptr, after);
+                                                     st, log || contact_log ? &trace : nullptr, after);
       if (out.bad_output || out.beyond) {
         diverged = true;
         if (!out.bad_output) divergence_error = out.error;
@@ -206,6 +213,8 @@ RunResult Simulate(const WheelModel<double>& plant, const Controller& controller
         log->push_back({t, m[0], m[1], m[2], m[3], m[4], m[5], m[6], trace.tau[0], trace.tau[1], ref.p[0],
                         ref.p[1], trace.e[0], trace.e[1], trace.s[0], trace.s[1], trace.k[0], trace.k[1]});
       }
+      // The reduced model's wheels roll without slipping.
+      if (contact_log) contact_log->push_back({{trace.e_true[0], trace.e_true[1]}, {0.0, 0.0}, trace.drift});
       if (out.bad_state) {
         diverged = true;
         reason = DivergenceReason(false, false, t);

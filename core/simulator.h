@@ -68,6 +68,11 @@ PlatformParams AfterEvents(const PlatformParams& p, const PlantEvents& events);
 /// The longest delay a run may have, in control periods.
 inline constexpr int kMaxDelay = 32;
 
+/// Where the controller's pose comes from (SimOptions::pose).
+enum class PoseSource { kTruth, kOdometry };
+inline constexpr std::array<Named<PoseSource>, 2> kPoseSourceNames = {
+    {{"truth", PoseSource::kTruth}, {"odometry", PoseSource::kOdometry}}};
+
 struct SimOptions {
   double duration = 30.0;                                         ///< [s]
   double control_period = 1e-3;                                   ///< Ts [s]
@@ -78,6 +83,11 @@ struct SimOptions {
   EncoderOptions encoder;
   ActuatorOptions actuator;
   PlantEvents events;
+  /// Where the controller's pose (x, y, phi) comes from: the plant's true
+  /// pose (with its noise), or dead reckoning from the wheel angles it
+  /// reads (the encoders' counts when encoders are on), with the nominal
+  /// model's r and b: slip then becomes a pose error it cannot see.
+  PoseSource pose = PoseSource::kTruth;
   double divergence_bound = 10.0;  ///< |e| above this ends the run as diverged [m]
   double speed_bound = 1.0e4;      ///< |omega_i| above this ends the run as diverged [rad/s]
 
@@ -114,10 +124,12 @@ struct RunResult {
 /// steps done and in all (a progress line; it may throw to stop the run).
 using ProgressHook = std::function<void(long done, long total)>;
 inline constexpr long kProgressSteps = 16384;
+struct ContactRow;  // core/plant_engine.h
 RunResult Simulate(const WheelModel<double>& plant, const Controller& controller,
                    const Trajectory& trajectory, const SimOptions& options, const MetricsOptions& metrics,
                    const InitialState& initial, std::vector<LogRow>* log = nullptr,
-                   const WheelModel<double>* after = nullptr, const ProgressHook* progress = nullptr);
+                   const WheelModel<double>* after = nullptr, const ProgressHook* progress = nullptr,
+                   std::vector<ContactRow>* contact_log = nullptr);
 
 /// One RK4 step of length h with constant torque (exposed for tests and benchmarks).
 void Rk4Step(const WheelModel<double>& plant, double x[kStateSize], const double tau[2], double h);

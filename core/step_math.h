@@ -189,6 +189,7 @@ inline void AddMetrics(const MetricsSetup& p, const MetricsClock<V>& clock, Metr
              m.chattering));
   for (int i = 0; i < 2; ++i) {
     upd(m.last_tau[i], tau[i]);
+    upd(m.tau_peak[i], Max(m.tau_peak[i], Abs(tau[i])));
     upd(m.at_min[i], Select(k[i] <= p.k_min[i], m.at_min[i] + 1.0, m.at_min[i]));
     upd(m.at_max[i], Select(k[i] >= p.k_max[i], m.at_max[i] + 1.0, m.at_max[i]));
     upd(m.k_lowest[i], Min(m.k_lowest[i], k[i]));

@@ -10,13 +10,13 @@ namespace asmc::wire {
 // the registries, so a law or a friction model added there needs no edit
 // here: their sizes are left out of the checks.
 #if defined(__x86_64__) && defined(__GLIBCXX__)
-static_assert(sizeof(PlatformParams) - sizeof(PlatformParams::friction_models) == 192,
+static_assert(sizeof(PlatformParams) - sizeof(PlatformParams::friction_models) == 280,
               "PlatformParams changed: update wire::Put and GetPlatform");
-static_assert(sizeof(RunMetrics) == 288, "RunMetrics changed: update wire::Put and GetMetrics");
+static_assert(sizeof(RunMetrics) == 320, "RunMetrics changed: update wire::Put and GetMetrics");
 static_assert(sizeof(ControllerConfig) - sizeof(ControllerConfig::laws) == 72,
               "ControllerConfig changed: update PutEvaluationScenario");
 static_assert(sizeof(TrajectoryConfig) == 152, "TrajectoryConfig changed: update PutEvaluationScenario");
-static_assert(sizeof(EnsembleMember) - sizeof(PlatformParams::friction_models) == 280,
+static_assert(sizeof(EnsembleMember) - sizeof(PlatformParams::friction_models) == 368,
               "EnsembleMember changed: update wire::Put and GetMember");
 #endif
 
@@ -81,6 +81,7 @@ void Put(Writer& w, const PlatformParams& p) {
   w.PutString(p.friction);
   PutTuple(w, p.friction_models);
   w.Put(p.has_base_inertia), w.Put(p.base_h11), w.Put(p.base_h12), w.Put(p.base_mca);
+  w.Put(p.contact);
 }
 
 PlatformParams GetPlatform(Reader& r) {
@@ -94,6 +95,7 @@ PlatformParams GetPlatform(Reader& r) {
   GetTuple(r, p.friction_models);
   p.has_base_inertia = r.Get<bool>();
   p.base_h11 = r.Get<double>(), p.base_h12 = r.Get<double>(), p.base_mca = r.Get<double>();
+  p.contact = r.Get<ContactParams>();
   return p;
 }
 
@@ -108,6 +110,17 @@ void PutEvaluationScenario(Writer& w, const Scenario& s) {
   w.PutString(t.file);
   w.PutDoubles(t.t), w.PutDoubles(t.x), w.PutDoubles(t.y);
   w.Put(s.simulation), w.Put(s.metrics), w.Put(s.initial);
+  // The plant engine's model and the ground (core/contact.h).
+  const ContactModel& k = s.contact;
+  w.Put(k.engine);
+  w.PutString(k.mjcf), w.PutString(k.wheel_joints[0]), w.PutString(k.wheel_joints[1]), w.PutString(k.chassis);
+  w.Put(k.timestep);
+  w.PutString(k.integrator);
+  const TerrainOptions& g = s.terrain;
+  w.Put(g.slope), w.Put(g.slope_heading), w.Put(g.bump_height), w.Put(g.bump_spacing), w.Put(g.bump_from),
+      w.Put(g.bump_to);
+  w.Put(static_cast<std::uint64_t>(g.patches.size()));
+  for (const FrictionPatch& p : g.patches) w.Put(p);
 }
 
 Scenario GetEvaluationScenario(Reader& r) {
@@ -128,6 +141,16 @@ Scenario GetEvaluationScenario(Reader& r) {
   s.simulation = r.Get<SimOptions>();
   s.metrics = r.Get<MetricsOptions>();
   s.initial = r.Get<InitialState>();
+  ContactModel& k = s.contact;
+  k.engine = r.Get<PlantEngine>();
+  k.mjcf = r.GetString(), k.wheel_joints[0] = r.GetString(), k.wheel_joints[1] = r.GetString(), k.chassis = r.GetString();
+  k.timestep = r.Get<double>();
+  k.integrator = r.GetString();
+  TerrainOptions& g = s.terrain;
+  g.slope = r.Get<double>(), g.slope_heading = r.Get<double>(), g.bump_height = r.Get<double>();
+  g.bump_spacing = r.Get<double>(), g.bump_from = r.Get<double>(), g.bump_to = r.Get<double>();
+  g.patches.resize(static_cast<std::size_t>(r.Get<std::uint64_t>()));
+  for (FrictionPatch& p : g.patches) p = r.Get<FrictionPatch>();
   return s;
 }
 
@@ -156,6 +179,7 @@ void Put(Writer& w, const RunMetrics& m) {
   w.Put(m.has_gain_bounds);
   w.Put(m.gain_at_min), w.Put(m.gain_at_max), w.Put(m.k_lowest), w.Put(m.k_highest);
   for (double v : {m.gain_growth, m.gain_drift, m.windup_rate, m.layer_slope}) w.Put(v);
+  w.Put(m.torque_peak_wheel), w.Put(m.traction_peak), w.Put(m.odometry_drift);
   w.Put(m.diverged);
   w.PutString(m.divergence_reason);
   w.Put(m.steps), w.Put(m.requested_steps);
@@ -179,6 +203,9 @@ RunMetrics GetMetrics(Reader& r) {
   };
   get_pair(m.gain_at_min), get_pair(m.gain_at_max), get_pair(m.k_lowest), get_pair(m.k_highest);
   for (double* v : {&m.gain_growth, &m.gain_drift, &m.windup_rate, &m.layer_slope}) *v = r.Get<double>();
+  get_pair(m.torque_peak_wheel);
+  m.traction_peak = r.Get<double>();
+  m.odometry_drift = r.Get<double>();
   m.diverged = r.Get<bool>();
   m.divergence_reason = r.GetString();
   m.steps = r.Get<long>();

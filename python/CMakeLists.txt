@@ -15,7 +15,7 @@ if(ASMC_BUILD_IDENTIFICATION)
 else()
   target_link_libraries(asmc_python PRIVATE asmc::app)
 endif()
-target_link_libraries(asmc_python PRIVATE asmc_warnings)
+target_link_libraries(asmc_python PRIVATE asmc::contact asmc_warnings)
 
 # The package's Python files beside the extension.
 file(GLOB ASMC_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/asmc/*)

@@ -28,6 +28,7 @@
 #include "app/module.h"
 #include "app/run_output.h"
 #include "app/signals.h"
+#include "contact/engine.h"
 #include "core/ensemble.h"
 #include "core/scenario.h"
 #include "tuning/candidates.h"
@@ -485,6 +486,7 @@ void BindEvaluate(py::module_& m) {
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "The C++ side of asmc (use the asmc package, not this module).";
+  asmc::contact::RegisterEngines();
   g_input_error = PyErr_NewException("asmc.InputError", PyExc_ValueError, nullptr);
   m.attr("InputError") = py::handle(g_input_error);
   py::register_exception_translator([](std::exception_ptr p) {

@@ -13,11 +13,15 @@ set -euo pipefail
 #   procps    pgrep and kill (the MPI tests find and stop a rank)
 #   bsdutils  script (the terminal test); util-linux mount/umount (the full-disk test)
 #   gnuplot-nox, chromium, openmpi-bin (mpirun), clang (the sanitizer build and the fuzz harnesses)
+# Libraries: libmujoco-dev is the contact engine (plant.engine: mujoco); its
+# CMake package names /usr/include/libqhull_r, which libqhull-dev brings
+# (Debian 12's libmujoco-dev does not depend on it).
 packages=(
   g++ gcc make cmake ninja-build git ca-certificates procps bsdutils util-linux mount
   libeigen3-dev libnlopt-cxx-dev libceres-dev libboost-dev
   libbenchmark-dev libgtest-dev nlohmann-json3-dev libyaml-cpp-dev
   libcli11-dev libtbb-dev gnuplot-nox
+  libmujoco-dev libqhull-dev
   openmpi-bin libopenmpi-dev
   clang libclang-rt-dev
   chromium

@@ -64,6 +64,10 @@ if(ASMC_BUILD_IDENTIFICATION)
 endif()
 
 asmc_test(scenario_io_test LABEL cli LIBS asmc::io)
+# The MuJoCo engine against physics (docs/contact.md), where MuJoCo is found.
+if(ASMC_WITH_MUJOCO)
+  asmc_test(contact_test LABEL contact LIBS asmc::contact asmc::io)
+endif()
 target_compile_definitions(scenario_io_test PRIVATE ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 asmc_test(cli_test LABEL cli LIBS asmc::cli)
 target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>"

@@ -37,16 +37,17 @@ std::map<std::string, std::string> IncludedFolders(const std::string& folder) {
 TEST(LayeringTest, EveryFolderIncludesOnlyTheLayersBelowIt) {
   const std::map<std::string, std::set<std::string>> allowed = {
       {"core", {"core"}},
+      {"contact", {"core", "contact"}},
       {"tuning", {"core", "tuning"}},
       {"identification", {"core", "identification"}},
       {"deploy", {"core", "deploy"}},
       {"cluster", {"core", "cluster"}},
       {"app", {"app", "core", "tuning", "identification", "deploy", "cluster"}},
-      {"cli", {"cli", "app", "core", "tuning", "identification", "deploy", "cluster"}},
+      {"cli", {"cli", "app", "core", "tuning", "identification", "deploy", "cluster", "contact"}},
       // The Python package and the benchmarks are clients of the jobs and the
       // libraries, never of the command line.
-      {"python", {"python", "app", "core", "tuning", "identification"}},
-      {"benchmarks", {"benchmarks", "app", "core", "tuning", "identification", "tests"}},
+      {"python", {"python", "app", "core", "tuning", "identification", "contact"}},
+      {"benchmarks", {"benchmarks", "app", "core", "tuning", "identification", "tests", "contact"}},
   };
   for (const auto& [folder, may] : allowed) {
     const auto included = IncludedFolders(folder);

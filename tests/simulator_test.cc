@@ -221,3 +221,62 @@ TEST(SimulatorTest, MetricsOfAKnownSignal) {
 
 }  // namespace
 }  // namespace asmc
+
+namespace asmc {
+namespace {
+
+// The largest |pose the controller read - true pose| at P0 over a run with
+// the pose from odometry, from its log and the true tracking error.
+struct OdometryRun {
+  RunMetrics metrics;
+  double seen_vs_true = 0.0;  // max |e measured - e true| [m]
+};
+
+OdometryRun WithOdometry(int ticks) {
+  Scenario sc = PaperScenario(TrajectoryType::kInfinity);
+  sc.simulation.pose = PoseSource::kOdometry;
+  sc.simulation.encoder.ticks = ticks;
+  std::vector<LogRow> log;
+  std::vector<ContactRow> contact;
+  OdometryRun out;
+  out.metrics = RunScenario(sc, nullptr, 0, &log, nullptr, nullptr, &contact).metrics;
+  for (std::size_t k = 0; k < log.size(); ++k)
+    out.seen_vs_true = std::max(out.seen_vs_true, std::hypot(log[k][12] - contact[k].e_true[0], log[k][13] - contact[k].e_true[1]));
+  return out;
+}
+
+// The reduced engine's wheels roll without slipping, so dead reckoning from
+// exact wheel angles is the truth up to its midpoint rule (second order in
+// the step: well under a millimetre over the 30 s run), and from encoder
+// counts up to their quantisation: a heading off by at most c tick (c = r /
+// 2b) over the path's length L, L c tick (about 6 mm at 2048 ticks).
+TEST(OdometryTest, OnTheReducedEngineItIsTheTruthUpToEncoderQuantisation) {
+  const Scenario sc = PaperScenario(TrajectoryType::kInfinity);
+  EXPECT_EQ(RunScenario(sc).metrics.odometry_drift, 0.0) << "the true pose has no drift";
+  const OdometryRun exact = WithOdometry(0);
+  EXPECT_LT(exact.metrics.odometry_drift, 1e-4);
+  EXPECT_GT(exact.metrics.odometry_drift, 0.0) << "dead reckoning is integration, not the truth itself";
+  EXPECT_LT(exact.seen_vs_true, 2e-4);
+  const OdometryRun counted = WithOdometry(2048);
+  const double tick = 2.0 * 3.14159265358979 / 2048, path = 12.0;  // the lemniscate's 30 s, with margin [m]
+  EXPECT_LT(counted.metrics.odometry_drift, path * sc.nominal.c() * tick + sc.nominal.r * tick);
+  EXPECT_GT(counted.metrics.odometry_drift, exact.metrics.odometry_drift);
+  EXPECT_FALSE(counted.metrics.diverged);
+}
+
+// The traction metric on the reduced engine: the peak wheel torque over
+// what the static load split lets a tyre carry.
+TEST(OdometryTest, TractionOnTheReducedEngineIsThePeakTorqueOverTheStaticCapacity) {
+  Scenario sc = PaperScenario(TrajectoryType::kInfinity);
+  const RunMetrics m = RunScenario(sc).metrics;
+  const double n = StaticWheelLoad(sc.plant, 0);
+  EXPECT_NEAR(n, kGravity * (sc.plant.m_w + 0.5 * sc.plant.m_c), 1e-9) << "a = 0: the casters carry nothing";
+  const double peak = std::max(m.torque_peak_wheel[0], m.torque_peak_wheel[1]);
+  EXPECT_DOUBLE_EQ(std::max(m.torque_peak_wheel[0], m.torque_peak_wheel[1]), m.torque_peak);
+  EXPECT_NEAR(m.traction_peak, peak / (sc.plant.r * 1.0 * n), 1e-12);
+  sc.plant.contact.tyre_friction = {0.5, 0.5};
+  EXPECT_NEAR(RunScenario(sc).metrics.traction_peak, 2.0 * m.traction_peak, 1e-12);
+}
+
+}  // namespace
+}  // namespace asmc

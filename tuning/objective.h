@@ -53,6 +53,10 @@ inline constexpr MetricInfo kMetrics[] = {
      "share of control steps with k at K_max, the larger channel"},
     {"layer_slope", "-", 0.0, [](const RunMetrics& m) { return m.layer_slope; },
      "discrete-time boundary-layer slope k Ts rho / w"},
+    {"traction_peak", "-", 0.0, [](const RunMetrics& m) { return m.traction_peak; },
+     "largest share of the traction its tyre can carry a wheel commanded, |tau_i| / (r mu_i N_i); above 1 it slips"},
+    {"odometry_drift", "m", 0.0, [](const RunMetrics& m) { return m.odometry_drift; },
+     "largest distance between the odometry's pose and the true one (0 when the pose is the truth)"},
 };
 inline constexpr int kMetricCount = static_cast<int>(std::size(kMetrics));
 
