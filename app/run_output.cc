@@ -25,8 +25,34 @@ std::string LogToCsv(const std::vector<LogRow>& log) {
   return out;
 }
 
-void WriteLogCsv(const std::string& path, const std::vector<LogRow>& log) {
-  WriteTextAtomically(path, LogToCsv(log));
+std::string LogToCsv(const std::vector<LogRow>& log, const std::vector<ContactRow>& contact) {
+  if (contact.empty()) return LogToCsv(log);
+  std::string out;
+  out.reserve(log.size() * 23 * 14 + 160);
+  out += kLogHeader;
+  out += kContactLogHeader;
+  out += '\n';
+  char buf[32];
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    const LogRow& row = log[k];
+    for (std::size_t j = 0; j < row.size(); ++j) {
+      const int n = std::snprintf(buf, sizeof buf, j == 0 ? "%.6f" : "%.9g", row[j]);
+      out.append(buf, static_cast<std::size_t>(n));
+      out += ',';
+    }
+    const ContactRow& c = contact[k];
+    const int n = std::snprintf(buf, sizeof buf, "%.9g,%.9g,", c.e_true[0], c.e_true[1]);
+    out.append(buf, static_cast<std::size_t>(n));
+    const int m = std::snprintf(buf, sizeof buf, "%.6g,%.6g,", c.slip[0], c.slip[1]);
+    out.append(buf, static_cast<std::size_t>(m));
+    const int d = std::snprintf(buf, sizeof buf, "%.9g\n", c.drift);
+    out.append(buf, static_cast<std::size_t>(d));
+  }
+  return out;
+}
+
+void WriteLogCsv(const std::string& path, const std::vector<LogRow>& log, const std::vector<ContactRow>& contact) {
+  WriteTextAtomically(path, LogToCsv(log, contact));
 }
 
 nlohmann::json MetricsToJson(const RunMetrics& m) {
@@ -53,6 +79,8 @@ nlohmann::json MetricsToJson(const RunMetrics& m) {
   j["gain_growth_m_s2_per_s"] = m.gain_growth;
   j["gain_drift_m_s2_per_s"] = m.gain_drift;
   j["windup_rate_per_s"] = m.windup_rate;
+  j["traction_peak"] = std::isfinite(m.traction_peak) ? nlohmann::json(m.traction_peak) : nlohmann::json("inf");
+  j["odometry_drift_m"] = m.odometry_drift;
   j["layer_slope"] = std::isfinite(m.layer_slope) ? nlohmann::json(m.layer_slope) : nlohmann::json("inf");
   if (m.has_gain_bounds) {
     j["gain_at_min_fraction"] = {m.gain_at_min[0], m.gain_at_min[1]};
@@ -91,6 +119,14 @@ std::string FormatMetrics(const RunMetrics& m) {
   std::snprintf(line, sizeof line, "  chattering:        %.4g N m/s (total variation of tau per second)\n",
                 m.chattering);
   os << line;
+  std::snprintf(line, sizeof line, "  traction:          peak %.3g of what the tyres carry (|tau_i| / (r mu_i N_i))%s\n",
+                m.traction_peak, m.traction_peak > 1.0 ? ": the tyres slip" : "");
+  os << line;
+  if (m.odometry_drift > 0.0) {
+    std::snprintf(line, sizeof line, "  odometry drift:    %.3g m at most (the pose the controller read vs the truth)\n",
+                  m.odometry_drift);
+    os << line;
+  }
   std::snprintf(line, sizeof line, "  gains k1, k2:      [%.4g, %.4g], [%.4g, %.4g]", m.k_lowest[0],
                 m.k_highest[0], m.k_lowest[1], m.k_highest[1]);
   os << line;

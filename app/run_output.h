@@ -13,7 +13,14 @@ namespace asmc::app {
 
 /// The log as CSV with the kLogHeader columns.
 std::string LogToCsv(const std::vector<LogRow>& log);
-void WriteLogCsv(const std::string& path, const std::vector<LogRow>& log);
+/// With the MuJoCo engine or the pose from odometry, the log's columns and
+/// per step the true tracking error, each wheel's slip ratio and the
+/// odometry's error (kContactLogHeader); just the log when `contact` is
+/// empty.
+std::string LogToCsv(const std::vector<LogRow>& log, const std::vector<ContactRow>& contact);
+inline constexpr const char* kContactLogHeader = ",et1,et2,slip1,slip2,drift";
+void WriteLogCsv(const std::string& path, const std::vector<LogRow>& log,
+                 const std::vector<ContactRow>& contact = {});
 
 nlohmann::json MetricsToJson(const RunMetrics& m);
 /// A few lines a control engineer reads first.

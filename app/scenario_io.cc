@@ -534,9 +534,26 @@ std::string DescribeConditions(const Scenario& sc) {
     os << ", plants from the identified estimate " << sc.ensemble.gaussian.source;
   } else {
     for (const auto& [p, r] : sc.ensemble.box.Ordered())
-      os << ", " << p->key << " [" << r.lo << ", " << r.hi << "]" << (p->key == "m_c" ? " kg" : "");
+      if (!p->contact) os << ", " << p->key << " [" << r.lo << ", " << r.hi << "]" << (p->key == "m_c" ? " kg" : "");
   }
   os << ", horizon " << sc.simulation.duration << " s";
+  // The engine every figure comes from, when it is not the tuner's own.
+  if (sc.contact.engine != PlantEngine::kReduced) {
+    const ContactParams& k = sc.plant.contact;
+    os << "; plant engine " << ToString(sc.contact.engine);
+    if (!sc.contact.mjcf.empty())
+      os << " (model " << sc.contact.mjcf << ")";
+    else
+      os << " (tyre friction " << k.tyre_friction[0] << " / " << k.tyre_friction[1] << ", caster friction "
+         << k.caster_friction << ")";
+    const TerrainOptions& g = sc.terrain;
+    if (g.slope > 0.0) os << ", slope " << g.slope << " deg";
+    if (!g.patches.empty()) os << ", " << g.patches.size() << " friction patch" << (g.patches.size() > 1 ? "es" : "");
+    if (g.bump_height > 0.0) os << ", bumps " << g.bump_height * 1e3 << " mm every " << g.bump_spacing << " m";
+    for (const auto& [p, r] : sc.ensemble.box.Ordered())
+      if (p->contact) os << ", " << p->key << " [" << r.lo << ", " << r.hi << "]";
+  }
+  if (sc.simulation.pose != PoseSource::kTruth) os << "; pose from odometry";
   return os.str();
 }
 
@@ -672,6 +689,10 @@ std::vector<OptionRow> ScenarioRows(ScenarioRequest& req, bool with_gains) {
       {"--conditions", "with a gain file: recorded (its tuning conditions, the default) or scenario (--scenario as is)",
        &req.conditions},
       {"--set", "override a scenario key, e.g. --set controller.switching=sat (repeatable)", &req.sets},
+      {"--engine",
+       "the plant's engine: reduced (the tuner's model) or mujoco (contact physics, docs/contact.md); the same as "
+       "--set plant.engine=NAME",
+       &req.engine},
       {"--plant", "identified params.json as the true plant (and its covariance as the ensemble)", &req.plant_file,
        Path()},
       {"--inflate", "with --plant: the ensemble's standard deviations times K (default: as identified, K = 1)",
@@ -742,9 +763,14 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
   }
   const nlohmann::json before = loaded.recorded.is_null() ? nlohmann::json() : ScenarioDocument(sc);
   for (const auto& set : request.sets) schema.ApplyOverride(sc, set, "--set", loaded.provenance);
+  std::vector<std::string> overrides = request.sets;
+  if (!request.engine.empty()) {
+    schema.ApplyOverride(sc, "plant.engine=" + request.engine, "--engine", loaded.provenance);
+    overrides.push_back("plant.engine=" + request.engine);
+  }
   if (!loaded.recorded.is_null()) {
     const nlohmann::json after = ScenarioDocument(sc);
-    for (const auto& set : request.sets) {
+    for (const auto& set : overrides) {
       const std::string key = set.substr(0, set.find('='));
       loaded.notes.push_back("override of the recorded conditions: " + key + " = " + Show(AtKey(after, key)) +
                              " (recorded " + Show(AtKey(before, key)) + ")");

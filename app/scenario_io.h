@@ -38,6 +38,9 @@ struct ScenarioLayer {
 struct ScenarioRequest {
   std::string scenario = "paper-infinity";  ///< built-in name or YAML path
   std::vector<std::string> sets;            ///< "key=value", applied last
+  /// --engine: the plant engine (reduced, mujoco), applied after the sets;
+  /// empty: the scenario's (or the recorded conditions').
+  std::string engine;
   std::string gains_file;                   ///< optional gain-set JSON
   /// Optional identified params.json as the true plant; its estimate and
   /// covariance also become the ensemble that tuning and validation draw.

@@ -28,8 +28,10 @@ SimulateSummary SimulateJob(const SimulateOptions& options, const Hooks& hooks) 
     meter.SetTotal(total);
     meter.Set(done);
   };
+  const bool contact = sc.contact.engine != PlantEngine::kReduced || sc.simulation.pose != PoseSource::kTruth;
   s.result = RunScenario(sc, nullptr, 0, options.log ? &s.log : nullptr, nullptr,
-                         meter.Wanted() || hooks.stop ? &progress : nullptr);
+                         meter.Wanted() || hooks.stop ? &progress : nullptr,
+                         options.log && contact ? &s.contact : nullptr);
   meter.Finish();
   s.ran = true;
   return s;
@@ -42,6 +44,8 @@ nlohmann::json SimulateSummary::Document() const {
   j["source"] = loaded.source;
   j["controller"] = sc.controller.type;
   j["switching"] = ToString(sc.controller.switching);
+  if (sc.contact.engine != PlantEngine::kReduced) j["engine"] = ToString(sc.contact.engine);
+  if (sc.simulation.pose != PoseSource::kTruth) j["pose"] = NameOf(kPoseSourceNames, sc.simulation.pose);
   j["metrics"] = MetricsToJson(result.metrics);
   return j;
 }
@@ -50,7 +54,10 @@ std::string SimulateSummary::Text() const {
   const Scenario& sc = loaded.scenario;
   std::ostringstream os;
   os << "scenario " << sc.name << " (" << loaded.source << "), controller " << sc.controller.type
-     << ", switching " << ToString(sc.controller.switching) << "\n"
+     << ", switching " << ToString(sc.controller.switching);
+  if (sc.contact.engine != PlantEngine::kReduced) os << ", plant engine " << ToString(sc.contact.engine);
+  if (sc.simulation.pose != PoseSource::kTruth) os << ", pose from odometry";
+  os << "\n"
      << FormatMetrics(result.metrics);
   return os.str();
 }

@@ -29,6 +29,9 @@ struct SimulateSummary {
   bool ran = false;
   RunResult result;             ///< with ran
   std::vector<LogRow> log;      ///< with ran and log
+  /// With ran and log, on the MuJoCo engine or with the pose from odometry:
+  /// per step the true error, the slip ratios and the odometry's error.
+  std::vector<ContactRow> contact;
   std::vector<LogSample> recorded;  ///< with record
 
   /// The metrics document (`simulate --metrics`): scenario, source,

@@ -25,7 +25,7 @@ int RunSimulate(const SimulateArgs& args) {
   const Scenario& sc = s.loaded.scenario;
   OutputTransaction outputs;  // every output, or none
   if (job.record) WriteRecordedLog(args.record_log, s.recorded);
-  if (!args.out_csv.empty()) WriteLogCsv(args.out_csv, s.log);
+  if (!args.out_csv.empty()) WriteLogCsv(args.out_csv, s.log, s.contact);
   if (!args.metrics_json.empty()) WriteJson(args.metrics_json, s.Document());
   if (!args.plot_dir.empty())
     PlotRun(s.log, args.plot_dir, sc.name + " (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")",
