@@ -357,7 +357,17 @@ void MujocoPlant::ScaleLoad(double scale) {
   Impl& s = *impl_;
   s.m->body_mass[s.chassis] = s.chassis_mass * scale;
   for (int j = 0; j < 3; ++j) s.m->body_inertia[3 * s.chassis + j] = s.chassis_inertia[j] * scale;
+  // mj_setConst recomputes the masses' derived constants at qpos0 and leaves
+  // the data there: the state is kept and put back.
+  const std::vector<mjtNum> qpos(s.d->qpos, s.d->qpos + s.m->nq), qvel(s.d->qvel, s.d->qvel + s.m->nv),
+      warm(s.d->qacc_warmstart, s.d->qacc_warmstart + s.m->nv);
+  const mjtNum time = s.d->time;
   mj_setConst(s.m, s.d);
+  std::copy(qpos.begin(), qpos.end(), s.d->qpos);
+  std::copy(qvel.begin(), qvel.end(), s.d->qvel);
+  std::copy(warm.begin(), warm.end(), s.d->qacc_warmstart);
+  s.d->time = time;
+  mj_forward(s.m, s.d);
 }
 
 void MujocoPlant::Position(double p[3]) const {

@@ -159,6 +159,37 @@ TEST_F(ContactTest, OnIceATorqueStepSpinsTheWheels) {
   EXPECT_NEAR(plant.Contact(0).normal, expected_load, 0.05 * plant.StaticLoad(0));
 }
 
+// A load event (a payload put on while rolling) changes the chassis's mass
+// and nothing else: the pose and the wheel speeds go on without a jump, and
+// the tyres' normal load grows by the payload's weight share.
+TEST_F(ContactTest, ALoadEventKeepsTheStateAndAddsItsWeight) {
+  Scenario sc = Paper();
+  sc.contact.engine = PlantEngine::kMujoco;
+  PlatformParams p = sc.plant;
+  contact::MujocoPlant plant(sc, p, 1e-3);
+  plant.Reset(InitialState{});
+  const WheelModel<double> model = MakeWheelModel(p);
+  const double tau[2] = {6.0, 4.0};
+  for (int k = 0; k < 1000; ++k) plant.Advance(tau, model);
+  double before[kStateSize], after[kStateSize];
+  plant.Read(before);
+  ASSERT_GT(std::hypot(before[kX], before[kY]), 0.05) << "the platform moves before the event";
+  plant.ScaleLoad(1.5);
+  plant.Advance(tau, model);
+  plant.Read(after);
+  // One 1 ms period at under 1 m/s moves P0 by under 1 mm.
+  EXPECT_LT(std::hypot(after[kX] - before[kX], after[kY] - before[kY]), 1e-3);
+  EXPECT_NEAR(after[kPhi], before[kPhi], 1e-3);
+  EXPECT_NEAR(after[kOmega1], before[kOmega1], 0.05 * std::abs(before[kOmega1]) + 0.01);
+  for (int k = 0; k < 500; ++k) plant.Advance(tau, model);
+  // The wheels carry the static split of the heavier platform (the reaction
+  // torque moves (tau_1 + tau_2) / (2 d_c) onto a caster, as on ice).
+  PlatformParams heavier = p;
+  heavier.m_c *= 1.5, heavier.I_zzc *= 1.5;
+  const double expected = StaticWheelLoad(heavier, 0) - (tau[0] + tau[1]) / (2.0 * p.contact.caster_distance);
+  EXPECT_NEAR(plant.Contact(0).normal, expected, 0.05 * StaticWheelLoad(heavier, 0));
+}
+
 // The paper's run on ice with the pose from odometry: the commanded
 // traction exceeds what the tyres can carry, they slip, and the odometry,
 // which only counts wheel turns, drifts from the truth, more as the run
