@@ -27,9 +27,11 @@ int RunSimulate(const SimulateArgs& args) {
   if (job.record) WriteRecordedLog(args.record_log, s.recorded);
   if (!args.out_csv.empty()) WriteLogCsv(args.out_csv, s.log, s.contact);
   if (!args.metrics_json.empty()) WriteJson(args.metrics_json, s.Document());
-  if (!args.plot_dir.empty())
-    PlotRun(s.log, args.plot_dir, sc.name + " (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")",
-            GainBounds::Of(sc.controller));
+  if (!args.plot_dir.empty()) {
+    const std::string title = sc.name + " (" + sc.controller.type + ", " + ToString(sc.controller.switching) + ")";
+    PlotRun(s.log, args.plot_dir, title, GainBounds::Of(sc.controller));
+    if (!s.contact.empty()) PlotPath(s.log, s.contact, sc.terrain, args.plot_dir, title);
+  }
   outputs.Commit();
   if (!args.quiet) {
     if (job.record) std::cout << s.RecordedText(args.record_log);

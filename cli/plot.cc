@@ -167,6 +167,56 @@ void PlotRun(const std::vector<LogRow>& log, const std::string& dir, const std::
   RenderFigures(dir, figs);
 }
 
+void PlotPath(const std::vector<LogRow>& log, const std::vector<ContactRow>& contact, const TerrainOptions& terrain,
+              const std::string& dir, const std::string& title) {
+  if (contact.size() != log.size()) throw std::logic_error("PlotPath: the contact log has another length");
+  // Columns: 1-2 the reference, 3-4 the true tracked point (y_d + e_true),
+  // 5-6 the tracked point the controller sees (y_d + e), 7-8 the wheels'
+  // midpoint P0 as the controller read it (a friction patch acts where the
+  // wheels are, d behind the tracked point).
+  std::ostringstream data;
+  data.precision(9);
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    const LogRow& r = log[k];
+    data << r[10] << ' ' << r[11] << ' ' << r[10] + contact[k].e_true[0] << ' ' << r[11] + contact[k].e_true[1]
+         << ' ' << r[10] + r[12] << ' ' << r[11] + r[13] << ' ' << r[1] << ' ' << r[2] << '\n';
+  }
+  const TempDataFile file(dir, "path", data.str());
+  const std::string src = GnuplotQuote(file.path());
+  std::ostringstream g;
+  g << "set title " << GnuplotLiteral(title + ": path on the terrain") << "\n"
+    << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\nset key below\n";
+  int object = 1;
+  for (const FrictionPatch& p : terrain.patches) {
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "set object %d rect from %.9g,%.9g to %.9g,%.9g fc rgb '#9ecae1' fs solid 0.5 noborder back\n"
+                  "set label %d 'mu %.3g' at %.9g,%.9g center front\n",
+                  object, p.x_min, p.y_min, p.x_max, p.y_max, object, p.friction, 0.5 * (p.x_min + p.x_max),
+                  0.5 * (p.y_min + p.y_max));
+    g << b;
+    ++object;
+  }
+  if (terrain.bump_height > 0.0)
+    for (double x = terrain.bump_from; x <= terrain.bump_to + 1e-9; x += terrain.bump_spacing) {
+      char b[160];
+      std::snprintf(b, sizeof b, "set arrow from first %.9g, graph 0 to first %.9g, graph 1 nohead lc rgb '#8c564b' dt 3 back\n", x,
+                    x);
+      g << b;
+    }
+  if (terrain.slope > 0.0) {
+    char b[200];
+    std::snprintf(b, sizeof b, "set label 'uphill %.3g deg towards %.3g deg' at graph 0.02, graph 0.96 front\n",
+                  terrain.slope, terrain.slope_heading);
+    g << b;
+  }
+  g << "plot " << src << " u 1:2 w l lw 2 dt 2 lc rgb '#000000' t 'reference y_d', " << src
+    << " u 7:8 w l lw 1 lc rgb '#9467bd' t 'P_0 (wheels) as the controller read it', " << src
+    << " u 5:6 w l lw 1 lc rgb '#2ca02c' t 'P_c as the controller sees it', " << src
+    << " u 3:4 w l lw 2 lc rgb '#d62728' t 'P_c, true'";
+  RenderFigures(dir, {{"path.png", g.str(), "1100,650"}});
+}
+
 #ifdef ASMC_WITH_TUNING
 std::string TraceFigure(const std::string& trace) {
   return (fs::path(trace).parent_path() / (fs::path(trace).stem().string() + ".png")).string();

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "app/cleanup.h"
+#include "core/contact.h"
 #include "core/controller.h"
+#include "core/plant_engine.h"
 #include "core/simulator.h"
 #ifdef ASMC_WITH_TUNING
 #include "tuning/search.h"
@@ -53,6 +55,12 @@ struct GainBounds {
 /// errors.png (e1, e2), gains.png (k1, k2), sliding.png (s1, s2), torques.png.
 void PlotRun(const std::vector<LogRow>& log, const std::string& dir, const std::string& title,
              const GainBounds& bounds);
+
+/// path.png: the reference, the tracked point as the controller sees it and
+/// as it truly is, over the terrain's friction patches, bumps and slope
+/// (a run on the MuJoCo engine or with the pose from odometry).
+void PlotPath(const std::vector<LogRow>& log, const std::vector<ContactRow>& contact, const TerrainOptions& terrain,
+              const std::string& dir, const std::string& title);
 
 /// gnuplot-safe quoting of a path, or of a label in gnuplot's enhanced
 /// text syntax (x_1 is a subscript).

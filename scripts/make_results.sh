@@ -7,6 +7,9 @@
 #   scripts/make_results.sh identification -> Husky logs and a synthetic log with a known truth
 #   scripts/make_results.sh controllers -> every law tuned and compared under the field profile, and the map
 #                                          of where adaptation pays
+#   scripts/make_results.sh contact    -> every law's set on the MuJoCo engine: tyre friction, ice, slope, bumps,
+#                                         pose from odometry; the sim-to-sim table; tuning for odometry
+#                                         (CONTACT_MEMBERS=N members per cell, default 200)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-all}
@@ -169,4 +172,67 @@ if [ "$what" = all ] || [ "$what" = controllers ]; then
       --out "results/controllers/$name.map-retuned.json" --markdown "results/controllers/$name.map-retuned.md" \
       --plot "results/controllers/$name-map-retuned" --quiet
   done
+fi
+
+if [ "$what" = all ] || [ "$what" = contact ]; then
+  # Every law's field-tuned set from results/controllers/ on the MuJoCo
+  # engine (docs/contact.md), on the same members (seed 1001) under the
+  # conditions it was tuned for, without the long-horizon check: the
+  # nominal contact, tyre friction down to 0.1, an ice patch on the
+  # lemniscate's left lobe (crossed in the last third), a 5 degree slope and
+  # 3 mm cables every 0.5 m, each with the pose from the truth and from
+  # odometry. Then the same members on the reduced engine (the sim-to-sim
+  # table), and a set tuned for odometry against the field set.
+  members=${CONTACT_MEMBERS:-200}
+  out=results/contact
+  rm -rf "$out"
+  mkdir -p "$out"
+  g=results/controllers/infinity.gains.json
+  laws=()
+  for law in smc super-twisting asmc asmc-filtered asmc-equivalent; do laws+=(--baseline "$g,candidate=$law"); done
+  cells=(
+    "nominal"
+    "mu0.5 plant.contact.tyre_friction=[0.5,0.5]"
+    "mu0.3 plant.contact.tyre_friction=[0.3,0.3]"
+    "mu0.1 plant.contact.tyre_friction=[0.1,0.1]"
+    "ice terrain.patches=[[-1.7,-1.2,-0.5,0.5,0.05]]"
+    "slope terrain.slope=5"
+    "bumps terrain.bumps.height=0.003 terrain.bumps.spacing=0.5 terrain.bumps.from=-1.5 terrain.bumps.to=1.5"
+  )
+  for cell in "${cells[@]}"; do
+    read -r name keys <<<"$cell"
+    sets=()
+    for k in $keys; do sets+=(--set "$k"); done
+    for pose in truth odometry; do
+      "$asmc" validate --gains "$g" "${laws[@]}" --ensemble "$members" --seed 1001 --long-horizon 0 \
+        --engine mujoco --set "simulation.pose=$pose" ${sets[@]+"${sets[@]}"} \
+        --out "$out/$name-$pose.json" --markdown "$out/$name-$pose.md" --quiet
+    done
+  done
+  for pose in truth odometry; do
+    "$asmc" validate --gains "$g" "${laws[@]}" --ensemble "$members" --seed 1001 --long-horizon 0 \
+      --engine reduced --set "simulation.pose=$pose" --out "$out/reduced-$pose.json" \
+      --markdown "$out/reduced-$pose.md" --quiet
+  done
+  # Tuning for odometry (scenarios/tune/odometry.yaml: the traction limit),
+  # validated with the field set beside it on both engines and both poses;
+  # the truth pose with the field profile's localisation noise.
+  o=$out/odometry.gains.json
+  "$asmc" tune --scenario paper-infinity --config scenarios/tune/odometry.yaml --controller adaptive-super-twisting \
+    --seed 1 --out "$o" --quiet
+  for engine in reduced mujoco; do
+    for pose in truth odometry; do
+      noise=()
+      [ "$pose" = truth ] && noise=(--set simulation.noise.position=0.002 --set simulation.noise.heading=0.003)
+      "$asmc" validate --gains "$o" --baseline "$g" --ensemble "$members" --seed 1001 --long-horizon 0 \
+        --engine "$engine" --set "simulation.pose=$pose" "${noise[@]}" \
+        --out "$out/tuned-$engine-$pose.json" --markdown "$out/tuned-$engine-$pose.md" --quiet
+    done
+  done
+  for pose in truth odometry; do
+    "$asmc" simulate --gains "$g" --engine mujoco --set "simulation.pose=$pose" \
+      --set "terrain.patches=[[-1.7,-1.2,-0.5,0.5,0.05]]" --metrics "$out/ice-$pose.run.json" \
+      --plot "$out/ice-$pose" --quiet
+  done
+  python3 scripts/contact_summary.py "$out" "$members"
 fi

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/scenario.h"
@@ -276,6 +278,22 @@ TEST(OdometryTest, TractionOnTheReducedEngineIsThePeakTorqueOverTheStaticCapacit
   EXPECT_NEAR(m.traction_peak, peak / (sc.plant.r * 1.0 * n), 1e-12);
   sc.plant.contact.tyre_friction = {0.5, 0.5};
   EXPECT_NEAR(RunScenario(sc).metrics.traction_peak, 2.0 * m.traction_peak, 1e-12);
+}
+
+// This binary links core alone, as a build without MuJoCo does: a run on
+// the MuJoCo engine is refused with one line that says how to get it.
+TEST(PlantEngineTest, WithoutMujocoItsEngineIsRefusedWithHowToGetIt) {
+  Scenario sc = PaperScenario(TrajectoryType::kInfinity);
+  sc.contact.engine = PlantEngine::kMujoco;
+  try {
+    RunScenario(sc);
+    FAIL() << "a run on an engine this build lacks";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("plant.engine: mujoco:", 0), 0u) << what;
+    EXPECT_NE(what.find("install libmujoco-dev"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
 }
 
 }  // namespace
