@@ -78,6 +78,7 @@ add_library(asmc_app STATIC
   reproduce.cc
   export.cc
   hil.cc
+  pil.cc
   excite.cc)
 if(ASMC_BUILD_TUNING)
   target_sources(asmc_app PRIVATE tune.cc validate.cc stress.cc adaptation_map.cc)

@@ -27,19 +27,22 @@ ExportSummary ExportJob(const ExportOptions& options, const Hooks&) {
     for (const auto& f : doc["findings"]) in.findings.push_back(f.is_string() ? f.get<std::string>() : f.dump());
   s.header = deploy::ControllerHeader(s.loaded.scenario, in);
   s.replay = deploy::ReplayCsv(s.loaded.scenario, options.replay_duration);
+  s.replay_counts = deploy::ReplayCountsCsv(s.loaded.scenario, options.replay_duration);
   return s;
 }
 
 std::vector<std::string> ExportSummary::Write(const std::string& folder) const {
   namespace fs = std::filesystem;
   const fs::path dir(folder);
-  const std::vector<std::string> paths = {(dir / "asmc_controller.h").string(), (dir / "asmc_replay.c").string(),
-                                          (dir / "asmc_replay.csv").string()};
+  std::vector<std::string> paths = {(dir / "asmc_controller.h").string(), (dir / "asmc_replay.c").string(),
+                                    (dir / "asmc_replay.csv").string()};
+  if (!replay_counts.empty()) paths.push_back((dir / "asmc_replay_counts.csv").string());
   OutputTransaction outputs;  // every output, or none
   EnsureDirectory(folder);
   WriteTextAtomically(paths[0], header);
   WriteTextAtomically(paths[1], ReplayProgram());
   WriteTextAtomically(paths[2], replay);
+  if (!replay_counts.empty()) WriteTextAtomically(paths[3], replay_counts);
   outputs.Commit();
   return paths;
 }
@@ -57,6 +60,14 @@ std::string ExportSummary::Text(const std::string& out_dir) const {
      << " s at Ts = " << sc.simulation.control_period << " s); check it with\n"
      << "  cc -std=c99 -O2 -I" << out_dir << " " << (dir / "asmc_replay.c").string() << " -lm -o replay && ./replay "
      << (dir / "asmc_replay.csv").string() << "\n";
+  const EncoderOptions& enc = sc.simulation.encoder;
+  if (enc.Enabled())
+    os << "  encoders: tuned with " << enc.ticks << " ticks/rev and a " << enc.bandwidth
+       << " Hz speed filter; a drive that gives counts calls asmc_controller_step_counts (its replay: ./replay "
+       << (dir / "asmc_replay_counts.csv").string() << ")\n";
+  else
+    os << "  encoders: none in the conditions it was tuned under; asmc_controller_step takes the drive's own speed "
+          "estimate\n";
   return os.str();
 }
 

@@ -33,11 +33,15 @@ struct ExportSummary {
   std::string gains_path;
   std::string header;  ///< asmc_controller.h
   std::string replay;  ///< asmc_replay.csv
+  /// asmc_replay_counts.csv, the replay from encoder counts; empty (and not
+  /// written) for a set tuned without encoders.
+  std::string replay_counts;
   double replay_duration = 0.0;
   /// asmc_replay.c, the same for every export.
   static std::string ReplayProgram();
-  /// Writes asmc_controller.h, asmc_replay.c and asmc_replay.csv into
-  /// `folder` (made when missing), all or none; returns their paths.
+  /// Writes asmc_controller.h, asmc_replay.c, asmc_replay.csv and, with
+  /// encoders, asmc_replay_counts.csv into `folder` (made when missing),
+  /// all or none; returns their paths.
   std::vector<std::string> Write(const std::string& folder) const;
   /// What export prints, with the files in `dir`: what it wrote and how to check it.
   std::string Text(const std::string& dir) const;

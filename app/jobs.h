@@ -13,6 +13,7 @@
 ///   export          app/export.h          ExportJob
 ///   plant-server    app/hil.h             PlantServerJob
 ///   hil             app/hil.h             HilJob
+///   pil             app/pil.h             PilJob
 ///   excite          app/excite.h          ExciteJob
 ///   identify        app/identify.h        IdentifyJob (in the identify module, app/identify_module.h)
 ///   tune            app/tune.h            TuneJob
@@ -25,6 +26,7 @@
 #include "app/hil.h"
 #include "app/hooks.h"
 #include "app/identify.h"
+#include "app/pil.h"
 #include "app/reproduce.h"
 #include "app/simulate.h"
 #ifdef ASMC_WITH_TUNING

@@ -344,6 +344,7 @@ Runner AddJob(CLI::App* cmd) {
     outputs.Commit();
     if constexpr (requires { s.Text(); })
       if (!a.quiet) std::cout << s.Text();
+    if constexpr (requires { s.ExitStatus(); }) return s.ExitStatus();
     return kExitOk;
   };
 }
@@ -363,6 +364,9 @@ const SubcommandSpec kSubcommands[] = {
      AddPlantServer},
     {"hil", "run the exported controller against the real-time plant over UDP and report deadlines and tracking",
      AddHil},
+    {"pil", "build the exported controller for a Cortex-M4F, replay the simulator's run through it on QEMU, report "
+            "its error, size and instructions a step",
+     AddJob<PilOptions, PilJob>},
 #ifdef ASMC_WITH_TUNING
     {"tune", "tune a control law's gains (or choose the law: --controller auto) across an ensemble of uncertain plants",
      AddTune},

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -313,7 +314,8 @@ std::string ControllerHeader(const Scenario& sc, const ExportSource& in) {
     << "#define ASMC_FN(fd, ff, x) (ASMC_SINGLE ? (asmc_real)ff((float)(x)) : (asmc_real)fd((double)(x)))\n"
     << "#define ASMC_SIN(x) ASMC_FN(sin, sinf, x)\n#define ASMC_COS(x) ASMC_FN(cos, cosf, x)\n"
     << "#define ASMC_TANH(x) ASMC_FN(tanh, tanhf, x)\n#define ASMC_SQRT(x) ASMC_FN(sqrt, sqrtf, x)\n"
-    << "#define ASMC_EXP(x) ASMC_FN(exp, expf, x)\n#define ASMC_FABS(x) ASMC_FN(fabs, fabsf, x)\n\n";
+    << "#define ASMC_EXP(x) ASMC_FN(exp, expf, x)\n#define ASMC_FABS(x) ASMC_FN(fabs, fabsf, x)\n"
+    << "#define ASMC_EXPM1(x) ASMC_FN(expm1, expm1f, x)\n\n";
   // Constants: the surface, the nominal model, the law.
   h << "/* Look-ahead point and surface */\n"
     << "#define ASMC_HALF_R " << Lit(0.5 * m.r) << " /* r / 2 [m] */\n"
@@ -336,9 +338,28 @@ std::string ControllerHeader(const Scenario& sc, const ExportSource& in) {
   });
   const bool limited = std::isfinite(sc.simulation.torque_limit);
   if (limited) h << "#define ASMC_TORQUE_LIMIT " << Lit(sc.simulation.torque_limit) << " /* [N m] */\n";
+  const EncoderOptions& enc = sc.simulation.encoder;
+  if (enc.Enabled()) {
+    // The simulator's estimate (core/closed_loop.h, ReadEncoders): the
+    // backward difference of the counts over ts, through a first-order
+    // filter of gain 1 - exp(-2 pi f ts), the first step keeping the start.
+    h << "/* Wheel encoders, as the gain set was tuned with them */\n"
+      << "#define ASMC_ENC_TICKS " << enc.ticks << " /* counts per wheel revolution */\n"
+      << "#define ASMC_ENC_TICK " << Lit(2.0 * std::numbers::pi / enc.ticks) << " /* one count [rad] */\n"
+      << "#define ASMC_ENC_RATE " << Lit(-2.0 * 3.14159265358979323846 * enc.bandwidth)
+      << " /* -2 pi f, f = " << enc.bandwidth << " Hz the speed filter's bandwidth [1/s]"
+      << (enc.bandwidth > 0.0 ? "" : "; 0: the raw difference") << " */\n"
+      << "#define ASMC_ENC_OMEGA0_0 " << Lit(sc.initial.omega[0]) << " /* the estimate's start [rad/s] */\n"
+      << "#define ASMC_ENC_OMEGA0_1 " << Lit(sc.initial.omega[1]) << "\n";
+  }
   h << "\n/* The law's state: declare one per controller and call asmc_controller_init. */\n"
     << "typedef struct asmc_controller asmc_controller;\nstruct asmc_controller {\n"
-    << code.state << "};\n\n"
+    << code.state
+    << (enc.Enabled() ? "  long enc_last[2];       /* the counts at the last step */\n"
+                        "  asmc_real enc_speed[2]; /* the wheel speed estimate [rad/s] */\n"
+                        "  int enc_started;        /* a count has been read */\n"
+                      : "")
+    << "};\n\n"
     << "static inline asmc_real asmc_sign(asmc_real v) {\n"
     << "  return v > ASMC_R(0.0) ? ASMC_R(1.0) : (v < ASMC_R(0.0) ? ASMC_R(-1.0) : ASMC_R(0.0));\n}\n"
     << "static inline asmc_real asmc_sat(asmc_real u) {\n"
@@ -348,7 +369,12 @@ std::string ControllerHeader(const Scenario& sc, const ExportSource& in) {
     << kSinCos << "\n"
     << "/* The law's state at its initial values. */\n"
     << "static inline void asmc_controller_init(asmc_controller *c) {\n"
-    << code.reset << "}\n\n"
+    << code.reset
+    << (enc.Enabled() ? "  c->enc_last[0] = 0;\n  c->enc_last[1] = 0;\n"
+                        "  c->enc_speed[0] = ASMC_R(ASMC_ENC_OMEGA0_0);\n  c->enc_speed[1] = ASMC_R(ASMC_ENC_OMEGA0_1);\n"
+                        "  c->enc_started = 0;\n"
+                      : "")
+    << "}\n\n"
     << "/* The switching gain now (fixed laws: their gain) [m/s^2]. */\n"
     << "static inline void asmc_controller_gain(const asmc_controller *c, double k[2]) {\n"
     << "  (void)c;\n"
@@ -409,7 +435,39 @@ std::string ControllerHeader(const Scenario& sc, const ExportSource& in) {
   if (limited)
     h << "  t0 = asmc_clamp(t0, -ASMC_TORQUE_LIMIT, ASMC_TORQUE_LIMIT);\n"
       << "  t1 = asmc_clamp(t1, -ASMC_TORQUE_LIMIT, ASMC_TORQUE_LIMIT);\n";
-  h << "  tau[0] = (double)t0;\n  tau[1] = (double)t1;\n}\n\n#endif /* ASMC_CONTROLLER_H */\n";
+  h << "  tau[0] = (double)t0;\n  tau[1] = (double)t1;\n}\n\n";
+  if (enc.Enabled()) {
+    h << "/* One control step from the wheel encoders' counts, with the speed estimate the gain set\n"
+      << " * was tuned and validated with (call it, not asmc_controller_step, when the drive gives counts).\n"
+      << " * pose:   x [m], y [m], phi [rad], as read now\n"
+      << " * counts: the two wheels' encoder counts now (wheel 1 right; " << enc.ticks
+      << " a revolution, forward positive)\n"
+      << " * ref, tau: as for asmc_controller_step */\n"
+      << "static inline void asmc_controller_step_counts(asmc_controller *c, double ts_in, const double pose[3],\n"
+      << "                                               const long counts[2], const double ref[6], double tau[2]) {\n"
+      << "  const asmc_real ts = (asmc_real)ts_in;\n"
+      << (enc.bandwidth > 0.0 ? "  const asmc_real gain = -ASMC_EXPM1(ASMC_R(ASMC_ENC_RATE) * ts);\n"
+                              : "  const asmc_real gain = ASMC_R(1.0); /* no filter */\n")
+      << "  double meas[5];\n"
+      << "  int i;\n"
+      << "  for (i = 0; i < 2; ++i) {\n"
+      << "    if (c->enc_started) {\n"
+      << "      const asmc_real raw = (asmc_real)(counts[i] - c->enc_last[i]) * ASMC_R(ASMC_ENC_TICK) / ts;\n"
+      << "      c->enc_speed[i] = c->enc_speed[i] + gain * (raw - c->enc_speed[i]);\n"
+      << "    }\n"
+      << "    c->enc_last[i] = counts[i];\n"
+      << "  }\n"
+      << "  c->enc_started = 1;\n"
+      << "  meas[0] = pose[0];\n  meas[1] = pose[1];\n  meas[2] = pose[2];\n"
+      << "  meas[3] = (double)c->enc_speed[0];\n  meas[4] = (double)c->enc_speed[1];\n"
+      << "  asmc_controller_step(c, ts_in, meas, ref, tau);\n"
+      << "}\n\n";
+  } else {
+    h << "/* No encoders in the conditions this set was tuned under: it was validated on speeds read\n"
+      << " * directly, so there is no asmc_controller_step_counts; feed asmc_controller_step the drive's\n"
+      << " * own speed estimate. */\n\n";
+  }
+  h << "#endif /* ASMC_CONTROLLER_H */\n";
   return h.str();
 }
 
@@ -419,12 +477,17 @@ const char* const kReplayProgram =
  * commanded, one row per control step) through asmc_controller.h, and
  * prints the largest torque difference. Exit 0 when it is within the
  * tolerance (default 1e-9 N m), 1 when not, 2 when the file is bad.
+ * asmc_replay_counts.csv (a set tuned with encoders) holds the encoder
+ * counts instead of the speeds, and replays through
+ * asmc_controller_step_counts.
  *   cc -std=c99 -O2 asmc_replay.c -lm -o replay && ./replay asmc_replay.csv [TOLERANCE]
+ *   ./replay asmc_replay_counts.csv [TOLERANCE]
  *   cc -std=c99 -O2 -DASMC_REAL=float asmc_replay.c -lm -o replay_f && ./replay_f asmc_replay.csv 1
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "asmc_controller.h"
 
@@ -433,6 +496,7 @@ int main(int argc, char **argv) {
   char header[512];
   double row[15], worst = 0.0, worst_t = 0.0, tolerance = 1e-9;
   long rows = 0, over = 0;
+  int counts;
   asmc_controller c;
   if (argc < 2) {
     fprintf(stderr, "usage: %s asmc_replay.csv [TOLERANCE]\n", argv[0]);
@@ -444,14 +508,28 @@ int main(int argc, char **argv) {
     fprintf(stderr, "%s: cannot read\n", argv[1]);
     return 2;
   }
+  counts = strstr(header, "count1") != NULL;
+#ifndef ASMC_ENC_TICKS
+  if (counts) {
+    fprintf(stderr, "%s: encoder counts, but this controller has no encoders\n", argv[1]);
+    return 2;
+  }
+#endif
   asmc_controller_init(&c);
   for (;;) {
     double tau[2];
     int k, got = 0;
     for (k = 0; k < 15; ++k) got += fscanf(in, k ? ",%lf" : "%lf", &row[k]);
     if (got != 15) break;
-    /* t, ts, x, y, phi, omega1, omega2, yd1, yd2, yd1_dot, yd2_dot, yd1_ddot, yd2_ddot, tau1, tau2 */
-    asmc_controller_step(&c, row[1], &row[2], &row[7], tau);
+    /* t, ts, x, y, phi, omega1, omega2 (or count1, count2), yd1, yd2, yd1_dot, yd2_dot, yd1_ddot,
+     * yd2_ddot, tau1, tau2 */
+#ifdef ASMC_ENC_TICKS
+    if (counts) {
+      const long n[2] = {(long)row[5], (long)row[6]};
+      asmc_controller_step_counts(&c, row[1], &row[2], n, &row[7], tau);
+    } else
+#endif
+      asmc_controller_step(&c, row[1], &row[2], &row[7], tau);
     for (k = 0; k < 2; ++k) {
       const double d = fabs(tau[k] - row[13 + k]);
       if (!(d <= worst)) {
@@ -473,9 +551,14 @@ int main(int argc, char **argv) {
 }
 )";
 
-std::string ReplayCsv(const Scenario& sc, double duration) {
+namespace {
+
+std::string ReplayRows(const Scenario& sc, double duration, bool counts) {
   Scenario run = sc;
   run.simulation.duration = duration;
+  // The counts' replay starts from the counts alone: noise on the speed
+  // reading, which an encoder does not have, is left out.
+  if (counts) run.simulation.noise.wheel_speed = 0.0;
   // The drive's rate limit and lag act after the command, on the robot's
   // side: the replay run keeps them ideal, so that the logged torque is the
   // command (limited, and delayed by whole samples, which the rows undo).
@@ -489,7 +572,9 @@ std::string ReplayCsv(const Scenario& sc, double duration) {
                                 result.metrics.divergence_reason + "); nothing to export against");
   const auto trajectory = MakeTrajectory(run.trajectory);
   const double ts = run.simulation.control_period;
-  std::string out = "t,ts,x,y,phi,omega1,omega2,yd1,yd2,yd1_dot,yd2_dot,yd1_ddot,yd2_ddot,tau1,tau2\n";
+  std::string out = std::string("t,ts,x,y,phi,") + (counts ? "count1,count2" : "omega1,omega2") +
+                    ",yd1,yd2,yd1_dot,yd2_dot,yd1_ddot,yd2_ddot,tau1,tau2\n";
+  const double tick = counts ? 2.0 * std::numbers::pi / run.simulation.encoder.ticks : 1.0;
   out.reserve(log.size() * 300);
   // With the drive's delay of d samples, row n applies the command of row n - d.
   const auto shift = static_cast<std::size_t>(run.simulation.delay);
@@ -501,11 +586,19 @@ std::string ReplayCsv(const Scenario& sc, double duration) {
     std::snprintf(
         line, sizeof line,
         "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t, ts,
-        r[1], r[2], r[3], r[6], r[7], ref.p[0], ref.p[1], ref.v[0], ref.v[1], ref.a[0], ref.a[1],
-        log[n + shift][8], log[n + shift][9]);
+        r[1], r[2], r[3], counts ? std::round(r[4] / tick) : r[6], counts ? std::round(r[5] / tick) : r[7],
+        ref.p[0], ref.p[1], ref.v[0], ref.v[1], ref.a[0], ref.a[1], log[n + shift][8], log[n + shift][9]);
     out += line;
   }
   return out;
+}
+
+}  // namespace
+
+std::string ReplayCsv(const Scenario& sc, double duration) { return ReplayRows(sc, duration, false); }
+
+std::string ReplayCountsCsv(const Scenario& sc, double duration) {
+  return sc.simulation.encoder.Enabled() ? ReplayRows(sc, duration, true) : std::string();
 }
 
 }  // namespace asmc::deploy

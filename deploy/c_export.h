@@ -39,4 +39,10 @@ extern const char* const kReplayProgram;
 /// options do not validate.
 std::string ReplayCsv(const Scenario& sc, double duration);
 
+/// asmc_replay_counts.csv: the same run with the wheels' encoder counts in
+/// place of the speeds (columns count1, count2), which asmc_replay.c feeds
+/// to asmc_controller_step_counts; its speed noise, if any, is left out.
+/// Empty when the scenario has no encoders.
+std::string ReplayCountsCsv(const Scenario& sc, double duration);
+
 }  // namespace asmc::deploy

@@ -283,6 +283,7 @@ void BindAllOptions(py::module_& m) {
   BindOptions<ExportOptions>(m, "ExportOptions", "Options of export.");
   BindOptions<ExciteOptions>(m, "ExciteOptions", "Options of excite.");
   BindOptions<HilOptions>(m, "HilOptions", "Options of hil.");
+  BindOptions<PilOptions>(m, "PilOptions", "Options of pil.");
   BindOptions<PlantServerOptions>(m, "PlantServerOptions", "Options of plant-server.");
   BindOptions<IdentifyOptions>(m, "IdentifyOptions", "Options of identify.");
   BindOptions<TuneOptions>(m, "TuneOptions", "Options of tune (asmc tune --help).");
@@ -305,14 +306,21 @@ void BindSummaries(py::module_& m) {
   py::class_<ExportSummary>(m, "ExportSummary")
       .def_readonly("header", &ExportSummary::header)
       .def_readonly("replay", &ExportSummary::replay)
+      .def_readonly("replay_counts", &ExportSummary::replay_counts)
       .def_property_readonly_static("replay_program", [](const py::object&) { return ExportSummary::ReplayProgram(); })
       .def("write", &ExportSummary::Write, py::arg("folder"),
-           "Writes asmc_controller.h, asmc_replay.c and asmc_replay.csv into the folder, all or none; returns the paths.")
+           "Writes asmc_controller.h, asmc_replay.c, asmc_replay.csv and (a set tuned with encoders) "
+           "asmc_replay_counts.csv into the folder, all or none; returns the paths.")
       .def("text", &ExportSummary::Text);
   py::class_<ExciteSummary>(m, "ExciteSummary")
       .def("csv", &ExciteSummary::Csv)
       .def("scenario", [](const ExciteSummary& s) { return FromJson(s.ScenarioDocument()); })
       .def("text", &ExciteSummary::Text);
+  py::class_<PilSummary>(m, "PilSummary")
+      .def("document", [](const PilSummary& s) { return FromJson(s.document); })
+      .def("markdown", &PilSummary::Markdown)
+      .def("text", &PilSummary::Text)
+      .def_readonly("passed", &PilSummary::passed);
   py::class_<HilSummary>(m, "HilSummary")
       .def("document", [](const HilSummary& s) { return FromJson(s.document); })
       .def("markdown", &HilSummary::Markdown);
@@ -363,6 +371,7 @@ void BindJobs(py::module_& m) {
   BindJob<ExportOptions, ExportSummary>(m, "export", ExportJob);
   BindJob<ExciteOptions, ExciteSummary>(m, "excite", ExciteJob);
   BindJob<HilOptions, HilSummary>(m, "hil", HilJob);
+  BindJob<PilOptions, PilSummary>(m, "pil", PilJob);
   BindJob<PlantServerOptions, HilSummary>(m, "plant_server", [](const PlantServerOptions& o, const Hooks& h) {
     return PlantServerJob(o, h);
   });

@@ -13,6 +13,7 @@ set -euo pipefail
 #   procps    pgrep and kill (the MPI tests find and stop a rank)
 #   bsdutils  script (the terminal test); util-linux mount/umount (the full-disk test)
 #   gnuplot-nox, chromium, openmpi-bin (mpirun), clang (the sanitizer build and the fuzz harnesses)
+#   gcc-arm-none-eabi, libnewlib-arm-none-eabi, qemu-system-arm: asmc pil, the controller on a Cortex-M4F
 # Libraries: libmujoco-dev is the contact engine (plant.engine: mujoco); its
 # CMake package names /usr/include/libqhull_r, which libqhull-dev brings
 # (Debian 12's libmujoco-dev does not depend on it).
@@ -24,6 +25,7 @@ packages=(
   libmujoco-dev libqhull-dev
   openmpi-bin libopenmpi-dev
   clang libclang-rt-dev
+  gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   chromium
   python3-dev pybind11-dev python3-numpy python3-pytest python3-scipy python3-pandas python3-matplotlib
 )

@@ -43,6 +43,11 @@ tune_end=$(date +%s)
 "$asmc" export --gains "$out/tuning/gains.json" --out "$out/export" --quiet
 cc -std=c99 -Wall -Wextra -pedantic -Werror -O2 "$out/export/asmc_replay.c" -lm -o "$out/export/replay"
 "$out/export/replay" "$out/export/asmc_replay.csv" >"$out/export/replay.txt"
+# The field profile reads the wheels through encoders: the exported speed
+# estimate (asmc_controller_step_counts) replayed from the counts alone.
+if [ -f "$out/export/asmc_replay_counts.csv" ]; then
+  "$out/export/replay" "$out/export/asmc_replay_counts.csv" >"$out/export/replay_counts.txt"
+fi
 # A short real-time session: the exported controller (examples/hil/) against
 # the plant over UDP on loopback.
 "$asmc" hil --gains "$out/tuning/gains.json" --duration 5 --out "$out/export/hil.json" \
@@ -58,4 +63,7 @@ echo "  $out/tuning/validation.md        held out: against the paper's gains (si
 echo "  $out/tuning/stress.md            the worst case an adversary finds, figures in $out/tuning/worst-case/"
 echo "  $out/tuning/tuned-run/           figures of the tuned gains on the paper plant under field conditions"
 echo "  $out/export/asmc_controller.h    the tuned controller as C99 (docs/deploy.md); replay: $(cat "$out/export/replay.txt")"
+if [ -f "$out/export/replay_counts.txt" ]; then
+  echo "                                   from encoder counts: $(cat "$out/export/replay_counts.txt")"
+fi
 echo "  $out/export/hil.md               5 s of it in real time against the plant over UDP: deadlines, latency, tracking"

@@ -1759,6 +1759,10 @@ const std::vector<CommandCase> kCommandCases = {
         CommandCase{"ExportGainsMissing", "export --gains {dir}/none.json --out {dir}/exp", "none.json"},
         CommandCase{"ExportGainsDuplicateKey", "export --gains {dir}/big.json --out {dir}/exp", "big.json"},
         CommandCase{"HilNoGains", "hil --duration 1", "--gains"},
+        CommandCase{"PilNoGains", "pil --real float", "--gains"},
+        CommandCase{"PilBadReal", "pil --gains {gains} --real half", "--real"},
+        CommandCase{"PilDurationZero", "pil --gains {gains} --replay-duration 0", "--replay-duration"},
+        CommandCase{"PilToleranceNegative", "pil --gains {gains} --tolerance -1", "--tolerance"},
         CommandCase{"HilRateZero", "hil --gains {gains} --rate 0", "--rate"},
         CommandCase{"HilRateHuge", "hil --gains {gains} --rate 1e6", "--rate"},
         CommandCase{"HilDurationNegative", "hil --gains {gains} --duration -1", "--duration"},
@@ -2150,6 +2154,111 @@ TEST_F(CliTest, ExportReplayHoldsUnderEncodersAndALaggingDrive) {
   }
 }
 
+// A set tuned with encoders exports their speed estimate: from the counts
+// alone, asmc_controller_step_counts commands what the simulator's
+// controller did (double within 1e-9 N m, float within a fraction of a
+// newton metre), with the filter and without it (bandwidth 0: the raw
+// difference), and with speed noise in the conditions (which the counts'
+// replay leaves out). A set without encoders has no counts step and says
+// so.
+TEST_F(CliTest, ExportWithEncodersCarriesTheSpeedEstimate) {
+  const std::string gains = Write("g.json", R"({"controller_type": "adaptive-super-twisting", "lambda": [3, 3],
+    "alpha_min": [5, 5], "alpha_max": [15, 15], "alpha_init": [10, 10], "alpha_rate": [1, 1],
+    "ast_threshold": [0.02, 0.02], "beta_ratio": [4, 4], "switching": "sat", "width": 0.1})");
+  const std::string field = " --set simulation.noise.position=0.002 --set simulation.noise.heading=0.003"
+                            " --set simulation.delay=1 --set simulation.torque_limit=100";
+  int cell = 0;
+  for (const std::string& encoder : {std::string(" --set simulation.encoder.bandwidth=40"),
+                                     std::string(" --set simulation.encoder.bandwidth=0"),
+                                     std::string(" --set simulation.encoder.bandwidth=40 --set "
+                                                 "simulation.noise.wheel_speed=0.02")}) {
+    const std::string out = (dir_ / ("enc" + std::to_string(cell++))).string();
+    const Result r = Run("export --gains " + gains + field + " --set simulation.encoder.ticks=2048" + encoder +
+                         " --out " + out);
+    ASSERT_EQ(r.code, 0) << encoder << ": " << r.err;
+    EXPECT_NE(r.out.find("asmc_controller_step_counts"), std::string::npos) << r.out;
+    const std::string header = Slurp(out + "/asmc_controller.h");
+    EXPECT_NE(header.find("static inline void asmc_controller_step_counts(asmc_controller *c, double ts_in, "
+                          "const double pose[3],"),
+              std::string::npos);
+    EXPECT_NE(header.find("#define ASMC_ENC_TICKS 2048"), std::string::npos);
+    const std::string csv = Slurp(out + "/asmc_replay_counts.csv");
+    ASSERT_EQ(csv.rfind("t,ts,x,y,phi,count1,count2,", 0), 0u) << csv.substr(0, 80);
+    const Result build = RunShell("cd " + out +
+                                  " && gcc -std=c99 -Wall -Wextra -pedantic -Werror -O2 asmc_replay.c -lm -o replay"
+                                  " && gcc -std=c99 -Wall -Wextra -pedantic -Werror -O2 -DASMC_REAL=float "
+                                  "asmc_replay.c -lm -o replay_float");
+    ASSERT_EQ(build.code, 0) << build.err << build.out;
+    const Result counts = RunShell("cd " + out + " && ./replay asmc_replay_counts.csv 1e-9");
+    EXPECT_EQ(counts.code, 0) << encoder << ": " << counts.out << counts.err;
+    EXPECT_NE(counts.out.find("29999 steps"), std::string::npos) << counts.out;
+    const Result single = RunShell("cd " + out + " && ./replay_float asmc_replay_counts.csv 0.5");
+    EXPECT_EQ(single.code, 0) << encoder << " (float): " << single.out;
+    EXPECT_EQ(RunShell("cd " + out + " && ./replay asmc_replay.csv 1e-9").code, 0) << "the speed step still replays";
+    std::cout << "[ export counts ]" << encoder << ": double " << counts.out << "[ export counts ]" << encoder
+              << ": float " << single.out;
+  }
+  // The counts' replay is the counts: a tick more on one row is caught.
+  const std::string out = (dir_ / "enc0").string();
+  ASSERT_EQ(RunShell("cd " + out + " && awk -F, -v OFS=, 'NR == 500 { $6 = $6 + 1 } { print }' "
+                     "asmc_replay_counts.csv > tampered.csv && ./replay tampered.csv 1e-9").code,
+            1);
+  // Without encoders: no counts step, no counts replay, and it says so.
+  const std::string plain = (dir_ / "plain").string();
+  const Result r = Run("export --gains " + gains + field + " --out " + plain);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("encoders: none"), std::string::npos) << r.out;
+  EXPECT_EQ(Slurp(plain + "/asmc_controller.h").find("asmc_controller_step_counts("), std::string::npos);
+  EXPECT_FALSE(fs::exists(plain + "/asmc_replay_counts.csv"));
+  // A counts file given to a controller without encoders is a bad file.
+  ASSERT_EQ(RunShell("cd " + plain + " && gcc -std=c99 -O2 asmc_replay.c -lm -o replay").code, 0);
+  EXPECT_EQ(RunShell("cd " + plain + " && ./replay " + out + "/asmc_replay_counts.csv 1e-9").code, 2);
+}
+
+// asmc pil: the exported controller built for a Cortex-M4F and replayed on
+// QEMU's MPS2-AN386 board. In double (software floating point) it is the
+// simulator's to 1e-9 N m, in float (the FPU) within a fraction of a newton
+// metre; the SysTick calibration counts the 200000-instruction loop at
+// QEMU's 40 instructions a tick (-icount shift=0, a 25 MHz clock), and a
+// step costs hundreds of instructions in float and several times more in
+// software double. With encoders the counts' step replays too. Without the
+// cross compiler the command says which package to install.
+TEST_F(CliTest, PilReplaysTheControllerOnACortexM4F) {
+  const std::string gains = std::string(ASMC_SOURCE_DIR) + "/results/controllers/infinity.gains.json";
+  double instructions[2] = {0.0, 0.0};
+  int k = 0;
+  for (const char* real : {"double", "float"}) {
+    const std::string out = (dir_ / (std::string("pil_") + real + ".json")).string();
+    const Result r = Run("pil --gains " + gains + " --real " + real + " --replay-duration 2 --out " + out);
+    ASSERT_EQ(r.code, 0) << real << ": " << r.err << r.out;
+    const auto j = nlohmann::json::parse(Slurp(out));
+    EXPECT_EQ(j["calibration"]["ticks"].get<double>(), 5000.0) << "40 instructions a tick";
+    for (const char* replay : {"replay", "counts_replay"}) {
+      ASSERT_TRUE(j.contains(replay)) << replay << ": the field set reads encoders";
+      const auto& x = j[replay];
+      EXPECT_EQ(x["steps"].get<long>(), 1999) << replay;  // 2 s at 1 ms, one row undone by the delay
+      EXPECT_LE(x["largest_torque_difference_nm"].get<double>(), std::string(real) == "double" ? 1e-9 : 0.5)
+          << real << " " << replay;
+      EXPECT_GT(x["instructions_per_step"].get<double>(), 100.0) << replay;
+    }
+    EXPECT_GT(j["code_size_bytes"]["controller"].get<double>(), 200.0);
+    EXPECT_LT(j["code_size_bytes"]["controller"].get<double>(), j["code_size_bytes"]["program"].get<double>());
+    instructions[k++] = j["replay"]["instructions_per_step"].get<double>();
+    std::cout << "[ pil ] " << real << ": " << r.out;
+  }
+  EXPECT_GT(instructions[0], 3.0 * instructions[1]) << "double in software costs more than float on the FPU";
+  // A tolerance the float build does not meet is exit 1, with the report.
+  const std::string tight = (dir_ / "pil_tight.json").string();
+  const Result t = Run("pil --gains " + gains + " --real float --replay-duration 0.5 --tolerance 1e-12 --out " + tight);
+  EXPECT_EQ(t.code, 1) << t.out << t.err;
+  EXPECT_NE(t.out.find("BEYOND"), std::string::npos) << t.out;
+  EXPECT_FALSE(nlohmann::json::parse(Slurp(tight))["passed"].get<bool>());
+  // No cross compiler on the PATH: one line naming the package, exit 2.
+  const Result missing = RunShell("PATH=" + dir_.string() + " " + std::string(ASMC_BINARY) + " pil --gains " + gains);
+  EXPECT_EQ(missing.code, 2) << missing.err;
+  EXPECT_NE(missing.err.find("install gcc-arm-none-eabi"), std::string::npos) << missing.err;
+}
+
 /// Every law name of the registry: a new law exports, or this test fails.
 std::vector<const char*> EveryLawName() {
   std::vector<const char*> out;
@@ -2226,6 +2335,8 @@ TEST_F(CliTest, EveryReadmeExampleRuns) {
       line = WithFlag(WithFlag(line, "--ensemble", "3"), "--long-members", "1");
     } else if (command == "hil") {
       line = WithFlag(line, "--duration", "1");
+    } else if (command == "pil") {
+      line = WithFlag(line, "--replay-duration", "0.5");
     } else if (command == "stress") {
       line = WithFlag(WithFlag(line, "--budget", "4"), "--sampled", "3");
     } else if (command == "adaptation-map") {

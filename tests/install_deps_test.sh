@@ -20,6 +20,7 @@ programs=(
   "mount:tests/cli_test.cc (a full tmpfs)" "umount:tests/cli_test.cc" "ldd:tests/cli_test.cc"
   "gnuplot:--plot" "chromium:the report test" "mpirun:tests/mpi_test.cc" "python3:tests/python"
   "sed:tests, scripts" "nproc:scripts/test.sh" "dpkg-query:scripts/install_deps.sh"
+  "arm-none-eabi-gcc:asmc pil" "arm-none-eabi-size:asmc pil" "qemu-system-arm:asmc pil" "timeout:asmc pil"
 )
 # Debian's programs, not a user's own in /usr/local or a version manager's shims.
 export PATH=/usr/sbin:/usr/bin:/sbin:/bin

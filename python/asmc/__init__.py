@@ -28,9 +28,9 @@ import numpy as np
 from . import _core
 
 __all__ = ["InputError", "Run", "Evaluation", "simulate", "evaluate", "tune", "validate", "stress",
-           "identify", "export", "excite", "reproduce", "adaptation_map", "hil", "plant_server", "scenarios",
+           "identify", "export", "excite", "reproduce", "adaptation_map", "hil", "pil", "plant_server", "scenarios",
            "SimulateOptions", "TuneOptions", "ValidateOptions", "StressOptions", "IdentifyOptions", "ExportOptions",
-           "ExciteOptions", "ReproduceOptions", "AdaptationMapOptions", "HilOptions", "PlantServerOptions"]
+           "ExciteOptions", "ReproduceOptions", "AdaptationMapOptions", "HilOptions", "PilOptions", "PlantServerOptions"]
 __version__ = _core.version
 
 InputError = _core.InputError
@@ -39,6 +39,7 @@ StressOptions, IdentifyOptions, ExportOptions = _core.StressOptions, _core.Ident
 ExciteOptions, ReproduceOptions, AdaptationMapOptions = (_core.ExciteOptions, _core.ReproduceOptions,
                                                          _core.AdaptationMapOptions)
 HilOptions, PlantServerOptions = _core.HilOptions, _core.PlantServerOptions
+PilOptions = _core.PilOptions
 InputError.__doc__ = "Bad input: the message is the command line's one line (file, key, what is allowed)."
 
 #: The columns of a run log, in order (the CSV of ``asmc simulate --out``).
@@ -267,7 +268,8 @@ def identify(logs, config=None, scenario=None, set=None, progress=None, **option
 def export(gains, out, scenario=None, set=None, conditions=None, **options):
     """Write a gain set's controller as dependency-free C99 into the folder
     `out`, as ``asmc export``: asmc_controller.h with its replay proof
-    (asmc_replay.c, asmc_replay.csv). Returns the paths written."""
+    (asmc_replay.c, asmc_replay.csv, and asmc_replay_counts.csv for a set tuned with encoders). Returns the
+    paths written."""
     summary = _run("export", ExportOptions, None, gains=gains, scenario=scenario, set=set, conditions=conditions,
                    **options)
     return sorted(summary.write(os.fspath(out)))
@@ -308,6 +310,15 @@ def hil(gains, progress=None, **options):
     """The exported controller against the real-time plant over UDP on
     loopback, as ``asmc hil``; returns the report document."""
     return _run("hil", HilOptions, progress, gains=gains, **options).document()
+
+
+def pil(gains, progress=None, **options):
+    """The exported controller built for a Cortex-M4F and run on QEMU's
+    MPS2-AN386 board against the simulator's replay, as ``asmc pil``;
+    returns the report document (its error, code size and instructions a
+    step). options: real ("float" or "double"), replay_duration, tolerance,
+    timeout."""
+    return _run("pil", PilOptions, progress, gains=gains, **options).document()
 
 
 def scenarios():
