@@ -44,6 +44,8 @@ nlohmann::json Report(const deploy::PlantSession& s, const Scenario& sc, double 
   j["gains"] = gains;
   j["rate_hz"] = rate;
   j["duration_s"] = duration;
+  // Both the session and the offline run are on the scenario's engine.
+  j["plant_engine"] = ToString(sc.contact.engine);
   j["steps"] = s.steps;
   j["packets"] = {{"states_sent", s.sent},
                   {"torques_on_time", s.on_time},
@@ -181,7 +183,8 @@ std::string HilSummary::Markdown() const {
     return os.str();
   };
   m << "# Hardware in the loop: " << j["gains"].get<std::string>() << "\n\n"
-    << j["duration_s"].get<double>() << " s at " << j["rate_hz"].get<double>() << " Hz over UDP on loopback, "
+    << j["duration_s"].get<double>() << " s at " << j["rate_hz"].get<double>() << " Hz over UDP on loopback, plant engine "
+    << j["plant_engine"].get<std::string>() << ", "
     << "load average " << num(j["load_average_1min"]) << ".\n\n"
     << "| | HIL | offline simulation |\n|---|---|---|\n"
     << "| tail RMS error [m] | " << num(j["hil"]["tail_rms_error_m"]) << " | "

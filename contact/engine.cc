@@ -491,6 +491,26 @@ std::vector<RunMetrics> Evaluate(const Scenario& scenario, const std::vector<Ens
   return results;
 }
 
+/// The MuJoCo plant for a loop of the caller's own (the real-time plant).
+class MujocoStepper final : public PlantStepper {
+ public:
+  MujocoStepper(const Scenario& scenario, double control_period)
+      : scenario_(scenario), plant_(scenario_, scenario_.plant, control_period) {
+    plant_.Reset(scenario_.initial);
+  }
+  void Read(double x[kStateSize]) const override { plant_.Read(x); }
+  void Advance(const double tau[2], const WheelModel<double>& friction) override { plant_.Advance(tau, friction); }
+  void ScaleLoad(double scale) override { plant_.ScaleLoad(scale); }
+
+ private:
+  Scenario scenario_;  // the plant keeps a pointer to its terrain
+  MujocoPlant plant_;
+};
+
+std::unique_ptr<PlantStepper> Stepper(const Scenario& scenario, double control_period) {
+  return std::make_unique<MujocoStepper>(scenario, control_period);
+}
+
 void Check(const Scenario& scenario) {
   if (scenario.ensemble.DrawsControlPeriod() && scenario.contact.timestep != 0.0)
     throw std::invalid_argument(
@@ -506,7 +526,7 @@ void RegisterEngines() {
   if (done.exchange(true)) return;
   mju_user_warning = QuietWarning;
   mju_user_error = ThrowError;
-  RegisterPlantEngine(PlantEngine::kMujoco, PlantEngineImpl{Check, Run, Evaluate});
+  RegisterPlantEngine(PlantEngine::kMujoco, PlantEngineImpl{Check, Run, Evaluate, Stepper});
 }
 
 bool HaveMujoco() { return true; }

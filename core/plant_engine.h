@@ -7,6 +7,7 @@
 /// EvaluateEnsemble then send a scenario of that engine to it.
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/contact.h"
@@ -26,6 +27,19 @@ struct ContactRow {
   double drift;      ///< |odometry position - true position| [m] (0 without odometry)
 };
 
+/// A plant advanced one control period at a time, by a caller that owns the
+/// loop (the real-time plant of deploy/hil_plant.h).
+class PlantStepper {
+ public:
+  virtual ~PlantStepper() = default;
+  /// The reduced state (core/model.h's order).
+  virtual void Read(double x[kStateSize]) const = 0;
+  /// Holds `tau` over one period against the axle friction of `friction`.
+  virtual void Advance(const double tau[2], const WheelModel<double>& friction) = 0;
+  /// A load event: the chassis's mass and inertia times `scale` from now on.
+  virtual void ScaleLoad(double scale) = 0;
+};
+
 struct PlantEngineImpl {
   /// Builds the scenario's model once (its plant, the ground); throws
   /// std::invalid_argument with the reason when it cannot (a model file the
@@ -39,6 +53,9 @@ struct PlantEngineImpl {
   /// Every member, as EvaluateEnsembleHere; result i is member i's.
   std::vector<RunMetrics> (*evaluate)(const Scenario& scenario, const std::vector<EnsembleMember>& members,
                                       int threads, const RunContext& context);
+  /// The scenario's plant at rest at its initial state, for a loop that
+  /// steps it every `control_period`.
+  std::unique_ptr<PlantStepper> (*stepper)(const Scenario& scenario, double control_period);
 };
 
 /// Registers the engine's implementation (the same one again is no change).

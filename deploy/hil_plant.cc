@@ -15,11 +15,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <stdexcept>
 
 #include "core/closed_loop.h"
 #include "core/dynamics.h"
+#include "core/plant_engine.h"
 #include "core/simulator.h"
 #include "core/stop.h"
 #include "core/trajectory.h"
@@ -83,6 +85,14 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
   const auto trajectory = MakeTrajectory(sc.trajectory);
   double x[kStateSize] = {sc.initial.x, sc.initial.y,        sc.initial.phi,     0.0,
                           0.0,          sc.initial.omega[0], sc.initial.omega[1]};
+  // Another engine (plant.engine: mujoco) steps its own model each period;
+  // the reduced one is RK4 here, as in the simulator.
+  std::unique_ptr<PlantStepper> engine;
+  if (sc.contact.engine != PlantEngine::kReduced) {
+    engine = PlantEngineOf(sc.contact.engine).stepper(sc, ts);
+    engine->Read(x);
+  }
+  bool loaded = false;
   std::mt19937_64 rng(sc.simulation.noise.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   const NoiseOptions& noise = sc.simulation.noise;
@@ -181,6 +191,15 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
     // the limit, the rate limit and the lag apply as in the simulator.
     DriveTorque(side, timing, tau, carried, applied);
     for (int i = 0; i < 2; ++i) out.torque_sq += applied[i] * applied[i];
+    if (engine) {
+      if (!loaded && t >= timing.load_time) {
+        engine->ScaleLoad(1.0 + sc.simulation.events.load_fraction);
+        loaded = true;
+      }
+      engine->Advance(applied, t >= timing.terrain_time ? after : plant);
+      engine->Read(x);
+      continue;
+    }
     const WheelModel<double> now = side.events ? PlantAt(plant, after, timing, t) : plant;
     for (int j = 0; j < substeps; ++j) Rk4Step(now, x, applied, ts / substeps);
   }

@@ -2118,6 +2118,34 @@ TEST_F(CliTest, HilPlantHasTheSimulatorsEncodersAndDrive) {
   EXPECT_NEAR(hil, offline, share * offline) << held << " steps held";
 }
 
+// The real-time plant on MuJoCo (plant.engine: mujoco, 1 kHz): the session
+// and its offline run are both on the contact model, the report says so,
+// and the session tracks as the offline run does.
+TEST_F(CliTest, HilPlantRunsOnTheMujocoEngine) {
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.3})");
+  const std::string out = (dir_ / "hil.json").string(), md = (dir_ / "hil.md").string();
+  const Result r = Run("hil --gains " + gains + " --duration 3 --rate 1000 --engine mujoco --out " + out +
+                       " --markdown " + md + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(out));
+  EXPECT_EQ(j["plant_engine"], "mujoco");
+  EXPECT_NE(Slurp(md).find("plant engine mujoco"), std::string::npos);
+  EXPECT_FALSE(j["hil"]["diverged"].get<bool>());
+  const double hil = j["hil"]["tail_rms_error_m"], offline = j["offline"]["tail_rms_error_m"];
+  const long held = j["packets"]["steps_holding_the_last_torque"];
+  EXPECT_GT(offline, 0.0);
+  const double share = std::min(0.5, 0.05 + 0.05 * static_cast<double>(held));
+  EXPECT_NEAR(hil, offline, share * offline) << held << " steps held";
+  // The reduced engine's offline run of the same set differs: the report's
+  // figures are MuJoCo's.
+  const Result reduced = Run("hil --gains " + gains + " --duration 3 --rate 1000 --out " + out + " -q");
+  ASSERT_EQ(reduced.code, 0) << reduced.err;
+  const auto k = nlohmann::json::parse(Slurp(out));
+  EXPECT_EQ(k["plant_engine"], "reduced");
+  EXPECT_NE(k["offline"]["tail_rms_error_m"].get<double>(), offline);
+}
+
 // SIGINT during a HIL session: exit 130, no report, the client told to
 // stop, and no scratch folder left.
 TEST_F(CliTest, HilStoppedBySigintWritesNothingAndLeavesNothing) {
