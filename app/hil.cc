@@ -70,6 +70,37 @@ nlohmann::json Report(const deploy::PlantSession& s, const Scenario& sc, double 
                   {"tail_rms_error_m", sim.metrics.tail_rms_error},
                   {"max_error_m", sim.metrics.max_error},
                   {"torque_rms_nm", sim.metrics.torque_rms}};
+  j["final_wheel_speeds_rad_s"] = {s.final_speed[0], s.final_speed[1]};
+  // The injected faults and what they did; the offline run, which has
+  // none, is the healthy loop beside them.
+  const FaultOptions& f = sc.faults;
+  if (f.Any()) {
+    const deploy::PlantSession::Faults& c = s.faults;
+    j["faults"] = {{"injected",
+                    {{"loss", f.loss},
+                     {"jitter_s", f.jitter},
+                     {"jitter_distribution", NameOf(kJitterNames, f.jitter_distribution)},
+                     {"stale", f.stale},
+                     {"freeze", {f.freeze_at, f.freeze_for}},
+                     {"stick", {f.stick_at, f.stick_for}},
+                     {"controller_stop_s", f.controller_stop},
+                     {"on_miss", NameOf(kMissRuleNames, f.on_miss)},
+                     {"decay_time_s", f.decay_time},
+                     {"timeout_s", f.timeout}}},
+                   {"counts",
+                    {{"states_dropped", c.states_dropped},
+                     {"torques_dropped", c.torques_dropped},
+                     {"torques_after_controller_stop", c.torques_after_stop},
+                     {"stale_states", c.stale},
+                     {"frozen_states", c.frozen},
+                     {"stuck_encoder_steps", c.stuck},
+                     {"steps_zeroed", c.zeroed},
+                     {"steps_decayed", c.decayed},
+                     {"steps_after_timeout", c.timed_out},
+                     {"jittered_states", c.jittered},
+                     {"jitter_mean_us", c.jittered > 0 ? c.jitter_sum_us / c.jittered : 0.0},
+                     {"jitter_max_us", c.jitter_max_us}}}};
+  }
   return j;
 }
 
@@ -80,6 +111,7 @@ HilSummary PlantServerJob(const PlantServerOptions& options, const Hooks& hooks,
   if (options.request.gains_file.empty()) throw InputError("--gains: the gain file whose conditions set the plant");
   if (Problem p = options.Validate()) throw InputError(p.Text());
   const LoadedScenario loaded = LoadScenario(options.request);
+  deploy::CheckFaults(loaded.scenario.faults, options.rate);
   int port = 0;
   const int fd = deploy::BindLoopback(static_cast<int>(options.port), &port);
   if (listening) listening(port);
@@ -109,6 +141,7 @@ HilSummary HilJob(const HilOptions& options, const Hooks& hooks) {
   if (!fs::is_regular_file(options.client_source))
     throw InputError("--client-source: " + options.client_source + " is not a file (examples/hil/asmc_hil_client.c)");
   const LoadedScenario loaded = LoadScenario(options.request);
+  deploy::CheckFaults(loaded.scenario.faults, options.rate);
   // The controller: exported into a scratch folder, built with the system's C compiler.
   std::string scratch = (fs::temp_directory_path() / "asmc-hil.XXXXXX").string();
   if (!mkdtemp(scratch.data()))
@@ -198,6 +231,11 @@ std::string HilSummary::Markdown() const {
   m << "\nSteps holding the last torque (controller deadline misses): "
     << j["deadline_misses"]["controller"].get<long>() << " of " << j["steps"].get<long>() << "; late torques "
     << j["packets"]["torques_late"].get<long>() << ", lost " << j["packets"]["lost"].get<long>() << ".\n";
+  if (j.contains("faults")) {
+    m << "\n| injected fault | count |\n|---|---|\n";
+    for (const auto& [key, value] : j["faults"]["counts"].items()) m << "| " << key << " | " << num(value) << " |\n";
+    m << "\nThe offline simulation has none of these faults: it is the healthy loop beside the session.\n";
+  }
   return m.str();
 }
 

@@ -146,6 +146,25 @@ const std::vector<KeyDoc>& ScenarioKeyDocs() {
        "`mujoco`: bumps across the x axis (cables, sills): their height [m] (0: none), spacing [m] and the x range "
        "they cover [m]",
        "0, 1, -5, 5"},
+      {{"faults.loss", "faults.stale"},
+       "`plant-server`, `hil`: the probability that a datagram (a state or a torque) is lost, and that a state "
+       "repeats the last one sent [0, 1]",
+       "0, 0"},
+      {{"faults.jitter", "faults.jitter_distribution"},
+       "`plant-server`, `hil`: the state's send delay [s], `uniform` on [0, jitter] or `exponential` of mean "
+       "jitter (at most the period)",
+       "0, `uniform`"},
+      {{"faults.freeze_at", "faults.freeze_for", "faults.stick_at", "faults.stick_for"},
+       "`plant-server`, `hil`: from a time [s], for a time [s] (0: never), the measurement sent stays the one "
+       "before (frozen), and wheel 1's encoder count stops (stuck)",
+       "0, 0, 0, 0"},
+      {{"faults.controller_stop"},
+       "`plant-server`, `hil`: from this time [s] the controller's torques are lost (it stopped answering; 0: never)",
+       "0"},
+      {{"faults.on_miss", "faults.decay_time", "faults.timeout"},
+       "`plant-server`, `hil`: the drive's rule in a period without a command in time (`hold` the last, `zero`, "
+       "`decay` with the time constant [s]), and after `timeout` [s] without one, zero torque (0: never)",
+       "`hold`, 0.05, 0"},
       {{"record.excitation"},
        "`multisine`, `chirp`, `prbs` (open loop; `prbs`: a random sign per wheel held for 1 / (2 f_max)) or "
        "`closed-loop`, for `asmc simulate --record-log`",

@@ -186,6 +186,46 @@ void AddEngineAndGround(ScenarioKeys& s) {
       });
 }
 
+/// The real-time link's faults (core/faults.h): faults.*, each left out of
+/// documents at its default (none).
+void AddFaults(ScenarioKeys& s) {
+  const FaultOptions none;
+  const std::pair<const char*, double FaultOptions::*> numbers[] = {
+      {"faults.loss", &FaultOptions::loss},
+      {"faults.jitter", &FaultOptions::jitter},
+      {"faults.stale", &FaultOptions::stale},
+      {"faults.freeze_at", &FaultOptions::freeze_at},
+      {"faults.freeze_for", &FaultOptions::freeze_for},
+      {"faults.stick_at", &FaultOptions::stick_at},
+      {"faults.stick_for", &FaultOptions::stick_for},
+      {"faults.controller_stop", &FaultOptions::controller_stop},
+      {"faults.decay_time", &FaultOptions::decay_time},
+      {"faults.timeout", &FaultOptions::timeout}};
+  for (const auto& entry : numbers) {
+    const auto field = entry.second;
+    const double fallback = none.*field;
+    s.Add(
+        entry.first, [field](Scenario& sc, const YAML::Node& n) { sc.faults.*field = ToFiniteNumber(n); },
+        [field, fallback](const Scenario& sc) {
+          return sc.faults.*field == fallback ? nlohmann::json(nullptr) : nlohmann::json(sc.faults.*field);
+        });
+  }
+  s.Add(
+      "faults.jitter_distribution",
+      [](Scenario& sc, const YAML::Node& n) { sc.faults.jitter_distribution = PickNamed(kJitterNames, ToText(n)); },
+      [](const Scenario& sc) {
+        return sc.faults.jitter_distribution == JitterDistribution::kUniform
+                   ? nlohmann::json(nullptr)
+                   : nlohmann::json(NameOf(kJitterNames, sc.faults.jitter_distribution));
+      });
+  s.Add(
+      "faults.on_miss", [](Scenario& sc, const YAML::Node& n) { sc.faults.on_miss = PickNamed(kMissRuleNames, ToText(n)); },
+      [](const Scenario& sc) {
+        return sc.faults.on_miss == MissRule::kHold ? nlohmann::json(nullptr)
+                                                    : nlohmann::json(NameOf(kMissRuleNames, sc.faults.on_miss));
+      });
+}
+
 ScenarioKeys BuildScenarioKeys() {
   ScenarioKeys s;
   s.Add(
@@ -197,6 +237,7 @@ ScenarioKeys BuildScenarioKeys() {
   AddPlatform(s, "plant", &Scenario::plant);
   AddPlatform(s, "nominal", &Scenario::nominal);
   AddEngineAndGround(s);
+  AddFaults(s);
 
   s.Add(
       "controller.type",

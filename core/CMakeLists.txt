@@ -18,6 +18,7 @@ add_library(asmc_core
   wire.cc
   format.cc
   contact.cc
+  faults.cc
   plant_engine.cc)
 add_library(asmc::core ALIAS asmc_core)
 target_include_directories(asmc_core PUBLIC ${ASMC_INCLUDE})

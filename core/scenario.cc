@@ -50,6 +50,7 @@ Problem Scenario::Validate() const {
   if (Problem p = record.Validate()) return p.In("record");
   if (Problem p = contact.Validate()) return p.In("plant");
   if (Problem p = terrain.Validate()) return p.In("terrain");
+  if (Problem p = faults.Validate()) return p.In("faults");
   if (contact.engine == PlantEngine::kReduced && !terrain.Flat())
     return {"terrain", "needs plant.engine: mujoco (the reduced engine has no ground: a slope, patches or bumps)"};
   if (!contact.mjcf.empty() && contact.engine != PlantEngine::kMujoco)

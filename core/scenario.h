@@ -12,6 +12,7 @@
 #include "core/named.h"
 #include "core/controller.h"
 #include "core/ensemble.h"
+#include "core/faults.h"
 #include "core/log_recorder.h"
 #include "core/platform.h"
 #include "core/plant_engine.h"
@@ -51,6 +52,7 @@ struct Scenario {
   RecordOptions record;  ///< how `asmc simulate --record-log` records a wheel log
   ContactModel contact;   ///< the plant engine (plant.engine) and its model (core/contact.h)
   TerrainOptions terrain;  ///< the ground, for the MuJoCo engine
+  FaultOptions faults;     ///< the real-time link's faults (plant-server, hil)
 
   /// Empty when valid, else the problem keyed "section.key".
   Problem Validate() const;

@@ -93,6 +93,16 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
     engine->Read(x);
   }
   bool loaded = false;
+  // The link's faults (faults.*), drawn from their own stream so that the
+  // sensor noise is the same with and without them.
+  const FaultOptions& faults = sc.faults;
+  std::mt19937_64 fault_rng(sc.simulation.noise.seed ^ 0x9e3779b97f4a7c15ULL);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto happens = [&](double p) { return p > 0.0 && unit(fault_rng) < p; };
+  auto within = [](double t, double from, double length) { return length > 0.0 && t >= from && t < from + length; };
+  double last_meas[5] = {0.0, 0.0, 0.0, 0.0, 0.0}, last_cmd[2] = {0.0, 0.0}, stuck_angle = 0.0;
+  bool sent_any = false, stuck = false;
+  double last_fresh = 0.0;  // the time of the last command in time
   std::mt19937_64 rng(sc.simulation.noise.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   const NoiseOptions& noise = sc.simulation.noise;
@@ -134,12 +144,43 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
     const int channel[5] = {kX, kY, kPhi, kOmega1, kOmega2};
     for (int j = 0; j < 5; ++j)
       if (sd[j] > 0.0) read[channel[j]] += sd[j] * gauss(rng);
-    // The encoders count the plant's true wheel angles.
+    // The encoders count the plant's true wheel angles (wheel 1's stops
+    // while its encoder is stuck).
     carried.n = static_cast<double>(k);
     for (int j = 0; j < kStateSize; ++j) carried.x[j] = x[j];
+    const bool stick = within(t, faults.stick_at, faults.stick_for);
+    if (stick && !stuck) stuck_angle = x[kTheta1];
+    stuck = stick;
+    if (stick) {
+      carried.x[kTheta1] = stuck_angle;
+      ++out.faults.stuck;
+    }
     if (side.encoder) ReadEncoders(side, timing, carried, read);
+    if (stick && !side.encoder) read[kOmega1] = 0.0;
     double meas[5];
     for (int j = 0; j < 5; ++j) meas[j] = read[channel[j]];
+    // A frozen or stale measurement is the one sent before.
+    if (sent_any && within(t, faults.freeze_at, faults.freeze_for)) {
+      for (int j = 0; j < 5; ++j) meas[j] = last_meas[j];
+      ++out.faults.frozen;
+    } else if (sent_any && happens(faults.stale)) {
+      for (int j = 0; j < 5; ++j) meas[j] = last_meas[j];
+      ++out.faults.stale;
+    }
+    for (int j = 0; j < 5; ++j) last_meas[j] = meas[j];
+    sent_any = true;
+    // The link's delay: the state leaves late by the jitter drawn.
+    if (faults.jitter > 0.0) {
+      const double u = unit(fault_rng);
+      double delay = faults.jitter_distribution == JitterDistribution::kUniform ? u * faults.jitter
+                                                                               : -faults.jitter * std::log1p(-u);
+      delay = std::min(delay, ts);
+      SleepUntil(NowNs() + std::llround(delay * 1e9));
+      ++out.faults.jittered;
+      out.faults.jitter_sum_us += delay * 1e6;
+      out.faults.jitter_max_us = std::max(out.faults.jitter_max_us, delay * 1e6);
+    }
+    const bool drop_state = happens(faults.loss);
     const std::uint32_t seq = static_cast<std::uint32_t>(k);
     const std::int64_t sent_ns = NowNs();
     std::memcpy(buf, &kState, 4);
@@ -150,7 +191,10 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
     std::memcpy(buf + 32, meas, sizeof meas);
     const double r6[6] = {ref.p[0], ref.p[1], ref.v[0], ref.v[1], ref.a[0], ref.a[1]};
     std::memcpy(buf + 72, r6, sizeof r6);
-    sendto(fd, buf, kStateBytes, 0, reinterpret_cast<sockaddr*>(client), sizeof *client);
+    if (drop_state)
+      ++out.faults.states_dropped;
+    else
+      sendto(fd, buf, kStateBytes, 0, reinterpret_cast<sockaddr*>(client), sizeof *client);
     ++out.sent;
     // Wait for this step's torque until the next deadline; older ones are late.
     bool got = false;
@@ -180,15 +224,41 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
         ++out.late;
         continue;
       }
+      if (faults.controller_stop > 0.0 && t >= faults.controller_stop) {
+        ++out.faults.torques_after_stop;
+        continue;
+      }
+      if (happens(faults.loss)) {
+        ++out.faults.torques_dropped;
+        continue;
+      }
       out.rtt_us.push_back(static_cast<double>(arrived - sent_ns) * 1e-3);
       tau[0] = rtau[0];
       tau[1] = rtau[1];
       got = true;
       ++out.on_time;
     }
-    if (!got) ++out.held;
-    // A drive holds the last torque when none comes in time; the delay,
-    // the limit, the rate limit and the lag apply as in the simulator.
+    if (got) {
+      last_cmd[0] = tau[0], last_cmd[1] = tau[1];
+      last_fresh = t;
+    } else {
+      ++out.held;
+      // Without a command in time the drive holds the last torque, or
+      // applies zero, or lets it decay; after the timeout, zero.
+      if (faults.timeout > 0.0 && t - last_fresh >= faults.timeout) {
+        tau[0] = tau[1] = 0.0;
+        ++out.faults.timed_out;
+      } else if (faults.on_miss == MissRule::kZero) {
+        tau[0] = tau[1] = 0.0;
+        ++out.faults.zeroed;
+      } else if (faults.on_miss == MissRule::kDecay) {
+        const double f = std::exp(-ts / faults.decay_time);
+        for (int i = 0; i < 2; ++i) tau[i] = last_cmd[i] = last_cmd[i] * f;
+        ++out.faults.decayed;
+      }
+    }
+    // The delay, the limit, the rate limit and the lag apply as in the
+    // simulator.
     DriveTorque(side, timing, tau, carried, applied);
     for (int i = 0; i < 2; ++i) out.torque_sq += applied[i] * applied[i];
     if (engine) {
@@ -203,6 +273,7 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
     const WheelModel<double> now = side.events ? PlantAt(plant, after, timing, t) : plant;
     for (int j = 0; j < substeps; ++j) Rk4Step(now, x, applied, ts / substeps);
   }
+  out.final_speed[0] = x[kOmega1], out.final_speed[1] = x[kOmega2];
   // Stragglers after the end count as late.
   for (;;) {
     pollfd p{fd, POLLIN, 0};
@@ -213,6 +284,13 @@ PlantSession RunPlantSession(int fd, const Scenario& sc, double rate, double dur
   for (int k = 0; k < 3; ++k)
     sendto(fd, stop, sizeof stop, 0, reinterpret_cast<sockaddr*>(client), sizeof *client);
   return out;
+}
+
+void CheckFaults(const FaultOptions& faults, double rate) {
+  if (faults.jitter >= 1.0 / rate)
+    throw std::invalid_argument("faults.jitter: must be below the control period (" + std::to_string(1.0 / rate) +
+                                " s at --rate " + std::to_string(rate) + " Hz; got " + std::to_string(faults.jitter) +
+                                " s)");
 }
 
 int BindLoopback(int port, int* bound) {

@@ -1831,8 +1831,9 @@ TEST_F(CliTest, EveryCommandHasHelpDocsABatteryRowAndAPythonBinding) {
         << name << ": no row in kCommandCases, the bad-input battery";
     std::string binding = name;
     std::replace(binding.begin(), binding.end(), '-', '_');
-    if (name != "report")
+    if (name != "report") {
       EXPECT_NE(python.find("\ndef " + binding + "("), std::string::npos) << name << ": no asmc." << binding << " in Python";
+    }
   }
 }
 #endif
@@ -2144,6 +2145,71 @@ TEST_F(CliTest, HilPlantRunsOnTheMujocoEngine) {
   const auto k = nlohmann::json::parse(Slurp(out));
   EXPECT_EQ(k["plant_engine"], "reduced");
   EXPECT_NE(k["offline"]["tail_rms_error_m"].get<double>(), offline);
+}
+
+// Faults in the loop (faults.*): the counts of each injected fault agree
+// with its rate (within 5 standard deviations of the binomial), a frozen
+// or stuck window counts its steps, and the loop still tracks under 10 %
+// loss with the drive holding. A controller that stops answering, with
+// the drive's timeout, stops the robot: zero torque, and the wheels at
+// rest at the end. A jitter of a period or a rate outside [0, 1] is one line.
+TEST_F(CliTest, HilFaultsAreCountedAndATimeoutStopsTheRobot) {
+  const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.3})");
+  const std::string out = (dir_ / "hil.json").string(), md = (dir_ / "hil.md").string();
+  const Result r = Run("hil --gains " + gains + " --duration 4 --rate 500 --set faults.loss=0.1 --set faults.stale=0.05"
+                       " --set faults.jitter=0.0005 --set faults.freeze_at=1 --set faults.freeze_for=0.1"
+                       " --set faults.stick_at=2 --set faults.stick_for=0.2 --out " + out + " --markdown " + md + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(out));
+  const auto& c = j["faults"]["counts"];
+  const double n = j["steps"].get<double>();
+  ASSERT_EQ(n, 2000.0);
+  auto binomial = [&](const char* key, double trials, double p) {
+    const double mean = trials * p, sd = std::sqrt(trials * p * (1.0 - p));
+    EXPECT_NEAR(c[key].get<double>(), mean, 5.0 * sd) << key;
+  };
+  binomial("states_dropped", n, 0.1);
+  // A torque can only be dropped when its state got through and it came in time.
+  binomial("torques_dropped", n - c["states_dropped"].get<double>() - j["packets"]["torques_late"].get<double>(), 0.1);
+  binomial("stale_states", n - c["frozen_states"].get<double>(), 0.05);
+  EXPECT_EQ(c["frozen_states"].get<long>(), 50);        // 0.1 s at 500 Hz
+  EXPECT_EQ(c["stuck_encoder_steps"].get<long>(), 100);  // 0.2 s
+  EXPECT_EQ(c["jittered_states"].get<long>(), 2000);
+  EXPECT_GT(c["jitter_mean_us"].get<double>(), 150.0);  // uniform on [0, 500] us: a mean of 250
+  EXPECT_LT(c["jitter_mean_us"].get<double>(), 350.0);
+  EXPECT_LE(c["jitter_max_us"].get<double>(), 500.0);
+  EXPECT_FALSE(j["hil"]["diverged"].get<bool>());
+  EXPECT_LT(j["hil"]["max_error_m"].get<double>(), 2.0 * j["offline"]["max_error_m"].get<double>());
+  EXPECT_NE(Slurp(md).find("| states_dropped |"), std::string::npos);
+  // The controller stops at 1 s; with the drive's 50 ms timeout the wheels
+  // get zero torque and coast to rest against their friction within the
+  // 4 s left (1 N m of Coulomb friction a wheel on the 198 kg platform).
+  const Result stop = Run("hil --gains " + gains + " --duration 5 --rate 500 --set faults.controller_stop=1"
+                          " --set faults.timeout=0.05 --out " + out + " -q");
+  ASSERT_EQ(stop.code, 0) << stop.err;
+  const auto k = nlohmann::json::parse(Slurp(out));
+  EXPECT_GE(k["faults"]["counts"]["torques_after_controller_stop"].get<long>(), 1900);
+  EXPECT_GE(k["faults"]["counts"]["steps_after_timeout"].get<long>(), 2000 - 25 - 25);
+  for (int i = 0; i < 2; ++i) EXPECT_LT(std::abs(k["final_wheel_speeds_rad_s"][i].get<double>()), 0.01) << i;
+  // Holding instead, the wheels keep turning after the controller stopped.
+  const Result hold = Run("hil --gains " + gains + " --duration 5 --rate 500 --set faults.controller_stop=1 --out " +
+                          out + " -q");
+  ASSERT_EQ(hold.code, 0) << hold.err;
+  const auto h = nlohmann::json::parse(Slurp(out));
+  EXPECT_GT(std::abs(h["final_wheel_speeds_rad_s"][0].get<double>()) +
+                std::abs(h["final_wheel_speeds_rad_s"][1].get<double>()),
+            0.5);
+  // Bad faults: one line, exit 2, nothing written.
+  fs::remove(out);
+  for (const std::string& bad : {std::string("faults.loss=1.5"), std::string("faults.jitter=0.002"),
+                                 std::string("faults.on_miss=coast")}) {
+    const Result b = Run("hil --gains " + gains + " --rate 500 --duration 1 --set " + bad + " --out " + out);
+    EXPECT_EQ(b.code, 2) << bad << ": " << b.err;
+    EXPECT_NE(b.err.find(bad.substr(0, bad.find('='))), std::string::npos) << b.err;
+    EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
 }
 
 // SIGINT during a HIL session: exit 130, no report, the client told to
