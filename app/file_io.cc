@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -528,6 +529,19 @@ CsvTable ParseCsv(const std::string& text, const std::string& path) {
 
 CsvTable ReadCsv(const std::string& path, const std::string& what) {
   return ParseCsv(ReadTextFile(path, what), path);
+}
+
+ScratchFolder::ScratchFolder(const std::string& stem) {
+  namespace fs = std::filesystem;
+  path_ = (fs::temp_directory_path() / ("asmc-" + stem + ".XXXXXX")).string();
+  if (!mkdtemp(path_.data()))
+    throw InputError("cannot make a scratch folder under " + fs::temp_directory_path().string() + ": " +
+                     std::strerror(errno));
+}
+
+ScratchFolder::~ScratchFolder() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
 }
 
 }  // namespace asmc::app

@@ -133,4 +133,19 @@ struct CsvTable {
 CsvTable ParseCsv(const std::string& text, const std::string& path);
 CsvTable ReadCsv(const std::string& path, const std::string& what);
 
+/// A folder of its own under the system's temporary folder ("asmc-STEM.XXXXXX"),
+/// removed with all it holds when the object goes; InputError when it
+/// cannot be made.
+class ScratchFolder {
+ public:
+  explicit ScratchFolder(const std::string& stem);
+  ~ScratchFolder();
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
 }  // namespace asmc::app

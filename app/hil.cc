@@ -143,18 +143,8 @@ HilSummary HilJob(const HilOptions& options, const Hooks& hooks) {
   const LoadedScenario loaded = LoadScenario(options.request);
   deploy::CheckFaults(loaded.scenario.faults, options.rate);
   // The controller: exported into a scratch folder, built with the system's C compiler.
-  std::string scratch = (fs::temp_directory_path() / "asmc-hil.XXXXXX").string();
-  if (!mkdtemp(scratch.data()))
-    throw InputError("cannot make a scratch folder under " + fs::temp_directory_path().string() + ": " +
-                     std::strerror(errno));
-  const fs::path dir(scratch);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    }
-  } cleanup{dir};
+  const ScratchFolder scratch("hil");
+  const fs::path dir(scratch.path());
   ExportOptions ex;
   ex.request = options.request;
   ex.replay_duration = 0.1;

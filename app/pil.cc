@@ -83,18 +83,8 @@ PilSummary PilJob(const PilOptions& options, const Hooks& hooks) {
   ex.request = options.request;
   ex.replay_duration = options.replay_duration;
   const ExportSummary exported = ExportJob(ex, hooks);
-  std::string scratch = (fs::temp_directory_path() / "asmc-pil.XXXXXX").string();
-  if (!mkdtemp(scratch.data()))
-    throw InputError("cannot make a scratch folder under " + fs::temp_directory_path().string() + ": " +
-                     std::strerror(errno));
-  const fs::path dir(scratch);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    }
-  } cleanup{dir};
+  const ScratchFolder scratch("pil");
+  const fs::path dir(scratch.path());
   auto put = [&dir](const char* name, const std::string& text) { WriteTextNow((dir / name).string(), text); };
   put("asmc_controller.h", exported.header);
   put("asmc_replay.csv", exported.replay);

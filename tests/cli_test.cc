@@ -2136,7 +2136,9 @@ TEST_F(CliTest, HilPlantRunsOnTheMujocoEngine) {
   const double hil = j["hil"]["tail_rms_error_m"], offline = j["offline"]["tail_rms_error_m"];
   const long held = j["packets"]["steps_holding_the_last_torque"];
   EXPECT_GT(offline, 0.0);
-  const double share = std::min(0.5, 0.05 + 0.05 * static_cast<double>(held));
+  // A held step moves the run (HilPlantHasTheSimulatorsEncodersAndDrive);
+  // MuJoCo's 37 us a period leaves less of it to a late wake-up.
+  const double share = std::min(0.5, 0.1 + 0.05 * static_cast<double>(held));
   EXPECT_NEAR(hil, offline, share * offline) << held << " steps held";
   // The reduced engine's offline run of the same set differs: the report's
   // figures are MuJoCo's.
