@@ -14,7 +14,7 @@ if(ASMC_WITH_MUJOCO)
   # PUBLIC: engine.h declares the MuJoCo plant only where it is built.
   target_compile_definitions(asmc_contact PUBLIC ASMC_WITH_MUJOCO=1)
 else()
-  message(STATUS "asmc: MuJoCo not found (install libmujoco-dev): plant.engine: mujoco is refused in this build")
+  message(STATUS "asmc: built without MuJoCo (libmujoco-dev not found, or ASMC_WITH_MUJOCO=OFF): plant.engine: mujoco is refused")
   add_library(asmc_contact register_none.cc)
   target_link_libraries(asmc_contact PUBLIC asmc_core PRIVATE asmc_warnings)
 endif()

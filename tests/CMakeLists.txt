@@ -70,6 +70,9 @@ if(ASMC_WITH_MUJOCO)
 endif()
 target_compile_definitions(scenario_io_test PRIVATE ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 asmc_test(cli_test LABEL cli LIBS asmc::cli)
+if(ASMC_WITH_MUJOCO)
+  target_compile_definitions(cli_test PRIVATE ASMC_WITH_MUJOCO=1)  # the MuJoCo cases run where it is built
+endif()
 target_compile_definitions(cli_test PRIVATE ASMC_BINARY="$<TARGET_FILE:asmc>"
                                             ASMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The binaries the test runs are target dependencies, so that every generator

@@ -2123,6 +2123,9 @@ TEST_F(CliTest, HilPlantHasTheSimulatorsEncodersAndDrive) {
 // and its offline run are both on the contact model, the report says so,
 // and the session tracks as the offline run does.
 TEST_F(CliTest, HilPlantRunsOnTheMujocoEngine) {
+#ifndef ASMC_WITH_MUJOCO
+  GTEST_SKIP() << "built without MuJoCo";
+#endif
   const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
     "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.3})");
   const std::string out = (dir_ / "hil.json").string(), md = (dir_ / "hil.md").string();
@@ -2442,6 +2445,9 @@ TEST_F(CliTest, EveryReadmeExampleRuns) {
   };
   std::vector<std::string> deferred;
   for (const std::string& example : examples) {
+#ifndef ASMC_WITH_MUJOCO
+    if (example.find("--engine mujoco") != std::string::npos) continue;  // refused in a build without MuJoCo
+#endif
     const std::string line = reduced(example);
     const Result r = RunShell("cd " + dir_.string() + " && bash -c '" + line + "' </dev/null");
     if (r.code == 2 && (r.err.find("No such file") != std::string::npos ||
