@@ -358,6 +358,7 @@ std::string ControllerHeader(const Scenario& sc, const ExportSource& in) {
     << (enc.Enabled() ? "  long enc_last[2];       /* the counts at the last step */\n"
                         "  asmc_real enc_speed[2]; /* the wheel speed estimate [rad/s] */\n"
                         "  int enc_started;        /* a count has been read */\n"
+                        "  asmc_real enc_ts, enc_gain; /* the filter's gain at the period enc_ts */\n"
                       : "")
     << "};\n\n"
     << "static inline asmc_real asmc_sign(asmc_real v) {\n"
@@ -373,6 +374,7 @@ std::string ControllerHeader(const Scenario& sc, const ExportSource& in) {
     << (enc.Enabled() ? "  c->enc_last[0] = 0;\n  c->enc_last[1] = 0;\n"
                         "  c->enc_speed[0] = ASMC_R(ASMC_ENC_OMEGA0_0);\n  c->enc_speed[1] = ASMC_R(ASMC_ENC_OMEGA0_1);\n"
                         "  c->enc_started = 0;\n"
+                        "  c->enc_ts = ASMC_R(-1.0);\n  c->enc_gain = ASMC_R(1.0);\n"
                       : "")
     << "}\n\n"
     << "/* The switching gain now (fixed laws: their gain) [m/s^2]. */\n"
@@ -446,14 +448,18 @@ std::string ControllerHeader(const Scenario& sc, const ExportSource& in) {
       << "static inline void asmc_controller_step_counts(asmc_controller *c, double ts_in, const double pose[3],\n"
       << "                                               const long counts[2], const double ref[6], double tau[2]) {\n"
       << "  const asmc_real ts = (asmc_real)ts_in;\n"
-      << (enc.bandwidth > 0.0 ? "  const asmc_real gain = -ASMC_EXPM1(ASMC_R(ASMC_ENC_RATE) * ts);\n"
-                              : "  const asmc_real gain = ASMC_R(1.0); /* no filter */\n")
       << "  double meas[5];\n"
       << "  int i;\n"
+      << (enc.bandwidth > 0.0 ? "  /* the filter's gain, computed again only when the period changes */\n"
+                                "  if (ts != c->enc_ts) {\n"
+                                "    c->enc_gain = -ASMC_EXPM1(ASMC_R(ASMC_ENC_RATE) * ts);\n"
+                                "    c->enc_ts = ts;\n"
+                                "  }\n"
+                              : "  (void)c->enc_ts; /* no filter: the gain stays 1 */\n")
       << "  for (i = 0; i < 2; ++i) {\n"
       << "    if (c->enc_started) {\n"
       << "      const asmc_real raw = (asmc_real)(counts[i] - c->enc_last[i]) * ASMC_R(ASMC_ENC_TICK) / ts;\n"
-      << "      c->enc_speed[i] = c->enc_speed[i] + gain * (raw - c->enc_speed[i]);\n"
+      << "      c->enc_speed[i] = c->enc_speed[i] + c->enc_gain * (raw - c->enc_speed[i]);\n"
       << "    }\n"
       << "    c->enc_last[i] = counts[i];\n"
       << "  }\n"
