@@ -70,6 +70,16 @@ std::vector<KeyDoc> TuneKeyDocs() {
        "after the search, the tuned set runs this long [s] (0: off) on this many tuning members (0 = all); "
        "`validate` runs it on every held-out member",
        ""},
+      {{"recommendation.members", "recommendation.seed"},
+       "`--controller auto`: the held-out members every tuned set is scored on before a law is recommended, and "
+       "their seed (\"Choosing the law\")",
+       "200, 5001"},
+      {{"recommendation.level", "recommendation.margin"},
+       "`--controller auto`: a law is passed over only for one lower by `margin` (a share of its objective) with "
+       "a Holm-adjusted one-sided Wilcoxon signed-rank p below `level`",
+       "0.05, 0.02"},
+      {{"recommendation.resamples"}, "`--controller auto`: resamples of the paired bootstrap interval (95 %)",
+       "2000"},
   };
   rows.insert(rows.end(), rest.begin(), rest.end());
   return rows;

@@ -195,7 +195,14 @@ PreparedTune PrepareTune(const TuneOptions& args) {
   } else if (!inner.empty() && job.candidates.empty() && !job.pareto && !job.adversarial) {
     job.job_json["nested"] = false;  // the gain file says the law was searched alone
   }
-  if (!job.candidates.empty()) job.job_json["auto"] = job.candidates;
+  if (!job.candidates.empty()) {
+    if (const Problem problem = job.cfg.recommend.Validate())
+      throw MakeInputError(SourceOf(problem, prov, args), problem.Text());
+    job.job_json["auto"] = job.candidates;
+    const auto& rule = job.cfg.recommend;
+    job.job_json["recommendation"] = {{"members", rule.members}, {"seed", rule.seed}, {"level", rule.level},
+                                      {"margin", rule.margin}, {"resamples", rule.resamples}};
+  }
   return job;
 }
 
@@ -243,6 +250,7 @@ TuneOutcome RunJobs(const PreparedTune& job, const tuning::JobHooks& hooks, doub
   out.chosen = o;
   if (!job.candidates.empty()) {
     out.laws = tuning::TuneCandidates(sc, o, job.candidates, hooks);
+    tuning::RecommendOnHeldOut(sc, o, job.cfg.recommend, &out.laws, hooks);
     const auto& best = out.laws.candidates[static_cast<std::size_t>(out.laws.chosen)];
     out.summary = best.tune;
     out.chosen = tuning::OptionsForLaw(o, best.law);
@@ -307,7 +315,8 @@ nlohmann::json RoundsToJson(const tuning::AdversarialResult& rounds, const Ensem
 /// members, and why the written one was chosen.
 nlohmann::json RecommendationToJson(const tuning::CandidateResult& laws, const tuning::ObjectiveSpec& spec) {
   nlohmann::json list = nlohmann::json::array();
-  for (const auto& c : laws.candidates) {
+  for (std::size_t k = 0; k < laws.candidates.size(); ++k) {
+    const auto& c = laws.candidates[k];
     nlohmann::json e = {{"law", c.law}, {"gains", GainsToJson(c.tune.best)},
                         {"evaluations", c.tune.search.evaluations}, {"complete", c.tune.complete}};
     if (!c.tune.best_runs.empty()) {
@@ -316,16 +325,51 @@ nlohmann::json RecommendationToJson(const tuning::CandidateResult& laws, const t
       for (const RunMetrics& m : c.tune.best_runs) tail += m.tail_rms_error;
       e["mean_tail_rms_error"] = tail / static_cast<double>(c.tune.best_runs.size());
     }
+    if (laws.held_out && k < laws.held_out_runs.size() && !laws.held_out_runs[k].empty()) {
+      const tuning::Score& h = laws.held_out_scores[k];
+      double tail = 0.0;
+      for (const RunMetrics& m : laws.held_out_runs[k]) tail += m.tail_rms_error;
+      e["held_out"] = {{"objective", h.penalised},
+                       {"cost", h.cost},
+                       {"failures", h.failures},
+                       {"mean_tail_rms_error", tail / static_cast<double>(laws.held_out_runs[k].size())}};
+    }
     if (!c.seeded_from.empty()) e["started_from"] = {{"law", c.seeded_from}, {"value", c.seed_cost}};
     e["findings"] = c.tune.findings;
     list.push_back(e);
   }
   const auto& chosen = laws.candidates[static_cast<std::size_t>(laws.chosen)];
-  return {{"law", chosen.law}, {"reason", laws.reason}, {"complete", laws.complete},
-          {"rule", "the lowest penalised objective on the same tuning members; a law that contains another "
-                   "(every ASMC variant contains smc, adaptive-super-twisting contains super-twisting) also "
-                   "started from that law's optimum"},
-          {"candidates", list}};
+  nlohmann::json j = {{"law", chosen.law}, {"reason", laws.reason}, {"complete", laws.complete},
+                      {"held_out", laws.held_out}, {"candidates", list},
+                      {"tuned", "every law on the same tuning members; a law that contains another (every ASMC "
+                                "variant contains smc, adaptive-super-twisting contains super-twisting) also "
+                                "started from that law's optimum"}};
+  if (laws.held_out) {
+    const auto& r = laws.rule;
+    j["rule"] = {{"text", r.Text()},       {"members", r.members},     {"seed", r.seed},
+                 {"level", r.level},       {"margin", r.margin},       {"resamples", r.resamples},
+                 {"test", "one-sided Wilcoxon signed-rank of the paired member costs, Holm-adjusted over every pair"},
+                 {"interval", "95 % paired bootstrap (percentile) of the relative difference of the objectives"}};
+    nlohmann::json pairs = nlohmann::json::array();
+    for (const auto& c : laws.comparisons)
+      pairs.push_back({{"simpler", laws.candidates[static_cast<std::size_t>(c.simpler)].law},
+                       {"other", laws.candidates[static_cast<std::size_t>(c.other)].law},
+                       {"other_contains_simpler", c.contains},
+                       {"difference", c.difference},
+                       {"interval", {c.interval.low, c.interval.high}},
+                       {"lower", laws.candidates[static_cast<std::size_t>(c.other_lower ? c.other : c.simpler)].law},
+                       {"members_differing", c.test.n},
+                       {"signed_rank", c.test.statistic},
+                       {"p", c.test.p_value},
+                       {"p_holm", c.p_holm},
+                       {"decisive", c.decisive}});
+    j["comparisons"] = pairs;
+    j["lowest_on_tuning_members"] = laws.candidates[static_cast<std::size_t>(laws.lowest_tuning)].law;
+  } else {
+    j["rule"] = {{"text", "the lowest penalised objective on the same tuning members (the held-out comparison was "
+                          "stopped)"}};
+  }
+  return j;
 }
 
 /// The gain file: the gains with their evidence and their conditions.

@@ -128,6 +128,11 @@ TuneKeys BuildTuneKeys() {
   AddCount(s, "ensemble.size", 1, static_cast<long>(kMaxMembers), [](auto& c) -> auto& { return c.options.members; });
   AddBool(s, "ensemble.corners", [](auto& c) -> auto& { return c.options.corners; });
   AddCount(s, "threads", 0, static_cast<long>(kMaxThreads), [](auto& c) -> auto& { return c.options.threads; });
+  AddCount(s, "recommendation.members", 10, 1000000, [](auto& c) -> auto& { return c.recommend.members; });
+  AddSeed(s, "recommendation.seed", [](auto& c) -> auto& { return c.recommend.seed; });
+  AddNumber(s, "recommendation.level", [](auto& c) -> auto& { return c.recommend.level; }, 0.0, 0.5, true);
+  AddNumber(s, "recommendation.margin", [](auto& c) -> auto& { return c.recommend.margin; }, 0.0, 0.5);
+  AddCount(s, "recommendation.resamples", 100, 1000000, [](auto& c) -> auto& { return c.recommend.resamples; });
   return s;
 }
 

@@ -12,6 +12,7 @@
 #include "app/fields.h"
 #include "app/gains_io.h"
 #include "core/scenario.h"
+#include "tuning/candidates.h"
 #include "tuning/stress.h"
 #include "tuning/tuner.h"
 
@@ -27,6 +28,8 @@ struct TuneConfig {
   /// A law that contains another (NestedLaw) is tuned after it, from its
   /// optimum as well ("nested"; --nested / --no-nested).
   bool nested = true;
+  /// How --controller auto recommends a law (recommendation.*).
+  tuning::RecommendRule recommend;
 };
 
 /// The search.* keys of a config whose target holds a tuning::SearchOptions

@@ -130,12 +130,34 @@ void GainSection(Page& page, const ReportInputs& in) {
     std::vector<std::vector<std::string>> laws;
     std::vector<bool> chosen;
     for (const auto& l : Field(rec, "candidates")) {
+      const bool held = l.contains("held_out");
       laws.push_back({Str(l, "law"), Num(Field(Field(l, "objective"), "value")),
-                      Num(Field(l, "mean_tail_rms_error")), Num(Field(l, "evaluations")),
+                      held ? Num(Field(Field(l, "held_out"), "objective")) : "-",
+                      held ? Num(Field(Field(l, "held_out"), "mean_tail_rms_error")) : Num(Field(l, "mean_tail_rms_error")),
+                      Num(Field(l, "evaluations")),
                       l.contains("started_from") ? "also from the " + Str(Field(l, "started_from"), "law") + " optimum" : ""});
       chosen.push_back(Str(l, "law") == Str(rec, "law"));
     }
-    page.Table({"law", "objective", "mean tail RMS [m]", "evaluations", "start"}, laws, chosen);
+    page.Table({"law", "objective (tuning)", "objective (held out)", "mean tail RMS [m]", "evaluations", "start"},
+               laws, chosen);
+    if (rec.contains("comparisons")) {
+      std::vector<std::vector<std::string>> pairs;
+      std::vector<bool> decisive;
+      for (const auto& pair : Field(rec, "comparisons")) {
+        const json& i = Field(pair, "interval");
+        pairs.push_back({Str(pair, "simpler"), Str(pair, "other"),
+                         Field(pair, "other_contains_simpler").get<bool>() ? "yes" : "",
+                         Num(100.0 * Field(pair, "difference").get<double>(), 3) + " [" +
+                             Num(100.0 * i.at(0).get<double>(), 3) + ", " + Num(100.0 * i.at(1).get<double>(), 3) + "]",
+                         Str(pair, "lower"), Num(Field(pair, "p_holm"), 3),
+                         Field(pair, "decisive").get<bool>() ? "yes" : "no"});
+        decisive.push_back(Field(pair, "decisive").get<bool>());
+      }
+      page.Paragraph("Held-out comparison: " + Str(Field(rec, "rule"), "text") + ".");
+      page.Table({"simpler", "other", "contains", "other lower by [%] (95 % interval)", "lower", "p (Holm)",
+                  "decisive"},
+                 pairs, decisive);
+    }
     page.Paragraph("Recommended: " + Str(rec, "reason"));
   }
   if (Field(g, "nested").is_object())

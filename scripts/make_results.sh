@@ -188,8 +188,12 @@ if [ "$what" = all ] || [ "$what" = contact ]; then
   rm -rf "$out"
   mkdir -p "$out"
   g=results/controllers/infinity.gains.json
+  # The file's recommended set first, then every other law of its comparison.
+  recommended=$(grep -m1 '"controller_type"' "$g" | sed 's/.*: *"\([^"]*\)".*/\1/')
   laws=()
-  for law in smc super-twisting asmc asmc-filtered asmc-equivalent; do laws+=(--baseline "$g,candidate=$law"); done
+  for law in smc super-twisting asmc asmc-filtered asmc-equivalent adaptive-super-twisting; do
+    [ "$law" = "$recommended" ] || laws+=(--baseline "$g,candidate=$law")
+  done
   cells=(
     "nominal"
     "mu0.5 plant.contact.tyre_friction=[0.5,0.5]"

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -799,6 +800,14 @@ TEST_F(CliTest, TuneKilledFiveTimesResumesToTheUninterruptedResult) {
   EXPECT_EQ(b["evaluations"], a["evaluations"]);
 }
 
+// The held-out objective of a law in a gain file's recommendation.
+double value_of_held(const nlohmann::json& rec, const std::string& law) {
+  for (const auto& c : rec["candidates"])
+    if (c["law"] == law) return c["held_out"]["objective"].get<double>();
+  ADD_FAILURE() << "no held-out objective for " << law;
+  return 0.0;
+}
+
 // --controller auto tunes every candidate law on the same members, each law
 // that contains another also from that law's optimum, and writes the one of
 // lowest objective with the comparison; a resumed job gives the same file.
@@ -828,11 +837,35 @@ TEST_F(CliTest, AutoTunesEveryLawAndWritesTheBestWithTheComparison) {
     }
   }
   EXPECT_TRUE(rec["candidates"][2].contains("started_from"));  // asmc after smc
-  EXPECT_EQ(rec["law"], best_law);
-  EXPECT_EQ(j["controller_type"], best_law);
-  EXPECT_EQ(j["objective"]["value"].get<double>(), best);
+  EXPECT_EQ(rec["lowest_on_tuning_members"], best_law);
+  // The recommendation: every pair on the 200 held-out members; a law is
+  // passed over only for one lower by the 2 % margin with Holm's p < 0.05,
+  // and the first law that none beats is written.
+  ASSERT_TRUE(rec["held_out"].get<bool>());
+  EXPECT_EQ(rec["rule"]["members"], 200);
+  EXPECT_EQ(rec["rule"]["margin"], 0.02);
+  const std::size_t laws = rec["candidates"].size();
+  ASSERT_EQ(rec["comparisons"].size(), laws * (laws - 1) / 2);
+  std::set<std::string> beaten;
+  for (const auto& c : rec["comparisons"]) {
+    const std::string lower = c["lower"], simpler = c["simpler"], other = c["other"];
+    const double d = c["difference"].get<double>();
+    const double held_s = value_of_held(rec, simpler), held_o = value_of_held(rec, other);
+    EXPECT_NEAR(d, (held_s - held_o) / held_s, 1e-12);
+    EXPECT_LE(c["interval"][0].get<double>(), c["interval"][1].get<double>());
+    EXPECT_GE(c["p_holm"].get<double>(), c["p"].get<double>());
+    const double gain = lower == other ? d : -d * held_s / held_o;
+    EXPECT_EQ(c["decisive"].get<bool>(), gain >= 0.02 && c["p_holm"].get<double>() < 0.05) << simpler << " " << other;
+    if (c["decisive"].get<bool>()) beaten.insert(lower == other ? simpler : other);
+  }
+  std::string first;
+  for (const auto& c : rec["candidates"])
+    if (first.empty() && !beaten.count(c["law"].get<std::string>())) first = c["law"];
+  EXPECT_EQ(rec["law"], first);
+  EXPECT_EQ(j["controller_type"], first);
+  EXPECT_EQ(j["objective"]["value"].get<double>(), value.at(first));
   EXPECT_EQ(j["evaluations"], 6 * 14);
-  EXPECT_NE(rec["reason"].get<std::string>().find(best_law), std::string::npos);
+  EXPECT_NE(rec["reason"].get<std::string>().find(first + " on 200 held-out members"), std::string::npos);
   // The trace follows the recommended law's search alone.
   const std::string tr = Slurp((dir_ / "auto.trace.csv").string());
   EXPECT_EQ(std::count(tr.begin(), tr.end(), '\n'), 1 + 14);

@@ -8,11 +8,13 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <random>
 
 #include "core/laws.h"
 #include "core/scenario.h"
 #include "core/stop.h"
 #include "tuning/objective.h"
+#include "tuning/paired_test.h"
 #include "tuning/parameter_space.h"
 #include "tuning/candidates.h"
 #include "tuning/search.h"
@@ -589,6 +591,73 @@ TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
   EXPECT_THROW(EmbedNested(sc.controller, "smc", 0.5), InternalError);
 }
 
+// The recommendation on held-out members: a law that runs its contained
+// law's loop (adaptation embedded off) is no better on any member, so the
+// simpler law is recommended; a fixed-gain law detuned far from the
+// paper's gains loses to the adaptive one by more than the margin on every
+// member, and then the adaptive law is recommended, with the pair's figures.
+TEST(RecommendTest, TheSimplerLawUnlessTheOtherIsBetterByTheMarginAndSignificantly) {
+  Scenario sc = PaperScenario(TrajectoryType::kInfinity);
+  sc.simulation.duration = 6.0;
+  sc.controller.switching = Switching::kSat;
+  sc.controller.width = 0.1;
+  sc.simulation.noise.position = 1e-3;
+  TuneOptions o;
+  o.space.switching = Switching::kSat;
+  auto candidates = [&](const ControllerConfig& smc, const ControllerConfig& asmc) {
+    CandidateResult r;
+    for (const ControllerConfig* c : {&smc, &asmc}) {
+      Candidate cand;
+      cand.law = c->type;
+      cand.tune.best = *c;
+      cand.tune.best_runs.resize(1);
+      cand.tune.members = 6;
+      r.candidates.push_back(cand);
+    }
+    r.chosen = 1;
+    r.lowest_tuning = 1;
+    return r;
+  };
+  ControllerConfig smc = sc.controller;
+  smc.type = "smc";
+  smc.law<SmcLaw>().k = {30.0, 30.0};
+  RecommendRule rule;
+  rule.members = 24;
+  rule.resamples = 400;
+  CandidateResult same = candidates(smc, EmbedNested(smc, "asmc", o.space.gain_gap));
+  RecommendOnHeldOut(sc, o, rule, &same, {});
+  ASSERT_TRUE(same.held_out);
+  EXPECT_EQ(same.candidates[static_cast<std::size_t>(same.chosen)].law, "smc") << same.reason;
+  ASSERT_EQ(same.comparisons.size(), 1u);
+  const LawComparison& c = same.comparisons[0];
+  EXPECT_TRUE(c.contains);
+  EXPECT_FALSE(c.decisive);
+  EXPECT_NEAR(c.difference, 0.0, 1e-6);
+  EXPECT_EQ(same.held_out_scores[0].member_costs.size(), 24u);
+  EXPECT_NE(same.reason.find("on the 6 tuning members asmc was lowest"), std::string::npos) << same.reason;
+
+  ControllerConfig weak = smc;
+  weak.law<SmcLaw>().k = {0.5, 0.5};
+  CandidateResult better = candidates(weak, sc.controller);  // the paper's ASMC
+  RecommendOnHeldOut(sc, o, rule, &better, {});
+  EXPECT_EQ(better.candidates[static_cast<std::size_t>(better.chosen)].law, "asmc") << better.reason;
+  const LawComparison& d = better.comparisons[0];
+  EXPECT_TRUE(d.other_lower);
+  EXPECT_TRUE(d.decisive);
+  EXPECT_GT(d.difference, rule.margin);
+  EXPECT_GT(d.interval.low, 0.0);
+  EXPECT_LT(d.p_holm, 1e-4);
+  // The same, with a margin no difference can reach: the simpler law.
+  rule.margin = 0.5;
+  better = candidates(weak, sc.controller);
+  RecommendOnHeldOut(sc, o, rule, &better, {});
+  if (better.comparisons[0].difference < 0.5) {
+    EXPECT_EQ(better.candidates[static_cast<std::size_t>(better.chosen)].law, "smc") << better.reason;
+  }
+  rule.members = 5;
+  EXPECT_THROW(RecommendOnHeldOut(sc, o, rule, &better, {}), std::invalid_argument);
+}
+
 // An identified robot whose Coulomb friction on wheel 1 is known only to
 // within a range that reaches past the torque limit: members drawn high
 // cannot move that wheel. The tuner names that range as what fails, from
@@ -633,3 +702,96 @@ TEST(TunerTest, NamesTheIdentifiedRangeThatKeepsTheSetFromPassing) {
 
 }  // namespace
 }  // namespace asmc::tuning
+
+// --- The paired comparison behind --controller auto ------------------------
+
+// The exact signed-rank null: all n differences positive has probability
+// 2^-n; the sum of ranks of n = 5 differences with ranks 1..5 positive
+// except rank 1 is P(W+ >= 14) = 2/32 (subsets {2,3,4,5} and {1,2,3,4,5}).
+TEST(PairedTest, SignedRankExactTailsMatchTheSubsetCounts) {
+  std::vector<double> d(10);
+  for (int i = 0; i < 10; ++i) d[static_cast<std::size_t>(i)] = 0.1 * (i + 1);
+  auto t = asmc::tuning::WilcoxonSignedRank(d);
+  EXPECT_TRUE(t.exact);
+  EXPECT_EQ(t.n, 10);
+  EXPECT_DOUBLE_EQ(t.statistic, 55.0);
+  EXPECT_DOUBLE_EQ(t.p_value, std::ldexp(1.0, -10));
+  t = asmc::tuning::WilcoxonSignedRank({-0.1, 0.2, 0.3, 0.4, 0.5, 0.0});  // the zero is dropped
+  EXPECT_EQ(t.n, 5);
+  EXPECT_DOUBLE_EQ(t.statistic, 14.0);
+  EXPECT_DOUBLE_EQ(t.p_value, 2.0 / 32.0);
+  // All negative: the one-sided p of "tends to be positive" is 1.
+  EXPECT_DOUBLE_EQ(asmc::tuning::WilcoxonSignedRank({-1, -2, -3}).p_value, 1.0);
+  EXPECT_DOUBLE_EQ(asmc::tuning::WilcoxonSignedRank({0.0, 0.0}).p_value, 1.0);
+  EXPECT_THROW(asmc::tuning::WilcoxonSignedRank({1.0, std::nan("")}), std::invalid_argument);
+}
+
+// Under the null (differences symmetric about 0) the p-values are uniform:
+// the test rejects at 5 % in about 5 % of samples, for the exact and the
+// normal branches; a shift of half a standard deviation is found nearly
+// always at n = 200.
+TEST(PairedTest, SignedRankHoldsItsLevelAndFindsAShift) {
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int n : {20, 200}) {
+    int rejected = 0, found = 0;
+    const int trials = 2000;
+    for (int k = 0; k < trials; ++k) {
+      std::vector<double> d(static_cast<std::size_t>(n)), s(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) {
+        d[static_cast<std::size_t>(i)] = noise(rng);
+        s[static_cast<std::size_t>(i)] = noise(rng) + 0.5;
+      }
+      rejected += asmc::tuning::WilcoxonSignedRank(d).p_value < 0.05;
+      found += asmc::tuning::WilcoxonSignedRank(s).p_value < 0.05;
+    }
+    // Binomial(2000, 0.05): sd 9.7, so [60, 140] is beyond 4 sd.
+    EXPECT_GE(rejected, 60) << n;
+    EXPECT_LE(rejected, 140) << n;
+    if (n == 200) {
+      EXPECT_GE(found, trials - 5);
+    }
+  }
+}
+
+TEST(PairedTest, HolmAdjustsStepDownAndKeepsTheOrder) {
+  const std::vector<double> adj = asmc::tuning::HolmAdjust({0.04, 0.01, 0.03, 0.5});
+  // Sorted 0.01, 0.03, 0.04, 0.5 -> 0.04, 0.09, max(0.09, 0.08) = 0.09, 0.5.
+  ASSERT_EQ(adj.size(), 4u);
+  EXPECT_DOUBLE_EQ(adj[1], 0.04);
+  EXPECT_DOUBLE_EQ(adj[2], 0.09);
+  EXPECT_DOUBLE_EQ(adj[0], 0.09);
+  EXPECT_DOUBLE_EQ(adj[3], 0.5);
+}
+
+// The bootstrap interval of a mean difference covers the truth in about
+// 95 % of samples and shrinks as 1/sqrt(n).
+TEST(PairedTest, BootstrapIntervalCoversTheMeanDifference) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  int covered = 0;
+  const int trials = 200, n = 100;
+  double width = 0.0;
+  for (int k = 0; k < trials; ++k) {
+    std::vector<double> a(n), b(n);
+    for (int i = 0; i < n; ++i) {
+      const double common = 5.0 * noise(rng);  // the member: shared, cancels in the pair
+      a[static_cast<std::size_t>(i)] = common + noise(rng) + 0.3;
+      b[static_cast<std::size_t>(i)] = common + noise(rng);
+    }
+    const auto iv = asmc::tuning::PairedBootstrap(
+        n,
+        [&](const std::vector<int>& idx) {
+          double s = 0.0;
+          for (int i : idx) s += a[static_cast<std::size_t>(i)] - b[static_cast<std::size_t>(i)];
+          return s / static_cast<double>(idx.size());
+        },
+        500, 0.95, static_cast<std::uint64_t>(k));
+    covered += iv.low <= 0.3 && 0.3 <= iv.high;
+    width += iv.high - iv.low;
+  }
+  EXPECT_GE(covered, 180);  // 95 % of 200 is 190, sd 3.1
+  EXPECT_LE(covered, 199);
+  // The paired difference's sd is sqrt(2): width 2 * 1.96 * sqrt(2 / 100) = 0.55.
+  EXPECT_NEAR(width / trials, 0.55, 0.06);
+}

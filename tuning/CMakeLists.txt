@@ -8,6 +8,7 @@ add_library(asmc_tuning
   stress.cc
   robust.cc
   candidates.cc
+  paired_test.cc
   adaptation_map.cc)
 add_library(asmc::tuning ALIAS asmc_tuning)
 asmc_unity(asmc_tuning 8)
