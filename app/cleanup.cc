@@ -17,6 +17,25 @@ constexpr std::size_t kPathBytes = 4096;
 /// Slot states: 0 free, 1 being written, 2 holds a path.
 std::array<std::atomic<int>, kSlots> g_state{};
 std::array<std::array<char, kPathBytes>, kSlots> g_path{};
+/// The same for folders, with the order they were registered in.
+std::array<std::atomic<int>, kSlots> g_folder_state{};
+std::array<std::array<char, kPathBytes>, kSlots> g_folder{};
+std::array<std::atomic<long>, kSlots> g_folder_order{};
+std::atomic<long> g_folder_next{0};
+
+/// Claims a free slot of `state` and copies `path` into it; -1 when none is free.
+int Claim(std::array<std::atomic<int>, kSlots>& state, std::array<std::array<char, kPathBytes>, kSlots>& paths,
+          const std::string& path) {
+  if (path.size() >= kPathBytes) return -1;  // not tracked: too long a path to hold
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = 0;
+    auto& st = state[static_cast<std::size_t>(i)];
+    if (!st.compare_exchange_strong(expected, 1)) continue;
+    std::memcpy(paths[static_cast<std::size_t>(i)].data(), path.c_str(), path.size() + 1);
+    return i;
+  }
+  return -1;
+}
 
 /// Two buffers: the handler reads the one g_note points at while the other
 /// is written.
@@ -35,6 +54,20 @@ extern "C" void RemoveTemporariesAndDie(int sig) {
   }
   for (int i = 0; i < kSlots; ++i)
     if (g_state[static_cast<std::size_t>(i)].load() == 2) ::unlink(g_path[static_cast<std::size_t>(i)].data());
+  // Folders, the newest first (a folder inside another was made after it).
+  for (;;) {
+    int newest = -1;
+    long order = -1;
+    for (int i = 0; i < kSlots; ++i)
+      if (g_folder_state[static_cast<std::size_t>(i)].load() == 2 &&
+          g_folder_order[static_cast<std::size_t>(i)].load() > order) {
+        newest = i;
+        order = g_folder_order[static_cast<std::size_t>(i)].load();
+      }
+    if (newest < 0) break;
+    ::rmdir(g_folder[static_cast<std::size_t>(newest)].data());
+    g_folder_state[static_cast<std::size_t>(newest)].store(0);
+  }
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
@@ -64,20 +97,23 @@ void SetSignalNote(const std::string& line) {
 }
 
 TemporaryPath::TemporaryPath(const std::string& path) {
-  if (path.size() >= kPathBytes) return;  // not tracked: too long a path to hold
-  for (int i = 0; i < kSlots; ++i) {
-    int expected = 0;
-    auto& state = g_state[static_cast<std::size_t>(i)];
-    if (!state.compare_exchange_strong(expected, 1)) continue;
-    std::memcpy(g_path[static_cast<std::size_t>(i)].data(), path.c_str(), path.size() + 1);
-    state.store(2);
-    slot_ = i;
-    return;
-  }
+  slot_ = Claim(g_state, g_path, path);
+  if (slot_ >= 0) g_state[static_cast<std::size_t>(slot_)].store(2);
 }
 
 TemporaryPath::~TemporaryPath() {
   if (slot_ >= 0) g_state[static_cast<std::size_t>(slot_)].store(0);
+}
+
+TemporaryFolder::TemporaryFolder(const std::string& path) {
+  slot_ = Claim(g_folder_state, g_folder, path);
+  if (slot_ < 0) return;
+  g_folder_order[static_cast<std::size_t>(slot_)].store(g_folder_next.fetch_add(1));
+  g_folder_state[static_cast<std::size_t>(slot_)].store(2);
+}
+
+TemporaryFolder::~TemporaryFolder() {
+  if (slot_ >= 0) g_folder_state[static_cast<std::size_t>(slot_)].store(0);
 }
 
 }  // namespace asmc::app

@@ -34,4 +34,18 @@ class TemporaryPath {
   int slot_ = -1;
 };
 
+/// Registers a folder this process made for removal on a signal while
+/// alive: after the files, the folders registered are removed, the last
+/// registered first, each only where it is empty (rmdir).
+class TemporaryFolder {
+ public:
+  explicit TemporaryFolder(const std::string& path);
+  ~TemporaryFolder();
+  TemporaryFolder(const TemporaryFolder&) = delete;
+  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
+
+ private:
+  int slot_ = -1;
+};
+
 }  // namespace asmc::app

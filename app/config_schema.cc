@@ -124,7 +124,13 @@ YAML::Node ParseYaml(const std::string& text, const std::string& source) {
                      ": a NUL byte: a binary file, not YAML text");
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      const int line = documents[1].Mark().line;
+      throw InputError(source + (line >= 0 ? ":" + std::to_string(line + 1) : std::string()) +
+                       ": a second YAML document (after '---'); a file holds one document");
+    }
+    if (!documents.empty()) root = documents[0];
   } catch (const YAML::DeepRecursion& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                      ": nested more than " + std::to_string(kMaxYamlDepth) +
@@ -135,6 +141,8 @@ YAML::Node ParseYaml(const std::string& text, const std::string& source) {
   } catch (const YAML::Exception& e) {
     throw InputError(source + ": cannot read YAML: " + e.msg);
   }
+  if (!root || root.IsNull())
+    throw InputError(source + ": empty (no keys, or only comments); give at least one key");
   CheckYamlSize(root, source);
   CheckUniqueKeys(root, source, "");
   return root;

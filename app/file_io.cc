@@ -1,5 +1,6 @@
 #include "app/file_io.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -8,10 +9,12 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <memory>
 #include <random>
 #include <set>
@@ -59,6 +62,62 @@ FileIdentity Identify(const std::string& path) {
 bool SameFile(const FileIdentity& a, const FileIdentity& b) {
   if (a.exists && b.exists) return a.device == b.device && a.inode == b.inode;
   return a.resolved == b.resolved;
+}
+
+/// Where an output lands. A symbolic link is followed to its final target,
+/// which is replaced (the link stays a link); a device, FIFO or socket is
+/// written through, not replaced; a regular file's mode and owner pass to
+/// its replacement.
+struct OutputTarget {
+  std::string path;      ///< the file written: the link's target where `given` is a link
+  bool through = false;  ///< a device, FIFO or socket: its bytes are written into it
+  int fd = -1;           ///< /dev/stdout, /dev/stderr, /dev/fd/N, /proc/self/fd/N: this process's descriptor
+  bool exists = false;   ///< a regular file stands there
+  mode_t mode = 0;
+  uid_t uid = 0;
+  gid_t gid = 0;
+};
+
+/// The descriptor a path names, -1 when it names none.
+int DescriptorOf(const std::string& path) {
+  if (path == "/dev/stdout") return 1;
+  if (path == "/dev/stderr") return 2;
+  for (const char* prefix : {"/dev/fd/", "/proc/self/fd/"}) {
+    const std::size_t n = std::strlen(prefix);
+    if (path.size() <= n || path.compare(0, n, prefix) != 0) continue;
+    int fd = 0;
+    const auto [end, error] = std::from_chars(path.data() + n, path.data() + path.size(), fd);
+    if (error == std::errc() && end == path.data() + path.size()) return fd;
+  }
+  return -1;
+}
+
+OutputTarget ResolveOutput(const std::string& given) {
+  OutputTarget t;
+  // The process's own stream: written into it, where it leads (a file the
+  // shell opened keeps its place; a rename would leave the shell's file behind).
+  if ((t.fd = DescriptorOf(given)) >= 0) {
+    t.path = given;
+    t.through = true;
+    return t;
+  }
+  std::error_code ec;
+  fs::path p(given);
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+    const fs::path link = fs::read_symlink(p, ec);
+    if (ec) break;
+    p = link.is_absolute() ? link : p.parent_path() / link;
+  }
+  t.path = p.lexically_normal().string();
+  struct stat st {};
+  if (::stat(t.path.c_str(), &st) == 0) {
+    t.through = !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+    t.exists = S_ISREG(st.st_mode);
+    t.mode = st.st_mode & 07777;
+    t.uid = st.st_uid;
+    t.gid = st.st_gid;
+  }
+  return t;
 }
 
 /// `file` lies inside the folder `dir` (at any depth).
@@ -175,13 +234,29 @@ std::string ReadTextFile(const std::string& path, const std::string& what, Input
       throw MakeInputError(path, "cannot read " + what + ": " + std::to_string(size) + " bytes, above the limit of " +
                                      std::to_string(kMaxInputBytes >> 20) + " MiB for an input file");
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MakeInputError(path, "cannot read " + what + " (" + std::strerror(errno) + ")");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw MakeInputError(path, "cannot read " + what + " (" + std::strerror(errno) + ")");
   RememberInput(what, path, use);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw MakeInputError(path, "error while reading " + what);
-  return ss.str();
+  std::string text;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(fd, buf, sizeof buf);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) {
+      const int error = errno;
+      ::close(fd);
+      throw MakeInputError(path, "cannot read " + what + ": read error (" + std::strerror(error) + ")");
+    }
+    if (got == 0) break;
+    text.append(buf, static_cast<std::size_t>(got));
+    if (text.size() > kMaxInputBytes) {
+      ::close(fd);
+      throw MakeInputError(path, "cannot read " + what + ": more than the limit of " +
+                                     std::to_string(kMaxInputBytes >> 20) + " MiB for an input file");
+    }
+  }
+  ::close(fd);
+  return text;
 }
 
 void EnsureDirectory(const std::string& path) {
@@ -224,12 +299,19 @@ void CheckOutputs(const std::vector<OutputPath>& outputs, const std::vector<Inpu
       throw InputError(o.flag + ": '" + o.path + "': a file name of " + std::to_string(name) +
                        " characters is too long (at most " + std::to_string(NAME_MAX - kTemporarySuffix) + ")");
     const fs::file_status st = fs::status(target, ec);
+    const OutputTarget lands = ResolveOutput(o.path);
+    if (!o.folder && lands.through) {  // a device, FIFO or socket: written through, if we may
+      if (lands.fd < 0 && ::access(lands.path.c_str(), W_OK) != 0)
+        throw InputError(o.flag + ": '" + o.path + "': cannot write into it (" + std::strerror(errno) + ")");
+      Outputs().push_back(known);
+      continue;
+    }
     if (o.folder && fs::exists(st) && !fs::is_directory(st))
       throw InputError(o.flag + ": '" + o.path + "' is a file; a folder of figures is written here");
     if (!o.folder && fs::is_directory(st))
       throw InputError(o.flag + ": '" + o.path + "' is a folder; give a file name");
     // The nearest existing folder must be one we may write into.
-    fs::path dir = o.folder ? target : target.parent_path();
+    fs::path dir = o.folder ? target : fs::absolute(lands.path, ec).parent_path();
     while (!dir.empty() && !fs::exists(dir, ec)) dir = dir.parent_path();
     if (dir.empty()) dir = ".";
     if (!fs::is_directory(dir, ec))
@@ -253,6 +335,7 @@ struct Pending {
 struct Transaction {
   std::vector<Pending> pending;
   std::vector<fs::path> created;
+  std::vector<std::unique_ptr<TemporaryFolder>> created_registered;  ///< removed on a signal, where empty
 };
 Transaction* g_open = nullptr;
 bool g_write_now = false;
@@ -261,34 +344,133 @@ std::string SystemReason(int error, const std::string& fallback) {
   return error ? std::strerror(error) : fallback;
 }
 
+/// Writes the whole buffer to `fd`; false with errno set when it cannot.
+bool WriteAll(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t put = ::write(fd, data, size);
+    if (put < 0 && errno == EINTR) continue;
+    if (put < 0) return false;
+    if (put == 0) {
+      errno = ENOSPC;
+      return false;
+    }
+    data += put;
+    size -= static_cast<std::size_t>(put);
+  }
+  return true;
+}
+
+[[noreturn]] void WriteFailed(const std::string& target, int error, const std::string& what = "cannot write output") {
+  throw MakeInputError(target, what + " (" + SystemReason(error, "write failed") + ")");
+}
+
+/// Copies a finished temporary into a device, FIFO or socket, then removes
+/// the temporary.
+void WriteThrough(const std::string& tmp, const std::string& target) {
+  std::error_code ec;
+  const int in = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  if (in < 0) WriteFailed(target, errno);
+  const int own = DescriptorOf(target);
+  if (own >= 0) {
+    std::cout.flush();
+    std::fflush(nullptr);
+  }
+  // A FIFO nobody reads would block for ever: refuse it instead.
+  const int out = own >= 0 ? ::dup(own) : ::open(target.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (out < 0) {
+    const int error = errno;
+    ::close(in);
+    fs::remove(tmp, ec);
+    if (error == ENXIO) WriteFailed(target, error, "cannot write output: nothing reads this FIFO or socket");
+    WriteFailed(target, error);
+  }
+  const int flags = own >= 0 ? -1 : ::fcntl(out, F_GETFL);
+  if (flags >= 0) ::fcntl(out, F_SETFL, flags & ~O_NONBLOCK);
+  char buf[1 << 16];
+  int error = 0;
+  for (;;) {
+    const ssize_t got = ::read(in, buf, sizeof buf);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) error = errno;
+    if (got <= 0) break;
+    if (!WriteAll(out, buf, static_cast<std::size_t>(got))) {
+      error = errno;
+      break;
+    }
+  }
+  ::close(in);
+  if (::close(out) != 0 && error == 0 && errno != EINTR) error = errno;
+  fs::remove(tmp, ec);
+  if (error != 0) WriteFailed(target, error);
+}
+
 void RenameNow(const std::string& tmp, const std::string& target) {
   RefuseInputTarget(target);
-  if (::rename(tmp.c_str(), target.c_str()) != 0) {
+  const OutputTarget t = ResolveOutput(target);
+  if (t.through) {
+    WriteThrough(tmp, t.path);
+    return;
+  }
+  if (::rename(tmp.c_str(), t.path.c_str()) != 0) {
     const int error = errno;
     std::error_code ec;
     fs::remove(tmp, ec);
     throw MakeInputError(target, "cannot write output (" + SystemReason(error, "rename failed") + ")");
   }
+  // The rename itself, on disk (where the file system gives folders an fsync).
+  const fs::path parent = fs::path(t.path).parent_path();
+  const int dir = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+}
+
+/// A finished temporary made durable before it replaces its target: its
+/// bytes on disk (fsync; a full disk shows here at the latest) and the mode
+/// and owner of the file it replaces.
+void FinishTemporary(const std::string& tmp, const std::string& target) {
+  const OutputTarget t = ResolveOutput(target);
+  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) WriteFailed(target, errno);
+  if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) {
+    const int error = errno;
+    ::close(fd);
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    WriteFailed(target, error);
+  }
+  if (t.exists) {
+    if (::geteuid() == 0 && ::fchown(fd, t.uid, t.gid) != 0) {
+      // Kept by the new file's owner: the mode still follows.
+    }
+    ::fchmod(fd, t.mode);
+  }
+  ::close(fd);
 }
 
 /// A hard link (or, where links are refused, a copy) of an existing
-/// target, to put back should a later rename of the same commit fail.
+/// regular target, to put back should a later rename of the same commit
+/// fail.
 std::string Backup(const std::string& target) {
   std::error_code ec;
-  if (!fs::exists(fs::symlink_status(target, ec))) return "";
-  const fs::path t(target);
+  const OutputTarget t = ResolveOutput(target);
+  if (!t.exists) return "";
+  const fs::path p(t.path);
   std::random_device rd;
   const std::string backup =
-      (t.parent_path() / ("." + t.filename().string() + ".old" + std::to_string(::getpid()) + "_" +
+      (p.parent_path() / ("." + p.filename().string() + ".old" + std::to_string(::getpid()) + "_" +
                           std::to_string(rd() % 1000000)))
           .string();
-  if (::link(target.c_str(), backup.c_str()) == 0) return backup;
-  if (fs::copy_file(target, backup, ec) && !ec) return backup;
+  if (::link(t.path.c_str(), backup.c_str()) == 0) return backup;
+  if (fs::copy_file(t.path, backup, ec) && !ec) return backup;
   return "";
 }
 
 void RecordCreatedFolders(const std::vector<fs::path>& folders) {
-  if (g_open) g_open->created.insert(g_open->created.end(), folders.begin(), folders.end());
+  if (!g_open) return;
+  g_open->created.insert(g_open->created.end(), folders.begin(), folders.end());
+  for (const fs::path& f : folders) g_open->created_registered.push_back(std::make_unique<TemporaryFolder>(f.string()));
 }
 
 }  // namespace
@@ -328,10 +510,12 @@ void OutputTransaction::Commit() {
     // All or none: the outputs renamed so far go back to what they were.
     std::error_code ec;
     for (std::size_t k = 0; k < done; ++k) {
+      const OutputTarget t = ResolveOutput(pending[k].target);
+      if (t.through) continue;  // written through: nothing to put back
       if (!backups[k].empty())
-        fs::rename(backups[k], pending[k].target, ec);
+        fs::rename(backups[k], t.path, ec);
       else
-        fs::remove(pending[k].target, ec);
+        fs::remove(t.path, ec);
     }
     if (done < backups.size() && !backups[done].empty()) fs::remove(backups[done], ec);
     for (std::size_t k = done + 1; k < pending.size(); ++k) fs::remove(pending[k].tmp, ec);
@@ -346,6 +530,7 @@ void OutputTransaction::Commit() {
 }
 
 void PlaceOutput(const std::string& tmp, const std::string& target) {
+  FinishTemporary(tmp, target);
   if (g_open && !g_write_now) {
     for (Pending& p : g_open->pending)
       if (p.target == target) {  // written again: the newer one stands
@@ -362,9 +547,12 @@ void PlaceOutput(const std::string& tmp, const std::string& target) {
 }
 
 void WriteFileAtomically(const std::string& path, const std::function<void(const std::string&)>& writer) {
-  const fs::path target(path);
-  const fs::path parent = target.parent_path();
-  if (!parent.empty()) EnsureDirectory(parent.string());
+  // The temporary goes beside the file it replaces (a link's target), or
+  // into the system's temporary folder for a device, FIFO or socket.
+  const OutputTarget t = ResolveOutput(path);
+  const fs::path target(t.path);
+  const fs::path parent = t.through ? fs::temp_directory_path() : target.parent_path();
+  if (!parent.empty() && !t.through) EnsureDirectory(parent.string());
   std::random_device rd;
   std::string name = ".";
   name += target.filename().string();
@@ -381,19 +569,19 @@ void WriteFileAtomically(const std::string& path, const std::function<void(const
     fs::remove(tmp, ec);
     throw;
   }
-  PlaceOutput(tmp, target.string());
+  PlaceOutput(tmp, path);
 }
 
 void WriteTextAtomically(const std::string& path, const std::string& text) {
   WriteFileAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw MakeInputError(path, std::string("cannot write output (") + std::strerror(errno) + ")");
-    errno = 0;
-    out << text;
-    out.flush();
-    if (!out)
-      throw MakeInputError(path, std::string("cannot write output (") +
-                                     (errno ? std::strerror(errno) : "write failed") + ")");
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) WriteFailed(path, errno);
+    if (!WriteAll(fd, text.data(), text.size())) {
+      const int error = errno;
+      ::close(fd);
+      WriteFailed(path, error);
+    }
+    if (::close(fd) != 0 && errno != EINTR) WriteFailed(path, errno);
   });
 }
 

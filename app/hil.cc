@@ -5,17 +5,20 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "app/errors.h"
 #include "app/export.h"
 #include "app/file_io.h"
 #include "app/meter.h"
+#include "core/format.h"
 #include "core/scenario.h"
 #include "deploy/hil_plant.h"
 
@@ -134,6 +137,34 @@ HilSummary PlantServerJob(const PlantServerOptions& options, const Hooks& hooks,
   out.held = s.held, out.steps = s.steps;
   return out;
 }
+namespace {
+
+/// How long the client may take to exit after the session's stop.
+constexpr double kClientExitSeconds = 5.0;
+
+/// Waits up to `seconds` for the client to exit, then ends it (SIGTERM,
+/// and SIGKILL a second later): a client that never exits never holds the
+/// job. True when it exited by itself.
+bool EndClient(pid_t pid, double seconds, int* status) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  for (;;) {
+    if (waitpid(pid, status, WNOHANG) == pid) return true;
+    if (std::chrono::steady_clock::now() >= until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGTERM);
+  const auto grace = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  while (std::chrono::steady_clock::now() < grace) {
+    if (waitpid(pid, status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, status, 0);
+  return false;
+}
+
+}  // namespace
+
 
 HilSummary HilJob(const HilOptions& options, const Hooks& hooks) {
   if (options.request.gains_file.empty()) throw InputError("--gains: the gain set to run in the loop is required");
@@ -175,13 +206,13 @@ HilSummary HilJob(const HilOptions& options, const Hooks& hooks) {
                                 [&](long k) { meter.Set(k); }, hooks.stop);
     meter.Finish();
   } catch (...) {
-    kill(pid, SIGTERM);
-    waitpid(pid, nullptr, 0);
+    int ignored = 0;
+    EndClient(pid, 0.0, &ignored);
     close(fd);
     throw;
   }
   int status = 0;
-  waitpid(pid, &status, 0);
+  const bool exited = EndClient(pid, kClientExitSeconds, &status);
   close(fd);
   if (s.stopped) throw Stopped();
   HilSummary out;
@@ -189,6 +220,9 @@ HilSummary HilJob(const HilOptions& options, const Hooks& hooks) {
   out.document["client"] = {{"source", options.client_source},
                             {"real", options.real},
                             {"exit_status", WIFEXITED(status) ? WEXITSTATUS(status) : -1}};
+  if (!exited)
+    out.document["client"]["ended"] = "killed: it had not exited " + FormatNumber(kClientExitSeconds, 3) +
+                                      " s after the session's stop";
   out.held = s.held, out.steps = s.steps;
   return out;
 }

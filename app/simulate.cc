@@ -5,6 +5,7 @@
 #include "app/errors.h"
 #include "app/meter.h"
 #include "app/run_output.h"
+#include "core/format.h"
 
 namespace asmc::app {
 
@@ -20,7 +21,29 @@ SimulateSummary SimulateJob(const SimulateOptions& options, const Hooks& hooks) 
   SimulateSummary s;
   s.loaded = LoadScenario(options.request);
   const Scenario& sc = s.loaded.scenario;
-  if (options.record) s.recorded = RecordScenarioLog(sc);
+  // What a kept log would hold, refused before the run rather than by
+  // std::bad_alloc during it.
+  const bool contact_rows = sc.contact.engine != PlantEngine::kReduced || sc.simulation.pose != PoseSource::kTruth;
+  if (options.run && options.log) {
+    const double rows = static_cast<double>(sc.simulation.Steps()) + 1.0;
+    const double bytes = rows * static_cast<double>(sizeof(LogRow) + (contact_rows ? sizeof(ContactRow) : 0));
+    if (bytes > kMaxLogBytes)
+      throw InputError("simulation.duration: a run of " + FormatNumber(sc.simulation.duration, 6) + " s at " +
+                       FormatNumber(sc.simulation.control_period, 6) + " s keeps " + FormatNumber(rows, 3) +
+                       " log rows (" + FormatNumber(bytes / 1073741824.0, 3) + " GiB), above the " +
+                       FormatNumber(kMaxLogBytes / 1073741824.0, 3) +
+                       " GiB a logged run may hold; shorten it, or run it without a log (no --out, no --plot: "
+                       "the metrics need none)");
+  }
+  if (options.record) {
+    const double rows = sc.record.duration * sc.record.sample_rate + 1.0;
+    if (rows * static_cast<double>(sizeof(LogSample)) > kMaxLogBytes)
+      throw InputError("record.duration: " + FormatNumber(sc.record.duration, 6) + " s at " +
+                       FormatNumber(sc.record.sample_rate, 6) + " Hz is " + FormatNumber(rows, 3) +
+                       " samples, above the " + FormatNumber(kMaxLogBytes / 1073741824.0, 3) +
+                       " GiB a recorded log may hold; shorten it or lower record.sample_rate");
+    s.recorded = RecordScenarioLog(sc);
+  }
   if (!options.run) return s;
   Meter meter(hooks, "simulate", "steps", 0);
   const ProgressHook progress = [&meter, &hooks](long done, long total) {
@@ -28,7 +51,7 @@ SimulateSummary SimulateJob(const SimulateOptions& options, const Hooks& hooks) 
     meter.SetTotal(total);
     meter.Set(done);
   };
-  const bool contact = sc.contact.engine != PlantEngine::kReduced || sc.simulation.pose != PoseSource::kTruth;
+  const bool contact = contact_rows;
   s.result = RunScenario(sc, nullptr, 0, options.log ? &s.log : nullptr, nullptr,
                          meter.Wanted() || hooks.stop ? &progress : nullptr,
                          options.log && contact ? &s.contact : nullptr);

@@ -14,6 +14,9 @@
 
 namespace asmc::app {
 
+/// The most a kept run log or a recorded log may hold in memory (4 GiB).
+inline constexpr double kMaxLogBytes = 4.0 * 1073741824.0;
+
 struct SimulateOptions {
   ScenarioRequest request;
   bool run = true;     ///< run the closed loop

@@ -22,8 +22,8 @@ int RunReproduce(const ReproduceArgs& args) {
   const ReproduceSummary s = ReproduceJob(args.job, hooks);
   const auto& cases = s.cases;
 
+  OutputTransaction outputs;  // every output, or none; the folders it makes too
   EnsureDirectory(args.out_dir);
-  OutputTransaction outputs;  // every output, or none
   // The figures take the time: one set per run, one close-up per scenario.
   Meter meter(hooks, "reproduce", "figure sets", static_cast<long long>(cases.size() + cases.size() / 2));
   long long drawn = 0;

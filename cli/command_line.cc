@@ -424,6 +424,9 @@ int RunArgs(const std::vector<std::string>& args) {
           return value.empty() ? std::string("must not be empty (a built-in scenario's name)") : std::string();
         },
         "NAME"));
+  // --version answers alone: with anything else it is a mistake, not a version.
+  if (!args.empty() && args[0] == "--version" && args.size() > 1)
+    throw InputError("--version takes nothing after it (got '" + args[1] + "'; see asmc --help)");
   // A first word that is no subcommand: name the nearest one.
   if (!args.empty() && args[0].rfind('-', 0) != 0) {
     std::vector<std::string> names;

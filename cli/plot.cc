@@ -1,12 +1,16 @@
 #include "cli/plot.h"
 
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 
 #include <csignal>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -45,13 +49,47 @@ std::string GnuplotLiteral(const std::string& text) {
   return GnuplotQuote(escaped);
 }
 
+namespace {
+
+/// A PNG ends with its IEND chunk; an SVG with its closing tag.
+bool FigureIsComplete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return false;
+  if (path.size() >= 4 && path.compare(path.size() - 4, 4, ".svg") == 0) {
+    const std::size_t end = bytes.rfind("</svg>");
+    return end != std::string::npos && bytes.find_first_not_of(" \t\r\n", end + 6) == std::string::npos;
+  }
+  static const char kIend[] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', '\xAE', 'B', '`', '\x82'};
+  return bytes.size() > sizeof kIend && bytes.compare(0, 4, "\x89PNG") == 0 &&
+         bytes.compare(bytes.size() - sizeof kIend, sizeof kIend, kIend, sizeof kIend) == 0;
+}
+
+/// "no space left on the device" where the folder's file system is full.
+std::string FreeSpaceNote(const std::string& dir) {
+  struct statvfs vfs {};
+  if (::statvfs(dir.c_str(), &vfs) == 0 && static_cast<double>(vfs.f_bavail) * static_cast<double>(vfs.f_frsize) < 1048576.0)
+    return std::string(std::strerror(ENOSPC)) + ": " + std::to_string(vfs.f_bavail * vfs.f_frsize / 1024) + " KiB free";
+  return "the drawing stopped before its end";
+}
+
+}  // namespace
+
 TempDataFile::TempDataFile(const std::string& dir, const std::string& stem, const std::string& text) {
   EnsureDirectory(dir);
   path_ = (fs::path(dir) / ("." + stem + ".plotdata")).string();
   registered_ = std::make_unique<TemporaryPath>(path_);
   std::ofstream out(path_, std::ios::trunc);
+  errno = 0;
   out << text;
-  if (!out) throw MakeInputError(path_, "cannot write plot data");
+  out.close();
+  if (!out) {
+    // The destructor does not run for a constructor that throws.
+    const std::string why = errno ? std::strerror(errno) : "write failed";
+    std::error_code ec;
+    fs::remove(path_, ec);
+    throw MakeInputError(path_, "cannot write plot data (" + why + ")");
+  }
 }
 
 TempDataFile::~TempDataFile() {
@@ -104,6 +142,15 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
     if (status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 127)
       throw InputError("gnuplot: not found (install gnuplot-nox with scripts/install_deps.sh)");
     throw InputError(dir + ": gnuplot failed to draw the figures");
+  }
+  // gnuplot ends with 0 when cairo could not write all of a figure (a full
+  // disk): a figure without its last bytes is no figure.
+  for (const auto& [tmp, target] : moves) {
+    if (FigureIsComplete(tmp)) continue;
+    const std::string why = FreeSpaceNote(dir);  // before the temporaries free their space
+    std::error_code ec;
+    for (const auto& [t, unused] : moves) fs::remove(t, ec);
+    throw MakeInputError(target, "cannot write output: the figure was written short (" + why + ")");
   }
   for (const auto& [tmp, target] : moves) PlaceOutput(tmp, target);
 }

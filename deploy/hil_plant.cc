@@ -31,6 +31,7 @@ namespace {
 
 constexpr std::uint32_t kHello = 0x4c48534d, kState = 0x5453534d, kTorque = 0x5154534d, kStop = 0x5053534d;
 constexpr std::size_t kStateBytes = 112, kTorqueBytes = 32;
+constexpr std::uint32_t kProtocolVersion = 1;
 
 std::int64_t NowNs() {
   timespec t{};
@@ -323,9 +324,17 @@ void AwaitHello(int fd, double seconds, sockaddr_in* client) {
                                   " s (docs/deploy.md gives the wire format)");
     socklen_t len = sizeof *client;
     const ssize_t n = recvfrom(fd, buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(client), &len);
-    std::uint32_t magic = 0;
-    if (n == 8) std::memcpy(&magic, buf, 4);
-    if (magic == kHello) return;
+    std::uint32_t magic = 0, version = 0;
+    if (n == 8) {
+      std::memcpy(&magic, buf, 4);
+      std::memcpy(&version, buf + 4, 4);
+    }
+    if (magic != kHello) continue;  // not a hello: not for us
+    if (version != kProtocolVersion)
+      throw std::invalid_argument("a controller said hello in protocol version " + std::to_string(version) +
+                                  "; this plant server speaks version " + std::to_string(kProtocolVersion) +
+                                  " (docs/deploy.md gives the wire format)");
+    return;
   }
 }
 

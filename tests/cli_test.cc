@@ -3,10 +3,14 @@
 
 #include <algorithm>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <chrono>
+#include <thread>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -392,6 +396,19 @@ TEST_F(CliTest, ProgressShowsOnATerminalOnlyAndNeverUnderQuiet) {
     r = Run(args);
     EXPECT_EQ(r.code, 0) << label;
     EXPECT_EQ(r.err.find(label + ": ["), std::string::npos) << label << " without a terminal: " << r.err;
+    // Without a terminal, a whole line every ASMC_PROGRESS_EVERY seconds
+    // (5 by default), and none under -q.
+    if (label == "validate") continue;  // too short for a line
+    r = RunShell("ASMC_PROGRESS_EVERY=0.05 " + std::string(ASMC_BINARY) + " " + args);
+    EXPECT_EQ(r.code, 0) << label;
+    const std::string err = "\n" + r.err;
+    const std::size_t at = err.find("\n" + label + ": ");
+    ASSERT_NE(at, std::string::npos) << label << " printed no progress line into a file: " << r.err;
+    const std::string printed = err.substr(at + 1, err.find('\n', at + 1) - at - 1);
+    EXPECT_NE(printed.find(" of "), std::string::npos) << printed;
+    EXPECT_NE(printed.find("s left after"), std::string::npos) << printed;
+    r = RunShell("ASMC_PROGRESS_EVERY=0.05 " + std::string(ASMC_BINARY) + " " + args + " --quiet");
+    EXPECT_EQ(r.err.find(label + ": "), std::string::npos) << label << " under -q: " << r.err;
   }
 }
 
@@ -1517,6 +1534,21 @@ TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
   for (const char* extra : {"link.yaml", "link.json", "link.csv", "hard.yaml", "hard.json", "figs"})
     inputs.push_back((dir_ / extra).string());
   inputs.push_back(Write("figs/errors.png", Slurp(scen)));
+  // Documents that are no document: empty, comments only, two of them; a
+  // config asking for a recommendation no statistician would sign; a FIFO
+  // nobody reads.
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"empty.yaml", ""},
+           {"comments.yaml", "# only a comment\n\n"},
+           {"two.yaml", "simulation: {duration: 2}\n---\nsimulation: {duration: 3}\n"},
+           {"rec-few.yaml", "recommendation: {members: 5}\n"},
+           {"rec-level.yaml", "recommendation: {level: 0.9}\n"},
+           {"rec-margin.yaml", "recommendation: {margin: -0.1}\n"},
+           {"rec-resamples.yaml", "recommendation: {resamples: 1.5}\n"}})
+    inputs.push_back(Write(name, text));
+  const std::string fifo = (dir_ / "fifo").string();
+  EXPECT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  inputs.push_back(fifo);
   std::vector<std::pair<std::string, std::string>> before;
   for (const std::string& in : inputs)
     if (fs::is_regular_file(in)) before.emplace_back(in, Slurp(in));
@@ -1539,6 +1571,110 @@ TEST_P(CliEveryCommandBadInputTest, OneLineNamingTheFlagNothingWritten) {
   for (const auto& [path, text] : before) EXPECT_EQ(Slurp(path), text) << c.args << " changed " << path;
   EXPECT_TRUE(fs::is_symlink(dir_ / "link.yaml")) << c.args;
   EXPECT_EQ(fs::hard_link_count(scen), 2u) << c.args;
+}
+
+// An output respects what stands at its path: a symbolic link keeps being
+// a link and its target is written (with its mode), a file's mode stays, a
+// device node stays a device and gets the bytes, /dev/stdout writes into
+// the process's stdout, a FIFO that someone reads gets the document.
+TEST_F(CliTest, OutputsRespectWhatTheyReplace) {
+  const std::string real = Write("real.json", "{}"), link = (dir_ / "link.json").string();
+  fs::create_symlink("real.json", link);
+  ASSERT_EQ(::chmod(real.c_str(), 0600), 0);
+  Result r = Run("simulate --set simulation.duration=1 --quiet --metrics " + link);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_NE(Slurp(real).find("\"metrics\""), std::string::npos);
+  struct stat st {};
+  ASSERT_EQ(::stat(real.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0600u);
+  // A link to a file that is not there yet: the file is made, the link stays.
+  const std::string dangling = (dir_ / "dangling.json").string();
+  fs::create_symlink("made.json", dangling);
+  r = Run("simulate --set simulation.duration=1 --quiet --metrics " + dangling);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dangling));
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "made.json"));
+  // /dev/stdout: the document comes on stdout, and the file the shell
+  // opened for it is still the one the shell writes.
+  r = Run("simulate --set simulation.duration=1 --quiet --metrics /dev/stdout");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"metrics\""), std::string::npos) << r.out;
+  // A FIFO with a reader gets the bytes and stays a FIFO.
+  const std::string fifo = (dir_ / "pipe").string(), got = (dir_ / "got.json").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  r = RunShell("cat " + fifo + " > " + got + " & " + ASMC_BINARY +
+               " simulate --set simulation.duration=1 --quiet --metrics " + fifo + "; wait");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(Slurp(got).find("\"metrics\""), std::string::npos);
+  ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  // A device node (root only): it stays a device and reads as before.
+  const std::string null = (dir_ / "null").string();
+  if (::geteuid() != 0 || ::mknod(null.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) GTEST_SKIP() << "not root";
+  r = Run("simulate --set simulation.duration=1 --quiet --metrics " + null + " --out " + null + ".csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(::stat(null.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  EXPECT_EQ(Slurp(null), "");
+}
+
+// A full file system (a 48 KiB tmpfs, root only): every write that ran out
+// of space is exit 2 naming the file and the reason; nothing is reported as
+// written, and nothing the run made is left, plot data and folders included.
+TEST_F(CliTest, AFullFileSystemIsAnErrorAndLeavesNothing) {
+  const fs::path full = dir_ / "full";
+  fs::create_directories(full);
+  if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=48k tmpfs " + full.string() + " 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "needs root to mount a tmpfs";
+  struct Unmount {
+    std::string path;
+    ~Unmount() { (void)std::system(("umount " + path).c_str()); }
+  } unmount{full.string()};
+  auto entries = [&] {
+    std::vector<std::string> names;
+    for (const auto& e : fs::recursive_directory_iterator(full)) names.push_back(e.path().filename().string());
+    return names;
+  };
+  // Room for the gain file but not its trace figure.
+  Result r = Run("tune --set simulation.duration=3 --budget 10 --ensemble 2 --seed 1 --out " + (full / "g.json").string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("cannot write output"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("wrote"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("wrote"), std::string::npos) << r.err;
+  EXPECT_TRUE(entries().empty()) << entries().front();
+  r = Run("simulate --set simulation.duration=3 --quiet --plot " + (full / "run").string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(entries().empty()) << entries().front();
+  // Then full to the last block: a small JSON fails too, by name.
+  (void)std::system(("dd if=/dev/zero of=" + (full / "fill").string() + " bs=1k count=100 2>/dev/null").c_str());
+  r = Run("simulate --set simulation.duration=2 --quiet --metrics " + (full / "m.json").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find((full / "m.json").string() + ": cannot write output (No space left on device)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(entries(), std::vector<std::string>{"fill"});
+}
+
+// SIGTERM while reproduce writes its folder, at the moment the folder
+// appears (a state, not a time): the process ends by the signal and the
+// folders it made are gone with their files.
+TEST_F(CliTest, ASignalDuringReproduceLeavesNoFolder) {
+  const fs::path out = dir_ / "paper" / "figures";
+  const std::string pid = (dir_ / "pid").string(), code = (dir_ / "code").string();
+  const std::string launch = "sh -c '" + std::string(ASMC_BINARY) + " reproduce --quiet --out " + out.string() +
+                             " >/dev/null 2>&1 & echo $! > " + pid + "; wait $!; echo $? > " + code + "' &";
+  ASSERT_EQ(std::system(launch.c_str()), 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(out) && !fs::exists(code) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_TRUE(fs::exists(out)) << "reproduce ended before its folder appeared";
+  ASSERT_EQ(std::system(("kill -TERM $(cat " + pid + ")").c_str()), 0);
+  while (!(fs::exists(code) && !Slurp(code).empty())) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const int status = std::atoi(Slurp(code).c_str());
+  if (status == 0) GTEST_SKIP() << "reproduce finished before the signal reached it";
+  EXPECT_EQ(status, 143);
+  EXPECT_FALSE(fs::exists(dir_ / "paper")) << "a folder the run made is left";
 }
 
 /// The battery: at least one bad input of every subcommand
@@ -1829,7 +1965,58 @@ const std::vector<CommandCase> kCommandCases = {
     CommandCase{"MapOutIsGains", "adaptation-map --gains {gains} --seed 5 --out {gains}", "--out"},
     CommandCase{"PlantServerNoGains", "plant-server --out {dir}/p.json", "--gains"},
     CommandCase{"PlantServerBadPort", "plant-server --gains {gains} --out {dir}/p.json --port 70000", "--port"},
-    CommandCase{"PlantServerSlowRate", "plant-server --gains {gains} --out {dir}/p.json --rate 1", "--rate"}};
+    CommandCase{"PlantServerSlowRate", "plant-server --gains {gains} --out {dir}/p.json --rate 1", "--rate"},
+    // Reads that fail are named as read errors, empty and two-document
+    // files are refused, whichever command reads them.
+    CommandCase{"SimEmptyScenario", "simulate --scenario {dir}/empty.yaml --out {dir}/o.csv", "empty.yaml: empty"},
+    CommandCase{"SimCommentsScenario", "simulate --scenario {dir}/comments.yaml --metrics {dir}/m.json",
+                "comments.yaml: empty (no keys, or only comments)"},
+    CommandCase{"SimTwoDocuments", "simulate --scenario {dir}/two.yaml --metrics {dir}/m.json",
+                "two.yaml:3: a second YAML document"},
+    CommandCase{"SimScenarioReadError", "simulate --scenario /proc/self/mem --metrics {dir}/m.json",
+                "/proc/self/mem: cannot read scenario file: read error (Input/output error)"},
+    CommandCase{"SimGainsReadError", "simulate --gains /proc/self/mem --metrics {dir}/m.json", "read error"},
+    CommandCase{"ValidateGainsReadError", "validate --gains /proc/self/mem --seed 1 --out {dir}/v.json",
+                "/proc/self/mem: cannot read gain file: read error"},
+    CommandCase{"ValidateEmptyScenario", "validate --gains {gains} --scenario {dir}/empty.yaml --seed 1", "empty"},
+    CommandCase{"TuneEmptyConfig", "tune --config {dir}/empty.yaml --out {dir}/g.json", "empty.yaml: empty"},
+    CommandCase{"TuneTwoDocumentConfig", "tune --config {dir}/two.yaml --out {dir}/g.json", "a second YAML document"},
+    CommandCase{"TuneConfigReadError", "tune --config /proc/self/mem --out {dir}/g.json", "read error"},
+    CommandCase{"TuneEmptyScenario", "tune --scenario {dir}/comments.yaml --out {dir}/g.json", "empty"},
+    CommandCase{"StressEmptyConfig", "stress --gains {gains} --config {dir}/empty.yaml", "empty.yaml: empty"},
+    CommandCase{"StressGainsReadError", "stress --gains /proc/self/mem", "read error"},
+    CommandCase{"IdentifyEmptyConfig", "identify {log} --config {dir}/empty.yaml --out {dir}/p.json", "empty"},
+    CommandCase{"IdentifyTwoDocumentConfig", "identify {log} --config {dir}/two.yaml --out {dir}/p.json",
+                "a second YAML document"},
+    CommandCase{"IdentifyLogReadError", "identify /proc/self/mem --out {dir}/p.json", "read error"},
+    CommandCase{"ExportGainsReadError", "export --gains /proc/self/mem --out {dir}/c", "read error"},
+    CommandCase{"ReportGainsReadError", "report --gains /proc/self/mem --out {dir}/r.html", "read error"},
+    CommandCase{"MapGainsReadError", "adaptation-map --gains /proc/self/mem --seed 5", "read error"},
+    CommandCase{"HilGainsReadError", "hil --gains /proc/self/mem", "read error"},
+    CommandCase{"PilGainsReadError", "pil --gains /proc/self/mem --out {dir}/p.json", "read error"},
+    CommandCase{"PlantServerGainsReadError", "plant-server --gains /proc/self/mem --out {dir}/p.json", "read error"},
+    CommandCase{"ExciteEmptyScenario", "excite --scenario {dir}/empty.yaml --out {dir}/e.csv", "empty"},
+    CommandCase{"ReproduceEmptyScenario", "reproduce --scenario {dir}/empty.yaml --out {dir}/paper", "empty"},
+    // Work that cannot be held is refused before it starts.
+    CommandCase{"SimLoggedRunTooLong", "simulate --set simulation.duration=1e6 --out {dir}/o.csv",
+                "a logged run may hold"},
+    CommandCase{"SimPlottedRunTooLong", "simulate --set simulation.duration=1e6 --plot {dir}/p", "a logged run may hold"},
+    CommandCase{"SimRecordTooLong", "simulate --record-log {dir}/r.csv --set record.duration=1e8",
+                "record.duration"},
+    // Outputs that cannot be written through.
+    CommandCase{"SimOutFifoNobodyReads", "simulate --set simulation.duration=1 --metrics {dir}/fifo",
+                "nothing reads this FIFO"},
+    // A recommendation rule outside what it allows.
+    CommandCase{"TuneRecommendationFewMembers", "tune --controller auto --config {dir}/rec-few.yaml --out {dir}/g.json",
+                "recommendation.members"},
+    CommandCase{"TuneRecommendationLevel", "tune --controller auto --config {dir}/rec-level.yaml --out {dir}/g.json",
+                "recommendation.level"},
+    CommandCase{"TuneRecommendationMargin", "tune --controller auto --config {dir}/rec-margin.yaml --out {dir}/g.json",
+                "recommendation.margin"},
+    CommandCase{"TuneRecommendationResamples",
+                "tune --controller auto --config {dir}/rec-resamples.yaml --out {dir}/g.json",
+                "recommendation.resamples"},
+    CommandCase{"VersionWithJunk", "--version junk", "--version takes nothing after it"}};
 
 INSTANTIATE_TEST_SUITE_P(
     Commands, CliEveryCommandBadInputTest, ::testing::ValuesIn(kCommandCases),

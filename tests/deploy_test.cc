@@ -2,12 +2,17 @@
 // origin, and the replay rows it is checked against (the C side of both is
 // compiled and run by CliExportTest).
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -19,6 +24,7 @@
 #include "core/simulator.h"
 #include "core/wire.h"
 #include "deploy/c_export.h"
+#include "deploy/hil_plant.h"
 
 namespace asmc {
 namespace {
@@ -146,6 +152,43 @@ TEST(DeployTest, ADivergingLoopIsRefusedAsBadInput) {
     FAIL() << "a diverging replay run was exported";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("diverges"), std::string::npos) << e.what();
+  }
+}
+
+// The plant server takes a hello of its own protocol version only: a hello
+// of another version is refused in one line that names both, and datagrams
+// that are no hello are passed over.
+TEST(HilPlantTest, AHelloOfAnotherProtocolVersionIsRefused) {
+  for (const std::uint32_t version : {1u, 2u}) {
+    int port = 0;
+    const int server = deploy::BindLoopback(0, &port);
+    const int client = ::socket(AF_INET, SOCK_DGRAM, 0);
+    ASSERT_GE(client, 0);
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_port = htons(static_cast<std::uint16_t>(port));
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    const unsigned char noise[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+    ::sendto(client, noise, sizeof noise, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    unsigned char hello[8];
+    const std::uint32_t magic = 0x4c48534d;
+    std::memcpy(hello, &magic, 4);
+    std::memcpy(hello + 4, &version, 4);
+    ::sendto(client, hello, sizeof hello, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    sockaddr_in peer{};
+    if (version == 1) {
+      EXPECT_NO_THROW(deploy::AwaitHello(server, 5.0, &peer));
+    } else {
+      try {
+        deploy::AwaitHello(server, 5.0, &peer);
+        ADD_FAILURE() << "a hello of version 2 was taken";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_STREQ(e.what(), "a controller said hello in protocol version 2; this plant server speaks version 1 "
+                               "(docs/deploy.md gives the wire format)");
+      }
+    }
+    ::close(client);
+    ::close(server);
   }
 }
 
