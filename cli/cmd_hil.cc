@@ -1,6 +1,7 @@
 // asmc plant-server and asmc hil: the front ends of the real-time jobs
 // (app/hil.h): their reports and what they print.
 
+#include <cmath>
 #include <iostream>
 
 #include "app/errors.h"
@@ -8,6 +9,7 @@
 #include "app/run_output.h"
 #include "app/signals.h"
 #include "cli/commands.h"
+#include "core/format.h"
 #include "cli/terminal.h"
 
 namespace asmc::app {
@@ -46,11 +48,19 @@ int RunHil(const HilArgs& args) {
   WriteReport(s, args.out, args.markdown);
   if (!args.quiet) {
     const nlohmann::json& j = s.document;
-    std::cout << "hil: " << args.job.duration << " s at " << args.job.rate << " Hz; round trip p50 "
-              << j["round_trip_us"]["p50"].get<double>() << " us, p99 " << j["round_trip_us"]["p99"].get<double>()
-              << " us; " << s.held << " of " << s.steps << " steps held the last torque; tail RMS error "
-              << j["hil"]["tail_rms_error_m"].dump() << " m (offline " << j["offline"]["tail_rms_error_m"].dump()
-              << " m)\n  wrote " << args.out << (args.markdown.empty() ? "" : ", " + args.markdown) << "\n";
+    // Four digits; a figure the session could not measure says so.
+    auto figure = [](const nlohmann::json& v, const std::string& unit) {
+      return v.is_number() && std::isfinite(v.get<double>()) ? FormatNumber(v.get<double>(), 4) + " " + unit
+                                                              : std::string("not measured");
+    };
+    const nlohmann::json& rt = j["round_trip_us"];
+    std::cout << "hil: " << args.job.duration << " s at " << args.job.rate << " Hz; round trip "
+              << (rt["p50"].is_number() && std::isfinite(rt["p50"].get<double>())
+                      ? "p50 " + figure(rt["p50"], "us") + ", p99 " + figure(rt["p99"], "us")
+                      : std::string("not measured (no reply came back)"))
+              << "; " << s.held << " of " << s.steps << " steps held the last torque; tail RMS error "
+              << figure(j["hil"]["tail_rms_error_m"], "m") << " (offline " << figure(j["offline"]["tail_rms_error_m"], "m")
+              << ")\n  wrote " << args.out << (args.markdown.empty() ? "" : ", " + args.markdown) << "\n";
   }
   return kExitOk;
 }

@@ -146,11 +146,17 @@ void PrintEvidence(const ident::Evidence& ev, const LogSplit& data, const std::s
                   ev.horizon);
     std::cout << line;
   } else if (ev.horizon > 0) {
+    // Each by its own reason: the prediction moves too little, or (above)
+    // the refits fall beyond its interval.
     std::string undetermined;
     for (const auto& p : ev.params)
       if (!p.determined) {
-        std::snprintf(line, sizeof line, "%s%s (%.2g points)", undetermined.empty() ? "" : ", ",
-                      kParamNames[p.param], p.fit_change);
+        if (p.fit_change >= ev.threshold_points)
+          std::snprintf(line, sizeof line, "%s%s (moves it %.2g points, but its refits fall beyond its interval)",
+                        undetermined.empty() ? "" : ", ", kParamNames[p.param], p.fit_change);
+        else
+          std::snprintf(line, sizeof line, "%s%s (%.2g points)", undetermined.empty() ? "" : ", ",
+                        kParamNames[p.param], p.fit_change);
         undetermined += line;
       }
     std::snprintf(line, sizeof line,

@@ -47,6 +47,7 @@ int RunReport(const ReportArgs& args) {
   page.stress = ReadDocument("--stress", args.stress, "worst", "a stress --out document");
   page.params = ReadDocument("--params", args.params, "parameters", "an identify --out document");
   WriteTextAtomically(args.out, ReportHtml(page));
+  std::cout << "wrote " << args.out << "\n";
   return kExitOk;
 }
 

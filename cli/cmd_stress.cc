@@ -61,6 +61,11 @@ int RunStress(const StressArgs& args) {
   const bool interrupted = signals.signal() != 0;
   if (!args.quiet) {
     std::cout << s.Text();
+    std::string wrote;
+    for (const std::string& f : {args.out, args.markdown, args.report, trace, trace.empty() ? trace : TraceFigure(trace),
+                                 args.plot_dir, job.checkpoint})
+      if (!f.empty()) wrote += (wrote.empty() ? "" : ", ") + f;
+    if (!wrote.empty()) std::cout << "  wrote:         " << wrote << "\n";
     std::cout.flush();
   }
   if (interrupted) {

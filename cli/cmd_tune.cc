@@ -124,7 +124,11 @@ void PrintTuneSummary(const TuneArgs& args, const PreparedTune& job, const TuneO
         std::cout << "  warning:      front point " << i << (i == run.front.knee ? " (the knee)" : "")
                   << " breaks its bound: " << b << "\n";
   }
-  std::cout << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png
+  std::string front;
+  if (job.pareto)
+    for (const char* suffix : {".front.csv", ".front.json", ".front.png"}) front += ", " + Beside(args.out, suffix);
+  std::cout << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png << front
+            << (args.report.empty() ? "" : ", " + args.report)
             << (args.job.checkpoint.empty() ? "" : ", " + args.job.checkpoint) << "\n";
 }
 

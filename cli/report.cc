@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -11,6 +12,7 @@
 #include "app/errors.h"
 #include "cli/plot.h"
 #include "core/format.h"
+#include "core/plant_registry.h"
 
 namespace asmc::app {
 
@@ -36,6 +38,8 @@ bool Flag(const json& j, const std::string& key, bool otherwise = false) {
 }
 
 std::string Num(const json& v, int digits = 4) {
+  if (v.is_number_unsigned()) return std::to_string(v.get<std::uint64_t>());  // a seed, a count: every digit
+  if (v.is_number_integer()) return std::to_string(v.get<std::int64_t>());
   if (v.is_number()) return FormatNumber(v.get<double>(), digits);
   if (v.is_array()) {
     std::string out;
@@ -239,10 +243,14 @@ void StressSection(Page& page, const json& s) {
                  Num(Field(w, "margin")) + ".");
   std::vector<std::vector<std::string>> rows;
   const json plant = Field(w, "plant");
-  for (const auto& [k, val] : plant.items()) rows.push_back({k, Num(val, 5)});
-  rows.push_back({"control_period", Num(Field(w, "control_period"), 5)});
-  rows.push_back({"noise_seed", Num(Field(w, "noise_seed"))});
-  page.Table({"worst member", "value"}, rows);
+  for (const auto& [k, val] : plant.items()) {
+    int wheel = 0;
+    const PlantParameter* p = FindPlantParameter(k, &wheel);
+    rows.push_back({k, Num(val, 5), p != nullptr ? p->unit : ""});
+  }
+  rows.push_back({"control_period", Num(Field(w, "control_period"), 5), "s"});
+  rows.push_back({"noise_seed", Num(Field(w, "noise_seed")), ""});
+  page.Table({"worst member", "value", "unit"}, rows);
   if (w.contains("why")) page.Paragraph(Num(Field(w, "why")));
 }
 
@@ -350,8 +358,20 @@ std::string SvgLineChart(const std::string& title, const std::vector<ChartSeries
        << FormatNumber(t, 4) << "</text>\n";
   std::vector<double> yt;
   if (log_y) {
+    // Decades; within less than two of them 1-2-5 steps, and within less
+    // than one of those round values of the linear span.
     for (double d = std::ceil(y0); d <= y1; d += std::max(1.0, std::ceil((y1 - y0) / 6.0))) yt.push_back(d);
-    if (yt.empty()) yt = Ticks(y0, y1);
+    if (yt.size() < 2) {
+      yt.clear();
+      for (double d = std::floor(y0); d <= std::ceil(y1); d += 1.0)
+        for (double m : {1.0, 2.0, 5.0})
+          if (const double t = d + std::log10(m); t >= y0 && t <= y1) yt.push_back(t);
+    }
+    if (yt.size() < 2) {
+      yt.clear();
+      for (double v : Ticks(std::pow(10.0, y0), std::pow(10.0, y1)))
+        if (v > 0.0 && std::log10(v) >= y0 && std::log10(v) <= y1) yt.push_back(std::log10(v));
+    }
   } else {
     yt = Ticks(y0, y1);
   }
@@ -362,6 +382,7 @@ std::string SvgLineChart(const std::string& title, const std::vector<ChartSeries
   os << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 8 << "\" text-anchor=\"middle\">" << HtmlEscape(x_label)
      << "</text>\n<text transform=\"translate(14," << (T + H - B) / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
      << HtmlEscape(y_label) << "</text>\n";
+  double legend_y = T + 14;
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
     const char* colour = DistinctColour(k);
@@ -375,10 +396,20 @@ std::string SvgLineChart(const std::string& title, const std::vector<ChartSeries
     }
     if (!s.points)
       os << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\" points=\"" << pts.str() << "\"/>\n";
-    const double ly = T + 14 + 18 * static_cast<double>(k);
+    // The name whole, wrapped at spaces into lines of 30 characters.
+    std::vector<std::string> lines(1);
+    std::istringstream words(s.name);
+    for (std::string w; words >> w;) {
+      if (!lines.back().empty() && lines.back().size() + 1 + w.size() > 30) lines.emplace_back();
+      lines.back() += (lines.back().empty() ? "" : " ") + w;
+    }
+    const double ly = legend_y;
     os << "<line x1=\"" << W - R + 10 << "\" x2=\"" << W - R + 30 << "\" y1=\"" << ly - 4 << "\" y2=\"" << ly - 4
-       << "\" stroke=\"" << colour << "\" stroke-width=\"3\"/><text x=\"" << W - R + 35 << "\" y=\"" << ly << "\">"
-       << HtmlEscape(s.name.size() > 34 ? s.name.substr(0, 33) + "…" : s.name) << "</text>\n";
+       << "\" stroke=\"" << colour << "\" stroke-width=\"3\"/><text x=\"" << W - R + 35 << "\" y=\"" << ly << "\">";
+    for (std::size_t l = 0; l < lines.size(); ++l)
+      os << "<tspan x=\"" << W - R + 35 << "\" dy=\"" << (l == 0 ? 0 : 14) << "\">" << HtmlEscape(lines[l]) << "</tspan>";
+    os << "</text>\n";
+    legend_y += 18 + 14 * static_cast<double>(lines.size() - 1);
   }
   os << "</svg></figure>";
   return os.str();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "cluster/cluster.h"
@@ -51,11 +52,41 @@ void Draw(const ProgressEvent& e) {
   line.drawn = true;
 }
 
+/// Seconds between progress lines when stderr is no terminal: 5, or
+/// ASMC_PROGRESS_EVERY (a number in (0, 3600]).
+double PrintEvery() {
+  const char* text = std::getenv("ASMC_PROGRESS_EVERY");
+  if (text == nullptr) return 5.0;
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  return end != text && *end == '\0' && v > 0.0 && v <= 3600.0 ? v : 5.0;
+}
+
+/// Progress into a log or a pipe: a whole line every few seconds, nothing
+/// at the end (the job's summary line says it).
+void Print(const ProgressEvent& e) {
+  static const double every = PrintEvery();
+  static std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+  if (e.finished) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (std::chrono::duration<double>(now - last).count() < every) return;
+  last = now;
+  const double rate = e.elapsed > 0.0 ? static_cast<double>(e.fresh < 0 ? e.done : e.fresh) / e.elapsed : 0.0;
+  std::string of = e.total > 0 ? " of " + std::to_string(e.total) : "";
+  char tail[96] = "";
+  if (e.total > 0 && rate > 0.0)
+    std::snprintf(tail, sizeof tail, " (%.0f %%), %.3g/s, %.0f s left", 100.0 * static_cast<double>(e.done) / e.total,
+                  rate, std::max(0LL, e.total - e.done) / rate);
+  std::fprintf(stderr, "%s: %lld%s %s%s after %.0f s%s%s\n", e.label.c_str(), e.done, of.c_str(), e.unit.c_str(), tail,
+               e.elapsed, e.extra.empty() ? "" : "; ", e.extra.c_str());
+  std::fflush(stderr);
+}
+
 }  // namespace
 
 Hooks TerminalHooks(bool quiet, const std::atomic<bool>* stop) {
   Hooks h;
-  if (!quiet && ::isatty(2) != 0) h.progress = Draw;
+  if (!quiet) h.progress = ::isatty(2) != 0 ? Draw : Print;
   if (!quiet)
     h.line = [](const std::string& text) {
       TheLine().Clear();

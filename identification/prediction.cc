@@ -83,6 +83,10 @@ std::vector<PredictionScore> PredictAhead(const WheelLog& log, const std::array<
     const std::size_t steps = std::min<std::size_t>(static_cast<std::size_t>(longest), n - 1 - start);
     bool blew_up = false;
     for (std::size_t k = 1; k <= steps; ++k) {
+      if (blew_up) {  // a run that blew up stays there: no more steps of it to integrate
+        ahead[k] = ahead[k - 1];
+        continue;
+      }
       const double tau[2] = {log.tau[0][start + k - 1], log.tau[1][start + k - 1]};
       for (int s = 0; s < std::max(1, substeps); ++s) WheelRk4(m, w, tau, h);
       if (!std::isfinite(w[0]) || !std::isfinite(w[1]) ||

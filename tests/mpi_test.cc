@@ -35,23 +35,33 @@ class MpiTest : public CliTest {
            ASMC_BINARY + " " + args;
   }
 
-  /// Starts `command` in the background, waits until `file` exists, then
-  /// sends `sig` to the process of MPI rank `rank`; returns the job's
-  /// exit status and stderr.
-  Result SignalRankWhen(const std::string& command, const std::string& file, int rank, int sig) {
+  /// Starts `command` in the background, waits until `file` exists (and,
+  /// with `holding`, holds that text), then sends `sig` to the process of
+  /// MPI rank `rank`, trying again until that process is there; returns
+  /// the job's exit status and stderr.
+  Result SignalRankWhen(const std::string& command, const std::string& file, int rank, int sig,
+                        const std::string& holding = "") {
     const std::string err = (dir_ / "job.err").string(), code = (dir_ / "job.code").string();
     const std::string launch = "sh -c '" + command + " >/dev/null 2>" + err + "; echo $? >" + code + "' &";
     EXPECT_EQ(std::system(launch.c_str()), 0);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (!fs::exists(file) && std::chrono::steady_clock::now() < deadline)
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    auto ready = [&] {
+      return fs::exists(file) && (holding.empty() || Slurp(file).find(holding) != std::string::npos);
+    };
+    while (!ready() && std::chrono::steady_clock::now() < deadline && !(fs::exists(code) && !Slurp(code).empty()))
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    EXPECT_TRUE(fs::exists(file)) << "the job never wrote " << file;
+    EXPECT_TRUE(ready()) << "the job never wrote " << file << (holding.empty() ? "" : " with '" + holding + "'");
     // The ranks are asmc processes whose environment names their rank.
     const std::string find = "for p in $(pgrep -x asmc); do tr '\\0' '\\n' </proc/$p/environ 2>/dev/null | "
                              "grep -qx OMPI_COMM_WORLD_RANK=" + std::to_string(rank) +
                              " && grep -qs " + dir_.filename().string() + " /proc/$p/cmdline && kill -" +
                              std::to_string(sig) + " $p && echo $p; done";
-    const Result found = RunShell(find);
+    Result found = RunShell(find);
+    while (found.out.empty() && std::chrono::steady_clock::now() < deadline &&
+           !(fs::exists(code) && !Slurp(code).empty())) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      found = RunShell(find);
+    }
     EXPECT_FALSE(found.out.empty()) << "no process of rank " << rank;
     while (!fs::exists(code) || Slurp(code).empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     return {std::atoi(Slurp(code).c_str()), "", Slurp(err)};
@@ -227,12 +237,15 @@ TEST_F(MpiTest, KilledRankEndsTheJobAndTheCheckpointResumesOnOtherRanks) {
 TEST_F(MpiTest, KilledRankDuringValidateIsNamedWithoutAResume) {
   const std::string gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
     "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "tanh", "width": 0.05})");
-  const std::string report = (dir_ / "r.json").string(), go = (dir_ / "go").string();
+  const std::string report = (dir_ / "r.json").string(), progress = (dir_ / "job.err").string();
+  // Rank 1 is killed once rank 0 reports members done (its progress line),
+  // not at a time: the job is then evaluating on both ranks, however slowly
+  // the machine started them.
+  ::setenv("ASMC_PROGRESS_EVERY", "0.2", 1);
   const Result killed = SignalRankWhen(
-      "(sleep 2; touch " + go + ") & " +
-          Mpi(2, "validate --gains " + gains + " --ensemble 20000 --seed 3 --set simulation.duration=30 --quiet --out " +
-                     report),
-      go, 1, SIGKILL);
+      Mpi(2, "validate --gains " + gains + " --ensemble 400000 --seed 3 --set simulation.duration=30 --out " + report),
+      progress, 1, SIGKILL, " member runs");
+  ::unsetenv("ASMC_PROGRESS_EVERY");
   EXPECT_NE(killed.code, 0);
   // Rank 0 hears of the death either as mpirun's SIGTERM (the note says
   // which rank had not answered) or as a rank that stopped answering.

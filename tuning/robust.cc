@@ -129,7 +129,8 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     if (!start.empty()) tuner.SetStartPoint(start);
     ParetoPoint p;
     p.level = level;
-    p.tune = RunJob(tuner, job++, hooks);
+    const int index = job++;  // the point's number, as the summary and the front file give it
+    p.tune = RunJob(tuner, index, hooks);
     const auto& runs = p.tune.best_runs;
     std::vector<double> av, bv;
     for (const RunMetrics& m : runs) {
@@ -143,7 +144,7 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     if (!runs.empty()) p.broken = BrokenBounds(p.tune.best_score, o.objective);
     start = p.tune.search.best_x;
     if (hooks.on_progress)
-      hooks.on_progress("front point " + std::to_string(job) + ": " + kMetrics[pareto.a].name + " " + FormatNumber(p.a, 4) + " " +
+      hooks.on_progress("front point " + std::to_string(index) + ": " + kMetrics[pareto.a].name + " " + FormatNumber(p.a, 4) + " " +
                         kMetrics[pareto.a].unit + ", " + kMetrics[pareto.b].name + " " + FormatNumber(p.b, 4) + " " +
                         kMetrics[pareto.b].unit +
                         (std::isfinite(level) ? " (bound " + FormatNumber(level, 4) + ")" : std::string(" (free)")));
