@@ -532,8 +532,11 @@ nlohmann::json EvidenceToJson(const ident::Evidence& ev) {
                               {"left_out", ev.blocks ? "blocks of the one training log" : "training logs"},
                               {"estimates", p.fold_estimates},
                               {"outside_the_fit_interval", p.folds_outside},
+                              {"largest_relative_difference", p.refit_disagreement},
                               {"std_error", p.fold_estimates.size() >= 2 ? number(p.spread_se) : nullptr}};
-    e["interval_from"] = p.widened ? "leave-one-log-out spread" : "local standard error";
+    e["interval_from"] = p.held_refits ? "the leave-one-log-out refits (widened to hold each)"
+                         : p.widened   ? "leave-one-log-out spread"
+                                       : "local standard error";
     e["prediction_sensitivity"] = {{"horizon_samples", ev.horizon},
                                    {"scales", ev.scales},
                                    {"fit_percent_at_estimate", number(ev.base_fit)},

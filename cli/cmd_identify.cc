@@ -116,25 +116,33 @@ void PrintEvidence(const ident::Evidence& ev, const LogSplit& data, const std::s
         // Without a covariance (a rank-deficient fit) there is no local error to compare with.
         if (p.local_se > 0)
           std::snprintf(line, sizeof line, "%s%s (%.3g, %.2gx the local %.3g)", widened.empty() ? "" : ", ",
-                        kParamNames[p.param], p.spread_se, p.spread_se / p.local_se, p.local_se);
+                        kParamNames[p.param], p.used_se, p.used_se / p.local_se, p.local_se);
         else
           std::snprintf(line, sizeof line, "%s%s (%.3g, no local error)", widened.empty() ? "" : ", ",
-                        kParamNames[p.param], p.spread_se);
+                        kParamNames[p.param], p.used_se);
         widened += line;
       }
     std::snprintf(line, sizeof line, "  spread: %d leave-one-%s-out refits (%zu failed)", ev.folds,
                   ev.blocks ? "block" : "log", ev.fold_notes.size());
     std::cout << line
               << (widened.empty() ? "; every local standard error is the wider, and the intervals use it\n"
-                                  : "; the intervals use the spread where it is wider: " + widened + "\n");
+                                  : "; the intervals use the spread (Student's t over the refits) where it is "
+                                    "wider: " + widened + "\n");
     for (const auto& n : ev.fold_notes) std::cout << "    refit " << n << "\n";
-    std::string outside;
-    for (const auto& p : ev.params)
+    std::string outside, open;
+    for (const auto& p : ev.params) {
       if (p.folds_outside > 0)
         outside += (outside.empty() ? "" : ", ") + std::string(kParamNames[p.param]) + " (" +
                    std::to_string(p.folds_outside) + " of " + std::to_string(p.fold_estimates.size()) + ")";
+      if (p.refit_disagreement > ident::kRefitTolerance)
+        open += (open.empty() ? "" : ", ") + std::string(kParamNames[p.param]) + " (" +
+                FormatNumber(100.0 * p.refit_disagreement, 3) + " %)";
+    }
     if (!outside.empty())
-      std::cout << "  refits beyond the fit's own interval, so not determined: " << outside << "\n";
+      std::cout << "  refits beyond that interval, which is widened to hold each: " << outside << "\n";
+    if (!open.empty())
+      std::cout << "  refits further than " << FormatNumber(100.0 * ident::kRefitTolerance, 3)
+                << " % from the estimate, so not determined: " << open << "\n";
   } else if (data.fit.size() < 2) {
     std::cout << "  spread: one training log too short to cut into blocks; the intervals are local and hold "
                  "only inside this model at this minimum\n";
@@ -152,8 +160,9 @@ void PrintEvidence(const ident::Evidence& ev, const LogSplit& data, const std::s
     for (const auto& p : ev.params)
       if (!p.determined) {
         if (p.fit_change >= ev.threshold_points)
-          std::snprintf(line, sizeof line, "%s%s (moves it %.2g points, but its refits fall beyond its interval)",
-                        undetermined.empty() ? "" : ", ", kParamNames[p.param], p.fit_change);
+          std::snprintf(line, sizeof line, "%s%s (moves it %.2g points, but its refits disagree by %.2g %%)",
+                        undetermined.empty() ? "" : ", ", kParamNames[p.param], p.fit_change,
+                        100.0 * p.refit_disagreement);
         else
           std::snprintf(line, sizeof line, "%s%s (%.2g points)", undetermined.empty() ? "" : ", ",
                         kParamNames[p.param], p.fit_change);

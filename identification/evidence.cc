@@ -24,6 +24,18 @@ double PooledFit(const std::vector<WheelLog>& logs, const std::array<double, kPa
 
 }  // namespace
 
+double SpreadScale(std::size_t n) {
+  // t_{0.975, dof} for dof 1..30; beyond, the first terms of its expansion.
+  static constexpr double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                                  2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+                                  2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+  if (n < 2) return 1.0;
+  const std::size_t dof = n - 1;
+  const double z = 1.959964;
+  const double t = dof <= 30 ? kT[dof - 1] : z + (z * z * z + z) / (4.0 * static_cast<double>(dof));
+  return t / z;
+}
+
 Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector<WheelLog>& scored,
                         const IdentOptions& o, const IdentResult& r, int substeps, int horizon,
                         const EvidenceOptions& eo) {
@@ -120,8 +132,9 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
       for (double v : p.fold_estimates) ss += (v - mean) * (v - mean);
       p.spread_se = std::sqrt(static_cast<double>(n - 1) / static_cast<double>(n) * ss);
     }
-    p.used_se = std::max(p.local_se, p.spread_se);
-    p.widened = p.spread_se > p.local_se;
+    const double spread = p.spread_se * SpreadScale(n);
+    p.used_se = std::max(p.local_se, spread);
+    p.widened = spread > p.local_se;
   }
 
   if (horizon > 0 && !scored.empty()) {
@@ -158,15 +171,26 @@ Evidence AssessEvidence(const std::vector<WheelLog>& fit_logs, const std::vector
       p.determined = p.fit_change >= eo.threshold_points;
     }
   }
-  // A refit beyond the interval reported (1.96 used standard errors, the
-  // spread's where it is the wider): the refits disagree with the estimate
-  // further than its interval admits (the full fit chose a minimum they do
-  // not reach, say), so the parameter is not determined.
+  // A refit beyond the interval (1.96 standard errors, the spread's where
+  // it is the wider): the refits disagree with the estimate further than
+  // that interval admits, so the interval is widened to hold every refit;
+  // the data's own disagreement is part of the uncertainty. A refit further
+  // than kRefitTolerance of the value (the full fit chose a minimum the
+  // others do not reach, say) leaves the parameter not determined.
   for (ParameterEvidence& p : ev.params) {
     const double value = r.theta[p.param], half = 1.96 * p.used_se;
-    for (double f : p.fold_estimates)
+    double furthest = 0.0;
+    for (double f : p.fold_estimates) {
+      furthest = std::max(furthest, std::abs(f - value));
       if (std::abs(f - value) > half) ++p.folds_outside;
-    if (p.folds_outside > 0) p.determined = false;
+    }
+    if (p.folds_outside > 0) {
+      p.used_se = furthest / 1.96;
+      p.widened = true;
+      p.held_refits = true;
+    }
+    p.refit_disagreement = std::abs(value) > 0.0 ? furthest / std::abs(value) : 0.0;
+    if (p.refit_disagreement > kRefitTolerance) p.determined = false;
   }
   return ev;
 }

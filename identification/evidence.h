@@ -27,17 +27,34 @@ struct ParameterEvidence {
   double local_se = 0.0;              ///< Ceres, at the minimum (0 without a covariance)
   std::vector<double> fold_estimates; ///< one per leave-one-log-out refit that succeeded
   double spread_se = 0.0;             ///< jackknife standard error of the folds (0 with < 2)
-  double used_se = 0.0;               ///< the wider of the two
+  /// The wider of the local error and the spread's, the spread's scaled by
+  /// SpreadScale (its interval is Student's t with folds - 1 degrees of
+  /// freedom), so that 1.96 used_se is the 95 % half-width either way.
+  double used_se = 0.0;
   bool widened = false;               ///< the spread is the wider
   std::array<double, 2> scaled_fit{};  ///< pooled k-step fit % at 0.3x and 3x (or 0.3 and 3 times the start at 0)
   double fit_change = 0.0;  ///< largest |change| of that fit from the estimate's [points]; NaN: not assessed
-  /// Refits whose estimate lies outside the reported interval, value +-
-  /// 1.96 used_se.
+  /// Refits whose estimate lies outside value +- 1.96 times the wider of
+  /// the local and the spread's standard error. The interval is then
+  /// widened to hold every refit (used_se = the largest |refit - value| /
+  /// 1.96), so that it is no narrower than the data's own disagreement.
   int folds_outside = 0;
+  bool held_refits = false;  ///< used_se was widened so
+  /// The largest |refit - value| / |value| (0 without refits).
+  double refit_disagreement = 0.0;
   /// fit_change >= the threshold (true when not assessed), and no refit
-  /// outside the interval.
+  /// further than kRefitTolerance of the value from it.
   bool determined = true;
 };
+
+/// A refit further from the estimate than this share of its value: the
+/// data leave the parameter open (not determined), whatever its interval.
+inline constexpr double kRefitTolerance = 0.10;
+
+/// t_{0.975, n-1} / 1.96: how much wider a 95 % interval from the spread of
+/// n refits is than a normal one with the same standard error (1.62 for
+/// the 4 blocks of one log; 1 for n < 2, where there is no spread).
+double SpreadScale(std::size_t n);
 
 /// Blocks a single training log is cut into for its jackknife.
 inline constexpr std::size_t kBlocks = 4;

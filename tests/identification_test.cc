@@ -492,7 +492,13 @@ TEST(EvidenceTest, LeaveOneLogOutSpreadIsTheJackknifeOfTheRefits) {
     for (double v : p.fold_estimates) mean += v / 3.0;
     for (double v : p.fold_estimates) ss += (v - mean) * (v - mean);
     EXPECT_NEAR(p.spread_se, std::sqrt(2.0 / 3.0 * ss), 1e-12);
-    EXPECT_EQ(p.used_se, std::max(p.local_se, p.spread_se));
+    // The spread's interval is Student's t with 2 degrees of freedom (4.303).
+    EXPECT_NEAR(SpreadScale(3), 4.303 / 1.959964, 1e-12);
+    const double wider = std::max(p.local_se, p.spread_se * SpreadScale(3));
+    if (p.held_refits)  // widened to hold every refit
+      EXPECT_GT(p.used_se, wider);
+    else
+      EXPECT_EQ(p.used_se, wider);
     for (double v : p.fold_estimates) EXPECT_NEAR(v, truth[p.param], 0.1 * std::abs(truth[p.param]) + 0.05);
   }
   IdentResult wide = r;
@@ -508,9 +514,10 @@ TEST(EvidenceTest, LeaveOneLogOutSpreadIsTheJackknifeOfTheRefits) {
 // Refits that disagree with the estimate beyond its interval: three logs of
 // one plant, refitted without each, against an estimate whose F_v1 is moved
 // 0.3 N m s/rad away from where the data put it (a full fit that chose a
-// minimum the refits do not reach). F_v1 is not determined; the rest are
-// untouched by the rule.
-TEST(EvidenceTest, RefitsBeyondTheReportedIntervalMakeTheParameterNotDetermined) {
+// minimum the refits do not reach). The interval is widened to hold every
+// refit; F_v1, whose refits lie more than 10 % from it, is not determined;
+// the rest are untouched by the rule.
+TEST(EvidenceTest, RefitsBeyondTheReportedIntervalWidenItAndFarOnesMakeTheParameterNotDetermined) {
   std::vector<WheelLog> logs;
   for (std::uint64_t seed : {1u, 2u, 3u}) logs.push_back(Record(Multisine(8.0, 200.0, 0.02, seed)));
   IdentOptions o = BaseOptions();
@@ -525,11 +532,23 @@ TEST(EvidenceTest, RefitsBeyondTheReportedIntervalMakeTheParameterNotDetermined)
   for (const ParameterEvidence& p : ev.params) {
     ASSERT_EQ(p.fold_estimates.size(), 3u);
     int outside = 0;
-    for (double f : p.fold_estimates) outside += std::abs(f - moved.theta[p.param]) > 1.96 * p.used_se;
+    double furthest = 0.0;
+    const double value = moved.theta[p.param];
+    for (double f : p.fold_estimates) {
+      outside += std::abs(f - value) > 1.96 * std::max(p.local_se, p.spread_se * SpreadScale(3));
+      furthest = std::max(furthest, std::abs(f - value));
+      EXPECT_LE(std::abs(f - value), 1.96 * p.used_se * (1 + 1e-12)) << kParamNames[p.param] << ": a refit outside";
+    }
     EXPECT_EQ(p.folds_outside, outside) << kParamNames[p.param];
-    EXPECT_EQ(p.determined, outside == 0) << kParamNames[p.param];
-    if (p.param == kFv1) EXPECT_EQ(p.folds_outside, 3);
-    else EXPECT_EQ(p.folds_outside, 0) << kParamNames[p.param];
+    EXPECT_EQ(p.held_refits, outside > 0) << kParamNames[p.param];
+    EXPECT_DOUBLE_EQ(p.refit_disagreement, furthest / std::abs(value));
+    EXPECT_EQ(p.determined, furthest <= kRefitTolerance * std::abs(value)) << kParamNames[p.param];
+    if (p.param == kFv1) {
+      EXPECT_EQ(p.folds_outside, 3);
+      EXPECT_FALSE(p.determined);
+    } else {
+      EXPECT_EQ(p.folds_outside, 0) << kParamNames[p.param];
+    }
   }
 }
 
