@@ -31,6 +31,7 @@ struct PlantServerOptions {
     rows.push_back({"--rate", "control rate [Hz]", &rate, Number(10.0, 20000.0)});
     rows.push_back({"--duration", "wall-clock seconds of the session", &duration, Number(0.0, 3600.0, true)});
     rows.push_back({"--wait", "seconds to wait for the controller's hello", &wait, Number(0.0, 3600.0, true)});
+    for (OptionRow& r : FaultRows(request)) rows.push_back(std::move(r));
     return rows;
   }
   Problem Validate() const {
@@ -52,6 +53,7 @@ struct HilOptions {
         {"--client-source", "the controller process's C source (built with cc)", &client_source, Path()});
     rows.push_back({"--real", "the client's arithmetic: double or float (-DASMC_REAL=float)", &real,
                     Choice({"double", "float"})});
+    for (OptionRow& r : FaultRows(request)) rows.push_back(std::move(r));
     return rows;
   }
   Problem Validate() const {

@@ -1,6 +1,7 @@
 #include "app/scenario_io.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -744,6 +745,29 @@ std::vector<OptionRow> ScenarioRows(ScenarioRequest& req, bool with_gains) {
   return rows;
 }
 
+std::vector<OptionRow> FaultRows(ScenarioRequest& req) {
+  static const std::vector<std::array<const char*, 3>> kFlags = {
+      {"--loss", "faults.loss", "probability that a datagram (the state, or the torque back) is lost"},
+      {"--jitter", "faults.jitter", "the state leaves late by up to this delay [s] (below the period)"},
+      {"--jitter-distribution", "faults.jitter_distribution", "uniform on [0, jitter], or exponential of mean jitter"},
+      {"--stale", "faults.stale", "probability that the state sent repeats the one before"},
+      {"--freeze-at", "faults.freeze_at", "time [s] from which the measurement sent stays the one before"},
+      {"--freeze-for", "faults.freeze_for", "for this long [s]"},
+      {"--stick-at", "faults.stick_at", "time [s] from which wheel 1's encoder count stops"},
+      {"--stick-for", "faults.stick_for", "for this long [s]"},
+      {"--controller-stop", "faults.controller_stop", "time [s] from which the controller's torques are lost"},
+      {"--on-miss", "faults.on_miss", "the drive's rule in a period without a command in time: hold, zero or decay"},
+      {"--decay-time", "faults.decay_time", "with --on-miss decay: its time constant [s]"},
+      {"--timeout", "faults.timeout", "after this long [s] without a command in time, zero torque until one comes"}};
+  std::vector<OptionRow> rows;
+  for (const auto& [flag, key, help] : kFlags) {
+    auto& slot = req.key_flags[flag];
+    slot.first = key;
+    rows.push_back({flag, std::string(help) + " (the scenario key " + key + ")", &slot.second});
+  }
+  return rows;
+}
+
 std::vector<InputPath> ScenarioInputs(const ScenarioRequest& request) {
   const bool builtin = !BuiltinScenarioText(request.scenario).empty();
   return {{"--scenario", builtin ? std::string() : request.scenario},
@@ -808,6 +832,11 @@ LoadedScenario LoadScenario(const ScenarioRequest& request) {
   if (!request.engine.empty()) {
     schema.ApplyOverride(sc, "plant.engine=" + request.engine, "--engine", loaded.provenance);
     overrides.push_back("plant.engine=" + request.engine);
+  }
+  for (const auto& [flag, keyed] : request.key_flags) {
+    if (keyed.second.empty()) continue;
+    schema.ApplyOverride(sc, keyed.first + "=" + keyed.second, flag, loaded.provenance);
+    overrides.push_back(keyed.first + "=" + keyed.second);
   }
   if (!loaded.recorded.is_null()) {
     const nlohmann::json after = ScenarioDocument(sc);

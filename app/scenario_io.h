@@ -3,6 +3,7 @@
 /// YAML files, `--set key=value` overrides and `--gains FILE.json`.
 /// Key names and defaults: docs/scenario.md.
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,12 +55,21 @@ struct ScenarioRequest {
   /// "scenario": the scenario as named, the recorded conditions set aside.
   std::string conditions = "recorded";
   std::vector<ScenarioLayer> layers;
+  /// Flags that stand for a scenario key (--loss for faults.loss, ...):
+  /// flag -> {key, value}; a value given is applied after the sets, as the
+  /// flag, with the key's own check.
+  std::map<std::string, std::pair<std::string, std::string>> key_flags;
 };
 
 /// The options of a job on a scenario, as rows (app/fields.h): --scenario,
 /// --conditions, --set, --plant, --inflate, --nominal, and --gains when
 /// `with_gains`.
 std::vector<OptionRow> ScenarioRows(ScenarioRequest& request, bool with_gains);
+
+/// The real-time link's faults as flags (--loss, --jitter, --on-miss, ...),
+/// each standing for its faults.* key (docs/deploy.md, "Faults in the
+/// loop"): for plant-server and hil.
+std::vector<OptionRow> FaultRows(ScenarioRequest& request);
 
 /// The files a request names (the scenario file, unless it is a built-in
 /// name; the gain, plant and nominal files), with their flags: what no

@@ -16,6 +16,7 @@
 #include <set>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -455,6 +456,75 @@ TEST_F(CliTest, AnExcitationWithinTheLimitMakesEveryParameterRecoverable) {
     EXPECT_LE(ci[0].get<double>(), value) << name;
     EXPECT_GE(ci[1].get<double>(), value) << name;
   }
+}
+#endif
+
+#ifdef ASMC_WITH_IDENTIFICATION
+// Calibrated uncertainty: 96 logs of the paper's plant, recorded with three
+// excitations (multisine, chirp, PRBS) and two measurement chains (speed
+// noise 0.02 rad/s; 4096-tick encoders with 0.5 N m torque noise), 16 seeds
+// each, 10 s at 1 kHz, each fitted by the default identify. Each 95 %
+// interval must hold the truth in 90-99 % of the fits over all parameters
+// (576 intervals: a binomial sd of 0.9 %) and in at least 85 % for each
+// parameter (96 intervals), and a parameter within 1 % of its truth on
+// every log is never reported "not determined". docs/identification.md
+// ("Coverage") gives the figures.
+TEST_F(CliTest, IdentifiedIntervalsCoverTheTruth) {
+  const asmc::PlatformParams plant = asmc::PaperScenario(asmc::TrajectoryType::kInfinity).plant;
+  const auto m = asmc::MakeWheelModel(plant);
+  const std::map<std::string, double> truth = {{"H_sum", m.h11 + m.h12}, {"H_diff", m.h11 - m.h12},
+                                               {"F_v1", plant.F_v[0]},   {"F_v2", plant.F_v[1]},
+                                               {"F_s1", plant.F_s[0]},   {"F_s2", plant.F_s[1]}};
+  std::string jobs;
+  std::vector<std::string> fits;
+  for (const char* excitation : {"multisine", "chirp", "prbs"})
+    for (const char* chain : {"--set record.speed_noise=0.02",
+                              "--set record.encoder_counts=4096 --set record.torque_noise=0.5"})
+      for (int seed = 1; seed <= 16; ++seed) {
+        const std::string stem = (dir_ / (std::string(excitation) + "-" + std::to_string(fits.size()))).string();
+        jobs += std::string(ASMC_BINARY) + " simulate -q --record-log " + stem + ".csv --set record.duration=10 " +
+                "--set record.excitation=" + excitation + " --set record.seed=" + std::to_string(seed) + " " + chain +
+                " && " + ASMC_BINARY + " identify -q " + stem + ".csv --out " + stem + ".json\n";
+        fits.push_back(stem + ".json");
+      }
+  const std::string list = Write("jobs.txt", jobs);
+  const Result r = RunShell("xargs -P 2 -I{} -d '\\n' sh -c '{}' < " + list);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::map<std::string, int> covered, flagged;
+  std::map<std::string, double> worst;  // the largest relative error over the logs
+  int all = 0, total = 0, close = 0, close_flagged = 0;
+  for (const std::string& fit : fits) {
+    const auto j = nlohmann::json::parse(Slurp(fit));
+    for (const auto& [name, value] : truth) {
+      const auto& p = j["parameters"][name];
+      const double lo = p["ci95"][0].get<double>(), hi = p["ci95"][1].get<double>(), v = p["value"].get<double>();
+      const bool in = lo <= value && value <= hi, determined = p["determined"].get<bool>();
+      covered[name] += in;
+      all += in;
+      ++total;
+      flagged[name] += !determined;
+      worst[name] = std::max(worst[name], std::abs(v - value) / std::abs(value));
+      if (std::abs(v - value) <= 0.01 * std::abs(value)) {
+        ++close;
+        close_flagged += !determined;
+      }
+    }
+  }
+  const double share = static_cast<double>(all) / total;
+  std::cout << "coverage of the 95 % intervals: " << all << " of " << total;
+  for (const auto& [name, n] : covered) std::cout << "; " << name << " " << n;
+  std::cout << " (of " << fits.size() << "); within 1 %: " << close << ", of them not determined: " << close_flagged
+            << "\n";
+  EXPECT_GE(share, 0.90) << all << " of " << total;
+  EXPECT_LE(share, 0.99) << all << " of " << total;
+  for (const auto& [name, n] : covered) {
+    EXPECT_GE(n, 82) << name << ": " << n << " of " << fits.size();
+    // Within 1 % of its truth on every log: never "not determined".
+    if (worst[name] <= 0.01) EXPECT_EQ(flagged[name], 0) << name;
+  }
+  // And an estimate within 1 % is hardly ever flagged on any log (the
+  // refits of a chirp's blocks, each without a band of it, may disagree).
+  EXPECT_LE(close_flagged, close / 50) << close_flagged << " of " << close << " estimates within 1 % flagged";
 }
 #endif
 
@@ -2016,7 +2086,15 @@ const std::vector<CommandCase> kCommandCases = {
     CommandCase{"TuneRecommendationResamples",
                 "tune --controller auto --config {dir}/rec-resamples.yaml --out {dir}/g.json",
                 "recommendation.resamples"},
-    CommandCase{"VersionWithJunk", "--version junk", "--version takes nothing after it"}};
+    CommandCase{"VersionWithJunk", "--version junk", "--version takes nothing after it"},
+    // Fault flags stand for their faults.* keys, with the keys' checks.
+    CommandCase{"HilLossAboveOne", "hil --gains {gains} --loss 1.5", "--loss: faults.loss: must be a probability"},
+    CommandCase{"HilOnMissUnknown", "hil --gains {gains} --on-miss never", "--on-miss: faults.on_miss: must be one of"},
+    CommandCase{"HilJitterNotANumber", "hil --gains {gains} --jitter soon", "--jitter"},
+    CommandCase{"PlantServerStaleNegative", "plant-server --gains {gains} --out {dir}/p.json --stale -0.1",
+                "--stale: faults.stale"},
+    CommandCase{"PlantServerTimeoutNegative", "plant-server --gains {gains} --out {dir}/p.json --timeout -1",
+                "--timeout: faults.timeout"}};
 
 INSTANTIATE_TEST_SUITE_P(
     Commands, CliEveryCommandBadInputTest, ::testing::ValuesIn(kCommandCases),
