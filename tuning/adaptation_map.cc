@@ -60,7 +60,8 @@ AdaptationMap MapAdaptation(const Scenario& sc, const std::vector<std::string>& 
       cell.events = e, cell.noise = n;
       std::vector<ControllerConfig> tuned = controllers;
       if (options.retune) {
-        const CandidateResult r = TuneCandidates(s, *options.retune, laws, hooks);
+        // Each law from its own tuned set, whichever law the file recommends.
+        const CandidateResult r = TuneCandidates(s, *options.retune, laws, hooks, controllers);
         for (std::size_t k = 0; k < r.candidates.size(); ++k) tuned[k] = r.candidates[k].tune.best;
         cell.tuned_here = true;
       }
