@@ -365,6 +365,14 @@ LogSplit ReadLogs(const IdentifyOptions& args, const IdentifyConfig& cfg) {
     }
   }
   for (const auto& log : d.fit) RefuseOverflowingValues(log);
+  // The fit's time and memory grow with the samples: bounded over all the
+  // training logs as each log is (app/log_io.h).
+  std::size_t samples = 0;
+  for (const auto& log : d.fit) samples += log.size();
+  if (samples > kMaxLogRows)
+    throw InputError("the training logs hold " + std::to_string(samples) + " samples, above the " +
+                     std::to_string(kMaxLogRows) + " a fit takes (within about a minute and 1 GB); keep every n-th "
+                     "row, or fit fewer or shorter logs");
   NoteConstantTorque(d);
   d.horizons = Horizons(cfg, d.fit.front().dt);
   for (const auto& path : cfg.validate_on) d.held_out.push_back(ReadWheelLog(path, cfg.read, &d.notes));

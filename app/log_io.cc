@@ -66,7 +66,15 @@ ident::CurrentToTorque ParseCurrentToTorque(const std::string& text, const std::
 
 ident::WheelLog ReadWheelLog(const std::string& path, const ident::LogAdaptation& options,
                              std::vector<std::string>* notes) {
-  const CsvTable csv = ReadCsv(path, "log");
+  // Bounded before it is parsed: a row costs about 100 bytes held as
+  // numbers, and the fit's time grows with the samples.
+  const std::string text = ReadTextFile(path, "log");
+  const auto rows = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  if (rows > kMaxLogRows)
+    throw MakeInputError(path, "a log of " + std::to_string(rows) + " rows, above the " + std::to_string(kMaxLogRows) +
+                                   " a log may have (8 minutes at 1 kHz); cut it into shorter logs, or keep "
+                                   "every n-th row");
+  const CsvTable csv = ParseCsv(text, path);
   ident::LogTable table;
   table.header = csv.header;
   table.rows = csv.rows;

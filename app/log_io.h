@@ -3,6 +3,7 @@
 /// to adapt them; the adaptation itself is identification's
 /// (identification/log_adapt.h).
 
+#include <cstddef>
 #include <map>
 #include <string>
 #include <vector>
@@ -24,6 +25,11 @@ ident::CurrentToTorque ParseCurrentToTorque(const std::string& text, const std::
 
 /// Reads and adapts one file; `notes` receives what was done to it. Throws
 /// InputError naming the file (and line) for every problem.
+/// The most rows a log given to identify may have, and the most samples
+/// its training logs may hold together: a fit of 500 000 samples takes
+/// about 30 s and 0.7 GB on a 2-core machine (docs/identification.md).
+inline constexpr std::size_t kMaxLogRows = 500000;
+
 ident::WheelLog ReadWheelLog(const std::string& path, const LogReadOptions& options,
                              std::vector<std::string>* notes);
 

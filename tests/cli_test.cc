@@ -528,6 +528,20 @@ TEST_F(CliTest, IdentifiedIntervalsCoverTheTruth) {
 }
 #endif
 
+// A log longer than identify takes is refused before it is parsed, by its
+// row count, naming the limit; nothing is written.
+TEST_F(CliTest, IdentifyRefusesALogBeyondItsLimitBeforeParsingIt) {
+  std::string text = "t,omega1,omega2,tau1,tau2\n";
+  text.reserve(12 * 500002);
+  for (int k = 0; k <= 500000; ++k) text += "0,1,1,1,1\n";
+  const std::string log = Write("long.csv", text);
+  const Result r = Run("identify " + log + " --out " + (dir_ / "p.json").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("long.csv: a log of 500002 rows, above the 500000 a log may have"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "p.json"));
+}
+
 // excite --config: the robot an identification config describes (its
 // geometry, Coulomb width, parameter values and limits) is the plant; a log
 // recorded with the input on that robot identifies it, with the same config.
