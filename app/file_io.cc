@@ -312,13 +312,26 @@ void CheckOutputs(const std::vector<OutputPath>& outputs, const std::vector<Inpu
       throw InputError(o.flag + ": '" + o.path + "' is a folder; give a file name");
     // The nearest existing folder must be one we may write into.
     fs::path dir = o.folder ? target : fs::absolute(lands.path, ec).parent_path();
-    while (!dir.empty() && !fs::exists(dir, ec)) dir = dir.parent_path();
+    fs::path first_missing;
+    while (!dir.empty() && !fs::exists(dir, ec)) {
+      first_missing = dir;
+      dir = dir.parent_path();
+    }
     if (dir.empty()) dir = ".";
     if (!fs::is_directory(dir, ec))
       throw InputError(o.flag + ": '" + o.path + "': '" + dir.string() + "' is a file, not a folder");
     if (::access(dir.c_str(), W_OK) != 0)
       throw InputError(o.flag + ": '" + o.path + "': cannot write into '" + dir.string() + "' (" +
                        std::strerror(errno) + ")");
+    // A folder still to be made: made and removed now, so that a folder
+    // that cannot be made (a read-only or virtual file system, a name too
+    // long) is refused before the work, not after it.
+    if (!first_missing.empty()) {
+      if (::mkdir(first_missing.c_str(), 0777) != 0)
+        throw InputError(o.flag + ": '" + o.path + "': cannot create the folder '" + first_missing.string() + "' (" +
+                         std::strerror(errno) + ")");
+      ::rmdir(first_missing.c_str());
+    }
     Outputs().push_back(known);
   }
 }

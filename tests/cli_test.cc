@@ -2101,6 +2101,10 @@ const std::vector<CommandCase> kCommandCases = {
                 "tune --controller auto --config {dir}/rec-resamples.yaml --out {dir}/g.json",
                 "recommendation.resamples"},
     CommandCase{"VersionWithJunk", "--version junk", "--version takes nothing after it"},
+    // A folder that cannot be made is refused before the job runs.
+    CommandCase{"ValidateOutFolderCannotBeMade", "validate --gains {gains} --seed 1 --out /proc/asmc-none/v.json",
+                "--out: '/proc/asmc-none/v.json': cannot create the folder '/proc/asmc-none'"},
+    CommandCase{"SimPlotFolderCannotBeMade", "simulate --plot /proc/asmc-none/figs", "cannot create the folder"},
     // Fault flags stand for their faults.* keys, with the keys' checks.
     CommandCase{"HilLossAboveOne", "hil --gains {gains} --loss 1.5", "--loss: faults.loss: must be a probability"},
     CommandCase{"HilOnMissUnknown", "hil --gains {gains} --on-miss never", "--on-miss: faults.on_miss: must be one of"},
