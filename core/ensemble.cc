@@ -11,6 +11,13 @@
 
 namespace asmc {
 
+std::vector<EnsembleMember> DrawHeldOut(const PlatformParams& base, EnsembleSpec spec, int size, std::uint64_t seed) {
+  spec.size = size;
+  spec.seed = seed;
+  spec.corners = false;
+  return DrawEnsemble(base, spec);
+}
+
 std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t stream) {
   std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;

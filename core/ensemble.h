@@ -81,6 +81,10 @@ struct EnsembleMember {
 /// same with or without it; corners take the range's ends in turn.
 /// Parameters outside the box keep their values from `base`.
 std::vector<EnsembleMember> DrawEnsemble(const PlatformParams& base, const EnsembleSpec& spec);
+/// `size` random members of the scenario's ensemble `spec` drawn with
+/// `seed`, without its corners: a held-out sample (validation, stress's
+/// sample, the recommendation, the adaptation map's cells).
+std::vector<EnsembleMember> DrawHeldOut(const PlatformParams& base, EnsembleSpec spec, int size, std::uint64_t seed);
 
 /// SplitMix64: a small, portable mixing function for derived seeds.
 std::uint64_t MixSeed(std::uint64_t seed, std::uint64_t stream);

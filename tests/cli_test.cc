@@ -2101,6 +2101,27 @@ const std::vector<CommandCase> kCommandCases = {
                 "tune --controller auto --config {dir}/rec-resamples.yaml --out {dir}/g.json",
                 "recommendation.resamples"},
     CommandCase{"VersionWithJunk", "--version junk", "--version takes nothing after it"},
+    // Every other input read through the same path.
+    CommandCase{"StressTwoDocumentConfig", "stress --gains {gains} --config {dir}/two.yaml", "a second YAML document"},
+    CommandCase{"ValidateTwoDocumentScenario", "validate --gains {gains} --conditions scenario --scenario "
+                "{dir}/two.yaml --seed 1", "a second YAML document"},
+    CommandCase{"ExciteTwoDocuments", "excite --scenario {dir}/two.yaml --out {dir}/e.csv", "a second YAML document"},
+    CommandCase{"MapEmptyScenario", "adaptation-map --gains {gains} --seed 5 --scenario {dir}/empty.yaml", "empty"},
+    CommandCase{"HilEmptyScenario", "hil --gains {gains} --conditions scenario --scenario {dir}/comments.yaml",
+                "empty"},
+    CommandCase{"PlantServerTwoDocuments", "plant-server --gains {gains} --out {dir}/p.json --conditions scenario "
+                "--scenario {dir}/two.yaml", "a second YAML document"},
+    CommandCase{"ReportValidationReadError", "report --validation /proc/self/mem --out {dir}/r.html", "read error"},
+    CommandCase{"ReportStressReadError", "report --stress /proc/self/mem --out {dir}/r.html", "read error"},
+    CommandCase{"ReportParamsReadError", "report --params /proc/self/mem --out {dir}/r.html", "read error"},
+    CommandCase{"ValidateBaselineReadError", "validate --gains {gains} --seed 1 --baseline /proc/self/mem",
+                "read error"},
+    CommandCase{"TunePlantReadError", "tune --plant /proc/self/mem --out {dir}/g.json", "read error"},
+    CommandCase{"SimNominalReadError", "simulate --nominal /proc/self/mem --metrics {dir}/m.json", "read error"},
+    CommandCase{"IdentifyValidateOnReadError", "identify {log} --validate-on /proc/self/mem --out {dir}/p.json",
+                "read error"},
+    CommandCase{"SimLogToFifoNobodyReads", "simulate --set simulation.duration=1 --out {dir}/fifo",
+                "nothing reads this FIFO"},
     // A folder that cannot be made is refused before the job runs.
     CommandCase{"ValidateOutFolderCannotBeMade", "validate --gains {gains} --seed 1 --out /proc/asmc-none/v.json",
                 "--out: '/proc/asmc-none/v.json': cannot create the folder '/proc/asmc-none'"},

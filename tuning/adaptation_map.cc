@@ -51,11 +51,7 @@ AdaptationMap MapAdaptation(const Scenario& sc, const std::vector<std::string>& 
     for (double n : options.noise) {
       hooks.context.ThrowIfStopped();
       const Scenario s = MapCell(sc, e, n);
-      EnsembleSpec spec = s.ensemble;
-      spec.size = options.members;
-      spec.seed = options.seed;
-      spec.corners = false;
-      const std::vector<EnsembleMember> members = DrawEnsemble(s.plant, spec);
+      const std::vector<EnsembleMember> members = DrawHeldOut(s.plant, s.ensemble, options.members, options.seed);
       MapCellResult cell;
       cell.events = e, cell.noise = n;
       std::vector<ControllerConfig> tuned = controllers;

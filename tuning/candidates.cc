@@ -235,11 +235,7 @@ void RecommendOnHeldOut(const Scenario& scenario, const TuneOptions& options, co
   if (Problem p = rule.Validate()) throw std::invalid_argument(p.Text());
   CandidateResult& r = *result;
   r.rule = rule;
-  EnsembleSpec spec = scenario.ensemble;
-  spec.size = rule.members;
-  spec.seed = rule.seed;
-  spec.corners = false;
-  const std::vector<EnsembleMember> members = DrawEnsemble(scenario.plant, spec);
+  const std::vector<EnsembleMember> members = DrawHeldOut(scenario.plant, scenario.ensemble, rule.members, rule.seed);
   RunContext context = hooks.context;
   if (context.stop == nullptr) context.stop = hooks.stop_flag;
   const std::size_t n = r.candidates.size();

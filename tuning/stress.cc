@@ -118,11 +118,8 @@ StressResult Adversary::Run(const std::vector<EvalRecord>& replay, double time_o
   r.lower = lower_;
   r.upper = upper_;
   // The sample: members drawn from the box, as a validation would.
-  EnsembleSpec spec = scenario_.ensemble;
-  spec.size = options_.sampled;
-  spec.seed = options_.sampled_seed;
-  spec.corners = false;
-  const std::vector<EnsembleMember> sample = DrawEnsemble(scenario_.plant, spec);
+  const std::vector<EnsembleMember> sample =
+      DrawHeldOut(scenario_.plant, scenario_.ensemble, options_.sampled, options_.sampled_seed);
   const std::vector<RunMetrics> runs = EvaluateEnsemble(scenario_, sample, options_.threads, nullptr, [&] {
     RunContext c = context;
     if (c.stop == nullptr) c.stop = stop_flag;
