@@ -56,8 +56,7 @@ AdaptationMap MapAdaptation(const Scenario& sc, const std::vector<std::string>& 
       cell.events = e, cell.noise = n;
       std::vector<ControllerConfig> tuned = controllers;
       if (options.retune) {
-        // Each law from its own tuned set, whichever law the file recommends.
-        const CandidateResult r = TuneCandidates(s, *options.retune, laws, hooks, controllers);
+        const CandidateResult r = TuneCandidates(s, *options.retune, laws, hooks);
         for (std::size_t k = 0; k < r.candidates.size(); ++k) tuned[k] = r.candidates[k].tune.best;
         cell.tuned_here = true;
       }

@@ -120,16 +120,12 @@ TuneOptions OptionsForLaw(const TuneOptions& options, const std::string& law) {
 }
 
 CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& options,
-                               const std::vector<std::string>& laws, const JobHooks& hooks,
-                               const std::vector<ControllerConfig>& starts) {
+                               const std::vector<std::string>& laws, const JobHooks& hooks) {
   if (laws.empty()) throw std::invalid_argument("auto: no law to compare");
-  if (!starts.empty() && starts.size() != laws.size())
-    throw std::invalid_argument("TuneCandidates: one start per law, or none");
   CandidateResult result;
   for (std::size_t j = 0; j < laws.size(); ++j) {
     const std::string& law = laws[j];
     Scenario sc = scenario;
-    if (!starts.empty()) sc.controller = starts[j];
     sc.controller.type = law;
     Tuner tuner(sc, OptionsForLaw(options, law));
     Candidate cand;

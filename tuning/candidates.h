@@ -98,11 +98,9 @@ struct CandidateResult {
 /// is laws[j]); a law whose contained law was tuned before starts from its
 /// optimum as well. Bounds of `options` that a law has no parameter for are
 /// left out of its space. Each search starts from the scenario's
-/// controller, or from `starts[j]` where given (one per law: each law from
-/// its own earlier tuning, whichever law the scenario holds).
+/// controller (its parameters of that law).
 CandidateResult TuneCandidates(const Scenario& scenario, const TuneOptions& options,
-                               const std::vector<std::string>& laws, const JobHooks& hooks,
-                               const std::vector<ControllerConfig>& starts = {});
+                               const std::vector<std::string>& laws, const JobHooks& hooks);
 
 /// The recommendation of `--controller auto`: scores every tuned candidate of
 /// `result` on `rule.members` held-out members, compares each pair member
