@@ -51,10 +51,9 @@ SimulateSummary SimulateJob(const SimulateOptions& options, const Hooks& hooks) 
     meter.SetTotal(total);
     meter.Set(done);
   };
-  const bool contact = contact_rows;
   s.result = RunScenario(sc, nullptr, 0, options.log ? &s.log : nullptr, nullptr,
                          meter.Wanted() || hooks.stop ? &progress : nullptr,
-                         options.log && contact ? &s.contact : nullptr);
+                         options.log && contact_rows ? &s.contact : nullptr);
   meter.Finish();
   s.ran = true;
   return s;

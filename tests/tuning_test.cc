@@ -526,16 +526,23 @@ TEST(TunerTest, ADivergingMemberDoesNotStopTheJob) {
 namespace asmc::tuning {
 namespace {
 
-// A law embeds the law it contains: the embedded controller, through the
-// tuner's map and back, runs the contained law's loop on every member (the
-// same metrics, to rounding of the decision vector), and a search seeded
-// with it can only end at that cost or lower.
-TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
+/// The paper's infinity for 6 s with sat (w = 0.1 m/s) and 1 mm of position
+/// noise: short runs where the laws differ.
+Scenario ShortSatInfinity() {
   Scenario sc = PaperScenario(TrajectoryType::kInfinity);
   sc.simulation.duration = 6.0;
   sc.controller.switching = Switching::kSat;
   sc.controller.width = 0.1;
   sc.simulation.noise.position = 1e-3;
+  return sc;
+}
+
+// A law embeds the law it contains: the embedded controller, through the
+// tuner's map and back, runs the contained law's loop on every member (the
+// same metrics, to rounding of the decision vector), and a search seeded
+// with it can only end at that cost or lower.
+TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
+  Scenario sc = ShortSatInfinity();
   // Every law of the registry that declares a contained law (kContains).
   std::vector<std::string> outers;
   Laws::ForEach([&outers](const auto* tag) {
@@ -597,11 +604,7 @@ TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
 // paper's gains loses to the adaptive one by more than the margin on every
 // member, and then the adaptive law is recommended, with the pair's figures.
 TEST(RecommendTest, TheSimplerLawUnlessTheOtherIsBetterByTheMarginAndSignificantly) {
-  Scenario sc = PaperScenario(TrajectoryType::kInfinity);
-  sc.simulation.duration = 6.0;
-  sc.controller.switching = Switching::kSat;
-  sc.controller.width = 0.1;
-  sc.simulation.noise.position = 1e-3;
+  Scenario sc = ShortSatInfinity();
   TuneOptions o;
   o.space.switching = Switching::kSat;
   auto candidates = [&](const ControllerConfig& smc, const ControllerConfig& asmc) {
