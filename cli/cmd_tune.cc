@@ -31,7 +31,7 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
   // The gain columns are the tuned law's own.
   const std::vector<tuning::VariableReport> columns =
       front.points.empty() ? std::vector<tuning::VariableReport>{} : front.points.front().tune.variables;
-  csv << "point," << a.name << "," << b.name << ",bound_" << b.name << ",dominated,knee,breaks_bound";
+  csv << "point," << a.name << "," << b.name << ",bound_" << b.name << ",dominated,knee,breaks_bound,search,repeats";
   for (const auto& v : columns) csv << "," << v.name;
   csv << "\n";
   std::ostringstream data, broken;
@@ -43,7 +43,8 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
     const ControllerConfig& c = pt.tune.best;
     csv << i << "," << pt.a << "," << pt.b << ","
         << (std::isfinite(pt.level) ? std::to_string(pt.level) : "none") << "," << pt.dominated << ","
-        << (static_cast<int>(i) == front.knee) << "," << !pt.broken.empty();
+        << (static_cast<int>(i) == front.knee) << "," << !pt.broken.empty() << "," << pt.search << ","
+        << (pt.repeats >= 0 ? std::to_string(pt.repeats) : "none");
     for (const auto& v : pt.tune.variables) csv << "," << v.value;
     csv << "\n";
     if (!pt.dominated) data << pt.b << " " << pt.a << " " << i << "\n";
@@ -57,6 +58,8 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
                       {"knee", static_cast<int>(i) == front.knee},
                       {"breaks_bound", !pt.broken.empty()},
                       {"broken_bounds", pt.broken},
+                      {"search", pt.search},
+                      {"repeats", pt.repeats >= 0 ? nlohmann::json(pt.repeats) : nlohmann::json(nullptr)},
                       {"gains", g}});
   }
   const std::string csv_path = Beside(out, ".front.csv");
@@ -68,6 +71,7 @@ void WriteFront(const std::string& out, const tuning::ParetoResult& front, const
              {"method", "epsilon-constraint: minimise a with the aggregate of b bounded"},
              {"points_breaking_their_bound", BrokenPoints(front)},
              {"complete", front.defect.empty()},
+             {"trade_off", !front.no_trade_off},
              {"points", points}});
   const fs::path png(Beside(out, ".front.png"));
   const std::string dir = png.parent_path().empty() ? "." : png.parent_path().string();
@@ -102,12 +106,14 @@ void PrintTuneSummary(const TuneArgs& args, const PreparedTune& job, const TuneO
     for (const auto& c : run.laws.candidates)
       std::cout << "  law:          " << c.law << ": objective "
                 << (c.tune.best_runs.empty() ? std::string("(stopped)") : std::to_string(c.tune.best_score.penalised))
-                << (c.seeded_from.empty() ? "" : ", started also from the " + c.seeded_from + " optimum") << "\n";
+                << (c.seeded_from.empty() ? "" : ", started also from the " + c.seeded_from + " optimum") << " ("
+                << c.tune.search.evaluations << " evaluations)\n";
     std::cout << "  recommended:  " << run.laws.reason << "\n";
   }
   if (!job.nested.empty()) {
     const auto& inner = run.laws.candidates[0].tune;
-    std::cout << "  nested:       " << job.nested[0] << " tuned first, objective "
+    std::cout << "  nested:       " << job.nested[0] << " tuned first (" << inner.search.evaluations
+              << " evaluations), objective "
               << (inner.best_runs.empty() ? std::string("(stopped)") : FormatNumber(inner.best_score.penalised, 4))
               << (run.inner_only ? "; stopped before " + job.nested[1] + " was searched"
                                  : "; " + job.nested[1] + " started also from its optimum")
@@ -118,7 +124,17 @@ void PrintTuneSummary(const TuneArgs& args, const PreparedTune& job, const TuneO
               << run.rounds.chosen << "; " << run.rounds.stop_reason << "\n";
   if (job.pareto) {
     std::cout << "  front:        " << run.front.points.size() << " points, knee = point " << run.front.knee
-              << " (" << Beside(args.out, ".front.csv") << ")\n";
+              << " (" << Beside(args.out, ".front.csv") << "), by increasing " << tuning::kMetrics[job.front_options.b].name
+              << "; the front searches' numbers are its search column\n";
+    if (run.front.no_trade_off)
+      std::cout << "  note:         no trade-off: the set of least " << tuning::kMetrics[job.front_options.a].name
+                << " has no more " << tuning::kMetrics[job.front_options.b].name << " than the set of least "
+                << tuning::kMetrics[job.front_options.b].name << " on these members; no bounded point was searched\n";
+    for (std::size_t i = 0; i < run.front.points.size(); ++i)
+      if (run.front.points[i].repeats >= 0)
+        std::cout << "  note:         front point " << i << " repeats point " << run.front.points[i].repeats
+                  << " (same " << tuning::kMetrics[job.front_options.a].name << " and " << tuning::kMetrics[job.front_options.b].name
+                  << ": its bound did not bind)\n";
     for (int i : BrokenPoints(run.front))
       for (const std::string& b : run.front.points[static_cast<std::size_t>(i)].broken)
         std::cout << "  warning:      front point " << i << (i == run.front.knee ? " (the knee)" : "")
@@ -127,6 +143,11 @@ void PrintTuneSummary(const TuneArgs& args, const PreparedTune& job, const TuneO
   std::string front;
   if (job.pareto)
     for (const char* suffix : {".front.csv", ".front.json", ".front.png"}) front += ", " + Beside(args.out, suffix);
+  int evaluations = 0;
+  for (const auto& records : run.jobs) evaluations += static_cast<int>(records.size());
+  if (run.jobs.size() > 1)
+    std::cout << "  evaluations:  " << evaluations << " in all over " << run.jobs.size()
+              << " searches (each searches with the whole --budget); the best cost line counts the last\n";
   std::cout << summary.Report() << "  wrote:        " << args.out << ", " << trace << ", " << png << front
             << (args.report.empty() ? "" : ", " + args.report)
             << (args.job.checkpoint.empty() ? "" : ", " + args.job.checkpoint) << "\n";

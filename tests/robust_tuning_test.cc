@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/scenario.h"
@@ -206,6 +207,56 @@ TEST(ParetoTest, TheFrontRunsBetweenItsEndsWithoutDominatedPoints) {
   EXPECT_FALSE(r.points[static_cast<std::size_t>(r.knee)].dominated);
   // The a end has the largest b and the b end the smallest among the ends.
   EXPECT_GE(r.points.back().b, r.points.front().b);
+}
+
+// Every point names the search that made it, and a point that repeats
+// another (its bound did not bind) is marked and never the knee.
+TEST(ParetoTest, PointsNameTheirSearchAndRepeatsAreMarked) {
+  Scenario sc = Short(3.0);
+  TuneOptions o;
+  o.members = 2;
+  o.search.budget = 30;
+  o.threads = 2;
+  ParetoOptions p;
+  p.a = MetricIndex("tail_rms");
+  p.b = MetricIndex("chattering");
+  p.points = 3;
+  const ParetoResult r = TradeOffFront(sc, o, p, JobHooks{});
+  std::vector<int> searches;
+  for (const auto& x : r.points) searches.push_back(x.search);
+  std::sort(searches.begin(), searches.end());
+  for (std::size_t k = 0; k < searches.size(); ++k) EXPECT_EQ(searches[k], static_cast<int>(k));
+  // The ends are searches 0 (least a) and 1 (least b).
+  for (const auto& x : r.points) {
+    if (x.search == 0) EXPECT_TRUE(std::isinf(x.level));
+    if (x.search == 1) EXPECT_TRUE(std::isinf(x.level));
+    if (x.search >= 2) EXPECT_TRUE(std::isfinite(x.level));
+  }
+
+  // Synthetic points: (a, b) = (3, 1), (1, 3), (1.5, 1.5), and (1.5, 1.5) again.
+  auto point = [](double a, double b, int search) {
+    ParetoPoint q;
+    q.a = a;
+    q.b = b;
+    q.search = search;
+    return q;
+  };
+  ParetoResult f;
+  FinishFront(f, {point(1, 3, 0), point(3, 1, 1), point(1.5, 1.5, 2), point(1.5, 1.5, 3)});
+  ASSERT_EQ(f.points.size(), 4u);
+  EXPECT_EQ(f.points[0].search, 1);  // by increasing b
+  EXPECT_EQ(f.points[1].search, 2);
+  EXPECT_EQ(f.points[1].repeats, -1);
+  EXPECT_EQ(f.points[2].search, 3);
+  EXPECT_EQ(f.points[2].repeats, 1);
+  EXPECT_FALSE(f.points[2].dominated);
+  EXPECT_EQ(f.points[3].search, 0);
+  EXPECT_EQ(f.knee, 1);  // the bend, not its repeat
+  // A dominated point is not a repeat: (2, 2) lies behind (1.5, 1.5).
+  ParetoResult g;
+  FinishFront(g, {point(1, 3, 0), point(3, 1, 1), point(1.5, 1.5, 2), point(2, 2, 3)});
+  EXPECT_TRUE(g.points[2].dominated);
+  EXPECT_EQ(g.points[2].repeats, -1);
 }
 
 TEST(TunerTest, FindingsNameBoundsAdaptationAndThePeakFromTheInitialError) {

@@ -112,6 +112,38 @@ Problem ParetoOptions::Validate() const {
   return {};
 }
 
+void FinishFront(ParetoResult& result, std::vector<ParetoPoint> points) {
+  std::stable_sort(points.begin(), points.end(), [](const ParetoPoint& x, const ParetoPoint& y) { return x.b < y.b; });
+  auto same = [](double x, double y) { return x == y || std::abs(x - y) <= 1e-12 * std::max(std::abs(x), std::abs(y)); };
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (std::size_t j = 0; j < i && points[i].repeats < 0; ++j)
+      if (same(points[i].a, points[j].a) && same(points[i].b, points[j].b)) points[i].repeats = static_cast<int>(j);
+  for (auto& p : points)
+    for (const auto& q : points)
+      if (&p != &q && q.a <= p.a && q.b <= p.b && (q.a < p.a || q.b < p.b)) p.dominated = true;
+  // Knee: in coordinates normalised to the front's extent, the point
+  // farthest from the line through its two ends.
+  std::vector<int> front;
+  for (int i = 0; i < static_cast<int>(points.size()); ++i)
+    if (!points[static_cast<std::size_t>(i)].dominated && points[static_cast<std::size_t>(i)].repeats < 0) front.push_back(i);
+  if (front.size() >= 3) {
+    const ParetoPoint& lo = points[static_cast<std::size_t>(front.front())];
+    const ParetoPoint& hi = points[static_cast<std::size_t>(front.back())];
+    const double da = std::max(std::abs(hi.a - lo.a), 1e-300), db = std::max(std::abs(hi.b - lo.b), 1e-300);
+    double best = -1.0;
+    for (int i : front) {
+      const ParetoPoint& p = points[static_cast<std::size_t>(i)];
+      const double x = (p.b - lo.b) / db, y = (p.a - lo.a) / da;
+      const double ex = (hi.b - lo.b) / db, ey = (hi.a - lo.a) / da;
+      const double dist = std::abs(ex * y - ey * x) / std::hypot(ex, ey);
+      if (dist > best) best = dist, result.knee = i;
+    }
+  } else if (!front.empty()) {
+    result.knee = front.front();
+  }
+  result.points = std::move(points);
+}
+
 ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options, const ParetoOptions& pareto,
                            const JobHooks& hooks) {
   if (Problem m = pareto.Validate()) throw std::invalid_argument(m.Text());
@@ -129,7 +161,8 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     if (!start.empty()) tuner.SetStartPoint(start);
     ParetoPoint p;
     p.level = level;
-    const int index = job++;  // the point's number, as the summary and the front file give it
+    const int index = job++;  // the search's number, as the trace and the front file give it
+    p.search = index;
     p.tune = RunJob(tuner, index, hooks);
     const auto& runs = p.tune.best_runs;
     std::vector<double> av, bv;
@@ -143,11 +176,16 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     p.b = runs.empty() ? inf : AggregateCosts(o.objective, bv);
     if (!runs.empty()) p.broken = BrokenBounds(p.tune.best_score, o.objective);
     start = p.tune.search.best_x;
-    if (hooks.on_progress)
-      hooks.on_progress("front point " + std::to_string(index) + ": " + kMetrics[pareto.a].name + " " + FormatNumber(p.a, 4) + " " +
-                        kMetrics[pareto.a].unit + ", " + kMetrics[pareto.b].name + " " + FormatNumber(p.b, 4) + " " +
-                        kMetrics[pareto.b].unit +
-                        (std::isfinite(level) ? " (bound " + FormatNumber(level, 4) + ")" : std::string(" (free)")));
+    if (hooks.on_progress) {
+      // Points are numbered by increasing b once the front is complete; while
+      // it is built, each is named by its search and what it minimised.
+      const std::string what = std::isfinite(level)
+                                   ? std::string(kMetrics[pareto.b].name) + " <= " + FormatNumber(level, 4)
+                                   : std::string("the ") + kMetrics[weight_on].name + " end";
+      hooks.on_progress("front search " + std::to_string(index) + " (" + std::to_string(index + 1) + " of " +
+                        std::to_string(pareto.points) + ", " + what + "): " + kMetrics[pareto.a].name + " " + FormatNumber(p.a, 4) + " " + kMetrics[pareto.a].unit +
+                        ", " + kMetrics[pareto.b].name + " " + FormatNumber(p.b, 4) + " " + kMetrics[pareto.b].unit);
+    }
     return p;
   };
   const double inf = std::numeric_limits<double>::infinity();
@@ -180,7 +218,8 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     result.defect = e.what();
     return result;
   }
-  if (end_a.b > end_b.b) {
+  result.no_trade_off = !(end_a.b > end_b.b);
+  if (!result.no_trade_off) {
     start = end_a.tune.search.best_x;
     for (int k = 1; k + 1 < pareto.points && !Stopped(hooks); ++k) {
       const double level = end_a.b + (end_b.b - end_a.b) * k / (pareto.points - 1);
@@ -195,31 +234,7 @@ ParetoResult TradeOffFront(const Scenario& scenario, const TuneOptions& options,
     }
   }
   points.push_back(end_b);
-  std::sort(points.begin(), points.end(), [](const ParetoPoint& x, const ParetoPoint& y) { return x.b < y.b; });
-  for (auto& p : points)
-    for (const auto& q : points)
-      if (&p != &q && q.a <= p.a && q.b <= p.b && (q.a < p.a || q.b < p.b)) p.dominated = true;
-  // Knee: in coordinates normalised to the front's extent, the point
-  // farthest from the line through its two ends.
-  std::vector<int> front;
-  for (int i = 0; i < static_cast<int>(points.size()); ++i)
-    if (!points[static_cast<std::size_t>(i)].dominated) front.push_back(i);
-  if (front.size() >= 3) {
-    const ParetoPoint& lo = points[static_cast<std::size_t>(front.front())];
-    const ParetoPoint& hi = points[static_cast<std::size_t>(front.back())];
-    const double da = std::max(std::abs(hi.a - lo.a), 1e-300), db = std::max(std::abs(hi.b - lo.b), 1e-300);
-    double best = -1.0;
-    for (int i : front) {
-      const ParetoPoint& p = points[static_cast<std::size_t>(i)];
-      const double x = (p.b - lo.b) / db, y = (p.a - lo.a) / da;
-      const double ex = (hi.b - lo.b) / db, ey = (hi.a - lo.a) / da;
-      const double dist = std::abs(ex * y - ey * x) / std::hypot(ex, ey);
-      if (dist > best) best = dist, result.knee = i;
-    }
-  } else if (!front.empty()) {
-    result.knee = front.front();
-  }
-  result.points = std::move(points);
+  FinishFront(result, std::move(points));
   return result;
 }
 

@@ -67,6 +67,8 @@ struct ParetoPoint {
   TuneSummary tune;
   double a = 0.0, b = 0.0;  ///< aggregates over the tuning members
   bool dominated = false;
+  int search = -1;   ///< the search that made it, as the progress lines and the trace number it
+  int repeats = -1;  ///< an earlier point with the same a and b (the bound did not bind), or -1
   /// The bounds this point was tuned under that its set breaks (its bound
   /// on b among them), one line each; empty when all hold.
   std::vector<std::string> broken;
@@ -75,10 +77,17 @@ struct ParetoPoint {
 struct ParetoResult {
   std::vector<ParetoPoint> points;  ///< by increasing b
   int knee = -1;                    ///< the non-dominated point farthest from the line between the ends
+  /// The least-a set has b no higher than the least-b set: a and b do not
+  /// trade off on these members, and no bounded point was searched.
+  bool no_trade_off = false;
   /// A defect of asmc that ended the front early: the points before it
   /// are kept; empty when the front is complete.
   std::string defect;
 };
+
+/// Orders a front's points by increasing b, marks the dominated ones and
+/// those that repeat an earlier point, and picks the knee.
+void FinishFront(ParetoResult& result, std::vector<ParetoPoint> points);
 
 /// The trade-off front: the two ends (minimise a alone, then b alone),
 /// then a minimised with the aggregate of b bounded at evenly spaced levels
