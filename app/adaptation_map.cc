@@ -100,9 +100,21 @@ AdaptationMapSummary AdaptationMapJob(const AdaptationMapOptions& args, const Ho
         throw MakeInputError(args.retune, "for " + law + ": " + p.Text());
     s.options.retune = cfg.options;
   }
-  for (const std::string& n : s.loaded.notes) hooks.Note(n);
-
   const std::size_t cells = s.options.events.size() * s.options.noise.size();
+  std::string size_note;
+  {
+    // Each cell scores every law on its members (after tuning each again,
+    // with --retune, on the tuning config's members).
+    const double laws = static_cast<double>(s.laws.size()), members = static_cast<double>(s.options.members);
+    const double tuning_runs =
+        s.options.retune ? laws * s.options.retune->search.budget * s.options.retune->members : 0.0;
+    const double steps_per_run = sc.simulation.duration / sc.simulation.control_period;
+    size_note = CheckJobSize({"--ensemble", laws * members,
+                              static_cast<double>(cells) * (laws * members + tuning_runs) * steps_per_run});
+  }
+  for (const std::string& n : s.loaded.notes) hooks.Note(n);
+  if (!size_note.empty()) hooks.Note(size_note);
+
   Meter meter(hooks, "adaptation-map", "cells", static_cast<long long>(cells));
   std::size_t at = 0;
   tuning::JobHooks jobs;

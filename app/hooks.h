@@ -34,6 +34,10 @@ struct Hooks {
   /// A line for the user, whole ("tune: law smc done ...", "asmc: note:
   /// ..."), as the command line prints it on stderr. Null: silent.
   std::function<void(const std::string&)> line;
+  /// Whether tune and stress say each new best in a line of its own (above
+  /// a drawn bar); the command line asks for them on a terminal only, where
+  /// a log gets the meter's periodic whole line instead.
+  bool best_lines = true;
   /// The stop request: once set, the evaluation in flight is given up and
   /// the job ends early (Stopped, or a partial result where the job keeps
   /// one, as tune and stress do). Null: nothing stops it.

@@ -117,7 +117,7 @@ void Progress::Update(const tuning::EvalRecord& r, const tuning::SearchResult& s
   std::snprintf(best, sizeof best, "%.5g", maximise_ ? -so_far.best.penalised : so_far.best.penalised);
   const int done = before_ + so_far.evaluations;
   const bool changed = so_far.best_index == so_far.evaluations - 1 && best != shown_best_;
-  if (changed) {
+  if (changed && meter_.BestLines()) {
     meter_.Line("evaluation " + std::to_string(done) + " (stage " + std::to_string(r.stage) + "): best " + best);
     shown_best_ = best;
   }

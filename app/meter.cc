@@ -1,5 +1,13 @@
 #include "app/meter.h"
 
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "app/errors.h"
+#include "core/format.h"
+
 namespace asmc::app {
 
 Meter::Meter(const Hooks& hooks, std::string label, std::string unit, long long total)
@@ -38,6 +46,50 @@ void Meter::Finish(const std::string& summary) {
   finished_ = true;
   if (reported_) Report(0, "", -1, false, true);
   if (!summary.empty()) hooks_.Line(label_ + ": " + summary);
+}
+
+namespace {
+
+/// MemAvailable of /proc/meminfo in bytes; 0 when it cannot be read.
+double AvailableMemory() {
+  std::ifstream in("/proc/meminfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("MemAvailable:", 0) == 0) {
+      std::istringstream fields(line.substr(13));
+      double kib = 0.0;
+      if (fields >> kib) return kib * 1024.0;
+    }
+  return 0.0;
+}
+
+std::string Bytes(double b) {
+  const char* unit[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  int k = 0;
+  while (b >= 1024.0 && k < 4) b /= 1024.0, ++k;
+  return FormatNumber(b < 10 ? "%.1f " : "%.0f ", b) + unit[k];
+}
+
+std::string Duration(double s) {
+  if (s < 3600.0) return FormatNumber("%.0f min", s / 60.0);
+  if (s < 86400.0 * 2) return FormatNumber("%.1f h", s / 3600.0);
+  return FormatNumber("%.0f days", s / 86400.0);
+}
+
+}  // namespace
+
+std::string CheckJobSize(const JobSize& size) {
+  const double need = size.held_runs * kBytesPerHeldRun;
+  const double have = AvailableMemory();
+  if (have > 0.0 && need > 0.9 * have)
+    throw InputError(size.flag + ": " + FormatNumber("%.4g", size.held_runs) + " member runs held at once need about " +
+                     Bytes(need) + " (" + Bytes(kBytesPerHeldRun) + " each); this machine has " + Bytes(have) +
+                     " available: use fewer members");
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const double seconds = size.steps / (kStepsPerCoreSecond * cores);
+  if (!std::isfinite(seconds) || seconds <= 600.0) return "";
+  return FormatNumber("this job simulates about %.2g control steps: about ", size.steps) + Duration(seconds) +
+         " on this machine's " + std::to_string(cores) + " core" + (cores == 1 ? "" : "s") +
+         FormatNumber(" at %.0g steps/s each (the meter shows the time left as it goes)", kStepsPerCoreSecond);
 }
 
 }  // namespace asmc::app

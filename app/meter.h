@@ -24,6 +24,7 @@ class Meter {
 
   /// Whether Set is worth calling: someone watches the progress.
   bool Wanted() const { return static_cast<bool>(hooks_.progress); }
+  bool BestLines() const { return hooks_.best_lines; }
   /// `done` of the total, with `extra` after the rate ("best 0.61");
   /// `fresh` of them done by this process (not replayed), for the rate.
   void Set(long long done, const std::string& extra = "", long long fresh = -1, bool force = false);
@@ -45,5 +46,28 @@ class Meter {
   bool finished_ = false, reported_ = false;
   std::chrono::steady_clock::time_point start_, last_{};
 };
+
+/// A job's size, estimated before it starts: the member runs whose results
+/// it holds at once (members times gain sets) and the control steps it
+/// simulates in all.
+struct JobSize {
+  std::string flag;        ///< the option that sets the members ("--ensemble")
+  double held_runs = 0.0;  ///< member runs whose results are held together
+  double steps = 0.0;      ///< control steps of every run of the job
+};
+
+/// Bytes one held member run takes (its plant, seeds, metrics and the
+/// bookkeeping around them): measured 0.7 to 1.4 KiB for stress, validate and
+/// tune, taken at 1.5 KiB.
+inline constexpr double kBytesPerHeldRun = 1536.0;
+/// Control steps a second one core simulates, to say how long a job takes
+/// (the reduced engine on the reference machine: 7e6 a core).
+inline constexpr double kStepsPerCoreSecond = 7e6;
+
+/// Refuses (InputError naming `size.flag`) a job whose held runs need more
+/// memory than this machine has available (MemAvailable). Returns the note
+/// a job of more than ten minutes gives of its time on this machine's
+/// cores (empty for a shorter one), for the job to print with its notes.
+std::string CheckJobSize(const JobSize& size);
 
 }  // namespace asmc::app

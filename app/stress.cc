@@ -133,6 +133,13 @@ StressSummary StressJob(const StressOptions& options, const Hooks& hooks) {
   const GainsFile file = ReadGainsFile(options.gains);
   tuning::ObjectiveSpec objective = ResolveObjective(file, options.objective);
   objective.criteria = ResolveCriteria(loaded.recorded, options.gains, options.tail_tolerance, options.torque_limit, options.limits);
+  std::string size_note;
+  {
+    const double steps_per_run = sc.simulation.duration / sc.simulation.control_period;
+    // One run an evaluation (a plant, a period, a noise seed), then the sample.
+    const double held = static_cast<double>(o.sampled) + 1.0;
+    size_note = CheckJobSize({"--sampled", held, (static_cast<double>(o.search.budget) + o.sampled) * steps_per_run});
+  }
   std::unique_ptr<tuning::Adversary> adversary;
   try {
     adversary = std::make_unique<tuning::Adversary>(sc, objective, o);
@@ -165,6 +172,7 @@ StressSummary StressJob(const StressOptions& options, const Hooks& hooks) {
 
   // Every input is checked: now tell what the run will use.
   for (const std::string& n : loaded.notes) hooks.Note(n);
+  if (!size_note.empty()) hooks.Note(size_note);
   adversary->stop_flag = hooks.stop;
   adversary->context = hooks.Context();
   Progress progress(hooks, "stress", o.search.budget, /*maximise=*/true);

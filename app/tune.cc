@@ -528,8 +528,21 @@ TuneSummary TuneJob(const TuneOptions& options, const Hooks& hooks) {
     jobs.replay = old.jobs;
     out.time_offset = old.elapsed;
   }
+  std::string size_note;
+  {
+    const double searches = static_cast<double>(std::max(
+        {std::size_t{1}, job.candidates.size(), job.nested.size(),
+         job.pareto ? static_cast<std::size_t>(job.front_options.points) : std::size_t{0},
+         job.adversarial ? static_cast<std::size_t>(job.adv.rounds) : std::size_t{0}}));
+    const double members = static_cast<double>(o.members);
+    const double held_out = job.candidates.empty() ? 0.0 : static_cast<double>(job.cfg.recommend.members);
+    const double steps_per_run = sc.simulation.duration / sc.simulation.control_period;
+    size_note = CheckJobSize({"--ensemble", std::max(members, held_out),
+                              (searches * o.search.budget * members + held_out * searches) * steps_per_run});
+  }
   // Every input is checked: now tell what the run will use.
   for (const std::string& n : job.loaded.notes) hooks.Note(n);
+  if (!size_note.empty()) hooks.Note(size_note);
   jobs.stop_flag = hooks.stop;
   jobs.context = hooks.Context();
   Progress progress(hooks, "tune",

@@ -319,7 +319,19 @@ ValidateSummary ValidateJob(const ValidateOptions& options, const Hooks& hooks) 
     candidates.push_back(ParseBaseline(options.baselines[k], base_scenario, static_cast<int>(k) + 1));
 
   // Every input is checked: now tell what the run will use.
+  std::string size_note;
+  {
+    const double sets = static_cast<double>(candidates.size());
+    const double runs = static_cast<double>(options.ensemble);
+    const double longs = !long_horizon.Enabled() ? 0.0
+                         : long_horizon.members > 0 ? std::min(runs, static_cast<double>(long_horizon.members))
+                                                    : runs;
+    const double ts = sc.simulation.control_period;
+    size_note = CheckJobSize({"--ensemble", (runs + longs) * sets,
+                              sets * (runs * sc.simulation.duration + longs * long_horizon.duration) / ts});
+  }
   for (const std::string& n : loaded.notes) hooks.Note(n);
+  if (!size_note.empty()) hooks.Note(size_note);
   EnsembleSpec spec = sc.ensemble;
   spec.size = static_cast<int>(options.ensemble);
   spec.seed = seed;

@@ -53,13 +53,14 @@ void Draw(const ProgressEvent& e) {
 }
 
 /// Seconds between progress lines when stderr is no terminal: 5, or
-/// ASMC_PROGRESS_EVERY (a number in (0, 3600]).
+/// ASMC_PROGRESS_EVERY (a number in (0, 3600]; 0: none, for a transcript
+/// that is the same on every run).
 double PrintEvery() {
   const char* text = std::getenv("ASMC_PROGRESS_EVERY");
   if (text == nullptr) return 5.0;
   char* end = nullptr;
   const double v = std::strtod(text, &end);
-  return end != text && *end == '\0' && v > 0.0 && v <= 3600.0 ? v : 5.0;
+  return end != text && *end == '\0' && v >= 0.0 && v <= 3600.0 ? v : 5.0;
 }
 
 /// Progress into a log or a pipe: a whole line every few seconds, nothing
@@ -67,7 +68,7 @@ double PrintEvery() {
 void Print(const ProgressEvent& e) {
   static const double every = PrintEvery();
   static std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
-  if (e.finished) return;
+  if (e.finished || every == 0.0) return;
   const auto now = std::chrono::steady_clock::now();
   if (std::chrono::duration<double>(now - last).count() < every) return;
   last = now;
@@ -86,7 +87,9 @@ void Print(const ProgressEvent& e) {
 
 Hooks TerminalHooks(bool quiet, const std::atomic<bool>* stop) {
   Hooks h;
-  if (!quiet) h.progress = ::isatty(2) != 0 ? Draw : Print;
+  const bool terminal = ::isatty(2) != 0;
+  if (!quiet) h.progress = terminal ? Draw : Print;
+  h.best_lines = terminal;
   if (!quiet)
     h.line = [](const std::string& text) {
       TheLine().Clear();

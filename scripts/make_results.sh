@@ -16,6 +16,8 @@ what=${1:-all}
 scripts/install_deps.sh
 scripts/build.sh release
 asmc=build/release/cli/asmc
+# Transcripts without the periodic progress lines, the same on every run.
+export ASMC_PROGRESS_EVERY=0
 
 if [ "$what" = all ] || [ "$what" = paper ]; then
   rm -rf results/paper
