@@ -43,7 +43,15 @@ constexpr std::size_t kNoteBytes = 1024;
 std::array<std::array<char, kNoteBytes>, 2> g_notes{};
 std::atomic<int> g_note{-1};
 
+/// Nesting depth of DeferCleanupSignal, and the signal it held back.
+std::atomic<int> g_defer{0};
+std::atomic<int> g_deferred{0};
+
 extern "C" void RemoveTemporariesAndDie(int sig) {
+  if (g_defer.load() > 0) {
+    g_deferred.store(sig);
+    return;
+  }
   const int note = g_note.load();
   if (note >= 0) {
     const char* head = sig == SIGINT ? "asmc: stopped by SIGINT " : "asmc: stopped by SIGTERM ";
@@ -94,6 +102,13 @@ void SetSignalNote(const std::string& line) {
   buf[n] = '\n';
   buf[n + 1] = '\0';
   g_note.store(next);
+}
+
+DeferCleanupSignal::DeferCleanupSignal() { g_defer.fetch_add(1); }
+
+DeferCleanupSignal::~DeferCleanupSignal() {
+  if (g_defer.fetch_sub(1) == 1)
+    if (const int sig = g_deferred.exchange(0)) RemoveTemporariesAndDie(sig);
 }
 
 TemporaryPath::TemporaryPath(const std::string& path) {

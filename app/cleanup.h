@@ -21,6 +21,17 @@ void InstallCleanupOnSignal();
 /// line.
 void SetSignalNote(const std::string& line);
 
+/// While alive, the handler InstallCleanupOnSignal sets holds a signal
+/// back: it is taken when this ends. An output transaction's commit renames
+/// under it, so a signal leaves every output or none, never some.
+class DeferCleanupSignal {
+ public:
+  DeferCleanupSignal();
+  ~DeferCleanupSignal();
+  DeferCleanupSignal(const DeferCleanupSignal&) = delete;
+  DeferCleanupSignal& operator=(const DeferCleanupSignal&) = delete;
+};
+
 /// Registers `path` for removal on a signal while alive (it does not
 /// create or remove the file itself).
 class TemporaryPath {

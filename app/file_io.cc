@@ -510,6 +510,7 @@ void OutputTransaction::Commit() {
   for (const Pending& p : g_open->pending) RefuseInputTarget(p.target);
   std::vector<Pending> pending = std::move(g_open->pending);
   g_open->pending.clear();
+  const DeferCleanupSignal all_or_none;  // a signal now is taken once every output is in place
   std::vector<std::string> backups;
   std::vector<std::unique_ptr<TemporaryPath>> registered;
   std::size_t done = 0;

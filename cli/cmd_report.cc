@@ -46,8 +46,10 @@ int RunReport(const ReportArgs& args) {
     throw InputError(args.validation + ": --validation expects a validate --out document ('gains' is a section)");
   page.stress = ReadDocument("--stress", args.stress, "worst", "a stress --out document");
   page.params = ReadDocument("--params", args.params, "parameters", "an identify --out document");
+  OutputTransaction outputs;  // the page, or nothing (not the folder made for it either)
   WriteTextAtomically(args.out, ReportHtml(page));
-  std::cout << "wrote " << args.out << "\n";
+  outputs.Commit();
+  if (!args.quiet) std::cout << "wrote " << args.out << "\n";
   return kExitOk;
 }
 

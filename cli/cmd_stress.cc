@@ -70,7 +70,7 @@ int RunStress(const StressArgs& args) {
   }
   if (interrupted) {
     std::cerr << "asmc: stress stopped by " << signals.SignalName() << "; the worst case so far"
-              << (job.checkpoint.empty() ? "" : " and the checkpoint") << " are written\n";
+              << (job.checkpoint.empty() ? " is written" : " and the checkpoint are written") << "\n";
     return signals.ExitStatus();
   }
   return kExitOk;

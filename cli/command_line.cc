@@ -123,7 +123,8 @@ Runner AddReport(CLI::App* cmd) {
                        {"--validation", "a validate --out document", &a.validation, Path()},
                        {"--stress", "a stress --out document", &a.stress, Path()},
                        {"--params", "an identify --out document (params.json)", &a.params, Path()},
-                       {"--out", "the HTML page to write", &a.out, Path()}});
+                       {"--out", "the HTML page to write", &a.out, Path()},
+                       QuietRow(&a.quiet)});
   return [args] { return RunReport(*args); };
 }
 

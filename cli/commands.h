@@ -70,6 +70,7 @@ int RunReproduce(const ReproduceArgs& args);
 /// asmc report: one page from the documents the jobs wrote.
 struct ReportArgs {
   std::string gains, validation, stress, params, out;
+  bool quiet = false;
 };
 int RunReport(const ReportArgs& args);
 
