@@ -5,6 +5,7 @@
 
 #include <csignal>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -167,11 +168,43 @@ GainBounds GainBounds::Of(const ControllerConfig& controller) {
   return b;
 }
 
+std::vector<std::size_t> PlotRows(std::size_t n, std::size_t columns,
+                                  const std::function<double(std::size_t, std::size_t)>& value) {
+  std::vector<std::size_t> rows;
+  if (n <= kPlotRowsWhole) {
+    rows.resize(n);
+    for (std::size_t k = 0; k < n; ++k) rows[k] = k;
+    return rows;
+  }
+  const std::size_t size = (n + kPlotBuckets - 1) / kPlotBuckets;
+  std::vector<std::size_t> bucket;
+  for (std::size_t from = 0; from < n; from += size) {
+    const std::size_t to = std::min(n, from + size);
+    bucket = {from, to - 1};
+    for (std::size_t j = 0; j < columns; ++j) {
+      std::size_t lo = from, hi = from;
+      for (std::size_t k = from + 1; k < to; ++k) {
+        const double v = value(k, j);
+        if (v < value(lo, j)) lo = k;
+        if (v > value(hi, j)) hi = k;
+      }
+      bucket.push_back(lo);
+      bucket.push_back(hi);
+    }
+    std::sort(bucket.begin(), bucket.end());
+    bucket.erase(std::unique(bucket.begin(), bucket.end()), bucket.end());
+    rows.insert(rows.end(), bucket.begin(), bucket.end());
+  }
+  return rows;
+}
+
 void PlotRun(const std::vector<LogRow>& log, const std::string& dir, const std::string& title,
              const GainBounds& bounds) {
   std::ostringstream data;
   data.precision(9);
-  for (const LogRow& r : log) {
+  const std::size_t width = log.empty() ? 0 : log.front().size();
+  for (std::size_t k : PlotRows(log.size(), width, [&log](std::size_t row, std::size_t j) { return log[row][j]; })) {
+    const LogRow& r = log[k];
     for (std::size_t j = 0; j < r.size(); ++j) data << r[j] << (j + 1 < r.size() ? ' ' : '\n');
   }
   const TempDataFile file(dir, "run", data.str());
@@ -223,7 +256,13 @@ void PlotPath(const std::vector<LogRow>& log, const std::vector<ContactRow>& con
   // wheels are, d behind the tracked point).
   std::ostringstream data;
   data.precision(9);
-  for (std::size_t k = 0; k < log.size(); ++k) {
+  const auto path_value = [&](std::size_t k, std::size_t j) {
+    const LogRow& r = log[k];
+    const double v[8] = {r[10], r[11], r[10] + contact[k].e_true[0], r[11] + contact[k].e_true[1],
+                         r[10] + r[12], r[11] + r[13], r[1], r[2]};
+    return v[j];
+  };
+  for (std::size_t k : PlotRows(log.size(), 8, path_value)) {
     const LogRow& r = log[k];
     data << r[10] << ' ' << r[11] << ' ' << r[10] + contact[k].e_true[0] << ' ' << r[11] + contact[k].e_true[1]
          << ' ' << r[10] + r[12] << ' ' << r[11] + r[13] << ' ' << r[1] << ' ' << r[2] << '\n';

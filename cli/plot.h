@@ -1,6 +1,8 @@
 #pragma once
 /// Figures drawn with gnuplot (pngcairo or svg terminal).
 
+#include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,6 +52,17 @@ struct GainBounds {
   double k_min[2] = {0, 0}, k_max[2] = {0, 0};
   static GainBounds Of(const ControllerConfig& controller);
 };
+
+/// Rows of a figure's data: all of a log up to kPlotRowsWhole rows (a
+/// 30 s run at 1 kHz, drawn as it is), else its envelope in kPlotBuckets
+/// buckets: each bucket's first and last row and, for every one of the
+/// `columns` values, the rows of its minimum and maximum, in time order. A
+/// figure of a 300 s run draws in seconds rather than minutes, and a
+/// chattering torque still shows its whole band.
+inline constexpr std::size_t kPlotRowsWhole = 40000;
+inline constexpr std::size_t kPlotBuckets = 1000;
+std::vector<std::size_t> PlotRows(std::size_t n, std::size_t columns,
+                                  const std::function<double(std::size_t, std::size_t)>& value);
 
 /// The run figures: trajectory.png (Pc and P0 against the reference),
 /// errors.png (e1, e2), gains.png (k1, k2), sliding.png (s1, s2), torques.png.
