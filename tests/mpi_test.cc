@@ -289,9 +289,8 @@ TEST_F(MpiTest, HungRankIsNamedAndTheJobEnds) {
 // and the checkpoint, leaves no temporary, and the checkpoint resumes on
 // another number of ranks to the result of a run never interrupted.
 TEST_F(MpiTest, SigintToMpirunWritesTheBestGainsAndACheckpointThatResumes) {
-  // Long enough runs that the interrupt, 0.1 s after the first checkpoint,
-  // falls among the evaluations (about a second of them), not in the last
-  // figures: with 40 s runs the lock-step batch ended them within 0.3 s.
+  // The interrupt comes the moment the first checkpoint exists (a state,
+  // not a time): one evaluation of 150 is done, the rest still to run.
   const std::string run = "tune --set simulation.duration=120 --budget 150 --ensemble 4 --seed 6 --quiet";
   const std::string whole = (dir_ / "whole.json").string(), g = (dir_ / "g.json").string(),
                     ck = (dir_ / "ck.json").string();
@@ -299,7 +298,7 @@ TEST_F(MpiTest, SigintToMpirunWritesTheBestGainsAndACheckpointThatResumes) {
   const std::string cmd = "sh -c '" +
                           Mpi(2, run + " --out " + g + " --checkpoint " + ck + " --checkpoint-every 0") +
                           " >/dev/null 2>" + (dir_ / "err").string() + " & pid=$!; while [ ! -e " + ck +
-                          " ]; do sleep 0.02; done; sleep 0.1; kill -INT $pid; wait $pid; echo $? >" +
+                          " ]; do sleep 0.02; done; kill -INT $pid; wait $pid; echo $? >" +
                           (dir_ / "code").string() + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_NE(std::atoi(Slurp(dir_ / "code").c_str()), 0);
