@@ -108,7 +108,7 @@ AdaptationMapSummary AdaptationMapJob(const AdaptationMapOptions& args, const Ho
     const double laws = static_cast<double>(s.laws.size()), members = static_cast<double>(s.options.members);
     const double tuning_runs =
         s.options.retune ? laws * s.options.retune->search.budget * s.options.retune->members : 0.0;
-    const double steps_per_run = sc.simulation.duration / sc.simulation.control_period;
+    const double steps_per_run = StepsPerRun(sc);
     size_note = CheckJobSize({"--ensemble", laws * members,
                               static_cast<double>(cells) * (laws * members + tuning_runs) * steps_per_run});
   }

@@ -77,6 +77,13 @@ std::string Duration(double s) {
 
 }  // namespace
 
+double StepsPerRun(const Scenario& scenario) {
+  const auto& drawn = scenario.ensemble.control_period;
+  const double ts = scenario.ensemble.DrawsControlPeriod() ? 0.5 * (drawn.lo + drawn.hi)
+                                                           : scenario.simulation.control_period;
+  return ts > 0.0 ? scenario.simulation.duration / ts : 0.0;
+}
+
 std::string CheckJobSize(const JobSize& size) {
   const double need = size.held_runs * kBytesPerHeldRun;
   const double have = AvailableMemory();

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "app/hooks.h"
+#include "core/scenario.h"
 
 namespace asmc::app {
 
@@ -61,8 +62,13 @@ struct JobSize {
 /// tune, taken at 1.5 KiB.
 inline constexpr double kBytesPerHeldRun = 1536.0;
 /// Control steps a second one core simulates, to say how long a job takes
-/// (the reduced engine on the reference machine: 7e6 a core).
-inline constexpr double kStepsPerCoreSecond = 7e6;
+/// (the reduced engine on the reference machine: 0.7e7 to 1.2e7 a core as
+/// tune reports it, with the paper's and the field scenarios).
+inline constexpr double kStepsPerCoreSecond = 1e7;
+
+/// Control steps of one of the scenario's runs: its duration over its
+/// control period (the middle of the range when the ensemble draws one).
+double StepsPerRun(const Scenario& scenario);
 
 /// Refuses (InputError naming `size.flag`) a job whose held runs need more
 /// memory than this machine has available (MemAvailable). Returns the note

@@ -135,7 +135,7 @@ StressSummary StressJob(const StressOptions& options, const Hooks& hooks) {
   objective.criteria = ResolveCriteria(loaded.recorded, options.gains, options.tail_tolerance, options.torque_limit, options.limits);
   std::string size_note;
   {
-    const double steps_per_run = sc.simulation.duration / sc.simulation.control_period;
+    const double steps_per_run = StepsPerRun(sc);
     // One run an evaluation (a plant, a period, a noise seed), then the sample.
     const double held = static_cast<double>(o.sampled) + 1.0;
     size_note = CheckJobSize({"--sampled", held, (static_cast<double>(o.search.budget) + o.sampled) * steps_per_run});

@@ -536,7 +536,7 @@ TuneSummary TuneJob(const TuneOptions& options, const Hooks& hooks) {
          job.adversarial ? static_cast<std::size_t>(job.adv.rounds) : std::size_t{0}}));
     const double members = static_cast<double>(o.members);
     const double held_out = job.candidates.empty() ? 0.0 : static_cast<double>(job.cfg.recommend.members);
-    const double steps_per_run = sc.simulation.duration / sc.simulation.control_period;
+    const double steps_per_run = StepsPerRun(sc);
     size_note = CheckJobSize({"--ensemble", std::max(members, held_out),
                               (searches * o.search.budget * members + held_out * searches) * steps_per_run});
   }

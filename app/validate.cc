@@ -326,9 +326,9 @@ ValidateSummary ValidateJob(const ValidateOptions& options, const Hooks& hooks) 
     const double longs = !long_horizon.Enabled() ? 0.0
                          : long_horizon.members > 0 ? std::min(runs, static_cast<double>(long_horizon.members))
                                                     : runs;
-    const double ts = sc.simulation.control_period;
+    const double per_second = StepsPerRun(sc) / sc.simulation.duration;
     size_note = CheckJobSize({"--ensemble", (runs + longs) * sets,
-                              sets * (runs * sc.simulation.duration + longs * long_horizon.duration) / ts});
+                              sets * (runs * sc.simulation.duration + longs * long_horizon.duration) * per_second});
   }
   for (const std::string& n : loaded.notes) hooks.Note(n);
   if (!size_note.empty()) hooks.Note(size_note);

@@ -1852,6 +1852,22 @@ struct OutputInputs {
   std::string gains, auto_gains, log;
 };
 
+class CliOutputTest : public CliTest {
+ protected:
+  OutputInputs MakeInputs() {
+    OutputInputs in;
+    in.gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
+    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.05})");
+    in.auto_gains = (dir_ / "auto.json").string();
+    in.log = (dir_ / "log.csv").string();
+    const std::string rec = Write("rec.yaml", "recommendation: {members: 10}\n");
+    EXPECT_EQ(Run("tune --controller auto --set simulation.duration=3 --budget 6 --ensemble 2 --config " + rec +
+                  " --quiet --out " + in.auto_gains).code, 0);
+    EXPECT_EQ(Run("simulate --set simulation.duration=10 --quiet --record-log " + in.log).code, 0);
+    return in;
+  }
+};
+
 
 // A long run's figure draws its envelope: a run of up to kPlotRowsWhole rows
 // whole; a longer one in kPlotBuckets buckets, each keeping its ends and the
@@ -1909,16 +1925,9 @@ TEST_F(CliTest, ALongJobSaysHowLongBeforeItsWork) {
 // folder of its own, never some outputs but not others. A run that ended
 // before the state is reached is complete instead. Each command is stopped
 // at least once.
-TEST_F(CliTest, EveryCommandStoppedBySigtermLeavesOnlyWholeFiles) {
-  OutputInputs in;
-  in.gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
-    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.05})");
-  in.auto_gains = (dir_ / "auto.json").string();
-  in.log = (dir_ / "log.csv").string();
-  const std::string rec = Write("rec.yaml", "recommendation: {members: 10}\n");
-  ASSERT_EQ(Run("tune --controller auto --set simulation.duration=3 --budget 6 --ensemble 2 --config " + rec +
-                " --quiet --out " + in.auto_gains).code, 0);
-  ASSERT_EQ(Run("simulate --set simulation.duration=10 --quiet --record-log " + in.log).code, 0);
+TEST_F(CliOutputTest, EveryCommandStoppedBySigtermLeavesOnlyWholeFiles) {
+  const OutputInputs in = MakeInputs();
+  ASSERT_FALSE(HasFailure());
   auto entries = [](const fs::path& folder) {
     std::set<std::string> names;
     for (const auto& e : fs::recursive_directory_iterator(folder))
@@ -1973,7 +1982,7 @@ TEST_F(CliTest, EveryCommandStoppedBySigtermLeavesOnlyWholeFiles) {
 // naming the lack of space, nothing reported as written, nothing left of
 // the run (the first outputs that fitted are removed with the rest). A run
 // whose every output fits the page succeeds, its files whole.
-TEST_F(CliTest, EveryCommandOnAFullDiskFailsAndLeavesNothing) {
+TEST_F(CliOutputTest, EveryCommandOnAFullDiskFailsAndLeavesNothing) {
   const fs::path full = dir_ / "full";
   fs::create_directories(full);
   if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=64k tmpfs " + full.string() + " 2>/dev/null").c_str()) != 0)
@@ -1982,15 +1991,8 @@ TEST_F(CliTest, EveryCommandOnAFullDiskFailsAndLeavesNothing) {
     std::string path;
     ~Unmount() { (void)std::system(("umount " + path).c_str()); }
   } unmount{full.string()};
-  OutputInputs in;
-  in.gains = Write("g.json", R"({"lambda": [2, 2], "gamma": [3, 4], "epsilon": [0.02, 0.02],
-    "k_min": [10, 20], "k_max": [20, 25], "k_init": [15, 20], "switching": "sat", "width": 0.05})");
-  in.auto_gains = (dir_ / "auto.json").string();
-  in.log = (dir_ / "log.csv").string();
-  const std::string rec = Write("rec.yaml", "recommendation: {members: 10}\n");
-  ASSERT_EQ(Run("tune --controller auto --set simulation.duration=3 --budget 6 --ensemble 2 --config " + rec +
-                " --quiet --out " + in.auto_gains).code, 0);
-  ASSERT_EQ(Run("simulate --set simulation.duration=10 --quiet --record-log " + in.log).code, 0);
+  const OutputInputs in = MakeInputs();
+  ASSERT_FALSE(HasFailure());
   const std::string fill = (full / "fill").string();
   for (const char* room : {"none", "small"}) {
     // Fill to the last block, then free what the level leaves: one page,

@@ -183,7 +183,7 @@ TEST(LayerSlopeTest, TheSlopePredictsTheSampledDataLimit) {
 }
 
 // The front: its ends minimise one metric each, no point is dominated by
-// another, and the knee is one of its points.
+// another, the knee is one of its points, and each point names its search.
 TEST(ParetoTest, TheFrontRunsBetweenItsEndsWithoutDominatedPoints) {
   Scenario sc = Short(3.0);
   sc.simulation.noise.position = 2e-3;
@@ -207,32 +207,20 @@ TEST(ParetoTest, TheFrontRunsBetweenItsEndsWithoutDominatedPoints) {
   EXPECT_FALSE(r.points[static_cast<std::size_t>(r.knee)].dominated);
   // The a end has the largest b and the b end the smallest among the ends.
   EXPECT_GE(r.points.back().b, r.points.front().b);
-}
-
-// Every point names the search that made it, and a point that repeats
-// another (its bound did not bind) is marked and never the knee.
-TEST(ParetoTest, PointsNameTheirSearchAndRepeatsAreMarked) {
-  Scenario sc = Short(3.0);
-  TuneOptions o;
-  o.members = 2;
-  o.search.budget = 30;
-  o.threads = 2;
-  ParetoOptions p;
-  p.a = MetricIndex("tail_rms");
-  p.b = MetricIndex("chattering");
-  p.points = 3;
-  const ParetoResult r = TradeOffFront(sc, o, p, JobHooks{});
+  // Every point names the search that made it: 0 the a end, 1 the b end,
+  // then the bounded ones.
   std::vector<int> searches;
-  for (const auto& x : r.points) searches.push_back(x.search);
+  for (const auto& x : r.points) {
+    searches.push_back(x.search);
+    EXPECT_EQ(std::isfinite(x.level), x.search >= 2) << x.search;
+  }
   std::sort(searches.begin(), searches.end());
   for (std::size_t k = 0; k < searches.size(); ++k) EXPECT_EQ(searches[k], static_cast<int>(k));
-  // The ends are searches 0 (least a) and 1 (least b).
-  for (const auto& x : r.points) {
-    if (x.search == 0) EXPECT_TRUE(std::isinf(x.level));
-    if (x.search == 1) EXPECT_TRUE(std::isinf(x.level));
-    if (x.search >= 2) EXPECT_TRUE(std::isfinite(x.level));
-  }
+}
 
+// A point that repeats another (its bound did not bind) is marked and never
+// the knee; a dominated point is not a repeat.
+TEST(ParetoTest, RepeatedPointsAreMarkedAndNeverTheKnee) {
   // Synthetic points: (a, b) = (3, 1), (1, 3), (1.5, 1.5), and (1.5, 1.5) again.
   auto point = [](double a, double b, int search) {
     ParetoPoint q;
