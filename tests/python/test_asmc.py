@@ -152,7 +152,7 @@ INTERRUPTED = r"""
 import asmc, os, sys, time
 start = time.time()
 try:
-    asmc.tune(config=sys.argv[1], budget=100000, ensemble=64, checkpoint=sys.argv[2])
+    asmc.tune(config=sys.argv[1], budget=100000, ensemble=64, checkpoint=sys.argv[2], checkpoint_every=0)
 except KeyboardInterrupt:
     print("interrupted", time.time() - start, flush=True)
 """
@@ -162,7 +162,11 @@ def test_ctrl_c_stops_a_long_call_within_a_second_and_leaves_no_file(tmp_path, s
     ck = tmp_path / "ck.json"
     p = subprocess.Popen([sys.executable, "-c", INTERRUPTED, small, str(ck)], stdout=subprocess.PIPE, text=True,
                          env=os.environ, cwd=tmp_path)
-    time.sleep(2.0)
+    # The interrupt comes once the first evaluation is checkpointed (a state, not a time).
+    deadline = time.time() + 300
+    while not ck.exists() and p.poll() is None and time.time() < deadline:
+        time.sleep(0.005)
+    assert ck.exists(), "the call never checkpointed an evaluation"
     sent = time.time()
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=30)
