@@ -183,10 +183,11 @@ std::vector<std::size_t> PlotRows(std::size_t n, std::size_t columns,
     bucket = {from, to - 1};
     for (std::size_t j = 0; j < columns; ++j) {
       std::size_t lo = from, hi = from;
+      double lo_v = value(from, j), hi_v = lo_v;
       for (std::size_t k = from + 1; k < to; ++k) {
         const double v = value(k, j);
-        if (v < value(lo, j)) lo = k;
-        if (v > value(hi, j)) hi = k;
+        if (v < lo_v) lo = k, lo_v = v;
+        if (v > hi_v) hi = k, hi_v = v;
       }
       bucket.push_back(lo);
       bucket.push_back(hi);

@@ -1770,18 +1770,34 @@ TEST_F(CliTest, OutputsRespectWhatTheyReplace) {
   EXPECT_EQ(Slurp(null), "");
 }
 
+// A tmpfs of `size` ("48k") mounted at `path` while alive; root only
+// (mounted() is false elsewhere, and the test skips).
+class ScratchTmpfs {
+ public:
+  ScratchTmpfs(const fs::path& path, const std::string& size) : path_(path.string()) {
+    fs::create_directories(path);
+    mounted_ = ::geteuid() == 0 &&
+               std::system(("mount -t tmpfs -o size=" + size + " tmpfs " + path_ + " 2>/dev/null").c_str()) == 0;
+  }
+  ~ScratchTmpfs() {
+    if (mounted_) (void)std::system(("umount " + path_).c_str());
+  }
+  ScratchTmpfs(const ScratchTmpfs&) = delete;
+  ScratchTmpfs& operator=(const ScratchTmpfs&) = delete;
+  bool mounted() const { return mounted_; }
+
+ private:
+  std::string path_;
+  bool mounted_ = false;
+};
+
 // A full file system (a 48 KiB tmpfs, root only): every write that ran out
 // of space is exit 2 naming the file and the reason; nothing is reported as
 // written, and nothing the run made is left, plot data and folders included.
 TEST_F(CliTest, AFullFileSystemIsAnErrorAndLeavesNothing) {
   const fs::path full = dir_ / "full";
-  fs::create_directories(full);
-  if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=48k tmpfs " + full.string() + " 2>/dev/null").c_str()) != 0)
-    GTEST_SKIP() << "needs root to mount a tmpfs";
-  struct Unmount {
-    std::string path;
-    ~Unmount() { (void)std::system(("umount " + path).c_str()); }
-  } unmount{full.string()};
+  const ScratchTmpfs tmpfs(full, "48k");
+  if (!tmpfs.mounted()) GTEST_SKIP() << "needs root to mount a tmpfs";
   auto entries = [&] {
     std::vector<std::string> names;
     for (const auto& e : fs::recursive_directory_iterator(full)) names.push_back(e.path().filename().string());
@@ -1984,13 +2000,8 @@ TEST_F(CliOutputTest, EveryCommandStoppedBySigtermLeavesOnlyWholeFiles) {
 // whose every output fits the page succeeds, its files whole.
 TEST_F(CliOutputTest, EveryCommandOnAFullDiskFailsAndLeavesNothing) {
   const fs::path full = dir_ / "full";
-  fs::create_directories(full);
-  if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=64k tmpfs " + full.string() + " 2>/dev/null").c_str()) != 0)
-    GTEST_SKIP() << "needs root to mount a tmpfs";
-  struct Unmount {
-    std::string path;
-    ~Unmount() { (void)std::system(("umount " + path).c_str()); }
-  } unmount{full.string()};
+  const ScratchTmpfs tmpfs(full, "64k");
+  if (!tmpfs.mounted()) GTEST_SKIP() << "needs root to mount a tmpfs";
   const OutputInputs in = MakeInputs();
   ASSERT_FALSE(HasFailure());
   const std::string fill = (full / "fill").string();
