@@ -50,7 +50,7 @@ std::vector<KeyDoc> TuneKeyDocs() {
       {{"criteria.METRIC"}, "a member fails above this value of the metric, or `none`",
        "`tail_max: 0.01`, `chattering: 10000`, `gain_at_max: 0.05`"},
       {{"constraints.METRIC_max"},
-       "the worst member's value of a metric, or `none` (`torque_peak_max` [N m], `convergence_time_max` [s], ...)",
+       "the worst member's value of a metric, or `none` (`torque_peak_max` [N m], `convergence_max` [s], ...)",
        "none"},
       {{"constraints.no_failures"}, "no tuning member fails the criteria", ""},
       {{"constraints.failure_margin"}, "with `no_failures`: every limited value below this share of its limit", ""},

@@ -66,13 +66,13 @@ nlohmann::json Report(const deploy::PlantSession& s, const Scenario& sc, double 
   load >> load1;
   j["load_average_1min"] = load1;
   j["hil"] = {{"diverged", s.diverged},
-              {"tail_rms_error_m", s.tail_n > 0 ? std::sqrt(s.tail_sq / s.tail_n) : std::nan("")},
-              {"max_error_m", s.max_error},
-              {"torque_rms_nm", s.steps > 0 ? std::sqrt(s.torque_sq / (2.0 * s.steps)) : std::nan("")}};
+              {"tail_rms", s.tail_n > 0 ? std::sqrt(s.tail_sq / s.tail_n) : std::nan("")},
+              {"max_error", s.max_error},
+              {"torque_rms", s.steps > 0 ? std::sqrt(s.torque_sq / (2.0 * s.steps)) : std::nan("")}};
   j["offline"] = {{"diverged", sim.metrics.diverged},
-                  {"tail_rms_error_m", sim.metrics.tail_rms_error},
-                  {"max_error_m", sim.metrics.max_error},
-                  {"torque_rms_nm", sim.metrics.torque_rms}};
+                  {"tail_rms", sim.metrics.tail_rms},
+                  {"max_error", sim.metrics.max_error},
+                  {"torque_rms", sim.metrics.torque_rms}};
   j["final_wheel_speeds_rad_s"] = {s.final_speed[0], s.final_speed[1]};
   // The injected faults and what they did; the offline run, which has
   // none, is the healthy loop beside them.
@@ -244,10 +244,10 @@ std::string HilSummary::Markdown() const {
     << j["plant_engine"].get<std::string>() << ", "
     << "load average " << num(j["load_average_1min"]) << ".\n\n"
     << "| | HIL | offline simulation |\n|---|---|---|\n"
-    << "| tail RMS error [m] | " << num(j["hil"]["tail_rms_error_m"]) << " | "
-    << num(j["offline"]["tail_rms_error_m"]) << " |\n| max error [m] | " << num(j["hil"]["max_error_m"])
-    << " | " << num(j["offline"]["max_error_m"]) << " |\n| torque RMS [N m] | "
-    << num(j["hil"]["torque_rms_nm"]) << " | " << num(j["offline"]["torque_rms_nm"])
+    << "| tail RMS error [m] | " << num(j["hil"]["tail_rms"]) << " | "
+    << num(j["offline"]["tail_rms"]) << " |\n| max error [m] | " << num(j["hil"]["max_error"])
+    << " | " << num(j["offline"]["max_error"]) << " |\n| torque RMS [N m] | "
+    << num(j["hil"]["torque_rms"]) << " | " << num(j["offline"]["torque_rms"])
     << " |\n\n| timing | p50 | p99 | p99.9 | max |\n|---|---|---|---|---|\n";
   for (const char* k : {"round_trip_us", "wakeup_lateness_us"})
     m << "| " << k << " | " << num(j[k]["p50"]) << " | " << num(j[k]["p99"]) << " | " << num(j[k]["p999"])

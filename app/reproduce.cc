@@ -77,9 +77,9 @@ std::string ReproduceSummary::Markdown() const {
     const RunMetrics& m = c.metrics;
     md << "| " << c.scenario << " | " << ToString(c.switching)
        << (c.switching == Switching::kSign ? "" : " (w = " + FormatNumber("%g", sat_width) + " m/s)") << " | "
-       << (m.converged ? FormatNumber("%.2f", m.convergence_time) : std::string("not converged")) << " | "
-       << FormatNumber("%.3f", m.reaching_time) << " | " << FormatNumber("%.3f", 1e3 * m.tail_rms_error) << " | "
-       << FormatNumber("%.3f", 1e3 * m.tail_max_error) << " | " << FormatNumber("%.4g", m.chattering) << " | "
+       << (m.converged ? FormatNumber("%.2f", m.convergence) : std::string("not converged")) << " | "
+       << FormatNumber("%.3f", m.reaching) << " | " << FormatNumber("%.3f", 1e3 * m.tail_rms) << " | "
+       << FormatNumber("%.3f", 1e3 * m.tail_max) << " | " << FormatNumber("%.4g", m.chattering) << " | "
        << FormatNumber("%.4g", m.torque_rms) << " | " << FormatNumber("%.4g", m.torque_peak) << " | "
        << FormatNumber("%.2f", m.k_lowest[0]) << "-" << FormatNumber("%.2f", m.k_highest[0]) << " | "
        << FormatNumber("%.2f", m.k_lowest[1]) << "-" << FormatNumber("%.2f", m.k_highest[1]) << " | "
@@ -90,11 +90,11 @@ std::string ReproduceSummary::Markdown() const {
         "| paper: gains inside their bounds |\n|---|---|---|---|---|\n";
   for (const Case& c : cases) {
     const RunMetrics& m = c.metrics;
-    const bool track = m.converged && m.convergence_time <= 9.0;
-    const bool slide = m.reached && m.reaching_time <= 1.0;
+    const bool track = m.converged && m.convergence <= 9.0;
+    const bool slide = m.reached && m.reaching <= 1.0;
     md << "| " << c.scenario << " | " << ToString(c.switching) << " | " << (track ? "holds" : "does not hold")
-       << " (" << (m.converged ? FormatNumber("%.2f s", m.convergence_time) : std::string("not converged")) << ") | "
-       << (slide ? "holds" : "does not hold") << " (" << FormatNumber("%.3f s", m.reaching_time) << ") | "
+       << " (" << (m.converged ? FormatNumber("%.2f s", m.convergence) : std::string("not converged")) << ") | "
+       << (slide ? "holds" : "does not hold") << " (" << FormatNumber("%.3f s", m.reaching) << ") | "
        << (GainsInsideBounds(c) ? "holds" : "does not hold") << " |\n";
   }
   return md.str();

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <sstream>
+#include <type_traits>
 
 #include "app/file_io.h"
 
@@ -56,41 +57,26 @@ void WriteLogCsv(const std::string& path, const std::vector<LogRow>& log, const 
 }
 
 nlohmann::json MetricsToJson(const RunMetrics& m) {
-  nlohmann::json j;
-  j["duration_s"] = m.duration;
-  j["steps"] = m.steps;
-  j["diverged"] = m.diverged;
-  if (m.diverged) j["divergence_reason"] = m.divergence_reason;
-  j["tail_rms_error_m"] = m.tail_rms_error;
-  j["tail_max_error_m"] = m.tail_max_error;
-  j["max_error_m"] = m.max_error;
-  j["ise_m2s"] = m.ise;
-  j["iae_ms"] = m.iae;
-  j["convergence_time_s"] = m.convergence_time;
-  j["converged"] = m.converged;
-  j["reaching_time_s"] = m.reaching_time;
-  j["reached"] = m.reached;
-  j["effort_N2m2s"] = m.effort;
-  j["torque_rms_Nm"] = m.torque_rms;
-  j["torque_peak_Nm"] = m.torque_peak;
-  j["torque_peak_time_s"] = m.torque_peak_time;
-  j["chattering_Nm_per_s"] = m.chattering;
-  j["control_period_s"] = m.control_period;
-  j["gain_growth_m_s2_per_s"] = m.gain_growth;
-  j["gain_drift_m_s2_per_s"] = m.gain_drift;
-  j["windup_rate_per_s"] = m.windup_rate;
-  j["traction_peak"] = std::isfinite(m.traction_peak) ? nlohmann::json(m.traction_peak) : nlohmann::json("inf");
-  j["odometry_drift_m"] = m.odometry_drift;
-  j["layer_slope"] = std::isfinite(m.layer_slope) ? nlohmann::json(m.layer_slope) : nlohmann::json("inf");
-  if (m.has_gain_bounds) {
-    j["gain_at_min_fraction"] = {m.gain_at_min[0], m.gain_at_min[1]};
-    j["gain_at_max_fraction"] = {m.gain_at_max[0], m.gain_at_max[1]};
-  } else {
-    j["gain_at_min_fraction"] = nullptr;
-    j["gain_at_max_fraction"] = nullptr;
-  }
-  j["k_lowest"] = {m.k_lowest[0], m.k_lowest[1]};
-  j["k_highest"] = {m.k_highest[0], m.k_highest[1]};
+  // A number that is not finite (`inf` for sign switching's layer slope) is
+  // written as its word: JSON has no infinity.
+  const auto number = [](double v) {
+    if (std::isfinite(v)) return nlohmann::json(v);
+    return nlohmann::json(std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+  };
+  nlohmann::json j = nlohmann::json::object();
+  ForEachMetric(m, [&](const MetricRow& row, const auto& v) {
+    using T = std::remove_cvref_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, std::string>) {
+      if (!v.empty()) j[row.name] = v;
+    } else if constexpr (std::is_array_v<T>) {
+      j[row.name] = row.gain_bounds && !m.has_gain_bounds ? nlohmann::json(nullptr)
+                                                         : nlohmann::json::array({number(v[0]), number(v[1])});
+    } else if constexpr (std::is_same_v<T, double>) {
+      j[row.name] = number(v);
+    } else {
+      j[row.name] = v;
+    }
+  });
   return j;
 }
 
@@ -102,14 +88,14 @@ std::string FormatMetrics(const RunMetrics& m) {
   os << line;
   if (m.diverged) os << "  divergence:        " << m.divergence_reason << "\n";
   std::snprintf(line, sizeof line, "  tail error:        RMS %.3g m, max %.3g m (last third)\n",
-                m.tail_rms_error, m.tail_max_error);
+                m.tail_rms, m.tail_max);
   os << line;
   std::snprintf(line, sizeof line, "  ISE / IAE:         %.4g m^2 s / %.4g m s\n", m.ise, m.iae);
   os << line;
-  std::snprintf(line, sizeof line, "  convergence time:  %.3f s%s\n", m.convergence_time,
+  std::snprintf(line, sizeof line, "  convergence time:  %.3f s%s\n", m.convergence,
                 m.converged ? "" : " (not converged at the end)");
   os << line;
-  std::snprintf(line, sizeof line, "  reaching time:     %.3f s%s\n", m.reaching_time,
+  std::snprintf(line, sizeof line, "  reaching time:     %.3f s%s\n", m.reaching,
                 m.reached ? "" : " (s never entered the layer)");
   os << line;
   std::snprintf(line, sizeof line,

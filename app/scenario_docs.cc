@@ -1,5 +1,7 @@
 #include "app/scenario_docs.h"
 
+#include "core/metrics.h"
+
 #include <algorithm>
 #include <cctype>
 #include <regex>
@@ -271,5 +273,23 @@ std::string KeysMarkdown(const std::vector<KeyDoc>& rows, const nlohmann::json& 
 }
 
 std::string ScenarioKeysMarkdown() { return KeysMarkdown(ScenarioKeyDocs(), Defaults()); }
+
+std::string MetricsMarkdown() {
+  std::string out =
+      "| name | definition | unit | default weight |\n"
+      "|---|---|---|---|\n";
+  for (const MetricRow& r : kMetricRows) {
+    const std::string definition = *r.definition ? r.definition : r.meaning;
+    std::string weight = "-";
+    if (r.scored) {
+      std::ostringstream w;
+      w << r.default_weight;
+      weight = w.str();
+    }
+    out += std::string("| `") + r.name + "`" + (r.kind == MetricRow::Kind::kPair ? " (per wheel)" : "") + " | " +
+           definition + " | " + r.unit + " | " + weight + " |\n";
+  }
+  return out;
+}
 
 }  // namespace asmc::app

@@ -43,4 +43,8 @@ std::string ScenarioKeysList();
 /// The markdown table, its header included.
 std::string ScenarioKeysMarkdown();
 
+/// docs/metrics.md's table of the run metrics, from core/metrics.h's rows
+/// (`asmc scenarios --metrics`), its header included.
+std::string MetricsMarkdown();
+
 }  // namespace asmc::app

@@ -66,8 +66,8 @@ std::string MarkdownOf(const tuning::StressResult& r, const std::string& gains, 
         md << " " << FormatNumber(q->get(p.member.plant, 0), 4);
       md << " |";
     }
-    md << " " << FormatNumber(p.metrics.control_period * 1e3, 3) << " | " << FormatNumber(p.metrics.tail_rms_error, 3)
-       << " | " << FormatNumber(p.metrics.tail_max_error, 3) << " | " << FormatNumber(p.metrics.torque_rms, 4) << " | "
+    md << " " << FormatNumber(p.metrics.control_period * 1e3, 3) << " | " << FormatNumber(p.metrics.tail_rms, 3)
+       << " | " << FormatNumber(p.metrics.tail_max, 3) << " | " << FormatNumber(p.metrics.torque_rms, 4) << " | "
        << FormatNumber(p.metrics.chattering, 4) << " |\n";
   };
   row("adversary's worst", r.worst);

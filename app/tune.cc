@@ -322,17 +322,17 @@ nlohmann::json RecommendationToJson(const tuning::CandidateResult& laws, const t
     if (!c.tune.best_runs.empty()) {
       e["objective"] = ScoreToJson(c.tune.best_score, spec);
       double tail = 0.0;
-      for (const RunMetrics& m : c.tune.best_runs) tail += m.tail_rms_error;
-      e["mean_tail_rms_error"] = tail / static_cast<double>(c.tune.best_runs.size());
+      for (const RunMetrics& m : c.tune.best_runs) tail += m.tail_rms;
+      e["mean_tail_rms"] = tail / static_cast<double>(c.tune.best_runs.size());
     }
     if (laws.held_out && k < laws.held_out_runs.size() && !laws.held_out_runs[k].empty()) {
       const tuning::Score& h = laws.held_out_scores[k];
       double tail = 0.0;
-      for (const RunMetrics& m : laws.held_out_runs[k]) tail += m.tail_rms_error;
+      for (const RunMetrics& m : laws.held_out_runs[k]) tail += m.tail_rms;
       e["held_out"] = {{"objective", h.penalised},
                        {"cost", h.cost},
                        {"failures", h.failures},
-                       {"mean_tail_rms_error", tail / static_cast<double>(laws.held_out_runs[k].size())}};
+                       {"mean_tail_rms", tail / static_cast<double>(laws.held_out_runs[k].size())}};
     }
     if (!c.seeded_from.empty()) e["started_from"] = {{"law", c.seeded_from}, {"value", c.seed_cost}};
     e["findings"] = c.tune.findings;

@@ -101,7 +101,8 @@ TuneKeys BuildTuneKeys() {
               std::numeric_limits<double>::infinity());
   AddNumber(s, "objective.divergence_penalty", [](auto& c) -> auto& { return c.options.objective.divergence_penalty; });
   // A limit on the worst member of every metric (constraints.METRIC_max),
-  // the convergence time also under its older name.
+  // the convergence time also under its name of earlier files
+  // (convergence_time_max).
   for (int j = 0; j < tuning::kMetricCount; ++j) {
     const std::string name = tuning::kMetrics[j].name;
     for (const std::string& key : {name + "_max", name == "convergence" ? std::string("convergence_time_max") : ""}) {

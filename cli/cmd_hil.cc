@@ -59,7 +59,7 @@ int RunHil(const HilArgs& args) {
                       ? "p50 " + figure(rt["p50"], "us") + ", p99 " + figure(rt["p99"], "us")
                       : std::string("not measured (no reply came back)"))
               << "; " << s.held << " of " << s.steps << " steps held the last torque; tail RMS error "
-              << figure(j["hil"]["tail_rms_error_m"], "m") << " (offline " << figure(j["offline"]["tail_rms_error_m"], "m")
+              << figure(j["hil"]["tail_rms"], "m") << " (offline " << figure(j["offline"]["tail_rms"], "m")
               << ")\n  wrote " << args.out << (args.markdown.empty() ? "" : ", " + args.markdown) << "\n";
   }
   return kExitOk;

@@ -274,6 +274,7 @@ nlohmann::json ConfigDefaults(const std::string& config) {
 Runner AddScenarios(CLI::App* cmd) {
   auto show = std::make_shared<std::string>(), config = std::make_shared<std::string>();
   auto keys = std::make_shared<bool>(false), markdown = std::make_shared<bool>(false);
+  auto metrics = std::make_shared<bool>(false);
   AddOptionTable(cmd, {{"--show", "print this built-in scenario's YAML", show.get()},
                        {"--keys", "print every scenario key with its default (paper-infinity's value)", keys.get()},
                        {"--markdown", "with --keys: the table of docs/scenario.md (keys, meanings, defaults)",
@@ -281,8 +282,17 @@ Runner AddScenarios(CLI::App* cmd) {
                        {"--config",
                         "with --keys --markdown: the table of a config file's keys instead: tune, stress "
                         "(docs/tuning.md) or identify (docs/identification.md)",
-                        config.get(), Choice({"tune", "stress", "identify"})}});
-  return [show, keys, markdown, config] {
+                        config.get(), Choice({"tune", "stress", "identify"})},
+                       {"--metrics",
+                        "print the table of docs/metrics.md: every run metric's one name, definition, unit and, for "
+                        "those an objective can name, its default weight",
+                        metrics.get()}});
+  return [show, keys, markdown, config, metrics] {
+    if (*metrics) {
+      if (*keys || !show->empty()) throw InputError("--metrics: prints the metrics alone (no --keys, no --show)");
+      std::cout << MetricsMarkdown();
+      return kExitOk;
+    }
     if (*markdown && !*keys) throw InputError("--markdown: goes with --keys");
     if (!config->empty() && !*markdown) throw InputError("--config: goes with --keys --markdown");
     if (*keys) {

@@ -28,6 +28,14 @@ const json& Field(const json& j, const std::string& key) {
   const auto it = j.find(key);
   return it == j.end() ? kNull : *it;
 }
+
+// A law's mean tail RMS in a gain file's comparison; files written before
+// the metric had one name call it `mean_tail_rms_error`.
+const json& MeanTailRms(const json& j) {
+  const json& v = Field(j, "mean_tail_rms");
+  return v.is_null() ? Field(j, "mean_tail_rms_error") : v;
+}
+
 std::string Str(const json& j, const std::string& key) {
   const json& v = Field(j, key);
   return v.is_string() ? v.get<std::string>() : std::string();
@@ -137,7 +145,7 @@ void GainSection(Page& page, const ReportInputs& in) {
       const bool held = l.contains("held_out");
       laws.push_back({Str(l, "law"), Num(Field(Field(l, "objective"), "value")),
                       held ? Num(Field(Field(l, "held_out"), "objective")) : "-",
-                      held ? Num(Field(Field(l, "held_out"), "mean_tail_rms_error")) : Num(Field(l, "mean_tail_rms_error")),
+                      Num(MeanTailRms(held ? Field(l, "held_out") : l)),
                       Num(Field(l, "evaluations")),
                       l.contains("started_from") ? "also from the " + Str(Field(l, "started_from"), "law") + " optimum" : ""});
       chosen.push_back(Str(l, "law") == Str(rec, "law"));

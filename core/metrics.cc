@@ -48,12 +48,12 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& cloc
   m.ise = s.ise;
   m.iae = s.iae;
   m.max_error = s.max_error;
-  m.tail_max_error = s.tail_max;
-  m.tail_rms_error = s.tail_n > 0.0 ? std::sqrt(s.tail_sq / s.tail_n) : 0.0;
-  m.convergence_time = s.convergence_time;
+  m.tail_max = s.tail_max;
+  m.tail_rms = s.tail_n > 0.0 ? std::sqrt(s.tail_sq / s.tail_n) : 0.0;
+  m.convergence = s.convergence_time;
   m.converged = s.converged > 0.5;
   m.reached = s.reached > 0.5;
-  m.reaching_time = m.reached ? s.reaching_time : m.duration;
+  m.reaching = m.reached ? s.reaching_time : m.duration;
   m.effort = s.effort;
   m.torque_peak = s.torque_peak;
   m.torque_peak_time = s.torque_peak_time;
@@ -87,8 +87,8 @@ RunMetrics FinishMetrics(const MetricsSetup& p, const MetricsClock<double>& cloc
     // A run cut short never reports a small tail error: it scores at least
     // the largest error it reached.
     m.max_error = std::max(m.max_error, divergence_error);
-    m.tail_max_error = std::max(m.tail_max_error, m.max_error);
-    m.tail_rms_error = std::max(m.tail_rms_error, m.max_error);
+    m.tail_max = std::max(m.tail_max, m.max_error);
+    m.tail_rms = std::max(m.tail_rms, m.max_error);
     m.converged = false;
   }
   m.diverged = diverged;

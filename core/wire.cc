@@ -1,6 +1,8 @@
 #include "core/wire.h"
 
+#include <array>
 #include <tuple>
+#include <type_traits>
 
 namespace asmc::wire {
 
@@ -12,7 +14,7 @@ namespace asmc::wire {
 #if defined(__x86_64__) && defined(__GLIBCXX__)
 static_assert(sizeof(PlatformParams) - sizeof(PlatformParams::friction_models) == 280,
               "PlatformParams changed: update wire::Put and GetPlatform");
-static_assert(sizeof(RunMetrics) == 320, "RunMetrics changed: update wire::Put and GetMetrics");
+static_assert(sizeof(RunMetrics) == 320, "RunMetrics changed: give every member its row in kMetricRows (core/metrics.h)");
 static_assert(sizeof(ControllerConfig) - sizeof(ControllerConfig::laws) == 72,
               "ControllerConfig changed: update PutEvaluationScenario");
 static_assert(sizeof(TrajectoryConfig) == 152, "TrajectoryConfig changed: update PutEvaluationScenario");
@@ -170,46 +172,29 @@ EnsembleMember GetMember(Reader& r) {
   return m;
 }
 
+// The metrics travel as their rows list them (core/metrics.h).
 void Put(Writer& w, const RunMetrics& m) {
-  for (double v : {m.duration, m.control_period, m.tail_rms_error, m.tail_max_error, m.max_error, m.ise, m.iae,
-                   m.convergence_time})
-    w.Put(v);
-  w.Put(m.converged), w.Put(m.reaching_time), w.Put(m.reached);
-  for (double v : {m.effort, m.torque_rms, m.torque_peak, m.torque_peak_time, m.chattering}) w.Put(v);
-  w.Put(m.has_gain_bounds);
-  w.Put(m.gain_at_min), w.Put(m.gain_at_max), w.Put(m.k_lowest), w.Put(m.k_highest);
-  for (double v : {m.gain_growth, m.gain_drift, m.windup_rate, m.layer_slope}) w.Put(v);
-  w.Put(m.torque_peak_wheel), w.Put(m.traction_peak), w.Put(m.odometry_drift);
-  w.Put(m.diverged);
-  w.PutString(m.divergence_reason);
-  w.Put(m.steps), w.Put(m.requested_steps);
+  ForEachMetric(m, [&w](const MetricRow&, const auto& v) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>)
+      w.PutString(v);
+    else
+      w.Put(v);
+  });
 }
 
 RunMetrics GetMetrics(Reader& r) {
   RunMetrics m;
-  for (double* v : {&m.duration, &m.control_period, &m.tail_rms_error, &m.tail_max_error, &m.max_error, &m.ise,
-                    &m.iae, &m.convergence_time})
-    *v = r.Get<double>();
-  m.converged = r.Get<bool>();
-  m.reaching_time = r.Get<double>();
-  m.reached = r.Get<bool>();
-  for (double* v : {&m.effort, &m.torque_rms, &m.torque_peak, &m.torque_peak_time, &m.chattering})
-    *v = r.Get<double>();
-  m.has_gain_bounds = r.Get<bool>();
-  using Pair = double[2];
-  auto get_pair = [&r](Pair& out) {
-    const auto a = r.Get<std::array<double, 2>>();
-    out[0] = a[0], out[1] = a[1];
-  };
-  get_pair(m.gain_at_min), get_pair(m.gain_at_max), get_pair(m.k_lowest), get_pair(m.k_highest);
-  for (double* v : {&m.gain_growth, &m.gain_drift, &m.windup_rate, &m.layer_slope}) *v = r.Get<double>();
-  get_pair(m.torque_peak_wheel);
-  m.traction_peak = r.Get<double>();
-  m.odometry_drift = r.Get<double>();
-  m.diverged = r.Get<bool>();
-  m.divergence_reason = r.GetString();
-  m.steps = r.Get<long>();
-  m.requested_steps = r.Get<long>();
+  ForEachMetric(m, [&r](const MetricRow&, auto& v) {
+    using T = std::remove_reference_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, std::string>) {
+      v = r.GetString();
+    } else if constexpr (std::is_array_v<T>) {
+      const auto a = r.Get<std::array<double, 2>>();
+      v[0] = a[0], v[1] = a[1];
+    } else {
+      v = r.Get<T>();
+    }
+  });
   return m;
 }
 

@@ -135,7 +135,7 @@ TEST(AdaptationTest, NestedLawsReduceToTheirSpecialCases) {
     a.beta_ratio[i] = f.beta[i] / f.alpha[i];
   }
   const RunMetrics m_sta = RunScenario(sta).metrics, m_ast = RunScenario(ast).metrics;
-  EXPECT_NEAR(m_ast.tail_rms_error, m_sta.tail_rms_error, 1e-9 * (1.0 + m_sta.tail_rms_error));
+  EXPECT_NEAR(m_ast.tail_rms, m_sta.tail_rms, 1e-9 * (1.0 + m_sta.tail_rms));
   EXPECT_NEAR(m_ast.effort, m_sta.effort, 1e-6 * m_sta.effort);
 
   Scenario smc = sta;
@@ -150,7 +150,7 @@ TEST(AdaptationTest, NestedLawsReduceToTheirSpecialCases) {
     l.ueq_rate = {0.0, 0.0};
     l.gamma = {0.0, 0.0};
     const RunMetrics m = RunScenario(nested).metrics;
-    EXPECT_EQ(m.tail_rms_error, m_smc.tail_rms_error) << name;
+    EXPECT_EQ(m.tail_rms, m_smc.tail_rms) << name;
     EXPECT_EQ(m.effort, m_smc.effort) << name;
   }
 }

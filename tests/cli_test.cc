@@ -84,8 +84,8 @@ TEST_F(CliTest, GainsFileChangesTheController) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("unknown key 'gama' in the asmc gain set; did you mean 'gamma'?"), std::string::npos)
       << bad.err;
-  EXPECT_LT(b["metrics"]["convergence_time_s"].get<double>(),
-            a["metrics"]["convergence_time_s"].get<double>());
+  EXPECT_LT(b["metrics"]["convergence"].get<double>(),
+            a["metrics"]["convergence"].get<double>());
 }
 
 struct BadInput {
@@ -1211,7 +1211,7 @@ TEST_F(CliTest, TuningConditionsTravelWithTheGainSet) {
   const std::string m = (dir_ / "m.json").string();
   r = Run("simulate --gains " + g + " --metrics " + m);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(Slurp(m))["metrics"]["duration_s"], 2.0);
+  EXPECT_EQ(nlohmann::json::parse(Slurp(m))["metrics"]["duration"], 2.0);
 
   // A gain file written before conditions were recorded still loads.
   const std::string old = Write("old.json", R"({"lambda": [1, 1], "gamma": [3, 4], "epsilon": [0.02, 0.02],
@@ -2734,7 +2734,7 @@ TEST_F(CliTest, HilCountsEveryPacketAndHoldsTheTorqueOfALostOne) {
     EXPECT_EQ(j["client"]["exit_status"], 0);
     EXPECT_FALSE(j["hil"]["diverged"].get<bool>());
     EXPECT_TRUE(std::isfinite(j["round_trip_us"]["p99"].get<double>()));
-    EXPECT_LT(j["hil"]["tail_rms_error_m"].get<double>(), 0.05);
+    EXPECT_LT(j["hil"]["tail_rms"].get<double>(), 0.05);
     EXPECT_NE(Slurp(md).find("| tail RMS error [m] |"), std::string::npos);
     if (source == dropper) {
       EXPECT_GE(held, 100);  // every tenth step had no answer
@@ -2755,7 +2755,7 @@ TEST_F(CliTest, HilPlantHasTheSimulatorsEncodersAndDrive) {
                        "--set simulation.actuator.rate_limit=3000 --out " + out + " -q");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(Slurp(out));
-  const double hil = j["hil"]["tail_rms_error_m"], offline = j["offline"]["tail_rms_error_m"];
+  const double hil = j["hil"]["tail_rms"], offline = j["offline"]["tail_rms"];
   const long held = j["packets"]["steps_holding_the_last_torque"];
   EXPECT_GT(offline, 0.0);
   // A held step (a late torque on this shared machine) moves the run: one
@@ -2782,7 +2782,7 @@ TEST_F(CliTest, HilPlantRunsOnTheMujocoEngine) {
   EXPECT_EQ(j["plant_engine"], "mujoco");
   EXPECT_NE(Slurp(md).find("plant engine mujoco"), std::string::npos);
   EXPECT_FALSE(j["hil"]["diverged"].get<bool>());
-  const double hil = j["hil"]["tail_rms_error_m"], offline = j["offline"]["tail_rms_error_m"];
+  const double hil = j["hil"]["tail_rms"], offline = j["offline"]["tail_rms"];
   const long held = j["packets"]["steps_holding_the_last_torque"];
   EXPECT_GT(offline, 0.0);
   // A held step moves the run (HilPlantHasTheSimulatorsEncodersAndDrive);
@@ -2795,7 +2795,7 @@ TEST_F(CliTest, HilPlantRunsOnTheMujocoEngine) {
   ASSERT_EQ(reduced.code, 0) << reduced.err;
   const auto k = nlohmann::json::parse(Slurp(out));
   EXPECT_EQ(k["plant_engine"], "reduced");
-  EXPECT_NE(k["offline"]["tail_rms_error_m"].get<double>(), offline);
+  EXPECT_NE(k["offline"]["tail_rms"].get<double>(), offline);
 }
 
 // Faults in the loop (faults.*): the counts of each injected fault agree
@@ -2836,7 +2836,7 @@ TEST_F(CliTest, HilFaultsAreCountedAndATimeoutStopsTheRobot) {
   // injected: with more than 2 % of them the bound is not this test's.
   const double late = j["packets"]["torques_late"].get<double>() / n;
   if (late < 0.02)
-    EXPECT_LT(j["hil"]["max_error_m"].get<double>(), 2.0 * j["offline"]["max_error_m"].get<double>())
+    EXPECT_LT(j["hil"]["max_error"].get<double>(), 2.0 * j["offline"]["max_error"].get<double>())
         << j["packets"].dump() << j["hil"].dump();
   else
     std::cout << "[ hil ] " << 100.0 * late << " % of torques came late on this machine's load: the bound on the "

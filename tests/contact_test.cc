@@ -94,7 +94,7 @@ TEST_F(ContactTest, WithoutSlipThePaperRunAgreesWithTheReducedEngine) {
     EXPECT_LT(std::sqrt(diff), 0.1 * std::sqrt(rms)) << "wheel " << wheel + 1;
   }
   // Contact physics costs tail error: the reduced model is the optimist.
-  EXPECT_GT(b.result.metrics.tail_rms_error, a.result.metrics.tail_rms_error);
+  EXPECT_GT(b.result.metrics.tail_rms, a.result.metrics.tail_rms);
 }
 
 // Released at rest on a 5 degree slope, without torque or axle friction,
@@ -230,12 +230,12 @@ TEST_F(ContactTest, MembersDoNotDependOnTheThreadCount) {
   EXPECT_NE(members[0].plant.contact.tyre_friction[0], members[1].plant.contact.tyre_friction[0]);
   const auto one = EvaluateEnsemble(sc, members, 1), two = EvaluateEnsemble(sc, members, 2);
   for (std::size_t i = 0; i < members.size(); ++i) {
-    EXPECT_EQ(one[i].tail_rms_error, two[i].tail_rms_error) << i;
+    EXPECT_EQ(one[i].tail_rms, two[i].tail_rms) << i;
     EXPECT_EQ(one[i].traction_peak, two[i].traction_peak) << i;
   }
   // Each member's own run is the one RunScenario gives it.
   const RunResult alone = RunScenario(sc, &members[1].plant, members[1].noise_seed);
-  EXPECT_EQ(alone.metrics.tail_rms_error, one[1].tail_rms_error);
+  EXPECT_EQ(alone.metrics.tail_rms, one[1].tail_rms);
 }
 
 std::string LoadError(const std::vector<std::string>& sets, const std::string& scenario = "paper-infinity") {
@@ -307,7 +307,7 @@ TEST_F(ContactTest, AUsersModelRunsWithItsNamedJoints) {
   const Scenario sc = app::LoadScenario(request).scenario;
   const RunResult r = RunScenario(sc);
   EXPECT_FALSE(r.metrics.diverged) << r.metrics.divergence_reason;
-  EXPECT_LT(r.metrics.tail_rms_error, 0.02);
+  EXPECT_LT(r.metrics.tail_rms, 0.02);
   fs::remove_all(dir);
 }
 

@@ -113,7 +113,7 @@ TEST(ControllerTest, SlidingThenErrorDecaysAtLambdaRate) {
   const RunResult res = Simulate(MakeWheelModel(p), *ctrl, traj, opt, MetricsOptions{}, init, &log);
   ASSERT_FALSE(res.metrics.diverged);
   // Reaching: |s| is inside the tanh layer within 0.1 s.
-  EXPECT_LT(res.metrics.reaching_time, 0.1);
+  EXPECT_LT(res.metrics.reaching, 0.1);
   for (const LogRow& r : log) {
     if (r[0] < 0.5) continue;
     EXPECT_LT(std::abs(r[14]), 1e-3) << "t=" << r[0];

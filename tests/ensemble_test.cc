@@ -1,5 +1,6 @@
 #include "core/ensemble.h"
 
+#include <type_traits>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <set>
 #include <thread>
+#include <type_traits>
 
 #include "core/batch_simulator.h"
 #include "core/reference_cache.h"
@@ -107,7 +109,7 @@ TEST(EnsembleTest, ResultsIndependentOfThreadCount) {
   for (std::size_t i = 0; i < one.size(); ++i) {
     EXPECT_EQ(one[i].ise, two[i].ise);
     EXPECT_EQ(one[i].chattering, two[i].chattering);
-    EXPECT_EQ(one[i].tail_rms_error, four[i].tail_rms_error);
+    EXPECT_EQ(one[i].tail_rms, four[i].tail_rms);
     EXPECT_EQ(one[i].k_highest[1], four[i].k_highest[1]);
   }
   // Different members really are different plants.
@@ -149,31 +151,60 @@ TEST(EnsembleTest, AStopRequestEndsTheEvaluationInFlight) {
   }
 }
 
-/// Every metric of two runs, compared exactly.
+/// Every metric of two runs (every row of kMetricRows), compared exactly.
 void ExpectSameMetrics(const RunMetrics& a, const RunMetrics& b, const std::string& what) {
-  EXPECT_EQ(a.steps, b.steps) << what;
-  EXPECT_EQ(a.diverged, b.diverged) << what;
-  EXPECT_EQ(a.divergence_reason, b.divergence_reason) << what;
-  EXPECT_EQ(a.ise, b.ise) << what;
-  EXPECT_EQ(a.iae, b.iae) << what;
-  EXPECT_EQ(a.max_error, b.max_error) << what;
-  EXPECT_EQ(a.tail_rms_error, b.tail_rms_error) << what;
-  EXPECT_EQ(a.tail_max_error, b.tail_max_error) << what;
-  EXPECT_EQ(a.convergence_time, b.convergence_time) << what;
-  EXPECT_EQ(a.converged, b.converged) << what;
-  EXPECT_EQ(a.reaching_time, b.reaching_time) << what;
-  EXPECT_EQ(a.effort, b.effort) << what;
-  EXPECT_EQ(a.torque_rms, b.torque_rms) << what;
-  EXPECT_EQ(a.torque_peak, b.torque_peak) << what;
-  EXPECT_EQ(a.chattering, b.chattering) << what;
-  EXPECT_EQ(a.torque_peak_time, b.torque_peak_time) << what;
-  EXPECT_EQ(a.gain_growth, b.gain_growth) << what;
-  for (int i = 0; i < 2; ++i) {
-    EXPECT_EQ(a.gain_at_min[i], b.gain_at_min[i]) << what;
-    EXPECT_EQ(a.gain_at_max[i], b.gain_at_max[i]) << what;
-    EXPECT_EQ(a.k_lowest[i], b.k_lowest[i]) << what;
-    EXPECT_EQ(a.k_highest[i], b.k_highest[i]) << what;
+  for (const MetricRow& row : kMetricRows) {
+    switch (row.kind) {
+      case MetricRow::Kind::kNumber: EXPECT_EQ(a.*row.number, b.*row.number) << what << ": " << row.name; break;
+      case MetricRow::Kind::kPair:
+        for (int i = 0; i < 2; ++i) EXPECT_EQ((a.*row.pair)[i], (b.*row.pair)[i]) << what << ": " << row.name << i;
+        break;
+      case MetricRow::Kind::kFlag: EXPECT_EQ(a.*row.flag, b.*row.flag) << what << ": " << row.name; break;
+      case MetricRow::Kind::kCount: EXPECT_EQ(a.*row.count, b.*row.count) << what << ": " << row.name; break;
+      case MetricRow::Kind::kText: EXPECT_EQ(a.*row.text, b.*row.text) << what << ": " << row.name; break;
+    }
   }
+}
+
+// The rows name every member of RunMetrics once: each 8-byte word of the
+// struct holds a member some row names (a member added without its row
+// leaves a word no row covers), no two rows name one member, every name is
+// new, and a run's metrics cross the wire (which the rows make) whole.
+TEST(MetricRowsTest, EveryMemberHasOneRowAndCrossesTheWire) {
+  RunMetrics m;
+  const auto* base = reinterpret_cast<const unsigned char*>(&m);
+  std::vector<bool> word(sizeof(RunMetrics) / 8, false);
+  std::set<std::string> names;
+  double next = 1.0;
+  ForEachMetric(m, [&](const MetricRow& row, auto& v) {
+    EXPECT_TRUE(names.insert(row.name).second) << row.name << " is the name of two rows";
+    EXPECT_STRNE(row.meaning, "") << row.name;
+    const auto* at = reinterpret_cast<const unsigned char*>(&v);
+    for (std::size_t k = static_cast<std::size_t>(at - base) / 8;
+         k <= (static_cast<std::size_t>(at - base) + sizeof(v) - 1) / 8; ++k)
+      word[k] = true;
+    using T = std::remove_reference_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, std::string>) v = "reason " + std::to_string(next);
+    else if constexpr (std::is_array_v<T>) v[0] = next, v[1] = next + 0.5;
+    else if constexpr (std::is_same_v<T, bool>) v = true;
+    else v = static_cast<T>(next);
+    next += 1.0;
+  });
+  for (std::size_t k = 0; k < word.size(); ++k) EXPECT_TRUE(word[k]) << "bytes " << 8 * k << "-" << 8 * k + 7 << " of RunMetrics: no row names this member";
+  // Each row reads back the value it was given: no row shares a member.
+  double expect = 1.0;
+  ForEachMetric(m, [&](const MetricRow& row, const auto& v) {
+    using T = std::remove_cvref_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, std::string>) EXPECT_EQ(v, "reason " + std::to_string(expect)) << row.name;
+    else if constexpr (std::is_array_v<T>) EXPECT_EQ(v[0], expect) << row.name;
+    else if constexpr (!std::is_same_v<T, bool>) EXPECT_EQ(static_cast<double>(v), expect) << row.name;
+    expect += 1.0;
+  });
+  wire::Writer w;
+  wire::Put(w, m);
+  wire::Reader r(w.bytes());
+  ExpectSameMetrics(wire::GetMetrics(r), m, "through the wire");
+  r.ExpectEnd();
 }
 
 // Members with their own control period share the lanes (a lane takes the

@@ -57,7 +57,7 @@ TEST_P(LawBatteryTest, TheLoopSlides) {
   const RunResult r = RunScenario(sc, nullptr, 0, &log);
   ASSERT_FALSE(r.metrics.diverged) << r.metrics.divergence_reason;
   EXPECT_TRUE(r.metrics.reached);
-  EXPECT_LT(r.metrics.reaching_time, 3.0);
+  EXPECT_LT(r.metrics.reaching, 3.0);
   double worst = 0.0;
   for (const LogRow& row : log)
     if (row[0] > 4.0) worst = std::max({worst, std::abs(row[14]), std::abs(row[15])});

@@ -38,8 +38,8 @@ def figures(path):
     return {k: float(v) for k, v in (line.split() for line in open(path))}
 sim, m = figures(f"{d}/simulate.txt"), json.load(open(f"{d}/m.json"))["metrics"]
 val, v = figures(f"{d}/validate.txt"), json.load(open(f"{d}/v.json"))["gains"]
-checks = [("simulate tail_rms_error", sim["tail_rms_error"], m["tail_rms_error_m"]),
-          ("simulate torque_peak", sim["torque_peak"], m["torque_peak_Nm"]),
+checks = [("simulate tail_rms", sim["tail_rms"], m["tail_rms"]),
+          ("simulate torque_peak", sim["torque_peak"], m["torque_peak"]),
           ("validate objective", val["objective"], v["objective"]["value"]),
           ("validate failures", val["failures"], v["failures"])]
 bad = [f"{name}: consumer {a!r}, asmc {b!r}" for name, a, b in checks if a != b]

@@ -29,7 +29,7 @@ TEST_P(PaperScenarioTest, TracksWithin9SecondsWithGainsInBounds) {
   const RunResult r = RunScenario(sc, nullptr, 0, &log);
   ASSERT_FALSE(r.metrics.diverged);
   EXPECT_TRUE(r.metrics.converged);
-  EXPECT_LT(r.metrics.convergence_time, 9.0);
+  EXPECT_LT(r.metrics.convergence, 9.0);
   for (const LogRow& row : log) {
     if (row[0] >= 9.0) {
       ASSERT_LT(std::hypot(row[12], row[13]), 0.01) << "t = " << row[0];
@@ -40,7 +40,7 @@ TEST_P(PaperScenarioTest, TracksWithin9SecondsWithGainsInBounds) {
     }
   }
   // The sliding variables are near zero within about a second (paper, Fig. 7).
-  EXPECT_LT(r.metrics.reaching_time, 1.0);
+  EXPECT_LT(r.metrics.reaching, 1.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, PaperScenarioTest,

@@ -10,12 +10,16 @@
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 
 #include "app/errors.h"
 #include "app/file_io.h"
 #include "app/gains_io.h"
 #include "app/tune_config.h"
+#include "tuning/objective.h"
+#include "core/metrics.h"
+#include "app/run_output.h"
 #include "tests/config_docs_check.h"
 #include "core/friction.h"
 #include "core/laws.h"
@@ -213,7 +217,7 @@ TEST_F(ScenarioIoTest, WaypointTrajectoryFromCsv) {
   ASSERT_EQ(sc.trajectory.t.size(), 3u);
   const RunResult r = RunScenario(sc);
   EXPECT_FALSE(r.metrics.diverged);
-  EXPECT_LT(r.metrics.tail_max_error, 0.01);
+  EXPECT_LT(r.metrics.tail_max, 0.01);
 
   Write("back.csv", "t,x,y\n0,0,0\n2,1,1\n1,2,2\n");
   req.scenario = Write("w2.yaml", "trajectory: {type: waypoints, file: back.csv}\n");
@@ -348,6 +352,48 @@ TEST(ConfigDocsTest, EveryTuneAndStressKeyIsDocumentedAndTheDocIsTheGeneratedTab
                            "docs/tuning.md");
   ExpectTheDocumentedTable("stress", StressConfigSchema().Keys(),
                            StressConfigSchema().ToDocument(tuning::StressOptions{}), "docs/tuning.md");
+}
+#endif
+
+#ifdef ASMC_WITH_TUNING
+// A metric has one name: docs/metrics.md holds the table `asmc scenarios
+// --metrics` writes from the rows; every metric tuning scores is a row of
+// that name, in the rows' order, the key of the run document (with the
+// value tuning scores: a per-wheel one's larger channel) and the name of
+// its weight, limit and criterion in a tune config.
+TEST(MetricsDocsTest, AMetricHasOneNameInTheRunDocumentTuningAndTheDocs) {
+  std::ifstream in(std::string(ASMC_SOURCE_DIR) + "/docs/metrics.md");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find(MetricsMarkdown()), std::string::npos)
+      << "docs/metrics.md differs from `asmc scenarios --metrics`; write it again";
+  RunMetrics m;
+  m.has_gain_bounds = true;
+  double v = 0.25;
+  ForEachMetric(m, [&v](const MetricRow&, auto& x) {
+    using T = std::remove_reference_t<decltype(x)>;
+    if constexpr (std::is_array_v<T>) x[0] = v, x[1] = 2 * v;
+    else if constexpr (std::is_same_v<T, double>) x = v;
+    v += 0.25;
+  });
+  const nlohmann::json doc = MetricsToJson(m);
+  const std::vector<std::string> keys = TuneConfigSchema().Keys();
+  const std::set<std::string> config(keys.begin(), keys.end());
+  int j = 0;
+  for (const MetricRow& row : kMetricRows) {
+    ASSERT_TRUE(doc.contains(row.name) || row.kind == MetricRow::Kind::kText) << row.name;
+    if (!row.scored) continue;
+    ASSERT_LT(j, tuning::kMetricCount);
+    EXPECT_STREQ(tuning::kMetrics[static_cast<std::size_t>(j)].name, row.name);
+    const nlohmann::json& value = doc[row.name];
+    EXPECT_EQ(value.is_array() ? std::max(value[0].get<double>(), value[1].get<double>()) : value.get<double>(),
+              tuning::MetricValue(m, j))
+        << row.name;
+    for (const std::string& key : {"objective.weights." + std::string(row.name), "constraints." + std::string(row.name) + "_max",
+                                   "criteria." + std::string(row.name)})
+      EXPECT_TRUE(config.count(key)) << "no tune config key " << key;
+    ++j;
+  }
+  EXPECT_EQ(j, tuning::kMetricCount);
 }
 #endif
 

@@ -176,7 +176,7 @@ TEST(SimulatorTest, DivergenceEndsTheRunWithoutThrowing) {
   EXPECT_FALSE(r.metrics.divergence_reason.empty());
   EXPECT_LT(r.metrics.steps, 30000);
   EXPECT_TRUE(std::isfinite(r.metrics.ise));
-  EXPECT_TRUE(std::isfinite(r.metrics.tail_rms_error));
+  EXPECT_TRUE(std::isfinite(r.metrics.tail_rms));
 
   // A torque limit too small to hold the platform on the reference: the
   // error grows past the bound and the run ends there.
@@ -185,7 +185,7 @@ TEST(SimulatorTest, DivergenceEndsTheRunWithoutThrowing) {
   weak.simulation.divergence_bound = 1.2;
   const RunResult w = RunScenario(weak);
   EXPECT_TRUE(w.metrics.diverged);
-  EXPECT_GE(w.metrics.tail_max_error, 1.2);
+  EXPECT_GE(w.metrics.tail_max, 1.2);
   EXPECT_FALSE(w.metrics.converged);
 }
 
@@ -205,13 +205,13 @@ TEST(SimulatorTest, MetricsOfAKnownSignal) {
   }
   const RunMetrics m = acc.Finish(false, "");
   EXPECT_NEAR(m.duration, 3.0, 1e-12);
-  EXPECT_NEAR(m.convergence_time, 1.0, 1e-9);  // last step with |e| > 1 cm starts at 0.9
+  EXPECT_NEAR(m.convergence, 1.0, 1e-9);  // last step with |e| > 1 cm starts at 0.9
   EXPECT_TRUE(m.converged);
-  EXPECT_NEAR(m.reaching_time, 0.5, 1e-9);
+  EXPECT_NEAR(m.reaching, 0.5, 1e-9);
   EXPECT_NEAR(m.ise, 10 * 0.1 * 0.02 * 0.02 + 20 * 0.1 * 0.005 * 0.005, 1e-12);
   EXPECT_NEAR(m.iae, 10 * 0.1 * 0.02 + 20 * 0.1 * 0.005, 1e-12);
-  EXPECT_NEAR(m.tail_rms_error, 0.005, 1e-12);
-  EXPECT_NEAR(m.tail_max_error, 0.005, 1e-12);
+  EXPECT_NEAR(m.tail_rms, 0.005, 1e-12);
+  EXPECT_NEAR(m.tail_max, 0.005, 1e-12);
   EXPECT_NEAR(m.torque_peak, 10.0, 0);
   EXPECT_NEAR(m.chattering, 29 * 20.0 / 3.0, 1e-9);
   EXPECT_NEAR(m.effort, 30 * 0.1 * (100 + 9), 1e-9);

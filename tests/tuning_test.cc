@@ -327,10 +327,10 @@ TEST(ObjectiveTest, SpecParsingAndErrors) {
 TEST(ObjectiveTest, DivergedMembersCostALargeFiniteAmount) {
   ObjectiveSpec s;
   RunMetrics ok;
-  ok.tail_rms_error = 0.001;
+  ok.tail_rms = 0.001;
   ok.ise = 0.1;
   ok.chattering = 100;
-  ok.convergence_time = 4;
+  ok.convergence = 4;
   ok.effort = 1e4;
   ok.converged = true;
   EXPECT_NEAR(MemberCost(s, ok), 1000 * 0.001 + 10 * 0.1 + 1e-3 * 100 + 0.1 * 4 + 1e-5 * 1e4, 1e-12);
@@ -584,7 +584,7 @@ TEST(NestedLawTest, EmbeddedOptimaRunTheContainedLawAndSeedTheSearch) {
     const std::vector<RunMetrics> runs = tuner.RunsOf(decoded);
     ASSERT_EQ(runs.size(), inner_runs.size());
     for (std::size_t m = 0; m < runs.size(); ++m) {
-      EXPECT_NEAR(runs[m].tail_rms_error, inner_runs[m].tail_rms_error, 1e-9 * inner_runs[m].tail_rms_error) << outer;
+      EXPECT_NEAR(runs[m].tail_rms, inner_runs[m].tail_rms, 1e-9 * inner_runs[m].tail_rms) << outer;
       EXPECT_NEAR(runs[m].effort, inner_runs[m].effort, 1e-9 * inner_runs[m].effort) << outer;
     }
     const double seed_cost = ScoreEnsemble(o.objective, runs).penalised;

@@ -16,49 +16,30 @@
 
 namespace asmc::tuning {
 
-/// One metric an objective, a limit or a failure criterion can name.
+/// One metric an objective, a limit or a failure criterion can name: a
+/// scored row of core/metrics.h's kMetricRows, under the row's name.
 struct MetricInfo {
   const char* name;
   const char* unit;
   double default_weight;  ///< in the default objective
-  double (*value)(const RunMetrics&);
+  const MetricRow* row;
   const char* meaning;
 };
 
-/// Every metric, in one table: adding a metric is adding a row.
-inline constexpr MetricInfo kMetrics[] = {
-    {"tail_rms", "m", 1000.0, [](const RunMetrics& m) { return m.tail_rms_error; },
-     "RMS tracking error over the last third"},
-    {"tail_max", "m", 0.0, [](const RunMetrics& m) { return m.tail_max_error; },
-     "largest tracking error over the last third"},
-    {"ise", "m^2 s", 10.0, [](const RunMetrics& m) { return m.ise; }, "integral of the squared error"},
-    {"iae", "m s", 0.0, [](const RunMetrics& m) { return m.iae; }, "integral of the error"},
-    {"effort", "N^2 m^2 s", 1e-5, [](const RunMetrics& m) { return m.effort; }, "integral of |tau|^2"},
-    {"torque_rms", "N m", 0.0, [](const RunMetrics& m) { return m.torque_rms; }, "RMS wheel torque"},
-    {"torque_peak", "N m", 0.0, [](const RunMetrics& m) { return m.torque_peak; }, "largest wheel torque"},
-    {"chattering", "N m/s", 1e-3, [](const RunMetrics& m) { return m.chattering; },
-     "total variation of the torque per second"},
-    {"convergence", "s", 0.1, [](const RunMetrics& m) { return m.convergence_time; },
-     "last time the error was above the tolerance"},
-    {"reaching", "s", 0.0, [](const RunMetrics& m) { return m.reaching_time; },
-     "first time s entered the reaching layer"},
-    {"gain_growth", "m/s^2 per s", 0.0, [](const RunMetrics& m) { return m.gain_growth; },
-     "rise of the gain per second over the last third (windup)"},
-    {"gain_drift", "m/s^2 per s", 0.0, [](const RunMetrics& m) { return m.gain_drift; },
-     "change of the gain per second over the last third, either way (not yet settled)"},
-    {"windup_rate", "1/s", 0.0, [](const RunMetrics& m) { return m.windup_rate; },
-     "rise of the gain over its headroom to K_max: 1 / the time to reach K_max"},
-    {"gain_at_max", "-", 0.0,
-     [](const RunMetrics& m) { return m.gain_at_max[0] > m.gain_at_max[1] ? m.gain_at_max[0] : m.gain_at_max[1]; },
-     "share of control steps with k at K_max, the larger channel"},
-    {"layer_slope", "-", 0.0, [](const RunMetrics& m) { return m.layer_slope; },
-     "discrete-time boundary-layer slope k Ts rho / w"},
-    {"traction_peak", "-", 0.0, [](const RunMetrics& m) { return m.traction_peak; },
-     "largest share of the traction its tyre can carry a wheel commanded, |tau_i| / (r mu_i N_i); above 1 it slips"},
-    {"odometry_drift", "m", 0.0, [](const RunMetrics& m) { return m.odometry_drift; },
-     "largest distance between the odometry's pose and the true one (0 when the pose is the truth)"},
-};
-inline constexpr int kMetricCount = static_cast<int>(std::size(kMetrics));
+inline constexpr int kMetricCount = [] {
+  int n = 0;
+  for (const MetricRow& r : kMetricRows) n += r.scored ? 1 : 0;
+  return n;
+}();
+/// The scored rows, in the rows' order: a metric is its row (adding a
+/// metric is adding a row there).
+inline constexpr std::array<MetricInfo, kMetricCount> kMetrics = [] {
+  std::array<MetricInfo, kMetricCount> out{};
+  int j = 0;
+  for (const MetricRow& r : kMetricRows)
+    if (r.scored) out[static_cast<std::size_t>(j++)] = {r.name, r.unit, r.default_weight, &r, r.meaning};
+  return out;
+}();
 
 /// Index of a metric by name, -1 when unknown.
 constexpr int MetricIndex(std::string_view name) {
@@ -70,7 +51,7 @@ inline constexpr int kTailMax = MetricIndex("tail_max");
 inline constexpr int kConvergence = MetricIndex("convergence");
 static_assert(kTailMax >= 0 && kConvergence >= 0);
 
-inline double MetricValue(const RunMetrics& m, int metric) { return kMetrics[metric].value(m); }
+inline double MetricValue(const RunMetrics& m, int metric) { return kMetrics[static_cast<std::size_t>(metric)].row->Value(m); }
 /// "tail_rms, tail_max, ..." for messages.
 std::string MetricNameList();
 /// The metric a name gives; throws std::invalid_argument naming the valid ones.

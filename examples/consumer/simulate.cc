@@ -12,6 +12,6 @@ int main(int argc, char** argv) {
   const asmc::Scenario sc =
       asmc::PaperScenario(which == "circle" ? asmc::TrajectoryType::kCircle : asmc::TrajectoryType::kInfinity);
   const asmc::RunResult run = asmc::RunScenario(sc);
-  std::printf("tail_rms_error %.17g\ntorque_peak %.17g\n", run.metrics.tail_rms_error, run.metrics.torque_peak);
+  std::printf("tail_rms %.17g\ntorque_peak %.17g\n", run.metrics.tail_rms, run.metrics.torque_peak);
   return run.metrics.diverged ? 3 : 0;
 }

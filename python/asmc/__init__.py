@@ -15,7 +15,7 @@ exception; Ctrl-C stops a long call within a second with
 
     >>> import asmc
     >>> run = asmc.simulate("paper-circle")
-    >>> run.metrics["tail_rms_error_m"], run["x"][-1]
+    >>> run.metrics["tail_rms"], run["x"][-1]
 
 See docs/python.md for the whole interface.
 """
@@ -82,7 +82,7 @@ class Run:
 
     def __repr__(self):
         return (f"<asmc.Run {self.document['scenario']} ({self.document['controller']}): {len(self.log)} steps, "
-                f"tail RMS {self.metrics['tail_rms_error_m']:.4g} m{', diverged' if self.diverged else ''}>")
+                f"tail RMS {self.metrics['tail_rms']:.4g} m{', diverged' if self.diverged else ''}>")
 
 
 class Evaluation:

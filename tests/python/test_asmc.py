@@ -198,7 +198,7 @@ def test_the_readme_python_lines_run():
     block = text.split("```python\n", 1)[1].split("```", 1)[0]
     scope = {}
     exec(compile(block, "README.md", "exec"), scope)
-    assert scope["run"].metrics["tail_rms_error_m"] > 0
+    assert scope["run"].metrics["tail_rms"] > 0
     assert scope["ev"].objective.shape == (1,) and scope["ev"].metrics["tail_rms"].shape == (1, 32)
 
 
