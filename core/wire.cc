@@ -7,14 +7,14 @@
 namespace asmc::wire {
 
 // A field added to one of these structs must be added to its Put and Get
-// below; the sizes on the x86-64 ABI make the build say so. The tuples of
-// law and friction-model parameters are written element by element from
+// below; the sizes on the x86-64 ABI make the build say so (RunMetrics
+// travels by its rows, core/metrics.h, which MetricRowsTest checks). The
+// tuples of law and friction-model parameters are written element by element from
 // the registries, so a law or a friction model added there needs no edit
 // here: their sizes are left out of the checks.
 #if defined(__x86_64__) && defined(__GLIBCXX__)
 static_assert(sizeof(PlatformParams) - sizeof(PlatformParams::friction_models) == 280,
               "PlatformParams changed: update wire::Put and GetPlatform");
-static_assert(sizeof(RunMetrics) == 320, "RunMetrics changed: give every member its row in kMetricRows (core/metrics.h)");
 static_assert(sizeof(ControllerConfig) - sizeof(ControllerConfig::laws) == 72,
               "ControllerConfig changed: update PutEvaluationScenario");
 static_assert(sizeof(TrajectoryConfig) == 152, "TrajectoryConfig changed: update PutEvaluationScenario");
