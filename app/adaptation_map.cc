@@ -110,7 +110,8 @@ AdaptationMapSummary AdaptationMapJob(const AdaptationMapOptions& args, const Ho
         s.options.retune ? laws * s.options.retune->search.budget * s.options.retune->members : 0.0;
     const double steps_per_run = StepsPerRun(sc);
     size_note = CheckJobSize({"--ensemble", laws * members,
-                              static_cast<double>(cells) * (laws * members + tuning_runs) * steps_per_run});
+                              static_cast<double>(cells) * (laws * members + tuning_runs) * steps_per_run,
+                              StepsPerCoreSecond(sc)});
   }
   for (const std::string& n : s.loaded.notes) hooks.Note(n);
   if (!size_note.empty()) hooks.Note(size_note);

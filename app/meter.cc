@@ -84,6 +84,20 @@ double StepsPerRun(const Scenario& scenario) {
   return ts > 0.0 ? scenario.simulation.duration / ts : 0.0;
 }
 
+double StepsPerCoreSecond(const Scenario& scenario) {
+  if (scenario.contact.engine != PlantEngine::kMujoco) return kStepsPerCoreSecond;
+  const auto& drawn = scenario.ensemble.control_period;
+  const double ts = scenario.ensemble.DrawsControlPeriod() ? 0.5 * (drawn.lo + drawn.hi)
+                                                           : scenario.simulation.control_period;
+  const double timestep = scenario.contact.timestep > 0.0 ? scenario.contact.timestep : 5e-4;
+  const double steps = std::max(1.0, std::ceil(ts / timestep - 1e-9));
+  const std::string& integrator = scenario.contact.integrator;
+  const double step = integrator == "Euler"      ? kMujocoStepSecondsEuler
+                      : integrator == "implicit" ? kMujocoStepSecondsImplicit
+                                                 : kMujocoStepSecondsRk4;
+  return 1.0 / (steps * step);
+}
+
 std::string CheckJobSize(const JobSize& size) {
   const double need = size.held_runs * kBytesPerHeldRun;
   const double have = AvailableMemory();
@@ -92,11 +106,11 @@ std::string CheckJobSize(const JobSize& size) {
                      Bytes(need) + " (" + Bytes(kBytesPerHeldRun) + " each); this machine has " + Bytes(have) +
                      " available: use fewer members");
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const double seconds = size.steps / (kStepsPerCoreSecond * cores);
+  const double seconds = size.steps / (size.rate * cores);
   if (!std::isfinite(seconds) || seconds <= 600.0) return "";
   return FormatNumber("this job simulates about %.2g control steps: about ", size.steps) + Duration(seconds) +
          " on this machine's " + std::to_string(cores) + " core" + (cores == 1 ? "" : "s") +
-         FormatNumber(" at %.0g steps/s each (the meter shows the time left as it goes)", kStepsPerCoreSecond);
+         FormatNumber(" at %.2g steps/s each (the meter shows the time left as it goes)", size.rate);
 }
 
 }  // namespace asmc::app

@@ -55,6 +55,7 @@ struct JobSize {
   std::string flag;        ///< the option that sets the members ("--ensemble")
   double held_runs = 0.0;  ///< member runs whose results are held together
   double steps = 0.0;      ///< control steps of every run of the job
+  double rate = 1e7;       ///< control steps one core simulates a second (StepsPerCoreSecond)
 };
 
 /// Bytes one held member run takes (its plant, seeds, metrics and the
@@ -66,9 +67,21 @@ inline constexpr double kBytesPerHeldRun = 1536.0;
 /// tune reports it, with the paper's and the field scenarios).
 inline constexpr double kStepsPerCoreSecond = 1e7;
 
+/// Seconds one MuJoCo step of the generated two-wheel model takes on one
+/// core, by integrator (the reference machine, 30 s member runs of
+/// `validate --engine mujoco`: RK4 about 20 us at 0.5 ms, Euler 0.4 and
+/// implicit 0.5 of that).
+inline constexpr double kMujocoStepSecondsRk4 = 2.0e-5;
+inline constexpr double kMujocoStepSecondsEuler = 0.8e-5;
+inline constexpr double kMujocoStepSecondsImplicit = 1.0e-5;
+
 /// Control steps of one of the scenario's runs: its duration over its
 /// control period (the middle of the range when the ensemble draws one).
 double StepsPerRun(const Scenario& scenario);
+/// Control steps one core simulates a second with the scenario's plant
+/// engine: kStepsPerCoreSecond on the reduced engine; on MuJoCo the
+/// inverse of its steps per control period times a step's time.
+double StepsPerCoreSecond(const Scenario& scenario);
 
 /// Refuses (InputError naming `size.flag`) a job whose held runs need more
 /// memory than this machine has available (MemAvailable). Returns the note

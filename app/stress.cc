@@ -138,7 +138,8 @@ StressSummary StressJob(const StressOptions& options, const Hooks& hooks) {
     const double steps_per_run = StepsPerRun(sc);
     // One run an evaluation (a plant, a period, a noise seed), then the sample.
     const double held = static_cast<double>(o.sampled) + 1.0;
-    size_note = CheckJobSize({"--sampled", held, (static_cast<double>(o.search.budget) + o.sampled) * steps_per_run});
+    size_note = CheckJobSize({"--sampled", held, (static_cast<double>(o.search.budget) + o.sampled) * steps_per_run,
+                              StepsPerCoreSecond(sc)});
   }
   std::unique_ptr<tuning::Adversary> adversary;
   try {

@@ -538,7 +538,8 @@ TuneSummary TuneJob(const TuneOptions& options, const Hooks& hooks) {
     const double held_out = job.candidates.empty() ? 0.0 : static_cast<double>(job.cfg.recommend.members);
     const double steps_per_run = StepsPerRun(sc);
     size_note = CheckJobSize({"--ensemble", std::max(members, held_out),
-                              (searches * o.search.budget * members + held_out * searches) * steps_per_run});
+                              (searches * o.search.budget * members + held_out * searches) * steps_per_run,
+                              StepsPerCoreSecond(sc)});
   }
   // Every input is checked: now tell what the run will use.
   for (const std::string& n : job.loaded.notes) hooks.Note(n);

@@ -328,7 +328,8 @@ ValidateSummary ValidateJob(const ValidateOptions& options, const Hooks& hooks) 
                                                     : runs;
     const double per_second = StepsPerRun(sc) / sc.simulation.duration;
     size_note = CheckJobSize({"--ensemble", (runs + longs) * sets,
-                              sets * (runs * sc.simulation.duration + longs * long_horizon.duration) * per_second});
+                              sets * (runs * sc.simulation.duration + longs * long_horizon.duration) * per_second,
+                              StepsPerCoreSecond(sc)});
   }
   for (const std::string& n : loaded.notes) hooks.Note(n);
   if (!size_note.empty()) hooks.Note(size_note);

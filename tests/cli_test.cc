@@ -1930,6 +1930,18 @@ TEST_F(CliTest, ALongJobSaysHowLongBeforeItsWork) {
   const std::string err = Slurp(base + ".err");
   EXPECT_NE(err.find("asmc: note: this job simulates about 1e+11 control steps: about "), std::string::npos) << err;
   EXPECT_EQ(err.find("validate: "), std::string::npos) << "the note comes before the work: " << err;
+#ifdef ASMC_WITH_MUJOCO
+  // On MuJoCo a control step costs its MuJoCo steps (two RK4 steps of
+  // 0.5 ms at 1 ms, about 40 us): 200 members of 30000 s are about 6e9 control
+  // steps, days of work at the reduced engine's rate would be seconds.
+  const std::string mj = (dir_ / "long_mujoco").string();
+  EXPECT_EQ(TerminateWhen("validate --gains " + g + " --seed 3 --ensemble 200 --engine mujoco --set simulation.duration=30000",
+                          mj, [&](int) { return Slurp(mj + ".err").find("control steps") != std::string::npos; }),
+            143);
+  const std::string mj_err = Slurp(mj + ".err");
+  EXPECT_NE(mj_err.find("about 6e+09 control steps: about "), std::string::npos) << mj_err;
+  EXPECT_NE(mj_err.find("at 2.5e+04 steps/s each"), std::string::npos) << mj_err;
+#endif
 }
 
 // SIGTERM at three states of every command that writes files: the moment
