@@ -269,10 +269,12 @@ void EnsureDirectory(const std::string& path) {
     missing.insert(missing.begin(), p);
     if (p == p.parent_path()) break;
   }
+  // Registered before they exist: a signal that comes as they are made
+  // removes them too (removing one not made yet does nothing).
+  RecordCreatedFolders(missing);
   fs::create_directories(path, ec);
   if (ec || !fs::is_directory(path))
     throw MakeInputError(path, "cannot create folder (" + ec.message() + ")");
-  RecordCreatedFolders(missing);
 }
 
 bool IsSameFile(const std::string& a, const std::string& b) { return SameFile(Identify(a), Identify(b)); }

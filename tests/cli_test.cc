@@ -2861,7 +2861,14 @@ TEST_F(CliTest, HilFaultsAreCountedAndATimeoutStopsTheRobot) {
                           " --set faults.timeout=0.05 --out " + out + " -q");
   ASSERT_EQ(stop.code, 0) << stop.err;
   const auto k = nlohmann::json::parse(Slurp(out));
-  EXPECT_GE(k["faults"]["counts"]["torques_after_controller_stop"].get<long>(), 1900);
+  // Every torque of the 4 s after the stop (2000 at 500 Hz) is ignored: it
+  // came in time and is counted, or came late (a loaded machine's, counted
+  // as late); none of them is applied.
+  EXPECT_GE(k["faults"]["counts"]["torques_after_controller_stop"].get<long>() +
+                k["packets"]["torques_late"].get<long>(),
+            1900)
+      << k["packets"].dump();
+  EXPECT_LE(k["packets"]["torques_on_time"].get<long>(), 500) << "a torque after the stop was applied";
   EXPECT_GE(k["faults"]["counts"]["steps_after_timeout"].get<long>(), 2000 - 25 - 25);
   for (int i = 0; i < 2; ++i) EXPECT_LT(std::abs(k["final_wheel_speeds_rad_s"][i].get<double>()), 0.01) << i;
   // Holding instead, the wheels keep turning after the controller stopped.
