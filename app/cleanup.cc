@@ -1,10 +1,12 @@
 #include "app/cleanup.h"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstring>
 
@@ -37,6 +39,10 @@ int Claim(std::array<std::atomic<int>, kSlots>& state, std::array<std::array<cha
   return -1;
 }
 
+/// Child processes to stop before the cleanup (0: a free slot).
+constexpr int kChildSlots = 8;
+std::array<std::atomic<int>, kChildSlots> g_child{};
+
 /// Two buffers: the handler reads the one g_note points at while the other
 /// is written.
 constexpr std::size_t kNoteBytes = 1024;
@@ -60,6 +66,14 @@ extern "C" void RemoveTemporariesAndDie(int sig) {
     ignored = ::write(2, text, std::strlen(text));
     (void)ignored;
   }
+  // A child that writes into an output folder is stopped first, and reaped,
+  // so that nothing is written after the files are removed.
+  for (auto& child : g_child)
+    if (const int pid = child.load(); pid > 0) {
+      ::kill(pid, SIGKILL);
+      while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+      }
+    }
   for (int i = 0; i < kSlots; ++i)
     if (g_state[static_cast<std::size_t>(i)].load() == 2) ::unlink(g_path[static_cast<std::size_t>(i)].data());
   // Folders, the newest first (a folder inside another was made after it).
@@ -109,6 +123,20 @@ DeferCleanupSignal::DeferCleanupSignal() { g_defer.fetch_add(1); }
 DeferCleanupSignal::~DeferCleanupSignal() {
   if (g_defer.fetch_sub(1) == 1)
     if (const int sig = g_deferred.exchange(0)) RemoveTemporariesAndDie(sig);
+}
+
+ChildProcess::ChildProcess(int pid) {
+  for (int i = 0; i < kChildSlots; ++i) {
+    int expected = 0;
+    if (g_child[static_cast<std::size_t>(i)].compare_exchange_strong(expected, pid)) {
+      slot_ = i;
+      return;
+    }
+  }
+}
+
+ChildProcess::~ChildProcess() {
+  if (slot_ >= 0) g_child[static_cast<std::size_t>(slot_)].store(0);
 }
 
 TemporaryPath::TemporaryPath(const std::string& path) {

@@ -32,6 +32,21 @@ class DeferCleanupSignal {
   DeferCleanupSignal& operator=(const DeferCleanupSignal&) = delete;
 };
 
+/// Registers a child process while alive: the handler kills it (SIGKILL)
+/// and reaps it before it removes the temporaries, so that a child writing
+/// into an output folder (gnuplot drawing a figure) cannot write after the
+/// cleanup. It does not wait for the child itself.
+class ChildProcess {
+ public:
+  explicit ChildProcess(int pid);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+ private:
+  int slot_ = -1;
+};
+
 /// Registers `path` for removal on a signal while alive (it does not
 /// create or remove the file itself).
 class TemporaryPath {

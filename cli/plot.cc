@@ -2,6 +2,8 @@
 
 #include <sys/statvfs.h>
 #include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <csignal>
 
@@ -15,6 +17,7 @@
 #include <set>
 #include <sstream>
 
+#include "app/cleanup.h"
 #include "app/errors.h"
 #include "app/file_io.h"
 
@@ -124,15 +127,42 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
   ignore.sa_handler = SIG_IGN;
   sigemptyset(&ignore.sa_mask);
   sigaction(SIGPIPE, &ignore, &previous);
-  // The shell's own "not found" would be a second error line: look first.
-  FILE* pipe = popen("command -v gnuplot >/dev/null 2>&1 || exit 127; exec gnuplot >/dev/null 2>&1", "w");
-  if (!pipe) {
+  // gnuplot reads the script from a pipe; the shell's own "not found" would
+  // be a second error line: look first. The child is registered with the
+  // signal cleanup, which stops it before it removes the temporaries it
+  // would otherwise go on writing.
+  int fds[2] = {-1, -1};
+  char sh[] = "sh", dash_c[] = "-c", line[] = "command -v gnuplot >/dev/null 2>&1 || exit 127; exec gnuplot";
+  char* const argv[] = {sh, dash_c, line, nullptr};
+  const pid_t pid = ::pipe2(fds, O_CLOEXEC) == 0 ? ::fork() : -1;
+  if (pid == 0) {  // only async-signal-safe calls until exec
+    ::dup2(fds[0], 0);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) ::dup2(null, 1), ::dup2(null, 2);
+    ::execv("/bin/sh", argv);
+    ::_exit(127);
+  }
+  if (pid < 0) {
+    for (const int fd : fds)
+      if (fd >= 0) ::close(fd);
     sigaction(SIGPIPE, &previous, nullptr);
     throw InputError("gnuplot: cannot start it (install gnuplot-nox with scripts/install_deps.sh)");
   }
-  const std::string text = script.str();
-  std::fwrite(text.data(), 1, text.size(), pipe);
-  const int status = pclose(pipe);
+  int status = -1;
+  {
+    const ChildProcess child(pid);
+    ::close(fds[0]);
+    const std::string text = script.str();
+    for (std::size_t done = 0; done < text.size();) {
+      const ssize_t n = ::write(fds[1], text.data() + done, text.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;  // gnuplot is gone (EPIPE): its status says why
+      done += static_cast<std::size_t>(n);
+    }
+    ::close(fds[1]);
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
   sigaction(SIGPIPE, &previous, nullptr);
   const bool ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
   if (!ok) {
