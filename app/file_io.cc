@@ -359,21 +359,6 @@ std::string SystemReason(int error, const std::string& fallback) {
   return error ? std::strerror(error) : fallback;
 }
 
-/// Writes the whole buffer to `fd`; false with errno set when it cannot.
-bool WriteAll(int fd, const char* data, std::size_t size) {
-  while (size > 0) {
-    const ssize_t put = ::write(fd, data, size);
-    if (put < 0 && errno == EINTR) continue;
-    if (put < 0) return false;
-    if (put == 0) {
-      errno = ENOSPC;
-      return false;
-    }
-    data += put;
-    size -= static_cast<std::size_t>(put);
-  }
-  return true;
-}
 
 [[noreturn]] void WriteFailed(const std::string& target, int error, const std::string& what = "cannot write output") {
   throw MakeInputError(target, what + " (" + SystemReason(error, "write failed") + ")");
@@ -560,6 +545,21 @@ void PlaceOutput(const std::string& tmp, const std::string& target) {
     return;
   }
   RenameNow(tmp, target);
+}
+
+bool WriteAll(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t put = ::write(fd, data, size);
+    if (put < 0 && errno == EINTR) continue;
+    if (put < 0) return false;
+    if (put == 0) {
+      errno = ENOSPC;
+      return false;
+    }
+    data += put;
+    size -= static_cast<std::size_t>(put);
+  }
+  return true;
 }
 
 void WriteFileAtomically(const std::string& path, const std::function<void(const std::string&)>& writer) {

@@ -50,6 +50,9 @@ class InlineDocuments {
 /// OutputTransaction is open the rename waits for its Commit.
 void WriteFileAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& writer);
 void WriteTextAtomically(const std::string& path, const std::string& text);
+/// Writes the whole buffer to `fd` (again after EINTR); false with errno
+/// set when it cannot.
+bool WriteAll(int fd, const char* data, std::size_t size);
 /// Renames a finished temporary over its target now, or at the open
 /// transaction's Commit. Throws InputError naming the target.
 void PlaceOutput(const std::string& tmp, const std::string& target);

@@ -77,18 +77,21 @@ std::string Duration(double s) {
 
 }  // namespace
 
-double StepsPerRun(const Scenario& scenario) {
+/// The control period of a typical run: the middle of the range when the
+/// ensemble draws one.
+double TypicalControlPeriod(const Scenario& scenario) {
   const auto& drawn = scenario.ensemble.control_period;
-  const double ts = scenario.ensemble.DrawsControlPeriod() ? 0.5 * (drawn.lo + drawn.hi)
-                                                           : scenario.simulation.control_period;
+  return scenario.ensemble.DrawsControlPeriod() ? 0.5 * (drawn.lo + drawn.hi) : scenario.simulation.control_period;
+}
+
+double StepsPerRun(const Scenario& scenario) {
+  const double ts = TypicalControlPeriod(scenario);
   return ts > 0.0 ? scenario.simulation.duration / ts : 0.0;
 }
 
 double StepsPerCoreSecond(const Scenario& scenario) {
   if (scenario.contact.engine != PlantEngine::kMujoco) return kStepsPerCoreSecond;
-  const auto& drawn = scenario.ensemble.control_period;
-  const double ts = scenario.ensemble.DrawsControlPeriod() ? 0.5 * (drawn.lo + drawn.hi)
-                                                           : scenario.simulation.control_period;
+  const double ts = TypicalControlPeriod(scenario);
   const double timestep = scenario.contact.timestep > 0.0 ? scenario.contact.timestep : 5e-4;
   const double steps = std::max(1.0, std::ceil(ts / timestep - 1e-9));
   const std::string& integrator = scenario.contact.integrator;

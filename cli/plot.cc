@@ -153,12 +153,7 @@ void RenderFigures(const std::string& dir, const std::vector<Figure>& figures) {
     const ChildProcess child(pid);
     ::close(fds[0]);
     const std::string text = script.str();
-    for (std::size_t done = 0; done < text.size();) {
-      const ssize_t n = ::write(fds[1], text.data() + done, text.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) break;  // gnuplot is gone (EPIPE): its status says why
-      done += static_cast<std::size_t>(n);
-    }
+    WriteAll(fds[1], text.data(), text.size());  // fails (EPIPE) when gnuplot is gone: its status says why
     ::close(fds[1]);
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
