@@ -1,6 +1,7 @@
 #include "app/config_schema.h"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 
 #include <algorithm>
 #include <cmath>
@@ -99,6 +100,30 @@ void CheckYamlSize(const YAML::Node& root, const std::string& source) {
 
 namespace {
 
+// Records where each document starts and where its first node is; the
+// events inside are not kept.
+struct DocumentStarts final : YAML::EventHandler {
+  std::vector<YAML::Mark> starts, first_nodes;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override { Node(mark); }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Node(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Node(mark);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void Node(const YAML::Mark& mark) {
+    if (first_nodes.size() < starts.size()) first_nodes.push_back(mark);
+  }
+};
+
 void CheckUniqueKeys(const YAML::Node& node, const std::string& source, const std::string& prefix) {
   if (node.IsMap()) {
     std::set<std::string> seen;
@@ -124,13 +149,23 @@ YAML::Node ParseYaml(const std::string& text, const std::string& source) {
                      ": a NUL byte: a binary file, not YAML text");
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
-    if (documents.size() > 1) {
-      const int line = documents[1].Mark().line;
-      throw InputError(source + (line >= 0 ? ":" + std::to_string(line + 1) : std::string()) +
-                       ": a second YAML document (after '---'); a file holds one document");
+    // yaml-cpp 0.7's LoadAll never ends on a ',' outside [ ] or { }: each
+    // document it starts there is empty and leaves the ',' unread. The first
+    // two documents' starts are found first; one at a ',' is refused.
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    DocumentStarts starts;
+    for (int document = 0; document < 2 && parser.HandleNextDocument(starts); ++document) {
+      const YAML::Mark& mark = starts.starts.back();
+      if (mark.pos >= 0 && static_cast<std::size_t>(mark.pos) < text.size() && text[static_cast<std::size_t>(mark.pos)] == ',')
+        throw InputError(source + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1) +
+                         ": YAML syntax error: a ',' outside [ ] or { }; in a block, give one item a line");
+      if (document == 1)
+        throw InputError(source + ":" +
+                         std::to_string((starts.first_nodes.size() == 2 ? starts.first_nodes.back() : mark).line + 1) +
+                         ": a second YAML document (after '---'); a file holds one document");
     }
-    if (!documents.empty()) root = documents[0];
+    root = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                      ": nested more than " + std::to_string(kMaxYamlDepth) +
