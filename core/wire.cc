@@ -1,40 +1,74 @@
 #include "core/wire.h"
 
+#include "core/wire_fields.h"
+
 #include <array>
 #include <tuple>
 #include <type_traits>
 
 namespace asmc::wire {
 
-// A field added to one of these structs must be added to its Put and Get
-// below; the sizes on the x86-64 ABI make the build say so (RunMetrics
-// travels by its rows, core/metrics.h, which MetricRowsTest checks). The
-// tuples of law and friction-model parameters are written element by element from
-// the registries, so a law or a friction model added there needs no edit
-// here: their sizes are left out of the checks.
-#if defined(__x86_64__) && defined(__GLIBCXX__)
-static_assert(sizeof(PlatformParams) - sizeof(PlatformParams::friction_models) == 280,
-              "PlatformParams changed: update wire::Put and GetPlatform");
-static_assert(sizeof(ControllerConfig) - sizeof(ControllerConfig::laws) == 72,
-              "ControllerConfig changed: update PutEvaluationScenario");
-static_assert(sizeof(TrajectoryConfig) == 152, "TrajectoryConfig changed: update PutEvaluationScenario");
-static_assert(sizeof(EnsembleMember) - sizeof(PlatformParams::friction_models) == 368,
-              "EnsembleMember changed: update wire::Put and GetMember");
-#endif
-
 namespace {
 
-// Each element of a tuple of plain parameter structs, in order.
-template <typename Tuple>
-void PutTuple(Writer& w, const Tuple& t) {
-  std::apply([&w](const auto&... e) { (w.Put(e), ...); }, t);
-}
-template <typename Tuple>
-void GetTuple(Reader& r, Tuple& t) {
-  std::apply([&r](auto&... e) { ((e = r.Get<std::remove_reference_t<decltype(e)>>()), ...); }, t);
+constexpr std::size_t kMaxCount = std::size_t{1} << 28;
+
+template <typename T>
+inline constexpr bool kIsVector = false;
+template <typename E, typename A>
+inline constexpr bool kIsVector<std::vector<E, A>> = true;
+template <typename T>
+inline constexpr bool kIsTuple = false;
+template <typename... E>
+inline constexpr bool kIsTuple<std::tuple<E...>> = true;
+template <typename T>
+inline constexpr bool kIsArray = false;
+template <typename E, std::size_t N>
+inline constexpr bool kIsArray<std::array<E, N>> = true;
+
+// One value as core/wire_fields.h says it travels.
+template <typename T>
+void PutValue(Writer& w, const T& v) {
+  if constexpr (std::is_same_v<T, std::string>) {
+    w.PutString(v);
+  } else if constexpr (kHasFields<T>) {
+    ForEachSentField(v, [&w](const auto& e) { PutValue(w, e); });
+  } else if constexpr (kIsTuple<T>) {
+    std::apply([&w](const auto&... e) { (PutValue(w, e), ...); }, v);
+  } else if constexpr (kIsVector<T>) {
+    w.Put(static_cast<std::uint64_t>(v.size()));
+    for (const auto& e : v) PutValue(w, e);
+  } else if constexpr (kIsArray<T> && !std::is_trivially_copyable_v<T>) {
+    for (const auto& e : v) PutValue(w, e);
+  } else {
+    static_assert(std::is_trivially_copyable_v<T>, "give this type a list in core/wire_fields.h");
+    w.Put(v);
+  }
 }
 
-constexpr std::size_t kMaxCount = std::size_t{1} << 28;
+template <typename T>
+void GetValue(Reader& r, T& v) {
+  if constexpr (std::is_same_v<T, std::string>) {
+    v = r.GetString();
+  } else if constexpr (kHasFields<T>) {
+    ForEachSentField(v, [&r](auto& e) { GetValue(r, e); });
+  } else if constexpr (kIsTuple<T>) {
+    std::apply([&r](auto&... e) { (GetValue(r, e), ...); }, v);
+  } else if constexpr (kIsVector<T>) {
+    using E = typename T::value_type;
+    const auto n = r.Get<std::uint64_t>();
+    // Each element takes at least its bytes (a string its length's 8).
+    constexpr std::size_t least = std::is_trivially_copyable_v<E> ? sizeof(E) : sizeof(std::uint64_t);
+    if (n > kMaxCount || n * least > r.Left())
+      throw std::runtime_error("malformed message: " + std::to_string(n) + " elements in " +
+                               std::to_string(r.Left()) + " bytes");
+    v.resize(static_cast<std::size_t>(n));
+    for (auto& e : v) GetValue(r, e);
+  } else if constexpr (kIsArray<T> && !std::is_trivially_copyable_v<T>) {
+    for (auto& e : v) GetValue(r, e);
+  } else {
+    v = r.Get<T>();
+  }
+}
 
 }  // namespace
 
@@ -77,98 +111,27 @@ void Reader::ExpectEnd() const {
     throw std::runtime_error("malformed message: " + std::to_string(data_.size() - at_) + " bytes left over");
 }
 
-void Put(Writer& w, const PlatformParams& p) {
-  for (double v : {p.r, p.b, p.d, p.m_c, p.m_w, p.I_zzc, p.I_zzw, p.I_yy, p.a}) w.Put(v);
-  w.Put(p.F_v), w.Put(p.F_s), w.Put(p.tau_offset), w.Put(p.F_turn);
-  w.PutString(p.friction);
-  PutTuple(w, p.friction_models);
-  w.Put(p.has_base_inertia), w.Put(p.base_h11), w.Put(p.base_h12), w.Put(p.base_mca);
-  w.Put(p.contact);
-}
+void Put(Writer& w, const PlatformParams& p) { PutValue(w, p); }
 
 PlatformParams GetPlatform(Reader& r) {
   PlatformParams p;
-  for (double* v : {&p.r, &p.b, &p.d, &p.m_c, &p.m_w, &p.I_zzc, &p.I_zzw, &p.I_yy, &p.a}) *v = r.Get<double>();
-  p.F_v = r.Get<std::array<double, 2>>();
-  p.F_s = r.Get<std::array<double, 2>>();
-  p.tau_offset = r.Get<std::array<double, 2>>();
-  p.F_turn = r.Get<double>();
-  p.friction = r.GetString();
-  GetTuple(r, p.friction_models);
-  p.has_base_inertia = r.Get<bool>();
-  p.base_h11 = r.Get<double>(), p.base_h12 = r.Get<double>(), p.base_mca = r.Get<double>();
-  p.contact = r.Get<ContactParams>();
+  GetValue(r, p);
   return p;
 }
 
-void PutEvaluationScenario(Writer& w, const Scenario& s) {
-  const ControllerConfig& c = s.controller;
-  w.PutString(c.type);
-  w.Put(c.lambda), w.Put(c.switching), w.Put(c.width), w.Put(c.friction_compensation);
-  PutTuple(w, c.laws);
-  Put(w, s.nominal);
-  const TrajectoryConfig& t = s.trajectory;
-  w.Put(t.type), w.Put(t.shape);
-  w.PutString(t.file);
-  w.PutDoubles(t.t), w.PutDoubles(t.x), w.PutDoubles(t.y);
-  w.Put(s.simulation), w.Put(s.metrics), w.Put(s.initial);
-  // The plant engine's model and the ground (core/contact.h).
-  const ContactModel& k = s.contact;
-  w.Put(k.engine);
-  w.PutString(k.mjcf), w.PutString(k.wheel_joints[0]), w.PutString(k.wheel_joints[1]), w.PutString(k.chassis);
-  w.Put(k.timestep);
-  w.PutString(k.integrator);
-  const TerrainOptions& g = s.terrain;
-  w.Put(g.slope), w.Put(g.slope_heading), w.Put(g.bump_height), w.Put(g.bump_spacing), w.Put(g.bump_from),
-      w.Put(g.bump_to);
-  w.Put(static_cast<std::uint64_t>(g.patches.size()));
-  for (const FrictionPatch& p : g.patches) w.Put(p);
-}
+void PutEvaluationScenario(Writer& w, const Scenario& s) { PutValue(w, s); }
 
 Scenario GetEvaluationScenario(Reader& r) {
   Scenario s;
-  ControllerConfig& c = s.controller;
-  c.type = r.GetString();
-  c.lambda = r.Get<std::array<double, 2>>();
-  c.switching = r.Get<Switching>();
-  c.width = r.Get<double>();
-  c.friction_compensation = r.Get<bool>();
-  GetTuple(r, c.laws);
-  s.nominal = GetPlatform(r);
-  TrajectoryConfig& t = s.trajectory;
-  t.type = r.Get<TrajectoryType>();
-  t.shape = r.Get<PeriodicShape>();
-  t.file = r.GetString();
-  t.t = r.GetDoubles(), t.x = r.GetDoubles(), t.y = r.GetDoubles();
-  s.simulation = r.Get<SimOptions>();
-  s.metrics = r.Get<MetricsOptions>();
-  s.initial = r.Get<InitialState>();
-  ContactModel& k = s.contact;
-  k.engine = r.Get<PlantEngine>();
-  k.mjcf = r.GetString(), k.wheel_joints[0] = r.GetString(), k.wheel_joints[1] = r.GetString(), k.chassis = r.GetString();
-  k.timestep = r.Get<double>();
-  k.integrator = r.GetString();
-  TerrainOptions& g = s.terrain;
-  g.slope = r.Get<double>(), g.slope_heading = r.Get<double>(), g.bump_height = r.Get<double>();
-  g.bump_spacing = r.Get<double>(), g.bump_from = r.Get<double>(), g.bump_to = r.Get<double>();
-  g.patches.resize(static_cast<std::size_t>(r.Get<std::uint64_t>()));
-  for (FrictionPatch& p : g.patches) p = r.Get<FrictionPatch>();
+  GetValue(r, s);
   return s;
 }
 
-void Put(Writer& w, const EnsembleMember& m) {
-  Put(w, m.plant);
-  w.Put(m.noise_seed), w.Put(m.control_period), w.Put(m.events);
-  w.PutString(m.label);
-}
+void Put(Writer& w, const EnsembleMember& m) { PutValue(w, m); }
 
 EnsembleMember GetMember(Reader& r) {
   EnsembleMember m;
-  m.plant = GetPlatform(r);
-  m.noise_seed = r.Get<std::uint64_t>();
-  m.control_period = r.Get<double>();
-  m.events = r.Get<PlantEvents>();
-  m.label = r.GetString();
+  GetValue(r, m);
   return m;
 }
 

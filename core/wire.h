@@ -50,6 +50,8 @@ class Reader {
   std::string GetString();
   std::vector<double> GetDoubles();
   bool AtEnd() const { return at_ == data_.size(); }
+  /// Bytes not read yet.
+  std::size_t Left() const { return data_.size() - at_; }
   /// Throws unless every byte was read.
   void ExpectEnd() const;
 
@@ -62,9 +64,11 @@ class Reader {
 void Put(Writer& w, const PlatformParams& p);
 PlatformParams GetPlatform(Reader& r);
 
+/// The structs travel by their lists of members (core/wire_fields.h).
 /// The scenario as a run reads it: controller, nominal model, trajectory,
-/// simulation, metrics and initial state (not the plant, the ensemble spec,
-/// the name or the record options, which an evaluation does not use).
+/// simulation, metrics, initial state, the plant engine and the ground (not
+/// the plant, the ensemble spec, the labels, the record options or the
+/// link's faults, which an evaluation does not use).
 void PutEvaluationScenario(Writer& w, const Scenario& s);
 Scenario GetEvaluationScenario(Reader& r);
 

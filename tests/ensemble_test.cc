@@ -16,6 +16,7 @@
 #include "core/scenario.h"
 #include "core/stop.h"
 #include "core/wire.h"
+#include "core/wire_fields.h"
 
 namespace asmc {
 namespace {
@@ -195,9 +196,13 @@ TEST(MetricRowsTest, EveryMemberHasOneRowAndCrossesTheWire) {
   double expect = 1.0;
   ForEachMetric(m, [&](const MetricRow& row, const auto& v) {
     using T = std::remove_cvref_t<decltype(v)>;
-    if constexpr (std::is_same_v<T, std::string>) EXPECT_EQ(v, "reason " + std::to_string(expect)) << row.name;
-    else if constexpr (std::is_array_v<T>) EXPECT_EQ(v[0], expect) << row.name;
-    else if constexpr (!std::is_same_v<T, bool>) EXPECT_EQ(static_cast<double>(v), expect) << row.name;
+    if constexpr (std::is_same_v<T, std::string>) {
+      EXPECT_EQ(v, "reason " + std::to_string(expect)) << row.name;
+    } else if constexpr (std::is_array_v<T>) {
+      EXPECT_EQ(v[0], expect) << row.name;
+    } else if constexpr (!std::is_same_v<T, bool>) {
+      EXPECT_EQ(static_cast<double>(v), expect) << row.name;
+    }
     expect += 1.0;
   });
   wire::Writer w;
@@ -582,6 +587,132 @@ TEST(WireTest, ARunnerThroughTheWireGivesTheSameMetrics) {
     }
     EXPECT_NE(here[0].ise, here[1].ise);
   }
+}
+
+template <typename T>
+inline constexpr bool kIsVectorT = false;
+template <typename E>
+inline constexpr bool kIsVectorT<std::vector<E>> = true;
+template <typename T>
+inline constexpr bool kIsTupleT = false;
+template <typename... E>
+inline constexpr bool kIsTupleT<std::tuple<E...>> = true;
+
+/// Gives every member that travels a value of its own (numbers 1, 2, ...,
+/// texts "text 1", ..., two elements a vector) and counts the bytes the
+/// wire should carry for it; a struct of plain members keeps its defaults.
+struct Marker {
+  double next = 1.0;
+  std::size_t bytes = 0;
+  template <typename T>
+  void operator()(T& v) {
+    if constexpr (std::is_same_v<T, std::string>) {
+      v = "text " + std::to_string(next++);
+      bytes += 8 + v.size();
+    } else if constexpr (wire::kHasFields<T>) {
+      wire::ForEachSentField(v, *this);
+    } else if constexpr (kIsTupleT<T>) {
+      std::apply([this](auto&... e) { ((*this)(e), ...); }, v);
+    } else if constexpr (kIsVectorT<T>) {
+      v.resize(2);
+      bytes += 8;
+      for (auto& e : v) (*this)(e);
+    } else if constexpr (std::is_same_v<T, bool>) {
+      v = !v;
+      bytes += 1;
+    } else if constexpr (std::is_arithmetic_v<T>) {
+      v = static_cast<T>(next++);
+      bytes += sizeof(T);
+    } else if constexpr (std::is_same_v<T, std::array<std::string, 2>>) {
+      (*this)(v[0]), (*this)(v[1]);
+    } else {
+      static_assert(std::is_trivially_copyable_v<T>);
+      bytes += sizeof(T);  // an enum, a pair, a struct of plain members: its bytes
+    }
+  }
+};
+
+/// Every member that travels compares equal after the trip (a struct of
+/// plain members, which travels as its bytes, is left out: its padding
+/// need not come back).
+template <typename T>
+void ExpectSameSent(const T& a, const T& b, const std::string& where) {
+  if constexpr (wire::kHasFields<T>) {
+    std::apply([&](auto... member) { (ExpectSameSent(a.*member, b.*member, where), ...); }, wire::Fields<T>::kSent);
+  } else if constexpr (std::is_same_v<T, std::string> || std::is_arithmetic_v<T> || std::is_enum_v<T> ||
+                       std::is_same_v<T, std::array<double, 2>> || std::is_same_v<T, std::vector<double>> ||
+                       std::is_same_v<T, std::array<std::string, 2>>) {
+    EXPECT_EQ(a, b) << where;
+  } else if constexpr (kIsVectorT<T>) {
+    EXPECT_EQ(a.size(), b.size()) << where;
+  }
+}
+
+/// The 8-byte words of T that a member of either list covers; a member
+/// named twice, or in both lists, is a failure.
+template <typename T>
+void ExpectEveryWordListed(const char* name) {
+  const T object{};
+  const auto* base = reinterpret_cast<const unsigned char*>(&object);
+  std::vector<int> word((sizeof(T) + 7) / 8, 0);
+  std::set<std::ptrdiff_t> offsets;
+  auto mark = [&](auto... member) {
+    [[maybe_unused]] auto one = [&](auto m) {
+      const auto* at = reinterpret_cast<const unsigned char*>(&(object.*m));
+      const std::ptrdiff_t offset = at - base;
+      EXPECT_TRUE(offsets.insert(offset).second) << name << ": the member at byte " << offset << " is listed twice";
+      for (std::size_t k = static_cast<std::size_t>(offset) / 8;
+           k <= (static_cast<std::size_t>(offset) + sizeof(object.*m) - 1) / 8; ++k)
+        ++word[k];
+    };
+    (one(member), ...);
+  };
+  std::apply(mark, wire::Fields<T>::kSent);
+  std::apply(mark, wire::Fields<T>::kNotSent);
+  for (std::size_t k = 0; k < word.size(); ++k)
+    EXPECT_GT(word[k], 0) << "bytes " << 8 * k << "-" << 8 * k + 7 << " of " << name
+                          << ": a member neither list of core/wire_fields.h names";
+}
+
+// Every member of a struct that crosses the wire is in its list of sent
+// members or of members an evaluation does not read: each 8-byte word of
+// the struct holds a member one of the lists names (a member added to
+// neither leaves a word uncovered), none is named twice, and a scenario, a
+// member and a plant whose every sent member has a value of its own come
+// back with those values, in as many bytes as the members take.
+TEST(WireFieldsTest, EveryMemberIsSentOrNamedAsNotSent) {
+  ExpectEveryWordListed<PlatformParams>("PlatformParams");
+  ExpectEveryWordListed<ControllerConfig>("ControllerConfig");
+  ExpectEveryWordListed<TrajectoryConfig>("TrajectoryConfig");
+  ExpectEveryWordListed<ContactModel>("ContactModel");
+  ExpectEveryWordListed<TerrainOptions>("TerrainOptions");
+  ExpectEveryWordListed<Scenario>("Scenario");
+  ExpectEveryWordListed<EnsembleMember>("EnsembleMember");
+
+  Scenario sc;
+  Marker marks;
+  marks(sc);
+  wire::Writer w;
+  wire::PutEvaluationScenario(w, sc);
+  EXPECT_EQ(w.bytes().size(), marks.bytes);
+  wire::Reader r(w.bytes());
+  ExpectSameSent(wire::GetEvaluationScenario(r), sc, "scenario");
+  r.ExpectEnd();
+
+  EnsembleMember member;
+  Marker member_marks;
+  member_marks(member);
+  wire::Writer mw;
+  wire::Put(mw, member);
+  EXPECT_EQ(mw.bytes().size(), member_marks.bytes);
+  wire::Reader mr(mw.bytes());
+  ExpectSameSent(wire::GetMember(mr), member, "member");
+  mr.ExpectEnd();
+  // What is not sent comes back as a default scenario has it.
+  wire::Reader again(w.bytes());
+  const Scenario back = wire::GetEvaluationScenario(again);
+  EXPECT_EQ(back.name, Scenario{}.name);
+  EXPECT_EQ(back.plant.m_c, Scenario{}.plant.m_c);
 }
 
 // A message cut short, at any byte, is refused; it is never read past its end.
