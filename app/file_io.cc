@@ -329,6 +329,8 @@ void CheckOutputs(const std::vector<OutputPath>& outputs, const std::vector<Inpu
     // that cannot be made (a read-only or virtual file system, a name too
     // long) is refused before the work, not after it.
     if (!first_missing.empty()) {
+      // Registered first: a signal between the two calls removes it too.
+      const TemporaryFolder probe(first_missing.string());
       if (::mkdir(first_missing.c_str(), 0777) != 0)
         throw InputError(o.flag + ": '" + o.path + "': cannot create the folder '" + first_missing.string() + "' (" +
                          std::strerror(errno) + ")");
