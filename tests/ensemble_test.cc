@@ -648,6 +648,23 @@ void ExpectSameSent(const T& a, const T& b, const std::string& where) {
   }
 }
 
+/// Gives every sent member of `value` a value of its own, sends it and
+/// reads it back: the same values, in as many bytes as the members take,
+/// and nothing left over. Returns what came back.
+template <typename T>
+T ExpectRoundTrip(T value, void (*put)(wire::Writer&, const T&), T (*get)(wire::Reader&), const std::string& where) {
+  Marker marks;
+  marks(value);
+  wire::Writer w;
+  put(w, value);
+  EXPECT_EQ(w.bytes().size(), marks.bytes) << where;
+  wire::Reader r(w.bytes());
+  T back = get(r);
+  ExpectSameSent(back, value, where);
+  EXPECT_NO_THROW(r.ExpectEnd()) << where;
+  return back;
+}
+
 /// The 8-byte words of T that a member of either list covers; a member
 /// named twice, or in both lists, is a failure.
 template <typename T>
@@ -679,7 +696,8 @@ void ExpectEveryWordListed(const char* name) {
 // the struct holds a member one of the lists names (a member added to
 // neither leaves a word uncovered), none is named twice, and a scenario, a
 // member and a plant whose every sent member has a value of its own come
-// back with those values, in as many bytes as the members take.
+// back with those values, in as many bytes as the members take; what is
+// not sent comes back at its default.
 TEST(WireFieldsTest, EveryMemberIsSentOrNamedAsNotSent) {
   ExpectEveryWordListed<PlatformParams>("PlatformParams");
   ExpectEveryWordListed<ControllerConfig>("ControllerConfig");
@@ -689,30 +707,17 @@ TEST(WireFieldsTest, EveryMemberIsSentOrNamedAsNotSent) {
   ExpectEveryWordListed<Scenario>("Scenario");
   ExpectEveryWordListed<EnsembleMember>("EnsembleMember");
 
-  Scenario sc;
-  Marker marks;
-  marks(sc);
-  wire::Writer w;
-  wire::PutEvaluationScenario(w, sc);
-  EXPECT_EQ(w.bytes().size(), marks.bytes);
-  wire::Reader r(w.bytes());
-  ExpectSameSent(wire::GetEvaluationScenario(r), sc, "scenario");
-  r.ExpectEnd();
-
-  EnsembleMember member;
-  Marker member_marks;
-  member_marks(member);
-  wire::Writer mw;
-  wire::Put(mw, member);
-  EXPECT_EQ(mw.bytes().size(), member_marks.bytes);
-  wire::Reader mr(mw.bytes());
-  ExpectSameSent(wire::GetMember(mr), member, "member");
-  mr.ExpectEnd();
   // What is not sent comes back as a default scenario has it.
-  wire::Reader again(w.bytes());
-  const Scenario back = wire::GetEvaluationScenario(again);
+  Scenario sc;
+  sc.name = "not sent";
+  sc.plant.m_c = 1234.0;
+  const Scenario back = ExpectRoundTrip(sc, &wire::PutEvaluationScenario, &wire::GetEvaluationScenario, "scenario");
   EXPECT_EQ(back.name, Scenario{}.name);
   EXPECT_EQ(back.plant.m_c, Scenario{}.plant.m_c);
+  ExpectRoundTrip(EnsembleMember{}, static_cast<void (*)(wire::Writer&, const EnsembleMember&)>(&wire::Put),
+                  &wire::GetMember, "member");
+  ExpectRoundTrip(PlatformParams{}, static_cast<void (*)(wire::Writer&, const PlatformParams&)>(&wire::Put),
+                  &wire::GetPlatform, "plant");
 }
 
 // A message cut short, at any byte, is refused; it is never read past its end.
