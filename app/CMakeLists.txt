@@ -45,7 +45,6 @@ add_library(asmc_io STATIC
   gains_io.cc
   scenario_io.cc
   scenario_docs.cc
-  config_docs.cc
   params_io.cc
   meter.cc
   signals.cc

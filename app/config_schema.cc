@@ -183,6 +183,22 @@ YAML::Node ParseYaml(const std::string& text, const std::string& source) {
   return root;
 }
 
+nlohmann::json KeyDocsToJson(const std::vector<KeyDoc>& rows) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const KeyDoc& r : rows)
+    out.push_back({{"keys", r.keys}, {"meaning", r.meaning}, {"default", r.default_text}});
+  return out;
+}
+
+std::vector<KeyDoc> KeyDocsFromJson(const nlohmann::json& rows) {
+  std::vector<KeyDoc> out;
+  if (!rows.is_array()) return out;
+  for (const auto& r : rows)
+    out.push_back({r.value("keys", std::vector<std::string>{}), r.value("meaning", std::string()),
+                   r.value("default", std::string())});
+  return out;
+}
+
 std::string NearestKey(const std::string& key, const std::vector<std::string>& candidates) {
   // Prefer candidates in the same section, then the smallest edit distance.
   const std::string section = key.substr(0, key.rfind('.') == std::string::npos ? 0 : key.rfind('.'));

@@ -77,6 +77,22 @@ E PickNamed(const std::array<Named<E>, N>& table, const std::string& text) {
   throw ValueError("must be one of " + NameList(table) + " (got '" + text + "')");
 }
 
+/// One row of a config's key table in the docs: its keys (full dotted
+/// names), their meaning with units, and a default to show instead of the
+/// values ("" for the values the schema reads back). A key may be a
+/// pattern: a word in capitals (METRIC, PARAM, NAME, COLUMN) stands for any
+/// name, and the row's default is then its `default_text`.
+struct KeyDoc {
+  std::vector<std::string> keys;
+  std::string meaning;
+  std::string default_text;
+};
+
+/// Rows as JSON (`[{"keys", "meaning", "default"}]`) and back: how the
+/// identify module hands its config's rows to the program.
+nlohmann::json KeyDocsToJson(const std::vector<KeyDoc>& rows);
+std::vector<KeyDoc> KeyDocsFromJson(const nlohmann::json& rows);
+
 template <typename Target>
 class ConfigSchema;
 
@@ -165,6 +181,14 @@ class ConfigSchema {
     }
     return doc;
   }
+
+  /// The help of keys of the schema, given beside their Add: one row of
+  /// the docs' key table (app/scenario_docs.h writes it), in the order the
+  /// rows are given. A test fails for a key without its row.
+  void Document(std::vector<std::string> keys, std::string meaning, std::string default_text = "") {
+    docs_.push_back({std::move(keys), std::move(meaning), std::move(default_text)});
+  }
+  const std::vector<KeyDoc>& Docs() const { return docs_; }
 
   std::vector<std::string> Keys() const {
     std::vector<std::string> keys;
@@ -274,6 +298,7 @@ class ConfigSchema {
   std::map<std::string, Setter> fields_;
   std::map<std::string, Getter> getters_;
   std::set<std::string> sections_;
+  std::vector<KeyDoc> docs_;
 };
 
 }  // namespace asmc::app

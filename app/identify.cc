@@ -47,15 +47,28 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   ConfigSchema<IdentifyConfig> s;
   using C = IdentifyConfig;
   using N = YAML::Node;
+  s.Document(
+      {"columns.COLUMN"},
+      "the log's column for `t`, `tau1`, `tau2`, `omega1`, `omega2` (or `theta1`, `theta2`: speeds from the "
+      "angles)",
+      "the same names");
   for (const char* c : kLogColumns) {
     const std::string key = c;
     s.Add("columns." + key, [key](C& cfg, const N& n) { cfg.read.columns[key] = ToText(n); });
   }
+  s.Document({"speed_unit"},
+             "the speed columns' unit: `rad/s`, or `m/s` (surface speed, divided by the wheel radius)");
   s.Add(
       "speed_unit", [](C& c, const N& n) { c.read.speed_unit = PickNamed(kSpeedUnits, ToText(n)); },
       [](const C& c) { return nlohmann::json(c.read.speed_unit); });
+  s.Document({"wheel_radius", "half_track"}, "the geometry [m]", "the scenario's `plant.r`, `plant.b`");
   s.Add("wheel_radius", [](C& c, const N& n) { c.ident.r = ToNumberIn(n, 0.0, 10.0, true), c.has_radius = true; });
   s.Add("half_track", [](C& c, const N& n) { c.ident.b = ToNumberIn(n, 0.0, 10.0, true), c.has_half_track = true; });
+  s.Document(
+      {"current_to_torque"},
+      "the torque columns hold motor current: `KT:GEAR:ETA:BIAS` (torque constant [N m/A], gear ratio, "
+      "efficiency in (0, 1], current that does no work [A])",
+      "none");
   s.Add("current_to_torque", [](C& c, const N& n) {
     try {
       c.read.current = ParseCurrentToTorque(ToText(n), "current_to_torque");
@@ -63,14 +76,29 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
       throw ValueError(std::string(e.what()).substr(std::string("current_to_torque: ").size()));
     }
   });
+  s.Document({"torque_limit", "speed_limit"},
+             "the robot's limits per wheel [N m], [rad/s], recorded in params.json for `tune --plant` (0: "
+             "the largest "
+             "the training logs show)");
   AddNumber(s, "torque_limit", [](auto& c) -> auto& { return c.torque_limit; }, 0.0, 1e6, true);
   AddNumber(s, "speed_limit", [](auto& c) -> auto& { return c.speed_limit; }, 0.0, 1e6, true);
+  s.Document({"unsigned_current"}, "the current is a magnitude: the torque takes the sign of the motion");
   AddBool(s, "unsigned_current", [](auto& c) -> auto& { return c.read.unsigned_current; });
+  s.Document({"resample"}, "resample to this period [s] (0: only when the stamps are uneven)");
   AddNumber(s, "resample", [](auto& c) -> auto& { return c.read.resample; }, 0.0, 10.0);
+  s.Document({"method"},
+             "`ee` (equation error), `oe` (output error), `both` (ee, then oe from it), `pe` (ee, then the "
+             "`prediction_horizon`-step prediction error)");
   AddChoice(s, "method", kMethods, [](auto& c) -> auto& { return c.ident.method; });
+  s.Document({"parametrisation"}, "`base` (entries of H and friction) or `physical` (masses, inertias)");
   AddChoice(s, "parametrisation", kModes, [](auto& c) -> auto& { return c.ident.mode; });
+  s.Document({"offsets"}, "fit a constant torque offset per wheel");
   AddBool(s, "offsets", [](auto& c) -> auto& { return c.offsets; });
+  s.Document({"coulomb_width"}, "tanh smoothing of Coulomb friction in the fit [rad/s]");
   AddNumber(s, "coulomb_width", [](auto& c) -> auto& { return c.ident.coulomb_width; }, 0.0, 1e3, true);
+  s.Document(
+      {"differentiator.window", "differentiator.order"},
+      "equation error's derivative of the speed: Savitzky-Golay window [samples, odd] and polynomial order");
   s.Add(
       "differentiator.window",
       [](C& c, const N& n) {
@@ -79,13 +107,26 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
       },
       [](const C& c) { return nlohmann::json(c.ident.differentiator.window); });
   AddCount(s, "differentiator.order", 1, 10, [](auto& c) -> auto& { return c.ident.differentiator.order; });
+  s.Document({"segment_length"}, "output error: the multiple-shooting segment [s] (at least 10 samples)");
   AddNumber(s, "segment_length", [](auto& c) -> auto& { return c.ident.segment_length; }, 0.0, 1e5, true);
+  s.Document({"substeps"},
+             "output error: least RK4 steps per sample (0: as the sample period and stability need)");
   AddCount(s, "substeps", 0, 500, [](auto& c) -> auto& { return c.ident.substeps; });
+  s.Document({"prediction_horizon"}, "`pe`: the fit's horizon [samples]");
   AddCount(s, "prediction_horizon", 1, 100000, [](auto& c) -> auto& { return c.ident.prediction_horizon; });
+  s.Document(
+      {"minima_cost_tolerance"},
+      "output-error minima within this fraction of the best cost are compared with it in standard errors");
   AddNumber(s, "minima_cost_tolerance", [](auto& c) -> auto& { return c.ident.minima_cost_tolerance; });
+  s.Document({"starts"}, "output error: space-filling starts beside the equation-error one");
   AddCount(s, "starts", 0, 1000, [](auto& c) -> auto& { return c.ident.extra_starts; });
+  s.Document({"continuity_weight"}, "output error: the weight of the segment ends' continuity");
   AddNumber(s, "continuity_weight", [](auto& c) -> auto& { return c.ident.continuity_weight; });
   // "huber:SCALE" is the loss and its scale in one value (as --loss gives them).
+  s.Document(
+      {"loss", "loss_scale"},
+      "robust loss: `none`, `huber` or `cauchy` (or `huber:SCALE`), and its scale in residual units (N m, "
+      "rad/s)");
   s.Add(
       "loss",
       [](C& c, const N& n) {
@@ -96,7 +137,9 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
       },
       [](const C& c) { return nlohmann::json(NameOf(kLosses, c.ident.loss)); });
   AddNumber(s, "loss_scale", [](auto& c) -> auto& { return c.ident.loss_scale; }, 0.0, 1e9, true);
+  s.Document({"rank_tolerance"}, "relative singular value below which a direction is not identifiable");
   AddNumber(s, "rank_tolerance", [](auto& c) -> auto& { return c.ident.rank_tolerance; });
+  s.Document({"holdout"}, "the share at the end of each log held out for validation, in [0, 1)");
   s.Add(
       "holdout",
       [](C& c, const N& n) {
@@ -104,9 +147,17 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
         if (c.holdout >= 1.0) throw ValueError("must be a fraction in [0, 1), below 1 (the share held out) " + Got(n));
       },
       [](const C& c) { return nlohmann::json(c.holdout); });
+  s.Document({"spread"},
+             "`logs`: refit leaving out each training log (or block of one log) for the intervals; `none`");
   AddChoice(s, "spread", kSpreads, [](auto& c) -> auto& { return c.evidence.leave_one_out; });
+  s.Document(
+      {"determined_threshold"},
+      "a parameter whose 0.3x..3x scaling moves the held-out k-step fit by fewer points is not determined");
   AddNumber(s, "determined_threshold", [](auto& c) -> auto& { return c.evidence.threshold_points; }, 0.0, 100.0);
+  s.Document({"restart_every"},
+             "validation: the simulated run restarts from the measured speed this often [s]");
   AddNumber(s, "restart_every", [](auto& c) -> auto& { return c.restart_every; }, 0.0, 1e5, true);
+  s.Document({"horizons"}, "k-step prediction horizons: seconds (`0.1s,0.5s,1.5s`) or samples (`1,3,10`)");
   s.Add(
       "horizons",
       [](C& c, const N& n) {
@@ -115,12 +166,21 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
         for (const auto& h : n) c.horizons += (c.horizons.empty() ? "" : ",") + ToText(h);
       },
       [](const C& c) { return nlohmann::json(c.horizons); });
+  s.Document({"validate_on"}, "whole log files held out for validation, a list (instead of `holdout`)",
+             "none");
   s.Add("validate_on", [](C& c, const N& n) {
     if (!n.IsSequence()) throw ValueError("must be a list of log files " + Got(n));
     c.validate_on.clear();
     for (const auto& f : n) c.validate_on.push_back(ToText(f));
   });
+  s.Document({"threads"}, "threads of the fit (0: all cores)");
   AddCount(s, "threads", 0, static_cast<long>(kMaxThreads), [](auto& c) -> auto& { return c.ident.threads; });
+  s.Document(
+      {"parameters.NAME.value", "parameters.NAME.fixed", "parameters.NAME.min", "parameters.NAME.max",
+       "parameters.NAME.prior"},
+      "a parameter of the fit (`H_sum`, `H_diff`, `F_v1`, ..., docs/identification.md): its start or fixed "
+      "value, held or fitted, its bounds, a Gaussian prior `[mean, sd]`",
+      "identify's start values and bounds for the parametrisation");
   for (int p = 0; p < kParamCount; ++p) {
     const std::string base = std::string("parameters.") + kParamNames[p];
     s.Add(base + ".value", [p](IdentifyConfig& c, const YAML::Node& n) {
@@ -570,7 +630,10 @@ std::string Percent(double v) {
 
 
 std::string IdentifyDefaultsHere() {
-  return nlohmann::json{{"defaults", Schema().ToDocument(IdentifyConfig{})}, {"keys", Schema().Keys()}}.dump();
+  return nlohmann::json{{"defaults", Schema().ToDocument(IdentifyConfig{})},
+                        {"keys", Schema().Keys()},
+                        {"docs", KeyDocsToJson(Schema().Docs())}}
+      .dump();
 }
 
 PlatformParams ConfiguredRobotHere(const std::string& config, const PlatformParams& start, RobotLimits* limits) {

@@ -29,7 +29,9 @@ struct IdentifyModule {
   int abi;
   std::size_t args_size;  ///< sizeof(IdentifyArgs) where the module was built
   int (*command)(const IdentifyArgs& args);  ///< `asmc identify`, whole (cli/cmd_identify.cc)
-  std::string (*defaults)();  ///< {"defaults": the config's defaults document, "keys": its keys}, as JSON
+  /// {"defaults": the config's defaults document, "keys": its keys, "docs":
+  /// its rows of the docs' key table}, as JSON
+  std::string (*defaults)();
   /// The robot an identification config describes (ConfiguredRobot).
   PlatformParams (*robot)(const std::string& config, const PlatformParams& start, RobotLimits* limits);
   IdentifySummary (*job)(const IdentifyOptions& options, const Hooks& hooks);  ///< IdentifyJob
@@ -48,8 +50,10 @@ void SetIdentifyRunner(const IdentifyModule& linked);
 /// width and parameter values, else identify's start values on `start`),
 /// and its torque and speed limits (0 where it gives none).
 PlatformParams ConfiguredRobot(const std::string& config, const PlatformParams& start, RobotLimits* limits);
-/// The identification config's defaults document and keys, {"defaults",
-/// "keys"} (for identify's option table); empty when the module does not load.
+/// The identification config's defaults document, keys and doc rows,
+/// {"defaults", "keys", "docs"} (for identify's option table and
+/// `asmc scenarios --keys --markdown --config identify`); empty when the
+/// module does not load.
 nlohmann::json IdentifyConfigDefaults();
 
 }  // namespace asmc::app

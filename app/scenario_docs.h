@@ -1,8 +1,9 @@
 #pragma once
 /// The tables of keys in the docs, written from the schemas (`asmc scenarios
 /// --keys --markdown [--config tune|stress|identify]`): each key's meaning
-/// and unit from the rows here, its default from the defaults as the schema
-/// reads them back (paper-infinity's values for a scenario). A test fails
+/// and unit from the schema's own rows (ConfigSchema::Document, beside the
+/// keys they document), its default from the defaults as the schema reads
+/// them back (paper-infinity's values for a scenario). A test fails
 /// when a doc (docs/scenario.md, docs/tuning.md, docs/identification.md)
 /// differs from its table, when a key of a schema has no row, or a row
 /// names no key.
@@ -11,21 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "app/config_schema.h"
+
 namespace asmc::app {
 
-/// One row: its keys (full dotted names), their meaning with units, and a
-/// default to show instead of the values ("" for the values). A key may be
-/// a pattern: a word in capitals (METRIC, PARAM, NAME, COLUMN) stands for
-/// any name, and the row's default is then its `default_text`.
-struct KeyDoc {
-  std::vector<std::string> keys;
-  std::string meaning;
-  std::string default_text;
-};
+/// The scenario schema's rows.
 const std::vector<KeyDoc>& ScenarioKeyDocs();
-/// The rows of a config file's keys: "tune", "stress" or "identify";
-/// InputError for another name.
-const std::vector<KeyDoc>& ConfigKeyDocs(const std::string& config);
+
 /// How well the row documents `key`: 0 not at all; else the number of
 /// characters its key or pattern fixes (a key named whole scores most).
 std::size_t RowDocuments(const KeyDoc& row, const std::string& key);

@@ -105,13 +105,27 @@ void AddPlatform(ScenarioKeys& s, const std::string& section, PlatformParams Sce
       [which](const Scenario& sc) { return nlohmann::json((sc.*which).friction); });
 }
 
-/// The plant engine and the ground (core/contact.h): plant.engine,
-/// plant.mjcf*, plant.mujoco.*, terrain.*, simulation.pose. Each is left
-/// out of documents at its default, so that a reduced-engine scenario's
-/// document is what it was before the engine existed.
-void AddEngineAndGround(ScenarioKeys& s) {
+/// The plant engine (core/contact.h): plant.engine, plant.mjcf*,
+/// plant.mujoco.*. Each is left out of documents at its default, so that a
+/// reduced-engine scenario's document is what it was before the engine
+/// existed.
+void AddEngine(ScenarioKeys& s) {
   const ContactModel model;
-  const TerrainOptions flat;
+  s.Document({"plant.engine"},
+             "the plant's engine: `reduced` (the Euler-Lagrange model the tuner uses) or `mujoco` (a MuJoCo "
+             "model with "
+             "tyres that slip, casters and terrain; docs/contact.md)",
+             "`reduced`");
+  s.Document({"plant.mjcf", "plant.mjcf_wheels", "plant.mjcf_chassis"},
+             "`mujoco`: a model file of your own (relative to the scenario file), its two hinge joints "
+             "[right, left] and "
+             "its chassis body (with a free joint); without a file the model is generated from `plant.*`",
+             "generated; [`wheel1`, `wheel2`]; `chassis`");
+  s.Document({"plant.mujoco.timestep", "plant.mujoco.integrator"},
+             "`mujoco`: its step [s], a whole fraction of the control period (0: the largest at most 0.5 "
+             "ms), and its "
+             "integrator (`Euler`, `implicit`, `RK4`)",
+             "0, `RK4`");
   s.Add(
       "plant.engine",
       [](Scenario& sc, const YAML::Node& n) { sc.contact.engine = PickNamed(kPlantEngineNames, ToText(n)); },
@@ -146,13 +160,26 @@ void AddEngineAndGround(ScenarioKeys& s) {
       [model](const Scenario& sc) {
         return sc.contact.integrator == model.integrator ? nlohmann::json(nullptr) : nlohmann::json(sc.contact.integrator);
       });
-  s.Add(
-      "simulation.pose",
-      [](Scenario& sc, const YAML::Node& n) { sc.simulation.pose = PickNamed(kPoseSourceNames, ToText(n)); },
-      [](const Scenario& sc) {
-        return sc.simulation.pose == PoseSource::kTruth ? nlohmann::json(nullptr)
-                                                        : nlohmann::json(NameOf(kPoseSourceNames, sc.simulation.pose));
-      });
+}
+
+/// The ground, for the MuJoCo engine (core/contact.h): terrain.*, each
+/// left out of documents at its default (flat).
+void AddTerrain(ScenarioKeys& s) {
+  const TerrainOptions flat;
+  s.Document(
+      {"terrain.slope", "terrain.slope_heading"},
+      "`mujoco`: the ground's inclination [deg, 0 to 45] and its uphill direction from the x axis [deg]",
+      "0, 0");
+  s.Document({"terrain.patches"},
+             "`mujoco`: regions of their own tyre friction, `[[x_min, x_max, y_min, y_max, friction], ...]` "
+             "[m, -] (an ice "
+             "patch: friction 0.05)",
+             "none");
+  s.Document({"terrain.bumps.height", "terrain.bumps.spacing", "terrain.bumps.from", "terrain.bumps.to"},
+             "`mujoco`: bumps across the x axis (cables, sills): their height [m] (0: none), spacing [m] and "
+             "the x range "
+             "they cover [m]",
+             "0, 1, -5, 5");
   // The ground: numbers left out at their defaults.
   const std::pair<const char*, double TerrainOptions::*> numbers[] = {
       {"terrain.slope", &TerrainOptions::slope},           {"terrain.slope_heading", &TerrainOptions::slope_heading},
@@ -190,6 +217,31 @@ void AddEngineAndGround(ScenarioKeys& s) {
 /// The real-time link's faults (core/faults.h): faults.*, each left out of
 /// documents at its default (none).
 void AddFaults(ScenarioKeys& s) {
+  s.Document({"faults.loss", "faults.stale"},
+             "`plant-server`, `hil`: the probability that a datagram (a state or a torque) is lost, and that "
+             "a state "
+             "repeats the last one sent [0, 1]",
+             "0, 0");
+  s.Document(
+      {"faults.jitter", "faults.jitter_distribution"},
+      "`plant-server`, `hil`: the state's send delay [s], `uniform` on [0, jitter] or `exponential` of mean "
+      "jitter (at most the period)",
+      "0, `uniform`");
+  s.Document(
+      {"faults.freeze_at", "faults.freeze_for", "faults.stick_at", "faults.stick_for"},
+      "`plant-server`, `hil`: from a time [s], for a time [s] (0: never), the measurement sent stays the one "
+      "before (frozen), and wheel 1's encoder count stops (stuck)",
+      "0, 0, 0, 0");
+  s.Document({"faults.controller_stop"},
+             "`plant-server`, `hil`: from this time [s] the controller's torques are lost (it stopped "
+             "answering; 0: never)",
+             "0");
+  s.Document(
+      {"faults.on_miss", "faults.decay_time", "faults.timeout"},
+      "`plant-server`, `hil`: the drive's rule in a period without a command in time (`hold` the last, "
+      "`zero`, "
+      "`decay` with the time constant [s]), and after `timeout` [s] without one, zero torque (0: never)",
+      "`hold`, 0.05, 0");
   const FaultOptions none;
   const std::pair<const char*, double FaultOptions::*> numbers[] = {
       {"faults.loss", &FaultOptions::loss},
@@ -235,11 +287,58 @@ ScenarioKeys BuildScenarioKeys() {
   s.Add(
       "description", [](Scenario& sc, const YAML::Node& n) { sc.description = ToText(n); },
       [](const Scenario& sc) { return sc.description.empty() ? nlohmann::json() : nlohmann::json(sc.description); });
+  s.Document({"name", "description"}, "labels in reports", "`custom`, empty");
+  // The plant parameters of the registry (core/plant_registry.h).
+  s.Document({"plant.r", "plant.b", "plant.d"}, "wheel radius, half track, look-ahead distance [m]");
+  s.Document({"plant.m_c", "plant.m_w"}, "chassis mass, mass of one wheel [kg]");
+  s.Document({"plant.I_zzc", "plant.I_zzw", "plant.I_yy"},
+             "chassis yaw inertia about P0, wheel vertical inertia, wheel spin inertia [kg m^2]");
+  s.Document({"plant.a"}, "chassis centre of mass ahead of P0 [m]");
+  s.Document({"plant.F_v", "plant.F_s"}, "viscous [N m s/rad] and Coulomb [N m] friction per wheel");
+  s.Document({"plant.tau_offset"}, "constant torque lost per wheel, added to friction [N m]");
+  s.Document(
+      {"plant.friction"},
+      "the wheel friction model (docs/model.md): `coulomb` (`F_s sign(omega)`), `tanh` (`F_s tanh(omega / "
+      "coulomb_width)`), `stribeck` (the level falls from `F_static` at rest to `F_s`)");
+  s.Document({"plant.coulomb_width"},
+             "the width of `tanh` [rad/s], used by it only; setting it > 0 selects `tanh`, 0 selects "
+             "`coulomb` (files "
+             "written before models were named)");
+  s.Document({"plant.F_static", "plant.stribeck_speed"},
+             "`stribeck`: the level at rest per wheel [N m], the Stribeck speed `omega_s` [rad/s]");
+  s.Document({"plant.F_turn"},
+             "skid-steer turning resistance against the wheel-speed difference [N m] (docs/model.md)");
+  s.Document({"plant.h11", "plant.h12", "plant.mca"},
+             "the reduced inertia given directly (as identified); setting one makes `H` come from these "
+             "instead of the "
+             "masses",
+             "from the masses");
+  s.Document(
+      {"plant.contact.tyre_friction", "plant.contact.rolling_friction", "plant.contact.caster_friction"},
+      "`mujoco`: the tyres' sliding friction per wheel [-] (also the traction metric's `mu` on both "
+      "engines), their "
+      "rolling friction [m], the casters' sliding friction [-] (0: frictionless)",
+      "[1, 1], 0, 0");
+  s.Document({"plant.contact.solref_time", "plant.contact.solref_damping", "plant.contact.solimp_min",
+              "plant.contact.solimp_max", "plant.contact.solimp_width"},
+             "`mujoco`: the contacts' softness, MuJoCo's `solref` [s, -] and `solimp` [-, -, m]",
+             "0.02, 1, 0.9, 0.95, 0.001");
+  s.Document({"plant.contact.caster_distance", "plant.contact.caster_clearance"},
+             "the casters ahead of and behind `P0` [m] (also the static load split of the traction metric), "
+             "their height "
+             "above flat ground at rest [m]",
+             "0.3, 0.001");
   AddPlatform(s, "plant", &Scenario::plant);
+  AddEngine(s);
+  s.Document({"nominal.*"},
+             "the controller's model, same keys (not `plant.contact.*`, `plant.engine`, `plant.mjcf*`)",
+             "Table 1 values, no friction; `r`, `b`, `d`, `a` default to the plant's");
   AddPlatform(s, "nominal", &Scenario::nominal);
-  AddEngineAndGround(s);
-  AddFaults(s);
 
+  s.Document({"controller.type"},
+             "`asmc` (paper, `mu` unbounded), `asmc-projected` (`mu` clamped too), `asmc-filtered`, "
+             "`asmc-equivalent`, "
+             "`smc` (fixed gains), `super-twisting`, `adaptive-super-twisting` (docs/model.md)");
   s.Add(
       "controller.type",
       [](Scenario& sc, const YAML::Node& n) {
@@ -249,6 +348,22 @@ ScenarioKeys BuildScenarioKeys() {
       },
       [](const Scenario& sc) { return nlohmann::json(sc.controller.type); });
   AddPair(s, "controller.lambda", [](auto& sc) -> auto& { return sc.controller.lambda; });
+  s.Document({"controller.lambda"}, "`Lambda` [1/s]");
+  s.Document({"controller.gamma", "controller.epsilon"}, "adaptation rate [1/m], threshold on `|s|` [m/s]");
+  s.Document({"controller.k_init", "controller.k_min", "controller.k_max"},
+             "`mu(0)`, `K_min`, `K_max` [m/s^2]");
+  s.Document({"controller.k"}, "fixed gains of `smc` [m/s^2]");
+  s.Document({"controller.s_filter"},
+             "time constant of the filter of `asmc-filtered` and `asmc-equivalent` [s]");
+  s.Document({"controller.ueq_rate", "controller.ueq_margin", "controller.ueq_ratio"},
+             "`asmc-equivalent`: the gain's rate [m/s^3], its margin above `|u_eq| / ratio` [m/s^2], the "
+             "ratio in (0, 1)");
+  s.Document({"controller.alpha", "controller.beta"}, "`super-twisting`: `k1` [m^0.5/s^1.5], `k2` [m/s^3]");
+  s.Document(
+      {"controller.alpha_min", "controller.alpha_max", "controller.alpha_init", "controller.alpha_rate",
+       "controller.ast_threshold", "controller.beta_ratio"},
+      "`adaptive-super-twisting`: bounds and start of `alpha` [m^0.5/s^1.5], its rate [m^0.5/s^2.5], the "
+      "threshold on `|s|` [m/s], `beta / alpha` [m^0.5/s^1.5]");
   // Every law's parameters, from its declarations (core/law.h).
   Laws::ForEach([&s](const auto* tag) {
     using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
@@ -258,11 +373,17 @@ ScenarioKeys BuildScenarioKeys() {
               [member](auto& sc) -> auto& { return sc.controller.template law<L>().*member; });
     }
   });
+  s.Document({"controller.switching", "controller.width"},
+             "`sign`, `sat` or `tanh`; boundary-layer width for `sat`/`tanh` [m/s]");
   AddChoice(s, "controller.switching", kSwitchingNames, [](auto& sc) -> auto& { return sc.controller.switching; });
   AddNumber(s, "controller.width", [](auto& sc) -> auto& { return sc.controller.width; });
+  s.Document({"controller.friction_compensation"}, "add `nominal.F_v omega + nominal.F_s sign(omega)`");
   AddBool(s, "controller.friction_compensation",
           [](auto& sc) -> auto& { return sc.controller.friction_compensation; });
 
+  s.Document({"trajectory.type"}, "`infinity`, `circle` or `waypoints`");
+  s.Document({"trajectory.amplitude", "trajectory.period", "trajectory.center", "trajectory.start_time"},
+             "`A` [m], `P` [s], centre [m], start [s]");
   AddChoice(s, "trajectory.type", kTrajectoryTypeNames, [](auto& sc) -> auto& { return sc.trajectory.type; });
   AddNumber(s, "trajectory.amplitude", [](auto& sc) -> auto& { return sc.trajectory.shape.amplitude; });
   AddNumber(s, "trajectory.period", [](auto& sc) -> auto& { return sc.trajectory.shape.period; });
@@ -278,6 +399,9 @@ ScenarioKeys BuildScenarioKeys() {
         return nlohmann::json::array({sc.trajectory.shape.center[0], sc.trajectory.shape.center[1]});
       });
   s.Add("trajectory.file", [](Scenario& sc, const YAML::Node& n) { sc.trajectory.file = ToText(n); });
+  s.Document({"trajectory.file"}, "waypoint CSV with columns `t,x,y` (relative to the scenario file)", "-");
+  s.Document({"trajectory.waypoints"}, "the waypoints inline, `[[t, x, y], ...]` (what a gain file records)",
+             "-");
   // The waypoints themselves, so that a document needs no waypoint file.
   s.Add(
       "trajectory.waypoints",
@@ -302,11 +426,15 @@ ScenarioKeys BuildScenarioKeys() {
         return rows;
       });
 
+  s.Document({"simulation.duration", "simulation.control_period", "simulation.substeps"},
+             "`T` [s], `Ts` [s], RK4 steps per `Ts`");
   AddNumber(s, "simulation.duration", [](auto& sc) -> auto& { return sc.simulation.duration; });
   AddNumber(s, "simulation.control_period", [](auto& sc) -> auto& { return sc.simulation.control_period; });
   AddCount(s, "simulation.substeps", 1, 10000, [](auto& sc) -> auto& { return sc.simulation.substeps; });
+  s.Document({"simulation.torque_limit"}, "per-wheel limit [N m], or `none`");
   AddLimit(s, "simulation.torque_limit", [](auto& sc) -> auto& { return sc.simulation.torque_limit; }, false,
            "a number > 0, or none for no limit");
+  s.Document({"simulation.delay"}, "samples between a command and its application (0 to 32; `true` is 1)");
   // A delay in whole samples; true and false stay as 1 and 0.
   s.Add(
       "simulation.delay",
@@ -326,29 +454,65 @@ ScenarioKeys BuildScenarioKeys() {
         sc.simulation.delay = static_cast<int>(v);
       },
       [](const Scenario& sc) { return nlohmann::json(sc.simulation.delay); });
+  s.Document(
+      {"simulation.encoder.ticks", "simulation.encoder.bandwidth"},
+      "wheel encoders: ticks per revolution (0: an ideal speed sensor), the first-order filter of their "
+      "differenced speed [Hz] (0: none)");
   AddCount(s, "simulation.encoder.ticks", 0, 100000000, [](auto& sc) -> auto& { return sc.simulation.encoder.ticks; });
   AddNumber(s, "simulation.encoder.bandwidth", [](auto& sc) -> auto& { return sc.simulation.encoder.bandwidth; });
+  s.Document({"simulation.actuator.lag", "simulation.actuator.rate_limit"},
+             "the drive: first-order time constant [s] (0: ideal), torque rate limit [N m/s] or `none`");
   AddNumber(s, "simulation.actuator.lag", [](auto& sc) -> auto& { return sc.simulation.actuator.lag; });
   AddLimit(s, "simulation.actuator.rate_limit", [](auto& sc) -> auto& { return sc.simulation.actuator.rate_limit; },
            false, "a number > 0 N m/s, or none for no limit");
+  s.Document(
+      {"simulation.events.load_time", "simulation.events.load_fraction"},
+      "one run's load change: from this time [s] (`none`: no change) the cart's mass and inertia are `1 + "
+      "fraction` times theirs");
   // One run's events: a time, or none for no event.
   AddLimit(s, "simulation.events.load_time", [](auto& sc) -> auto& { return sc.simulation.events.load_time; }, true,
            "a time >= 0 s, or none for no event");
   AddNumber(s, "simulation.events.load_fraction", [](auto& sc) -> auto& { return sc.simulation.events.load_fraction; });
+  s.Document({"simulation.events.terrain_time", "simulation.events.terrain_coulomb",
+              "simulation.events.terrain_viscous"},
+             "one run's terrain change: from this time [s] both wheels' `F_s` [N m] and `F_v` [N m s] grow "
+             "by these");
   AddLimit(s, "simulation.events.terrain_time", [](auto& sc) -> auto& { return sc.simulation.events.terrain_time; },
            true, "a time >= 0 s, or none for no event");
   AddNumber(s, "simulation.events.terrain_coulomb",
             [](auto& sc) -> auto& { return sc.simulation.events.terrain_coulomb; });
   AddNumber(s, "simulation.events.terrain_viscous",
             [](auto& sc) -> auto& { return sc.simulation.events.terrain_viscous; });
+  s.Document({"simulation.divergence_bound", "simulation.speed_bound"},
+             "`|e|` [m] and `|omega_i|` [rad/s] that end a run as diverged");
   AddNumber(s, "simulation.divergence_bound", [](auto& sc) -> auto& { return sc.simulation.divergence_bound; });
   AddNumber(s, "simulation.speed_bound", [](auto& sc) -> auto& { return sc.simulation.speed_bound; });
+  s.Document({"simulation.noise.seed", "simulation.noise.position", "simulation.noise.heading",
+              "simulation.noise.wheel_angle", "simulation.noise.wheel_speed"},
+             "seeded Gaussian sensor noise, standard deviations [m, rad, rad, rad/s]");
   AddSeed(s, "simulation.noise.seed", [](auto& sc) -> auto& { return sc.simulation.noise.seed; });
   AddNumber(s, "simulation.noise.position", [](auto& sc) -> auto& { return sc.simulation.noise.position; });
   AddNumber(s, "simulation.noise.heading", [](auto& sc) -> auto& { return sc.simulation.noise.heading; });
   AddNumber(s, "simulation.noise.wheel_angle", [](auto& sc) -> auto& { return sc.simulation.noise.wheel_angle; });
   AddNumber(s, "simulation.noise.wheel_speed", [](auto& sc) -> auto& { return sc.simulation.noise.wheel_speed; });
 
+  s.Document({"simulation.pose"},
+             "where the controller's pose comes from: `truth` (the plant's, with `simulation.noise`) or "
+             "`odometry` (dead "
+             "reckoning from the wheel angles it reads, with `nominal.r` and `nominal.b`: slip becomes a "
+             "pose error it "
+             "cannot see)",
+             "`truth`");
+  s.Add(
+      "simulation.pose",
+      [](Scenario& sc, const YAML::Node& n) { sc.simulation.pose = PickNamed(kPoseSourceNames, ToText(n)); },
+      [](const Scenario& sc) {
+        return sc.simulation.pose == PoseSource::kTruth
+                   ? nlohmann::json(nullptr)
+                   : nlohmann::json(NameOf(kPoseSourceNames, sc.simulation.pose));
+      });
+  s.Document({"initial.x", "initial.y", "initial.phi", "initial.omega"},
+             "initial pose of P0 and wheel speeds");
   AddNumber(s, "initial.x", [](auto& sc) -> auto& { return sc.initial.x; });
   AddNumber(s, "initial.y", [](auto& sc) -> auto& { return sc.initial.y; });
   AddNumber(s, "initial.phi", [](auto& sc) -> auto& { return sc.initial.phi; });
@@ -361,12 +525,26 @@ ScenarioKeys BuildScenarioKeys() {
       },
       [](const Scenario& sc) { return nlohmann::json::array({sc.initial.omega[0], sc.initial.omega[1]}); });
 
+  s.Document({"metrics.convergence_tolerance", "metrics.reaching_tolerance"},
+             "see docs/metrics.md [m], [m/s]");
   AddNumber(s, "metrics.convergence_tolerance", [](auto& sc) -> auto& { return sc.metrics.convergence_tolerance; });
   AddNumber(s, "metrics.reaching_tolerance", [](auto& sc) -> auto& { return sc.metrics.reaching_tolerance; });
 
+  s.Document({"ensemble.size", "ensemble.seed", "ensemble.corners"},
+             "random members, seed, add the 32 box corners");
   AddCount(s, "ensemble.size", 0, 1000000, [](auto& sc) -> auto& { return sc.ensemble.size; });
   AddSeed(s, "ensemble.seed", [](auto& sc) -> auto& { return sc.ensemble.seed; });
   AddBool(s, "ensemble.corners", [](auto& sc) -> auto& { return sc.ensemble.corners; });
+  s.Document({"ensemble.m_c", "ensemble.I_zzc", "ensemble.I_yy", "ensemble.F_v", "ensemble.F_s"},
+             "uniform ranges `[low, high]` (the paper's box); friction drawn per wheel");
+  s.Document({"ensemble.tau_offset", "ensemble.F_turn", "ensemble.m_w", "ensemble.I_zzw", "ensemble.a",
+              "ensemble.F_static"},
+             "further uniform ranges `[low, high]` (per-wheel values drawn per wheel)", "not drawn");
+  s.Document({"ensemble.contact.tyre_friction", "ensemble.contact.rolling_friction",
+              "ensemble.contact.caster_friction", "ensemble.contact.solref_time",
+              "ensemble.contact.solref_damping", "ensemble.contact.caster_clearance"},
+             "the contact drawn per member, uniform ranges `[low, high]` (the tyre friction per wheel)",
+             "not drawn");
   // A box range for any parameter of the registry a box can draw, or none.
   for (const PlantParameter& p : PlantParameters()) {
     if (!p.in_box) continue;
@@ -388,6 +566,11 @@ ScenarioKeys BuildScenarioKeys() {
           return r ? nlohmann::json::array({r->lo, r->hi}) : nlohmann::json("none");
         });
   }
+  s.Document({"ensemble.control_period"},
+             "a control period per member, drawn uniformly from `[low, high]` [s]; a number for one period; "
+             "`none` for "
+             "`simulation.control_period`",
+             "none");
   // Per-member control period: [low, high] drawn uniformly, a number for one
   // period, or none for the simulation's.
   s.Add(
@@ -408,6 +591,12 @@ ScenarioKeys BuildScenarioKeys() {
         const Range& r = sc.ensemble.control_period;
         return sc.ensemble.DrawsControlPeriod() ? nlohmann::json::array({r.lo, r.hi}) : nlohmann::json(nullptr);
       });
+  s.Document({"ensemble.events.load_time", "ensemble.events.load_fraction", "ensemble.events.terrain_time",
+              "ensemble.events.terrain_coulomb", "ensemble.events.terrain_viscous"},
+             "events drawn per member, uniformly on `[low, high]` (a number for one value, `none` for no "
+             "such event); "
+             "they replace `simulation.events`",
+             "none");
   // Events drawn per member: [low, high], or none for no such event.
   const std::pair<const char*, Range EnsembleSpec::*> event_ranges[] = {
       {"load_time", &EnsembleSpec::load_time},
@@ -440,6 +629,11 @@ ScenarioKeys BuildScenarioKeys() {
           return nlohmann::json::array({r.lo, r.hi});
         });
   }
+  s.Document({"ensemble.gaussian"},
+             "an identified estimate and its covariance `{names, mean, covariance, source}` to draw plants "
+             "from instead "
+             "of the box (what `--plant params.json` sets)",
+             "none");
   // An identified estimate and its covariance (asmc identify), inline.
   s.Add(
       "ensemble.gaussian",
@@ -463,7 +657,16 @@ ScenarioKeys BuildScenarioKeys() {
         return nlohmann::json{{"names", g.names}, {"mean", g.mean}, {"covariance", g.covariance}, {"source", g.source}};
       });
 
+  AddTerrain(s);
+  AddFaults(s);
+
+  s.Document(
+      {"record.excitation"},
+      "`multisine`, `chirp`, `prbs` (open loop; `prbs`: a random sign per wheel held for 1 / (2 f_max)) or "
+      "`closed-loop`, for `asmc simulate --record-log`");
   AddChoice(s, "record.excitation", kExcitationTypeNames, [](auto& sc) -> auto& { return sc.record.excitation; });
+  s.Document({"record.amplitude", "record.f_min", "record.f_max", "record.components", "record.offset"},
+             "torque scale [N m], band [Hz], number of sines, constant torque per wheel [N m]");
   AddNumber(s, "record.amplitude", [](auto& sc) -> auto& { return sc.record.amplitude; });
   AddNumber(s, "record.f_min", [](auto& sc) -> auto& { return sc.record.f_min; });
   AddNumber(s, "record.f_max", [](auto& sc) -> auto& { return sc.record.f_max; });
@@ -476,9 +679,16 @@ ScenarioKeys BuildScenarioKeys() {
         sc.record.offset[1] = p[1];
       },
       [](const Scenario& sc) { return nlohmann::json::array({sc.record.offset[0], sc.record.offset[1]}); });
+  s.Document({"record.sample_rate", "record.duration", "record.substeps"},
+             "log rate [Hz] (torque held between samples), length [s], RK4 steps per sample");
   AddNumber(s, "record.sample_rate", [](auto& sc) -> auto& { return sc.record.sample_rate; });
   AddNumber(s, "record.duration", [](auto& sc) -> auto& { return sc.record.duration; });
   AddCount(s, "record.substeps", 1, 10000, [](auto& sc) -> auto& { return sc.record.substeps; });
+  s.Document({"record.encoder_counts", "record.speed_noise", "record.speed_quantum", "record.torque_noise",
+              "record.seed"},
+             "angle quantisation [counts/rev, 0 = none], Gaussian speed noise [rad/s], speed quantisation "
+             "[rad/s], torque "
+             "noise [N m], seed");
   AddNumber(s, "record.encoder_counts", [](auto& sc) -> auto& { return sc.record.encoder_counts; });
   AddNumber(s, "record.speed_noise", [](auto& sc) -> auto& { return sc.record.speed_noise; });
   AddNumber(s, "record.speed_quantum", [](auto& sc) -> auto& { return sc.record.speed_quantum; });

@@ -271,6 +271,18 @@ nlohmann::json ConfigDefaults(const std::string& config) {
   return nlohmann::json::object();
 }
 
+/// The rows of a config file's key table, from its schema (identify's
+/// through its module): "tune", "stress" or "identify".
+std::vector<KeyDoc> ConfigDocs(const std::string& config) {
+#ifdef ASMC_WITH_TUNING
+  if (config == "tune") return TuneConfigSchema().Docs();
+  if (config == "stress") return StressConfigSchema().Docs();
+#endif
+  if (config == "identify")
+    return KeyDocsFromJson(IdentifyConfigDefaults().value("docs", nlohmann::json::array()));
+  return {};
+}
+
 Runner AddScenarios(CLI::App* cmd) {
   auto show = std::make_shared<std::string>(), config = std::make_shared<std::string>();
   auto keys = std::make_shared<bool>(false), markdown = std::make_shared<bool>(false);
@@ -298,7 +310,7 @@ Runner AddScenarios(CLI::App* cmd) {
     if (*keys) {
       if (!show->empty()) throw InputError("--keys: prints every key; --show prints one scenario (give one)");
       if (!config->empty())
-        std::cout << KeysMarkdown(ConfigKeyDocs(*config), ConfigDefaults(*config));
+        std::cout << KeysMarkdown(ConfigDocs(*config), ConfigDefaults(*config));
       else
         std::cout << (*markdown ? ScenarioKeysMarkdown() : ScenarioKeysList());
       return kExitOk;

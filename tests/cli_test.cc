@@ -132,6 +132,25 @@ TEST_F(CliTest, MistypedSubcommandNamesTheNearest) {
   EXPECT_NE(r.err.find("m_cc\\r"), std::string::npos) << r.err;
 }
 
+// The key tables the program prints are the docs' own: the scenario's, and
+// each config's from its schema (identify's through the identify module,
+// as an installed asmc reads it).
+TEST_F(CliTest, TheKeyTablesItPrintsAreTheDocs) {
+  std::vector<std::pair<std::string, std::string>> tables = {
+      {"", "docs/scenario.md"}, {" --config identify", "docs/identification.md"}};
+#ifdef ASMC_WITH_TUNING
+  tables.push_back({" --config tune", "docs/tuning.md"});
+  tables.push_back({" --config stress", "docs/tuning.md"});
+#endif
+  for (const auto& [config, doc] : tables) {
+    const Result r = Run("scenarios --keys --markdown" + config);
+    ASSERT_EQ(r.code, 0) << config << ": " << r.err;
+    EXPECT_GT(std::count(r.out.begin(), r.out.end(), '\n'), 8) << config << ": " << r.out;
+    EXPECT_NE(Slurp(std::string(ASMC_SOURCE_DIR) + "/" + doc).find(r.out), std::string::npos)
+        << doc << " differs from `asmc scenarios --keys --markdown" << config << "`";
+  }
+}
+
 // asmc declares only the options of the subcommand named on its command
 // line: the top-level help still lists every subcommand, each subcommand's
 // help its own options, and a subcommand's name given as an option's value

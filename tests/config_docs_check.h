@@ -15,11 +15,14 @@
 
 namespace asmc::app {
 
-/// Every key of `keys` is documented by exactly one row, every row names a
-/// key, and `doc` holds the table the rows make.
-inline void ExpectTheDocumentedTable(const std::string& config, const std::vector<std::string>& keys,
-                              const nlohmann::json& defaults, const std::string& doc) {
-  const std::vector<KeyDoc>& rows = ConfigKeyDocs(config);
+/// Every key of the schema is documented by exactly one of its rows, every
+/// row names a key, and `doc` holds the table the rows make.
+template <typename T>
+void ExpectTheDocumentedTable(const std::string& config, const ConfigSchema<T>& schema, const T& defaults_of,
+                              const std::string& doc) {
+  const std::vector<KeyDoc>& rows = schema.Docs();
+  const std::vector<std::string> keys = schema.Keys();
+  const nlohmann::json defaults = schema.ToDocument(defaults_of);
   for (const std::string& k : keys) {
     bool ambiguous = false;
     EXPECT_NE(DocumentingRow(rows, k, &ambiguous), nullptr)

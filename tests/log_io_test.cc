@@ -268,8 +268,7 @@ namespace {
 
 // The identification config's keys, as docs/identification.md tables them.
 TEST(ConfigDocsTest, EveryIdentifyKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
-  ExpectTheDocumentedTable("identify", IdentifyConfigSchema().Keys(),
-                           IdentifyConfigSchema().ToDocument(IdentifyConfig{}), "docs/identification.md");
+  ExpectTheDocumentedTable("identify", IdentifyConfigSchema(), IdentifyConfig{}, "docs/identification.md");
 }
 
 }  // namespace

@@ -293,8 +293,8 @@ namespace {
 
 // docs/scenario.md holds the table `asmc scenarios --keys --markdown`
 // writes, every key of the schema has a row there and every row names keys
-// of the schema: a key added to app/scenario_io.cc without its row in
-// app/scenario_docs.cc, or a doc edited by hand, fails here.
+// of the schema: a key added to app/scenario_io.cc without its row
+// (`s.Document`, beside its Add), or a doc edited by hand, fails here.
 TEST(ScenarioDocsTest, EveryKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
   const std::vector<std::string> all = ScenarioSchema().Keys();
   const std::set<std::string> schema(all.begin(), all.end());
@@ -306,7 +306,7 @@ TEST(ScenarioDocsTest, EveryKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
           if (s.rfind("nominal.", 0) == 0) documented.insert(s);
         continue;
       }
-      EXPECT_TRUE(schema.count(k)) << "app/scenario_docs.cc documents " << k << ", which is no key";
+      EXPECT_TRUE(schema.count(k)) << "a row of app/scenario_io.cc documents " << k << ", which is no key";
       EXPECT_TRUE(documented.insert(k).second) << k << " is documented twice";
     }
   for (const std::string& k : schema) EXPECT_TRUE(documented.count(k)) << "no row documents " << k;
@@ -348,10 +348,8 @@ namespace {
 #ifdef ASMC_WITH_TUNING
 // The tune and stress configs' keys, as docs/tuning.md tables them.
 TEST(ConfigDocsTest, EveryTuneAndStressKeyIsDocumentedAndTheDocIsTheGeneratedTable) {
-  ExpectTheDocumentedTable("tune", TuneConfigSchema().Keys(), TuneConfigSchema().ToDocument(DefaultTuneConfig()),
-                           "docs/tuning.md");
-  ExpectTheDocumentedTable("stress", StressConfigSchema().Keys(),
-                           StressConfigSchema().ToDocument(tuning::StressOptions{}), "docs/tuning.md");
+  ExpectTheDocumentedTable("tune", TuneConfigSchema(), DefaultTuneConfig(), "docs/tuning.md");
+  ExpectTheDocumentedTable("stress", StressConfigSchema(), tuning::StressOptions{}, "docs/tuning.md");
 }
 #endif
 
@@ -414,7 +412,6 @@ TEST(ConfigDocsTest, APatternMatchesItsKeysOnly) {
   const std::vector<KeyDoc> tie = {{{"a.X"}, "", ""}, {{"a.Y"}, "", ""}};
   EXPECT_EQ(DocumentingRow(tie, "a.b", &ambiguous), nullptr);
   EXPECT_TRUE(ambiguous);
-  EXPECT_THROW(ConfigKeyDocs("nonsense"), InputError);
 }
 
 }  // namespace
