@@ -47,11 +47,10 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   ConfigSchema<IdentifyConfig> s;
   using C = IdentifyConfig;
   using N = YAML::Node;
-  s.Document(
-      {"columns.COLUMN"},
-      "the log's column for `t`, `tau1`, `tau2`, `omega1`, `omega2` (or `theta1`, `theta2`: speeds from the "
-      "angles)",
-      "the same names");
+  s.Document({"columns.COLUMN"},
+             "the log's column for `t`, `tau1`, `tau2`, `omega1`, `omega2` (or `theta1`, `theta2`: speeds "
+             "from the angles)",
+             "the same names");
   for (const char* c : kLogColumns) {
     const std::string key = c;
     s.Add("columns." + key, [key](C& cfg, const N& n) { cfg.read.columns[key] = ToText(n); });
@@ -61,14 +60,15 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   s.Add(
       "speed_unit", [](C& c, const N& n) { c.read.speed_unit = PickNamed(kSpeedUnits, ToText(n)); },
       [](const C& c) { return nlohmann::json(c.read.speed_unit); });
-  s.Document({"wheel_radius", "half_track"}, "the geometry [m]", "the scenario's `plant.r`, `plant.b`");
+  s.Document({"wheel_radius", "half_track"},
+             "the geometry [m]",
+             "the scenario's `plant.r`, `plant.b`");
   s.Add("wheel_radius", [](C& c, const N& n) { c.ident.r = ToNumberIn(n, 0.0, 10.0, true), c.has_radius = true; });
   s.Add("half_track", [](C& c, const N& n) { c.ident.b = ToNumberIn(n, 0.0, 10.0, true), c.has_half_track = true; });
-  s.Document(
-      {"current_to_torque"},
-      "the torque columns hold motor current: `KT:GEAR:ETA:BIAS` (torque constant [N m/A], gear ratio, "
-      "efficiency in (0, 1], current that does no work [A])",
-      "none");
+  s.Document({"current_to_torque"},
+             "the torque columns hold motor current: `KT:GEAR:ETA:BIAS` (torque constant [N m/A], gear "
+             "ratio, efficiency in (0, 1], current that does no work [A])",
+             "none");
   s.Add("current_to_torque", [](C& c, const N& n) {
     try {
       c.read.current = ParseCurrentToTorque(ToText(n), "current_to_torque");
@@ -78,8 +78,7 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   });
   s.Document({"torque_limit", "speed_limit"},
              "the robot's limits per wheel [N m], [rad/s], recorded in params.json for `tune --plant` (0: "
-             "the largest "
-             "the training logs show)");
+             "the largest the training logs show)");
   AddNumber(s, "torque_limit", [](auto& c) -> auto& { return c.torque_limit; }, 0.0, 1e6, true);
   AddNumber(s, "speed_limit", [](auto& c) -> auto& { return c.speed_limit; }, 0.0, 1e6, true);
   s.Document({"unsigned_current"}, "the current is a magnitude: the torque takes the sign of the motion");
@@ -96,9 +95,9 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   AddBool(s, "offsets", [](auto& c) -> auto& { return c.offsets; });
   s.Document({"coulomb_width"}, "tanh smoothing of Coulomb friction in the fit [rad/s]");
   AddNumber(s, "coulomb_width", [](auto& c) -> auto& { return c.ident.coulomb_width; }, 0.0, 1e3, true);
-  s.Document(
-      {"differentiator.window", "differentiator.order"},
-      "equation error's derivative of the speed: Savitzky-Golay window [samples, odd] and polynomial order");
+  s.Document({"differentiator.window", "differentiator.order"},
+             "equation error's derivative of the speed: Savitzky-Golay window [samples, odd] and polynomial "
+             "order");
   s.Add(
       "differentiator.window",
       [](C& c, const N& n) {
@@ -114,19 +113,18 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   AddCount(s, "substeps", 0, 500, [](auto& c) -> auto& { return c.ident.substeps; });
   s.Document({"prediction_horizon"}, "`pe`: the fit's horizon [samples]");
   AddCount(s, "prediction_horizon", 1, 100000, [](auto& c) -> auto& { return c.ident.prediction_horizon; });
-  s.Document(
-      {"minima_cost_tolerance"},
-      "output-error minima within this fraction of the best cost are compared with it in standard errors");
+  s.Document({"minima_cost_tolerance"},
+             "output-error minima within this fraction of the best cost are compared with it in standard "
+             "errors");
   AddNumber(s, "minima_cost_tolerance", [](auto& c) -> auto& { return c.ident.minima_cost_tolerance; });
   s.Document({"starts"}, "output error: space-filling starts beside the equation-error one");
   AddCount(s, "starts", 0, 1000, [](auto& c) -> auto& { return c.ident.extra_starts; });
   s.Document({"continuity_weight"}, "output error: the weight of the segment ends' continuity");
   AddNumber(s, "continuity_weight", [](auto& c) -> auto& { return c.ident.continuity_weight; });
   // "huber:SCALE" is the loss and its scale in one value (as --loss gives them).
-  s.Document(
-      {"loss", "loss_scale"},
-      "robust loss: `none`, `huber` or `cauchy` (or `huber:SCALE`), and its scale in residual units (N m, "
-      "rad/s)");
+  s.Document({"loss", "loss_scale"},
+             "robust loss: `none`, `huber` or `cauchy` (or `huber:SCALE`), and its scale in residual units "
+             "(N m, rad/s)");
   s.Add(
       "loss",
       [](C& c, const N& n) {
@@ -150,9 +148,9 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   s.Document({"spread"},
              "`logs`: refit leaving out each training log (or block of one log) for the intervals; `none`");
   AddChoice(s, "spread", kSpreads, [](auto& c) -> auto& { return c.evidence.leave_one_out; });
-  s.Document(
-      {"determined_threshold"},
-      "a parameter whose 0.3x..3x scaling moves the held-out k-step fit by fewer points is not determined");
+  s.Document({"determined_threshold"},
+             "a parameter whose 0.3x..3x scaling moves the held-out k-step fit by fewer points is not "
+             "determined");
   AddNumber(s, "determined_threshold", [](auto& c) -> auto& { return c.evidence.threshold_points; }, 0.0, 100.0);
   s.Document({"restart_every"},
              "validation: the simulated run restarts from the measured speed this often [s]");
@@ -166,7 +164,8 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
         for (const auto& h : n) c.horizons += (c.horizons.empty() ? "" : ",") + ToText(h);
       },
       [](const C& c) { return nlohmann::json(c.horizons); });
-  s.Document({"validate_on"}, "whole log files held out for validation, a list (instead of `holdout`)",
+  s.Document({"validate_on"},
+             "whole log files held out for validation, a list (instead of `holdout`)",
              "none");
   s.Add("validate_on", [](C& c, const N& n) {
     if (!n.IsSequence()) throw ValueError("must be a list of log files " + Got(n));
@@ -175,12 +174,11 @@ ConfigSchema<IdentifyConfig> BuildSchema() {
   });
   s.Document({"threads"}, "threads of the fit (0: all cores)");
   AddCount(s, "threads", 0, static_cast<long>(kMaxThreads), [](auto& c) -> auto& { return c.ident.threads; });
-  s.Document(
-      {"parameters.NAME.value", "parameters.NAME.fixed", "parameters.NAME.min", "parameters.NAME.max",
-       "parameters.NAME.prior"},
-      "a parameter of the fit (`H_sum`, `H_diff`, `F_v1`, ..., docs/identification.md): its start or fixed "
-      "value, held or fitted, its bounds, a Gaussian prior `[mean, sd]`",
-      "identify's start values and bounds for the parametrisation");
+  s.Document({"parameters.NAME.value", "parameters.NAME.fixed", "parameters.NAME.min", "parameters.NAME.max",
+              "parameters.NAME.prior"},
+             "a parameter of the fit (`H_sum`, `H_diff`, `F_v1`, ..., docs/identification.md): its start or "
+             "fixed value, held or fitted, its bounds, a Gaussian prior `[mean, sd]`",
+             "identify's start values and bounds for the parametrisation");
   for (int p = 0; p < kParamCount; ++p) {
     const std::string base = std::string("parameters.") + kParamNames[p];
     s.Add(base + ".value", [p](IdentifyConfig& c, const YAML::Node& n) {

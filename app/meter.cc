@@ -92,8 +92,10 @@ double StepsPerRun(const Scenario& scenario) {
 double StepsPerCoreSecond(const Scenario& scenario) {
   if (scenario.contact.engine != PlantEngine::kMujoco) return kStepsPerCoreSecond;
   const double ts = TypicalControlPeriod(scenario);
-  const double timestep = scenario.contact.timestep > 0.0 ? scenario.contact.timestep : 5e-4;
-  const double steps = std::max(1.0, std::ceil(ts / timestep - 1e-9));
+  // A drawn period's middle need not be a whole number of a given timestep.
+  const double timestep = scenario.contact.timestep;
+  const double steps = timestep > 0.0 ? std::max(1.0, std::ceil(ts / timestep - 1e-9))
+                                      : static_cast<double>(scenario.contact.StepsPer(ts));
   const std::string& integrator = scenario.contact.integrator;
   const double step = integrator == "Euler"      ? kMujocoStepSecondsEuler
                       : integrator == "implicit" ? kMujocoStepSecondsImplicit

@@ -55,6 +55,18 @@ void AddLimit(ScenarioKeys& s, const std::string& key, Get get, bool zero, const
       [get](const Scenario& sc) { return LimitToJson(get(sc)); });
 }
 
+/// A choice among an enum's named values (core/named.h), left out of
+/// documents at `fallback`: a key that is new reads as before at its default.
+template <typename E, std::size_t N, typename Get>
+void AddChoiceUnlessDefault(ScenarioKeys& s, const std::string& key, const std::array<Named<E>, N>& table, E fallback,
+                            Get get) {
+  s.Add(
+      key, [get, &table](Scenario& sc, const YAML::Node& n) { get(sc) = PickNamed(table, ToText(n)); },
+      [get, &table, fallback](const Scenario& sc) {
+        return get(sc) == fallback ? nlohmann::json(nullptr) : nlohmann::json(NameOf(table, get(sc)));
+      });
+}
+
 /// Every plant parameter of the registry (core/plant_registry.h) under a
 /// section: numbers, pairs (per wheel), the base inertia (written only when
 /// the plant has one), and the friction model's name.
@@ -113,26 +125,19 @@ void AddEngine(ScenarioKeys& s) {
   const ContactModel model;
   s.Document({"plant.engine"},
              "the plant's engine: `reduced` (the Euler-Lagrange model the tuner uses) or `mujoco` (a MuJoCo "
-             "model with "
-             "tyres that slip, casters and terrain; docs/contact.md)",
+             "model with tyres that slip, casters and terrain; docs/contact.md)",
              "`reduced`");
   s.Document({"plant.mjcf", "plant.mjcf_wheels", "plant.mjcf_chassis"},
              "`mujoco`: a model file of your own (relative to the scenario file), its two hinge joints "
-             "[right, left] and "
-             "its chassis body (with a free joint); without a file the model is generated from `plant.*`",
+             "[right, left] and its chassis body (with a free joint); without a file the model is generated "
+             "from `plant.*`",
              "generated; [`wheel1`, `wheel2`]; `chassis`");
   s.Document({"plant.mujoco.timestep", "plant.mujoco.integrator"},
              "`mujoco`: its step [s], a whole fraction of the control period (0: the largest at most 0.5 "
-             "ms), and its "
-             "integrator (`Euler`, `implicit`, `RK4`)",
+             "ms), and its integrator (`Euler`, `implicit`, `RK4`)",
              "0, `RK4`");
-  s.Add(
-      "plant.engine",
-      [](Scenario& sc, const YAML::Node& n) { sc.contact.engine = PickNamed(kPlantEngineNames, ToText(n)); },
-      [](const Scenario& sc) {
-        return sc.contact.engine == PlantEngine::kReduced ? nlohmann::json(nullptr)
-                                                          : nlohmann::json(ToString(sc.contact.engine));
-      });
+  AddChoiceUnlessDefault(s, "plant.engine", kPlantEngineNames, PlantEngine::kReduced,
+                         [](auto& sc) -> auto& { return sc.contact.engine; });
   s.Add(
       "plant.mjcf", [](Scenario& sc, const YAML::Node& n) { sc.contact.mjcf = ToText(n); },
       [](const Scenario& sc) { return sc.contact.mjcf.empty() ? nlohmann::json(nullptr) : nlohmann::json(sc.contact.mjcf); });
@@ -166,19 +171,17 @@ void AddEngine(ScenarioKeys& s) {
 /// left out of documents at its default (flat).
 void AddTerrain(ScenarioKeys& s) {
   const TerrainOptions flat;
-  s.Document(
-      {"terrain.slope", "terrain.slope_heading"},
-      "`mujoco`: the ground's inclination [deg, 0 to 45] and its uphill direction from the x axis [deg]",
-      "0, 0");
+  s.Document({"terrain.slope", "terrain.slope_heading"},
+             "`mujoco`: the ground's inclination [deg, 0 to 45] and its uphill direction from the x axis "
+             "[deg]",
+             "0, 0");
   s.Document({"terrain.patches"},
              "`mujoco`: regions of their own tyre friction, `[[x_min, x_max, y_min, y_max, friction], ...]` "
-             "[m, -] (an ice "
-             "patch: friction 0.05)",
+             "[m, -] (an ice patch: friction 0.05)",
              "none");
   s.Document({"terrain.bumps.height", "terrain.bumps.spacing", "terrain.bumps.from", "terrain.bumps.to"},
-             "`mujoco`: bumps across the x axis (cables, sills): their height [m] (0: none), spacing [m] and "
-             "the x range "
-             "they cover [m]",
+             "`mujoco`: bumps across the x axis (cables, sills): their height [m] (0: none), spacing [m] "
+             "and the x range they cover [m]",
              "0, 1, -5, 5");
   // The ground: numbers left out at their defaults.
   const std::pair<const char*, double TerrainOptions::*> numbers[] = {
@@ -218,30 +221,26 @@ void AddTerrain(ScenarioKeys& s) {
 /// documents at its default (none).
 void AddFaults(ScenarioKeys& s) {
   s.Document({"faults.loss", "faults.stale"},
-             "`plant-server`, `hil`: the probability that a datagram (a state or a torque) is lost, and that "
-             "a state "
-             "repeats the last one sent [0, 1]",
+             "`plant-server`, `hil`: the probability that a datagram (a state or a torque) is lost, and "
+             "that a state repeats the last one sent [0, 1]",
              "0, 0");
-  s.Document(
-      {"faults.jitter", "faults.jitter_distribution"},
-      "`plant-server`, `hil`: the state's send delay [s], `uniform` on [0, jitter] or `exponential` of mean "
-      "jitter (at most the period)",
-      "0, `uniform`");
-  s.Document(
-      {"faults.freeze_at", "faults.freeze_for", "faults.stick_at", "faults.stick_for"},
-      "`plant-server`, `hil`: from a time [s], for a time [s] (0: never), the measurement sent stays the one "
-      "before (frozen), and wheel 1's encoder count stops (stuck)",
-      "0, 0, 0, 0");
+  s.Document({"faults.jitter", "faults.jitter_distribution"},
+             "`plant-server`, `hil`: the state's send delay [s], `uniform` on [0, jitter] or `exponential` "
+             "of mean jitter (at most the period)",
+             "0, `uniform`");
+  s.Document({"faults.freeze_at", "faults.freeze_for", "faults.stick_at", "faults.stick_for"},
+             "`plant-server`, `hil`: from a time [s], for a time [s] (0: never), the measurement sent stays "
+             "the one before (frozen), and wheel 1's encoder count stops (stuck)",
+             "0, 0, 0, 0");
   s.Document({"faults.controller_stop"},
              "`plant-server`, `hil`: from this time [s] the controller's torques are lost (it stopped "
              "answering; 0: never)",
              "0");
-  s.Document(
-      {"faults.on_miss", "faults.decay_time", "faults.timeout"},
-      "`plant-server`, `hil`: the drive's rule in a period without a command in time (`hold` the last, "
-      "`zero`, "
-      "`decay` with the time constant [s]), and after `timeout` [s] without one, zero torque (0: never)",
-      "`hold`, 0.05, 0");
+  s.Document({"faults.on_miss", "faults.decay_time", "faults.timeout"},
+             "`plant-server`, `hil`: the drive's rule in a period without a command in time (`hold` the "
+             "last, `zero`, `decay` with the time constant [s]), and after `timeout` [s] without one, zero "
+             "torque (0: never)",
+             "`hold`, 0.05, 0");
   const FaultOptions none;
   const std::pair<const char*, double FaultOptions::*> numbers[] = {
       {"faults.loss", &FaultOptions::loss},
@@ -263,20 +262,10 @@ void AddFaults(ScenarioKeys& s) {
           return sc.faults.*field == fallback ? nlohmann::json(nullptr) : nlohmann::json(sc.faults.*field);
         });
   }
-  s.Add(
-      "faults.jitter_distribution",
-      [](Scenario& sc, const YAML::Node& n) { sc.faults.jitter_distribution = PickNamed(kJitterNames, ToText(n)); },
-      [](const Scenario& sc) {
-        return sc.faults.jitter_distribution == JitterDistribution::kUniform
-                   ? nlohmann::json(nullptr)
-                   : nlohmann::json(NameOf(kJitterNames, sc.faults.jitter_distribution));
-      });
-  s.Add(
-      "faults.on_miss", [](Scenario& sc, const YAML::Node& n) { sc.faults.on_miss = PickNamed(kMissRuleNames, ToText(n)); },
-      [](const Scenario& sc) {
-        return sc.faults.on_miss == MissRule::kHold ? nlohmann::json(nullptr)
-                                                    : nlohmann::json(NameOf(kMissRuleNames, sc.faults.on_miss));
-      });
+  AddChoiceUnlessDefault(s, "faults.jitter_distribution", kJitterNames, JitterDistribution::kUniform,
+                         [](auto& sc) -> auto& { return sc.faults.jitter_distribution; });
+  AddChoiceUnlessDefault(s, "faults.on_miss", kMissRuleNames, MissRule::kHold,
+                         [](auto& sc) -> auto& { return sc.faults.on_miss; });
 }
 
 ScenarioKeys BuildScenarioKeys() {
@@ -287,7 +276,9 @@ ScenarioKeys BuildScenarioKeys() {
   s.Add(
       "description", [](Scenario& sc, const YAML::Node& n) { sc.description = ToText(n); },
       [](const Scenario& sc) { return sc.description.empty() ? nlohmann::json() : nlohmann::json(sc.description); });
-  s.Document({"name", "description"}, "labels in reports", "`custom`, empty");
+  s.Document({"name", "description"},
+             "labels in reports",
+             "`custom`, empty");
   // The plant parameters of the registry (core/plant_registry.h).
   s.Document({"plant.r", "plant.b", "plant.d"}, "wheel radius, half track, look-ahead distance [m]");
   s.Document({"plant.m_c", "plant.m_w"}, "chassis mass, mass of one wheel [kg]");
@@ -296,37 +287,32 @@ ScenarioKeys BuildScenarioKeys() {
   s.Document({"plant.a"}, "chassis centre of mass ahead of P0 [m]");
   s.Document({"plant.F_v", "plant.F_s"}, "viscous [N m s/rad] and Coulomb [N m] friction per wheel");
   s.Document({"plant.tau_offset"}, "constant torque lost per wheel, added to friction [N m]");
-  s.Document(
-      {"plant.friction"},
-      "the wheel friction model (docs/model.md): `coulomb` (`F_s sign(omega)`), `tanh` (`F_s tanh(omega / "
-      "coulomb_width)`), `stribeck` (the level falls from `F_static` at rest to `F_s`)");
+  s.Document({"plant.friction"},
+             "the wheel friction model (docs/model.md): `coulomb` (`F_s sign(omega)`), `tanh` (`F_s "
+             "tanh(omega / coulomb_width)`), `stribeck` (the level falls from `F_static` at rest to `F_s`)");
   s.Document({"plant.coulomb_width"},
              "the width of `tanh` [rad/s], used by it only; setting it > 0 selects `tanh`, 0 selects "
-             "`coulomb` (files "
-             "written before models were named)");
+             "`coulomb` (files written before models were named)");
   s.Document({"plant.F_static", "plant.stribeck_speed"},
              "`stribeck`: the level at rest per wheel [N m], the Stribeck speed `omega_s` [rad/s]");
   s.Document({"plant.F_turn"},
              "skid-steer turning resistance against the wheel-speed difference [N m] (docs/model.md)");
   s.Document({"plant.h11", "plant.h12", "plant.mca"},
              "the reduced inertia given directly (as identified); setting one makes `H` come from these "
-             "instead of the "
-             "masses",
+             "instead of the masses",
              "from the masses");
-  s.Document(
-      {"plant.contact.tyre_friction", "plant.contact.rolling_friction", "plant.contact.caster_friction"},
-      "`mujoco`: the tyres' sliding friction per wheel [-] (also the traction metric's `mu` on both "
-      "engines), their "
-      "rolling friction [m], the casters' sliding friction [-] (0: frictionless)",
-      "[1, 1], 0, 0");
+  s.Document({"plant.contact.tyre_friction", "plant.contact.rolling_friction",
+              "plant.contact.caster_friction"},
+             "`mujoco`: the tyres' sliding friction per wheel [-] (also the traction metric's `mu` on both "
+             "engines), their rolling friction [m], the casters' sliding friction [-] (0: frictionless)",
+             "[1, 1], 0, 0");
   s.Document({"plant.contact.solref_time", "plant.contact.solref_damping", "plant.contact.solimp_min",
               "plant.contact.solimp_max", "plant.contact.solimp_width"},
              "`mujoco`: the contacts' softness, MuJoCo's `solref` [s, -] and `solimp` [-, -, m]",
              "0.02, 1, 0.9, 0.95, 0.001");
   s.Document({"plant.contact.caster_distance", "plant.contact.caster_clearance"},
              "the casters ahead of and behind `P0` [m] (also the static load split of the traction metric), "
-             "their height "
-             "above flat ground at rest [m]",
+             "their height above flat ground at rest [m]",
              "0.3, 0.001");
   AddPlatform(s, "plant", &Scenario::plant);
   AddEngine(s);
@@ -337,8 +323,8 @@ ScenarioKeys BuildScenarioKeys() {
 
   s.Document({"controller.type"},
              "`asmc` (paper, `mu` unbounded), `asmc-projected` (`mu` clamped too), `asmc-filtered`, "
-             "`asmc-equivalent`, "
-             "`smc` (fixed gains), `super-twisting`, `adaptive-super-twisting` (docs/model.md)");
+             "`asmc-equivalent`, `smc` (fixed gains), `super-twisting`, `adaptive-super-twisting` "
+             "(docs/model.md)");
   s.Add(
       "controller.type",
       [](Scenario& sc, const YAML::Node& n) {
@@ -359,11 +345,10 @@ ScenarioKeys BuildScenarioKeys() {
              "`asmc-equivalent`: the gain's rate [m/s^3], its margin above `|u_eq| / ratio` [m/s^2], the "
              "ratio in (0, 1)");
   s.Document({"controller.alpha", "controller.beta"}, "`super-twisting`: `k1` [m^0.5/s^1.5], `k2` [m/s^3]");
-  s.Document(
-      {"controller.alpha_min", "controller.alpha_max", "controller.alpha_init", "controller.alpha_rate",
-       "controller.ast_threshold", "controller.beta_ratio"},
-      "`adaptive-super-twisting`: bounds and start of `alpha` [m^0.5/s^1.5], its rate [m^0.5/s^2.5], the "
-      "threshold on `|s|` [m/s], `beta / alpha` [m^0.5/s^1.5]");
+  s.Document({"controller.alpha_min", "controller.alpha_max", "controller.alpha_init",
+              "controller.alpha_rate", "controller.ast_threshold", "controller.beta_ratio"},
+             "`adaptive-super-twisting`: bounds and start of `alpha` [m^0.5/s^1.5], its rate [m^0.5/s^2.5], "
+             "the threshold on `|s|` [m/s], `beta / alpha` [m^0.5/s^1.5]");
   // Every law's parameters, from its declarations (core/law.h).
   Laws::ForEach([&s](const auto* tag) {
     using L = std::remove_cv_t<std::remove_pointer_t<decltype(tag)>>;
@@ -399,8 +384,11 @@ ScenarioKeys BuildScenarioKeys() {
         return nlohmann::json::array({sc.trajectory.shape.center[0], sc.trajectory.shape.center[1]});
       });
   s.Add("trajectory.file", [](Scenario& sc, const YAML::Node& n) { sc.trajectory.file = ToText(n); });
-  s.Document({"trajectory.file"}, "waypoint CSV with columns `t,x,y` (relative to the scenario file)", "-");
-  s.Document({"trajectory.waypoints"}, "the waypoints inline, `[[t, x, y], ...]` (what a gain file records)",
+  s.Document({"trajectory.file"},
+             "waypoint CSV with columns `t,x,y` (relative to the scenario file)",
+             "-");
+  s.Document({"trajectory.waypoints"},
+             "the waypoints inline, `[[t, x, y], ...]` (what a gain file records)",
              "-");
   // The waypoints themselves, so that a document needs no waypoint file.
   s.Add(
@@ -454,10 +442,9 @@ ScenarioKeys BuildScenarioKeys() {
         sc.simulation.delay = static_cast<int>(v);
       },
       [](const Scenario& sc) { return nlohmann::json(sc.simulation.delay); });
-  s.Document(
-      {"simulation.encoder.ticks", "simulation.encoder.bandwidth"},
-      "wheel encoders: ticks per revolution (0: an ideal speed sensor), the first-order filter of their "
-      "differenced speed [Hz] (0: none)");
+  s.Document({"simulation.encoder.ticks", "simulation.encoder.bandwidth"},
+             "wheel encoders: ticks per revolution (0: an ideal speed sensor), the first-order filter of "
+             "their differenced speed [Hz] (0: none)");
   AddCount(s, "simulation.encoder.ticks", 0, 100000000, [](auto& sc) -> auto& { return sc.simulation.encoder.ticks; });
   AddNumber(s, "simulation.encoder.bandwidth", [](auto& sc) -> auto& { return sc.simulation.encoder.bandwidth; });
   s.Document({"simulation.actuator.lag", "simulation.actuator.rate_limit"},
@@ -465,10 +452,9 @@ ScenarioKeys BuildScenarioKeys() {
   AddNumber(s, "simulation.actuator.lag", [](auto& sc) -> auto& { return sc.simulation.actuator.lag; });
   AddLimit(s, "simulation.actuator.rate_limit", [](auto& sc) -> auto& { return sc.simulation.actuator.rate_limit; },
            false, "a number > 0 N m/s, or none for no limit");
-  s.Document(
-      {"simulation.events.load_time", "simulation.events.load_fraction"},
-      "one run's load change: from this time [s] (`none`: no change) the cart's mass and inertia are `1 + "
-      "fraction` times theirs");
+  s.Document({"simulation.events.load_time", "simulation.events.load_fraction"},
+             "one run's load change: from this time [s] (`none`: no change) the cart's mass and inertia are "
+             "`1 + fraction` times theirs");
   // One run's events: a time, or none for no event.
   AddLimit(s, "simulation.events.load_time", [](auto& sc) -> auto& { return sc.simulation.events.load_time; }, true,
            "a time >= 0 s, or none for no event");
@@ -498,19 +484,11 @@ ScenarioKeys BuildScenarioKeys() {
 
   s.Document({"simulation.pose"},
              "where the controller's pose comes from: `truth` (the plant's, with `simulation.noise`) or "
-             "`odometry` (dead "
-             "reckoning from the wheel angles it reads, with `nominal.r` and `nominal.b`: slip becomes a "
-             "pose error it "
-             "cannot see)",
+             "`odometry` (dead reckoning from the wheel angles it reads, with `nominal.r` and `nominal.b`: "
+             "slip becomes a pose error it cannot see)",
              "`truth`");
-  s.Add(
-      "simulation.pose",
-      [](Scenario& sc, const YAML::Node& n) { sc.simulation.pose = PickNamed(kPoseSourceNames, ToText(n)); },
-      [](const Scenario& sc) {
-        return sc.simulation.pose == PoseSource::kTruth
-                   ? nlohmann::json(nullptr)
-                   : nlohmann::json(NameOf(kPoseSourceNames, sc.simulation.pose));
-      });
+  AddChoiceUnlessDefault(s, "simulation.pose", kPoseSourceNames, PoseSource::kTruth,
+                         [](auto& sc) -> auto& { return sc.simulation.pose; });
   s.Document({"initial.x", "initial.y", "initial.phi", "initial.omega"},
              "initial pose of P0 and wheel speeds");
   AddNumber(s, "initial.x", [](auto& sc) -> auto& { return sc.initial.x; });
@@ -539,7 +517,8 @@ ScenarioKeys BuildScenarioKeys() {
              "uniform ranges `[low, high]` (the paper's box); friction drawn per wheel");
   s.Document({"ensemble.tau_offset", "ensemble.F_turn", "ensemble.m_w", "ensemble.I_zzw", "ensemble.a",
               "ensemble.F_static"},
-             "further uniform ranges `[low, high]` (per-wheel values drawn per wheel)", "not drawn");
+             "further uniform ranges `[low, high]` (per-wheel values drawn per wheel)",
+             "not drawn");
   s.Document({"ensemble.contact.tyre_friction", "ensemble.contact.rolling_friction",
               "ensemble.contact.caster_friction", "ensemble.contact.solref_time",
               "ensemble.contact.solref_damping", "ensemble.contact.caster_clearance"},
@@ -568,8 +547,7 @@ ScenarioKeys BuildScenarioKeys() {
   }
   s.Document({"ensemble.control_period"},
              "a control period per member, drawn uniformly from `[low, high]` [s]; a number for one period; "
-             "`none` for "
-             "`simulation.control_period`",
+             "`none` for `simulation.control_period`",
              "none");
   // Per-member control period: [low, high] drawn uniformly, a number for one
   // period, or none for the simulation's.
@@ -594,8 +572,7 @@ ScenarioKeys BuildScenarioKeys() {
   s.Document({"ensemble.events.load_time", "ensemble.events.load_fraction", "ensemble.events.terrain_time",
               "ensemble.events.terrain_coulomb", "ensemble.events.terrain_viscous"},
              "events drawn per member, uniformly on `[low, high]` (a number for one value, `none` for no "
-             "such event); "
-             "they replace `simulation.events`",
+             "such event); they replace `simulation.events`",
              "none");
   // Events drawn per member: [low, high], or none for no such event.
   const std::pair<const char*, Range EnsembleSpec::*> event_ranges[] = {
@@ -631,8 +608,7 @@ ScenarioKeys BuildScenarioKeys() {
   }
   s.Document({"ensemble.gaussian"},
              "an identified estimate and its covariance `{names, mean, covariance, source}` to draw plants "
-             "from instead "
-             "of the box (what `--plant params.json` sets)",
+             "from instead of the box (what `--plant params.json` sets)",
              "none");
   // An identified estimate and its covariance (asmc identify), inline.
   s.Add(
@@ -660,10 +636,9 @@ ScenarioKeys BuildScenarioKeys() {
   AddTerrain(s);
   AddFaults(s);
 
-  s.Document(
-      {"record.excitation"},
-      "`multisine`, `chirp`, `prbs` (open loop; `prbs`: a random sign per wheel held for 1 / (2 f_max)) or "
-      "`closed-loop`, for `asmc simulate --record-log`");
+  s.Document({"record.excitation"},
+             "`multisine`, `chirp`, `prbs` (open loop; `prbs`: a random sign per wheel held for 1 / (2 "
+             "f_max)) or `closed-loop`, for `asmc simulate --record-log`");
   AddChoice(s, "record.excitation", kExcitationTypeNames, [](auto& sc) -> auto& { return sc.record.excitation; });
   s.Document({"record.amplitude", "record.f_min", "record.f_max", "record.components", "record.offset"},
              "torque scale [N m], band [Hz], number of sines, constant torque per wheel [N m]");
@@ -687,8 +662,7 @@ ScenarioKeys BuildScenarioKeys() {
   s.Document({"record.encoder_counts", "record.speed_noise", "record.speed_quantum", "record.torque_noise",
               "record.seed"},
              "angle quantisation [counts/rev, 0 = none], Gaussian speed noise [rad/s], speed quantisation "
-             "[rad/s], torque "
-             "noise [N m], seed");
+             "[rad/s], torque noise [N m], seed");
   AddNumber(s, "record.encoder_counts", [](auto& sc) -> auto& { return sc.record.encoder_counts; });
   AddNumber(s, "record.speed_noise", [](auto& sc) -> auto& { return sc.record.speed_noise; });
   AddNumber(s, "record.speed_quantum", [](auto& sc) -> auto& { return sc.record.speed_quantum; });

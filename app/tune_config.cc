@@ -67,17 +67,19 @@ double ToLimit(const YAML::Node& n) {
 TuneKeys BuildTuneKeys() {
   TuneKeys s;
   // Every parameter of the surface and of every law, from the declarations.
-  s.Document(
-      {"variables.PARAM", "variables.PARAM1", "variables.PARAM2"},
-      "the search range of a parameter of the law tuned (its `controller.*` keys, docs/scenario.md: "
-      "`lambda`, "
-      "`gamma`, `epsilon`, `k_min`, `k_max`, `k_init`, `k`, `alpha`, `beta`, ...), both channels or one: "
-      "`[lo, hi]`, a number (fixed) or `scenario` (fixed at the scenario's value); `k_init` is free in "
-      "`[K_min, K_max]` unless fixed",
-      "per law: `lambda` [0.2, 5] 1/s, `gamma` [0, 50] 1/m, `epsilon` [0.002, 0.1] m/s, `k_min` [1, 40] and "
-      "`k_max` [2, 80] m/s^2, `k_init` free");
-  s.Document({"variables.shared_PARAM"}, "one value for both channels of the parameter", "false");
-  s.Document({"variables.width"}, "the boundary layer's range (`sat` and `tanh` only) [m/s]", "[0.005, 0.5]");
+  s.Document({"variables.PARAM", "variables.PARAM1", "variables.PARAM2"},
+             "the search range of a parameter of the law tuned (its `controller.*` keys, docs/scenario.md: "
+             "`lambda`, `gamma`, `epsilon`, `k_min`, `k_max`, `k_init`, `k`, `alpha`, `beta`, ...), both "
+             "channels or one: `[lo, hi]`, a number (fixed) or `scenario` (fixed at the scenario's value); "
+             "`k_init` is free in `[K_min, K_max]` unless fixed",
+             "per law: `lambda` [0.2, 5] 1/s, `gamma` [0, 50] 1/m, `epsilon` [0.002, 0.1] m/s, `k_min` [1, "
+             "40] and `k_max` [2, 80] m/s^2, `k_init` free");
+  s.Document({"variables.shared_PARAM"},
+             "one value for both channels of the parameter",
+             "false");
+  s.Document({"variables.width"},
+             "the boundary layer's range (`sat` and `tanh` only) [m/s]",
+             "[0.005, 0.5]");
   AddVariable(s, "lambda", true);
   AddVariable(s, "width", false);
   Laws::ForEach([&s](const auto* tag) {
@@ -98,10 +100,9 @@ TuneKeys BuildTuneKeys() {
     if (!IsLawName(t)) throw ValueError("must be one of " + LawNameList() + " " + Got(n));
     c.options.space.type = t;
   });
-  s.Document(
-      {"nested"},
-      "a law that contains another is tuned after it, from its optimum as well (\"Choosing the law\"); "
-      "`--nested` / `--no-nested` win");
+  s.Document({"nested"},
+             "a law that contains another is tuned after it, from its optimum as well (\"Choosing the "
+             "law\"); `--nested` / `--no-nested` win");
   AddBool(s, "nested", [](auto& c) -> auto& { return c.nested; });
   s.Document({"objective.aggregate"},
              "`mean`, `cvar:ALPHA`, `quantile:Q`, `worst` (and optional `,metric=weight` terms)");
@@ -115,7 +116,8 @@ TuneKeys BuildTuneKeys() {
         }
       },
       [](const TuneConfig& c) { return nlohmann::json(c.options.objective.Text()); });
-  s.Document({"objective.weights.METRIC"}, "the weight of a metric (the table of \"Objective\")",
+  s.Document({"objective.weights.METRIC"},
+             "the weight of a metric (the table of \"Objective\")",
              "see \"Objective\"");
   for (int j = 0; j < tuning::kMetricCount; ++j)
     AddNumber(s, std::string("objective.weights.") + tuning::kMetrics[j].name,
@@ -126,12 +128,13 @@ TuneKeys BuildTuneKeys() {
   // A limit on the worst member of every metric (constraints.METRIC_max),
   // the convergence time also under its name of earlier files
   // (convergence_time_max).
-  s.Document({"criteria.METRIC"}, "a member fails above this value of the metric, or `none`",
+  s.Document({"criteria.METRIC"},
+             "a member fails above this value of the metric, or `none`",
              "`tail_max: 0.01`, `chattering: 10000`, `gain_at_max: 0.05`");
-  s.Document(
-      {"constraints.METRIC_max"},
-      "the worst member's value of a metric, or `none` (`torque_peak_max` [N m], `convergence_max` [s], ...)",
-      "none");
+  s.Document({"constraints.METRIC_max"},
+             "the worst member's value of a metric, or `none` (`torque_peak_max` [N m], `convergence_max` "
+             "[s], ...)",
+             "none");
   for (int j = 0; j < tuning::kMetricCount; ++j) {
     const std::string name = tuning::kMetrics[j].name;
     for (const std::string& key : {name + "_max", name == "convergence" ? std::string("convergence_time_max") : ""}) {
@@ -150,18 +153,16 @@ TuneKeys BuildTuneKeys() {
   AddBool(s, "constraints.no_failures", [](auto& c) -> auto& { return c.options.objective.no_failures; });
   AddNumber(s, "constraints.failure_margin", [](auto& c) -> auto& { return c.options.objective.failure_margin; }, 0.0,
             1.0, true);
-  s.Document(
-      {"long_horizon.duration", "long_horizon.members"},
-      "after the search, the tuned set runs this long [s] (0: off) on this many tuning members (0 = all); "
-      "`validate` runs it on every held-out member");
+  s.Document({"long_horizon.duration", "long_horizon.members"},
+             "after the search, the tuned set runs this long [s] (0: off) on this many tuning members (0 = "
+             "all); `validate` runs it on every held-out member");
   AddNumber(s, "long_horizon.duration", [](auto& c) -> auto& { return c.options.long_horizon.duration; }, 0.0, 1e5);
   AddCount(s, "long_horizon.members", 0, 1000000, [](auto& c) -> auto& { return c.options.long_horizon.members; });
   // Scenario keys the tuning problem sets (noise, delay, limits, the box):
   // applied on top of the scenario, under the flags' --set.
   s.Document({"scenario"},
              "a map of scenario keys (docs/scenario.md) applied on top of the scenario, before `--set`: "
-             "noise, delay, "
-             "torque limit, control periods, the box",
+             "noise, delay, torque limit, control periods, the box",
              "none");
   s.Add("scenario", [](TuneConfig& c, const YAML::Node& n) {
     if (!n.IsMap()) throw ValueError("must be a map of scenario keys (docs/scenario.md) " + Got(n));
@@ -179,16 +180,15 @@ TuneKeys BuildTuneKeys() {
   AddCount(s, "threads", 0, static_cast<long>(kMaxThreads), [](auto& c) -> auto& { return c.options.threads; });
   s.Document({"recommendation.members", "recommendation.seed"},
              "`--controller auto`: the held-out members every tuned set is scored on before a law is "
-             "recommended, and "
-             "their seed (\"Choosing the law\")",
+             "recommended, and their seed (\"Choosing the law\")",
              "200, 5001");
-  s.Document(
-      {"recommendation.level", "recommendation.margin"},
-      "`--controller auto`: a law is passed over only for one lower by `margin` (a share of its objective) "
-      "with a Holm-adjusted one-sided Wilcoxon signed-rank p below `level`",
-      "0.05, 0.02");
+  s.Document({"recommendation.level", "recommendation.margin"},
+             "`--controller auto`: a law is passed over only for one lower by `margin` (a share of its "
+             "objective) with a Holm-adjusted one-sided Wilcoxon signed-rank p below `level`",
+             "0.05, 0.02");
   s.Document({"recommendation.resamples"},
-             "`--controller auto`: resamples of the paired bootstrap interval (95 %)", "2000");
+             "`--controller auto`: resamples of the paired bootstrap interval (95 %)",
+             "2000");
   AddCount(s, "recommendation.members", 10, 1000000, [](auto& c) -> auto& { return c.recommend.members; });
   AddSeed(s, "recommendation.seed", [](auto& c) -> auto& { return c.recommend.seed; });
   AddNumber(s, "recommendation.level", [](auto& c) -> auto& { return c.recommend.level; }, 0.0, 0.5, true);

@@ -37,10 +37,9 @@ struct TuneConfig {
 /// for have getters, from which their help takes the defaults.
 template <typename T, typename Get>
 void AddSearchKeys(ConfigSchema<T>& s, Get get, const char* budget_help) {
-  s.Document(
-      {"search.algorithm"},
-      "NLopt name (`GN_CRS2_LM`, `GN_ISRES`, `GN_DIRECT_L`, `LN_BOBYQA`, `LN_SBPLX`, `LN_COBYLA`, ...), "
-      "`RANDOM`, or `default` (`GN_CRS2_LM`, then `LN_BOBYQA` from its best)");
+  s.Document({"search.algorithm"},
+             "NLopt name (`GN_CRS2_LM`, `GN_ISRES`, `GN_DIRECT_L`, `LN_BOBYQA`, `LN_SBPLX`, `LN_COBYLA`, "
+             "...), `RANDOM`, or `default` (`GN_CRS2_LM`, then `LN_BOBYQA` from its best)");
   s.Document({"search.local_algorithm"}, "the polish of `default`, and the subsidiary of `AUGLAG`/`MLSL`");
   s.Document({"search.global_share"}, "budget share of the global stage of `default`");
   s.Document({"search.budget", "search.max_time", "search.seed"}, budget_help);

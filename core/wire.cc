@@ -12,19 +12,6 @@ namespace {
 
 constexpr std::size_t kMaxCount = std::size_t{1} << 28;
 
-template <typename T>
-inline constexpr bool kIsVector = false;
-template <typename E, typename A>
-inline constexpr bool kIsVector<std::vector<E, A>> = true;
-template <typename T>
-inline constexpr bool kIsTuple = false;
-template <typename... E>
-inline constexpr bool kIsTuple<std::tuple<E...>> = true;
-template <typename T>
-inline constexpr bool kIsArray = false;
-template <typename E, std::size_t N>
-inline constexpr bool kIsArray<std::array<E, N>> = true;
-
 // One value as core/wire_fields.h says it travels.
 template <typename T>
 void PutValue(Writer& w, const T& v) {
@@ -77,11 +64,6 @@ void Writer::PutString(const std::string& s) {
   bytes_.append(s);
 }
 
-void Writer::PutDoubles(const std::vector<double>& v) {
-  Put(static_cast<std::uint64_t>(v.size()));
-  bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
-}
-
 void Reader::Need(std::size_t n) const {
   if (n > data_.size() - at_)
     throw std::runtime_error("malformed message: " + std::to_string(n) + " bytes wanted at byte " +
@@ -94,16 +76,6 @@ std::string Reader::GetString() {
   std::string s(data_.substr(at_, n));
   at_ += n;
   return s;
-}
-
-std::vector<double> Reader::GetDoubles() {
-  const auto n = Get<std::uint64_t>();
-  if (n > kMaxCount) throw std::runtime_error("malformed message: " + std::to_string(n) + " doubles");
-  Need(n * sizeof(double));
-  std::vector<double> v(n);
-  std::memcpy(v.data(), data_.data() + at_, n * sizeof(double));
-  at_ += n * sizeof(double);
-  return v;
 }
 
 void Reader::ExpectEnd() const {

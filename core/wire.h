@@ -26,7 +26,6 @@ class Writer {
     bytes_.append(reinterpret_cast<const char*>(&value), sizeof(T));
   }
   void PutString(const std::string& s);
-  void PutDoubles(const std::vector<double>& v);
   const std::string& bytes() const { return bytes_; }
   std::string Take() { return std::move(bytes_); }
 
@@ -48,7 +47,6 @@ class Reader {
     return value;
   }
   std::string GetString();
-  std::vector<double> GetDoubles();
   bool AtEnd() const { return at_ == data_.size(); }
   /// Bytes not read yet.
   std::size_t Left() const { return data_.size() - at_; }

@@ -13,8 +13,11 @@
 /// member neither list has, and fails for a member both lists name or a
 /// value that does not come back.
 
+#include <array>
 #include <cstddef>
 #include <tuple>
+#include <type_traits>
+#include <vector>
 
 #include "core/scenario.h"
 
@@ -84,6 +87,20 @@ struct Fields<EnsembleMember> {
   static constexpr auto kSent = std::make_tuple(&T::plant, &T::noise_seed, &T::control_period, &T::events, &T::label);
   static constexpr auto kNotSent = std::make_tuple();
 };
+
+// The kinds of member the wire walks into.
+template <typename T>
+inline constexpr bool kIsVector = false;
+template <typename E, typename A>
+inline constexpr bool kIsVector<std::vector<E, A>> = true;
+template <typename T>
+inline constexpr bool kIsTuple = false;
+template <typename... E>
+inline constexpr bool kIsTuple<std::tuple<E...>> = true;
+template <typename T>
+inline constexpr bool kIsArray = false;
+template <typename E, std::size_t N>
+inline constexpr bool kIsArray<std::array<E, N>> = true;
 
 template <typename T, typename = void>
 inline constexpr bool kHasFields = false;

@@ -589,15 +589,6 @@ TEST(WireTest, ARunnerThroughTheWireGivesTheSameMetrics) {
   }
 }
 
-template <typename T>
-inline constexpr bool kIsVectorT = false;
-template <typename E>
-inline constexpr bool kIsVectorT<std::vector<E>> = true;
-template <typename T>
-inline constexpr bool kIsTupleT = false;
-template <typename... E>
-inline constexpr bool kIsTupleT<std::tuple<E...>> = true;
-
 /// Gives every member that travels a value of its own (numbers 1, 2, ...,
 /// texts "text 1", ..., two elements a vector) and counts the bytes the
 /// wire should carry for it; a struct of plain members keeps its defaults.
@@ -611,9 +602,9 @@ struct Marker {
       bytes += 8 + v.size();
     } else if constexpr (wire::kHasFields<T>) {
       wire::ForEachSentField(v, *this);
-    } else if constexpr (kIsTupleT<T>) {
+    } else if constexpr (wire::kIsTuple<T>) {
       std::apply([this](auto&... e) { ((*this)(e), ...); }, v);
-    } else if constexpr (kIsVectorT<T>) {
+    } else if constexpr (wire::kIsVector<T>) {
       v.resize(2);
       bytes += 8;
       for (auto& e : v) (*this)(e);
@@ -643,7 +634,7 @@ void ExpectSameSent(const T& a, const T& b, const std::string& where) {
                        std::is_same_v<T, std::array<double, 2>> || std::is_same_v<T, std::vector<double>> ||
                        std::is_same_v<T, std::array<std::string, 2>>) {
     EXPECT_EQ(a, b) << where;
-  } else if constexpr (kIsVectorT<T>) {
+  } else if constexpr (wire::kIsVector<T>) {
     EXPECT_EQ(a.size(), b.size()) << where;
   }
 }
